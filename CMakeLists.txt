@@ -1,0 +1,96 @@
+cmake_minimum_required(VERSION 3.18)
+project(selfcal VERSION 0.1.0 LANGUAGES C)
+
+# selfcal: radar zero-value self-calibration from LEO satellite tracking.
+# Build: cmake -S . -B build && cmake --build build && ctest --test-dir build
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(SELFCAL_WERROR "Treat warnings as errors" OFF)
+option(SELFCAL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SELFCAL_BUILD_TESTS "Build the test suite" ON)
+option(SELFCAL_BUILD_TOOLS "Build the command-line tools" ON)
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+# liberfa-dev ships erfa.pc
+pkg_check_modules(ERFA REQUIRED IMPORTED_TARGET erfa)
+
+set(SELFCAL_WARN -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+    -Wmissing-prototypes -Wconversion -Wno-sign-conversion)
+if(SELFCAL_WERROR)
+  list(APPEND SELFCAL_WARN -Werror)
+endif()
+if(SELFCAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- the shipped gravity field, embedded into the library at build time ------
+set(SELFCAL_GRAVITY_TXT ${CMAKE_CURRENT_SOURCE_DIR}/data/gravity/eigen-6s-static-40.txt)
+
+# --- libselfcal ---------------------------------------------------------------
+file(GLOB SELFCAL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.c)
+add_library(selfcal_obj OBJECT ${SELFCAL_LIB_SOURCES})
+target_include_directories(selfcal_obj PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lib ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_options(selfcal_obj PRIVATE ${SELFCAL_WARN})
+target_link_libraries(selfcal_obj PUBLIC PkgConfig::GSL PkgConfig::ERFA)
+include(cmake/EmbedGravity.cmake OPTIONAL RESULT_VARIABLE SELFCAL_EMBED)
+
+add_library(selfcal SHARED $<TARGET_OBJECTS:selfcal_obj>)
+add_library(selfcal_static STATIC $<TARGET_OBJECTS:selfcal_obj>)
+set_target_properties(selfcal_static PROPERTIES OUTPUT_NAME selfcal)
+set_target_properties(selfcal PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR})
+foreach(t selfcal selfcal_static)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${t} PUBLIC PkgConfig::GSL PkgConfig::ERFA m)
+endforeach()
+add_library(selfcal::selfcal ALIAS selfcal)
+add_library(selfcal::selfcal_static ALIAS selfcal_static)
+
+# --- tools ----------------------------------------------------------------------
+if(SELFCAL_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# --- tests ------------------------------------------------------------------------
+if(SELFCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# --- install ------------------------------------------------------------------------
+install(DIRECTORY include/selfcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS selfcal selfcal_static EXPORT selfcalTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${SELFCAL_GRAVITY_TXT} DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal/gravity)
+install(EXPORT selfcalTargets NAMESPACE selfcal::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/selfcalConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+configure_file(cmake/selfcal.pc.in ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,0 +1,29 @@
+# Every tests/test_*.c is one cmocka program and one CTest test; it runs
+# with the working directory tests/ of the source tree so that data/ is
+# found as "data/...".
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+file(GLOB SELFCAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${SELFCAL_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} testutil.c)
+  target_compile_options(${name} PRIVATE ${SELFCAL_WARN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${CMAKE_SOURCE_DIR}/lib)
+  target_link_libraries(${name} PRIVATE selfcal_static PkgConfig::CMOCKA m)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    ENVIRONMENT "SELFCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};SELFCAL_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endforeach()
+
+# shell-driven tests (tools, install consumer): tests/*.sh, each one test
+file(GLOB SELFCAL_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sh_*.sh)
+foreach(src ${SELFCAL_SH_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${src})
+  set_tests_properties(${name} PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    ENVIRONMENT "SELFCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};SELFCAL_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endforeach()
