@@ -12,6 +12,9 @@ foreach(src ${SELFCAL_TESTS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${CMAKE_SOURCE_DIR}/lib)
   target_link_libraries(${name} PRIVATE selfcal_static PkgConfig::CMOCKA m)
+  if(TARGET selfcal_tools)
+    target_link_libraries(${name} PRIVATE selfcal_tools)
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
