@@ -1,0 +1,115 @@
+/*
+ * selfcal/estimate.h - single-arc self-calibration: the satellite state at
+ * T0 and the radar zero values (R0, A0, E0[, dT]) estimated together by
+ * weighted least squares (DESIGN.md "Estimation"; seed sections 2.2-2.4).
+ *
+ * Parameters p = (r0, v0, R0, A0, E0[, dT]) with the state in the instant
+ * inertial frame at T0 (m, m/s), R0 in m, A0 and E0 in rad, dT in s.
+ * Model for an observation tagged t:  z = h(X(t - dT)) + (R0, A0, E0).
+ * Gauss-Newton with the exact Jacobian through the state transition matrix,
+ * Levenberg-Marquardt damping while the cost does not decrease, k-sigma
+ * editing between iterations, per component.  Normal equations 9x9 (10x10
+ * with dT) accumulated observation by observation (selfcal/normal.h).
+ */
+#ifndef SELFCAL_ESTIMATE_H
+#define SELFCAL_ESTIMATE_H
+
+#include "selfcal/force.h"
+#include "selfcal/normal.h"
+#include "selfcal/obsmodel.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* parameter indices */
+enum { SC_P_RX = 0, SC_P_RY, SC_P_RZ, SC_P_VX, SC_P_VY, SC_P_VZ,
+       SC_P_R0 = 6, SC_P_A0 = 7, SC_P_E0 = 8, SC_P_DT = 9 };
+
+/* per-observation edit flags (output, caller's array) */
+enum { SC_EDIT_RANGE = 1, SC_EDIT_AZ = 2, SC_EDIT_EL = 4 };
+
+typedef struct {
+    sc_prop_config prop;          /* propagator (STM is switched on) */
+    const sc_force_model *force;  /* initialised over the pass (ignored
+                                     for TWO_BODY) */
+    sc_obs_config obs;            /* light time, tag reference */
+    double sigma_range_m, sigma_az_rad, sigma_el_rad; /* weights 1/sigma^2 */
+    int weights_from_data;        /* 1: after a first convergence, reweight
+                                     each component by its residual rms */
+    int estimate_dt;              /* 1: estimate the time-tag bias too */
+    double prior[4], prior_sigma[4]; /* R0, A0, E0, dT priors; sigma 0 = none */
+    int max_iter;                 /* default 30 */
+    double conv_tol;              /* converged when max |dp_i| / sigma_i < tol
+                                     (default 1e-6) */
+    double edit_k;                /* k-sigma editing threshold, 0 = off
+                                     (default 5) */
+    double rcond_min;             /* refuse below this (default 1e-14) */
+    int min_obs;                  /* fewer usable observations: SC_ENODATA
+                                     (default 20) */
+} sc_est_config;
+
+/* sc_est_defaults - the defaults above, sigmas 5 m, 0.14 mrad, 0.14 mrad
+ * (the seed's noise), RKF78 propagation, light time on, tag at reception */
+void sc_est_defaults(sc_est_config *ec);
+
+typedef struct {
+    int np;                       /* 9 or 10 */
+    double x0[6];                 /* state at T0, instant inertial frame */
+    double bias[4];               /* R0 m, A0 rad, E0 rad, dT s */
+    double cov[SC_NP_MAX][SC_NP_MAX];  /* formal covariance (a priori
+                                     weights, not scaled by sigma0^2) */
+    double corr[SC_NP_MAX][SC_NP_MAX]; /* correlation matrix */
+    double sigma[SC_NP_MAX];      /* formal sigmas, sqrt(diag cov) */
+    double bias_orbit_corr[4];    /* multiple correlation of each bias with
+                                     the 6 state parameters, [0, 1] */
+    double sigma0_sq;             /* a-posteriori variance factor
+                                     chi2 / (n_rows - np) */
+    double rcond;                 /* of the scaled normal matrix */
+    int iterations, converged;
+    int n_obs;                    /* observations given */
+    int n_used[3], n_edited[3];   /* per component R, A, E */
+    double rms[3], mean[3];       /* residuals of the used points: m, rad, rad */
+    double weight_sigma[3];       /* sigmas used for the final weights */
+    sc_normal reduced;            /* bias information with the state
+                                     eliminated (Lambda, eta at the solution),
+                                     for pass fusion */
+    double lambda_final;          /* LM damping at the end (0 = pure GN) */
+} sc_est_result;
+
+/*
+ * sc_est_initial_orbit - state at T0 from the pass itself: the measured
+ * positions turned into the instant inertial frame and fitted, per
+ * coordinate, by a polynomial in time around T0 (degree 5 over at most
+ * +-150 s, fewer if the pass is short); r and v are its value and slope.
+ * Given: st, fr (frame at T0), obs[n] (times as epochs), t0.
+ * Returned: x0[6].  Status: SC_OK, SC_ENODATA (fewer than 12 points in the
+ * window), SC_EINVAL.
+ */
+int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
+                         const sc_obs *obs, int n, double x0[6]);
+
+/*
+ * sc_estimate - the single-arc solve.
+ * Given: ec, st (station), fr (instant inertial frame at T0 = the epoch
+ * the state refers to; obs times are relative to fr->t0), obs[n] sorted by
+ * time, x0_guess (NULL: sc_est_initial_orbit), work/work_cap trajectory
+ * nodes (a 15-minute pass needs ~50 with RKF78, ~200 with RK4 at 5 s).
+ * Returned: *res; edit[n] (may be NULL): SC_EDIT_* flags of each
+ * observation at the solution.
+ * Status: SC_OK (converged); SC_ENOCONV (not converged in max_iter or
+ * diverged: *res holds the last iterate, converged = 0); SC_ESINGULAR
+ * (unobservable or ill-conditioned: rcond below rcond_min); SC_ENODATA (too
+ * few usable observations); SC_EINVAL (non-finite input, unsorted times);
+ * propagation errors.  Never NaN in *res: on errors before any solve its
+ * numbers are zero.
+ */
+int sc_estimate(const sc_est_config *ec, const sc_station *st,
+                const sc_iframe *fr, const sc_obs *obs, int n,
+                const double x0_guess[6], sc_traj_node *work, int work_cap,
+                unsigned char *edit, sc_est_result *res);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,507 @@
+/*
+ * estimate.c - single-arc self-calibration by weighted least squares.
+ * See selfcal/estimate.h; DESIGN.md "Estimation"; seed 2.4.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "selfcal/constants.h"
+#include "selfcal/estimate.h"
+#include "selfcal/status.h"
+
+#define IOD_HALF_WINDOW_S 150.0
+#define IOD_DEGREE 5
+#define LM_LAMBDA_START 1e-3
+#define LM_LAMBDA_MAX 1e10
+
+void
+sc_est_defaults(sc_est_config *ec)
+{
+    int i;
+    memset(ec, 0, sizeof(*ec));
+    sc_prop_defaults(&ec->prop);
+    ec->prop.with_stm = 1;
+    sc_obs_defaults(&ec->obs);
+    ec->sigma_range_m = 5.0;
+    ec->sigma_az_rad = 0.14e-3;
+    ec->sigma_el_rad = 0.14e-3;
+    for (i = 0; i < 4; i++)
+        ec->prior[i] = ec->prior_sigma[i] = 0.0;
+    ec->max_iter = 30;
+    ec->conv_tol = 1e-6;
+    ec->edit_k = 5.0;
+    ec->rcond_min = 1e-14;
+    ec->min_obs = 20;
+}
+
+/* ------------------------------------------------------------------------ */
+/* initial orbit */
+
+/* measured position of one observation in the instant inertial frame */
+static int
+obs_position(const sc_station *st, const sc_iframe *fr, const sc_obs *o,
+             double t_s, double r_i[3])
+{
+    double x[3], e[3], m[3][3];
+    int i, stt;
+    sc_rae_to_nue(o->range_m, o->az_rad, o->el_rad, x);
+    sc_station_nue_to_ecef(st, x, e);
+    stt = sc_iframe_to_itrs(fr, t_s, m, NULL);
+    if (stt < 0)
+        return stt;
+    for (i = 0; i < 3; i++)
+        r_i[i] = m[0][i] * e[0] + m[1][i] * e[1] + m[2][i] * e[2];
+    return SC_OK;
+}
+
+int
+sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
+                     const sc_obs *obs, int n, double x0[6])
+{
+    sc_normal fit[3];
+    double c[3][SC_NP_MAX];
+    int j, k, deg, used = 0, stt;
+
+    if (!st || !fr || !obs || !x0 || n < 1)
+        return SC_EINVAL;
+    for (j = 0; j < n; j++) {
+        double t = sc_time_diff(obs[j].t, fr->t0);
+        if (fabs(t) <= IOD_HALF_WINDOW_S && !(obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)))
+            used++;
+    }
+    if (used < 12)
+        return SC_ENODATA;
+    deg = used >= 60 ? IOD_DEGREE : 3;
+    for (k = 0; k < 3; k++)
+        sc_normal_reset(&fit[k], deg + 1);
+    for (j = 0; j < n; j++) {
+        double t = sc_time_diff(obs[j].t, fr->t0), r[3], h[SC_NP_MAX], tau;
+        if (fabs(t) > IOD_HALF_WINDOW_S || (obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)))
+            continue;
+        if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) || !isfinite(obs[j].el_rad))
+            return SC_EINVAL;
+        stt = obs_position(st, fr, &obs[j], t, r);
+        if (stt < 0)
+            return stt;
+        tau = t / IOD_HALF_WINDOW_S;
+        h[0] = 1.0;
+        for (k = 1; k <= deg; k++)
+            h[k] = h[k - 1] * tau;
+        for (k = 0; k < 3; k++)
+            sc_normal_add_row(&fit[k], h, r[k], 1.0);
+    }
+    for (k = 0; k < 3; k++) {
+        stt = sc_normal_solve(&fit[k], 0.0, 1e-15, c[k], NULL, NULL);
+        if (stt < 0)
+            return stt == SC_ESINGULAR ? SC_ENODATA : stt;
+    }
+    for (k = 0; k < 3; k++) {
+        x0[k] = c[k][0];
+        x0[3 + k] = c[k][1] / IOD_HALF_WINDOW_S;
+    }
+    return SC_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* one evaluation of the model at a parameter vector */
+
+typedef struct {
+    const sc_est_config *ec;
+    const sc_station *st;
+    const sc_iframe *fr;
+    const sc_obs *obs;
+    int n, np;
+    sc_traj tr;
+    double t_lo, t_hi;        /* span of the tags, s from T0 */
+    double sig[3];            /* weighting sigmas */
+    double thr[3];            /* editing thresholds (|residual|), inf = off */
+    unsigned char *edit;
+    int write_edit;           /* 1 on the final evaluation only */
+} est_ctx;
+
+typedef struct {
+    sc_normal ne;             /* data only */
+    double chi2;              /* data + priors */
+    double sum[3], sum2[3];
+    int used[3], edited[3];
+} est_eval;
+
+static void
+add_priors(const est_ctx *c, const double p[], sc_normal *ne, double *chi2)
+{
+    int k;
+    for (k = 0; k < c->np - 6; k++) {
+        double s = c->ec->prior_sigma[k], d;
+        if (!(s > 0.0))
+            continue;
+        d = c->ec->prior[k] - p[6 + k];
+        if (ne)
+            sc_normal_add_prior(ne, 6 + k, d, s);
+        if (chi2)
+            *chi2 += d * d / (s * s);
+    }
+}
+
+/* residuals and partial rows of observation j; returns status */
+static int
+obs_rows(const est_ctx *c, const double p[], int j, double r[3],
+         double h[3][SC_NP_MAX])
+{
+    const sc_obs *o = &c->obs[j];
+    double dt = c->np > 9 ? p[SC_P_DT] : 0.0;
+    double t = sc_time_diff(o->t, c->fr->t0) - dt;
+    sc_obs_pred pr;
+    int i, k, stt;
+
+    stt = sc_obs_predict(&c->ec->obs, c->st, c->fr, &c->tr, t, 1, &pr);
+    if (stt < 0)
+        return stt;
+    r[0] = o->range_m - (pr.range_m + p[SC_P_R0]);
+    r[1] = sc_wrap_pi(o->az_rad - (pr.az_rad + p[SC_P_A0]));
+    r[2] = o->el_rad - (pr.el_rad + p[SC_P_E0]);
+    for (i = 0; i < 3; i++) {
+        for (k = 0; k < 6; k++)
+            h[i][k] = pr.dh_dx0[i][k];
+        for (k = 6; k < c->np; k++)
+            h[i][k] = 0.0;
+        h[i][6 + i] = 1.0;
+        if (c->np > 9)
+            h[i][SC_P_DT] = -pr.rate[i];
+    }
+    return SC_OK;
+}
+
+static int
+component_missing(const sc_obs *o, int i)
+{
+    return i == 0 ? (o->flags & SC_OBS_NO_RANGE) != 0 : (o->flags & SC_OBS_NO_ANGLES) != 0;
+}
+
+static int
+evaluate(est_ctx *c, const double p[], est_eval *ev)
+{
+    double pad = 1.0 + (c->np > 9 ? fabs(p[SC_P_DT]) : 0.0);
+    double lo = c->t_lo - pad < 0.0 ? c->t_lo - pad : 0.0;
+    double hi = c->t_hi + pad > 0.0 ? c->t_hi + pad : 0.0;
+    sc_accel_fn f = c->ec->prop.method == SC_PROP_TWO_BODY ? NULL : sc_force_accel_cb;
+    int j, i, stt;
+
+    memset(ev, 0, sizeof(*ev));
+    sc_normal_reset(&ev->ne, c->np);
+    stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
+    if (stt < 0)
+        return stt;
+    for (j = 0; j < c->n; j++) {
+        double r[3], h[3][SC_NP_MAX];
+        unsigned char fl = 0;
+        stt = obs_rows(c, p, j, r, h);
+        if (stt < 0)
+            return stt;
+        for (i = 0; i < 3; i++) {
+            if (component_missing(&c->obs[j], i))
+                continue;
+            if (!isfinite(r[i]))
+                return SC_EINVAL;
+            if (fabs(r[i]) > c->thr[i]) {
+                fl |= (unsigned char)(1u << i);
+                ev->edited[i]++;
+                continue;
+            }
+            sc_normal_add_row(&ev->ne, h[i], r[i], 1.0 / (c->sig[i] * c->sig[i]));
+            ev->sum[i] += r[i];
+            ev->sum2[i] += r[i] * r[i];
+            ev->used[i]++;
+        }
+        if (c->edit && c->write_edit)
+            c->edit[j] = fl;
+    }
+    ev->chi2 = ev->ne.chi2;
+    add_priors(c, p, NULL, &ev->chi2);
+    return SC_OK;
+}
+
+static double
+comp_rms(const est_eval *ev, int i)
+{
+    return ev->used[i] > 0 ? sqrt(ev->sum2[i] / ev->used[i]) : 0.0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* results */
+
+/* multiple correlation of parameter i with parameters 0..5 */
+static double
+multiple_corr(double cov[][SC_NP_MAX], int i)
+{
+    sc_normal ss;
+    double sol[SC_NP_MAX], v = 0.0;
+    int a, b;
+    sc_normal_reset(&ss, 6);
+    for (a = 0; a < 6; a++) {
+        for (b = 0; b <= a; b++)
+            ss.n[a][b] = cov[a][b];
+        ss.b[a] = cov[a][i];
+    }
+    if (sc_normal_solve(&ss, 0.0, 0.0, sol, NULL, NULL) != SC_OK || !(cov[i][i] > 0))
+        return 1.0;
+    for (a = 0; a < 6; a++)
+        v += cov[i][a] * sol[a];
+    v /= cov[i][i];
+    return v > 1.0 ? 1.0 : (v < 0.0 ? 0.0 : sqrt(v));
+}
+
+static void
+fill_result(const est_ctx *c, const double p[], const est_eval *ev,
+            double cov[][SC_NP_MAX], double rcond, sc_est_result *res)
+{
+    int i, k;
+    long rows = ev->used[0] + ev->used[1] + ev->used[2];
+    res->np = c->np;
+    for (k = 0; k < 6; k++)
+        res->x0[k] = p[k];
+    for (k = 0; k < 4; k++)
+        res->bias[k] = 6 + k < c->np ? p[6 + k] : 0.0;
+    for (i = 0; i < c->np; i++) {
+        res->sigma[i] = sqrt(cov[i][i]);
+        for (k = 0; k < c->np; k++)
+            res->cov[i][k] = cov[i][k];
+    }
+    for (i = 0; i < c->np; i++)
+        for (k = 0; k < c->np; k++)
+            res->corr[i][k] = cov[i][k] / (res->sigma[i] * res->sigma[k]);
+    for (k = 0; k < c->np - 6; k++)
+        res->bias_orbit_corr[k] = multiple_corr(cov, 6 + k);
+    res->sigma0_sq = rows > c->np ? ev->chi2 / (double)(rows - c->np) : 0.0;
+    res->rcond = rcond;
+    for (i = 0; i < 3; i++) {
+        res->n_used[i] = ev->used[i];
+        res->n_edited[i] = ev->edited[i];
+        res->mean[i] = ev->used[i] ? ev->sum[i] / ev->used[i] : 0.0;
+        res->rms[i] = comp_rms(ev, i);
+        res->weight_sigma[i] = c->sig[i];
+    }
+    sc_normal_reduce(&ev->ne, 6, &res->reduced);
+}
+
+/* ------------------------------------------------------------------------ */
+/* the solve */
+
+static int
+check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
+            int n, double *t_lo, double *t_hi)
+{
+    int j, usable = 0;
+    if (!(ec->sigma_range_m > 0) || !(ec->sigma_az_rad > 0) || !(ec->sigma_el_rad > 0))
+        return SC_EINVAL;
+    for (j = 0; j < n; j++) {
+        if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) ||
+            !isfinite(obs[j].el_rad) || !isfinite(obs[j].t.f))
+            return SC_EINVAL;
+        if (j > 0 && sc_time_diff(obs[j].t, obs[j - 1].t) < 0.0)
+            return SC_EINVAL;
+        if ((obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
+            (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
+            usable++;
+    }
+    if (usable < (ec->min_obs > 4 ? ec->min_obs : 4))
+        return SC_ENODATA;
+    *t_lo = sc_time_diff(obs[0].t, fr->t0);
+    *t_hi = sc_time_diff(obs[n - 1].t, fr->t0);
+    return SC_OK;
+}
+
+/* largest step relative to the formal sigma */
+static double
+step_ratio(const double dp[], double cov[][SC_NP_MAX], int np)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < np; i++) {
+        double s = sqrt(cov[i][i]), q = s > 0 ? fabs(dp[i]) / s : INFINITY;
+        if (q > m)
+            m = q;
+    }
+    return m;
+}
+
+/* new editing thresholds from the residual rms; returns 1 if changed */
+static int
+update_thresholds(est_ctx *c, const est_eval *ev)
+{
+    int i, changed = 0;
+    for (i = 0; i < 3; i++) {
+        double s = comp_rms(ev, i), thr;
+        if (s < c->sig[i])
+            s = c->sig[i];
+        thr = c->ec->edit_k * s;
+        if (!isfinite(c->thr[i]) || fabs(thr - c->thr[i]) > 1e-3 * thr)
+            changed = 1;
+        c->thr[i] = thr;
+    }
+    return changed;
+}
+
+static int
+solve_step(est_ctx *c, const double p[], const est_eval *ev, double lambda,
+           double dp[], double cov[][SC_NP_MAX], double *rcond)
+{
+    sc_normal ne = ev->ne;
+    add_priors(c, p, &ne, NULL);
+    return sc_normal_solve(&ne, lambda, c->ec->rcond_min, dp, cov, rcond);
+}
+
+typedef struct {
+    double p[SC_NP_MAX];
+    est_eval ev;
+    double lambda;
+    int edited_once, reweighted;
+} est_state;
+
+/* one damped Gauss-Newton iteration; *done set when converged */
+static int
+iterate(est_ctx *c, est_state *s, int *done)
+{
+    double dp[SC_NP_MAX], cov[SC_NP_MAX][SC_NP_MAX], rc, ptry[SC_NP_MAX], q;
+    est_eval trial;
+    int k, stt;
+
+    stt = solve_step(c, s->p, &s->ev, s->lambda, dp, cov, &rc);
+    if (stt < 0)
+        return stt;
+    q = step_ratio(dp, cov, c->np);
+    for (k = 0; k < c->np; k++)
+        ptry[k] = s->p[k] + dp[k];
+    stt = evaluate(c, ptry, &trial);
+    if (stt < 0 && stt != SC_EDOMAIN && stt != SC_ESTEP)
+        return stt;
+    if (stt == SC_OK && s->lambda == 0.0 && q < c->ec->conv_tol) {
+        /* a negligible Gauss-Newton step: converged (its cost change is
+         * rounding, so it is not compared) */
+        memcpy(s->p, ptry, sizeof(ptry));
+        s->ev = trial;
+        *done = 1;
+        return SC_OK;
+    }
+    if (stt < 0 || !(trial.chi2 <= s->ev.chi2)) {
+        /* worse: damp harder (Levenberg-Marquardt) and retry from p */
+        s->lambda = s->lambda > 0 ? s->lambda * 10.0 : LM_LAMBDA_START;
+        return s->lambda > LM_LAMBDA_MAX ? SC_ENOCONV : SC_OK;
+    }
+    memcpy(s->p, ptry, sizeof(ptry));
+    s->ev = trial;
+    s->lambda = s->lambda > 1e-7 ? s->lambda / 10.0 : 0.0;
+    return SC_OK;
+}
+
+#define MAX_EDIT_ROUNDS 4
+
+/* after convergence: new edit thresholds or weights; 1 = iterate again */
+static int
+next_round(est_ctx *c, est_state *s, int *rounds)
+{
+    int i, again = 0;
+    if (c->ec->edit_k > 0 && *rounds < MAX_EDIT_ROUNDS && update_thresholds(c, &s->ev)) {
+        (*rounds)++;
+        again = 1;
+    }
+    if (!again && c->ec->weights_from_data && !s->reweighted) {
+        for (i = 0; i < 3; i++) {
+            double r = comp_rms(&s->ev, i);
+            if (r > 0.0)
+                c->sig[i] = r;
+        }
+        s->reweighted = 1;
+        *rounds = 0;
+        again = 1;
+    }
+    if (again) {
+        s->lambda = 0.0;
+        return evaluate(c, s->p, &s->ev) < 0 ? -1 : 1;
+    }
+    return 0;
+}
+
+static void
+init_params(const est_ctx *c, const double x0[6], double p[])
+{
+    int k;
+    for (k = 0; k < 6; k++)
+        p[k] = x0[k];
+    for (k = 0; k < c->np - 6; k++)
+        p[6 + k] = c->ec->prior_sigma[k] > 0.0 ? c->ec->prior[k] : 0.0;
+}
+
+int
+sc_estimate(const sc_est_config *ec, const sc_station *st,
+            const sc_iframe *fr, const sc_obs *obs, int n,
+            const double x0_guess[6], sc_traj_node *work, int work_cap,
+            unsigned char *edit, sc_est_result *res)
+{
+    est_ctx c;
+    est_state s;
+    double x0[6], cov[SC_NP_MAX][SC_NP_MAX], dp[SC_NP_MAX], rc = 0.0;
+    int it, stt, done = 0, rounds = 0, k;
+
+    if (!ec || !st || !fr || !obs || !work || !res || n < 1)
+        return SC_EINVAL;
+    memset(res, 0, sizeof(*res));
+    res->n_obs = n;
+    memset(&c, 0, sizeof(c));
+    c.ec = ec; c.st = st; c.fr = fr; c.obs = obs; c.n = n; c.edit = edit;
+    c.np = ec->estimate_dt ? 10 : 9;
+    c.sig[0] = ec->sigma_range_m; c.sig[1] = ec->sigma_az_rad; c.sig[2] = ec->sigma_el_rad;
+    for (k = 0; k < 3; k++)
+        c.thr[k] = INFINITY;
+    stt = check_input(ec, fr, obs, n, &c.t_lo, &c.t_hi);
+    if (stt < 0)
+        return stt;
+    if (ec->prop.method != SC_PROP_TWO_BODY && !ec->force)
+        return SC_EINVAL;
+    if (sc_traj_init(&c.tr, work, work_cap) < 0)
+        return SC_EINVAL;
+    if (x0_guess) {
+        for (k = 0; k < 6; k++)
+            x0[k] = x0_guess[k];
+    } else if ((stt = sc_est_initial_orbit(st, fr, obs, n, x0)) < 0) {
+        return stt;
+    }
+    memset(&s, 0, sizeof(s));
+    init_params(&c, x0, s.p);
+    stt = evaluate(&c, s.p, &s.ev);
+    if (stt < 0)
+        return stt;
+    for (it = 1; it <= ec->max_iter && !res->converged; it++) {
+        stt = iterate(&c, &s, &done);
+        res->iterations = it;
+        if (stt < 0)
+            break;
+        if (!done)
+            continue;
+        done = 0;
+        stt = next_round(&c, &s, &rounds);
+        if (stt < 0) {
+            stt = SC_ENOCONV;
+            break;
+        }
+        res->converged = stt == 0;
+        stt = SC_OK;
+    }
+    if (stt == SC_ESINGULAR || stt == SC_EINVAL)
+        return stt;
+    /* covariance at the last iterate (undamped) */
+    if (solve_step(&c, s.p, &s.ev, 0.0, dp, cov, &rc) < 0) {
+        res->rcond = rc;
+        return SC_ESINGULAR;
+    }
+    if (edit) {
+        /* flags of the accepted iterate (trial evaluations do not write) */
+        c.write_edit = 1;
+        if (evaluate(&c, s.p, &s.ev) < 0)
+            return SC_ENOCONV;
+    }
+    fill_result(&c, s.p, &s.ev, cov, rc, res);
+    res->lambda_final = s.lambda;
+    if (stt < 0)
+        return stt;
+    return res->converged ? SC_OK : SC_ENOCONV;
+}
