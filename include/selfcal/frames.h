@@ -85,11 +85,20 @@ double sc_wrap_2pi(double a_rad);
 /* instant inertial frame */
 
 typedef enum {
-    SC_IFRAME_ERFA = 0,         /* IAU 2006/2000A via ERFA (default) */
-    SC_IFRAME_SEED_ROTATION = 1 /* seed's shortcut: fixed axis, constant rate */
+    SC_IFRAME_ERFA = 0,          /* IAU 2006/2000A via ERFA (default) */
+    SC_IFRAME_SEED_ROTATION = 1, /* seed's shortcut: fixed axis, constant
+                                    rate SC_WGS84_OMEGA_RAD_S */
+    SC_IFRAME_SEED_ERA_RATE = 2  /* the same shortcut at the Earth rotation
+                                    angle's rate SC_ERA_RATE_RAD_S (the one
+                                    DESIGN.md's 1.7 cm / 15 cm / 1.6 m were
+                                    measured with) */
 } sc_iframe_model;
 
 #define SC_IFRAME_MAX_NODES 97
+/* node spacing of the X, Y, s table, s: cubic interpolation at 2 h
+ * leaves < 4e-14 rad (measured against eraXys06a over +-1 day; the limit
+ * set is 1e-12 rad); 97 nodes cover 8 days */
+#define SC_IFRAME_NODE_STEP_S 7200.0
 
 /*
  * The instant inertial frame at T0 and the machinery to turn it into ITRS
@@ -102,6 +111,7 @@ typedef struct {
     double dut1_s;               /* UT1 - UTC, s (IERS Bulletin A) */
     double xp_rad, yp_rad;       /* pole coordinates */
     double ut1_tai_s;            /* UT1 - TAI at T0, s (derived) */
+    double sp_rad;               /* TIO locator s' at T0 (eraSp00) */
     double era0_rad;             /* Earth rotation angle at T0 */
     double w[3][3];              /* polar motion matrix W (constant) */
     double c0[3][3];             /* C(T0), GCRS -> ITRS at T0 */
