@@ -28,10 +28,28 @@ typedef struct {
 } sc_gravity_field;
 
 /*
- * sc_gravity_field_parse - read "n m C S" lines ('#' comments; a comment
- * containing "earth_gravity_constant X" and "radius Y" sets GM and radius).
- * Given: text, nmax (truncate to this degree, <= SC_GRAVITY_NMAX).
- * Status: SC_OK, SC_EPARSE (line number in *bad_line if not NULL), SC_EINVAL.
+ * sc_gravity_field_parse - read a gravity field from text.
+ *
+ * Given:
+ *   text      NUL-terminated; lines "n m C S" (degree, order, fully
+ *             normalised C_nm and S_nm; blanks or tabs between fields;
+ *             Fortran 'D' exponents accepted), blank lines, and '#'
+ *             comment lines.  A comment containing "earth_gravity_constant X"
+ *             sets GM = X (m^3/s^2), one containing "radius Y" sets the
+ *             reference radius Y (m); both are required.
+ *   nmax      truncate to this degree, 0 <= nmax <= SC_GRAVITY_NMAX
+ *             (lines of higher degree are checked for syntax, then skipped)
+ * Returned:
+ *   g         the field; g->nmax = min(nmax, highest degree in the text);
+ *             coefficients absent from the text are 0, except C00 = 1
+ *   bad_line  (may be NULL) on SC_EPARSE, the 1-based number of the first
+ *             bad line, or 0 if GM or the radius is missing
+ * Status: SC_OK; SC_EPARSE (a line that is not "n m C S", m > n, a
+ *   non-finite number, a repeated (n, m), S_n0 != 0, a line over 256
+ *   characters, GM or radius missing); SC_EINVAL (NULL, nmax out of range).
+ *   g is untouched on error.
+ * Notes: numbers are read with strtod, i.e. in the C locale's notation
+ *   (the default unless the program calls setlocale).
  */
 int sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad_line);
 
@@ -39,6 +57,12 @@ int sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int 
  * sc_gravity_field_eigen6s - the EIGEN-6S static field to degree nmax,
  * from the copy compiled into the library (data/gravity/, GFZ/GRGS,
  * Foerste et al. 2011; GM 3.986004415e14, radius 6378136.46 m, tide-free).
+ *
+ * Given: nmax, 0 <= nmax <= 40.  Returned: g (g->nmax = nmax).
+ * Status: SC_OK, SC_EINVAL (NULL, nmax out of range; g untouched).
+ * Notes: cmake/EmbedGravity.cmake turns the text into a table at build
+ *   time, keeping each number's decimal string, so the result is bit for
+ *   bit that of sc_gravity_field_parse on the shipped file.
  */
 int sc_gravity_field_eigen6s(sc_gravity_field *g, int nmax);
 
@@ -65,8 +89,10 @@ typedef struct {
     double drag_b_m2_kg;        /* B = Cd A / m */
     double drag_rho0_kg_m3;     /* density at drag_h0_m */
     double drag_h0_m, drag_scale_h_m;
-    const sc_iframe *frame;     /* ITRS <-> inertial; required unless POINT
-                                   without drag and third bodies */
+    const sc_iframe *frame;     /* ITRS <-> inertial; required for FIELD
+                                   and third bodies; optional for ZONAL
+                                   and drag (NULL: inertial z = Earth's
+                                   axis, rate omega_WGS84) */
     /* Sun and Moon positions in the instant inertial frame (m), tabulated by
      * sc_force_init at equal steps from eph_t_begin_s, interpolated */
     double eph_t_begin_s, eph_step_s;
@@ -76,30 +102,91 @@ typedef struct {
 } sc_force_model;
 
 /*
- * sc_force_defaults - fill a POINT model with WGS-84 GM, and the default
- * zonal coefficients (EGM2008 J2..J6 with the WGS-84 radius) in j[], so that
- * setting kind = SC_GRAV_ZONAL gives the cheap default.
+ * sc_force_defaults - a POINT model with the WGS-84 GM, and everything
+ * else ready so that setting kind = SC_GRAV_ZONAL gives the cheap default.
+ *
+ * Returned: *fm, zeroed, then
+ *   kind = SC_GRAV_POINT, gm = 3.986004418e14 m^3/s^2 (WGS-84),
+ *   re = 6378137 m (WGS-84 a), zonal_nmax = 6,
+ *   j[2..6] = -sqrt(2n+1) C_n0 with the EGM2008 tide-free C_n0 as
+ *     tabulated for use with WGS-84 a and GM in NGA.STND.0036_1.0.0_WGS84
+ *     (2014) Table 5.1: J2 = 1.08262617e-3, J3 = -2.53241052e-6,
+ *     J4 = -1.61989760e-6, J5 = -2.27753591e-7, J6 = 5.40666576e-7,
+ *   field_nmax = field_mmax = 20 (field NULL),
+ *   drag off, B = 0; atmosphere rho0 = 3.725e-12 kg/m^3 at h0 = 400 km,
+ *     scale height 58.515 km (Vallado 2013, Table 8-4),
+ *   no third bodies, frame NULL, no ephemeris table.
  */
 void sc_force_defaults(sc_force_model *fm);
 
 /*
- * sc_force_zonal_from_field - a ZONAL model equal to the zonal part of a
- * field (J_n = -sqrt(2n+1) C_n0, the field's GM and radius).
+ * sc_force_zonal_from_field - the zonal part of a field as a ZONAL model.
+ *
+ * Given: g, nmax (clamped to 2 .. min(6, g->nmax)).
+ * Returned: fm->kind = SC_GRAV_ZONAL, gm and re from the field,
+ *   zonal_nmax, j[n] = -sqrt(2n+1) C_n0 (other j[] zero).  The other
+ *   members of *fm (drag, third bodies, frame) are left as they were.
+ *   Nothing is done if fm or g is NULL.
+ * Notes: the field's C00 is taken as 1 and its degree-1 terms as 0
+ *   (geocentric); the result equals sc_gravity_field_accel(g, nmax, 0, ...)
+ *   to rounding (tested to 1e-14).
  */
 void sc_force_zonal_from_field(sc_force_model *fm, const sc_gravity_field *g, int nmax);
 
 /*
- * sc_force_init - validate the model and tabulate what needs tabulating
- * (Sun and Moon) over [t_begin_s, t_end_s] s from T0.  Call after setting
- * the fields above, before sc_force_accel.  Status: SC_OK, SC_EINVAL.
+ * sc_force_init - validate the model and tabulate the Sun and Moon.
+ *
+ * Given: *fm with the members above set; t_begin_s <= t_end_s, the span
+ *   (s from T0) over which accelerations will be wanted.
+ * Returned: fm->eph_* filled when fm->third_body is set.
+ * Status: SC_OK; SC_WARN_DUBIOUS (a node outside 1900-2100, where ERFA's
+ *   ephemerides lose accuracy); SC_EINVAL (kind unknown, GM or radius not
+ *   positive and finite, zonal_nmax outside 2..6, FIELD without field or
+ *   frame or with field_nmax > field->nmax, negative drag parameters or
+ *   scale height <= 0, unknown third_body bits, third bodies without a
+ *   frame, a bad span).
+ * Notes:
+ *  1 Sun = minus the heliocentric Earth of eraEpv00, Moon = eraMoon98,
+ *    both on TT (used for TDB: < 2 ms apart), GCRS, turned into the
+ *    instant inertial frame by C(T0) (sc_iframe_gcrs_matrix).
+ *  2 Nodes are equally spaced, step h = max(1 h, span / 87.5), from
+ *    t_begin - 4h to at least t_end + 4h; positions are interpolated by
+ *    8-point Lagrange (degree 7).  Measured errors (tests/test_force.c):
+ *    see sc_force_sun_moon.  Spans needing h > 6 h (longer than ~22 days)
+ *    are not tabulated: every evaluation then calls ERFA directly
+ *    (correct, ~20x slower).  Times outside the table are evaluated
+ *    directly too.
  */
 int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
 
 /*
- * sc_force_accel - acceleration in the instant inertial frame.
- * Given: t_s (s from T0), r_m[3], v_m_s[3] (inertial).
- * Returned: a[3] (m/s^2); dadr[3][3] and dadv[3][3] (may be NULL: skipped).
- * Status: SC_OK, SC_EINVAL (NaN, r inside the Earth's centre region).
+ * sc_force_accel - acceleration in the instant inertial frame, with its
+ * partials for the variational equations.
+ *
+ * Given: fm (after sc_force_init), t_s (s from T0, TAI), r_m[3] and
+ *   v_m_s[3] (inertial; v may be NULL when drag is off).
+ * Returned: a[3] (m/s^2); dadr[3][3] = da/dr (1/s^2) and dadv[3][3] = da/dv
+ *   (1/s; zero unless drag is on); either may be NULL and is then skipped.
+ * Status: SC_OK; SC_EINVAL (NULL, a NaN or infinite input, r = 0, |r| below
+ *   half the reference radius for ZONAL, FIELD or drag, a frame error).
+ *   Outputs are untouched on error.
+ * Notes:
+ *  1 Earth's gravity: POINT -GM r/|r|^3; ZONAL and FIELD are evaluated at
+ *    r_ITRS = M(t) r (M from sc_iframe_to_itrs) and turned back,
+ *    a = M' a_ITRS, da/dr = M' G M.  ZONAL without a frame uses the
+ *    inertial z axis as the Earth's axis (exact for the seed's rotation
+ *    model, whose axis is fixed; otherwise off by precession-nutation,
+ *    up to ~1e-4 rad over a decade from T0).  ZONAL is closed form
+ *    (Legendre polynomials in z/r); FIELD uses sc_gravity_field_accel.
+ *  2 Drag: a = -1/2 rho B |w| w, w = v + M' Mdot r the velocity relative to
+ *    the atmosphere co-rotating with the Earth (= M' v_ITRS); without a
+ *    frame w = v - omega_WGS84 z x r.  rho = rho0 exp(-(h - h0)/H) with h
+ *    the height above the WGS-84 ellipsoid (eraGc2gd); dh/dr is the
+ *    ellipsoid normal.  The dependence of rho on B, and of M on t, are
+ *    not partials here.
+ *  3 Sun and Moon: the indirect (tidal) form a = GM (d/|d|^3 - s/|s|^3),
+ *    d = s - r, gradient GM (3 d d'/|d|^5 - I/|d|^3); GM from
+ *    constants.h (DE430).
  */
 int sc_force_accel(const sc_force_model *fm, double t_s, const double r_m[3],
                    const double v_m_s[3], double a[3], double dadr[3][3],
@@ -111,9 +198,33 @@ int sc_force_accel_cb(void *ctx, double t_s, const double r_m[3],
                       double dadv[3][3]);
 
 /*
- * sc_gravity_field_potential / _accel - the field's potential (m^2/s^2)
- * and acceleration (m/s^2) at an ITRS point, truncated to (nmax, mmax),
- * central term included.  Exposed for tests and tools.
+ * sc_force_sun_moon - Sun and Moon positions (m) in the instant inertial
+ * frame at t_s (s from T0), as sc_force_accel uses them: interpolated from
+ * the table of sc_force_init inside its span, straight from ERFA outside
+ * it or without a table.
+ * Status: SC_OK, SC_EINVAL (NULL, no frame, NaN t).
+ * Notes: interpolation error measured against direct ERFA (tests): below
+ *   1 mm (Moon) with the 1 h step of spans up to 3.6 days, below 1 m at
+ *   the 6 h step (22 days).
+ */
+int sc_force_sun_moon(const sc_force_model *fm, double t_s, double sun_m[3],
+                      double moon_m[3]);
+
+/*
+ * sc_gravity_field_potential / sc_gravity_field_accel - the field's
+ * potential U (m^2/s^2, positive: U = GM/r + ...), acceleration grad U
+ * (m/s^2) and gravity gradient dadr (1/s^2, symmetric, may be NULL) at an
+ * Earth-fixed (ITRS) point, truncated to degree nmax and order mmax,
+ * central term included.
+ *
+ * Given: g, 0 <= nmax <= g->nmax, mmax >= 0 (values above nmax mean nmax),
+ *   r_itrs_m[3].
+ * Status: SC_OK; SC_EINVAL (NULL, out of range, NaN, |r| < re/2).
+ * Notes: normalised Cunningham / Montenbruck-Gill V, W recursion in
+ *   Cartesian coordinates (valid at the poles); the gradient is analytic
+ *   (the same recursion one degree further).  Degree and order 20 costs
+ *   ~2 us (acceleration) and ~4 us (with gradient) on a 2020s x86 core.
+ *   Uses ~32 kB of stack.
  */
 int sc_gravity_field_potential(const sc_gravity_field *g, int nmax, int mmax,
                                const double r_itrs_m[3], double *u);

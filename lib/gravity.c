@@ -1,0 +1,446 @@
+/*
+ * gravity.c - spherical-harmonic gravity field: parsing, the embedded
+ * EIGEN-6S copy, potential, acceleration and gravity gradient in ITRS.
+ *
+ * Method: the Cunningham (1970) / Montenbruck & Gill (2000, sec. 3.2)
+ * solid harmonics V_nm + i W_nm = (R/r)^(n+1) P_nm(sin phi) e^(i m lambda),
+ * here fully normalised (E_nm below, the normalisation of the
+ * coefficients moved onto the functions so that C_nm E_nm keeps its size),
+ * built by recursions in Cartesian coordinates.  No latitude or longitude
+ * appears, so nothing is singular at the poles, and the normalised
+ * recursion neither overflows nor underflows at the degrees used here.
+ *
+ * Derivatives: with D+ = d/dx + i d/dy, D- = d/dx - i d/dy and d/dz, each
+ * E_nm is mapped onto one harmonic of degree n+1 (Cunningham's relations):
+ *   R D+ E_nm = alpha_nm E_n+1,m+1,  R D- E_nm = lambda_nm E_n+1,m-1,
+ *   R dz E_nm = gamma_nm E_n+1,m,    with E_n,-k = conj(E_n,k).
+ * Then d/dx = (D+ + D-)/2, d/dy = (D+ - D-)/(2i), and the second
+ * derivatives follow by applying the same relations twice
+ * (D+ D- = -dzz by Laplace's equation), so the gradient is analytic and
+ * costs one more degree of recursion.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "selfcal/selfcal.h"
+
+/* the table generated from data/gravity/ by cmake/EmbedGravity.cmake */
+extern const double sc_eigen6s_coef[][4];
+extern const int sc_eigen6s_count, sc_eigen6s_nmax;
+extern const double sc_eigen6s_gm_m3_s2, sc_eigen6s_re_m;
+
+/* harmonics are needed to degree nmax + 2 (gradient) */
+#define HMAX (SC_GRAVITY_NMAX + 2)
+/* sqrt(k) for k up to 2 * HMAX + 3 (factor (2n+3) at n = HMAX) */
+#define SQ_N (2 * HMAX + 4)
+/* longest coefficient line accepted by the parser, characters */
+#define LINE_MAX_CHARS 256
+
+typedef struct {
+    double re, im;
+} cx;
+
+/* solid harmonics E_nm = v + i w, 0 <= m <= n <= nd, m <= md */
+typedef struct {
+    int nd, md;
+    double v[HMAX + 1][HMAX + 1], w[HMAX + 1][HMAX + 1];
+    double sq[SQ_N], rs[SQ_N];   /* sqrt(k), 1/sqrt(k) */
+    double sqp[SQ_N];            /* sqrt(k (k+1)) */
+    double cn[HMAX + 1];         /* sqrt((2n+1)/(2n+3)) */
+} harm;
+
+/* ------------------------------------------------------------------------ */
+/* parsing */
+
+static void
+field_clear(sc_gravity_field *g)
+{
+    memset(g, 0, sizeof *g);
+    /* C00 = 1 by definition of GM; a "0 0" line may still override it */
+    g->c[0][0] = 1.0;
+}
+
+/* a number after keyword in a comment line; 0 if found */
+static int
+comment_value(const char *line, const char *key, double *x)
+{
+    const char *p = strstr(line, key);
+    char *end;
+    double v;
+    if (!p)
+        return -1;
+    p += strlen(key);
+    if (*p != ' ' && *p != '\t')
+        return -1;
+    v = strtod(p, &end);
+    if (end == p || !isfinite(v) || v <= 0.0)
+        return -1;
+    *x = v;
+    return 0;
+}
+
+/* an integer token; advances *p; 0 if found */
+static int
+read_int(char **p, long *v)
+{
+    char *end;
+    *v = strtol(*p, &end, 10);
+    if (end == *p || (*end != ' ' && *end != '\t'))
+        return -1;
+    *p = end;
+    return 0;
+}
+
+static int
+read_num(char **p, double *v)
+{
+    char *end;
+    *v = strtod(*p, &end);
+    if (end == *p || !isfinite(*v) || (*end != '\0' && *end != ' ' && *end != '\t'))
+        return -1;
+    *p = end;
+    return 0;
+}
+
+/* "n m C S" (Fortran 'D' exponents accepted); buf is modified */
+static int
+parse_coef_line(char *buf, int *n, int *m, double *c, double *s)
+{
+    char *p = buf, *q;
+    long ln, lm;
+    for (q = buf; *q; q++)
+        if (*q == 'd' || *q == 'D')
+            *q = 'e';
+    if (read_int(&p, &ln) || read_int(&p, &lm) || read_num(&p, c) || read_num(&p, s))
+        return -1;
+    p += strspn(p, " \t");
+    if (*p != '\0' || ln < 0 || lm < 0 || lm > ln || ln > 100000)
+        return -1;
+    *n = (int)ln;
+    *m = (int)lm;
+    return 0;
+}
+
+/* one line (NUL-terminated, no newline) into g; 0 ok, -1 parse error */
+static int
+parse_line(sc_gravity_field *g, char *buf, int nmax,
+           unsigned char seen[][SC_GRAVITY_NMAX + 1], int *nfound)
+{
+    char *p = buf + strspn(buf, " \t");
+    int n, m;
+    double c, s;
+    if (*p == '\0')
+        return 0;
+    if (*p == '#') {
+        comment_value(p, "earth_gravity_constant", &g->gm_m3_s2);
+        comment_value(p, "radius", &g->re_m);
+        return 0;
+    }
+    if (parse_coef_line(p, &n, &m, &c, &s))
+        return -1;
+    if (n > nmax)
+        return 0;
+    if (seen[n][m] || (m == 0 && s != 0.0))
+        return -1;
+    seen[n][m] = 1;
+    g->c[n][m] = c;
+    g->s[n][m] = s;
+    if (n > *nfound)
+        *nfound = n;
+    return 0;
+}
+
+int
+sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad_line)
+{
+    sc_gravity_field t;
+    unsigned char seen[SC_GRAVITY_NMAX + 1][SC_GRAVITY_NMAX + 1];
+    char buf[LINE_MAX_CHARS + 1];
+    const char *p = text;
+    int line = 0, nfound = 0;
+    if (!g || !text || nmax < 0 || nmax > SC_GRAVITY_NMAX)
+        return SC_EINVAL;
+    field_clear(&t);
+    memset(seen, 0, sizeof seen);
+    while (*p) {
+        size_t len = strcspn(p, "\n");
+        line++;
+        if (len > LINE_MAX_CHARS)
+            goto bad;
+        memcpy(buf, p, len);
+        buf[len] = '\0';
+        if (len > 0 && buf[len - 1] == '\r')
+            buf[len - 1] = '\0';
+        if (parse_line(&t, buf, nmax, seen, &nfound))
+            goto bad;
+        p += len + (p[len] == '\n');
+    }
+    if (t.gm_m3_s2 <= 0.0 || t.re_m <= 0.0) {
+        line = 0; /* the header is missing, not one line */
+        goto bad;
+    }
+    t.nmax = nfound;
+    *g = t;
+    return SC_OK;
+bad:
+    if (bad_line)
+        *bad_line = line;
+    return SC_EPARSE;
+}
+
+int
+sc_gravity_field_eigen6s(sc_gravity_field *g, int nmax)
+{
+    int k;
+    if (!g || nmax < 0 || nmax > SC_GRAVITY_NMAX || nmax > sc_eigen6s_nmax)
+        return SC_EINVAL;
+    field_clear(g);
+    g->nmax = nmax;
+    g->gm_m3_s2 = sc_eigen6s_gm_m3_s2;
+    g->re_m = sc_eigen6s_re_m;
+    for (k = 0; k < sc_eigen6s_count; k++) {
+        int n = (int)sc_eigen6s_coef[k][0], m = (int)sc_eigen6s_coef[k][1];
+        if (n <= nmax) {
+            g->c[n][m] = sc_eigen6s_coef[k][2];
+            g->s[n][m] = sc_eigen6s_coef[k][3];
+        }
+    }
+    return SC_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* harmonics */
+
+static void
+harm_sqrt_tables(harm *h)
+{
+    int k, kmax = 2 * h->nd + 4;
+    h->sq[0] = h->rs[0] = 0.0;
+    for (k = 1; k <= kmax && k < SQ_N; k++) {
+        h->sq[k] = sqrt((double)k);
+        h->rs[k] = 1.0 / h->sq[k];
+    }
+    for (k = 0; k < kmax && k + 1 < SQ_N; k++)
+        h->sqp[k] = h->sq[k] * h->sq[k + 1];
+    for (k = 0; k <= h->nd && 2 * k + 3 < SQ_N; k++)
+        h->cn[k] = h->sq[2 * k + 1] * h->rs[2 * k + 3];
+}
+
+/*
+ * Normalised recursions (Holmes & Featherstone 2002 eqs. 11-13 in their
+ * solid-harmonic form), u = r / R, rho = 1/|u|^2:
+ *   E_00 = 1/|u|
+ *   E_mm = sqrt(k (2m+1)/(2m)) rho (ux + i uy) E_m-1,m-1    (k = 2 for m = 1)
+ *   E_nm = a_nm uz rho E_n-1,m - b_nm rho E_n-2,m
+ *   a_nm = sqrt((2n-1)(2n+1)/((n-m)(n+m)))
+ *   b_nm = sqrt((2n+1)(n+m-1)(n-m-1)/((2n-3)(n+m)(n-m)))
+ */
+static void
+harm_fill(harm *h, const double u[3])
+{
+    const double *sq = h->sq, *rs = h->rs;
+    double rho = 1.0 / (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    double zr = u[2] * rho;
+    int n, m;
+    h->v[0][0] = sqrt(rho);
+    h->w[0][0] = 0.0;
+    for (m = 0; m <= h->md; m++) {
+        if (m > 0) {
+            double f = sq[2 * m + 1] * rs[2 * m] * (m == 1 ? sq[2] : 1.0) * rho;
+            double pv = h->v[m - 1][m - 1], pw = h->w[m - 1][m - 1];
+            h->v[m][m] = f * (u[0] * pv - u[1] * pw);
+            h->w[m][m] = f * (u[0] * pw + u[1] * pv);
+        }
+        if (m + 1 <= h->nd) {
+            double a = sq[2 * m + 3]; /* a_m+1,m = sqrt(2m+3) */
+            h->v[m + 1][m] = a * zr * h->v[m][m];
+            h->w[m + 1][m] = a * zr * h->w[m][m];
+        }
+        for (n = m + 2; n <= h->nd; n++) {
+            double a = sq[2 * n - 1] * sq[2 * n + 1] * rs[n - m] * rs[n + m];
+            double b = sq[2 * n + 1] * sq[n + m - 1] * sq[n - m - 1] * rs[2 * n - 3]
+                       * rs[n + m] * rs[n - m];
+            h->v[n][m] = a * zr * h->v[n - 1][m] - b * rho * h->v[n - 2][m];
+            h->w[n][m] = a * zr * h->w[n - 1][m] - b * rho * h->w[n - 2][m];
+        }
+    }
+}
+
+/* E_n,m for m >= -2, with E_n,-k = conj(E_n,k) */
+static cx
+harm_get(const harm *h, int n, int m)
+{
+    cx e;
+    int k = abs(m);
+    e.re = h->v[n][k];
+    e.im = m < 0 ? -h->w[n][k] : h->w[n][k];
+    return e;
+}
+
+/* raising: R D+ E_nm = alpha E_n+1,m+1 (m >= 0) */
+static double
+f_raise(const harm *h, int n, int m)
+{
+    double f = -h->cn[n] * h->sqp[n + m + 1];
+    return m == 0 ? f * h->rs[2] : f;
+}
+
+/* lowering: R D- E_nm = lambda E_n+1,m-1 (m >= 1); for m <= 0 it is the
+ * conjugate of raising E_n,|m|, because D- conj(f) = conj(D+ f) */
+static double
+f_lower(const harm *h, int n, int m)
+{
+    if (m <= 0)
+        return f_raise(h, n, -m);
+    return h->cn[n] * h->sqp[n - m + 1] * (m == 1 ? h->sq[2] : 1.0);
+}
+
+/* R dz E_nm = gamma E_n+1,m */
+static double
+f_z(const harm *h, int n, int m)
+{
+    int k = abs(m);
+    return -h->cn[n] * h->sq[n + k + 1] * h->sq[n - k + 1];
+}
+
+/* w * f * E_n,m */
+static cx
+term(cx w, double f, cx e)
+{
+    cx t;
+    t.re = f * (w.re * e.re - w.im * e.im);
+    t.im = f * (w.re * e.im + w.im * e.re);
+    return t;
+}
+
+/* ------------------------------------------------------------------------ */
+/* evaluation */
+
+static int
+check_args(const sc_gravity_field *g, int nmax, int mmax, const double r[3])
+{
+    double rr;
+    if (!g || !r || nmax < 0 || nmax > g->nmax || nmax > SC_GRAVITY_NMAX || mmax < 0)
+        return SC_EINVAL;
+    if (!(g->gm_m3_s2 > 0.0) || !(g->re_m > 0.0) || !isfinite(g->gm_m3_s2)
+        || !isfinite(g->re_m))
+        return SC_EINVAL;
+    if (!isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2]))
+        return SC_EINVAL;
+    /* well inside the body the series means nothing and (R/r)^n explodes */
+    rr = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    if (!(rr >= 0.5 * g->re_m))
+        return SC_EINVAL;
+    return SC_OK;
+}
+
+static void
+harm_setup(harm *h, const sc_gravity_field *g, int nd, int md, const double r[3])
+{
+    double u[3];
+    int i;
+    for (i = 0; i < 3; i++)
+        u[i] = r[i] / g->re_m;
+    h->nd = nd;
+    h->md = md < nd ? md : nd;
+    harm_sqrt_tables(h);
+    harm_fill(h, u);
+}
+
+int
+sc_gravity_field_potential(const sc_gravity_field *g, int nmax, int mmax,
+                           const double r_itrs_m[3], double *u)
+{
+    harm h;
+    double sum = 0.0;
+    int n, m, st = check_args(g, nmax, mmax, r_itrs_m);
+    if (st || !u)
+        return st ? st : SC_EINVAL;
+    if (mmax > nmax)
+        mmax = nmax;
+    harm_setup(&h, g, nmax, mmax, r_itrs_m);
+    /* small terms first, central term last */
+    for (n = nmax; n >= 0; n--)
+        for (m = (n < mmax ? n : mmax); m >= 0; m--)
+            sum += g->c[n][m] * h.v[n][m] + g->s[n][m] * h.w[n][m];
+    *u = g->gm_m3_s2 / g->re_m * sum;
+    return SC_OK;
+}
+
+/* first derivatives of Re(w E_nm), times R: adds to s[3] */
+static void
+add_first(const harm *h, cx w, int n, int m, double s[3])
+{
+    cx tp = term(w, f_raise(h, n, m), harm_get(h, n + 1, m + 1));
+    cx tm = term(w, f_lower(h, n, m), harm_get(h, n + 1, m - 1));
+    cx tz = term(w, f_z(h, n, m), harm_get(h, n + 1, m));
+    s[0] += 0.5 * (tp.re + tm.re);
+    s[1] += 0.5 * (tp.im - tm.im);
+    s[2] += tz.re;
+}
+
+/*
+ * second derivatives of Re(w E_nm), times R^2: adds to s[6] = xx, xy, xz,
+ * yy, yz, zz.  With c++ = w D+D+ E etc.:
+ *   xx = Re(c++ + c--)/4 - Re(czz)/2,  yy = -Re(c++ + c--)/4 - Re(czz)/2,
+ *   xy = Im(c++ - c--)/4, xz = Re(c+z + c-z)/2, yz = Im(c+z - c-z)/2,
+ *   zz = Re(czz).
+ */
+static void
+add_second(const harm *h, cx w, int n, int m, double s[6])
+{
+    double fz = f_z(h, n, m);
+    cx cpp = term(w, f_raise(h, n, m) * f_raise(h, n + 1, m + 1), harm_get(h, n + 2, m + 2));
+    cx cmm = term(w, f_lower(h, n, m) * f_lower(h, n + 1, m - 1), harm_get(h, n + 2, m - 2));
+    cx czz = term(w, fz * f_z(h, n + 1, m), harm_get(h, n + 2, m));
+    cx cpz = term(w, fz * f_raise(h, n + 1, m), harm_get(h, n + 2, m + 1));
+    cx cmz = term(w, fz * f_lower(h, n + 1, m), harm_get(h, n + 2, m - 1));
+    double q = 0.25 * (cpp.re + cmm.re);
+    s[0] += q - 0.5 * czz.re;
+    s[1] += 0.25 * (cpp.im - cmm.im);
+    s[2] += 0.5 * (cpz.re + cmz.re);
+    s[3] += -q - 0.5 * czz.re;
+    s[4] += 0.5 * (cpz.im - cmz.im);
+    s[5] += czz.re;
+}
+
+int
+sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
+                       const double r_itrs_m[3], double a[3], double dadr[3][3])
+{
+    harm h;
+    double s1[3] = {0.0, 0.0, 0.0}, s2[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double f1, f2;
+    int n, m, i, grad = dadr != NULL, st = check_args(g, nmax, mmax, r_itrs_m);
+    if (st || !a)
+        return st ? st : SC_EINVAL;
+    if (mmax > nmax)
+        mmax = nmax;
+    harm_setup(&h, g, nmax + 1 + grad, mmax + 1 + grad, r_itrs_m);
+    for (n = nmax; n >= 0; n--) {
+        for (m = (n < mmax ? n : mmax); m >= 0; m--) {
+            cx w;
+            w.re = g->c[n][m];
+            w.im = -g->s[n][m];
+            if (w.re == 0.0 && w.im == 0.0)
+                continue;
+            add_first(&h, w, n, m, s1);
+            if (grad)
+                add_second(&h, w, n, m, s2);
+        }
+    }
+    f1 = g->gm_m3_s2 / (g->re_m * g->re_m);
+    for (i = 0; i < 3; i++)
+        a[i] = f1 * s1[i];
+    if (grad) {
+        f2 = f1 / g->re_m;
+        dadr[0][0] = f2 * s2[0];
+        dadr[0][1] = dadr[1][0] = f2 * s2[1];
+        dadr[0][2] = dadr[2][0] = f2 * s2[2];
+        dadr[1][1] = f2 * s2[3];
+        dadr[1][2] = dadr[2][1] = f2 * s2[4];
+        dadr[2][2] = f2 * s2[5];
+    }
+    return SC_OK;
+}
