@@ -433,6 +433,26 @@ test_deflection(void **state)
         tu_close(ang, hav, 3e-16, "up tilt vs haversine (rad)");
         tu_close_rel(ang, hypot(xi, eta), 3e-5, 0.0, "up tilt vs sqrt(xi^2+eta^2)");
     }
+    /* Laplace's equation: a target on the horizon seen in the astronomical
+     * frame has its azimuth changed by eta tan(lat) (Torge, Geodesy 6.1);
+     * the neglected term (xi sinA - eta cosA) tan E is second order: the
+     * target on the geodetic horizon sits at E ~ eta in the astronomical
+     * frame, so ~ eta^2 = 1.2e-9 rad against the 2.8e-5 rad effect */
+    {
+        static const double az[] = {30.0, 135.0, 250.0};
+        int k;
+        assert_int_equal(sc_station_init(&g, 40 * D2R, 116 * D2R, 50, 0, 0), SC_OK);
+        assert_int_equal(sc_station_init(&a, 40 * D2R, 116 * D2R, 50, 0, eta), SC_OK);
+        for (k = 0; k < 3; k++) {
+            double x[3], tgt[3], xa[3], R, A, E;
+            sc_rae_to_nue(1e5, az[k] * D2R, 0.0, x);
+            sc_station_nue_to_ecef(&g, x, tgt);
+            sc_station_ecef_to_nue(&a, tgt, xa);
+            assert_int_equal(sc_nue_to_rae(xa, &R, &A, &E), SC_OK);
+            tu_close(sc_wrap_pi(A - az[k] * D2R), eta * tan(40 * D2R), 2 * eta * eta,
+                     "Laplace azimuth change (rad)");
+        }
+    }
     assert_int_equal(sc_station_init(&a, SC_PI / 2, 0, 0, 0, eta), SC_EINVAL);
     assert_int_equal(sc_station_init(&a, 0.5, 0, 0, NAN, 0), SC_EINVAL);
 }
@@ -448,10 +468,10 @@ typedef struct {
 
 /* T0's TT and UT1 from ERFA's own UTC handling (eraUtctai, eraUtcut1) */
 static void
-erfa_epoch(double dut1, erfa_t0 *e)
+erfa_epoch_day(int day, double dut1, erfa_t0 *e)
 {
     double u1, u2, a1, a2;
-    assert_int_equal(eraDtf2d("UTC", 2026, 3, 1, 4, 0, 0.0, &u1, &u2), 0);
+    assert_int_equal(eraDtf2d("UTC", 2026, 3, day, 4, 0, 0.0, &u1, &u2), 0);
     assert_true(eraUtctai(u1, u2, &a1, &a2) >= 0);
     assert_int_equal(eraTaitt(a1, a2, &e->tt1, &e->tt2), 0);
     assert_true(eraUtcut1(u1, u2, dut1, &e->ut1, &e->ut2) >= 0);
@@ -467,6 +487,24 @@ erfa_m(const erfa_t0 *e, double t, double xp, double yp, double m[3][3])
     eraC2t06a(e->tt1, e->tt2 + t / 86400.0, e->ut1, e->ut2 + t / 86400.0, xp, yp, c);
     eraTr(c0, c0t);
     eraRxr(c, c0t, m);
+}
+
+static void
+erfa_epoch(double dut1, erfa_t0 *e)
+{
+    erfa_epoch_day(1, dut1, e);
+}
+
+/* the frame at 2026-03-<day>T04:00:00 UTC */
+static void
+make_frame_day(int day, sc_iframe *f, sc_iframe_model model, double dut1, double xp,
+               double yp, double t_begin, double t_end)
+{
+    sc_epoch t0;
+    char iso[32];
+    snprintf(iso, sizeof iso, "2026-03-%02dT04:00:00Z", day);
+    assert_int_equal(sc_time_from_iso(NULL, iso, &t0), SC_OK);
+    assert_int_equal(sc_iframe_init(f, NULL, t0, dut1, xp, yp, model, t_begin, t_end), SC_OK);
 }
 
 static void
@@ -501,27 +539,33 @@ test_iframe_identity_at_t0(void **state)
     tu_close(rot_angle(c0, c), 0.0, 1e-13, "C(T0) vs eraC2t06a (rad)");
 }
 
+/* four T0s over half a month, so that the fortnightly nutation (the
+ * largest curvature of X, Y at this node spacing) is seen at every phase */
 static void
 test_iframe_vs_erfa(void **state)
 {
-    sc_iframe f, g;
-    erfa_t0 e;
+    static const int days[] = {1, 4, 8, 11};
     const double xp = 0.105079 * SC_ARCSEC_RAD, yp = 0.389075 * SC_ARCSEC_RAD, dut1 = 0.08;
     double worst_in = 0.0, worst_out = 0.0, t;
+    size_t d;
     (void)state;
-    erfa_epoch(dut1, &e);
-    make_frame(&f, SC_IFRAME_ERFA, dut1, xp, yp, -86400.0, 86400.0);
-    make_frame(&g, SC_IFRAME_ERFA, dut1, xp, yp, -900.0, 900.0);   /* +-1 day is outside */
-    for (t = -86400.0; t <= 86400.0; t += 613.7) {
-        double m[3][3], w[3][3], a;
-        erfa_m(&e, t, xp, yp, w);
-        assert_int_equal(sc_iframe_to_itrs(&f, t, m, NULL), SC_OK);
-        a = rot_angle(m, w);
-        /* the requirement: interpolation error below 1e-12 rad */
-        tu_close(a, 0.0, 1e-12, "M(t) interpolated vs eraC2t06a (rad)");
-        if (a > worst_in)
-            worst_in = a;
-        if (t < g.t_begin_s || t > g.t_begin_s + (g.n_nodes - 1) * g.node_step_s) {
+    for (d = 0; d < sizeof days / sizeof days[0]; d++) {
+        sc_iframe f, g;
+        erfa_t0 e;
+        erfa_epoch_day(days[d], dut1, &e);
+        make_frame_day(days[d], &f, SC_IFRAME_ERFA, dut1, xp, yp, -86400.0, 86400.0);
+        make_frame_day(days[d], &g, SC_IFRAME_ERFA, dut1, xp, yp, -900.0, 900.0);
+        for (t = -86400.0; t <= 86400.0; t += 613.7) {
+            double m[3][3], w[3][3], a;
+            erfa_m(&e, t, xp, yp, w);
+            assert_int_equal(sc_iframe_to_itrs(&f, t, m, NULL), SC_OK);
+            a = rot_angle(m, w);
+            /* the requirement: interpolation error below 1e-12 rad */
+            tu_close(a, 0.0, 1e-12, "M(t) interpolated vs eraC2t06a (rad)");
+            if (a > worst_in)
+                worst_in = a;
+            if (t >= g.t_begin_s && t <= g.t_begin_s + (g.n_nodes - 1) * g.node_step_s)
+                continue;
             assert_int_equal(sc_iframe_to_itrs(&g, t, m, NULL), SC_OK);
             a = rot_angle(m, w);
             /* direct evaluation: the same ERFA series; only rounding, which
@@ -535,7 +579,7 @@ test_iframe_vs_erfa(void **state)
                 worst_out = a;
         }
     }
-    print_message("M(t) vs eraC2t06a over +-1 day: in span %.3e rad, outside %.3e rad\n",
+    print_message("M(t) vs eraC2t06a over +-1 day, 4 T0s: in span %.3e rad, outside %.3e rad\n",
                   worst_in, worst_out);
 }
 

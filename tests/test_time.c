@@ -343,6 +343,7 @@ test_iso_roundtrip_1ns(void **state)
     sc_epoch lo = closed_epoch(1972, 1, 1, 0, 0, 0, 10);
     sc_epoch hi = closed_epoch(2026, 6, 1, 0, 0, 0, 37);
     uint64_t x = 12345;
+    double worst[2] = {0.0, 0.0};
     int i;
     (void)state;
     assert_true(load(DATA_LIST, &t));
@@ -362,9 +363,13 @@ test_iso_roundtrip_1ns(void **state)
          * of k*1e-9, |err| <= 1.2e-16 s, so 1e-15 */
         tu_close(sc_time_diff(back, e), 0.0, on_grid ? 1e-15 : 0.5e-9 + 2e-16,
                  "ISO round trip (s)");
+        if (fabs(sc_time_diff(back, e)) > worst[on_grid])
+            worst[on_grid] = fabs(sc_time_diff(back, e));
         assert_int_equal(sc_time_to_iso(&t, back, 9, b2, sizeof b2), SC_OK);
         assert_string_equal(b1, b2);
     }
+    print_message("ISO round trip: max %.3e s off the ns grid, %.3e s on it\n",
+                  worst[0], worst[1]);
 }
 
 static void

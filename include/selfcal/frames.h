@@ -10,6 +10,9 @@
  * C(t) is the GCRS-to-ITRS matrix of IAU 2006/2000A (ERFA: C = W R3(ERA) Q).
  * Then r_ITRS(t) = M(t) r_I with M(t) = C(t) C(T0)'.  The seed's shortcut
  * M(t) = R3(omega (t - T0)) is kept as an option.
+ *
+ * The frames module does no allocation and keeps no state; every matrix is
+ * r[row][column] and acts on column vectors.
  */
 #ifndef SELFCAL_FRAMES_H
 #define SELFCAL_FRAMES_H
@@ -21,16 +24,30 @@ extern "C" {
 #endif
 
 /*
- * sc_geodetic_to_ecef - WGS-84 geodetic -> ECEF (eraGd2gc).
- * Given: lat_rad (geodetic, [-pi/2, pi/2]), lon_rad (east), h_m (above the
- * ellipsoid).  Returned: r_m[3].  Status: SC_OK, SC_EINVAL (NaN, |lat|>pi/2).
+ * sc_geodetic_to_ecef - WGS-84 geodetic -> ECEF.
+ * Given:
+ *   lat_rad  geodetic latitude, [-pi/2, pi/2]
+ *   lon_rad  longitude, east positive (any value)
+ *   h_m      height above the ellipsoid, m
+ * Returned: r_m[3], ECEF (ITRS) position, m.
+ * Status: SC_OK; SC_EINVAL for NaN, |lat| > pi/2 or a height ERFA refuses.
+ * References: NIMA TR8350.2; ERFA eraGd2gc (ERFA_WGS84).
  */
 int sc_geodetic_to_ecef(double lat_rad, double lon_rad, double h_m, double r_m[3]);
 
 /*
- * sc_ecef_to_geodetic - ECEF -> WGS-84 geodetic (eraGc2gd).
- * Returned: lat in [-pi/2, pi/2], lon in (-pi, pi], h in m.
- * Status: SC_OK, SC_EINVAL (NaN, or a point too near the centre).
+ * sc_ecef_to_geodetic - ECEF -> WGS-84 geodetic.
+ * Given: r_m[3], ECEF position, m.
+ * Returned: *lat_rad in [-pi/2, pi/2], *lon_rad in (-pi, pi], *h_m, m.
+ * Status: SC_OK; SC_EINVAL for NaN or a point closer than 1000 km to the
+ *   centre (inside the ellipse's evolute, 43 km, the normal is not unique;
+ *   no station lives 5000 km underground).
+ * Notes: eraGc2gd (Fukushima's method) loses accuracy away from the
+ *   surface (2e-5 m at 2000 km, 1e-3 m at 36000 km); one Newton step on the
+ *   residual of eraGd2gc brings the round trip to 2.4e-9 m (measured, -1 km
+ *   to +2000 km, poles and antimeridian included).  At a pole the longitude
+ *   is the one of the x, y components (0 for x = y = 0).
+ * References: ERFA eraGc2gd, eraGd2gc (ERFA_WGS84).
  */
 int sc_ecef_to_geodetic(const double r_m[3], double *lat_rad, double *lon_rad, double *h_m);
 
@@ -47,37 +64,76 @@ typedef struct {
 } sc_station;
 
 /*
- * sc_station_init - fill a station.  With xi = eta = 0 the axes are the
- * geodetic ones (up = ellipsoid normal); otherwise the astronomical ones in
- * which the antenna was levelled (astronomical lat = lat + xi, astronomical
- * lon = lon + eta / cos lat).  Status: SC_OK, SC_EINVAL.
+ * sc_station_init - fill a station.
+ * Given:
+ *   lat_rad, lon_rad, h_m  geodetic position (WGS-84), as
+ *                          sc_geodetic_to_ecef
+ *   xi_rad, eta_rad        deflection of the vertical (astronomical minus
+ *                          geodetic): xi north-south, eta east-west; 0, 0
+ *                          for the geodetic frame
+ * Returned: *st: the inputs, X_G0 (r_ecef_m) and R_lp (r_lp).
+ * Status: SC_OK; SC_EINVAL for NaN, |lat| > pi/2, |lat + xi| > pi/2, or
+ *   eta != 0 at a pole.
+ * Notes:
+ *   1. The axes are those of the vertical at astronomical latitude
+ *      lat + xi and longitude lon + eta / cos(lat) (Torge, Geodesy, 6.1):
+ *      up is that vertical, north is tangent to its meridian (so azimuths
+ *      are astronomical, Laplace's A_astro - A_geod = eta tan(lat) holds),
+ *      east completes the right-handed set.  The up axis moves by the
+ *      spherical distance between the two verticals: exactly xi for a pure
+ *      xi, exactly eta on the equator for a pure eta, sqrt(xi^2 + eta^2)
+ *      to second order otherwise.
+ *   2. X_G0 is always the geodetic position: the deflection turns the
+ *      axes, not the station.
  */
 int sc_station_init(sc_station *st, double lat_rad, double lon_rad, double h_m,
                     double xi_rad, double eta_rad);
 
-/* ECEF point -> station frame (north, up, east) components of the vector
- * from the station to the point, m */
+/*
+ * sc_station_ecef_to_nue - ECEF point -> station-frame vector from the
+ * station to the point: x = R_lp' (r - X_G0), components north, up, east, m.
+ * sc_station_nue_to_ecef - the inverse: r = X_G0 + R_lp x.
+ * Given: st from sc_station_init (not checked: no status), the vector, m.
+ */
 void sc_station_ecef_to_nue(const sc_station *st, const double r_ecef_m[3], double x_nue_m[3]);
-/* station frame vector -> ECEF point */
 void sc_station_nue_to_ecef(const sc_station *st, const double x_nue_m[3], double r_ecef_m[3]);
 
 /*
- * sc_nue_to_rae - station-frame vector -> range (m), azimuth ([0, 2pi)),
- * elevation ([-pi/2, pi/2]).  Status: SC_OK, SC_EINVAL for a zero vector.
- * At the zenith (horizontal part zero) the azimuth is returned as 0.
+ * sc_nue_to_rae - station-frame vector -> range, azimuth, elevation.
+ * Given: x_m[3], north, up, east components, m.
+ * Returned: *range_m = |x|; *az_rad = atan2(east, north) in [0, 2pi)
+ *   (never 2pi, never -0); *el_rad = atan2(up, horizontal) in [-pi/2, pi/2].
+ * Status: SC_OK; SC_EINVAL for a zero vector or NaN (outputs untouched).
+ * Notes: at the zenith or nadir (horizontal part zero) the azimuth is 0.
  */
 int sc_nue_to_rae(const double x_m[3], double *range_m, double *az_rad, double *el_rad);
 
-/* sc_rae_to_nue - range, azimuth, elevation -> station-frame vector */
+/*
+ * sc_rae_to_nue - range (m), azimuth, elevation (rad) -> station-frame
+ * vector x = R (cosE cosA, sinE, cosE sinA), m (seed 2.2).
+ */
 void sc_rae_to_nue(double range_m, double az_rad, double el_rad, double x_m[3]);
 
 /*
- * sc_rae_partials - d(R, A, E)/d(x_north, y_up, z_east) at x (rows R, A, E).
- * Status: SC_OK, SC_EINVAL at the origin or the zenith (A undefined).
+ * sc_rae_partials - Jacobian of (R, A, E) with respect to the station-frame
+ * vector.
+ * Given: x_m[3] (north, up, east), m.
+ * Returned: d[i][j] = d(R, A, E)_i / d(x_north, y_up, z_east)_j: row R in
+ *   m/m, rows A and E in rad/m.  With rho = sqrt(x^2 + z^2):
+ *   dR = (x, y, z) / R; dA = (-z, 0, x) / rho^2;
+ *   dE = (-x y / (R^2 rho), rho / R^2, -z y / (R^2 rho)).
+ * Status: SC_OK; SC_EINVAL at the origin, the zenith or nadir (A
+ *   undefined), or for NaN.
  */
 int sc_rae_partials(const double x_m[3], double d[3][3]);
 
-/* wrap an angle to (-pi, pi] and to [0, 2pi) */
+/*
+ * sc_wrap_pi - an angle (rad) wrapped to (-pi, pi] (azimuth residuals).
+ * sc_wrap_2pi - an angle (rad) wrapped to [0, 2pi) (azimuths; never 2pi,
+ *   never -0).
+ * Notes: fmod is exact, so no turns are lost for large arguments; NaN in,
+ *   NaN out.
+ */
 double sc_wrap_pi(double a_rad);
 double sc_wrap_2pi(double a_rad);
 
@@ -124,30 +180,70 @@ typedef struct {
 
 /*
  * sc_iframe_init - set up the instant inertial frame at T0.
- * Given: lt (leap table, may be NULL), t0, dut1_s, xp_rad, yp_rad, model,
- * t_begin_s <= 0 <= t_end_s the span (s from T0) over which fast
- * interpolation is wanted (outside it results stay exact, computed directly
- * through ERFA at a higher cost).
- * Returned: *f.  Status: SC_OK, a warning from the leap table, SC_EINVAL.
+ * Given:
+ *   lt        leap table (NULL = ERFA only), for UT1 - TAI at T0
+ *   t0        T0, TAI epoch
+ *   dut1_s    UT1 - UTC at T0, s (|dut1| < 1 s)
+ *   xp_rad, yp_rad  pole coordinates (IERS Bulletin A), |.| < 1e-4 rad
+ *   model     SC_IFRAME_ERFA, or a seed shortcut (see sc_iframe_model)
+ *   t_begin_s <= 0 <= t_end_s  the span (s from T0) wanted fast
+ * Returned: *f.
+ * Status: SC_OK; SC_WARN_LEAP_STALE from the leap table; SC_EINVAL for
+ *   NaN, values out of range, t_begin > 0 or t_end < 0.
+ * Notes:
+ *   1. X, Y, s (eraXys06a, TT) are tabulated every SC_IFRAME_NODE_STEP_S
+ *      with T0 itself a node, at least 4 nodes; a span needing more than
+ *      SC_IFRAME_MAX_NODES is clipped to 96 steps containing T0 (as
+ *      centred as the request allows).  Cost: one eraXys06a (~40 us) per
+ *      node, none for the shortcuts.
+ *   2. UT1 - TAI = dut1 - (TAI - UTC) is frozen at T0: UT1 and TAI both run
+ *      at the SI rate here, so a leap second inside the span changes
+ *      nothing, as in reality.
+ *   3. C(T0) is evaluated directly (ERA from eraEra00, W from eraPom00 with
+ *      s' = eraSp00), also for the shortcuts, which share T0's frame.
+ * References: IERS Conventions (2010) ch. 5; ERFA eraXys06a, eraC2ixys,
+ *   eraEra00, eraPom00, eraSp00, eraC2tcio.
  */
 int sc_iframe_init(sc_iframe *f, const sc_leap_table *lt, sc_epoch t0,
                    double dut1_s, double xp_rad, double yp_rad,
                    sc_iframe_model model, double t_begin_s, double t_end_s);
 
 /*
- * sc_iframe_to_itrs - M(t) with r_ITRS(t) = M(t) r_I, and optionally its
- * time derivative (mdot may be NULL) for v_ITRS = M v_I + Mdot r_I.
- * Given: t_s, seconds from T0 (TAI).  Status: SC_OK, SC_EINVAL (NaN).
- * Notes: interpolation error inside the span below 1e-12 rad (tested).
+ * sc_iframe_to_itrs - M(t), with r_ITRS(t) = M(t) r_I, and its rate.
+ * Given: f; t_s, seconds from T0 (TAI).
+ * Returned: m; mdot (may be NULL) = dM/dt, 1/s, for
+ *   v_ITRS = M v_I + Mdot r_I.
+ * Status: SC_OK; SC_EINVAL for NaN or NULL f, m.
+ * Notes:
+ *   1. Inside the table: X, Y, s by cubic Lagrange interpolation (measured
+ *      against eraC2t06a over +-1 day: 8.5e-14 rad, interpolation and
+ *      eraEra00's rounding together; the contract is 1e-12 rad);
+ *      ERA = era0 + SC_ERA_RATE_RAD_S t (exact: eraEra00 is linear in
+ *      UT1, which runs with TAI here); W frozen at T0 (s' moves 6e-15 rad
+ *      a day).  Cost: one eraC2ixys and a few 3x3 products.
+ *   2. Outside the table: everything from ERFA at t (~40 us; ~120 us with
+ *      mdot, whose X, Y, s rates come from a +-600 s central difference).
+ *   3. mdot = W (dR3/dt Q + R3 dQ/dt) C(T0)': the ERA rate term and the
+ *      precession-nutation term (~3e-12 1/s, 2e-5 m/s at the station;
+ *      from the interpolant's derivative).  Checked against a 4th-order
+ *      difference of M to 5e-15 1/s.
+ *   4. Shortcuts: M = R3(w t), mdot = w dR3/dtheta, w = SC_WGS84_OMEGA_RAD_S
+ *      or SC_ERA_RATE_RAD_S.
  */
 int sc_iframe_to_itrs(const sc_iframe *f, double t_s, double m[3][3], double mdot[3][3]);
 
-/* sc_iframe_gcrs_matrix - C(T0): r_I = C(T0) r_GCRS (copy of f->c0) */
+/*
+ * sc_iframe_gcrs_matrix - C(T0), GCRS -> instant inertial frame:
+ * r_I = C(T0) r_GCRS (a copy of f->c0; for every model).
+ */
 void sc_iframe_gcrs_matrix(const sc_iframe *f, double c0[3][3]);
 
 /*
  * sc_iframe_station - station position and velocity in the instant
- * inertial frame at time t (s from T0): S_I = M' X_G0, V_I = Mdot' X_G0.
+ * inertial frame.
+ * Given: f; st; t_s, seconds from T0 (TAI).
+ * Returned: r_m = M(t)' X_G0, m; v_m_s = Mdot(t)' X_G0, m/s.
+ * Status: as sc_iframe_to_itrs; SC_EINVAL for NULL.
  */
 int sc_iframe_station(const sc_iframe *f, const sc_station *st, double t_s,
                       double r_m[3], double v_m_s[3]);
