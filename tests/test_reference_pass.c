@@ -147,13 +147,16 @@ test_forward_model(void **state)
      * acceleration difference integrates to well under 1 mm over 800 s),
      * and the Earth-orientation details (Orekit's EOP nutation corrections
      * dX, dY are constant over the pass and cancel in C(t)C(T0)').  What is
-     * left should be millimetres: 1 cm in range and 1e-8 rad (60 m at
-     * 2000 km would be 3e-5; 1e-8 rad is 2 cm at 2000 km) in the angles are
-     * what a centimetre-level calibration needs and allow for that.
+     * left should be millimetres.  Measured (2026-12-13): 1.66e-3 m,
+     * 8.3e-10 rad, 1.7e-9 rad.  The bounds, 5 mm and 5e-9 rad (1 cm at
+     * 2000 km), are three times that: room for libm/ERFA rounding across
+     * platforms, yet a tenth of what the calibration targets tolerate and
+     * far below any real model error (a missed light time is 25 m, the
+     * seed's frame shortcut 2 cm, J2-only 0.2 m).
      */
-    assert_true(max_dr < 1e-2);
-    assert_true(max_da < 1e-8);
-    assert_true(max_de < 1e-8);
+    assert_true(max_dr < 5e-3);
+    assert_true(max_da < 5e-9);
+    assert_true(max_de < 5e-9);
     free(text);
 }
 

@@ -1,0 +1,180 @@
+/*
+ * test_estimate.c - the single-arc estimator on simulated passes.
+ *
+ * The simulator (lib/sim.c) uses the same observation model with tighter
+ * integrator settings (RKF78 rel 1e-13, abs 1e-7 m, 30 s) than the
+ * estimator (RKF78 rel 1e-12, abs 1e-6 m, 60 s), so a noise-free solve is
+ * not an inverse crime: what is left is integration and interpolation
+ * error, below 1e-5 m over a pass.
+ *
+ * Scenario (the seed's): an 800 km near-polar LEO (the orbit of the
+ * independent Orekit pass in tests/data) seen from 40 N 116 E, 10 Hz,
+ * 5-degree mask; the seed's three Table 1 bias cases.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "testutil.h"
+#include "selfcal/selfcal.h"
+#include "selfcal/estimate.h"
+
+#define MAX_OBS 12000
+#define NODES 2048
+
+static sc_obs g_obs[MAX_OBS];
+static sc_traj_node g_nodes[NODES];
+static sc_gravity_field g_field;
+
+typedef struct {
+    sc_station st;
+    sc_iframe fr_sim, fr_est;
+    sc_force_model fm_sim, fm_est;
+    int first, n;             /* the pass inside g_obs */
+    double max_el;
+} scenario;
+
+/* gravity: 0 = J2..J6, 1 = 20x20 + Sun + Moon */
+static void
+setup_force(sc_force_model *fm, const sc_iframe *fr, int full, double t0, double t1)
+{
+    sc_force_defaults(fm);
+    fm->frame = fr;
+    if (full) {
+        fm->kind = SC_GRAV_FIELD;
+        fm->field = &g_field;
+        fm->field_nmax = fm->field_mmax = 20;
+        fm->third_body = SC_THIRD_SUN | SC_THIRD_MOON;
+    } else {
+        fm->kind = SC_GRAV_ZONAL;
+        fm->zonal_nmax = 6;
+    }
+    assert_int_equal(sc_force_init(fm, t0, t1), SC_OK);
+}
+
+static void
+simulate(scenario *sc, const double bias[3], const double sigma[3],
+         unsigned long seed, int full)
+{
+    static sc_sim_pass passes[8];
+    sc_kepler_elements el = {7178137.0, 0.001, 98.0 * SC_DEG_RAD,
+                             346.09502 * SC_DEG_RAD, 90.0 * SC_DEG_RAD,
+                             287.574175 * SC_DEG_RAD};
+    sc_sim_config cfg;
+    sc_epoch t0;
+    int n_out = 0, n_pass = 0, i, best = 0;
+
+    assert_int_equal(sc_gravity_field_eigen6s(&g_field, 20), SC_OK);
+    assert_int_equal(sc_station_init(&sc->st, 40.0 * SC_DEG_RAD, 116.0 * SC_DEG_RAD,
+                                     50.0, 0.0, 0.0), SC_OK);
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&sc->fr_sim, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA,
+                               0.0, 1000.0) >= 0);
+    setup_force(&sc->fm_sim, &sc->fr_sim, full, 0.0, 1000.0);
+    sc_sim_defaults(&cfg);
+    {
+        /* the elements are GCRS (EME2000 in the Orekit header): turn the
+         * state into the instant inertial frame, r_I = C(T0) r_GCRS */
+        double xg[6], c0[3][3];
+        int a, k;
+        assert_int_equal(sc_kepler_to_state(full ? g_field.gm_m3_s2 : SC_WGS84_GM_M3_S2,
+                                            &el, xg), SC_OK);
+        sc_iframe_gcrs_matrix(&sc->fr_sim, c0);
+        for (a = 0; a < 3; a++) {
+            cfg.x0[a] = cfg.x0[3 + a] = 0.0;
+            for (k = 0; k < 3; k++) {
+                cfg.x0[a] += c0[a][k] * xg[k];
+                cfg.x0[3 + a] += c0[a][k] * xg[3 + k];
+            }
+        }
+    }
+    cfg.bias_range_m = bias[0];
+    cfg.bias_az_rad = bias[1];
+    cfg.bias_el_rad = bias[2];
+    cfg.sigma_range_m = sigma[0];
+    cfg.sigma_az_rad = sigma[1];
+    cfg.sigma_el_rad = sigma[2];
+    cfg.seed = seed;
+    cfg.rate_hz = 10.0;
+    cfg.mask_rad = 5.0 * SC_DEG_RAD;
+    cfg.span_s = 1000.0;
+    assert_int_equal(sc_sim_run(&cfg, &sc->st, &sc->fr_sim, &sc->fm_sim, g_nodes, NODES,
+                                g_obs, MAX_OBS, &n_out, passes, 8, &n_pass), SC_OK);
+    assert_true(n_pass >= 1);
+    for (i = 1; i < n_pass; i++)
+        if (passes[i].max_el_rad > passes[best].max_el_rad)
+            best = i;
+    sc->first = passes[best].first;
+    sc->n = passes[best].n;
+    sc->max_el = passes[best].max_el_rad;
+    assert_true(sc->max_el > 60.0 * SC_DEG_RAD); /* the 70-degree pass */
+    {
+        /* estimator frame at mid-pass */
+        sc_epoch tm = sc_time_add(g_obs[sc->first].t,
+                                  0.5 * sc_time_diff(g_obs[sc->first + sc->n - 1].t,
+                                                     g_obs[sc->first].t));
+        double span = sc_time_diff(g_obs[sc->first + sc->n - 1].t, tm) + 10.0;
+        assert_true(sc_iframe_init(&sc->fr_est, NULL, tm, 0.0, 0.0, 0.0, SC_IFRAME_ERFA,
+                                   -span, span) >= 0);
+        setup_force(&sc->fm_est, &sc->fr_est, full, -span, span);
+    }
+}
+
+static int
+solve(scenario *sc, sc_est_config *ec, sc_est_result *res)
+{
+    ec->force = &sc->fm_est;
+    return sc_estimate(ec, &sc->st, &sc->fr_est, g_obs + sc->first, sc->n, NULL,
+                       g_nodes, NODES, NULL, res);
+}
+
+static void
+noise_free_case(double r0, double e0_mrad, double a0_mrad, int full,
+                double tol_r, double tol_ang)
+{
+    static scenario sc;
+    sc_est_config ec;
+    sc_est_result res;
+    double bias[3] = {r0, a0_mrad * 1e-3, e0_mrad * 1e-3}, zero[3] = {0, 0, 0};
+    int st;
+
+    simulate(&sc, bias, zero, 1, full);
+    sc_est_defaults(&ec);
+    st = solve(&sc, &ec, &res);
+    printf("  %s: n %d, iter %d, R0 err %.3e m, A0 err %.3e mrad, E0 err %.3e mrad, "
+           "rms %.2e m %.2e %.2e rad, rcond %.1e\n",
+           full ? "20x20+Sun+Moon" : "J2..J6", sc.n, res.iterations,
+           res.bias[0] - r0, (res.bias[1] - bias[1]) * 1e3,
+           (res.bias[2] - bias[2]) * 1e3, res.rms[0], res.rms[1], res.rms[2], res.rcond);
+    assert_int_equal(st, SC_OK);
+    assert_true(res.converged);
+    tu_close(res.bias[0], r0, tol_r, "R0 (m)");
+    tu_close(res.bias[1], bias[1], tol_ang, "A0 (rad)");
+    tu_close(res.bias[2], bias[2], tol_ang, "E0 (rad)");
+    assert_int_equal(res.n_edited[0] + res.n_edited[1] + res.n_edited[2], 0);
+}
+
+/*
+ * Issue targets: J2..J6 in both, within 0.1 mm and 1e-6 mrad (1e-9 rad);
+ * full field + Sun + Moon in both, within 1 cm and 1e-4 mrad.
+ */
+static void test_table1_case1_j6(void **s) { (void)s; noise_free_case(210, -21, 11, 0, 1e-4, 1e-9); }
+static void test_table1_case2_j6(void **s) { (void)s; noise_free_case(810, -21, 11, 0, 1e-4, 1e-9); }
+static void test_table1_case3_j6(void **s) { (void)s; noise_free_case(500, 21, 14, 0, 1e-4, 1e-9); }
+static void test_table1_case1_full(void **s) { (void)s; noise_free_case(210, -21, 11, 1, 1e-2, 1e-7); }
+static void test_table1_case2_full(void **s) { (void)s; noise_free_case(810, -21, 11, 1, 1e-2, 1e-7); }
+static void test_table1_case3_full(void **s) { (void)s; noise_free_case(500, 21, 14, 1, 1e-2, 1e-7); }
+
+int
+main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_table1_case1_j6),
+        cmocka_unit_test(test_table1_case2_j6),
+        cmocka_unit_test(test_table1_case3_j6),
+        cmocka_unit_test(test_table1_case1_full),
+        cmocka_unit_test(test_table1_case2_full),
+        cmocka_unit_test(test_table1_case3_full),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

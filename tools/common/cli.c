@@ -1,0 +1,92 @@
+/* cli.c - see cli.h */
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char *g_prog = "selfcal";
+
+void
+cli_set_prog(const char *prog)
+{
+    g_prog = prog;
+}
+
+const char *
+cli_prog(void)
+{
+    return g_prog;
+}
+
+int
+cli_usage_error(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "%s: ", g_prog);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(%s --help for the options)\n", g_prog);
+    return -1;
+}
+
+int
+cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v,
+               const char *form)
+{
+    const char *p = s;
+    int n = 0;
+    for (;;) {
+        char *end;
+        if (n == nmax)
+            return cli_usage_error("%s: too many values in '%s' (expected %s)", opt, s, form);
+        errno = 0;
+        v[n] = strtod(p, &end);
+        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ','))
+            return cli_usage_error("%s: expected %s, got '%s'", opt, form, s);
+        n++;
+        if (!*end)
+            break;
+        p = end + 1;
+    }
+    if (n < nmin)
+        return cli_usage_error("%s: expected %s, got too few values in '%s'", opt, form, s);
+    return n;
+}
+
+int
+cli_parse_double(const char *opt, const char *s, double *x)
+{
+    return cli_parse_list(opt, s, 1, 1, x, "a number") < 0 ? -1 : 0;
+}
+
+int
+cli_parse_int(const char *opt, const char *s, int lo, int hi, int *x)
+{
+    char *end;
+    long v;
+    errno = 0;
+    v = strtol(s, &end, 10);
+    if (end == s || *end || errno == ERANGE || v < lo || v > hi)
+        return cli_usage_error("%s: expected an integer in [%d, %d], got '%s'", opt, lo, hi, s);
+    *x = (int)v;
+    return 0;
+}
+
+int
+cli_parse_choice(const char *opt, const char *s, const char *const *names, int n,
+                 int *out)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (strcmp(s, names[i]) == 0) {
+            *out = i;
+            return 0;
+        }
+    return cli_usage_error("%s: unknown value '%s'", opt, s);
+}

@@ -1,0 +1,577 @@
+/*
+ * selfcal-replay - calibrate a radar's zero values from one recorded pass:
+ * reads a plain observation CSV (docs/obs-format.md), estimates the
+ * satellite state at mid-pass and the biases R0, A0, E0 (optionally the
+ * time-tag bias) with lib/estimate.c, prints a summary, writes a JSON
+ * report.  The same library path as the daemon.
+ *
+ * Exit status (documented in --help and README):
+ *   0 converged;  1 bad input data (file, line named);  2 usage error;
+ *   3 not converged;  4 ill-posed (unobservable / ill-conditioned);
+ *   5 too few usable observations;  6 internal error.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "jsonw.h"
+#include "leapfile.h"
+#include "models.h"
+#include "obsfile.h"
+#include "selfcal/estimate.h"
+#include "selfcal/selfcal.h"
+
+#define PROG "selfcal-replay"
+enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_NOCONV = 3, EX_ILLPOSED = 4,
+       EX_NODATA = 5, EX_INTERNAL = 6 };
+
+static const char usage_text[] =
+    "usage: " PROG " [--station LAT_DEG,LON_DEG,H_M] [options] [--json OUT] FILE\n"
+    "\n"
+    "Estimates a radar's range, azimuth and elevation zero values (and\n"
+    "optionally its time-tag bias) together with the satellite's orbit from\n"
+    "one pass in FILE (plain observation CSV, docs/obs-format.md).  The\n"
+    "station comes from --station or from the file's '# station:' line.\n"
+    "Bias sign: measured = true + bias; the correction to apply is -bias.\n"
+    "\n"
+    "Models (defaults suit a real LEO pass):\n"
+    "  --gravity MODEL     two-body | j2 | zonal6 | 20x20 | 40x40 (default 20x20,\n"
+    "                      EIGEN-6S); two-body propagates analytically\n"
+    "  --no-sun-moon       drop the Sun and Moon point masses (default on)\n"
+    "  --propagator P      rkf78 | rkf45 | rk4 | abm (default rkf78)\n"
+    "  --step S            RK4 / ABM step, s (default 5)\n"
+    "  --no-light-time     instantaneous geometry (default: two-way light time)\n"
+    "  --tag receive|transmit|bounce  what the time tags refer to (default receive)\n"
+    "  --frame-model iau2006|seed  Earth orientation (default iau2006)\n"
+    "  --polar-motion XP_ARCSEC,YP_ARCSEC  pole coordinates (default 0,0)\n"
+    "  --dut1 S            UT1 - UTC, s (default 0)\n"
+    "  --leap-seconds FILE leap-second list (default " LEAPFILE_DEFAULT ")\n"
+    "Estimator:\n"
+    "  --sigma R_M,A_MRAD,E_MRAD  weights 1/sigma^2 (default 5,0.14,0.14)\n"
+    "  --weights-from-data reweight each component by its residual rms\n"
+    "  --estimate-dt       estimate the time-tag bias too\n"
+    "  --prior R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD  prior values and sigmas\n"
+    "  --edit-k K          k-sigma residual editing (default 5; 0 = off)\n"
+    "  --max-iter N        iteration limit (default 30)\n"
+    "Output:\n"
+    "  --json OUT          write the JSON report to OUT ('-' = stdout)\n"
+    "  -q, --quiet         no summary on stdout\n"
+    "  -h, --help          this text\n"
+    "\n"
+    "Exit status: 0 converged; 1 bad input data; 2 usage error; 3 not\n"
+    "converged; 4 ill-posed (unobservable or ill-conditioned); 5 too few\n"
+    "usable observations; 6 internal error.\n";
+
+typedef struct {
+    int have_station;
+    double station[3];
+    int gravity, sun_moon, light_time, tag, frame_model, quiet;
+    sc_prop_method method;
+    double step_s, pole_arcsec[2], dut1_s;
+    double sigma[3], prior[6];
+    int have_prior, weights_from_data, estimate_dt, max_iter;
+    double edit_k;
+    const char *leap_path, *json_path, *file;
+} replay_opts;
+
+static void
+opts_defaults(replay_opts *o)
+{
+    memset(o, 0, sizeof(*o));
+    o->gravity = MODELS_FIELD20;
+    o->sun_moon = 1;
+    o->light_time = 1;
+    o->method = SC_PROP_RKF78;
+    o->step_s = 5.0;
+    o->sigma[0] = 5.0;
+    o->sigma[1] = o->sigma[2] = 0.14;
+    o->edit_k = 5.0;
+    o->max_iter = 30;
+}
+
+static int
+set_value(replay_opts *o, const char *opt, const char *v)
+{
+    int m;
+    if (!strcmp(opt, "--station")) {
+        o->have_station = 1;
+        return cli_parse_list(opt, v, 3, 3, o->station, "LAT_DEG,LON_DEG,H_M") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--gravity"))
+        return cli_parse_choice(opt, v, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
+    if (!strcmp(opt, "--propagator")) {
+        if (cli_parse_choice(opt, v, models_prop_names, MODELS_N_PROP, &m) < 0)
+            return -1;
+        if (m == SC_PROP_TWO_BODY)
+            return cli_usage_error("%s: use --gravity two-body for analytic propagation", opt);
+        o->method = (sc_prop_method)m;
+        return 0;
+    }
+    if (!strcmp(opt, "--step"))
+        return cli_parse_double(opt, v, &o->step_s);
+    if (!strcmp(opt, "--tag"))
+        return cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->tag);
+    if (!strcmp(opt, "--frame-model"))
+        return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->frame_model);
+    if (!strcmp(opt, "--polar-motion"))
+        return cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--dut1"))
+        return cli_parse_double(opt, v, &o->dut1_s);
+    if (!strcmp(opt, "--leap-seconds"))
+        return (o->leap_path = v), 0;
+    if (!strcmp(opt, "--sigma"))
+        return cli_parse_list(opt, v, 3, 3, o->sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--prior")) {
+        o->have_prior = 1;
+        return cli_parse_list(opt, v, 6, 6, o->prior, "R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--edit-k"))
+        return cli_parse_double(opt, v, &o->edit_k);
+    if (!strcmp(opt, "--max-iter"))
+        return cli_parse_int(opt, v, 1, 1000, &o->max_iter);
+    if (!strcmp(opt, "--json"))
+        return (o->json_path = v), 0;
+    return cli_usage_error("unknown option '%s'", opt);
+}
+
+static int
+set_flag(replay_opts *o, const char *opt)
+{
+    if (!strcmp(opt, "--no-sun-moon"))
+        o->sun_moon = 0;
+    else if (!strcmp(opt, "--no-light-time"))
+        o->light_time = 0;
+    else if (!strcmp(opt, "--weights-from-data"))
+        o->weights_from_data = 1;
+    else if (!strcmp(opt, "--estimate-dt"))
+        o->estimate_dt = 1;
+    else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
+        o->quiet = 1;
+    else
+        return 1;
+    return 0;
+}
+
+/* returns 0 ok, 1 help printed, -1 usage error */
+static int
+parse_args(int argc, char **argv, replay_opts *o)
+{
+    int i;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *eq = strchr(a, '=');
+        char name[64];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
+            return 1;
+        if (a[0] != '-' || !strcmp(a, "-")) {
+            if (o->file)
+                return cli_usage_error("more than one input file ('%s', '%s')", o->file, a);
+            o->file = a;
+            continue;
+        }
+        if (set_flag(o, a) == 0)
+            continue;
+        if (eq && (size_t)(eq - a) < sizeof(name)) {
+            memcpy(name, a, (size_t)(eq - a));
+            name[eq - a] = '\0';
+            if (set_value(o, name, eq + 1) < 0)
+                return -1;
+        } else if (i + 1 < argc) {
+            if (set_value(o, a, argv[++i]) < 0)
+                return -1;
+        } else {
+            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+        }
+    }
+    if (!o->file)
+        return cli_usage_error("no input FILE");
+    if (!(o->sigma[0] > 0 && o->sigma[1] > 0 && o->sigma[2] > 0))
+        return cli_usage_error("--sigma: every sigma must be > 0");
+    if (o->have_prior && !(o->prior[3] > 0 && o->prior[4] > 0 && o->prior[5] > 0))
+        return cli_usage_error("--prior: the three sigmas must be > 0");
+    if (!(o->edit_k == 0 || o->edit_k >= 2))
+        return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
+    if (!(o->step_s > 0 && o->step_s <= 120))
+        return cli_usage_error("--step: expected a value in (0, 120] s");
+    return 0;
+}
+
+/* everything one solve needs, kept off the stack */
+typedef struct {
+    replay_opts o;
+    sc_leap_table lt;
+    int use_lt;
+    obsfile_data d;
+    sc_station st;
+    sc_iframe fr;
+    sc_gravity_field field;
+    sc_force_model fm;
+    sc_est_config ec;
+    sc_est_result res;
+    sc_traj_node *nodes;
+    int n_nodes;
+    unsigned char *edit;
+    int status;
+    double half_span_s;
+} replay;
+
+static const char *const param_names[SC_NP_MAX] = {
+    "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
+    "range_bias_m", "azimuth_bias_rad", "elevation_bias_rad", "time_tag_bias_s"};
+
+static int
+load_station(replay *r)
+{
+    double lat, lon, h;
+    const obsfile_meta *m = &r->d.meta;
+    if (r->o.have_station) {
+        lat = r->o.station[0]; lon = r->o.station[1]; h = r->o.station[2];
+    } else if (obsfile_meta_number(m, "station", "lat_deg", &lat) == 0 &&
+               obsfile_meta_number(m, "station", "lon_deg", &lon) == 0 &&
+               obsfile_meta_number(m, "station", "h_m", &h) == 0) {
+        /* from the file's own header */
+    } else {
+        fprintf(stderr, PROG ": %s: no station: give --station LAT_DEG,LON_DEG,H_M "
+                "(the file has no '# station: lat_deg=.. lon_deg=.. h_m=..' line)\n", r->o.file);
+        return -1;
+    }
+    if (fabs(lat) > 90.0 || fabs(lon) > 360.0 || h < -1000.0 || h > 10000.0) {
+        fprintf(stderr, PROG ": station %.9g,%.9g,%.9g out of range (lat [-90,90], "
+                "lon [-360,360] deg, h [-1000,10000] m)\n", lat, lon, h);
+        return -1;
+    }
+    r->o.station[0] = lat; r->o.station[1] = lon; r->o.station[2] = h;
+    return sc_station_init(&r->st, lat * SC_DEG_RAD, lon * SC_DEG_RAD, h, 0.0, 0.0) < 0 ? -1 : 0;
+}
+
+/* T0 at mid-pass, the frame and the force model around it */
+static int
+setup_models(replay *r)
+{
+    const sc_obs *ob = r->d.obs;
+    size_t n = r->d.n;
+    double span = sc_time_diff(ob[n - 1].t, ob[0].t);
+    sc_epoch t0 = sc_time_add(ob[0].t, 0.5 * span);
+    int st;
+    r->half_span_s = 0.5 * span + 60.0;
+    st = sc_iframe_init(&r->fr, r->use_lt ? &r->lt : NULL, t0, r->o.dut1_s,
+                        r->o.pole_arcsec[0] * SC_ARCSEC_RAD, r->o.pole_arcsec[1] * SC_ARCSEC_RAD,
+                        r->o.frame_model ? SC_IFRAME_SEED_ROTATION : SC_IFRAME_ERFA,
+                        -r->half_span_s, r->half_span_s);
+    if (st < 0)
+        return st;
+    return models_force_setup(r->o.gravity, r->o.sun_moon && r->o.gravity != MODELS_TWO_BODY,
+                              &r->fr, &r->field, &r->fm, -r->half_span_s, r->half_span_s);
+}
+
+static void
+setup_estimator(replay *r)
+{
+    sc_est_config *ec = &r->ec;
+    int k;
+    sc_est_defaults(ec);
+    ec->force = &r->fm;
+    ec->prop.method = r->o.gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : r->o.method;
+    ec->prop.gm_m3_s2 = models_gm(r->o.gravity);
+    ec->prop.step_s = r->o.step_s;
+    ec->obs.light_time = r->o.light_time;
+    ec->obs.tag_ref = (sc_timetag_ref)r->o.tag;
+    ec->sigma_range_m = r->o.sigma[0];
+    ec->sigma_az_rad = r->o.sigma[1] * 1e-3;
+    ec->sigma_el_rad = r->o.sigma[2] * 1e-3;
+    ec->weights_from_data = r->o.weights_from_data;
+    ec->estimate_dt = r->o.estimate_dt;
+    ec->edit_k = r->o.edit_k;
+    ec->max_iter = r->o.max_iter;
+    if (r->o.have_prior)
+        for (k = 0; k < 3; k++) {
+            double u = k == 0 ? 1.0 : 1e-3;
+            ec->prior[k] = r->o.prior[k] * u;
+            ec->prior_sigma[k] = r->o.prior[3 + k] * u;
+        }
+    /* node buffer: one node per step at the smallest step any method takes
+     * here, plus margin */
+    r->n_nodes = (int)(2.0 * r->half_span_s / (r->o.step_s < 10.0 ? r->o.step_s : 10.0)) + 64;
+}
+
+static int
+exit_code(int st)
+{
+    switch (st) {
+    case SC_OK: return EX_OK;
+    case SC_ENOCONV: return EX_NOCONV;
+    case SC_ESINGULAR: return EX_ILLPOSED;
+    case SC_ENODATA: return EX_NODATA;
+    case SC_EINVAL: return EX_DATA;
+    default: return EX_INTERNAL;
+    }
+}
+
+/* plain-language observability warnings; returns how many */
+static int
+warnings(const replay *r, char out[][160], int max)
+{
+    static const char *const what[4] = {"range", "azimuth", "elevation", "time-tag"};
+    const sc_est_result *e = &r->res;
+    int k, n = 0;
+    for (k = 0; k < e->np - 6 && n < max; k++)
+        if (e->bias_orbit_corr[k] > 0.99)
+            snprintf(out[n++], 160, "%s bias correlated %.4f with the orbit: poorly "
+                     "separated on one arc; add a second arc or radar, or a prior",
+                     what[k], e->bias_orbit_corr[k]);
+    if (n < max && e->rcond > 0 && e->rcond < 1e-10)
+        snprintf(out[n++], 160, "normal matrix nearly singular (rcond %.1e)", e->rcond);
+    if (n < max && e->sigma0_sq > 4.0)
+        snprintf(out[n++], 160, "a-posteriori variance factor %.3g: residuals larger than "
+                 "the weights say (model error or sigmas too small)", e->sigma0_sq);
+    return n;
+}
+
+static void
+print_summary(const replay *r)
+{
+    const sc_est_result *e = &r->res;
+    char t0[64], w[8][160];
+    int k, nw = warnings(r, w, 8);
+    obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
+    printf("%s: %zu observations, T0 %s, %s after %d iterations (%s)\n", r->o.file,
+           r->d.n, t0, e->converged ? "converged" : "NOT converged", e->iterations,
+           sc_strerror(r->status));
+    printf("  range bias     R0 = %+14.4f m     +- %.4f m\n", e->bias[0], e->sigma[6]);
+    printf("  azimuth bias   A0 = %+14.6f mrad  +- %.6f mrad\n", e->bias[1] * 1e3, e->sigma[7] * 1e3);
+    printf("  elevation bias E0 = %+14.6f mrad  +- %.6f mrad\n", e->bias[2] * 1e3, e->sigma[8] * 1e3);
+    if (e->np > 9)
+        printf("  time-tag bias  dT = %+14.9f s     +- %.9f s\n", e->bias[3], e->sigma[9]);
+    printf("  residual rms: %.4f m, %.6f mrad, %.6f mrad; used %d/%d/%d, edited %d/%d/%d\n",
+           e->rms[0], e->rms[1] * 1e3, e->rms[2] * 1e3, e->n_used[0], e->n_used[1],
+           e->n_used[2], e->n_edited[0], e->n_edited[1], e->n_edited[2]);
+    printf("  variance factor %.4g, rcond %.2e; bias-orbit correlation R0 %.3f A0 %.3f E0 %.3f\n",
+           e->sigma0_sq, e->rcond, e->bias_orbit_corr[0], e->bias_orbit_corr[1],
+           e->bias_orbit_corr[2]);
+    for (k = 0; k < nw; k++)
+        printf("  warning: %s\n", w[k]);
+    printf("  corrections to apply (-bias): range %+.4f m, azimuth %+.6f mrad, elevation %+.6f mrad\n",
+           -e->bias[0], -e->bias[1] * 1e3, -e->bias[2] * 1e3);
+}
+
+static void
+json_state(jsonw *w, const replay *r)
+{
+    double m[3][3], md[3][3], ve[3];
+    const double *x = r->res.x0;
+    char t0[64];
+    int i;
+    obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
+    sc_iframe_to_itrs(&r->fr, 0.0, m, md);
+    for (i = 0; i < 3; i++)
+        ve[i] = m[i][0] * x[3] + m[i][1] * x[4] + m[i][2] * x[5] +
+                md[i][0] * x[0] + md[i][1] * x[1] + md[i][2] * x[2];
+    jsonw_object(w, "state0");
+    jsonw_str(w, "epoch_utc", t0);
+    jsonw_str(w, "inertial_frame", "instant inertial frame at T0 (ITRS at T0 frozen in GCRS)");
+    jsonw_object(w, "inertial");
+    jsonw_nums(w, "r_m", x, 3);
+    jsonw_nums(w, "v_m_s", x + 3, 3);
+    jsonw_end(w);
+    jsonw_object(w, "ecef");
+    jsonw_nums(w, "r_m", x, 3); /* M(T0) = I: the frames coincide at T0 */
+    jsonw_nums(w, "v_m_s", ve, 3);
+    jsonw_end(w);
+    jsonw_end(w);
+}
+
+static void
+json_model(jsonw *w, const replay *r)
+{
+    jsonw_object(w, "model");
+    jsonw_str(w, "gravity", models_gravity_names[r->o.gravity]);
+    jsonw_bool(w, "sun_moon", r->o.sun_moon && r->o.gravity != MODELS_TWO_BODY);
+    jsonw_str(w, "propagator", models_prop_names[r->ec.prop.method]);
+    jsonw_bool(w, "light_time", r->o.light_time);
+    jsonw_str(w, "time_tag", models_tag_names[r->o.tag]);
+    jsonw_str(w, "frame_model", models_frame_names[r->o.frame_model]);
+    jsonw_nums(w, "polar_motion_arcsec", r->o.pole_arcsec, 2);
+    jsonw_num(w, "dut1_s", r->o.dut1_s);
+    jsonw_nums(w, "station_lat_lon_deg_h_m", r->o.station, 3);
+    jsonw_nums(w, "sigma_weights_m_mrad_mrad", r->o.sigma, 3);
+    jsonw_bool(w, "weights_from_data", r->o.weights_from_data);
+    jsonw_bool(w, "estimate_time_tag_bias", r->o.estimate_dt);
+    jsonw_num(w, "edit_k", r->o.edit_k);
+    jsonw_end(w);
+}
+
+static void
+json_triple(jsonw *w, const char *key, double r_m, double a_rad, double e_rad)
+{
+    jsonw_object(w, key);
+    jsonw_num(w, "range_m", r_m);
+    jsonw_num(w, "azimuth_mrad", a_rad * 1e3);
+    jsonw_num(w, "elevation_mrad", e_rad * 1e3);
+    jsonw_end(w);
+}
+
+static void
+json_correlation(jsonw *w, const sc_est_result *e)
+{
+    int i;
+    jsonw_object(w, "correlation");
+    jsonw_array(w, "names");
+    for (i = 0; i < e->np; i++)
+        jsonw_str(w, NULL, param_names[i]);
+    jsonw_end(w);
+    jsonw_array(w, "matrix");
+    for (i = 0; i < e->np; i++)
+        jsonw_nums(w, NULL, e->corr[i], e->np);
+    jsonw_end(w);
+    jsonw_end(w);
+}
+
+static void
+write_json(FILE *f, const replay *r)
+{
+    const sc_est_result *e = &r->res;
+    char wtxt[8][160];
+    int k, nw = warnings(r, wtxt, 8);
+    jsonw w;
+    jsonw_init(&w, f);
+    jsonw_object(&w, NULL);
+    jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
+    jsonw_str(&w, "file", r->o.file);
+    jsonw_str(&w, "status", sc_strerror(r->status));
+    jsonw_int(&w, "exit_code", exit_code(r->status));
+    jsonw_bool(&w, "converged", e->converged);
+    jsonw_int(&w, "iterations", e->iterations);
+    json_triple(&w, "bias", e->bias[0], e->bias[1], e->bias[2]);
+    json_triple(&w, "sigma", e->sigma[6], e->sigma[7], e->sigma[8]);
+    if (e->np > 9) {
+        jsonw_num(&w, "time_tag_bias_s", e->bias[3]);
+        jsonw_num(&w, "time_tag_bias_sigma_s", e->sigma[9]);
+    }
+    json_triple(&w, "correction", -e->bias[0], -e->bias[1], -e->bias[2]);
+    json_triple(&w, "rms", e->rms[0], e->rms[1], e->rms[2]);
+    json_triple(&w, "mean_residual", e->mean[0], e->mean[1], e->mean[2]);
+    jsonw_int(&w, "n_obs", e->n_obs);
+    jsonw_int(&w, "n_used", e->n_used[0] + e->n_used[1] + e->n_used[2]);
+    jsonw_int(&w, "n_edited", e->n_edited[0] + e->n_edited[1] + e->n_edited[2]);
+    jsonw_object(&w, "n_used_per_component");
+    jsonw_int(&w, "range", e->n_used[0]); jsonw_int(&w, "azimuth", e->n_used[1]);
+    jsonw_int(&w, "elevation", e->n_used[2]);
+    jsonw_end(&w);
+    jsonw_object(&w, "n_edited_per_component");
+    jsonw_int(&w, "range", e->n_edited[0]); jsonw_int(&w, "azimuth", e->n_edited[1]);
+    jsonw_int(&w, "elevation", e->n_edited[2]);
+    jsonw_end(&w);
+    jsonw_num(&w, "variance_factor", e->sigma0_sq);
+    jsonw_num(&w, "rcond", e->rcond);
+    jsonw_object(&w, "bias_orbit_correlation");
+    jsonw_num(&w, "range", e->bias_orbit_corr[0]);
+    jsonw_num(&w, "azimuth", e->bias_orbit_corr[1]);
+    jsonw_num(&w, "elevation", e->bias_orbit_corr[2]);
+    if (e->np > 9)
+        jsonw_num(&w, "time_tag", e->bias_orbit_corr[3]);
+    jsonw_end(&w);
+    json_correlation(&w, e);
+    json_state(&w, r);
+    json_model(&w, r);
+    jsonw_array(&w, "warnings");
+    for (k = 0; k < nw; k++)
+        jsonw_str(&w, NULL, wtxt[k]);
+    jsonw_end(&w);
+    jsonw_end(&w);
+}
+
+static int
+load_input(replay *r)
+{
+    obsfile_error err;
+    char msg[512];
+    int st = leapfile_load(r->o.leap_path, leapfile_today_mjd(), &r->lt, &r->use_lt,
+                           msg, sizeof(msg));
+    if (st == LEAPFILE_ERROR) {
+        fprintf(stderr, PROG ": %s\n", msg);
+        return EX_DATA;
+    }
+    if (msg[0])
+        fprintf(stderr, PROG ": warning: %s\n", msg);
+    if (obsfile_read(r->o.file, r->use_lt ? &r->lt : NULL, &r->d, &err) < 0) {
+        fprintf(stderr, PROG ": %s\n", err.msg);
+        return EX_DATA;
+    }
+    if (r->d.n_leap_stale > 0)
+        fprintf(stderr, PROG ": warning: %d time tags past the leap-second table's "
+                "validity: no new leap second assumed\n", r->d.n_leap_stale);
+    return load_station(r) < 0 ? EX_DATA : EX_OK;
+}
+
+static int
+write_report(const replay *r)
+{
+    FILE *f;
+    if (!r->o.json_path)
+        return EX_OK;
+    f = strcmp(r->o.json_path, "-") ? fopen(r->o.json_path, "w") : stdout;
+    if (!f) {
+        fprintf(stderr, PROG ": %s: cannot write: ", r->o.json_path);
+        perror(NULL);
+        return EX_DATA;
+    }
+    write_json(f, r);
+    if ((f != stdout && fclose(f) != 0) || (f == stdout && fflush(f) != 0)) {
+        fprintf(stderr, PROG ": %s: write failed\n", r->o.json_path);
+        return EX_DATA;
+    }
+    return EX_OK;
+}
+
+static int
+run(replay *r)
+{
+    int ex = load_input(r), st;
+    if (ex != EX_OK)
+        return ex;
+    if ((st = setup_models(r)) < 0) {
+        fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
+        return EX_INTERNAL;
+    }
+    setup_estimator(r);
+    r->nodes = malloc((size_t)r->n_nodes * sizeof(*r->nodes));
+    r->edit = malloc(r->d.n);
+    if (!r->nodes || !r->edit) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return EX_INTERNAL;
+    }
+    r->status = sc_estimate(&r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, NULL,
+                            r->nodes, r->n_nodes, r->edit, &r->res);
+    if (r->status < 0 && r->status != SC_ENOCONV)
+        fprintf(stderr, PROG ": %s: estimation failed: %s\n", r->o.file,
+                sc_strerror(r->status));
+    if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV))
+        print_summary(r);
+    ex = write_report(r);
+    return ex != EX_OK ? ex : exit_code(r->status);
+}
+
+int
+main(int argc, char **argv)
+{
+    static replay r;
+    int st, ex;
+    cli_set_prog(PROG);
+    sc_gsl_quiet();
+    opts_defaults(&r.o);
+    obsfile_data_init(&r.d);
+    st = parse_args(argc, argv, &r.o);
+    if (st == 1) {
+        fputs(usage_text, stdout);
+        return EX_OK;
+    }
+    if (st < 0)
+        return EX_USAGE;
+    ex = run(&r);
+    obsfile_free(&r.d);
+    free(r.nodes);
+    free(r.edit);
+    return ex;
+}
