@@ -229,8 +229,17 @@ sc_time_dat(const sc_leap_table *lt, int y, int m, int d, double *dat_s)
     }
     /* both are prefixes of the true table: the one whose last change is
      * later knows every leap second the other knows, and more */
-    *dat_s = lt->entry[lt->n - 1].mjd >= erfa_last_change_mjd() ? dt : de;
-    return (je == 1 && jt == SC_WARN_LEAP_STALE) ? SC_WARN_LEAP_STALE : SC_OK;
+    /* the validity is that of the source used: the list's explicit
+     * expiry, or ERFA's own "dubious" horizon when ERFA's table is the
+     * newer one.  (With a current list, a date past its expiry warns even
+     * where ERFA's release-year + 5 rule would not: DESIGN.md, past the
+     * expiry warn and assume no new leap second.) */
+    if (lt->entry[lt->n - 1].mjd >= erfa_last_change_mjd()) {
+        *dat_s = dt;
+        return jt;
+    }
+    *dat_s = de;
+    return je == 1 ? SC_WARN_LEAP_STALE : SC_OK;
 }
 
 /* TAI-UTC on day mjd, and the day's length in SI seconds */

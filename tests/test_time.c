@@ -284,6 +284,23 @@ test_stale_2027(void **state)
     }
 }
 
+/* with the Debian 12 list (expiry 2026-06-28), a date after the expiry
+ * warns even though ERFA 2.0.0 still counts 2026 as valid: the list is the
+ * source used, and DESIGN.md says past the expiry warn */
+static void
+test_stale_after_list_expiry(void **state)
+{
+    sc_leap_table t;
+    double dat;
+    (void)state;
+    assert_true(load(DATA_LIST, &t));
+    assert_int_equal(sc_time_dat(&t, 2026, 6, 27, &dat), SC_OK);
+    assert_int_equal(sc_time_dat(&t, 2026, 12, 13, &dat), SC_WARN_LEAP_STALE);
+    TU_CLOSE(dat, 37.0, 0.0);
+    /* ERFA alone has no expiry before 2027 */
+    assert_int_equal(sc_time_dat(NULL, 2026, 12, 13, &dat), SC_OK);
+}
+
 /* a list as a future Bulletin C might give it: a leap second at the end of
  * 2026 and an expiry in 2027; and an old list that stops in 2012 */
 static void
@@ -587,6 +604,7 @@ main(void)
         cmocka_unit_test(test_second60_rejected),
         cmocka_unit_test(test_stale_2027),
         cmocka_unit_test(test_newer_source_wins),
+        cmocka_unit_test(test_stale_after_list_expiry),
         cmocka_unit_test(test_iso_roundtrip_1ns),
         cmocka_unit_test(test_iso_rounding_carry),
         cmocka_unit_test(test_iso_parse_fields),
