@@ -51,6 +51,42 @@ point(int k, double r[3])
     r[2] = rr * sin(lat);
 }
 
+/* the largest |got - want| / tol seen in the current test, printed at its
+ * end so that the margins are on record */
+static double worst;
+
+static void
+chk(double got, double want, double tol, const char *what)
+{
+    double d = fabs(got - want), q = d == 0.0 ? 0.0 : d / tol;
+    if (q > worst || isnan(q))
+        worst = q;
+    tu_close(got, want, tol, what);
+}
+
+static void
+chk_rel(double got, double want, double rel, double floor, const char *what)
+{
+    double s = fabs(want) > floor ? fabs(want) : floor;
+    chk(got, want, rel * s, what);
+}
+
+static int
+reset_worst(void **state)
+{
+    (void)state;
+    worst = 0.0;
+    return 0;
+}
+
+static int
+print_worst(void **state)
+{
+    (void)state;
+    print_message("    worst |got - want| / tol = %.3g\n", worst);
+    return 0;
+}
+
 static double
 norm3(const double a[3])
 {
@@ -73,61 +109,6 @@ small_terms(sc_gravity_field *g)
     g->c[0][0] = 0.0;
     g->c[2][0] = 0.0;
 }
-
-#ifdef FORCE_TEST_STANDIN_FRAMES
-/* local stand-in for lib/frames.c while it is being written (compile with
- * -DFORCE_TEST_STANDIN_FRAMES): rotation at the ERA rate about an axis
- * tilted by 1e-3 rad, an arbitrary fixed C(T0) */
-static void
-rot3(double th, double m[3][3])
-{
-    memset(m, 0, 9 * sizeof(double));
-    m[0][0] = m[1][1] = cos(th);
-    m[0][1] = sin(th);
-    m[1][0] = -sin(th);
-    m[2][2] = 1.0;
-}
-
-int
-sc_iframe_init(sc_iframe *f, const sc_leap_table *lt, sc_epoch t0, double dut1_s,
-               double xp_rad, double yp_rad, sc_iframe_model model, double t_begin_s,
-               double t_end_s)
-{
-    (void)lt, (void)dut1_s, (void)xp_rad, (void)yp_rad, (void)t_begin_s, (void)t_end_s;
-    memset(f, 0, sizeof *f);
-    f->t0 = t0;
-    f->model = model;
-    eraIr(f->c0);
-    eraRx(0.4, f->c0);
-    eraRz(1.1, f->c0);
-    return SC_OK;
-}
-
-int
-sc_iframe_to_itrs(const sc_iframe *f, double t_s, double m[3][3], double mdot[3][3])
-{
-    double r[3][3], d[3][3], x[3][3], th = SC_ERA_RATE_RAD_S * t_s;
-    (void)f;
-    rot3(th, r);
-    eraIr(x);
-    eraRx(1e-3, x);
-    eraRxr(x, r, m);
-    if (mdot) {
-        memset(d, 0, sizeof d);
-        d[0][0] = d[1][1] = -sin(th) * SC_ERA_RATE_RAD_S;
-        d[0][1] = cos(th) * SC_ERA_RATE_RAD_S;
-        d[1][0] = -cos(th) * SC_ERA_RATE_RAD_S;
-        eraRxr(x, d, mdot);
-    }
-    return isfinite(t_s) ? SC_OK : SC_EINVAL;
-}
-
-void
-sc_iframe_gcrs_matrix(const sc_iframe *f, double c0[3][3])
-{
-    memcpy(c0, f->c0, sizeof f->c0);
-}
-#endif
 
 /* ------------------------------------------------------------------------ */
 /* parse and embedded copy */
@@ -235,7 +216,7 @@ test_potential_vs_gsl(void **state)
         point(k, r);
         /* full field: relative 1e-14 (double rounding of ~900 terms) */
         assert_int_equal(sc_gravity_field_potential(&g40, 40, 40, r, &u), SC_OK);
-        tu_close_rel(u, potential_gsl(&g40, 40, r), 1e-14, 0.0, "U 40x40 vs GSL");
+        chk_rel(u, potential_gsl(&g40, 40, r), 1e-14, 0.0, "U 40x40 vs GSL");
         /* without C00 and C20 (|U| ~ 100 m^2/s^2, the high-degree terms
          * ~1e-2 of it): relative 1e-11 covers GSL's own recursion error
          * (~1e-13 at degree 40) and catches a wrong normalisation of any
@@ -248,7 +229,7 @@ test_potential_vs_gsl(void **state)
          * recursion is, see the finite-difference tests) */
         if (fabs(pts[k][0]) > 89.0 && fabs(pts[k][0]) < 90.0)
             continue;
-        tu_close_rel(u, ug, 1e-11, 0.0, "U small terms vs GSL");
+        chk_rel(u, ug, 1e-11, 0.0, "U small terms vs GSL");
     }
 }
 
@@ -286,7 +267,7 @@ test_accel_vs_potential(void **state)
             assert_int_equal(sc_gravity_field_accel(&g40, deg[d], deg[d], r, a, NULL), SC_OK);
             grad_fd(&g40, deg[d], r, 1.0, afd);
             for (i = 0; i < 3; i++)
-                tu_close(a[i], afd[i], 3e-8, "a vs dU/dr, full field");
+                chk(a[i], afd[i], 3e-8, "a vs dU/dr, full field");
             /* small terms only (|U| < 350 m^2/s^2, a ~ 1e-4 m/s^2), h = 4 m:
              * U itself carries ~20 eps |U| of rounding (sum of ~900
              * recursed terms), so the difference ~20 eps |U| / h < 2e-13;
@@ -295,7 +276,7 @@ test_accel_vs_potential(void **state)
             assert_int_equal(sc_gravity_field_accel(&gtmp, deg[d], deg[d], r, a, NULL), SC_OK);
             grad_fd(&gtmp, deg[d], r, 4.0, afd);
             for (i = 0; i < 3; i++)
-                tu_close(a[i], afd[i], 2e-13, "a vs dU/dr, small terms");
+                chk(a[i], afd[i], 2e-13, "a vs dU/dr, small terms");
         }
 }
 
@@ -332,23 +313,23 @@ test_gradient_vs_accel(void **state)
              * is asked for (same recursion, one degree more) */
             assert_int_equal(sc_gravity_field_accel(&g40, deg[d], deg[d], r, a2, NULL), SC_OK);
             for (i = 0; i < 3; i++)
-                tu_close_rel(a[i], a2[i], 1e-15, 1e-12, "a with/without gradient");
+                chk_rel(a[i], a2[i], 1e-15, 1e-12, "a with/without gradient");
             /* full field, h = 5 m: rounding eps |a| / h ~ 2e-16, truncation
              * h^2 a'''/6 ~ 3e-18; entries ~ 1e-6 1/s^2: tolerance 1e-15 */
             jac_fd(&g40, deg[d], r, 5.0, gfd);
             for (i = 0; i < 3; i++)
                 for (c = 0; c < 3; c++)
-                    tu_close(gr[i][c], gfd[i][c], 1e-15, "da/dr vs FD, full field");
+                    chk(gr[i][c], gfd[i][c], 1e-15, "da/dr vs FD, full field");
             /* small terms (entries ~1e-11 1/s^2), h = 5 m: rounding
              * eps 5e-5 / 5 ~ 1e-21; tolerance 1e-19 (1e-8 of the entries) */
             assert_int_equal(sc_gravity_field_accel(&gtmp, deg[d], deg[d], r, a, gr), SC_OK);
             jac_fd(&gtmp, deg[d], r, 5.0, gfd);
             for (i = 0; i < 3; i++)
                 for (c = 0; c < 3; c++)
-                    tu_close(gr[i][c], gfd[i][c], 1e-19, "da/dr vs FD, small terms");
+                    chk(gr[i][c], gfd[i][c], 1e-19, "da/dr vs FD, small terms");
             /* symmetric and trace-free (Laplace) to rounding */
-            tu_close(gr[0][1], gr[1][0], 1e-30, "symmetry");
-            tu_close(gr[0][0] + gr[1][1] + gr[2][2], 0.0, 1e-24, "trace");
+            chk(gr[0][1], gr[1][0], 1e-30, "symmetry");
+            chk(gr[0][0] + gr[1][1] + gr[2][2], 0.0, 1e-24, "trace");
         }
 }
 
@@ -378,14 +359,14 @@ test_zonal_equals_field(void **state)
          * the recursion): relative 1e-14 of |a|, and of the largest
          * gradient entry */
         for (i = 0; i < 3; i++)
-            tu_close(a[i], af[i], 1e-14 * norm3(af), "zonal vs field mmax=0: a");
+            chk(a[i], af[i], 1e-14 * norm3(af), "zonal vs field mmax=0: a");
         gmax = 0.0;
         for (i = 0; i < 3; i++)
             for (c = 0; c < 3; c++)
                 gmax = fmax(gmax, fabs(gf[i][c]));
         for (i = 0; i < 3; i++)
             for (c = 0; c < 3; c++)
-                tu_close(gz[i][c], gf[i][c], 1e-14 * gmax, "zonal vs field mmax=0: G");
+                chk(gz[i][c], gf[i][c], 1e-14 * gmax, "zonal vs field mmax=0: G");
     }
 }
 
@@ -416,33 +397,568 @@ test_j2_textbook(void **state)
     /* a - a_central cancels the 8 m/s^2 central term: rounding ~2 ulp of
      * 8 = 2e-15; tolerance 1e-14 m/s^2 (the J2 term is ~1e-2) */
     for (i = 0; i < 3; i++)
-        tu_close(a[i] - ap[i], want[i], 1e-14, "J2 textbook");
+        chk(a[i] - ap[i], want[i], 1e-14, "J2 textbook");
     /* central term: |a| = GM / r^2, along -r; gradient GM (3 rr' - r^2 I)/r^5 */
-    tu_close_rel(norm3(ap), SC_WGS84_GM_M3_S2 / 5e13, 1e-15, 0.0, "|a| = GM/r^2");
+    chk_rel(norm3(ap), SC_WGS84_GM_M3_S2 / 5e13, 1e-15, 0.0, "|a| = GM/r^2");
     for (i = 0; i < 3; i++) {
-        tu_close_rel(ap[i], -SC_WGS84_GM_M3_S2 / 5e13 * r[i] / rr, 1e-15, 1e-3, "a along -r");
+        chk_rel(ap[i], -SC_WGS84_GM_M3_S2 / 5e13 * r[i] / rr, 1e-15, 1e-3, "a along -r");
         for (j = 0; j < 3; j++)
-            tu_close(gp[i][j], SC_WGS84_GM_M3_S2 * (3.0 * r[i] * r[j] - (i == j) * 5e13)
+            chk(gp[i][j], SC_WGS84_GM_M3_S2 * (3.0 * r[i] * r[j] - (i == j) * 5e13)
                      / pow(rr, 5.0), 1e-21, "point-mass gradient");
     }
     /* the default J2 is EGM2008's (NGA.STND.0036 Table 5.1):
      * -sqrt(5) * -0.484165143790815e-03 */
-    tu_close_rel(fm.j[2], sqrt(5.0) * 0.484165143790815e-03, 1e-15, 0.0, "default J2");
+    chk_rel(fm.j[2], sqrt(5.0) * 0.484165143790815e-03, 1e-15, 0.0, "default J2");
 }
 
 /* ------------------------------------------------------------------------ */
+/* drag */
+
+#define B_M2_KG 0.02
+
+/* a drag-only model: the central GM is set to 1 m^3/s^2 so that gravity
+ * (~2e-14 m/s^2) does not mask the ~1e-6 m/s^2 of drag in the differences */
+static void
+drag_model(sc_force_model *fm, const sc_iframe *fr)
+{
+    sc_force_defaults(fm);
+    fm->gm_m3_s2 = 1.0;
+    fm->drag = 1;
+    fm->drag_b_m2_kg = B_M2_KG;
+    fm->frame = fr;
+    assert_int_equal(sc_force_init(fm, -1e4, 1e4), SC_OK);
+}
+
+/* drag part of sc_force_accel: total minus the (1 m^3/s^2) central term */
+static void
+drag_only(const sc_force_model *fm, double t, const double r[3], const double v[3],
+          double a[3], double dadr[3][3], double dadv[3][3])
+{
+    double rr = norm3(r);
+    int i;
+    assert_int_equal(sc_force_accel(fm, t, r, v, a, dadr, dadv), SC_OK);
+    for (i = 0; i < 3; i++)
+        a[i] += fm->gm_m3_s2 * r[i] / (rr * rr * rr);
+}
+
+/* check a = -1/2 rho B |w| w: direction and magnitude */
+static void
+check_drag(const double a[3], const double w[3], double rho, const char *what)
+{
+    double ww = norm3(w), want = 0.5 * rho * B_M2_KG * ww * ww, cosang;
+    /* rho from an exact height: relative 1e-12 (eraGc2gd's height is good
+     * to ~1e-9 m, exp(1e-9/H) - 1 ~ 2e-14) */
+    chk_rel(norm3(a), want, 1e-12, 0.0, what);
+    cosang = -(a[0] * w[0] + a[1] * w[1] + a[2] * w[2]) / (norm3(a) * ww);
+    /* antiparallel to w to rounding (1 - cos ~ angle^2 / 2) */
+    chk(cosang, 1.0, 1e-14, "drag opposite to v_rel");
+}
+
+static void
+test_drag_closed_form(void **state)
+{
+    sc_force_model fm;
+    double r[3], v[3], w[3], a[3], rho, b = SC_WGS84_A_M * (1.0 - SC_WGS84_F);
+    (void)state;
+    drag_model(&fm, NULL);
+    /* equator, longitude 0, h = |r| - a = 400 km = h0: rho = rho0; without
+     * a frame the atmosphere turns at omega_WGS84 about the inertial z:
+     * v_rel = v - omega z x r = (vx, vy - omega x, vz) */
+    r[0] = SC_WGS84_A_M + 400e3;
+    r[1] = r[2] = 0.0;
+    v[0] = 10.0;
+    v[1] = 7670.0;
+    v[2] = 20.0;
+    w[0] = v[0];
+    w[1] = v[1] - SC_WGS84_OMEGA_RAD_S * r[0];
+    w[2] = v[2];
+    drag_only(&fm, 0.0, r, v, a, NULL, NULL);
+    check_drag(a, w, fm.drag_rho0_kg_m3, "drag at the equator");
+    /* north pole, h = |r| - b = 350 km; omega x r = 0 there */
+    r[0] = r[1] = 0.0;
+    r[2] = b + 350e3;
+    v[0] = 7700.0;
+    v[1] = -30.0;
+    v[2] = 0.0;
+    rho = fm.drag_rho0_kg_m3 * exp(50e3 / fm.drag_scale_h_m);
+    drag_only(&fm, 0.0, r, v, a, NULL, NULL);
+    check_drag(a, v, rho, "drag at the pole");
+}
+
+/* central differences of the drag-only acceleration in r (step hr) and v
+ * (step hv) against dadr, dadv */
+static void
+check_drag_partials(const sc_force_model *fm, double t, const double r[3], const double v[3])
+{
+    double a[3], ga[3][3], gv[3][3], gv2[3][3], ap[3], am[3], nr = 0.0, nv = 0.0;
+    int i, c;
+    drag_only(fm, t, r, v, a, ga, gv);
+    drag_only(fm, t, r, v, a, NULL, gv2);
+    for (i = 0; i < 3; i++)
+        for (c = 0; c < 3; c++) {
+            /* dadv does not depend on whether dadr is wanted */
+            chk(gv2[i][c], gv[i][c], 0.0, "dadv alone");
+            nr = fmax(nr, fabs(ga[i][c]));
+            nv = fmax(nv, fabs(gv[i][c]));
+        }
+    for (c = 0; c < 3; c++) {
+        double rp[3], rm[3], vp[3], vm[3];
+        memcpy(rp, r, sizeof rp);
+        memcpy(rm, r, sizeof rm);
+        memcpy(vp, v, sizeof vp);
+        memcpy(vm, v, sizeof vm);
+        rp[c] += 10.0;
+        rm[c] -= 10.0;
+        vp[c] += 0.1;
+        vm[c] -= 0.1;
+        drag_only(fm, t, rp, v, ap, NULL, NULL);
+        drag_only(fm, t, rm, v, am, NULL, NULL);
+        /* h = 10 m: truncation (h/H)^2/6 ~ 5e-9 relative; tolerance 1e-7 of
+         * the largest entry (~4e-11 1/s^2) */
+        for (i = 0; i < 3; i++)
+            chk(ga[i][c], (ap[i] - am[i]) / 20.0, 1e-7 * nr, "drag da/dr vs FD");
+        drag_only(fm, t, r, vp, ap, NULL, NULL);
+        drag_only(fm, t, r, vm, am, NULL, NULL);
+        /* h = 0.1 m/s on |w| ~ 7 km/s: truncation (h/|w|)^2 ~ 2e-10 */
+        for (i = 0; i < 3; i++)
+            chk(gv[i][c], (ap[i] - am[i]) / 0.2, 1e-8 * nv, "drag da/dv vs FD");
+    }
+}
+
+static void
+test_drag_partials(void **state)
+{
+    sc_force_model fm;
+    sc_iframe fr;
+    sc_epoch t0;
+    const double r[3] = {3.9e6, -2.1e6, 5.0e6}, v[3] = {-4200.0, 2100.0, 5600.0};
+    (void)state;
+    /* without a frame, then with the ERFA frame at a time away from T0 */
+    drag_model(&fm, NULL);
+    check_drag_partials(&fm, 0.0, r, v);
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.1, 1e-6, 2e-6, SC_IFRAME_ERFA, -1e4, 1e4) >= 0);
+    drag_model(&fm, &fr);
+    check_drag_partials(&fm, 1234.5, r, v);
+}
+
+static void
+test_drag_with_frame(void **state)
+{
+    sc_force_model fm;
+    sc_iframe fr;
+    sc_epoch t0;
+    double m[3][3], md[3][3], r[3], v[3], re[3], ve[3], w[3], a[3], lat, lon, h, t = 800.0;
+    int i;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.1, 1e-6, 2e-6, SC_IFRAME_ERFA, -1e4, 1e4) >= 0);
+    drag_model(&fm, &fr);
+    assert_int_equal(sc_iframe_to_itrs(&fr, t, m, md), SC_OK);
+    /* a point 420 km above 30 N, 75 E of the ITRS at time t, moving
+     * north-east at 7.6 km/s relative to the ground */
+    assert_int_equal(sc_geodetic_to_ecef(30.0 * SC_DEG_RAD, 75.0 * SC_DEG_RAD, 420e3, re), SC_OK);
+    ve[0] = -3000.0;
+    ve[1] = 1200.0;
+    ve[2] = 6800.0;
+    /* r_I = M' r_E, v_I = M' (v_E - Mdot r_I) */
+    for (i = 0; i < 3; i++)
+        r[i] = m[0][i] * re[0] + m[1][i] * re[1] + m[2][i] * re[2];
+    for (i = 0; i < 3; i++)
+        w[i] = ve[i] - (md[i][0] * r[0] + md[i][1] * r[1] + md[i][2] * r[2]);
+    for (i = 0; i < 3; i++)
+        v[i] = m[0][i] * w[0] + m[1][i] * w[1] + m[2][i] * w[2];
+    /* the air is at rest in ITRS: v_rel = M' v_E */
+    for (i = 0; i < 3; i++)
+        w[i] = m[0][i] * ve[0] + m[1][i] * ve[1] + m[2][i] * ve[2];
+    /* the height from frames.c's own geodetic inverse (a second code path) */
+    assert_int_equal(sc_ecef_to_geodetic(re, &lat, &lon, &h), SC_OK);
+    drag_only(&fm, t, r, v, a, NULL, NULL);
+    check_drag(a, w, fm.drag_rho0_kg_m3 * exp(-(h - fm.drag_h0_m) / fm.drag_scale_h_m),
+               "drag with the ERFA frame");
+}
+
+/* ------------------------------------------------------------------------ */
+/* the field and the zonal model through the inertial frame */
+
+static void
+test_field_in_frame(void **state)
+{
+    sc_force_model fm, zm;
+    sc_iframe fr;
+    sc_epoch t0;
+    double m[3][3], r[3], re[3], ae[3], ge[3][3], a[3], g[3][3], ap[3], am[3], k[3], u, rr, c;
+    const double t = 2500.0;
+    int i, j, l;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-06-15T12:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, -0.2, 3e-6, 1e-6, SC_IFRAME_ERFA, -1e4, 1e4) >= 0);
+    sc_force_defaults(&fm);
+    fm.kind = SC_GRAV_FIELD;
+    fm.field = &g40;
+    fm.field_nmax = fm.field_mmax = 20;
+    fm.frame = &fr;
+    assert_int_equal(sc_force_init(&fm, -1e4, 1e4), SC_OK);
+    assert_int_equal(sc_iframe_to_itrs(&fr, t, m, NULL), SC_OK);
+    r[0] = -2.2e6;
+    r[1] = 4.1e6;
+    r[2] = 5.3e6;
+    assert_int_equal(sc_force_accel(&fm, t, r, NULL, a, g, NULL), SC_OK);
+    for (i = 0; i < 3; i++)
+        re[i] = m[i][0] * r[0] + m[i][1] * r[1] + m[i][2] * r[2];
+    assert_int_equal(sc_gravity_field_accel(&g40, 20, 20, re, ae, ge), SC_OK);
+    /* a_I = M' a_E: rounding of two 3x3 products, 1e-15 relative */
+    for (i = 0; i < 3; i++)
+        chk(a[i], m[0][i] * ae[0] + m[1][i] * ae[1] + m[2][i] * ae[2], 1e-15 * norm3(ae),
+            "a_I = M' a_ITRS");
+    /* gradient M' G M, checked by central differences in inertial
+     * coordinates (h = 5 m, as in test_gradient_vs_accel: 1e-15 1/s^2) */
+    for (j = 0; j < 3; j++) {
+        double rp[3], rm[3];
+        memcpy(rp, r, sizeof rp);
+        memcpy(rm, r, sizeof rm);
+        rp[j] += 5.0;
+        rm[j] -= 5.0;
+        assert_int_equal(sc_force_accel_cb(&fm, t, rp, NULL, ap, NULL, NULL), SC_OK);
+        assert_int_equal(sc_force_accel_cb(&fm, t, rm, NULL, am, NULL, NULL), SC_OK);
+        for (i = 0; i < 3; i++)
+            chk(g[i][j], (ap[i] - am[i]) / 10.0, 1e-15, "inertial da/dr vs FD");
+    }
+    /* ZONAL through the frame: the axis is the ITRS z, k = M' e_z, and
+     * a_J2 = -(3/2) J2 GM R^2 / r^5 ((1 - 5 u^2) r + 2 (k.r) k), u = k.r/r
+     * (the textbook formula in vector form) */
+    sc_force_defaults(&zm);
+    zm.kind = SC_GRAV_ZONAL;
+    zm.zonal_nmax = 2;
+    zm.frame = &fr;
+    assert_int_equal(sc_force_init(&zm, -1e4, 1e4), SC_OK);
+    assert_int_equal(sc_force_accel(&zm, t, r, NULL, a, NULL, NULL), SC_OK);
+    for (i = 0; i < 3; i++)
+        k[i] = m[2][i];
+    rr = norm3(r);
+    u = (k[0] * r[0] + k[1] * r[1] + k[2] * r[2]) / rr;
+    c = -1.5 * zm.j[2] * zm.gm_m3_s2 * zm.re_m * zm.re_m / pow(rr, 5.0);
+    for (l = 0; l < 3; l++) {
+        double want = c * ((1.0 - 5.0 * u * u) * r[l] + 2.0 * u * rr * k[l])
+                      - zm.gm_m3_s2 * r[l] / (rr * rr * rr);
+        /* 2 ulp of the 8 m/s^2 central term */
+        chk(a[l], want, 1e-14, "zonal J2 about the ITRS axis");
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* Sun and Moon */
+
+/* straight from ERFA, as the brief prescribes, in the instant inertial frame */
+static void
+erfa_sun_moon(const sc_iframe *fr, double t, double sun[3], double moon[3])
+{
+    double j1, j2, pvh[2][3], pvb[2][3], pvm[2][3], c0[3][3], s[3], m[3];
+    int i;
+    sc_time_jd_tt(sc_time_add(fr->t0, t), &j1, &j2);
+    assert_true(eraEpv00(j1, j2, pvh, pvb) == 0);
+    eraMoon98(j1, j2, pvm);
+    for (i = 0; i < 3; i++) {
+        s[i] = -pvh[0][i] * SC_AU_M;
+        m[i] = pvm[0][i] * SC_AU_M;
+    }
+    sc_iframe_gcrs_matrix(fr, c0);
+    eraRxp(c0, s, sun);
+    eraRxp(c0, m, moon);
+}
+
+static void
+third_model(sc_force_model *fm, const sc_iframe *fr, int which, double gm, double tb, double te)
+{
+    sc_force_defaults(fm);
+    fm->gm_m3_s2 = gm;
+    fm->third_body = which;
+    fm->frame = fr;
+    assert_int_equal(sc_force_init(fm, tb, te), SC_OK);
+}
+
+static void
+test_sun_moon_distances(void **state)
+{
+    sc_force_model fm;
+    sc_iframe fr;
+    sc_epoch t0;
+    double s[3], m[3], mmin = 1e30, mmax = 0.0;
+    int k;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-01-01T00:00:00Z", &t0), SC_OK);
+    /* every 2 days through 2026 */
+    for (k = 0; k < 183; k++) {
+        sc_epoch t = sc_time_add(t0, k * 2.0 * SC_DAY_S);
+        assert_true(sc_iframe_init(&fr, NULL, t, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, 0.0, 0.0) >= 0);
+        third_model(&fm, &fr, SC_THIRD_SUN | SC_THIRD_MOON, SC_WGS84_GM_M3_S2, 0.0, 0.0);
+        assert_int_equal(sc_force_sun_moon(&fm, 0.0, s, m), SC_OK);
+        /* published ranges: Moon 356,400 - 406,700 km (perigee/apogee
+         * extremes), Sun 0.98329 - 1.01671 AU (perihelion/aphelion) */
+        assert_true(norm3(m) > 356e6 && norm3(m) < 407e6);
+        assert_true(norm3(s) > 0.983 * SC_AU_M && norm3(s) < 1.017 * SC_AU_M);
+        mmin = fmin(mmin, norm3(m));
+        mmax = fmax(mmax, norm3(m));
+    }
+    /* and the year really spans most of the range (the Moon is not stuck) */
+    assert_true(mmin < 362e6 && mmax > 403e6);
+}
+
+/* the largest interpolation error over a span, at many off-node times */
+static void
+interp_error(const sc_iframe *fr, double tb, double te, double *es, double *em)
+{
+    sc_force_model fm;
+    double s[3], m[3], s0[3], m0[3], d[3];
+    int k, i, n = 400;
+    third_model(&fm, fr, SC_THIRD_SUN | SC_THIRD_MOON, SC_WGS84_GM_M3_S2, tb, te);
+    *es = *em = 0.0;
+    for (k = 0; k <= n; k++) {
+        /* an irrational fraction of the step keeps away from the nodes */
+        double t = tb + (te - tb) * (k + 0.5 * (sqrt(5.0) - 1.0) * (k < n)) / n;
+        assert_int_equal(sc_force_sun_moon(&fm, t, s, m), SC_OK);
+        erfa_sun_moon(fr, t, s0, m0);
+        for (i = 0; i < 3; i++)
+            d[i] = s[i] - s0[i];
+        *es = fmax(*es, norm3(d));
+        for (i = 0; i < 3; i++)
+            d[i] = m[i] - m0[i];
+        *em = fmax(*em, norm3(d));
+    }
+}
+
+static void
+test_sun_moon_interpolation(void **state)
+{
+    sc_force_model fm;
+    sc_iframe fr;
+    sc_epoch t0;
+    double es, em, s[3], m[3], s0[3], m0[3];
+    int i;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, 0.0, 0.0) >= 0);
+    /* a pass and a day: 1 h step.  Interpolation error ~ r (n h)^8 / 1000
+     * (degree-7 Lagrange, n = 2.7e-6 rad/s): ~1e-11 m.  What is left is
+     * ERFA's own rounding noise from one call to the next, 1e-13 of the
+     * distance (4th differences of direct calls 10 s apart: up to 3 cm for
+     * eraEpv00, 1 mm for eraMoon98, i.e. ~1 cm and ~0.3 mm single-call
+     * noise).  Tolerances: Moon 2 mm, Sun 5 cm.  Either is far below the
+     * 1 km the brief allows: 1 km moves the Moon's tidal pull on a LEO by
+     * ~1e-11 m/s^2, 2 mm by 2e-17; 5 cm of the Sun's position by 1e-20 */
+    interp_error(&fr, -600.0, 600.0, &es, &em);
+    print_message("    pass: Sun %.3g m, Moon %.3g m\n", es, em);
+    chk(em, 0.0, 2e-3, "Moon interpolation, 20 min");
+    chk(es, 0.0, 5e-2, "Sun interpolation, 20 min");
+    interp_error(&fr, -43200.0, 43200.0, &es, &em);
+    print_message("    1 day: Sun %.3g m, Moon %.3g m\n", es, em);
+    chk(em, 0.0, 2e-3, "Moon interpolation, 1 day");
+    chk(es, 0.0, 5e-2, "Sun interpolation, 1 day");
+    /* 20 days: step 20 d / 87.5 = 5.5 h, near the 6 h limit: (n h)^8 grows
+     * 5.5^8 = 8e5 times, to r (n h)^8 / 1000 ~ 2e-5 m, still below the
+     * noise: the same tolerances */
+    interp_error(&fr, -10 * SC_DAY_S, 10 * SC_DAY_S, &es, &em);
+    print_message("    20 days: Sun %.3g m, Moon %.3g m\n", es, em);
+    chk(em, 0.0, 2e-3, "Moon interpolation, 20 days");
+    chk(es, 0.0, 5e-2, "Sun interpolation, 20 days");
+    /* outside the table and for spans too long to tabulate: direct ERFA,
+     * the same computation (tolerance: rounding of 4e8 m, 1e-7 m) */
+    third_model(&fm, &fr, SC_THIRD_SUN | SC_THIRD_MOON, SC_WGS84_GM_M3_S2, -600.0, 600.0);
+    assert_int_equal(sc_force_sun_moon(&fm, 5.0 * SC_DAY_S, s, m), SC_OK);
+    erfa_sun_moon(&fr, 5.0 * SC_DAY_S, s0, m0);
+    for (i = 0; i < 3; i++) {
+        chk(m[i], m0[i], 1e-7, "Moon outside the table");
+        chk(s[i], s0[i], 1e-4, "Sun outside the table");
+    }
+    third_model(&fm, &fr, SC_THIRD_SUN | SC_THIRD_MOON, SC_WGS84_GM_M3_S2, 0.0, 60 * SC_DAY_S);
+    assert_int_equal(fm.eph_n, 0);
+}
+
+/* tidal accelerations of Sun and Moon on LEO satellites: magnitude and
+ * agreement with the first-order tidal formula (GM/s^3)(3 s^(s^.r) - r) */
+static void
+test_tidal_magnitude(void **state)
+{
+    sc_force_model fs, fmn, f0;
+    sc_iframe fr;
+    sc_epoch t0;
+    double s[3], m[3], r[3], a1[3], a0[3], d[3], first[3];
+    int k, i, body;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, -1e4, 1e4) >= 0);
+    third_model(&fs, &fr, SC_THIRD_SUN, SC_WGS84_GM_M3_S2, -1e4, 1e4);
+    third_model(&fmn, &fr, SC_THIRD_MOON, SC_WGS84_GM_M3_S2, -1e4, 1e4);
+    sc_force_defaults(&f0);
+    assert_int_equal(sc_force_init(&f0, -1e4, 1e4), SC_OK);
+    assert_int_equal(sc_force_sun_moon(&fs, 100.0, s, m), SC_OK);
+    for (k = 0; k < NPTS; k++) {
+        point(k, r);
+        assert_int_equal(sc_force_accel(&f0, 100.0, r, NULL, a0, NULL, NULL), SC_OK);
+        for (body = 0; body < 2; body++) {
+            const double *p = body ? m : s;
+            double gm = body ? SC_GM_MOON_M3_S2 : SC_GM_SUN_M3_S2, pp = norm3(p);
+            double sr = (p[0] * r[0] + p[1] * r[1] + p[2] * r[2]) / pp;
+            assert_int_equal(sc_force_accel(body ? &fmn : &fs, 100.0, r, NULL, a1, NULL, NULL), SC_OK);
+            for (i = 0; i < 3; i++) {
+                d[i] = a1[i] - a0[i];
+                first[i] = gm / (pp * pp * pp) * (3.0 * p[i] / pp * sr - r[i]);
+            }
+            /* LEO range: GM r/s^3 .. 2 GM r/s^3 = 2.6e-7..1.5e-6 m/s^2 for
+             * r = 6.7..8.4e6 m (Sun 0.98..1.02 AU, Moon 356..407 Mm) */
+            assert_true(norm3(d) > 1e-7 && norm3(d) < 2e-6);
+            /* the next (octupole) term is below 3.5 r/s of the first;
+             * tolerance 5 r/s relative (Moon ~9%, Sun ~3e-4) */
+            for (i = 0; i < 3; i++)
+                chk(d[i], first[i], 5.0 * norm3(r) / pp * norm3(first), "tidal vs first order");
+        }
+    }
+}
+
+static void
+test_third_body_partials(void **state)
+{
+    sc_force_model fm;
+    sc_iframe fr;
+    sc_epoch t0;
+    const double r[3] = {-3.1e6, 5.2e6, -3.9e6};
+    double a[3], g[3][3], ap[3], am[3], gmax = 0.0;
+    int i, c;
+    (void)state;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, -1e4, 1e4) >= 0);
+    /* GM of the Earth 1 m^3/s^2: the gradient is then Sun + Moon (entries
+     * ~1e-13 1/s^2) plus a negligible 3e-21 */
+    third_model(&fm, &fr, SC_THIRD_SUN | SC_THIRD_MOON, 1.0, -1e4, 1e4);
+    assert_int_equal(sc_force_accel(&fm, 300.0, r, NULL, a, g, NULL), SC_OK);
+    for (i = 0; i < 3; i++)
+        for (c = 0; c < 3; c++)
+            gmax = fmax(gmax, fabs(g[i][c]));
+    for (c = 0; c < 3; c++) {
+        double rp[3], rm[3];
+        memcpy(rp, r, sizeof rp);
+        memcpy(rm, r, sizeof rm);
+        rp[c] += 1000.0;
+        rm[c] -= 1000.0;
+        assert_int_equal(sc_force_accel(&fm, 300.0, rp, NULL, ap, NULL, NULL), SC_OK);
+        assert_int_equal(sc_force_accel(&fm, 300.0, rm, NULL, am, NULL, NULL), SC_OK);
+        /* h = 1 km: truncation (h/s)^2 ~ 1e-11 relative, rounding
+         * eps 1e-6 / 1e3 ~ 1e-25: tolerance 1e-8 of the largest entry */
+        for (i = 0; i < 3; i++)
+            chk(g[i][c], (ap[i] - am[i]) / 2000.0, 1e-8 * gmax, "third-body da/dr vs FD");
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* bad input */
+
+static void
+test_bad_input(void **state)
+{
+    sc_force_model fm, bad;
+    sc_iframe fr;
+    sc_epoch t0;
+    double r[3] = {7e6, 0.0, 0.0}, v[3] = {0.0, 7.5e3, 0.0}, a[3], g[3][3], u;
+    const double zero[3] = {0.0, 0.0, 0.0}, inside[3] = {3e6, 0.0, 0.0};
+    int i;
+    (void)state;
+    sc_force_defaults(&fm);
+    fm.kind = SC_GRAV_ZONAL;
+    assert_int_equal(sc_force_init(&fm, 0.0, 1.0), SC_OK);
+    for (i = 0; i < 3; i++)
+        a[i] = 42.0;
+    r[1] = NAN;
+    assert_int_equal(sc_force_accel(&fm, 0.0, r, v, a, g, NULL), SC_EINVAL);
+    r[1] = 0.0;
+    v[2] = NAN;
+    assert_int_equal(sc_force_accel(&fm, 0.0, r, v, a, g, NULL), SC_EINVAL);
+    v[2] = 0.0;
+    assert_int_equal(sc_force_accel(&fm, NAN, r, v, a, g, NULL), SC_EINVAL);
+    assert_int_equal(sc_force_accel(&fm, 0.0, zero, v, a, g, NULL), SC_EINVAL);
+    assert_int_equal(sc_force_accel(&fm, 0.0, inside, v, a, g, NULL), SC_EINVAL);
+    assert_int_equal(sc_force_accel(NULL, 0.0, r, v, a, g, NULL), SC_EINVAL);
+    /* outputs untouched on error */
+    assert_true(a[0] == 42.0 && a[1] == 42.0 && a[2] == 42.0);
+    fm.kind = SC_GRAV_POINT;
+    assert_int_equal(sc_force_accel(&fm, 0.0, zero, v, a, g, NULL), SC_EINVAL);
+    /* drag needs v */
+    fm.drag = 1;
+    assert_int_equal(sc_force_accel(&fm, 0.0, r, NULL, a, g, NULL), SC_EINVAL);
+    /* the field: nmax beyond the field or 40, NaN, r = 0 or deep inside */
+    assert_int_equal(sc_gravity_field_eigen6s(&gtmp, 20), SC_OK);
+    assert_int_equal(sc_gravity_field_accel(&gtmp, 21, 21, r, a, g), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_accel(&g40, 41, 41, r, a, g), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_accel(&g40, 20, -1, r, a, g), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_potential(&g40, 41, 0, r, &u), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_accel(&g40, 20, 20, zero, a, g), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_accel(&g40, 20, 20, inside, a, g), SC_EINVAL);
+    r[2] = NAN;
+    assert_int_equal(sc_gravity_field_accel(&g40, 20, 20, r, a, g), SC_EINVAL);
+    assert_int_equal(sc_gravity_field_potential(&g40, 20, 20, r, &u), SC_EINVAL);
+    assert_true(a[0] == 42.0);
+    /* models sc_force_init refuses */
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    assert_true(sc_iframe_init(&fr, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, 0.0, 0.0) >= 0);
+    sc_force_defaults(&fm);
+    bad = fm;
+    bad.kind = (sc_gravity_kind)7;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad = fm;
+    bad.kind = SC_GRAV_FIELD; /* no field, no frame */
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad.field = &gtmp;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad.frame = &fr;
+    bad.field_nmax = 21; /* gtmp holds 20 */
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad.field_nmax = 20;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_OK);
+    bad = fm;
+    bad.kind = SC_GRAV_ZONAL;
+    bad.zonal_nmax = 7;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad = fm;
+    bad.gm_m3_s2 = NAN;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad = fm;
+    bad.drag = 1;
+    bad.drag_scale_h_m = 0.0;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad = fm;
+    bad.third_body = SC_THIRD_MOON; /* no frame */
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    bad.third_body = 4;
+    bad.frame = &fr;
+    assert_int_equal(sc_force_init(&bad, 0.0, 1.0), SC_EINVAL);
+    assert_int_equal(sc_force_init(&fm, 1.0, 0.0), SC_EINVAL);
+    assert_int_equal(sc_force_init(&fm, NAN, 0.0), SC_EINVAL);
+    assert_int_equal(sc_force_sun_moon(&fm, 0.0, a, r), SC_EINVAL); /* no frame */
+}
+
+/* ------------------------------------------------------------------------ */
+
+#define T(f) cmocka_unit_test_setup_teardown(f, reset_worst, print_worst)
 
 int
 main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_embedded_equals_parsed),
-        cmocka_unit_test(test_parse_errors),
-        cmocka_unit_test(test_potential_vs_gsl),
-        cmocka_unit_test(test_accel_vs_potential),
-        cmocka_unit_test(test_gradient_vs_accel),
-        cmocka_unit_test(test_zonal_equals_field),
-        cmocka_unit_test(test_j2_textbook),
+        T(test_embedded_equals_parsed),
+        T(test_parse_errors),
+        T(test_potential_vs_gsl),
+        T(test_accel_vs_potential),
+        T(test_gradient_vs_accel),
+        T(test_zonal_equals_field),
+        T(test_j2_textbook),
+        T(test_drag_closed_form),
+        T(test_drag_partials),
+        T(test_drag_with_frame),
+        T(test_field_in_frame),
+        T(test_sun_moon_distances),
+        T(test_sun_moon_interpolation),
+        T(test_tidal_magnitude),
+        T(test_third_body_partials),
+        T(test_bad_input),
     };
     return cmocka_run_group_tests(tests, setup_field, NULL);
 }

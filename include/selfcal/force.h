@@ -203,9 +203,11 @@ int sc_force_accel_cb(void *ctx, double t_s, const double r_m[3],
  * the table of sc_force_init inside its span, straight from ERFA outside
  * it or without a table.
  * Status: SC_OK, SC_EINVAL (NULL, no frame, NaN t).
- * Notes: interpolation error measured against direct ERFA (tests): below
- *   1 mm (Moon) with the 1 h step of spans up to 3.6 days, below 1 m at
- *   the 6 h step (22 days).
+ * Notes: against direct ERFA calls (tests/test_force.c, spans of 20 min,
+ *   1 day and 20 days, steps 1 h to 5.5 h) the largest differences are
+ *   0.5 mm (Moon) and 1 cm (Sun); both are ERFA's own call-to-call
+ *   rounding noise (1e-13 of the distance), the interpolation error
+ *   itself being ~r (n h)^8 / 1000 < 1e-4 m.
  */
 int sc_force_sun_moon(const sc_force_model *fm, double t_s, double sun_m[3],
                       double moon_m[3]);
