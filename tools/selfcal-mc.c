@@ -1,0 +1,125 @@
+/*
+ * selfcal-mc - Monte Carlo of single-arc self-calibration on the seed's
+ * scenario: noise sigmas in, the statistics of the bias errors out (mean,
+ * standard deviation, mean formal sigma, NEES against chi-square(3)).
+ *
+ * Exit status: 0 done, 2 usage error, 1 failure.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "mc.h"
+#include "models.h"
+
+#define PROG "selfcal-mc"
+
+static const char usage_text[] =
+    "usage: " PROG " [--runs N] [--seed S] [--sigma R_M,A_MRAD,E_MRAD]\n"
+    "                  [--bias R_M,A_MRAD,E_MRAD] [--gravity MODEL] [--rate HZ]\n"
+    "                  [--csv FILE]\n"
+    "\n"
+    "Simulates the seed paper's pass (800 km near-polar LEO over 40 N 116 E,\n"
+    "the 70-degree pass, 5-degree mask) once, then N times adds seeded white\n"
+    "noise and estimates the biases with the single-arc estimator (the same\n"
+    "model in simulator and estimator, tighter integration in the simulator).\n"
+    "Prints, per bias, the mean error with its standard error, the sample\n"
+    "standard deviation next to the mean formal sigma, and the normalised\n"
+    "estimation error squared (NEES) of the bias triple against chi2(3).\n"
+    "\n"
+    "  --runs N        runs (default 200)\n"
+    "  --seed S        first noise seed (default 1; run k uses S + k)\n"
+    "  --sigma ...     noise and weights (default 5,0.14,0.14: the seed's)\n"
+    "  --bias ...      true biases (default 210,11,-21: Table 1 case 1)\n"
+    "  --gravity M     two-body | j2 | zonal6 | 20x20 | 40x40 (default zonal6)\n"
+    "  --sun-moon      add Sun and Moon (default off)\n"
+    "  --rate HZ       sample rate (default 10)\n"
+    "  --csv FILE      one line per run\n";
+
+int
+main(int argc, char **argv)
+{
+    static scenario sc;
+    mc_config mc = {200, 1, {5.0, 0.14e-3, 0.14e-3}};
+    double v[3], bias[3] = {210.0, 11e-3, -21e-3};
+    const char *csv = NULL;
+    mc_summary s;
+    FILE *f = NULL;
+    int i, st;
+    cli_set_prog(PROG);
+    scenario_defaults(&sc);
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(usage_text, stdout);
+            return 0;
+        }
+        if (!strcmp(a, "--sun-moon")) {
+            sc.sun_moon = 1;
+            continue;
+        }
+        if (!val)
+            return cli_usage_error("option '%s' needs a value (or is unknown)", a), 2;
+        i++;
+        if (!strcmp(a, "--runs")) st = cli_parse_int(a, val, 2, 1000000, &mc.runs);
+        else if (!strcmp(a, "--seed")) {
+            int sd;
+            st = cli_parse_int(a, val, 0, 2147483647, &sd);
+            mc.seed0 = (unsigned long)sd;
+        } else if (!strcmp(a, "--sigma")) {
+            st = cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD");
+            mc.sigma[0] = v[0]; mc.sigma[1] = v[1] * 1e-3; mc.sigma[2] = v[2] * 1e-3;
+            if (st >= 0 && !(v[0] > 0 && v[1] > 0 && v[2] > 0))
+                st = cli_usage_error("--sigma: every sigma must be > 0");
+        } else if (!strcmp(a, "--bias")) {
+            st = cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD");
+            bias[0] = v[0]; bias[1] = v[1] * 1e-3; bias[2] = v[2] * 1e-3;
+        } else if (!strcmp(a, "--gravity"))
+            st = cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &sc.gravity);
+        else if (!strcmp(a, "--rate")) {
+            st = cli_parse_double(a, val, &sc.rate_hz);
+            if (st >= 0 && !(sc.rate_hz > 0 && sc.rate_hz <= 1000))
+                st = cli_usage_error("--rate: expected (0, 1000] Hz");
+        } else if (!strcmp(a, "--csv")) { csv = val; st = 0; }
+        else st = cli_usage_error("unknown option '%s'", a);
+        if (st < 0)
+            return 2;
+    }
+    for (i = 0; i < 3; i++)
+        sc.bias[i] = bias[i];
+    if ((st = scenario_run(&sc)) < 0) {
+        fprintf(stderr, PROG ": simulation failed: %s\n", sc_strerror(st));
+        return 1;
+    }
+    if (csv && !(f = fopen(csv, "w"))) {
+        fprintf(stderr, PROG ": %s: cannot write\n", csv);
+        return 1;
+    }
+    st = mc_run(&sc, &mc, &s, f);
+    if (f)
+        fclose(f);
+    if (st < 0) {
+        fprintf(stderr, PROG ": %s\n", sc_strerror(st));
+        return 1;
+    }
+    printf("%d runs (%d failed), %d observations per pass, max elevation %.1f deg, "
+           "gravity %s, mean %.1f iterations\n", s.n_ok + s.n_fail, s.n_fail, sc.n,
+           sc.max_el_rad / SC_DEG_RAD, models_gravity_names[sc.gravity], s.mean_iter);
+    printf("noise sigma %.3g m, %.3g mrad, %.3g mrad\n", mc.sigma[0], mc.sigma[1] * 1e3,
+           mc.sigma[2] * 1e3);
+    printf("%-10s %14s %12s %14s %14s %8s\n", "bias", "mean error", "std error",
+           "sample sigma", "formal sigma", "ratio");
+    for (i = 0; i < 3; i++) {
+        static const char *const nm[3] = {"R0 (m)", "A0 (mrad)", "E0 (mrad)"};
+        double u = i ? 1e3 : 1.0;
+        printf("%-10s %+14.6g %12.3g %14.6g %14.6g %8.4f\n", nm[i], s.mean_err[i] * u,
+               s.std_err[i] / sqrt(s.n_ok) * u, s.std_err[i] * u, s.mean_sigma[i] * u,
+               s.std_err[i] / s.mean_sigma[i]);
+    }
+    printf("NEES of (R0, A0, E0): mean %.3f (chi2(3): 3 +- %.3f), above the 95%% point "
+           "%.1f%% (expected 5%%), KS D %.4f (5%% critical %.4f)\n", s.nees_mean, sqrt(6.0 / s.n_ok),
+           100 * s.nees_frac_95, s.ks_d, 1.358 / sqrt(s.n_ok));
+    return s.n_fail ? 1 : 0;
+}
