@@ -3,6 +3,7 @@
  * Battin's closed-form state transition matrix, and Keplerian elements
  * <-> state.  See include/selfcal/orbit.h for the contract.
  */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -21,6 +22,7 @@
 #define LAGUERRE_N 5.0
 #define CHI_REL_TOL 1e-13
 #define CHI_MAX_ITER 60
+#define F_ROUNDING (16.0 * DBL_EPSILON)
 #define KEPLER_E_TOL 1e-15
 #define KEPLER_MAX_ITER 50
 
@@ -138,16 +140,29 @@ chi_guess(const uv_orbit *o, double dt)
 /*
  * Solve F(chi) = r0 U1 + sig0 U2 + U3 - sqrt(mu) dt = 0 (Battin 4.5) by the
  * Laguerre-Conway iteration: F' = r(chi) > 0, so the iteration is safe from
- * any start for every conic (Conway 1986).
+ * any start for every conic (Conway 1986).  It stops when the correction
+ * is below CHI_REL_TOL |chi|, or when F is at its rounding level, or, after
+ * CHI_MAX_ITER, accepts chi if F is within F_ROUNDING of it: on far
+ * hyperbolic arcs the terms of F grow like exp(chi) and cancel, and chi
+ * cannot be determined better.
  */
+static double
+kepler_f(const uv_orbit *o, double dt, const double u[6], double *fscale)
+{
+    *fscale = fabs(o->r0 * u[1]) + fabs(o->sig0 * u[2]) + fabs(u[3]) + fabs(o->sqmu * dt);
+    return o->r0 * u[1] + o->sig0 * u[2] + u[3] - o->sqmu * dt;
+}
+
 static int
 solve_chi(const uv_orbit *o, double dt, double *chi_out, double u[6])
 {
-    double chi = chi_guess(o, dt), f, fp, fpp, disc, delta;
+    double chi = chi_guess(o, dt), f, fp, fpp, disc, delta, fscale;
     int it;
     for (it = 0; it < CHI_MAX_ITER; it++) {
         ufuncs(chi, o->alpha, u);
-        f = o->r0 * u[1] + o->sig0 * u[2] + u[3] - o->sqmu * dt;
+        f = kepler_f(o, dt, u, &fscale);
+        if (fabs(f) <= DBL_EPSILON * fscale)
+            break;
         fp = o->r0 * u[0] + o->sig0 * u[1] + u[2];
         fpp = o->sig0 * u[0] + (1.0 - o->alpha * o->r0) * u[1];
         disc = sqrt(fabs((LAGUERRE_N - 1.0) * (LAGUERRE_N - 1.0) * fp * fp
@@ -158,11 +173,17 @@ solve_chi(const uv_orbit *o, double dt, double *chi_out, double u[6])
         chi -= delta;
         if (fabs(delta) <= CHI_REL_TOL * fabs(chi)) {
             ufuncs(chi, o->alpha, u);
-            *chi_out = chi;
-            return SC_OK;
+            break;
         }
     }
-    return SC_ENOCONV;
+    if (it == CHI_MAX_ITER) {
+        ufuncs(chi, o->alpha, u);
+        f = kepler_f(o, dt, u, &fscale);
+        if (!(fabs(f) <= F_ROUNDING * fscale))
+            return SC_ENOCONV;
+    }
+    *chi_out = chi;
+    return SC_OK;
 }
 
 /* Battin's quantity C = (3 U5 - chi U4 - sqrt(mu) dt U2) / sqrt(mu) and

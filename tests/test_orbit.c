@@ -381,17 +381,32 @@ check_conic(double e, const double *t2s, int n)
     print_message("  e = %.2f: max |dr|/r = %.2e, |dv|/v = %.2e\n", e, ep, ev);
     tu_close(ep, 0.0, 1e-13, "conic position (relative)");
     tu_close(ev, 0.0, 1e-13, "conic velocity (relative)");
+    /* and back from the last (far: 1e6 s) state, where F's terms cancel
+     * strongly on hyperbolas (a case that once failed to converge).  The
+     * far state is known to a few roundings, ~1e-15 |r2|, i.e. in time
+     * to 1e-15 |r2|/|v2|, which moves the near end by |v1| times that:
+     * the problem's own conditioning, tolerance 1e-14 |r2| |v1|/|v2|.
+     * For e >= 1.8 the universal Kepler equation started far out is worse
+     * conditioned than the problem (its terms r0 U1 and sigma0 U2 grow like
+     * exp(dH) and cancel; orbit.h, sc_kepler_propagate note 4): there the
+     * documented bound 1e-11 |r2| applies (measured and printed). */
+    assert_int_equal(sc_kepler_propagate(MU, x2, t1 - t2s[n - 1], x, NULL), SC_OK);
+    ep = dist3(x, x1);
+    print_message("          return from 1e6 s: |dr| = %.2e m = %.1e r2, v1/v2 = %.1f\n",
+                  ep, ep / norm3(x2), norm3(x1 + 3) / norm3(x2 + 3));
+    tu_close(ep, 0.0, e < 1.5 ? 1e-14 * norm3(x2) * norm3(x1 + 3) / norm3(x2 + 3)
+                              : 1e-11 * norm3(x2), "conic return from far (m)");
 }
 
 static void
 test_kepler_hyperbolic_parabolic(void **state)
 {
-    const double t2s[] = {-3600.0, -300.0, 0.0, 900.0, 7200.0, 86400.0};
+    const double t2s[] = {-3600.0, -300.0, 0.0, 900.0, 7200.0, 86400.0, 1e6};
     (void)state;
-    check_conic(1.0, t2s, 6);
-    check_conic(1.05, t2s, 6);
-    check_conic(1.8, t2s, 6);
-    check_conic(4.0, t2s, 6);
+    check_conic(1.0, t2s, 7);
+    check_conic(1.05, t2s, 7);
+    check_conic(1.8, t2s, 7);
+    check_conic(4.0, t2s, 7);
 }
 
 /*

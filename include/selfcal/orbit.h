@@ -191,6 +191,13 @@ int sc_traj_eval(const sc_traj *tr, double t_s, double x[6], double phi[6][6]);
  * 3) Accuracy: about 1e-15 relative per revolution in the state (double
  *    rounding); multi-revolution arcs are solved directly (no reduction
  *    modulo the period, which would break the STM).
+ * 4) Limitation: a hyperbolic arc started far out and ending near
+ *    periapsis (r0 >> r) is worse conditioned in this formulation than
+ *    the problem itself: the terms of the Kepler equation grow like
+ *    exp(|dH|) and cancel, so chi is found only to its rounding level
+ *    (accepted after CHI_MAX_ITER when |F| <= 16 eps sum|terms|).  Seen:
+ *    3.6 cm (3e-12 r0) for e = 4, r0 = 1.3e10 m back to 7000 km after
+ *    1e6 s.  Elliptic orbits and outbound arcs are not affected.
  * References: Battin, R. H. 1999, An Introduction to the Mathematics and
  *   Methods of Astrodynamics, rev. ed., AIAA, ch. 4 and sect. 9.7;
  *   Conway, B. A. 1986, Celest. Mech. 39, 199 (Laguerre); Vallado, D. A.
