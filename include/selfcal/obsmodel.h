@@ -10,10 +10,15 @@
  * station moving during the flight (Sagnac).  Angles: the line of sight
  * X(t_b) - S(t_r) turned into the station frame at t_r.  With the tag at
  * transmission or at bounce the same equations are solved from that end.
- * Partials: dh/dX0 = dh/dX(t_b) Phi(t_b, T0) (light-time partials dropped,
- * relative error < 3e-5); measurement rates for a time-tag bias.
+ * Partials: dh/dX0 = dh/dX(t_b) Phi(t_b, T0) with the partials of the
+ * light time itself dropped: the relative error this leaves is of the order
+ * of (|v_sat| + |v_station|) / c, below 3e-5 for a LEO (7.6 km/s + 0.4 km/s)
+ * and checked against finite differences in tests/test_obsmodel.c.
+ * Measurement rates are exact derivatives of the modelled values with
+ * respect to the tag (light-time factors included).
  * Bias sign: measured = true + bias; a time-tag bias dT means the recorded
- * tag is t_true + dT, so d h / d dT = - rate.
+ * tag is t_true + dT, so the model of a recorded tag t is h(t - dT) and
+ * d h / d dT = - rate.
  */
 #ifndef SELFCAL_OBSMODEL_H
 #define SELFCAL_OBSMODEL_H
@@ -56,7 +61,26 @@ typedef struct {
     int max_iter;             /* default 10 */
 } sc_obs_config;
 
+/*
+ * sc_obs_defaults - light time on, tag at reception, c = SC_C_M_S,
+ * tol_s = 1e-12 s, max_iter = 10.
+ * Notes: each leg of the light time is a fixed-point iteration contracting
+ * by |v| / c (2.5e-5 for the satellite's leg, 1.5e-6 for the station's), so
+ * from the geometric first guess two or three iterations per leg reach
+ * 1e-12 s; what is left after the stop is below |v| tol / c, 1e-16 s
+ * (3e-8 m of range).  The satellite is evaluated at the previous iterate,
+ * off by at most tol: 7.6e-9 m along the track.
+ */
 void sc_obs_defaults(sc_obs_config *oc);
+
+/* what sc_obs_predict computes besides the values */
+enum {
+    SC_OBS_WANT_VALUES = 0,   /* range, az, el and the three times */
+    SC_OBS_WANT_PARTIALS = 1, /* + rates, dh_dxb and dh_dx0 (the trajectory
+                                 must carry the STM) */
+    SC_OBS_WANT_RATES = 2     /* + rates and dh_dxb; dh_dx0 set to zero (any
+                                 trajectory) */
+};
 
 /* a predicted observation */
 typedef struct {
@@ -69,13 +93,43 @@ typedef struct {
 } sc_obs_pred;
 
 /*
- * sc_obs_predict - model range/az/el at a time tag.
- * Given: oc, st (station), fr (instant inertial frame), tr (trajectory
- * covering the tag and the light time around it), t_tag_s (s from T0),
- * want (0: values only; 1: also rates and partials; partials w.r.t. X0
- * need a trajectory propagated with the STM).
- * Returned: *p.  Status: SC_OK, SC_EDOMAIN (light-time span outside the
- * trajectory), SC_ENOCONV, SC_EINVAL (NaN, zenith for partials).
+ * sc_obs_predict - model range, azimuth and elevation at a time tag.
+ *
+ * Given:
+ *   oc       light-time switch, tag reference, c, tolerance
+ *   st       station (sc_station_init): X_G0 and R_lp
+ *   fr       instant inertial frame at T0 (sc_iframe_init)
+ *   tr       trajectory in the instant inertial frame covering the bounce
+ *            time (t_b = t_tag - light time for a reception tag)
+ *   t_tag_s  the tag, s from T0 (TAI), at oc->tag_ref
+ *   want     SC_OBS_WANT_VALUES, _PARTIALS or _RATES (see the enum)
+ * Returned (*p):
+ *   range_m  c (t_r - t_t) / 2, computed as c (tau_down + tau_up) / 2 from
+ *            the two legs so that no precision is lost to the size of t
+ *   az_rad   [0, 2pi), from north clockwise; el_rad [-pi/2, pi/2]: the
+ *            direction of X(t_b) - S(t_r) in the station frame at t_r,
+ *            x_nue = R_lp' M(t_r) (X(t_b) - S(t_r))
+ *   t_receive_s, t_bounce_s, t_transmit_s  the three instants (s from T0);
+ *            all equal to the tag when oc->light_time is 0
+ *   rate     d(R, A, E)/d(tag): exact for the model, including the
+ *            light-time factors dt_b/dt_tag = (c + u.V_S)/(c + u.V_X) etc.
+ *   dh_dxb   rows R, A, E, columns (r, v) at t_b: range (u_down + u_up)/2,
+ *            angles d(A,E)/dx_nue R_lp' M(t_r); velocity columns zero
+ *   dh_dx0   dh_dxb Phi(t_b, T0)
+ *   iterations  trajectory / station evaluations in the light-time loops
+ * Status: SC_OK; SC_EINVAL (NULL, NaN tag, bad config, want unknown,
+ *   PARTIALS without an STM, zenith or zero range when rates or partials
+ *   are wanted); SC_EDOMAIN (tag or light-time span outside the
+ *   trajectory); SC_ENOCONV (light time not converged in max_iter); or an
+ *   error of the frame.  On error *p is untouched.
+ * Notes:
+ *   1. Light-time partials are dropped (obsmodel.h top): relative error of
+ *      dh_dx0 of order (|v_sat| + |v_station|)/c.  With light_time = 0 the
+ *      partials are exact for the instantaneous model.
+ *   2. A time-tag bias dT (recorded = true + dT) has partials -rate.
+ *   3. No heap; safe to call from several threads on shared inputs.
+ * References: DESIGN.md "Observation model"; Montenbruck & Gill,
+ *   Satellite Orbits (2000), 6.2.2 (two-way light time); seed paper 2.2.
  */
 int sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
                    const sc_iframe *fr, const sc_traj *tr, double t_tag_s,

@@ -32,27 +32,85 @@ typedef struct {
     sc_obs_config obs;        /* light time, tag reference */
 } sc_sim_config;
 
-/* sc_sim_defaults - 10 Hz, 5 deg mask, 1 day, no bias, no noise, seed 1 */
+/*
+ * sc_sim_defaults - 10 Hz, 5 deg mask, 1 day, no bias, no noise, seed 1,
+ * no minimum pass length, x0 zero (the caller sets the orbit), observation
+ * model sc_obs_defaults (light time on, tag at reception).
+ */
 void sc_sim_defaults(sc_sim_config *sc);
+
+/* sc_sim_pass.flags */
+enum {
+    SC_SIM_PASS_OPEN_START = 1, /* above the mask at the span's first sample:
+                                   t_rise_s is that sample's true time */
+    SC_SIM_PASS_OPEN_END = 2    /* still above the mask at the last sample
+                                   (or out_cap reached): t_set_s likewise */
+};
 
 /* one pass in the output: observations out[first .. first+n-1] */
 typedef struct {
     int first, n;
-    double max_el_rad;
-    double t_max_el_s;        /* s from T0 */
+    double max_el_rad;        /* largest true elevation among the samples */
+    double t_max_el_s;        /* s from T0 (true time of that sample) */
+    double t_rise_s, t_set_s; /* true elevation crossing the mask, s from T0
+                                 (true time, TAI), by bisection to 1e-6 s */
+    unsigned flags;           /* SC_SIM_PASS_* */
 } sc_sim_pass;
 
 /*
- * sc_sim_run - simulate.
- * Given: sc, st, fr (frame at T0; its span should cover [0, span_s]), fm
- * (force model, initialised over the span), work/work_cap (trajectory node
- * buffer for the propagation; a chunk at a time, so a few thousand suffice),
- * out/out_cap, passes/pass_cap.
- * Returned: out[0..*n_out-1] (time tags = T0 + t, TAI epochs), passes.
- * Status: SC_OK, SC_EFULL (buffers too small: what fitted is returned),
- * SC_EINVAL, or a propagation error.
- * Notes: identical output for the same inputs and seed.  The noise is drawn
- * per sample in the order range, az, el.
+ * sc_sim_margin_s - how far beyond [0, span_s] (s, each side) the
+ * simulator evaluates the trajectory, hence the frame and the force model:
+ * 1 s (light time and a safety margin) + one sample interval (the rise
+ * bisection starts at the sample before the first one above the mask)
+ * + |bias_dt_s| (true times are the recorded tags minus dT).
+ */
+double sc_sim_margin_s(const sc_sim_config *sc);
+
+/*
+ * sc_sim_run - simulate the observations of every pass in [0, span_s].
+ *
+ * Given:
+ *   sc        configuration; x0 is the state at T0 (= fr->t0) in the
+ *             instant inertial frame
+ *   st        station; fr the instant inertial frame at T0
+ *   fm        force model (sc_force_init done; best over
+ *             [-margin, span_s + margin], sc_sim_margin_s)
+ *   work      trajectory node buffer of work_cap nodes; the orbit is
+ *             propagated in chunks (one hour, halved while the buffer is
+ *             too small), each restarted from the last node of the previous
+ *             one, so a few hundred nodes suffice
+ *   out       out_cap observations; passes pass_cap passes
+ * Returned:
+ *   out[0 .. *n_out-1]  recorded tags T0 + k / rate_hz (k = 0, 1, ...,
+ *             floor(span_s rate_hz)), in order; the values are the model
+ *             at the true time t = k / rate_hz - bias_dt_s, plus the biases
+ *             (measured = true + bias), plus noise; az wrapped to [0, 2pi);
+ *             el is not folded (a bias may take it past pi/2); flags 0
+ *   passes[0 .. *n_pass-1]  consecutive samples whose true elevation is at
+ *             or above mask_rad form a pass; rise and set are refined by
+ *             bisection on the true elevation between the samples around
+ *             each crossing
+ * Status: SC_OK; SC_EFULL (out or passes too small: what fitted is
+ *   returned, the last pass closed with SC_SIM_PASS_OPEN_END; or work too
+ *   small for even 10 s of orbit); SC_EINVAL (NULL, NaN, rate <= 0,
+ *   span <= 0, negative sigma, mask outside [-pi/2, pi/2]); SC_EGSL; or an
+ *   error of the propagator, the force model or the observation model.
+ * Notes:
+ *   1. Propagation: RKF78, rel 1e-13, abs 1e-7 m, max step 30 s, no STM,
+ *      the force model given (tighter than the estimator's defaults, so
+ *      that tests on simulated data are not an inverse crime).
+ *   2. Noise: GSL mt19937 seeded with sc->seed; per emitted sample three
+ *      gsl_ran_gaussian(rng, 1) draws in the order range, az, el, scaled by
+ *      the sigmas (also drawn when a sigma is 0, so the streams do not
+ *      depend on which sigmas are set).  Identical output for identical
+ *      inputs, seed and work_cap.
+ *   3. The elevation is scanned every 10 s (or every sample if slower) with
+ *      its rate; a 10 s block is sampled at the full rate only when an end
+ *      is above the mask or the elevation has a maximum inside it, so a
+ *      day costs little more than its passes.
+ *   4. Passes shorter than min_pass_s (set - rise) are dropped with their
+ *      samples (their noise draws are still consumed).
+ *   5. One heap allocation per call (the GSL generator), none per sample.
  */
 int sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
                const sc_force_model *fm, sc_traj_node *work, int work_cap,

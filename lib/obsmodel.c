@@ -1,0 +1,422 @@
+/*
+ * obsmodel.c - two-way radar observation model: light time in the instant
+ * inertial frame with the station moving during the flight, angles in the
+ * station frame at reception, rates and partials.  See selfcal/obsmodel.h.
+ *
+ * Naming: the down leg runs from the satellite at t_b to the receiver at
+ * t_r (tau_down = t_r - t_b, vector X(t_b) - S(t_r)); the up leg from the
+ * transmitter at t_t to the satellite (tau_up = t_b - t_t, vector
+ * X(t_b) - S(t_t)).  One antenna transmits and receives.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "selfcal/constants.h"
+#include "selfcal/obsmodel.h"
+#include "selfcal/status.h"
+
+void
+sc_obs_defaults(sc_obs_config *oc)
+{
+    oc->light_time = 1;
+    oc->tag_ref = SC_TAG_RECEIVE;
+    oc->c_m_s = SC_C_M_S;
+    oc->tol_s = 1e-12;
+    oc->max_iter = 10;
+}
+
+/* everything one evaluation needs, passed around as one pointer */
+typedef struct {
+    const sc_obs_config *oc;
+    const sc_station *st;
+    const sc_iframe *fr;
+    const sc_traj *tr;
+} obs_ctx;
+
+/* the solved geometry */
+typedef struct {
+    double t_r, t_b, t_t;        /* s from T0 */
+    double tau_down, tau_up;     /* s */
+    double xb[6];                /* satellite at t_b (inertial) */
+    double sr[3], vsr[3];        /* station at t_r */
+    double s_t[3], vst[3];       /* station at t_t */
+    int iter;
+} lt_geom;
+
+enum { END_SAT = 0, END_STATION = 1 };
+
+static double
+dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double
+dist3(const double a[3], const double b[3])
+{
+    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return sqrt(dot3(d, d));
+}
+
+static void
+unit_diff(const double a[3], const double b[3], double u[3])
+{
+    double d = dist3(a, b);
+    int i;
+    for (i = 0; i < 3; i++)
+        u[i] = (a[i] - b[i]) / d;
+}
+
+/* position and velocity of one end of a leg at t (inertial) */
+static int
+end_state(const obs_ctx *c, int which, double t, double pos[3], double vel[3])
+{
+    double x[6];
+    int st;
+    if (which == END_STATION)
+        return sc_iframe_station(c->fr, c->st, t, pos, vel);
+    st = sc_traj_eval(c->tr, t, x, NULL);
+    if (st < 0)
+        return st;
+    memcpy(pos, x, 3 * sizeof(double));
+    memcpy(vel, x + 3, 3 * sizeof(double));
+    return SC_OK;
+}
+
+/*
+ * Solve tau = |Y(t_fix + sgn tau) - P| / c for the moving end Y by fixed-
+ * point iteration from tau.  Returns Y and its velocity at the last
+ * iterate (t_fix + sgn tau_previous, within tol of the solution).
+ */
+static int
+leg_solve(const obs_ctx *c, int which, double t_fix, double sgn,
+          const double p[3], double *tau, double y[3], double vy[3], int *iter)
+{
+    double t = *tau;
+    int k;
+    for (k = 0; k < c->oc->max_iter; k++) {
+        double tn;
+        int st = end_state(c, which, t_fix + sgn * t, y, vy);
+        if (st < 0)
+            return st;
+        (*iter)++;
+        tn = dist3(y, p) / c->oc->c_m_s;
+        if (fabs(tn - t) <= c->oc->tol_s) {
+            *tau = tn;
+            return SC_OK;
+        }
+        t = tn;
+    }
+    return SC_ENOCONV;
+}
+
+/*
+ * First guess for a leg whose moving end is the satellite: start at the
+ * tag itself (tau = 0), or at the nearest end of the trajectory when the
+ * tag lies just outside it, so that a bounce time still inside the span is
+ * found rather than refused.
+ */
+static double
+sat_first_tau(const sc_traj *tr, double t_fix, double sgn)
+{
+    double t = t_fix;
+    if (t < tr->t_begin_s)
+        t = tr->t_begin_s;
+    if (t > tr->t_end_s)
+        t = tr->t_end_s;
+    return sgn * (t - t_fix) > 0.0 ? sgn * (t - t_fix) : 0.0;
+}
+
+/* tag at reception: down leg (satellite moves), then up leg (station) */
+static int
+solve_receive(const obs_ctx *c, double tag, lt_geom *g)
+{
+    int st;
+    g->t_r = tag;
+    if ((st = end_state(c, END_STATION, g->t_r, g->sr, g->vsr)) < 0)
+        return st;
+    g->tau_down = sat_first_tau(c->tr, tag, -1.0);
+    st = leg_solve(c, END_SAT, g->t_r, -1.0, g->sr, &g->tau_down, g->xb, g->xb + 3, &g->iter);
+    if (st < 0)
+        return st;
+    g->t_b = g->t_r - g->tau_down;
+    g->tau_up = g->tau_down;
+    st = leg_solve(c, END_STATION, g->t_b, -1.0, g->xb, &g->tau_up, g->s_t, g->vst, &g->iter);
+    g->t_t = g->t_b - g->tau_up;
+    return st;
+}
+
+/* tag at transmission: up leg (satellite moves), then down leg (station) */
+static int
+solve_transmit(const obs_ctx *c, double tag, lt_geom *g)
+{
+    int st;
+    g->t_t = tag;
+    if ((st = end_state(c, END_STATION, g->t_t, g->s_t, g->vst)) < 0)
+        return st;
+    g->tau_up = sat_first_tau(c->tr, tag, 1.0);
+    st = leg_solve(c, END_SAT, g->t_t, 1.0, g->s_t, &g->tau_up, g->xb, g->xb + 3, &g->iter);
+    if (st < 0)
+        return st;
+    g->t_b = g->t_t + g->tau_up;
+    g->tau_down = g->tau_up;
+    st = leg_solve(c, END_STATION, g->t_b, 1.0, g->xb, &g->tau_down, g->sr, g->vsr, &g->iter);
+    g->t_r = g->t_b + g->tau_down;
+    return st;
+}
+
+/* tag at the bounce: both legs have the station as the moving end */
+static int
+solve_bounce(const obs_ctx *c, double tag, lt_geom *g)
+{
+    double tau0;
+    int st;
+    g->t_b = tag;
+    if ((st = end_state(c, END_SAT, g->t_b, g->xb, g->xb + 3)) < 0)
+        return st;
+    /* first guess for both legs: the geometric distance at the bounce */
+    if ((st = end_state(c, END_STATION, g->t_b, g->sr, g->vsr)) < 0)
+        return st;
+    tau0 = dist3(g->xb, g->sr) / c->oc->c_m_s;
+    g->tau_down = g->tau_up = tau0;
+    st = leg_solve(c, END_STATION, g->t_b, 1.0, g->xb, &g->tau_down, g->sr, g->vsr, &g->iter);
+    if (st < 0)
+        return st;
+    st = leg_solve(c, END_STATION, g->t_b, -1.0, g->xb, &g->tau_up, g->s_t, g->vst, &g->iter);
+    g->t_r = g->t_b + g->tau_down;
+    g->t_t = g->t_b - g->tau_up;
+    return st;
+}
+
+/* instantaneous geometry: all three instants at the tag */
+static int
+solve_instant(const obs_ctx *c, double tag, lt_geom *g)
+{
+    int st;
+    g->t_r = g->t_b = g->t_t = tag;
+    g->tau_down = g->tau_up = 0.0;
+    if ((st = end_state(c, END_SAT, tag, g->xb, g->xb + 3)) < 0)
+        return st;
+    if ((st = end_state(c, END_STATION, tag, g->sr, g->vsr)) < 0)
+        return st;
+    memcpy(g->s_t, g->sr, sizeof g->sr);
+    memcpy(g->vst, g->vsr, sizeof g->vsr);
+    return SC_OK;
+}
+
+static int
+solve_geometry(const obs_ctx *c, double tag, lt_geom *g)
+{
+    memset(g, 0, sizeof *g);
+    if (!c->oc->light_time)
+        return solve_instant(c, tag, g);
+    switch (c->oc->tag_ref) {
+    case SC_TAG_RECEIVE:
+        return solve_receive(c, tag, g);
+    case SC_TAG_TRANSMIT:
+        return solve_transmit(c, tag, g);
+    case SC_TAG_BOUNCE:
+        return solve_bounce(c, tag, g);
+    }
+    return SC_EINVAL;
+}
+
+/* ECEF (ITRS) vector -> station frame (north, up, east): R_lp' v */
+static void
+to_nue(const sc_station *st, const double v[3], double n[3])
+{
+    int j;
+    for (j = 0; j < 3; j++)
+        n[j] = st->r_lp[0][j] * v[0] + st->r_lp[1][j] * v[1] + st->r_lp[2][j] * v[2];
+}
+
+static void
+mat_vec(double a[3][3], const double x[3], double y[3])
+{
+    int i;
+    for (i = 0; i < 3; i++)
+        y[i] = a[i][0] * x[0] + a[i][1] * x[1] + a[i][2] * x[2];
+}
+
+/*
+ * d(t_r, t_b, t_t)/d(tag).  Differentiating c tau_down = |X(t_b) - S(t_r)|
+ * and c tau_up = |X(t_b) - S(t_t)| gives
+ *   dt_r (c + u_d.V_Sr) = dt_b (c + u_d.V_X)
+ *   dt_t (c - u_u.V_St) = dt_b (c - u_u.V_X)
+ * with the tag's own derivative 1.  Returned as dt_b and the offsets
+ * k_r - 1, k_t - 1 of the ratios dt_r/dt_b, dt_t/dt_b, kept apart from 1
+ * so that the range rate c dt_b (k_r - k_t) / 2 does not cancel.
+ */
+static void
+time_factors(const obs_ctx *c, const lt_geom *g, double *dtb, double *kr1, double *kt1)
+{
+    double ud[3], uu[3], cc = c->oc->c_m_s, vrel_d[3], vrel_u[3];
+    int i;
+    unit_diff(g->xb, g->sr, ud);
+    unit_diff(g->xb, g->s_t, uu);
+    for (i = 0; i < 3; i++) {
+        vrel_d[i] = g->xb[3 + i] - g->vsr[i];
+        vrel_u[i] = g->xb[3 + i] - g->vst[i];
+    }
+    *kr1 = dot3(ud, vrel_d) / (cc + dot3(ud, g->vsr));
+    *kt1 = -dot3(uu, vrel_u) / (cc - dot3(uu, g->vst));
+    if (c->oc->tag_ref == SC_TAG_RECEIVE)
+        *dtb = 1.0 / (1.0 + *kr1);
+    else if (c->oc->tag_ref == SC_TAG_TRANSMIT)
+        *dtb = 1.0 / (1.0 + *kt1);
+    else
+        *dtb = 1.0;
+}
+
+/*
+ * Rates d(R, A, E)/d(tag).  The line of sight in the station frame is
+ * n = R_lp' M(t_r) (X(t_b) - S(t_r)), so
+ *   dn = R_lp' [Mdot (X_b - S_r) dt_r + M (V_X dt_b - V_Sr dt_r)].
+ * Without light time all derivatives of the instants are 1 and dR is the
+ * projection of the relative velocity on the line of sight.
+ */
+static void
+obs_rates(const obs_ctx *c, const lt_geom *g, double m[3][3],
+          double mdot[3][3], double dae[3][3], double rate[3])
+{
+    double dtb = 1.0, kr1 = 0.0, kt1 = 0.0, dtr, d[3], w[3], a[3], b[3], dn[3];
+    int i;
+    if (c->oc->light_time)
+        time_factors(c, g, &dtb, &kr1, &kt1);
+    dtr = dtb * (1.0 + kr1);
+    for (i = 0; i < 3; i++) {
+        d[i] = g->xb[i] - g->sr[i];
+        w[i] = g->xb[3 + i] * dtb - g->vsr[i] * dtr;
+    }
+    if (c->oc->light_time) {
+        rate[0] = 0.5 * c->oc->c_m_s * dtb * (kr1 - kt1);
+    } else {
+        double u[3];
+        unit_diff(g->xb, g->sr, u);
+        rate[0] = dot3(u, w);
+    }
+    mat_vec(mdot, d, a);
+    mat_vec(m, w, b);
+    for (i = 0; i < 3; i++)
+        a[i] = a[i] * dtr + b[i];
+    to_nue(c->st, a, dn);
+    rate[1] = dot3(dae[1], dn);
+    rate[2] = dot3(dae[2], dn);
+}
+
+/*
+ * Partials with respect to the state at t_b, the instants held fixed
+ * (light-time partials dropped): range (u_down + u_up) / 2, angles
+ * d(A, E)/dn R_lp' M(t_r); nothing depends on the velocity at t_b.
+ */
+static void
+bounce_partials(const obs_ctx *c, const lt_geom *g, double m[3][3],
+                double dae[3][3], double h[3][6])
+{
+    double ud[3], uu[3], e[3], gk[3];
+    int i, k;
+    memset(h, 0, 18 * sizeof(double));
+    unit_diff(g->xb, g->sr, ud);
+    unit_diff(g->xb, g->s_t, uu);
+    for (k = 0; k < 3; k++) {
+        h[0][k] = c->oc->light_time ? 0.5 * (ud[k] + uu[k]) : ud[k];
+        for (i = 0; i < 3; i++)
+            e[i] = m[i][k];          /* column k of M: image of inertial axis k */
+        to_nue(c->st, e, gk);
+        h[1][k] = dot3(dae[1], gk);
+        h[2][k] = dot3(dae[2], gk);
+    }
+}
+
+/* dh_dx0 = dh_dxb Phi(t_b, T0) */
+static void
+chain_phi(double hb[3][6], double phi[6][6], double h0[3][6])
+{
+    int i, j, k;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 6; j++) {
+            h0[i][j] = 0.0;
+            for (k = 0; k < 6; k++)
+                h0[i][j] += hb[i][k] * phi[k][j];
+        }
+}
+
+static int
+check_args(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
+           const sc_traj *tr, double t_tag_s, int want, const sc_obs_pred *p)
+{
+    if (!oc || !st || !fr || !tr || !p || !tr->node || tr->n < 1)
+        return SC_EINVAL;
+    if (isnan(t_tag_s) || !(oc->c_m_s > 0.0) || !(oc->tol_s > 0.0) || oc->max_iter < 1)
+        return SC_EINVAL;
+    if (oc->tag_ref != SC_TAG_RECEIVE && oc->tag_ref != SC_TAG_TRANSMIT
+        && oc->tag_ref != SC_TAG_BOUNCE)
+        return SC_EINVAL;
+    if (want != SC_OBS_WANT_VALUES && want != SC_OBS_WANT_PARTIALS && want != SC_OBS_WANT_RATES)
+        return SC_EINVAL;
+    if (want == SC_OBS_WANT_PARTIALS && !tr->with_stm)
+        return SC_EINVAL;
+    if (isinf(t_tag_s))
+        return SC_EDOMAIN;
+    return SC_OK;
+}
+
+/* rates and partials, once the values are known */
+static int
+derivatives(const obs_ctx *c, const lt_geom *g, double m[3][3],
+            double mdot[3][3], const double nue[3], int want, sc_obs_pred *q)
+{
+    double dae[3][3], x[6], phi[6][6];
+    int st;
+    if (sc_rae_partials(nue, dae) < 0)
+        return SC_EINVAL;
+    obs_rates(c, g, m, mdot, dae, q->rate);
+    bounce_partials(c, g, m, dae, q->dh_dxb);
+    memset(q->dh_dx0, 0, sizeof q->dh_dx0);
+    if (want != SC_OBS_WANT_PARTIALS)
+        return SC_OK;
+    if ((st = sc_traj_eval(c->tr, g->t_b, x, phi)) < 0)
+        return st;
+    chain_phi(q->dh_dxb, phi, q->dh_dx0);
+    return SC_OK;
+}
+
+int
+sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
+               const sc_iframe *fr, const sc_traj *tr, double t_tag_s,
+               int want, sc_obs_pred *p)
+{
+    obs_ctx c;
+    lt_geom g;
+    sc_obs_pred q;
+    double m[3][3], mdot[3][3], los[3], los_e[3], nue[3], dummy;
+    int s, i;
+
+    if ((s = check_args(oc, st, fr, tr, t_tag_s, want, p)) < 0)
+        return s;
+    c.oc = oc;
+    c.st = st;
+    c.fr = fr;
+    c.tr = tr;
+    if ((s = solve_geometry(&c, t_tag_s, &g)) < 0)
+        return s;
+    if ((s = sc_iframe_to_itrs(fr, g.t_r, m, mdot)) < 0)
+        return s;
+    for (i = 0; i < 3; i++)
+        los[i] = g.xb[i] - g.sr[i];
+    mat_vec(m, los, los_e);
+    to_nue(st, los_e, nue);
+    memset(&q, 0, sizeof q);
+    if (sc_nue_to_rae(nue, &dummy, &q.az_rad, &q.el_rad) < 0)
+        return SC_EINVAL;
+    q.range_m = oc->light_time ? 0.5 * oc->c_m_s * (g.tau_down + g.tau_up) : dist3(g.xb, g.sr);
+    q.t_receive_s = g.t_r;
+    q.t_bounce_s = g.t_b;
+    q.t_transmit_s = g.t_t;
+    q.iterations = g.iter;
+    if (want != SC_OBS_WANT_VALUES
+        && (s = derivatives(&c, &g, m, mdot, nue, want, &q)) < 0)
+        return s;
+    *p = q;
+    return SC_OK;
+}

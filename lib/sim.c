@@ -1,0 +1,384 @@
+/*
+ * sim.c - the pass simulator: propagate the orbit in chunks through a
+ * bounded node buffer, find the passes above the mask, sample them at the
+ * rate with the observation model, apply biases and Gaussian noise.
+ * See selfcal/sim.h.
+ */
+#include <math.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "selfcal/constants.h"
+#include "selfcal/sim.h"
+#include "selfcal/status.h"
+
+/* the elevation is scanned on blocks of this length (s) */
+#define SIM_BLOCK_S 10.0
+/* first chunk length (s); halved while the node buffer is too small */
+#define SIM_CHUNK_S 3600.0
+/* rise / set bisection stops below this interval (s) */
+#define SIM_BISECT_S 1e-6
+/* light time and safety margin around each chunk (s) */
+#define SIM_PAD_S 1.0
+
+void
+sc_sim_defaults(sc_sim_config *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->seed = 1;
+    sc->rate_hz = 10.0;
+    sc->mask_rad = 5.0 * SC_DEG_RAD;
+    sc->span_s = SC_DAY_S;
+    sc->min_pass_s = 0.0;
+    sc_obs_defaults(&sc->obs);
+}
+
+double
+sc_sim_margin_s(const sc_sim_config *sc)
+{
+    return SIM_PAD_S + 1.0 / sc->rate_hz + fabs(sc->bias_dt_s);
+}
+
+/* the coarse elevation and its rate at one sample index */
+typedef struct {
+    long k;
+    double el, el_rate;
+    int rate_ok;
+} coarse_pt;
+
+typedef struct {
+    const sc_sim_config *sc;
+    const sc_station *st;
+    const sc_iframe *fr;
+    const sc_force_model *fm;
+    sc_traj tr;
+    sc_traj_node *work;
+    int work_cap;
+    double t_carry, x_carry[6];   /* the next chunk starts from this state */
+    gsl_rng *rng;
+    sc_obs *out;
+    int out_cap, n_out;
+    sc_sim_pass *passes;
+    int pass_cap, n_pass;
+    int open;                     /* a pass is being collected in cur */
+    sc_sim_pass cur;
+    double t_last;                /* true time of the last sample above */
+    long k_max;                   /* last sample index */
+    coarse_pt cache;              /* last coarse evaluation */
+} sim_ctx;
+
+static double
+true_time(const sim_ctx *c, long k)
+{
+    return (double)k / c->sc->rate_hz - c->sc->bias_dt_s;
+}
+
+static int
+finite_all(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+static int
+check_config(const sc_sim_config *sc)
+{
+    double v[11] = {sc->bias_range_m, sc->bias_az_rad, sc->bias_el_rad, sc->bias_dt_s,
+                    sc->sigma_range_m, sc->sigma_az_rad, sc->sigma_el_rad,
+                    sc->rate_hz, sc->mask_rad, sc->span_s, sc->min_pass_s};
+    if (!finite_all(sc->x0, 6) || !finite_all(v, 11))
+        return SC_EINVAL;
+    if (!(sc->rate_hz > 0.0) || !(sc->span_s > 0.0) || sc->min_pass_s < 0.0)
+        return SC_EINVAL;
+    if (sc->sigma_range_m < 0.0 || sc->sigma_az_rad < 0.0 || sc->sigma_el_rad < 0.0)
+        return SC_EINVAL;
+    if (fabs(sc->mask_rad) > 0.5 * SC_PI)
+        return SC_EINVAL;
+    /* sample indices are stored in int */
+    if (sc->span_s * sc->rate_hz > 2.0e9)
+        return SC_EINVAL;
+    return SC_OK;
+}
+
+/* propagate the chunk covering true times [t_lo, t_hi] from the carry */
+static int
+propagate_chunk(sim_ctx *c, double t_lo, double t_hi)
+{
+    sc_prop_config pc;
+    double t0 = c->t_carry;
+    int st;
+    sc_prop_defaults(&pc);
+    pc.method = SC_PROP_RKF78;
+    pc.rel_tol = 1e-13;
+    pc.abs_tol_m = 1e-7;
+    pc.max_step_s = 30.0;
+    pc.with_stm = 0;
+    if ((st = sc_traj_init(&c->tr, c->work, c->work_cap)) < 0)
+        return st;
+    return sc_propagate(&pc, sc_force_accel_cb, (void *)c->fm, c->x_carry, t0,
+                        t_lo < t0 ? t_lo : t0, t_hi > t0 ? t_hi : t0, &c->tr);
+}
+
+static int
+predict(const sim_ctx *c, double t, int want, sc_obs_pred *p)
+{
+    return sc_obs_predict(&c->sc->obs, c->st, c->fr, &c->tr, t, want, p);
+}
+
+/* true elevation and its rate at sample k, cached for the next block */
+static int
+coarse_eval(sim_ctx *c, long k, coarse_pt *q)
+{
+    sc_obs_pred p;
+    int st;
+    if (c->cache.k == k) {
+        *q = c->cache;
+        return SC_OK;
+    }
+    q->k = k;
+    st = predict(c, true_time(c, k), SC_OBS_WANT_RATES, &p);
+    q->rate_ok = st >= 0;
+    if (st == SC_EINVAL) /* at the zenith the rates do not exist */
+        st = predict(c, true_time(c, k), SC_OBS_WANT_VALUES, &p);
+    if (st < 0)
+        return st;
+    q->el = p.el_rad;
+    q->el_rate = q->rate_ok ? p.rate[2] : 0.0;
+    c->cache = *q;
+    return SC_OK;
+}
+
+/*
+ * The time where the true elevation crosses the mask between t_below
+ * (elevation below the mask) and t_above (at or above it), either order.
+ */
+static int
+bisect_mask(const sim_ctx *c, double t_below, double t_above, double *t_cross)
+{
+    sc_obs_pred p;
+    while (fabs(t_above - t_below) > SIM_BISECT_S) {
+        double tm = 0.5 * (t_below + t_above);
+        int st;
+        if ((st = predict(c, tm, SC_OBS_WANT_VALUES, &p)) < 0)
+            return st;
+        if (p.el_rad >= c->sc->mask_rad)
+            t_above = tm;
+        else
+            t_below = tm;
+    }
+    *t_cross = 0.5 * (t_below + t_above);
+    return SC_OK;
+}
+
+static int
+open_pass(sim_ctx *c, long k, double t)
+{
+    int st;
+    if (c->n_pass >= c->pass_cap)
+        return SC_EFULL;
+    memset(&c->cur, 0, sizeof c->cur);
+    c->cur.first = c->n_out;
+    c->cur.max_el_rad = -SC_PI;
+    if (k == 0) {
+        c->cur.flags |= SC_SIM_PASS_OPEN_START;
+        c->cur.t_rise_s = t;
+    } else if ((st = bisect_mask(c, true_time(c, k - 1), t, &c->cur.t_rise_s)) < 0) {
+        return st;
+    }
+    c->open = 1;
+    return SC_OK;
+}
+
+/* close the open pass; t_below is the first true time below the mask, or
+ * NaN when the pass is cut by the end of the span or of the buffer */
+static int
+close_pass(sim_ctx *c, double t_below)
+{
+    int st;
+    c->open = 0;
+    if (isnan(t_below)) {
+        c->cur.flags |= SC_SIM_PASS_OPEN_END;
+        c->cur.t_set_s = c->t_last;
+    } else if ((st = bisect_mask(c, t_below, c->t_last, &c->cur.t_set_s)) < 0) {
+        return st;
+    }
+    c->cur.n = c->n_out - c->cur.first;
+    if (c->cur.t_set_s - c->cur.t_rise_s < c->sc->min_pass_s) {
+        c->n_out = c->cur.first;
+        return SC_OK;
+    }
+    c->passes[c->n_pass++] = c->cur;
+    return SC_OK;
+}
+
+/* measured = true + bias + noise; the three draws in the order R, A, E */
+static void
+emit(sim_ctx *c, long k, const sc_obs_pred *p)
+{
+    const sc_sim_config *sc = c->sc;
+    sc_obs *o = &c->out[c->n_out++];
+    double nr = gsl_ran_gaussian(c->rng, 1.0);
+    double na = gsl_ran_gaussian(c->rng, 1.0);
+    double ne = gsl_ran_gaussian(c->rng, 1.0);
+    o->t = sc_time_add(c->fr->t0, (double)k / sc->rate_hz);
+    o->range_m = p->range_m + sc->bias_range_m + sc->sigma_range_m * nr;
+    o->az_rad = sc_wrap_2pi(p->az_rad + sc->bias_az_rad + sc->sigma_az_rad * na);
+    o->el_rad = p->el_rad + sc->bias_el_rad + sc->sigma_el_rad * ne;
+    o->flags = 0;
+}
+
+/* one sample at the full model: extend, open or close a pass */
+static int
+sample(sim_ctx *c, long k)
+{
+    double t = true_time(c, k);
+    sc_obs_pred p;
+    int st;
+    if ((st = predict(c, t, SC_OBS_WANT_VALUES, &p)) < 0)
+        return st;
+    if (p.el_rad < c->sc->mask_rad)
+        return c->open ? close_pass(c, t) : SC_OK;
+    if (!c->open && (st = open_pass(c, k, t)) < 0)
+        return st;
+    if (c->n_out >= c->out_cap) {
+        close_pass(c, NAN);
+        return SC_EFULL;
+    }
+    emit(c, k, &p);
+    if (p.el_rad > c->cur.max_el_rad) {
+        c->cur.max_el_rad = p.el_rad;
+        c->cur.t_max_el_s = t;
+    }
+    c->t_last = t;
+    return SC_OK;
+}
+
+/*
+ * One block of samples [ka, kb] (kb the first sample of the next block, or
+ * the last sample of the span).  It is sampled at the full rate only if an
+ * end is at or above the mask, or the elevation rises at ka and falls at
+ * kb (a maximum inside); otherwise a pass still open ends before ka.
+ */
+static int
+run_block(sim_ctx *c, long ka, long kb, long k_end)
+{
+    coarse_pt a, b;
+    long k;
+    int st, hot;
+    if ((st = coarse_eval(c, ka, &a)) < 0 || (st = coarse_eval(c, kb, &b)) < 0)
+        return st;
+    hot = a.el >= c->sc->mask_rad || b.el >= c->sc->mask_rad || !a.rate_ok
+          || !b.rate_ok || (a.el_rate > 0.0 && b.el_rate < 0.0);
+    if (!hot)
+        return c->open ? close_pass(c, true_time(c, ka)) : SC_OK;
+    for (k = ka; k <= k_end; k++)
+        if ((st = sample(c, k)) < 0)
+            return st;
+    return SC_OK;
+}
+
+/* samples [k0, k1] of one chunk, block by block */
+static int
+run_chunk_blocks(sim_ctx *c, long k0, long k1, long kblock)
+{
+    long ka;
+    for (ka = k0; ka <= k1; ka += kblock) {
+        long k_end = ka + kblock - 1 < k1 ? ka + kblock - 1 : k1;
+        long kb = k_end + 1 <= c->k_max ? k_end + 1 : k_end;
+        int st;
+        if ((st = run_block(c, ka, kb, k_end)) < 0)
+            return st;
+    }
+    return SC_OK;
+}
+
+/* propagate and process one chunk of samples starting at k0; *k1 returns
+ * its last sample.  The chunk shrinks (halving) while the buffer is full. */
+static int
+run_chunk(sim_ctx *c, long k0, long kblock, long *blocks, long *k1)
+{
+    double pad = SIM_PAD_S + 1.0 / c->sc->rate_hz;
+    int st;
+    for (;;) {
+        *k1 = k0 + *blocks * kblock - 1;
+        if (*k1 > c->k_max)
+            *k1 = c->k_max;
+        st = propagate_chunk(c, true_time(c, k0) - pad, true_time(c, *k1 + 1) + pad);
+        if (st != SC_EFULL || *blocks == 1)
+            break;
+        *blocks = (*blocks + 1) / 2;
+    }
+    if (st < 0)
+        return st;
+    c->cache.k = -1;  /* coarse values belong to the trajectory they came from */
+    if ((st = run_chunk_blocks(c, k0, *k1, kblock)) < 0)
+        return st;
+    c->t_carry = c->tr.node[c->tr.n - 1].t_s;
+    memcpy(c->x_carry, c->tr.node[c->tr.n - 1].x, sizeof c->x_carry);
+    return SC_OK;
+}
+
+static int
+run_all(sim_ctx *c)
+{
+    long kblock = (long)floor(SIM_BLOCK_S * c->sc->rate_hz + 0.5);
+    long blocks, k0 = 0, k1 = 0;
+    if (kblock < 1)
+        kblock = 1;
+    blocks = (long)ceil(SIM_CHUNK_S / ((double)kblock / c->sc->rate_hz));
+    if (blocks < 1)
+        blocks = 1;
+    while (k0 <= c->k_max) {
+        int st;
+        if ((st = run_chunk(c, k0, kblock, &blocks, &k1)) < 0)
+            return st;
+        k0 = k1 + 1;
+    }
+    if (c->open)
+        close_pass(c, NAN);
+    return SC_OK;
+}
+
+int
+sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
+           const sc_force_model *fm, sc_traj_node *work, int work_cap,
+           sc_obs *out, int out_cap, int *n_out,
+           sc_sim_pass *passes, int pass_cap, int *n_pass)
+{
+    sim_ctx c;
+    int s;
+    if (!sc || !st || !fr || !fm || !work || work_cap < 2 || !out || out_cap < 0
+        || !n_out || !passes || pass_cap < 0 || !n_pass)
+        return SC_EINVAL;
+    if ((s = check_config(sc)) < 0)
+        return s;
+    sc_gsl_quiet();
+    memset(&c, 0, sizeof c);
+    c.sc = sc;
+    c.st = st;
+    c.fr = fr;
+    c.fm = fm;
+    c.work = work;
+    c.work_cap = work_cap;
+    c.out = out;
+    c.out_cap = out_cap;
+    c.passes = passes;
+    c.pass_cap = pass_cap;
+    c.cache.k = -1;
+    c.k_max = (long)floor(sc->span_s * sc->rate_hz * (1.0 + 1e-15));
+    c.t_carry = 0.0;
+    memcpy(c.x_carry, sc->x0, sizeof c.x_carry);
+    if (!(c.rng = gsl_rng_alloc(gsl_rng_mt19937)))
+        return SC_EGSL;
+    gsl_rng_set(c.rng, sc->seed);
+    s = run_all(&c);
+    gsl_rng_free(c.rng);
+    *n_out = c.n_out;
+    *n_pass = c.n_pass;
+    return s;
+}
