@@ -492,48 +492,55 @@ check_state(const sc_force_model *fm, double t_s, const double r[3], const doubl
     return SC_OK;
 }
 
+/* Earth's gravity at inertial r: through ITRS when m is given (a = M' a_E,
+ * G = M' G_E M), else with the inertial frame taken as Earth-fixed */
+static int
+earth_inertial(const sc_force_model *fm, double m[3][3], const double r[3], double a[3],
+               double g[3][3])
+{
+    double re[3], ae[3], ge[3][3];
+    int st;
+    if (!m)
+        return earth_gravity(fm, r, a, g);
+    mat_vec(m, r, 0, re);
+    st = earth_gravity(fm, re, ae, g ? ge : NULL);
+    if (st)
+        return st;
+    mat_vec(m, ae, 1, a);
+    if (g)
+        rotate_gradient(m, ge, g);
+    return SC_OK;
+}
+
 int
 sc_force_accel(const sc_force_model *fm, double t_s, const double r_m[3],
                const double v_m_s[3], double a[3], double dadr[3][3],
                double dadv[3][3])
 {
-    double m[3][3], mdot[3][3], re[3], ae[3], ge[3][3], ai[3], gi[3][3], vi[3][3];
-    int rot, st, i;
+    double m[3][3], mdot[3][3], ai[3], gi[3][3], vi[3][3];
+    int rot, st;
     if (!fm || !r_m || !a)
         return SC_EINVAL;
     st = check_state(fm, t_s, r_m, v_m_s);
     if (st)
         return st;
+    /* M(t) is needed for the field's orientation and the air's motion */
     rot = fm->frame && (fm->kind != SC_GRAV_POINT || fm->drag);
     if (rot && sc_iframe_to_itrs(fm->frame, t_s, m, fm->drag ? mdot : NULL) < 0)
         return SC_EINVAL;
-    if (rot)
-        mat_vec(m, r_m, 0, re);
-    else
-        memcpy(re, r_m, sizeof re);
-    st = earth_gravity(fm, re, ae, dadr ? ge : NULL);
+    st = earth_inertial(fm, rot ? m : NULL, r_m, ai, dadr ? gi : NULL);
     if (st)
         return st;
-    if (rot) {
-        mat_vec(m, ae, 1, ai);
-        if (dadr)
-            rotate_gradient(m, ge, gi);
-    } else {
-        memcpy(ai, ae, sizeof ai);
-        if (dadr)
-            memcpy(gi, ge, sizeof gi);
-    }
     memset(vi, 0, sizeof vi);
-    st = perturbations(fm, t_s, r_m, v_m_s, rot ? m : NULL,
-                       rot && fm->drag ? mdot : NULL, ai, dadr ? gi : NULL, vi);
+    st = perturbations(fm, t_s, r_m, v_m_s, rot ? m : NULL, rot && fm->drag ? mdot : NULL,
+                       ai, dadr ? gi : NULL, vi);
     if (st)
         return st;
     memcpy(a, ai, sizeof ai);
     if (dadr)
         memcpy(dadr, gi, sizeof gi);
     if (dadv)
-        for (i = 0; i < 3; i++)
-            memcpy(dadv[i], vi[i], sizeof vi[i]);
+        memcpy(dadv, vi, sizeof vi);
     return SC_OK;
 }
 

@@ -224,9 +224,9 @@ int sc_force_sun_moon(const sc_force_model *fm, double t_s, double sun_m[3],
  * Status: SC_OK; SC_EINVAL (NULL, out of range, NaN, |r| < re/2).
  * Notes: normalised Cunningham / Montenbruck-Gill V, W recursion in
  *   Cartesian coordinates (valid at the poles); the gradient is analytic
- *   (the same recursion one degree further).  Degree and order 20 costs
- *   ~2 us (acceleration) and ~4 us (with gradient) on a 2020s x86 core.
- *   Uses ~32 kB of stack.
+ *   (the same recursion one degree further).  Cost measured at -O2 on
+ *   one core of a shared Xeon server: 20x20 2.0 us (acceleration), 3.9 us
+ *   (with gradient); 40x40 6.9 us and 14 us.  Uses ~32 kB of stack.
  */
 int sc_gravity_field_potential(const sc_gravity_field *g, int nmax, int mmax,
                                const double r_itrs_m[3], double *u);
