@@ -229,6 +229,20 @@ battin_stm(const battin_in *b, double phi[6][6])
     }
 }
 
+/* Lagrange coefficients from the universal functions (Battin 4.5):
+ * r = r0 U0 + sig0 U1 + U2, f = 1 - U2/r0, g = (r0 U1 + sig0 U2)/sqrt(mu),
+ * fdot = -sqrt(mu) U1 / (r r0), gdot = 1 - U2/r */
+static void
+lagrange(const uv_orbit *o, const double u[6], battin_in *b)
+{
+    b->r0 = o->r0;
+    b->r = o->r0 * u[0] + o->sig0 * u[1] + u[2];
+    b->f = 1.0 - u[2] / o->r0;
+    b->g = (o->r0 * u[1] + o->sig0 * u[2]) / o->sqmu;
+    b->fd = -o->sqmu * u[1] / (b->r * o->r0);
+    b->gd = 1.0 - u[2] / b->r;
+}
+
 static void
 identity6(double phi[6][6])
 {
@@ -264,13 +278,8 @@ sc_kepler_propagate(double gm_m3_s2, const double x0[6], double dt_s,
     st = solve_chi(&o, dt_s, &chi, u);
     if (st)
         return st;
-    b.r0 = o.r0;
-    b.r = o.r0 * u[0] + o.sig0 * u[1] + u[2];
     b.mu = gm_m3_s2;
-    b.f = 1.0 - u[2] / o.r0;
-    b.g = (o.r0 * u[1] + o.sig0 * u[2]) / o.sqmu;
-    b.fd = -o.sqmu * u[1] / (b.r * o.r0);
-    b.gd = 1.0 - u[2] / b.r;
+    lagrange(&o, u, &b);
     for (i = 0; i < 3; i++) {
         xo[i] = b.f * x0[i] + b.g * x0[i + 3];
         xo[i + 3] = b.fd * x0[i] + b.gd * x0[i + 3];

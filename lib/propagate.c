@@ -443,7 +443,7 @@ run_abm(const sc_prop_config *pc, rhs_ctx *rc, cursor *c, double t1, sc_traj *tr
         if (ab.nh < ab.k || fabs(h - hs) > GRID_EPS * pc->step_s) {
             st = start_step(rc, c, tk, tr);
         } else {
-            st = pece_step(&ab, rc, c, hs, tk);
+            st = pece_step(&ab, rc, c, h, tk);
             if (st >= 0)
                 st = push_node(tr, c, rc->ny);
         }
