@@ -32,6 +32,28 @@ sc_est_defaults(sc_est_config *ec)
     ec->edit_k = 5.0;
     ec->rcond_min = 1e-14;
     ec->min_obs = 20;
+    ec->min_arc_s = 60.0;
+    ec->low_el_rad = 10.0 * SC_DEG_RAD;
+    ec->many_edited_frac = 0.1;
+}
+
+const char *
+sc_est_warn_text(unsigned bit)
+{
+    switch (bit) {
+    case SC_EST_WARN_LOW_ELEVATION:
+        return "low pass: the highest elevation is below the limit, biases poorly separated";
+    case SC_EST_WARN_BIAS_CORRELATED:
+        return "a bias is correlated above 0.99 with the orbit: add a second arc or radar, or a prior";
+    case SC_EST_WARN_HIGH_VARIANCE:
+        return "variance factor above 4: residuals larger than the weights (model error or sigmas too small)";
+    case SC_EST_WARN_MANY_EDITED:
+        return "more than the allowed fraction of points edited: bad data (jumps, wrong unit) likely";
+    case SC_EST_WARN_ILL_CONDITIONED:
+        return "normal matrix nearly singular (rcond below 1e-10)";
+    default:
+        return "";
+    }
 }
 
 /* ------------------------------------------------------------------------ */
@@ -229,6 +251,27 @@ comp_rms(const est_eval *ev, int i)
 /* ------------------------------------------------------------------------ */
 /* results */
 
+static void
+set_warnings(const est_ctx *c, sc_est_result *res)
+{
+    int k;
+    res->warn = 0;
+    if (res->max_el_rad < c->ec->low_el_rad)
+        res->warn |= SC_EST_WARN_LOW_ELEVATION;
+    for (k = 0; k < c->np - 6; k++)
+        if (res->bias_orbit_corr[k] > 0.99)
+            res->warn |= SC_EST_WARN_BIAS_CORRELATED;
+    if (res->sigma0_sq > 4.0)
+        res->warn |= SC_EST_WARN_HIGH_VARIANCE;
+    for (k = 0; k < 3; k++) {
+        int tot = res->n_used[k] + res->n_edited[k];
+        if (tot > 0 && res->n_edited[k] > c->ec->many_edited_frac * tot)
+            res->warn |= SC_EST_WARN_MANY_EDITED;
+    }
+    if (res->rcond < 1e-10)
+        res->warn |= SC_EST_WARN_ILL_CONDITIONED;
+}
+
 /* multiple correlation of parameter i with parameters 0..5 */
 static double
 multiple_corr(double cov[][SC_NP_MAX], int i)
@@ -281,32 +324,59 @@ fill_result(const est_ctx *c, const double p[], const est_eval *ev,
         res->weight_sigma[i] = c->sig[i];
     }
     sc_normal_reduce(&ev->ne, 6, &res->reduced);
+    set_warnings(c, res);
 }
 
 /* ------------------------------------------------------------------------ */
 /* the solve */
 
+/* spread of the measurements: a satellite moves, a stuck unit does not */
+static int
+constant_data(const sc_obs *obs, int n)
+{
+    double rmin = obs[0].range_m, rmax = rmin, amax = 0.0, emin = obs[0].el_rad, emax = emin;
+    int j;
+    for (j = 1; j < n; j++) {
+        double da = fabs(sc_wrap_pi(obs[j].az_rad - obs[0].az_rad));
+        rmin = fmin(rmin, obs[j].range_m);
+        rmax = fmax(rmax, obs[j].range_m);
+        emin = fmin(emin, obs[j].el_rad);
+        emax = fmax(emax, obs[j].el_rad);
+        amax = fmax(amax, da);
+    }
+    /* a LEO moves kilometres and milliradians in seconds: 1 m and 1e-6 rad
+     * over the whole arc is a frozen output, not a pass */
+    return rmax - rmin < 1.0 && amax < 1e-6 && emax - emin < 1e-6;
+}
+
 static int
 check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
-            int n, double *t_lo, double *t_hi)
+            int n, double *t_lo, double *t_hi, sc_est_result *res)
 {
     int j, usable = 0;
     if (!(ec->sigma_range_m > 0) || !(ec->sigma_az_rad > 0) || !(ec->sigma_el_rad > 0))
-        return SC_EINVAL;
+        return res->why = "weights: every sigma must be > 0", SC_EINVAL;
     for (j = 0; j < n; j++) {
         if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) ||
             !isfinite(obs[j].el_rad) || !isfinite(obs[j].t.f))
-            return SC_EINVAL;
+            return res->why = "non-finite observation (NaN or infinity)", SC_EINVAL;
         if (j > 0 && sc_time_diff(obs[j].t, obs[j - 1].t) < 0.0)
-            return SC_EINVAL;
+            return res->why = "observations not in time order", SC_EINVAL;
         if ((obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
             (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
             usable++;
+        if (obs[j].el_rad > res->max_el_rad)
+            res->max_el_rad = obs[j].el_rad;
     }
     if (usable < (ec->min_obs > 4 ? ec->min_obs : 4))
-        return SC_ENODATA;
+        return res->why = "too few usable observations", SC_ENODATA;
     *t_lo = sc_time_diff(obs[0].t, fr->t0);
     *t_hi = sc_time_diff(obs[n - 1].t, fr->t0);
+    res->arc_s = *t_hi - *t_lo;
+    if (res->arc_s < ec->min_arc_s)
+        return res->why = "arc too short", SC_ENODATA;
+    if (constant_data(obs, n))
+        return res->why = "observations constant over the arc: no satellite motion", SC_ENODATA;
     return SC_OK;
 }
 
@@ -452,7 +522,9 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     c.sig[0] = ec->sigma_range_m; c.sig[1] = ec->sigma_az_rad; c.sig[2] = ec->sigma_el_rad;
     for (k = 0; k < 3; k++)
         c.thr[k] = INFINITY;
-    stt = check_input(ec, fr, obs, n, &c.t_lo, &c.t_hi);
+    res->why = "";
+    res->max_el_rad = -SC_PI / 2;
+    stt = check_input(ec, fr, obs, n, &c.t_lo, &c.t_hi, res);
     if (stt < 0)
         return stt;
     if (ec->prop.method != SC_PROP_TWO_BODY && !ec->force)
@@ -463,13 +535,14 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         for (k = 0; k < 6; k++)
             x0[k] = x0_guess[k];
     } else if ((stt = sc_est_initial_orbit(st, fr, obs, n, x0)) < 0) {
-        return stt;
+        return res->why = "no initial orbit: too few points around mid-pass", stt;
     }
     memset(&s, 0, sizeof(s));
     init_params(&c, x0, s.p);
     stt = evaluate(&c, s.p, &s.ev);
     if (stt < 0)
-        return stt;
+        return res->why = "the model cannot be evaluated at the initial orbit "
+                          "(not a satellite pass?)", SC_ENOCONV;
     for (it = 1; it <= ec->max_iter && !res->converged; it++) {
         stt = iterate(&c, &s, &done);
         res->iterations = it;
@@ -486,22 +559,28 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         res->converged = stt == 0;
         stt = SC_OK;
     }
-    if (stt == SC_ESINGULAR || stt == SC_EINVAL)
-        return stt;
+    if (stt == SC_ESINGULAR)
+        return res->why = "unobservable or ill-conditioned: normal matrix singular", stt;
+    if (stt == SC_EINVAL)
+        return res->why = "non-finite residual", stt;
     /* covariance at the last iterate (undamped) */
     if (solve_step(&c, s.p, &s.ev, 0.0, dp, cov, &rc) < 0) {
         res->rcond = rc;
+        res->why = "unobservable or ill-conditioned: normal matrix singular at the last iterate";
         return SC_ESINGULAR;
     }
     if (edit) {
         /* flags of the accepted iterate (trial evaluations do not write) */
         c.write_edit = 1;
         if (evaluate(&c, s.p, &s.ev) < 0)
-            return SC_ENOCONV;
+            return res->why = "model evaluation failed at the last iterate", SC_ENOCONV;
     }
     fill_result(&c, s.p, &s.ev, cov, rc, res);
     res->lambda_final = s.lambda;
     if (stt < 0)
-        return stt;
+        return res->why = stt == SC_ENOCONV ? "diverged: damping limit reached"
+                                            : "propagation or observation model failed", stt;
+    if (!res->converged)
+        res->why = "not converged within the iteration limit";
     return res->converged ? SC_OK : SC_ENOCONV;
 }

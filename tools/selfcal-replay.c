@@ -309,23 +309,35 @@ exit_code(int st)
     }
 }
 
-/* plain-language observability warnings; returns how many */
+/* plain-language warnings: the estimator's flags, with the numbers */
 static int
-warnings(const replay *r, char out[][160], int max)
+warnings(const replay *r, char out[][200], int max)
 {
     static const char *const what[4] = {"range", "azimuth", "elevation", "time-tag"};
     const sc_est_result *e = &r->res;
+    unsigned bit;
     int k, n = 0;
     for (k = 0; k < e->np - 6 && n < max; k++)
         if (e->bias_orbit_corr[k] > 0.99)
-            snprintf(out[n++], 160, "%s bias correlated %.4f with the orbit: poorly "
+            snprintf(out[n++], 200, "%s bias correlated %.4f with the orbit: poorly "
                      "separated on one arc; add a second arc or radar, or a prior",
                      what[k], e->bias_orbit_corr[k]);
-    if (n < max && e->rcond > 0 && e->rcond < 1e-10)
-        snprintf(out[n++], 160, "normal matrix nearly singular (rcond %.1e)", e->rcond);
-    if (n < max && e->sigma0_sq > 4.0)
-        snprintf(out[n++], 160, "a-posteriori variance factor %.3g: residuals larger than "
-                 "the weights say (model error or sigmas too small)", e->sigma0_sq);
+    for (bit = 1; bit <= SC_EST_WARN_ILL_CONDITIONED && n < max; bit <<= 1) {
+        if (!(e->warn & bit) || bit == SC_EST_WARN_BIAS_CORRELATED)
+            continue;
+        if (bit == SC_EST_WARN_LOW_ELEVATION)
+            snprintf(out[n++], 200, "highest elevation %.1f deg: %s", e->max_el_rad / SC_DEG_RAD,
+                     sc_est_warn_text(bit));
+        else if (bit == SC_EST_WARN_HIGH_VARIANCE)
+            snprintf(out[n++], 200, "variance factor %.3g: %s", e->sigma0_sq, sc_est_warn_text(bit));
+        else if (bit == SC_EST_WARN_MANY_EDITED)
+            snprintf(out[n++], 200, "edited %d/%d/%d of %d/%d/%d (R/A/E): %s", e->n_edited[0],
+                     e->n_edited[1], e->n_edited[2], e->n_used[0] + e->n_edited[0],
+                     e->n_used[1] + e->n_edited[1], e->n_used[2] + e->n_edited[2],
+                     sc_est_warn_text(bit));
+        else
+            snprintf(out[n++], 200, "rcond %.1e: %s", e->rcond, sc_est_warn_text(bit));
+    }
     return n;
 }
 
@@ -333,7 +345,7 @@ static void
 print_summary(const replay *r)
 {
     const sc_est_result *e = &r->res;
-    char t0[64], w[8][160];
+    char t0[64], w[8][200];
     int k, nw = warnings(r, w, 8);
     obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
     printf("%s: %zu observations, T0 %s, %s after %d iterations (%s)\n", r->o.file,
@@ -432,7 +444,7 @@ static void
 write_json(FILE *f, const replay *r)
 {
     const sc_est_result *e = &r->res;
-    char wtxt[8][160];
+    char wtxt[8][200];
     int k, nw = warnings(r, wtxt, 8);
     jsonw w;
     jsonw_init(&w, f);
@@ -440,6 +452,10 @@ write_json(FILE *f, const replay *r)
     jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
     jsonw_str(&w, "file", r->o.file);
     jsonw_str(&w, "status", sc_strerror(r->status));
+    jsonw_str(&w, "reason", e->why ? e->why : "");
+    jsonw_int(&w, "quality_flags", (long)e->warn);
+    jsonw_num(&w, "arc_s", e->arc_s);
+    jsonw_num(&w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
     jsonw_int(&w, "exit_code", exit_code(r->status));
     jsonw_bool(&w, "converged", e->converged);
     jsonw_int(&w, "iterations", e->iterations);
@@ -544,9 +560,10 @@ run(replay *r)
     }
     r->status = sc_estimate(&r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, NULL,
                             r->nodes, r->n_nodes, r->edit, &r->res);
-    if (r->status < 0 && r->status != SC_ENOCONV)
-        fprintf(stderr, PROG ": %s: estimation failed: %s\n", r->o.file,
-                sc_strerror(r->status));
+    if (r->status < 0)
+        fprintf(stderr, PROG ": %s: %s: %s\n", r->o.file,
+                r->status == SC_ENOCONV ? "not converged" : "estimation failed",
+                r->res.why && r->res.why[0] ? r->res.why : sc_strerror(r->status));
     if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV))
         print_summary(r);
     ex = write_report(r);

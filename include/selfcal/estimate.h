@@ -47,7 +47,24 @@ typedef struct {
     double rcond_min;             /* refuse below this (default 1e-14) */
     int min_obs;                  /* fewer usable observations: SC_ENODATA
                                      (default 20) */
+    double min_arc_s;             /* shorter arcs: SC_ENODATA (default 60 s) */
+    double low_el_rad;            /* flag passes whose highest measured
+                                     elevation is below this (default 10 deg) */
+    double many_edited_frac;      /* flag when more than this fraction of a
+                                     component is edited (default 0.1) */
 } sc_est_config;
+
+/* quality flags of a result (sc_est_result.warn) */
+enum {
+    SC_EST_WARN_LOW_ELEVATION = 1u << 0,  /* max elevation below low_el_rad */
+    SC_EST_WARN_BIAS_CORRELATED = 1u << 1,/* a bias correlated > 0.99 with
+                                             the orbit (poorly separated) */
+    SC_EST_WARN_HIGH_VARIANCE = 1u << 2,  /* variance factor > 4: residuals
+                                             larger than the weights say */
+    SC_EST_WARN_MANY_EDITED = 1u << 3,    /* many points edited: bad data
+                                             (jumps, wrong unit) likely */
+    SC_EST_WARN_ILL_CONDITIONED = 1u << 4 /* rcond below 1e-10 */
+};
 
 /* sc_est_defaults - the defaults above, sigmas 5 m, 0.14 mrad, 0.14 mrad
  * (the seed's noise), RKF78 propagation, light time on, tag at reception */
@@ -75,7 +92,14 @@ typedef struct {
                                      eliminated (Lambda, eta at the solution),
                                      for pass fusion */
     double lambda_final;          /* LM damping at the end (0 = pure GN) */
+    unsigned warn;                /* SC_EST_WARN_* */
+    const char *why;              /* static text: why it failed, or "" */
+    double arc_s;                 /* first to last tag, s */
+    double max_el_rad;            /* highest measured elevation */
 } sc_est_result;
+
+/* sc_est_warn_text - a sentence for one SC_EST_WARN_* bit (static) */
+const char *sc_est_warn_text(unsigned bit);
 
 /*
  * sc_est_initial_orbit - state at T0 from the pass itself: the measured

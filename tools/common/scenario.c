@@ -27,7 +27,9 @@ initial_state(const scenario *s, double x0[6])
                              346.09502 * SC_DEG_RAD, 90.0 * SC_DEG_RAD,
                              287.574175 * SC_DEG_RAD};
     double xg[6], c0[3][3];
-    int i, k, st = sc_kepler_to_state(models_gm(s->gravity), &el, xg);
+    int i, k, st;
+    el.raan_rad += s->raan_offset_deg * SC_DEG_RAD;
+    st = sc_kepler_to_state(models_gm(s->gravity), &el, xg);
     if (st < 0)
         return st;
     sc_iframe_gcrs_matrix(&s->fr_sim, c0);

@@ -21,6 +21,7 @@ typedef struct {
     double bias[4];              /* m, rad, rad, s */
     double sigma[3];             /* m, rad, rad; noise in the simulation */
     unsigned long seed;
+    double raan_offset_deg;      /* shift of the orbit's node: other passes */
     /* outputs */
     sc_station st;
     sc_iframe fr_sim, fr_est;

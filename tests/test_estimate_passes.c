@@ -1,0 +1,198 @@
+/*
+ * test_estimate_passes.c - the estimator on other passes and bad ones.
+ *
+ * Geometry: the seed's orbit with its node shifted gives passes from 70 to
+ * under 10 degrees of maximum elevation over the same radar.  From the
+ * initial orbit of the pass itself (no TLE) the solve must converge for
+ * every pass above 20 degrees, with the seed's biases and noise, and the
+ * biases must come out within 4 formal sigmas (a failed convergence to a
+ * wrong minimum would be off by thousands of sigmas).
+ *
+ * Bad passes (issue 3): too short, maximum elevation below 10 degrees,
+ * constant observations, NaN, a 90-degree azimuth jump: each a clear
+ * status with a reason, or a flagged result; never NaN in the result.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "testutil.h"
+#include "scenario.h"
+#include "selfcal/estimate.h"
+
+#define NODES 2048
+
+static sc_traj_node g_nodes[NODES];
+
+static void
+assert_no_nan(const sc_est_result *r)
+{
+    const double *d = (const double *)r->cov;
+    size_t i;
+    for (i = 0; i < sizeof(r->cov) / sizeof(double); i++)
+        assert_false(isnan(d[i]));
+    for (i = 0; i < 6; i++)
+        assert_false(isnan(r->x0[i]));
+    for (i = 0; i < 4; i++)
+        assert_false(isnan(r->bias[i]) || isnan(r->bias_orbit_corr[i]));
+    for (i = 0; i < 3; i++)
+        assert_false(isnan(r->rms[i]) || isnan(r->mean[i]));
+    for (i = 0; i < SC_NP_MAX; i++)
+        assert_false(isnan(r->sigma[i]));
+    assert_false(isnan(r->sigma0_sq) || isnan(r->rcond));
+    assert_non_null(r->why);
+}
+
+static void
+make(scenario *s, double raan_offset_deg, int noisy)
+{
+    scenario_defaults(s);
+    s->raan_offset_deg = raan_offset_deg;
+    s->bias[0] = 210.0;
+    s->bias[1] = 11e-3;
+    s->bias[2] = -21e-3;
+    if (noisy) {
+        s->sigma[0] = 5.0;
+        s->sigma[1] = s->sigma[2] = 0.14e-3;
+    }
+    assert_int_equal(scenario_run(s), SC_OK);
+}
+
+static int
+solve(scenario *s, const sc_obs *obs, int n, sc_est_result *r)
+{
+    sc_est_config ec;
+    int st;
+    scenario_est_config(s, &ec);
+    st = sc_estimate(&ec, &s->st, &s->fr_est, obs, n, NULL, g_nodes, NODES, NULL, r);
+    assert_no_nan(r);
+    return st;
+}
+
+static void
+test_converges_above_20_deg(void **state)
+{
+    /* node shifts giving maximum elevations of about 70, 60, 42, 30, 26,
+     * 22 and 21 degrees */
+    static const double shift[] = {0, -8, -12, 10, 12, 14, -20};
+    int i, k;
+    (void)state;
+    for (i = 0; i < (int)(sizeof(shift) / sizeof(shift[0])); i++) {
+        static scenario s;
+        sc_est_result r;
+        int st;
+        make(&s, shift[i], 1);
+        assert_true(s.max_el_rad > 20.0 * SC_DEG_RAD);
+        st = solve(&s, s.obs, s.n, &r);
+        printf("  max el %5.1f deg: status %d, %d iterations, errors %+.2f m %+.4f %+.5f mrad"
+               " (sigma %.2f m %.4f %.5f mrad)\n", s.max_el_rad / SC_DEG_RAD, st, r.iterations,
+               r.bias[0] - s.bias[0], (r.bias[1] - s.bias[1]) * 1e3,
+               (r.bias[2] - s.bias[2]) * 1e3, r.sigma[6], r.sigma[7] * 1e3, r.sigma[8] * 1e3);
+        assert_int_equal(st, SC_OK);
+        for (k = 0; k < 3; k++)
+            assert_true(fabs(r.bias[k] - s.bias[k]) < 4.0 * r.sigma[6 + k]);
+        assert_false(r.warn & SC_EST_WARN_LOW_ELEVATION);
+        scenario_free(&s);
+    }
+}
+
+static void
+test_too_short(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    (void)state;
+    make(&s, 0, 1);
+    /* 30 s of data at 10 Hz from mid-pass */
+    assert_int_equal(solve(&s, s.obs + s.n / 2, 300, &r), SC_ENODATA);
+    assert_string_equal(r.why, "arc too short");
+    scenario_free(&s);
+}
+
+static void
+test_low_pass_flagged(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    int st;
+    (void)state;
+    make(&s, 24, 1); /* highest elevation 9.8 degrees */
+    assert_true(s.max_el_rad < 10.0 * SC_DEG_RAD);
+    st = solve(&s, s.obs, s.n, &r);
+    printf("  low pass: status %d (%s), warn 0x%x, A0 sigma %.3g mrad\n", st, r.why, r.warn,
+           r.sigma[7] * 1e3);
+    /* a result may come out, but it must say the pass is low */
+    if (st == SC_OK || st == SC_ENOCONV)
+        assert_true(r.warn & SC_EST_WARN_LOW_ELEVATION);
+    else
+        assert_true(st == SC_ESINGULAR);
+    scenario_free(&s);
+}
+
+static void
+test_constant_observations(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    int j;
+    (void)state;
+    make(&s, 0, 0);
+    for (j = 1; j < s.n; j++) {
+        sc_epoch t = s.obs[j].t;
+        s.obs[j] = s.obs[0];
+        s.obs[j].t = t;
+    }
+    assert_int_equal(solve(&s, s.obs, s.n, &r), SC_ENODATA);
+    assert_non_null(strstr(r.why, "constant"));
+    scenario_free(&s);
+}
+
+static void
+test_nan(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    (void)state;
+    make(&s, 0, 1);
+    s.obs[s.n / 3].el_rad = NAN;
+    assert_int_equal(solve(&s, s.obs, s.n, &r), SC_EINVAL);
+    assert_non_null(strstr(r.why, "non-finite"));
+    scenario_free(&s);
+}
+
+static void
+test_azimuth_jump(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    int j, st;
+    (void)state;
+    make(&s, 0, 1);
+    /* the azimuth encoder slips by 90 degrees a third of the way in */
+    for (j = s.n / 3; j < s.n; j++)
+        s.obs[j].az_rad = sc_wrap_2pi(s.obs[j].az_rad + SC_PI / 2);
+    st = solve(&s, s.obs, s.n, &r);
+    printf("  90-degree jump: status %d (%s), warn 0x%x, edited %d/%d/%d\n", st, r.why, r.warn,
+           r.n_edited[0], r.n_edited[1], r.n_edited[2]);
+    /* either refused, or flagged: never a clean-looking result */
+    if (st == SC_OK)
+        assert_true(r.warn & (SC_EST_WARN_MANY_EDITED | SC_EST_WARN_HIGH_VARIANCE));
+    else
+        assert_true(st == SC_ENOCONV || st == SC_ESINGULAR);
+    scenario_free(&s);
+}
+
+int
+main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_converges_above_20_deg),
+        cmocka_unit_test(test_too_short),
+        cmocka_unit_test(test_low_pass_flagged),
+        cmocka_unit_test(test_constant_observations),
+        cmocka_unit_test(test_nan),
+        cmocka_unit_test(test_azimuth_jump),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
