@@ -320,14 +320,18 @@ test_gradient_vs_accel(void **state)
             for (i = 0; i < 3; i++)
                 for (c = 0; c < 3; c++)
                     chk(gr[i][c], gfd[i][c], 1e-15, "da/dr vs FD, full field");
-            /* small terms (entries ~1e-11 1/s^2), h = 5 m: rounding
-             * eps 5e-5 / 5 ~ 1e-21; tolerance 1e-19 (1e-8 of the entries) */
+            /* small terms (entries up to ~1e-10 1/s^2), h = 5 m: a carries
+             * ~20 eps |a| < 7e-19 m/s^2 of rounding (|a| < 3e-4), i.e.
+             * < 1.4e-19 in the difference; truncation ~1e-20 (scaled from
+             * h = 20 m, where it dominates at 1.8e-19).  Tolerance 3e-19,
+             * ~3e-9 of the largest entries */
             assert_int_equal(sc_gravity_field_accel(&gtmp, deg[d], deg[d], r, a, gr), SC_OK);
             jac_fd(&gtmp, deg[d], r, 5.0, gfd);
             for (i = 0; i < 3; i++)
                 for (c = 0; c < 3; c++)
-                    chk(gr[i][c], gfd[i][c], 1e-19, "da/dr vs FD, small terms");
-            /* symmetric and trace-free (Laplace) to rounding */
+                    chk(gr[i][c], gfd[i][c], 3e-19, "da/dr vs FD, small terms");
+            /* symmetric, and trace-free (Laplace) to rounding: 1e-24 is
+             * 1e-14 of the small-terms entries (~1e-10 1/s^2) */
             chk(gr[0][1], gr[1][0], 1e-30, "symmetry");
             chk(gr[0][0] + gr[1][1] + gr[2][2], 0.0, 1e-24, "trace");
         }
@@ -838,14 +842,17 @@ test_third_body_partials(void **state)
         double rp[3], rm[3];
         memcpy(rp, r, sizeof rp);
         memcpy(rm, r, sizeof rm);
-        rp[c] += 1000.0;
-        rm[c] -= 1000.0;
+        rp[c] += 3000.0;
+        rm[c] -= 3000.0;
         assert_int_equal(sc_force_accel(&fm, 300.0, rp, NULL, ap, NULL, NULL), SC_OK);
         assert_int_equal(sc_force_accel(&fm, 300.0, rm, NULL, am, NULL, NULL), SC_OK);
-        /* h = 1 km: truncation (h/s)^2 ~ 1e-11 relative, rounding
-         * eps 1e-6 / 1e3 ~ 1e-25: tolerance 1e-8 of the largest entry */
+        /* h = 3 km: the tidal sum d/|d|^3 - s/|s|^3 cancels two terms of
+         * GM_sun/s^2 = 6e-3 m/s^2, so each a carries ~few eps 6e-3 ~ 2e-18
+         * of rounding, i.e. ~4e-22 in the difference (2e-9 of the largest
+         * entry, 2e-13 1/s^2); truncation ~5 (h/d)^2 = 4e-10 relative.
+         * Tolerance 1e-8 of the largest entry */
         for (i = 0; i < 3; i++)
-            chk(g[i][c], (ap[i] - am[i]) / 2000.0, 1e-8 * gmax, "third-body da/dr vs FD");
+            chk(g[i][c], (ap[i] - am[i]) / 6000.0, 1e-8 * gmax, "third-body da/dr vs FD");
     }
 }
 
