@@ -452,6 +452,16 @@ iterate(est_ctx *c, est_state *s, int *done)
         *done = 1;
         return SC_OK;
     }
+    if (stt == SC_OK && q < 1e-3 && fabs(trial.chi2 - s->ev.chi2) <= 1e-12 * s->ev.chi2) {
+        /* the cost is flat to rounding and the step far below the formal
+         * sigmas: a minimum (large model errors put the cost's rounding
+         * noise above what the undamped step test can resolve) */
+        memcpy(s->p, ptry, sizeof(ptry));
+        s->ev = trial;
+        s->lambda = 0.0;
+        *done = 1;
+        return SC_OK;
+    }
     if (stt < 0 || !(trial.chi2 <= s->ev.chi2)) {
         /* worse: damp harder (Levenberg-Marquardt) and retry from p */
         s->lambda = s->lambda > 0 ? s->lambda * 10.0 : LM_LAMBDA_START;

@@ -165,6 +165,38 @@ static void test_table1_case1_full(void **s) { (void)s; noise_free_case(210, -21
 static void test_table1_case2_full(void **s) { (void)s; noise_free_case(810, -21, 11, 1, 1e-2, 1e-7); }
 static void test_table1_case3_full(void **s) { (void)s; noise_free_case(500, 21, 14, 1, 1e-2, 1e-7); }
 
+/*
+ * The two-body analytic model on a real-like pass (simulated with the
+ * 20x20 field, Sun and Moon): what model error it leaves.  DESIGN.md:
+ * 100 to 300 m of misfit and azimuth-bias errors of ~100 mrad.  The test
+ * records the numbers (printed; README quotes them) and asserts that they
+ * are of that size: a two-body fit good to metres would mean the simulator
+ * lost its perturbations.
+ */
+static void
+test_two_body_model_error(void **s)
+{
+    static scenario sc;
+    sc_est_config ec;
+    sc_est_result res;
+    double bias[3] = {210.0, 11e-3, -21e-3}, zero[3] = {0, 0, 0};
+    int st;
+    (void)s;
+    simulate(&sc, bias, zero, 1, 1);
+    sc_est_defaults(&ec);
+    ec.prop.method = SC_PROP_TWO_BODY;
+    ec.prop.gm_m3_s2 = g_field.gm_m3_s2;
+    ec.edit_k = 0.0; /* a model error is not an outlier: keep every point */
+    st = solve(&sc, &ec, &res);
+    printf("  two-body on 20x20+Sun+Moon data: status %d, rms %.1f m, %.3f mrad, %.3f mrad;"
+           " bias errors %+.1f m, %+.2f mrad, %+.3f mrad\n", st, res.rms[0],
+           res.rms[1] * 1e3, res.rms[2] * 1e3, res.bias[0] - bias[0],
+           (res.bias[1] - bias[1]) * 1e3, (res.bias[2] - bias[2]) * 1e3);
+    assert_int_equal(st, SC_OK);
+    assert_true(res.rms[0] > 1.0 || res.rms[1] > 1e-5 || res.rms[2] > 1e-5);
+    assert_true(fabs(res.bias[0] - bias[0]) > 1.0 || fabs(res.bias[1] - bias[1]) > 1e-4);
+}
+
 int
 main(void)
 {
@@ -175,6 +207,7 @@ main(void)
         cmocka_unit_test(test_table1_case1_full),
         cmocka_unit_test(test_table1_case2_full),
         cmocka_unit_test(test_table1_case3_full),
+        cmocka_unit_test(test_two_body_model_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
