@@ -9,6 +9,10 @@ set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
 option(SELFCAL_WERROR "Treat warnings as errors" OFF)
 option(SELFCAL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(SELFCAL_BUILD_TESTS "Build the test suite" ON)
@@ -91,6 +95,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+# relocatable .pc: prefix relative to the file itself, so that an install
+# with `cmake --install --prefix DIR` is usable from DIR
+file(RELATIVE_PATH SELFCAL_PC_TO_PREFIX
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/selfcal.pc.in ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
