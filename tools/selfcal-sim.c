@@ -1,0 +1,857 @@
+/*
+ * selfcal-sim - simulate the radar observations of a satellite's passes
+ * over a station (lib/sim.c) and write them as a plain observation CSV
+ * (docs/obs-format.md); or check such a file (--check).
+ *
+ * Exit status: 0 success, 1 a run-time or data error (the message names
+ * the file and line where a file is involved), 2 a usage error.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "leapfile.h"
+#include "obsfile.h"
+#include "selfcal/selfcal.h"
+
+#define PROG "selfcal-sim"
+#define NODES 4096
+#define EXIT_USAGE 2
+
+static const char usage_text[] =
+    "usage: " PROG " --station LAT,LON,H --epoch ISO (--elements ... | --state ...)\n"
+    "                   [options] [-o FILE]\n"
+    "       " PROG " --check FILE\n"
+    "\n"
+    "Simulates what a two-way tracking radar measures (range, azimuth,\n"
+    "elevation at 10 Hz by default) over every pass of a satellite above the\n"
+    "elevation mask, with biases (measured = true + bias) and Gaussian noise,\n"
+    "and writes the plain observation CSV (docs/obs-format.md).  The run's\n"
+    "settings and the true orbit are recorded as '# key: value' lines.\n"
+    "A one-paragraph summary of each pass goes to stderr.\n"
+    "\n"
+    "Station and time:\n"
+    "  --station LAT_DEG,LON_DEG,H_M  geodetic WGS-84 latitude, east longitude\n"
+    "                        (degrees), height above the ellipsoid (m); required\n"
+    "  --epoch ISO           T0, UTC, e.g. 2026-03-01T04:00:00Z; required.  The\n"
+    "                        orbit is given at T0 and the instant inertial frame\n"
+    "                        is the Earth-fixed frame at T0 frozen in space\n"
+    "  --span S              simulate T0 .. T0 + S seconds (default 86400)\n"
+    "  --rate HZ             samples per second (default 10); tags T0 + k/HZ\n"
+    "  --mask DEG            elevation mask on the true elevation (default 5)\n"
+    "  --min-pass S          drop passes shorter than S seconds (default 0)\n"
+    "  --pass N              write only the N-th pass found (1-based; default\n"
+    "                        all); every pass is still summarised\n"
+    "Orbit (one of):\n"
+    "  --elements A_M,E,I_DEG,RAAN_DEG,ARGP_DEG,M_DEG\n"
+    "                        osculating Keplerian elements at T0 (M = mean\n"
+    "                        anomaly), in GCRS unless --orbit-frame instant; GM\n"
+    "                        is the gravity model's (EIGEN-6S 3.986004415e14 for\n"
+    "                        the fields, WGS-84 3.986004418e14 otherwise)\n"
+    "  --state X,Y,Z,VX,VY,VZ  position (m) and velocity (m/s) at T0 in the\n"
+    "                        instant inertial frame unless --orbit-frame gcrs\n"
+    "  --orbit-frame instant|gcrs  frame of --elements / --state (defaults:\n"
+    "                        gcrs for elements, instant for a state); GCRS\n"
+    "                        vectors are turned into the instant frame by C(T0)\n"
+    "Radar errors:\n"
+    "  --bias R_M,A_MRAD,E_MRAD[,DT_S]  range, azimuth, elevation biases and a\n"
+    "                        time-tag bias (recorded tag = true tag + DT_S);\n"
+    "                        measured = true + bias; default 0,0,0,0\n"
+    "  --sigma R_M,A_MRAD,E_MRAD  white Gaussian noise sigmas (default 0,0,0)\n"
+    "  --seed N              noise seed, GSL mt19937 (default 1); three draws\n"
+    "                        per sample in the order range, az, el\n"
+    "Models:\n"
+    "  --gravity MODEL       two-body | j2 | zonal6 | 20x20 | 40x40 (default\n"
+    "                        20x20: EIGEN-6S to degree and order 20)\n"
+    "  --sun-moon, --no-sun-moon  Sun and Moon point masses (default on, off\n"
+    "                        with --gravity two-body unless --sun-moon is given)\n"
+    "  --no-light-time       instantaneous geometry at the tag (no light time)\n"
+    "  --tag receive|transmit|bounce  what the time tag refers to (default\n"
+    "                        receive)\n"
+    "  --frame-model iau2006|seed|seed-era  Earth orientation: IAU 2006/2000A\n"
+    "                        through ERFA (default), or the seed paper's\n"
+    "                        fixed-axis rotation at the WGS-84 rate (seed) or\n"
+    "                        at the Earth rotation angle's rate (seed-era)\n"
+    "  --polar-motion XP_ARCSEC,YP_ARCSEC  pole coordinates (default 0,0)\n"
+    "  --dut1 S              UT1 - UTC in seconds (default 0)\n"
+    "  --leap-seconds FILE   leap-second list (default " LEAPFILE_DEFAULT ";\n"
+    "                        if that is absent ERFA's table is used, with a\n"
+    "                        warning)\n"
+    "Output:\n"
+    "  -o FILE, --output FILE  write the CSV to FILE (default stdout)\n"
+    "  --check FILE          validate an observation CSV and print its summary;\n"
+    "                        the first bad line is reported as FILE:LINE: what\n"
+    "  -h, --help            this text\n"
+    "Options take their value as the next argument or after '='.\n";
+
+typedef struct {
+    int have_station;
+    double station[3];
+    int orbit_kind;               /* 0 none, 1 elements, 2 state */
+    double orbit[6];
+    int orbit_frame;              /* -1 default, 0 instant, 1 gcrs */
+    const char *epoch;
+    double span_s, rate_hz, mask_deg, min_pass_s;
+    double bias[4], sigma[3];
+    unsigned long seed;
+    int gravity;                  /* index into gravity_names */
+    int sun_moon;                 /* -1 default, 0, 1 */
+    int light_time;
+    sc_timetag_ref tag;
+    int frame_model;
+    double pole_arcsec[2], dut1_s;
+    long pass;                    /* 0 all */
+    const char *leap_path, *out_path, *check_path;
+} sim_opts;
+
+static const char *const gravity_names[] = {"two-body", "j2", "zonal6", "20x20", "40x40"};
+static const char *const tag_names[] = {"receive", "transmit", "bounce"};
+static const char *const frame_names[] = {"iau2006", "seed", "seed-era"};
+static const sc_iframe_model frame_models[] = {SC_IFRAME_ERFA, SC_IFRAME_SEED_ROTATION,
+                                               SC_IFRAME_SEED_ERA_RATE};
+static const char *const orbit_frame_names[] = {"instant", "gcrs"};
+
+static int
+usage_error(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+/* "PROG: <message>" and the --help hint on stderr; returns -1 */
+static int
+usage_error(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, PROG ": ");
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(" PROG " --help for the options)\n");
+    return -1;
+}
+
+/* "x1,x2,..." -> v[], between nmin and nmax finite numbers */
+static int
+parse_list(const char *opt, const char *s, int nmin, int nmax, double *v, const char *form)
+{
+    const char *p = s;
+    int n = 0;
+    for (;;) {
+        char *end;
+        if (n == nmax)
+            return usage_error("%s: too many values in '%s'", opt, s);
+        errno = 0;
+        v[n] = strtod(p, &end);
+        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ','))
+            return usage_error("%s: expected %s, got '%s'", opt, form, s);
+        n++;
+        if (!*end)
+            break;
+        p = end + 1;
+    }
+    if (n < nmin)
+        return usage_error("%s: expected %s, got too few values", opt, form);
+    return n;
+}
+
+static int
+parse_double(const char *opt, const char *s, double *x)
+{
+    return parse_list(opt, s, 1, 1, x, "a number") < 0 ? -1 : 0;
+}
+
+static int
+parse_choice(const char *opt, const char *s, const char *const *names, int n, int *out)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (strcmp(s, names[i]) == 0) {
+            *out = i;
+            return 0;
+        }
+    return usage_error("%s: unknown value '%s'", opt, s);
+}
+
+static int
+parse_ulong(const char *opt, const char *s, unsigned long *x)
+{
+    char *end;
+    errno = 0;
+    if (!*s || *s == '-')
+        return usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
+    *x = strtoul(s, &end, 10);
+    if (*end || errno == ERANGE)
+        return usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
+    return 0;
+}
+
+/* options that take a value */
+static int
+set_value_opt(sim_opts *o, const char *opt, const char *v)
+{
+    int k = 0;
+    if (!strcmp(opt, "--station")) {
+        o->have_station = 1;
+        return parse_list(opt, v, 3, 3, o->station, "LAT_DEG,LON_DEG,H_M") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--elements") || !strcmp(opt, "--state")) {
+        if (o->orbit_kind)
+            return usage_error("%s: the orbit is already given", opt);
+        o->orbit_kind = opt[2] == 'e' ? 1 : 2;
+        return parse_list(opt, v, 6, 6, o->orbit, o->orbit_kind == 1
+                          ? "A_M,E,I_DEG,RAAN_DEG,ARGP_DEG,M_DEG" : "X,Y,Z,VX,VY,VZ") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--epoch")) {
+        o->epoch = v;
+        return 0;
+    }
+    if (!strcmp(opt, "--span"))
+        return parse_double(opt, v, &o->span_s);
+    if (!strcmp(opt, "--rate"))
+        return parse_double(opt, v, &o->rate_hz);
+    if (!strcmp(opt, "--mask"))
+        return parse_double(opt, v, &o->mask_deg);
+    if (!strcmp(opt, "--min-pass"))
+        return parse_double(opt, v, &o->min_pass_s);
+    if (!strcmp(opt, "--bias"))
+        return parse_list(opt, v, 3, 4, o->bias, "R_M,A_MRAD,E_MRAD[,DT_S]") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--sigma"))
+        return parse_list(opt, v, 3, 3, o->sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--seed"))
+        return parse_ulong(opt, v, &o->seed);
+    if (!strcmp(opt, "--gravity"))
+        return parse_choice(opt, v, gravity_names, 5, &o->gravity);
+    if (!strcmp(opt, "--tag")) {
+        if (parse_choice(opt, v, tag_names, 3, &k) < 0)
+            return -1;
+        o->tag = (sc_timetag_ref)k;
+        return 0;
+    }
+    if (!strcmp(opt, "--frame-model"))
+        return parse_choice(opt, v, frame_names, 3, &o->frame_model);
+    if (!strcmp(opt, "--orbit-frame"))
+        return parse_choice(opt, v, orbit_frame_names, 2, &o->orbit_frame);
+    if (!strcmp(opt, "--polar-motion"))
+        return parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--dut1"))
+        return parse_double(opt, v, &o->dut1_s);
+    if (!strcmp(opt, "--pass")) {
+        unsigned long n;
+        if (parse_ulong(opt, v, &n) < 0)
+            return -1;
+        if (n < 1 || n > 1000000)
+            return usage_error("%s: expected a pass number >= 1, got '%s'", opt, v);
+        o->pass = (long)n;
+        return 0;
+    }
+    if (!strcmp(opt, "--leap-seconds")) {
+        o->leap_path = v;
+        return 0;
+    }
+    if (!strcmp(opt, "-o") || !strcmp(opt, "--output")) {
+        o->out_path = v;
+        return 0;
+    }
+    if (!strcmp(opt, "--check")) {
+        o->check_path = v;
+        return 0;
+    }
+    return 1; /* not a value option */
+}
+
+/* options without a value: 0 handled, 1 help, -1 unknown */
+static int
+set_flag_opt(sim_opts *o, const char *opt)
+{
+    if (!strcmp(opt, "-h") || !strcmp(opt, "--help"))
+        return 1;
+    if (!strcmp(opt, "--sun-moon"))
+        o->sun_moon = 1;
+    else if (!strcmp(opt, "--no-sun-moon"))
+        o->sun_moon = 0;
+    else if (!strcmp(opt, "--no-light-time"))
+        o->light_time = 0;
+    else
+        return -1;
+    return 0;
+}
+
+static void
+opts_defaults(sim_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->orbit_frame = -1;
+    o->span_s = SC_DAY_S;
+    o->rate_hz = 10.0;
+    o->mask_deg = 5.0;
+    o->seed = 1;
+    o->gravity = 3;
+    o->sun_moon = -1;
+    o->light_time = 1;
+    o->tag = SC_TAG_RECEIVE;
+}
+
+static const char *const value_opts[] = {
+    "--station", "--elements", "--state", "--epoch", "--span", "--rate", "--mask",
+    "--min-pass", "--bias", "--sigma", "--seed", "--gravity", "--tag", "--frame-model",
+    "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
+    "--output", "--check"};
+
+static int
+takes_value(const char *name)
+{
+    size_t i;
+    for (i = 0; i < sizeof value_opts / sizeof value_opts[0]; i++)
+        if (!strcmp(name, value_opts[i]))
+            return 1;
+    return 0;
+}
+
+/* 0 run, 1 help printed, -1 usage error (message printed) */
+static int
+parse_args(int argc, char **argv, sim_opts *o)
+{
+    int i;
+    opts_defaults(o);
+    for (i = 1; i < argc; i++) {
+        char name[64];
+        const char *a = argv[i], *eq = a[1] == '-' ? strchr(a, '=') : NULL;
+        int st;
+        if (a[0] != '-' || a[1] == '\0')
+            return usage_error("unexpected argument '%s'", a);
+        snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : 63, a);
+        if (!takes_value(name)) {
+            if (eq)
+                return usage_error("%s takes no value", name);
+            if ((st = set_flag_opt(o, name)) != 0)
+                return st == 1 ? 1 : usage_error("unknown option '%s'", name);
+            continue;
+        }
+        if (!eq && i + 1 >= argc)
+            return usage_error("%s needs a value", name);
+        if (set_value_opt(o, name, eq ? eq + 1 : argv[++i]) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* checks of the option values */
+
+static int
+range_error(const char *opt, const char *what)
+{
+    return usage_error("%s: %s", opt, what);
+}
+
+static int
+check_orbit(const sim_opts *o)
+{
+    const double *v = o->orbit;
+    if (o->orbit_kind == 0)
+        return usage_error("no orbit: give --elements or --state");
+    if (o->orbit_kind == 1) {
+        if (!(v[0] > 0.0))
+            return range_error("--elements", "semi-major axis A_M must be > 0");
+        if (!(v[1] >= 0.0 && v[1] < 1.0))
+            return range_error("--elements", "eccentricity E must be in [0, 1)");
+        if (!(v[2] >= 0.0 && v[2] <= 180.0))
+            return range_error("--elements", "inclination I_DEG must be in [0, 180]");
+    } else if (sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) < SC_WGS84_A_M * 0.9) {
+        return range_error("--state", "the position is inside the Earth");
+    }
+    return 0;
+}
+
+static int
+check_values(const sim_opts *o)
+{
+    if (!(fabs(o->station[0]) <= 90.0))
+        return range_error("--station", "latitude must be in [-90, 90] degrees");
+    if (!(o->station[1] >= -180.0 && o->station[1] <= 360.0))
+        return range_error("--station", "longitude must be in [-180, 360] degrees");
+    if (!(o->station[2] > -12000.0 && o->station[2] < 100000.0))
+        return range_error("--station", "height must be in (-12000, 100000) m");
+    if (!(o->span_s > 0.0 && o->span_s <= 30.0 * SC_DAY_S))
+        return range_error("--span", "must be in (0, 30 days]");
+    if (!(o->rate_hz > 0.0 && o->rate_hz <= 1000.0))
+        return range_error("--rate", "must be in (0, 1000] Hz");
+    if (o->span_s * o->rate_hz > 5e7)
+        return range_error("--span/--rate", "more than 5e7 samples in the span");
+    if (!(o->mask_deg >= -90.0 && o->mask_deg < 90.0))
+        return range_error("--mask", "must be in [-90, 90) degrees");
+    if (!(o->min_pass_s >= 0.0))
+        return range_error("--min-pass", "must be >= 0 s");
+    if (o->sigma[0] < 0.0 || o->sigma[1] < 0.0 || o->sigma[2] < 0.0)
+        return range_error("--sigma", "sigmas must be >= 0");
+    if (!(fabs(o->bias[3]) <= 10.0))
+        return range_error("--bias", "time-tag bias DT_S must be within 10 s");
+    if (!(fabs(o->dut1_s) < 1.0))
+        return range_error("--dut1", "UT1 - UTC must be within 1 s");
+    if (!(fabs(o->pole_arcsec[0]) <= 10.0 && fabs(o->pole_arcsec[1]) <= 10.0))
+        return range_error("--polar-motion", "pole coordinates must be within 10 arcsec");
+    return check_orbit(o);
+}
+
+static int
+check_opts(const sim_opts *o)
+{
+    if (o->check_path) {
+        if (o->have_station || o->orbit_kind || o->epoch || o->out_path || o->pass)
+            return usage_error("--check takes no simulation options (only "
+                               "--leap-seconds)");
+        return 0;
+    }
+    if (!o->have_station)
+        return usage_error("no station: give --station LAT_DEG,LON_DEG,H_M");
+    if (!o->epoch)
+        return usage_error("no epoch: give --epoch ISO (UTC, e.g. "
+                           "2026-03-01T04:00:00Z)");
+    return check_values(o);
+}
+
+/* ------------------------------------------------------------------------ */
+/* set-up */
+
+typedef struct {
+    sc_leap_table leap;
+    const sc_leap_table *lt;      /* &leap or NULL (ERFA's table) */
+    char leap_note[256];
+    sc_epoch t0;
+    sc_station st;
+    sc_iframe fr;
+    sc_force_model fm;
+    sc_sim_config cfg;
+    double gm_m3_s2;              /* for the elements */
+} sim_setup;
+
+static sc_gravity_field g_field;
+static sc_traj_node g_nodes[NODES];
+
+static void
+warn(const char *what)
+{
+    fprintf(stderr, PROG ": warning: %s\n", what);
+}
+
+static int
+fail_status(const char *what, int st)
+{
+    fprintf(stderr, PROG ": %s: %s\n", what, sc_strerror(st));
+    return -1;
+}
+
+static int
+setup_leap(const sim_opts *o, sim_setup *s)
+{
+    char msg[512];
+    int use = 0, st = leapfile_load(o->leap_path, leapfile_today_mjd(), &s->leap, &use,
+                                    msg, sizeof msg);
+    if (st == LEAPFILE_ERROR) {
+        fprintf(stderr, PROG ": %s\n", msg);
+        return -1;
+    }
+    if (st != LEAPFILE_OK)
+        warn(msg);
+    s->lt = use ? &s->leap : NULL;
+    if (use)
+        snprintf(s->leap_note, sizeof s->leap_note, "file=%s expiry_mjd=%ld",
+                 o->leap_path ? o->leap_path : LEAPFILE_DEFAULT, s->leap.expiry_mjd);
+    else
+        snprintf(s->leap_note, sizeof s->leap_note, "erfa");
+    return 0;
+}
+
+static int
+setup_force(const sim_opts *o, sim_setup *s, double margin)
+{
+    sc_force_model *fm = &s->fm;
+    int st, nmax = o->gravity == 3 ? 20 : 40;
+    sc_force_defaults(fm);
+    fm->frame = &s->fr;
+    if (o->gravity == 1 || o->gravity == 2) {
+        fm->kind = SC_GRAV_ZONAL;
+        fm->zonal_nmax = o->gravity == 1 ? 2 : 6;
+    } else if (o->gravity >= 3) {
+        if ((st = sc_gravity_field_eigen6s(&g_field, nmax)) < 0)
+            return fail_status("EIGEN-6S field", st);
+        fm->kind = SC_GRAV_FIELD;
+        fm->field = &g_field;
+        fm->field_nmax = fm->field_mmax = nmax;
+    }
+    s->gm_m3_s2 = fm->kind == SC_GRAV_FIELD ? g_field.gm_m3_s2 : fm->gm_m3_s2;
+    if (o->sun_moon == 1 || (o->sun_moon == -1 && o->gravity != 0))
+        fm->third_body = SC_THIRD_SUN | SC_THIRD_MOON;
+    if ((st = sc_force_init(fm, -margin, o->span_s + margin)) < 0)
+        return fail_status("force model", st);
+    return 0;
+}
+
+/* the orbit as a state in the instant inertial frame at T0 */
+static int
+setup_orbit(const sim_opts *o, sim_setup *s)
+{
+    double x[6], c0[3][3];
+    int gcrs = o->orbit_frame == -1 ? o->orbit_kind == 1 : o->orbit_frame == 1, i, st;
+    if (o->orbit_kind == 1) {
+        sc_kepler_elements el;
+        el.a_m = o->orbit[0];
+        el.e = o->orbit[1];
+        el.i_rad = o->orbit[2] * SC_DEG_RAD;
+        el.raan_rad = o->orbit[3] * SC_DEG_RAD;
+        el.argp_rad = o->orbit[4] * SC_DEG_RAD;
+        el.m_rad = o->orbit[5] * SC_DEG_RAD;
+        if ((st = sc_kepler_to_state(s->gm_m3_s2, &el, x)) < 0)
+            return fail_status("--elements", st);
+    } else {
+        memcpy(x, o->orbit, sizeof x);
+    }
+    if (!gcrs) {
+        memcpy(s->cfg.x0, x, sizeof x);
+        return 0;
+    }
+    sc_iframe_gcrs_matrix(&s->fr, c0);
+    for (i = 0; i < 3; i++) {
+        s->cfg.x0[i] = c0[i][0] * x[0] + c0[i][1] * x[1] + c0[i][2] * x[2];
+        s->cfg.x0[3 + i] = c0[i][0] * x[3] + c0[i][1] * x[4] + c0[i][2] * x[5];
+    }
+    return 0;
+}
+
+static void
+setup_config(const sim_opts *o, sc_sim_config *c)
+{
+    sc_sim_defaults(c);
+    c->bias_range_m = o->bias[0];
+    c->bias_az_rad = o->bias[1] * SC_MRAD_RAD;
+    c->bias_el_rad = o->bias[2] * SC_MRAD_RAD;
+    c->bias_dt_s = o->bias[3];
+    c->sigma_range_m = o->sigma[0];
+    c->sigma_az_rad = o->sigma[1] * SC_MRAD_RAD;
+    c->sigma_el_rad = o->sigma[2] * SC_MRAD_RAD;
+    c->seed = o->seed;
+    c->rate_hz = o->rate_hz;
+    c->mask_rad = o->mask_deg * SC_DEG_RAD;
+    c->span_s = o->span_s;
+    c->min_pass_s = o->min_pass_s;
+    c->obs.light_time = o->light_time;
+    c->obs.tag_ref = o->tag;
+}
+
+static int
+setup_all(const sim_opts *o, sim_setup *s)
+{
+    double margin;
+    int st;
+    if (setup_leap(o, s) < 0)
+        return -1;
+    st = sc_time_from_iso(s->lt, o->epoch, &s->t0);
+    if (st < 0) {
+        usage_error("--epoch: '%s' is not an ISO-8601 UTC time "
+                    "(YYYY-MM-DDThh:mm:ss[.fff]Z)", o->epoch);
+        return -2;
+    }
+    if (st == SC_WARN_LEAP_STALE)
+        warn("the epoch is past the leap-second table's validity: no new leap second assumed");
+    st = sc_station_init(&s->st, o->station[0] * SC_DEG_RAD, o->station[1] * SC_DEG_RAD,
+                         o->station[2], 0.0, 0.0);
+    if (st < 0)
+        return fail_status("--station", st);
+    setup_config(o, &s->cfg);
+    margin = sc_sim_margin_s(&s->cfg) + 1.0;
+    st = sc_iframe_init(&s->fr, s->lt, s->t0, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
+                        o->pole_arcsec[1] * SC_ARCSEC_RAD,
+                        frame_models[o->frame_model],
+                        -margin, o->span_s + margin);
+    if (st < 0)
+        return fail_status("instant inertial frame", st);
+    if (setup_force(o, s, margin) < 0)
+        return -1;
+    return setup_orbit(o, s);
+}
+
+/* ------------------------------------------------------------------------ */
+/* simulation */
+
+typedef struct {
+    sc_obs *obs;
+    int n_obs, cap_obs;
+    sc_sim_pass *pass;
+    int n_pass, cap_pass;
+} sim_output;
+
+/* run, growing the output arrays while they are what is full */
+static int
+run_sim(const sim_setup *s, sim_output *r)
+{
+    long k_max = (long)floor(s->cfg.span_s * s->cfg.rate_hz) + 1;
+    int st;
+    r->cap_obs = k_max < 200000 ? (int)k_max : 200000;
+    r->cap_pass = 64 + (int)(s->cfg.span_s / 1200.0);
+    for (;;) {
+        sc_obs *o = realloc(r->obs, (size_t)r->cap_obs * sizeof *o);
+        sc_sim_pass *p = realloc(r->pass, (size_t)r->cap_pass * sizeof *p);
+        if (o)
+            r->obs = o;
+        if (p)
+            r->pass = p;
+        if (!o || !p) {
+            fprintf(stderr, PROG ": out of memory\n");
+            return -1;
+        }
+        st = sc_sim_run(&s->cfg, &s->st, &s->fr, &s->fm, g_nodes, NODES, r->obs, r->cap_obs,
+                        &r->n_obs, r->pass, r->cap_pass, &r->n_pass);
+        if (st != SC_EFULL || (r->n_obs < r->cap_obs && r->n_pass < r->cap_pass))
+            break;
+        if (r->n_obs >= r->cap_obs)
+            r->cap_obs = 4L * r->cap_obs < k_max ? 4 * r->cap_obs : (int)k_max;
+        if (r->n_pass >= r->cap_pass)
+            r->cap_pass *= 4;
+    }
+    return st < 0 ? fail_status("simulation", st) : 0;
+}
+
+static void
+utc_text(const sim_setup *s, double t_s, char *buf, size_t n)
+{
+    if (obsfile_format_utc(s->lt, sc_time_add(s->t0, t_s), buf, n) < 0)
+        snprintf(buf, n, "T0%+.3f s", t_s);
+}
+
+static void
+summarise(const sim_setup *s, const sim_output *r, const sim_opts *o)
+{
+    int i;
+    char a[64], b[64], m[64];
+    if (r->n_pass == 0)
+        fprintf(stderr, PROG ": no pass above the %g deg mask in %g s from %s.\n",
+                o->mask_deg, o->span_s, o->epoch);
+    for (i = 0; i < r->n_pass; i++) {
+        const sc_sim_pass *p = &r->pass[i];
+        utc_text(s, p->t_rise_s, a, sizeof a);
+        utc_text(s, p->t_set_s, b, sizeof b);
+        utc_text(s, p->t_max_el_s, m, sizeof m);
+        fprintf(stderr, PROG ": pass %d of %d%s: %s %s to %s %s, %.3f s; maximum "
+                "elevation %.4f deg at %s; %d samples at %g Hz.\n", i + 1, r->n_pass,
+                o->pass == i + 1 ? " (written)" : "",
+                p->flags & SC_SIM_PASS_OPEN_START ? "from the span's start" : "rise",
+                a, p->flags & SC_SIM_PASS_OPEN_END ? "the span's end" : "set", b,
+                p->t_set_s - p->t_rise_s, p->max_el_rad / SC_DEG_RAD, m, p->n, o->rate_hz);
+    }
+}
+
+/* "k1=v1 k2=v2 ..." with lossless numbers */
+static void
+kv_list(char *buf, size_t n, const char *const *keys, const double *v, int nv)
+{
+    size_t used = 0;
+    int i;
+    buf[0] = '\0';
+    for (i = 0; i < nv && used < n; i++) {
+        char num[40];
+        obsfile_format_double(v[i], num, sizeof num);
+        used += (size_t)snprintf(buf + used, n - used, "%s%s=%s", i ? " " : "", keys[i], num);
+    }
+}
+
+static int
+meta_orbit(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
+{
+    static const char *const el_keys[6] = {"a_m", "e", "i_deg", "raan_deg", "argp_deg", "m_deg"};
+    static const char *const x_keys[6] = {"x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"};
+    int gcrs = o->orbit_frame == -1 ? o->orbit_kind == 1 : o->orbit_frame == 1;
+    char v[OBSFILE_VALUE_MAX], g[40];
+    int st = 0;
+    kv_list(v, sizeof v, o->orbit_kind == 1 ? el_keys : x_keys, o->orbit, 6);
+    obsfile_format_double(s->gm_m3_s2, g, sizeof g);
+    st |= obsfile_meta_add(m, o->orbit_kind == 1 ? "orbit_elements" : "orbit_input",
+                           "frame=%s %s%s%s", gcrs ? "gcrs" : "instant", v,
+                           o->orbit_kind == 1 ? " gm_m3_s2=" : "", o->orbit_kind == 1 ? g : "");
+    kv_list(v, sizeof v, x_keys, s->cfg.x0, 6);
+    st |= obsfile_meta_add(m, "orbit_state", "frame=instant %s", v);
+    return st;
+}
+
+static int
+meta_models(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
+{
+    static const char *const b_keys[4] = {"range_m", "az_mrad", "el_mrad", "dt_s"};
+    static const char *const e_keys[3] = {"xp_arcsec", "yp_arcsec", "dut1_s"};
+    double eop[3] = {o->pole_arcsec[0], o->pole_arcsec[1], o->dut1_s};
+    char v[OBSFILE_VALUE_MAX];
+    int st = 0;
+    kv_list(v, sizeof v, b_keys, o->bias, 4);
+    st |= obsfile_meta_add(m, "bias", "%s", v);
+    kv_list(v, sizeof v, b_keys, o->sigma, 3);
+    st |= obsfile_meta_add(m, "sigma", "%s", v);
+    st |= obsfile_meta_add(m, "seed", "%lu", o->seed);
+    st |= obsfile_meta_add(m, "model", "gravity=%s sun_moon=%s light_time=%s tag=%s "
+                           "frame_model=%s", gravity_names[o->gravity],
+                           s->fm.third_body ? "on" : "off", o->light_time ? "on" : "off",
+                           tag_names[o->tag], frame_names[o->frame_model]);
+    kv_list(v, sizeof v, e_keys, eop, 3);
+    st |= obsfile_meta_add(m, "eop", "%s", v);
+    st |= obsfile_meta_add(m, "leap_seconds", "%s", s->leap_note);
+    st |= obsfile_meta_add(m, "sampling", "rate_hz=%.17g mask_deg=%.17g span_s=%.17g "
+                           "min_pass_s=%.17g", o->rate_hz, o->mask_deg, o->span_s,
+                           o->min_pass_s);
+    return st;
+}
+
+static int
+meta_passes(obsfile_meta *m, const sim_opts *o, const sim_setup *s, const sim_output *r)
+{
+    int i, st = 0;
+    st |= obsfile_meta_add(m, "passes", "%d found, %s written", r->n_pass,
+                           o->pass ? "one" : "all");
+    for (i = 0; i < r->n_pass; i++) {
+        const sc_sim_pass *p = &r->pass[i];
+        char a[64], b[64], key[32];
+        if (o->pass && o->pass != i + 1)
+            continue;
+        utc_text(s, p->t_rise_s, a, sizeof a);
+        utc_text(s, p->t_set_s, b, sizeof b);
+        snprintf(key, sizeof key, "pass_%d", i + 1);
+        st |= obsfile_meta_add(m, key, "rise_utc=%s set_utc=%s max_el_deg=%.6f samples=%d%s%s",
+                               a, b, p->max_el_rad / SC_DEG_RAD, p->n,
+                               p->flags & SC_SIM_PASS_OPEN_START ? " open_start" : "",
+                               p->flags & SC_SIM_PASS_OPEN_END ? " open_end" : "");
+    }
+    return st;
+}
+
+static int
+build_meta(obsfile_meta *m, const sim_opts *o, const sim_setup *s, const sim_output *r)
+{
+    char t0[64], v[OBSFILE_VALUE_MAX];
+    int st = 0;
+    obsfile_meta_init(m);
+    st |= obsfile_meta_add(m, "format", "selfcal-obs 1 (docs/obs-format.md)");
+    st |= obsfile_meta_add(m, "generator", PROG " %s", SELFCAL_VERSION_STRING);
+    utc_text(s, 0.0, t0, sizeof t0);
+    st |= obsfile_meta_add(m, "epoch_utc", "%s", t0);
+    {
+        static const char *const keys[3] = {"lat_deg", "lon_deg", "h_m"};
+        kv_list(v, sizeof v, keys, o->station, 3);
+        st |= obsfile_meta_add(m, "station", "%s", v);
+    }
+    st |= meta_orbit(m, o, s);
+    st |= meta_models(m, o, s);
+    st |= meta_passes(m, o, s, r);
+    if (st) {
+        fprintf(stderr, PROG ": too much metadata for the file header (too many passes?)\n");
+        return -1;
+    }
+    return 0;
+}
+
+static int
+write_output(const sim_opts *o, const sim_setup *s, const sim_output *r)
+{
+    static obsfile_meta meta;
+    obsfile_error err;
+    const char *name = o->out_path ? o->out_path : "(stdout)";
+    int first = 0, n = r->n_obs, st;
+    FILE *f;
+    if (o->pass) {
+        if (o->pass > r->n_pass) {
+            fprintf(stderr, PROG ": --pass %ld: only %d pass(es) found\n", o->pass, r->n_pass);
+            return -1;
+        }
+        first = r->pass[o->pass - 1].first;
+        n = r->pass[o->pass - 1].n;
+    }
+    if (build_meta(&meta, o, s, r) < 0)
+        return -1;
+    f = o->out_path ? fopen(o->out_path, "w") : stdout;
+    if (!f) {
+        fprintf(stderr, PROG ": %s: cannot open for writing: %s\n", name, strerror(errno));
+        return -1;
+    }
+    st = obsfile_write(f, name, s->lt, &meta, r->obs + first, (size_t)n, &err);
+    if (f != stdout && fclose(f) != 0 && st >= 0) {
+        fprintf(stderr, PROG ": %s: write error: %s\n", name, strerror(errno));
+        return -1;
+    }
+    if (st < 0) {
+        fprintf(stderr, PROG ": %s\n", err.msg);
+        if (o->out_path)
+            remove(o->out_path); /* no half-written file left behind */
+    }
+    return st < 0 ? -1 : 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* --check */
+
+static int
+check_file(const sim_opts *o)
+{
+    static sim_setup s;
+    obsfile_data d;
+    obsfile_error err;
+    char a[64], b[64];
+    double rmin = INFINITY, rmax = 0.0, emax = -90.0;
+    size_t i;
+    int st, k;
+    if (setup_leap(o, &s) < 0)
+        return -1;
+    obsfile_data_init(&d);
+    if ((st = obsfile_read(o->check_path, s.lt, &d, &err)) < 0) {
+        fprintf(stderr, PROG ": %s\n", err.msg);
+        return -1;
+    }
+    if (st > 0)
+        warn("some time tags are past the leap-second table's validity");
+    for (i = 0; i < d.n; i++) {
+        rmin = d.obs[i].range_m < rmin ? d.obs[i].range_m : rmin;
+        rmax = d.obs[i].range_m > rmax ? d.obs[i].range_m : rmax;
+        emax = d.obs[i].el_rad / SC_DEG_RAD > emax ? d.obs[i].el_rad / SC_DEG_RAD : emax;
+    }
+    obsfile_format_utc(s.lt, d.obs[0].t, a, sizeof a);
+    obsfile_format_utc(s.lt, d.obs[d.n - 1].t, b, sizeof b);
+    printf("%s: valid: %zu observations from %s to %s (%.3f s); range %.3f .. %.3f m; "
+           "max elevation %.4f deg; %d columns; %d metadata lines", o->check_path, d.n, a, b,
+           sc_time_diff(d.obs[d.n - 1].t, d.obs[0].t), rmin, rmax, emax, d.meta.n_columns,
+           d.meta.n);
+    for (k = 0; k < d.meta.n; k++)
+        printf("%s%s", k ? ", " : ": ", d.meta.e[k].key);
+    printf("\n");
+    obsfile_free(&d);
+    return 0;
+}
+
+int
+main(int argc, char **argv)
+{
+    static sim_opts o;
+    static sim_setup s;
+    static sim_output r;
+    int st = parse_args(argc, argv, &o);
+    if (st == 1) {
+        fputs(usage_text, stdout);
+        return 0;
+    }
+    if (st < 0 || check_opts(&o) < 0)
+        return EXIT_USAGE;
+    if (o.check_path)
+        return check_file(&o) < 0 ? 1 : 0;
+    st = setup_all(&o, &s);
+    if (st < 0)
+        return st == -2 ? EXIT_USAGE : 1;
+    if (run_sim(&s, &r) < 0)
+        return 1;
+    summarise(&s, &r, &o);
+    if (r.n_pass == 0) {
+        fprintf(stderr, PROG ": nothing written\n");
+        return 1;
+    }
+    st = write_output(&o, &s, &r);
+    free(r.obs);
+    free(r.pass);
+    return st < 0 ? 1 : 0;
+}
