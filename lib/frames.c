@@ -290,34 +290,42 @@ xys_rate_direct(const sc_iframe *f, double t_s, double pdot[3])
         pdot[i] = (a[i] - b[i]) / (2.0 * XYS_RATE_STEP_S);
 }
 
-/* cubic Lagrange through 4 nodes around t, value and time derivative; the
- * stencil is clamped at the ends of the table */
-static void
-xys_interp(const sc_iframe *f, double t_s, double p[3], double pdot[3])
+/* cubic Lagrange weights and their derivatives (per second) at t, and the
+ * first node of the stencil */
+static int
+cubic_weights(const sc_iframe *f, double t_s, double w[4], double dw[4])
 {
-    double u = (t_s - f->t_begin_s) / f->node_step_s, x, w[4], dw[4];
-    int k = (int)floor(u) - 1, i, c;
+    double u = (t_s - f->t_begin_s) / f->node_step_s, x;
+    int k = (int)floor(u) - 1;
     if (k < 0)
         k = 0;
     if (k > f->n_nodes - 4)
         k = f->n_nodes - 4;
-    x = u - k;   /* nodes at x = 0, 1, 2, 3 */
+    x = u - k;
     w[0] = -(x - 1) * (x - 2) * (x - 3) / 6;
     w[1] = x * (x - 2) * (x - 3) / 2;
     w[2] = -x * (x - 1) * (x - 3) / 2;
     w[3] = x * (x - 1) * (x - 2) / 6;
-    dw[0] = -((x - 2) * (x - 3) + (x - 1) * (x - 3) + (x - 1) * (x - 2)) / 6;
-    dw[1] = ((x - 2) * (x - 3) + x * (x - 3) + x * (x - 2)) / 2;
-    dw[2] = -((x - 1) * (x - 3) + x * (x - 3) + x * (x - 1)) / 2;
-    dw[3] = ((x - 1) * (x - 2) + x * (x - 2) + x * (x - 1)) / 6;
-    for (c = 0; c < 3; c++) {
-        p[c] = 0.0;
-        pdot[c] = 0.0;
-        for (i = 0; i < 4; i++) {
-            p[c] += w[i] * f->xys[k + i][c];
-            pdot[c] += dw[i] * f->xys[k + i][c] / f->node_step_s;
+    dw[0] = -((x - 2) * (x - 3) + (x - 1) * (x - 3) + (x - 1) * (x - 2)) / (6 * f->node_step_s);
+    dw[1] = ((x - 2) * (x - 3) + x * (x - 3) + x * (x - 2)) / (2 * f->node_step_s);
+    dw[2] = -((x - 1) * (x - 3) + x * (x - 3) + x * (x - 1)) / (2 * f->node_step_s);
+    dw[3] = ((x - 1) * (x - 2) + x * (x - 2) + x * (x - 1)) / (6 * f->node_step_s);
+    return k;
+}
+
+/* G(t) = Q(t) C(T0)' and its rate from the node table */
+static void
+g_interp(const sc_iframe *f, double t_s, double g[3][3], double gdot[3][3])
+{
+    double w[4], dw[4];
+    int k = cubic_weights(f, t_s, w, dw), i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            const double a = f->g[k][i][j], b = f->g[k + 1][i][j];
+            const double c = f->g[k + 2][i][j], d = f->g[k + 3][i][j];
+            g[i][j] = w[0] * a + w[1] * b + w[2] * c + w[3] * d;
+            gdot[i][j] = dw[0] * a + dw[1] * b + dw[2] * c + dw[3] * d;
         }
-    }
 }
 
 /* dQ/dt from the X, Y, s rates, by a central difference along them */
@@ -419,6 +427,18 @@ tabulate(sc_iframe *f, double t_begin_s, double t_end_s)
         xys_direct(f, f->t_begin_s + i * SC_IFRAME_NODE_STEP_S, f->xys[i]);
 }
 
+/* G = Q C(T0)' at every node (after c0 is known) */
+static void
+tabulate_g(sc_iframe *f)
+{
+    double q[3][3];
+    int i;
+    for (i = 0; i < f->n_nodes; i++) {
+        eraC2ixys(f->xys[i][0], f->xys[i][1], f->xys[i][2], q);
+        mat_mul_t(q, f->c0, f->g[i]);
+    }
+}
+
 static int
 iframe_args_ok(sc_epoch t0, double dut1_s, double xp_rad, double yp_rad,
                sc_iframe_model model, double t_begin_s, double t_end_s)
@@ -464,6 +484,8 @@ sc_iframe_init(sc_iframe *f, const sc_leap_table *lt, sc_epoch t0,
         tabulate(&w, t_begin_s, t_end_s);
     xys_direct(&w, 0.0, p);
     c_of(w.w, w.era0_rad, p, p, w.c0, NULL);
+    if (model == SC_IFRAME_ERFA)
+        tabulate_g(&w);
     *f = w;
     return st;
 }
@@ -478,10 +500,30 @@ seed_matrix(double rate, double t_s, double m[3][3], double mdot[3][3])
         memcpy(mdot, dr, sizeof dr);
 }
 
+/* M = W R3(ERA) G and Mdot = W (dR3 G + R3 Gdot) from the G table */
+static void
+fast_matrix(const sc_iframe *f, double t_s, double m[3][3], double mdot[3][3])
+{
+    double g[3][3], gd[3][3], r[3][3], dr[3][3], rg[3][3], a[3][3], b[3][3];
+    int i, j;
+    g_interp(f, t_s, g, gd);
+    rot3(f->era0_rad + SC_ERA_RATE_RAD_S * t_s, SC_ERA_RATE_RAD_S, r, mdot ? dr : NULL);
+    mat_mul(r, g, rg);
+    mat_mul((double(*)[3])f->w, rg, m);
+    if (!mdot)
+        return;
+    mat_mul(dr, g, a);
+    mat_mul(r, gd, b);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            a[i][j] += b[i][j];
+    mat_mul((double(*)[3])f->w, a, mdot);
+}
+
 int
 sc_iframe_to_itrs(const sc_iframe *f, double t_s, double m[3][3], double mdot[3][3])
 {
-    double c[3][3], cdot[3][3], p[3], pdot[3];
+    double c[3][3], cdot[3][3];
     if (!f || !m || !isfinite(t_s))
         return SC_EINVAL;
     if (f->model != SC_IFRAME_ERFA) {
@@ -490,9 +532,8 @@ sc_iframe_to_itrs(const sc_iframe *f, double t_s, double m[3][3], double mdot[3]
         return SC_OK;
     }
     if (in_table(f, t_s)) {
-        xys_interp(f, t_s, p, pdot);
-        c_of((double(*)[3])f->w, f->era0_rad + SC_ERA_RATE_RAD_S * t_s, p, pdot,
-             c, mdot ? cdot : NULL);
+        fast_matrix(f, t_s, m, mdot);
+        return SC_OK;
     } else {
         c_direct(f, t_s, c, mdot ? cdot : NULL);
     }

@@ -176,6 +176,9 @@ typedef struct {
     double t_begin_s, node_step_s;
     int n_nodes;
     double xys[SC_IFRAME_MAX_NODES][3];
+    /* G = Q(t) C(T0)' at the same nodes, so that inside the table
+     * M(t) = W R3(ERA(t)) G(t) costs one sincos and two 3x3 products */
+    double g[SC_IFRAME_MAX_NODES][3][3];
 } sc_iframe;
 
 /*
@@ -220,12 +223,16 @@ int sc_iframe_init(sc_iframe *f, const sc_leap_table *lt, sc_epoch t0,
  *      eraEra00's rounding together; the contract is 1e-12 rad);
  *      ERA = era0 + SC_ERA_RATE_RAD_S t (exact: eraEra00 is linear in
  *      UT1, which runs with TAI here); W frozen at T0 (s' moves 6e-15 rad
- *      a day).  Cost: one eraC2ixys and a few 3x3 products.
+ *      a day).  The tabulated quantity is G = Q(t) C(T0)', interpolated
+ *      element by element with the same cubic (G is as smooth as X, Y,
+ *      s: the same error budget, measured in the tests); M = W R3(ERA) G.
+ *      Cost: one sincos, 9 cubic interpolations and two 3x3 products
+ *      (about 0.1 us), no ERFA call.
  *   2. Outside the table: everything from ERFA at t (~40 us; ~120 us with
  *      mdot, whose X, Y, s rates come from a +-600 s central difference).
  *   3. mdot = W (dR3/dt Q + R3 dQ/dt) C(T0)': the ERA rate term and the
  *      precession-nutation term (~3e-12 1/s, 2e-5 m/s at the station;
- *      from the interpolant's derivative).  Checked against a 4th-order
+ *      inside the table from the derivative of the G interpolant).  Checked against a 4th-order
  *      difference of M to 5e-15 1/s.
  *   4. Shortcuts: M = R3(w t), mdot = w dR3/dtheta, w = SC_WGS84_OMEGA_RAD_S
  *      or SC_ERA_RATE_RAD_S.
