@@ -347,12 +347,14 @@ test_partials_fd(void **state)
         e = partials_error(&c, &oc, tags[k]);
         printf("light time: %.2e (of the row norm)\n", e);
         /*
-         * Light-time partials dropped: relative error of the range row up
-         * to (2 |V_sat| + |V_sta|) / c = 5.2e-5, of the angle rows
-         * |V_sat| / c = 2.5e-5 (obsmodel.h); 1e-4 allows for the mixing
-         * through Phi over 170 s.
+         * Light-time partials dropped (obsmodel.h): holding the instants
+         * fixed misses dt_b/dX = -u/c, which changes the range row by a
+         * relative (u.V_sat - u.V_sta)/c <= (7.6 + 0.4) km/s / c = 2.7e-5
+         * and adds V_sat (u.dX)/c to the line of sight (|V_sat|/c = 2.5e-5
+         * of the angle rows' norm).  5e-5 allows a factor below 2 for the
+         * mixing of the columns through Phi over 170 s.
          */
-        assert_true(e < 1e-4);
+        assert_true(e < 5e-5);
     }
 }
 

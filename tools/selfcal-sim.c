@@ -85,7 +85,10 @@ static const char usage_text[] =
     "  --check FILE          validate an observation CSV and print its summary;\n"
     "                        the first bad line is reported as FILE:LINE: what\n"
     "  -h, --help            this text\n"
-    "Options take their value as the next argument or after '='.\n";
+    "Options take their value as the next argument or after '='.\n"
+    "Exit status: 0 success; 1 a run-time or data error (no pass found, a\n"
+    "file that cannot be read or written, a bad line: FILE:LINE: what); 2 a\n"
+    "usage error (unknown option, bad or missing value).\n";
 
 typedef struct {
     int have_station;
