@@ -82,8 +82,9 @@ void obsfile_free(obsfile_data *d);
 /*
  * obsfile_read - read a whole observation file.
  * Given: path; lt the leap-second table for UTC -> TAI (NULL: ERFA's).
- * Returned: *d (obsfile_data_init not needed; freed and reset first if it
- * holds data).  Return: 0 ok, 1 ok but some tags are past the leap table
+ * Returned: *d, which must have been set up by obsfile_data_init (or hold
+ * an earlier read: it is freed and reset first).
+ * Return: 0 ok, 1 ok but some tags are past the leap table
  * (d->n_leap_stale > 0: no new leap second assumed), -1 error (*err set;
  * *d emptied).
  */
