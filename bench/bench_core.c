@@ -57,7 +57,8 @@ bench_force(const char *name, const sc_force_model *fm, long n)
         if (t < best)
             best = t;
     }
-    printf("%-44s %9.3f us  (%g)\n", name, best * 1e6, sink * 0);
+    printf("%-44s %9.3f us\n", name, best * 1e6);
+    (void)sink;
 }
 
 static double

@@ -1,0 +1,130 @@
+/*
+ * bench_solve.c - cost of a full single-arc solve (initial orbit from the
+ * pass, Gauss-Newton to convergence, covariance), on the seed's scenario:
+ * the central 10 minutes of the 70-degree pass.
+ *   1. 20 Hz (12,000 observations), numerical J2..J6, light time: median of
+ *      RUNS solves;
+ *   2. the same with the 20x20 field, Sun and Moon;
+ *   3. time per observation at 1k, 10k and 100k observations (rates 1.67,
+ *      16.7 and 167 Hz over the same 10 minutes), J2..J6.
+ * Wall clock, one thread.  Usage: bench_solve [RUNS]   (default 21)
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "models.h"
+#include "scenario.h"
+
+#define NODES 4096
+
+static sc_traj_node nodes[NODES];
+
+static double
+now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int
+cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* the central 600 s of the pass */
+static void
+crop(scenario *s, int *first, int *n)
+{
+    double mid = 0.5 * sc_time_diff(s->obs[s->n - 1].t, s->obs[0].t);
+    int j, a = -1, b = 0;
+    for (j = 0; j < s->n; j++) {
+        double t = sc_time_diff(s->obs[j].t, s->obs[0].t) - mid;
+        if (t >= -300.0 && t < 300.0) {
+            if (a < 0)
+                a = j;
+            b = j;
+        }
+    }
+    *first = a;
+    *n = b - a + 1;
+}
+
+static double
+median_solve(scenario *s, int runs, int *n_obs, int *iters)
+{
+    double *t = malloc((size_t)runs * sizeof(*t)), med;
+    sc_est_config ec;
+    sc_est_result r;
+    int first, n, k;
+    crop(s, &first, &n);
+    scenario_est_config(s, &ec);
+    for (k = 0; k < runs; k++) {
+        double t0 = now_s();
+        if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, NODES,
+                        NULL, &r) != SC_OK) {
+            fprintf(stderr, "bench_solve: solve failed: %s\n", r.why);
+            exit(1);
+        }
+        t[k] = now_s() - t0;
+    }
+    qsort(t, (size_t)runs, sizeof(*t), cmp);
+    med = t[runs / 2];
+    free(t);
+    *n_obs = n;
+    *iters = r.iterations;
+    return med;
+}
+
+static void
+setup(scenario *s, int gravity, int sun_moon, double rate_hz)
+{
+    scenario_defaults(s);
+    s->gravity = gravity;
+    s->sun_moon = sun_moon;
+    s->rate_hz = rate_hz;
+    s->bias[0] = 210.0;
+    s->bias[1] = 11e-3;
+    s->bias[2] = -21e-3;
+    s->sigma[0] = 5.0;
+    s->sigma[1] = s->sigma[2] = 0.14e-3;
+    if (scenario_run(s) != SC_OK) {
+        fprintf(stderr, "bench_solve: simulation failed\n");
+        exit(1);
+    }
+}
+
+int
+main(int argc, char **argv)
+{
+    static scenario s;
+    static const double rates[3] = {1000.0 / 600.0, 10000.0 / 600.0, 100000.0 / 600.0};
+    int runs = argc > 1 ? atoi(argv[1]) : 21, n, it, k;
+    double t;
+    if (runs < 1)
+        runs = 1;
+    printf("selfcal %s bench_solve: full single-arc solve, median of %d runs, wall clock\n",
+           sc_version(), runs);
+    setup(&s, MODELS_ZONAL6, 0, 20.0);
+    t = median_solve(&s, runs, &n, &it);
+    printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, J2..J6, light time", n, it,
+           t * 1e3, t / n * 1e6);
+    scenario_free(&s);
+    setup(&s, MODELS_FIELD20, 1, 20.0);
+    t = median_solve(&s, runs, &n, &it);
+    printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, 20x20+Sun+Moon, light time",
+           n, it, t * 1e3, t / n * 1e6);
+    scenario_free(&s);
+    for (k = 0; k < 3; k++) {
+        setup(&s, MODELS_ZONAL6, 0, rates[k]);
+        t = median_solve(&s, runs > 5 ? runs / 2 + 1 : runs, &n, &it);
+        printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "scaling, J2..J6, light time", n, it,
+               t * 1e3, t / n * 1e6);
+        scenario_free(&s);
+    }
+    return 0;
+}
