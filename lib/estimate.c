@@ -424,7 +424,7 @@ typedef struct {
     double p[SC_NP_MAX];
     est_eval ev;
     double lambda;
-    int edited_once, reweighted;
+    int reweighted;
 } est_state;
 
 /* one damped Gauss-Newton iteration; *done set when converged */

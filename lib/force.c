@@ -517,7 +517,7 @@ sc_force_accel(const sc_force_model *fm, double t_s, const double r_m[3],
                const double v_m_s[3], double a[3], double dadr[3][3],
                double dadv[3][3])
 {
-    double m[3][3], mdot[3][3], ai[3], gi[3][3], vi[3][3];
+    double m[3][3], mdot[3][3] = {{0.0}}, ai[3], gi[3][3], vi[3][3];
     int rot, st;
     if (!fm || !r_m || !a)
         return SC_EINVAL;
