@@ -45,7 +45,9 @@ static const char usage_text[] =
     "  --step S            RK4 / ABM step, s (default 5)\n"
     "  --no-light-time     instantaneous geometry (default: two-way light time)\n"
     "  --tag receive|transmit|bounce  what the time tags refer to (default receive)\n"
-    "  --frame-model iau2006|seed  Earth orientation (default iau2006)\n"
+    "  --frame-model iau2006|seed|seed-era  Earth orientation: IAU 2006/2000A\n"
+    "                      through ERFA (default), or the seed paper's fixed-axis\n"
+    "                      rotation at WGS-84's omega or at the ERA rate\n"
     "  --polar-motion XP_ARCSEC,YP_ARCSEC  pole coordinates (default 0,0)\n"
     "  --dut1 S            UT1 - UTC, s (default 0)\n"
     "  --leap-seconds FILE leap-second list (default " LEAPFILE_DEFAULT ")\n"
@@ -258,7 +260,7 @@ setup_models(replay *r)
     r->half_span_s = 0.5 * span + 60.0;
     st = sc_iframe_init(&r->fr, r->use_lt ? &r->lt : NULL, t0, r->o.dut1_s,
                         r->o.pole_arcsec[0] * SC_ARCSEC_RAD, r->o.pole_arcsec[1] * SC_ARCSEC_RAD,
-                        r->o.frame_model ? SC_IFRAME_SEED_ROTATION : SC_IFRAME_ERFA,
+                        models_frame_models[r->o.frame_model],
                         -r->half_span_s, r->half_span_s);
     if (st < 0)
         return st;

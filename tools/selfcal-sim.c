@@ -8,12 +8,13 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "leapfile.h"
+#include "models.h"
 #include "obsfile.h"
 #include "selfcal/selfcal.h"
 
@@ -100,7 +101,7 @@ typedef struct {
     double span_s, rate_hz, mask_deg, min_pass_s;
     double bias[4], sigma[3];
     unsigned long seed;
-    int gravity;                  /* index into gravity_names */
+    int gravity;                  /* MODELS_* (models.h) */
     int sun_moon;                 /* -1 default, 0, 1 */
     int light_time;
     sc_timetag_ref tag;
@@ -110,87 +111,7 @@ typedef struct {
     const char *leap_path, *out_path, *check_path;
 } sim_opts;
 
-static const char *const gravity_names[] = {"two-body", "j2", "zonal6", "20x20", "40x40"};
-static const char *const tag_names[] = {"receive", "transmit", "bounce"};
-static const char *const frame_names[] = {"iau2006", "seed", "seed-era"};
-static const sc_iframe_model frame_models[] = {SC_IFRAME_ERFA, SC_IFRAME_SEED_ROTATION,
-                                               SC_IFRAME_SEED_ERA_RATE};
 static const char *const orbit_frame_names[] = {"instant", "gcrs"};
-
-static int
-usage_error(const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 1, 2)))
-#endif
-    ;
-
-/* "PROG: <message>" and the --help hint on stderr; returns -1 */
-static int
-usage_error(const char *fmt, ...)
-{
-    va_list ap;
-    fprintf(stderr, PROG ": ");
-    va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fprintf(stderr, "\n(" PROG " --help for the options)\n");
-    return -1;
-}
-
-/* "x1,x2,..." -> v[], between nmin and nmax finite numbers */
-static int
-parse_list(const char *opt, const char *s, int nmin, int nmax, double *v, const char *form)
-{
-    const char *p = s;
-    int n = 0;
-    for (;;) {
-        char *end;
-        if (n == nmax)
-            return usage_error("%s: too many values in '%s'", opt, s);
-        errno = 0;
-        v[n] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ','))
-            return usage_error("%s: expected %s, got '%s'", opt, form, s);
-        n++;
-        if (!*end)
-            break;
-        p = end + 1;
-    }
-    if (n < nmin)
-        return usage_error("%s: expected %s, got too few values", opt, form);
-    return n;
-}
-
-static int
-parse_double(const char *opt, const char *s, double *x)
-{
-    return parse_list(opt, s, 1, 1, x, "a number") < 0 ? -1 : 0;
-}
-
-static int
-parse_choice(const char *opt, const char *s, const char *const *names, int n, int *out)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (strcmp(s, names[i]) == 0) {
-            *out = i;
-            return 0;
-        }
-    return usage_error("%s: unknown value '%s'", opt, s);
-}
-
-static int
-parse_ulong(const char *opt, const char *s, unsigned long *x)
-{
-    char *end;
-    errno = 0;
-    if (!*s || *s == '-')
-        return usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
-    *x = strtoul(s, &end, 10);
-    if (*end || errno == ERANGE)
-        return usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
-    return 0;
-}
 
 /* options that take a value */
 static int
@@ -199,13 +120,13 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
     int k = 0;
     if (!strcmp(opt, "--station")) {
         o->have_station = 1;
-        return parse_list(opt, v, 3, 3, o->station, "LAT_DEG,LON_DEG,H_M") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 3, 3, o->station, "LAT_DEG,LON_DEG,H_M") < 0 ? -1 : 0;
     }
     if (!strcmp(opt, "--elements") || !strcmp(opt, "--state")) {
         if (o->orbit_kind)
-            return usage_error("%s: the orbit is already given", opt);
+            return cli_usage_error("%s: the orbit is already given", opt);
         o->orbit_kind = opt[2] == 'e' ? 1 : 2;
-        return parse_list(opt, v, 6, 6, o->orbit, o->orbit_kind == 1
+        return cli_parse_list(opt, v, 6, 6, o->orbit, o->orbit_kind == 1
                           ? "A_M,E,I_DEG,RAAN_DEG,ARGP_DEG,M_DEG" : "X,Y,Z,VX,VY,VZ") < 0 ? -1 : 0;
     }
     if (!strcmp(opt, "--epoch")) {
@@ -213,41 +134,41 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
         return 0;
     }
     if (!strcmp(opt, "--span"))
-        return parse_double(opt, v, &o->span_s);
+        return cli_parse_double(opt, v, &o->span_s);
     if (!strcmp(opt, "--rate"))
-        return parse_double(opt, v, &o->rate_hz);
+        return cli_parse_double(opt, v, &o->rate_hz);
     if (!strcmp(opt, "--mask"))
-        return parse_double(opt, v, &o->mask_deg);
+        return cli_parse_double(opt, v, &o->mask_deg);
     if (!strcmp(opt, "--min-pass"))
-        return parse_double(opt, v, &o->min_pass_s);
+        return cli_parse_double(opt, v, &o->min_pass_s);
     if (!strcmp(opt, "--bias"))
-        return parse_list(opt, v, 3, 4, o->bias, "R_M,A_MRAD,E_MRAD[,DT_S]") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 3, 4, o->bias, "R_M,A_MRAD,E_MRAD[,DT_S]") < 0 ? -1 : 0;
     if (!strcmp(opt, "--sigma"))
-        return parse_list(opt, v, 3, 3, o->sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 3, 3, o->sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
     if (!strcmp(opt, "--seed"))
-        return parse_ulong(opt, v, &o->seed);
+        return cli_parse_ulong(opt, v, &o->seed);
     if (!strcmp(opt, "--gravity"))
-        return parse_choice(opt, v, gravity_names, 5, &o->gravity);
+        return cli_parse_choice(opt, v, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
     if (!strcmp(opt, "--tag")) {
-        if (parse_choice(opt, v, tag_names, 3, &k) < 0)
+        if (cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &k) < 0)
             return -1;
         o->tag = (sc_timetag_ref)k;
         return 0;
     }
     if (!strcmp(opt, "--frame-model"))
-        return parse_choice(opt, v, frame_names, 3, &o->frame_model);
+        return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->frame_model);
     if (!strcmp(opt, "--orbit-frame"))
-        return parse_choice(opt, v, orbit_frame_names, 2, &o->orbit_frame);
+        return cli_parse_choice(opt, v, orbit_frame_names, 2, &o->orbit_frame);
     if (!strcmp(opt, "--polar-motion"))
-        return parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
     if (!strcmp(opt, "--dut1"))
-        return parse_double(opt, v, &o->dut1_s);
+        return cli_parse_double(opt, v, &o->dut1_s);
     if (!strcmp(opt, "--pass")) {
         unsigned long n;
-        if (parse_ulong(opt, v, &n) < 0)
+        if (cli_parse_ulong(opt, v, &n) < 0)
             return -1;
         if (n < 1 || n > 1000000)
-            return usage_error("%s: expected a pass number >= 1, got '%s'", opt, v);
+            return cli_usage_error("%s: expected a pass number >= 1, got '%s'", opt, v);
         o->pass = (long)n;
         return 0;
     }
@@ -325,17 +246,17 @@ parse_args(int argc, char **argv, sim_opts *o)
         const char *a = argv[i], *eq = a[1] == '-' ? strchr(a, '=') : NULL;
         int st;
         if (a[0] != '-' || a[1] == '\0')
-            return usage_error("unexpected argument '%s'", a);
+            return cli_usage_error("unexpected argument '%s'", a);
         snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : 63, a);
         if (!takes_value(name)) {
             if (eq)
-                return usage_error("%s takes no value", name);
+                return cli_usage_error("%s takes no value", name);
             if ((st = set_flag_opt(o, name)) != 0)
-                return st == 1 ? 1 : usage_error("unknown option '%s'", name);
+                return st == 1 ? 1 : cli_usage_error("unknown option '%s'", name);
             continue;
         }
         if (!eq && i + 1 >= argc)
-            return usage_error("%s needs a value", name);
+            return cli_usage_error("%s needs a value", name);
         if (set_value_opt(o, name, eq ? eq + 1 : argv[++i]) < 0)
             return -1;
     }
@@ -348,7 +269,7 @@ parse_args(int argc, char **argv, sim_opts *o)
 static int
 range_error(const char *opt, const char *what)
 {
-    return usage_error("%s: %s", opt, what);
+    return cli_usage_error("%s: %s", opt, what);
 }
 
 static int
@@ -356,7 +277,7 @@ check_orbit(const sim_opts *o)
 {
     const double *v = o->orbit;
     if (o->orbit_kind == 0)
-        return usage_error("no orbit: give --elements or --state");
+        return cli_usage_error("no orbit: give --elements or --state");
     if (o->orbit_kind == 1) {
         if (!(v[0] > 0.0))
             return range_error("--elements", "semi-major axis A_M must be > 0");
@@ -405,14 +326,14 @@ check_opts(const sim_opts *o)
 {
     if (o->check_path) {
         if (o->have_station || o->orbit_kind || o->epoch || o->out_path || o->pass)
-            return usage_error("--check takes no simulation options (only "
+            return cli_usage_error("--check takes no simulation options (only "
                                "--leap-seconds)");
         return 0;
     }
     if (!o->have_station)
-        return usage_error("no station: give --station LAT_DEG,LON_DEG,H_M");
+        return cli_usage_error("no station: give --station LAT_DEG,LON_DEG,H_M");
     if (!o->epoch)
-        return usage_error("no epoch: give --epoch ISO (UTC, e.g. "
+        return cli_usage_error("no epoch: give --epoch ISO (UTC, e.g. "
                            "2026-03-01T04:00:00Z)");
     return check_values(o);
 }
@@ -472,25 +393,13 @@ setup_leap(const sim_opts *o, sim_setup *s)
 static int
 setup_force(const sim_opts *o, sim_setup *s, double margin)
 {
-    sc_force_model *fm = &s->fm;
-    int st, nmax = o->gravity == 3 ? 20 : 40;
-    sc_force_defaults(fm);
-    fm->frame = &s->fr;
-    if (o->gravity == 1 || o->gravity == 2) {
-        fm->kind = SC_GRAV_ZONAL;
-        fm->zonal_nmax = o->gravity == 1 ? 2 : 6;
-    } else if (o->gravity >= 3) {
-        if ((st = sc_gravity_field_eigen6s(&g_field, nmax)) < 0)
-            return fail_status("EIGEN-6S field", st);
-        fm->kind = SC_GRAV_FIELD;
-        fm->field = &g_field;
-        fm->field_nmax = fm->field_mmax = nmax;
-    }
-    s->gm_m3_s2 = fm->kind == SC_GRAV_FIELD ? g_field.gm_m3_s2 : fm->gm_m3_s2;
-    if (o->sun_moon == 1 || (o->sun_moon == -1 && o->gravity != 0))
-        fm->third_body = SC_THIRD_SUN | SC_THIRD_MOON;
-    if ((st = sc_force_init(fm, -margin, o->span_s + margin)) < 0)
+    /* Sun and Moon: on by default except with two-body gravity */
+    int sun_moon = o->sun_moon == 1 || (o->sun_moon == -1 && o->gravity != MODELS_TWO_BODY);
+    int st = models_force_setup(o->gravity, sun_moon, &s->fr, &g_field, &s->fm, -margin,
+                                o->span_s + margin);
+    if (st < 0)
         return fail_status("force model", st);
+    s->gm_m3_s2 = models_gm(o->gravity);
     return 0;
 }
 
@@ -554,7 +463,7 @@ setup_all(const sim_opts *o, sim_setup *s)
         return -1;
     st = sc_time_from_iso(s->lt, o->epoch, &s->t0);
     if (st < 0) {
-        usage_error("--epoch: '%s' is not an ISO-8601 UTC time "
+        cli_usage_error("--epoch: '%s' is not an ISO-8601 UTC time "
                     "(YYYY-MM-DDThh:mm:ss[.fff]Z)", o->epoch);
         return -2;
     }
@@ -568,7 +477,7 @@ setup_all(const sim_opts *o, sim_setup *s)
     margin = sc_sim_margin_s(&s->cfg) + 1.0;
     st = sc_iframe_init(&s->fr, s->lt, s->t0, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
                         o->pole_arcsec[1] * SC_ARCSEC_RAD,
-                        frame_models[o->frame_model],
+                        models_frame_models[o->frame_model],
                         -margin, o->span_s + margin);
     if (st < 0)
         return fail_status("instant inertial frame", st);
@@ -693,9 +602,9 @@ meta_models(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
     st |= obsfile_meta_add(m, "sigma", "%s", v);
     st |= obsfile_meta_add(m, "seed", "%lu", o->seed);
     st |= obsfile_meta_add(m, "model", "gravity=%s sun_moon=%s light_time=%s tag=%s "
-                           "frame_model=%s", gravity_names[o->gravity],
+                           "frame_model=%s", models_gravity_names[o->gravity],
                            s->fm.third_body ? "on" : "off", o->light_time ? "on" : "off",
-                           tag_names[o->tag], frame_names[o->frame_model]);
+                           models_tag_names[o->tag], models_frame_names[o->frame_model]);
     kv_list(v, sizeof v, e_keys, eop, 3);
     st |= obsfile_meta_add(m, "eop", "%s", v);
     st |= obsfile_meta_add(m, "leap_seconds", "%s", s->leap_note);
@@ -834,7 +743,9 @@ main(int argc, char **argv)
     static sim_opts o;
     static sim_setup s;
     static sim_output r;
-    int st = parse_args(argc, argv, &o);
+    int st;
+    cli_set_prog(PROG);
+    st = parse_args(argc, argv, &o);
     if (st == 1) {
         fputs(usage_text, stdout);
         return 0;

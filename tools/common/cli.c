@@ -44,7 +44,7 @@ cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v,
     for (;;) {
         char *end;
         if (n == nmax)
-            return cli_usage_error("%s: too many values in '%s' (expected %s)", opt, s, form);
+            return cli_usage_error("%s: too many values in '%s'", opt, s);
         errno = 0;
         v[n] = strtod(p, &end);
         if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ','))
@@ -55,7 +55,7 @@ cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v,
         p = end + 1;
     }
     if (n < nmin)
-        return cli_usage_error("%s: expected %s, got too few values in '%s'", opt, form, s);
+        return cli_usage_error("%s: expected %s, got too few values", opt, form);
     return n;
 }
 
@@ -89,4 +89,17 @@ cli_parse_choice(const char *opt, const char *s, const char *const *names, int n
             return 0;
         }
     return cli_usage_error("%s: unknown value '%s'", opt, s);
+}
+
+int
+cli_parse_ulong(const char *opt, const char *s, unsigned long *x)
+{
+    char *end;
+    errno = 0;
+    if (!*s || *s == '-')
+        return cli_usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
+    *x = strtoul(s, &end, 10);
+    if (*end || errno == ERANGE)
+        return cli_usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
+    return 0;
 }

@@ -23,6 +23,7 @@ int cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v
                    const char *form);
 int cli_parse_double(const char *opt, const char *s, double *x);
 int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *x);
+int cli_parse_ulong(const char *opt, const char *s, unsigned long *x);
 /* s must be one of names[0..n-1]; *out its index */
 int cli_parse_choice(const char *opt, const char *s, const char *const *names, int n,
                      int *out);

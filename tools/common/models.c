@@ -7,7 +7,9 @@
 const char *const models_gravity_names[MODELS_N_GRAVITY] = {
     "two-body", "j2", "zonal6", "20x20", "40x40"};
 const char *const models_tag_names[MODELS_N_TAG] = {"receive", "transmit", "bounce"};
-const char *const models_frame_names[MODELS_N_FRAME] = {"iau2006", "seed"};
+const char *const models_frame_names[MODELS_N_FRAME] = {"iau2006", "seed", "seed-era"};
+const sc_iframe_model models_frame_models[MODELS_N_FRAME] = {
+    SC_IFRAME_ERFA, SC_IFRAME_SEED_ROTATION, SC_IFRAME_SEED_ERA_RATE};
 /* indexed by sc_prop_method */
 const char *const models_prop_names[MODELS_N_PROP] = {"two-body", "rk4", "rkf78", "rkf45",
                                                       "abm"};

@@ -12,9 +12,10 @@ enum { MODELS_TWO_BODY = 0, MODELS_J2, MODELS_ZONAL6, MODELS_FIELD20, MODELS_FIE
        MODELS_N_GRAVITY };
 extern const char *const models_gravity_names[MODELS_N_GRAVITY];
 
-enum { MODELS_N_TAG = 3, MODELS_N_FRAME = 2, MODELS_N_PROP = 5 };
+enum { MODELS_N_TAG = 3, MODELS_N_FRAME = 3, MODELS_N_PROP = 5 };
 extern const char *const models_tag_names[MODELS_N_TAG];     /* receive ... */
-extern const char *const models_frame_names[MODELS_N_FRAME]; /* iau2006, seed */
+extern const char *const models_frame_names[MODELS_N_FRAME]; /* iau2006, seed, seed-era */
+extern const sc_iframe_model models_frame_models[MODELS_N_FRAME];
 extern const char *const models_prop_names[MODELS_N_PROP];   /* by sc_prop_method */
 
 /*
