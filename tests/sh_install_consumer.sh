@@ -30,7 +30,10 @@ cc -std=c99 ${CFLAGS:-} -o "$tmp/c1" "$SELFCAL_SOURCE_DIR/tests/consumer/consume
 LD_LIBRARY_PATH="$libdir" "$tmp/c1"
 echo "-- pkg-config (static)"
 # shellcheck disable=SC2046
+# the archive itself, then what the .pc says a static link needs besides it
+static_libs=$(pkg-config --libs --static selfcal | sed 's/-lselfcal\b//')
 cc -std=c99 ${CFLAGS:-} -o "$tmp/c2" "$SELFCAL_SOURCE_DIR/tests/consumer/consumer.c" \
-   "$libdir/libselfcal.a" $(pkg-config --cflags --libs --static selfcal) -lm
-"$tmp/c2"
+   $(pkg-config --cflags selfcal) "$libdir/libselfcal.a" $static_libs -lm
+# no libselfcal.so anywhere on the search path: must run stand-alone
+env -u LD_LIBRARY_PATH "$tmp/c2"
 echo "install consumer: OK"
