@@ -25,13 +25,63 @@ sc_obs_defaults(sc_obs_config *oc)
     oc->max_iter = 10;
 }
 
+/*
+ * The station's inertial motion around the tag t_ref: position, velocity
+ * and acceleration from one exact frame evaluation, A = (Mdot' M) V (the
+ * Earth's angular velocity as a cross-product matrix).  Over the flight
+ * (|t - t_ref| < 30 ms for any LEO range) the second-order Taylor
+ * expansion is exact to (1/6) w^3 R dt^3 < 1e-11 m, so the light-time
+ * iterations need no further frame evaluation.
+ */
+typedef struct {
+    double t_ref;
+    double m[3][3], mdot[3][3];  /* M(t_ref), Mdot(t_ref) */
+    double s[3], v[3], a[3];
+} sta_kin;
+
 /* everything one evaluation needs, passed around as one pointer */
 typedef struct {
     const sc_obs_config *oc;
     const sc_station *st;
     const sc_iframe *fr;
     const sc_traj *tr;
+    sta_kin kin;
 } obs_ctx;
+
+static int
+kin_init(obs_ctx *c, double t_ref)
+{
+    sta_kin *k = &c->kin;
+    const double *x = c->st->r_ecef_m;
+    double om[3][3];
+    int i, j, st;
+    if ((st = sc_iframe_to_itrs(c->fr, t_ref, k->m, k->mdot)) < 0)
+        return st;
+    k->t_ref = t_ref;
+    for (i = 0; i < 3; i++) {
+        k->s[i] = k->m[0][i] * x[0] + k->m[1][i] * x[1] + k->m[2][i] * x[2];
+        k->v[i] = k->mdot[0][i] * x[0] + k->mdot[1][i] * x[1] + k->mdot[2][i] * x[2];
+    }
+    /* V = Mdot' X = (Mdot' M) S: Mdot' M is the angular velocity's matrix */
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            om[i][j] = k->mdot[0][i] * k->m[0][j] + k->mdot[1][i] * k->m[1][j] +
+                       k->mdot[2][i] * k->m[2][j];
+    for (i = 0; i < 3; i++)
+        k->a[i] = om[i][0] * k->v[0] + om[i][1] * k->v[1] + om[i][2] * k->v[2];
+    return SC_OK;
+}
+
+static void
+kin_station(const sta_kin *k, double t, double pos[3], double vel[3])
+{
+    double dt = t - k->t_ref;
+    int i;
+    for (i = 0; i < 3; i++) {
+        pos[i] = k->s[i] + dt * (k->v[i] + 0.5 * dt * k->a[i]);
+        vel[i] = k->v[i] + dt * k->a[i];
+    }
+}
 
 /* the solved geometry */
 typedef struct {
@@ -73,8 +123,10 @@ end_state(const obs_ctx *c, int which, double t, double pos[3], double vel[3])
 {
     double x[6];
     int st;
-    if (which == END_STATION)
-        return sc_iframe_station(c->fr, c->st, t, pos, vel);
+    if (which == END_STATION) {
+        kin_station(&c->kin, t, pos, vel);
+        return SC_OK;
+    }
     st = sc_traj_eval(c->tr, t, x, NULL);
     if (st < 0)
         return st;
@@ -117,14 +169,21 @@ leg_solve(const obs_ctx *c, int which, double t_fix, double sgn,
  * found rather than refused.
  */
 static double
-sat_first_tau(const sc_traj *tr, double t_fix, double sgn)
+sat_first_tau(const obs_ctx *c, double t_fix, double sgn, const double p[3])
 {
-    double t = t_fix;
+    const sc_traj *tr = c->tr;
+    double t = t_fix, x[6], u[3], rho;
     if (t < tr->t_begin_s)
         t = tr->t_begin_s;
     if (t > tr->t_end_s)
         t = tr->t_end_s;
-    return sgn * (t - t_fix) > 0.0 ? sgn * (t - t_fix) : 0.0;
+    if (t != t_fix || sc_traj_eval(tr, t, x, NULL) < 0)
+        return sgn * (t - t_fix) > 0.0 ? sgn * (t - t_fix) : 0.0;
+    /* first order in the satellite's motion: c tau = |X(t_fix) + sgn V tau
+     * - P|, so tau = rho / (c - sgn u.V); off by a tau^2 / c (< 1e-12 s) */
+    rho = dist3(x, p);
+    unit_diff(x, p, u);
+    return rho / (c->oc->c_m_s - sgn * dot3(u, x + 3));
 }
 
 /* tag at reception: down leg (satellite moves), then up leg (station) */
@@ -135,7 +194,7 @@ solve_receive(const obs_ctx *c, double tag, lt_geom *g)
     g->t_r = tag;
     if ((st = end_state(c, END_STATION, g->t_r, g->sr, g->vsr)) < 0)
         return st;
-    g->tau_down = sat_first_tau(c->tr, tag, -1.0);
+    g->tau_down = sat_first_tau(c, tag, -1.0, g->sr);
     st = leg_solve(c, END_SAT, g->t_r, -1.0, g->sr, &g->tau_down, g->xb, g->xb + 3, &g->iter);
     if (st < 0)
         return st;
@@ -154,7 +213,7 @@ solve_transmit(const obs_ctx *c, double tag, lt_geom *g)
     g->t_t = tag;
     if ((st = end_state(c, END_STATION, g->t_t, g->s_t, g->vst)) < 0)
         return st;
-    g->tau_up = sat_first_tau(c->tr, tag, 1.0);
+    g->tau_up = sat_first_tau(c, tag, 1.0, g->s_t);
     st = leg_solve(c, END_SAT, g->t_t, 1.0, g->s_t, &g->tau_up, g->xb, g->xb + 3, &g->iter);
     if (st < 0)
         return st;
@@ -398,10 +457,16 @@ sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
     c.st = st;
     c.fr = fr;
     c.tr = tr;
+    if ((s = kin_init(&c, t_tag_s)) < 0)
+        return s;
     if ((s = solve_geometry(&c, t_tag_s, &g)) < 0)
         return s;
-    if ((s = sc_iframe_to_itrs(fr, g.t_r, m, mdot)) < 0)
+    if (g.t_r == t_tag_s) {
+        memcpy(m, c.kin.m, sizeof m);
+        memcpy(mdot, c.kin.mdot, sizeof mdot);
+    } else if ((s = sc_iframe_to_itrs(fr, g.t_r, m, mdot)) < 0) {
         return s;
+    }
     for (i = 0; i < 3; i++)
         los[i] = g.xb[i] - g.sr[i];
     mat_vec(m, los, los_e);
