@@ -28,7 +28,7 @@ sc_est_defaults(sc_est_config *ec)
     for (i = 0; i < 4; i++)
         ec->prior[i] = ec->prior_sigma[i] = 0.0;
     ec->max_iter = 30;
-    ec->conv_tol = 1e-6;
+    ec->conv_tol = 1e-4;
     ec->edit_k = 5.0;
     ec->rcond_min = 1e-14;
     ec->min_obs = 20;
@@ -136,6 +136,7 @@ typedef struct {
     sc_traj tr;
     double t_lo, t_hi;        /* span of the tags, s from T0 */
     double sig[3];            /* weighting sigmas */
+    double w[3];              /* 1 / sig^2 */
     double thr[3];            /* editing thresholds (|residual|), inf = off */
     unsigned char *edit;
     int write_edit;           /* 1 on the final evaluation only */
@@ -145,6 +146,7 @@ typedef struct {
     sc_normal ne;             /* data only */
     double chi2;              /* data + priors */
     double sum[3], sum2[3];
+    double maxabs[3];         /* largest |residual| of the used points */
     int used[3], edited[3];
 } est_eval;
 
@@ -199,6 +201,39 @@ component_missing(const sc_obs *o, int i)
     return i == 0 ? (o->flags & SC_OBS_NO_RANGE) != 0 : (o->flags & SC_OBS_NO_ANGLES) != 0;
 }
 
+/*
+ * One row of component i (0 R, 1 A, 2 E) into the normals, using the shape
+ * of H: [g (6 state partials), the unit vector of bias i, (-rate: dT)].
+ * The same sums as sc_normal_add_row without its multiplications by the
+ * bias columns' zeros: 21 + 6 + 1 multiply-adds instead of 45 (55 with dT).
+ */
+static void
+add_component(sc_normal *ne, const double h[SC_NP_MAX], int i, double r, double w)
+{
+    double wg[6];
+    int a, b, bi = 6 + i;
+    for (a = 0; a < 6; a++)
+        wg[a] = w * h[a];
+    for (a = 0; a < 6; a++) {
+        for (b = 0; b <= a; b++)
+            ne->n[a][b] += wg[a] * h[b];
+        ne->n[bi][a] += wg[a];
+        ne->b[a] += wg[a] * r;
+    }
+    ne->n[bi][bi] += w;
+    ne->b[bi] += w * r;
+    if (ne->np > 9) {
+        double d = h[SC_P_DT], wd = w * d;
+        for (a = 0; a < 6; a++)
+            ne->n[SC_P_DT][a] += wd * h[a];
+        ne->n[SC_P_DT][bi] += wd;
+        ne->n[SC_P_DT][SC_P_DT] += wd * d;
+        ne->b[SC_P_DT] += wd * r;
+    }
+    ne->chi2 += w * r * r;
+    ne->n_rows++;
+}
+
 static int
 evaluate(est_ctx *c, const double p[], est_eval *ev)
 {
@@ -229,9 +264,11 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
                 ev->edited[i]++;
                 continue;
             }
-            sc_normal_add_row(&ev->ne, h[i], r[i], 1.0 / (c->sig[i] * c->sig[i]));
+            add_component(&ev->ne, h[i], i, r[i], c->w[i]);
             ev->sum[i] += r[i];
             ev->sum2[i] += r[i] * r[i];
+            if (fabs(r[i]) > ev->maxabs[i])
+                ev->maxabs[i] = fabs(r[i]);
             ev->used[i]++;
         }
         if (c->edit && c->write_edit)
@@ -394,7 +431,12 @@ step_ratio(const double dp[], double cov[][SC_NP_MAX], int np)
     return m;
 }
 
-/* new editing thresholds from the residual rms; returns 1 if changed */
+/*
+ * New editing thresholds k max(rms, sigma) from the residuals at the
+ * solution; returns 1 if the set of edited points would change (a used
+ * point now beyond its threshold, or an edited one that may come back), so
+ * that another round of iterations is needed.
+ */
 static int
 update_thresholds(est_ctx *c, const est_eval *ev)
 {
@@ -404,7 +446,7 @@ update_thresholds(est_ctx *c, const est_eval *ev)
         if (s < c->sig[i])
             s = c->sig[i];
         thr = c->ec->edit_k * s;
-        if (!isfinite(c->thr[i]) || fabs(thr - c->thr[i]) > 1e-3 * thr)
+        if (ev->maxabs[i] > thr || (ev->edited[i] > 0 && fabs(thr - c->thr[i]) > 1e-3 * thr))
             changed = 1;
         c->thr[i] = thr;
     }
@@ -489,6 +531,7 @@ next_round(est_ctx *c, est_state *s, int *rounds)
             double r = comp_rms(&s->ev, i);
             if (r > 0.0)
                 c->sig[i] = r;
+            c->w[i] = 1.0 / (c->sig[i] * c->sig[i]);
         }
         s->reweighted = 1;
         *rounds = 0;
@@ -530,6 +573,8 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     c.ec = ec; c.st = st; c.fr = fr; c.obs = obs; c.n = n; c.edit = edit;
     c.np = ec->estimate_dt ? 10 : 9;
     c.sig[0] = ec->sigma_range_m; c.sig[1] = ec->sigma_az_rad; c.sig[2] = ec->sigma_el_rad;
+    for (k = 0; k < 3; k++)
+        c.w[k] = 1.0 / (c.sig[k] * c.sig[k]);
     for (k = 0; k < 3; k++)
         c.thr[k] = INFINITY;
     res->why = "";

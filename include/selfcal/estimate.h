@@ -40,8 +40,10 @@ typedef struct {
     int estimate_dt;              /* 1: estimate the time-tag bias too */
     double prior[4], prior_sigma[4]; /* R0, A0, E0, dT priors; sigma 0 = none */
     int max_iter;                 /* default 30 */
-    double conv_tol;              /* converged when max |dp_i| / sigma_i < tol
-                                     (default 1e-6) */
+    double conv_tol;              /* converged when a step max |dp_i| / sigma_i
+                                     is below tol (default 1e-4: convergence
+                                     is quadratic, so what is left after that
+                                     step is ~1e-8 sigma) */
     double edit_k;                /* k-sigma editing threshold, 0 = off
                                      (default 5) */
     double rcond_min;             /* refuse below this (default 1e-14) */
