@@ -62,6 +62,13 @@ endforeach()
 add_library(selfcal::selfcal ALIAS selfcal)
 add_library(selfcal::selfcal_static ALIAS selfcal_static)
 
+option(SELFCAL_BUILD_DAEMON "Build selfcald and the unit I/O (serial, Modbus)" ON)
+
+# --- daemon and unit I/O (daemon/: serial, Modbus, captures) -------------------
+if(SELFCAL_BUILD_DAEMON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+  add_subdirectory(daemon)
+endif()
+
 # --- tools ----------------------------------------------------------------------
 if(SELFCAL_BUILD_TOOLS)
   add_subdirectory(tools)

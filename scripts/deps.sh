@@ -2,8 +2,12 @@
 # deps.sh - install the Debian 12 packages selfcal needs, only those missing.
 # Runs apt-get as root (directly, or through sudo when not root).
 set -euo pipefail
-PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata"
-[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck"
+# core: the library and tools; io: serial/Modbus/systemd for the daemon
+# and its tests; ci: static analysis, fuzzing (clang's libFuzzer), systemd
+# unit checks, headless Chromium for the report test
+PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
+      libinih-dev libserialport-dev libmodbus-dev libsystemd-dev"
+[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \
