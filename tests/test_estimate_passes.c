@@ -183,6 +183,36 @@ test_azimuth_jump(void **state)
     scenario_free(&s);
 }
 
+/* no range channel at all: the range bias has no information, the problem
+ * is unobservable and must say so (not a huge sigma, not NaN) */
+static void
+test_unobservable(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    int j, st;
+    (void)state;
+    make(&s, 0, 1);
+    for (j = 0; j < s.n; j++)
+        s.obs[j].flags |= SC_OBS_NO_RANGE;
+    /* without ranges there is no initial orbit from the pass: a clear
+     * status; */
+    assert_int_equal(solve(&s, s.obs, s.n, &r), SC_ENODATA);
+    assert_non_null(strstr(r.why, "initial orbit"));
+    /* from a given orbit the normal matrix itself must refuse */
+    {
+        sc_est_config ec;
+        scenario_est_config(&s, &ec);
+        st = sc_estimate(&ec, &s.st, &s.fr_est, s.obs, s.n, s.x0_true_est, g_nodes, NODES,
+                         NULL, &r);
+        assert_no_nan(&r);
+    }
+    printf("  no range channel: status %d (%s)\n", st, r.why);
+    assert_int_equal(st, SC_ESINGULAR);
+    assert_non_null(strstr(r.why, "unobservable"));
+    scenario_free(&s);
+}
+
 int
 main(void)
 {
@@ -193,6 +223,7 @@ main(void)
         cmocka_unit_test(test_constant_observations),
         cmocka_unit_test(test_nan),
         cmocka_unit_test(test_azimuth_jump),
+        cmocka_unit_test(test_unobservable),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
