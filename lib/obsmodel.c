@@ -387,6 +387,41 @@ bounce_partials(const obs_ctx *c, const lt_geom *g, double m[3][3],
     }
 }
 
+/*
+ * Exact position partials with the tag at reception (DESIGN.md asks for the
+ * exact Jacobian: on one arc the normal matrix has rcond ~1e-8, and a
+ * relative Jacobian error of 2.7e-5 from dropping the light-time terms is
+ * amplified enough to stall Gauss-Newton near the solution).  A change dX
+ * of the state at the nominal bounce moves the bounce itself:
+ *   c dtau_d = u_d.(dX - V_b dtau_d)      ->  dtau_d = k_d.dX,
+ *                                            k_d = u_d / (c + u_d.V_b)
+ *   dX_b = (I - V_b k_d') dX = P dX        (the satellite at the new t_b)
+ *   c dtau_u = u_u.dX_b + (u_u.V_St)(dtau_d + dtau_u)
+ *   dR = (c/2)(dtau_d + dtau_u);  d(A,E) = dae R_lp' M dX_b  (S(t_r) fixed).
+ * In the limit c -> inf this is the dropped form ((u_d + u_u)/2, the angle
+ * rows unchanged).  Returns the 3x3 partials w.r.t. the position at t_b.
+ */
+static void
+receive_partials(const obs_ctx *c, const lt_geom *g, double hb[3][6], double hx[3][3])
+{
+    double ud[3], uu[3], kd[3], pm[3][3], cc = c->oc->c_m_s, uvst, up[3];
+    int i, k;
+    unit_diff(g->xb, g->sr, ud);
+    unit_diff(g->xb, g->s_t, uu);
+    for (i = 0; i < 3; i++)
+        kd[i] = ud[i] / (cc + dot3(ud, g->xb + 3));
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < 3; k++)
+            pm[i][k] = (i == k ? 1.0 : 0.0) - g->xb[3 + i] * kd[k];
+    uvst = dot3(uu, g->vst);
+    for (k = 0; k < 3; k++) {
+        up[k] = uu[0] * pm[0][k] + uu[1] * pm[1][k] + uu[2] * pm[2][k];
+        hx[0][k] = 0.5 * cc * (kd[k] + (up[k] + uvst * kd[k]) / (cc - uvst));
+        for (i = 1; i < 3; i++)
+            hx[i][k] = hb[i][0] * pm[0][k] + hb[i][1] * pm[1][k] + hb[i][2] * pm[2][k];
+    }
+}
+
 /* dh_dx0 = dh_dxb Phi(t_b, T0) */
 static void
 chain_phi(double hb[3][6], double phi[6][6], double h0[3][6])
@@ -436,6 +471,18 @@ derivatives(const obs_ctx *c, const lt_geom *g, double m[3][3],
         return SC_OK;
     if ((st = sc_traj_eval(c->tr, g->t_b, x, phi)) < 0)
         return st;
+    if (c->oc->light_time && c->oc->tag_ref == SC_TAG_RECEIVE) {
+        /* exact: only the position rows of Phi enter (nothing depends on
+         * the velocity at t_b) */
+        double hx[3][3];
+        int i, j;
+        receive_partials(c, g, q->dh_dxb, hx);
+        for (i = 0; i < 3; i++)
+            for (j = 0; j < 6; j++)
+                q->dh_dx0[i][j] = hx[i][0] * phi[0][j] + hx[i][1] * phi[1][j] +
+                                  hx[i][2] * phi[2][j];
+        return SC_OK;
+    }
     chain_phi(q->dh_dxb, phi, q->dh_dx0);
     return SC_OK;
 }

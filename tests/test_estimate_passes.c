@@ -45,9 +45,10 @@ assert_no_nan(const sc_est_result *r)
 }
 
 static void
-make(scenario *s, double raan_offset_deg, int noisy)
+make_seeded(scenario *s, double raan_offset_deg, int noisy, unsigned long seed)
 {
     scenario_defaults(s);
+    s->seed = seed;
     s->raan_offset_deg = raan_offset_deg;
     s->bias[0] = 210.0;
     s->bias[1] = 11e-3;
@@ -57,6 +58,12 @@ make(scenario *s, double raan_offset_deg, int noisy)
         s->sigma[1] = s->sigma[2] = 0.14e-3;
     }
     assert_int_equal(scenario_run(s), SC_OK);
+}
+
+static void
+make(scenario *s, double raan_offset_deg, int noisy)
+{
+    make_seeded(s, raan_offset_deg, noisy, 1);
 }
 
 static int
@@ -74,27 +81,33 @@ static void
 test_converges_above_20_deg(void **state)
 {
     /* node shifts giving maximum elevations of about 70, 60, 42, 30, 26,
-     * 22 and 21 degrees */
+     * 22 and 21 degrees; three noise seeds each */
     static const double shift[] = {0, -8, -12, 10, 12, 14, -20};
     int i, k;
+    unsigned long seed;
     (void)state;
-    for (i = 0; i < (int)(sizeof(shift) / sizeof(shift[0])); i++) {
-        static scenario s;
-        sc_est_result r;
-        int st;
-        make(&s, shift[i], 1);
-        assert_true(s.max_el_rad > 20.0 * SC_DEG_RAD);
-        st = solve(&s, s.obs, s.n, &r);
-        printf("  max el %5.1f deg: status %d, %d iterations, errors %+.2f m %+.4f %+.5f mrad"
-               " (sigma %.2f m %.4f %.5f mrad)\n", s.max_el_rad / SC_DEG_RAD, st, r.iterations,
-               r.bias[0] - s.bias[0], (r.bias[1] - s.bias[1]) * 1e3,
-               (r.bias[2] - s.bias[2]) * 1e3, r.sigma[6], r.sigma[7] * 1e3, r.sigma[8] * 1e3);
-        assert_int_equal(st, SC_OK);
-        for (k = 0; k < 3; k++)
-            assert_true(fabs(r.bias[k] - s.bias[k]) < 4.0 * r.sigma[6 + k]);
-        assert_false(r.warn & SC_EST_WARN_LOW_ELEVATION);
-        scenario_free(&s);
-    }
+    for (i = 0; i < (int)(sizeof(shift) / sizeof(shift[0])); i++)
+        for (seed = 1; seed <= 3; seed++) {
+            static scenario s;
+            sc_est_result r;
+            int st;
+            make_seeded(&s, shift[i], 1, seed);
+            assert_true(s.max_el_rad > 20.0 * SC_DEG_RAD);
+            st = solve(&s, s.obs, s.n, &r);
+            printf("  max el %5.1f deg seed %lu: status %d, %d iterations, errors %+.2f m "
+                   "%+.4f %+.5f mrad (sigma %.2f m %.4f %.5f mrad)\n",
+                   s.max_el_rad / SC_DEG_RAD, seed, st, r.iterations, r.bias[0] - s.bias[0],
+                   (r.bias[1] - s.bias[1]) * 1e3, (r.bias[2] - s.bias[2]) * 1e3, r.sigma[6],
+                   r.sigma[7] * 1e3, r.sigma[8] * 1e3);
+            assert_int_equal(st, SC_OK);
+            /* Gauss-Newton from the pass's own initial orbit: quadratic
+             * convergence in a handful of iterations, not a crawl */
+            assert_true(r.iterations <= 10);
+            for (k = 0; k < 3; k++)
+                assert_true(fabs(r.bias[k] - s.bias[k]) < 4.0 * r.sigma[6 + k]);
+            assert_false(r.warn & SC_EST_WARN_LOW_ELEVATION);
+            scenario_free(&s);
+        }
 }
 
 static void

@@ -344,17 +344,27 @@ test_partials_fd(void **state)
         /* exact partials for the instantaneous model: FD noise only */
         assert_true(e < 1e-7);
         oc.light_time = 1;
+        oc.tag_ref = SC_TAG_RECEIVE;
         e = partials_error(&c, &oc, tags[k]);
-        printf("light time: %.2e (of the row norm)\n", e);
+        printf("light time: %.2e (of the row norm), ", e);
+        /* tag at reception: the exact partials, light-time terms included
+         * (obsmodel.c receive_partials): FD noise only, as above */
+        assert_true(e < 1e-7);
+        oc.tag_ref = SC_TAG_TRANSMIT;
+        e = partials_error(&c, &oc, tags[k]);
+        printf("transmit tag %.2e\n", e);
         /*
-         * Light-time partials dropped (obsmodel.h): holding the instants
-         * fixed misses dt_b/dX = -u/c, which changes the range row by a
-         * relative (u.V_sat - u.V_sta)/c <= (7.6 + 0.4) km/s / c = 2.7e-5
-         * and adds V_sat (u.dX)/c to the line of sight (|V_sat|/c = 2.5e-5
-         * of the angle rows' norm).  5e-5 allows a factor below 2 for the
-         * mixing of the columns through Phi over 170 s.
+         * Tags at transmission and bounce keep the dropped light-time
+         * partials (obsmodel.h): holding the instants fixed misses
+         * dt_b/dX = -u/c, which changes the range row by a relative
+         * (u.V_sat - u.V_sta)/c <= (7.6 + 0.4) km/s / c = 2.7e-5 and adds
+         * V_sat (u.dX)/c to the line of sight (|V_sat|/c = 2.5e-5 of the
+         * angle rows' norm).  5e-5 allows a factor below 2 for the mixing
+         * of the columns through Phi over 170 s; and the error must be
+         * there (> 1e-6), or this branch would not be the dropped form.
          */
-        assert_true(e < 5e-5);
+        assert_true(e < 5e-5 && e > 1e-6);
+        oc.tag_ref = SC_TAG_RECEIVE;
     }
 }
 

@@ -10,10 +10,13 @@
  * station moving during the flight (Sagnac).  Angles: the line of sight
  * X(t_b) - S(t_r) turned into the station frame at t_r.  With the tag at
  * transmission or at bounce the same equations are solved from that end.
- * Partials: dh/dX0 = dh/dX(t_b) Phi(t_b, T0) with the partials of the
- * light time itself dropped: the relative error this leaves is of the order
- * of (|v_sat| + |v_station|) / c, below 3e-5 for a LEO (7.6 km/s + 0.4 km/s)
- * and checked against finite differences in tests/test_obsmodel.c.
+ * Partials: dh/dX0 = dh/dX(t_b) Phi(t_b, T0).  With the tag at reception
+ * (the default) they are exact: the light time's own dependence on the
+ * state (the bounce instant moves with the orbit) is included.  With the
+ * tag at transmission or bounce the light-time partials are dropped: the
+ * relative error this leaves is of the order of (|v_sat| + |v_station|)/c,
+ * below 3e-5 for a LEO (7.6 km/s + 0.4 km/s).  Both checked against finite
+ * differences in tests/test_obsmodel.c.
  * Measurement rates are exact derivatives of the modelled values with
  * respect to the tag (light-time factors included).
  * Bias sign: measured = true + bias; a time-tag bias dT means the recorded
@@ -123,8 +126,10 @@ typedef struct {
  *   trajectory); SC_ENOCONV (light time not converged in max_iter); or an
  *   error of the frame.  On error *p is untouched.
  * Notes:
- *   1. Light-time partials are dropped (obsmodel.h top): relative error of
- *      dh_dx0 of order (|v_sat| + |v_station|)/c.  With light_time = 0 the
+ *   1. dh_dx0 is exact with the tag at reception; with the tag at
+ *      transmission or bounce the light-time partials are dropped
+ *      (obsmodel.h top): relative error of order (|v_sat| + |v_station|)/c.
+ *      dh_dxb always holds the instants fixed.  With light_time = 0 the
  *      partials are exact for the instantaneous model.
  *   2. A time-tag bias dT (recorded = true + dT) has partials -rate.
  *   3. No heap; safe to call from several threads on shared inputs.
