@@ -77,6 +77,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
 
+# --- selfcald itself (daemon/selfcald.cmake: the daemon core, after the tools
+# so that it can use selfcal_tools and selfcal_io) -------------------------------
+if(SELFCAL_BUILD_DAEMON AND SELFCAL_BUILD_TOOLS)
+  include(daemon/selfcald.cmake OPTIONAL)
+endif()
+
 # --- tests ------------------------------------------------------------------------
 if(SELFCAL_BUILD_TESTS)
   enable_testing()
