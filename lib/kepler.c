@@ -10,6 +10,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/orbit.h"
 #include "selfcal/status.h"
+#include "util.h"
 
 /* below this |psi| = |alpha chi^2| the Stumpff functions c2..c5 come from
  * their series: above it the closed forms lose at most a factor 2.5 to
@@ -44,15 +45,6 @@ cross3(const double a[3], const double b[3], double c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static int
-finite_n(const double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (!isfinite(x[i]))
-            return 0;
-    return 1;
-}
 
 /* c_k(psi) = sum_j (-psi)^j / (k + 2j)!, by the recursion of its terms */
 static double
@@ -260,7 +252,7 @@ sc_kepler_propagate(double gm_m3_s2, const double x0[6], double dt_s,
     battin_in b;
     double u[6], chi, xo[6], po[6][6];
     int i, st;
-    if (!x0 || !x || !(gm_m3_s2 > 0.0) || !isfinite(gm_m3_s2) || !finite_n(x0, 6)
+    if (!x0 || !x || !(gm_m3_s2 > 0.0) || !isfinite(gm_m3_s2) || !sc_util_finite(x0, 6)
         || !isfinite(dt_s))
         return SC_EINVAL;
     o.r0 = sqrt(dot3(x0, x0));
@@ -284,7 +276,7 @@ sc_kepler_propagate(double gm_m3_s2, const double x0[6], double dt_s,
         xo[i] = b.f * x0[i] + b.g * x0[i + 3];
         xo[i + 3] = b.fd * x0[i] + b.gd * x0[i + 3];
     }
-    if (!finite_n(xo, 6))
+    if (!sc_util_finite(xo, 6))
         return SC_ENOCONV;
     if (phi) {
         b.r0v = x0;
@@ -400,7 +392,7 @@ int
 sc_kepler_from_state(double gm_m3_s2, const double x[6], sc_kepler_elements *el)
 {
     double h[3], p0[3], q0[3], r, v2, rv, a, ecos, esin, e, ea, nu, u, raan;
-    if (!x || !el || !(gm_m3_s2 > 0.0) || !isfinite(gm_m3_s2) || !finite_n(x, 6))
+    if (!x || !el || !(gm_m3_s2 > 0.0) || !isfinite(gm_m3_s2) || !sc_util_finite(x, 6))
         return SC_EINVAL;
     r = sqrt(dot3(x, x));
     v2 = dot3(x + 3, x + 3);

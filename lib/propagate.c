@@ -12,6 +12,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/orbit.h"
 #include "selfcal/status.h"
+#include "util.h"
 
 #define NY 42
 #define RK_MAX_STAGES 13
@@ -101,15 +102,6 @@ typedef struct {
     double y[NY], dy[NY];
 } cursor;
 
-static int
-finite_n(const double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (!isfinite(x[i]))
-            return 0;
-    return 1;
-}
 
 /*
  * dy/dt: rdot = v, vdot = a, and the variational equations
@@ -193,7 +185,7 @@ static int
 push_node(sc_traj *tr, const cursor *c, int ny)
 {
     sc_traj_node *nd;
-    if (!finite_n(c->y, ny) || !finite_n(c->dy, ny))
+    if (!sc_util_finite(c->y, ny) || !sc_util_finite(c->dy, ny))
         return SC_ESTEP;
     if (tr->n >= tr->cap)
         return SC_EFULL;
@@ -592,7 +584,7 @@ sc_propagate(const sc_prop_config *pc, sc_accel_fn f, void *ctx,
     rhs_ctx rc;
     int st;
     if (!pc || !x0 || !tr || !tr->node || tr->cap < 1 || !config_ok(pc)
-        || !finite_n(x0, 6) || !isfinite(t0_s) || !isfinite(t_begin_s)
+        || !sc_util_finite(x0, 6) || !isfinite(t0_s) || !isfinite(t_begin_s)
         || !isfinite(t_end_s) || !(t_begin_s <= t0_s && t0_s <= t_end_s)
         || (pc->method != SC_PROP_TWO_BODY && !f))
         return SC_EINVAL;
