@@ -36,7 +36,7 @@ sc_ma_defaults(sc_ma_problem *pb)
     pb->max_iter = 30;
     pb->conv_tol = 1e-4;
     pb->edit_k = 5.0;
-    pb->rcond_min = 1e-14;
+    pb->rcond_min = 1e-12;
     pb->min_obs = 20;
     pb->min_arc_s = 60.0;
     pb->corr_warn = 0.99;
@@ -584,7 +584,7 @@ solve_blocks(const ma_ctx *c, const sc_ma_params *p, double lambda, sc_ma_params
     const sc_ma_problem *pb = c->pb;
     sc_ma_work *ws = c->ws;
     int nb = c->nb, i, j, k, a, st;
-    double db[MD], q = 0.0;
+    double db[MD], d0[MD], q = 0.0;
     chol_t ch;
 
     memset(rd, 0, sizeof(*rd));
@@ -596,16 +596,29 @@ solve_blocks(const ma_ctx *c, const sc_ma_params *p, double lambda, sc_ma_params
         rd->e[i] = ws->bb[i];
     }
     bias_priors(c, p, rd->s, rd->e, 1);
-    for (i = 0; i < nb; i++)
+    for (i = 0; i < nb; i++) {
         rd->s[i][i] *= 1.0 + lambda;
+        d0[i] = rd->s[i][i];
+    }
     for (k = 0; k < pb->n_arcs; k++)
         if ((st = eliminate_arc(c, k, lambda, pb->rcond_min, rd)) < 0)
             return st;
     memset(dp, 0, sizeof(*dp));
     if (nb > 0) {
+        /* S_ii / N_bb,ii = 1 - R_i^2 is what the elimination left of a
+         * bias's information; the scaled full matrix has that diagonal in
+         * its Schur complement, so its condition number is at least the
+         * inverse, and S_ii itself carries a relative rounding error of
+         * ~eps / ratio: refuse below rcond_min like a bad Cholesky */
+        double left = 1.0;
+        for (i = 0; i < nb; i++)
+            left = fmin(left, d0[i] > 0.0 ? rd->s[i][i] / d0[i] : 0.0);
+        rd->rcond_bias = left;
+        if (!(left >= pb->rcond_min))
+            return SC_ESINGULAR;
         if ((st = chol_factor(&ch, rd->s, nb, 0.0)) < 0)
             return st;
-        rd->rcond_bias = ch.rcond;
+        rd->rcond_bias = fmin(left, ch.rcond);
         if (ch.rcond < pb->rcond_min)
             return SC_ESINGULAR;
         for (i = 0; i < nb; i++)
@@ -864,6 +877,7 @@ refine_linked(const sc_ma_problem *pb, int k, sc_ma_params *p0, sc_ma_work *ws,
     sub.arc[0] = pb->arc[k];
     sub.arc[0].estimate_drag = 0;
     sub.radar[0] = pb->radar[pb->track[first].radar];
+    sub.radar[0].estimate_dt = 0;   /* one pass cannot separate dT from the orbit */
     sub.track[0] = pb->track[first];
     sub.track[0].arc = sub.track[0].radar = 0;
     memset(&g, 0, sizeof(g));

@@ -85,7 +85,11 @@ typedef struct {
     double conv_tol;              /* largest step / formal sigma (1e-4) */
     double edit_k;                /* k-sigma editing per radar and
                                      component, 0 = off (default 5) */
-    double rcond_min;             /* refuse below (default 1e-14) */
+    double rcond_min;             /* refuse when rcond_bias or an arc
+                                     block's rcond is below (default 1e-12:
+                                     below it the eliminated information
+                                     of a bias is rounding, 1e-4 relative
+                                     at the limit) */
     int min_obs;                  /* per track (default 20) */
     double min_arc_s;             /* per track (default 60 s) */
     double corr_warn;             /* bias-orbit correlation warned above
@@ -129,7 +133,10 @@ typedef struct {
                                      from the data (no priors) at the
                                      solution, for pass fusion */
     double eta_b[SC_MA_NB_MAX];   /* its right side at the solution */
-    double rcond_bias;            /* of the scaled reduced bias system */
+    double rcond_bias;            /* min of the scaled reduced bias system's
+                                     rcond and of min_i S_ii / N_bb,ii
+                                     (= 1 - R_i^2: what the elimination left
+                                     of each bias's information) */
     double rcond_arc_min;         /* smallest over the scaled arc blocks */
     double cond_est;              /* 1 / min(rcond_bias, rcond_arc_min) */
     double sigma0_sq;             /* chi2 / (rows - parameters) */
@@ -165,7 +172,7 @@ typedef struct {
 /*
  * sc_ma_defaults - an empty problem: no arcs, radars or tracks; RKF78
  * with the STM, light time on, tag at reception, max_iter 30, conv_tol
- * 1e-4, edit_k 5, rcond_min 1e-14, min_obs 20, min_arc_s 60 s,
+ * 1e-4, edit_k 5, rcond_min 1e-12, min_obs 20, min_arc_s 60 s,
  * corr_warn 0.99, drag_db_rel 1e-3.
  */
 void sc_ma_defaults(sc_ma_problem *pb);

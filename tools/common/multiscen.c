@@ -216,7 +216,7 @@ setup_problem(multiscen *ms)
     for (q = 0; q < ms->n_radars; q++) {
         sc_ma_radar *r = &pb->radar[sc_ma_add_radar(pb, &ms->st[q])];
         memcpy(r->sigma, ms->sigma, sizeof(r->sigma));
-        r->estimate_dt = ms->estimate_dt;
+        r->estimate_dt = q == 0 && ms->estimate_dt; /* radar 1 keeps the time */
         if (q == 1 && ms->config == MS_RADARS2REF) {
             r->fixed = 1;
             memcpy(r->bias, ms->bias[q], sizeof(r->bias));

@@ -41,7 +41,8 @@ typedef struct {
     double rate_hz, mask_deg;
     double bias[MS_MAX_RADARS][4]; /* true biases: m, rad, rad, s */
     double sigma[3];               /* noise of ms_noise and the weights */
-    int estimate_dt;               /* every non-fixed radar */
+    int estimate_dt;               /* radar 0's time-tag bias (radar 1, when
+                                      there is one, is the time reference) */
     /* outputs of ms_build */
     int n_sats, n_radars, n_tracks, n_arcs;
     sc_station st[MS_MAX_RADARS];
