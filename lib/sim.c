@@ -33,12 +33,15 @@ sc_sim_defaults(sc_sim_config *sc)
     sc->span_s = SC_DAY_S;
     sc->min_pass_s = 0.0;
     sc_obs_defaults(&sc->obs);
+    sc_refr_atmos_standard(&sc->atmos);
+    sc->iono_freq_hz = 5.6e9;
+    sc->iono_shell_m = 350e3;
 }
 
 double
 sc_sim_margin_s(const sc_sim_config *sc)
 {
-    return SIM_PAD_S + 1.0 / sc->rate_hz + fabs(sc->bias_dt_s);
+    return SIM_PAD_S + 1.0 / sc->rate_hz + fabs(sc->bias_dt_s + sc->latency_s);
 }
 
 /* the coarse elevation and its rate at one sample index */
@@ -58,6 +61,7 @@ typedef struct {
     int work_cap;
     double t_carry, x_carry[6];   /* the next chunk starts from this state */
     gsl_rng *rng;
+    sc_refr_model refr;           /* prepared when sc->refraction */
     sc_obs *out;
     int out_cap, n_out;
     sc_sim_pass *passes;
@@ -72,7 +76,7 @@ typedef struct {
 static double
 true_time(const sim_ctx *c, long k)
 {
-    return (double)k / c->sc->rate_hz - c->sc->bias_dt_s;
+    return (double)k / c->sc->rate_hz - c->sc->bias_dt_s - c->sc->latency_s;
 }
 
 static int
@@ -83,6 +87,28 @@ finite_all(const double *v, int n)
         if (!isfinite(v[i]))
             return 0;
     return 1;
+}
+
+/* the forward effects' settings (sim.h note 6) */
+static int
+check_effects(const sc_sim_config *sc)
+{
+    const sc_prep_pointing *pm = &sc->pointing;
+    double v[15] = {sc->latency_s, sc->iono_tec_tecu, sc->iono_freq_hz, sc->iono_shell_m,
+                    pm->az_zero_rad, pm->el_zero_rad, pm->collimation_rad, pm->nonorth_rad,
+                    pm->droop_rad, pm->tilt_rad, pm->tilt_az_rad, pm->range_scale,
+                    pm->range_offset_m, sc->lowel_range_m, sc->lowel_el_rad};
+    sc_refr_model m;
+    if (!finite_all(v, 15) || !isfinite(sc->lowel_top_rad) || sc->lowel_top_rad < 0.0)
+        return SC_EINVAL;
+    if (fabs(sc->latency_s) > 10.0 || pm->range_scale <= -1.0 || sc->iono_tec_tecu < 0.0)
+        return SC_EINVAL;
+    if (sc->iono_tec_tecu > 0.0 && !(sc->iono_freq_hz > 0.0 && sc->iono_shell_m > 0.0))
+        return SC_EINVAL;
+    if (sc->refraction && (sc->mask_rad < SC_REFR_MIN_EL_RAD
+                           || sc_refr_model_init(&sc->atmos, &m) < 0))
+        return SC_EINVAL;
+    return SC_OK;
 }
 
 static int
@@ -102,7 +128,7 @@ check_config(const sc_sim_config *sc)
     /* sample indices are stored in int */
     if (sc->span_s * sc->rate_hz > 2.0e9)
         return SC_EINVAL;
-    return SC_OK;
+    return check_effects(sc);
 }
 
 /* propagate the chunk covering true times [t_lo, t_hi] from the carry */
@@ -216,20 +242,80 @@ close_pass(sim_ctx *c, double t_below)
     return SC_OK;
 }
 
-/* measured = true + bias + noise; the three draws in the order R, A, E */
+/* encoder angles with the pointing terms evaluated at themselves:
+ * A_m = A + bias + dA(A_m, E_m), likewise E_m; the terms change by less
+ * than 1e-2 of a change of the angles, so the fixed point converges
+ * tenfold or faster per round */
 static void
+pointing_forward(const sc_sim_config *sc, double *az, double *el)
+{
+    double a0 = *az + sc->bias_az_rad, e0 = *el + sc->bias_el_rad, a = a0, e = e0;
+    int it;
+    for (it = 0; it < 20; it++) {
+        double da, de, an, en;
+        sc_prep_pointing_terms(&sc->pointing, a, e, &da, &de);
+        an = a0 + da;
+        en = e0 + de;
+        if (fabs(an - a) < 1e-15 && fabs(en - e) < 1e-15)
+            break;
+        a = an;
+        e = en;
+    }
+    *az = a;
+    *el = e;
+}
+
+/* the forward effects (sim.h note 6) on the geometric R, A, E, biases
+ * included; without effects exactly value + bias */
+static int
+forward(const sim_ctx *c, const sc_obs_pred *p, double *r, double *a, double *e)
+{
+    const sc_sim_config *sc = c->sc;
+    double e_true = p->el_rad, f;
+    int st;
+    *r = p->range_m;
+    *a = p->az_rad;
+    *e = p->el_rad;
+    if (sc->refraction && (st = sc_refr_forward(&c->refr, *e, *r, e, r)) < 0)
+        return st;
+    if (sc->iono_tec_tecu > 0.0) {
+        double d;
+        if ((st = sc_refr_iono_delay(sc->iono_tec_tecu, sc->iono_freq_hz, *e, sc->iono_shell_m,
+                                     sc->atmos.earth_radius_m, &d)) < 0)
+            return st;
+        *r += d;
+    }
+    pointing_forward(sc, a, e);
+    *r = (1.0 + sc->pointing.range_scale) * *r + sc->pointing.range_offset_m + sc->bias_range_m;
+    if (sc->lowel_top_rad > 0.0 && e_true < sc->lowel_top_rad) {
+        f = 1.0 - e_true / sc->lowel_top_rad;
+        *r += sc->lowel_range_m * f * f;
+        *e += sc->lowel_el_rad * f * f;
+    }
+    return SC_OK;
+}
+
+/* measured = true + effects + bias + noise; the three draws in the order
+ * R, A, E */
+static int
 emit(sim_ctx *c, long k, const sc_obs_pred *p)
 {
     const sc_sim_config *sc = c->sc;
-    sc_obs *o = &c->out[c->n_out++];
+    sc_obs *o = &c->out[c->n_out];
     double nr = gsl_ran_gaussian(c->rng, 1.0);
     double na = gsl_ran_gaussian(c->rng, 1.0);
     double ne = gsl_ran_gaussian(c->rng, 1.0);
+    double r, a, e;
+    int st;
+    if ((st = forward(c, p, &r, &a, &e)) < 0)
+        return st;
+    c->n_out++;
     o->t = sc_time_add(c->fr->t0, (double)k / sc->rate_hz);
-    o->range_m = p->range_m + sc->bias_range_m + sc->sigma_range_m * nr;
-    o->az_rad = sc_wrap_2pi(p->az_rad + sc->bias_az_rad + sc->sigma_az_rad * na);
-    o->el_rad = p->el_rad + sc->bias_el_rad + sc->sigma_el_rad * ne;
+    o->range_m = r + sc->sigma_range_m * nr;
+    o->az_rad = sc_wrap_2pi(a + sc->sigma_az_rad * na);
+    o->el_rad = e + sc->sigma_el_rad * ne;
     o->flags = 0;
+    return SC_OK;
 }
 
 /* one sample at the full model: extend, open or close a pass */
@@ -249,7 +335,8 @@ sample(sim_ctx *c, long k)
         close_pass(c, NAN);
         return SC_EFULL;
     }
-    emit(c, k, &p);
+    if ((st = emit(c, k, &p)) < 0)
+        return st;
     if (p.el_rad > c->cur.max_el_rad) {
         c->cur.max_el_rad = p.el_rad;
         c->cur.t_max_el_s = t;
@@ -373,6 +460,8 @@ sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
     c.k_max = (long)floor(sc->span_s * sc->rate_hz * (1.0 + 1e-15));
     c.t_carry = 0.0;
     memcpy(c.x_carry, sc->x0, sizeof c.x_carry);
+    if (sc->refraction && (s = sc_refr_model_init(&sc->atmos, &c.refr)) < 0)
+        return s;
     if (!(c.rng = gsl_rng_alloc(gsl_rng_mt19937)))
         return SC_EGSL;
     gsl_rng_set(c.rng, sc->seed);
@@ -381,4 +470,119 @@ sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
     *n_out = c.n_out;
     *n_pass = c.n_pass;
     return s;
+}
+
+/* ---- outliers, bursts, gaps (sc_sim_corrupt) ------------------------- */
+
+static int
+corrupt_check(const sc_sim_corrupt_config *cc, const sc_obs *obs, int n, const int *n_out)
+{
+    double v[6] = {cc->outlier_frac, cc->outlier_k, cc->burst_k, cc->gap_s, 0.0, 0.0};
+    int i;
+    if (!obs || !n_out || n < 0 || !finite_all(v, 6) || !finite_all(cc->sigma, 3))
+        return SC_EINVAL;
+    if (cc->outlier_frac < 0.0 || cc->outlier_frac > 0.2 || cc->n_bursts < 0
+        || cc->burst_len < 0 || cc->n_gaps < 0 || cc->gap_s < 0.0)
+        return SC_EINVAL;
+    if (cc->n_bursts > 0 && (long)cc->n_bursts * (cc->burst_len + 2) > n)
+        return SC_EINVAL;
+    for (i = 0; i < 3; i++)
+        if (cc->sigma[i] < 0.0)
+            return SC_EINVAL;
+    return SC_OK;
+}
+
+static void
+add_to(sc_obs *o, int ch, double d)
+{
+    if (ch == SC_PREP_RANGE)
+        o->range_m += d;
+    else if (ch == SC_PREP_AZ)
+        o->az_rad = sc_wrap_2pi(o->az_rad + d);
+    else
+        o->el_rad += d;
+}
+
+/* burst starts: distinct, separated by one clean sample at least */
+static void
+place_bursts(const sc_sim_corrupt_config *cc, gsl_rng *rng, sc_obs *obs, int n,
+             unsigned char *mk)
+{
+    static const unsigned char bit[3] = {SC_PREP_MARK_RANGE, SC_PREP_MARK_AZ, SC_PREP_MARK_EL};
+    int b = 0, tries = 0;
+    while (b < cc->n_bursts && tries++ < 100000) {
+        int s0 = 1 + (int)gsl_rng_uniform_int(rng, (unsigned long)(n - cc->burst_len - 1));
+        int j, ch, clash = 0;
+        for (j = s0 - 1; j <= s0 + cc->burst_len && j < n; j++)
+            clash |= mk[j];
+        if (clash)
+            continue;
+        for (ch = 0; ch < 3; ch++) {
+            double sg = gsl_rng_uniform(rng) < 0.5 ? -1.0 : 1.0;
+            for (j = s0; j < s0 + cc->burst_len; j++) {
+                add_to(&obs[j], ch, sg * cc->burst_k * cc->sigma[ch]);
+                mk[j] |= bit[ch];
+            }
+        }
+        b++;
+    }
+}
+
+static void
+place_isolated(const sc_sim_corrupt_config *cc, gsl_rng *rng, sc_obs *obs, int n,
+               unsigned char *mk)
+{
+    static const unsigned char bit[3] = {SC_PREP_MARK_RANGE, SC_PREP_MARK_AZ, SC_PREP_MARK_EL};
+    int i, ch;
+    for (i = 0; i < n; i++)
+        for (ch = 0; ch < 3; ch++) {
+            double u = gsl_rng_uniform(rng), sg = gsl_rng_uniform(rng) < 0.5 ? -1.0 : 1.0;
+            int near = (i > 0 && (mk[i - 1] & bit[ch])) || (i + 1 < n && (mk[i + 1] & bit[ch]));
+            if (u >= cc->outlier_frac || near || (mk[i] & bit[ch]))
+                continue;
+            add_to(&obs[i], ch, sg * cc->outlier_k * cc->sigma[ch]);
+            mk[i] |= bit[ch];
+        }
+}
+
+/* remove the samples within gap_s after each of n_gaps random starts */
+static int
+cut_gaps(const sc_sim_corrupt_config *cc, gsl_rng *rng, sc_obs *obs, int n,
+         unsigned char *mk, unsigned char *truth)
+{
+    int g, i, m = 0;
+    for (g = 0; g < cc->n_gaps && n > 0; g++) {
+        int s0 = (int)gsl_rng_uniform_int(rng, (unsigned long)n);
+        for (i = s0; i < n && sc_time_diff(obs[i].t, obs[s0].t) < cc->gap_s; i++)
+            mk[i] |= 0x80;  /* removal mark */
+    }
+    for (i = 0; i < n; i++) {
+        if (mk[i] & 0x80)
+            continue;
+        obs[m] = obs[i];
+        truth[m++] = mk[i];
+    }
+    return m;
+}
+
+int
+sc_sim_corrupt(const sc_sim_corrupt_config *cc, sc_obs *obs, int n, int *n_out,
+               unsigned char *truth)
+{
+    gsl_rng *rng;
+    int st;
+    if (!cc || !truth || (st = corrupt_check(cc, obs, n, n_out)) < 0)
+        return SC_EINVAL;
+    sc_gsl_quiet();
+    if (!(rng = gsl_rng_alloc(gsl_rng_mt19937)))
+        return SC_EGSL;
+    gsl_rng_set(rng, cc->seed);
+    memset(truth, 0, (size_t)n);
+    if (n > 0) {
+        place_bursts(cc, rng, obs, n, truth);
+        place_isolated(cc, rng, obs, n, truth);
+    }
+    *n_out = cut_gaps(cc, rng, obs, n, truth, truth);
+    gsl_rng_free(rng);
+    return SC_OK;
 }
