@@ -1,0 +1,159 @@
+/*
+ * selfcal-multimc - Monte Carlo of the joint estimator (multiarc.h) for
+ * every multi-pass configuration of multiscen.h: per configuration the
+ * achieved standard deviation of each bias error next to the mean formal
+ * sigma, the mean error, and the mean correlation of each bias with the
+ * orbits; one Markdown table row per estimated bias (docs/multiarc.md).
+ *
+ * Exit status: 0 done, 2 usage error, 1 failure (simulation failed, or a
+ * run did not converge).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "models.h"
+#include "multimc.h"
+
+#define PROG "selfcal-multimc"
+
+static const char usage_text[] =
+    "usage: " PROG " [--config NAME|all] [--runs N] [--seed S] [--rate HZ]\n"
+    "                       [--gravity MODEL] [--no-sun-moon] [--dt-ms X] [--csv FILE]\n"
+    "\n"
+    "Simulates a configuration once (full field, Sun and Moon by default, in\n"
+    "simulator and estimator), then N times adds seeded white noise at the\n"
+    "seed's level (5 m, 0.14 mrad, 0.14 mrad) and solves jointly.\n"
+    "\n"
+    "  --config NAME   single | linked | indep | sats3 | radars2 | radars2ref | all\n"
+    "                  (default all)\n"
+    "  --runs N        runs per configuration (default 200)\n"
+    "  --seed S        first noise seed (default 1; run k uses S + k)\n"
+    "  --rate HZ       sample rate (default 10)\n"
+    "  --gravity M     two-body | j2 | zonal6 | 20x20 | 40x40 (default 20x20)\n"
+    "  --no-sun-moon   leave Sun and Moon out\n"
+    "  --dt-ms X       a time-tag bias of X ms on radar 0, estimated\n"
+    "  --csv FILE      one line per run (the last configuration's runs when 'all')\n";
+
+static void
+print_rows(const multiscen *ms, const mmc_summary *s)
+{
+    static const char *const nm[4] = {"R0 (m)", "A0 (mrad)", "E0 (mrad)", "dT (ms)"};
+    static const double u[4] = {1.0, 1e3, 1e3, 1e3};
+    int q, i;
+    for (q = 0; q < ms->n_radars; q++)
+        for (i = 0; i < 4; i++) {
+            if (!s->estimated[q][i])
+                continue;
+            printf("| %-10s | %d | %-9s | %10.4g | %10.4g | %6.3f | %+10.3g | %.5f |\n",
+                   ms_config_names[ms->config], q, nm[i], s->std_err[q][i] * u[i],
+                   s->mean_sigma[q][i] * u[i], s->std_err[q][i] / s->mean_sigma[q][i],
+                   s->mean_err[q][i] * u[i], s->mean_corr[q][i]);
+        }
+}
+
+static int
+run_config(int config, const multiscen *opt, int runs, unsigned long seed, const char *csv)
+{
+    static multiscen ms;
+    mmc_summary s;
+    FILE *f = NULL;
+    int st, k, nobs = 0;
+    ms_defaults(&ms, config);
+    ms.gravity = opt->gravity;
+    ms.sun_moon = opt->sun_moon;
+    ms.rate_hz = opt->rate_hz;
+    ms.bias[0][3] = opt->bias[0][3];
+    ms.estimate_dt = opt->estimate_dt;
+    if ((st = ms_build(&ms)) < 0) {
+        fprintf(stderr, PROG ": %s: simulation failed: %s\n", ms_config_names[config],
+                sc_strerror(st));
+        ms_free(&ms);
+        return 1;
+    }
+    if (csv && !(f = fopen(csv, "w"))) {
+        fprintf(stderr, PROG ": %s: cannot write\n", csv);
+        ms_free(&ms);
+        return 1;
+    }
+    st = mmc_run(&ms, runs, seed, &s, f);
+    if (f)
+        fclose(f);
+    for (k = 0; k < ms.n_tracks; k++)
+        nobs += ms.track[k].n;
+    printf("<!-- %s: %d runs, %d failed%s%s; %d tracks, %d observations, max el",
+           ms_config_names[config], s.n_ok + s.n_fail, s.n_fail, s.n_fail ? ": " : "",
+           s.n_fail ? s.first_fail_why : "", ms.n_tracks, nobs);
+    for (k = 0; k < ms.n_tracks; k++)
+        printf(" %.1f", ms.track[k].max_el_rad / SC_DEG_RAD);
+    printf(" deg; %.1f iterations, sigma0^2 %.3f, %.3f s per solve -->\n", s.mean_iter,
+           s.mean_s0sq, s.sec_per_run);
+    if (st >= 0)
+        print_rows(&ms, &s);
+    ms_free(&ms);
+    return st < 0 || s.n_fail ? 1 : 0;
+}
+
+static int
+parse(int argc, char **argv, multiscen *o, int *config, int *runs, int *seed, const char **csv)
+{
+    static const char *const cfgs[MS_N_CONFIG + 1] = {"single", "linked", "indep", "sats3",
+                                                      "radars2", "radars2ref", "all"};
+    int i, st;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        double dt;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
+            return fputs(usage_text, stdout), 1;
+        if (!strcmp(a, "--no-sun-moon")) {
+            o->sun_moon = 0;
+            continue;
+        }
+        if (!val)
+            return cli_usage_error("option '%s' needs a value (or is unknown)", a), -1;
+        i++;
+        if (!strcmp(a, "--config")) st = cli_parse_choice(a, val, cfgs, MS_N_CONFIG + 1, config);
+        else if (!strcmp(a, "--runs")) st = cli_parse_int(a, val, 2, 1000000, runs);
+        else if (!strcmp(a, "--seed")) st = cli_parse_int(a, val, 0, 2147483647, seed);
+        else if (!strcmp(a, "--gravity"))
+            st = cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
+        else if (!strcmp(a, "--rate")) {
+            st = cli_parse_double(a, val, &o->rate_hz);
+            if (st >= 0 && !(o->rate_hz > 0 && o->rate_hz <= 100))
+                st = cli_usage_error("--rate: expected (0, 100] Hz");
+        } else if (!strcmp(a, "--dt-ms")) {
+            st = cli_parse_double(a, val, &dt);
+            if (st >= 0 && !(fabs(dt) <= 100))
+                st = cli_usage_error("--dt-ms: expected |X| <= 100 ms");
+            o->bias[0][3] = dt * 1e-3;
+            o->estimate_dt = 1;
+        } else if (!strcmp(a, "--csv")) { *csv = val; st = 0; }
+        else st = cli_usage_error("unknown option '%s'", a);
+        if (st < 0)
+            return -1;
+    }
+    return 0;
+}
+
+int
+main(int argc, char **argv)
+{
+    static multiscen opt;
+    const char *csv = NULL;
+    int config = MS_N_CONFIG, runs = 200, seed = 1, st, c, bad = 0;
+    cli_set_prog(PROG);
+    ms_defaults(&opt, 0);
+    if ((st = parse(argc, argv, &opt, &config, &runs, &seed, &csv)) != 0)
+        return st > 0 ? 0 : 2;
+    printf("| config | radar | bias | sample sigma | formal sigma | ratio | mean error | "
+           "corr with orbit |\n|---|---|---|---|---|---|---|---|\n");
+    for (c = 0; c < MS_N_CONFIG; c++) {
+        if (config != MS_N_CONFIG && c != config)
+            continue;
+        bad |= run_config(c, &opt, runs, (unsigned long)seed, csv);
+        fflush(stdout);
+    }
+    return bad;
+}
