@@ -1,0 +1,104 @@
+/*
+ * sd_conf.h - selfcald's configuration: an INI file (default
+ * /etc/selfcal/selfcald.conf; conf/selfcald.conf.example documents every
+ * key with its unit and default).
+ *
+ * Every key is parsed by a typed helper from one table (type, range,
+ * unit conversion), each value exactly once; unknown sections and keys,
+ * duplicates, bad numbers and out-of-range values are errors naming
+ * FILE:LINE.  Cross-key rules are checked after the whole file is read and
+ * name the line of the key that breaks them.  The [io] section is handed
+ * verbatim to the unit I/O layer (sd_units) which checks it the same way.
+ *
+ * Reload (SIGHUP): sd_conf_load into a new struct; only when it succeeds
+ * does the caller swap it in, so a bad new file keeps the old
+ * configuration running.  Keys that cannot change without a restart
+ * (paths, socket) are reported by sd_conf_restart_needed.
+ *
+ * Prefix sd_conf_.
+ */
+#ifndef SELFCAL_SD_CONF_H
+#define SELFCAL_SD_CONF_H
+
+#include <stddef.h>
+
+#include "selfcal/passdet.h"
+#include "selfcal/wbpolicy.h"
+
+#define SD_CONF_PATH_MAX 256
+#define SD_CONF_SOCK_MAX 108      /* sun_path */
+#define SD_CONF_MSG_MAX 512
+#define SD_CONF_IO_MAX 160        /* [io] keys kept */
+#define SD_CONF_DEFAULT_PATH "/etc/selfcal/selfcald.conf"
+
+enum { SD_CORR_NONE = 0, SD_CORR_FILE = 1, SD_CORR_IO = 2 };
+
+typedef struct {
+    char key[80];
+    char value[256];
+    int line;
+} sd_conf_io_entry;
+
+typedef struct {
+    char path[SD_CONF_PATH_MAX];          /* file it was read from */
+    /* [daemon] */
+    char state_dir[SD_CONF_PATH_MAX];
+    char control_socket[SD_CONF_SOCK_MAX];
+    char control_group[64];               /* "" = the daemon's own group */
+    int log_level;                        /* LOG_* */
+    int worker_queue;                     /* finished passes waiting */
+    long max_pass_points;                 /* observations kept per pass */
+    double status_interval_s;             /* STATUS= and state heartbeat */
+    int capture;                          /* 1: raw captures on */
+    double capture_max_mb, capture_max_age_days;
+    /* [station] */
+    double lat_deg, lon_deg, h_m;
+    /* [pass] */
+    sc_passdet_config pass;               /* internal units (rad, s) */
+    /* [estimator] */
+    int gravity;                          /* MODELS_* */
+    int sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
+    double sigma[3];                      /* m, rad, rad */
+    double edit_k;
+    char leap_seconds[SD_CONF_PATH_MAX];
+    /* [fusion] */
+    int fusion_window;                    /* passes kept in the fusion */
+    double fusion_forget_days;            /* information half-life, 0 = off */
+    double fusion_p_consistency;          /* chi-square test level */
+    /* [writeback] */
+    sc_wb_config wb;                      /* internal units (m, rad, s) */
+    int wb_retries;
+    double wb_verify_tol[SC_WB_N];        /* read-back tolerance (m, rad) */
+    /* [corrections] where the unit's correction registers are */
+    int corr_backend;                     /* SD_CORR_* */
+    char corr_file[SD_CONF_PATH_MAX];
+    /* [io] the unit I/O layer's keys, verbatim */
+    int n_io;
+    sd_conf_io_entry io[SD_CONF_IO_MAX];
+} sd_config;
+
+/* sd_conf_defaults - every key at its documented default (no station) */
+void sd_conf_defaults(sd_config *c);
+
+/*
+ * sd_conf_load - read and check path into *c (defaults first).
+ * Return: 0 ok; -1 with "PATH:LINE: what is wrong" in err (the first error;
+ * *c is then unspecified and must not be used).
+ */
+int sd_conf_load(const char *path, sd_config *c, char *err, size_t n);
+
+/* sd_conf_load_text - the same from text in memory, named name */
+int sd_conf_load_text(const char *text, const char *name, sd_config *c, char *err, size_t n);
+
+/* sd_conf_restart_needed - 1 (and the key in what) when new differs from
+ * old in a key that reload cannot change */
+int sd_conf_restart_needed(const sd_config *old, const sd_config *nw, char *what, size_t n);
+
+/* the current configuration (set by sd_conf_init / sd_conf_reload) */
+int sd_conf_init(const char *path, char *err, size_t n);
+const sd_config *sd_conf_get(void);
+/* sd_conf_reload - 0 swapped in; -1 kept the old one (err says why) */
+int sd_conf_reload(char *err, size_t n);
+void sd_conf_fini(void);
+
+#endif

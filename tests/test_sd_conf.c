@@ -1,0 +1,203 @@
+/*
+ * test_sd_conf - selfcald's configuration (daemon/sd_conf.c): a table of
+ * invalid configurations, each of which must be rejected with a message
+ * "NAME:LINE:" naming the offending line and saying what is wrong; the
+ * shipped example loads; unit conversions; reload keeps the old
+ * configuration when the new file is bad.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "testutil.h"
+
+#include "sd_conf.h"
+#include "sd_log.h"
+#include "selfcal/constants.h"
+
+/* a minimal valid file: line 1 [station], 2-4 the keys, 5 [writeback] ... */
+#define BASE "[station]\nlat_deg = 40\nlon_deg = 116\nh_m = 50\n"
+
+typedef struct {
+    const char *legend;
+    const char *text;
+    int line;              /* the line the message must name */
+    const char *what;      /* and a phrase it must contain */
+} bad_case;
+
+static const bad_case bad[] = {
+    {"syntax: no '='", BASE "mask_deg 5\n", 5, "syntax error"},
+    {"syntax: unclosed section", BASE "[pass\nmask_deg = 5\n", 5, "syntax error"},
+    {"unknown section", BASE "[radar]\nx = 1\n", 6, "unknown section [radar]"},
+    {"unknown key", BASE "foo = 1\n", 5, "unknown key"},
+    {"duplicate key", BASE "lat_deg = 41\n", 5, "given twice (first at line 2)"},
+    {"not a number", "[station]\nlat_deg = forty\nlon_deg = 116\nh_m = 50\n", 2,
+     "not a number"},
+    {"number with a unit suffix", "[station]\nlat_deg = 40 deg\nlon_deg = 116\nh_m = 50\n", 2,
+     "not a number"},
+    {"latitude out of range", "[station]\nlat_deg = 91\nlon_deg = 116\nh_m = 50\n", 2,
+     "outside [-90, 90]"},
+    {"NaN", "[station]\nlat_deg = nan\nlon_deg = 116\nh_m = 50\n", 2, "not a number"},
+    {"station missing", "[pass]\nmask_deg = 5\n", 2, "required"},
+    {"station incomplete", "[station]\nlat_deg = 40\nlon_deg = 116\n", 3, "required"},
+    {"integer with a fraction", BASE "[pass]\nmin_points = 100.5\n", 6, "not an integer"},
+    {"integer too small", BASE "[daemon]\nworker_queue = 0\n", 6, "not an integer in [1, 64]"},
+    {"bad boolean", BASE "[estimator]\nsun_moon = maybe\n", 6, "expected yes or no"},
+    {"bad gravity", BASE "[estimator]\ngravity = 10x10\n", 6, "expected two-body"},
+    {"edit_k between 0 and 2", BASE "[estimator]\nedit_k = 1\n", 6, "or 0 = off"},
+    {"sigma zero", BASE "[estimator]\nsigma_range_m = 0\n", 6, "outside"},
+    {"relative path", BASE "[daemon]\nstate_dir = var/lib/selfcal\n", 6, "absolute path"},
+    {"socket path too long", BASE "[daemon]\ncontrol_socket = /run/"
+     "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa.sock\n",
+     6, "too long"},
+    {"group name with a space", BASE "[daemon]\ncontrol_group = sel fcal\n", 6, "bad character"},
+    {"bad log level", BASE "[daemon]\nlog_level = loud\n", 6, "expected err"},
+    {"bad write-back mode", BASE "[writeback]\nmode = always\n", 6, "expected off, propose"},
+    {"component twice", BASE "[writeback]\ncomponents = range,range\n", 6, "distinct"},
+    {"unknown component", BASE "[writeback]\ncomponents = range,spin\n", 6, "distinct"},
+    {"auto without a backend", BASE "[writeback]\nmode = auto\n", 6, "needs [corrections]"},
+    {"file backend without a file", BASE "[corrections]\nbackend = file\n", 6, "needs file"},
+    {"step above the absolute limit", BASE "[writeback]\nmax_step_range_m = 600\n", 6,
+     "must not exceed max_abs_range_m"},
+    {"min change above the step", BASE "[writeback]\nmax_step_az_mrad = 1\n"
+     "min_change_az_mrad = 2\n", 7, "must be below max_step_az_mrad"},
+    {"min_passes above the window", BASE "[fusion]\nwindow = 3\n[writeback]\nmin_passes = 4\n",
+     8, "must not exceed [fusion] window"},
+    {"time component without estimate_dt", BASE "[writeback]\ncomponents = range,time\n", 6,
+     "estimate_dt"},
+    {"highest elevation below the mask", BASE "[pass]\nmask_deg = 30\n", 6,
+     "min_max_el_deg must not be below mask_deg"},
+    {"over-long line", BASE "# xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
+     "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
+     "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\n",
+     5, "line longer than"},
+#ifndef SELFCAL_HAVE_IO
+    {"[io] without the I/O layer", BASE "[io]\nunit.servo.port = /dev/ttyS0\n", 6,
+     "without the unit I/O layer"},
+#endif
+};
+
+static void
+test_bad_table(void **state)
+{
+    size_t i;
+    int failures = 0;
+    static sd_config c;
+    (void)state;
+    for (i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+        char err[SD_CONF_MSG_MAX], want[32];
+        int st = sd_conf_load_text(bad[i].text, "t.conf", &c, err, sizeof(err));
+        snprintf(want, sizeof(want), "t.conf:%d: ", bad[i].line);
+        if (st != -1 || strncmp(err, want, strlen(want)) || !strstr(err, bad[i].what)) {
+            fprintf(stderr, "case %zu '%s': status %d, message '%s'; want -1, '%s...%s'\n", i,
+                    bad[i].legend, st, st ? err : "", want, bad[i].what);
+            failures++;
+        }
+    }
+    assert_true(sizeof(bad) / sizeof(bad[0]) >= 20);
+    assert_int_equal(failures, 0);
+}
+
+/* each bad case differs from a valid file by the one thing it tests: the
+ * base alone must load, or the table would prove nothing */
+static void
+test_base_is_valid(void **state)
+{
+    static sd_config c;
+    char err[SD_CONF_MSG_MAX] = "";
+    (void)state;
+    if (sd_conf_load_text(BASE, "t.conf", &c, err, sizeof(err)) != 0)
+        fprintf(stderr, "base: %s\n", err);
+    assert_int_equal(sd_conf_load_text(BASE, "t.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.wb.mode, SC_WB_OFF);
+    assert_int_equal(c.corr_backend, SD_CORR_NONE);
+}
+
+/* units: degrees and mrad in the file, rad inside (closed form: x pi/180,
+ * x 1e-3); exact to 1 ulp-level rounding of one multiplication */
+static void
+test_units(void **state)
+{
+    static sd_config c;
+    char err[SD_CONF_MSG_MAX] = "";
+    const char *text = BASE "[pass]\nmask_deg = 7.5\nmin_max_el_deg = 25\n"
+                       "[estimator]\nsigma_az_mrad = 0.2\n"
+                       "[writeback]\nmode = propose\ncomponents = range,elevation\n"
+                       "max_step_el_mrad = 1.5\n[corrections]\nbackend = file\n"
+                       "file = /tmp/x/corr.txt\n";
+    (void)state;
+    assert_int_equal(sd_conf_load_text(text, "u.conf", &c, err, sizeof(err)), 0);
+    TU_CLOSE(c.pass.mask_rad, 7.5 * 3.14159265358979323846 / 180, 1e-16);
+    TU_CLOSE(c.pass.min_max_el_rad, 25 * 3.14159265358979323846 / 180, 1e-16);
+    TU_CLOSE(c.sigma[1], 0.2e-3, 1e-19);
+    TU_CLOSE(c.wb.max_step[2], 1.5e-3, 1e-19);
+    TU_CLOSE(c.lat_deg, 40, 0);
+    assert_int_equal(c.wb.mode, SC_WB_PROPOSE);
+    assert_int_equal(c.wb.enabled, 1u | 4u);
+    assert_string_equal(c.corr_file, "/tmp/x/corr.txt");
+}
+
+static void
+test_example_loads(void **state)
+{
+    static sd_config c;
+    char err[SD_CONF_MSG_MAX] = "";
+    int st;
+    (void)state;
+    st = sd_conf_load("../conf/selfcald.conf.example", &c, err, sizeof(err));
+    if (st)
+        fprintf(stderr, "%s\n", err);
+    assert_int_equal(st, 0);
+}
+
+static void
+write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* SIGHUP reload: a bad new file keeps the old values, a good one swaps */
+static void
+test_reload(void **state)
+{
+    char path[] = "/tmp/test_sd_conf_XXXXXX", err[SD_CONF_MSG_MAX];
+    int fd = mkstemp(path);
+    (void)state;
+    assert_true(fd >= 0);
+    close(fd);
+    write_text(path, BASE "[pass]\nmax_gap_s = 7\n");
+    assert_int_equal(sd_conf_init(path, err, sizeof(err)), 0);
+    TU_CLOSE(sd_conf_get()->pass.max_gap_s, 7, 0);
+    write_text(path, BASE "[pass]\nmax_gap_s = -7\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
+    assert_non_null(strstr(err, ":6: "));
+    TU_CLOSE(sd_conf_get()->pass.max_gap_s, 7, 0);
+    write_text(path, BASE "[pass]\nmax_gap_s = 9\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), 0);
+    TU_CLOSE(sd_conf_get()->pass.max_gap_s, 9, 0);
+    /* a path key cannot change by reload: refused, old kept */
+    write_text(path, BASE "[pass]\nmax_gap_s = 11\n[daemon]\nstate_dir = /tmp/other\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "needs a restart"));
+    TU_CLOSE(sd_conf_get()->pass.max_gap_s, 9, 0);
+    sd_conf_fini();
+    unlink(path);
+}
+
+int
+main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_bad_table),
+        cmocka_unit_test(test_units), cmocka_unit_test(test_example_loads),
+        cmocka_unit_test(test_reload),
+    };
+    sd_log_init(LOG_ERR, 1);
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
