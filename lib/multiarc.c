@@ -199,6 +199,9 @@ set_indices(ma_ctx *c)
     const sc_ma_problem *pb = c->pb;
     int q, i, k;
     c->nb = 0;
+    for (q = 0; q < SC_MA_MAX_RADARS; q++)
+        for (i = 0; i < 4; i++)
+            c->bidx[q][i] = -1;     /* radars not in the problem */
     for (q = 0; q < pb->n_radars; q++)
         for (i = 0; i < 4; i++) {
             int on = !pb->radar[q].fixed && (i < 3 || pb->radar[q].estimate_dt);
