@@ -213,7 +213,7 @@ static int
 refr_effects(const sc_prep_refr_config *c, const sc_refr_table *tb, double zhd, double zwd,
              const sc_obs *o, double *bend, double *delay)
 {
-    double e_app = o->el_rad - c->el_bias_rad, r = o->range_m, eg, rg;
+    double e_app = o->el_rad - c->el_bias_rad, r = o->range_m - c->range_bias_m, eg, rg;
     int st;
     if (!(e_app >= SC_REFR_MIN_EL_RAD && e_app <= 0.5 * SC_PI))
         return SC_EDOMAIN;
@@ -265,7 +265,8 @@ sc_prep_refraction(const sc_prep_refr_config *c, sc_obs *obs, int n, sc_prep_wor
 {
     double zhd = 0.0, zwd = 0.0, n0 = 0.0;
     int i, st;
-    if (!c || !s || (n > 0 && !obs) || n < 0 || !isfinite(c->el_bias_rad))
+    if (!c || !s || (n > 0 && !obs) || n < 0 || !isfinite(c->el_bias_rad)
+        || !isfinite(c->range_bias_m))
         return SC_EINVAL;
     if ((st = refr_setup(c, w, &zhd, &zwd, &n0)) < 0)
         return st;

@@ -20,7 +20,7 @@ static const double gl_w[4] = {0.3626837833783620, 0.3137066458778873,
  * scale of r0 sin^2(el) / 2, ~9 km at 3 deg) */
 static const double panel_m[9] = {0.0, 1500.0, 4000.0, 8000.0, 15000.0,
                                   25000.0, 40000.0, 60000.0, SC_REFR_TOP_M};
-#define TABLE_STEP_RAD (0.25 * SC_DEG_RAD)
+#define TABLE_STEP_RAD (0.125 * SC_DEG_RAD)
 
 void
 sc_refr_atmos_standard(sc_refr_atmos *a)

@@ -286,7 +286,10 @@ forward(const sim_ctx *c, const sc_obs_pred *p, double *r, double *a, double *e)
         *r += d;
     }
     pointing_forward(sc, a, e);
-    *r = (1.0 + sc->pointing.range_scale) * *r + sc->pointing.range_offset_m + sc->bias_range_m;
+    /* the scale error of the range clock scales the whole measured delay,
+     * the zero value included, so step 4's (R - offset) / (1 + scale)
+     * returns R + bias exactly */
+    *r = (1.0 + sc->pointing.range_scale) * (*r + sc->bias_range_m) + sc->pointing.range_offset_m;
     if (sc->lowel_top_rad > 0.0 && e_true < sc->lowel_top_rad) {
         f = 1.0 - e_true / sc->lowel_top_rad;
         *r += sc->lowel_range_m * f * f;

@@ -263,6 +263,10 @@ typedef struct {
                                  value E0: refraction is a function of the
                                  true apparent elevation, el - E0 (default
                                  0; the caller iterates with the solve) */
+    double range_bias_m;      /* current estimate of R0: the parallax of
+                                 the bent ray, p / (R - q), is a function of
+                                 the true electrical range R_m - R0 (210 m of
+                                 R0 is 8e-9 rad at 5 deg; default 0) */
     int iono;                 /* 1: ionospheric range delay (default 0) */
     double tec_tecu, freq_hz, shell_h_m;  /* vertical TEC, carrier, shell
                                  height (defaults 10 TECU, 5.6 GHz, 350 km) */

@@ -37,7 +37,7 @@ extern "C" {
  * which the integrals are differences, no longer starts at the station */
 #define SC_REFR_MIN_EL_RAD (3.0 * 3.14159265358979323846 / 180.0)
 /* nodes of a correction table (sc_refr_table) */
-#define SC_REFR_TABLE_MAX 400
+#define SC_REFR_TABLE_MAX 800
 
 /* surface meteorology and the profile */
 typedef struct {
@@ -157,11 +157,14 @@ typedef struct {
 
 /*
  * sc_refr_table_init - tabulate tau, p, q from SC_REFR_MIN_EL_RAD to pi/2
- * every 0.25 deg (353 traces, ~1 ms).
+ * every 0.125 deg (697 traces, ~2 ms).
  * Status: SC_OK; SC_EINVAL (as sc_refr_model_init).
  * Notes: the quantities are smooth in the apparent elevation; four-point
- *   Lagrange interpolation on this grid is good to 1e-9 rad and 1e-4 m
- *   (measured against direct traces: tests/test_refraction.c).
+ *   Lagrange interpolation on this grid is good to 2e-10 rad and 2e-6 m
+ *   (tests/test_refraction.c, against direct traces).  At 0.25 deg (1e-9
+ *   rad at 3-5 deg) the noise-free seed pass already showed 2.5e-8 rad of
+ *   A0 error: the azimuth bias, correlated 1.0000 with the orbit, takes up
+ *   elevation-dependent errors 10 to 40 times amplified.
  */
 int sc_refr_table_init(const sc_refr_atmos *a, sc_refr_table *t);
 

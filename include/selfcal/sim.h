@@ -145,7 +145,9 @@ double sc_sim_margin_s(const sc_sim_config *sc);
  *      angles A_m = A + bias_az + dA(A_m, E_m), E_m = E + bias_el +
  *      dE(A_m, E_m) (solved by fixed-point iteration to 1e-15 rad, so
  *      that step 4's correction at the measured angles is exact) -> range
- *      (1 + scale) R + offset + bias -> low-elevation error -> noise.
+ *      (1 + scale) (R + bias) + offset (the range clock's scale error
+ *      scales the whole delay, zero value included) -> low-elevation
+ *      error -> noise.
  *      With every effect off the output is identical to what it was
  *      without them (same draws, same values).
  *   7. Outliers, bursts and gaps: sc_sim_corrupt, on a pass afterwards.
