@@ -845,6 +845,8 @@ angle_value(parser *p, int kind, const char *m, double *a_rad)
         return fail(p, TDM_E_ANGLE, "ANGLE_2 (elevation) %s outside [-90, 90] deg", m);
     }
     *a_rad = deg * SC_DEG_RAD;
+    if (kind == K_ANGLE1 && *a_rad >= 2.0 * SC_PI) /* 359.99999999999994 deg */
+        *a_rad = 0.0;
     return 0;
 }
 

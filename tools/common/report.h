@@ -1,0 +1,93 @@
+/*
+ * report.h - the calibration report of one pass: DIR/report.json (schema
+ * in docs/report-schema.md) and DIR/report.html, one self-contained page
+ * (no network, inline SVG) with the residuals before and after the fit,
+ * the sky track, the bias estimates with 1- and 3-sigma bars, the fused
+ * estimate's history over several passes, the correlation matrix as a
+ * heat map and the observability warnings in words.
+ *
+ * The per-observation residuals are recomputed here from the result with
+ * the estimator's own model (sc_propagate + sc_obs_predict): "before" at
+ * the pass's initial orbit (sc_est_initial_orbit) with zero biases, the
+ * estimator's starting point; "after" at the solution.
+ *
+ * Tools code (not lib/): it may allocate and do I/O.  Prefix report_.
+ */
+#ifndef SELFCAL_TOOLS_REPORT_H
+#define SELFCAL_TOOLS_REPORT_H
+
+#include <stddef.h>
+
+#include "selfcal/estimate.h"
+#include "selfcal/time.h"
+
+#define REPORT_WARN_MAX 16
+#define REPORT_WARN_LEN 240
+
+/* one observation's residuals z - (h + bias): range m, azimuth rad
+ * (wrapped to (-pi, pi]), elevation rad; NaN where the channel is missing */
+typedef struct {
+    double t_s;                   /* time tag - T0, s */
+    double before[3];             /* initial orbit, zero biases */
+    double after[3];              /* the solution */
+    unsigned char edit;           /* SC_EDIT_* flags at the solution */
+} report_resid;
+
+/*
+ * report_residuals - residuals of every observation before and after the
+ * fit, with the estimator's model.
+ * Given: ec, st, fr, obs[n] as given to sc_estimate; res its result;
+ * edit[n] its edit flags (NULL: none).
+ * Returned: out[n].
+ * Status: SC_OK; SC_ENODATA (no initial orbit: before = NaN, after still
+ * filled); propagation / observation-model errors (out untouched).
+ */
+int report_residuals(const sc_est_config *ec, const sc_station *st, const sc_iframe *fr,
+                     const sc_obs *obs, int n, const sc_est_result *res,
+                     const unsigned char *edit, report_resid *out);
+
+/* one pass of a fused series: the pass's own estimate and the fused one
+ * after it (R0 m, A0 rad, E0 rad, dT s) */
+typedef struct {
+    char label[64];               /* e.g. the pass's start, UTC */
+    int np;                       /* 3, or 4 with dT */
+    double bias[4], sigma[4];
+    double fused_bias[4], fused_sigma[4];
+} report_history_entry;
+
+typedef struct {
+    const char *tool;             /* "selfcal-replay 0.1.0" */
+    const char *source;           /* the observation file */
+    const sc_leap_table *lt;      /* for UTC text (NULL: ERFA's table) */
+    double station_llh[3];        /* lat deg, lon deg, h m (for the text) */
+    const sc_station *st;
+    const sc_iframe *fr;
+    const sc_est_config *ec;
+    const sc_obs *obs;
+    int n;
+    const sc_est_result *res;
+    int status;                   /* what sc_estimate returned */
+    const unsigned char *edit;    /* sc_estimate's edit[] (may be NULL) */
+    const char *model_text;       /* one line on the models (may be NULL) */
+    const char *const *extra_warnings; /* shown after the estimator's */
+    int n_extra_warnings;
+    const report_history_entry *history; /* n_history >= 2: history plot */
+    int n_history;
+} report_input;
+
+/*
+ * report_warning_texts - the estimator's quality flags and bias-orbit
+ * correlations as sentences with their numbers (the texts selfcal-replay
+ * prints).  Returns how many were written to out (at most max).
+ */
+int report_warning_texts(const sc_est_result *e, char out[][REPORT_WARN_LEN], int max);
+
+/*
+ * report_write - write DIR/report.json and DIR/report.html (DIR is
+ * created if missing; each file is written to a temporary name and
+ * renamed, so a reader never sees half a report).
+ * Return: 0 ok; -1 error with msg (of n bytes) naming the file.
+ */
+int report_write(const char *dir, const report_input *in, char *msg, size_t n);
+
+#endif
