@@ -160,8 +160,9 @@ typedef struct {
  * every 0.125 deg (697 traces, ~2 ms).
  * Status: SC_OK; SC_EINVAL (as sc_refr_model_init).
  * Notes: the quantities are smooth in the apparent elevation; four-point
- *   Lagrange interpolation on this grid is good to 2e-10 rad and 2e-6 m
- *   (tests/test_refraction.c, against direct traces).  At 0.25 deg (1e-9
+ *   Lagrange interpolation on this grid is good to 1e-9 rad and 1e-5 m
+ *   (measured 5.7e-10 rad, 5.6e-6 m in the first interval, far less above:
+ *   tests/test_refraction.c, against direct traces).  At 0.25 deg (1e-9
  *   rad at 3-5 deg) the noise-free seed pass already showed 2.5e-8 rad of
  *   A0 error: the azimuth bias, correlated 1.0000 with the orbit, takes up
  *   elevation-dependent errors 10 to 40 times amplified.
