@@ -1,0 +1,416 @@
+/* replay_multi.c - see replay_multi.h */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "jsonw.h"
+#include "leapfile.h"
+#include "models.h"
+#include "obsfile.h"
+#include "replay_multi.h"
+#include "selfcal/multiarc.h"
+#include "selfcal/selfcal.h"
+
+#define PROG "selfcal-replay"
+#define MAX_FILES SC_MA_MAX_TRACKS
+#define NAME_MAX_LEN 32
+#define NODES 8192
+enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_NOCONV = 3, EX_ILLPOSED = 4,
+       EX_NODATA = 5, EX_INTERNAL = 6 };
+
+typedef struct {
+    char name[NAME_MAX_LEN];
+    double geo[3];
+    int ref, dt;
+    sc_station st;
+} mr_radar;
+
+typedef struct {
+    char path[1024];
+    char radar[NAME_MAX_LEN], sat[NAME_MAX_LEN];
+    int radar_ix, arc_ix;
+    obsfile_data d;
+} mr_file;
+
+typedef struct {
+    int linked;
+    int n_radars, n_files, n_arcs;
+    mr_radar radar[SC_MA_MAX_RADARS];
+    mr_file file[MAX_FILES];
+    int gravity, sun_moon, light_time;
+    double sigma[3], pole_arcsec[2], dut1_s;
+    const char *json_path, *leap_path;
+    sc_leap_table lt;
+    int use_lt;
+    sc_iframe fr[SC_MA_MAX_ARCS];
+    sc_force_model fm[SC_MA_MAX_ARCS];
+    sc_gravity_field field;
+    sc_ma_problem pb;
+    sc_ma_work ws;
+    sc_ma_result res;
+    int status;
+} mr_run;
+
+int
+replay_multi_wanted(int argc, char **argv)
+{
+    int i;
+    for (i = 1; i < argc; i++)
+        if (!strncmp(argv[i], "--mode", 6) || !strncmp(argv[i], "--obs", 5))
+            return 1;
+    return 0;
+}
+
+/* NAME=LAT,LON,H[,ref][,dt] */
+static int
+parse_radar(mr_run *m, const char *v)
+{
+    const char *eq = strchr(v, '=');
+    char buf[128], *tok, *save = NULL;
+    mr_radar *r;
+    int k = 0;
+    if (m->n_radars >= SC_MA_MAX_RADARS)
+        return cli_usage_error("--radar: at most %d radars", SC_MA_MAX_RADARS);
+    if (!eq || eq == v || (size_t)(eq - v) >= NAME_MAX_LEN || strlen(eq + 1) >= sizeof(buf))
+        return cli_usage_error("--radar: expected NAME=LAT,LON,H[,ref][,dt], got '%s'", v);
+    r = &m->radar[m->n_radars];
+    memset(r, 0, sizeof(*r));
+    memcpy(r->name, v, (size_t)(eq - v));
+    strcpy(buf, eq + 1);
+    for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if (k < 3) {
+            if (cli_parse_double("--radar", tok, &r->geo[k++]) < 0)
+                return -1;
+        } else if (!strcmp(tok, "ref")) {
+            r->ref = 1;
+        } else if (!strcmp(tok, "dt")) {
+            r->dt = 1;
+        } else {
+            return cli_usage_error("--radar: unknown flag '%s' (ref, dt)", tok);
+        }
+    }
+    if (k < 3 || fabs(r->geo[0]) > 90.0)
+        return cli_usage_error("--radar: expected NAME=LAT,LON,H[,ref][,dt], got '%s'", v);
+    m->n_radars++;
+    return 0;
+}
+
+/* FILE@RADAR@SAT */
+static int
+parse_obs(mr_run *m, const char *v)
+{
+    const char *a = strrchr(v, '@'), *b;
+    mr_file *f;
+    if (m->n_files >= MAX_FILES)
+        return cli_usage_error("--obs: at most %d files", MAX_FILES);
+    b = a ? a - 1 : NULL;
+    while (b && b > v && *b != '@')
+        b--;
+    if (!a || !b || b <= v || *b != '@' || a - b - 1 >= NAME_MAX_LEN || strlen(a + 1) >= NAME_MAX_LEN
+        || a == b + 1 || !a[1] || (size_t)(b - v) >= sizeof(f->path))
+        return cli_usage_error("--obs: expected FILE@RADAR@SATELLITE, got '%s'", v);
+    f = &m->file[m->n_files++];
+    memset(f, 0, sizeof(*f));
+    memcpy(f->path, v, (size_t)(b - v));
+    memcpy(f->radar, b + 1, (size_t)(a - b - 1));
+    strcpy(f->sat, a + 1);
+    return 0;
+}
+
+static int
+parse_args(mr_run *m, int argc, char **argv)
+{
+    int i, k;
+    memset(m, 0, sizeof(*m));
+    m->gravity = MODELS_FIELD20;
+    m->sun_moon = 1;
+    m->light_time = 1;
+    m->sigma[0] = 5.0;
+    m->sigma[1] = m->sigma[2] = 0.14;
+    m->linked = -1;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int st = 0;
+        if (!strcmp(a, "--no-sun-moon")) { m->sun_moon = 0; continue; }
+        if (!strcmp(a, "--no-light-time")) { m->light_time = 0; continue; }
+        if (!v)
+            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+        i++;
+        if (!strcmp(a, "--mode")) {
+            static const char *const modes[] = {"indep", "linked"};
+            st = cli_parse_choice(a, v, modes, 2, &k);
+            m->linked = k;
+        } else if (!strcmp(a, "--radar")) st = parse_radar(m, v);
+        else if (!strcmp(a, "--obs")) st = parse_obs(m, v);
+        else if (!strcmp(a, "--gravity"))
+            st = cli_parse_choice(a, v, models_gravity_names, MODELS_N_GRAVITY, &m->gravity);
+        else if (!strcmp(a, "--sigma")) st = cli_parse_list(a, v, 3, 3, m->sigma, "R_M,A_MRAD,E_MRAD");
+        else if (!strcmp(a, "--polar-motion"))
+            st = cli_parse_list(a, v, 2, 2, m->pole_arcsec, "XP_ARCSEC,YP_ARCSEC");
+        else if (!strcmp(a, "--dut1")) st = cli_parse_double(a, v, &m->dut1_s);
+        else if (!strcmp(a, "--json")) m->json_path = v;
+        else if (!strcmp(a, "--leap-seconds")) m->leap_path = v;
+        else st = cli_usage_error("unknown option '%s' in the multi-arc mode", a);
+        if (st < 0)
+            return -1;
+    }
+    if (m->linked < 0)
+        return cli_usage_error("--mode linked|indep is required with --obs");
+    if (m->n_files < 1 || m->n_radars < 1)
+        return cli_usage_error("give at least one --radar and one --obs FILE@RADAR@SAT");
+    if (m->gravity == MODELS_TWO_BODY)
+        return cli_usage_error("the multi-arc mode needs a numerical model (not two-body)");
+    if (!(m->sigma[0] > 0 && m->sigma[1] > 0 && m->sigma[2] > 0))
+        return cli_usage_error("--sigma: every sigma must be > 0");
+    return 0;
+}
+
+/* files -> radars and arcs: one arc per satellite (linked) or per file */
+static int
+assign(mr_run *m)
+{
+    int i, j;
+    for (i = 0; i < m->n_files; i++) {
+        mr_file *f = &m->file[i];
+        f->radar_ix = -1;
+        for (j = 0; j < m->n_radars; j++)
+            if (!strcmp(f->radar, m->radar[j].name))
+                f->radar_ix = j;
+        if (f->radar_ix < 0) {
+            fprintf(stderr, PROG ": --obs %s: no --radar named '%s'\n", f->path, f->radar);
+            return -1;
+        }
+        f->arc_ix = -1;
+        for (j = 0; m->linked && j < i; j++)
+            if (!strcmp(m->file[j].sat, f->sat))
+                f->arc_ix = m->file[j].arc_ix;
+        if (f->arc_ix < 0) {
+            if (m->n_arcs >= SC_MA_MAX_ARCS) {
+                fprintf(stderr, PROG ": more than %d arcs\n", SC_MA_MAX_ARCS);
+                return -1;
+            }
+            f->arc_ix = m->n_arcs++;
+        }
+    }
+    return 0;
+}
+
+static int
+read_files(mr_run *m)
+{
+    char msg[512];
+    int i;
+    if (leapfile_load(m->leap_path, leapfile_today_mjd(), &m->lt, &m->use_lt, msg,
+                      sizeof(msg)) == LEAPFILE_ERROR) {
+        fprintf(stderr, PROG ": %s\n", msg);
+        return -1;
+    }
+    for (i = 0; i < m->n_files; i++) {
+        obsfile_error err;
+        if (obsfile_read(m->file[i].path, m->use_lt ? &m->lt : NULL, &m->file[i].d, &err) < 0) {
+            fprintf(stderr, PROG ": %s\n", err.msg);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* an arc's frame at mid-pass of its first file, spanning all its files */
+static int
+setup_arc(mr_run *m, int a)
+{
+    const obsfile_data *first = NULL;
+    sc_epoch t0;
+    double lo = 0, hi = 0;
+    int i, st;
+    for (i = 0; i < m->n_files && !first; i++)
+        if (m->file[i].arc_ix == a)
+            first = &m->file[i].d;
+    t0 = sc_time_add(first->obs[0].t,
+                     0.5 * sc_time_diff(first->obs[first->n - 1].t, first->obs[0].t));
+    for (i = 0; i < m->n_files; i++) {
+        const obsfile_data *d = &m->file[i].d;
+        if (m->file[i].arc_ix != a)
+            continue;
+        lo = fmin(lo, sc_time_diff(d->obs[0].t, t0));
+        hi = fmax(hi, sc_time_diff(d->obs[d->n - 1].t, t0));
+    }
+    st = sc_iframe_init(&m->fr[a], m->use_lt ? &m->lt : NULL, t0, m->dut1_s,
+                        m->pole_arcsec[0] * SC_ARCSEC_RAD, m->pole_arcsec[1] * SC_ARCSEC_RAD,
+                        SC_IFRAME_ERFA, lo - 60.0, hi + 60.0);
+    if (st < 0)
+        return st;
+    return models_force_setup(m->gravity, m->sun_moon, &m->fr[a], &m->field, &m->fm[a],
+                              lo - 60.0, hi + 60.0);
+}
+
+static int
+build_problem(mr_run *m)
+{
+    sc_ma_problem *pb = &m->pb;
+    int i, k, st;
+    sc_ma_defaults(pb);
+    pb->obs.light_time = m->light_time;
+    for (i = 0; i < m->n_arcs; i++) {
+        if ((st = setup_arc(m, i)) < 0 || (st = sc_ma_add_arc(pb, &m->fr[i], &m->fm[i])) < 0)
+            return st;
+    }
+    for (i = 0; i < m->n_radars; i++) {
+        mr_radar *r = &m->radar[i];
+        if ((st = sc_station_init(&r->st, r->geo[0] * SC_DEG_RAD, r->geo[1] * SC_DEG_RAD,
+                                  r->geo[2], 0.0, 0.0)) < 0 ||
+            (st = sc_ma_add_radar(pb, &r->st)) < 0)
+            return st;
+        pb->radar[st].fixed = r->ref;
+        pb->radar[st].estimate_dt = r->dt;
+        for (k = 0; k < 3; k++)
+            pb->radar[st].sigma[k] = m->sigma[k] * (k ? 1e-3 : 1.0);
+    }
+    for (i = 0; i < m->n_files; i++) {
+        mr_file *f = &m->file[i];
+        if ((st = sc_ma_add_track(pb, f->arc_ix, f->radar_ix, f->d.obs, (int)f->d.n)) < 0)
+            return st;
+    }
+    return SC_OK;
+}
+
+static int
+exit_code(int st)
+{
+    switch (st) {
+    case SC_OK: return EX_OK;
+    case SC_ENOCONV: return EX_NOCONV;
+    case SC_ESINGULAR: return EX_ILLPOSED;
+    case SC_ENODATA: return EX_NODATA;
+    case SC_EINVAL: return EX_DATA;
+    default: return EX_INTERNAL;
+    }
+}
+
+static void
+print_summary(const mr_run *m)
+{
+    static char diag[4096];
+    const sc_ma_result *r = &m->res;
+    int i;
+    printf("%s mode: %d files, %d arcs, %d radars; %s after %d iterations (%s)\n",
+           m->linked ? "linked" : "independent-arc", m->n_files, m->n_arcs, m->n_radars,
+           r->converged ? "converged" : "NOT converged", r->iterations,
+           r->why && r->why[0] ? r->why : sc_strerror(m->status));
+    for (i = 0; i < m->n_radars; i++)
+        printf("  radar %-8s R0 %+12.4f m +- %.4f   A0 %+10.6f mrad +- %.6f   "
+               "E0 %+10.6f mrad +- %.6f%s\n", m->radar[i].name, r->p.bias[i][0],
+               r->bias_sigma[i][0], r->p.bias[i][1] * 1e3, r->bias_sigma[i][1] * 1e3,
+               r->p.bias[i][2] * 1e3, r->bias_sigma[i][2] * 1e3,
+               m->radar[i].ref ? " (reference, held)" : "");
+    sc_ma_diag_text(&m->pb, r, diag, (int)sizeof(diag));
+    fputs(diag, stdout);
+}
+
+static void
+write_json(FILE *f, const mr_run *m)
+{
+    const sc_ma_result *r = &m->res;
+    jsonw w;
+    int i;
+    jsonw_init(&w, f);
+    jsonw_object(&w, NULL);
+    jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
+    jsonw_str(&w, "mode", m->linked ? "linked" : "indep");
+    jsonw_str(&w, "status", sc_strerror(m->status));
+    jsonw_str(&w, "reason", r->why ? r->why : "");
+    jsonw_bool(&w, "converged", r->converged);
+    jsonw_int(&w, "iterations", r->iterations);
+    jsonw_num(&w, "variance_factor", r->sigma0_sq);
+    jsonw_num(&w, "rcond_bias", r->rcond_bias);
+    jsonw_array(&w, "radars");
+    for (i = 0; i < m->n_radars; i++) {
+        jsonw_object(&w, NULL);
+        jsonw_str(&w, "name", m->radar[i].name);
+        jsonw_bool(&w, "reference", m->radar[i].ref);
+        jsonw_object(&w, "bias");
+        jsonw_num(&w, "range_m", r->p.bias[i][0]);
+        jsonw_num(&w, "azimuth_mrad", r->p.bias[i][1] * 1e3);
+        jsonw_num(&w, "elevation_mrad", r->p.bias[i][2] * 1e3);
+        jsonw_num(&w, "time_tag_s", r->p.bias[i][3]);
+        jsonw_end(&w);
+        jsonw_object(&w, "sigma");
+        jsonw_num(&w, "range_m", r->bias_sigma[i][0]);
+        jsonw_num(&w, "azimuth_mrad", r->bias_sigma[i][1] * 1e3);
+        jsonw_num(&w, "elevation_mrad", r->bias_sigma[i][2] * 1e3);
+        jsonw_num(&w, "time_tag_s", r->bias_sigma[i][3]);
+        jsonw_end(&w);
+        jsonw_nums(&w, "bias_orbit_correlation", r->bias_orbit_corr[i], 4);
+        jsonw_end(&w);
+    }
+    jsonw_end(&w);
+    jsonw_array(&w, "arcs");
+    for (i = 0; i < m->n_arcs; i++) {
+        char t0[64];
+        obsfile_format_utc(m->use_lt ? &m->lt : NULL, m->fr[i].t0, t0, sizeof(t0));
+        jsonw_object(&w, NULL);
+        jsonw_str(&w, "epoch_utc", t0);
+        jsonw_nums(&w, "state_inertial", r->p.x[i], 6);
+        jsonw_nums(&w, "state_sigma", r->x_sigma[i], 6);
+        jsonw_end(&w);
+    }
+    jsonw_end(&w);
+    jsonw_object(&w, "model");
+    jsonw_str(&w, "gravity", models_gravity_names[m->gravity]);
+    jsonw_bool(&w, "sun_moon", m->sun_moon);
+    jsonw_bool(&w, "light_time", m->light_time);
+    jsonw_nums(&w, "polar_motion_arcsec", m->pole_arcsec, 2);
+    jsonw_nums(&w, "sigma_weights_m_mrad_mrad", m->sigma, 3);
+    jsonw_end(&w);
+    jsonw_end(&w);
+}
+
+static int
+run(mr_run *m)
+{
+    sc_traj_node *nodes;
+    int st;
+    if (assign(m) < 0 || read_files(m) < 0)
+        return EX_DATA;
+    if ((st = build_problem(m)) < 0) {
+        fprintf(stderr, PROG ": set-up failed: %s\n", sc_strerror(st));
+        return st == SC_EFULL ? EX_USAGE : EX_INTERNAL;
+    }
+    nodes = malloc(NODES * sizeof(*nodes));
+    if (!nodes)
+        return EX_INTERNAL;
+    m->status = sc_ma_solve(&m->pb, NULL, &m->ws, nodes, NODES, &m->res);
+    free(nodes);
+    if (m->status < 0)
+        fprintf(stderr, PROG ": %s\n", m->res.why && m->res.why[0] ? m->res.why
+                                                                   : sc_strerror(m->status));
+    if (m->status >= 0 || m->status == SC_ENOCONV)
+        print_summary(m);
+    if (m->json_path) {
+        FILE *f = strcmp(m->json_path, "-") ? fopen(m->json_path, "w") : stdout;
+        if (!f) {
+            fprintf(stderr, PROG ": %s: cannot write\n", m->json_path);
+            return EX_DATA;
+        }
+        write_json(f, m);
+        if (f != stdout && fclose(f) != 0)
+            return EX_DATA;
+    }
+    return exit_code(m->status);
+}
+
+int
+replay_multi_main(int argc, char **argv)
+{
+    static mr_run m;
+    int ex, i;
+    if (parse_args(&m, argc, argv) < 0)
+        return EX_USAGE;
+    ex = run(&m);
+    for (i = 0; i < m.n_files; i++)
+        obsfile_free(&m.file[i].d);
+    return ex;
+}
