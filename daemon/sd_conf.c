@@ -74,9 +74,9 @@ static const key_def keys[] = {
     {"estimator", "sigma_el_mrad", K_DOUBLE, OFF(sigma[2]), 1e-5, 100, MRAD, 0},
     {"estimator", "edit_k", K_EDITK, OFF(edit_k), 0, 100, 1, 0},
     {"estimator", "leap_seconds", K_PATH, OFF(leap_seconds), 0, 0, 1, SD_CONF_PATH_MAX},
-    {"fusion", "window", K_INT, OFF(fusion_window), 1, 1000, 1, 0},
     {"fusion", "forget_days", K_DOUBLE, OFF(fusion_forget_days), 0, 36500, 1, 0},
-    {"fusion", "p_consistency", K_DOUBLE, OFF(fusion_p_consistency), 1e-9, 0.5, 1, 0},
+    {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
+    {"fusion", "confirm_n", K_INT, OFF(fusion_confirm_n), 0, 100, 1, 0},
     {"writeback", "mode", K_WBMODE, OFF(wb.mode), 0, 0, 1, 0},
     {"writeback", "components", K_COMPONENTS, OFF(wb.enabled), 0, 0, 1, 0},
     {"writeback", "k_sigma", K_DOUBLE, OFF(wb.k_sigma), 1, 100, 1, 0},
@@ -171,9 +171,9 @@ sd_conf_defaults(sd_config *c)
     c->sigma[1] = c->sigma[2] = 0.14e-3;
     c->edit_k = 5.0;
     snprintf(c->leap_seconds, sizeof(c->leap_seconds), "%s", LEAPFILE_DEFAULT);
-    c->fusion_window = 10;
     c->fusion_forget_days = 0;
-    c->fusion_p_consistency = 1e-3;
+    c->fusion_gate_chi2 = 0;
+    c->fusion_confirm_n = 2;
     sc_wb_defaults(&c->wb);
     c->wb.mode = SC_WB_OFF;         /* nothing is written unless configured */
     c->wb_retries = 2;
@@ -456,9 +456,9 @@ check_writeback(parse_ctx *p)
             set_err(p, blame(p, "writeback", a, "writeback", b), "[writeback] %s must not "
                     "exceed %s", b, a);
     }
-    if (w->min_passes > p->c->fusion_window || w->min_recent_agree > p->c->fusion_window)
-        set_err(p, blame(p, "writeback", "min_passes", "fusion", "window"),
-                "[writeback] min_passes and min_recent_agree must not exceed [fusion] window");
+    if (w->min_recent_agree > w->min_passes)
+        set_err(p, blame(p, "writeback", "min_recent_agree", "writeback", "min_passes"),
+                "[writeback] min_recent_agree must not exceed min_passes");
     if ((w->enabled & (1u << 3)) && !p->c->estimate_dt)
         set_err(p, blame(p, "writeback", "components", "estimator", "estimate_dt"),
                 "[writeback] components: 'time' needs [estimator] estimate_dt = yes");

@@ -62,9 +62,10 @@ typedef struct {
     double edit_k;
     char leap_seconds[SD_CONF_PATH_MAX];
     /* [fusion] */
-    int fusion_window;                    /* passes kept in the fusion */
-    double fusion_forget_days;            /* information half-life, 0 = off */
-    double fusion_p_consistency;          /* chi-square test level */
+    double fusion_forget_days;            /* forgetting time tau, days; 0 = off */
+    double fusion_gate_chi2;              /* 0: chi2(nb) 99% point */
+    int fusion_confirm_n;                 /* restart after this many agreeing
+                                             flagged passes, 0 = never */
     /* [writeback] */
     sc_wb_config wb;                      /* internal units (m, rad, s) */
     int wb_retries;

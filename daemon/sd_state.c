@@ -120,7 +120,9 @@ format_pass(FILE *f, const sd_pass_rec *r)
     put_nums(f, "info", m, 5);
     put_nums(f, "est", u, 4);
     put_nums(f, "b", r->b, SC_WB_N);
-    put_nums(f, "cov", &r->cov[0][0], SC_WB_N * SC_WB_N);
+    put_nums(f, "lam", &r->lam[0][0], SC_WB_N * SC_WB_N);
+    put_nums(f, "eta", r->eta, SC_WB_N);
+    put_nums(f, "sig", r->sigma, SC_WB_N);
     put_nums(f, "c", r->c, SC_WB_N);
     put_nums(f, "rms", r->rms, 3);
     fputc('\n', f);
@@ -221,7 +223,8 @@ parse_pass(const char *line, sd_pass_rec *r)
     if (sscanf(line, "pass id=%ld", &r->id) != 1 || get_nums(line, "t0", t0, 2) ||
         get_nums(line, "t1", t1, 2) || get_nums(line, "info", m, 5) ||
         get_nums(line, "est", u, 4) || get_nums(line, "b", r->b, SC_WB_N) ||
-        get_nums(line, "cov", &r->cov[0][0], SC_WB_N * SC_WB_N) ||
+        get_nums(line, "lam", &r->lam[0][0], SC_WB_N * SC_WB_N) ||
+        get_nums(line, "eta", r->eta, SC_WB_N) || get_nums(line, "sig", r->sigma, SC_WB_N) ||
         get_nums(line, "c", r->c, SC_WB_N) || get_nums(line, "rms", r->rms, 3))
         return -1;
     r->t_start.s = (int64_t)t0[0]; r->t_start.f = t0[1];

@@ -36,17 +36,24 @@ typedef struct {
     long n;                        /* samples in the pass */
     double max_el_rad;
     int quality, end_reason;       /* SC_PASS_* */
-    int status;                    /* estimator status (sc_status); 1 = not
-                                      estimated (quality not usable) */
+    int status;                    /* estimator status (sc_status), or
+                                      SD_PASS_NOT_ESTIMATED */
     int np;                        /* biases estimated: 3 or 4 (0 if none) */
-    double b[SC_WB_N];             /* bias seen by the pass (with c applied) */
-    double cov[SC_WB_N][SC_WB_N];  /* its formal covariance */
+    double b[SC_WB_N];             /* bias seen by the pass (with c applied):
+                                      the fusion's linearisation point */
+    double lam[SC_WB_N][SC_WB_N];  /* reduced bias information (orbit
+                                      eliminated), m and rad units */
+    double eta[SC_WB_N];           /* reduced right side at b */
+    double sigma[SC_WB_N];         /* formal sigmas of b */
     double c[SC_WB_N];             /* corrections in effect during the pass */
     double sigma0_sq;
     double rms[3];
     long n_used;
     int agree;                     /* 1 agreed with the fusion, 0 not, -1 n/a */
 } sd_pass_rec;
+
+/* status of a pass that was not estimated (not usable, queue full) */
+#define SD_PASS_NOT_ESTIMATED 100
 
 enum { SD_CORR_PENDING = 0, SD_CORR_VERIFIED = 1, SD_CORR_FAILED = 2, SD_CORR_UNKNOWN = 3 };
 

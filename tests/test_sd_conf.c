@@ -64,8 +64,8 @@ static const bad_case bad[] = {
      "must not exceed max_abs_range_m"},
     {"min change above the step", BASE "[writeback]\nmax_step_az_mrad = 1\n"
      "min_change_az_mrad = 2\n", 7, "must be below max_step_az_mrad"},
-    {"min_passes above the window", BASE "[fusion]\nwindow = 3\n[writeback]\nmin_passes = 4\n",
-     8, "must not exceed [fusion] window"},
+    {"more agreeing passes than passes", BASE "[writeback]\nmin_recent_agree = 4\n"
+     "k_sigma = 3\nmin_passes = 3\n", 8, "min_recent_agree must not exceed min_passes"},
     {"time component without estimate_dt", BASE "[writeback]\ncomponents = range,time\n", 6,
      "estimate_dt"},
     {"highest elevation below the mask", BASE "[pass]\nmask_deg = 30\n", 6,
@@ -77,6 +77,9 @@ static const bad_case bad[] = {
 #ifndef SELFCAL_HAVE_IO
     {"[io] without the I/O layer", BASE "[io]\nunit.servo.port = /dev/ttyS0\n", 6,
      "without the unit I/O layer"},
+#else
+    {"[io] key the I/O layer refuses", BASE "[io]\nunit.servo.bogus = 1\n", 6,
+     "[io] unit.servo.bogus: "},
 #endif
 };
 

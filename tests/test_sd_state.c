@@ -42,7 +42,9 @@ make_pass(sd_pass_rec *r, int k)
         r->b[i] = (i ? 1e-4 : 20.0) / 3.0 * (k + 1);
         r->c[i] = -r->b[i] / 7.0;
         for (j = 0; j < SC_WB_N; j++)
-            r->cov[i][j] = (i == j ? 1e-8 : 1e-10) / (k + 1.0) + 1e-20 * i * j;
+            r->lam[i][j] = (i == j ? 1e8 : 1e6) * (k + 1.0) + 1e-3 * i * j;
+        r->eta[i] = 1e-7 * (i - k);
+        r->sigma[i] = 1e-4 / (k + 1.0);
     }
     r->sigma0_sq = 1.0 / 3.0;
     r->rms[0] = 3.14159265358979323846;

@@ -1,0 +1,276 @@
+/*
+ * sd_pass.c - pass detection, the bounded pass buffers, and the hand-off
+ * to the worker and back (sd_pass.h).
+ *
+ * Buffers: worker_queue + 1 of max_pass_points observations each, made at
+ * start-up.  One is being filled; the others belong to passes queued in
+ * the worker.  A pass that finds no free buffer (cannot happen while the
+ * worker queue bounds the jobs, but checked) or no room in the queue is
+ * recorded as not estimated and counted: it is never silently lost.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "sd_pass.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sd_fuse.h"
+#include "sd_log.h"
+#include "sd_state.h"
+#include "sd_worker.h"
+#include "sd_writeback.h"
+#include "selfcal/constants.h"
+#include "selfcal/passdet.h"
+#include "selfcal/status.h"
+
+static struct {
+    const sd_config *conf;
+    sc_passdet pd;
+    int n_buf;
+    sc_obs **buf;
+    int *buf_busy;
+    int cur;                    /* buffer being filled, -1 none */
+    long n, cap;
+    int overflow;               /* this pass hit the cap */
+    double c[SC_WB_N];          /* corrections when the pass began */
+    sd_pass_status st;
+} P;
+
+int
+sd_pass_init(const sd_config *c)
+{
+    int i;
+    memset(&P, 0, sizeof(P));
+    P.conf = c;
+    P.cur = -1;
+    P.cap = c->max_pass_points;
+    P.n_buf = c->worker_queue + 1;
+    if (sc_passdet_init(&P.pd, &c->pass) < 0)
+        return -1;
+    P.buf = calloc((size_t)P.n_buf, sizeof(*P.buf));
+    P.buf_busy = calloc((size_t)P.n_buf, sizeof(*P.buf_busy));
+    if (!P.buf || !P.buf_busy)
+        return -1;
+    for (i = 0; i < P.n_buf; i++)
+        if (!(P.buf[i] = malloc((size_t)P.cap * sizeof(sc_obs))))
+            return -1;
+    return 0;
+}
+
+void
+sd_pass_fini(void)
+{
+    int i;
+    for (i = 0; P.buf && i < P.n_buf; i++)
+        free(P.buf[i]);
+    free(P.buf);
+    free(P.buf_busy);
+    memset(&P, 0, sizeof(P));
+}
+
+void
+sd_pass_conf(const sd_config *c)
+{
+    P.conf = c;
+    /* the detector's limits: applied when no pass is open, so a pass is
+     * judged by one set of rules */
+    if (!P.pd.active)
+        sc_passdet_init(&P.pd, &c->pass);
+}
+
+static void
+fill_est_params(sd_est_params *p, const sd_config *c)
+{
+    p->lat_deg = c->lat_deg; p->lon_deg = c->lon_deg; p->h_m = c->h_m;
+    p->gravity = c->gravity; p->sun_moon = c->sun_moon; p->light_time = c->light_time;
+    p->estimate_dt = c->estimate_dt; p->weights_from_data = c->weights_from_data;
+    p->max_iter = c->max_iter;
+    memcpy(p->sigma, c->sigma, sizeof(p->sigma));
+    p->edit_k = c->edit_k;
+}
+
+static void
+record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
+{
+    sd_pass_rec r;
+    memset(&r, 0, sizeof(r));
+    r.t_start = info->t_start;
+    r.t_end = info->t_end;
+    r.n = info->n;
+    r.max_el_rad = info->max_el_rad;
+    r.quality = info->quality;
+    r.end_reason = info->end_reason;
+    r.status = SD_PASS_NOT_ESTIMATED;
+    r.agree = -1;
+    memcpy(r.c, c, sizeof(r.c));
+    sd_state_add_pass(&r);
+    P.st.passes_unusable++;
+    sd_log(LOG_INFO, "pass %ld: %s (%ld samples, max el %.1f deg, ended by %s): not estimated",
+           r.id, sc_pass_quality_text(info->quality), info->n, info->max_el_rad / SC_DEG_RAD,
+           sc_pass_end_text(info->end_reason));
+}
+
+static void
+release_cur(void)
+{
+    if (P.cur >= 0)
+        P.buf_busy[P.cur] = 0;
+    P.cur = -1;
+}
+
+static void
+pass_ended(const sc_pass_info *info)
+{
+    sd_job job;
+    P.st.passes_ended++;
+    if (info->quality != SC_PASS_USABLE || P.cur < 0) {
+        record_unestimated(info, P.c);
+        release_cur();
+        return;
+    }
+    memset(&job, 0, sizeof(job));
+    job.info = *info;
+    job.obs = P.buf[P.cur];
+    job.n = P.n;
+    job.buf = P.cur;
+    memcpy(job.c, P.c, sizeof(job.c));
+    fill_est_params(&job.par, P.conf);
+    if (sd_worker_submit(&job) < 0) {
+        sd_log_fault(SD_F_QUEUE_FULL, "pass ended while the estimator queue is full");
+        record_unestimated(info, P.c);
+        release_cur();
+        return;
+    }
+    P.cur = -1;  /* the buffer now belongs to the job */
+}
+
+static void
+pass_started(void)
+{
+    int i;
+    P.n = 0;
+    P.overflow = 0;
+    P.cur = -1;
+    for (i = 0; i < P.n_buf; i++)
+        if (!P.buf_busy[i]) {
+            P.buf_busy[i] = 1;
+            P.cur = i;
+            break;
+        }
+    if (P.cur < 0)
+        sd_log_fault(SD_F_QUEUE_FULL, "no free pass buffer: this pass is not kept");
+    sd_writeback_corrections(P.c);
+}
+
+static void
+keep(const sd_sample *s)
+{
+    if (P.cur < 0)
+        return;
+    if (P.n >= P.cap) {
+        if (!P.overflow)
+            sd_log_fault(SD_F_PASS_OVERFLOW, "pass longer than max_pass_points = %ld: "
+                         "the rest is not kept", P.cap);
+        P.overflow = 1;
+        return;
+    }
+    P.buf[P.cur][P.n++] = s->obs;
+}
+
+void
+sd_pass_feed(void *ctx, const sd_sample *s)
+{
+    sc_pass_info ended;
+    int r;
+    (void)ctx;
+    P.st.samples++;
+    /* a sample without angles cannot say where the radar points */
+    if (s->obs.flags & SC_OBS_NO_ANGLES)
+        return;
+    r = sc_passdet_feed(&P.pd, s->obs.t, s->obs.el_rad, s->tracking, s->target, &ended);
+    if (r < 0) {
+        P.st.rejected++;
+        sd_log_fault(SD_F_TIME_ORDER, "sample refused by the pass detector (time going "
+                     "backwards or NaN)");
+        return;
+    }
+    if (r & SC_PASSDET_ENDED)
+        pass_ended(&ended);
+    if (r & SC_PASSDET_STARTED)
+        pass_started();
+    if (r & SC_PASSDET_IN_PASS)
+        keep(s);
+}
+
+void
+sd_pass_flush(void)
+{
+    sc_pass_info ended;
+    if (sc_passdet_flush(&P.pd, &ended) & SC_PASSDET_ENDED)
+        pass_ended(&ended);
+}
+
+static void
+job_done(sd_job *job)
+{
+    sd_pass_rec *r = &job->rec;
+    double chi2 = 0;
+    int outcome;
+    r->t_start = job->info.t_start;
+    r->t_end = job->info.t_end;
+    r->n = job->info.n;
+    r->max_el_rad = job->info.max_el_rad;
+    r->quality = job->info.quality;
+    r->end_reason = job->info.end_reason;
+    memcpy(r->c, job->c, sizeof(r->c));
+    P.buf_busy[job->buf] = 0;
+    P.st.last_run_s = job->run_s;
+    /* the id the record will get, for the fusion's bookkeeping */
+    r->id = sd_state_n_passes() ? sd_state_pass(sd_state_n_passes() - 1)->id + 1 : 1;
+    if (r->status < 0) {
+        sd_log_fault(SD_F_ESTIMATE, "pass %ld: estimation failed: %s%s%s", r->id,
+                     sc_strerror(r->status), job->why && job->why[0] ? ": " : "",
+                     job->why ? job->why : "");
+        r->agree = -1;
+        outcome = -1;
+    } else {
+        outcome = sd_fuse_add(r, &chi2);
+        P.st.passes_estimated++;
+        if (outcome == SC_FUSE_FLAGGED)
+            sd_log_fault(SD_F_INCONSISTENT, "pass %ld disagrees with the fused estimate "
+                         "(chi2 %.1f): held, not merged", r->id, chi2);
+    }
+    sd_state_add_pass(r);
+    if (r->status >= 0)
+        sd_log(LOG_NOTICE, "pass %ld: bias range %+.3f m az %+.5f mrad el %+.5f mrad "
+               "(+- %.3f, %.5f, %.5f), %.0f ms, fusion: %s", r->id, r->b[0], r->b[1] * 1e3,
+               r->b[2] * 1e3, r->sigma[0], r->sigma[1] * 1e3, r->sigma[2] * 1e3,
+               job->run_s * 1e3, outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
+    if (outcome >= 0)
+        sd_writeback_consider();
+}
+
+void
+sd_pass_results(void)
+{
+    sd_job job;
+    sd_worker_ack();
+    while (sd_worker_result(&job))
+        job_done(&job);
+}
+
+int
+sd_pass_busy(void)
+{
+    return P.pd.active + sd_worker_busy();
+}
+
+void
+sd_pass_get_status(sd_pass_status *s)
+{
+    *s = P.st;
+    s->active = P.pd.active;
+    s->n = P.pd.active ? P.pd.cur.n : 0;
+    s->el_max_deg = P.pd.active ? P.pd.cur.max_el_rad / SC_DEG_RAD : 0;
+}

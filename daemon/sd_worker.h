@@ -1,0 +1,62 @@
+/*
+ * sd_worker.h - estimation off the I/O path: one worker thread with a
+ * bounded queue of finished passes.  The main loop submits a pass (its
+ * observations stay in a buffer owned by sd_pass until the result comes
+ * back) and is woken through an eventfd when a result is ready, so no
+ * frame waits while a pass is being estimated.  A full queue refuses the
+ * submission (the caller records the pass as not estimated and counts the
+ * fault): nothing blocks the loop.
+ *
+ * Prefix sd_worker_.
+ */
+#ifndef SELFCAL_SD_WORKER_H
+#define SELFCAL_SD_WORKER_H
+
+#include "sd_conf.h"
+#include "sd_state.h"
+#include "selfcal/obsmodel.h"
+#include "selfcal/passdet.h"
+
+/* what one estimation needs, copied at submission (a reload meanwhile does
+ * not change a job in flight) */
+typedef struct {
+    double lat_deg, lon_deg, h_m;
+    int gravity, sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
+    double sigma[3], edit_k;
+} sd_est_params;
+
+typedef struct {
+    sc_pass_info info;
+    const sc_obs *obs;      /* the pass buffer (sd_pass owns it) */
+    long n;
+    int buf;                /* buffer index, handed back with the result */
+    double c[SC_WB_N];      /* corrections in effect during the pass */
+    sd_est_params par;
+    /* filled by the worker */
+    sd_pass_rec rec;        /* id left 0 */
+    const char *why;        /* the estimator's reason on failure */
+    double run_s;           /* wall time of the estimation */
+} sd_job;
+
+/* estimator function (replaceable for tests: a fake that sleeps) */
+typedef void (*sd_worker_fn)(sd_job *job, const sc_leap_table *lt);
+
+/* sd_worker_init - queue of depth jobs; fn NULL = sd_worker_estimate.
+ * lt may be NULL (ERFA's leap table).  Return 0 or -1. */
+int sd_worker_init(int depth, sd_worker_fn fn, const sc_leap_table *lt);
+void sd_worker_fini(void);
+
+/* sd_worker_submit - queue a copy of *job; 0, or -1 when the queue is full */
+int sd_worker_submit(const sd_job *job);
+/* sd_worker_result - take one finished job; 1 got one, 0 none */
+int sd_worker_result(sd_job *job);
+/* eventfd readable when results wait (for ppoll); sd_worker_ack clears it */
+int sd_worker_fd(void);
+void sd_worker_ack(void);
+/* jobs queued or running (0 = idle) */
+int sd_worker_busy(void);
+
+/* the estimation itself: pass -> record (used by the thread) */
+void sd_worker_estimate(sd_job *job, const sc_leap_table *lt);
+
+#endif

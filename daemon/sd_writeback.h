@@ -1,0 +1,53 @@
+/*
+ * sd_writeback.h - the write-back of zero-value corrections: the policy
+ * (sc_wb_decide on the fused estimate) decides; this module writes, reads
+ * back, verifies, retries, and on repeated mismatch raises the alarm and
+ * stops writing until an operator resumes.  Every write is recorded in
+ * sd_state before it is made (PENDING) and updated after the read-back
+ * (VERIFIED / FAILED); a crash between the two is resolved at start-up by
+ * reading the unit.  Writes happen only between passes, so a pass never
+ * mixes two corrections.
+ *
+ * Prefix sd_writeback_.
+ */
+#ifndef SELFCAL_SD_WRITEBACK_H
+#define SELFCAL_SD_WRITEBACK_H
+
+#include "sd_conf.h"
+#include "selfcal/wbpolicy.h"
+
+typedef struct {
+    int mode;                      /* SC_WB_* */
+    int paused, alarm, have_proposal, have_pending;
+    double c[SC_WB_N];             /* corrections the unit holds (last read) */
+    double proposal[SC_WB_N];      /* waiting for "approve" */
+    const char *last_why;          /* the policy's last sentence */
+    unsigned long writes, verified, failed;
+} sd_wb_status;
+
+/* sd_writeback_init - read the unit's corrections, reconcile PENDING
+ * records.  Return 0, -1 (cannot read the unit: logged). */
+int sd_writeback_init(const sd_config *c);
+void sd_writeback_fini(void);
+/* sd_writeback_conf - a reloaded configuration */
+void sd_writeback_conf(const sd_config *c);
+
+/* sd_writeback_corrections - what the unit applies now (re-read; on a
+ * read failure the last known value) */
+void sd_writeback_corrections(double c[SC_WB_N]);
+
+/* sd_writeback_consider - run the policy on the fused estimate (after each
+ * fusion update); may queue a write (auto) or a proposal (propose) */
+void sd_writeback_consider(void);
+
+/* sd_writeback_tick - carry out a queued write when no pass is open */
+void sd_writeback_tick(int pass_active);
+
+/* operator actions (control socket); 0 ok, -1 with why */
+int sd_writeback_approve(const char **why);
+void sd_writeback_pause(void);
+void sd_writeback_resume(void);   /* also clears the alarm */
+
+void sd_writeback_status(sd_wb_status *s);
+
+#endif

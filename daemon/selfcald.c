@@ -1,0 +1,326 @@
+/*
+ * selfcald - the selfcal daemon: makes calibration a by-product of normal
+ * tracking.  It reads the units (sd_units), detects passes (sd_pass),
+ * estimates them off the I/O path (sd_worker), fuses them (sd_fuse),
+ * writes corrections back when the policy allows (sd_writeback), keeps
+ * its state durable (sd_state), answers selfcalctl (sd_ctl) and talks to
+ * systemd (sd_notify).  One single-threaded ppoll loop; signals arrive
+ * through a signalfd, so no handler runs anywhere.
+ *
+ * usage: selfcald [--config FILE] [--stderr] [--replay FILE]...
+ *
+ * Exit status: 0 stopped by SIGTERM/SIGINT or replay finished; 1 start-up
+ * failure (configuration, state, ports: the message says which, with
+ * FILE:LINE for configuration errors); 2 usage error.
+ */
+#define _GNU_SOURCE /* ppoll */
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/signalfd.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "sd_conf.h"
+#include "sd_ctl.h"
+#include "sd_fuse.h"
+#include "sd_log.h"
+#include "sd_notify.h"
+#include "sd_pass.h"
+#include "sd_state.h"
+#include "sd_units.h"
+#include "sd_worker.h"
+#include "sd_writeback.h"
+#include "selfcal/status.h"
+
+#define MAX_FDS 64
+#define REPLAY_CHUNK 4000      /* samples fed per loop turn in replay */
+
+static const char usage_text[] =
+    "usage: selfcald [--config FILE] [--stderr] [--replay FILE]...\n"
+    "  --config FILE  configuration (default " SD_CONF_DEFAULT_PATH ")\n"
+    "  --stderr       log to stderr instead of syslog\n"
+    "  --replay FILE  feed a recorded pass (observation CSV) through the same\n"
+    "                 pass / estimation / fusion / write-back path instead of\n"
+    "                 live units; repeatable; exits when all are done\n"
+    "  --check        check the configuration and exit (0 valid, 1 not)\n"
+    "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage.\n";
+
+typedef struct {
+    const char *config;
+    int to_stderr, check, n_replay;
+    const char *replay[64];
+} opts;
+
+static struct {
+    int sfd;
+    int quit;
+    int replay, replay_wait, replay_done;
+    double t_mono, t_real;     /* clock pair of the last turn (jump detection) */
+    double next_status;
+} M;
+
+static int
+parse_args(int argc, char **argv, opts *o)
+{
+    int i;
+    memset(o, 0, sizeof(*o));
+    o->config = SD_CONF_DEFAULT_PATH;
+    for (i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
+            return fputs(usage_text, stdout), 1;
+        if (!strcmp(argv[i], "--stderr"))
+            o->to_stderr = 1;
+        else if (!strcmp(argv[i], "--check"))
+            o->check = o->to_stderr = 1;
+        else if (!strcmp(argv[i], "--config") && i + 1 < argc)
+            o->config = argv[++i];
+        else if (!strcmp(argv[i], "--replay") && i + 1 < argc && o->n_replay < 64)
+            o->replay[o->n_replay++] = argv[++i];
+        else {
+            fprintf(stderr, "selfcald: bad argument '%s' (see --help)\n", argv[i]);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static double
+clock_s(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int
+signals_init(void)
+{
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGTERM);
+    sigaddset(&s, SIGINT);
+    sigaddset(&s, SIGHUP);
+    signal(SIGPIPE, SIG_IGN);
+    if (sigprocmask(SIG_BLOCK, &s, NULL) < 0)
+        return -1;
+    M.sfd = signalfd(-1, &s, SFD_NONBLOCK | SFD_CLOEXEC);
+    return M.sfd < 0 ? -1 : 0;
+}
+
+static void
+reload(void)
+{
+    char err[SD_CONF_MSG_MAX];
+    const sd_config *c;
+    sd_notify_reloading(0);
+    if (sd_conf_reload(err, sizeof(err)) < 0) {
+        sd_log_fault(SD_F_CONFIG, "reload refused, old configuration kept: %s", err);
+    } else {
+        c = sd_conf_get();
+        sd_log_set_level(c->log_level);
+        sd_pass_conf(c);
+        sd_writeback_conf(c);
+        sd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
+    }
+    sd_notify_reloading(1);
+}
+
+static void
+handle_signals(void)
+{
+    struct signalfd_siginfo si;
+    while (read(M.sfd, &si, sizeof(si)) == (ssize_t)sizeof(si)) {
+        if (si.ssi_signo == SIGHUP)
+            reload();
+        else
+            M.quit = 1;
+    }
+}
+
+/* the wall clock moving differently from the monotonic one: a step */
+static void
+check_clock(void)
+{
+    double m = clock_s(CLOCK_MONOTONIC), r = clock_s(CLOCK_REALTIME);
+    double jump = (r - M.t_real) - (m - M.t_mono);
+    if (M.t_mono > 0 && fabs(jump) > 1.0)
+        sd_log_fault(SD_F_CLOCK, "host clock stepped by %+.3f s", jump);
+    M.t_mono = m;
+    M.t_real = r;
+}
+
+static void
+status_line(void)
+{
+    sd_pass_status ps;
+    char s[200];
+    sd_pass_get_status(&ps);
+    snprintf(s, sizeof(s), "%s; %lu passes, %lu estimated", ps.active ? "in a pass" : "idle",
+             ps.passes_ended, ps.passes_estimated);
+    sd_notify_status(s);
+}
+
+/* replay: one file at a time; after each, wait until its pass has been
+ * estimated and any write-back done, as between two real passes */
+static void
+replay_turn(void)
+{
+    sd_wb_status ws;
+    int r;
+    if (M.replay_done)
+        return;
+    if (M.replay_wait) {
+        sd_writeback_status(&ws);
+        if (!sd_pass_busy() && !ws.have_pending)
+            M.replay_wait = 0;
+        return;
+    }
+    r = sd_units_replay_step(REPLAY_CHUNK);
+    if (r == 0) {
+        sd_pass_flush();
+        M.replay_wait = 1;
+    } else if (r < 0) {
+        M.replay_done = 1;
+    }
+}
+
+static int
+collect_fds(struct pollfd *fds, int *n_ctl, int *n_units)
+{
+    int n = 0;
+    fds[n].fd = M.sfd;
+    fds[n++].events = POLLIN;
+    fds[n].fd = sd_worker_fd();
+    fds[n++].events = POLLIN;
+    *n_ctl = sd_ctl_pollfds(fds + n, MAX_FDS - n);
+    n += *n_ctl;
+    *n_units = sd_units_pollfds(fds + n, MAX_FDS - n);
+    return n + *n_units;
+}
+
+static int
+timeout_ms(void)
+{
+    int t = 500, u = sd_units_timeout_ms(), w = sd_notify_tick();
+    if (M.replay && !M.replay_done && !M.replay_wait)
+        return 0;
+    if (u >= 0 && u < t)
+        t = u;
+    if (w >= 0 && w < t)
+        t = w;
+    return t;
+}
+
+static void
+loop_turn(void)
+{
+    struct pollfd fds[MAX_FDS];
+    int n_ctl, n_units, n = collect_fds(fds, &n_ctl, &n_units), t = timeout_ms();
+    struct timespec ts = {t / 1000, (long)(t % 1000) * 1000000L};
+    if (ppoll(fds, (nfds_t)n, &ts, NULL) < 0 && errno != EINTR) {
+        sd_log(LOG_ERR, "ppoll: %s", strerror(errno));
+        return;
+    }
+    check_clock();
+    if (fds[0].revents)
+        handle_signals();
+    if (fds[1].revents)
+        sd_pass_results();
+    sd_ctl_handle(fds + 2, n_ctl);
+    sd_units_handle(fds + 2 + n_ctl, n_units);
+    sd_units_tick();
+    if (M.replay)
+        replay_turn();
+    {
+        sd_pass_status ps;
+        sd_pass_get_status(&ps);
+        sd_writeback_tick(ps.active);  /* writes only between passes */
+    }
+    if (clock_s(CLOCK_MONOTONIC) >= M.next_status) {
+        sd_state_tick();
+        status_line();
+        M.next_status = clock_s(CLOCK_MONOTONIC) + sd_conf_get()->status_interval_s;
+    }
+}
+
+/* the order tells the architecture: configuration and logging; durable
+ * state; the fusion rebuilt from it; the units and their corrections; the
+ * write-back (reconciled with the unit); the worker; pass detection; the
+ * control socket; and only then READY */
+static int
+start(const opts *o)
+{
+    char err[SD_CONF_MSG_MAX];
+    const sd_config *c;
+    int i;
+    sd_log_init(LOG_INFO, o->to_stderr);
+    if (sd_conf_init(o->config, err, sizeof(err)) < 0)
+        return sd_log(LOG_ERR, "%s", err), -1;
+    c = sd_conf_get();
+    if (o->check)
+        return 1;
+    sd_log_set_level(c->log_level);
+    sc_gsl_quiet();
+    if (sd_state_init(c->state_dir, err, sizeof(err)) < 0)
+        return sd_log(LOG_ERR, "state: %s", err), -1;
+    if (sd_fuse_init(c) < 0)
+        return sd_log(LOG_ERR, "fusion: bad configuration"), -1;
+    if (sd_units_init(c, sd_pass_feed, NULL) < 0)
+        return -1;
+    for (i = 0; i < o->n_replay; i++)
+        if (sd_units_replay_add(o->replay[i]) < 0)
+            return sd_log(LOG_ERR, "replay: too many files"), -1;
+    if (sd_writeback_init(c) < 0 || sd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
+        sd_pass_init(c) < 0 || sd_ctl_init(c) < 0 || signals_init() < 0)
+        return sd_log(LOG_ERR, "start-up failed"), -1;
+    sd_notify_init();
+    sd_notify_ready("started");
+    sd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
+           sd_state_n_passes(), sd_state_n_corr(),
+           c->wb.mode == SC_WB_AUTO ? "auto" : c->wb.mode == SC_WB_PROPOSE ? "propose" : "off");
+    return 0;
+}
+
+static void
+stop(void)
+{
+    sd_notify_fini();
+    sd_ctl_fini();
+    /* passes already handed over are estimated and recorded first */
+    while (sd_worker_busy()) {
+        struct pollfd p = {sd_worker_fd(), POLLIN, 0};
+        poll(&p, 1, 100);
+        sd_pass_results();
+    }
+    sd_worker_fini();
+    sd_pass_fini();
+    sd_writeback_fini();
+    sd_units_fini();
+    sd_fuse_fini();
+    sd_state_tick();
+    sd_state_fini();
+    sd_conf_fini();
+    sd_log(LOG_NOTICE, "stopped");
+    sd_log_fini();
+}
+
+int
+main(int argc, char **argv)
+{
+    opts o;
+    int st = parse_args(argc, argv, &o);
+    if (st != 0)
+        return st > 0 ? 0 : 2;
+    if ((st = start(&o)) != 0)
+        return st > 0 ? 0 : 1;
+    M.replay = o.n_replay > 0;
+    while (!M.quit && !(M.replay && M.replay_done && !sd_pass_busy()))
+        loop_turn();
+    stop();
+    return 0;
+}
