@@ -7,7 +7,7 @@
  * systemd (sd_notify).  One single-threaded ppoll loop; signals arrive
  * through a signalfd, so no handler runs anywhere.
  *
- * usage: selfcald [--config FILE] [--stderr] [--replay FILE]...
+ * usage: selfcald [--config FILE] [--stderr] [--replay FILE]... [--stay] [--check]
  *
  * Exit status: 0 stopped by SIGTERM/SIGINT or replay finished; 1 start-up
  * failure (configuration, state, ports: the message says which, with
@@ -47,12 +47,13 @@ static const char usage_text[] =
     "  --replay FILE  feed a recorded pass (observation CSV) through the same\n"
     "                 pass / estimation / fusion / write-back path instead of\n"
     "                 live units; repeatable; exits when all are done\n"
+    "  --stay         after the replay, keep serving until SIGTERM\n"
     "  --check        check the configuration and exit (0 valid, 1 not)\n"
     "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage.\n";
 
 typedef struct {
     const char *config;
-    int to_stderr, check, n_replay;
+    int to_stderr, check, stay, n_replay;
     const char *replay[64];
 } opts;
 
@@ -75,6 +76,8 @@ parse_args(int argc, char **argv, opts *o)
             return fputs(usage_text, stdout), 1;
         if (!strcmp(argv[i], "--stderr"))
             o->to_stderr = 1;
+        else if (!strcmp(argv[i], "--stay"))
+            o->stay = 1;
         else if (!strcmp(argv[i], "--check"))
             o->check = o->to_stderr = 1;
         else if (!strcmp(argv[i], "--config") && i + 1 < argc)
@@ -259,6 +262,10 @@ start(const opts *o)
     const sd_config *c;
     int i;
     sd_log_init(LOG_INFO, o->to_stderr);
+    /* blocked before any thread exists, so that every thread inherits the
+     * mask and the signals reach only the signalfd */
+    if (signals_init() < 0)
+        return sd_log(LOG_ERR, "signalfd: %s", strerror(errno)), -1;
     if (sd_conf_init(o->config, err, sizeof(err)) < 0)
         return sd_log(LOG_ERR, "%s", err), -1;
     c = sd_conf_get();
@@ -276,7 +283,7 @@ start(const opts *o)
         if (sd_units_replay_add(o->replay[i]) < 0)
             return sd_log(LOG_ERR, "replay: too many files"), -1;
     if (sd_writeback_init(c) < 0 || sd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
-        sd_pass_init(c) < 0 || sd_ctl_init(c) < 0 || signals_init() < 0)
+        sd_pass_init(c) < 0 || sd_ctl_init(c) < 0)
         return sd_log(LOG_ERR, "start-up failed"), -1;
     sd_notify_init();
     sd_notify_ready("started");
@@ -319,7 +326,7 @@ main(int argc, char **argv)
     if ((st = start(&o)) != 0)
         return st > 0 ? 0 : 1;
     M.replay = o.n_replay > 0;
-    while (!M.quit && !(M.replay && M.replay_done && !sd_pass_busy()))
+    while (!M.quit && !(M.replay && !o.stay && M.replay_done && !sd_pass_busy()))
         loop_turn();
     stop();
     return 0;
