@@ -147,10 +147,11 @@ poly_eval(const poly *p, double t)
 }
 
 /* fit channel ch over obs[lo..hi-1], skipping flagged-out and marked
- * points; returns the number used, or -1 if too few / singular */
+ * points and those with skip[i - lo] set (skip may be NULL); returns the
+ * number used, or -1 if too few / singular */
 static int
-fit_block(const sc_obs *obs, const double *t, const unsigned char *mark, int ch,
-          int lo, int hi, int degree, poly *p)
+fit_block_skip(const sc_obs *obs, const double *t, const unsigned char *mark, int ch,
+               int lo, int hi, int degree, const unsigned char *skip, poly *p)
 {
     double a[NB][NB], x0 = 0.0;
     int i, j, k, used = 0;
@@ -170,7 +171,7 @@ fit_block(const sc_obs *obs, const double *t, const unsigned char *mark, int ch,
         }
     for (i = lo; i < hi; i++) {
         double x, pw[NB], y;
-        if (!chan_ok(&obs[i], ch) || (mark[i] & ch_mark[ch]))
+        if (!chan_ok(&obs[i], ch) || (mark[i] & ch_mark[ch]) || (skip && skip[i - lo]))
             continue;
         x = (t[i] - p->tm) / p->th;
         y = chan(&obs[i], ch) - x0;
@@ -188,6 +189,13 @@ fit_block(const sc_obs *obs, const double *t, const unsigned char *mark, int ch,
         return -1;
     p->c[0] += x0;
     return used;
+}
+
+static int
+fit_block(const sc_obs *obs, const double *t, const unsigned char *mark, int ch,
+          int lo, int hi, int degree, poly *p)
+{
+    return fit_block_skip(obs, t, mark, ch, lo, hi, degree, NULL, p);
 }
 
 /* segment ends: the next index after s0 where a gap > max_gap_s starts */
@@ -326,6 +334,35 @@ block_threshold(const outlier_ctx *x, const poly *p, int lo, int hi, double *cen
     *thr = x->c->k_sigma * MAD_SIGMA * median(buf, m);
 }
 
+/*
+ * The Hampel method's fit must not be pulled by a burst before anything is
+ * marked (its MAD would then hide the burst): a least-trimmed start, the
+ * fit refitted without the quarter of the points with the largest
+ * residuals (a burst of 5 in 32 is 16 %).
+ */
+static int
+trimmed_fit(const outlier_ctx *x, int lo, int hi, poly *p)
+{
+    double r[SC_PREP_MAX_WINDOW], q[SC_PREP_MAX_WINDOW], cut;
+    unsigned char skip[SC_PREP_MAX_WINDOW];
+    int i, m = 0;
+    if (fit_block(x->obs, x->w->t, x->w->mark, x->ch, lo, hi, x->c->degree, p) < 0)
+        return -1;
+    for (i = lo; i < hi; i++) {
+        r[i - lo] = fabs(chan(&x->obs[i], x->ch) - poly_eval(p, x->w->t[i]));
+        if (chan_ok(&x->obs[i], x->ch) && !(x->w->mark[i] & ch_mark[x->ch]))
+            q[m++] = r[i - lo];
+    }
+    if (m < 8)
+        return 0;
+    cut = select_k(q, m, (3 * m) / 4);
+    for (i = lo; i < hi; i++)
+        skip[i - lo] = r[i - lo] > cut;
+    if (fit_block_skip(x->obs, x->w->t, x->w->mark, x->ch, lo, hi, x->c->degree, skip, p) < 0)
+        return fit_block(x->obs, x->w->t, x->w->mark, x->ch, lo, hi, x->c->degree, p);
+    return 0;
+}
+
 /* one block: fit [lo, hi), test the points it owns [own_lo, own_hi);
  * new marks go to scratch (1.0 marked) */
 static void
@@ -333,8 +370,11 @@ test_block(outlier_ctx *x, int lo, int hi, int own_lo, int own_hi)
 {
     double *t = x->w->t, centre, thr;
     poly p;
-    int i;
-    if (fit_block(x->obs, t, x->w->mark, x->ch, lo, hi, x->c->degree, &p) < 0) {
+    int i, st;
+    st = x->c->method == SC_PREP_OUTLIER_HAMPEL
+         ? trimmed_fit(x, lo, hi, &p)
+         : fit_block(x->obs, t, x->w->mark, x->ch, lo, hi, x->c->degree, &p);
+    if (st < 0) {
         for (i = own_lo; i < own_hi; i++) {
             x->w->scratch[i] = 0.0;
             x->w->fit[i] = NAN;

@@ -134,7 +134,11 @@ int sc_prep_noise(const sc_prep_noise_config *c, const sc_obs *obs, int n,
 /* ---- step 3 --------------------------------------------------------- */
 typedef enum {
     SC_PREP_OUTLIER_POLY = 0,   /* |r| > k sigma (sigma from step 2) */
-    SC_PREP_OUTLIER_HAMPEL = 1  /* |r - median| > k 1.4826 MAD per block */
+    SC_PREP_OUTLIER_HAMPEL = 1  /* |r - median| > k 1.4826 MAD per block,
+                                   the fit started least-trimmed (refit
+                                   without the 25 % largest residuals);
+                                   more false alarms than POLY (a MAD of 32
+                                   residuals is uncertain by ~20 %) */
 } sc_prep_outlier_method;
 
 typedef struct {

@@ -1,0 +1,381 @@
+/*
+ * test_prep.c - the preprocessing steps one by one on synthetic series
+ * (lib/prep.c, lib/prep_stat.c).
+ *
+ * Independent answers: the sigma of the white noise added (seeded GSL);
+ * the azimuth track before wrapping; the values before outliers were
+ * added (positions known); an exact rotation of the mount for the tilt
+ * terms; closed forms for the latency, the range scale and the cut-off.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "testutil.h"
+#include "selfcal/constants.h"
+#include "selfcal/frames.h"
+#include "selfcal/prep.h"
+#include "selfcal/status.h"
+#include "selfcal/time.h"
+
+#define N 10000
+
+static sc_obs g_obs[N], g_ref[N];
+static double g_t[N], g_fit[N], g_scr[N];
+static unsigned char g_mark[N];
+static sc_refr_table g_table;
+
+static sc_prep_work
+work(void)
+{
+    sc_prep_work w;
+    w.cap = N;
+    w.t = g_t;
+    w.fit = g_fit;
+    w.scratch = g_scr;
+    w.mark = g_mark;
+    w.table = &g_table;
+    return w;
+}
+
+/* a degree-5 polynomial in each channel (a pass-like range and angles over
+ * 1000 s at 10 Hz) plus white noise of sigma[ch] */
+static void
+make_series(int n, const double sigma[3], unsigned long seed)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    sc_epoch t0 = {0, 0.0};
+    int i;
+    gsl_rng_set(r, seed);
+    for (i = 0; i < n; i++) {
+        double t = 0.1 * i, u = t / 1000.0;
+        g_obs[i].t = sc_time_add(t0, t);
+        g_obs[i].range_m = 2.5e6 - 4.0e6 * u + 6.0e6 * u * u - 3.0e6 * u * u * u
+                           + 2.0e5 * u * u * u * u - 1.0e5 * u * u * u * u * u;
+        g_obs[i].az_rad = 2.0 + 1.5 * u - 0.8 * u * u + 0.3 * u * u * u
+                          - 0.2 * u * u * u * u + 0.1 * u * u * u * u * u;
+        g_obs[i].el_rad = 0.1 + 2.0 * u - 2.0 * u * u + 0.1 * u * u * u
+                          + 0.05 * u * u * u * u - 0.02 * u * u * u * u * u;
+        g_obs[i].flags = 0;
+        g_ref[i] = g_obs[i];
+        g_obs[i].range_m += sigma[0] * gsl_ran_gaussian(r, 1.0);
+        g_obs[i].az_rad += sigma[1] * gsl_ran_gaussian(r, 1.0);
+        g_obs[i].el_rad += sigma[2] * gsl_ran_gaussian(r, 1.0);
+    }
+    gsl_rng_free(r);
+}
+
+static const double g_sig[3] = {5.0, 0.14e-3, 0.14e-3};
+
+/*
+ * Variate differences on 10,000 points of white noise of known sigma on a
+ * degree-5 polynomial: within 5 % (the issue's figure; the estimator's own
+ * sd is 1.26 % (prep.h note 1), so 5 % is 4 sd).  The fit residuals and
+ * the MAD estimate likewise (sd 1 % and 2 %).
+ */
+static void
+test_noise_on_polynomial(void **s)
+{
+    sc_prep_noise_config c;
+    sc_prep_noise_stats st;
+    sc_prep_config d;
+    sc_prep_work w = work();
+    unsigned long seed;
+    int ch;
+    (void)s;
+    sc_prep_defaults(&d);
+    c = d.noise;
+    for (seed = 1; seed <= 3; seed++) {
+        make_series(N, g_sig, seed);
+        assert_int_equal(sc_prep_times(g_obs, N, &w), SC_OK);
+        memset(g_mark, 0, sizeof g_mark);
+        assert_int_equal(sc_prep_noise(&c, g_obs, N, &w, &st), SC_OK);
+        for (ch = 0; ch < 3; ch++) {
+            printf("  seed %lu ch %d: VD %.5g, fit %.5g, MAD %.5g, want %.5g\n", seed, ch,
+                   st.sigma_vd[ch], st.sigma_fit[ch], st.sigma_mad[ch], g_sig[ch]);
+            tu_close_rel(st.sigma_vd[ch], g_sig[ch], 0.05, 0.0, "variate-difference sigma");
+            tu_close_rel(st.sigma_fit[ch], g_sig[ch], 0.05, 0.0, "fit-residual sigma");
+            tu_close_rel(st.sigma_mad[ch], g_sig[ch], 0.05, 0.0, "MAD sigma");
+        }
+        tu_close(st.step_s, 0.1, 1e-9, "nominal step");
+    }
+    /* k = 2 on the same data is biased by the polynomial: the reason for
+     * k = 6 (prep.h note 1); here the range's D^2 of the signal is ~5e-3
+     * m only, so k = 2 still works - the test shows k = 1 does not */
+    c.diff_order = 1;
+    assert_int_equal(sc_prep_noise(&c, g_obs, N, &w, &st), SC_OK);
+    printf("  k = 1: range VD %.4g m (signal's first difference dominates)\n", st.sigma_vd[0]);
+    assert_true(st.sigma_vd[0] > 10.0 * g_sig[0]);
+}
+
+/* with 1 % outliers at 20 sigma: the plain VD is inflated, the MAD is not,
+ * and the VD without the points step 3 marks is back within 5 % */
+static void
+test_noise_robust_iteration(void **s)
+{
+    sc_prep_config d;
+    sc_prep_noise_stats st1, st2;
+    sc_prep_outlier_stats os;
+    sc_prep_work w = work();
+    int i, ch;
+    (void)s;
+    sc_prep_defaults(&d);
+    make_series(N, g_sig, 4);
+    for (i = 50; i < N; i += 100) {
+        g_obs[i].range_m += (i % 200 ? 20.0 : -20.0) * g_sig[0];
+        g_obs[i].el_rad += (i % 300 ? 20.0 : -20.0) * g_sig[2];
+    }
+    assert_int_equal(sc_prep_times(g_obs, N, &w), SC_OK);
+    memset(g_mark, 0, sizeof g_mark);
+    assert_int_equal(sc_prep_noise(&d.noise, g_obs, N, &w, &st1), SC_OK);
+    assert_int_equal(sc_prep_outliers(&d.outlier, st1.sigma, g_obs, N, &w, 0, &os), SC_OK);
+    assert_int_equal(sc_prep_noise(&d.noise, g_obs, N, &w, &st2), SC_OK);
+    for (ch = 0; ch < 3; ch += 2) {
+        printf("  ch %d: VD with outliers %.4g, MAD %.4g, VD after marks %.4g, want %.4g\n", ch,
+               st1.sigma_vd[ch], st1.sigma_mad[ch], st2.sigma_vd[ch], g_sig[ch]);
+        /* 1 % at 20 sigma adds 4 sigma^2: sqrt(5) = 2.2 */
+        assert_true(st1.sigma_vd[ch] > 1.8 * g_sig[ch]);
+        /* each outlier spoils k + 1 = 7 differences: 7 % of them, which
+         * moves the median of |D| to the 0.5 / 0.93 quantile of the clean
+         * ones, +8.9 % at most (if all 7 were huge): 10 % */
+        tu_close_rel(st1.sigma_mad[ch], g_sig[ch], 0.10, 0.0, "MAD with outliers");
+        tu_close_rel(st2.sigma_vd[ch], g_sig[ch], 0.05, 0.0, "VD after the marks");
+    }
+}
+
+/*
+ * Outliers: isolated ones replaced (value within 5 sigma of the truth, as
+ * the fit's own error is 0.5 sigma at most), a burst of 5 cut (max_run 3),
+ * every other value bit for bit untouched (POLY: the 5-sigma test on the
+ * step-2 sigma has a false-alarm rate of 6e-7 per value, 0.007 expected
+ * here).  HAMPEL's threshold comes from the MAD of 32 residuals (itself
+ * uncertain by ~20 %), so it raises more false alarms: those values are
+ * flagged REPLACED; at most 0.1 % of the values (measured 7 of 12,000).
+ */
+static void
+outliers_case(sc_prep_outlier_method method)
+{
+    int n_false = 0;
+    sc_prep_config d;
+    sc_prep_noise_stats ns;
+    sc_prep_outlier_stats os;
+    sc_prep_work w = work();
+    static sc_obs noisy[N];
+    static unsigned char is_out[N];
+    int i, n = 4000, n_iso = 0;
+    sc_prep_defaults(&d);
+    d.outlier.method = method;
+    make_series(n, g_sig, 9);
+    memcpy(noisy, g_obs, (size_t)n * sizeof *noisy);
+    memset(is_out, 0, sizeof is_out);
+    for (i = 37; i < n; i += 97) {
+        g_obs[i].az_rad += (i % 2 ? 20.0 : -20.0) * g_sig[1];
+        is_out[i] = 1;
+        n_iso++;
+    }
+    for (i = 2000; i < 2005; i++) {
+        g_obs[i].range_m += 20.0 * g_sig[0];
+        is_out[i] = 2;
+    }
+    assert_int_equal(sc_prep_times(g_obs, n, &w), SC_OK);
+    memset(g_mark, 0, sizeof g_mark);
+    assert_int_equal(sc_prep_noise(&d.noise, g_obs, n, &w, &ns), SC_OK);
+    assert_int_equal(sc_prep_outliers(&d.outlier, ns.sigma, g_obs, n, &w, 1, &os), SC_OK);
+    printf("  %s: replaced %d/%d/%d, cut %d/%d/%d, runs cut %d, rounds %d\n",
+           method == SC_PREP_OUTLIER_POLY ? "poly" : "hampel", os.n_replaced[0],
+           os.n_replaced[1], os.n_replaced[2], os.n_cut[0], os.n_cut[1], os.n_cut[2],
+           os.n_runs_cut, os.iterations);
+    assert_int_equal(os.n_cut[0], 5);
+    assert_int_equal(os.n_runs_cut, 1);
+    assert_int_equal(os.n_cut[1] + os.n_cut[2], 0);
+    for (i = 0; i < n; i++) {
+        if (is_out[i] == 1) {
+            assert_true(g_obs[i].flags & SC_OBS_REPLACED);
+            tu_close(g_obs[i].az_rad, g_ref[i].az_rad, 5.0 * g_sig[1], "replaced azimuth");
+            assert_true(g_obs[i].range_m == noisy[i].range_m);
+            assert_true(g_obs[i].el_rad == noisy[i].el_rad);
+        } else if (is_out[i] == 2) {
+            assert_true((g_obs[i].flags & (SC_OBS_NO_RANGE | SC_OBS_EDITED))
+                        == (SC_OBS_NO_RANGE | SC_OBS_EDITED));
+        } else if (method == SC_PREP_OUTLIER_HAMPEL && g_obs[i].flags == SC_OBS_REPLACED) {
+            n_false++;
+        } else {
+            assert_int_equal(g_obs[i].flags, 0);
+            assert_true(g_obs[i].range_m == noisy[i].range_m);
+            assert_true(g_obs[i].az_rad == noisy[i].az_rad);
+            assert_true(g_obs[i].el_rad == noisy[i].el_rad);
+        }
+    }
+    printf("  false alarms: %d\n", n_false);
+    assert_true(n_false <= 3 * n / 1000);
+    if (method == SC_PREP_OUTLIER_POLY)
+        assert_int_equal(os.n_replaced[0] + os.n_replaced[1] + os.n_replaced[2], n_iso);
+}
+
+static void test_outliers_poly(void **s) { (void)s; outliers_case(SC_PREP_OUTLIER_POLY); }
+static void test_outliers_hampel(void **s) { (void)s; outliers_case(SC_PREP_OUTLIER_HAMPEL); }
+
+/* unwrap through three crossings of north, either way: a = 15 deg sin(2 pi
+ * t / 100 s) from t = 10 s to 160 s crosses 0 at 50, 100 and 150 s */
+static void
+test_unwrap_three_crossings(void **s)
+{
+    sc_prep_unwrap_config c = {1, 85.0 * SC_DEG_RAD};
+    sc_prep_unwrap_stats st;
+    sc_epoch t0 = {0, 0.0};
+    int i, n = 1501;
+    (void)s;
+    for (i = 0; i < n; i++) {
+        double t = 10.0 + 0.1 * i;
+        g_ref[i].az_rad = 15.0 * SC_DEG_RAD * sin(SC_2PI * t / 100.0);
+        g_obs[i].t = sc_time_add(t0, t);
+        g_obs[i].az_rad = sc_wrap_2pi(g_ref[i].az_rad);
+        g_obs[i].el_rad = i == 700 ? 86.0 * SC_DEG_RAD : 0.5;
+        g_obs[i].range_m = 1e6;
+        g_obs[i].flags = 0;
+    }
+    assert_int_equal(sc_prep_unwrap(&c, g_obs, n, &st), SC_OK);
+    assert_int_equal(st.n_crossings, 3);
+    assert_int_equal(st.n_keyhole, 1);
+    assert_true(g_obs[700].flags & SC_OBS_NO_ANGLES);
+    for (i = 0; i < n; i++)
+        /* the first value starts positive, so no turn is added: exact up
+         * to the wrap's rounding (1e-15) */
+        tu_close(g_obs[i].az_rad, g_ref[i].az_rad, 1e-14, "unwrapped azimuth");
+    /* the other way round: starting just west of north */
+    for (i = 0; i < n; i++)
+        g_obs[i].az_rad = sc_wrap_2pi(-g_ref[i].az_rad);
+    assert_int_equal(sc_prep_unwrap(&c, g_obs, n, &st), SC_OK);
+    assert_int_equal(st.n_crossings, 3);
+    for (i = 0; i < n; i++)
+        tu_close(g_obs[i].az_rad, SC_2PI - g_ref[i].az_rad, 1e-13, "unwrapped azimuth (west)");
+}
+
+/* rotate v about the unit axis k by angle a (Rodrigues) */
+static void
+rotate(const double k[3], double a, const double v[3], double out[3])
+{
+    double c = cos(a), sn = sin(a), kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
+    double x[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2],
+                   k[0] * v[1] - k[1] * v[0]};
+    int i;
+    for (i = 0; i < 3; i++)
+        out[i] = v[i] * c + x[i] * sn + k[i] * kv * (1.0 - c);
+}
+
+/*
+ * The tilt terms against an exact rotation: the mount's axes are the
+ * local (north, up, east) turned by the tilt i about the horizontal axis
+ * k = up x h (h the unit vector toward At), which takes up into the tilted
+ * azimuth axis; the mount sees v' = R(k, -i) v.  First order in i: the
+ * difference is O(i^2 (1 + tan^2 E)); tolerance 3 i^2 (1 + tan^2 E).
+ */
+static void
+test_tilt_terms_exact(void **s)
+{
+    sc_prep_pointing pm;
+    double i_t = 1e-3, at = 30.0 * SC_DEG_RAD, k[3] = {sin(at), 0.0, -cos(at)};
+    double a, e;
+    (void)s;
+    memset(&pm, 0, sizeof pm);
+    pm.tilt_rad = i_t;
+    pm.tilt_az_rad = at;
+    for (a = 0.1; a < SC_2PI; a += 0.7)
+        for (e = 0.1; e < 1.1; e += 0.3) {
+            double v[3], vm[3], r, am, em, da, de, tol = 3.0 * i_t * i_t * (1.0 + tan(e) * tan(e));
+            sc_rae_to_nue(1.0, a, e, v);
+            rotate(k, -i_t, v, vm);
+            assert_int_equal(sc_nue_to_rae(vm, &r, &am, &em), SC_OK);
+            sc_prep_pointing_terms(&pm, am, em, &da, &de);
+            tu_close(sc_wrap_pi(am - a), da, tol, "tilt dA");
+            tu_close(em - e, de, tol, "tilt dE");
+        }
+}
+
+/* step 4: the corrections invert the model exactly (range scale, offset);
+ * step 5: tags move by -latency; step 7: the cut-off on el - E0 */
+static void
+test_syst_time_cutoff(void **s)
+{
+    sc_prep_syst_config sc;
+    sc_prep_syst_stats ss;
+    sc_prep_time_config tc = {1, 2e-3, SC_TAG_RECEIVE};
+    sc_prep_time_stats ts;
+    sc_prep_cutoff_config cc = {1, 5.0 * SC_DEG_RAD, 0.0, -0.02};
+    sc_prep_cutoff_stats cs;
+    sc_prep_work w = work();
+    sc_epoch t0 = {100, 0.25};
+    int i, n = 10;
+    (void)s;
+    memset(&sc, 0, sizeof sc);
+    sc.enable = 1;
+    sc.max_el_rad = 89.0 * SC_DEG_RAD;
+    sc.model.range_scale = 1e-5;
+    sc.model.range_offset_m = 3.0;
+    sc.model.collimation_rad = 1e-3;
+    for (i = 0; i < n; i++) {
+        g_obs[i].t = sc_time_add(t0, i);
+        g_obs[i].range_m = 1e6 * (1.0 + 1e-5) + 3.0;
+        g_obs[i].az_rad = 1.0;
+        g_obs[i].el_rad = (1.0 + 1.0 * i) * SC_DEG_RAD;
+        g_obs[i].flags = 0;
+    }
+    g_obs[9].el_rad = 89.5 * SC_DEG_RAD;
+    assert_int_equal(sc_prep_systematic(&sc, g_obs, n, &ss), SC_OK);
+    tu_close(g_obs[3].range_m, 1e6, 1e-8, "range after scale and offset");
+    tu_close(g_obs[3].az_rad, 1.0 - 1e-3 / cos(4.0 * SC_DEG_RAD), 1e-15, "collimation");
+    assert_int_equal(ss.n_flagged, 1);
+    assert_int_equal(sc_prep_timetag(&tc, g_obs, n, &w, &ts), SC_OK);
+    tu_close(sc_time_diff(g_obs[0].t, t0), -2e-3, 1e-12, "latency");
+    /* el - E0 < 5 deg: el < 5 deg - 0.02 rad = 3.854 deg: points 0..2 */
+    assert_int_equal(sc_prep_cutoff(&cc, g_obs, n, &cs), SC_OK);
+    assert_int_equal(cs.n_cut, 3);
+    assert_true(g_obs[2].flags & SC_OBS_EDITED);
+    assert_false(g_obs[3].flags & SC_OBS_EDITED);
+    tc.latency_s = NAN;
+    assert_int_equal(sc_prep_timetag(&tc, g_obs, n, &w, &ts), SC_EINVAL);
+}
+
+/* bad input: NULL, NaN, bad configurations */
+static void
+test_bad_input(void **s)
+{
+    sc_prep_config d;
+    sc_prep_stats st;
+    sc_prep_work w = work();
+    (void)s;
+    sc_prep_defaults(&d);
+    make_series(100, g_sig, 1);
+    assert_int_equal(sc_prep_run(NULL, g_obs, 100, &w, &st), SC_EINVAL);
+    assert_int_equal(sc_prep_run(&d, g_obs, 0, &w, &st), SC_EINVAL);
+    w.cap = 50;
+    assert_int_equal(sc_prep_run(&d, g_obs, 100, &w, &st), SC_EFULL);
+    w.cap = N;
+    d.noise.diff_order = 0;
+    assert_int_equal(sc_prep_run(&d, g_obs, 100, &w, &st), SC_EINVAL);
+    sc_prep_defaults(&d);
+    d.outlier.window = 2;
+    assert_int_equal(sc_prep_run(&d, g_obs, 100, &w, &st), SC_EINVAL);
+    sc_prep_defaults(&d);
+    g_obs[5].az_rad = NAN;
+    assert_int_equal(sc_prep_run(&d, g_obs, 100, &w, &st), SC_EINVAL);
+}
+
+int
+main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_noise_on_polynomial),
+        cmocka_unit_test(test_noise_robust_iteration),
+        cmocka_unit_test(test_outliers_poly),
+        cmocka_unit_test(test_outliers_hampel),
+        cmocka_unit_test(test_unwrap_three_crossings),
+        cmocka_unit_test(test_tilt_terms_exact),
+        cmocka_unit_test(test_syst_time_cutoff),
+        cmocka_unit_test(test_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
