@@ -97,6 +97,13 @@ install(TARGETS selfcal selfcal_static EXPORT selfcalTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${SELFCAL_GRAVITY_TXT} DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal/gravity)
+# man pages (man/): tools in section 1, the daemon's config in 5, the daemon in 8
+file(GLOB SELFCAL_MAN1 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.1)
+file(GLOB SELFCAL_MAN5 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.5)
+file(GLOB SELFCAL_MAN8 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.8)
+install(FILES ${SELFCAL_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${SELFCAL_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
+install(FILES ${SELFCAL_MAN8} DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 install(EXPORT selfcalTargets NAMESPACE selfcal::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
 include(CMakePackageConfigHelpers)

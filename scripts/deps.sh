@@ -7,7 +7,7 @@ set -euo pipefail
 # unit checks, headless Chromium for the report test
 PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
       libinih-dev libserialport-dev libmodbus-dev libsystemd-dev"
-[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd"
+[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \
