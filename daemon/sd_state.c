@@ -352,6 +352,7 @@ load_file(const char *name, int passes, char *err, size_t n)
 int
 sd_state_init(const char *dir, char *err, size_t n)
 {
+    sd_state_fini();  /* a second init replaces the first */
     memset(&S, 0, sizeof(S));
     snprintf(S.dir, sizeof(S.dir), "%s", dir);
     S.pass = calloc(SD_STATE_MAX_PASSES, sizeof(*S.pass));

@@ -175,9 +175,10 @@ test_sigkill(void **state)
         close(p[0]);
         assert_int_equal(waitpid(pid, &status, 0), pid);
         assert_true(WIFSIGNALED(status));
-        if (sd_state_init(dir, err, sizeof(err)) < 0)
+        i = sd_state_init(dir, err, sizeof(err));
+        if (i < 0)
             fprintf(stderr, "round %d: %s\n", round, err);
-        assert_int_equal(sd_state_init(dir, err, sizeof(err)), 0);
+        assert_int_equal(i, 0);
         assert_true(sd_state_n_passes() >= acked);
         for (i = 0; i < sd_state_n_passes(); i++) {
             sd_pass_rec want;
