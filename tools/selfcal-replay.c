@@ -21,6 +21,9 @@
 #include "leapfile.h"
 #include "models.h"
 #include "obsfile.h"
+#include "replay_multi.h"
+#include "report.h"
+#include "tdm.h"
 #include "selfcal/estimate.h"
 #include "selfcal/selfcal.h"
 
@@ -58,8 +61,32 @@ static const char usage_text[] =
     "  --prior R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD  prior values and sigmas\n"
     "  --edit-k K          k-sigma residual editing (default 5; 0 = off)\n"
     "  --max-iter N        iteration limit (default 30)\n"
+    "Preprocessing (seed 1.1; off unless one of these is given):\n"
+    "  --config FILE       preprocessing configuration, INI, one section per step\n"
+    "                      (every key: conf/selfcal.conf.example); runs the pipeline\n"
+    "  --pipeline          run the pipeline with its defaults (standard atmosphere)\n"
+    "  --prep SECTION.KEY=VALUE  set one configuration key, after --config\n"
+    "                      (repeatable), e.g. --prep refraction.pressure_hpa=990\n"
+    "  --no-unwrap, --no-noise, --no-outliers, --no-systematic, --no-timetag,\n"
+    "  --no-refraction, --no-cutoff  switch one step off\n"
+    "  --latency S         timing-chain latency to remove ([timetag] latency_s)\n"
+    "  --met P_HPA,T_C,RH_PCT  surface pressure, temperature, humidity\n"
+    "  --refraction-model ray|formula  ray-traced table (default) or P.834 +\n"
+    "                      Saastamoinen\n"
+    "  --cutoff DEG        low-elevation cut-off ([cutoff] min_el_deg, default 5)\n"
+    "  --outlier-k K       k-sigma of the outlier test (default 5)\n"
+    "  The pipeline runs before each solve; the refraction is redone with the\n"
+    "  estimated E0 and R0 ([pipeline] iterations rounds, default 3).\n"
+    "Input: FILE is a plain observation CSV or a CCSDS TDM (KVN; detected\n"
+    "by its first keyword CCSDS_TDM_VERS; docs/tdm.md)\n"
+    "  --tdm-range half|round-trip  what a two-way TDM RANGE holds (default half)\n"
+    "Several files (the multi-arc modes, docs/multiarc.md):\n"
+    "  --mode linked|indep --radar NAME=LAT,LON,H[,ref][,dt] ... \\\n"
+    "      --obs FILE@RADAR@SATELLITE ...   (with --gravity, --no-sun-moon,\n"
+    "      --no-light-time, --sigma, --polar-motion, --dut1, --json)\n"
     "Output:\n"
     "  --json OUT          write the JSON report to OUT ('-' = stdout)\n"
+    "  --report DIR        write DIR/report.json and DIR/report.html (plots)\n"
     "  -q, --quiet         no summary on stdout\n"
     "  -h, --help          this text\n"
     "\n"
@@ -76,7 +103,9 @@ typedef struct {
     double sigma[3], prior[6];
     int have_prior, weights_from_data, estimate_dt, max_iter;
     double edit_k;
-    const char *leap_path, *json_path, *file;
+    const char *leap_path, *json_path, *file, *report_dir;
+    int tdm_range;                /* tdm_range_conv */
+    int tag_given;
 } replay_opts;
 
 static void
@@ -115,7 +144,7 @@ set_value(replay_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--step"))
         return cli_parse_double(opt, v, &o->step_s);
     if (!strcmp(opt, "--tag"))
-        return cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->tag);
+        return (o->tag_given = 1), cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->tag);
     if (!strcmp(opt, "--frame-model"))
         return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->frame_model);
     if (!strcmp(opt, "--polar-motion"))
@@ -136,6 +165,12 @@ set_value(replay_opts *o, const char *opt, const char *v)
         return cli_parse_int(opt, v, 1, 1000, &o->max_iter);
     if (!strcmp(opt, "--json"))
         return (o->json_path = v), 0;
+    if (!strcmp(opt, "--report"))
+        return (o->report_dir = v), 0;
+    if (!strcmp(opt, "--tdm-range")) {
+        static const char *const conv[] = {"half", "round-trip"};
+        return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
+    }
     return cli_usage_error("unknown option '%s'", opt);
 }
 
@@ -500,6 +535,51 @@ write_json(FILE *f, const replay *r)
     jsonw_end(&w);
 }
 
+/* a CCSDS TDM begins with the keyword CCSDS_TDM_VERS (after blank lines) */
+static int
+is_tdm(const char *path)
+{
+    char line[256];
+    FILE *f = fopen(path, "r");
+    int yes = 0;
+    if (!f)
+        return 0;   /* the CSV reader reports the error */
+    while (fgets(line, sizeof(line), f)) {
+        const char *p = line;
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+            p++;
+        if (!*p)
+            continue;
+        yes = !strncmp(p, "CCSDS_TDM_VERS", 14);
+        break;
+    }
+    fclose(f);
+    return yes;
+}
+
+static int
+read_tdm(replay *r)
+{
+    tdm_read_config rc;
+    tdm_info info;
+    tdm_error terr;
+    tdm_read_defaults(&rc);
+    rc.range_conv = (tdm_range_conv)r->o.tdm_range;
+    if (tdm_read(r->o.file, r->use_lt ? &r->lt : NULL, &rc, &r->d, &info, &terr) < 0) {
+        fprintf(stderr, PROG ": %s\n", terr.msg);
+        return -1;
+    }
+    if (!r->o.tag_given)
+        r->o.tag = (int)info.tag_ref;
+    if (info.n_ignored > 0)
+        fprintf(stderr, PROG ": %s: %ld records of data types not used were ignored\n",
+                r->o.file, info.n_ignored);
+    if (info.delay_s != 0.0)
+        fprintf(stderr, PROG ": %s: TRANSMIT/RECEIVE_DELAY %.9g s not applied: the range "
+                "bias includes it\n", r->o.file, info.delay_s);
+    return 0;
+}
+
 static int
 load_input(replay *r)
 {
@@ -513,7 +593,10 @@ load_input(replay *r)
     }
     if (msg[0])
         fprintf(stderr, PROG ": warning: %s\n", msg);
-    if (obsfile_read(r->o.file, r->use_lt ? &r->lt : NULL, &r->d, &err) < 0) {
+    if (is_tdm(r->o.file)) {
+        if (read_tdm(r) < 0)
+            return EX_DATA;
+    } else if (obsfile_read(r->o.file, r->use_lt ? &r->lt : NULL, &r->d, &err) < 0) {
         fprintf(stderr, PROG ": %s\n", err.msg);
         return EX_DATA;
     }
@@ -538,6 +621,39 @@ write_report(const replay *r)
     write_json(f, r);
     if ((f != stdout && fclose(f) != 0) || (f == stdout && fflush(f) != 0)) {
         fprintf(stderr, PROG ": %s: write failed\n", r->o.json_path);
+        return EX_DATA;
+    }
+    return EX_OK;
+}
+
+static int
+write_html_report(const replay *r)
+{
+    report_input in;
+    char msg[512], model[256];
+    if (!r->o.report_dir)
+        return EX_OK;
+    snprintf(model, sizeof(model), "gravity %s%s, %s, %s light time, tag at %s, frames %s",
+             models_gravity_names[r->o.gravity],
+             r->o.sun_moon && r->o.gravity != MODELS_TWO_BODY ? " + Sun + Moon" : "",
+             models_prop_names[r->ec.prop.method], r->o.light_time ? "two-way" : "no",
+             models_tag_names[r->o.tag], models_frame_names[r->o.frame_model]);
+    memset(&in, 0, sizeof(in));
+    in.tool = PROG " " SELFCAL_VERSION_STRING;
+    in.source = r->o.file;
+    in.lt = r->use_lt ? &r->lt : NULL;
+    memcpy(in.station_llh, r->o.station, sizeof(in.station_llh));
+    in.st = &r->st;
+    in.fr = &r->fr;
+    in.ec = &r->ec;
+    in.obs = r->d.obs;
+    in.n = (int)r->d.n;
+    in.res = &r->res;
+    in.status = r->status;
+    in.edit = r->edit;
+    in.model_text = model;
+    if (report_write(r->o.report_dir, &in, msg, sizeof(msg)) < 0) {
+        fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;
     }
     return EX_OK;
@@ -569,6 +685,8 @@ run(replay *r)
     if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV))
         print_summary(r);
     ex = write_report(r);
+    if (ex == EX_OK)
+        ex = write_html_report(r);
     return ex != EX_OK ? ex : exit_code(r->status);
 }
 
@@ -579,6 +697,8 @@ main(int argc, char **argv)
     int st, ex;
     cli_set_prog(PROG);
     sc_gsl_quiet();
+    if (replay_multi_wanted(argc, argv))
+        return replay_multi_main(argc, argv);
     opts_defaults(&r.o);
     obsfile_data_init(&r.d);
     st = parse_args(argc, argv, &r.o);
