@@ -21,6 +21,8 @@
 #include "leapfile.h"
 #include "models.h"
 #include "obsfile.h"
+#include "pipeline.h"
+#include "prepconf.h"
 #include "replay_multi.h"
 #include "report.h"
 #include "tdm.h"
@@ -106,6 +108,10 @@ typedef struct {
     const char *leap_path, *json_path, *file, *report_dir;
     int tdm_range;                /* tdm_range_conv */
     int tag_given;
+    int prep;                     /* run the preprocessing pipeline */
+    const char *config;           /* --config FILE */
+    int n_prep;                   /* --prep and step switches, in order */
+    char prep_set[64][3][128];    /* section, key, value */
 } replay_opts;
 
 static void
@@ -121,6 +127,96 @@ opts_defaults(replay_opts *o)
     o->sigma[1] = o->sigma[2] = 0.14;
     o->edit_k = 5.0;
     o->max_iter = 30;
+}
+
+/* queue one configuration assignment (applied after --config) */
+static int
+queue_prep(replay_opts *o, const char *opt, const char *sec, const char *key, const char *v)
+{
+    if (o->n_prep >= 64)
+        return cli_usage_error("%s: too many preprocessing settings (64 at most)", opt);
+    if (strlen(sec) >= 128 || strlen(key) >= 128 || strlen(v) >= 128)
+        return cli_usage_error("%s: setting too long", opt);
+    strcpy(o->prep_set[o->n_prep][0], sec);
+    strcpy(o->prep_set[o->n_prep][1], key);
+    strcpy(o->prep_set[o->n_prep][2], v);
+    o->n_prep++;
+    o->prep = 1;
+    return 0;
+}
+
+/* --met P,T,RH: three settings */
+static int
+queue_met(replay_opts *o, const char *opt, const char *v)
+{
+    static const char *const keys[3] = {"pressure_hpa", "temperature_c", "rh_percent"};
+    double met[3];
+    int k;
+    if (cli_parse_list(opt, v, 3, 3, met, "P_HPA,T_C,RH_PCT") < 0)
+        return -1;
+    for (k = 0; k < 3; k++) {
+        char b[40];
+        snprintf(b, sizeof b, "%.17g", met[k]);
+        if (queue_prep(o, opt, "refraction", keys[k], b) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* the preprocessing options that take a value */
+static int
+set_prep_value(replay_opts *o, const char *opt, const char *v)
+{
+    static const char *const refr_models[2] = {"ray", "formula"};
+    int m;
+    if (!strcmp(opt, "--config")) {
+        o->config = v;
+        o->prep = 1;
+        return 0;
+    }
+    if (!strcmp(opt, "--prep")) {
+        const char *dot = strchr(v, '.'), *eq = strchr(v, '=');
+        char sec[128], key[128];
+        if (!dot || !eq || eq < dot || (size_t)(dot - v) >= sizeof sec
+            || (size_t)(eq - dot - 1) >= sizeof key)
+            return cli_usage_error("%s: expected SECTION.KEY=VALUE, got '%s'", opt, v);
+        memcpy(sec, v, (size_t)(dot - v));
+        sec[dot - v] = '\0';
+        memcpy(key, dot + 1, (size_t)(eq - dot - 1));
+        key[eq - dot - 1] = '\0';
+        return queue_prep(o, opt, sec, key, eq + 1);
+    }
+    if (!strcmp(opt, "--latency"))
+        return queue_prep(o, opt, "timetag", "latency_s", v);
+    if (!strcmp(opt, "--cutoff"))
+        return queue_prep(o, opt, "cutoff", "min_el_deg", v);
+    if (!strcmp(opt, "--outlier-k"))
+        return queue_prep(o, opt, "outliers", "k_sigma", v);
+    if (!strcmp(opt, "--refraction-model"))
+        return cli_parse_choice(opt, v, refr_models, 2, &m) < 0
+               ? -1 : queue_prep(o, opt, "refraction", "model", v);
+    if (!strcmp(opt, "--met"))
+        return queue_met(o, opt, v);
+    return cli_usage_error("unknown option '%s'", opt);
+}
+
+/* --no-STEP switches and --pipeline: 0 handled, 1 not one of them, -1 error */
+static int
+set_prep_flag(replay_opts *o, const char *opt)
+{
+    static const char *const flags[7][2] = {
+        {"--no-unwrap", "unwrap"}, {"--no-noise", "noise"}, {"--no-outliers", "outliers"},
+        {"--no-systematic", "systematic"}, {"--no-timetag", "timetag"},
+        {"--no-refraction", "refraction"}, {"--no-cutoff", "cutoff"}};
+    int k;
+    if (!strcmp(opt, "--pipeline")) {
+        o->prep = 1;
+        return 0;
+    }
+    for (k = 0; k < 7; k++)
+        if (!strcmp(opt, flags[k][0]))
+            return queue_prep(o, opt, flags[k][1], "enable", "no") < 0 ? -1 : 0;
+    return 1;
 }
 
 static int
@@ -171,7 +267,7 @@ set_value(replay_opts *o, const char *opt, const char *v)
         static const char *const conv[] = {"half", "round-trip"};
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
     }
-    return cli_usage_error("unknown option '%s'", opt);
+    return set_prep_value(o, opt, v);
 }
 
 static int
@@ -188,7 +284,7 @@ set_flag(replay_opts *o, const char *opt)
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
     else
-        return 1;
+        return set_prep_flag(o, opt);
     return 0;
 }
 
@@ -208,8 +304,13 @@ parse_args(int argc, char **argv, replay_opts *o)
             o->file = a;
             continue;
         }
-        if (set_flag(o, a) == 0)
-            continue;
+        {
+            int f = set_flag(o, a);
+            if (f < 0)
+                return -1;
+            if (f == 0)
+                continue;
+        }
         if (eq && (size_t)(eq - a) < sizeof(name)) {
             memcpy(name, a, (size_t)(eq - a));
             name[eq - a] = '\0';
@@ -252,6 +353,8 @@ typedef struct {
     unsigned char *edit;
     int status;
     double half_span_s;
+    prepconf pc;                  /* preprocessing (o.prep) */
+    pipeline pl;
 } replay;
 
 static const char *const param_names[SC_NP_MAX] = {
@@ -528,6 +631,13 @@ write_json(FILE *f, const replay *r)
     json_correlation(&w, e);
     json_state(&w, r);
     json_model(&w, r);
+    if (r->o.prep) {
+        pipeline_json(&w, "preprocessing", &r->pl, &r->pc);
+    } else {
+        jsonw_object(&w, "preprocessing");
+        jsonw_bool(&w, "enabled", 0);
+        jsonw_end(&w);
+    }
     jsonw_array(&w, "warnings");
     for (k = 0; k < nw; k++)
         jsonw_str(&w, NULL, wtxt[k]);
@@ -659,11 +769,68 @@ write_html_report(const replay *r)
     return EX_OK;
 }
 
+/* the configuration: file, then the command line's settings in order;
+ * the station's height and latitude for the refraction unless given */
+static int
+setup_prep(replay *r)
+{
+    char err[600];
+    int k;
+    prepconf_defaults(&r->pc);
+    if (r->o.config && prepconf_load(r->o.config, &r->pc, err, sizeof err) < 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return EX_DATA;
+    }
+    for (k = 0; k < r->o.n_prep; k++)
+        if (prepconf_set(&r->pc, r->o.prep_set[k][0], r->o.prep_set[k][1],
+                         r->o.prep_set[k][2], err, sizeof err) < 0) {
+            fprintf(stderr, PROG ": command line: %s\n", err);
+            return EX_USAGE;
+        }
+    if (!r->pc.have_station_h) {
+        double h = r->o.station[2];
+        r->pc.prep.refr.atmos.station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
+    }
+    r->pc.prep.refr.atmos.lat_rad = r->o.station[0] * SC_DEG_RAD;
+    if (r->pc.have_tag && !r->o.tag_given)
+        r->o.tag = (int)r->pc.prep.time.tag_ref;
+    if (pipeline_init(&r->pl, r->d.obs, (int)r->d.n) < 0) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return EX_INTERNAL;
+    }
+    return EX_OK;
+}
+
+/* pipeline and solve, [pipeline] iterations rounds (the refraction redone
+ * with the estimated E0 and R0); without the pipeline one solve */
+static int
+solve(replay *r)
+{
+    int rounds = r->o.prep ? r->pc.iterations : 1, k, st;
+    double e0 = 0.0, r0 = 0.0;
+    for (k = 0; k < rounds; k++) {
+        if (r->o.prep && (st = pipeline_run(&r->pl, &r->pc, e0, r0, r->d.obs)) < 0) {
+            fprintf(stderr, PROG ": %s: preprocessing failed: %s\n", r->o.file,
+                    sc_strerror(st));
+            return EX_DATA;
+        }
+        r->status = sc_estimate(&r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, NULL,
+                                r->nodes, r->n_nodes, r->edit, &r->res);
+        if (r->status < 0 && r->status != SC_ENOCONV)
+            break;
+        e0 = r->res.bias[2];
+        r0 = r->res.bias[0];
+    }
+    return EX_OK;
+}
+
 static int
 run(replay *r)
 {
     int ex = load_input(r), st;
     if (ex != EX_OK)
+        return ex;
+    if (r->o.prep && (ex = setup_prep(r)) != EX_OK)
         return ex;
     if ((st = setup_models(r)) < 0) {
         fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
@@ -676,14 +843,17 @@ run(replay *r)
         fprintf(stderr, PROG ": out of memory\n");
         return EX_INTERNAL;
     }
-    r->status = sc_estimate(&r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, NULL,
-                            r->nodes, r->n_nodes, r->edit, &r->res);
+    if ((ex = solve(r)) != EX_OK)
+        return ex;
     if (r->status < 0)
         fprintf(stderr, PROG ": %s: %s: %s\n", r->o.file,
                 r->status == SC_ENOCONV ? "not converged" : "estimation failed",
                 r->res.why && r->res.why[0] ? r->res.why : sc_strerror(r->status));
-    if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV))
+    if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV)) {
         print_summary(r);
+        if (r->o.prep)
+            pipeline_print(stdout, &r->pl, &r->pc);
+    }
     ex = write_report(r);
     if (ex == EX_OK)
         ex = write_html_report(r);
@@ -710,6 +880,7 @@ main(int argc, char **argv)
         return EX_USAGE;
     ex = run(&r);
     obsfile_free(&r.d);
+    pipeline_free(&r.pl);
     free(r.nodes);
     free(r.edit);
     return ex;

@@ -1,0 +1,190 @@
+/* pipeline.c - see pipeline.h */
+#include <stdlib.h>
+#include <string.h>
+
+#include "pipeline.h"
+#include "selfcal/constants.h"
+#include "selfcal/status.h"
+
+int
+pipeline_init(pipeline *p, const sc_obs *obs, int n)
+{
+    memset(p, 0, sizeof *p);
+    p->n = p->cap = n;
+    p->raw = malloc((size_t)(n > 0 ? n : 1) * sizeof *p->raw);
+    p->w.cap = n;
+    p->w.t = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
+    p->w.fit = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
+    p->w.scratch = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
+    p->w.mark = malloc((size_t)(n > 0 ? n : 1));
+    p->w.table = malloc(sizeof *p->w.table);
+    if (!p->raw || !p->w.t || !p->w.fit || !p->w.scratch || !p->w.mark || !p->w.table) {
+        pipeline_free(p);
+        return -1;
+    }
+    if (n > 0)
+        memcpy(p->raw, obs, (size_t)n * sizeof *obs);
+    return 0;
+}
+
+void
+pipeline_free(pipeline *p)
+{
+    free(p->raw);
+    free(p->w.t);
+    free(p->w.fit);
+    free(p->w.scratch);
+    free(p->w.mark);
+    free(p->w.table);
+    memset(p, 0, sizeof *p);
+}
+
+int
+pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
+             sc_obs *obs)
+{
+    sc_prep_config c = pc->prep;
+    c.refr.el_bias_rad = el_bias_rad;
+    c.refr.range_bias_m = range_bias_m;
+    memcpy(obs, p->raw, (size_t)p->n * sizeof *obs);
+    p->el_bias_rad = el_bias_rad;
+    p->range_bias_m = range_bias_m;
+    p->rounds++;
+    return sc_prep_run(&c, obs, p->n, &p->w, &p->st);
+}
+
+static const char *
+onoff(int x)
+{
+    return x ? "on" : "off";
+}
+
+void
+pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
+{
+    const sc_prep_stats *s = &p->st;
+    const sc_prep_config *c = &pc->prep;
+    fprintf(f, "  preprocessing (%d round(s), last with E0 %+.6f mrad, R0 %+.3f m): "
+            "%d of %d points usable\n", p->rounds, p->el_bias_rad * 1e3, p->range_bias_m,
+            s->n_usable, s->n_in);
+    fprintf(f, "    1 unwrap %s: %d crossings of north, %d points above the keyhole\n",
+            onoff(c->unwrap.enable), s->unwrap.n_crossings, s->unwrap.n_keyhole);
+    fprintf(f, "    2 noise %s: variate differences (k=%d) %.4f m %.6f %.6f mrad; fit "
+            "residuals %.4f m %.6f %.6f mrad\n", onoff(c->noise.enable), c->noise.diff_order,
+            s->noise.sigma_vd[0], s->noise.sigma_vd[1] * 1e3, s->noise.sigma_vd[2] * 1e3,
+            s->noise.sigma_fit[0], s->noise.sigma_fit[1] * 1e3, s->noise.sigma_fit[2] * 1e3);
+    fprintf(f, "    3 outliers %s: replaced %d/%d/%d, cut %d/%d/%d in %d runs (R/A/E)\n",
+            onoff(c->outlier.enable), s->outlier.n_replaced[0], s->outlier.n_replaced[1],
+            s->outlier.n_replaced[2], s->outlier.n_cut[0], s->outlier.n_cut[1],
+            s->outlier.n_cut[2], s->outlier.n_runs_cut);
+    fprintf(f, "    4 systematic %s: %d points corrected (max %.4f m, %.6f / %.6f mrad), "
+            "%d above the limit\n", onoff(c->syst.enable), s->syst.n_changed,
+            s->syst.max_drange_m, s->syst.max_daz_rad * 1e3, s->syst.max_del_rad * 1e3,
+            s->syst.n_flagged);
+    fprintf(f, "    5 time tags %s: shifted %+.9f s (%d points)\n", onoff(c->time.enable),
+            s->time.shift_s, s->time.n_changed);
+    fprintf(f, "    6 refraction %s (%s%s): N0 %.2f, %d points corrected (max %.4f mrad, "
+            "%.3f m), %d out of range\n", onoff(c->refr.enable),
+            c->refr.model == SC_PREP_REFR_RAY ? "ray trace" : "P.834 + Saastamoinen",
+            c->refr.iono ? " + ionosphere" : "", s->refr.n0_units, s->refr.n_changed,
+            s->refr.max_del_rad * 1e3, s->refr.max_drange_m, s->refr.n_out_of_range);
+    fprintf(f, "    7 cut-off %s: %d points below %.2f deg, %d below the solve's %.2f deg\n",
+            onoff(c->cutoff.enable), s->cutoff.n_cut, c->cutoff.min_el_rad / SC_DEG_RAD,
+            s->cutoff.n_solve_cut, c->cutoff.solve_min_el_rad / SC_DEG_RAD);
+}
+
+static void
+triple(jsonw *w, const char *key, const double v[3], double fa)
+{
+    jsonw_object(w, key);
+    jsonw_num(w, "range_m", v[0]);
+    jsonw_num(w, "azimuth_mrad", v[1] * fa);
+    jsonw_num(w, "elevation_mrad", v[2] * fa);
+    jsonw_end(w);
+}
+
+static void
+itriple(jsonw *w, const char *key, const int v[3])
+{
+    jsonw_object(w, key);
+    jsonw_int(w, "range", v[0]);
+    jsonw_int(w, "azimuth", v[1]);
+    jsonw_int(w, "elevation", v[2]);
+    jsonw_end(w);
+}
+
+static void
+json_steps_1_3(jsonw *w, const sc_prep_stats *s, const sc_prep_config *c)
+{
+    jsonw_object(w, "unwrap");
+    jsonw_bool(w, "enabled", c->unwrap.enable);
+    jsonw_int(w, "crossings", s->unwrap.n_crossings);
+    jsonw_int(w, "keyhole_points", s->unwrap.n_keyhole);
+    jsonw_end(w);
+    jsonw_object(w, "noise");
+    jsonw_bool(w, "enabled", c->noise.enable);
+    jsonw_int(w, "diff_order", c->noise.diff_order);
+    triple(w, "sigma_variate_difference", s->noise.sigma_vd, 1e3);
+    triple(w, "sigma_fit_residual", s->noise.sigma_fit, 1e3);
+    triple(w, "sigma_first_pass_robust", s->noise_first.sigma_mad, 1e3);
+    jsonw_num(w, "step_s", s->noise.step_s);
+    jsonw_end(w);
+    jsonw_object(w, "outliers");
+    jsonw_bool(w, "enabled", c->outlier.enable);
+    jsonw_str(w, "method", c->outlier.method == SC_PREP_OUTLIER_POLY ? "poly" : "hampel");
+    itriple(w, "replaced", s->outlier.n_replaced);
+    itriple(w, "cut", s->outlier.n_cut);
+    jsonw_int(w, "runs_cut", s->outlier.n_runs_cut);
+    jsonw_int(w, "unfit_points", s->outlier.n_unfit);
+    jsonw_end(w);
+}
+
+static void
+json_steps_4_7(jsonw *w, const sc_prep_stats *s, const sc_prep_config *c)
+{
+    jsonw_object(w, "systematic");
+    jsonw_bool(w, "enabled", c->syst.enable);
+    jsonw_int(w, "changed", s->syst.n_changed);
+    jsonw_int(w, "flagged", s->syst.n_flagged);
+    jsonw_num(w, "max_range_m", s->syst.max_drange_m);
+    jsonw_num(w, "max_azimuth_mrad", s->syst.max_daz_rad * 1e3);
+    jsonw_num(w, "max_elevation_mrad", s->syst.max_del_rad * 1e3);
+    jsonw_end(w);
+    jsonw_object(w, "timetag");
+    jsonw_bool(w, "enabled", c->time.enable);
+    jsonw_num(w, "shift_s", s->time.shift_s);
+    jsonw_int(w, "changed", s->time.n_changed);
+    jsonw_end(w);
+    jsonw_object(w, "refraction");
+    jsonw_bool(w, "enabled", c->refr.enable);
+    jsonw_str(w, "model", c->refr.model == SC_PREP_REFR_RAY ? "ray" : "formula");
+    jsonw_bool(w, "ionosphere", c->refr.iono);
+    jsonw_num(w, "n0_units", s->refr.n0_units);
+    jsonw_int(w, "changed", s->refr.n_changed);
+    jsonw_int(w, "out_of_range", s->refr.n_out_of_range);
+    jsonw_num(w, "max_elevation_mrad", s->refr.max_del_rad * 1e3);
+    jsonw_num(w, "max_range_m", s->refr.max_drange_m);
+    jsonw_end(w);
+    jsonw_object(w, "cutoff");
+    jsonw_bool(w, "enabled", c->cutoff.enable);
+    jsonw_num(w, "min_el_deg", c->cutoff.min_el_rad / SC_DEG_RAD);
+    jsonw_int(w, "cut", s->cutoff.n_cut);
+    jsonw_num(w, "solve_min_el_deg", c->cutoff.solve_min_el_rad / SC_DEG_RAD);
+    jsonw_int(w, "solve_cut", s->cutoff.n_solve_cut);
+    jsonw_end(w);
+}
+
+void
+pipeline_json(jsonw *w, const char *key, const pipeline *p, const prepconf *pc)
+{
+    jsonw_object(w, key);
+    jsonw_bool(w, "enabled", 1);
+    jsonw_int(w, "rounds", p->rounds);
+    jsonw_num(w, "last_el_bias_mrad", p->el_bias_rad * 1e3);
+    jsonw_num(w, "last_range_bias_m", p->range_bias_m);
+    jsonw_int(w, "n_in", p->st.n_in);
+    jsonw_int(w, "n_usable", p->st.n_usable);
+    json_steps_1_3(w, &p->st, &pc->prep);
+    json_steps_4_7(w, &p->st, &pc->prep);
+    jsonw_end(w);
+}

@@ -1,0 +1,44 @@
+/*
+ * pipeline.h - run the configured preprocessing (lib/prep.c) on a pass
+ * read by the tools, keep the raw copy for the re-runs with the estimated
+ * E0 and R0, and report each step's statistics (text and JSON).  Shared by
+ * selfcal-replay and the daemon.  Tools code: prefix pipeline_.
+ */
+#ifndef SELFCAL_TOOLS_PIPELINE_H
+#define SELFCAL_TOOLS_PIPELINE_H
+
+#include <stdio.h>
+
+#include "jsonw.h"
+#include "prepconf.h"
+#include "selfcal/prep.h"
+
+typedef struct {
+    int n, cap;
+    sc_obs *raw;              /* the observations as read */
+    sc_prep_work w;           /* malloc'd work arrays and table */
+    sc_prep_stats st;         /* of the last run */
+    int rounds;               /* runs so far */
+    double el_bias_rad, range_bias_m;  /* what the last run used */
+} pipeline;
+
+/* pipeline_init - keep a copy of obs[n] and allocate the work space.
+ * Returns 0, -1 out of memory. */
+int pipeline_init(pipeline *p, const sc_obs *obs, int n);
+void pipeline_free(pipeline *p);
+
+/*
+ * pipeline_run - obs[0..n-1] = the raw copy preprocessed with pc, the
+ * refraction and cut-off taken at el - el_bias_rad and range -
+ * range_bias_m (the current estimates of E0 and R0).  Returns an sc_status.
+ */
+int pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
+                 sc_obs *obs);
+
+/* pipeline_print - the statistics as indented summary lines */
+void pipeline_print(FILE *f, const pipeline *p, const prepconf *pc);
+
+/* pipeline_json - the statistics as an object under key */
+void pipeline_json(jsonw *w, const char *key, const pipeline *p, const prepconf *pc);
+
+#endif

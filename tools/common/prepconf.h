@@ -1,0 +1,60 @@
+/*
+ * prepconf.h - the preprocessing configuration (INI, one section per step
+ * of lib/prep.c), read with inih; shared by selfcal-replay and the daemon.
+ * Every key, its unit and default: conf/selfcal.conf.example.
+ *
+ *   [pipeline]   iterations
+ *   [unwrap]     enable keyhole_el_deg
+ *   [noise]      enable diff_order fit_degree fit_window max_gap_s
+ *   [outliers]   enable method k_sigma window degree max_run max_iter max_gap_s
+ *   [systematic] enable az_zero_mrad el_zero_mrad collimation_mrad
+ *                nonorth_mrad droop_mrad tilt_mrad tilt_az_deg
+ *                range_scale_ppm range_offset_m max_el_deg
+ *   [timetag]    enable latency_s tag
+ *   [refraction] enable model pressure_hpa temperature_c rh_percent
+ *                scale_height_m earth_radius_m station_h_m iono tec_tecu
+ *                freq_ghz shell_km
+ *   [cutoff]     enable min_el_deg solve_min_el_deg
+ * Errors: "FILE:LINE: [section] key: what is wrong".  Unknown sections or
+ * keys are errors (a misspelt key silently ignored would be a wrong
+ * calibration).  Tools code: prefix prepconf_.
+ */
+#ifndef SELFCAL_TOOLS_PREPCONF_H
+#define SELFCAL_TOOLS_PREPCONF_H
+
+#include <stddef.h>
+
+#include "selfcal/prep.h"
+
+typedef struct {
+    sc_prep_config prep;
+    int iterations;           /* pipeline + solve rounds: the refraction is
+                                 re-run with the estimated E0 and R0
+                                 (default 3, 1..10) */
+    int have_station_h;       /* [refraction] station_h_m was given (else
+                                 the caller puts the station's height) */
+    int have_tag;             /* [timetag] tag was given */
+} prepconf;
+
+/* prepconf_defaults - lib defaults (sc_prep_defaults), 3 iterations */
+void prepconf_defaults(prepconf *pc);
+
+/*
+ * prepconf_set - one key: section, key, value text.
+ * Returns 0, or -1 with a message in why[n] ("[section] key: ...").
+ */
+int prepconf_set(prepconf *pc, const char *section, const char *key, const char *value,
+                 char *why, size_t n);
+
+/*
+ * prepconf_load - read an INI file on top of *pc (defaults first if
+ * wanted).  Returns 0, or -1 with "PATH:LINE: message" in err[n]; *pc may
+ * then be partly set.
+ */
+int prepconf_load(const char *path, prepconf *pc, char *err, size_t n);
+
+/* the same from text in memory; name is used in messages */
+int prepconf_load_string(const char *text, const char *name, prepconf *pc, char *err,
+                         size_t n);
+
+#endif
