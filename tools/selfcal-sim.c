@@ -91,6 +91,27 @@ static const char usage_text[] =
     "file that cannot be read or written, a bad line: FILE:LINE: what); 2 a\n"
     "usage error (unknown option, bad or missing value).\n";
 
+/* the forward effects (split from usage_text: C99 caps a literal at 4095) */
+static const char usage_effects[] =
+    "What a real radar adds (all off by default; prep.h's steps remove them):\n"
+    "  --latency S           timing-chain latency: tags late by S (s)\n"
+    "  --refraction P_HPA,T_C,RH_PCT[,H_M]  tropospheric bending and delay by the\n"
+    "                        ray trace through N(h) = N0 exp(-h/H) (N0 from P.453,\n"
+    "                        H default 7350 m); needs --mask >= 3\n"
+    "  --iono TEC_TECU,F_GHZ[,SHELL_KM]  ionospheric range delay 40.3 TEC/f^2,\n"
+    "                        thin shell (default 350 km)\n"
+    "  --pointing COLL,NONORTH,TILT,TILT_AZ_DEG,DROOP  pointing terms in mrad\n"
+    "                        (collimation sec E, non-orthogonality tan E, axis\n"
+    "                        tilt toward TILT_AZ_DEG, droop cos E)\n"
+    "  --range-scale PPM,OFFSET_M  range scale error and fixed range offset\n"
+    "  --lowel-error EL_MRAD,RANGE_M,TOP_DEG  unmodelled low-elevation error\n"
+    "                        (multipath), times (1 - E/TOP)^2 below TOP_DEG\n"
+    "  --outliers FRAC,K     isolated outliers: a fraction FRAC of each channel's\n"
+    "                        samples off by +-K sigma (--sigma's)\n"
+    "  --bursts N,LEN,K      N bursts of LEN samples off by +-K sigma, all channels\n"
+    "  --gaps N,LEN_S        N gaps of LEN_S seconds cut out of each pass\n"
+    "  --corrupt-seed N      seed of outliers, bursts and gaps (default --seed + 1)\n";
+
 typedef struct {
     int have_station;
     double station[3];
@@ -108,10 +129,64 @@ typedef struct {
     int frame_model;
     double pole_arcsec[2], dut1_s;
     long pass;                    /* 0 all */
+    double latency_s;
+    int refraction, iono;
+    double met[4], iono_v[3], pointing[5], range_scale[2], lowel[3];
+    double outliers[2], bursts[3], gaps[2];
+    int have_corrupt_seed;
+    unsigned long corrupt_seed;
     const char *leap_path, *out_path, *check_path;
 } sim_opts;
 
 static const char *const orbit_frame_names[] = {"instant", "gcrs"};
+
+/* the forward effects' options: 0 set, -1 error, 1 not one of them */
+static int
+set_effect_opt(sim_opts *o, const char *opt, const char *v)
+{
+    int k;
+    if (!strcmp(opt, "--latency"))
+        return cli_parse_double(opt, v, &o->latency_s);
+    if (!strcmp(opt, "--refraction")) {
+        o->met[3] = 7350.0;
+        o->refraction = 1;
+        return cli_parse_list(opt, v, 3, 4, o->met, "P_HPA,T_C,RH_PCT[,H_M]") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--iono")) {
+        o->iono_v[2] = 350.0;
+        o->iono = 1;
+        return cli_parse_list(opt, v, 2, 3, o->iono_v, "TEC_TECU,F_GHZ[,SHELL_KM]") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--pointing"))
+        return cli_parse_list(opt, v, 5, 5, o->pointing,
+                              "COLL,NONORTH,TILT,TILT_AZ_DEG,DROOP") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--range-scale"))
+        return cli_parse_list(opt, v, 2, 2, o->range_scale, "PPM,OFFSET_M") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--lowel-error"))
+        return cli_parse_list(opt, v, 3, 3, o->lowel, "EL_MRAD,RANGE_M,TOP_DEG") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--outliers"))
+        return cli_parse_list(opt, v, 2, 2, o->outliers, "FRAC,K") < 0 ? -1 : 0;
+    if (!strcmp(opt, "--bursts")) {
+        if (cli_parse_list(opt, v, 3, 3, o->bursts, "N,LEN,K") < 0)
+            return -1;
+        for (k = 0; k < 2; k++)
+            if (o->bursts[k] != floor(o->bursts[k]) || o->bursts[k] < 0 || o->bursts[k] > 1e6)
+                return cli_usage_error("%s: N and LEN must be whole numbers >= 0", opt);
+        return 0;
+    }
+    if (!strcmp(opt, "--gaps")) {
+        if (cli_parse_list(opt, v, 2, 2, o->gaps, "N,LEN_S") < 0)
+            return -1;
+        if (o->gaps[0] != floor(o->gaps[0]) || o->gaps[0] < 0 || o->gaps[0] > 1e6)
+            return cli_usage_error("%s: N must be a whole number >= 0", opt);
+        return 0;
+    }
+    if (!strcmp(opt, "--corrupt-seed")) {
+        o->have_corrupt_seed = 1;
+        return cli_parse_ulong(opt, v, &o->corrupt_seed);
+    }
+    return 1; /* not a value option */
+}
 
 /* options that take a value */
 static int
@@ -184,7 +259,7 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
         o->check_path = v;
         return 0;
     }
-    return 1; /* not a value option */
+    return set_effect_opt(o, opt, v);
 }
 
 /* options without a value: 0 handled, 1 help, -1 unknown */
@@ -223,7 +298,8 @@ static const char *const value_opts[] = {
     "--station", "--elements", "--state", "--epoch", "--span", "--rate", "--mask",
     "--min-pass", "--bias", "--sigma", "--seed", "--gravity", "--tag", "--frame-model",
     "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
-    "--output", "--check"};
+    "--output", "--check", "--latency", "--refraction", "--iono", "--pointing",
+    "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed"};
 
 static int
 takes_value(const char *name)
@@ -292,6 +368,31 @@ check_orbit(const sim_opts *o)
 }
 
 static int
+check_effects(const sim_opts *o)
+{
+    if (!(fabs(o->latency_s) <= 1.0))
+        return range_error("--latency", "must be within 1 s");
+    if (o->refraction && !(o->mask_deg >= 3.0))
+        return range_error("--refraction", "the ray trace needs --mask 3 or higher");
+    if (o->refraction && !(o->met[0] >= 100.0 && o->met[0] <= 1200.0 && o->met[1] >= -90.0
+                           && o->met[1] <= 60.0 && o->met[2] >= 0.0 && o->met[2] <= 100.0
+                           && o->met[3] >= 1000.0 && o->met[3] <= 20000.0))
+        return range_error("--refraction", "P in [100, 1200] hPa, T in [-90, 60] C, RH in "
+                           "[0, 100] %, H in [1000, 20000] m");
+    if (o->iono && !(o->iono_v[0] >= 0.0 && o->iono_v[1] > 0.0 && o->iono_v[2] > 0.0))
+        return range_error("--iono", "TEC >= 0, frequency and shell height > 0");
+    if (!(o->range_scale[0] > -1e6))
+        return range_error("--range-scale", "scale must be > -1e6 ppm");
+    if (!(o->lowel[2] >= 0.0 && o->lowel[2] < 90.0))
+        return range_error("--lowel-error", "TOP_DEG must be in [0, 90)");
+    if (!(o->outliers[0] >= 0.0 && o->outliers[0] <= 0.2))
+        return range_error("--outliers", "FRAC must be in [0, 0.2]");
+    if (!(o->gaps[1] >= 0.0))
+        return range_error("--gaps", "LEN_S must be >= 0");
+    return 0;
+}
+
+static int
 check_values(const sim_opts *o)
 {
     if (!(fabs(o->station[0]) <= 90.0))
@@ -318,6 +419,8 @@ check_values(const sim_opts *o)
         return range_error("--dut1", "UT1 - UTC must be within 1 s");
     if (!(fabs(o->pole_arcsec[0]) <= 10.0 && fabs(o->pole_arcsec[1]) <= 10.0))
         return range_error("--polar-motion", "pole coordinates must be within 10 arcsec");
+    if (check_effects(o) < 0)
+        return -1;
     return check_orbit(o);
 }
 
@@ -351,6 +454,7 @@ typedef struct {
     sc_force_model fm;
     sc_sim_config cfg;
     double gm_m3_s2;              /* for the elements */
+    const sim_opts *opts;
 } sim_setup;
 
 static sc_gravity_field g_field;
@@ -452,6 +556,32 @@ setup_config(const sim_opts *o, sc_sim_config *c)
     c->min_pass_s = o->min_pass_s;
     c->obs.light_time = o->light_time;
     c->obs.tag_ref = o->tag;
+    c->latency_s = o->latency_s;
+    c->refraction = o->refraction;
+    if (o->refraction) {
+        c->atmos.pressure_hpa = o->met[0];
+        c->atmos.temperature_k = o->met[1] + 273.15;
+        c->atmos.rh_percent = o->met[2];
+        c->atmos.scale_height_m = o->met[3];
+        c->atmos.station_h_m = o->station[2] < -500.0 ? -500.0
+                               : o->station[2] > 9000.0 ? 9000.0 : o->station[2];
+        c->atmos.lat_rad = o->station[0] * SC_DEG_RAD;
+    }
+    if (o->iono) {
+        c->iono_tec_tecu = o->iono_v[0];
+        c->iono_freq_hz = o->iono_v[1] * 1e9;
+        c->iono_shell_m = o->iono_v[2] * 1e3;
+    }
+    c->pointing.collimation_rad = o->pointing[0] * SC_MRAD_RAD;
+    c->pointing.nonorth_rad = o->pointing[1] * SC_MRAD_RAD;
+    c->pointing.tilt_rad = o->pointing[2] * SC_MRAD_RAD;
+    c->pointing.tilt_az_rad = o->pointing[3] * SC_DEG_RAD;
+    c->pointing.droop_rad = o->pointing[4] * SC_MRAD_RAD;
+    c->pointing.range_scale = o->range_scale[0] * 1e-6;
+    c->pointing.range_offset_m = o->range_scale[1];
+    c->lowel_el_rad = o->lowel[0] * SC_MRAD_RAD;
+    c->lowel_range_m = o->lowel[1];
+    c->lowel_top_rad = o->lowel[2] * SC_DEG_RAD;
 }
 
 static int
@@ -459,6 +589,7 @@ setup_all(const sim_opts *o, sim_setup *s)
 {
     double margin;
     int st;
+    s->opts = o;
     if (setup_leap(o, s) < 0)
         return -1;
     st = sc_time_from_iso(s->lt, o->epoch, &s->t0);
@@ -496,6 +627,53 @@ typedef struct {
     int n_pass, cap_pass;
 } sim_output;
 
+/* outliers, bursts and gaps, pass by pass; the passes are compacted in place */
+static int
+corrupt_passes(const sim_setup *s, sim_output *r)
+{
+    const sim_opts *o = s->opts;
+    sc_sim_corrupt_config cc;
+    unsigned char *truth;
+    int i, w = 0, st;
+    if (o->outliers[0] == 0.0 && o->bursts[0] == 0.0 && o->gaps[0] == 0.0)
+        return 0;
+    memset(&cc, 0, sizeof cc);
+    cc.outlier_frac = o->outliers[0];
+    cc.outlier_k = o->outliers[1];
+    cc.n_bursts = (int)o->bursts[0];
+    cc.burst_len = (int)o->bursts[1];
+    cc.burst_k = o->bursts[2];
+    cc.n_gaps = (int)o->gaps[0];
+    cc.gap_s = o->gaps[1];
+    cc.sigma[0] = s->cfg.sigma_range_m;
+    cc.sigma[1] = s->cfg.sigma_az_rad;
+    cc.sigma[2] = s->cfg.sigma_el_rad;
+    truth = malloc((size_t)(r->n_obs > 0 ? r->n_obs : 1));
+    if (!truth) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return -1;
+    }
+    for (i = 0; i < r->n_pass; i++) {
+        sc_sim_pass *p = &r->pass[i];
+        int n = 0;
+        cc.seed = (o->have_corrupt_seed ? o->corrupt_seed : o->seed + 1) + (unsigned long)i;
+        if ((st = sc_sim_corrupt(&cc, r->obs + p->first, p->n, &n, truth)) < 0) {
+            free(truth);
+            fprintf(stderr, PROG ": pass %d: outliers/bursts/gaps: %s (do %d bursts of %d "
+                    "fit in %d samples?)\n", i + 1, sc_strerror(st), cc.n_bursts, cc.burst_len,
+                    p->n);
+            return -1;
+        }
+        memmove(r->obs + w, r->obs + p->first, (size_t)n * sizeof *r->obs);
+        p->first = w;
+        p->n = n;
+        w += n;
+    }
+    r->n_obs = w;
+    free(truth);
+    return 0;
+}
+
 /* run, growing the output arrays while they are what is full */
 static int
 run_sim(const sim_setup *s, sim_output *r)
@@ -524,7 +702,7 @@ run_sim(const sim_setup *s, sim_output *r)
         if (r->n_pass >= r->cap_pass)
             r->cap_pass *= 4;
     }
-    return st < 0 ? fail_status("simulation", st) : 0;
+    return st < 0 ? fail_status("simulation", st) : corrupt_passes(s, r);
 }
 
 static void
@@ -588,6 +766,39 @@ meta_orbit(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
     return st;
 }
 
+/* the forward effects, one line each when used */
+static int
+meta_effects(obsfile_meta *m, const sim_opts *o)
+{
+    int st = 0;
+    if (o->latency_s != 0.0)
+        st |= obsfile_meta_add(m, "latency", "s=%.17g", o->latency_s);
+    if (o->refraction)
+        st |= obsfile_meta_add(m, "refraction", "model=ray_trace pressure_hpa=%.17g "
+                               "temperature_c=%.17g rh_percent=%.17g scale_height_m=%.17g",
+                               o->met[0], o->met[1], o->met[2], o->met[3]);
+    if (o->iono)
+        st |= obsfile_meta_add(m, "ionosphere", "tec_tecu=%.17g freq_ghz=%.17g shell_km=%.17g",
+                               o->iono_v[0], o->iono_v[1], o->iono_v[2]);
+    if (o->pointing[0] != 0.0 || o->pointing[1] != 0.0 || o->pointing[2] != 0.0
+        || o->pointing[4] != 0.0 || o->range_scale[0] != 0.0 || o->range_scale[1] != 0.0)
+        st |= obsfile_meta_add(m, "pointing", "collimation_mrad=%.17g nonorth_mrad=%.17g "
+                               "tilt_mrad=%.17g tilt_az_deg=%.17g droop_mrad=%.17g "
+                               "range_scale_ppm=%.17g range_offset_m=%.17g", o->pointing[0],
+                               o->pointing[1], o->pointing[2], o->pointing[3], o->pointing[4],
+                               o->range_scale[0], o->range_scale[1]);
+    if (o->lowel[2] > 0.0)
+        st |= obsfile_meta_add(m, "lowel_error", "el_mrad=%.17g range_m=%.17g top_deg=%.17g",
+                               o->lowel[0], o->lowel[1], o->lowel[2]);
+    if (o->outliers[0] > 0.0 || o->bursts[0] > 0.0 || o->gaps[0] > 0.0)
+        st |= obsfile_meta_add(m, "corruption", "outlier_frac=%.17g outlier_k=%.17g "
+                               "bursts=%.17g burst_len=%.17g burst_k=%.17g gaps=%.17g "
+                               "gap_s=%.17g seed=%lu", o->outliers[0], o->outliers[1],
+                               o->bursts[0], o->bursts[1], o->bursts[2], o->gaps[0],
+                               o->gaps[1], o->have_corrupt_seed ? o->corrupt_seed : o->seed + 1);
+    return st;
+}
+
 static int
 meta_models(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
 {
@@ -611,7 +822,7 @@ meta_models(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
     st |= obsfile_meta_add(m, "sampling", "rate_hz=%.17g mask_deg=%.17g span_s=%.17g "
                            "min_pass_s=%.17g", o->rate_hz, o->mask_deg, o->span_s,
                            o->min_pass_s);
-    return st;
+    return st | meta_effects(m, o);
 }
 
 static int
@@ -748,6 +959,7 @@ main(int argc, char **argv)
     st = parse_args(argc, argv, &o);
     if (st == 1) {
         fputs(usage_text, stdout);
+        fputs(usage_effects, stdout);
         return 0;
     }
     if (st < 0 || check_opts(&o) < 0)
