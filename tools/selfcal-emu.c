@@ -1,0 +1,1007 @@
+/*
+ * selfcal-emu - a servo-plus-ranging unit emulator: plays simulated passes
+ * (observation CSVs from selfcal-sim) as the wire frames of
+ * docs/wire-protocols.md on a pty, or as a Modbus TCP or RTU server, in
+ * real time or faster, with fault injection; accepts zero-value writes and
+ * applies them to every value it sends afterwards, as a real unit does:
+ *
+ *   value sent = CSV value + zero value   (range m, azimuth and elevation deg)
+ *
+ * (the CSV already holds true + bias, so writing zero = -bias cancels the
+ * bias).  Started by tests: it prints one readiness line
+ *   READY <serial|modbus-tcp|modbus-rtu> <pty path | HOST:PORT> pid=<pid>
+ * on stdout (and into --ready-file), and stops on SIGTERM (exit 0).
+ *
+ * Exit status: 0 stopped by SIGTERM/SIGINT or done (--exit-at-end);
+ * 1 bad input data; 2 usage error; 3 system error (pty, socket).
+ */
+#define _DEFAULT_SOURCE
+#define _XOPEN_SOURCE 700
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <modbus/modbus.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "io_config.h"
+#include "io_frames.h"
+#include "io_mbmap.h"
+#include "io_tag.h"
+#include "leapfile.h"
+#include "obsfile.h"
+#include "selfcal/constants.h"
+
+#define PROG "selfcal-emu"
+enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_SYS = 3 };
+enum { MODE_SERIAL, MODE_TCP, MODE_RTU };
+
+static const char usage_text[] =
+    "usage: " PROG " [options] PASS.csv [PASS.csv ...]\n"
+    "\n"
+    "Plays the passes (selfcal-sim CSVs) as a servo-plus-ranging unit would\n"
+    "send them.  Wire formats: docs/wire-protocols.md.\n"
+    "Output (one):\n"
+    "  --serial              angle and range frames on a new pty (default)\n"
+    "  --modbus-tcp H:P      Modbus TCP server on H:P (P = 0: a free port)\n"
+    "  --modbus-rtu          Modbus RTU server on a new pty\n"
+    "  --map FILE            register map, 'key = value' lines (default map otherwise)\n"
+    "  --slave N             Modbus unit id (default 1, or the map's)\n"
+    "Pacing:\n"
+    "  --speed X             X times real time (default 1); 0 = as fast as read\n"
+    "  --step                Modbus: each poll of the input block serves the next sample\n"
+    "  --gap S               idle seconds between passes (default 5, scaled by speed)\n"
+    "  --exit-at-end         exit after the last pass (default: idle until SIGTERM)\n"
+    "Frames:\n"
+    "  --range-every N       one range frame per N angle frames (default 1)\n"
+    "  --no-time-tag         no timing-system tag in the frames (TIME_VALID clear)\n"
+    "  --target N            target id 0..255 (default 1)\n"
+    "  --link PATH           keep a symlink PATH -> the current pty\n"
+    "Faults (probabilities per frame or reply, seeded):\n"
+    "  --seed N              (default 1)\n"
+    "  --garbage P           1..16 random bytes before a frame\n"
+    "  --bad-crc P           a frame with a CRC bit flipped\n"
+    "  --drop P              a frame not sent\n"
+    "  --truncate P          only the first half of a frame sent\n"
+    "  --exception P         Modbus: reply with exception 6 (server busy)\n"
+    "  --delay P             Modbus: reply --delay-ms late (default 1500)\n"
+    "  --disconnect-after N  after N frames / replies hang up (pty: a new pty\n"
+    "                        after --reconnect-ms, default 500, new READY line;\n"
+    "                        TCP: the connection is closed)\n"
+    "Reports:\n"
+    "  --ready-file PATH     write the READY line to PATH too (atomically)\n"
+    "  --stats-file PATH     at exit: what was sent and injected, key=value lines\n"
+    "  -h, --help\n"
+    "\n"
+    "Exit status: 0 stopped (SIGTERM/SIGINT) or done; 1 bad input data;\n"
+    "2 usage error; 3 system error.\n";
+
+/* one sample in wire units */
+typedef struct {
+    sc_epoch t;
+    uint16_t doy;
+    uint32_t sod, ns;
+    int64_t az, el, range;     /* 1e-12 deg, 1e-12 deg, 1e-6 m */
+    int32_t az_rate, el_rate;  /* 1e-6 deg/s */
+    int32_t range_rate;        /* 1e-4 m/s */
+    int pass_start;            /* first sample of a pass */
+    double play_s;             /* when to send it, s of emulated time from the
+                                  start (passes joined by --gap) */
+} emu_sample;
+
+typedef struct {
+    unsigned long angles, ranges, garbage_bursts, garbage_bytes, bad_crc, dropped, truncated;
+    unsigned long exceptions, delays, disconnects, zero_sets, zero_queries, replies, served;
+} emu_stats;
+
+typedef struct {
+    int mode, step, no_tag, exit_at_end, target, range_every, slave;
+    double speed, gap_s, p_garbage, p_crc, p_drop, p_trunc, p_exc, p_delay;
+    int delay_ms, reconnect_ms;
+    unsigned long seed, disconnect_after;
+    const char *tcp_addr, *map_path, *link_path, *ready_path, *stats_path;
+    const char *files[16];
+    int n_files;
+} emu_opts;
+
+typedef struct {
+    emu_opts o;
+    emu_sample *s;
+    size_t n;
+    io_mb_map map;
+    int64_t zero[3];           /* applied zero values, wire units */
+    uint16_t counter[2];
+    emu_stats st;
+    unsigned long rng;
+    int master, slave_fd;      /* pty */
+    char pty[256];
+    unsigned long since_connect;
+} emu;
+
+static volatile sig_atomic_t g_stop;
+
+static void
+on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+/* ------------------------------------------------------------------------ */
+/* small helpers */
+
+static double
+urand(emu *e)
+{
+    /* 64-bit LCG (Knuth MMIX); the top 53 bits */
+    e->rng = e->rng * 6364136223846793005UL + 1442695040888963407UL;
+    return (double)(e->rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static int
+chance(emu *e, double p)
+{
+    return p > 0.0 && urand(e) < p;
+}
+
+static double
+mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void
+sleep_s(double s)
+{
+    struct timespec ts;
+    if (s <= 0.0)
+        return;
+    ts.tv_sec = (time_t)s;
+    ts.tv_nsec = (long)((s - (double)ts.tv_sec) * 1e9);
+    nanosleep(&ts, NULL);
+}
+
+static int
+sys_error(const char *fmt, ...)
+{
+    va_list ap;
+    int e = errno;
+    va_start(ap, fmt);
+    fprintf(stderr, PROG ": ");
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, ": %s\n", strerror(e));
+    return EX_SYS;
+}
+
+/* ------------------------------------------------------------------------ */
+/* options */
+
+static int
+set_value(emu_opts *o, const char *opt, const char *v)
+{
+    int k;
+    if (!strcmp(opt, "--modbus-tcp")) return o->mode = MODE_TCP, o->tcp_addr = v, 0;
+    if (!strcmp(opt, "--map")) return o->map_path = v, 0;
+    if (!strcmp(opt, "--slave")) return cli_parse_int(opt, v, 1, 247, &o->slave);
+    if (!strcmp(opt, "--speed")) return cli_parse_double(opt, v, &o->speed);
+    if (!strcmp(opt, "--gap")) return cli_parse_double(opt, v, &o->gap_s);
+    if (!strcmp(opt, "--range-every")) return cli_parse_int(opt, v, 1, 1000, &o->range_every);
+    if (!strcmp(opt, "--target")) return cli_parse_int(opt, v, 0, 255, &o->target);
+    if (!strcmp(opt, "--link")) return o->link_path = v, 0;
+    if (!strcmp(opt, "--seed")) return cli_parse_ulong(opt, v, &o->seed);
+    if (!strcmp(opt, "--garbage")) return cli_parse_double(opt, v, &o->p_garbage);
+    if (!strcmp(opt, "--bad-crc")) return cli_parse_double(opt, v, &o->p_crc);
+    if (!strcmp(opt, "--drop")) return cli_parse_double(opt, v, &o->p_drop);
+    if (!strcmp(opt, "--truncate")) return cli_parse_double(opt, v, &o->p_trunc);
+    if (!strcmp(opt, "--exception")) return cli_parse_double(opt, v, &o->p_exc);
+    if (!strcmp(opt, "--delay")) return cli_parse_double(opt, v, &o->p_delay);
+    if (!strcmp(opt, "--delay-ms")) return cli_parse_int(opt, v, 0, 60000, &o->delay_ms);
+    if (!strcmp(opt, "--reconnect-ms")) return cli_parse_int(opt, v, 0, 60000, &o->reconnect_ms);
+    if (!strcmp(opt, "--disconnect-after")) {
+        if (cli_parse_int(opt, v, 1, 2000000000, &k) < 0)
+            return -1;
+        return o->disconnect_after = (unsigned long)k, 0;
+    }
+    if (!strcmp(opt, "--ready-file")) return o->ready_path = v, 0;
+    if (!strcmp(opt, "--stats-file")) return o->stats_path = v, 0;
+    return cli_usage_error("unknown option '%s'", opt);
+}
+
+static int
+set_flag(emu_opts *o, const char *a)
+{
+    if (!strcmp(a, "--serial")) o->mode = MODE_SERIAL;
+    else if (!strcmp(a, "--modbus-rtu")) o->mode = MODE_RTU;
+    else if (!strcmp(a, "--step")) o->step = 1;
+    else if (!strcmp(a, "--no-time-tag")) o->no_tag = 1;
+    else if (!strcmp(a, "--exit-at-end")) o->exit_at_end = 1;
+    else return 1;
+    return 0;
+}
+
+static int
+check_opts(const emu_opts *o)
+{
+    const double p[] = {o->p_garbage, o->p_crc, o->p_drop, o->p_trunc, o->p_exc, o->p_delay};
+    size_t i;
+    if (o->n_files == 0)
+        return cli_usage_error("no PASS.csv given");
+    for (i = 0; i < sizeof p / sizeof p[0]; i++)
+        if (!(p[i] >= 0.0 && p[i] <= 1.0))
+            return cli_usage_error("fault probabilities must be in [0, 1]");
+    if (!(o->speed >= 0.0 && o->speed <= 1e6) || !(o->gap_s >= 0.0))
+        return cli_usage_error("--speed in [0, 1e6], --gap >= 0");
+    if (o->step && o->mode == MODE_SERIAL)
+        return cli_usage_error("--step is for the Modbus modes");
+    return 0;
+}
+
+/* 0 ok, 1 help, -1 usage error */
+static int
+parse_args(int argc, char **argv, emu_opts *o)
+{
+    int i;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
+            return 1;
+        if (a[0] != '-') {
+            if (o->n_files == 16)
+                return cli_usage_error("at most 16 passes");
+            o->files[o->n_files++] = a;
+        } else if (set_flag(o, a) == 0) {
+            continue;
+        } else if (i + 1 < argc) {
+            if (set_value(o, a, argv[++i]) < 0)
+                return -1;
+        } else {
+            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+        }
+    }
+    return check_opts(o);
+}
+
+/* ------------------------------------------------------------------------ */
+/* the passes in wire units */
+
+static int
+utc_fields(const sc_leap_table *lt, sc_epoch t, emu_sample *s)
+{
+    sc_civil c;
+    sc_epoch w = t;
+    int64_t ns = llround(t.f * 1e9); /* t.f = ns * 1e-9 from the CSV reader */
+    if (ns >= 1000000000) {
+        ns -= 1000000000;
+        w.s++;
+    }
+    w.f = 0.0;
+    if (sc_time_to_utc(lt, w, &c) < 0)
+        return -1;
+    s->doy = (uint16_t)io_date_to_doy(c.year, c.month, c.day);
+    s->sod = (uint32_t)(c.hour * 3600 + c.minute * 60 + (int)c.second);
+    s->ns = (uint32_t)ns;
+    return 0;
+}
+
+static int32_t
+rate_of(int64_t a, int64_t b, double dt, double per, int wrap)
+{
+    double d = (double)(b - a);
+    if (wrap && d > 180e12) d -= 360e12;
+    if (wrap && d < -180e12) d += 360e12;
+    d = d / 1e6 / dt * per; /* pdeg -> udeg (angles) or um -> 1e-4 m (range: per 1e-2) */
+    if (d > 2e9) d = 2e9;
+    if (d < -2e9) d = -2e9;
+    return (int32_t)llround(d);
+}
+
+static void
+fill_rates(emu_sample *s, size_t n, double gap_s)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (i > 0)
+            s[i].play_s = s[i - 1].play_s + (s[i].pass_start ? gap_s : sc_time_diff(s[i].t, s[i - 1].t));
+        size_t a = i > 0 && !s[i].pass_start ? i - 1 : i;
+        size_t b = i + 1 < n && !s[i + 1].pass_start ? i + 1 : i;
+        double dt = sc_time_diff(s[b].t, s[a].t);
+        if (a == b || dt <= 0.0)
+            continue;
+        s[i].az_rate = rate_of(s[a].az, s[b].az, dt, 1.0, 1);
+        s[i].el_rate = rate_of(s[a].el, s[b].el, dt, 1.0, 0);
+        s[i].range_rate = (int32_t)llround((double)(s[b].range - s[a].range) / dt / 100.0);
+    }
+}
+
+static int
+load_pass(emu *e, const char *path, const sc_leap_table *lt)
+{
+    obsfile_data d;
+    obsfile_error err;
+    size_t i;
+    emu_sample *ns;
+    obsfile_data_init(&d);
+    if (obsfile_read(path, lt, &d, &err) < 0) {
+        fprintf(stderr, PROG ": %s\n", err.msg);
+        return -1;
+    }
+    if (!(ns = realloc(e->s, (e->n + d.n) * sizeof *ns))) {
+        fprintf(stderr, PROG ": out of memory\n");
+        obsfile_free(&d);
+        return -1;
+    }
+    e->s = ns;
+    for (i = 0; i < d.n; i++) {
+        emu_sample *s = &e->s[e->n + i];
+        const sc_obs *o = &d.obs[i];
+        memset(s, 0, sizeof *s);
+        s->t = o->t;
+        s->pass_start = i == 0;
+        /* back to the CSV's decimal digits: exact (docs/wire-protocols.md) */
+        s->range = llround(o->range_m * 1e6);
+        s->az = llround(o->az_rad / SC_DEG_RAD * 1e12);
+        s->el = llround(o->el_rad / SC_DEG_RAD * 1e12);
+        if (utc_fields(lt, o->t, s) < 0) {
+            fprintf(stderr, PROG ": %s: observation %zu: time tag not convertible\n", path, i + 1);
+            obsfile_free(&d);
+            return -1;
+        }
+    }
+    e->n += d.n;
+    obsfile_free(&d);
+    return 0;
+}
+
+static int
+load_map(emu *e)
+{
+    char line[1024], err[256];
+    io_config c;
+    FILE *f;
+    int lineno = 0;
+    if (!e->o.map_path) {
+        io_mb_map_default(&e->map);
+    } else {
+        if (!(f = fopen(e->o.map_path, "r"))) {
+            fprintf(stderr, PROG ": %s: %s\n", e->o.map_path, strerror(errno));
+            return -1;
+        }
+        /* the daemon's keys, for one unit "emu": map.FIELD = ... */
+        io_config_init(&c);
+        io_config_set(&c, "unit.emu.id", "1", err, sizeof err);
+        while (fgets(line, sizeof line, f)) {
+            char full[1100];
+            lineno++;
+            snprintf(full, sizeof full, "unit.emu.%s", line);
+            if (line[strspn(line, " \t")] == '#' || line[strspn(line, " \t\r\n")] == '\0')
+                continue;
+            if (io_config_line(&c, full, err, sizeof err) < 0) {
+                fprintf(stderr, PROG ": %s:%d: %s\n", e->o.map_path, lineno, err);
+                fclose(f);
+                return -1;
+            }
+        }
+        fclose(f);
+        c.unit[0].protocol = IO_PROTO_MODBUS_TCP;
+        if (io_config_finish(&c, err, sizeof err) < 0) {
+            fprintf(stderr, PROG ": %s: %s\n", e->o.map_path, err);
+            return -1;
+        }
+        e->map = c.unit[0].map;
+    }
+    if (e->o.slave)
+        e->map.slave = e->o.slave;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* values as sent: CSV + zero */
+
+static int64_t
+az_sent(const emu *e, const emu_sample *s)
+{
+    int64_t a = (s->az + e->zero[1]) % 360000000000000LL;
+    return a < 0 ? a + 360000000000000LL : a;
+}
+
+static uint16_t
+status_bits(const emu *e, int tracking)
+{
+    uint16_t s = tracking ? (uint16_t)(IO_MODE_AUTOTRACK | IO_ST_LOCK | IO_ST_DATA_VALID |
+                                       IO_ST_RATE_VALID)
+                          : (uint16_t)IO_MODE_IDLE;
+    if (tracking && !e->o.no_tag)
+        s |= IO_ST_TIME_VALID;
+    return s;
+}
+
+static void
+make_frame(emu *e, const emu_sample *s, int type, io_frame *f)
+{
+    memset(f, 0, sizeof *f);
+    f->type = (uint8_t)type;
+    f->counter = e->counter[type == IO_FT_RANGE]++;
+    f->status = status_bits(e, 1);
+    if (!e->o.no_tag) {
+        f->doy = s->doy;
+        f->sod = s->sod;
+        f->ns = s->ns;
+    }
+    f->target = (uint8_t)e->o.target;
+    if (type == IO_FT_ANGLES) {
+        f->unit = 1;
+        f->v[0] = az_sent(e, s);
+        f->v[1] = s->el + e->zero[2];
+        f->rate[0] = s->az_rate;
+        f->rate[1] = s->el_rate;
+    } else {
+        f->unit = 2;
+        f->v[0] = s->range + e->zero[0];
+        f->rate[0] = s->range_rate;
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* readiness and reports */
+
+static void
+announce(emu *e, const char *kind, const char *where)
+{
+    char line[400];
+    snprintf(line, sizeof line, "READY %s %s pid=%ld\n", kind, where, (long)getpid());
+    fputs(line, stdout);
+    fflush(stdout);
+    if (e->o.ready_path) {
+        char tmp[4200];
+        FILE *f;
+        snprintf(tmp, sizeof tmp, "%s.tmp", e->o.ready_path);
+        if ((f = fopen(tmp, "w"))) {
+            fputs(line, f);
+            if (fclose(f) == 0)
+                rename(tmp, e->o.ready_path);
+        }
+    }
+}
+
+static void
+write_stats(const emu *e)
+{
+    FILE *f;
+    const emu_stats *s = &e->st;
+    if (!e->o.stats_path || !(f = fopen(e->o.stats_path, "w")))
+        return;
+    fprintf(f, "angles=%lu\nranges=%lu\ngarbage_bursts=%lu\ngarbage_bytes=%lu\nbad_crc=%lu\n"
+            "dropped=%lu\ntruncated=%lu\nexceptions=%lu\ndelays=%lu\ndisconnects=%lu\n"
+            "zero_sets=%lu\nzero_queries=%lu\nreplies=%lu\nserved=%lu\n",
+            s->angles, s->ranges, s->garbage_bursts, s->garbage_bytes, s->bad_crc, s->dropped,
+            s->truncated, s->exceptions, s->delays, s->disconnects, s->zero_sets,
+            s->zero_queries, s->replies, s->served);
+    fclose(f);
+}
+
+/* ------------------------------------------------------------------------ */
+/* pty */
+
+static int
+pty_open(emu *e)
+{
+    struct termios t;
+    const char *name;
+    e->master = posix_openpt(O_RDWR | O_NOCTTY);
+    if (e->master < 0 || grantpt(e->master) < 0 || unlockpt(e->master) < 0 ||
+        !(name = ptsname(e->master)))
+        return sys_error("pty");
+    snprintf(e->pty, sizeof e->pty, "%s", name);
+    /* hold the slave open, raw: bytes written before the peer opens it wait
+     * in its queue unaltered, and the peer's close does not hang us up */
+    e->slave_fd = open(e->pty, O_RDWR | O_NOCTTY);
+    if (e->slave_fd < 0 || tcgetattr(e->slave_fd, &t) < 0)
+        return sys_error("%s", e->pty);
+    cfmakeraw(&t);
+    if (tcsetattr(e->slave_fd, TCSANOW, &t) < 0)
+        return sys_error("%s: raw mode", e->pty);
+    fcntl(e->master, F_SETFL, fcntl(e->master, F_GETFL) | O_NONBLOCK);
+    if (e->o.link_path) {
+        char tmp[4200];
+        snprintf(tmp, sizeof tmp, "%s.tmp", e->o.link_path);
+        unlink(tmp);
+        if (symlink(e->pty, tmp) < 0 || rename(tmp, e->o.link_path) < 0)
+            return sys_error("%s", e->o.link_path);
+    }
+    e->since_connect = 0;
+    return 0;
+}
+
+static void
+pty_close(emu *e)
+{
+    if (e->master >= 0)
+        close(e->master);
+    if (e->slave_fd >= 0)
+        close(e->slave_fd);
+    e->master = e->slave_fd = -1;
+}
+
+/* ------------------------------------------------------------------------ */
+/* serial mode */
+
+static void
+apply_zero_frame(emu *e, const io_frame *f)
+{
+    io_frame r;
+    uint8_t b[IO_FRAME_MAX];
+    int len;
+    if (f->type == IO_FT_ZERO_SET) {
+        e->zero[0] = f->v[0];
+        e->zero[1] = f->v[1];
+        e->zero[2] = f->v[2];
+        e->st.zero_sets++;
+    } else if (f->type == IO_FT_ZERO_QUERY) {
+        e->st.zero_queries++;
+    } else {
+        return;
+    }
+    memset(&r, 0, sizeof r);
+    r.type = IO_FT_ZERO_REPORT;
+    r.counter = f->counter;
+    r.v[0] = e->zero[0];
+    r.v[1] = e->zero[1];
+    r.v[2] = e->zero[2];
+    len = io_frame_encode(&r, b, sizeof b);
+    if (len > 0 && write(e->master, b, (size_t)len) != len)
+        fprintf(stderr, PROG ": zero report not sent whole\n");
+}
+
+static void
+on_command(void *ctx, const io_frame *f)
+{
+    apply_zero_frame(ctx, f);
+}
+
+/* read and apply whatever the peer sent; wait up to timeout_s for it */
+static void
+service_commands(emu *e, io_lexer *lx, double timeout_s)
+{
+    struct pollfd p;
+    uint8_t b[512];
+    ssize_t k;
+    p.fd = e->master;
+    p.events = POLLIN;
+    if (poll(&p, 1, timeout_s > 0 ? (int)(timeout_s * 1000.0 + 0.5) : 0) <= 0)
+        return;
+    while ((k = read(e->master, b, sizeof b)) > 0)
+        io_lexer_feed(lx, b, (size_t)k);
+}
+
+/* write all of b, waiting for the peer to drain the pty */
+static int
+put_bytes(emu *e, io_lexer *lx, const uint8_t *b, size_t n)
+{
+    while (n > 0 && !g_stop) {
+        ssize_t k = write(e->master, b, n);
+        if (k > 0) {
+            b += k;
+            n -= (size_t)k;
+        } else if (k < 0 && errno != EAGAIN && errno != EINTR) {
+            return -1;
+        } else {
+            struct pollfd p;
+            p.fd = e->master;
+            p.events = POLLOUT;
+            poll(&p, 1, 50);
+            service_commands(e, lx, 0);
+        }
+    }
+    return 0;
+}
+
+static void
+send_frame(emu *e, io_lexer *lx, const io_frame *f)
+{
+    uint8_t b[IO_FRAME_MAX + 16];
+    int len = io_frame_encode(f, b + 16, IO_FRAME_MAX), k, g;
+    size_t off = 16;
+    if (f->type == IO_FT_ANGLES) e->st.angles++; else e->st.ranges++;
+    if (chance(e, e->o.p_drop)) {
+        e->st.dropped++;
+        return;
+    }
+    if (chance(e, e->o.p_garbage)) {
+        g = 1 + (int)(urand(e) * 16.0);
+        for (k = 0; k < g; k++) {
+            /* never the sync's first byte: the lexer's garbage count then
+             * equals the bytes injected */
+            uint8_t v = (uint8_t)(urand(e) * 256.0);
+            b[16 - g + k] = v == IO_SYNC0 ? 0x00 : v;
+        }
+        off -= (size_t)g;
+        e->st.garbage_bursts++;
+        e->st.garbage_bytes += (unsigned long)g;
+    }
+    if (chance(e, e->o.p_crc)) {
+        b[16 + len - 1] ^= 0x01;
+        e->st.bad_crc++;
+    } else if (chance(e, e->o.p_trunc)) {
+        len /= 2;
+        e->st.truncated++;
+    }
+    put_bytes(e, lx, b + off, (size_t)len + (16 - off));
+    e->since_connect++;
+}
+
+/* wait until wall-clock time `when` (monotonic), serving commands */
+static void
+wait_until(emu *e, io_lexer *lx, double when)
+{
+    double now;
+    while (!g_stop && (now = mono_s()) < when)
+        service_commands(e, lx, when - now < 0.05 ? when - now : 0.05);
+}
+
+static int
+reconnect(emu *e)
+{
+    pty_close(e);
+    e->st.disconnects++;
+    sleep_s(e->o.reconnect_ms * 1e-3);
+    if (pty_open(e) != 0)
+        return -1;
+    announce(e, e->o.mode == MODE_RTU ? "modbus-rtu" : "serial", e->pty);
+    return 0;
+}
+
+static int
+run_serial(emu *e)
+{
+    io_lexer lx;
+    double wall0 = mono_s();
+    size_t i;
+    io_lexer_init(&lx, on_command, e);
+    if (pty_open(e) != 0)
+        return EX_SYS;
+    announce(e, "serial", e->pty);
+    for (i = 0; i < e->n && !g_stop; i++) {
+        const emu_sample *s = &e->s[i];
+        io_frame f;
+        if (e->o.speed > 0.0)
+            wait_until(e, &lx, wall0 + s->play_s / e->o.speed);
+        else
+            service_commands(e, &lx, 0);
+        make_frame(e, s, IO_FT_ANGLES, &f);
+        send_frame(e, &lx, &f);
+        if (i % (size_t)e->o.range_every == 0) {
+            make_frame(e, s, IO_FT_RANGE, &f);
+            send_frame(e, &lx, &f);
+        }
+        if (e->o.disconnect_after && e->since_connect >= e->o.disconnect_after &&
+            reconnect(e) < 0)
+            return EX_SYS;
+    }
+    while (!g_stop && !e->o.exit_at_end)
+        service_commands(e, &lx, 0.1);
+    return EX_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Modbus modes */
+
+static void
+put_field(const emu *e, modbus_mapping_t *mm, int id, double value)
+{
+    const io_mb_field *f = &e->map.f[id];
+    int64_t raw;
+    if (!f->present || io_mb_raw(f, value, &raw) < 0)
+        return;
+    io_mb_put_raw(f, raw, f->holding ? mm->tab_registers : mm->tab_input_registers, 0);
+}
+
+static void
+latch(emu *e, modbus_mapping_t *mm, const emu_sample *s, int tracking)
+{
+    const io_mb_map *m = &e->map;
+    uint16_t st = status_bits(e, tracking), raw = 0;
+    raw |= (uint16_t)((st & IO_ST_MODE_MASK) << m->mode_shift);
+    if (st & IO_ST_LOCK) raw |= (uint16_t)(1u << m->lock_bit);
+    if (st & IO_ST_TIME_VALID) raw |= (uint16_t)(1u << m->time_bit);
+    if (st & IO_ST_RATE_VALID) raw |= (uint16_t)(1u << m->rate_bit);
+    if (st & IO_ST_DATA_VALID) raw |= (uint16_t)(1u << m->valid_bit);
+    put_field(e, mm, IO_MB_STATUS, raw);
+    put_field(e, mm, IO_MB_COUNTER, (double)(e->counter[0]++));
+    put_field(e, mm, IO_MB_TARGET, e->o.target);
+    put_field(e, mm, IO_MB_DOY, e->o.no_tag ? 0 : s->doy);
+    put_field(e, mm, IO_MB_SOD, e->o.no_tag ? 0 : s->sod);
+    put_field(e, mm, IO_MB_SUBSEC, e->o.no_tag ? 0 : (double)s->ns / 1e9);
+    put_field(e, mm, IO_MB_AZ, (double)az_sent(e, s) / 1e12);
+    put_field(e, mm, IO_MB_EL, (double)(s->el + e->zero[2]) / 1e12);
+    put_field(e, mm, IO_MB_RANGE, (double)(s->range + e->zero[0]) / 1e6);
+    put_field(e, mm, IO_MB_AZ_RATE, s->az_rate / 1e6);
+    put_field(e, mm, IO_MB_EL_RATE, s->el_rate / 1e6);
+    put_field(e, mm, IO_MB_RANGE_RATE, s->range_rate / 1e4);
+}
+
+/* the zero registers as the client left them -> wire units */
+static void
+read_zero_registers(emu *e, modbus_mapping_t *mm)
+{
+    static const double per[3] = {1e6, 1e12, 1e12};
+    int k;
+    for (k = 0; k < 3; k++) {
+        const io_mb_field *f = &e->map.f[IO_MB_ZERO_RANGE + k];
+        if (f->present)
+            e->zero[k] = llround(io_mb_value(f, io_mb_get_raw(f, mm->tab_registers, 0)) * per[k]);
+    }
+}
+
+static size_t
+max_addr(const io_mb_map *m, int holding)
+{
+    size_t hi = 1;
+    int i;
+    for (i = 0; i < IO_MB_NFIELDS; i++)
+        if (m->f[i].present && m->f[i].holding == holding && (size_t)m->f[i].addr + (size_t)m->f[i].words > hi)
+            hi = (size_t)m->f[i].addr + (size_t)m->f[i].words;
+    return hi;
+}
+
+typedef struct {
+    emu *e;
+    modbus_t *ctx;
+    modbus_mapping_t *mm;
+    size_t i;                  /* sample being served */
+    double wall0;
+    int done;
+} mb_server;
+
+/* which sample is current: by step, or by the wall clock */
+static void
+advance_clock(mb_server *v)
+{
+    emu *e = v->e;
+    double el;
+    if (e->o.step || v->done)
+        return;
+    el = e->o.speed > 0.0 ? (mono_s() - v->wall0) * e->o.speed : 1e300;
+    while (v->i + 1 < e->n && e->s[v->i + 1].play_s <= el)
+        v->i++;
+    if (v->i + 1 >= e->n && el > e->s[e->n - 1].play_s + 1.0)
+        v->done = 1;
+}
+
+static int
+is_block_read(const mb_server *v, const uint8_t *q, int len)
+{
+    int h = modbus_get_header_length(v->ctx);
+    int addr, cnt;
+    if (len < h + 5 || q[h] != 0x04)
+        return 0;
+    addr = q[h + 1] << 8 | q[h + 2];
+    cnt = q[h + 3] << 8 | q[h + 4];
+    return addr <= v->e->map.in_start && addr + cnt >= v->e->map.in_start + v->e->map.in_count;
+}
+
+/* one request: faults, latch, reply, zero registers.  -1 on a lost link */
+static int
+serve_one(mb_server *v, const uint8_t *q, int len)
+{
+    emu *e = v->e;
+    int block = is_block_read(v, q, len);
+    if (chance(e, e->o.p_exc)) {
+        e->st.exceptions++;
+        modbus_reply_exception(v->ctx, q, MODBUS_EXCEPTION_SLAVE_OR_SERVER_BUSY);
+        return 0;
+    }
+    if (chance(e, e->o.p_delay)) {
+        e->st.delays++;
+        sleep_s(e->o.delay_ms * 1e-3);
+    }
+    advance_clock(v);
+    if (block)
+        latch(e, v->mm, &e->s[v->i], !v->done);
+    if (modbus_reply(v->ctx, q, len, v->mm) < 0)
+        return -1;
+    e->st.replies++;
+    e->since_connect++;
+    if (block && !v->done) {
+        e->st.served++;
+        if (e->o.step && ++v->i >= e->n) {
+            v->i = e->n - 1;
+            v->done = 1;
+        }
+    }
+    read_zero_registers(e, v->mm);
+    return 0;
+}
+
+/* serve requests on the context's current descriptor until it fails */
+static int
+serve_link(mb_server *v)
+{
+    uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
+    while (!g_stop) {
+        struct pollfd p;
+        int len;
+        p.fd = modbus_get_socket(v->ctx);
+        p.events = POLLIN;
+        if (v->done && v->e->o.exit_at_end)
+            return 1;
+        if (poll(&p, 1, 100) <= 0)
+            continue;
+        len = modbus_receive(v->ctx, q);
+        if (len == 0)
+            continue; /* not for this unit id */
+        if (len < 0) {
+            if (errno == EMBBADCRC || errno == EMBBADDATA || errno == ETIMEDOUT)
+                continue; /* garbled request: a real unit ignores it */
+            return 0;
+        }
+        if (serve_one(v, q, len) < 0)
+            return 0;
+        if (v->e->o.disconnect_after && v->e->since_connect >= v->e->o.disconnect_after) {
+            v->e->since_connect = 0;
+            v->e->st.disconnects++;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int
+listen_tcp(emu *e, modbus_t **ctx, int *ls)
+{
+    char host[128], where[200];
+    const char *colon = strrchr(e->o.tcp_addr, ':');
+    struct sockaddr_in sa;
+    socklen_t sl = sizeof sa;
+    if (!colon || (size_t)(colon - e->o.tcp_addr) >= sizeof host) {
+        cli_usage_error("--modbus-tcp: expected HOST:PORT");
+        return EX_USAGE;
+    }
+    memcpy(host, e->o.tcp_addr, (size_t)(colon - e->o.tcp_addr));
+    host[colon - e->o.tcp_addr] = '\0';
+    if (!(*ctx = modbus_new_tcp(host, atoi(colon + 1))))
+        return sys_error("modbus_new_tcp %s", e->o.tcp_addr);
+    if ((*ls = modbus_tcp_listen(*ctx, 1)) < 0)
+        return sys_error("listen on %s", e->o.tcp_addr);
+    /* port 0: the kernel chose a free one; say which */
+    if (getsockname(*ls, (struct sockaddr *)&sa, &sl) < 0)
+        return sys_error("getsockname");
+    snprintf(where, sizeof where, "%s:%u", host, (unsigned)ntohs(sa.sin_port));
+    announce(e, "modbus-tcp", where);
+    return 0;
+}
+
+static int
+run_tcp(mb_server *v)
+{
+    int ls = -1, st = listen_tcp(v->e, &v->ctx, &ls);
+    if (st != 0)
+        return st;
+    while (!g_stop) {
+        struct pollfd p;
+        int s;
+        p.fd = ls;
+        p.events = POLLIN;
+        if (v->done && v->e->o.exit_at_end)
+            break;
+        if (poll(&p, 1, 100) <= 0)
+            continue;
+        if ((s = accept(ls, NULL, NULL)) < 0)
+            continue;
+        modbus_set_socket(v->ctx, s);
+        v->e->since_connect = 0;
+        st = serve_link(v);
+        close(s);
+        if (st == 1)
+            break;
+    }
+    close(ls);
+    return EX_OK;
+}
+
+static int
+run_rtu(mb_server *v)
+{
+    emu *e = v->e;
+    if (!(v->ctx = modbus_new_rtu("/dev/null", 115200, 'N', 8, 1)))
+        return sys_error("modbus_new_rtu");
+    if (pty_open(e) != 0)
+        return EX_SYS;
+    announce(e, "modbus-rtu", e->pty);
+    while (!g_stop) {
+        modbus_set_socket(v->ctx, e->master);
+        if (serve_link(v) == 1)
+            break;
+        if (reconnect(e) < 0)
+            return EX_SYS;
+    }
+    return EX_OK;
+}
+
+static int
+run_modbus(emu *e)
+{
+    mb_server v;
+    int st;
+    memset(&v, 0, sizeof v);
+    v.e = e;
+    v.wall0 = mono_s();
+    v.mm = modbus_mapping_new(0, 0, (int)max_addr(&e->map, 1), (int)max_addr(&e->map, 0));
+    if (!v.mm)
+        return sys_error("modbus_mapping_new");
+    latch(e, v.mm, &e->s[0], 0);
+    st = e->o.mode == MODE_TCP ? run_tcp(&v) : run_rtu(&v);
+    if (v.ctx) {
+        modbus_set_socket(v.ctx, -1);
+        modbus_free(v.ctx);
+    }
+    modbus_mapping_free(v.mm);
+    return st;
+}
+
+/* ------------------------------------------------------------------------ */
+
+static int
+load_all(emu *e)
+{
+    static sc_leap_table lt;
+    char msg[512];
+    int use = 0, i;
+    if (leapfile_load(NULL, leapfile_today_mjd(), &lt, &use, msg, sizeof msg) == LEAPFILE_ERROR) {
+        fprintf(stderr, PROG ": %s\n", msg);
+        return EX_DATA;
+    }
+    for (i = 0; i < e->o.n_files; i++)
+        if (load_pass(e, e->o.files[i], use ? &lt : NULL) < 0)
+            return EX_DATA;
+    fill_rates(e->s, e->n, e->o.gap_s);
+    return load_map(e) < 0 ? EX_DATA : EX_OK;
+}
+
+int
+main(int argc, char **argv)
+{
+    static emu e;
+    struct sigaction sa;
+    int st;
+    cli_set_prog(PROG);
+    e.o.speed = 1.0;
+    e.o.gap_s = 5.0;
+    e.o.range_every = 1;
+    e.o.target = 1;
+    e.o.seed = 1;
+    e.o.delay_ms = 1500;
+    e.o.reconnect_ms = 500;
+    e.master = e.slave_fd = -1;
+    st = parse_args(argc, argv, &e.o);
+    if (st != 0) {
+        if (st == 1)
+            fputs(usage_text, stdout);
+        return st == 1 ? EX_OK : EX_USAGE;
+    }
+    e.rng = e.o.seed;
+    if ((st = load_all(&e)) != EX_OK)
+        return st;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    st = e.o.mode == MODE_SERIAL ? run_serial(&e) : run_modbus(&e);
+    write_stats(&e);
+    pty_close(&e);
+    free(e.s);
+    return st;
+}
