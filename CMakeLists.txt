@@ -104,6 +104,11 @@ file(GLOB SELFCAL_MAN8 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.8)
 install(FILES ${SELFCAL_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${SELFCAL_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
 install(FILES ${SELFCAL_MAN8} DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
+# systemd unit, sysusers and tmpfiles snippets, the example configuration
+install(FILES conf/selfcald.service DESTINATION lib/systemd/system)
+install(FILES conf/selfcal.sysusers DESTINATION lib/sysusers.d RENAME selfcal.conf)
+install(FILES conf/selfcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME selfcal.conf)
+install(FILES conf/selfcald.conf.example DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal)
 install(EXPORT selfcalTargets NAMESPACE selfcal::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
 include(CMakePackageConfigHelpers)

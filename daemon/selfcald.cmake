@@ -34,22 +34,3 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/selfcalctl.c)
   target_link_libraries(selfcalctl PRIVATE selfcal_tools)
   install(TARGETS selfcalctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-
-# tests/CMakeLists.txt (lead-owned) links every test_*.c with selfcal_static
-# and selfcal_tools only; the daemon's unit tests also need selfcald_core.
-# tests/ is processed after this file, so the link is added at the end of
-# the top-level directory (a deferred call).  The lead may replace this by
-#   if(name MATCHES "^test_sd_" AND TARGET selfcald_core)
-#     target_link_libraries(${name} PRIVATE selfcald_core)
-#   endif()
-# in tests/CMakeLists.txt.
-function(selfcald_link_tests)
-  file(GLOB sd_tests ${CMAKE_SOURCE_DIR}/tests/test_sd_*.c)
-  foreach(src ${sd_tests})
-    get_filename_component(name ${src} NAME_WE)
-    if(TARGET ${name})
-      target_link_libraries(${name} PRIVATE selfcald_core)
-    endif()
-  endforeach()
-endfunction()
-cmake_language(DEFER CALL selfcald_link_tests)

@@ -15,6 +15,10 @@ foreach(src ${SELFCAL_TESTS})
   if(TARGET selfcal_tools)
     target_link_libraries(${name} PRIVATE selfcal_tools)
   endif()
+  # the daemon's unit tests link its core modules
+  if(name MATCHES "^test_sd_" AND TARGET selfcald_core)
+    target_link_libraries(${name} PRIVATE selfcald_core)
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
