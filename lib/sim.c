@@ -573,8 +573,7 @@ sc_sim_corrupt(const sc_sim_corrupt_config *cc, sc_obs *obs, int n, int *n_out,
                unsigned char *truth)
 {
     gsl_rng *rng;
-    int st;
-    if (!cc || !truth || (st = corrupt_check(cc, obs, n, n_out)) < 0)
+    if (!cc || !truth || corrupt_check(cc, obs, n, n_out) < 0)
         return SC_EINVAL;
     sc_gsl_quiet();
     if (!(rng = gsl_rng_alloc(gsl_rng_mt19937)))
