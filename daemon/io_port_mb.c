@@ -141,6 +141,8 @@ io_mb_write_zero(io_port *p, const double zero[3])
             long r = mb_error(p, "write zero value");
             if (r == IO_PORT_EIO)
                 io_port_close(p);
+            if (r == IO_PORT_EPROTO)
+                p->st.exceptions++;
             return r == IO_PORT_TIMEOUT ? IO_PORT_EIO : (int)r;
         }
         p->st.writes++;
@@ -164,6 +166,8 @@ io_mb_read_zero(io_port *p, double zero[3])
             long r = mb_error(p, "read zero value");
             if (r == IO_PORT_EIO)
                 io_port_close(p);
+            if (r == IO_PORT_EPROTO)
+                p->st.exceptions++;
             return r == IO_PORT_TIMEOUT ? IO_PORT_EIO : (int)r;
         }
         z[k] = io_mb_value(f, io_mb_get_raw(f, regs, f->addr));

@@ -379,13 +379,13 @@ load_map(emu *e)
             fprintf(stderr, PROG ": %s: %s\n", e->o.map_path, strerror(errno));
             return -1;
         }
-        /* the daemon's keys, for one unit "emu": map.FIELD = ... */
+        /* the map lines of a unit in the daemon's keys: unit.emu.map.KEY */
         io_config_init(&c);
         io_config_set(&c, "unit.emu.id", "1", err, sizeof err);
         while (fgets(line, sizeof line, f)) {
             char full[1100];
             lineno++;
-            snprintf(full, sizeof full, "unit.emu.%s", line);
+            snprintf(full, sizeof full, "unit.emu.map.%s", line);
             if (line[strspn(line, " \t")] == '#' || line[strspn(line, " \t\r\n")] == '\0')
                 continue;
             if (io_config_line(&c, full, err, sizeof err) < 0) {
@@ -873,6 +873,7 @@ listen_tcp(emu *e, modbus_t **ctx, int *ls)
     host[colon - e->o.tcp_addr] = '\0';
     if (!(*ctx = modbus_new_tcp(host, atoi(colon + 1))))
         return sys_error("modbus_new_tcp %s", e->o.tcp_addr);
+    modbus_set_slave(*ctx, e->map.slave);
     if ((*ls = modbus_tcp_listen(*ctx, 1)) < 0)
         return sys_error("listen on %s", e->o.tcp_addr);
     /* port 0: the kernel chose a free one; say which */
@@ -917,6 +918,7 @@ run_rtu(mb_server *v)
     emu *e = v->e;
     if (!(v->ctx = modbus_new_rtu("/dev/null", 115200, 'N', 8, 1)))
         return sys_error("modbus_new_rtu");
+    modbus_set_slave(v->ctx, e->map.slave);
     if (pty_open(e) != 0)
         return EX_SYS;
     announce(e, "modbus-rtu", e->pty);
