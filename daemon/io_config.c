@@ -266,17 +266,30 @@ put(char *buf, size_t n, int *len, const char *prefix, const char *fmt, ...)
         *len += k;
 }
 
+/* shortest of %.15g..%.17g that reads back to x (canonical, lossless) */
+static const char *
+num(double x, char *buf, size_t n)
+{
+    int prec;
+    for (prec = 15; prec <= 17; prec++) {
+        snprintf(buf, n, "%.*g", prec, x);
+        if (strtod(buf, NULL) == x)
+            break;
+    }
+    return buf;
+}
+
 static void
 unit_text(const io_unit_config *u, const char *p, char *buf, size_t n, int *len)
 {
-    char f[96];
+    char f[96], d[32];
     int i;
     put(buf, n, len, p, "unit.%s.id = %d\n", u->name, u->id);
     put(buf, n, len, p, "unit.%s.protocol = %s\n", u->name, io_protocol_names[u->protocol]);
     if (u->port[0])
         put(buf, n, len, p, "unit.%s.port = %s\n", u->name, u->port);
     put(buf, n, len, p, "unit.%s.baud = %d\n", u->name, u->baud);
-    put(buf, n, len, p, "unit.%s.latency_s = %.17g\n", u->name, u->latency_s);
+    put(buf, n, len, p, "unit.%s.latency_s = %s\n", u->name, num(u->latency_s, d, sizeof d));
     put(buf, n, len, p, "unit.%s.unit_time = %s\n", u->name, u->unit_time ? "yes" : "no");
     put(buf, n, len, p, "unit.%s.poll_ms = %d\n", u->name, u->poll_ms);
     if (u->protocol != IO_PROTO_MODBUS_TCP && u->protocol != IO_PROTO_MODBUS_RTU)
@@ -299,17 +312,18 @@ int
 io_config_text(const io_config *c, const char *p, char *buf, size_t n)
 {
     int len = 0, i;
+    char a[32], b[32], d[32];
     if (n)
         buf[0] = '\0';
     if (c->site[0])
         put(buf, n, &len, p, "site = %s\n", c->site);
     if (c->have_station)
-        put(buf, n, &len, p, "station = %.17g %.17g %.17g\n", c->station[0], c->station[1],
-            c->station[2]);
+        put(buf, n, &len, p, "station = %s %s %s\n", num(c->station[0], a, sizeof a),
+            num(c->station[1], b, sizeof b), num(c->station[2], d, sizeof d));
     put(buf, n, &len, p, "year = %d\n", c->year);
     put(buf, n, &len, p, "merge.reference = %s\n",
         c->merge.reference == IO_CH_ANGLES ? "angles" : "range");
-    put(buf, n, &len, p, "merge.max_gap_s = %.17g\n", c->merge.max_gap_s);
+    put(buf, n, &len, p, "merge.max_gap_s = %s\n", num(c->merge.max_gap_s, a, sizeof a));
     for (i = 0; i < c->n_units; i++)
         unit_text(&c->unit[i], p, buf, n, &len);
     return len;

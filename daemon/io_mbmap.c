@@ -206,8 +206,15 @@ void
 io_mb_field_text(const io_mb_field *f, char *buf, size_t n)
 {
     double s = f->mul / f->div;
-    snprintf(buf, n, "%s %u %c%d %s %.17g", f->holding ? "holding" : "input", (unsigned)f->addr,
-             f->is_signed ? 's' : 'u', 16 * f->words, f->lo_first ? "lo-first" : "hi-first", s);
+    char num[32];
+    int prec;
+    for (prec = 15; prec <= 17; prec++) { /* shortest that reads back */
+        snprintf(num, sizeof num, "%.*g", prec, s);
+        if (strtod(num, NULL) == s)
+            break;
+    }
+    snprintf(buf, n, "%s %u %c%d %s %s", f->holding ? "holding" : "input", (unsigned)f->addr,
+             f->is_signed ? 's' : 'u', 16 * f->words, f->lo_first ? "lo-first" : "hi-first", num);
 }
 
 int64_t

@@ -1,0 +1,212 @@
+/*
+ * test_io_tag.c - time tags (daemon/io_tag.c) and the ZDA timing-unit
+ * driver (daemon/io_timing.c).
+ *
+ * Independent answers: the library's ISO-8601 parser (sc_time_from_iso, a
+ * separate code path through the calendar) for every unit tag, including
+ * the leap second at the end of 2016; POSIX times of known instants
+ * (1483228800 = 2017-01-01T00:00:00Z, by the POSIX formula days*86400);
+ * the checksum of the NMEA example sentence
+ * "$GPZDA,201530.00,04,07,2002,00,00*60" (NMEA 0183 documentation,
+ * checked by hand: XOR of the characters = 0x60).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "testutil.h"
+#include "io_tag.h"
+#include "io_timing.h"
+#include "selfcal/status.h"
+
+static void
+expect_iso(io_tagger *tg, unsigned doy, uint32_t sod, uint32_t ns, const char *iso)
+{
+    sc_epoch got, want;
+    assert_true(sc_time_from_iso(NULL, iso, &want) >= 0);
+    assert_true(io_tag_unit(tg, doy, sod, ns, NULL, &got) >= 0);
+    if (got.s != want.s || got.f != want.f)
+        fprintf(stderr, "%s: got %lld + %.17g, want %lld + %.17g\n", iso, (long long)got.s, got.f,
+                (long long)want.s, want.f);
+    /* bit-identical: both put ns * 1e-9 into f, whole seconds into s */
+    assert_true(got.s == want.s && got.f == want.f);
+}
+
+static void
+test_unit_tags_vs_iso(void **state)
+{
+    io_tagger tg;
+    (void)state;
+    io_tagger_init(&tg, NULL, 2026);
+    expect_iso(&tg, 60, 14416, 500000000, "2026-03-01T04:00:16.500Z");
+    expect_iso(&tg, 60, 14416, 1, "2026-03-01T04:00:16.000000001Z");
+    expect_iso(&tg, 1, 0, 0, "2026-01-01T00:00:00Z");
+    expect_iso(&tg, 365, 86399, 999999999, "2026-12-31T23:59:59.999999999Z");
+    io_tagger_init(&tg, NULL, 2016);
+    expect_iso(&tg, 366, 86399, 0, "2016-12-31T23:59:59Z");
+    expect_iso(&tg, 366, 86400, 500000000, "2016-12-31T23:59:60.5Z");
+    io_tagger_init(&tg, NULL, 2024);
+    expect_iso(&tg, 366, 3600, 0, "2024-12-31T01:00:00Z");
+    expect_iso(&tg, 60, 0, 0, "2024-02-29T00:00:00Z");
+}
+
+static void
+test_unit_tags_refused(void **state)
+{
+    io_tagger tg;
+    sc_epoch t;
+    (void)state;
+    io_tagger_init(&tg, NULL, 2026);
+    assert_int_equal(io_tag_unit(&tg, 366, 0, 0, NULL, &t), SC_EINVAL);   /* common year */
+    assert_int_equal(io_tag_unit(&tg, 60, 86400, 0, NULL, &t), SC_EINVAL); /* no leap second */
+    assert_int_equal(io_tag_unit(&tg, 0, 0, 0, NULL, &t), SC_EINVAL);
+    assert_int_equal(io_tag_unit(&tg, 60, 0, 1000000000u, NULL, &t), SC_EINVAL);
+    io_tagger_init(&tg, NULL, 0);
+    assert_int_equal(io_tag_unit(&tg, 60, 0, 0, NULL, &t), SC_EINVAL); /* year from host, no host */
+}
+
+/* year 0: the year that puts the tag nearest the host clock */
+static void
+test_year_from_host(void **state)
+{
+    io_tagger tg;
+    sc_epoch t, want;
+    io_stamp h = {1798761599, 0}; /* 2026-12-31T23:59:59Z */
+    (void)state;
+    io_tagger_init(&tg, NULL, 0);
+    assert_true(io_tag_unit(&tg, 1, 10, 0, &h, &t) >= 0);
+    assert_true(sc_time_from_iso(NULL, "2027-01-01T00:00:10Z", &want) >= 0);
+    assert_true(t.s == want.s);
+    h.sec = 1798761600 + 3600; /* 2027-01-01T01:00:00Z */
+    assert_true(io_tag_unit(&tg, 365, 86000, 0, &h, &t) >= 0);
+    assert_true(sc_time_from_iso(NULL, "2026-12-31T23:53:20Z", &want) >= 0);
+    assert_true(t.s == want.s);
+}
+
+static void
+test_host_tags(void **state)
+{
+    io_tagger tg;
+    sc_epoch t, want;
+    io_stamp h = {1483228800, 0};
+    (void)state;
+    io_tagger_init(&tg, NULL, 0);
+    assert_true(io_tag_host(&tg, &h, 0.0, &t) >= 0);
+    assert_true(sc_time_from_iso(NULL, "2017-01-01T00:00:00Z", &want) >= 0);
+    assert_true(t.s == want.s && t.f == 0.0);
+    h.sec = 1483228799;
+    h.nsec = 500000000;
+    assert_true(io_tag_host(&tg, &h, 0.0, &t) >= 0);
+    assert_true(sc_time_from_iso(NULL, "2016-12-31T23:59:59.5Z", &want) >= 0);
+    assert_true(t.s == want.s && t.f == want.f);
+    /* minus a latency of 12.5 ms; the difference of epochs is a duration
+     * (1e-12 s: double rounding of a 0.5 s fraction, far below a ns) */
+    assert_true(io_tag_host(&tg, &h, 0.0125, &t) >= 0);
+    tu_close(sc_time_diff(t, want), -0.0125, 1e-12, "host tag minus latency");
+    h.nsec = 1000000000;
+    assert_int_equal(io_tag_host(&tg, &h, 0.0, &t), SC_EINVAL);
+}
+
+/* ------------------------------------------------------------------------ */
+/* ZDA */
+
+static void
+feed(io_timing *t, const char *s, int64_t sec, int32_t nsec)
+{
+    io_stamp rx = {sec, nsec};
+    io_timing_feed(t, (const uint8_t *)s, strlen(s), &rx);
+}
+
+static void
+test_zda_format(void **state)
+{
+    char b[64];
+    (void)state;
+    assert_int_equal(io_zda_format(b, sizeof b, 2002, 7, 4, 20, 15, 30, 0), 38);
+    assert_string_equal(b, "$GPZDA,201530.00,04,07,2002,00,00*60\r\n");
+}
+
+/* 2026-03-01T04:00:16Z is POSIX 1772337616 */
+static void
+test_zda_offset_and_flags(void **state)
+{
+    io_timing t;
+    io_timing_config c;
+    io_stamp now;
+    double off;
+    char b[64];
+    int i;
+    (void)state;
+    io_timing_defaults(&c);
+    c.latency_s = 0.050;
+    io_timing_init(&t, &c, NULL);
+    now.sec = 1772337616;
+    now.nsec = 0;
+    assert_true(io_timing_status(&t, &now, NULL) & IO_TS_NEVER);
+    /* sentences arriving 53 ms after each second: host 3 ms ahead */
+    for (i = 0; i < 10; i++) {
+        io_zda_format(b, sizeof b, 2026, 3, 1, 4, 0, 16 + i, 0);
+        feed(&t, b, 1772337616 + i, 53000000);
+    }
+    assert_int_equal(t.st.messages, 10);
+    now.sec = 1772337626;
+    assert_int_equal(io_timing_status(&t, &now, &off), 0);
+    /* 1e-9 s: ns stamps and double differences of epochs */
+    tu_close(off, 0.003, 1e-9, "host clock offset");
+    /* silence for more than 3 s: lost */
+    now.sec = 1772337630;
+    assert_true(io_timing_status(&t, &now, NULL) & IO_TS_LOST);
+    /* a host clock 1 h off: a jump, then a large offset */
+    io_zda_format(b, sizeof b, 2026, 3, 1, 4, 0, 30, 0);
+    feed(&t, b, 1772337630 + 3600, 50000000);
+    now.sec = 1772337630 + 3600;
+    assert_int_equal(io_timing_status(&t, &now, &off), IO_TS_JUMPED | IO_TS_OFFSET);
+    tu_close(off, 3600.0, 1e-9, "offset after the jump");
+    assert_int_equal(t.st.jumps, 1);
+}
+
+static void
+test_zda_bad_sentences(void **state)
+{
+    io_timing t;
+    (void)state;
+    io_timing_init(&t, NULL, NULL);
+    feed(&t, "$GPZDA,201530.00,04,07,2002,00,00*61\r\n", 1025813730, 0);   /* checksum */
+    feed(&t, "$GPRMC,201530.00,A,4807.038,N,01131.000,E,,,040702,,*35\r\n", 1025813730, 0);
+    feed(&t, "$GPZDA,2015", 1025813730, 0);                                /* cut short */
+    feed(&t, "$GPZDA,201530.00,04,07,2002,00,00*60\r\n", 1025813730, 0);   /* good */
+    feed(&t, "$GPZDA,251530.00,04,07,2002,00,00*", 1025813730, 0);
+    {
+        /* hour 25 with a correct checksum: a bad field */
+        char b[64];
+        unsigned x = 0;
+        const char *s = "GPZDA,251530.00,04,07,2002,00,00";
+        size_t i;
+        for (i = 0; s[i]; i++)
+            x ^= (unsigned char)s[i];
+        snprintf(b, sizeof b, "%02X\r\n", x);
+        feed(&t, b, 1025813730, 0);
+    }
+    assert_int_equal(t.st.messages, 1);
+    assert_int_equal(t.st.bad_checksum, 1);
+    assert_int_equal(t.st.not_zda, 1); /* the RMC, checksum 0x35 right */
+    assert_int_equal(t.st.too_long, 1);
+    assert_int_equal(t.st.bad_fields, 1);
+    /* 2002-07-04T20:15:30Z = POSIX 1025813730: offset 0 */
+    tu_close(t.offset_s, 0.0, 1e-9, "offset of the good sentence");
+}
+
+int
+main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_unit_tags_vs_iso),
+        cmocka_unit_test(test_unit_tags_refused),
+        cmocka_unit_test(test_year_from_host),
+        cmocka_unit_test(test_host_tags),
+        cmocka_unit_test(test_zda_format),
+        cmocka_unit_test(test_zda_offset_and_flags),
+        cmocka_unit_test(test_zda_bad_sentences),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
