@@ -865,6 +865,7 @@ refine_linked(const sc_ma_problem *pb, int k, sc_ma_params *p0, sc_ma_work *ws,
     sc_ma_problem sub;
     sc_ma_params g;
     int j, n = 0, first = -1, st;
+    memset(&g, 0, sizeof(g));   /* g.x[0] is an output of the fit below */
     for (j = 0; j < pb->n_tracks; j++)
         if (pb->track[j].arc == k) {
             n++;
@@ -902,7 +903,7 @@ init_params(const ma_ctx *c, const sc_ma_params *guess, const double x0[][6], sc
         *p = *guess;
     else
         memset(p, 0, sizeof(*p));
-    for (k = 0; k < pb->n_arcs && !guess; k++) {
+    for (k = 0; k < pb->n_arcs && !guess && x0; k++) {
         memcpy(p->x[k], x0[k], 6 * sizeof(double));
         if (pb->arc[k].estimate_drag)
             p->x[k][6] = pb->arc[k].force->drag_b_m2_kg;
@@ -1021,7 +1022,7 @@ sc_ma_solve(const sc_ma_problem *pb, const sc_ma_params *guess, sc_ma_work *ws,
         return SC_EINVAL;
     if ((st = setup(&c, pb, ws, nodes, cap, res)) < 0)
         return st;
-    for (k = 0; k < pb->n_arcs && !guess; k++) {
+    for (k = 0; k < pb->n_arcs && !guess && x0; k++) {
         if (pb->arc[k].have_guess)
             memcpy(x0[k], pb->arc[k].x0_guess, sizeof(x0[k]));
         else if (initial_orbit(pb, k, x0[k]) < 0)
