@@ -1022,7 +1022,7 @@ sc_ma_solve(const sc_ma_problem *pb, const sc_ma_params *guess, sc_ma_work *ws,
         return SC_EINVAL;
     if ((st = setup(&c, pb, ws, nodes, cap, res)) < 0)
         return st;
-    for (k = 0; k < pb->n_arcs && !guess && x0; k++) {
+    for (k = 0; k < pb->n_arcs && !guess; k++) {
         if (pb->arc[k].have_guess)
             memcpy(x0[k], pb->arc[k].x0_guess, sizeof(x0[k]));
         else if (initial_orbit(pb, k, x0[k]) < 0)
