@@ -220,8 +220,9 @@ set_prep_flag(replay_opts *o, const char *opt)
 }
 
 static int
-set_value(replay_opts *o, const char *opt, const char *v)
+set_value(void *ctx, const char *opt, const char *v)
 {
+    replay_opts *o = ctx;
     int m;
     if (!strcmp(opt, "--station")) {
         o->have_station = 1;
@@ -294,8 +295,7 @@ parse_args(int argc, char **argv, replay_opts *o)
 {
     int i;
     for (i = 1; i < argc; i++) {
-        const char *a = argv[i], *eq = strchr(a, '=');
-        char name[64];
+        const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help"))
             return 1;
         if (a[0] != '-' || !strcmp(a, "-")) {
@@ -311,17 +311,8 @@ parse_args(int argc, char **argv, replay_opts *o)
             if (f == 0)
                 continue;
         }
-        if (eq && (size_t)(eq - a) < sizeof(name)) {
-            memcpy(name, a, (size_t)(eq - a));
-            name[eq - a] = '\0';
-            if (set_value(o, name, eq + 1) < 0)
-                return -1;
-        } else if (i + 1 < argc) {
-            if (set_value(o, a, argv[++i]) < 0)
-                return -1;
-        } else {
-            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
-        }
+        if (cli_take_value(argc, argv, &i, set_value, o) < 0)
+            return -1;
     }
     if (!o->file)
         return cli_usage_error("no input FILE");
@@ -436,18 +427,6 @@ setup_estimator(replay *r)
     r->n_nodes = (int)(2.0 * r->half_span_s / (r->o.step_s < 10.0 ? r->o.step_s : 10.0)) + 64;
 }
 
-static int
-exit_code(int st)
-{
-    switch (st) {
-    case SC_OK: return EX_OK;
-    case SC_ENOCONV: return EX_NOCONV;
-    case SC_ESINGULAR: return EX_ILLPOSED;
-    case SC_ENODATA: return EX_NODATA;
-    case SC_EINVAL: return EX_DATA;
-    default: return EX_INTERNAL;
-    }
-}
 
 /* plain-language warnings: the estimator's flags, with the numbers */
 static int
@@ -596,7 +575,7 @@ write_json(FILE *f, const replay *r)
     jsonw_int(&w, "quality_flags", (long)e->warn);
     jsonw_num(&w, "arc_s", e->arc_s);
     jsonw_num(&w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
-    jsonw_int(&w, "exit_code", exit_code(r->status));
+    jsonw_int(&w, "exit_code", replay_exit_code(r->status));
     jsonw_bool(&w, "converged", e->converged);
     jsonw_int(&w, "iterations", e->iterations);
     json_triple(&w, "bias", e->bias[0], e->bias[1], e->bias[2]);
@@ -857,7 +836,7 @@ run(replay *r)
     ex = write_report(r);
     if (ex == EX_OK)
         ex = write_html_report(r);
-    return ex != EX_OK ? ex : exit_code(r->status);
+    return ex != EX_OK ? ex : replay_exit_code(r->status);
 }
 
 int

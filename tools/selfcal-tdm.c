@@ -70,8 +70,9 @@ typedef struct {
 } opts;
 
 static int
-set_value(opts *o, const char *opt, const char *v)
+set_value(void *ctx, const char *opt, const char *v)
 {
+    opts *o = ctx;
     static const char *const units[] = {"km", "s"}, *const conv[] = {"half", "round-trip"},
                              *const tags[] = {"receive", "transmit"};
     int k;
@@ -130,22 +131,13 @@ parse_args(int argc, char **argv, opts *o)
     if (cli_parse_choice("command", argv[1], modes, 3, &o->mode) < 0)
         return -1;
     for (i = 2; i < argc; i++) {
-        const char *a = argv[i], *eq = strchr(a, '=');
-        char name[64];
+        const char *a = argv[i];
         if (a[0] != '-' || !strcmp(a, "-")) {
             if (o->in)
                 return cli_usage_error("more than one input file ('%s', '%s')", o->in, a);
             o->in = a;
-        } else if (eq && a[1] == '-' && (size_t)(eq - a) < sizeof name) {
-            memcpy(name, a, (size_t)(eq - a));
-            name[eq - a] = '\0';
-            if (set_value(o, name, eq + 1) < 0)
-                return -1;
-        } else if (i + 1 < argc) {
-            if (set_value(o, a, argv[++i]) < 0)
-                return -1;
-        } else {
-            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+        } else if (cli_take_value(argc, argv, &i, set_value, o) < 0) {
+            return -1;
         }
     }
     if (!o->in)

@@ -103,3 +103,20 @@ cli_parse_ulong(const char *opt, const char *s, unsigned long *x)
         return cli_usage_error("%s: expected a non-negative integer, got '%s'", opt, s);
     return 0;
 }
+
+int
+cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx)
+{
+    const char *a = argv[*i], *eq = strchr(a, '=');
+    char name[64];
+    if (eq && a[0] == '-' && a[1] == '-' && (size_t)(eq - a) < sizeof(name)) {
+        memcpy(name, a, (size_t)(eq - a));
+        name[eq - a] = '\0';
+        return set(ctx, name, eq + 1);
+    }
+    if (*i + 1 < argc) {
+        (*i)++;
+        return set(ctx, a, argv[*i]);
+    }
+    return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+}

@@ -24,6 +24,15 @@ int cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v
 int cli_parse_double(const char *opt, const char *s, double *x);
 int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *x);
 int cli_parse_ulong(const char *opt, const char *s, unsigned long *x);
+
+/*
+ * cli_take_value - the value of the option argv[*i], given as
+ * "--name=value" or as the next argument (then *i is advanced), handed to
+ * set(ctx, name, value); returns set's result, or -1 with a message when
+ * no value follows.
+ */
+typedef int (*cli_set_fn)(void *ctx, const char *name, const char *value);
+int cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx);
 /* s must be one of names[0..n-1]; *out its index */
 int cli_parse_choice(const char *opt, const char *s, const char *const *names, int n,
                      int *out);

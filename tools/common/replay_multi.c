@@ -277,8 +277,8 @@ build_problem(mr_run *m)
     return SC_OK;
 }
 
-static int
-exit_code(int st)
+int
+replay_exit_code(int st)
 {
     switch (st) {
     case SC_OK: return EX_OK;
@@ -399,7 +399,7 @@ run(mr_run *m)
         if (f != stdout && fclose(f) != 0)
             return EX_DATA;
     }
-    return exit_code(m->status);
+    return replay_exit_code(m->status);
 }
 
 int

@@ -17,6 +17,11 @@
 /* 1 if argv asks for the multi-arc mode (a --mode or --obs option) */
 int replay_multi_wanted(int argc, char **argv);
 
+/* selfcal-replay's exit status for an sc_status of a solve (both modes):
+ * 0 ok, 1 bad data, 3 not converged, 4 ill-posed, 5 too few data,
+ * 6 internal */
+int replay_exit_code(int status);
+
 /* run it; returns selfcal-replay's exit status */
 int replay_multi_main(int argc, char **argv);
 
