@@ -100,8 +100,9 @@ lost(io_port *p)
 {
     p->st.errors++;
     io_port_close(p);
-    p->backoff_ms = p->backoff_min_ms;
-    p->next_open_ms = p->now_ms() + p->backoff_ms;
+    p->next_open_ms = p->now_ms() + p->backoff_min_ms;
+    p->backoff_ms = 2 * p->backoff_min_ms > p->backoff_max_ms ? p->backoff_max_ms
+                                                              : 2 * p->backoff_min_ms;
 }
 
 long
