@@ -72,7 +72,11 @@ test_no_allocation_per_frame(void **state)
     assert_int_equal(io_capture_create(&w, path, &c, err, sizeof err), 0);
     assert_int_equal(io_pipe_init(&p, &c, NULL, on_record, NULL), 0);
     io_mb_map_default(&map);
+    /* the wrappers see the library's calls: the digest allocates once */
     g_counting = 1;
+    io_config_digest(&c);
+    assert_int_equal(g_calls, 2); /* malloc + free */
+    g_calls = 0;
     for (i = 0; i < 100000; i++) {
         io_frame f;
         io_stamp rx = {1772409590 + i / 10, (i % 10) * 100000000}; /* crosses 0h UTC */
