@@ -30,6 +30,9 @@ function(selfcal_io_wrap_test name)
 endfunction()
 
 if(SELFCAL_BUILD_TESTS)
+  # this directory is added before the top level enables testing: without
+  # this call its add_test() lines would be dropped
+  enable_testing()
   pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_io_sp.c)
     selfcal_io_wrap_test(test_io_sp sp_get_port_by_name sp_open sp_close sp_free_port
@@ -39,4 +42,17 @@ if(SELFCAL_BUILD_TESTS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_io_alloc.c)
     selfcal_io_wrap_test(test_io_alloc malloc calloc realloc free)
   endif()
+endif()
+
+# captured-frame regressions: one test per capture, expected output checked
+# in next to it (rebuild: test_io_regress --rebuild CAPTURE, review the diff)
+if(SELFCAL_BUILD_TESTS)
+  add_executable(test_io_regress tests/test_io_regress.c)
+  target_compile_options(test_io_regress PRIVATE ${SELFCAL_WARN})
+  target_link_libraries(test_io_regress PRIVATE selfcal_io)
+  file(GLOB SELFCAL_IO_CAPTURES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/captures/*.cap)
+  foreach(cap ${SELFCAL_IO_CAPTURES})
+    get_filename_component(name ${cap} NAME_WE)
+    add_test(NAME test_io_regress_${name} COMMAND test_io_regress ${cap})
+  endforeach()
 endif()
