@@ -405,6 +405,47 @@ test_serial_faults(void **state)
     free(L.live.obs);
 }
 
+/* a ZERO_SET frame to the serial unit: answered with a ZERO_REPORT of the
+ * same values, and every record from some point on shifted by exactly the
+ * zero values (before it: exactly the CSV) - one switch, never back */
+static void
+test_serial_zero_write(void **state)
+{
+    static live_run L;
+    static const char *args[] = {"--serial", "--speed", "0", PASS_CSV, NULL};
+    const double zero[3] = {-210.0, -0.011, 0.021};
+    emu_proc e;
+    size_t i, k = 0;
+    int idle = 0, sent = 0;
+    (void)state;
+    emu_start(&e, args);
+    live_init(&L, "zero", IO_PROTO_FRAMES, e.where, NULL);
+    while (L.live.n < g_csv.n && idle < 5) {
+        if (!sent && L.live.n >= 100) {
+            assert_int_equal(io_frames_write_zero(&L.port, zero, 7), 0);
+            sent = 1;
+        }
+        idle = live_step(&L, 2000) > 0 ? 0 : idle + 1;
+    }
+    emu_stop(&e);
+    live_end(&L);
+    assert_int_equal(L.live.n, g_csv.n);
+    assert_int_equal(L.pipe.unit[0].st.zero_reports, 1);
+    assert_true(L.pipe.unit[0].zero[0] == zero[0] && L.pipe.unit[0].zero[1] == zero[1] &&
+                L.pipe.unit[0].zero[2] == zero[2]);
+    while (k < g_csv.n && obs_same(&L.live.obs[k], &g_csv.obs[k]))
+        k++;
+    printf("  zero values applied from record %zu on\n", k);
+    assert_true(k >= 100 && k < g_csv.n);
+    for (i = k; i < g_csv.n; i++) {
+        int64_t r = llround(g_csv.obs[i].range_m * 1e6) - 210000000LL;
+        int64_t el = llround(g_csv.obs[i].el_rad / SC_DEG_RAD * 1e12) + 21000000000LL;
+        assert_true(L.live.obs[i].range_m == (double)r / 1e6);
+        assert_true(L.live.obs[i].el_rad == ((double)el / 1e12) * SC_DEG_RAD);
+    }
+    free(L.live.obs);
+}
+
 /* poll a Modbus unit in step mode until it reports the end (not valid) */
 static void
 poll_modbus(live_run *L, size_t zero_at, const double zero[3], size_t stop_after)
@@ -553,6 +594,7 @@ main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_teardown(test_serial_pass_capture_replay, stop_leftover),
         cmocka_unit_test_teardown(test_serial_faults, stop_leftover),
+        cmocka_unit_test_teardown(test_serial_zero_write, stop_leftover),
         cmocka_unit_test_teardown(test_modbus_tcp, stop_leftover),
         cmocka_unit_test_teardown(test_modbus_tcp_disconnects, stop_leftover),
         cmocka_unit_test_teardown(test_modbus_rtu_lo_first, stop_leftover),
