@@ -7,9 +7,17 @@
  * [io] section is refused and only replay and the file corrections
  * backend are available.
  *
- * Live units (serial / Modbus ports driven from the poll loop) are NOT yet
- * wired: the I/O layer's port and driver API had not landed when this was
- * written; sd_units_init refuses backend io with a message saying so.
+ * Live units: the [io] units are opened through io_port; fd ports (serial
+ * frames, ZDA, on a pty or a tty) are polled by the daemon's ppoll loop,
+ * Modbus masters are polled on a timer from the loop.  Each read is stamped
+ * by io_port (CLOCK_REALTIME right after the wait), written to the capture
+ * (state_dir/captures/, when capture = yes) BEFORE it is decoded, then fed
+ * to io_pipe; the merged records go to the core's callback as replay's do.
+ * Corrections (backend io): the first unit with zero registers - Modbus:
+ * io_mb_write_zero / io_mb_read_zero; serial frames: ZERO_SET, and the
+ * read-back is the unit's ZERO_REPORT (the port is pumped, through the
+ * capture and the pipe, until it arrives or 2 s pass).  The units have no
+ * time-tag zero: its correction always reads back 0.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "sd_units.h"
@@ -19,6 +27,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "leapfile.h"
 #include "obsfile.h"
@@ -26,7 +36,12 @@
 #include "sd_state.h"
 
 #ifdef SELFCAL_HAVE_IO
+#include <sys/stat.h>
+
+#include "io_capture.h"
 #include "io_config.h"
+#include "io_pipe.h"
+#include "io_port.h"
 #endif
 
 #define MAX_REPLAY 64
@@ -46,7 +61,393 @@ static struct {
     unsigned long samples;
     /* file corrections backend */
     char corr_dir[256], corr_name[128];
+    /* live units: a sample arrived since the last quiet period */
+    int live, fresh;
+    double last_sample;
+    /* the core takes samples only once the loop runs (pass detection is
+     * set up after the units; the start-up ZERO_QUERY already reads) */
+    int running;
+    unsigned long early;
 } U;
+
+static double
+mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- live units ---------------------------------------------------------- */
+
+#ifdef SELFCAL_HAVE_IO
+
+#define LIVE_BUF 4096
+#define LIVE_READS_PER_WAKE 8  /* drain a busy fd, but let the loop turn */
+#define ZERO_WAIT_MS 2000      /* serial read-back: the ZERO_REPORT's time */
+
+static struct {
+    io_config cfg;
+    io_pipe pipe;
+    io_port port[IO_MAX_UNITS];
+    int64_t next_poll_ms[IO_MAX_UNITS];
+    int n;
+    int fd_unit[IO_MAX_UNITS];  /* poll set index -> unit */
+    int n_fd;
+    int zero_unit;              /* unit holding the zero values, -1 none */
+    uint16_t zero_counter;
+    unsigned long frames_bad;
+    int cap_on;
+    char cap_path[600];
+} L;
+static io_capture_writer L_cap;  /* large (a record buffer): not on a stack */
+
+static void
+live_record(void *ctx, const io_record *r)
+{
+    sd_sample s;
+    (void)ctx;
+    if (!U.running) {  /* captured, decoded, but the core is not up yet */
+        U.early++;
+        return;
+    }
+    s.obs = r->obs;
+    s.tracking = (r->status_angles & IO_ST_LOCK) != 0;
+    s.target = r->target;
+    U.samples++;
+    U.fresh = 1;
+    U.last_sample = mono_s();
+    U.cb(U.ctx, &s);
+}
+
+/* the capture first (what was received, before anything can misread it),
+ * then the decoding */
+static void
+live_bytes(int i, const uint8_t *b, long n, const io_stamp *rx)
+{
+    const io_unit_config *u = &L.cfg.unit[i];
+    int type = L.port[i].ops->rec_type;
+    if (L.cap_on && !L_cap.failed &&
+        io_capture_write(&L_cap, type, u->id, rx, b, (size_t)n) < 0)
+        sd_log_fault(L_cap.errno_saved == ENOSPC ? SD_F_DISK_FULL : SD_F_PORT,
+                     "capture %s: %s; capturing stopped", L.cap_path,
+                     strerror(L_cap.errno_saved));
+    io_pipe_input(&L.pipe, u->id, type, b, (size_t)n, rx);
+}
+
+/* one read of unit i (timeout_ms: 0 after ppoll said readable) */
+static long
+live_read(int i, int timeout_ms)
+{
+    static uint8_t buf[LIVE_BUF];
+    io_stamp rx;
+    io_port *p = &L.port[i];
+    int was_up = p->up;
+    long r = io_port_read(p, buf, sizeof(buf), timeout_ms, &rx);
+    if (r > 0)
+        live_bytes(i, buf, r, &rx);
+    else if (r == IO_PORT_EIO && was_up)
+        sd_log_fault(SD_F_PORT, "unit %s (%s): %s; reopening with backoff", L.cfg.unit[i].name,
+                     p->path, p->last_error);
+    else if (r == IO_PORT_EPROTO)
+        sd_log_fault(SD_F_PORT, "unit %s: bad reply: %s", L.cfg.unit[i].name, p->last_error);
+    if (!was_up && p->up)
+        sd_log(LOG_NOTICE, "unit %s: %s open", L.cfg.unit[i].name, p->path);
+    return r;
+}
+
+static int
+is_modbus(int i)
+{
+    return L.port[i].ops->rec_type == IO_REC_MODBUS;
+}
+
+static int
+live_capture_open(const sd_config *c)
+{
+    char dir[SD_CONF_PATH_MAX + 16], err[512], stamp[32];
+    time_t now = time(NULL);
+    struct tm tm;
+    snprintf(dir, sizeof(dir), "%s/captures", c->state_dir);
+    if (mkdir(dir, 0750) < 0 && errno != EEXIST) {
+        sd_log(LOG_ERR, "captures: mkdir %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    gmtime_r(&now, &tm);
+    strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &tm);
+    snprintf(L.cap_path, sizeof(L.cap_path), "%s/live-%s-%ld.cap", dir, stamp, (long)getpid());
+    if (io_capture_create(&L_cap, L.cap_path, &L.cfg, err, sizeof(err)) < 0) {
+        sd_log(LOG_ERR, "capture: %s", err);
+        return -1;
+    }
+    L.cap_on = 1;
+    sd_log(LOG_INFO, "capture: %s", L.cap_path);
+    return 0;
+}
+
+static int
+live_init(const sd_config *c)
+{
+    char e[256];
+    int i;
+    memset(&L, 0, sizeof(L));
+    L.zero_unit = -1;
+    io_config_init(&L.cfg);
+    for (i = 0; i < c->n_io; i++)
+        if (io_config_set(&L.cfg, c->io[i].key, c->io[i].value, e, sizeof(e)) < 0)
+            return sd_log(LOG_ERR, "[io] %s: %s", c->io[i].key, e), -1;
+    if (io_config_finish(&L.cfg, e, sizeof(e)) < 0 || L.cfg.n_units < 1)
+        return sd_log(LOG_ERR, "[io]: %s", L.cfg.n_units < 1 ? "no unit" : e), -1;
+    if (io_pipe_init(&L.pipe, &L.cfg, U.use_lt ? &U.lt : NULL, live_record, NULL) < 0)
+        return sd_log(LOG_ERR, "[io]: no unit"), -1;
+    if (c->capture && live_capture_open(c) < 0)
+        return -1;
+    L.n = L.cfg.n_units;
+    for (i = 0; i < L.n; i++) {
+        const io_unit_config *u = &L.cfg.unit[i];
+        io_port_init(&L.port[i], io_port_for(u), u->port, u->baud);
+        L.port[i].map = &u->map;
+        if (L.zero_unit < 0 && (u->protocol == IO_PROTO_FRAMES ||
+                                ((u->protocol == IO_PROTO_MODBUS_TCP ||
+                                  u->protocol == IO_PROTO_MODBUS_RTU) &&
+                                 u->map.f[IO_MB_ZERO_RANGE].present)))
+            L.zero_unit = i;
+        /* a unit not there yet is not fatal: it is retried with backoff */
+        if (io_port_open(&L.port[i]) != 0)
+            sd_log_fault(SD_F_PORT, "unit %s (%s): %s; retrying with backoff", u->name, u->port,
+                         L.port[i].last_error);
+    }
+    if (c->corr_backend == SD_CORR_IO && L.zero_unit < 0)
+        return sd_log(LOG_ERR, "[corrections] backend io: no [io] unit has zero registers"), -1;
+    U.live = 1;
+    sd_log(LOG_INFO, "%d live unit(s)", L.n);
+    return 0;
+}
+
+static void
+live_fini(void)
+{
+    int i;
+    if (!U.live)
+        return;
+    io_pipe_finish(&L.pipe);
+    for (i = 0; i < L.n; i++)
+        io_port_close(&L.port[i]);
+    if (L.cap_on && io_capture_close(&L_cap) < 0)
+        sd_log_fault(SD_F_PORT, "capture %s: close failed", L.cap_path);
+    L.cap_on = 0;
+    U.live = 0;
+}
+
+static int
+live_pollfds(struct pollfd *fds, int max)
+{
+    int i, fd;
+    L.n_fd = 0;
+    if (!U.live)
+        return 0;
+    for (i = 0; i < L.n && L.n_fd < max; i++) {
+        if (is_modbus(i) || !L.port[i].up || (fd = L.port[i].ops->fd(&L.port[i])) < 0)
+            continue;
+        fds[L.n_fd].fd = fd;
+        fds[L.n_fd].events = POLLIN;
+        fds[L.n_fd].revents = 0;
+        L.fd_unit[L.n_fd++] = i;
+    }
+    return L.n_fd;
+}
+
+static void
+live_handle(const struct pollfd *fds, int n)
+{
+    int k, j;
+    for (k = 0; k < n && k < L.n_fd; k++) {
+        if (!fds[k].revents)
+            continue;
+        /* POLLHUP / POLLERR: the read fails and the port is reopened */
+        for (j = 0; j < LIVE_READS_PER_WAKE; j++)
+            if (live_read(L.fd_unit[k], 0) <= 0 || (fds[k].revents & (POLLHUP | POLLERR)))
+                break;
+    }
+}
+
+static int
+live_timeout_ms(void)
+{
+    int64_t now;
+    int i, t = -1, d;
+    if (!U.live)
+        return -1;
+    now = io_port_now_ms();
+    for (i = 0; i < L.n; i++) {
+        if (is_modbus(i))
+            d = L.next_poll_ms[i] > now ? (int)(L.next_poll_ms[i] - now) : 0;
+        else if (!L.port[i].up)
+            d = io_port_retry_in_ms(&L.port[i]);
+        else
+            continue;
+        if (t < 0 || d < t)
+            t = d;
+    }
+    return t;
+}
+
+static void
+live_tick(void)
+{
+    int64_t now;
+    int i;
+    if (!U.live)
+        return;
+    now = io_port_now_ms();
+    for (i = 0; i < L.n; i++) {
+        io_port *p = &L.port[i];
+        if (is_modbus(i)) {
+            if (now < L.next_poll_ms[i])
+                continue;
+            L.next_poll_ms[i] = now + L.cfg.unit[i].poll_ms;
+            (void)live_read(i, L.cfg.unit[i].poll_ms);
+        } else if (!p->up && io_port_retry_in_ms(p) == 0) {
+            if (io_port_open(p) == 0)
+                sd_log(LOG_NOTICE, "unit %s: %s open again", L.cfg.unit[i].name, p->path);
+        }
+    }
+}
+
+/* serial frames: read (and capture, and decode) until unit zu has sent a
+ * ZERO_REPORT beyond `before`, or ZERO_WAIT_MS pass */
+static int
+live_wait_report(int zu, unsigned long before)
+{
+    io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
+    int64_t end = io_port_now_ms() + ZERO_WAIT_MS;
+    while (pu && pu->st.zero_reports == before && io_port_now_ms() < end)
+        (void)live_read(zu, 50);
+    return pu && pu->st.zero_reports > before ? 0 : -1;
+}
+
+static int
+live_read_corr(double c[SC_WB_N])
+{
+    const double d2r = 3.14159265358979323846 / 180.0;
+    double z[3];
+    int zu = L.zero_unit, r;
+    if (!U.live || zu < 0)
+        return -1;
+    if (is_modbus(zu)) {
+        if ((r = io_mb_read_zero(&L.port[zu], z)) != 0) {
+            sd_log_fault(SD_F_PORT, "unit %s: zero registers not read (%d): %s",
+                         L.cfg.unit[zu].name, r, L.port[zu].last_error);
+            return -1;
+        }
+    } else {
+        io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
+        if (!pu)
+            return -1;
+        if (!pu->have_zero) {  /* ask once: ZERO_QUERY, answered by a report */
+            io_frame f;
+            uint8_t b[IO_FRAME_MAX];
+            int len;
+            memset(&f, 0, sizeof(f));
+            f.type = IO_FT_ZERO_QUERY;
+            f.counter = L.zero_counter++;
+            len = io_frame_encode(&f, b, sizeof(b));
+            if (len <= 0 || io_port_write(&L.port[zu], b, (size_t)len, 1000) != len ||
+                live_wait_report(zu, pu->st.zero_reports) < 0) {
+                sd_log_fault(SD_F_PORT, "unit %s: no ZERO_REPORT to a ZERO_QUERY",
+                             L.cfg.unit[zu].name);
+                return -1;
+            }
+        }
+        memcpy(z, pu->zero, sizeof(z));
+    }
+    c[0] = z[0];
+    c[1] = z[1] * d2r;
+    c[2] = z[2] * d2r;
+    c[3] = 0;  /* no time-tag zero register on these units */
+    return 0;
+}
+
+static int
+live_write_corr(const double c[SC_WB_N])
+{
+    const double r2d = 180.0 / 3.14159265358979323846;
+    double z[3];
+    int zu = L.zero_unit, r;
+    unsigned long before = 0;
+    io_pipe_unit *pu;
+    if (!U.live || zu < 0)
+        return -1;
+    z[0] = c[0];
+    z[1] = c[1] * r2d;
+    z[2] = c[2] * r2d;
+    if (c[3] != 0)
+        sd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
+               L.cfg.unit[zu].name, c[3]);
+    if (is_modbus(zu)) {
+        r = io_mb_write_zero(&L.port[zu], z);
+    } else {
+        pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
+        before = pu ? pu->st.zero_reports : 0;
+        r = io_frames_write_zero(&L.port[zu], z, L.zero_counter++);
+        if (r == 0 && live_wait_report(zu, before) < 0) {
+            sd_log_fault(SD_F_PORT, "unit %s: ZERO_SET not answered by a ZERO_REPORT",
+                         L.cfg.unit[zu].name);
+            return -1;
+        }
+    }
+    if (r != 0) {
+        sd_log_fault(SD_F_PORT, "unit %s: zero values not written (%d): %s",
+                     L.cfg.unit[zu].name, r, L.port[zu].last_error);
+        return -1;
+    }
+    return 0;
+}
+
+static void
+live_health(sd_units_health *h)
+{
+    int i, up = 0;
+    size_t off = 0;
+    unsigned long bad = 0;
+    if (!U.live)
+        return;
+    h->live = 1;
+    h->n_units = L.n;
+    h->time_sync = -1;
+    for (i = 0; i < L.n; i++) {
+        io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[i].id);
+        up += L.port[i].up;
+        h->reopen += L.port[i].st.opens > 0 ? L.port[i].st.opens - 1 : 0;
+        if (pu) {
+            bad += pu->lx.st.bad_crc + pu->lx.st.truncated + pu->st.decode_errors;
+            if (pu->st.samples)
+                h->time_sync = (pu->st.host_tags == 0) ? 1 : (h->time_sync == 1 ? 1 : 0);
+        }
+        if (off < sizeof(h->text))
+            off += (size_t)snprintf(h->text + off, sizeof(h->text) - off, "%s%s %s %s%s",
+                                    i ? "; " : "", L.cfg.unit[i].name,
+                                    io_protocol_names[L.cfg.unit[i].protocol], L.port[i].path,
+                                    L.port[i].up ? " up" : " DOWN");
+    }
+    h->frames_bad = bad;
+    h->link_up = up == L.n;
+}
+
+#else /* no unit I/O layer: sd_units_check_conf has refused [io] already */
+
+static int live_init(const sd_config *c) { (void)c; return sd_log(LOG_ERR, "built without the unit I/O layer"), -1; }
+static void live_fini(void) {}
+static int live_pollfds(struct pollfd *f, int m) { (void)f; (void)m; return 0; }
+static void live_handle(const struct pollfd *f, int n) { (void)f; (void)n; }
+static int live_timeout_ms(void) { return -1; }
+static void live_tick(void) {}
+static int live_read_corr(double c[SC_WB_N]) { (void)c; return -1; }
+static int live_write_corr(const double c[SC_WB_N]) { (void)c; return -1; }
+static void live_health(sd_units_health *h) { (void)h; }
+
+#endif
+
 
 int
 sd_units_check_conf(const sd_config *c, const char *name, char *msg, size_t n, int *line)
@@ -114,10 +515,8 @@ sd_units_init(const sd_config *c, sd_sample_cb cb, void *ctx)
         sd_log(LOG_ERR, "[corrections] file %s: not a usable path", c->corr_file);
         return -1;
     }
-    if (c->corr_backend == SD_CORR_IO || c->n_io > 0) {
-        sd_log(LOG_ERR, "live units ([io], backend io) are not wired into this selfcald yet");
-        return -1;
-    }
+    if (c->corr_backend == SD_CORR_IO || c->n_io > 0)
+        return live_init(c);
     return 0;
 }
 
@@ -125,6 +524,7 @@ void
 sd_units_fini(void)
 {
     int i;
+    live_fini();
     obsfile_free(&U.d);
     for (i = 0; i < U.n_files; i++)
         free(U.files[i]);
@@ -134,27 +534,42 @@ sd_units_fini(void)
 int
 sd_units_pollfds(struct pollfd *fds, int max)
 {
-    (void)fds;
-    (void)max;
-    return 0;
+    if (!U.running && U.live && U.early)
+        sd_log(LOG_NOTICE, "%lu samples received during start-up (captured, not used for "
+               "pass detection)", U.early);
+    U.running = 1;
+    return live_pollfds(fds, max);
 }
 
 void
 sd_units_handle(const struct pollfd *fds, int n)
 {
-    (void)fds;
-    (void)n;
+    live_handle(fds, n);
 }
 
 int
 sd_units_timeout_ms(void)
 {
-    return -1;
+    return live_timeout_ms();
 }
 
 void
 sd_units_tick(void)
 {
+    live_tick();
+}
+
+int
+sd_units_went_quiet(void)
+{
+    double now;
+    if (!U.live || !U.fresh)
+        return 0;
+    now = mono_s();
+    if (now - U.last_sample < U.conf->pass.max_gap_s)
+        return 0;
+    U.fresh = 0;
+    return 1;
 }
 
 /* ---- replay ------------------------------------------------------------- */
@@ -225,6 +640,8 @@ sd_units_read_corr(double c[SC_WB_N])
     FILE *f;
     double v[SC_WB_N];
     int got;
+    if (U.conf->corr_backend == SD_CORR_IO)
+        return live_read_corr(c);
     if (U.conf->corr_backend != SD_CORR_FILE)
         return -1;
     snprintf(path, sizeof(path), "%s/%s", U.corr_dir, U.corr_name);
@@ -252,6 +669,8 @@ sd_units_write_corr(const double c[SC_WB_N])
 {
     char text[256];
     int n, st;
+    if (U.conf->corr_backend == SD_CORR_IO)
+        return live_write_corr(c);
     if (U.conf->corr_backend != SD_CORR_FILE)
         return -1;
     n = snprintf(text, sizeof(text), "range_m = %.17g\nazimuth_rad = %.17g\n"
@@ -273,5 +692,6 @@ sd_units_get_health(sd_units_health *h)
     h->samples = U.samples;
     h->link_up = 1;
     h->time_sync = -1;
-    snprintf(h->text, sizeof(h->text), "%s", U.n_files ? "replay" : "no live units wired");
+    snprintf(h->text, sizeof(h->text), "%s", U.n_files ? "replay" : "no live units");
+    live_health(h);
 }

@@ -63,6 +63,11 @@ void sd_units_handle(const struct pollfd *fds, int n);
 /* periodic work (Modbus polls, reopen with backoff); ms to the next, -1 none */
 int sd_units_timeout_ms(void);
 void sd_units_tick(void);
+/* sd_units_went_quiet - 1 once when live units have sent no sample for the
+ * pass detector's max_gap_s of wall-clock time (a unit that stops sending
+ * between passes: the pass in progress is ended then, not at the next
+ * pass's first sample), else 0 */
+int sd_units_went_quiet(void);
 
 /* replay: queue a CSV file; sd_units_replay_step feeds up to max samples
  * and returns 1 while more remain in the current file, 0 at the end of a

@@ -237,6 +237,8 @@ loop_turn(void)
     sd_ctl_handle(fds + 2, n_ctl);
     sd_units_handle(fds + 2 + n_ctl, n_units);
     sd_units_tick();
+    if (sd_units_went_quiet())
+        sd_pass_flush();
     if (M.replay)
         replay_turn();
     {
