@@ -7,6 +7,11 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 file(GLOB SELFCAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${SELFCAL_TESTS})
   get_filename_component(name ${src} NAME_WE)
+  # without the daemon/ build (-DSELFCAL_BUILD_DAEMON=OFF) its tests go too
+  if((name MATCHES "^test_io_" AND NOT TARGET selfcal_io) OR
+     (name MATCHES "^test_sd_" AND NOT TARGET selfcald_core))
+    continue()
+  endif()
   add_executable(${name} ${src} testutil.c)
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
@@ -29,6 +34,10 @@ endforeach()
 file(GLOB SELFCAL_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sh_*.sh)
 foreach(src ${SELFCAL_SH_TESTS})
   get_filename_component(name ${src} NAME_WE)
+  if((name MATCHES "^sh_io|^sh_replay_capture" AND NOT TARGET selfcal_io) OR
+     (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald_core))
+    continue()
+  endif()
   add_test(NAME ${name} COMMAND bash ${src})
   set_tests_properties(${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}

@@ -437,11 +437,31 @@ test_serial_zero_write(void **state)
         k++;
     printf("  zero values applied from record %zu on\n", k);
     assert_true(k >= 100 && k < g_csv.n);
-    for (i = k; i < g_csv.n; i++) {
-        int64_t r = llround(g_csv.obs[i].range_m * 1e6) - 210000000LL;
-        int64_t el = llround(g_csv.obs[i].el_rad / SC_DEG_RAD * 1e12) + 21000000000LL;
-        assert_true(L.live.obs[i].range_m == (double)r / 1e6);
-        assert_true(L.live.obs[i].el_rad == ((double)el / 1e12) * SC_DEG_RAD);
+    {
+        /* the write lands between two frames: each channel switches at its
+         * own frame, at most one record apart */
+        size_t kr = k, ka = k;
+        while (kr < g_csv.n && L.live.obs[kr].range_m == g_csv.obs[kr].range_m)
+            kr++;
+        while (ka < g_csv.n && L.live.obs[ka].el_rad == g_csv.obs[ka].el_rad)
+            ka++;
+        assert_true(kr <= k + 1 && ka <= k + 1);
+        for (i = k; i < g_csv.n; i++) {
+            int64_t r = llround(g_csv.obs[i].range_m * 1e6) - 210000000LL;
+            int64_t el = llround(g_csv.obs[i].el_rad / SC_DEG_RAD * 1e12) + 21000000000LL;
+            if (i >= kr)
+                assert_true(L.live.obs[i].range_m == (double)r / 1e6);
+            double want = ((double)el / 1e12) * SC_DEG_RAD;
+            if (i == ka) {
+                /* the merge interpolates the angle stream onto the range
+                 * tags: the record at the switch may blend an uncorrected
+                 * and a corrected frame, so it lies between the two */
+                double lo = fmin(g_csv.obs[i].el_rad, want), hi = fmax(g_csv.obs[i].el_rad, want);
+                assert_true(L.live.obs[i].el_rad > lo && L.live.obs[i].el_rad <= hi);
+            } else if (i > ka) {
+                assert_true(L.live.obs[i].el_rad == want);
+            }
+        }
     }
     free(L.live.obs);
 }

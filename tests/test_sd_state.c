@@ -168,6 +168,12 @@ test_sigkill(void **state)
             writer_child(p[1]);
         }
         close(p[1]);
+        /* the writer's first acknowledged pass of this round, then a random
+         * 1..20 ms more: the kill lands at a random moment of the writes
+         * that follow, and the rounds progress however loaded the machine
+         * is (a fixed delay alone made the progress check timing-bound) */
+        if (read(p[0], &id, sizeof(id)) == (ssize_t)sizeof(id))
+            acked = id;
         nanosleep(&ts, NULL);
         kill(pid, SIGKILL);
         while (read(p[0], &id, sizeof(id)) == (ssize_t)sizeof(id))

@@ -126,6 +126,9 @@ typedef struct {
     int master, slave_fd;      /* pty */
     char pty[256];
     unsigned long since_connect;
+    uint8_t report[IO_FRAME_MAX];  /* a ZERO_REPORT waiting for a frame
+                                      boundary (report_len > 0) */
+    int report_len;
 } emu;
 
 static volatile sig_atomic_t g_stop;
@@ -561,8 +564,13 @@ apply_zero_frame(emu *e, const io_frame *f)
     r.v[1] = e->zero[1];
     r.v[2] = e->zero[2];
     len = io_frame_encode(&r, b, sizeof b);
-    if (len > 0 && write(e->master, b, (size_t)len) != len)
-        fprintf(stderr, PROG ": zero report not sent whole\n");
+    /* not written here: this runs while a data frame may be half written
+     * (put_bytes waiting for the peer), and bytes of the report inside it
+     * would break that frame; flush_report sends it between frames */
+    if (len > 0) {
+        memcpy(e->report, b, (size_t)len);
+        e->report_len = len;
+    }
 }
 
 static void
@@ -608,6 +616,20 @@ put_bytes(emu *e, io_lexer *lx, const uint8_t *b, size_t n)
     return 0;
 }
 
+/* send a pending ZERO_REPORT whole, at a frame boundary */
+static void
+flush_report(emu *e, io_lexer *lx)
+{
+    uint8_t b[IO_FRAME_MAX];
+    int len = e->report_len;
+    if (len <= 0)
+        return;
+    memcpy(b, e->report, (size_t)len);
+    e->report_len = 0;
+    if (put_bytes(e, lx, b, (size_t)len) < 0)
+        fprintf(stderr, PROG ": zero report not sent\n");
+}
+
 static void
 send_frame(emu *e, io_lexer *lx, const io_frame *f)
 {
@@ -640,6 +662,7 @@ send_frame(emu *e, io_lexer *lx, const io_frame *f)
     }
     put_bytes(e, lx, b + off, (size_t)len + (16 - off));
     e->since_connect++;
+    flush_report(e, lx);
 }
 
 /* wait until wall-clock time `when` (monotonic), serving commands */
@@ -647,8 +670,10 @@ static void
 wait_until(emu *e, io_lexer *lx, double when)
 {
     double now;
-    while (!g_stop && (now = mono_s()) < when)
+    while (!g_stop && (now = mono_s()) < when) {
         service_commands(e, lx, when - now < 0.05 ? when - now : 0.05);
+        flush_report(e, lx);
+    }
 }
 
 static int
@@ -680,6 +705,7 @@ run_serial(emu *e)
             wait_until(e, &lx, wall0 + s->play_s / e->o.speed);
         else
             service_commands(e, &lx, 0);
+        flush_report(e, &lx);
         make_frame(e, s, IO_FT_ANGLES, &f);
         send_frame(e, &lx, &f);
         if (i % (size_t)e->o.range_every == 0) {
@@ -690,8 +716,10 @@ run_serial(emu *e)
             reconnect(e) < 0)
             return EX_SYS;
     }
-    while (!g_stop && !e->o.exit_at_end)
+    while (!g_stop && !e->o.exit_at_end) {
         service_commands(e, &lx, 0.1);
+        flush_report(e, &lx);
+    }
     return EX_OK;
 }
 

@@ -26,6 +26,9 @@
 #include "replay_multi.h"
 #include "report.h"
 #include "tdm.h"
+#ifdef SELFCAL_HAVE_IO
+#include "io_pipe.h"
+#endif
 #include "selfcal/estimate.h"
 #include "selfcal/selfcal.h"
 
@@ -79,8 +82,10 @@ static const char usage_text[] =
     "  --outlier-k K       k-sigma of the outlier test (default 5)\n"
     "  The pipeline runs before each solve; the refraction is redone with the\n"
     "  estimated E0 and R0 ([pipeline] iterations rounds, default 3).\n"
-    "Input: FILE is a plain observation CSV or a CCSDS TDM (KVN; detected\n"
-    "by its first keyword CCSDS_TDM_VERS; docs/tdm.md)\n"
+    "Input: FILE is a plain observation CSV, a CCSDS TDM (KVN; detected by\n"
+    "its first keyword CCSDS_TDM_VERS; docs/tdm.md) or a unit capture\n"
+    "(\"# selfcal-capture 1\"; decoded by the daemon's own chain,\n"
+    "docs/wire-protocols.md)\n"
     "  --tdm-range half|round-trip  what a two-way TDM RANGE holds (default half)\n"
     "Several files (the multi-arc modes, docs/multiarc.md):\n"
     "  --mode linked|indep --radar NAME=LAT,LON,H[,ref][,dt] ... \\\n"
@@ -646,6 +651,61 @@ is_tdm(const char *path)
     return yes;
 }
 
+/* a unit capture (docs/wire-protocols.md) begins "# selfcal-capture 1" */
+static int
+is_capture(const char *path)
+{
+    char line[64];
+    FILE *f = fopen(path, "r");
+    int yes;
+    if (!f)
+        return 0;
+    yes = fgets(line, sizeof(line), f) && !strncmp(line, "# selfcal-capture", 17);
+    fclose(f);
+    return yes;
+}
+
+/*
+ * A capture through the daemon's own decoding chain (lexer, time tags,
+ * merge: io_capture_to_obs), so that a replayed capture gives what the
+ * daemon saw; its configuration digest and station come with it.
+ */
+static int
+read_capture(replay *r)
+{
+#ifdef SELFCAL_HAVE_IO
+    static io_config cfg;
+    io_replay_stats rs;
+    sc_obs *obs = NULL;
+    size_t n = 0;
+    char err[512];
+    int st = io_capture_to_obs(r->o.file, r->use_lt ? &r->lt : NULL, &obs, &n, &rs, &cfg,
+                               err, sizeof(err));
+    if (st < 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return -1;
+    }
+    if (st == 1)
+        fprintf(stderr, PROG ": %s: warning: the last record is torn (a capture cut "
+                "mid-write): replayed up to it\n", r->o.file);
+    obsfile_free(&r->d);
+    r->d.obs = obs;
+    r->d.n = r->d.cap = n;
+    if (cfg.have_station)
+        obsfile_meta_add(&r->d.meta, "station", "lat_deg=%.17g lon_deg=%.17g h_m=%.17g",
+                         cfg.station[0], cfg.station[1], cfg.station[2]);
+    if (n == 0) {
+        fprintf(stderr, PROG ": %s: the capture holds no observation\n", r->o.file);
+        return -1;
+    }
+    return 0;
+#else
+    fprintf(stderr, PROG ": %s: a unit capture, but this build has no I/O layer "
+            "(configured with SELFCAL_BUILD_DAEMON=OFF)\n", r->o.file);
+    return -1;
+#endif
+}
+
 static int
 read_tdm(replay *r)
 {
@@ -684,6 +744,9 @@ load_input(replay *r)
         fprintf(stderr, PROG ": warning: %s\n", msg);
     if (is_tdm(r->o.file)) {
         if (read_tdm(r) < 0)
+            return EX_DATA;
+    } else if (is_capture(r->o.file)) {
+        if (read_capture(r) < 0)
             return EX_DATA;
     } else if (obsfile_read(r->o.file, r->use_lt ? &r->lt : NULL, &r->d, &err) < 0) {
         fprintf(stderr, PROG ": %s\n", err.msg);
