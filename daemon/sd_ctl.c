@@ -38,7 +38,8 @@ static struct {
     int lfd;
     char path[SD_CONF_SOCK_MAX];
     client cl[SD_CTL_MAX_CLIENTS];
-} C = {-1, "", {{0}}};
+    char reports[SD_CONF_PATH_MAX + 32];  /* where the latest report is */
+} C = {-1, "", {{0}}, ""};
 
 static double
 mono_s(void)
@@ -73,6 +74,7 @@ sd_ctl_init(const sd_config *c)
     a.sun_family = AF_UNIX;
     snprintf(a.sun_path, sizeof(a.sun_path), "%s", c->control_socket);
     snprintf(C.path, sizeof(C.path), "%s", c->control_socket);
+    snprintf(C.reports, sizeof(C.reports), "%s/reports/latest", c->state_dir);
     C.lfd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (C.lfd < 0)
         return sd_log(LOG_ERR, "control socket: %s", strerror(errno)), -1;
@@ -276,6 +278,7 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     jsonw_int(&w, "verified", (long)ws->verified);
     jsonw_int(&w, "failed", (long)ws->failed);
     jsonw_end(&w);
+    jsonw_str(&w, "latest_report", C.reports);
     jsonw_object(&w, "faults");
     for (k = 0; k < SD_F_N; k++)
         jsonw_int(&w, sd_log_fault_name((sd_fault)k), (long)sd_log_count((sd_fault)k));
@@ -303,6 +306,7 @@ reply_status(FILE *f, int json)
     fprintf(f, "units: %s; link %s; time sync %s; %lu samples\n", uh.text,
             uh.link_up ? "up" : "DOWN", uh.time_sync < 0 ? "unknown" : uh.time_sync ? "ok" : "LOST",
             uh.samples);
+    fprintf(f, "latest report: %s/report.html (and report.json, pass.tdm)\n", C.reports);
     fprintf(f, "pass: %s", ps.active ? "in a pass" : "no pass");
     if (ps.active)
         fprintf(f, " (%ld samples, max el %.1f deg)", ps.n, ps.el_max_deg);

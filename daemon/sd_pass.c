@@ -13,6 +13,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "sd_fuse.h"
@@ -88,6 +89,10 @@ fill_est_params(sd_est_params *p, const sd_config *c)
     p->max_iter = c->max_iter;
     memcpy(p->sigma, c->sigma, sizeof(p->sigma));
     p->edit_k = c->edit_k;
+    /* the latest pass's report where selfcalctl points to it */
+    if (snprintf(p->report_dir, sizeof(p->report_dir), "%s/reports", c->state_dir) >=
+        (int)sizeof(p->report_dir))
+        p->report_dir[0] = '\0';
 }
 
 static void

@@ -17,13 +17,18 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/eventfd.h>
+#include <sys/stat.h>
+#include <syslog.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "models.h"
+#include "report.h"
+#include "tdm.h"
 #include "sd_log.h"
 #include "selfcal/constants.h"
 #include "selfcal/estimate.h"
+#include "selfcal/selfcal.h"
 #include "selfcal/status.h"
 
 static struct {
@@ -100,6 +105,58 @@ fill_record(sd_job *job, const est_ctx *e, int status)
     rec->n_used = r->n_used[0] + r->n_used[1] + r->n_used[2];
 }
 
+/*
+ * The pass's report (tools/common/report.c: report.json + report.html) and
+ * its observations as a CCSDS TDM, in report_dir/latest (replaced whole:
+ * report_write writes each file under a temporary name and renames it).
+ * Failures are logged and counted, never fatal: the pass record is what
+ * matters.
+ */
+static void
+write_pass_report(const sd_job *job, const est_ctx *e, int st, const unsigned char *edit,
+                  const sc_leap_table *lt)
+{
+    char dir[600], path[700], tmp[720], msg[512];
+    report_input in;
+    tdm_write_config wc;
+    tdm_error terr;
+    FILE *f;
+    snprintf(dir, sizeof(dir), "%s/latest", job->par.report_dir);
+    if ((mkdir(job->par.report_dir, 0750) < 0 && errno != EEXIST) ||
+        (mkdir(dir, 0750) < 0 && errno != EEXIST)) {
+        sd_log_fault(SD_F_STATE, "reports: cannot create %s: %s", dir, strerror(errno));
+        return;
+    }
+    memset(&in, 0, sizeof(in));
+    in.tool = "selfcald " SELFCAL_VERSION_STRING;
+    in.source = "live pass";
+    in.lt = lt;
+    in.station_llh[0] = job->par.lat_deg;
+    in.station_llh[1] = job->par.lon_deg;
+    in.station_llh[2] = job->par.h_m;
+    in.st = &e->st;
+    in.fr = &e->fr;
+    in.ec = &e->ec;
+    in.obs = job->obs;
+    in.n = (int)job->n;
+    in.res = &e->res;
+    in.status = st;
+    in.edit = edit;
+    if (report_write(dir, &in, msg, sizeof(msg)) < 0)
+        sd_log_fault(SD_F_STATE, "reports: %s", msg);
+    snprintf(path, sizeof(path), "%s/pass.tdm", dir);
+    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+    tdm_write_defaults(&wc);
+    if (!(f = fopen(tmp, "w"))) {
+        sd_log_fault(SD_F_STATE, "reports: %s: %s", tmp, strerror(errno));
+        return;
+    }
+    if (tdm_write(f, path, lt, &wc, NULL, job->obs, (size_t)job->n, &terr) < 0)
+        sd_log(LOG_WARNING, "reports: TDM export: %s", terr.msg);
+    if (fclose(f) != 0 || rename(tmp, path) != 0)
+        sd_log_fault(SD_F_STATE, "reports: %s: %s", path, strerror(errno));
+}
+
 void
 sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
 {
@@ -107,6 +164,7 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
     const sc_obs *ob = job->obs;
     double span, half;
     sc_traj_node *nodes = NULL;
+    unsigned char *edit = NULL;
     int n_nodes, st;
     sc_epoch t0;
     job->why = "";
@@ -130,12 +188,16 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
     n_nodes = (int)(2.0 * half / 5.0) + 64;
     if (st >= 0 && !(nodes = malloc((size_t)n_nodes * sizeof(*nodes))))
         st = SC_EFULL;
+    edit = st >= 0 ? calloc((size_t)job->n, 1) : NULL;
     if (st >= 0) {
-        st = sc_estimate(&e->ec, &e->st, &e->fr, ob, (int)job->n, NULL, nodes, n_nodes, NULL,
+        st = sc_estimate(&e->ec, &e->st, &e->fr, ob, (int)job->n, NULL, nodes, n_nodes, edit,
                          &e->res);
         job->why = e->res.why ? e->res.why : "";
     }
     fill_record(job, e, st);
+    if (job->par.report_dir[0])
+        write_pass_report(job, e, st, edit, lt);
+    free(edit);
     free(nodes);
     free(e);
 }

@@ -23,6 +23,9 @@ typedef struct {
     double lat_deg, lon_deg, h_m;
     int gravity, sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
     double sigma[3], edit_k;
+    char report_dir[512];   /* "": none; else reports go to
+                               report_dir/latest/ (report.json, report.html,
+                               pass.tdm) after every estimated pass */
 } sd_est_params;
 
 typedef struct {

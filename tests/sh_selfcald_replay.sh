@@ -60,6 +60,12 @@ $CTL --json status > "$D/status.json" || fail "status"
 $CTL --json corrections > "$D/corr.json" || fail "corrections"
 $CTL --json passes > "$D/passes.json" || fail "passes"
 $CTL status | grep -q "fused raw bias" || fail "human status"
+# the latest pass's report and its TDM, where selfcalctl status points
+R="$D/state/reports/latest"
+$CTL status | grep -q "latest report: $R/report.html" || fail "status does not point to the report"
+test -s "$R/report.html" && test -s "$R/report.json" || fail "no report in $R"
+grep -q "<svg" "$R/report.html" || fail "the report has no plot"
+head -1 "$R/pass.tdm" | grep -q "^CCSDS_TDM_VERS" || fail "no TDM export of the pass"
 kill -TERM $PID; wait $PID; rc=$?; PID=
 [ $rc -eq 0 ] || fail "selfcald exit status $rc after SIGTERM"
 
