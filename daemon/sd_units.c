@@ -85,6 +85,7 @@ mono_s(void)
 #define LIVE_BUF 4096
 #define LIVE_READS_PER_WAKE 8  /* drain a busy fd, but let the loop turn */
 #define ZERO_WAIT_MS 2000      /* serial read-back: the ZERO_REPORT's time */
+#define MB_REPLY_MS 1000       /* a Modbus reply's time */
 
 static struct {
     io_config cfg;
@@ -230,6 +231,9 @@ live_fini(void)
     int i;
     if (!U.live)
         return;
+    /* the core is already down (sd_pass_fini ran): what the flush still
+     * decodes is not fed to it */
+    U.running = 0;
     io_pipe_finish(&L.pipe);
     for (i = 0; i < L.n; i++)
         io_port_close(&L.port[i]);
@@ -306,7 +310,9 @@ live_tick(void)
             if (now < L.next_poll_ms[i])
                 continue;
             L.next_poll_ms[i] = now + L.cfg.unit[i].poll_ms;
-            (void)live_read(i, L.cfg.unit[i].poll_ms);
+            /* the reply's timeout is not the poll period: a reply that
+             * came after a short one would be taken for the next poll's */
+            (void)live_read(i, MB_REPLY_MS);
         } else if (!p->up && io_port_retry_in_ms(p) == 0) {
             if (io_port_open(p) == 0)
                 sd_log(LOG_NOTICE, "unit %s: %s open again", L.cfg.unit[i].name, p->path);
@@ -518,6 +524,12 @@ sd_units_init(const sd_config *c, sd_sample_cb cb, void *ctx)
     if (c->corr_backend == SD_CORR_IO || c->n_io > 0)
         return live_init(c);
     return 0;
+}
+
+void
+sd_units_conf(const sd_config *c)
+{
+    U.conf = c;
 }
 
 void

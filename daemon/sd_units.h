@@ -55,6 +55,9 @@ int sd_units_check_conf(const sd_config *conf, const char *name, char *msg, size
  * start-up: returns -1 with a message logged); cb gets every sample */
 int sd_units_init(const sd_config *conf, sd_sample_cb cb, void *ctx);
 void sd_units_fini(void);
+/* sd_units_conf - the configuration after a reload (the [io] keys and the
+ * corrections backend need a restart; max_gap_s is taken from here) */
+void sd_units_conf(const sd_config *conf);
 
 /* poll set: up to max fds; returns how many were filled */
 int sd_units_pollfds(struct pollfd *fds, int max);

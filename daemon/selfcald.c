@@ -128,6 +128,7 @@ reload(void)
         sd_log_set_level(c->log_level);
         sd_pass_conf(c);
         sd_writeback_conf(c);
+        sd_units_conf(c);
         sd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
     }
     sd_notify_reloading(1);
