@@ -14,45 +14,13 @@
 #include <time.h>
 
 #include "models.h"
+#include "benchutil.h"
 #include "scenario.h"
 #include "selfcal/prep.h"
 
 #define NODES 4096
 
 static sc_traj_node nodes[NODES];
-
-static double
-now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int
-cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* the central 600 s of the pass */
-static void
-crop(const scenario *s, int *first, int *n)
-{
-    double mid = 0.5 * sc_time_diff(s->obs[s->n - 1].t, s->obs[0].t);
-    int j, a = -1, b = 0;
-    for (j = 0; j < s->n; j++) {
-        double t = sc_time_diff(s->obs[j].t, s->obs[0].t) - mid;
-        if (t >= -300.0 && t < 300.0) {
-            if (a < 0)
-                a = j;
-            b = j;
-        }
-    }
-    *first = a;
-    *n = b - a + 1;
-}
 
 typedef struct {
     sc_obs *obs;
@@ -100,14 +68,14 @@ median_prep(const scenario *s, int first, int n, int runs, sc_prep_stats *st)
     for (k = 0; k < runs; k++) {
         double t0;
         memcpy(m.obs, s->obs + first, (size_t)n * sizeof *m.obs);
-        t0 = now_s();
+        t0 = bench_now_s();
         if (sc_prep_run(&pc, m.obs, n, &m.w, st) != SC_OK) {
             fprintf(stderr, "bench_prep: pipeline failed\n");
             exit(1);
         }
-        t[k] = now_s() - t0;
+        t[k] = bench_now_s() - t0;
     }
-    qsort(t, (size_t)runs, sizeof(*t), cmp);
+    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
     med = t[runs / 2];
     free(t);
     free_mem(&m);
@@ -123,15 +91,15 @@ median_solve(const scenario *s, int first, int n, int runs)
     int k;
     scenario_est_config(s, &ec);
     for (k = 0; k < runs; k++) {
-        double t0 = now_s();
+        double t0 = bench_now_s();
         if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, NODES,
                         NULL, &r) != SC_OK) {
             fprintf(stderr, "bench_prep: solve failed: %s\n", r.why);
             exit(1);
         }
-        t[k] = now_s() - t0;
+        t[k] = bench_now_s() - t0;
     }
-    qsort(t, (size_t)runs, sizeof(*t), cmp);
+    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
     med = t[runs / 2];
     free(t);
     return med;
@@ -168,7 +136,7 @@ main(int argc, char **argv)
            "table built per run) vs the single-arc solve, median of %d runs, wall clock\n",
            sc_version(), runs);
     setup(&s, 20.0);
-    crop(&s, &first, &n);
+    bench_central_600s(s.obs, s.n, &first, &n);
     tp = median_prep(&s, first, n, runs, &st);
     ts = median_solve(&s, first, n, runs);
     printf("%-40s %6d obs  pipeline %7.2f ms (%.3f us/obs)  solve %7.2f ms  ratio %.1f %%\n",
@@ -177,7 +145,7 @@ main(int argc, char **argv)
     scenario_free(&s);
     for (k = 0; k < 3; k++) {
         setup(&s, rates[k]);
-        crop(&s, &first, &n);
+        bench_central_600s(s.obs, s.n, &first, &n);
         tp = median_prep(&s, first, n, runs, &st);
         printf("%-40s %6d obs  pipeline %7.2f ms (%.3f us/obs)\n", "scaling", n, tp * 1e3,
                tp / n * 1e6);

@@ -15,44 +15,12 @@
 #include <time.h>
 
 #include "models.h"
+#include "benchutil.h"
 #include "scenario.h"
 
 #define NODES 4096
 
 static sc_traj_node nodes[NODES];
-
-static double
-now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int
-cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* the central 600 s of the pass */
-static void
-crop(scenario *s, int *first, int *n)
-{
-    double mid = 0.5 * sc_time_diff(s->obs[s->n - 1].t, s->obs[0].t);
-    int j, a = -1, b = 0;
-    for (j = 0; j < s->n; j++) {
-        double t = sc_time_diff(s->obs[j].t, s->obs[0].t) - mid;
-        if (t >= -300.0 && t < 300.0) {
-            if (a < 0)
-                a = j;
-            b = j;
-        }
-    }
-    *first = a;
-    *n = b - a + 1;
-}
 
 static double
 median_solve(scenario *s, int runs, int *n_obs, int *iters)
@@ -61,18 +29,18 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     sc_est_config ec;
     sc_est_result r;
     int first, n, k;
-    crop(s, &first, &n);
+    bench_central_600s(s->obs, s->n, &first, &n);
     scenario_est_config(s, &ec);
     for (k = 0; k < runs; k++) {
-        double t0 = now_s();
+        double t0 = bench_now_s();
         if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, NODES,
                         NULL, &r) != SC_OK) {
             fprintf(stderr, "bench_solve: solve failed: %s\n", r.why);
             exit(1);
         }
-        t[k] = now_s() - t0;
+        t[k] = bench_now_s() - t0;
     }
-    qsort(t, (size_t)runs, sizeof(*t), cmp);
+    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
     med = t[runs / 2];
     free(t);
     *n_obs = n;
