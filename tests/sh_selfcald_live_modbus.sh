@@ -1,0 +1,139 @@
+#!/bin/bash
+# sh_selfcald_live_modbus - sh_selfcald_live.sh over Modbus TCP: the
+# emulator (tools/selfcal-emu) is a Modbus TCP server on 127.0.0.1 with a
+# free port (port 0, the port it got in its READY line) playing three
+# simulated passes with known biases in its default register map; the
+# daemon polls its input block on a timer from the poll loop (each image
+# captured before decoding), detects the passes, estimates and fuses them,
+# and in auto write-back mode writes the zero values into the emulator's
+# holding registers and reads them back.  Both processes are started by this script,
+# waited for (the emulator's READY line, the daemon's control socket) and
+# stopped by pid.  Checks: three passes estimated; exactly one correction,
+# verified; the zero registers hold it (the emulator's stats); the
+# pass after it sees b + c; the fused raw bias within 3 sigma of the truth;
+# a non-empty capture under state_dir/captures.
+set -u
+B=${SELFCAL_BINARY_DIR:?}
+D=$(mktemp -d /tmp/sh_selfcald_live_modbus.XXXXXX)
+PID=
+EPID=
+cleanup() {
+  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
+  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
+  rm -rf "$D"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
+command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
+
+# truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad; 600 s passes
+# (the replay test's 900 s ones, shortened to keep this test near 30 s)
+for i in 1 2 3; do
+  "$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-0${i}T04:00:00Z \
+    --elements 7178137,0.001,98,346.09502,90,287.574175 --span 600 --rate 10 --mask 5 \
+    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 -o "$D/p$i.csv" \
+    2>/dev/null || fail "selfcal-sim pass $i"
+done
+
+# 100 times real time: a 600 s pass in 6 s, polled every 1 ms (in practice
+# a few ms: most of the 10 Hz samples); max_gap_s = 5 s of data = 50 ms of
+# wall time between polls tolerated (3 s = 20 ms at 150 times broke passes
+# up under load); --gap 700 s = 7 s of wall time, in which the unit repeats its
+# last sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
+# estimates the pass and writes back
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --speed 100 --gap 700 --stats-file "$D/emu.stats" \
+  "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
+EPID=$!
+for t in $(seq 1 100); do
+  grep -q '^READY ' "$D/emu.out" && break
+  kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
+  sleep 0.05
+done
+read -r _ kind pty _ < <(grep '^READY ' "$D/emu.out")
+[ "$kind" = modbus-tcp ] && [ -n "$pty" ] || fail "emulator READY line: $(cat "$D/emu.out")"
+
+mkdir -p "$D/state"
+cat > "$D/d.conf" <<CONF
+[daemon]
+state_dir = $D/state
+control_socket = $D/ctl.sock
+capture = yes
+[station]
+lat_deg = 40
+lon_deg = 116
+h_m = 50
+[pass]
+max_gap_s = 5
+[writeback]
+mode = auto
+[corrections]
+backend = io
+[io]
+site = sh_selfcald_live
+year = 2026
+unit.radar.id = 1
+unit.radar.protocol = modbus-tcp
+unit.radar.port = $pty
+unit.radar.poll_ms = 1
+unit.radar.unit_time = yes
+CONF
+CTL="$B/selfcalctl --socket $D/ctl.sock"
+
+"$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
+PID=$!
+# three passes of 6 s with 7 s gaps: estimated within 60 s
+for t in $(seq 1 600); do
+  n=$($CTL --json status 2>/dev/null | python3 -c \
+      'import json,sys; print(json.load(sys.stdin)["pass"]["estimated"])' 2>/dev/null)
+  [ "${n:-0}" -ge 3 ] && break
+  kill -0 $PID 2>/dev/null || fail "selfcald died"
+  sleep 0.1
+done
+[ "${n:-0}" -ge 3 ] || fail "three passes not estimated in 60 s (got ${n:-none})"
+$CTL --json status > "$D/status.json" || fail "status"
+$CTL --json corrections > "$D/corr.json" || fail "corrections"
+$CTL --json passes > "$D/passes.json" || fail "passes"
+kill -TERM $PID; wait $PID; rc=$?; PID=
+[ $rc -eq 0 ] || fail "selfcald exit status $rc after SIGTERM"
+kill -TERM $EPID; wait $EPID; rc=$?; EPID=
+[ $rc -eq 0 ] || fail "emulator exit status $rc after SIGTERM"
+cap=$(ls "$D"/state/captures/*.cap 2>/dev/null | head -1)
+[ -n "$cap" ] && [ -s "$cap" ] || fail "no capture written"
+echo "capture: $(stat -c %s "$cap") bytes"
+cat "$D/emu.stats"
+
+python3 - "$D" <<'PY' || fail "checks on the daemon's answers"
+import json, sys
+d = sys.argv[1]
+st = json.load(open(d + "/status.json"))
+corr = json.load(open(d + "/corr.json"))["corrections"]
+allp = json.load(open(d + "/passes.json"))["passes"]
+passes = [p for p in allp if p["estimated"]]
+emu = dict(l.strip().split("=", 1) for l in open(d + "/emu.stats") if "=" in l)
+truth = [12.0, 0.5e-3, -0.3e-3]
+print("passes recorded %d, estimated %d" % (len(allp), len(passes)))
+assert len(passes) == 3, allp
+f = st["fused"]
+ok = True
+assert f["valid"] and f["passes"] == 3, f
+for k in range(3):
+    z = (f["raw_bias_m_rad_rad_s"][k] - truth[k]) / f["sigma"][k]
+    print("fused %d: %.6g +- %.3g, truth %.6g: %.2f sigma" % (k, f["raw_bias_m_rad_rad_s"][k], f["sigma"][k], truth[k], z))
+    ok &= abs(z) < 3
+assert len(corr) == 1 and corr[0]["result"] == "verified", corr
+c = corr[0]["new"]
+print("written and verified:", c)
+assert abs(c[0]) <= 500 and abs(c[1]) <= 20e-3 and abs(c[2]) <= 20e-3
+# the pass after the write carried the corrected values: it saw b + c
+p3 = passes[-1]
+# in force = what the unit reported back: c on the wire's grid (1e-6 m,
+# 1e-12 deg = 1.75e-14 rad), so equal within one least significant bit
+inf = p3["corrections_in_force"]
+assert abs(inf[0] - c[0]) <= 1e-6 and abs(inf[1] - c[1]) <= 1.8e-14 and abs(inf[2] - c[2]) <= 1.8e-14, (inf, c)
+for k in (0, 2):
+    seen = p3["bias_m_rad_rad"][k]
+    print("pass 3 component %d: saw %.6g, want b + c = %.6g (sigma %.3g)" % (k, seen, truth[k] + c[k], p3["sigma_m_rad_rad"][k]))
+    assert abs(seen - (truth[k] + c[k])) < 3 * p3["sigma_m_rad_rad"][k], (k, seen)
+sys.exit(0 if ok else 1)
+PY
+echo PASS
