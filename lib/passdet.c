@@ -136,7 +136,7 @@ sc_pass_end_text(int r)
     case SC_PASS_END_TARGET_CHANGE: return "target change";
     case SC_PASS_END_BELOW_MASK: return "below the mask";
     case SC_PASS_END_GAP: return "gap in the data";
-    case SC_PASS_END_FLUSH: return "flushed (shutdown)";
+    case SC_PASS_END_FLUSH: return "flushed (shutdown, or the unit went silent)";
     default: return "unknown";
     }
 }

@@ -27,6 +27,7 @@ typedef struct {
 
 void sc_passdet_defaults(sc_passdet_config *pc);
 
+/* SC_PASS_END_FLUSH: sc_passdet_flush (shutdown, or a unit gone silent) */
 enum { SC_PASS_END_LOSS_OF_TRACK = 1, SC_PASS_END_TARGET_CHANGE, SC_PASS_END_BELOW_MASK,
        SC_PASS_END_GAP, SC_PASS_END_FLUSH };
 enum { SC_PASS_USABLE = 0, SC_PASS_TOO_SHORT, SC_PASS_TOO_LOW, SC_PASS_TOO_FEW };
