@@ -23,6 +23,8 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
 command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad
@@ -76,21 +78,10 @@ CTL="$B/selfcalctl --socket $D/ctl.sock"
 "$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
 # three passes of 3 s with 5 s gaps: estimated within 60 s
-for t in $(seq 1 600); do
-  n=$($CTL --json status 2>/dev/null | python3 -c \
-      'import json,sys; print(json.load(sys.stdin)["pass"]["estimated"])' 2>/dev/null)
-  [ "${n:-0}" -ge 3 ] && break
-  kill -0 $PID 2>/dev/null || fail "selfcald died"
-  sleep 0.1
-done
-[ "${n:-0}" -ge 3 ] || fail "three passes not estimated in 60 s (got ${n:-none})"
-$CTL --json status > "$D/status.json" || fail "status"
-$CTL --json corrections > "$D/corr.json" || fail "corrections"
-$CTL --json passes > "$D/passes.json" || fail "passes"
-kill -TERM $PID; wait $PID; rc=$?; PID=
-[ $rc -eq 0 ] || fail "selfcald exit status $rc after SIGTERM"
-kill -TERM $EPID; wait $EPID; rc=$?; EPID=
-[ $rc -eq 0 ] || fail "emulator exit status $rc after SIGTERM"
+wait_estimated 3 60
+save_answers
+stop_pid $PID selfcald; PID=
+stop_pid $EPID emulator; EPID=
 cap=$(ls "$D"/state/captures/*.cap 2>/dev/null | head -1)
 [ -n "$cap" ] && [ -s "$cap" ] || fail "no capture written"
 echo "capture: $(stat -c %s "$cap") bytes"

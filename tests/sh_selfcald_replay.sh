@@ -18,6 +18,8 @@ PID=
 cleanup() { [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null; rm -rf "$D"; }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -20 "$D/log"; exit 1; }
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
 command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad
@@ -48,17 +50,8 @@ CTL="$B/selfcalctl --socket $D/ctl.sock"
   --replay "$D/p3.csv" --stay 2>"$D/log" &
 PID=$!
 # ready when the socket answers and the three passes are estimated (30 s max)
-for t in $(seq 1 300); do
-  n=$($CTL --json status 2>/dev/null | python3 -c \
-      'import json,sys; print(json.load(sys.stdin)["pass"]["estimated"])' 2>/dev/null)
-  [ "${n:-0}" -ge 3 ] && break
-  kill -0 $PID 2>/dev/null || fail "selfcald died"
-  sleep 0.1
-done
-[ "${n:-0}" -ge 3 ] || fail "three passes not estimated in 30 s (got ${n:-none})"
-$CTL --json status > "$D/status.json" || fail "status"
-$CTL --json corrections > "$D/corr.json" || fail "corrections"
-$CTL --json passes > "$D/passes.json" || fail "passes"
+wait_estimated 3 30
+save_answers
 $CTL status | grep -q "fused raw bias" || fail "human status"
 # the latest pass's report and its TDM, where selfcalctl status points
 R="$D/state/reports/latest"
@@ -66,8 +59,7 @@ $CTL status | grep -q "latest report: $R/report.html" || fail "status does not p
 test -s "$R/report.html" && test -s "$R/report.json" || fail "no report in $R"
 grep -q "<svg" "$R/report.html" || fail "the report has no plot"
 head -1 "$R/pass.tdm" | grep -q "^CCSDS_TDM_VERS" || fail "no TDM export of the pass"
-kill -TERM $PID; wait $PID; rc=$?; PID=
-[ $rc -eq 0 ] || fail "selfcald exit status $rc after SIGTERM"
+stop_pid $PID selfcald; PID=
 
 python3 - "$D" <<'PY' || fail "checks on the daemon's answers"
 import json, sys
