@@ -39,7 +39,8 @@ foreach(src ${SELFCAL_SH_TESTS})
     continue()
   endif()
   add_test(NAME ${name} COMMAND bash ${src})
-  set_tests_properties(${name} PROPERTIES
+  # exit 77: a test that cannot run here says so and is reported skipped
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     ENVIRONMENT "SELFCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};SELFCAL_BINARY_DIR=${CMAKE_BINARY_DIR};SELFCAL_SANITIZE=${SELFCAL_SANITIZE}")
 endforeach()

@@ -11,7 +11,7 @@
 #   - every expected plot is in the DOM, and the bias estimates and sigmas
 #     of report.json appear formatted as the page promises;
 #   - a screenshot renders (a PNG).
-# Skips (exit 0 with a message) only when chromium is not installed: the
+# Skips (exit 77, reported as skipped by ctest) only when chromium is not installed: the
 # Debian package is 'chromium'.
 set -u
 BIN=${SELFCAL_BINARY_DIR:?}
@@ -19,7 +19,7 @@ SRC=${SELFCAL_SOURCE_DIR:?}
 CHROMIUM=$(command -v chromium || command -v chromium-browser || true)
 if [ -z "$CHROMIUM" ]; then
     echo "SKIP: chromium is not installed (Debian package 'chromium'): the report page was not loaded in a browser"
-    exit 0
+    exit 77
 fi
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
