@@ -5,28 +5,18 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "io_err.h"
 #include "io_bytes.h"
 #include "io_capture.h"
 #include "io_crc.h"
 
 #define FORMAT_LINE "# selfcal-capture 1"
 
-static int
-fail(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    if (err && n)
-        vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 int
 io_capture_header(const io_config *c, char *buf, size_t n)
@@ -78,9 +68,9 @@ io_capture_create(io_capture_writer *w, const char *path, const io_config *c, ch
     memset(w, 0, sizeof *w);
     w->fd = -1;
     if (len <= 0 || len > IO_CAP_MAX_HEADER)
-        return fail(err, n, "%s: configuration too large for a capture header", path);
+        return io_fail(err, n, "%s: configuration too large for a capture header", path);
     if (!(hdr = malloc((size_t)len + 1)))
-        return fail(err, n, "%s: out of memory", path);
+        return io_fail(err, n, "%s: out of memory", path);
     io_capture_header(c, hdr, (size_t)len + 1);
     w->fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0640);
     if (w->fd < 0 || write_all(w->fd, (const uint8_t *)hdr, (size_t)len) < 0) {
@@ -89,7 +79,7 @@ io_capture_create(io_capture_writer *w, const char *path, const io_config *c, ch
         if (w->fd >= 0)
             close(w->fd);
         w->fd = -1;
-        return fail(err, n, "%s: %s", path, strerror(e));
+        return io_fail(err, n, "%s: %s", path, strerror(e));
     }
     free(hdr);
     w->bytes = (unsigned long long)len;
@@ -168,14 +158,14 @@ header_line(io_capture_reader *r, const char *line, int lineno, char *err, size_
     char e2[300];
     const char *v;
     if (line[0] != '#')
-        return fail(err, n, "%s:%d: header line does not start with '#'", r->name, lineno);
+        return io_fail(err, n, "%s:%d: header line does not start with '#'", r->name, lineno);
     if (!strncmp(line, "# config: ", 10)) {
         if (io_config_line(&r->cfg, line + 10, e2, sizeof e2) < 0)
-            return fail(err, n, "%s:%d: %s", r->name, lineno, e2);
+            return io_fail(err, n, "%s:%d: %s", r->name, lineno, e2);
     } else if (!strncmp(line, "# config_digest: ", 17)) {
         v = line + 17;
         if (strncmp(v, "fnv1a64:", 8) || sscanf(v + 8, "%" SCNx64, &r->digest) != 1)
-            return fail(err, n, "%s:%d: bad config_digest", r->name, lineno);
+            return io_fail(err, n, "%s:%d: bad config_digest", r->name, lineno);
     }
     return 0;
 }
@@ -190,16 +180,16 @@ read_header(io_capture_reader *r, char *err, size_t n)
         st = read_line(r->f, line, sizeof line, &len);
         lineno++;
         if (st == -2)
-            return fail(err, n, "%s:%d: header line too long", r->name, lineno);
+            return io_fail(err, n, "%s:%d: header line too long", r->name, lineno);
         if (st < 0 || line[len - 1] != '\n')
-            return fail(err, n, "%s:%d: header ends without '# end'", r->name, lineno);
+            return io_fail(err, n, "%s:%d: header ends without '# end'", r->name, lineno);
         total += len;
         if (total > IO_CAP_MAX_HEADER)
-            return fail(err, n, "%s:%d: header larger than %d bytes", r->name, lineno,
+            return io_fail(err, n, "%s:%d: header larger than %d bytes", r->name, lineno,
                         IO_CAP_MAX_HEADER);
         line[--len] = '\0';
         if (lineno == 1 && strncmp(line, FORMAT_LINE, strlen(FORMAT_LINE)))
-            return fail(err, n, "%s:1: not a selfcal capture (expected '" FORMAT_LINE "')",
+            return io_fail(err, n, "%s:1: not a selfcal capture (expected '" FORMAT_LINE "')",
                         r->name);
         if (!strcmp(line, "# end"))
             break;
@@ -209,9 +199,9 @@ read_header(io_capture_reader *r, char *err, size_t n)
     r->header_lines = lineno;
     r->offset = (long long)total;
     if (io_config_finish(&r->cfg, e2, sizeof e2) < 0)
-        return fail(err, n, "%s: header configuration: %s", r->name, e2);
+        return io_fail(err, n, "%s: header configuration: %s", r->name, e2);
     if (io_config_digest(&r->cfg) != r->digest)
-        return fail(err, n, "%s: configuration digest %016" PRIx64 " does not match the "
+        return io_fail(err, n, "%s: configuration digest %016" PRIx64 " does not match the "
                     "header's configuration (%016" PRIx64 ")", r->name, r->digest,
                     io_config_digest(&r->cfg));
     return 0;
@@ -233,7 +223,7 @@ io_capture_open(io_capture_reader *r, const char *path, char *err, size_t n)
     FILE *f = fopen(path, "rb");
     if (!f) {
         memset(r, 0, sizeof *r);
-        return fail(err, n, "%s: %s", path, strerror(errno));
+        return io_fail(err, n, "%s: %s", path, strerror(errno));
     }
     if (io_capture_open_stream(r, f, path, err, n) < 0) {
         fclose(f);
@@ -293,7 +283,7 @@ io_capture_next(io_capture_reader *r, io_cap_record *rec, char *err, size_t n)
         io_get_u32(h + 12) >= 1000000000u) {
         if (zero_tail(r->f, h, k))
             return torn(r);
-        return fail(err, n, "%s: byte %lld (record %lu): bad record header", r->name,
+        return io_fail(err, n, "%s: byte %lld (record %lu): bad record header", r->name,
                     r->offset, r->records + 1);
     }
     if (fread(r->data, 1, len + 4, r->f) < len + 4)
@@ -303,7 +293,7 @@ io_capture_next(io_capture_reader *r, io_cap_record *rec, char *err, size_t n)
         int ch = getc(r->f);
         if (ch == EOF)
             return torn(r);
-        return fail(err, n, "%s: byte %lld (record %lu): CRC mismatch with data after it",
+        return io_fail(err, n, "%s: byte %lld (record %lu): CRC mismatch with data after it",
                     r->name, r->offset, r->records + 1);
     }
     rec->type = h[2];

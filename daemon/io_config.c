@@ -9,20 +9,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io_err.h"
 #include "io_config.h"
 
 const char *const io_protocol_names[4] = {"frames", "modbus-tcp", "modbus-rtu", "zda"};
 
-static int
-fail(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    if (err && n)
-        vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 void
 io_config_init(io_config *c)
@@ -41,7 +32,7 @@ get_double(const char *v, double lo, double hi, double *x, char *err, size_t n)
     while (*end && isspace((unsigned char)*end))
         end++;
     if (end == v || *end || errno || !isfinite(y) || y < lo || y > hi)
-        return fail(err, n, "'%s': expected a number in [%g, %g]", v, lo, hi);
+        return io_fail(err, n, "'%s': expected a number in [%g, %g]", v, lo, hi);
     *x = y;
     return 0;
 }
@@ -56,7 +47,7 @@ get_int(const char *v, long lo, long hi, int *x, char *err, size_t n)
     while (*end && isspace((unsigned char)*end))
         end++;
     if (end == v || *end || errno || y < lo || y > hi)
-        return fail(err, n, "'%s': expected an integer in [%ld, %ld]", v, lo, hi);
+        return io_fail(err, n, "'%s': expected an integer in [%ld, %ld]", v, lo, hi);
     *x = (int)y;
     return 0;
 }
@@ -68,7 +59,7 @@ get_bool(const char *v, int *x, char *err, size_t n)
         return (*x = 1), 0;
     if (!strcmp(v, "no") || !strcmp(v, "false") || !strcmp(v, "0"))
         return (*x = 0), 0;
-    return fail(err, n, "'%s': expected yes or no", v);
+    return io_fail(err, n, "'%s': expected yes or no", v);
 }
 
 static int
@@ -76,7 +67,7 @@ get_text(const char *v, char *dst, size_t cap, char *err, size_t n)
 {
     size_t len = strlen(v);
     if (len == 0 || len >= cap || strchr(v, '\n'))
-        return fail(err, n, "'%s': expected 1..%zu characters on one line", v, cap - 1);
+        return io_fail(err, n, "'%s': expected 1..%zu characters on one line", v, cap - 1);
     memcpy(dst, v, len + 1);
     return 0;
 }
@@ -88,19 +79,19 @@ unit_named(io_config *c, const char *name, size_t len, char *err, size_t n)
     io_unit_config *u;
     size_t k;
     if (len == 0 || len >= IO_NAME_MAX) {
-        fail(err, n, "unit name of %zu characters (1..%d)", len, IO_NAME_MAX - 1);
+        io_fail(err, n, "unit name of %zu characters (1..%d)", len, IO_NAME_MAX - 1);
         return NULL;
     }
     for (k = 0; k < len; k++)
         if (!isalnum((unsigned char)name[k]) && name[k] != '_' && name[k] != '-') {
-            fail(err, n, "unit name: only letters, digits, '_' and '-'");
+            io_fail(err, n, "unit name: only letters, digits, '_' and '-'");
             return NULL;
         }
     for (i = 0; i < c->n_units; i++)
         if (strlen(c->unit[i].name) == len && !memcmp(c->unit[i].name, name, len))
             return &c->unit[i];
     if (c->n_units == IO_MAX_UNITS) {
-        fail(err, n, "more than %d units", IO_MAX_UNITS);
+        io_fail(err, n, "more than %d units", IO_MAX_UNITS);
         return NULL;
     }
     u = &c->unit[c->n_units++];
@@ -124,7 +115,7 @@ unit_set(io_unit_config *u, const char *k, const char *v, char *err, size_t n)
         for (i = 0; i < 4; i++)
             if (!strcmp(v, io_protocol_names[i]))
                 return (u->protocol = i), 0;
-        return fail(err, n, "protocol '%s': expected frames, modbus-tcp, modbus-rtu or zda", v);
+        return io_fail(err, n, "protocol '%s': expected frames, modbus-tcp, modbus-rtu or zda", v);
     }
     if (!strcmp(k, "port"))
         return get_text(v, u->port, sizeof u->port, err, n);
@@ -144,7 +135,7 @@ unit_set(io_unit_config *u, const char *k, const char *v, char *err, size_t n)
         u->map_set = 1;
         return io_mb_map_set(&u->map, k + 4, v, err, n);
     }
-    return fail(err, n, "unknown unit key '%s'", k);
+    return io_fail(err, n, "unknown unit key '%s'", k);
 }
 
 int
@@ -157,21 +148,21 @@ io_config_set(io_config *c, const char *key, const char *v, char *err, size_t n)
         double s[3];
         if (sscanf(v, "%lf %lf %lf %1s", &s[0], &s[1], &s[2], extra) != 3 || fabs(s[0]) > 90 ||
             fabs(s[1]) > 360 || s[2] < -1000 || s[2] > 10000)
-            return fail(err, n, "station '%s': expected LAT_DEG LON_DEG H_M", v);
+            return io_fail(err, n, "station '%s': expected LAT_DEG LON_DEG H_M", v);
         memcpy(c->station, s, sizeof s);
         return (c->have_station = 1), 0;
     }
     if (!strcmp(key, "year")) {
         if (get_int(v, 0, 2200, &c->year, err, n) < 0)
             return -1;
-        return c->year != 0 && c->year < 1972 ? fail(err, n, "year before 1972") : 0;
+        return c->year != 0 && c->year < 1972 ? io_fail(err, n, "year before 1972") : 0;
     }
     if (!strcmp(key, "merge.reference")) {
         if (!strcmp(v, "range"))
             return (c->merge.reference = IO_CH_RANGE), 0;
         if (!strcmp(v, "angles"))
             return (c->merge.reference = IO_CH_ANGLES), 0;
-        return fail(err, n, "merge.reference '%s': expected range or angles", v);
+        return io_fail(err, n, "merge.reference '%s': expected range or angles", v);
     }
     if (!strcmp(key, "merge.max_gap_s"))
         return get_double(v, 1e-6, 3600.0, &c->merge.max_gap_s, err, n);
@@ -179,12 +170,12 @@ io_config_set(io_config *c, const char *key, const char *v, char *err, size_t n)
         const char *name = key + 5, *dot = strchr(name, '.');
         io_unit_config *u;
         if (!dot)
-            return fail(err, n, "'%s': expected unit.NAME.KEY", key);
+            return io_fail(err, n, "'%s': expected unit.NAME.KEY", key);
         if (!(u = unit_named(c, name, (size_t)(dot - name), err, n)))
             return -1;
         return unit_set(u, dot + 1, v, err, n);
     }
-    return fail(err, n, "unknown key '%s'", key);
+    return io_fail(err, n, "unknown key '%s'", key);
 }
 
 static void
@@ -204,13 +195,13 @@ io_config_line(io_config *c, const char *line, char *err, size_t n)
     char buf[1024], *eq;
     size_t len = strlen(line);
     if (len >= sizeof buf)
-        return fail(err, n, "line longer than %zu characters", sizeof buf - 1);
+        return io_fail(err, n, "line longer than %zu characters", sizeof buf - 1);
     memcpy(buf, line, len + 1);
     trim(buf);
     if (buf[0] == '\0' || buf[0] == '#' || buf[0] == ';')
         return 0;
     if (!(eq = strchr(buf, '=')))
-        return fail(err, n, "expected 'key = value'");
+        return io_fail(err, n, "expected 'key = value'");
     *eq = '\0';
     trim(buf);
     trim(eq + 1);
@@ -224,16 +215,16 @@ io_config_finish(io_config *c, char *err, size_t n)
     for (i = 0; i < c->n_units; i++) {
         io_unit_config *u = &c->unit[i];
         if (u->id == 0)
-            return fail(err, n, "unit %s: no id", u->name);
+            return io_fail(err, n, "unit %s: no id", u->name);
         for (j = 0; j < i; j++)
             if (c->unit[j].id == u->id)
-                return fail(err, n, "units %s and %s share id %d", c->unit[j].name, u->name, u->id);
+                return io_fail(err, n, "units %s and %s share id %d", c->unit[j].name, u->name, u->id);
         if (u->protocol == IO_PROTO_MODBUS_TCP || u->protocol == IO_PROTO_MODBUS_RTU) {
             char e2[200];
             if (!u->map_set)
                 io_mb_map_default(&u->map);
             else if (io_mb_map_finish(&u->map, e2, sizeof e2) < 0)
-                return fail(err, n, "unit %s: map: %s", u->name, e2);
+                return io_fail(err, n, "unit %s: map: %s", u->name, e2);
         }
     }
     return 0;

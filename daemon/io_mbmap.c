@@ -4,11 +4,11 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "io_err.h"
 #include "io_bytes.h"
 #include "io_frames.h"
 #include "io_mbmap.h"
@@ -17,16 +17,6 @@ const char *const io_mb_field_names[IO_MB_NFIELDS] = {
     "az", "el", "range", "az_rate", "el_rate", "range_rate", "doy", "sod", "subsec",
     "status", "target", "counter", "zero_range", "zero_az", "zero_el"};
 
-static int
-fail(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    if (err && n)
-        vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-    return -1;
-}
 
 void
 io_mb_map_clear(io_mb_map *m)
@@ -90,19 +80,19 @@ parse_field(io_mb_field *f, const char *v, char *err, size_t n)
     io_mb_field g;
     memset(&g, 0, sizeof g);
     if (sscanf(v, "%15s %lu %7s %15s %lf %1s", table, &addr, type, order, &s, extra) != 5)
-        return fail(err, n, "expected 'TABLE ADDR TYPE ORDER SCALE', got '%s'", v);
+        return io_fail(err, n, "expected 'TABLE ADDR TYPE ORDER SCALE', got '%s'", v);
     if (!strcmp(table, "input"))
         g.holding = 0;
     else if (!strcmp(table, "holding"))
         g.holding = 1;
     else
-        return fail(err, n, "table '%s': expected input or holding", table);
+        return io_fail(err, n, "table '%s': expected input or holding", table);
     if (addr > 65535)
-        return fail(err, n, "address %lu outside 0..65535", addr);
+        return io_fail(err, n, "address %lu outside 0..65535", addr);
     g.addr = (uint16_t)addr;
     if ((type[0] != 'u' && type[0] != 's') ||
         (strcmp(type + 1, "16") && strcmp(type + 1, "32") && strcmp(type + 1, "64")))
-        return fail(err, n, "type '%s': expected u16 s16 u32 s32 u64 s64", type);
+        return io_fail(err, n, "type '%s': expected u16 s16 u32 s32 u64 s64", type);
     g.is_signed = type[0] == 's';
     g.words = atoi(type + 1) / 16;
     if (!strcmp(order, "hi-first"))
@@ -110,11 +100,11 @@ parse_field(io_mb_field *f, const char *v, char *err, size_t n)
     else if (!strcmp(order, "lo-first"))
         g.lo_first = 1;
     else
-        return fail(err, n, "word order '%s': expected hi-first or lo-first", order);
+        return io_fail(err, n, "word order '%s': expected hi-first or lo-first", order);
     if (!isfinite(s) || s == 0.0)
-        return fail(err, n, "scale %g: expected a finite non-zero number", s);
+        return io_fail(err, n, "scale %g: expected a finite non-zero number", s);
     if (g.addr + g.words > 65536)
-        return fail(err, n, "field runs past register 65535");
+        return io_fail(err, n, "field runs past register 65535");
     set_scale(&g, s);
     g.present = 1;
     *f = g;
@@ -131,7 +121,7 @@ parse_bit(int *dst, const char *v, int max, char *err, size_t n)
     while (*end && isspace((unsigned char)*end))
         end++;
     if (end == v || *end || errno || x < 0 || x > max)
-        return fail(err, n, "'%s': expected an integer 0..%d", v, max);
+        return io_fail(err, n, "'%s': expected an integer 0..%d", v, max);
     *dst = (int)x;
     return 0;
 }
@@ -146,7 +136,7 @@ io_mb_map_set(io_mb_map *m, const char *key, const char *value, char *err, size_
     if (!strcmp(key, "slave")) {
         if (parse_bit(&m->slave, value, 247, err, n) < 0)
             return -1;
-        return m->slave < 1 ? fail(err, n, "slave 0 is the broadcast address") : 0;
+        return m->slave < 1 ? io_fail(err, n, "slave 0 is the broadcast address") : 0;
     }
     if (!strcmp(key, "status.mode_shift")) return parse_bit(&m->mode_shift, value, 15, err, n);
     if (!strcmp(key, "status.mode_bits")) return parse_bit(&m->mode_bits, value, 3, err, n);
@@ -154,7 +144,7 @@ io_mb_map_set(io_mb_map *m, const char *key, const char *value, char *err, size_
     if (!strcmp(key, "status.time_valid_bit")) return parse_bit(&m->time_bit, value, 15, err, n);
     if (!strcmp(key, "status.rate_valid_bit")) return parse_bit(&m->rate_bit, value, 15, err, n);
     if (!strcmp(key, "status.data_valid_bit")) return parse_bit(&m->valid_bit, value, 15, err, n);
-    return fail(err, n, "unknown register-map key '%s'", key);
+    return io_fail(err, n, "unknown register-map key '%s'", key);
 }
 
 static int
@@ -170,33 +160,33 @@ io_mb_map_finish(io_mb_map *m, char *err, size_t n)
     unsigned lo = 65536, hi = 0;
     const io_mb_field *f = m->f;
     if (f[IO_MB_AZ].present != f[IO_MB_EL].present)
-        return fail(err, n, "az and el must both be mapped, or neither");
+        return io_fail(err, n, "az and el must both be mapped, or neither");
     if (!f[IO_MB_AZ].present && !f[IO_MB_RANGE].present)
-        return fail(err, n, "no measurement mapped (az/el or range)");
+        return io_fail(err, n, "no measurement mapped (az/el or range)");
     if (f[IO_MB_SOD].present != f[IO_MB_DOY].present || (f[IO_MB_SUBSEC].present && !f[IO_MB_SOD].present))
-        return fail(err, n, "time tag: doy and sod both, subsec only with them");
+        return io_fail(err, n, "time tag: doy and sod both, subsec only with them");
     for (i = 0; i < IO_MB_NFIELDS; i++) {
         if (!f[i].present)
             continue;
         if ((i >= IO_MB_FIRST_ZERO) != f[i].holding)
-            return fail(err, n, "%s must be in %s registers", io_mb_field_names[i],
+            return io_fail(err, n, "%s must be in %s registers", io_mb_field_names[i],
                         i >= IO_MB_FIRST_ZERO ? "holding" : "input");
         if ((i == IO_MB_STATUS || i == IO_MB_TARGET || i == IO_MB_COUNTER || i == IO_MB_DOY) &&
             (f[i].mul != 1.0 || f[i].div != 1.0))
-            return fail(err, n, "%s takes scale 1", io_mb_field_names[i]);
+            return io_fail(err, n, "%s takes scale 1", io_mb_field_names[i]);
         for (j = 0; j < i; j++)
             if (f[j].present && overlap(&f[i], &f[j]))
-                return fail(err, n, "%s overlaps %s", io_mb_field_names[i], io_mb_field_names[j]);
+                return io_fail(err, n, "%s overlaps %s", io_mb_field_names[i], io_mb_field_names[j]);
         if (!f[i].holding) {
             if (f[i].addr < lo) lo = f[i].addr;
             if ((unsigned)f[i].addr + (unsigned)f[i].words > hi) hi = f[i].addr + (unsigned)f[i].words;
         }
     }
     if (hi - lo > IO_MB_MAX_BLOCK)
-        return fail(err, n, "input fields span %u registers, more than one read (%d)", hi - lo,
+        return io_fail(err, n, "input fields span %u registers, more than one read (%d)", hi - lo,
                     IO_MB_MAX_BLOCK);
     if (m->mode_shift + m->mode_bits > 16)
-        return fail(err, n, "status mode field beyond bit 15");
+        return io_fail(err, n, "status mode field beyond bit 15");
     m->in_start = (uint16_t)lo;
     m->in_count = (uint16_t)(hi - lo);
     return 0;

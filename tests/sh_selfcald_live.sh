@@ -28,12 +28,7 @@ fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
 command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad
-for i in 1 2 3; do
-  "$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-0${i}T04:00:00Z \
-    --elements 7178137,0.001,98,346.09502,90,287.574175 --span 900 --rate 10 --mask 5 \
-    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 -o "$D/p$i.csv" \
-    2>/dev/null || fail "selfcal-sim pass $i"
-done
+make_passes 900
 
 # 300 times real time: a 900 s pass in 3 s; --gap 1500 s of emulated time
 # between passes = 5 s of wall time, in which the daemon sees the unit go

@@ -30,12 +30,7 @@ command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 
 
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad; 600 s passes
 # (the replay test's 900 s ones, shortened to keep this test near 30 s)
-for i in 1 2 3; do
-  "$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-0${i}T04:00:00Z \
-    --elements 7178137,0.001,98,346.09502,90,287.574175 --span 600 --rate 10 --mask 5 \
-    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 -o "$D/p$i.csv" \
-    2>/dev/null || fail "selfcal-sim pass $i"
-done
+make_passes 600
 
 # 100 times real time: a 600 s pass in 6 s, polled every 1 ms (in practice
 # a few ms: most of the 10 Hz samples); max_gap_s = 5 s of data = 50 ms of
