@@ -32,13 +32,12 @@
 
 #include "leapfile.h"
 #include "obsfile.h"
+#include "sd_capture.h"
 #include "sd_log.h"
 #include "sd_state.h"
 
 #ifdef SELFCAL_HAVE_IO
-#include <sys/stat.h>
-
-#include "io_capture.h"
+#include "io_capture.h" /* IO_REC_* */
 #include "io_config.h"
 #include "io_pipe.h"
 #include "io_port.h"
@@ -99,9 +98,7 @@ static struct {
     uint16_t zero_counter;
     unsigned long frames_bad;
     int cap_on;
-    char cap_path[600];
 } L;
-static io_capture_writer L_cap;  /* large (a record buffer): not on a stack */
 
 static void
 live_record(void *ctx, const io_record *r)
@@ -128,11 +125,8 @@ live_bytes(int i, const uint8_t *b, long n, const io_stamp *rx)
 {
     const io_unit_config *u = &L.cfg.unit[i];
     int type = L.port[i].ops->rec_type;
-    if (L.cap_on && !L_cap.failed &&
-        io_capture_write(&L_cap, type, u->id, rx, b, (size_t)n) < 0)
-        sd_log_fault(L_cap.errno_saved == ENOSPC ? SD_F_DISK_FULL : SD_F_PORT,
-                     "capture %s: %s; capturing stopped", L.cap_path,
-                     strerror(L_cap.errno_saved));
+    if (L.cap_on)
+        sd_capture_write(type, u->id, rx, b, (size_t)n);
     io_pipe_input(&L.pipe, u->id, type, b, (size_t)n, rx);
 }
 
@@ -164,29 +158,6 @@ is_modbus(int i)
 }
 
 static int
-live_capture_open(const sd_config *c)
-{
-    char dir[SD_CONF_PATH_MAX + 16], err[512], stamp[32];
-    time_t now = time(NULL);
-    struct tm tm;
-    snprintf(dir, sizeof(dir), "%s/captures", c->state_dir);
-    if (mkdir(dir, 0750) < 0 && errno != EEXIST) {
-        sd_log(LOG_ERR, "captures: mkdir %s: %s", dir, strerror(errno));
-        return -1;
-    }
-    gmtime_r(&now, &tm);
-    strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &tm);
-    snprintf(L.cap_path, sizeof(L.cap_path), "%s/live-%s-%ld.cap", dir, stamp, (long)getpid());
-    if (io_capture_create(&L_cap, L.cap_path, &L.cfg, err, sizeof(err)) < 0) {
-        sd_log(LOG_ERR, "capture: %s", err);
-        return -1;
-    }
-    L.cap_on = 1;
-    sd_log(LOG_INFO, "capture: %s", L.cap_path);
-    return 0;
-}
-
-static int
 live_init(const sd_config *c)
 {
     char e[256];
@@ -201,8 +172,9 @@ live_init(const sd_config *c)
         return sd_log(LOG_ERR, "[io]: %s", L.cfg.n_units < 1 ? "no unit" : e), -1;
     if (io_pipe_init(&L.pipe, &L.cfg, U.use_lt ? &U.lt : NULL, live_record, NULL) < 0)
         return sd_log(LOG_ERR, "[io]: no unit"), -1;
-    if (c->capture && live_capture_open(c) < 0)
+    if (c->capture && sd_capture_init(c, &L.cfg) < 0)
         return -1;
+    L.cap_on = c->capture;
     L.n = L.cfg.n_units;
     for (i = 0; i < L.n; i++) {
         const io_unit_config *u = &L.cfg.unit[i];
@@ -237,8 +209,8 @@ live_fini(void)
     io_pipe_finish(&L.pipe);
     for (i = 0; i < L.n; i++)
         io_port_close(&L.port[i]);
-    if (L.cap_on && io_capture_close(&L_cap) < 0)
-        sd_log_fault(SD_F_PORT, "capture %s: close failed", L.cap_path);
+    if (L.cap_on)
+        sd_capture_fini();
     L.cap_on = 0;
     U.live = 0;
 }

@@ -25,6 +25,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sd_capture.h"
 #include "sd_conf.h"
 #include "sd_ctl.h"
 #include "sd_fuse.h"
@@ -129,6 +130,7 @@ reload(void)
         sd_pass_conf(c);
         sd_writeback_conf(c);
         sd_units_conf(c);
+        sd_capture_conf(c);
         sd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
     }
     sd_notify_reloading(1);
@@ -246,6 +248,7 @@ loop_turn(void)
         sd_pass_status ps;
         sd_pass_get_status(&ps);
         sd_writeback_tick(ps.active);  /* writes only between passes */
+        sd_capture_tick(ps.active);    /* rotates between passes */
     }
     if (clock_s(CLOCK_MONOTONIC) >= M.next_status) {
         sd_state_tick();
