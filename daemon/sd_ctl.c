@@ -143,6 +143,10 @@ json_pass(jsonw *w, const sd_pass_rec *r)
         jsonw_num(w, "variance_factor", r->sigma0_sq);
         jsonw_int(w, "agrees", r->agree);
     }
+    /* kept out of the fusion, and why */
+    jsonw_bool(w, "fused_excluded", r->taint != 0);
+    if (r->taint & SD_TAINT_CLOCK)
+        jsonw_str(w, "excluded_because", "host clock stepped during the pass");
     jsonw_end(w);
 }
 
@@ -155,7 +159,9 @@ text_pass(FILE *f, const sd_pass_rec *r)
     if (r->status != SD_PASS_NOT_ESTIMATED && r->status >= 0)
         fprintf(f, "\n    bias range %+.3f m  az %+.5f mrad  el %+.5f mrad  (+- %.3f, %.5f, "
                 "%.5f)%s", r->b[0], r->b[1] * 1e3, r->b[2] * 1e3, r->sigma[0],
-                r->sigma[1] * 1e3, r->sigma[2] * 1e3, r->agree == 0 ? "  DISAGREES" : "");
+                r->sigma[1] * 1e3, r->sigma[2] * 1e3,
+                r->taint & SD_TAINT_CLOCK ? "  NOT FUSED: host clock stepped"
+                : r->agree == 0 ? "  DISAGREES" : "");
     else if (r->status < 0)
         fprintf(f, "\n    estimation failed (status %d)", r->status);
     fputc('\n', f);

@@ -41,7 +41,8 @@ sd_fuse_add(sd_pass_rec *rec, double *chi2)
     int outcome, st;
     double x2 = 0;
     rec->agree = -1;
-    if (rec->status < 0 || rec->status == SD_PASS_NOT_ESTIMATED || rec->np != F.nb)
+    if (rec->status < 0 || rec->status == SD_PASS_NOT_ESTIMATED || rec->np != F.nb ||
+        rec->taint)
         return SC_EINVAL;
     to_fuse_pass(rec, F.nb, &p);
     if ((st = sc_fuse_add(&F.f, &p, &outcome, &x2)) < 0)
@@ -79,7 +80,7 @@ sd_fuse_init(const sd_config *c)
     F.f.confirm_n = c->fusion_confirm_n;
     for (i = 0; i < sd_state_n_passes(); i++) {
         sd_pass_rec r = *sd_state_pass(i);
-        if (r.status >= 0 && r.status != SD_PASS_NOT_ESTIMATED && r.np == F.nb)
+        if (r.status >= 0 && r.status != SD_PASS_NOT_ESTIMATED && r.np == F.nb && !r.taint)
             sd_fuse_add(&r, NULL);
     }
     return 0;

@@ -34,6 +34,9 @@ static struct {
     int cur;                    /* buffer being filled, -1 none */
     long n, cap;
     int overflow;               /* this pass hit the cap */
+    int taint;                  /* SD_TAINT_* of the pass being filled */
+    int *buf_taint;             /* ... and of the pass in each buffer */
+    double step_s;              /* the last host clock step */
     double c[SC_WB_N];          /* corrections when the pass began */
     sd_pass_status st;
 } P;
@@ -51,7 +54,8 @@ sd_pass_init(const sd_config *c)
         return -1;
     P.buf = calloc((size_t)P.n_buf, sizeof(*P.buf));
     P.buf_busy = calloc((size_t)P.n_buf, sizeof(*P.buf_busy));
-    if (!P.buf || !P.buf_busy)
+    P.buf_taint = calloc((size_t)P.n_buf, sizeof(*P.buf_taint));
+    if (!P.buf || !P.buf_busy || !P.buf_taint)
         return -1;
     for (i = 0; i < P.n_buf; i++)
         if (!(P.buf[i] = malloc((size_t)P.cap * sizeof(sc_obs))))
@@ -67,6 +71,7 @@ sd_pass_fini(void)
         free(P.buf[i]);
     free(P.buf);
     free(P.buf_busy);
+    free(P.buf_taint);
     memset(&P, 0, sizeof(P));
 }
 
@@ -89,6 +94,10 @@ fill_est_params(sd_est_params *p, const sd_config *c)
     p->max_iter = c->max_iter;
     memcpy(p->sigma, c->sigma, sizeof(p->sigma));
     p->edit_k = c->edit_k;
+    /* the preprocessing as configured now: a reload changes the next
+     * pass, not this one */
+    p->prep_enable = c->prep_enable;
+    p->prep = c->prep;
     /* the latest pass's report where selfcalctl points to it */
     if (snprintf(p->report_dir, sizeof(p->report_dir), "%s/reports", c->state_dir) >=
         (int)sizeof(p->report_dir))
@@ -108,6 +117,7 @@ record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
     r.end_reason = info->end_reason;
     r.status = SD_PASS_NOT_ESTIMATED;
     r.agree = -1;
+    r.taint = P.taint;
     memcpy(r.c, c, sizeof(r.c));
     sd_state_add_pass(&r);
     P.st.passes_unusable++;
@@ -139,6 +149,7 @@ pass_ended(const sc_pass_info *info)
     job.obs = P.buf[P.cur];
     job.n = P.n;
     job.buf = P.cur;
+    P.buf_taint[P.cur] = P.taint;
     memcpy(job.c, P.c, sizeof(job.c));
     fill_est_params(&job.par, P.conf);
     if (sd_worker_submit(&job) < 0) {
@@ -156,6 +167,7 @@ pass_started(void)
     int i;
     P.n = 0;
     P.overflow = 0;
+    P.taint = 0;
     P.cur = -1;
     for (i = 0; i < P.n_buf; i++)
         if (!P.buf_busy[i]) {
@@ -216,6 +228,19 @@ sd_pass_flush(void)
         pass_ended(&ended);
 }
 
+void
+sd_pass_clock_step(double jump_s)
+{
+    P.step_s = jump_s;
+    if (P.pd.active) {
+        P.taint |= SD_TAINT_CLOCK;
+        sd_log(LOG_WARNING, "host clock stepped by %+.3f s during a pass: the pass ends "
+               "here and will not be fused (no correction from it)", jump_s);
+        sd_pass_flush();
+    }
+    sc_passdet_init(&P.pd, &P.conf->pass);
+}
+
 static void
 job_done(sd_job *job)
 {
@@ -229,6 +254,7 @@ job_done(sd_job *job)
     r->quality = job->info.quality;
     r->end_reason = job->info.end_reason;
     memcpy(r->c, job->c, sizeof(r->c));
+    r->taint = P.buf_taint[job->buf];
     P.buf_busy[job->buf] = 0;
     P.st.last_run_s = job->run_s;
     /* the id the record will get, for the fusion's bookkeeping */
@@ -237,6 +263,10 @@ job_done(sd_job *job)
         sd_log_fault(SD_F_ESTIMATE, "pass %ld: estimation failed: %s%s%s", r->id,
                      sc_strerror(r->status), job->why && job->why[0] ? ": " : "",
                      job->why ? job->why : "");
+        r->agree = -1;
+        outcome = -1;
+    } else if (r->taint) {
+        P.st.passes_estimated++;
         r->agree = -1;
         outcome = -1;
     } else {
@@ -251,7 +281,9 @@ job_done(sd_job *job)
         sd_log(LOG_NOTICE, "pass %ld: bias range %+.3f m az %+.5f mrad el %+.5f mrad "
                "(+- %.3f, %.5f, %.5f), %.0f ms, fusion: %s", r->id, r->b[0], r->b[1] * 1e3,
                r->b[2] * 1e3, r->sigma[0], r->sigma[1] * 1e3, r->sigma[2] * 1e3,
-               job->run_s * 1e3, outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
+               job->run_s * 1e3,
+               r->taint ? "not fused (host clock stepped during the pass)"
+               : outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
     if (outcome >= 0)
         sd_writeback_consider();
 }

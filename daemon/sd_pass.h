@@ -32,6 +32,12 @@ void sd_pass_conf(const sd_config *c);
 void sd_pass_feed(void *ctx, const sd_sample *s);
 /* sd_pass_flush - end the open pass now (end of a replay file, shutdown) */
 void sd_pass_flush(void);
+/* sd_pass_clock_step - the host clock stepped by jump_s: the open pass is
+ * ended here and marked SD_TAINT_CLOCK (estimated and recorded, never
+ * fused, so no correction comes from it), and the detector starts afresh
+ * (after a backward step, host-tagged samples would otherwise be refused
+ * as going back in time until the clock caught up) */
+void sd_pass_clock_step(double jump_s);
 /* sd_pass_results - take the worker's finished jobs: fuse, record, policy */
 void sd_pass_results(void);
 /* passes open, queued or being estimated */

@@ -125,6 +125,8 @@ format_pass(FILE *f, const sd_pass_rec *r)
     put_nums(f, "sig", r->sigma, SC_WB_N);
     put_nums(f, "c", r->c, SC_WB_N);
     put_nums(f, "rms", r->rms, 3);
+    if (r->taint)  /* optional: files from before it load unchanged */
+        fprintf(f, " taint=%d", r->taint);
     fputc('\n', f);
 }
 
@@ -232,6 +234,12 @@ parse_pass(const char *line, sd_pass_rec *r)
     r->n = (long)m[0]; r->max_el_rad = m[1]; r->quality = (int)m[2];
     r->end_reason = (int)m[3]; r->status = (int)m[4];
     r->np = (int)u[0]; r->sigma0_sq = u[1]; r->n_used = (long)u[2]; r->agree = (int)u[3];
+    if (strstr(line, " taint=")) {
+        double t;
+        if (get_nums(line, "taint", &t, 1) || t < 0 || t > 255 || t != (int)t)
+            return -1;
+        r->taint = (int)t;
+    }
     return 0;
 }
 

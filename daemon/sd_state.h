@@ -50,7 +50,13 @@ typedef struct {
     double rms[3];
     long n_used;
     int agree;                     /* 1 agreed with the fusion, 0 not, -1 n/a */
+    int taint;                     /* SD_TAINT_* bits: estimated and kept,
+                                      but never fused (so no correction
+                                      comes from it) */
 } sd_pass_rec;
+
+/* why a pass is kept out of the fusion */
+#define SD_TAINT_CLOCK 1           /* the host clock stepped during it */
 
 /* status of a pass that was not estimated (not usable, queue full) */
 #define SD_PASS_NOT_ESTIMATED 100

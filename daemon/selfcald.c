@@ -154,8 +154,10 @@ check_clock(void)
 {
     double m = clock_s(CLOCK_MONOTONIC), r = clock_s(CLOCK_REALTIME);
     double jump = (r - M.t_real) - (m - M.t_mono);
-    if (M.t_mono > 0 && fabs(jump) > 1.0)
+    if (M.t_mono > 0 && fabs(jump) > 1.0) {
         sd_log_fault(SD_F_CLOCK, "host clock stepped by %+.3f s", jump);
+        sd_pass_clock_step(jump);
+    }
     M.t_mono = m;
     M.t_real = r;
 }

@@ -49,6 +49,8 @@ make_pass(sd_pass_rec *r, int k)
     r->sigma0_sq = 1.0 / 3.0;
     r->rms[0] = 3.14159265358979323846;
     r->n_used = 17999;
+    /* odd passes carry the optional taint key, even ones the older form */
+    r->taint = k & 1 ? SD_TAINT_CLOCK : 0;
 }
 
 static void
