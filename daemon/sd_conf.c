@@ -7,6 +7,12 @@
  * our own line reader, which counts lines: when the handler runs, the
  * count is the line of the key.  The reader also refuses lines longer than
  * inih's buffer instead of letting inih split them silently.
+ *
+ * The preprocessing sections go key by key to prepconf_set (one parser
+ * for selfcal-replay and the daemon: the same keys, units, ranges and
+ * messages); this file adds the line, refuses duplicates as it does for
+ * its own keys, owns [pipeline] enable, and applies the daemon's defaults
+ * and cross-key rules (set_prep, check_prep).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "sd_conf.h"
@@ -110,6 +116,11 @@ static const key_def keys[] = {
 
 static const char *const sections[] = {"daemon", "station", "pass", "estimator", "fusion",
                                        "writeback", "corrections", "io"};
+/* the preprocessing sections, parsed by prepconf_set */
+static const char *const prep_sections[] = {"pipeline", "unwrap", "noise", "outliers",
+                                            "systematic", "timetag", "refraction", "cutoff"};
+#define N_PREP_SECTIONS ((int)(sizeof(prep_sections) / sizeof(prep_sections[0])))
+#define PREP_KEYS_MAX 64      /* prepconf knows 45 keys; [pipeline] enable */
 static const char *const comp_names[SC_WB_N] = {"range", "azimuth", "elevation", "time"};
 static const char *const mode_names[3] = {"off", "propose", "auto"};
 static const char *const backend_names[3] = {"none", "file", "io"};
@@ -123,6 +134,14 @@ typedef struct {
     size_t text_pos;
     int line;              /* lines handed to inih so far */
     int key_line[N_KEYS];  /* where each key was set, 0 = default */
+    struct {               /* preprocessing keys set so far (duplicates) */
+        char section[16], key[32];
+        int line;
+    } prep_seen[PREP_KEYS_MAX];
+    int n_prep_seen;
+    int syst_enable_line;  /* [systematic] enable given there, 0 = not */
+    int syst_term_line;    /* the first other [systematic] key */
+    char syst_term[32];
     int err_line;          /* first error, 0 = none */
     char err[SD_CONF_MSG_MAX];
 } parse_ctx;
@@ -171,6 +190,12 @@ sd_conf_defaults(sd_config *c)
     c->sigma[1] = c->sigma[2] = 0.14e-3;
     c->edit_k = 5.0;
     snprintf(c->leap_seconds, sizeof(c->leap_seconds), "%s", LEAPFILE_DEFAULT);
+    /* preprocessing: selfcal-replay's defaults (prepconf), the pipeline
+     * on; step 4 off: its pointing terms are site data no default knows
+     * (an explicit [systematic] enable is required with them, check_prep) */
+    c->prep_enable = 1;
+    prepconf_defaults(&c->prep);
+    c->prep.prep.syst.enable = 0;
     c->fusion_forget_days = 0;
     c->fusion_gate_chi2 = 0;
     c->fusion_confirm_n = 2;
@@ -371,11 +396,53 @@ add_io(parse_ctx *p, const char *name, const char *v)
     return 0;
 }
 
+/* one key of a preprocessing section */
+static int
+set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
+{
+    char why[400];
+    int i, b;
+    for (i = 0; i < p->n_prep_seen; i++)
+        if (!strcmp(p->prep_seen[i].section, section) && !strcmp(p->prep_seen[i].key, name)) {
+            set_err(p, p->line, "[%s] %s: given twice (first at line %d)", section, name,
+                    p->prep_seen[i].line);
+            return -1;
+        }
+    if (!strcmp(section, "pipeline") && !strcmp(name, "enable")) {
+        if ((b = parse_bool(v)) < 0) {
+            set_err(p, p->line, "[pipeline] enable: '%s': expected yes or no", v);
+            return -1;
+        }
+        p->c->prep_enable = b;
+    } else if (prepconf_set(&p->c->prep, section, name, v, why, sizeof(why)) < 0) {
+        set_err(p, p->line, "%s", why);
+        return -1;
+    }
+    /* known now: prepconf refused anything else; names are short */
+    if (p->n_prep_seen < PREP_KEYS_MAX) {
+        snprintf(p->prep_seen[p->n_prep_seen].section, sizeof(p->prep_seen[0].section), "%s",
+                 section);
+        snprintf(p->prep_seen[p->n_prep_seen].key, sizeof(p->prep_seen[0].key), "%s", name);
+        p->prep_seen[p->n_prep_seen++].line = p->line;
+    }
+    if (!strcmp(section, "systematic")) {
+        if (!strcmp(name, "enable"))
+            p->syst_enable_line = p->line;
+        else if (!p->syst_term_line) {
+            p->syst_term_line = p->line;
+            snprintf(p->syst_term, sizeof(p->syst_term), "%s", name);
+        }
+    }
+    return 0;
+}
+
 static int
 handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *p = user;
     int k;
+    if (parse_choice(section, prep_sections, N_PREP_SECTIONS) >= 0)
+        return set_prep(p, section, name, value) == 0;
     if (parse_choice(section, sections, (int)(sizeof(sections) / sizeof(sections[0]))) < 0) {
         set_err(p, p->line, "unknown section [%s]", section);
         return 0;
@@ -468,12 +535,34 @@ check_writeback(parse_ctx *p)
                 mode_names[w->mode]);
 }
 
+/*
+ * Preprocessing after the whole file: pointing terms given while step 4
+ * is off by the daemon's default would be silently unused (a wrong
+ * calibration), so they need an explicit enable; the refraction's station
+ * height (unless [refraction] station_h_m) and latitude come from
+ * [station], clamped to prepconf's range, as selfcal-replay's setup_prep.
+ */
+static void
+check_prep(parse_ctx *p)
+{
+    sc_refr_atmos *a = &p->c->prep.prep.refr.atmos;
+    double h = p->c->h_m;
+    if (p->syst_term_line && !p->syst_enable_line)
+        set_err(p, p->syst_term_line, "[systematic] %s: given, but step 4 is off by "
+                "selfcald's default: say enable = yes (or no) in [systematic]", p->syst_term);
+    if (!p->c->prep.have_station_h && !isnan(h))
+        a->station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
+    if (!isnan(p->c->lat_deg))
+        a->lat_rad = p->c->lat_deg * DEG;
+}
+
 static void
 check_rules(parse_ctx *p)
 {
     sd_config *c = p->c;
     if (isnan(c->lat_deg) || isnan(c->lon_deg) || isnan(c->h_m))
         set_err(p, p->line, "[station] lat_deg, lon_deg and h_m are required (end of file)");
+    check_prep(p);
     if (c->pass.min_max_el_rad < c->pass.mask_rad)
         set_err(p, blame(p, "pass", "min_max_el_deg", "pass", "mask_deg"),
                 "[pass] min_max_el_deg must not be below mask_deg");

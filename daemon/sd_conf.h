@@ -15,6 +15,15 @@
  * configuration running.  Keys that cannot change without a restart
  * (paths, socket) are reported by sd_conf_restart_needed.
  *
+ * The preprocessing sections ([pipeline] [unwrap] [noise] [outliers]
+ * [systematic] [timetag] [refraction] [cutoff]) are those of
+ * conf/selfcal.conf.example: every key but [pipeline] enable is handed to
+ * prepconf_set (tools/common/prepconf.h), so keys, units, ranges and
+ * messages are selfcal-replay's, here with FILE:LINE.  Daemon defaults:
+ * the pipeline on, [systematic] off (its terms are site data), the
+ * refraction's station height and latitude from [station] (as
+ * selfcal-replay's setup_prep does).  All of them reload on SIGHUP.
+ *
  * Prefix sd_conf_.
  */
 #ifndef SELFCAL_SD_CONF_H
@@ -22,6 +31,7 @@
 
 #include <stddef.h>
 
+#include "prepconf.h"
 #include "selfcal/passdet.h"
 #include "selfcal/wbpolicy.h"
 
@@ -61,6 +71,9 @@ typedef struct {
     double sigma[3];                      /* m, rad, rad */
     double edit_k;
     char leap_seconds[SD_CONF_PATH_MAX];
+    /* [pipeline] enable and the preprocessing sections */
+    int prep_enable;                      /* 1: pipeline before the solve */
+    prepconf prep;                        /* lib units (rad, s, m) */
     /* [fusion] */
     double fusion_forget_days;            /* forgetting time tau, days; 0 = off */
     double fusion_gate_chi2;              /* 0: chi2(nb) 99% point */

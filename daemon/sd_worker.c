@@ -4,8 +4,10 @@
  * The estimation follows selfcal-replay (same library calls, same model
  * choices): T0 at mid-pass, instant inertial frame and force model over
  * the pass +- 60 s, sc_estimate from the pass's own initial orbit; the
- * reduced bias information (orbit eliminated) goes to the fusion.
- * The preprocessing pipeline (tools/common/pipeline.h) is not applied yet.
+ * reduced bias information (orbit eliminated) goes to the fusion.  With
+ * [pipeline] enable (the default) the preprocessing pipeline
+ * (tools/common/pipeline.h) runs before each solve, [pipeline] iterations
+ * rounds, as selfcal-replay's solve() does.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "sd_worker.h"
@@ -22,7 +24,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "jsonw.h"
 #include "models.h"
+#include "pipeline.h"
 #include "report.h"
 #include "tdm.h"
 #include "sd_log.h"
@@ -70,6 +74,8 @@ set_estimator(est_ctx *e, const sd_est_params *p)
     ec->force = &e->fm;
     ec->prop.method = p->gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : SC_PROP_RKF78;
     ec->prop.gm_m3_s2 = models_gm(p->gravity);
+    ec->prop.step_s = 5.0;    /* selfcal-replay's --step default (RKF: the
+                                 first step), so that both give one answer */
     ec->obs.light_time = p->light_time;
     ec->sigma_range_m = p->sigma[0];
     ec->sigma_az_rad = p->sigma[1];
@@ -78,6 +84,9 @@ set_estimator(est_ctx *e, const sd_est_params *p)
     ec->estimate_dt = p->estimate_dt;
     ec->edit_k = p->edit_k;
     ec->max_iter = p->max_iter;
+    /* what the tags refer to: [timetag] tag (default receive), as
+     * selfcal-replay takes it from its configuration */
+    ec->obs.tag_ref = p->prep.prep.time.tag_ref;
 }
 
 static void
@@ -105,15 +114,82 @@ fill_record(sd_job *job, const est_ctx *e, int status)
     rec->n_used = r->n_used[0] + r->n_used[1] + r->n_used[2];
 }
 
+/* what one estimation allocates (freed by work_free) */
+typedef struct {
+    pipeline pl;              /* raw copy + the pipeline's work space */
+    sc_obs *obs;              /* the preprocessed pass (prep_enable) */
+    const sc_obs *used;       /* what sc_estimate saw: obs or the raw pass */
+    sc_traj_node *nodes;
+    int n_nodes;
+    unsigned char *edit;
+} est_work;
+
+static void
+work_free(est_work *w)
+{
+    pipeline_free(&w->pl);
+    free(w->obs);
+    free(w->nodes);
+    free(w->edit);
+}
+
+/* a file under dir written whole under a temporary name, then renamed */
+static FILE *
+open_tmp(const char *dir, const char *name, char *path, size_t np, char *tmp, size_t nt)
+{
+    FILE *f;
+    snprintf(path, np, "%s/%s", dir, name);
+    snprintf(tmp, nt, "%s.tmp", path);
+    if (!(f = fopen(tmp, "w")))
+        sd_log_fault(SD_F_STATE, "reports: %s: %s", tmp, strerror(errno));
+    return f;
+}
+
+static void
+close_tmp(FILE *f, const char *path, const char *tmp)
+{
+    if (fclose(f) != 0 || rename(tmp, path) != 0)
+        sd_log_fault(SD_F_STATE, "reports: %s: %s", path, strerror(errno));
+}
+
 /*
- * The pass's report (tools/common/report.c: report.json + report.html) and
- * its observations as a CCSDS TDM, in report_dir/latest (replaced whole:
- * report_write writes each file under a temporary name and renames it).
- * Failures are logged and counted, never fatal: the pass record is what
- * matters.
+ * The pipeline's statistics next to the report: preprocessing.json holds
+ * {"preprocessing": ...} in the form of selfcal-replay --json's member of
+ * that name (report_input has no place for them; {"enabled": false}
+ * without the pipeline).
  */
 static void
-write_pass_report(const sd_job *job, const est_ctx *e, int st, const unsigned char *edit,
+write_prep_json(const sd_job *job, const est_work *w, const char *dir)
+{
+    char path[700], tmp[720];
+    jsonw jw;
+    FILE *f = open_tmp(dir, "preprocessing.json", path, sizeof(path), tmp, sizeof(tmp));
+    if (!f)
+        return;
+    jsonw_init(&jw, f);
+    jsonw_object(&jw, NULL);
+    if (job->par.prep_enable) {
+        pipeline_json(&jw, "preprocessing", &w->pl, &job->par.prep);
+    } else {
+        jsonw_object(&jw, "preprocessing");
+        jsonw_bool(&jw, "enabled", 0);
+        jsonw_end(&jw);
+    }
+    jsonw_end(&jw);
+    fputc('\n', f);
+    close_tmp(f, path, tmp);
+}
+
+/*
+ * The pass's report (tools/common/report.c: report.json + report.html) of
+ * the observations the solve saw (preprocessed when the pipeline is on),
+ * the pipeline's statistics, and the raw pass as a CCSDS TDM, in
+ * report_dir/latest (each file replaced whole: written under a temporary
+ * name and renamed).  Failures are logged and counted, never fatal: the
+ * pass record is what matters.
+ */
+static void
+write_pass_report(const sd_job *job, const est_ctx *e, int st, const est_work *w,
                   const sc_leap_table *lt)
 {
     char dir[600], path[700], tmp[720], msg[512];
@@ -129,7 +205,7 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const unsigned ch
     }
     memset(&in, 0, sizeof(in));
     in.tool = "selfcald " SELFCAL_VERSION_STRING;
-    in.source = "live pass";
+    in.source = job->par.prep_enable ? "live pass, preprocessed" : "live pass";
     in.lt = lt;
     in.station_llh[0] = job->par.lat_deg;
     in.station_llh[1] = job->par.lon_deg;
@@ -137,37 +213,92 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const unsigned ch
     in.st = &e->st;
     in.fr = &e->fr;
     in.ec = &e->ec;
-    in.obs = job->obs;
+    in.obs = w->used;
     in.n = (int)job->n;
     in.res = &e->res;
     in.status = st;
-    in.edit = edit;
+    in.edit = w->edit;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0)
         sd_log_fault(SD_F_STATE, "reports: %s", msg);
-    snprintf(path, sizeof(path), "%s/pass.tdm", dir);
-    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+    write_prep_json(job, w, dir);
     tdm_write_defaults(&wc);
-    if (!(f = fopen(tmp, "w"))) {
-        sd_log_fault(SD_F_STATE, "reports: %s: %s", tmp, strerror(errno));
+    if (!(f = open_tmp(dir, "pass.tdm", path, sizeof(path), tmp, sizeof(tmp))))
         return;
-    }
     if (tdm_write(f, path, lt, &wc, NULL, job->obs, (size_t)job->n, &terr) < 0)
         sd_log(LOG_WARNING, "reports: TDM export: %s", terr.msg);
-    if (fclose(f) != 0 || rename(tmp, path) != 0)
-        sd_log_fault(SD_F_STATE, "reports: %s: %s", path, strerror(errno));
+    close_tmp(f, path, tmp);
+}
+
+/* the pipeline's statistics in one log line (pipeline_print's items) */
+static void
+log_prep(const sd_job *job)
+{
+    const sc_prep_stats *s = &job->prep_st;
+    if (!job->par.prep_enable)
+        return;
+    sd_log(LOG_INFO, "pass: preprocessing %d round(s): %d of %d points usable; %d crossings "
+           "of north, %d in the keyhole; noise %.3f m %.4f %.4f mrad; outliers replaced "
+           "%d/%d/%d cut %d/%d/%d (R/A/E); refraction max %.4f mrad %.3f m; %d below the "
+           "cut-off", job->prep_rounds, s->n_usable, s->n_in, s->unwrap.n_crossings,
+           s->unwrap.n_keyhole, s->noise.sigma_vd[0], s->noise.sigma_vd[1] * 1e3,
+           s->noise.sigma_vd[2] * 1e3, s->outlier.n_replaced[0], s->outlier.n_replaced[1],
+           s->outlier.n_replaced[2], s->outlier.n_cut[0], s->outlier.n_cut[1],
+           s->outlier.n_cut[2], s->refr.max_del_rad * 1e3, s->refr.max_drange_m,
+           s->cutoff.n_cut + s->cutoff.n_solve_cut);
+}
+
+/*
+ * selfcal-replay's solve(): [pipeline] iterations rounds of pipeline
+ * (from the raw pass, refraction and cut-off at the last E0, R0) and
+ * sc_estimate; a failed solve other than "not converged" ends the rounds.
+ * Without the pipeline one solve of the raw pass.
+ */
+static int
+solve_rounds(sd_job *job, est_ctx *e, est_work *w)
+{
+    const sd_est_params *p = &job->par;
+    int rounds = p->prep_enable ? p->prep.iterations : 1, k, st = SC_OK, n = (int)job->n;
+    double e0 = 0.0, r0 = 0.0;
+    w->used = job->obs;
+    if (p->prep_enable) {
+        if (pipeline_init(&w->pl, job->obs, n) < 0 ||
+            !(w->obs = malloc((size_t)n * sizeof(*w->obs))))
+            return SC_EFULL;
+        w->used = w->obs;
+    }
+    for (k = 0; k < rounds; k++) {
+        if (p->prep_enable && (st = pipeline_run(&w->pl, &p->prep, e0, r0, w->obs)) < 0) {
+            job->why = "preprocessing failed";
+            return st;
+        }
+        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, n, NULL, w->nodes, w->n_nodes,
+                         w->edit, &e->res);
+        job->why = e->res.why ? e->res.why : "";
+        if (st < 0 && st != SC_ENOCONV)
+            break;
+        e0 = e->res.bias[2];
+        r0 = e->res.bias[0];
+    }
+    if (p->prep_enable) {
+        job->prep_st = w->pl.st;
+        job->prep_rounds = w->pl.rounds;
+    }
+    return st;
 }
 
 void
 sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
 {
     est_ctx *e = calloc(1, sizeof(*e));
+    est_work w;
     const sc_obs *ob = job->obs;
     double span, half;
-    sc_traj_node *nodes = NULL;
-    unsigned char *edit = NULL;
-    int n_nodes, st;
+    int st;
     sc_epoch t0;
     job->why = "";
+    job->prep_rounds = 0;
+    memset(&job->prep_st, 0, sizeof(job->prep_st));
+    memset(&w, 0, sizeof(w));
     if (!e || job->n < 2) {
         job->rec.status = e ? SC_ENODATA : SC_EFULL;
         free(e);
@@ -185,20 +316,17 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
                                 job->par.sun_moon && job->par.gravity != MODELS_TWO_BODY,
                                 &e->fr, &e->field, &e->fm, -half, half);
     set_estimator(e, &job->par);
-    n_nodes = (int)(2.0 * half / 5.0) + 64;
-    if (st >= 0 && !(nodes = malloc((size_t)n_nodes * sizeof(*nodes))))
+    w.n_nodes = (int)(2.0 * half / 5.0) + 64;
+    if (st >= 0 && (!(w.nodes = malloc((size_t)w.n_nodes * sizeof(*w.nodes))) ||
+                    !(w.edit = calloc((size_t)job->n, 1))))
         st = SC_EFULL;
-    edit = st >= 0 ? calloc((size_t)job->n, 1) : NULL;
-    if (st >= 0) {
-        st = sc_estimate(&e->ec, &e->st, &e->fr, ob, (int)job->n, NULL, nodes, n_nodes, edit,
-                         &e->res);
-        job->why = e->res.why ? e->res.why : "";
-    }
+    if (st >= 0)
+        st = solve_rounds(job, e, &w);
     fill_record(job, e, st);
-    if (job->par.report_dir[0])
-        write_pass_report(job, e, st, edit, lt);
-    free(edit);
-    free(nodes);
+    log_prep(job);
+    if (job->par.report_dir[0] && w.edit && w.used)
+        write_pass_report(job, e, st, &w, lt);
+    work_free(&w);
     free(e);
 }
 

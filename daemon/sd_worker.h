@@ -23,6 +23,10 @@ typedef struct {
     double lat_deg, lon_deg, h_m;
     int gravity, sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
     double sigma[3], edit_k;
+    int prep_enable;        /* 1: the preprocessing pipeline before the
+                               solve, prep.iterations rounds (as
+                               selfcal-replay's solve()) */
+    prepconf prep;          /* steps, station height and latitude set */
     char report_dir[512];   /* "": none; else reports go to
                                report_dir/latest/ (report.json, report.html,
                                pass.tdm) after every estimated pass */
@@ -37,6 +41,8 @@ typedef struct {
     sd_est_params par;
     /* filled by the worker */
     sd_pass_rec rec;        /* id left 0 */
+    sc_prep_stats prep_st;  /* the pipeline's last round (prep_enable) */
+    int prep_rounds;        /* pipeline rounds run (0: pipeline off) */
     const char *why;        /* the estimator's reason on failure */
     double run_s;           /* wall time of the estimation */
 } sd_job;
@@ -59,7 +65,14 @@ void sd_worker_ack(void);
 /* jobs queued or running (0 = idle) */
 int sd_worker_busy(void);
 
-/* the estimation itself: pass -> record (used by the thread) */
+/*
+ * sd_worker_estimate - the estimation itself: pass -> record (used by the
+ * thread).  With par.prep_enable: pipeline (tools/common/pipeline.h) from
+ * the raw pass, then sc_estimate, prep.iterations rounds, each round's
+ * refraction and cut-off taken at the previous round's E0 and R0; the
+ * pass buffer job->obs is not changed (the pipeline works on a copy).
+ * The result is selfcal-replay's --config on the same pass (test_sd_worker).
+ */
 void sd_worker_estimate(sd_job *job, const sc_leap_table *lt);
 
 #endif

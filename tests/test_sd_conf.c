@@ -2,8 +2,10 @@
  * test_sd_conf - selfcald's configuration (daemon/sd_conf.c): a table of
  * invalid configurations, each of which must be rejected with a message
  * "NAME:LINE:" naming the offending line and saying what is wrong; the
- * shipped example loads; unit conversions; reload keeps the old
- * configuration when the new file is bad.
+ * shipped example loads; unit conversions; the preprocessing sections
+ * (prepconf's keys with FILE:LINE, the daemon's defaults); reload keeps the
+ * old configuration when the new file is bad and takes new preprocessing
+ * keys.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -74,6 +76,41 @@ static const bad_case bad[] = {
      "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
      "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\n",
      5, "line longer than"},
+    /* the preprocessing sections: prepconf_set's checks and messages, with
+     * the line (one case per kind of error: range, word, type, section key) */
+    {"pipeline rounds out of range", BASE "[pipeline]\niterations = 0\n", 6,
+     "[pipeline] iterations: 0 is outside [1, 10]"},
+    {"pipeline enable not a boolean", BASE "[pipeline]\nenable = perhaps\n", 6,
+     "[pipeline] enable: 'perhaps': expected yes or no"},
+    {"step enable not a boolean", BASE "[unwrap]\nenable = maybe\n", 6,
+     "[unwrap] enable: 'maybe' is not yes/no"},
+    {"difference order too high", BASE "[noise]\ndiff_order = 11\n", 6,
+     "[noise] diff_order: 11 is outside [1, 10]"},
+    {"fit window not an integer", BASE "[noise]\nfit_window = 32.5\n", 6,
+     "[noise] fit_window: '32.5' is not an integer"},
+    {"unknown outlier method", BASE "[outliers]\nmethod = median\n", 6,
+     "[outliers] method: 'median' is not poly or hampel"},
+    {"outlier k below 2", BASE "[outliers]\nk_sigma = 1.5\n", 6,
+     "[outliers] k_sigma: 1.5 is outside [2, 100]"},
+    {"negative tilt", BASE "[systematic]\nenable = yes\ntilt_mrad = -0.2\n", 7,
+     "[systematic] tilt_mrad: -0.2 is outside [0, 100]"},
+    {"pointing terms with step 4 off by default", BASE "[systematic]\ncollimation_mrad = 0.5\n"
+     "droop_mrad = 0.4\n", 6, "[systematic] collimation_mrad: given, but step 4 is off"},
+    {"latency over 10 s", BASE "[timetag]\nlatency_s = 11\n", 6,
+     "[timetag] latency_s: 11 is outside [-10, 10]"},
+    {"unknown tag reference", BASE "[timetag]\ntag = arrival\n", 6,
+     "[timetag] tag: 'arrival' is not receive, transmit or bounce"},
+    {"pressure out of range", BASE "[refraction]\npressure_hpa = 50\n", 6,
+     "[refraction] pressure_hpa: 50 is outside [100, 1200]"},
+    {"temperature not a number", BASE "[refraction]\ntemperature_c = warm\n", 6,
+     "[refraction] temperature_c: 'warm' is not a number"},
+    {"unknown refraction model", BASE "[refraction]\nmodel = saastamoinen\n", 6,
+     "[refraction] model: 'saastamoinen' is not ray or formula"},
+    {"preprocessing key given twice", BASE "[refraction]\npressure_hpa = 1000\n"
+     "rh_percent = 50\npressure_hpa = 990\n", 8,
+     "[refraction] pressure_hpa: given twice (first at line 6)"},
+    {"unknown preprocessing key", BASE "[cutoff]\nmin_el = 5\n", 6,
+     "[cutoff] min_el: unknown key"},
 #ifndef SELFCAL_HAVE_IO
     {"[io] without the I/O layer", BASE "[io]\nunit.servo.port = /dev/ttyS0\n", 6,
      "without the unit I/O layer"},
@@ -143,6 +180,81 @@ test_units(void **state)
     assert_string_equal(c.corr_file, "/tmp/x/corr.txt");
 }
 
+/*
+ * A valid preprocessing configuration: every value as written, in the
+ * library's units (closed form: deg x pi/180, mrad x 1e-3, ppm x 1e-6,
+ * deg C + 273.15, GHz x 1e9; 1e-16 absolute on radians, one rounding of
+ * one multiplication); the daemon's defaults where nothing is said
+ * (pipeline on, step 4 off, 3 rounds, refraction station height and
+ * latitude from [station]); an explicit station height wins.
+ */
+static void
+test_prep_sections(void **state)
+{
+    static sd_config c;
+    const sc_prep_config *pp = &c.prep.prep;
+    char err[SD_CONF_MSG_MAX] = "";
+    const double deg = 3.14159265358979323846 / 180;
+    const char *text = "[station]\nlat_deg = 40\nlon_deg = 116\nh_m = 1250\n"
+                       "[pipeline]\niterations = 4\n[unwrap]\nkeyhole_el_deg = 80\n"
+                       "[noise]\ndiff_order = 4\n[outliers]\nmethod = hampel\nk_sigma = 6\n"
+                       "max_run = 2\n[systematic]\nenable = yes\ncollimation_mrad = 0.5\n"
+                       "tilt_mrad = 0.2\ntilt_az_deg = 30\nrange_scale_ppm = 20\n"
+                       "range_offset_m = 3\n[timetag]\nlatency_s = 0.002\ntag = transmit\n"
+                       "[refraction]\nmodel = formula\npressure_hpa = 870\n"
+                       "temperature_c = 10\nrh_percent = 40\niono = yes\nfreq_ghz = 5.6\n"
+                       "[cutoff]\nmin_el_deg = 6\nsolve_min_el_deg = 10\n";
+    (void)state;
+    if (sd_conf_load_text(text, "p.conf", &c, err, sizeof(err)) != 0)
+        fprintf(stderr, "%s\n", err);
+    assert_int_equal(sd_conf_load_text(text, "p.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.prep_enable, 1);
+    assert_int_equal(c.prep.iterations, 4);
+    TU_CLOSE(pp->unwrap.keyhole_el_rad, 80 * deg, 1e-16);
+    assert_int_equal(pp->noise.diff_order, 4);
+    assert_int_equal(pp->outlier.method, SC_PREP_OUTLIER_HAMPEL);
+    TU_CLOSE(pp->outlier.k_sigma, 6, 0);
+    assert_int_equal(pp->outlier.max_run, 2);
+    assert_int_equal(pp->syst.enable, 1);
+    TU_CLOSE(pp->syst.model.collimation_rad, 0.5e-3, 1e-19);
+    TU_CLOSE(pp->syst.model.tilt_rad, 0.2e-3, 1e-19);
+    TU_CLOSE(pp->syst.model.tilt_az_rad, 30 * deg, 1e-16);
+    TU_CLOSE(pp->syst.model.range_scale, 20e-6, 1e-20);
+    TU_CLOSE(pp->syst.model.range_offset_m, 3, 0);
+    TU_CLOSE(pp->time.latency_s, 0.002, 0);
+    assert_int_equal(pp->time.tag_ref, SC_TAG_TRANSMIT);
+    assert_int_equal(pp->refr.model, SC_PREP_REFR_FORMULA);
+    TU_CLOSE(pp->refr.atmos.pressure_hpa, 870, 0);
+    TU_CLOSE(pp->refr.atmos.temperature_k, 283.15, 1e-12);
+    TU_CLOSE(pp->refr.atmos.rh_percent, 40, 0);
+    assert_int_equal(pp->refr.iono, 1);
+    TU_CLOSE(pp->refr.freq_hz, 5.6e9, 1e-6);
+    TU_CLOSE(pp->refr.atmos.station_h_m, 1250, 0);       /* from [station] */
+    TU_CLOSE(pp->refr.atmos.lat_rad, 40 * deg, 1e-16);
+    TU_CLOSE(pp->cutoff.min_el_rad, 6 * deg, 1e-16);
+    TU_CLOSE(pp->cutoff.solve_min_el_rad, 10 * deg, 1e-16);
+    /* untouched keys keep selfcal-replay's defaults */
+    assert_int_equal(pp->noise.fit_degree, 3);
+    assert_int_equal(pp->unwrap.enable, 1);
+    /* the daemon's defaults; an explicit station height; the switch off */
+    assert_int_equal(sd_conf_load_text(BASE "[refraction]\nstation_h_m = 75\n"
+                                       "[pipeline]\nenable = no\n", "q.conf", &c, err,
+                                       sizeof(err)), 0);
+    assert_int_equal(c.prep_enable, 0);
+    assert_int_equal(c.prep.prep.syst.enable, 0);
+    assert_int_equal(c.prep.iterations, 3);
+    TU_CLOSE(c.prep.prep.refr.atmos.station_h_m, 75, 0);
+    assert_int_equal(sd_conf_load_text(BASE, "r.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.prep_enable, 1);
+    assert_int_equal(c.prep.prep.syst.enable, 0);
+    TU_CLOSE(c.prep.prep.refr.atmos.station_h_m, 50, 0);
+    /* a term with an explicit "enable = no" is accepted (kept, unused) */
+    assert_int_equal(sd_conf_load_text(BASE "[systematic]\ndroop_mrad = 0.4\nenable = no\n",
+                                       "s.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.prep.prep.syst.enable, 0);
+    TU_CLOSE(c.prep.prep.syst.model.droop_rad, 0.4e-3, 1e-19);
+}
+
 static void
 test_example_loads(void **state)
 {
@@ -184,6 +296,14 @@ test_reload(void **state)
     write_text(path, BASE "[pass]\nmax_gap_s = 9\n");
     assert_int_equal(sd_conf_reload(err, sizeof(err)), 0);
     TU_CLOSE(sd_conf_get()->pass.max_gap_s, 9, 0);
+    /* preprocessing keys reload (new passes use them), a bad one does not */
+    write_text(path, BASE "[pass]\nmax_gap_s = 9\n[refraction]\npressure_hpa = 900\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), 0);
+    TU_CLOSE(sd_conf_get()->prep.prep.refr.atmos.pressure_hpa, 900, 0);
+    write_text(path, BASE "[pass]\nmax_gap_s = 9\n[refraction]\npressure_hpa = 9000\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
+    assert_non_null(strstr(err, ":8: [refraction] pressure_hpa: "));
+    TU_CLOSE(sd_conf_get()->prep.prep.refr.atmos.pressure_hpa, 900, 0);
     /* a path key cannot change by reload: refused, old kept */
     write_text(path, BASE "[pass]\nmax_gap_s = 11\n[daemon]\nstate_dir = /tmp/other\n");
     assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
@@ -198,7 +318,8 @@ main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_bad_table),
-        cmocka_unit_test(test_units), cmocka_unit_test(test_example_loads),
+        cmocka_unit_test(test_units), cmocka_unit_test(test_prep_sections),
+        cmocka_unit_test(test_example_loads),
         cmocka_unit_test(test_reload),
     };
     sd_log_init(LOG_ERR, 1);
