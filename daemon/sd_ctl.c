@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "jsonw.h"
+#include "sd_capture.h"
 #include "sd_fuse.h"
 #include "sd_log.h"
 #include "sd_pass.h"
@@ -234,6 +235,24 @@ reply_corrections(FILE *f, int json)
 }
 
 static void
+json_capture(jsonw *w)
+{
+    sd_capture_stats cs;
+    sd_capture_get_stats(&cs);
+    jsonw_object(w, "capture");
+    jsonw_bool(w, "on", cs.on);
+    jsonw_bool(w, "writing", cs.writing);
+    jsonw_str(w, "file", cs.path);
+    jsonw_int(w, "files_made", (long)cs.files_made);
+    jsonw_int(w, "files_removed", (long)cs.files_removed);
+    jsonw_int(w, "write_faults", (long)cs.write_faults);
+    jsonw_num(w, "bytes_file", (double)cs.bytes_file);
+    jsonw_num(w, "bytes_total", (double)cs.bytes_total);
+    jsonw_num(w, "bytes_not_captured", (double)cs.bytes_lost);
+    jsonw_end(w);
+}
+
+static void
 reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
                   const sd_units_health *uh, const sc_wb_input *in, int have_fused)
 {
@@ -285,6 +304,7 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     jsonw_int(&w, "failed", (long)ws->failed);
     jsonw_end(&w);
     jsonw_str(&w, "latest_report", C.reports);
+    json_capture(&w);
     jsonw_object(&w, "faults");
     for (k = 0; k < SD_F_N; k++)
         jsonw_int(&w, sd_log_fault_name((sd_fault)k), (long)sd_log_count((sd_fault)k));
@@ -330,6 +350,14 @@ reply_status(FILE *f, int json)
             ws.mode == 2 ? "auto" : ws.mode == 1 ? "propose" : "off", ws.paused ? ", PAUSED" : "",
             ws.alarm ? ", ALARM" : "", ws.c[0], ws.c[1] * 1e3, ws.c[2] * 1e3, ws.writes,
             ws.verified, ws.failed, ws.last_why ? ws.last_why : "");
+    {
+        sd_capture_stats cs;
+        sd_capture_get_stats(&cs);
+        if (cs.on)
+            fprintf(f, "capture: %s %s; %lu files made, %lu removed; %llu bytes not captured\n",
+                    cs.writing ? "writing" : "SUSPENDED, last", cs.path, cs.files_made,
+                    cs.files_removed, cs.bytes_lost);
+    }
     fprintf(f, "faults:");
     for (k = 0; k < SD_F_N; k++)
         fprintf(f, " %s=%lu", sd_log_fault_name((sd_fault)k), sd_log_count((sd_fault)k));
