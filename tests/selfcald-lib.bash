@@ -5,13 +5,16 @@
 
 # make_passes SPAN_S: three simulated passes of the seed's orbit (truth:
 # range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad) on three days, as
-# $D/p1.csv .. $D/p3.csv (needs B, the build directory)
+# $D/p1.csv .. $D/p3.csv, with the tropospheric refraction of the standard
+# atmosphere that the daemon's pipeline removes by default (needs B, the
+# build directory)
 make_passes() {
   local i
   for i in 1 2 3; do
     "$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-0${i}T04:00:00Z \
       --elements 7178137,0.001,98,346.09502,90,287.574175 --span "$1" --rate 10 --mask 5 \
-      --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 -o "$D/p$i.csv" \
+      --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 \
+      --refraction 1013.25,15,60 -o "$D/p$i.csv" \
       2>/dev/null || fail "selfcal-sim pass $i"
   done
 }
