@@ -14,9 +14,14 @@
  * touching the counted one (bench/daemon/mcount.py; layout: struct
  * mc_page below, native 64-bit words).
  *
+ * It also keeps the heap bytes in use (malloc_usable_size of what is
+ * allocated and not freed) and their maximum.
+ *
  * Backtraces: while the page's word trace_left is > 0 (another process
  * writes it), each allocation decrements it and appends its call stack to
- * MALLOC_COUNT_TRACE as text, one frame a line, "  MODULE +0xOFFSET" with
+ * MALLOC_COUNT_TRACE; so does every allocation of MALLOC_COUNT_BIG bytes
+ * or more (the contributors to the peak).  As text: a line "alloc KIND
+ * SIZE tid=TID mono=CLOCK_MONOTONIC_S", then one frame a line, "  MODULE +0xOFFSET" with
  * OFFSET relative to the module's load address and already minus one (a
  * return address points after the call), ready for addr2line -e MODULE.
  *
@@ -38,12 +43,14 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <sys/syscall.h>
+#include <time.h>
 #include <unistd.h>
 
 /* glibc's obsolete allocators: declared in <malloc.h>, prototyped here to
  * keep that header (and its hooks) out */
 void *memalign(size_t al, size_t n);
 void *pvalloc(size_t n);
+size_t malloc_usable_size(void *p);
 
 #define MC_MAGIC 0x31544e434f4c4c41ULL /* "ALLOCNT1" little-endian */
 #define MC_FRAMES 24
@@ -58,6 +65,8 @@ struct mc_page {
     uint64_t main_allocs, other_allocs;
     uint64_t trace_left;       /* written by the reader: backtraces wanted */
     uint64_t traces;           /* backtraces written */
+    uint64_t live, peak;       /* heap bytes in use (malloc_usable_size), its maximum */
+    uint64_t big;              /* allocations of MALLOC_COUNT_BIG bytes or more */
 };
 
 typedef void *(*malloc_fn)(size_t);
@@ -80,6 +89,7 @@ static struct {
 static struct mc_page local_page;
 static struct mc_page *pg = &local_page;
 static int trace_fd = -1;
+static uint64_t big_size = (uint64_t)-1;
 static int resolving;
 
 static __thread int in_shim __attribute__((tls_model("initial-exec")));
@@ -151,18 +161,27 @@ maybe_trace(const char *kind, size_t size)
 {
     void *fr[MC_FRAMES];
     char line[600];
+    struct timespec ts;
     uint64_t left = __atomic_load_n(&pg->trace_left, __ATOMIC_RELAXED);
     int n, i;
-    if (trace_fd < 0 || left == 0)
+    if (trace_fd < 0)
         return;
-    /* claim one: another thread may race for the last */
-    while (left > 0 && !__atomic_compare_exchange_n(&pg->trace_left, &left, left - 1, 0,
-                                                    __ATOMIC_RELAXED, __ATOMIC_RELAXED))
-        ;
-    if (left == 0)
-        return;
+    if ((uint64_t)size >= big_size) {
+        __atomic_fetch_add(&pg->big, 1, __ATOMIC_RELAXED);
+    } else {
+        if (left == 0)
+            return;
+        /* claim one: another thread may race for the last */
+        while (left > 0 && !__atomic_compare_exchange_n(&pg->trace_left, &left, left - 1, 0,
+                                                        __ATOMIC_RELAXED, __ATOMIC_RELAXED))
+            ;
+        if (left == 0)
+            return;
+    }
     n = backtrace(fr, MC_FRAMES);
-    snprintf(line, sizeof line, "alloc %s %zu tid=%ld\n", kind, size, (long)syscall(SYS_gettid));
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    snprintf(line, sizeof line, "alloc %s %zu tid=%ld mono=%.6f\n", kind, size,
+             (long)syscall(SYS_gettid), (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec);
     put(line);
     for (i = 2; i < n; i++) { /* 0 = maybe_trace, 1 = the hook */
         Dl_info di;
@@ -177,6 +196,27 @@ maybe_trace(const char *kind, size_t size)
     }
     put("end\n");
     __atomic_fetch_add(&pg->traces, 1, __ATOMIC_RELAXED);
+}
+
+/* heap bytes in use: + on allocation, - on free, and the maximum */
+static void
+live_add(void *p)
+{
+    uint64_t v, m;
+    if (!p || is_boot(p))
+        return;
+    v = __atomic_add_fetch(&pg->live, (uint64_t)malloc_usable_size(p), __ATOMIC_RELAXED);
+    m = __atomic_load_n(&pg->peak, __ATOMIC_RELAXED);
+    while (v > m && !__atomic_compare_exchange_n(&pg->peak, &m, v, 0, __ATOMIC_RELAXED,
+                                                 __ATOMIC_RELAXED))
+        ;
+}
+
+static void
+live_sub(void *p)
+{
+    if (p && !is_boot(p))
+        __atomic_fetch_sub(&pg->live, (uint64_t)malloc_usable_size(p), __ATOMIC_RELAXED);
 }
 
 /* count one allocation; 1 if it is the shim's own (not counted) */
@@ -201,6 +241,7 @@ __attribute__((constructor)) static void
 mc_init(void)
 {
     const char *path = getenv("MALLOC_COUNT_FILE"), *tpath = getenv("MALLOC_COUNT_TRACE");
+    const char *big = getenv("MALLOC_COUNT_BIG");
     void *fr[4];
     resolve();
     in_shim = 1;
@@ -216,6 +257,8 @@ mc_init(void)
             pg = m;
         }
     }
+    if (big && big[0])
+        big_size = (uint64_t)strtoull(big, NULL, 10);
     if (tpath && tpath[0])
         trace_fd = open(tpath, O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
     /* the first backtrace() loads libgcc_s (and allocates): do it now */
@@ -228,38 +271,52 @@ mc_init(void)
 void *
 malloc(size_t n)
 {
+    void *p;
     resolve();
     if (!real.malloc)
         return boot_alloc(n);
     count(&pg->n_malloc, n, "malloc");
-    return real.malloc(n);
+    p = real.malloc(n);
+    live_add(p);
+    return p;
 }
 
 void *
 calloc(size_t a, size_t b)
 {
+    void *p;
     resolve();
     if (!real.calloc)
         return b && a > (size_t)-1 / b ? NULL : boot_alloc(a * b);
     count(&pg->n_calloc, a * b, "calloc");
-    return real.calloc(a, b);
+    p = real.calloc(a, b);
+    live_add(p);
+    return p;
 }
 
 void *
 realloc(void *p, size_t n)
 {
+    void *q;
+    size_t old;
     resolve();
     if (!real.realloc)
         return NULL;
     if (is_boot(p)) { /* a bootstrap block grows into a real one */
-        void *q = real.malloc(n);
+        size_t room = (size_t)(boot + sizeof boot - (unsigned char *)p);
+        q = malloc(n);
         if (q)
-            memcpy(q, p, n < (size_t)(boot + sizeof boot - (unsigned char *)p) ? n
-                   : (size_t)(boot + sizeof boot - (unsigned char *)p));
+            memcpy(q, p, n < room ? n : room);
         return q;
     }
+    old = p ? malloc_usable_size(p) : 0;
     count(&pg->n_realloc, n, "realloc");
-    return real.realloc(p, n);
+    q = real.realloc(p, n);
+    if (q || n == 0) { /* moved or resized (or freed): the old block is gone */
+        __atomic_fetch_sub(&pg->live, (uint64_t)old, __ATOMIC_RELAXED);
+        live_add(q);
+    }
+    return q;
 }
 
 void *
@@ -280,6 +337,7 @@ free(void *p)
     resolve();
     if (!in_shim)
         __atomic_fetch_add(&pg->n_free, 1, __ATOMIC_RELAXED);
+    live_sub(p);
     if (real.free)
         real.free(p);
 }
@@ -287,11 +345,15 @@ free(void *p)
 int
 posix_memalign(void **out, size_t al, size_t n)
 {
+    int r;
     resolve();
     if (!real.posix_memalign)
         return ENOMEM;
     count(&pg->n_posix_memalign, n, "posix_memalign");
-    return real.posix_memalign(out, al, n);
+    r = real.posix_memalign(out, al, n);
+    if (r == 0)
+        live_add(*out);
+    return r;
 }
 
 void *
@@ -301,7 +363,11 @@ aligned_alloc(size_t al, size_t n)
     if (!real.aligned_alloc)
         return NULL;
     count(&pg->n_aligned_alloc, n, "aligned_alloc");
-    return real.aligned_alloc(al, n);
+    {
+        void *p = real.aligned_alloc(al, n);
+        live_add(p);
+        return p;
+    }
 }
 
 void *
@@ -311,7 +377,11 @@ memalign(size_t al, size_t n)
     if (!real.memalign)
         return NULL;
     count(&pg->n_memalign, n, "memalign");
-    return real.memalign(al, n);
+    {
+        void *p = real.memalign(al, n);
+        live_add(p);
+        return p;
+    }
 }
 
 void *
@@ -321,7 +391,11 @@ valloc(size_t n)
     if (!real.valloc)
         return NULL;
     count(&pg->n_memalign, n, "valloc");
-    return real.valloc(n);
+    {
+        void *p = real.valloc(n);
+        live_add(p);
+        return p;
+    }
 }
 
 void *
@@ -331,5 +405,9 @@ pvalloc(size_t n)
     if (!real.pvalloc)
         return NULL;
     count(&pg->n_memalign, n, "pvalloc");
-    return real.pvalloc(n);
+    {
+        void *p = real.pvalloc(n);
+        live_add(p);
+        return p;
+    }
 }

@@ -114,13 +114,14 @@ def serial_frames(recs, t0, t1):
 
 def modbus_polls(recs, t0, t1):
     """input-block images received in [t0, t1] and how many new samples
-    (the unit's counter register changed) they carried"""
+    they carried (the time-tag registers doy, sod, subsec of the default
+    map, input 3..7, changed; the counter register counts replies)"""
     polls = new = 0
     last = None
     for typ, _, t, data in recs:
-        if typ != 3 or len(data) < 8 or data[0] != 4:
+        if typ != 3 or len(data) < 22 or data[0] != 4:
             continue
-        c = data[6] << 8 | data[7]
+        c = data[12:22]
         if t0 <= t <= t1:
             polls += 1
             if c != last:
@@ -164,7 +165,8 @@ def read_traces(path):
     for line in open(path, errors="replace"):
         if line.startswith("alloc "):
             p = line.split()
-            cur = {"kind": p[1], "size": int(p[2]), "tid": p[3], "frames": []}
+            cur = {"kind": p[1], "size": int(p[2]), "tid": p[3], "frames": [],
+                   "mono": float(p[4][5:]) if len(p) > 4 and p[4].startswith("mono=") else None}
         elif line.startswith("end") and cur is not None:
             traces.append(cur)
             cur = None
@@ -183,6 +185,8 @@ def alloc_sites(d):
     for tr in traces:
         chain = []
         for mod, off, s in tr["frames"]:
+            if "malloc_count" in os.path.basename(mod):
+                continue  # the shim's own frames (inlining varies)
             n = names.get((mod, off))
             if n is None or n.startswith("??"):
                 n = s if s != "?" else os.path.basename(mod) + "+" + off
@@ -254,6 +258,10 @@ def steady_rows(d, label, details):
     row(label + ": CPU in a pass, % of one core", "< 1 %",
         "%.2f %% (schedstat %.2f %%) over %.0f s" % (ck, cs, dt), verdict(max(ck, cs) < 1.0))
     det.update(cpu_pass_ticks_pct=ck, cpu_pass_sched_pct=cs)
+    if "voluntary_ctxt_switches" in w0:
+        wk = (w1["voluntary_ctxt_switches"] - w0["voluntary_ctxt_switches"]) / dt
+        row(label + ":   main-thread wake-ups in the pass", "", "%.0f /s" % wk, "")
+        det["wakeups_per_s"] = wk
     if i0 and i1:
         ik, isc, idt = cpu(i0, i1)
         row(label + ": CPU idle (no pass), % of one core", "< 1 %",
@@ -351,8 +359,8 @@ def latency_rows(d, label, details):
         # poll that carried a new sample is the pass's last frame
         last_c, last_t = None, None
         for typ, _, t, data in rx:
-            if typ == 3 and len(data) >= 8 and data[0] == 4:
-                c = data[6] << 8 | data[7]
+            if typ == 3 and len(data) >= 22 and data[0] == 4:
+                c = data[12:22]
                 if c != last_c:
                     last_t = t
                 last_c = c
@@ -377,6 +385,26 @@ def latency_rows(d, label, details):
     f_est = sum(e["dur"] for e in fs if e["mono"] < t_est_end)
     row(label + ":   estimation + report (worker, logged)", "",
         "%.0f ms (fsync inside: %.0f ms)" % (run_s * 1e3, f_est * 1e3), "")
+    # the report's first large buffer marks where the estimation ended
+    # (sd_worker_estimate: sc_estimate, then write_pass_report)
+    t0w = wk["mono"] if wk else s["mono"]
+    rep = [t["mono"] for t in read_traces(os.path.join(d, "mc.trace"))
+           if t["mono"] and t0w <= t["mono"] <= t_est_end
+           and any(f[2] == "report_write" or "report" in f[2] for f in t["frames"])]
+    if not rep:
+        names = None
+        for t in read_traces(os.path.join(d, "mc.trace")):
+            if t["mono"] and t0w <= t["mono"] <= t_est_end:
+                names = names or symbolise([t])
+                if any("report_write" in names.get((f[0], f[1]), "") for f in t["frames"]):
+                    rep.append(t["mono"])
+    if rep:
+        t_rep = min(rep)
+        row(label + ":     of which sc_estimate (to the report's first buffer)", "",
+            "%.0f ms" % ((t_rep - t0w) * 1e3), "")
+        row(label + ":     of which report.json/html + TDM (from it)", "",
+            "%.0f ms" % ((t_est_end - t_rep) * 1e3), "")
+        det.update(estimate_ms=(t_rep - t0w) * 1e3, report_ms=(t_est_end - t_rep) * 1e3)
     f_rec = sum(e["dur"] for e in fs if t_est_end <= e["mono"] < p[1])
     row(label + ":   result back, fusion, pass record", "",
         "%.0f ms (fsync: %.0f ms)" % ((p[1] - t_est_end) * 1e3, f_rec * 1e3), "")
@@ -391,6 +419,11 @@ def latency_rows(d, label, details):
         n = [q["samples"] for q in pj.get("passes", []) if q["estimated"]]
         if n:
             row(label + ": points in the written pass", "60,000", "%d" % n[-1], "")
+    if end and "mc_peak" in end:
+        row(label + ": heap allocated at its peak (virtual)", "", "%.1f MiB (%d allocations >= 1 MiB)"
+            % (end["mc_peak"] / 1048576.0, end["mc_big"]), "")
+        det["heap_peak_mib"] = end["mc_peak"] / 1048576.0
+        det["big_allocations"] = alloc_sites(d)
     if end:
         hwm = end["VmHWM"] / MIB
         row(label + ": VmHWM after two 10-minute estimations", "< 16 MiB", "%.1f MiB" % hwm,
@@ -427,11 +460,13 @@ def main():
     print(fmt % (cw[0], "quantity", cw[1], "target", cw[2], "measured", "verdict"))
     for r in ROWS:
         print(fmt % (cw[0], r["quantity"], cw[1], r["target"], cw[2], r["measured"], r["verdict"]))
-    for ph in ("serial", "modbus"):
-        sites = details.get(ph, {}).get("alloc_sites", [])
+    for ph, key, what in (("serial", "alloc_sites", "allocation sites in the pass window"),
+                          ("modbus", "alloc_sites", "allocation sites in the pass window"),
+                          ("latency", "big_allocations", "allocations of 1 MiB or more"),
+                          ("mblat", "big_allocations", "allocations of 1 MiB or more")):
+        sites = details.get(ph, {}).get(key, [])
         if sites:
-            print("\n%s: allocation sites in the pass window (first %d backtraces):" %
-                  (ph, sum(e["count"] for e in sites)))
+            print("\n%s: %s (%d backtraces):" % (ph, what, sum(e["count"] for e in sites)))
             for e in sites:
                 print("  %4d x %s %s bytes" % (e["count"], e["kind"], ",".join(map(str, e["sizes"][:6]))))
                 for f in e["stack"]:

@@ -12,8 +12,8 @@
 #            VmRSS / VmHWM, frames received (from the capture) and heap calls
 #            (LD_PRELOAD bench/malloc_count.c) over WINDOW s inside the pass and
 #            IDLE s idle; backtraces of the first allocations in the pass window
-#   latency  two 10-minute passes at 100 Hz (60,055 angle + 60,055 range
-#            frames each) played --lat-speed times real time, write-back auto:
+#   latency  two 10-minute passes at 100 Hz (about 60,800 angle + 60,800
+#            range frames each) played --lat-speed times real time, write-back auto:
 #            pass end -> verified write-back after the second, broken down
 #            (LD_PRELOAD bench/daemon/handoff_trace.c, stderr time-stamped by
 #            bench/daemon/tstamp.c); VmHWM after the two estimations
@@ -111,12 +111,16 @@ HT=$(find_or_build libhandoff_trace.so "$HERE/handoff_trace.c" so) || die "canno
 TS=$(find_or_build selfcald-tstamp "$HERE/tstamp.c" exe) || die "cannot build tstamp"
 
 # ---- passes: the seed's orbit (sh_selfcald_live.sh), rises 16.45 s after T0 --
+# with the standard atmosphere's refraction when selfcal-sim has it (the
+# daemon's pipeline removes it by default, as in tests/selfcald-lib.bash)
+REFR=()
+"$B/tools/selfcal-sim" --help 2>/dev/null | grep -q -- --refraction && REFR=(--refraction 1013.25,15,60)
 sim() {   # OUT DAY SPAN_S
   [ -s "$1" ] && return 0
   "$B/tools/selfcal-sim" --station 40,116,50 --epoch "2026-03-0$2T04:00:00Z" \
     --elements 7178137,0.001,98,346.09502,90,287.574175 --span "$3" --rate 100 --mask 5 \
-    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$2" --gravity 20x20 -o "$1.tmp" 2>/dev/null \
-    && mv "$1.tmp" "$1" || die "selfcal-sim $1"
+    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$2" --gravity 20x20 "${REFR[@]}" \
+    -o "$1.tmp" 2>/dev/null && mv "$1.tmp" "$1" || die "selfcal-sim $1"
 }
 
 # ---- one snapshot of the daemon: NAME PID DIR ------------------------------
@@ -135,8 +139,8 @@ snap() {
     echo "sched_ns=$sched"
     awk '/^VmRSS|^VmHWM|^Threads|^voluntary_ctxt_switches|^nonvoluntary_ctxt_switches/ { gsub(":", ""); print $1 "=" $2 }' "/proc/$pid/status"
     if [ -s "$3/mc.cnt" ]; then
-      od -A n -t u8 -v -N 112 "$3/mc.cnt" | tr -s ' \n' '  ' | awk '{
-        n = split("magic pid malloc calloc realloc free posix_memalign aligned_alloc memalign bytes main other trace_left traces", k, " ")
+      od -A n -t u8 -v -N 136 "$3/mc.cnt" | tr -s ' \n' '  ' | awk '{
+        n = split("magic pid malloc calloc realloc free posix_memalign aligned_alloc memalign bytes main other trace_left traces live peak big", k, " ")
         for (i = 1; i <= n; i++) print "mc_" k[i] "=" $i }'
     fi
   } > "$f"
@@ -187,12 +191,13 @@ unit.radar.unit_time = yes
 $4
 CONF
 }
-start_daemon() {   # DIR PRELOAD ; stderr time-stamped into DIR/log; sets PID TPID
+start_daemon() {   # DIR PRELOAD [BIG] ; stderr time-stamped into DIR/log; sets PID TPID
   local d=$1 t
   rm -f "$d/log.fifo"; mkfifo "$d/log.fifo"
   "$TS" < "$d/log.fifo" > "$d/log" &
   TPID=$!; PIDS+=("$TPID")
   env LD_PRELOAD="$2" MALLOC_COUNT_FILE="$d/mc.cnt" MALLOC_COUNT_TRACE="$d/mc.trace" \
+    MALLOC_COUNT_BIG="${3:-}" \
     HANDOFF_TRACE_FILE="$d/handoff.trace" \
     "$B/selfcald" --stderr --config "$d/d.conf" 2>"$d/log.fifo" &
   PID=$!; PIDS+=("$PID")
@@ -247,14 +252,16 @@ steady() {
 latency() {
   local d=$W/$1 speed=$4 gap_s t
   mkdir -p "$d"; : > "$d/meta"
-  # 620 s span: 60,055 samples at 100 Hz (the pass rises at 16.45 s)
+  # 620 s span: about 60,800 samples at 100 Hz (the pass rises at 16.45 s)
   sim "$W/lat1.csv" 1 620
   sim "$W/lat2.csv" 2 620
   # 10 s of wall time between passes: quiet (1 s), estimation, write
   gap_s=$(awk -v s="$speed" 'BEGIN { print 10 * s }')
   start_emu "$d" $2 --speed "$speed" --range-every 1 --gap "$gap_s" "$W/lat1.csv" "$W/lat2.csv"
   write_conf "$d" "$3" "$EWHERE" "$5"
-  start_daemon "$d" "$HT"
+  # the hand-off trace, and the heap counter for the peak (its cost, a few
+  # atomic adds per allocation, is inside the estimation time measured)
+  start_daemon "$d" "$HT $MC" 1048576
   echo "phase=$1 speed=$speed e0=$E0 pid=$PID" >> "$d/meta"
   # both passes played: 2 x 600 s / speed + 10 s; then up to 60 s for the write
   t=$(add "$E0" "$(awk -v s="$speed" 'BEGIN { print 2 * 583.6 / s + 10 }')")
