@@ -5,10 +5,12 @@
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <netdb.h>
 #include <poll.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <termios.h>
@@ -51,6 +53,19 @@ io_port_init(io_port *p, const io_port_ops *ops, const char *path, int baud)
     p->last_port = p->last_type = -1;
 }
 
+/* a pty, directly or through a symbolic link (a udev-style name, or the
+ * emulator's --link): libserialport cannot open ptys (io_port.h).  The
+ * link is resolved once, here; the port is reopened by its own name, so a
+ * link that comes back pointing at another pty is followed. */
+static int
+is_pty_path(const char *path)
+{
+    char real[PATH_MAX];
+    if (!strncmp(path, "/dev/pts/", 9))
+        return 1;
+    return realpath(path, real) && !strncmp(real, "/dev/pts/", 9);
+}
+
 const io_port_ops *
 io_port_for(const io_unit_config *u)
 {
@@ -58,8 +73,8 @@ io_port_for(const io_unit_config *u)
     case IO_PROTO_MODBUS_TCP: return &io_port_mbtcp_ops;
     case IO_PROTO_MODBUS_RTU: return &io_port_mbrtu_ops;
     default:
-        if (!strncmp(u->port, "/dev/pts/", 9) || !strncmp(u->port, "tcp:", 4) ||
-            !strncmp(u->port, "fd:", 3))
+        if (!strncmp(u->port, "tcp:", 4) || !strncmp(u->port, "fd:", 3) ||
+            is_pty_path(u->port))
             return &io_port_fd_ops;
         return &io_port_sp_ops;
     }

@@ -79,7 +79,9 @@ extern const io_port_ops io_port_fd_ops, io_port_sp_ops, io_port_mbtcp_ops, io_p
 void io_port_init(io_port *p, const io_port_ops *ops, const char *path, int baud);
 
 /* io_port_for - the ops of a unit's protocol (serial frames and ZDA: the
- * fd port for paths under /dev/pts or "tcp:", libserialport otherwise) */
+ * fd port for "tcp:", "fd:" and ptys - a path under /dev/pts, or a
+ * symbolic link resolving there when this is called - libserialport
+ * otherwise) */
 const io_port_ops *io_port_for(const io_unit_config *u);
 
 /* io_port_open - open now if closed and due; 0 up, IO_PORT_EDOWN, or

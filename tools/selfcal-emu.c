@@ -45,6 +45,7 @@
 #define PROG "selfcal-emu"
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_SYS = 3 };
 enum { MODE_SERIAL, MODE_TCP, MODE_RTU };
+#define EMU_MAX_DOWN 8
 
 static const char usage_text[] =
     "usage: " PROG " [options] PASS.csv [PASS.csv ...]\n"
@@ -78,6 +79,25 @@ static const char usage_text[] =
     "  --disconnect-after N  after N frames / replies hang up (pty: a new pty\n"
     "                        after --reconnect-ms, default 500, new READY line;\n"
     "                        TCP: the connection is closed)\n"
+    "Faults at a chosen moment (T: emulated s from the start, as the passes\n"
+    "joined by --gap are played; deterministic, no randomness in when):\n"
+    "  --down-at T           the unit goes away: pty closed and the --link\n"
+    "                        removed (serial, RTU), or listening socket and\n"
+    "                        connection closed (TCP: connections refused)...\n"
+    "  --down-for S          ...for S s of WALL time (default 3); then a new pty\n"
+    "                        at the --link (new READY line) or the same TCP port\n"
+    "                        again; samples due meanwhile are lost, as a real\n"
+    "                        unit's would be; both repeatable (up to 8, in\n"
+    "                        time order): the k-th --down-for is the k-th\n"
+    "                        --down-at's\n"
+    "  --storm-at T          serial: a garbage storm of random bytes (any value,\n"
+    "                        false sync words included) filling the line between\n"
+    "                        frames...\n"
+    "  --storm-for S         ...for S emulated s (default 60)\n"
+    "  --storm-rate B        line rate in bytes per emulated s (default 11520:\n"
+    "                        115200 baud 8N1); frames take their share\n"
+    "  --storm-cut P         during the storm, a frame cut by 1..64 random bytes\n"
+    "                        inserted at a random point (default 0.25)\n"
     "Reports:\n"
     "  --ready-file PATH     write the READY line to PATH too (atomically)\n"
     "  --stats-file PATH     at exit: what was sent and injected, key=value lines\n"
@@ -102,12 +122,16 @@ typedef struct {
 typedef struct {
     unsigned long angles, ranges, garbage_bursts, garbage_bytes, bad_crc, dropped, truncated;
     unsigned long exceptions, delays, disconnects, zero_sets, zero_queries, replies, served;
+    unsigned long downs, down_lost, storm_bytes, storm_cut, storm_frames;
 } emu_stats;
 
 typedef struct {
     int mode, step, no_tag, exit_at_end, target, range_every, slave;
     double speed, gap_s, p_garbage, p_crc, p_drop, p_trunc, p_exc, p_delay;
     int delay_ms, reconnect_ms;
+    double down_at[EMU_MAX_DOWN], down_for[EMU_MAX_DOWN];
+    int n_down_at, n_down_for;
+    double storm_at, storm_for, storm_rate, p_storm_cut;
     unsigned long seed, disconnect_after;
     const char *tcp_addr, *map_path, *link_path, *ready_path, *stats_path;
     const char *files[16];
@@ -129,6 +153,8 @@ typedef struct {
     uint8_t report[IO_FRAME_MAX];  /* a ZERO_REPORT waiting for a frame
                                       boundary (report_len > 0) */
     int report_len;
+    int storming;              /* the sample being sent is inside the storm */
+    int n_down;                /* --down-at events that have happened */
 } emu;
 
 static volatile sig_atomic_t g_stop;
@@ -218,6 +244,16 @@ set_value(emu_opts *o, const char *opt, const char *v)
             return -1;
         return o->disconnect_after = (unsigned long)k, 0;
     }
+    if (!strcmp(opt, "--down-at") || !strcmp(opt, "--down-for")) {
+        int at = !strcmp(opt, "--down-at"), *n = at ? &o->n_down_at : &o->n_down_for;
+        if (*n == EMU_MAX_DOWN)
+            return cli_usage_error("at most %d %s", EMU_MAX_DOWN, opt);
+        return cli_parse_double(opt, v, at ? &o->down_at[(*n)++] : &o->down_for[(*n)++]);
+    }
+    if (!strcmp(opt, "--storm-at")) return cli_parse_double(opt, v, &o->storm_at);
+    if (!strcmp(opt, "--storm-for")) return cli_parse_double(opt, v, &o->storm_for);
+    if (!strcmp(opt, "--storm-rate")) return cli_parse_double(opt, v, &o->storm_rate);
+    if (!strcmp(opt, "--storm-cut")) return cli_parse_double(opt, v, &o->p_storm_cut);
     if (!strcmp(opt, "--ready-file")) return o->ready_path = v, 0;
     if (!strcmp(opt, "--stats-file")) return o->stats_path = v, 0;
     return cli_usage_error("unknown option '%s'", opt);
@@ -238,7 +274,8 @@ set_flag(emu_opts *o, const char *a)
 static int
 check_opts(const emu_opts *o)
 {
-    const double p[] = {o->p_garbage, o->p_crc, o->p_drop, o->p_trunc, o->p_exc, o->p_delay};
+    const double p[] = {o->p_garbage, o->p_crc, o->p_drop, o->p_trunc, o->p_exc, o->p_delay,
+                        o->p_storm_cut};
     size_t i;
     if (o->n_files == 0)
         return cli_usage_error("no PASS.csv given");
@@ -249,6 +286,15 @@ check_opts(const emu_opts *o)
         return cli_usage_error("--speed in [0, 1e6], --gap >= 0");
     if (o->step && o->mode == MODE_SERIAL)
         return cli_usage_error("--step is for the Modbus modes");
+    for (i = 0; i < EMU_MAX_DOWN; i++)
+        if (!(o->down_for[i] >= 0.0 && o->down_for[i] <= 3600.0) ||
+            (i > 0 && i < (size_t)o->n_down_at && !(o->down_at[i] > o->down_at[i - 1])))
+            return cli_usage_error("--down-for in [0, 3600] s, --down-at in time order");
+    if (!(o->storm_for >= 0.0) ||
+        !(o->storm_rate > 0.0 && o->storm_rate <= 1e7))
+        return cli_usage_error("--storm-for >= 0, --storm-rate in (0, 1e7] bytes/s");
+    if (o->storm_at >= 0.0 && o->mode != MODE_SERIAL)
+        return cli_usage_error("--storm-at is for --serial");
     return 0;
 }
 
@@ -488,10 +534,12 @@ write_stats(const emu *e)
         return;
     fprintf(f, "angles=%lu\nranges=%lu\ngarbage_bursts=%lu\ngarbage_bytes=%lu\nbad_crc=%lu\n"
             "dropped=%lu\ntruncated=%lu\nexceptions=%lu\ndelays=%lu\ndisconnects=%lu\n"
-            "zero_sets=%lu\nzero_queries=%lu\nreplies=%lu\nserved=%lu\n",
+            "zero_sets=%lu\nzero_queries=%lu\nreplies=%lu\nserved=%lu\n"
+            "downs=%lu\ndown_lost=%lu\nstorm_bytes=%lu\nstorm_cut=%lu\nstorm_frames=%lu\n",
             s->angles, s->ranges, s->garbage_bursts, s->garbage_bytes, s->bad_crc, s->dropped,
             s->truncated, s->exceptions, s->delays, s->disconnects, s->zero_sets,
-            s->zero_queries, s->replies, s->served);
+            s->zero_queries, s->replies, s->served, s->downs, s->down_lost, s->storm_bytes,
+            s->storm_cut, s->storm_frames);
     fclose(f);
 }
 
@@ -630,6 +678,23 @@ flush_report(emu *e, io_lexer *lx)
         fprintf(stderr, PROG ": zero report not sent\n");
 }
 
+/* n random bytes of any value (false sync words included): line noise */
+static void
+put_noise(emu *e, io_lexer *lx, size_t n)
+{
+    uint8_t b[512];
+    size_t k, m;
+    while (n > 0 && !g_stop) {
+        m = n < sizeof b ? n : sizeof b;
+        for (k = 0; k < m; k++)
+            b[k] = (uint8_t)(urand(e) * 256.0);
+        if (put_bytes(e, lx, b, m) < 0)
+            return;
+        e->st.storm_bytes += (unsigned long)m;
+        n -= m;
+    }
+}
+
 static void
 send_frame(emu *e, io_lexer *lx, const io_frame *f)
 {
@@ -660,7 +725,18 @@ send_frame(emu *e, io_lexer *lx, const io_frame *f)
         len /= 2;
         e->st.truncated++;
     }
-    put_bytes(e, lx, b + off, (size_t)len + (16 - off));
+    if (e->storming)
+        e->st.storm_frames++;
+    if (e->storming && chance(e, e->o.p_storm_cut)) {
+        /* noise inside the frame: its head, 1..64 random bytes, its tail */
+        size_t head = 1 + (size_t)(urand(e) * (double)(len - 1));
+        e->st.storm_cut++;
+        put_bytes(e, lx, b + off, head + (16 - off));
+        put_noise(e, lx, 1 + (size_t)(urand(e) * 64.0));
+        put_bytes(e, lx, b + 16 + head, (size_t)len - head);
+    } else {
+        put_bytes(e, lx, b + off, (size_t)len + (16 - off));
+    }
     e->since_connect++;
     flush_report(e, lx);
 }
@@ -688,30 +764,99 @@ reconnect(emu *e)
     return 0;
 }
 
+/* the unit gone (--down-at): pty closed and the link removed for
+ * --down-for s of wall time; the samples due meanwhile are never sent (a
+ * real unit's line is dead).  Returns the next sample to send, or -1. */
+static long
+go_down(emu *e, size_t i, double wall0)
+{
+    double s = e->o.down_for[e->n_down++], until;
+    e->st.downs++;
+    pty_close(e);
+    if (e->o.link_path)
+        unlink(e->o.link_path);
+    fprintf(stderr, PROG ": down for %.1f s (wall)\n", s);
+    until = mono_s() + s;
+    while (!g_stop && mono_s() < until)
+        sleep_s(until - mono_s() < 0.05 ? until - mono_s() : 0.05);
+    if (e->o.speed > 0.0)
+        for (; i < e->n && wall0 + e->s[i].play_s / e->o.speed < mono_s(); i++)
+            e->st.down_lost++;
+    if (pty_open(e) != 0)
+        return -1;
+    announce(e, e->o.mode == MODE_RTU ? "modbus-rtu" : "serial", e->pty);
+    return (long)i;
+}
+
+/* the emulated time from sample i to the next of its pass (the previous
+ * interval for a pass's last sample) */
+static double
+sample_dt(const emu *e, size_t i)
+{
+    if (i + 1 < e->n && !e->s[i + 1].pass_start)
+        return e->s[i + 1].play_s - e->s[i].play_s;
+    if (i > 0 && !e->s[i].pass_start)
+        return e->s[i].play_s - e->s[i - 1].play_s;
+    return 0.1;
+}
+
+/* the sample's frames; in a storm, noise fills the line around them */
+static void
+send_sample(emu *e, io_lexer *lx, const emu_sample *s, size_t i)
+{
+    io_frame f;
+    int range = i % (size_t)e->o.range_every == 0;
+    double noise = 0.0;
+    e->storming = e->o.storm_at >= 0.0 && s->play_s >= e->o.storm_at &&
+                  s->play_s < e->o.storm_at + e->o.storm_for;
+    if (e->storming) {
+        /* the line's capacity over this sample's interval, less the frames */
+        noise = e->o.storm_rate * sample_dt(e, i) - (double)(IO_LEN_ANGLES + (range ? IO_LEN_RANGE : 0));
+        if (noise < 0.0)
+            noise = 0.0;
+        put_noise(e, lx, (size_t)(noise / 2.0));
+    }
+    make_frame(e, s, IO_FT_ANGLES, &f);
+    send_frame(e, lx, &f);
+    if (e->storming)
+        put_noise(e, lx, (size_t)(noise / 2.0));
+    if (range) {
+        make_frame(e, s, IO_FT_RANGE, &f);
+        send_frame(e, lx, &f);
+    }
+    e->storming = 0;
+}
+
 static int
 run_serial(emu *e)
 {
     io_lexer lx;
     double wall0 = mono_s();
     size_t i;
+    long next;
     io_lexer_init(&lx, on_command, e);
     if (pty_open(e) != 0)
         return EX_SYS;
     announce(e, "serial", e->pty);
     for (i = 0; i < e->n && !g_stop; i++) {
         const emu_sample *s = &e->s[i];
-        io_frame f;
+        /* an outage due before this sample (in a gap, or between two
+         * samples) begins at its own time */
+        if (e->n_down < e->o.n_down_at && s->play_s >= e->o.down_at[e->n_down]) {
+            if (e->o.speed > 0.0)
+                wait_until(e, &lx, wall0 + e->o.down_at[e->n_down] / e->o.speed);
+            if ((next = go_down(e, i, wall0)) < 0)
+                return EX_SYS;
+            if ((i = (size_t)next) >= e->n)
+                break;
+            s = &e->s[i];
+        }
         if (e->o.speed > 0.0)
             wait_until(e, &lx, wall0 + s->play_s / e->o.speed);
         else
             service_commands(e, &lx, 0);
         flush_report(e, &lx);
-        make_frame(e, s, IO_FT_ANGLES, &f);
-        send_frame(e, &lx, &f);
-        if (i % (size_t)e->o.range_every == 0) {
-            make_frame(e, s, IO_FT_RANGE, &f);
-            send_frame(e, &lx, &f);
-        }
+        send_sample(e, &lx, s, i);
         if (e->o.disconnect_after && e->since_connect >= e->o.disconnect_after &&
             reconnect(e) < 0)
             return EX_SYS;
@@ -787,6 +932,8 @@ max_addr(const io_mb_map *m, int holding)
 typedef struct {
     emu *e;
     modbus_t *ctx;
+    char host[128];
+    int port;                  /* TCP: the port listened on (to come back to) */
     modbus_mapping_t *mm;
     size_t i;                  /* sample being served */
     double wall0;
@@ -853,7 +1000,39 @@ serve_one(mb_server *v, const uint8_t *q, int len)
     return 0;
 }
 
-/* serve requests on the context's current descriptor until it fails */
+/* --down-at reached (by the sample being served) */
+static int
+down_due(mb_server *v)
+{
+    emu *e = v->e;
+    double el;
+    if (e->n_down >= e->o.n_down_at)
+        return 0;
+    advance_clock(v);
+    /* the play clock: by the sample served (--step) or by the wall clock,
+     * so that an outage can begin in a gap between passes */
+    el = e->o.step || e->o.speed <= 0.0 ? e->s[v->i].play_s : (mono_s() - v->wall0) * e->o.speed;
+    return el >= e->o.down_at[e->n_down];
+}
+
+/* the unit gone for --down-for s of wall time; in wall-clock pacing the
+ * samples due meanwhile are never served (lost, as a real unit's) */
+static void
+mb_down(mb_server *v)
+{
+    emu *e = v->e;
+    size_t i0 = v->i;
+    double s = e->o.down_for[e->n_down++], until = mono_s() + s;
+    e->st.downs++;
+    fprintf(stderr, PROG ": down for %.1f s (wall)\n", s);
+    while (!g_stop && mono_s() < until)
+        sleep_s(until - mono_s() < 0.05 ? until - mono_s() : 0.05);
+    advance_clock(v);
+    e->st.down_lost += (unsigned long)(v->i - i0);
+}
+
+/* serve requests on the context's current descriptor until it fails (0),
+ * the end (1) or --down-at (2) */
 static int
 serve_link(mb_server *v)
 {
@@ -865,6 +1044,8 @@ serve_link(mb_server *v)
         p.events = POLLIN;
         if (v->done && v->e->o.exit_at_end)
             return 1;
+        if (down_due(v))
+            return 2;
         if (poll(&p, 1, 100) <= 0)
             continue;
         len = modbus_receive(v->ctx, q);
@@ -886,37 +1067,52 @@ serve_link(mb_server *v)
     return 1;
 }
 
+/* listen on v->host:v->port (port 0: the kernel picks one, then kept) */
 static int
-listen_tcp(emu *e, modbus_t **ctx, int *ls)
+listen_tcp(mb_server *v, int *ls)
 {
-    char host[128], where[200];
-    const char *colon = strrchr(e->o.tcp_addr, ':');
+    char where[200];
     struct sockaddr_in sa;
     socklen_t sl = sizeof sa;
-    if (!colon || (size_t)(colon - e->o.tcp_addr) >= sizeof host) {
-        cli_usage_error("--modbus-tcp: expected HOST:PORT");
-        return EX_USAGE;
+    if (v->ctx) {
+        modbus_set_socket(v->ctx, -1);
+        modbus_free(v->ctx);
     }
-    memcpy(host, e->o.tcp_addr, (size_t)(colon - e->o.tcp_addr));
-    host[colon - e->o.tcp_addr] = '\0';
-    if (!(*ctx = modbus_new_tcp(host, atoi(colon + 1))))
-        return sys_error("modbus_new_tcp %s", e->o.tcp_addr);
-    modbus_set_slave(*ctx, e->map.slave);
-    if ((*ls = modbus_tcp_listen(*ctx, 1)) < 0)
-        return sys_error("listen on %s", e->o.tcp_addr);
+    if (!(v->ctx = modbus_new_tcp(v->host, v->port)))
+        return sys_error("modbus_new_tcp %s:%d", v->host, v->port);
+    modbus_set_slave(v->ctx, v->e->map.slave);
+    /* modbus_tcp_listen sets SO_REUSEADDR: the port can be taken again at
+     * once after a --down-at, connections of the old socket in TIME_WAIT */
+    if ((*ls = modbus_tcp_listen(v->ctx, 1)) < 0)
+        return sys_error("listen on %s:%d", v->host, v->port);
     /* port 0: the kernel chose a free one; say which */
     if (getsockname(*ls, (struct sockaddr *)&sa, &sl) < 0)
         return sys_error("getsockname");
-    snprintf(where, sizeof where, "%s:%u", host, (unsigned)ntohs(sa.sin_port));
-    announce(e, "modbus-tcp", where);
+    v->port = ntohs(sa.sin_port);
+    snprintf(where, sizeof where, "%s:%d", v->host, v->port);
+    announce(v->e, "modbus-tcp", where);
+    return 0;
+}
+
+static int
+parse_tcp_addr(mb_server *v)
+{
+    const char *a = v->e->o.tcp_addr, *colon = strrchr(a, ':');
+    if (!colon || (size_t)(colon - a) >= sizeof v->host) {
+        cli_usage_error("--modbus-tcp: expected HOST:PORT");
+        return EX_USAGE;
+    }
+    memcpy(v->host, a, (size_t)(colon - a));
+    v->host[colon - a] = '\0';
+    v->port = atoi(colon + 1);
     return 0;
 }
 
 static int
 run_tcp(mb_server *v)
 {
-    int ls = -1, st = listen_tcp(v->e, &v->ctx, &ls);
-    if (st != 0)
+    int ls = -1, st = parse_tcp_addr(v);
+    if (st != 0 || (st = listen_tcp(v, &ls)) != 0)
         return st;
     while (!g_stop) {
         struct pollfd p;
@@ -925,16 +1121,26 @@ run_tcp(mb_server *v)
         p.events = POLLIN;
         if (v->done && v->e->o.exit_at_end)
             break;
-        if (poll(&p, 1, 100) <= 0)
-            continue;
-        if ((s = accept(ls, NULL, NULL)) < 0)
-            continue;
-        modbus_set_socket(v->ctx, s);
-        v->e->since_connect = 0;
-        st = serve_link(v);
-        close(s);
+        if (down_due(v)) {
+            st = 2;
+        } else {
+            if (poll(&p, 1, 100) <= 0)
+                continue;
+            if ((s = accept(ls, NULL, NULL)) < 0)
+                continue;
+            modbus_set_socket(v->ctx, s);
+            v->e->since_connect = 0;
+            st = serve_link(v);
+            close(s);
+        }
         if (st == 1)
             break;
+        if (st == 2) {  /* gone: connections refused until it comes back */
+            close(ls);
+            mb_down(v);
+            if ((st = listen_tcp(v, &ls)) != 0)
+                return st;
+        }
     }
     close(ls);
     return EX_OK;
@@ -951,11 +1157,21 @@ run_rtu(mb_server *v)
         return EX_SYS;
     announce(e, "modbus-rtu", e->pty);
     while (!g_stop) {
+        int st;
         modbus_set_socket(v->ctx, e->master);
-        if (serve_link(v) == 1)
+        if ((st = serve_link(v)) == 1)
             break;
-        if (reconnect(e) < 0)
+        if (st == 2) {  /* gone: the pty and its link, for --down-for */
+            pty_close(e);
+            if (e->o.link_path)
+                unlink(e->o.link_path);
+            mb_down(v);
+            if (pty_open(e) != 0)
+                return EX_SYS;
+            announce(e, "modbus-rtu", e->pty);
+        } else if (reconnect(e) < 0) {
             return EX_SYS;
+        }
     }
     return EX_OK;
 }
@@ -1014,6 +1230,12 @@ main(int argc, char **argv)
     e.o.seed = 1;
     e.o.delay_ms = 1500;
     e.o.reconnect_ms = 500;
+    e.o.storm_at = -1.0;  /* off */
+    for (st = 0; st < EMU_MAX_DOWN; st++)
+        e.o.down_for[st] = 3.0;
+    e.o.storm_for = 60.0;
+    e.o.storm_rate = 11520.0;
+    e.o.p_storm_cut = 0.25;
     e.master = e.slave_fd = -1;
     st = parse_args(argc, argv, &e.o);
     if (st != 0) {
