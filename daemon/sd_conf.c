@@ -79,6 +79,8 @@ static const key_def keys[] = {
     {"estimator", "sigma_az_mrad", K_DOUBLE, OFF(sigma[1]), 1e-5, 100, MRAD, 0},
     {"estimator", "sigma_el_mrad", K_DOUBLE, OFF(sigma[2]), 1e-5, 100, MRAD, 0},
     {"estimator", "edit_k", K_EDITK, OFF(edit_k), 0, 100, 1, 0},
+    {"estimator", "normal_point_s", K_DOUBLE, OFF(normal_point_s), 0, 60, 1, 0},
+    {"estimator", "normal_point_min_obs", K_LONG, OFF(normal_point_min_obs), 0, 2e6, 1, 0},
     {"estimator", "leap_seconds", K_PATH, OFF(leap_seconds), 0, 0, 1, SD_CONF_PATH_MAX},
     {"fusion", "forget_days", K_DOUBLE, OFF(fusion_forget_days), 0, 36500, 1, 0},
     {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
@@ -189,6 +191,11 @@ sd_conf_defaults(sd_config *c)
     c->sigma[0] = 5.0;
     c->sigma[1] = c->sigma[2] = 0.14e-3;
     c->edit_k = 5.0;
+    /* normal points for long dense passes (60,000 samples of a 10-minute
+     * pass at 100 Hz -> 600 points): the solve's cost per bin, the answer
+     * within a few hundredths of a sigma (test_npoint) */
+    c->normal_point_s = 1.0;
+    c->normal_point_min_obs = 20000;
     snprintf(c->leap_seconds, sizeof(c->leap_seconds), "%s", LEAPFILE_DEFAULT);
     /* preprocessing: selfcal-replay's defaults (prepconf), the pipeline
      * on; step 4 off: its pointing terms are site data no default knows

@@ -70,6 +70,8 @@ typedef struct {
     int sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
     double sigma[3];                      /* m, rad, rad */
     double edit_k;
+    double normal_point_s;                /* normal-point bin, s; 0 = off */
+    long normal_point_min_obs;            /* used when a pass has more */
     char leap_seconds[SD_CONF_PATH_MAX];
     /* [pipeline] enable and the preprocessing sections */
     int prep_enable;                      /* 1: pipeline before the solve */

@@ -94,6 +94,8 @@ fill_est_params(sd_est_params *p, const sd_config *c)
     p->max_iter = c->max_iter;
     memcpy(p->sigma, c->sigma, sizeof(p->sigma));
     p->edit_k = c->edit_k;
+    p->normal_point_s = c->normal_point_s;
+    p->normal_point_min_obs = c->normal_point_min_obs;
     /* the preprocessing as configured now: a reload changes the next
      * pass, not this one */
     p->prep_enable = c->prep_enable;

@@ -7,7 +7,10 @@
  * reduced bias information (orbit eliminated) goes to the fusion.  With
  * [pipeline] enable (the default) the preprocessing pipeline
  * (tools/common/pipeline.h) runs before each solve, [pipeline] iterations
- * rounds, as selfcal-replay's solve() does.
+ * rounds, as selfcal-replay's solve() does.  A long pass (more than
+ * [estimator] normal_point_min_obs samples) is solved from its normal
+ * points (lib/npoint.c, [estimator] normal_point_s), each round's made
+ * from that round's preprocessed pass.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "sd_worker.h"
@@ -118,10 +121,18 @@ fill_record(sd_job *job, const est_ctx *e, int status)
 typedef struct {
     pipeline pl;              /* raw copy + the pipeline's work space */
     sc_obs *obs;              /* the preprocessed pass (prep_enable) */
-    const sc_obs *used;       /* what sc_estimate saw: obs or the raw pass */
+    const sc_obs *used;       /* what sc_estimate saw: obs, the raw pass or
+                                 the normal points */
+    int n_used;
     sc_traj_node *nodes;
     int n_nodes;
     unsigned char *edit;
+    /* normal points (normal_point_s > 0 and a long pass) */
+    int np_on, np_cap;
+    sc_npoint_config npc;
+    sc_obs *np;
+    sc_npoint_info *npi;
+    sc_npoint_bin *npw;
 } est_work;
 
 static void
@@ -131,6 +142,103 @@ work_free(est_work *w)
     free(w->obs);
     free(w->nodes);
     free(w->edit);
+    free(w->np);
+    free(w->npi);
+    free(w->npw);
+}
+
+static int
+cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int
+cmp_int(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return x < y ? -1 : x > y;
+}
+
+/*
+ * Normal points: 1 s bins (normal_point_s) starting half a sample
+ * interval (the median one) before the first sample, so a regular grid
+ * keeps its samples off the edges; a channel formed where a bin holds at
+ * least half the nominal count (bin / interval), the fit npoint.h's
+ * default (degree 6 over 13 bins).  Returns 0, or SC_EFULL.
+ */
+static int
+setup_npoints(const sd_job *job, est_work *w)
+{
+    const sd_est_params *p = &job->par;
+    long i, n = job->n;
+    double *d, step;
+    int nom;
+    w->np_on = p->normal_point_s > 0.0 && n > p->normal_point_min_obs && n >= 3;
+    if (!w->np_on)
+        return 0;
+    if (!(d = malloc((size_t)(n - 1) * sizeof(*d))))
+        return SC_EFULL;
+    for (i = 1; i < n; i++)
+        d[i - 1] = sc_time_diff(job->obs[i].t, job->obs[i - 1].t);
+    qsort(d, (size_t)(n - 1), sizeof(*d), cmp_double);
+    step = d[(n - 1) / 2];
+    free(d);
+    sc_npoint_defaults(&w->npc);
+    w->npc.bin_s = p->normal_point_s;
+    w->npc.phase_s = step > 0.0 && 0.5 * step < p->normal_point_s ? 0.5 * step : 0.0;
+    nom = step > 0.0 ? (int)floor(p->normal_point_s / step + 0.5) : 1;
+    w->npc.min_points = nom / 2 > 3 ? nom / 2 : 3;
+    memcpy(w->npc.sigma, p->sigma, sizeof(w->npc.sigma));
+    w->np_cap = (int)n;
+    w->np = malloc((size_t)n * sizeof(*w->np));
+    w->npi = malloc((size_t)n * sizeof(*w->npi));
+    w->npw = malloc((size_t)n * sizeof(*w->npw));
+    return w->np && w->npi && w->npw ? 0 : SC_EFULL;
+}
+
+/* the median samples per formed point of group g (0 range, 1 angles) */
+static int
+nominal_count(const est_work *w, int n_np, int g)
+{
+    int *c = malloc((size_t)(n_np > 0 ? n_np : 1) * sizeof(*c)), k = 0, i, med;
+    if (!c)
+        return 1;
+    for (i = 0; i < n_np; i++)
+        if (w->npi[i].n[g] > 0)
+            c[k++] = w->npi[i].n[g];
+    qsort(c, (size_t)k, sizeof(*c), cmp_int);
+    med = k > 0 ? c[k / 2] : 1;
+    free(c);
+    return med;
+}
+
+/* the solve's input for this round: src itself, or its normal points with
+ * the weights of their nominal counts */
+static int
+round_input(sd_job *job, est_ctx *e, est_work *w, const sc_obs *src)
+{
+    int st, nr, na;
+    w->used = src;
+    w->n_used = (int)job->n;
+    if (!w->np_on)
+        return 0;
+    if ((st = sc_npoint_make(&w->npc, src, (int)job->n, w->np, w->npi, w->npw, w->np_cap,
+                             &job->n_np, &job->np_st)) < 0) {
+        job->why = "normal points failed";
+        return st;
+    }
+    nr = nominal_count(w, job->n_np, 0);
+    na = nominal_count(w, job->n_np, 1);
+    job->np_nominal[0] = nr;
+    job->np_nominal[1] = na;
+    e->ec.sigma_range_m = job->par.sigma[0] / sqrt((double)nr);
+    e->ec.sigma_az_rad = job->par.sigma[1] / sqrt((double)na);
+    e->ec.sigma_el_rad = job->par.sigma[2] / sqrt((double)na);
+    w->used = w->np;
+    w->n_used = job->n_np;
+    return 0;
 }
 
 /* a file under dir written whole under a temporary name, then renamed */
@@ -175,6 +283,20 @@ write_prep_json(const sd_job *job, const est_work *w, const char *dir)
         jsonw_bool(&jw, "enabled", 0);
         jsonw_end(&jw);
     }
+    jsonw_object(&jw, "normal_points");
+    jsonw_bool(&jw, "enabled", job->n_np > 0);
+    if (job->n_np > 0) {
+        jsonw_num(&jw, "bin_s", job->par.normal_point_s);
+        jsonw_int(&jw, "samples", job->n);
+        jsonw_int(&jw, "points", job->n_np);
+        jsonw_int(&jw, "per_bin_range", job->np_nominal[0]);
+        jsonw_int(&jw, "per_bin_angles", job->np_nominal[1]);
+        jsonw_int(&jw, "short_bins_range", job->np_st.n_short[0]);
+        jsonw_int(&jw, "short_bins_angles", job->np_st.n_short[1]);
+        jsonw_int(&jw, "unfit_bins_range", job->np_st.n_unfit[0]);
+        jsonw_int(&jw, "unfit_bins_angles", job->np_st.n_unfit[1]);
+    }
+    jsonw_end(&jw);
     jsonw_end(&jw);
     fputc('\n', f);
     close_tmp(f, path, tmp);
@@ -214,7 +336,7 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const est_work *w
     in.fr = &e->fr;
     in.ec = &e->ec;
     in.obs = w->used;
-    in.n = (int)job->n;
+    in.n = w->n_used;
     in.res = &e->res;
     in.status = st;
     in.edit = w->edit;
@@ -234,6 +356,12 @@ static void
 log_prep(const sd_job *job)
 {
     const sc_prep_stats *s = &job->prep_st;
+    if (job->n_np > 0)
+        sd_log(LOG_INFO, "pass: %d normal points of %.3g s from %ld samples (%d / %d per full "
+               "bin, range / angles; short bins %d/%d, unfit %d/%d)", job->n_np,
+               job->par.normal_point_s, job->n, job->np_nominal[0], job->np_nominal[1],
+               job->np_st.n_short[0], job->np_st.n_short[1], job->np_st.n_unfit[0],
+               job->np_st.n_unfit[1]);
     if (!job->par.prep_enable)
         return;
     sd_log(LOG_INFO, "pass: preprocessing %d round(s): %d of %d points usable; %d crossings "
@@ -259,20 +387,20 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
     const sd_est_params *p = &job->par;
     int rounds = p->prep_enable ? p->prep.iterations : 1, k, st = SC_OK, n = (int)job->n;
     double e0 = 0.0, r0 = 0.0;
-    w->used = job->obs;
-    if (p->prep_enable) {
-        if (pipeline_init(&w->pl, job->obs, n) < 0 ||
-            !(w->obs = malloc((size_t)n * sizeof(*w->obs))))
-            return SC_EFULL;
-        w->used = w->obs;
-    }
+    if (p->prep_enable && (pipeline_init(&w->pl, job->obs, n) < 0 ||
+                           !(w->obs = malloc((size_t)n * sizeof(*w->obs)))))
+        return SC_EFULL;
+    if ((st = setup_npoints(job, w)) < 0)
+        return st;
     for (k = 0; k < rounds; k++) {
         if (p->prep_enable && (st = pipeline_run(&w->pl, &p->prep, e0, r0, w->obs)) < 0) {
             job->why = "preprocessing failed";
             return st;
         }
-        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, n, NULL, w->nodes, w->n_nodes,
-                         w->edit, &e->res);
+        if ((st = round_input(job, e, w, p->prep_enable ? w->obs : job->obs)) < 0)
+            return st;
+        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used, NULL, w->nodes,
+                         w->n_nodes, w->edit, &e->res);
         job->why = e->res.why ? e->res.why : "";
         if (st < 0 && st != SC_ENOCONV)
             break;
@@ -297,7 +425,9 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
     sc_epoch t0;
     job->why = "";
     job->prep_rounds = 0;
+    job->n_np = 0;
     memset(&job->prep_st, 0, sizeof(job->prep_st));
+    memset(&job->np_st, 0, sizeof(job->np_st));
     memset(&w, 0, sizeof(w));
     if (!e || job->n < 2) {
         job->rec.status = e ? SC_ENODATA : SC_EFULL;

@@ -14,6 +14,7 @@
 
 #include "sd_conf.h"
 #include "sd_state.h"
+#include "selfcal/npoint.h"
 #include "selfcal/obsmodel.h"
 #include "selfcal/passdet.h"
 
@@ -23,6 +24,10 @@ typedef struct {
     double lat_deg, lon_deg, h_m;
     int gravity, sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
     double sigma[3], edit_k;
+    double normal_point_s;  /* > 0: passes of more than normal_point_min_obs
+                               samples are solved from normal points of
+                               this bin (lib/npoint.c) */
+    long normal_point_min_obs;
     int prep_enable;        /* 1: the preprocessing pipeline before the
                                solve, prep.iterations rounds (as
                                selfcal-replay's solve()) */
@@ -43,6 +48,9 @@ typedef struct {
     sd_pass_rec rec;        /* id left 0 */
     sc_prep_stats prep_st;  /* the pipeline's last round (prep_enable) */
     int prep_rounds;        /* pipeline rounds run (0: pipeline off) */
+    int n_np;               /* normal points solved (0: all samples) */
+    sc_npoint_stats np_st;  /* of the last round's compression */
+    int np_nominal[2];      /* samples per full bin: range, angles */
     const char *why;        /* the estimator's reason on failure */
     double run_s;           /* wall time of the estimation */
 } sd_job;
@@ -71,6 +79,9 @@ int sd_worker_busy(void);
  * the raw pass, then sc_estimate, prep.iterations rounds, each round's
  * refraction and cut-off taken at the previous round's E0 and R0; the
  * pass buffer job->obs is not changed (the pipeline works on a copy).
+ * With par.normal_point_s > 0 and more than normal_point_min_obs samples,
+ * each round's solve sees the normal points of the (preprocessed) pass,
+ * weighted sigma / sqrt(samples per full bin).
  * The result is selfcal-replay's --config on the same pass (test_sd_worker).
  */
 void sd_worker_estimate(sd_job *job, const sc_leap_table *lt);

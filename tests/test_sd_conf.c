@@ -76,6 +76,8 @@ static const bad_case bad[] = {
      "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
      "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\n",
      5, "line longer than"},
+    {"normal-point bin too long", BASE "[estimator]\nnormal_point_s = 100\n", 6,
+     "[estimator] normal_point_s: 100 outside [0, 60]"},
     /* the preprocessing sections: prepconf_set's checks and messages, with
      * the line (one case per kind of error: range, word, type, section key) */
     {"pipeline rounds out of range", BASE "[pipeline]\niterations = 0\n", 6,
@@ -236,6 +238,8 @@ test_prep_sections(void **state)
     /* untouched keys keep selfcal-replay's defaults */
     assert_int_equal(pp->noise.fit_degree, 3);
     assert_int_equal(pp->unwrap.enable, 1);
+    TU_CLOSE(c.normal_point_s, 1.0, 0);
+    assert_int_equal(c.normal_point_min_obs, 20000);
     /* the daemon's defaults; an explicit station height; the switch off */
     assert_int_equal(sd_conf_load_text(BASE "[refraction]\nstation_h_m = 75\n"
                                        "[pipeline]\nenable = no\n", "q.conf", &c, err,

@@ -15,7 +15,8 @@
  *    (the independent answer); pipeline off: far off (numbers printed);
  *  - the same pass and configuration through selfcal-replay (the tool,
  *    run as a program on the pass written as CSV): equal to 1e-9 relative;
- *  - the worker's wall time on a 10-minute 100 Hz pass (printed, not
+ *  - a 10-minute 100 Hz pass: normal points give the all-sample answer
+ *    to < 0.1 sigma; the worker's wall time both ways (printed, not
  *    asserted: a benchmark figure, not a test).
  */
 #define _POSIX_C_SOURCE 200809L
@@ -297,6 +298,8 @@ params_from_conf(const char *text, sd_est_params *p)
     p->max_iter = c.max_iter;
     memcpy(p->sigma, c.sigma, sizeof(p->sigma));
     p->edit_k = c.edit_k;
+    p->normal_point_s = c.normal_point_s;
+    p->normal_point_min_obs = c.normal_point_min_obs;
     p->prep_enable = c.prep_enable;
     p->prep = c.prep;
 }
@@ -488,28 +491,51 @@ test_equals_replay(void **state)
 }
 
 /*
- * The worker's wall time on a 10-minute 100 Hz pass (60,000 points),
- * pipeline on, the daemon's models (20x20 + Sun + Moon) and with zonal6:
- * printed for the resources figures, not asserted.
+ * A 10-minute 100 Hz pass (60,000 samples), pipeline on: solved from all
+ * samples ([estimator] normal_point_s = 0, the "before") and from 1 s
+ * normal points (the default, "after").  The normal points must not move
+ * the answer: |difference| < 0.1 formal sigma per bias and the formal
+ * sigmas within 5 % (test_npoint shows the same without the pipeline,
+ * over five passes).  The wall times are printed for the resources
+ * figures, not asserted (the daemon's models, 20x20 + Sun + Moon, and
+ * zonal6 as in the simulation).
  */
 static void
-test_long_pass_time(void **state)
+test_long_pass_npoints(void **state)
 {
-    sim_opts so = {100.0, 600.0, 7, 346.09502, 0};
+    static const char *const models[2] = {"", "[estimator]\ngravity = zonal6\nsun_moon = no\n"};
+    sim_opts so = {100.0, 600.0, 7, 346.09502, 1};
     char conf[1024];
-    sd_job job;
+    sd_job full, np;
     long n;
+    int k, m;
     sc_obs *obs;
     (void)state;
     obs = simulate(&so, &n);
-    snprintf(conf, sizeof(conf), STATION RADAR_PREP);
-    run_job(conf, obs, n, &job);
-    err_sigma(&job, "100 Hz, 20x20+S+M");
-    snprintf(conf, sizeof(conf), STATION "[estimator]\ngravity = zonal6\nsun_moon = no\n"
-             RADAR_PREP);
-    run_job(conf, obs, n, &job);
-    err_sigma(&job, "100 Hz, zonal6");
-    assert_int_equal(job.rec.status, SC_OK);
+    for (m = 0; m < 2; m++) {
+        snprintf(conf, sizeof(conf), STATION "%s%s" RADAR_PREP, models[m][0] ? models[m]
+                 : "[estimator]\n", "normal_point_s = 0\n");
+        run_job(conf, obs, n, &full);
+        snprintf(conf, sizeof(conf), STATION "%s" RADAR_PREP, models[m]);
+        run_job(conf, obs, n, &np);
+        printf("  %s: all samples %.0f ms, normal points (%d from %ld) %.0f ms\n",
+               m ? "zonal6" : "20x20 + Sun + Moon", full.run_s * 1e3, np.n_np, n,
+               np.run_s * 1e3);
+        err_sigma(&full, "all samples");
+        err_sigma(&np, "normal points");
+        assert_int_equal(full.rec.status, SC_OK);
+        assert_int_equal(np.rec.status, SC_OK);
+        assert_int_equal(full.n_np, 0);
+        assert_true(np.n_np >= 590 && np.n_np <= 601);
+        assert_int_equal(np.np_nominal[0], 100);
+        for (k = 0; k < 3; k++) {
+            double d = (np.rec.b[k] - full.rec.b[k]) / full.rec.sigma[k];
+            double r = np.rec.sigma[k] / full.rec.sigma[k];
+            printf("    bias %d: normal points - all %+.4f sigma, sigma ratio %.5f\n", k, d, r);
+            TU_CLOSE(d, 0.0, 0.1);
+            TU_CLOSE(r, 1.0, 0.05);
+        }
+    }
     free(obs);
 }
 
@@ -534,7 +560,7 @@ main(void)
         cmocka_unit_test(test_fusion_wiring),
         cmocka_unit_test(test_pipeline_on_off),
         cmocka_unit_test(test_equals_replay),
-        cmocka_unit_test(test_long_pass_time),
+        cmocka_unit_test(test_long_pass_npoints),
     };
     sd_log_init(LOG_CRIT, 1);
     load_leap();

@@ -1,0 +1,444 @@
+/*
+ * npoint.c - normal points (selfcal/npoint.h).
+ *
+ * Passes over caller-owned arrays: check everything and count the bins
+ * (so that nothing is written on error); lay the bins out in info[] and
+ * sum each bin's moments into work[] (one pass over the samples); form
+ * each bin's point from its window's fit, the window's moments being the
+ * bins' moments moved to the point's time (binomial shift: the cost is per
+ * bin, whatever the window's length); the bin's residuals about the fit
+ * (one more pass over the samples); then drop the points with no channel.
+ *
+ * Scaled time: a bin's moments are in v = (t - tb) / hw, tb the bin's
+ * centre, hw = (half_window + 1/2) bin_s; a window's in u = (t - tc) / hw
+ * = v + (tb - tc) / hw, tc the point's time, so |u| <= 1 over a window
+ * (the Hankel matrix of the fit stays well conditioned) and the shift
+ * only adds terms of like sign and size (no cancellation).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "selfcal/constants.h"
+#include "selfcal/frames.h"
+#include "selfcal/npoint.h"
+#include "selfcal/status.h"
+
+#define ND (SC_NPOINT_MAX_DEGREE + 1)
+#define NM (2 * SC_NPOINT_MAX_DEGREE + 1)
+#define TWO_PI (2.0 * SC_PI)
+
+void
+sc_npoint_defaults(sc_npoint_config *c)
+{
+    memset(c, 0, sizeof *c);
+    c->bin_s = 1.0;
+    c->phase_s = 0.0;
+    c->degree = 6;
+    c->half_window = 6;
+    c->min_points = 3;
+}
+
+static int
+config_ok(const sc_npoint_config *c)
+{
+    int k;
+    if (!(isfinite(c->bin_s) && c->bin_s > 0.0) || !(c->phase_s >= 0.0 && c->phase_s < c->bin_s)
+        || c->degree < 0 || c->degree > SC_NPOINT_MAX_DEGREE || c->half_window < 0
+        || c->half_window > SC_NPOINT_MAX_HALF || c->min_points < 1)
+        return 0;
+    for (k = 0; k < 3; k++)
+        if (!(isfinite(c->sigma[k]) && c->sigma[k] >= 0.0))
+            return 0;
+    return 1;
+}
+
+/* channel ch (0 range, 1 az, 2 el) of o: available?  value; its group
+ * (0 range, 1 angles: az and el share SC_OBS_NO_ANGLES) */
+static int
+avail(const sc_obs *o, int ch)
+{
+    return ch == 0 ? !(o->flags & SC_OBS_NO_RANGE) : !(o->flags & SC_OBS_NO_ANGLES);
+}
+
+static double
+value(const sc_obs *o, int ch)
+{
+    return ch == 0 ? o->range_m : ch == 1 ? o->az_rad : o->el_rad;
+}
+
+static int
+group(int ch)
+{
+    return ch == 0 ? 0 : 1;
+}
+
+static long
+bin_of(const sc_npoint_config *c, double t_rel)
+{
+    return (long)floor((t_rel + c->phase_s) / c->bin_s);
+}
+
+/* everything checked before anything is written; the non-empty bins */
+static int
+check_and_count(const sc_npoint_config *c, const sc_obs *obs, int n, int *n_bins)
+{
+    long k, last = 0;
+    int i, ch, nb = 0;
+    for (i = 0; i < n; i++) {
+        double t = sc_time_diff(obs[i].t, obs[0].t);
+        if (!isfinite(obs[i].t.f) || !isfinite(t) || t < 0.0 ||
+            (i > 0 && sc_time_diff(obs[i].t, obs[i - 1].t) < 0.0))
+            return SC_EINVAL;
+        for (ch = 0; ch < 3; ch++)
+            if (avail(&obs[i], ch) && !isfinite(value(&obs[i], ch)))
+                return SC_EINVAL;
+        k = bin_of(c, t);
+        if (i == 0 || k != last)
+            nb++;
+        last = k;
+    }
+    *n_bins = nb;
+    return SC_OK;
+}
+
+/* one sample into its bin's moments; x - ref with ref the bin's first
+ * value of the channel, the azimuth unwrapped sample by sample */
+static void
+add_sample(const sc_npoint_config *c, sc_npoint_bin *b, const sc_obs *o, double t, double hw)
+{
+    double v = (t - b->tb) / hw, p, y[3];
+    int ch, g, j;
+    if (avail(o, 0) || avail(o, 1)) {
+        b->tsum += t;
+        b->n_time++;
+    }
+    for (ch = 0; ch < 3; ch++) {
+        double x = value(o, ch);
+        if (!avail(o, ch))
+            continue;
+        if (b->n[group(ch)] == 0) {
+            b->ref[ch] = x;
+            if (ch == 1)
+                b->az_last = x, b->az_end = 0.0;
+        }
+        if (ch == 1) {
+            b->az_end += sc_wrap_pi(x - b->az_last);
+            b->az_last = x;
+            y[ch] = b->az_end;
+        } else {
+            y[ch] = x - b->ref[ch];
+        }
+    }
+    for (g = 0; g < 2; g++) {
+        if (!avail(o, g))
+            continue;
+        for (j = 0, p = 1.0; j <= 2 * c->degree; j++, p *= v) {
+            b->m[g][j] += p;
+            if (j <= c->degree) {
+                if (g == 0)
+                    b->my[0][j] += p * y[0];
+                else
+                    b->my[1][j] += p * y[1], b->my[2][j] += p * y[2];
+            }
+        }
+        b->n[g]++;
+    }
+}
+
+/* info[b].first / count and work[b]'s moments of every non-empty bin */
+static void
+lay_out_bins(const sc_npoint_config *c, const sc_obs *obs, int n, sc_npoint_info *info,
+             sc_npoint_bin *work)
+{
+    double hw = (c->half_window + 0.5) * c->bin_s;
+    long k, last = 0;
+    int i, b = -1;
+    for (i = 0; i < n; i++) {
+        double t = sc_time_diff(obs[i].t, obs[0].t);
+        k = bin_of(c, t);
+        if (i == 0 || k != last) {
+            b++;
+            memset(&info[b], 0, sizeof info[b]);
+            memset(&work[b], 0, sizeof work[b]);
+            info[b].first = i;
+            work[b].tb = ((double)k + 0.5) * c->bin_s - c->phase_s;
+        }
+        info[b].count++;
+        add_sample(c, &work[b], &obs[i], t, hw);
+        last = k;
+    }
+}
+
+/* moments about v moved to u = v + d: out[k] = sum_m C(k, m) d^(k-m) in[m] */
+static void
+shift(const double *in, int kmax, double d, double *out)
+{
+    double binom[NM], dp[NM];
+    int k, m;
+    dp[0] = 1.0;
+    for (k = 1; k <= kmax; k++)
+        dp[k] = dp[k - 1] * d;
+    for (k = 0; k <= kmax; k++) {
+        double s = 0.0;
+        binom[k] = 1.0;                 /* row k of Pascal's triangle */
+        for (m = k - 1; m > 0; m--)
+            binom[m] += binom[m - 1];
+        for (m = 0; m <= k; m++)
+            s += binom[m] * dp[k - m] * in[m];
+        out[k] = s;
+    }
+}
+
+/* Cholesky solve of the Hankel system G_jk = S[j+k] (j, k <= d):
+ * 0 ok, -1 singular (a pivot below 1e-12 of its diagonal) */
+static int
+solve_fit(const double *S, const double *rhs, int d, double *a)
+{
+    double L[ND][ND], y[ND];
+    int i, j, k, m = d + 1;
+    for (i = 0; i < m; i++)
+        for (j = 0; j <= i; j++) {
+            double v = S[i + j];
+            for (k = 0; k < j; k++)
+                v -= L[i][k] * L[j][k];
+            if (i == j) {
+                if (!(v > 1e-12 * S[2 * i]))
+                    return -1;
+                L[i][i] = sqrt(v);
+            } else {
+                L[i][j] = v / L[j][j];
+            }
+        }
+    for (i = 0; i < m; i++) {
+        double v = rhs[i];
+        for (k = 0; k < i; k++)
+            v -= L[i][k] * y[k];
+        y[i] = v / L[i][i];
+    }
+    for (i = m - 1; i >= 0; i--) {
+        double v = y[i];
+        for (k = i + 1; k < m; k++)
+            v -= L[k][i] * a[k];
+        a[i] = v / L[i][i];
+    }
+    return 0;
+}
+
+static double
+horner(const double *a, int d, double u)
+{
+    double v = a[d];
+    int k;
+    for (k = d - 1; k >= 0; k--)
+        v = v * u + a[k];
+    return v;
+}
+
+/* the window of bin b: bins jlo .. jhi (within half_window bin numbers) */
+typedef struct {
+    int b, jlo, jhi;
+    double tc, hw;
+} window;
+
+static void
+window_of(const sc_npoint_config *c, const sc_npoint_bin *work, int nb, int b, window *w)
+{
+    double span = (c->half_window + 0.5) * c->bin_s;
+    w->b = w->jlo = w->jhi = b;
+    while (w->jlo > 0 && work[b].tb - work[w->jlo - 1].tb < span)
+        w->jlo--;
+    while (w->jhi < nb - 1 && work[w->jhi + 1].tb - work[b].tb < span)
+        w->jhi++;
+    w->tc = work[b].n_time ? work[b].tsum / work[b].n_time : work[b].tb;
+    w->hw = span;
+}
+
+/* the offset of each window bin's reference from the window's first
+ * (jlo) reference, for channel ch; the azimuth chained across the bins
+ * (the step from one bin's last sample to the next one's first taken the
+ * shorter way round, as inside a bin) */
+static void
+offsets(const sc_npoint_bin *work, const window *w, int ch, double *off)
+{
+    int j, g = group(ch), have = 0;
+    double o = 0.0, ref0 = 0.0, last = 0.0;
+    for (j = w->jlo; j <= w->jhi; j++) {
+        const sc_npoint_bin *b = &work[j];
+        off[j - w->jlo] = 0.0;
+        if (b->n[g] == 0)
+            continue;
+        if (!have) {
+            have = 1;
+            ref0 = b->ref[ch];
+            o = 0.0;
+        } else if (ch == 1) {
+            o += sc_wrap_pi(b->ref[ch] - last);
+        } else {
+            o = b->ref[ch] - ref0;
+        }
+        off[j - w->jlo] = o;
+        if (ch == 1) {
+            o += b->az_end;
+            last = b->az_last;
+        }
+    }
+}
+
+/* the bin's residuals about the fits of its group: rms per channel */
+static void
+bin_rms(const sc_obs *obs, const sc_npoint_info *inf, const sc_npoint_bin *b, const window *w,
+        int d, int ch0, int nch, double a[2][ND], const double *boff, double *rms)
+{
+    double sum2[2] = {0, 0}, az = 0.0, last = 0.0;
+    int i, q, started = 0;
+    for (i = inf->first; i < inf->first + inf->count; i++) {
+        double u;
+        if (!avail(&obs[i], ch0))
+            continue;
+        u = (sc_time_diff(obs[i].t, obs[0].t) - w->tc) / w->hw;
+        for (q = 0; q < nch; q++) {
+            int ch = ch0 + q;
+            double x = value(&obs[i], ch), y, r;
+            if (ch == 1) {
+                az = started ? az + sc_wrap_pi(x - last) : 0.0;
+                last = x;
+                y = az;
+            } else {
+                y = x - b->ref[ch];
+            }
+            r = y + boff[q] - horner(a[q], d, u);
+            sum2[q] += r * r;
+        }
+        started = 1;
+    }
+    for (q = 0; q < nch; q++)
+        rms[q] = sqrt(sum2[q] / b->n[group(ch0)]);
+}
+
+/*
+ * The channels of one group (range; or azimuth and elevation) formed for
+ * the window's bin: the window's moments, the fit, the bin's mean with
+ * the fit's within-bin motion removed (npoint.h note 1).  Returns 1
+ * formed, 0 not (too few samples, singular).
+ */
+static int
+form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *work,
+           const window *w, int ch0, int nch, sc_obs *o, sc_npoint_info *inf,
+           sc_npoint_stats *s)
+{
+    const sc_npoint_bin *bb = &work[w->b];
+    double S[NM], rhs[2][ND], a[2][ND], mb[NM], sm[NM], tmp[NM];
+    double off[2][2 * SC_NPOINT_MAX_HALF + 1];
+    double boff[2], rms[2];
+    int d = c->degree, g = group(ch0), j, k, q, nw = 0, nb = bb->n[g];
+    if (nb == 0)
+        return 0;
+    if (nb < c->min_points) {
+        for (q = 0; q < nch; q++)
+            s->n_short[ch0 + q]++;
+        return 0;
+    }
+    memset(S, 0, sizeof S);
+    memset(rhs, 0, sizeof rhs);
+    for (q = 0; q < nch; q++)
+        offsets(work, w, ch0 + q, off[q]);
+    for (j = w->jlo; j <= w->jhi; j++) {
+        const sc_npoint_bin *b = &work[j];
+        double dlt = (b->tb - w->tc) / w->hw;
+        if (b->n[g] == 0)
+            continue;
+        nw += b->n[g];
+        shift(b->m[g], 2 * d, dlt, sm);
+        for (k = 0; k <= 2 * d; k++)
+            S[k] += sm[k];
+        /* sum (x - ref_w) u^k = sum (x - ref_j) u^k + (ref_j - ref_w) sum u^k */
+        for (q = 0; q < nch; q++) {
+            double oj = off[q][j - w->jlo];
+            shift(b->my[ch0 + q], d, dlt, tmp);
+            for (k = 0; k <= d; k++)
+                rhs[q][k] += tmp[k] + oj * sm[k];
+        }
+        if (j == w->b)
+            memcpy(mb, sm, sizeof mb);
+    }
+    if (nw < d + 2 || solve_fit(S, rhs[0], d, a[0]) < 0 ||
+        (nch > 1 && solve_fit(S, rhs[1], d, a[1]) < 0)) {
+        for (q = 0; q < nch; q++)
+            s->n_unfit[ch0 + q]++;
+        return 0;
+    }
+    for (q = 0; q < nch; q++) {
+        int ch = ch0 + q;
+        /* mean(x) - sum_k>=1 c_k mean(u^k): the plain mean, less the
+         * fit's motion between tc and the samples */
+        double v = bb->my[ch][0] / nb;
+        for (k = 1; k <= d; k++)
+            v -= a[q][k] * mb[k] / nb;
+        boff[q] = off[q][w->b - w->jlo];
+        v += bb->ref[ch];
+        if (ch == 1) {
+            if (bb->ref[1] >= 0.0 && bb->ref[1] < TWO_PI)
+                v = v < 0.0 ? v + TWO_PI : v >= TWO_PI ? v - TWO_PI : v;
+            o->az_rad = v;
+        } else if (ch == 0) {
+            o->range_m = v;
+        } else {
+            o->el_rad = v;
+        }
+    }
+    bin_rms(obs, inf, bb, w, d, ch0, nch, a, boff, rms);
+    for (q = 0; q < nch; q++) {
+        int ch = ch0 + q;
+        double sg = c->sigma[ch] > 0.0 ? c->sigma[ch] : nb > 1 ? rms[q] * sqrt(nb / (nb - 1.0))
+                                                               : 0.0;
+        inf->n[ch] = nb;
+        inf->rms[ch] = rms[q];
+        inf->sigma[ch] = sg / sqrt((double)nb);
+    }
+    return 1;
+}
+
+int
+sc_npoint_make(const sc_npoint_config *c, const sc_obs *obs, int n, sc_obs *out,
+               sc_npoint_info *info, sc_npoint_bin *work, int cap, int *n_out,
+               sc_npoint_stats *s)
+{
+    sc_npoint_stats st;
+    int nb = 0, b, m = 0, r, a;
+    if (!c || (!obs && n > 0) || !out || !info || !work || !n_out || !s || n < 0 ||
+        !config_ok(c))
+        return SC_EINVAL;
+    if (n > 0 && check_and_count(c, obs, n, &nb) < 0)
+        return SC_EINVAL;
+    if (nb > cap)
+        return SC_EFULL;
+    memset(&st, 0, sizeof st);
+    st.n_in = n;
+    st.n_bins = nb;
+    if (n > 0)
+        lay_out_bins(c, obs, n, info, work);
+    for (b = 0; b < nb; b++) {
+        window w;
+        sc_obs *o = &out[b];
+        window_of(c, work, nb, b, &w);
+        memset(o, 0, sizeof *o);
+        o->t = sc_time_add(obs[0].t, w.tc);
+        r = form_group(c, obs, work, &w, 0, 1, o, &info[b], &st);
+        a = form_group(c, obs, work, &w, 1, 2, o, &info[b], &st);
+        o->flags = (r ? 0u : SC_OBS_NO_RANGE) | (a ? 0u : SC_OBS_NO_ANGLES);
+    }
+    /* only points with a channel formed; m <= b, so in place */
+    for (b = 0; b < nb; b++)
+        if ((out[b].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
+            (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) {
+            if (m != b) {
+                out[m] = out[b];
+                info[m] = info[b];
+            }
+            m++;
+        }
+    st.n_out = m;
+    *n_out = m;
+    *s = st;
+    return SC_OK;
+}
