@@ -90,6 +90,16 @@ sd_log_fault(sd_fault k, const char *fmt, ...)
     va_end(ap);
 }
 
+void
+sd_log_fault_count(sd_fault k, unsigned long n)
+{
+    if ((int)k < 0 || k >= SD_F_N)
+        k = SD_F_CONTROL;
+    pthread_mutex_lock(&log_lock);
+    fault_count[k] += n;
+    pthread_mutex_unlock(&log_lock);
+}
+
 unsigned long
 sd_log_count(sd_fault k)
 {

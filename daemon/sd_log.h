@@ -50,6 +50,11 @@ void sd_log_fault(sd_fault k, const char *fmt, ...)
 #endif
     ;
 
+/* sd_log_fault_count - count n faults of kind k without a log line: for
+ * faults that come by the thousand (a garbage storm's bad frames), whose
+ * caller logs a summary at a bounded rate instead */
+void sd_log_fault_count(sd_fault k, unsigned long n);
+
 unsigned long sd_log_count(sd_fault k);
 const char *sd_log_fault_name(sd_fault k);
 

@@ -85,6 +85,8 @@ mono_s(void)
 #define LIVE_READS_PER_WAKE 8  /* drain a busy fd, but let the loop turn */
 #define ZERO_WAIT_MS 2000      /* serial read-back: the ZERO_REPORT's time */
 #define MB_REPLY_MS 1000       /* a Modbus reply's time */
+#define FAULT_LOG_S 5.0        /* at most one summary line per unit per 5 s
+                                  for faults that come in storms */
 
 static struct {
     io_config cfg;
@@ -98,6 +100,12 @@ static struct {
     uint16_t zero_counter;
     unsigned long frames_bad;
     int cap_on;
+    /* per unit: bad frames and Modbus failures already counted, and those
+     * not yet in a log line (storms are summarised, not logged one by one) */
+    unsigned long bad_seen[IO_MAX_UNITS], bad_unlogged[IO_MAX_UNITS];
+    unsigned long mb_unlogged[IO_MAX_UNITS];
+    double fault_logged[IO_MAX_UNITS];
+    char mb_last[IO_MAX_UNITS][200];
 } L;
 
 static void
@@ -130,6 +138,60 @@ live_bytes(int i, const uint8_t *b, long n, const io_stamp *rx)
     io_pipe_input(&L.pipe, u->id, type, b, (size_t)n, rx);
 }
 
+static int
+is_modbus(int i)
+{
+    return L.port[i].ops->rec_type == IO_REC_MODBUS;
+}
+
+/* bad frame candidates of unit i so far (the lexer's counters; for
+ * Modbus, the images the map refuses) */
+static unsigned long
+bad_frames(int i)
+{
+    io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[i].id);
+    const io_lexer_stats *x;
+    if (!pu)
+        return 0;
+    x = &pu->lx.st;
+    return x->bad_crc + x->truncated + x->too_short + x->too_long + x->bad_length +
+           x->bad_field + pu->st.decode_errors;
+}
+
+/* the storm-prone faults of unit i: counted at once (SD_F_FRAME per bad
+ * frame, SD_F_MODBUS per failed or timed-out request), logged as one
+ * summary line at most every FAULT_LOG_S */
+static void
+count_faults(int i, int mb_failed)
+{
+    unsigned long bad = bad_frames(i);
+    double now = mono_s();
+    if (bad > L.bad_seen[i]) {
+        sd_log_fault_count(SD_F_FRAME, bad - L.bad_seen[i]);
+        L.bad_unlogged[i] += bad - L.bad_seen[i];
+        L.bad_seen[i] = bad;
+    }
+    if (mb_failed) {
+        sd_log_fault_count(SD_F_MODBUS, 1);
+        L.mb_unlogged[i]++;
+        memcpy(L.mb_last[i], L.port[i].last_error, sizeof(L.mb_last[i]));
+        L.mb_last[i][sizeof(L.mb_last[i]) - 1] = '\0';
+    }
+    if ((!L.bad_unlogged[i] && !L.mb_unlogged[i]) || now - L.fault_logged[i] < FAULT_LOG_S)
+        return;
+    if (L.bad_unlogged[i]) {
+        io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[i].id);
+        sd_log(LOG_WARNING, "unit %s: %lu bad frames (%lu garbage bytes so far): frames "
+               "around them still decoded", L.cfg.unit[i].name, L.bad_unlogged[i],
+               pu ? pu->lx.st.garbage : 0);
+    }
+    if (L.mb_unlogged[i])
+        sd_log(LOG_WARNING, "unit %s: %lu Modbus requests failed or timed out (last: %s)",
+               L.cfg.unit[i].name, L.mb_unlogged[i], L.mb_last[i]);
+    L.bad_unlogged[i] = L.mb_unlogged[i] = 0;
+    L.fault_logged[i] = now;
+}
+
 /* one read of unit i (timeout_ms: 0 after ppoll said readable) */
 static long
 live_read(int i, int timeout_ms)
@@ -144,18 +206,14 @@ live_read(int i, int timeout_ms)
     else if (r == IO_PORT_EIO && was_up)
         sd_log_fault(SD_F_PORT, "unit %s (%s): %s; reopening with backoff", L.cfg.unit[i].name,
                      p->path, p->last_error);
-    else if (r == IO_PORT_EPROTO)
-        sd_log_fault(SD_F_PORT, "unit %s: bad reply: %s", L.cfg.unit[i].name, p->last_error);
+    /* a Modbus exception, garbled reply or reply timeout: the link stays
+     * up (io_port_mb flushed what came late) and the next poll is due */
+    count_faults(i, is_modbus(i) && was_up && (r == IO_PORT_EPROTO || r == IO_PORT_TIMEOUT));
     if (!was_up && p->up)
         sd_log(LOG_NOTICE, "unit %s: %s open", L.cfg.unit[i].name, p->path);
     return r;
 }
 
-static int
-is_modbus(int i)
-{
-    return L.port[i].ops->rec_type == IO_REC_MODBUS;
-}
 
 static int
 live_init(const sd_config *c)

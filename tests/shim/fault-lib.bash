@@ -109,3 +109,29 @@ for k, f in enumerate(sys.argv[2:]):
     t += d
 PY
 }
+
+# shim_clockstep / shim_capinfo: the helpers of tests/shim (built by
+# tests/shim/CMakeLists.txt into $B/tests/shim; built here with cc into
+# $D when that build has not got them); print the path, or fail
+shim_clockstep() {
+  local so="$B/tests/shim/libsd_clockstep.so" src
+  src="$(dirname "${BASH_SOURCE[0]}")/clockstep.c"
+  [ -f "$so" ] && { echo "$so"; return 0; }
+  cc -std=gnu99 -O2 -shared -fPIC -o "$D/libsd_clockstep.so" "$src" -ldl -lpthread \
+    || fail "cannot build the clock shim"
+  echo "$D/libsd_clockstep.so"
+}
+shim_capinfo() {
+  local exe="$B/tests/shim/capinfo" src top
+  src="$(dirname "${BASH_SOURCE[0]}")"
+  top="$src/../.."
+  [ -x "$exe" ] && { echo "$exe"; return 0; }
+  [ -x "$D/capinfo" ] && { echo "$D/capinfo"; return 0; }
+  cc -std=c99 -O2 -I "$top/daemon" -I "$top/include" -o "$D/capinfo" "$src/capinfo.c" \
+    "$B/daemon/libselfcal_io.a" "$B/libselfcal.a" -lmodbus -lserialport -lgsl -lgslcblas \
+    -lerfa -lm || fail "cannot build capinfo"
+  echo "$D/capinfo"
+}
+
+# capinfo_get FILE KEY: one value of a capinfo output file
+capinfo_get() { sed -n "s/^$2=//p" "$1"; }
