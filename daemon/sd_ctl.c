@@ -266,6 +266,8 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     jsonw_bool(&w, "link_up", uh->link_up);
     jsonw_int(&w, "time_sync", uh->time_sync);
     jsonw_int(&w, "samples", (long)uh->samples);
+    jsonw_int(&w, "frames_bad", (long)uh->frames_bad);
+    jsonw_int(&w, "reopened", (long)uh->reopen);
     jsonw_str(&w, "text", uh->text);
     jsonw_end(&w);
     jsonw_object(&w, "pass");
@@ -329,9 +331,10 @@ reply_status(FILE *f, int json)
         reply_status_json(f, &ps, &ws, &uh, &in, have);
         return;
     }
-    fprintf(f, "units: %s; link %s; time sync %s; %lu samples\n", uh.text,
-            uh.link_up ? "up" : "DOWN", uh.time_sync < 0 ? "unknown" : uh.time_sync ? "ok" : "LOST",
-            uh.samples);
+    fprintf(f, "units: %s; link %s; time sync %s; %lu samples, %lu bad frames, %lu reopened\n",
+            uh.text, uh.link_up ? "up" : "DOWN",
+            uh.time_sync < 0 ? "unknown" : uh.time_sync ? "ok" : "LOST", uh.samples,
+            uh.frames_bad, uh.reopen);
     fprintf(f, "latest report: %s/report.html (and report.json, pass.tdm)\n", C.reports);
     fprintf(f, "pass: %s", ps.active ? "in a pass" : "no pass");
     if (ps.active)

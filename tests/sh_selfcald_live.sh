@@ -7,8 +7,11 @@
 # write-back mode writes the zero values into the emulator (ZERO_SET) and
 # verifies them (ZERO_REPORT).  Both processes are started by this script,
 # waited for (the emulator's READY line, the daemon's control socket) and
-# stopped by pid.  Checks: three passes estimated; exactly one correction,
-# verified; the emulator received exactly one ZERO_SET (its own count); the
+# stopped by pid.  The emulator injects garbage, bad CRCs, drops and
+# truncated frames.  Checks: three passes estimated; the faults seen;
+# exactly one correction,
+# verified; the emulator received one ZERO_SET (its own count; one more per
+# read-back a fault spoilt); the
 # pass after it sees b + c; the fused raw bias within 3 sigma of the truth;
 # a non-empty capture under state_dir/captures.
 set -u
@@ -33,7 +36,10 @@ make_passes 900
 # 300 times real time: a 900 s pass in 3 s; --gap 1500 s of emulated time
 # between passes = 5 s of wall time, in which the daemon sees the unit go
 # quiet (max_gap_s = 1 s), estimates the pass and writes back
+# injected faults (seeded): garbage before 1 % of the frames, a flipped CRC
+# bit in 0.5 %, 0.5 % dropped, 0.5 % cut in half
 "$B/tools/selfcal-emu" --serial --speed 300 --gap 1500 --stats-file "$D/emu.stats" \
+  --seed 7 --garbage 0.01 --bad-crc 0.005 --drop 0.005 --truncate 0.005 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!
 for t in $(seq 1 100); do
@@ -103,7 +109,16 @@ for k in range(3):
 assert len(corr) == 1 and corr[0]["result"] == "verified", corr
 c = corr[0]["new"]
 print("written and verified:", c)
-assert int(emu["zero_sets"]) == 1, emu
+# the injected faults happened and the daemon saw them as bad frames
+print("injected: garbage %s, bad CRC %s, truncated %s; daemon: %d bad frames" % (
+    emu["garbage_bursts"], emu["bad_crc"], emu["truncated"], st["units"]["frames_bad"]))
+assert int(emu["bad_crc"]) > 0 and int(emu["truncated"]) > 0 and int(emu["garbage_bursts"]) > 0, emu
+# every flipped CRC and every cut frame is one bad frame; a garbage burst
+# can at most add one more (bytes that happen to look like a frame start)
+nb = int(emu["bad_crc"]) + int(emu["truncated"])
+assert nb <= st["units"]["frames_bad"] <= nb + int(emu["garbage_bursts"]), (nb, st["units"])
+# one ZERO_SET, plus one more for each read-back that a fault spoilt
+assert 1 <= int(emu["zero_sets"]) <= 1 + st["faults"]["wb_verify"] + st["faults"]["port"], (emu, st["faults"])
 assert abs(c[0]) <= 500 and abs(c[1]) <= 20e-3 and abs(c[2]) <= 20e-3
 # the pass after the write carried the corrected values: it saw b + c
 p3 = passes[-1]

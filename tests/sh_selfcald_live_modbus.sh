@@ -8,7 +8,8 @@
 # and in auto write-back mode writes the zero values into the emulator's
 # holding registers and reads them back.  Both processes are started by this script,
 # waited for (the emulator's READY line, the daemon's control socket) and
-# stopped by pid.  Checks: three passes estimated; exactly one correction,
+# stopped by pid; the emulator injects Modbus exceptions.  Checks: three
+# passes estimated; the injected faults counted; exactly one correction,
 # verified; the zero registers hold it (the emulator's stats); the
 # pass after it sees b + c; the fused raw bias within 3 sigma of the truth;
 # a non-empty capture under state_dir/captures.
@@ -28,17 +29,20 @@ fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
 . "$(dirname "$0")/selfcald-lib.bash"
 command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 
-# truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad; 600 s passes
-# (the replay test's 900 s ones, shortened to keep this test near 30 s)
-make_passes 600
+# truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad; 400 s passes
+# (the replay test's 900 s ones, shortened to keep this test near 40 s)
+make_passes 400
 
-# 100 times real time: a 600 s pass in 6 s, polled every 1 ms (in practice
-# a few ms: most of the 10 Hz samples); max_gap_s = 5 s of data = 50 ms of
-# wall time between polls tolerated (3 s = 20 ms at 150 times broke passes
-# up under load); --gap 700 s = 7 s of wall time, in which the unit repeats its
-# last sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
+# 50 times real time: a 400 s pass in 8 s, polled every 1 ms (in practice
+# a few ms: most of the 10 Hz samples); max_gap_s = 5 s of data = 100 ms of
+# wall time between polls tolerated (50 ms at 100 times broke passes up on
+# a loaded 2-core machine: Modbus has no buffer, a sample not polled is
+# gone); --gap 350 s = 7 s of wall time, in which the unit repeats its last
+# sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
 # estimates the pass and writes back
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --speed 100 --gap 700 --stats-file "$D/emu.stats" \
+# injected faults (seeded): 0.2 % of the replies are exception 6 (busy)
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --speed 50 --gap 350 --stats-file "$D/emu.stats" \
+  --seed 7 --exception 0.002 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!
 for t in $(seq 1 100); do
@@ -78,7 +82,7 @@ CTL="$B/selfcalctl --socket $D/ctl.sock"
 
 "$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
-# three passes of 6 s with 7 s gaps: estimated within 60 s
+# three passes of 8 s with 7 s gaps: estimated within 60 s
 wait_estimated 3 60
 save_answers
 stop_pid $PID selfcald; PID=
@@ -107,6 +111,10 @@ for k in range(3):
     print("fused %d: %.6g +- %.3g, truth %.6g: %.2f sigma" % (k, f["raw_bias_m_rad_rad_s"][k], f["sigma"][k], truth[k], z))
     ok &= abs(z) < 3
 assert len(corr) == 1 and corr[0]["result"] == "verified", corr
+print("injected: %s busy exceptions; daemon faults modbus %d port %d" % (
+    emu["exceptions"], st["faults"]["modbus"], st["faults"]["port"]))
+assert int(emu["exceptions"]) > 0, emu
+assert st["faults"]["modbus"] + st["faults"]["port"] > 0, st["faults"]
 c = corr[0]["new"]
 print("written and verified:", c)
 assert abs(c[0]) <= 500 and abs(c[1]) <= 20e-3 and abs(c[2]) <= 20e-3
