@@ -210,7 +210,8 @@ live_read(int i, int timeout_ms)
      * up (io_port_mb flushed what came late) and the next poll is due */
     count_faults(i, is_modbus(i) && was_up && (r == IO_PORT_EPROTO || r == IO_PORT_TIMEOUT));
     if (!was_up && p->up)
-        sd_log(LOG_NOTICE, "unit %s: %s open", L.cfg.unit[i].name, p->path);
+        sd_log(LOG_NOTICE, "unit %s: %s open%s", L.cfg.unit[i].name, p->path,
+               p->st.opens > 1 ? " again" : "");
     return r;
 }
 

@@ -25,11 +25,13 @@ start_emu() {
 
 # write_conf FILE STATE_DIR PROTOCOL PORT [EXTRA [io] LINES...]: the
 # configuration of sh_selfcald_live.sh (auto write-back, backend io,
-# captures on, max_gap_s 1 for serial frames / 5 for Modbus)
+# captures on, max_gap_s 1 for serial frames / 5 for Modbus, or
+# $MAX_GAP_S)
 write_conf() {
   local f=$1 st=$2 proto=$3 port=$4 gap=1
   shift 4
   [ "$proto" = frames ] || gap=5
+  gap=${MAX_GAP_S:-$gap}
   cat > "$f" <<CONF
 [daemon]
 state_dir = $st

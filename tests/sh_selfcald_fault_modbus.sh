@@ -1,0 +1,111 @@
+#!/bin/bash
+# sh_selfcald_fault_modbus - the Modbus server down for 30 s.  The emulator
+# is a Modbus TCP server on 127.0.0.1 (a free port) playing two 400 s
+# passes at 100 times real time, 35 s of wall time apart; 1 s of wall time
+# after pass 1 ends the server goes away for 30 s (the connection and the
+# listening socket closed: connections refused), then listens on the same
+# port again (SO_REUSEADDR).  The daemon polls every 1 ms; its reconnect
+# backoff (250 ms doubling) tries 0.25, 0.75, 1.75, 3.75, 7.75, 15.75 and
+# 31.75 s after the loss, so it is back ~1.75 s after the server, 2 s
+# before pass 2.  max_gap_s = 10: 100 ms of wall time between two polls
+# tolerated (5 s, 50 ms, split a pass once under load on 2 shared cores:
+# the loop also writes state and syncs the capture).  Both processes are started here, waited for and stopped
+# by pid.  Checks: the daemon alive and answering selfcalctl all through
+# the outage, the link reported DOWN during it; one port fault (the loss)
+# and its log line, one "open again"; Modbus polled again afterwards (pass
+# 2 read and estimated whole); pass 1 estimated before; every correction
+# verified, none failed, no alarm; the fused estimate within 3 sigma.
+set -u
+B=${SELFCAL_BINARY_DIR:?}
+D=$(mktemp -d /tmp/sh_selfcald_fault_modbus.XXXXXX)
+PID=
+EPID=
+cleanup() {
+  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
+  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
+  rm -rf "$D"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
+command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
+# shellcheck source=tests/shim/fault-lib.bash
+. "$(dirname "$0")/shim/fault-lib.bash"
+CTL="$B/selfcalctl --socket $D/ctl.sock"
+
+make_passes 400
+rm -f "$D/p3.csv"
+EMU_GAP=3500
+read -r _ p1e <<<"$(play_times "$D/p1.csv" | sed -n 1p)"
+down=$(python3 -c "print($p1e + 100)")  # 1 s of wall time after pass 1
+start_emu --modbus-tcp 127.0.0.1:0 --speed 100 --gap $EMU_GAP \
+  --down-at "$down" --down-for 30 "$D/p1.csv" "$D/p2.csv"
+[ "$EKIND" = modbus-tcp ] || fail "emulator READY line: $(cat "$D/emu.out")"
+mkdir -p "$D/state"
+MAX_GAP_S=10 write_conf "$D/d.conf" "$D/state" modbus-tcp "$EWHERE" "unit.radar.poll_ms = 1"
+start_daemon "$D/d.conf"
+
+wait_estimated 1 30
+wait_for 's["faults"]["port"] >= 1' 20 "the server's loss counted"
+# the daemon answers all through the outage, and says the link is down
+t_loss=$(date +%s.%N)
+downs=0
+for t in $(seq 1 20); do
+  v=$(status_get 's["units"]["link_up"]') || fail "selfcalctl status failed during the outage"
+  [ "$v" = False ] && downs=$((downs + 1))
+  sleep 1
+done
+[ $downs -ge 15 ] || fail "want the link reported down through most of the outage (>= 15 of 20 s), got $downs"
+wait_for 's["units"]["link_up"]' 25 "the link back after the server"
+t_back=$(date +%s.%N)
+wait_estimated 2 30
+wait_for 'not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"]' 20 \
+  "every pass recorded"
+save_answers
+stop_pid "$PID" selfcald; PID=
+stop_pid "$EPID" emulator; EPID=
+echo "link down for $(python3 -c "print('%.1f' % ($t_back - $t_loss))") s after the loss was seen (+ the wait for it)"
+grep -E '^(downs|down_lost|served|replies)=' "$D/emu.stats"
+n_lost=$(grep -c "reopening with backoff" "$D/log")
+n_back=$(grep -c "open again" "$D/log")
+[ "$n_lost" -eq 1 ] && [ "$n_back" -eq 1 ] || fail "want 1 loss and 1 reopen in the log, got $n_lost and $n_back"
+[ "$(grep -c '^READY ' "$D/emu.out")" -eq 2 ] || fail "want the server to come back once (2 READY lines)"
+
+python3 - "$D" <<'PY' || fail "checks on the daemon's answers"
+import json, sys
+d = sys.argv[1]
+st = json.load(open(d + "/status.json"))
+corr = json.load(open(d + "/corr.json"))["corrections"]
+allp = json.load(open(d + "/passes.json"))["passes"]
+truth = [12.0, 0.5e-3, -0.3e-3]
+bad = []
+def want(ok, what, w, g):
+    if not ok:
+        bad.append("%s: want %s, got %s" % (what, w, g))
+for p in allp:
+    print("pass %d: %s, %d samples, %.0f s, ended by %s, estimated %s" % (p["id"], p["quality"], p["samples"], p["duration_s"], p["ended_by"], p["estimated"]))
+want(st["faults"]["port"] == 1, "port faults (the server's loss)", 1, st["faults"]["port"])
+print("modbus faults: %d" % st["faults"]["modbus"])
+t0 = min(p["t_start_tai_s"] for p in allp)
+day = lambda p: int(round((p["t_start_tai_s"] - t0) / 86400.0))
+est = [p for p in allp if p["estimated"]]
+want(sorted(day(p) for p in est) == [0, 1], "one estimated pass on each day", [0, 1], [day(p) for p in est])
+p2 = [p for p in est if day(p) == 1]
+for k in (0, 1):
+    pk = [p for p in est if day(p) == k]
+    want(pk and pk[0]["duration_s"] > 370, "pass %d whole (> 370 s of its 384 s)" % (k + 1), "> 370", [p["duration_s"] for p in pk])
+for c in corr:
+    want(c["result"] == "verified", "correction %d" % c["id"], "verified", c["result"])
+want(st["writeback"]["failed"] == 0 and not st["writeback"]["alarm"], "no failed write, no alarm", "0 False", (st["writeback"]["failed"], st["writeback"]["alarm"]))
+f = st["fused"]
+want(f["valid"] and f["passes"] == 2, "fused from 2 passes", 2, f)
+for k in range(3):
+    z = (f["raw_bias_m_rad_rad_s"][k] - truth[k]) / f["sigma"][k]
+    print("fused %d: %.6g +- %.3g, truth %.6g: %.2f sigma" % (k, f["raw_bias_m_rad_rad_s"][k], f["sigma"][k], truth[k], z))
+    want(abs(z) < 3, "fused component %d within 3 sigma" % k, "< 3", "%.2f" % z)
+for b in bad:
+    print("FAIL:", b)
+sys.exit(1 if bad else 0)
+PY
+echo PASS
