@@ -392,15 +392,15 @@ def latency_rows(d, label, details):
            if t["mono"] and t0w <= t["mono"] <= t_est_end
            and any(f[2] == "report_write" or "report" in f[2] for f in t["frames"])]
     if not rep:
-        names = None
-        for t in read_traces(os.path.join(d, "mc.trace")):
-            if t["mono"] and t0w <= t["mono"] <= t_est_end:
-                names = names or symbolise([t])
-                if any("report_write" in names.get((f[0], f[1]), "") for f in t["frames"]):
-                    rep.append(t["mono"])
+        inwin = [t for t in read_traces(os.path.join(d, "mc.trace"))
+                 if t["mono"] and t0w <= t["mono"] <= t_est_end]
+        names = symbolise(inwin)
+        for t in inwin:
+            if any("report_write" in names.get((f[0], f[1]), "") for f in t["frames"]):
+                rep.append(t["mono"])
     if rep:
         t_rep = min(rep)
-        row(label + ":     of which sc_estimate (to the report's first buffer)", "",
+        row(label + ":     of which pipeline + sc_estimate (to the report's first buffer)", "",
             "%.0f ms" % ((t_rep - t0w) * 1e3), "")
         row(label + ":     of which report.json/html + TDM (from it)", "",
             "%.0f ms" % ((t_est_end - t_rep) * 1e3), "")
