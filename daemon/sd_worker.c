@@ -121,6 +121,8 @@ fill_record(sd_job *job, const est_ctx *e, int status)
 typedef struct {
     pipeline pl;              /* raw copy + the pipeline's work space */
     sc_obs *obs;              /* the preprocessed pass (prep_enable) */
+    sc_obs *steps15;          /* the pass after steps 1-5 (prep_round) */
+    int have15;
     const sc_obs *used;       /* what sc_estimate saw: obs, the raw pass or
                                  the normal points */
     int n_used;
@@ -140,6 +142,7 @@ work_free(est_work *w)
 {
     pipeline_free(&w->pl);
     free(w->obs);
+    free(w->steps15);
     free(w->nodes);
     free(w->edit);
     free(w->np);
@@ -376,9 +379,59 @@ log_prep(const sd_job *job)
 }
 
 /*
+ * One pipeline round: pipeline_run's result (the raw pass preprocessed,
+ * refraction and cut-off at the current E0 and R0), but steps 1-5, which
+ * do not depend on E0 and R0, run once and are kept; later rounds copy
+ * them and redo steps 6 and 7 only.  Bit for bit what pipeline_run gives:
+ * sc_prep_run runs the same steps in the same order on the same arrays,
+ * and step 6 reads nothing of the work space but the table it rebuilds.
+ * The pipeline struct's statistics and round count are kept as
+ * pipeline_run keeps them (pipeline_json reads them).
+ */
+static int
+prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
+{
+    sc_prep_config c = pc->prep;
+    sc_prep_stats *s = &w->pl.st;
+    int st, i;
+    if (!w->have15) {
+        sc_prep_config c15 = c;
+        c15.refr.enable = 0;
+        c15.cutoff.enable = 0;
+        memcpy(w->steps15, w->pl.raw, (size_t)n * sizeof(*w->steps15));
+        if ((st = sc_prep_run(&c15, w->steps15, n, &w->pl.w, s)) < 0)
+            return st;
+        w->have15 = 1;
+    }
+    memcpy(w->obs, w->steps15, (size_t)n * sizeof(*w->obs));
+    c.refr.el_bias_rad = e0;
+    c.refr.range_bias_m = r0;
+    memset(&s->refr, 0, sizeof(s->refr));
+    memset(&s->cutoff, 0, sizeof(s->cutoff));
+    w->pl.rounds++;
+    w->pl.el_bias_rad = e0;
+    w->pl.range_bias_m = r0;
+    if (c.refr.enable && (st = sc_prep_refraction(&c.refr, w->obs, n, &w->pl.w, &s->refr)) < 0)
+        return st;
+    if (c.cutoff.enable) {
+        sc_prep_cutoff_config cc = c.cutoff;
+        cc.el_bias_rad = e0;
+        if ((st = sc_prep_cutoff(&cc, w->obs, n, &s->cutoff)) < 0)
+            return st;
+    }
+    s->n_usable = 0;
+    for (i = 0; i < n; i++)
+        if ((w->obs[i].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
+            (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
+            s->n_usable++;
+    return SC_OK;
+}
+
+/*
  * selfcal-replay's solve(): [pipeline] iterations rounds of pipeline
- * (from the raw pass, refraction and cut-off at the last E0, R0) and
- * sc_estimate; a failed solve other than "not converged" ends the rounds.
+ * (from the raw pass, refraction and cut-off at the last E0, R0:
+ * prep_round) and sc_estimate; a failed solve other than "not converged"
+ * ends the rounds.
  * Without the pipeline one solve of the raw pass.
  */
 static int
@@ -388,12 +441,13 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
     int rounds = p->prep_enable ? p->prep.iterations : 1, k, st = SC_OK, n = (int)job->n;
     double e0 = 0.0, r0 = 0.0;
     if (p->prep_enable && (pipeline_init(&w->pl, job->obs, n) < 0 ||
-                           !(w->obs = malloc((size_t)n * sizeof(*w->obs)))))
+                           !(w->obs = malloc((size_t)n * sizeof(*w->obs))) ||
+                           !(w->steps15 = malloc((size_t)n * sizeof(*w->steps15)))))
         return SC_EFULL;
     if ((st = setup_npoints(job, w)) < 0)
         return st;
     for (k = 0; k < rounds; k++) {
-        if (p->prep_enable && (st = pipeline_run(&w->pl, &p->prep, e0, r0, w->obs)) < 0) {
+        if (p->prep_enable && (st = prep_round(w, &p->prep, e0, r0, n)) < 0) {
             job->why = "preprocessing failed";
             return st;
         }

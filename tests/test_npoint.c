@@ -491,7 +491,7 @@ np_vs_full(const geometry *g, double *worst_d, double *worst_s)
     assert_int_equal(sc_estimate(&ec, &st, &fre, g_out, nnp, NULL, g_nodes, 2048, NULL, &np),
                      SC_OK);
     printf("  RAAN %.2f (max el %.1f deg) seed %lu: %d samples -> %d points; np - full "
-           "R0 %+.4f A0 %+.4f E0 %+.4f sigma; sigma np/full %.4f %.4f %.4f; truth - full "
+           "R0 %+.4f A0 %+.4f E0 %+.4f sigma; sigma np/full %.5f %.5f %.5f; truth - full "
            "%+.2f %+.2f %+.2f sigma\n", g->raan_deg, passes[best].max_el_rad / SC_DEG_RAD,
            g->seed, m, nnp, (np.bias[0] - full.bias[0]) / full.sigma[6],
            (np.bias[1] - full.bias[1]) / full.sigma[7],
