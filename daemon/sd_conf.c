@@ -189,7 +189,9 @@ sd_conf_defaults(sd_config *c)
     c->sun_moon = c->light_time = 1;
     c->max_iter = 30;
     c->sigma[0] = 5.0;
-    c->sigma[1] = c->sigma[2] = 0.14e-3;
+    c->sigma[1] = c->sigma[2] = 0.14 * MRAD;  /* as the file gives it (and
+                                                selfcal-replay): 0.14e-3 is
+                                                one ulp away */
     c->edit_k = 5.0;
     /* normal points for long dense passes (60,000 samples of a 10-minute
      * pass at 100 Hz -> 600 points): the solve's cost per bin, the answer
