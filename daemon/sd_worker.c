@@ -346,6 +346,10 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const est_work *w
     if (report_write(dir, &in, msg, sizeof(msg)) < 0)
         sd_log_fault(SD_F_STATE, "reports: %s", msg);
     write_prep_json(job, w, dir);
+    if (!job->obs) {
+        sd_log(LOG_WARNING, "reports: no memory for the raw pass: no TDM export");
+        return;
+    }
     tdm_write_defaults(&wc);
     if (!(f = open_tmp(dir, "pass.tdm", path, sizeof(path), tmp, sizeof(tmp))))
         return;
@@ -468,9 +472,61 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
     return st;
 }
 
-void
-sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
+/* a report still to write after the result has gone back: by then the
+ * pass buffer belongs to the main loop again, so the raw pass it needs is
+ * the worker's own copy (the pipeline's, or one made here) */
+typedef struct {
+    sd_job job;
+    est_ctx *e;
+    est_work w;
+    int st;
+    sc_obs *raw_copy;
+} report_job;
+
+static report_job *
+keep_for_report(const sd_job *job, est_ctx *e, est_work *w, int st)
 {
+    report_job *r = calloc(1, sizeof(*r));
+    if (!r)
+        return NULL;
+    r->job = *job;
+    r->e = e;
+    r->w = *w;
+    r->st = st;
+    if (job->par.prep_enable && w->pl.raw) {
+        r->job.obs = w->pl.raw;
+    } else if ((r->raw_copy = malloc((size_t)job->n * sizeof(*r->raw_copy)))) {
+        memcpy(r->raw_copy, job->obs, (size_t)job->n * sizeof(*r->raw_copy));
+        r->job.obs = r->raw_copy;
+    } else {
+        r->job.obs = NULL;   /* no TDM export; the rest of the report still */
+    }
+    if (r->w.used == job->obs)  /* the solve saw the raw pass itself */
+        r->w.used = r->job.obs;
+    if (!r->w.used) {
+        free(r->raw_copy);
+        free(r);
+        return NULL;
+    }
+    return r;
+}
+
+static void
+report_stage(report_job *r, const sc_leap_table *lt)
+{
+    write_pass_report(&r->job, r->e, r->st, &r->w, lt);
+    work_free(&r->w);
+    free(r->raw_copy);
+    free(r->e);
+    free(r);
+}
+
+/* the estimation; what the report needs is returned (NULL: no report, or
+ * nothing to report), everything else is freed */
+static report_job *
+estimate_stage(sd_job *job, const sc_leap_table *lt)
+{
+    report_job *r = NULL;
     est_ctx *e = calloc(1, sizeof(*e));
     est_work w;
     const sc_obs *ob = job->obs;
@@ -486,7 +542,7 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
     if (!e || job->n < 2) {
         job->rec.status = e ? SC_ENODATA : SC_EFULL;
         free(e);
-        return;
+        return NULL;
     }
     span = sc_time_diff(ob[job->n - 1].t, ob[0].t);
     half = 0.5 * span + 60.0;
@@ -508,10 +564,19 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
         st = solve_rounds(job, e, &w);
     fill_record(job, e, st);
     log_prep(job);
-    if (job->par.report_dir[0] && w.edit && w.used)
-        write_pass_report(job, e, st, &w, lt);
+    if (job->par.report_dir[0] && w.edit && w.used && (r = keep_for_report(job, e, &w, st)))
+        return r;
     work_free(&w);
     free(e);
+    return NULL;
+}
+
+void
+sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
+{
+    report_job *r = estimate_stage(job, lt);
+    if (r)
+        report_stage(r, lt);
 }
 
 static void *
@@ -521,6 +586,7 @@ thread_main(void *arg)
     pthread_mutex_lock(&W.mu);
     for (;;) {
         sd_job job;
+        report_job *rep;
         uint64_t one = 1;
         double t;
         while (!W.stop && W.in_n == 0)
@@ -533,15 +599,27 @@ thread_main(void *arg)
         W.active = 1;
         pthread_mutex_unlock(&W.mu);
         t = now_s();
-        W.fn(&job, W.lt);
+        /* the real estimator hands its result back before the report is
+         * written (pass end to write-back does not wait for the report);
+         * the worker stays busy until the report is done */
+        rep = NULL;
+        if (W.fn == sd_worker_estimate)
+            rep = estimate_stage(&job, W.lt);
+        else
+            W.fn(&job, W.lt);
         job.run_s = now_s() - t;
         pthread_mutex_lock(&W.mu);
         /* out has room: at most depth jobs exist (queued + running + done) */
         W.out[(W.out_head + W.out_n) % W.depth] = job;
         W.out_n++;
-        W.active = 0;
         if (write(W.efd, &one, sizeof(one)) < 0 && errno != EAGAIN)
             sd_log(LOG_ERR, "worker: eventfd: %s", strerror(errno));
+        if (rep) {
+            pthread_mutex_unlock(&W.mu);
+            report_stage(rep, W.lt);
+            pthread_mutex_lock(&W.mu);
+        }
+        W.active = 0;
     }
     pthread_mutex_unlock(&W.mu);
     return NULL;
