@@ -257,7 +257,8 @@ job_done(sd_job *job)
     r->end_reason = job->info.end_reason;
     memcpy(r->c, job->c, sizeof(r->c));
     r->taint = P.buf_taint[job->buf];
-    P.buf_busy[job->buf] = 0;
+    if (!job->buf_held)  /* else given back when the report is written */
+        P.buf_busy[job->buf] = 0;
     P.st.last_run_s = job->run_s;
     /* the id the record will get, for the fusion's bookkeeping */
     r->id = sd_state_n_passes() ? sd_state_pass(sd_state_n_passes() - 1)->id + 1 : 1;
@@ -294,9 +295,13 @@ void
 sd_pass_results(void)
 {
     sd_job job;
+    int b;
     sd_worker_ack();
     while (sd_worker_result(&job))
         job_done(&job);
+    while (sd_worker_released(&b))
+        if (b >= 0 && b < P.n_buf)
+            P.buf_busy[b] = 0;
 }
 
 int

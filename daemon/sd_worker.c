@@ -45,6 +45,7 @@ static struct {
     int running, stop;
     int depth;
     sd_job *in, *out;        /* rings of depth */
+    int *rel, rel_head, rel_n;  /* pass buffers given back (depth + 1) */
     int in_head, in_n, out_head, out_n, active;
     int efd;
     sd_worker_fn fn;
@@ -121,7 +122,6 @@ fill_record(sd_job *job, const est_ctx *e, int status)
 typedef struct {
     pipeline pl;              /* raw copy + the pipeline's work space */
     sc_obs *obs;              /* the preprocessed pass (prep_enable) */
-    sc_obs *steps15;          /* the pass after steps 1-5 (prep_round) */
     int have15;
     const sc_obs *used;       /* what sc_estimate saw: obs, the raw pass or
                                  the normal points */
@@ -142,7 +142,6 @@ work_free(est_work *w)
 {
     pipeline_free(&w->pl);
     free(w->obs);
-    free(w->steps15);
     free(w->nodes);
     free(w->edit);
     free(w->np);
@@ -176,7 +175,7 @@ setup_npoints(const sd_job *job, est_work *w)
 {
     const sd_est_params *p = &job->par;
     long i, n = job->n;
-    double *d, step;
+    double *d, step, span;
     int nom;
     w->np_on = p->normal_point_s > 0.0 && n > p->normal_point_min_obs && n >= 3;
     if (!w->np_on)
@@ -194,10 +193,15 @@ setup_npoints(const sd_job *job, est_work *w)
     nom = step > 0.0 ? (int)floor(p->normal_point_s / step + 0.5) : 1;
     w->npc.min_points = nom / 2 > 3 ? nom / 2 : 3;
     memcpy(w->npc.sigma, p->sigma, sizeof(w->npc.sigma));
-    w->np_cap = (int)n;
-    w->np = malloc((size_t)n * sizeof(*w->np));
-    w->npi = malloc((size_t)n * sizeof(*w->npi));
-    w->npw = malloc((size_t)n * sizeof(*w->npw));
+    /* bins k = floor((t - t_first + phase) / bin) hold the samples, so at
+     * most floor((span + phase) / bin) + 1 of them exist (one spare) */
+    span = sc_time_diff(job->obs[n - 1].t, job->obs[0].t);
+    w->np_cap = (int)floor((span + w->npc.phase_s) / w->npc.bin_s) + 2;
+    if (w->np_cap > n || w->np_cap < 1)
+        w->np_cap = (int)n;
+    w->np = malloc((size_t)w->np_cap * sizeof(*w->np));
+    w->npi = malloc((size_t)w->np_cap * sizeof(*w->npi));
+    w->npw = malloc((size_t)w->np_cap * sizeof(*w->npw));
     return w->np && w->npi && w->npw ? 0 : SC_EFULL;
 }
 
@@ -402,12 +406,14 @@ prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
         sc_prep_config c15 = c;
         c15.refr.enable = 0;
         c15.cutoff.enable = 0;
-        memcpy(w->steps15, w->pl.raw, (size_t)n * sizeof(*w->steps15));
-        if ((st = sc_prep_run(&c15, w->steps15, n, &w->pl.w, s)) < 0)
+        /* in place: from here on pl.raw holds the pass after steps 1-5 (the
+         * raw pass is still in the pass buffer, job->obs); one copy of the
+         * pass fewer at the daemon's peak memory */
+        if ((st = sc_prep_run(&c15, w->pl.raw, n, &w->pl.w, s)) < 0)
             return st;
         w->have15 = 1;
     }
-    memcpy(w->obs, w->steps15, (size_t)n * sizeof(*w->obs));
+    memcpy(w->obs, w->pl.raw, (size_t)n * sizeof(*w->obs));
     c.refr.el_bias_rad = e0;
     c.refr.range_bias_m = r0;
     memset(&s->refr, 0, sizeof(s->refr));
@@ -445,8 +451,7 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
     int rounds = p->prep_enable ? p->prep.iterations : 1, k, st = SC_OK, n = (int)job->n;
     double e0 = 0.0, r0 = 0.0;
     if (p->prep_enable && (pipeline_init(&w->pl, job->obs, n) < 0 ||
-                           !(w->obs = malloc((size_t)n * sizeof(*w->obs))) ||
-                           !(w->steps15 = malloc((size_t)n * sizeof(*w->steps15)))))
+                           !(w->obs = malloc((size_t)n * sizeof(*w->obs)))))
         return SC_EFULL;
     if ((st = setup_npoints(job, w)) < 0)
         return st;
@@ -472,19 +477,19 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
     return st;
 }
 
-/* a report still to write after the result has gone back: by then the
- * pass buffer belongs to the main loop again, so the raw pass it needs is
- * the worker's own copy (the pipeline's, or one made here) */
+/* a report still to write after the result has gone back.  The raw pass
+ * it exports is the pass buffer itself: the result says the buffer is
+ * still held (sd_job.buf_held), and the buffer goes back to sd_pass
+ * through sd_worker_released once the report is written */
 typedef struct {
     sd_job job;
     est_ctx *e;
     est_work w;
     int st;
-    sc_obs *raw_copy;
 } report_job;
 
 static report_job *
-keep_for_report(const sd_job *job, est_ctx *e, est_work *w, int st)
+keep_for_report(sd_job *job, est_ctx *e, est_work *w, int st)
 {
     report_job *r = calloc(1, sizeof(*r));
     if (!r)
@@ -493,21 +498,7 @@ keep_for_report(const sd_job *job, est_ctx *e, est_work *w, int st)
     r->e = e;
     r->w = *w;
     r->st = st;
-    if (job->par.prep_enable && w->pl.raw) {
-        r->job.obs = w->pl.raw;
-    } else if ((r->raw_copy = malloc((size_t)job->n * sizeof(*r->raw_copy)))) {
-        memcpy(r->raw_copy, job->obs, (size_t)job->n * sizeof(*r->raw_copy));
-        r->job.obs = r->raw_copy;
-    } else {
-        r->job.obs = NULL;   /* no TDM export; the rest of the report still */
-    }
-    if (r->w.used == job->obs)  /* the solve saw the raw pass itself */
-        r->w.used = r->job.obs;
-    if (!r->w.used) {
-        free(r->raw_copy);
-        free(r);
-        return NULL;
-    }
+    job->buf_held = 1;
     return r;
 }
 
@@ -516,7 +507,6 @@ report_stage(report_job *r, const sc_leap_table *lt)
 {
     write_pass_report(&r->job, r->e, r->st, &r->w, lt);
     work_free(&r->w);
-    free(r->raw_copy);
     free(r->e);
     free(r);
 }
@@ -534,6 +524,7 @@ estimate_stage(sd_job *job, const sc_leap_table *lt)
     int st;
     sc_epoch t0;
     job->why = "";
+    job->buf_held = 0;
     job->prep_rounds = 0;
     job->n_np = 0;
     memset(&job->prep_st, 0, sizeof(job->prep_st));
@@ -577,6 +568,7 @@ sd_worker_estimate(sd_job *job, const sc_leap_table *lt)
     report_job *r = estimate_stage(job, lt);
     if (r)
         report_stage(r, lt);
+    job->buf_held = 0;  /* written already: nothing held */
 }
 
 static void *
@@ -615,9 +607,15 @@ thread_main(void *arg)
         if (write(W.efd, &one, sizeof(one)) < 0 && errno != EAGAIN)
             sd_log(LOG_ERR, "worker: eventfd: %s", strerror(errno));
         if (rep) {
+            int buf = rep->job.buf;
             pthread_mutex_unlock(&W.mu);
             report_stage(rep, W.lt);
             pthread_mutex_lock(&W.mu);
+            /* room: at most depth + 1 buffers exist */
+            W.rel[(W.rel_head + W.rel_n) % (W.depth + 1)] = buf;
+            W.rel_n++;
+            if (write(W.efd, &one, sizeof(one)) < 0 && errno != EAGAIN)
+                sd_log(LOG_ERR, "worker: eventfd: %s", strerror(errno));
         }
         W.active = 0;
     }
@@ -635,8 +633,9 @@ sd_worker_init(int depth, sd_worker_fn fn, const sc_leap_table *lt)
     W.lt = lt;
     W.in = calloc((size_t)depth, sizeof(*W.in));
     W.out = calloc((size_t)depth, sizeof(*W.out));
+    W.rel = calloc((size_t)depth + 1, sizeof(*W.rel));
     W.efd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-    if (!W.in || !W.out || W.efd < 0) {
+    if (!W.in || !W.out || !W.rel || W.efd < 0) {
         sd_worker_fini();
         return -1;
     }
@@ -667,6 +666,7 @@ sd_worker_fini(void)
         close(W.efd);
     free(W.in);
     free(W.out);
+    free(W.rel);
     memset(&W, 0, sizeof(W));
     W.efd = -1;
 }
@@ -696,6 +696,21 @@ sd_worker_result(sd_job *job)
         *job = W.out[W.out_head];
         W.out_head = (W.out_head + 1) % W.depth;
         W.out_n--;
+        got = 1;
+    }
+    pthread_mutex_unlock(&W.mu);
+    return got;
+}
+
+int
+sd_worker_released(int *buf)
+{
+    int got = 0;
+    pthread_mutex_lock(&W.mu);
+    if (W.rel_n > 0) {
+        *buf = W.rel[W.rel_head];
+        W.rel_head = (W.rel_head + 1) % (W.depth + 1);
+        W.rel_n--;
         got = 1;
     }
     pthread_mutex_unlock(&W.mu);

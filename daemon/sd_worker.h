@@ -52,6 +52,9 @@ typedef struct {
     sc_npoint_stats np_st;  /* of the last round's compression */
     int np_nominal[2];      /* samples per full bin: range, angles */
     const char *why;        /* the estimator's reason on failure */
+    int buf_held;           /* 1: the worker still reads the pass buffer
+                               (the report's TDM export); it is given back
+                               by sd_worker_released, not with the result */
     double run_s;           /* wall time of the estimation */
 } sd_job;
 
@@ -67,6 +70,9 @@ void sd_worker_fini(void);
 int sd_worker_submit(const sd_job *job);
 /* sd_worker_result - take one finished job; 1 got one, 0 none */
 int sd_worker_result(sd_job *job);
+/* sd_worker_released - a pass buffer the worker no longer reads (of a job
+ * whose result had buf_held); 1 got one in *buf, 0 none */
+int sd_worker_released(int *buf);
 /* eventfd readable when results wait (for ppoll); sd_worker_ack clears it */
 int sd_worker_fd(void);
 void sd_worker_ack(void);
