@@ -18,8 +18,9 @@ target_link_libraries(sd_clockstep PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
 set_target_properties(sd_clockstep PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # capinfo: what a capture holds, through io_capture_to_obs (records,
-# observations, torn tail, lexer counters), key=value lines
+# observations, torn tail, lexer counters), key=value lines; --csv: a time
+# span of its observations as an observation CSV
 add_executable(capinfo capinfo.c)
 target_compile_options(capinfo PRIVATE ${SELFCAL_WARN})
-target_link_libraries(capinfo PRIVATE selfcal_io)
+target_link_libraries(capinfo PRIVATE selfcal_tools selfcal_io)
 set_target_properties(capinfo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -129,9 +129,9 @@ shim_capinfo() {
   top="$src/../.."
   [ -x "$exe" ] && { echo "$exe"; return 0; }
   [ -x "$D/capinfo" ] && { echo "$D/capinfo"; return 0; }
-  cc -std=c99 -O2 -I "$top/daemon" -I "$top/include" -o "$D/capinfo" "$src/capinfo.c" \
-    "$B/daemon/libselfcal_io.a" "$B/libselfcal.a" -lmodbus -lserialport -lgsl -lgslcblas \
-    -lerfa -lm || fail "cannot build capinfo"
+  cc -std=c99 -O2 -I "$top/daemon" -I "$top/include" -I "$top/tools/common" -o "$D/capinfo" \
+    "$src/capinfo.c" "$B/tools/libselfcal_tools.a" "$B/daemon/libselfcal_io.a" "$B/libselfcal.a" \
+    -linih -lmodbus -lserialport -lgsl -lgslcblas -lerfa -lm || fail "cannot build capinfo"
   echo "$D/capinfo"
 }
 

@@ -1,0 +1,192 @@
+#!/bin/bash
+# sh_selfcald_kill_live - SIGKILL on live units.  The emulator (300 times
+# real time, 3 s of wall time between passes) plays twelve simulated passes
+# (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..12) on a pty;
+# the daemon (auto write-back, backend io, captures on) reads it and is
+# SIGKILLed at >= 22 seeded random moments, restarted each time on the
+# same state_dir.  Each round picks (seeded) when to kill:
+#   a random moment 0.1..1.5 s after start-up (in a pass or a gap),
+#   0..200 ms after a pass was handed to the estimator (estimation, then
+#     the state write, the report, a write-back),
+#   0..50 ms after a pass was recorded (the state write just done, the
+#     report and the write-back under way).
+# Checks after every restart: the daemon starts (its state loads: a corrupt
+# state file stops start-up), and `selfcalctl passes` lists every pass it
+# reported estimated before the kill, with the same id, start, samples and
+# estimate, and every correction record it reported.  At the end: every
+# capture under state_dir/captures replays through the daemon's reader
+# (capinfo: a clean end, or a torn last record); and the last pass the
+# run after the last kill estimated is replayed from that run's capture:
+# its span (first to last sample of the pass, samples with angles, as the
+# pass detector takes them) exported by capinfo --csv, estimated by
+# selfcal-replay (without the pipeline, as configured here): the same
+# observations (count checked) through the same estimator, so the same
+# estimate to the solver's convergence (~1e-9 relative; checked to 1e-6
+# sigma, far below what one sample more or less would move).  The whole capture is not the pass: it also
+# holds what the daemon read during start-up (not used for passes) and the
+# tail of the pass the kill cut.  The emulator and each daemon are
+# started here, waited for (READY line, control socket) and stopped by pid.
+set -u
+B=${SELFCAL_BINARY_DIR:?}
+D=$(mktemp -d /tmp/sh_selfcald_kill_live.XXXXXX)
+PID=
+EPID=
+cleanup() {
+  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
+  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
+  rm -rf "$D"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
+command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
+# shellcheck source=tests/shim/fault-lib.bash
+. "$(dirname "$0")/shim/fault-lib.bash"
+CTL="$B/selfcalctl --socket $D/ctl.sock"
+CAPINFO=$(shim_capinfo) || exit 1
+
+NP=12
+files=()
+for i in $(seq 1 $NP); do
+  "$B/tools/selfcal-sim" --station 40,116,50 --epoch "2026-03-$(printf %02d "$i")T04:00:00Z" \
+    --elements 7178137,0.001,98,346.09502,90,287.574175 --span 900 --rate 10 --mask 5 \
+    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$i" --gravity 20x20 -o "$D/p$i.csv" \
+    2>/dev/null || fail "selfcal-sim pass $i"
+  files+=("$D/p$i.csv")
+done
+EMU_GAP=900
+SPEED=300
+play_times "${files[@]}" > "$D/play"
+start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
+T0=$(date +%s.%N)   # the emulator's play clock starts about here
+mkdir -p "$D/state"
+# without the preprocessing pipeline: its refraction step, applied to
+# these refraction-free simulated passes, leaves most of them unconverged
+# (passes of 03-04..12; a finding reported, not this test's subject)
+write_conf "$D/d.conf" "$D/state" frames "$EWHERE" "[pipeline]" "enable = no"
+
+# the wall time (s since T0) when the gap before pass K begins
+gap_before() { awk -v k="$1" -v s=$SPEED 'NR == k - 1 {print $2 / s}' "$D/play"; }
+now_s() { awk -v a="$(date +%s.%N)" -v b="$T0" 'BEGIN { print a - b }'; }
+gt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a > b) }'; }
+# pass counters from the status JSON without python (cheap enough to poll)
+counts() {
+  $CTL --json status 2>/dev/null | tr -d ' \n' | sed -n 's/.*"pass":{[^}]*"ended":\([0-9]*\),"estimated":\([0-9]*\),"unusable":\([0-9]*\).*/\1 \2 \3/p'
+}
+pass_ids() { $CTL --json passes > "$1" 2>/dev/null && $CTL --json corrections > "$1.corr" 2>/dev/null; }
+check_kept() {  # BEFORE AFTER: every estimated pass and correction kept
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+b, a = json.load(open(sys.argv[1]))["passes"], json.load(open(sys.argv[2]))["passes"]
+bc, ac = json.load(open(sys.argv[1] + ".corr"))["corrections"], json.load(open(sys.argv[2] + ".corr"))["corrections"]
+by_id = {p["id"]: p for p in a}
+bad = 0
+for p in b:
+    if not p["estimated"]:
+        continue
+    q = by_id.get(p["id"])
+    keys = ("t_start_tai_s", "samples", "duration_s", "bias_m_rad_rad", "sigma_m_rad_rad")
+    if not q or any(q[k] != p[k] for k in keys):
+        print("lost or changed: pass %d: want %s, got %s" % (p["id"], [p[k] for k in keys], q and [q[k] for k in keys]))
+        bad = 1
+ids = set(c["id"] for c in ac)
+for c in bc:
+    if c["id"] not in ids:
+        print("lost: correction %d" % c["id"]); bad = 1
+sys.exit(bad)
+PY
+}
+
+RANDOM=2718
+kills=0
+modes=(0 0 0 0)
+last_gap=$(gap_before $NP)
+: > "$D/log"
+while :; do
+  start_daemon "$D/d.conf"
+  if [ $kills -gt 0 ]; then
+    pass_ids "$D/after.json" || fail "kill $kills: no answer after the restart"
+    check_kept "$D/before.json" "$D/after.json" || fail "kill $kills: a pass or correction reported before the kill is gone"
+  fi
+  # stop killing in time for the last pass to be read by one whole run
+  t=$(now_s)
+  if [ $kills -ge 22 ] || gt "$t" "$(awk -v g="$last_gap" 'BEGIN { print g - 8 }')"; then
+    break
+  fi
+  mode=$(( RANDOM % 5 )); [ $mode -gt 2 ] && mode=0
+  case $mode in
+    0) sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.1 + 1.4 * r / 32767 }')" ;;
+    1) for t in $(seq 1 400); do  # a pass at the estimator (8 s at most)
+         read -r e n u <<<"$(counts)"
+         [ "${e:-0}" -gt $(( ${n:-0} + ${u:-0} )) ] && break; sleep 0.02; done
+       sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.2 * r / 32767 }')" ;;
+    2) read -r _ n0 _ <<<"$(counts)"
+       for t in $(seq 1 400); do  # a pass just recorded
+         read -r _ n _ <<<"$(counts)"
+         [ "${n:-0}" -gt "${n0:-0}" ] && break; sleep 0.02; done
+       sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.05 * r / 32767 }')" ;;
+  esac
+  pass_ids "$D/before.json" || fail "kill $kills: no answer before the kill"
+  kill -KILL "$PID"; wait "$PID" 2>/dev/null; PID=
+  kills=$((kills + 1))
+  modes[$mode]=$(( ${modes[$mode]} + 1 ))
+done
+echo "$kills kills: ${modes[0]} at random moments, ${modes[1]} during estimation, ${modes[2]} just after a record"
+[ $kills -ge 20 ] || fail "want >= 20 kills, got $kills"
+n_passes=$(python3 -c "import json; print(len(json.load(open('$D/after.json'))['passes']))")
+echo "passes on record after the kills: $n_passes"
+
+# the run after the last kill is left alone until it has estimated a pass
+# of its own (its capture holds what it read)
+wait_for "s['pass']['estimated'] >= 1 and not s['pass']['active'] and s['pass']['ended'] == s['pass']['estimated'] + s['pass']['unusable']" 30 \
+  "a pass estimated by the last run"
+$CTL --json passes > "$D/final.json"
+stop_pid "$PID" selfcald; PID=
+stop_pid "$EPID" emulator; EPID=
+
+# every capture replays
+ncap=0; ntorn=0
+for c in "$D"/state/captures/*.cap; do
+  "$CAPINFO" "$c" > "$c.info" 2>"$c.err"; rc=$?
+  [ $rc -le 1 ] || fail "capture $(basename "$c") not replayable: $(cat "$c.err")"
+  ncap=$((ncap + 1)); [ $rc -eq 1 ] && ntorn=$((ntorn + 1))
+done
+echo "$ncap captures replay ($ntorn end in a torn record)"
+last_cap=$(ls -t "$D"/state/captures/*.cap | head -1)
+# the last estimated pass's span of that capture, as the daemon's pass
+# detector took it (samples with angles from its first to its last)
+read -r t1 t2 <<<"$(python3 -c "
+import json
+p = [p for p in json.load(open('$D/final.json'))['passes'] if p['estimated']][-1]
+print('%.6f %.6f' % (p['t_start_tai_s'] - 1e-4, p['t_start_tai_s'] + p['duration_s'] + 1e-4))")"
+"$CAPINFO" --csv "$t1" "$t2" "$D/span.csv" "$last_cap" > "$D/span.info" || [ $? -eq 1 ] || fail "capinfo --csv"
+"$B/tools/selfcal-replay" --station 40,116,50 --json "$D/replay.json" -q "$D/span.csv" 2>"$D/replay.err" \
+  || fail "selfcal-replay on the capture's span: $(cat "$D/replay.err")"
+python3 - "$D" <<'PY' || fail "the capture's replay differs from the daemon's pass"
+import json, sys
+d = sys.argv[1]
+cap = dict(l.strip().split("=", 1) for l in open(d + "/span.info") if "=" in l)
+rep = json.load(open(d + "/replay.json"))
+p = [p for p in json.load(open(d + "/final.json"))["passes"] if p["estimated"]][-1]
+b = rep["bias"]
+got = [b["range_m"], b["azimuth_mrad"] * 1e-3, b["elevation_mrad"] * 1e-3]
+print("daemon's pass %d: %d samples, bias %s" % (p["id"], p["samples"], p["bias_m_rad_rad"]))
+print("its span of the capture: %s observations, replayed: bias %s" % (cap["span_obs"], got))
+if int(cap["span_obs"]) != p["samples"]:
+    print("FAIL: the span holds %s observations, the daemon's pass %d" % (cap["span_obs"], p["samples"]))
+    sys.exit(1)
+# same observations, same estimator: equal to the solver's convergence
+# (measured ~1e-9 relative, not bit for bit: the worker and selfcal-replay
+# set the solve up separately).  Tolerance 1e-6 sigma per component: one
+# sample more or less moves an estimate by ~1e-2 sigma (7500 samples), so
+# any difference in the data fails; the relative difference is printed
+bad = 0
+for k in range(3):
+    dif = abs(got[k] - p["bias_m_rad_rad"][k])
+    rel = dif / max(abs(p["bias_m_rad_rad"][k]), 1e-300)
+    print("component %d: daemon %.17g, replay %.17g, difference %.3g (%.3g relative, %.3g sigma; tol 1e-6 sigma)" % (k, p["bias_m_rad_rad"][k], got[k], dif, rel, dif / p["sigma_m_rad_rad"][k]))
+    bad |= dif > 1e-6 * p["sigma_m_rad_rad"][k]
+sys.exit(bad)
+PY
+echo PASS
