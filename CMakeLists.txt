@@ -87,6 +87,11 @@ endif()
 if(SELFCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # helpers of the daemon's live fault and kill tests (LD_PRELOAD clock
+  # step, capture inspector)
+  if(TARGET selfcal_io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/shim/CMakeLists.txt)
+    add_subdirectory(tests/shim)
+  endif()
 endif()
 
 # --- install ------------------------------------------------------------------------

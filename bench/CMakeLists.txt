@@ -16,3 +16,9 @@ if(TARGET selfcal_io)
   target_compile_options(bench_io PRIVATE ${SELFCAL_WARN})
   target_link_libraries(bench_io PRIVATE selfcal_io selfcal_static m)
 endif()
+# the daemon's resources benchmark helpers (bench/daemon/run.sh): LD_PRELOAD
+# shims, so not under the sanitizers
+if(NOT SELFCAL_SANITIZE AND CMAKE_SYSTEM_NAME STREQUAL "Linux"
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+  add_subdirectory(daemon)
+endif()

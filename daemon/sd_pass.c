@@ -7,14 +7,20 @@
  * the worker.  A pass that finds no free buffer (cannot happen while the
  * worker queue bounds the jobs, but checked) or no room in the queue is
  * recorded as not estimated and counted: it is never silently lost.
+ * The buffers are anonymous mappings; a buffer given back has its pages
+ * returned to the system (madvise MADV_DONTNEED), so the resident memory
+ * is that of the passes in hand, not the largest passes ever seen.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* MAP_ANONYMOUS, madvise */
 #include "sd_pass.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "sd_fuse.h"
 #include "sd_log.h"
@@ -31,6 +37,8 @@ static struct {
     int n_buf;
     sc_obs **buf;
     int *buf_busy;
+    long *buf_used;             /* samples written into each buffer */
+    size_t buf_bytes;
     int cur;                    /* buffer being filled, -1 none */
     long n, cap;
     int overflow;               /* this pass hit the cap */
@@ -55,11 +63,17 @@ sd_pass_init(const sd_config *c)
     P.buf = calloc((size_t)P.n_buf, sizeof(*P.buf));
     P.buf_busy = calloc((size_t)P.n_buf, sizeof(*P.buf_busy));
     P.buf_taint = calloc((size_t)P.n_buf, sizeof(*P.buf_taint));
-    if (!P.buf || !P.buf_busy || !P.buf_taint)
+    P.buf_used = calloc((size_t)P.n_buf, sizeof(*P.buf_used));
+    if (!P.buf || !P.buf_busy || !P.buf_taint || !P.buf_used)
         return -1;
-    for (i = 0; i < P.n_buf; i++)
-        if (!(P.buf[i] = malloc((size_t)P.cap * sizeof(sc_obs))))
+    P.buf_bytes = (size_t)P.cap * sizeof(sc_obs);
+    for (i = 0; i < P.n_buf; i++) {
+        void *m = mmap(NULL, P.buf_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                       -1, 0);
+        if (m == MAP_FAILED)
             return -1;
+        P.buf[i] = m;
+    }
     return 0;
 }
 
@@ -68,8 +82,10 @@ sd_pass_fini(void)
 {
     int i;
     for (i = 0; P.buf && i < P.n_buf; i++)
-        free(P.buf[i]);
+        if (P.buf[i])
+            munmap(P.buf[i], P.buf_bytes);
     free(P.buf);
+    free(P.buf_used);
     free(P.buf_busy);
     free(P.buf_taint);
     memset(&P, 0, sizeof(P));
@@ -128,11 +144,29 @@ record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
            sc_pass_end_text(info->end_reason));
 }
 
+/* buffer i free again; the pages it used go back to the system (they are
+ * zero-filled on the next touch) */
+static void
+release_buf(int i)
+{
+    size_t pg = (size_t)sysconf(_SC_PAGESIZE), len;
+    if (i < 0 || i >= P.n_buf)
+        return;
+    len = (size_t)P.buf_used[i] * sizeof(sc_obs);
+    len = (len + pg - 1) / pg * pg;
+    if (len > P.buf_bytes)
+        len = P.buf_bytes;
+    if (len > 0 && madvise(P.buf[i], len, MADV_DONTNEED) != 0)
+        sd_log(LOG_DEBUG, "pass buffer: madvise: %s", strerror(errno));
+    P.buf_used[i] = 0;
+    P.buf_busy[i] = 0;
+}
+
 static void
 release_cur(void)
 {
     if (P.cur >= 0)
-        P.buf_busy[P.cur] = 0;
+        release_buf(P.cur);
     P.cur = -1;
 }
 
@@ -195,6 +229,7 @@ keep(const sd_sample *s)
         return;
     }
     P.buf[P.cur][P.n++] = s->obs;
+    P.buf_used[P.cur] = P.n;
 }
 
 void
@@ -258,7 +293,7 @@ job_done(sd_job *job)
     memcpy(r->c, job->c, sizeof(r->c));
     r->taint = P.buf_taint[job->buf];
     if (!job->buf_held)  /* else given back when the report is written */
-        P.buf_busy[job->buf] = 0;
+        release_buf(job->buf);
     P.st.last_run_s = job->run_s;
     /* the id the record will get, for the fusion's bookkeeping */
     r->id = sd_state_n_passes() ? sd_state_pass(sd_state_n_passes() - 1)->id + 1 : 1;
@@ -300,8 +335,7 @@ sd_pass_results(void)
     while (sd_worker_result(&job))
         job_done(&job);
     while (sd_worker_released(&b))
-        if (b >= 0 && b < P.n_buf)
-            P.buf_busy[b] = 0;
+        release_buf(b);
 }
 
 int

@@ -16,6 +16,9 @@
 #include "sd_worker.h"
 
 #include <errno.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -412,6 +415,14 @@ prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
         if ((st = sc_prep_run(&c15, w->pl.raw, n, &w->pl.w, s)) < 0)
             return st;
         w->have15 = 1;
+        /* steps 6-7 need only the ray-trace table: the per-sample work
+         * arrays go now, before the round's copy is made (peak memory) */
+        free(w->pl.w.t);
+        free(w->pl.w.fit);
+        free(w->pl.w.scratch);
+        free(w->pl.w.mark);
+        w->pl.w.t = w->pl.w.fit = w->pl.w.scratch = NULL;
+        w->pl.w.mark = NULL;
     }
     memcpy(w->obs, w->pl.raw, (size_t)n * sizeof(*w->obs));
     c.refr.el_bias_rad = e0;
@@ -509,6 +520,9 @@ report_stage(report_job *r, const sc_leap_table *lt)
     work_free(&r->w);
     free(r->e);
     free(r);
+#ifdef __GLIBC__
+    malloc_trim(0);  /* what the pass left in the worker's arena goes back */
+#endif
 }
 
 /* the estimation; what the report needs is returned (NULL: no report, or

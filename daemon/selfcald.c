@@ -15,6 +15,7 @@
  */
 #define _GNU_SOURCE /* ppoll */
 #include <errno.h>
+#include <malloc.h>
 #include <math.h>
 #include <poll.h>
 #include <signal.h>
@@ -281,6 +282,14 @@ start(const opts *o)
         return 1;
     sd_log_set_level(c->log_level);
     sc_gsl_quiet();
+#ifdef M_MMAP_THRESHOLD
+    /* glibc: every block of 128 KiB or more (a pass's copies in the
+     * worker) is its own mapping, returned to the system when freed.  Set
+     * explicitly, this also stops glibc from raising the threshold after
+     * the first such free, which would keep every later pass's copies in
+     * the heap for good (resident memory growing by a pass copy or two) */
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     if (sd_state_init(c->state_dir, err, sizeof(err)) < 0)
         return sd_log(LOG_ERR, "state: %s", err), -1;
     if (sd_fuse_init(c) < 0)
