@@ -19,7 +19,7 @@
 # run after the last kill estimated is replayed from that run's capture:
 # its span (first to last sample of the pass, samples with angles, as the
 # pass detector takes them) exported by capinfo --csv, estimated by
-# selfcal-replay (without the pipeline, as configured here): the same
+# selfcal-replay --pipeline (the daemon's default preprocessing): the same
 # observations (count checked) through the same estimator, so the same
 # estimate to the solver's convergence (~1e-9 relative; checked to 1e-6
 # sigma, far below what one sample more or less would move).  The whole capture is not the pass: it also
@@ -51,7 +51,8 @@ files=()
 for i in $(seq 1 $NP); do
   "$B/tools/selfcal-sim" --station 40,116,50 --epoch "2026-03-$(printf %02d "$i")T04:00:00Z" \
     --elements 7178137,0.001,98,346.09502,90,287.574175 --span 900 --rate 10 --mask 5 \
-    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$i" --gravity 20x20 -o "$D/p$i.csv" \
+    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$i" --gravity 20x20 \
+    --refraction 1013.25,15,60 -o "$D/p$i.csv" \
     2>/dev/null || fail "selfcal-sim pass $i"
   files+=("$D/p$i.csv")
 done
@@ -61,10 +62,9 @@ play_times "${files[@]}" > "$D/play"
 start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
 T0=$(date +%s.%N)   # the emulator's play clock starts about here
 mkdir -p "$D/state"
-# without the preprocessing pipeline: its refraction step, applied to
-# these refraction-free simulated passes, leaves most of them unconverged
-# (passes of 03-04..12; a finding reported, not this test's subject)
-write_conf "$D/d.conf" "$D/state" frames "$EWHERE" "[pipeline]" "enable = no"
+# the daemon's defaults: the preprocessing pipeline on (the passes carry
+# the standard atmosphere's refraction, which it removes)
+write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 
 # the wall time (s since T0) when the gap before pass K begins
 gap_before() { awk -v k="$1" -v s=$SPEED 'NR == k - 1 {print $2 / s}' "$D/play"; }
@@ -161,7 +161,7 @@ import json
 p = [p for p in json.load(open('$D/final.json'))['passes'] if p['estimated']][-1]
 print('%.6f %.6f' % (p['t_start_tai_s'] - 1e-4, p['t_start_tai_s'] + p['duration_s'] + 1e-4))")"
 "$CAPINFO" --csv "$t1" "$t2" "$D/span.csv" "$last_cap" > "$D/span.info" || [ $? -eq 1 ] || fail "capinfo --csv"
-"$B/tools/selfcal-replay" --station 40,116,50 --json "$D/replay.json" -q "$D/span.csv" 2>"$D/replay.err" \
+"$B/tools/selfcal-replay" --station 40,116,50 --pipeline --json "$D/replay.json" -q "$D/span.csv" 2>"$D/replay.err" \
   || fail "selfcal-replay on the capture's span: $(cat "$D/replay.err")"
 python3 - "$D" <<'PY' || fail "the capture's replay differs from the daemon's pass"
 import json, sys
