@@ -363,6 +363,13 @@ live_wait_report(int zu, unsigned long before)
     return pu && pu->st.zero_reports > before ? 0 : -1;
 }
 
+/* the unit holding the zero values is open (a write now can be verified) */
+static int
+live_corr_ready(void)
+{
+    return L.zero_unit >= 0 && L.port[L.zero_unit].up;
+}
+
 static int
 live_read_corr(double c[SC_WB_N])
 {
@@ -479,6 +486,7 @@ static int live_pollfds(struct pollfd *f, int m) { (void)f; (void)m; return 0; }
 static void live_handle(const struct pollfd *f, int n) { (void)f; (void)n; }
 static int live_timeout_ms(void) { return -1; }
 static void live_tick(void) {}
+static int live_corr_ready(void) { return 0; }
 static int live_read_corr(double c[SC_WB_N]) { (void)c; return -1; }
 static int live_write_corr(const double c[SC_WB_N]) { (void)c; return -1; }
 static void live_health(sd_units_health *h) { (void)h; }
@@ -705,6 +713,12 @@ sd_units_read_corr(double c[SC_WB_N])
     }
     memcpy(c, v, sizeof(v));
     return 0;
+}
+
+int
+sd_units_corr_ready(void)
+{
+    return U.conf->corr_backend == SD_CORR_IO ? live_corr_ready() : 1;
 }
 
 int

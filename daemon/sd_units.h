@@ -81,6 +81,9 @@ int sd_units_replay_step(long max);
 /* corrections: read / write the unit's zero-value registers.
  * Return 0, -1 on failure (logged and counted). */
 int sd_units_read_corr(double c[SC_WB_N]);
+/* sd_units_corr_ready - 1 when a write now could be read back (backend io:
+ * the unit holding the zero values is connected; file: always), else 0 */
+int sd_units_corr_ready(void);
 int sd_units_write_corr(const double c[SC_WB_N]);
 
 void sd_units_get_health(sd_units_health *h);

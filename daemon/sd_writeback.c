@@ -18,6 +18,7 @@ static struct {
     const sd_config *conf;
     sd_wb_status s;
     sd_corr_rec pending;          /* what the queued write will be */
+    int waiting_unit;             /* a write held: the unit is not connected */
 } B;
 
 static double
@@ -191,6 +192,19 @@ sd_writeback_tick(int pass_active)
 {
     if (!B.s.have_pending || pass_active || B.s.paused || B.s.alarm)
         return;
+    /* a unit that is not there cannot be written, nor read back: the write
+     * waits for it (a link outage is not a verification failure, which
+     * would raise the alarm) */
+    if (!sd_units_corr_ready()) {
+        if (!B.waiting_unit)
+            sd_log(LOG_NOTICE, "write-back waits: the unit holding the zero values is not "
+                   "connected");
+        B.waiting_unit = 1;
+        return;
+    }
+    if (B.waiting_unit)
+        sd_log(LOG_NOTICE, "write-back: the unit is back, writing");
+    B.waiting_unit = 0;
     B.s.have_pending = 0;
     do_write();
 }
