@@ -1,11 +1,12 @@
 /*
  * sd_capture.c - live capture files, rotation and retention (sd_capture.h).
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sync_file_range */
 #include "sd_capture.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -311,8 +312,16 @@ sd_capture_tick(int in_pass)
         return;
     }
     if (C.dirty && now >= C.next_sync) {
+        /* start the write-out of what is there without waiting for it: an
+         * fdatasync here stalled the poll loop for ~100 ms on a busy disk
+         * (a Modbus unit is not buffered: samples lost).  fdatasync at
+         * rotation and close. */
+#ifdef SYNC_FILE_RANGE_WRITE
+        if (sync_file_range(C_w.fd, 0, 0, SYNC_FILE_RANGE_WRITE) < 0)
+#else
         if (io_capture_sync(&C_w) < 0)
-            sd_log(LOG_WARNING, "capture %s: fdatasync: %s", C.st.path, strerror(errno));
+#endif
+            sd_log(LOG_WARNING, "capture %s: sync: %s", C.st.path, strerror(errno));
         C.dirty = 0;
         C.next_sync = now + SYNC_S;
     }

@@ -11,7 +11,9 @@
  * a capture file therefore always has a whole header, and a crash at any
  * moment later leaves at most a torn last record, at which the reader
  * stops cleanly.  Left-over .part files (a crash inside the header write)
- * are removed at start.
+ * are removed at start.  Every 5 s the write-out of what was written is
+ * started (sync_file_range, which does not wait: the poll loop must not
+ * stall); at rotation and at close the file is fdatasync'ed.
  *
  * Rotation: a new file is started between passes once the current one has
  * reached the segment size (capture_max_mb / 8, within 1..256 MiB) or the
@@ -68,8 +70,8 @@ void sd_capture_write(int type, int port, const io_stamp *rx, const uint8_t *dat
  * capture_max_age_days can change; capture on/off needs a restart) */
 void sd_capture_conf(const sd_config *c);
 
-/* sd_capture_tick - rotation, retention, retries, and a periodic
- * fdatasync (every 5 s); in_pass: a pass is in progress */
+/* sd_capture_tick - rotation, retention, retries, and the periodic
+ * write-out (every 5 s); in_pass: a pass is in progress */
 void sd_capture_tick(int in_pass);
 
 /* sd_capture_fini - sync and close the current file */
