@@ -264,10 +264,17 @@ open_tmp(const char *dir, const char *name, char *path, size_t np, char *tmp, si
 }
 
 static void
-close_tmp(FILE *f, const char *path, const char *tmp)
+close_tmp(FILE *f, const char *path, const char *tmp, int ok)
 {
-    if (fclose(f) != 0 || rename(tmp, path) != 0)
-        sd_log_fault(SD_F_STATE, "reports: %s: %s", path, strerror(errno));
+    /* a file that could not be written whole (a full disk) never replaces
+     * the previous one, and its temporary does not stay behind */
+    int bad = ferror(f) || !ok;
+    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
+        sd_log_fault(errno == ENOSPC || errno == EDQUOT ? SD_F_DISK_FULL : SD_F_STATE,
+                     "reports: %s not replaced: %s", path, bad && errno == 0 ? "write failed"
+                     : strerror(errno));
+        unlink(tmp);
+    }
 }
 
 /*
@@ -309,7 +316,7 @@ write_prep_json(const sd_job *job, const est_work *w, const char *dir)
     jsonw_end(&jw);
     jsonw_end(&jw);
     fputc('\n', f);
-    close_tmp(f, path, tmp);
+    close_tmp(f, path, tmp, 1);
 }
 
 /*
@@ -329,6 +336,7 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const est_work *w
     tdm_write_config wc;
     tdm_error terr;
     FILE *f;
+    int ok;
     snprintf(dir, sizeof(dir), "%s/latest", job->par.report_dir);
     if ((mkdir(job->par.report_dir, 0750) < 0 && errno != EEXIST) ||
         (mkdir(dir, 0750) < 0 && errno != EEXIST)) {
@@ -360,9 +368,10 @@ write_pass_report(const sd_job *job, const est_ctx *e, int st, const est_work *w
     tdm_write_defaults(&wc);
     if (!(f = open_tmp(dir, "pass.tdm", path, sizeof(path), tmp, sizeof(tmp))))
         return;
-    if (tdm_write(f, path, lt, &wc, NULL, job->obs, (size_t)job->n, &terr) < 0)
+    ok = tdm_write(f, path, lt, &wc, NULL, job->obs, (size_t)job->n, &terr) >= 0;
+    if (!ok)
         sd_log(LOG_WARNING, "reports: TDM export: %s", terr.msg);
-    close_tmp(f, path, tmp);
+    close_tmp(f, path, tmp, ok);
 }
 
 /* the pipeline's statistics in one log line (pipeline_print's items) */
