@@ -101,6 +101,7 @@ unit_named(io_config *c, const char *name, size_t len, char *err, size_t n)
     u->baud = 115200;
     u->unit_time = 1;
     u->poll_ms = 100;
+    u->idle_poll_ms = IO_IDLE_POLL_MS;
     io_mb_map_clear(&u->map);
     return u;
 }
@@ -131,6 +132,8 @@ unit_set(io_unit_config *u, const char *k, const char *v, char *err, size_t n)
         return get_bool(v, &u->unit_time, err, n);
     if (!strcmp(k, "poll_ms"))
         return get_int(v, 1, 60000, &u->poll_ms, err, n);
+    if (!strcmp(k, "idle_poll_ms"))
+        return get_int(v, 1, 60000, &u->idle_poll_ms, err, n);
     if (!strncmp(k, "map.", 4)) {
         u->map_set = 1;
         return io_mb_map_set(&u->map, k + 4, v, err, n);
@@ -283,6 +286,8 @@ unit_text(const io_unit_config *u, const char *p, char *buf, size_t n, int *len)
     put(buf, n, len, p, "unit.%s.latency_s = %s\n", u->name, num(u->latency_s, d, sizeof d));
     put(buf, n, len, p, "unit.%s.unit_time = %s\n", u->name, u->unit_time ? "yes" : "no");
     put(buf, n, len, p, "unit.%s.poll_ms = %d\n", u->name, u->poll_ms);
+    if (u->idle_poll_ms != IO_IDLE_POLL_MS)
+        put(buf, n, len, p, "unit.%s.idle_poll_ms = %d\n", u->name, u->idle_poll_ms);
     if (u->protocol != IO_PROTO_MODBUS_TCP && u->protocol != IO_PROTO_MODBUS_RTU)
         return;
     put(buf, n, len, p, "unit.%s.map.slave = %d\n", u->name, u->map.slave);

@@ -18,6 +18,9 @@
  *   unit.NAME.latency_s = S           host tag = receive time - latency
  *   unit.NAME.unit_time = yes | no    take the unit's own tag when valid
  *   unit.NAME.poll_ms = 100           Modbus poll period
+ *   unit.NAME.idle_poll_ms = 200      ... while the radar is not tracking
+ *                                     (no LOCK for 2 s); never faster
+ *                                     than poll_ms
  *   unit.NAME.map.FIELD = ...         Modbus register map (io_mbmap.h)
  * Units are created by the first key that names them (at most
  * IO_MAX_UNITS); NAME is [A-Za-z0-9_-]{1,23}.
@@ -27,6 +30,10 @@
 
 #include <stdint.h>
 #include <stdio.h>
+
+/* the default of unit.NAME.idle_poll_ms (written into a capture header only
+ * when different, so that captures made before the key keep their digest) */
+#define IO_IDLE_POLL_MS 200
 
 #include "io_mbmap.h"
 #include "io_merge.h"
@@ -46,6 +53,7 @@ typedef struct {
     double latency_s;
     int unit_time;
     int poll_ms;
+    int idle_poll_ms;
     io_mb_map map;
     int map_set;                  /* a map.* key was given (else default) */
 } io_unit_config;

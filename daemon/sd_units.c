@@ -100,6 +100,7 @@ static struct {
     uint16_t zero_counter;
     unsigned long frames_bad;
     int cap_on;
+    int64_t last_lock_ms;       /* the last sample with the track LOCK bit */
     /* per unit: bad frames and Modbus failures already counted, and those
      * not yet in a log line (storms are summarised, not logged one by one) */
     unsigned long bad_seen[IO_MAX_UNITS], bad_unlogged[IO_MAX_UNITS];
@@ -119,6 +120,8 @@ live_record(void *ctx, const io_record *r)
     }
     s.obs = r->obs;
     s.tracking = (r->status_angles & IO_ST_LOCK) != 0;
+    if (s.tracking)
+        L.last_lock_ms = io_port_now_ms();
     s.target = r->target;
     U.samples++;
     U.fresh = 1;
@@ -327,6 +330,18 @@ live_timeout_ms(void)
     return t;
 }
 
+/* a Modbus unit's poll period: poll_ms while the radar tracks (or did in
+ * the last 2 s), idle_poll_ms otherwise (a pass is found within that;
+ * polling a silent unit at the tracking rate cost ~2.5 % of a core) */
+static int
+poll_period_ms(int i, int64_t now)
+{
+    const io_unit_config *u = &L.cfg.unit[i];
+    if (now - L.last_lock_ms < 2000 || u->idle_poll_ms <= u->poll_ms)
+        return u->poll_ms;
+    return u->idle_poll_ms;
+}
+
 static void
 live_tick(void)
 {
@@ -340,7 +355,7 @@ live_tick(void)
         if (is_modbus(i)) {
             if (now < L.next_poll_ms[i])
                 continue;
-            L.next_poll_ms[i] = now + L.cfg.unit[i].poll_ms;
+            L.next_poll_ms[i] = now + poll_period_ms(i, now);
             /* the reply's timeout is not the poll period: a reply that
              * came after a short one would be taken for the next poll's */
             (void)live_read(i, MB_REPLY_MS);

@@ -43,7 +43,9 @@ start_emu --modbus-tcp 127.0.0.1:0 --speed 100 --gap $EMU_GAP \
   --down-at "$down" --down-for 30 "$D/p1.csv" "$D/p2.csv"
 [ "$EKIND" = modbus-tcp ] || fail "emulator READY line: $(cat "$D/emu.out")"
 mkdir -p "$D/state"
-MAX_GAP_S=10 write_conf "$D/d.conf" "$D/state" modbus-tcp "$EWHERE" "unit.radar.poll_ms = 1"
+# idle_poll_ms 2 ms at 100 times real time is the default 200 ms of real time
+MAX_GAP_S=10 write_conf "$D/d.conf" "$D/state" modbus-tcp "$EWHERE" "unit.radar.poll_ms = 1" \
+  "unit.radar.idle_poll_ms = 2"
 start_daemon "$D/d.conf"
 
 wait_estimated 1 30

@@ -76,6 +76,8 @@ unit.radar.id = 1
 unit.radar.protocol = modbus-tcp
 unit.radar.port = $pty
 unit.radar.poll_ms = 1
+# 4 ms at 50 times real time: the default idle poll of 200 ms of real time
+unit.radar.idle_poll_ms = 4
 unit.radar.unit_time = yes
 CONF
 CTL="$B/selfcalctl --socket $D/ctl.sock"

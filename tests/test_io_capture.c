@@ -269,6 +269,37 @@ test_header_checks(void **state)
 }
 
 /* the writer refuses to overwrite a capture */
+/* unit.NAME.idle_poll_ms: absent from the canonical text at its default
+ * (captures made before the key existed keep their digest: the committed
+ * ones in daemon/tests/captures still open in test_io_regress), present
+ * and round-tripped through a capture header when set */
+static void
+test_idle_poll_key(void **state)
+{
+    io_config c, d;
+    static io_capture_writer w;
+    static io_capture_reader r;
+    char path[128], err[200], text[4096];
+    (void)state;
+    config(&c);
+    assert_int_equal(c.unit[0].idle_poll_ms, IO_IDLE_POLL_MS);
+    assert_true(io_config_text(&c, "", text, sizeof text) > 0);
+    assert_null(strstr(text, "idle_poll_ms"));
+    d = c;
+    assert_int_equal(io_config_line(&d, "unit.servo.idle_poll_ms = 500", err, sizeof err), 0);
+    assert_true(io_config_text(&d, "", text, sizeof text) > 0);
+    assert_non_null(strstr(text, "unit.servo.idle_poll_ms = 500\n"));
+    assert_true(io_config_digest(&c) != io_config_digest(&d));
+    assert_int_equal(io_config_line(&d, "unit.servo.idle_poll_ms = 0", err, sizeof err), -1);
+    snprintf(path, sizeof path, "%s/idle.cap", g_dir);
+    assert_int_equal(io_capture_create(&w, path, &d, err, sizeof err), 0);
+    assert_int_equal(io_capture_close(&w), 0);
+    assert_int_equal(io_capture_open(&r, path, err, sizeof err), 0);
+    assert_int_equal(r.cfg.unit[0].idle_poll_ms, 500);
+    assert_int_equal(r.cfg.unit[1].idle_poll_ms, IO_IDLE_POLL_MS);
+    io_capture_close_reader(&r);
+}
+
 static void
 test_never_overwrites(void **state)
 {
@@ -312,6 +343,7 @@ main(void)
         cmocka_unit_test(test_damage_in_the_middle),
         cmocka_unit_test(test_header_checks),
         cmocka_unit_test(test_never_overwrites),
+        cmocka_unit_test(test_idle_poll_key),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
