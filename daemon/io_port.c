@@ -276,7 +276,9 @@ fd_read(io_port *p, uint8_t *buf, size_t n, int timeout_ms, io_stamp *rx)
     pfd.fd = p->fd;
     pfd.events = POLLIN;
     pfd.revents = 0;
-    r = poll(&pfd, 1, timeout_ms);
+    /* timeout 0 (the caller's poll said readable): the descriptor is
+     * non-blocking, so read at once (one system call less per wake-up) */
+    r = timeout_ms == 0 ? 1 : poll(&pfd, 1, timeout_ms);
     *rx = io_stamp_now(); /* right after the wake: the stamp of these bytes */
     if (r == 0 || (r < 0 && errno == EINTR))
         return IO_PORT_TIMEOUT;

@@ -302,10 +302,14 @@ live_handle(const struct pollfd *fds, int n)
     for (k = 0; k < n && k < L.n_fd; k++) {
         if (!fds[k].revents)
             continue;
-        /* POLLHUP / POLLERR: the read fails and the port is reopened */
-        for (j = 0; j < LIVE_READS_PER_WAKE; j++)
-            if (live_read(L.fd_unit[k], 0) <= 0 || (fds[k].revents & (POLLHUP | POLLERR)))
+        /* POLLHUP / POLLERR: the read fails and the port is reopened.  A
+         * read that did not fill the buffer took all there was: the next
+         * one would only say EAGAIN (a system call saved per wake-up) */
+        for (j = 0; j < LIVE_READS_PER_WAKE; j++) {
+            long r = live_read(L.fd_unit[k], 0);
+            if (r <= 0 || r < LIVE_BUF || (fds[k].revents & (POLLHUP | POLLERR)))
                 break;
+        }
     }
 }
 
