@@ -58,6 +58,7 @@ static const key_def keys[] = {
     {"daemon", "worker_queue", K_INT, OFF(worker_queue), 1, 64, 1, 0},
     {"daemon", "max_pass_points", K_LONG, OFF(max_pass_points), 1000, 2e6, 1, 0},
     {"daemon", "status_interval_s", K_DOUBLE, OFF(status_interval_s), 0.1, 3600, 1, 0},
+    {"daemon", "read_batch_ms", K_INT, OFF(read_batch_ms), 0, 200, 1, 0},
     {"daemon", "capture", K_BOOL, OFF(capture), 0, 0, 1, 0},
     {"daemon", "capture_max_mb", K_DOUBLE, OFF(capture_max_mb), 1, 1e6, 1, 0},
     {"daemon", "capture_max_age_days", K_DOUBLE, OFF(capture_max_age_days), 0.01, 3650, 1, 0},
@@ -180,6 +181,7 @@ sd_conf_defaults(sd_config *c)
     c->worker_queue = 4;
     c->max_pass_points = 200000;    /* 20 min at 100 Hz, ~8 MB */
     c->status_interval_s = 5.0;
+    c->read_batch_ms = 50;
     c->capture = 1;
     c->capture_max_mb = 1024;
     c->capture_max_age_days = 90;

@@ -59,6 +59,10 @@ typedef struct {
     int worker_queue;                     /* finished passes waiting */
     long max_pass_points;                 /* observations kept per pass */
     double status_interval_s;             /* STATUS= and state heartbeat */
+    int read_batch_ms;                    /* serial units whose samples carry
+                                             the unit's own time tags are
+                                             read at most every this many ms
+                                             (0: at every byte) */
     int capture;                          /* 1: raw captures on */
     double capture_max_mb, capture_max_age_days;
     /* [station] */

@@ -101,6 +101,13 @@ static struct {
     unsigned long frames_bad;
     int cap_on;
     int64_t last_lock_ms;       /* the last sample with the track LOCK bit */
+    /* read batching (read_batch_ms): per fd unit, the last read, and until
+     * when not to batch (a host-tagged sample was seen: its tag is the
+     * receive time, which batching would make late) */
+    int64_t last_read_ms[IO_MAX_UNITS], no_batch_until_ms[IO_MAX_UNITS];
+    unsigned long host_tags_seen[IO_MAX_UNITS];
+    long last_read_bytes[IO_MAX_UNITS];
+    int64_t batch_due_ms;       /* the earliest batched unit's next read, 0 none */
     /* per unit: bad frames and Modbus failures already counted, and those
      * not yet in a log line (storms are summarised, not logged one by one) */
     unsigned long bad_seen[IO_MAX_UNITS], bad_unlogged[IO_MAX_UNITS];
@@ -277,15 +284,43 @@ live_fini(void)
     U.live = 0;
 }
 
+/* unit i is read in batches now: its samples carry the unit's own time
+ * tags (the receive stamp is not their time), it has sent samples, none
+ * host-tagged for 10 s, its last read was under 1 KiB, and it was read
+ * less than read_batch_ms ago */
+static int
+batch_wait(int i, int64_t now)
+{
+    const io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[i].id);
+    int batch = U.conf->read_batch_ms;
+    if (batch <= 0 || !L.cfg.unit[i].unit_time || !pu || pu->st.samples == 0)
+        return 0;
+    if (pu->st.host_tags != L.host_tags_seen[i]) {
+        L.host_tags_seen[i] = pu->st.host_tags;
+        L.no_batch_until_ms[i] = now + 10000;
+    }
+    /* a read of more than 1 KiB: the line is fast for the batch (a kernel
+     * buffer filling up would hold the sender back): read at once */
+    if (now < L.no_batch_until_ms[i] || now - L.last_read_ms[i] >= batch ||
+        L.last_read_bytes[i] > 1024)
+        return 0;
+    if (!L.batch_due_ms || L.last_read_ms[i] + batch < L.batch_due_ms)
+        L.batch_due_ms = L.last_read_ms[i] + batch;
+    return 1;
+}
+
 static int
 live_pollfds(struct pollfd *fds, int max)
 {
     int i, fd;
+    int64_t now = io_port_now_ms();
     L.n_fd = 0;
+    L.batch_due_ms = 0;
     if (!U.live)
         return 0;
     for (i = 0; i < L.n && L.n_fd < max; i++) {
-        if (is_modbus(i) || !L.port[i].up || (fd = L.port[i].ops->fd(&L.port[i])) < 0)
+        if (is_modbus(i) || !L.port[i].up || (fd = L.port[i].ops->fd(&L.port[i])) < 0 ||
+            batch_wait(i, now))
             continue;
         fds[L.n_fd].fd = fd;
         fds[L.n_fd].events = POLLIN;
@@ -305,8 +340,12 @@ live_handle(const struct pollfd *fds, int n)
         /* POLLHUP / POLLERR: the read fails and the port is reopened.  A
          * read that did not fill the buffer took all there was: the next
          * one would only say EAGAIN (a system call saved per wake-up) */
+        L.last_read_ms[L.fd_unit[k]] = io_port_now_ms();
+        L.last_read_bytes[L.fd_unit[k]] = 0;
         for (j = 0; j < LIVE_READS_PER_WAKE; j++) {
             long r = live_read(L.fd_unit[k], 0);
+            if (r > 0)
+                L.last_read_bytes[L.fd_unit[k]] += r;
             if (r <= 0 || r < LIVE_BUF || (fds[k].revents & (POLLHUP | POLLERR)))
                 break;
         }
@@ -321,6 +360,8 @@ live_timeout_ms(void)
     if (!U.live)
         return -1;
     now = io_port_now_ms();
+    if (L.batch_due_ms)
+        t = L.batch_due_ms > now ? (int)(L.batch_due_ms - now) : 0;
     for (i = 0; i < L.n; i++) {
         if (is_modbus(i))
             d = L.next_poll_ms[i] > now ? (int)(L.next_poll_ms[i] - now) : 0;
