@@ -1,7 +1,29 @@
 # selfcald-lib.bash - sourced by the daemon's end-to-end tests (not a test
-# itself): waiting for estimated passes, saving the daemon's answers,
-# stopping a process by its pid.  Needs CTL (the selfcalctl command), PID
-# (the daemon's pid), D (the test's directory) and a fail function.
+# itself): the common start of a test (test_setup), waiting for estimated
+# passes, saving the daemon's answers, stopping a process by its pid.
+# After test_setup: B (the build directory), D (the test's directory), PID
+# and EPID (the daemon's and the emulator's pids, killed on exit), CTL
+# (the selfcalctl command) and fail.
+
+# test_setup NAME: B from SELFCAL_BINARY_DIR, a fresh D, the exit trap
+# (kill PID and EPID, remove D), CTL; exit 77 (skipped) without python3,
+# which reads the daemon's JSON
+test_setup() {
+  B=${SELFCAL_BINARY_DIR:?}
+  D=$(mktemp -d "/tmp/$1.XXXXXX")
+  PID=
+  EPID=
+  trap test_cleanup EXIT
+  CTL="$B/selfcalctl --socket $D/ctl.sock"
+  command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
+}
+test_cleanup() {
+  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
+  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
+  rm -rf "$D"
+}
+# fail WHAT: say it, show the daemon's last log lines, exit 1
+fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
 
 # make_passes SPAN_S: three simulated passes of the seed's orbit (truth:
 # range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad) on three days, as

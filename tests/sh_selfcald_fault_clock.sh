@@ -17,23 +17,11 @@
 # after pass 2, and pass 2's two pieces join up to the CSV's end of pass 2
 # (100 ms: one sample interval); fused within 3 sigma.
 set -u
-B=${SELFCAL_BINARY_DIR:?}
-D=$(mktemp -d /tmp/sh_selfcald_fault_clock.XXXXXX)
-PID=
-EPID=
-cleanup() {
-  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
-  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
-  rm -rf "$D"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
-command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
+test_setup sh_selfcald_fault_clock
 # shellcheck source=tests/shim/fault-lib.bash
 . "$(dirname "$0")/shim/fault-lib.bash"
-CTL="$B/selfcalctl --socket $D/ctl.sock"
 SHIM=$(shim_clockstep) || exit 1
 # an ASan build's daemon wants its runtime first: the shim then goes after it
 PRE=$SHIM

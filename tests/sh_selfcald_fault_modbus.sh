@@ -16,23 +16,11 @@
 # 2 read and estimated whole); pass 1 estimated before; every correction
 # verified, none failed, no alarm; the fused estimate within 3 sigma.
 set -u
-B=${SELFCAL_BINARY_DIR:?}
-D=$(mktemp -d /tmp/sh_selfcald_fault_modbus.XXXXXX)
-PID=
-EPID=
-cleanup() {
-  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
-  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
-  rm -rf "$D"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
-command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
+test_setup sh_selfcald_fault_modbus
 # shellcheck source=tests/shim/fault-lib.bash
 . "$(dirname "$0")/shim/fault-lib.bash"
-CTL="$B/selfcalctl --socket $D/ctl.sock"
 
 make_passes 400
 rm -f "$D/p3.csv"

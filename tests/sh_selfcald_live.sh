@@ -15,20 +15,9 @@
 # pass after it sees b + c; the fused raw bias within 3 sigma of the truth;
 # a non-empty capture under state_dir/captures.
 set -u
-B=${SELFCAL_BINARY_DIR:?}
-D=$(mktemp -d /tmp/sh_selfcald_live.XXXXXX)
-PID=
-EPID=
-cleanup() {
-  [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
-  [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
-  rm -rf "$D"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
-command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
+test_setup sh_selfcald_live
 
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad
 make_passes 900
@@ -74,7 +63,6 @@ unit.radar.protocol = frames
 unit.radar.port = $pty
 unit.radar.unit_time = yes
 CONF
-CTL="$B/selfcalctl --socket $D/ctl.sock"
 
 "$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
