@@ -27,7 +27,7 @@ rm -f "$D/p3.csv"
 EMU_GAP=3500
 read -r _ p1e <<<"$(play_times "$D/p1.csv" | sed -n 1p)"
 down=$(python3 -c "print($p1e + 100)")  # 1 s of wall time after pass 1
-start_emu --modbus-tcp 127.0.0.1:0 --speed 100 --gap $EMU_GAP \
+start_emu --modbus-tcp 127.0.0.1:0 --start-on-connect --speed 100 --gap $EMU_GAP \
   --down-at "$down" --down-for 30 "$D/p1.csv" "$D/p2.csv"
 [ "$EKIND" = modbus-tcp ] || fail "emulator READY line: $(cat "$D/emu.out")"
 mkdir -p "$D/state"

@@ -30,7 +30,8 @@ make_passes 400
 # sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
 # estimates the pass and writes back
 # injected faults (seeded): 0.2 % of the replies are exception 6 (busy)
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --speed 50 --gap 350 --stats-file "$D/emu.stats" \
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-connect --speed 50 --gap 350 \
+  --stats-file "$D/emu.stats" \
   --seed 7 --exception 0.002 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!

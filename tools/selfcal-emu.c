@@ -63,6 +63,8 @@ static const char usage_text[] =
     "  --step                Modbus: each poll of the input block serves the next sample\n"
     "  --gap S               idle seconds between passes (default 5, scaled by speed)\n"
     "  --exit-at-end         exit after the last pass (default: idle until SIGTERM)\n"
+    "  --start-on-connect    Modbus TCP: the play clock starts at the first client\n"
+    "                        connection (a test's daemon may take a while to start)\n"
     "Frames:\n"
     "  --range-every N       one range frame per N angle frames (default 1)\n"
     "  --no-time-tag         no timing-system tag in the frames (TIME_VALID clear)\n"
@@ -126,7 +128,7 @@ typedef struct {
 } emu_stats;
 
 typedef struct {
-    int mode, step, no_tag, exit_at_end, target, range_every, slave;
+    int mode, step, no_tag, exit_at_end, target, range_every, slave, start_on_connect;
     double speed, gap_s, p_garbage, p_crc, p_drop, p_trunc, p_exc, p_delay;
     int delay_ms, reconnect_ms;
     double down_at[EMU_MAX_DOWN], down_for[EMU_MAX_DOWN];
@@ -267,6 +269,7 @@ set_flag(emu_opts *o, const char *a)
     else if (!strcmp(a, "--step")) o->step = 1;
     else if (!strcmp(a, "--no-time-tag")) o->no_tag = 1;
     else if (!strcmp(a, "--exit-at-end")) o->exit_at_end = 1;
+    else if (!strcmp(a, "--start-on-connect")) o->start_on_connect = 1;
     else return 1;
     return 0;
 }
@@ -284,6 +287,8 @@ check_opts(const emu_opts *o)
             return cli_usage_error("fault probabilities must be in [0, 1]");
     if (!(o->speed >= 0.0 && o->speed <= 1e6) || !(o->gap_s >= 0.0))
         return cli_usage_error("--speed in [0, 1e6], --gap >= 0");
+    if (o->start_on_connect && o->mode != MODE_TCP)
+        return cli_usage_error("--start-on-connect is for --modbus-tcp");
     if (o->step && o->mode == MODE_SERIAL)
         return cli_usage_error("--step is for the Modbus modes");
     for (i = 0; i < EMU_MAX_DOWN; i++)
@@ -938,6 +943,7 @@ typedef struct {
     size_t i;                  /* sample being served */
     double wall0;
     int done;
+    int started;               /* --start-on-connect: the clock runs */
 } mb_server;
 
 /* which sample is current: by step, or by the wall clock */
@@ -1128,6 +1134,10 @@ run_tcp(mb_server *v)
                 continue;
             if ((s = accept(ls, NULL, NULL)) < 0)
                 continue;
+            if (v->e->o.start_on_connect && !v->started) {
+                v->wall0 = mono_s();  /* the play clock starts now */
+                v->started = 1;
+            }
             modbus_set_socket(v->ctx, s);
             v->e->since_connect = 0;
             st = serve_link(v);
@@ -1183,7 +1193,8 @@ run_modbus(emu *e)
     int st;
     memset(&v, 0, sizeof v);
     v.e = e;
-    v.wall0 = mono_s();
+    /* --start-on-connect: no sample is due before the first client */
+    v.wall0 = mono_s() + (e->o.start_on_connect ? 1e9 : 0.0);
     v.mm = modbus_mapping_new(0, 0, (int)max_addr(&e->map, 1), (int)max_addr(&e->map, 0));
     if (!v.mm)
         return sys_error("modbus_mapping_new");
