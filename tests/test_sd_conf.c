@@ -47,6 +47,8 @@ static const bad_case bad[] = {
     {"station incomplete", "[station]\nlat_deg = 40\nlon_deg = 116\n", 3, "required"},
     {"integer with a fraction", BASE "[pass]\nmin_points = 100.5\n", 6, "not an integer"},
     {"integer too small", BASE "[daemon]\nworker_queue = 0\n", 6, "not an integer in [1, 64]"},
+    {"read batch too long", BASE "[daemon]\nread_batch_ms = 500\n", 6,
+     "not an integer in [0, 200]"},
     {"bad boolean", BASE "[estimator]\nsun_moon = maybe\n", 6, "expected yes or no"},
     {"bad gravity", BASE "[estimator]\ngravity = 10x10\n", 6, "expected two-body"},
     {"edit_k between 0 and 2", BASE "[estimator]\nedit_k = 1\n", 6, "or 0 = off"},
