@@ -83,42 +83,19 @@ cap=$(ls "$D"/state/captures/*.cap 2>/dev/null | head -1)
 echo "capture: $(stat -c %s "$cap") bytes"
 cat "$D/emu.stats"
 
-python3 - "$D" <<'PY' || fail "checks on the daemon's answers"
-import json, sys
-d = sys.argv[1]
-st = json.load(open(d + "/status.json"))
-corr = json.load(open(d + "/corr.json"))["corrections"]
-allp = json.load(open(d + "/passes.json"))["passes"]
-passes = [p for p in allp if p["estimated"]]
-emu = dict(l.strip().split("=", 1) for l in open(d + "/emu.stats") if "=" in l)
-truth = [12.0, 0.5e-3, -0.3e-3]
-print("passes recorded %d, estimated %d" % (len(allp), len(passes)))
-assert len(passes) == 3, allp
-f = st["fused"]
-ok = True
-assert f["valid"] and f["passes"] == 3, f
-for k in range(3):
-    z = (f["raw_bias_m_rad_rad_s"][k] - truth[k]) / f["sigma"][k]
-    print("fused %d: %.6g +- %.3g, truth %.6g: %.2f sigma" % (k, f["raw_bias_m_rad_rad_s"][k], f["sigma"][k], truth[k], z))
-    ok &= abs(z) < 3
-assert len(corr) == 1 and corr[0]["result"] == "verified", corr
+python3 -B - "$D" "$(dirname "$0")" <<'PY' || fail "checks on the daemon's answers"
+import sys
+sys.path.insert(0, sys.argv[2])
+from selfcald_answers import Answers, fused_three, one_verified, saw_b_plus_c
+a = Answers(sys.argv[1])
+st, emu = a.st, a.emu
+ok = fused_three(a)
+c = one_verified(a)
 print("injected: %s busy exceptions; daemon faults modbus %d port %d" % (
     emu["exceptions"], st["faults"]["modbus"], st["faults"]["port"]))
 assert int(emu["exceptions"]) > 0, emu
 assert st["faults"]["modbus"] + st["faults"]["port"] > 0, st["faults"]
-c = corr[0]["new"]
-print("written and verified:", c)
-assert abs(c[0]) <= 500 and abs(c[1]) <= 20e-3 and abs(c[2]) <= 20e-3
-# the pass after the write carried the corrected values: it saw b + c
-p3 = passes[-1]
-# in force = what the unit reported back: c on the wire's grid (1e-6 m,
-# 1e-12 deg = 1.75e-14 rad), so equal within one least significant bit
-inf = p3["corrections_in_force"]
-assert abs(inf[0] - c[0]) <= 1e-6 and abs(inf[1] - c[1]) <= 1.8e-14 and abs(inf[2] - c[2]) <= 1.8e-14, (inf, c)
-for k in (0, 2):
-    seen = p3["bias_m_rad_rad"][k]
-    print("pass 3 component %d: saw %.6g, want b + c = %.6g (sigma %.3g)" % (k, seen, truth[k] + c[k], p3["sigma_m_rad_rad"][k]))
-    assert abs(seen - (truth[k] + c[k])) < 3 * p3["sigma_m_rad_rad"][k], (k, seen)
+saw_b_plus_c(a, c)
 sys.exit(0 if ok else 1)
 PY
 echo PASS
