@@ -140,3 +140,97 @@ sc_pass_end_text(int r)
     default: return "unknown";
     }
 }
+
+/* ---- arcs of a recorded observation array ------------------------------ */
+
+/* the tags are finite and non-decreasing */
+static int
+tags_sorted(const sc_obs *obs, long n)
+{
+    long j;
+    for (j = 0; j < n; j++) {
+        if (!isfinite(obs[j].t.f))
+            return 0;
+        if (j > 0 && sc_time_diff(obs[j].t, obs[j - 1].t) < 0.0)
+            return 0;
+    }
+    return 1;
+}
+
+int
+sc_arc_gap_default(const sc_obs *obs, long n, double *gap_s)
+{
+    double lo, hi, med;
+    long j, m, want;
+    int it;
+    if (!gap_s || n < 0 || (n > 0 && !obs) || !tags_sorted(obs, n))
+        return SC_EINVAL;
+    if (n < 2) {
+        *gap_s = SC_ARC_GAP_MIN_S;
+        return SC_OK;
+    }
+    /* median of the m intervals: the smallest value with at least
+     * want = ceil(m / 2) intervals at or below it */
+    m = n - 1;
+    want = (m + 1) / 2;
+    lo = hi = sc_time_diff(obs[1].t, obs[0].t);
+    for (j = 2; j < n; j++) {
+        double d = sc_time_diff(obs[j].t, obs[j - 1].t);
+        lo = d < lo ? d : lo;
+        hi = d > hi ? d : hi;
+    }
+    for (it = 0; it < 200 && hi - lo > 1e-9 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        long c = 0;
+        for (j = 1; j < n; j++)
+            c += sc_time_diff(obs[j].t, obs[j - 1].t) <= mid;
+        if (c >= want)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    med = hi;
+    *gap_s = SC_ARC_GAP_INTERVALS * med > SC_ARC_GAP_MIN_S ? SC_ARC_GAP_INTERVALS * med
+                                                           : SC_ARC_GAP_MIN_S;
+    return SC_OK;
+}
+
+int
+sc_arc_split(const sc_obs *obs, long n, double max_gap_s, sc_arc_span *arcs,
+             int max_arcs, int *n_arcs)
+{
+    sc_arc_span cur;
+    long j;
+    int k = 0;
+    if (!n_arcs || n < 0 || max_arcs < 0 || (n > 0 && !obs) || (max_arcs > 0 && !arcs) ||
+        !(max_gap_s > 0.0) || !isfinite(max_gap_s) || !tags_sorted(obs, n))
+        return SC_EINVAL;
+    for (j = 0; j < n; j++) {
+        const sc_obs *o = &obs[j];
+        double gap = j > 0 ? sc_time_diff(o->t, obs[j - 1].t) : 0.0;
+        if (j == 0 || gap > max_gap_s) {
+            if (j > 0) {
+                if (k < max_arcs)
+                    arcs[k] = cur;
+                k++;
+            }
+            memset(&cur, 0, sizeof(cur));
+            cur.first = j;
+            cur.t_start = o->t;
+            cur.max_el_rad = -INFINITY;
+            cur.gap_before_s = gap;
+        }
+        cur.n++;
+        cur.t_end = o->t;
+        cur.duration_s = sc_time_diff(cur.t_end, cur.t_start);
+        if (!(o->flags & SC_OBS_NO_ANGLES) && o->el_rad > cur.max_el_rad)
+            cur.max_el_rad = o->el_rad;
+    }
+    if (n > 0) {
+        if (k < max_arcs)
+            arcs[k] = cur;
+        k++;
+    }
+    *n_arcs = k;
+    return k > max_arcs ? SC_EFULL : SC_OK;
+}

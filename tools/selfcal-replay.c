@@ -11,10 +11,12 @@
  *   5 too few usable observations;  6 internal error.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "jsonw.h"
@@ -30,9 +32,11 @@
 #include "io_pipe.h"
 #endif
 #include "selfcal/estimate.h"
+#include "selfcal/passdet.h"
 #include "selfcal/selfcal.h"
 
 #define PROG "selfcal-replay"
+#define MAX_FILE_ARCS 64          /* arcs (passes) of one file */
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_NOCONV = 3, EX_ILLPOSED = 4,
        EX_NODATA = 5, EX_INTERNAL = 6 };
 
@@ -81,16 +85,26 @@ static const char usage_text[] =
     "  --cutoff DEG        low-elevation cut-off ([cutoff] min_el_deg, default 5)\n"
     "  --outlier-k K       k-sigma of the outlier test (default 5)\n"
     "  The pipeline runs before each solve; the refraction is redone with the\n"
-    "  estimated E0 and R0 ([pipeline] iterations rounds, default 3).\n"
+    "  estimated E0 and R0 ([pipeline] iterations rounds, default 3).\n";
+
+/* split from usage_text: C99 caps a literal at 4095 characters */
+static const char usage_input[] =
     "Input: FILE is a plain observation CSV, a CCSDS TDM (KVN; detected by\n"
     "its first keyword CCSDS_TDM_VERS; docs/tdm.md) or a unit capture\n"
     "(\"# selfcal-capture 1\"; decoded by the daemon's own chain,\n"
     "docs/wire-protocols.md)\n"
     "  --tdm-range half|round-trip  what a two-way TDM RANGE holds (default half)\n"
+    "  --arc-gap S         a gap between tags longer than S seconds ends an arc\n"
+    "                      (pass); default the longer of 60 s and 10 median\n"
+    "                      sampling intervals.  A file holding several arcs is\n"
+    "                      listed and each arc solved on its own (too short\n"
+    "                      ones skipped, with the reason); the multi-arc modes\n"
+    "                      solve them together\n"
     "Several files (the multi-arc modes, docs/multiarc.md):\n"
     "  --mode linked|indep --radar NAME=LAT,LON,H[,ref][,dt] ... \\\n"
     "      --obs FILE@RADAR@SATELLITE ...   (with --gravity, --no-sun-moon,\n"
-    "      --no-light-time, --sigma, --polar-motion, --dut1, --json)\n"
+    "      --no-light-time, --sigma, --polar-motion, --dut1, --arc-gap, --json);\n"
+    "      a file of several arcs gives several arcs of its satellite\n"
     "Output:\n"
     "  --json OUT          write the JSON report to OUT ('-' = stdout)\n"
     "  --report DIR        write DIR/report.json and DIR/report.html (plots)\n"
@@ -110,6 +124,7 @@ typedef struct {
     double sigma[3], prior[6];
     int have_prior, weights_from_data, estimate_dt, max_iter;
     double edit_k;
+    double arc_gap_s;             /* 0: sc_arc_gap_default */
     const char *leap_path, *json_path, *file, *report_dir;
     int tdm_range;                /* tdm_range_conv */
     int tag_given;
@@ -269,6 +284,13 @@ set_value(void *ctx, const char *opt, const char *v)
         return (o->json_path = v), 0;
     if (!strcmp(opt, "--report"))
         return (o->report_dir = v), 0;
+    if (!strcmp(opt, "--arc-gap")) {
+        if (cli_parse_double(opt, v, &o->arc_gap_s) < 0)
+            return -1;
+        if (!(o->arc_gap_s > 0.0) || !isfinite(o->arc_gap_s))
+            return cli_usage_error("%s: expected a gap > 0 s, got '%s'", opt, v);
+        return 0;
+    }
     if (!strcmp(opt, "--tdm-range")) {
         static const char *const conv[] = {"half", "round-trip"};
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
@@ -351,6 +373,13 @@ typedef struct {
     double half_span_s;
     prepconf pc;                  /* preprocessing (o.prep) */
     pipeline pl;
+    /* the file's arcs (passes): each solved on its own when several */
+    obsfile_data all;             /* the whole file (r->d holds one arc) */
+    double arc_gap_s;
+    int n_arcs, arc;              /* arc: the one being solved, 0-based */
+    sc_arc_span arcs[MAX_FILE_ARCS];
+    char skip[MAX_FILE_ARCS][120];   /* why an arc was not solved, "" */
+    int arc_exit[MAX_FILE_ARCS];
 } replay;
 
 static const char *const param_names[SC_NP_MAX] = {
@@ -564,69 +593,103 @@ json_correlation(jsonw *w, const sc_est_result *e)
     jsonw_end(w);
 }
 
+/* one arc of the file: where it lies, and why it was skipped */
 static void
-write_json(FILE *f, const replay *r)
+json_arc(jsonw *w, const replay *r, int a)
+{
+    const sc_arc_span *s = &r->arcs[a];
+    char t[64];
+    jsonw_int(w, "index", a + 1);
+    obsfile_format_utc(r->use_lt ? &r->lt : NULL, s->t_start, t, sizeof t);
+    jsonw_str(w, "t_start_utc", t);
+    obsfile_format_utc(r->use_lt ? &r->lt : NULL, s->t_end, t, sizeof t);
+    jsonw_str(w, "t_end_utc", t);
+    jsonw_int(w, "n_obs", s->n);
+    jsonw_num(w, "duration_s", s->duration_s);
+    jsonw_num(w, "max_elevation_deg", s->max_el_rad / SC_DEG_RAD);
+    jsonw_num(w, "gap_before_s", s->gap_before_s);
+    jsonw_bool(w, "solved", !r->skip[a][0]);
+    jsonw_str(w, "skipped_because", r->skip[a]);
+}
+
+/* the estimate's members (an object open in w) */
+static void
+json_estimate(jsonw *w, const replay *r)
 {
     const sc_est_result *e = &r->res;
     char wtxt[8][200];
     int k, nw = warnings(r, wtxt, 8);
+    jsonw_str(w, "status", sc_strerror(r->status));
+    jsonw_str(w, "reason", e->why ? e->why : "");
+    jsonw_int(w, "quality_flags", (long)e->warn);
+    jsonw_num(w, "arc_s", e->arc_s);
+    jsonw_num(w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
+    jsonw_int(w, "exit_code", replay_exit_code(r->status));
+    jsonw_bool(w, "converged", e->converged);
+    jsonw_int(w, "iterations", e->iterations);
+    json_triple(w, "bias", e->bias[0], e->bias[1], e->bias[2]);
+    json_triple(w, "sigma", e->sigma[6], e->sigma[7], e->sigma[8]);
+    if (e->np > 9) {
+        jsonw_num(w, "time_tag_bias_s", e->bias[3]);
+        jsonw_num(w, "time_tag_bias_sigma_s", e->sigma[9]);
+    }
+    json_triple(w, "correction", -e->bias[0], -e->bias[1], -e->bias[2]);
+    json_triple(w, "rms", e->rms[0], e->rms[1], e->rms[2]);
+    json_triple(w, "mean_residual", e->mean[0], e->mean[1], e->mean[2]);
+    jsonw_int(w, "n_obs", e->n_obs);
+    jsonw_int(w, "n_used", e->n_used[0] + e->n_used[1] + e->n_used[2]);
+    jsonw_int(w, "n_edited", e->n_edited[0] + e->n_edited[1] + e->n_edited[2]);
+    jsonw_object(w, "n_used_per_component");
+    jsonw_int(w, "range", e->n_used[0]); jsonw_int(w, "azimuth", e->n_used[1]);
+    jsonw_int(w, "elevation", e->n_used[2]);
+    jsonw_end(w);
+    jsonw_object(w, "n_edited_per_component");
+    jsonw_int(w, "range", e->n_edited[0]); jsonw_int(w, "azimuth", e->n_edited[1]);
+    jsonw_int(w, "elevation", e->n_edited[2]);
+    jsonw_end(w);
+    jsonw_num(w, "variance_factor", e->sigma0_sq);
+    jsonw_num(w, "rcond", e->rcond);
+    jsonw_object(w, "bias_orbit_correlation");
+    jsonw_num(w, "range", e->bias_orbit_corr[0]);
+    jsonw_num(w, "azimuth", e->bias_orbit_corr[1]);
+    jsonw_num(w, "elevation", e->bias_orbit_corr[2]);
+    if (e->np > 9)
+        jsonw_num(w, "time_tag", e->bias_orbit_corr[3]);
+    jsonw_end(w);
+    json_correlation(w, e);
+    json_state(w, r);
+    json_model(w, r);
+    if (r->o.prep) {
+        pipeline_json(w, "preprocessing", &r->pl, &r->pc);
+    } else {
+        jsonw_object(w, "preprocessing");
+        jsonw_bool(w, "enabled", 0);
+        jsonw_end(w);
+    }
+    jsonw_array(w, "warnings");
+    for (k = 0; k < nw; k++)
+        jsonw_str(w, NULL, wtxt[k]);
+    jsonw_end(w);
+}
+
+/* a file of one arc: the estimate at the top level, and the arc */
+static void
+write_json(FILE *f, const replay *r)
+{
     jsonw w;
     jsonw_init(&w, f);
     jsonw_object(&w, NULL);
     jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
     jsonw_str(&w, "file", r->o.file);
-    jsonw_str(&w, "status", sc_strerror(r->status));
-    jsonw_str(&w, "reason", e->why ? e->why : "");
-    jsonw_int(&w, "quality_flags", (long)e->warn);
-    jsonw_num(&w, "arc_s", e->arc_s);
-    jsonw_num(&w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
-    jsonw_int(&w, "exit_code", replay_exit_code(r->status));
-    jsonw_bool(&w, "converged", e->converged);
-    jsonw_int(&w, "iterations", e->iterations);
-    json_triple(&w, "bias", e->bias[0], e->bias[1], e->bias[2]);
-    json_triple(&w, "sigma", e->sigma[6], e->sigma[7], e->sigma[8]);
-    if (e->np > 9) {
-        jsonw_num(&w, "time_tag_bias_s", e->bias[3]);
-        jsonw_num(&w, "time_tag_bias_sigma_s", e->sigma[9]);
-    }
-    json_triple(&w, "correction", -e->bias[0], -e->bias[1], -e->bias[2]);
-    json_triple(&w, "rms", e->rms[0], e->rms[1], e->rms[2]);
-    json_triple(&w, "mean_residual", e->mean[0], e->mean[1], e->mean[2]);
-    jsonw_int(&w, "n_obs", e->n_obs);
-    jsonw_int(&w, "n_used", e->n_used[0] + e->n_used[1] + e->n_used[2]);
-    jsonw_int(&w, "n_edited", e->n_edited[0] + e->n_edited[1] + e->n_edited[2]);
-    jsonw_object(&w, "n_used_per_component");
-    jsonw_int(&w, "range", e->n_used[0]); jsonw_int(&w, "azimuth", e->n_used[1]);
-    jsonw_int(&w, "elevation", e->n_used[2]);
-    jsonw_end(&w);
-    jsonw_object(&w, "n_edited_per_component");
-    jsonw_int(&w, "range", e->n_edited[0]); jsonw_int(&w, "azimuth", e->n_edited[1]);
-    jsonw_int(&w, "elevation", e->n_edited[2]);
-    jsonw_end(&w);
-    jsonw_num(&w, "variance_factor", e->sigma0_sq);
-    jsonw_num(&w, "rcond", e->rcond);
-    jsonw_object(&w, "bias_orbit_correlation");
-    jsonw_num(&w, "range", e->bias_orbit_corr[0]);
-    jsonw_num(&w, "azimuth", e->bias_orbit_corr[1]);
-    jsonw_num(&w, "elevation", e->bias_orbit_corr[2]);
-    if (e->np > 9)
-        jsonw_num(&w, "time_tag", e->bias_orbit_corr[3]);
-    jsonw_end(&w);
-    json_correlation(&w, e);
-    json_state(&w, r);
-    json_model(&w, r);
-    if (r->o.prep) {
-        pipeline_json(&w, "preprocessing", &r->pl, &r->pc);
-    } else {
-        jsonw_object(&w, "preprocessing");
-        jsonw_bool(&w, "enabled", 0);
-        jsonw_end(&w);
-    }
-    jsonw_array(&w, "warnings");
-    for (k = 0; k < nw; k++)
-        jsonw_str(&w, NULL, wtxt[k]);
+    json_estimate(&w, r);
+    jsonw_num(&w, "arc_gap_s", r->arc_gap_s);
+    jsonw_array(&w, "arcs");
+    jsonw_object(&w, NULL);
+    json_arc(&w, r, 0);
     jsonw_end(&w);
     jsonw_end(&w);
+    jsonw_end(&w);
+    fputc('\n', f);
 }
 
 /* a CCSDS TDM begins with the keyword CCSDS_TDM_VERS (after blank lines) */
@@ -779,11 +842,11 @@ write_report(const replay *r)
 }
 
 static int
-write_html_report(const replay *r)
+write_html_report(const replay *r, const char *dir)
 {
     report_input in;
     char msg[512], model[256];
-    if (!r->o.report_dir)
+    if (!dir)
         return EX_OK;
     snprintf(model, sizeof(model), "gravity %s%s, %s, %s light time, tag at %s, frames %s",
              models_gravity_names[r->o.gravity],
@@ -804,7 +867,7 @@ write_html_report(const replay *r)
     in.status = r->status;
     in.edit = r->edit;
     in.model_text = model;
-    if (report_write(r->o.report_dir, &in, msg, sizeof(msg)) < 0) {
+    if (report_write(dir, &in, msg, sizeof(msg)) < 0) {
         fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;
     }
@@ -866,19 +929,23 @@ solve(replay *r)
     return EX_OK;
 }
 
+/* one pass (r->d): preprocessing, models, solve, summary */
 static int
-run(replay *r)
+solve_pass(replay *r)
 {
-    int ex = load_input(r), st;
-    if (ex != EX_OK)
-        return ex;
-    if (r->o.prep && (ex = setup_prep(r)) != EX_OK)
-        return ex;
+    int ex, st;
+    if (r->o.prep) {
+        pipeline_free(&r->pl);
+        if ((ex = setup_prep(r)) != EX_OK)
+            return ex;
+    }
     if ((st = setup_models(r)) < 0) {
         fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
         return EX_INTERNAL;
     }
     setup_estimator(r);
+    free(r->nodes);
+    free(r->edit);
     r->nodes = malloc((size_t)r->n_nodes * sizeof(*r->nodes));
     r->edit = malloc(r->d.n);
     if (!r->nodes || !r->edit) {
@@ -887,18 +954,190 @@ run(replay *r)
     }
     if ((ex = solve(r)) != EX_OK)
         return ex;
-    if (r->status < 0)
-        fprintf(stderr, PROG ": %s: %s: %s\n", r->o.file,
+    if (r->status < 0) {
+        char arc[24] = "";
+        if (r->n_arcs > 1)
+            snprintf(arc, sizeof arc, ": arc %d", r->arc + 1);
+        fprintf(stderr, PROG ": %s%s: %s: %s\n", r->o.file, arc,
                 r->status == SC_ENOCONV ? "not converged" : "estimation failed",
                 r->res.why && r->res.why[0] ? r->res.why : sc_strerror(r->status));
+    }
     if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV)) {
         print_summary(r);
         if (r->o.prep)
             pipeline_print(stdout, &r->pl, &r->pc);
     }
+    return EX_OK;
+}
+
+/* the file's arcs, split at gaps longer than --arc-gap (or the default) */
+static int
+find_arcs(replay *r)
+{
+    sc_est_config dflt;
+    int st, k;
+    if (r->o.arc_gap_s > 0.0)
+        r->arc_gap_s = r->o.arc_gap_s;
+    else if (sc_arc_gap_default(r->d.obs, (long)r->d.n, &r->arc_gap_s) < 0)
+        r->arc_gap_s = SC_ARC_GAP_MIN_S;
+    st = sc_arc_split(r->d.obs, (long)r->d.n, r->arc_gap_s, r->arcs, MAX_FILE_ARCS, &r->n_arcs);
+    if (st == SC_EFULL) {
+        fprintf(stderr, PROG ": %s: %d arcs at gaps > %g s, more than the %d one run takes: "
+                "split the file, or give a longer --arc-gap\n", r->o.file, r->n_arcs,
+                r->arc_gap_s, MAX_FILE_ARCS);
+        return EX_DATA;
+    }
+    if (st < 0 || r->n_arcs < 1) {
+        fprintf(stderr, PROG ": %s: no observations in time order\n", r->o.file);
+        return EX_DATA;
+    }
+    sc_est_defaults(&dflt);
+    for (k = 0; k < r->n_arcs; k++) {
+        r->skip[k][0] = '\0';
+        if (r->n_arcs > 1)
+            obsfile_arc_unusable(r->d.obs, &r->arcs[k], dflt.min_obs, dflt.min_arc_s,
+                                 r->skip[k], sizeof r->skip[k]);
+    }
+    return EX_OK;
+}
+
+/* the arc listing on stderr: "FILE: 2 arcs found (gaps > 60 s): ..." */
+static void
+print_arcs(const replay *r)
+{
+    int k, n_ok = 0;
+    for (k = 0; k < r->n_arcs; k++)
+        n_ok += !r->skip[k][0];
+    fprintf(stderr, PROG ": %s: %d arcs found (gaps > %g s); %d solved each on its own "
+            "(--mode indep or linked solves them together):\n", r->o.file, r->n_arcs,
+            r->arc_gap_s, n_ok);
+    for (k = 0; k < r->n_arcs; k++) {
+        char t[200];
+        obsfile_arc_text(r->use_lt ? &r->lt : NULL, &r->arcs[k], t, sizeof t);
+        fprintf(stderr, "  arc %d: %s%s%s\n", k + 1, t, r->skip[k][0] ? ": skipped, " : "",
+                r->skip[k]);
+    }
+}
+
+/* arc k of the whole file into r->d */
+static int
+take_arc(replay *r, int k)
+{
+    const sc_arc_span *a = &r->arcs[k];
+    sc_obs *o = malloc((size_t)a->n * sizeof *o);
+    if (!o)
+        return -1;
+    memcpy(o, r->all.obs + a->first, (size_t)a->n * sizeof *o);
+    free(r->d.obs);
+    r->d.obs = o;
+    r->d.n = r->d.cap = (size_t)a->n;
+    r->arc = k;
+    return 0;
+}
+
+/*
+ * A file of several arcs: each usable arc solved on its own, its summary
+ * headed "arc K/N"; the JSON lists the arcs, each solved one with its
+ * estimate; --report DIR writes DIR/arc-K/.  Exit status: that of the
+ * first solved arc that did not succeed, 0 when all did, 5 when none
+ * could be solved.
+ */
+static int
+run_arcs(replay *r)
+{
+    FILE *jf = NULL;
+    jsonw w;
+    int k, ex, first_bad = EX_OK, n_solved = 0;
+    print_arcs(r);
+    r->all = r->d;                 /* the whole file; r->d gets one arc at a time */
+    r->d.obs = NULL;
+    r->d.n = r->d.cap = 0;
+    if (r->o.json_path) {
+        jf = strcmp(r->o.json_path, "-") ? fopen(r->o.json_path, "w") : stdout;
+        if (!jf) {
+            fprintf(stderr, PROG ": %s: cannot write: ", r->o.json_path);
+            perror(NULL);
+            return EX_DATA;
+        }
+        jsonw_init(&w, jf);
+        jsonw_object(&w, NULL);
+        jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
+        jsonw_str(&w, "file", r->o.file);
+        jsonw_num(&w, "arc_gap_s", r->arc_gap_s);
+        jsonw_array(&w, "arcs");
+    }
+    for (k = 0; k < r->n_arcs; k++) {
+        r->arc_exit[k] = EX_NODATA;
+        if (!r->skip[k][0]) {
+            if (take_arc(r, k) < 0) {
+                fprintf(stderr, PROG ": out of memory\n");
+                return EX_INTERNAL;
+            }
+            if (!r->o.quiet)
+                printf("arc %d/%d:\n", k + 1, r->n_arcs);
+            if ((ex = solve_pass(r)) != EX_OK)
+                return ex;
+            r->arc_exit[k] = replay_exit_code(r->status);
+            n_solved++;
+            if (first_bad == EX_OK)
+                first_bad = r->arc_exit[k];
+            if (r->o.report_dir) {
+                char dir[1100];
+                snprintf(dir, sizeof dir, "%s/arc-%d", r->o.report_dir, k + 1);
+                if (mkdir(r->o.report_dir, 0777) < 0 && errno != EEXIST) {
+                    fprintf(stderr, PROG ": %s: cannot create: %s\n", r->o.report_dir,
+                            strerror(errno));
+                    return EX_DATA;
+                }
+                if ((ex = write_html_report(r, dir)) != EX_OK)
+                    return ex;
+            }
+        }
+        if (jf) {
+            jsonw_object(&w, NULL);
+            json_arc(&w, r, k);
+            jsonw_int(&w, "exit_code", r->skip[k][0] ? EX_NODATA : r->arc_exit[k]);
+            if (!r->skip[k][0]) {
+                jsonw_object(&w, "estimate");
+                json_estimate(&w, r);
+                jsonw_end(&w);
+            }
+            jsonw_end(&w);
+        }
+    }
+    ex = n_solved == 0 ? EX_NODATA : first_bad;
+    if (n_solved == 0)
+        fprintf(stderr, PROG ": %s: no arc long enough to solve\n", r->o.file);
+    if (jf) {
+        jsonw_end(&w);
+        jsonw_int(&w, "n_arcs", r->n_arcs);
+        jsonw_int(&w, "n_solved", n_solved);
+        jsonw_int(&w, "exit_code", ex);
+        jsonw_end(&w);
+        fputc('\n', jf);
+        if ((jf != stdout && fclose(jf) != 0) || (jf == stdout && fflush(jf) != 0)) {
+            fprintf(stderr, PROG ": %s: write failed\n", r->o.json_path);
+            return EX_DATA;
+        }
+    }
+    return ex;
+}
+
+static int
+run(replay *r)
+{
+    int ex = load_input(r);
+    if (ex != EX_OK)
+        return ex;
+    if ((ex = find_arcs(r)) != EX_OK)
+        return ex;
+    if (r->n_arcs > 1)
+        return run_arcs(r);
+    if ((ex = solve_pass(r)) != EX_OK)
+        return ex;
     ex = write_report(r);
     if (ex == EX_OK)
-        ex = write_html_report(r);
+        ex = write_html_report(r, r->o.report_dir);
     return ex != EX_OK ? ex : replay_exit_code(r->status);
 }
 
@@ -913,15 +1152,18 @@ main(int argc, char **argv)
         return replay_multi_main(argc, argv);
     opts_defaults(&r.o);
     obsfile_data_init(&r.d);
+    obsfile_data_init(&r.all);
     st = parse_args(argc, argv, &r.o);
     if (st == 1) {
         fputs(usage_text, stdout);
+        fputs(usage_input, stdout);
         return EX_OK;
     }
     if (st < 0)
         return EX_USAGE;
     ex = run(&r);
     obsfile_free(&r.d);
+    obsfile_free(&r.all);
     pipeline_free(&r.pl);
     free(r.nodes);
     free(r.edit);

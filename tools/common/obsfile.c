@@ -597,3 +597,40 @@ obsfile_write(FILE *f, const char *name, const sc_leap_table *lt,
         return fail(&p, OBSFILE_E_IO, 0, "write error: %s", strerror(errno));
     return stale ? 1 : 0;
 }
+
+void
+obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, size_t n)
+{
+    char t0[64], t1[64];
+    const char *end = t1;
+    obsfile_format_utc(lt, a->t_start, t0, sizeof t0);
+    obsfile_format_utc(lt, a->t_end, t1, sizeof t1);
+    if (!strncmp(t0, t1, 11) && strlen(t1) > 11)
+        end = t1 + 11;      /* same day: the time only */
+    if (isfinite(a->max_el_rad))
+        snprintf(buf, n, "%s - %s, %ld obs, %.0f s, max el %.1f deg", t0, end, a->n,
+                 a->duration_s, a->max_el_rad / SC_DEG_RAD);
+    else
+        snprintf(buf, n, "%s - %s, %ld obs, %.0f s, no angles", t0, end, a->n, a->duration_s);
+}
+
+int
+obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs, double min_arc_s,
+                     char *why, size_t n)
+{
+    long j, usable = 0;
+    int need = min_obs > 4 ? min_obs : 4;
+    for (j = a->first; j < a->first + a->n; j++)
+        if ((obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
+            (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
+            usable++;
+    if (usable < need) {
+        snprintf(why, n, "too few usable observations: %ld (minimum %d)", usable, need);
+        return 1;
+    }
+    if (a->duration_s < min_arc_s) {
+        snprintf(why, n, "too short: %.0f s (minimum %.0f s)", a->duration_s, min_arc_s);
+        return 1;
+    }
+    return 0;
+}

@@ -21,6 +21,7 @@
 #include <stdio.h>
 
 #include "selfcal/obsmodel.h"
+#include "selfcal/passdet.h"
 #include "selfcal/time.h"
 
 #define OBSFILE_MAX_META 128
@@ -141,6 +142,23 @@ void obsfile_format_double(double x, char *buf, size_t n);
  * prints it.  Return: sc_status of sc_time_to_iso (>0 warning, <0 error).
  */
 int obsfile_format_utc(const sc_leap_table *lt, sc_epoch t, char *buf, size_t n);
+
+/*
+ * obsfile_arc_text - one arc of a file in words, for the arc listings:
+ * "2026-03-01T04:05:00Z - 04:16:00Z, 6601 obs, 660 s, max el 70.1 deg"
+ * (the end's date left out when it is the start's).
+ */
+void obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, size_t n);
+
+/*
+ * obsfile_arc_unusable - why the arc obs[a->first ..] cannot be solved on
+ * its own, with the estimator's minimums (sc_est_config / sc_ma_problem
+ * min_obs and min_arc_s): "too short: 30 s (minimum 60 s)" or "too few
+ * usable observations: 12 (minimum 20)".  Returns 1 with why filled when
+ * unusable, 0 when the arc can be given to the estimator.
+ */
+int obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs,
+                         double min_arc_s, char *why, size_t n);
 
 /* short name of an error kind, e.g. "bad header" */
 const char *obsfile_errkind_name(obsfile_errkind k);

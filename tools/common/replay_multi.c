@@ -12,6 +12,7 @@
 #include "obsfile.h"
 #include "replay_multi.h"
 #include "selfcal/multiarc.h"
+#include "selfcal/passdet.h"
 #include "selfcal/selfcal.h"
 
 #define PROG "selfcal-replay"
@@ -31,15 +32,27 @@ typedef struct {
 typedef struct {
     char path[1024];
     char radar[NAME_MAX_LEN], sat[NAME_MAX_LEN];
-    int radar_ix, arc_ix;
+    int radar_ix;
     obsfile_data d;
+    double arc_gap_s;             /* the threshold its arcs were split at */
+    int n_arcs;                   /* arcs (passes) found in it */
 } mr_file;
+
+/* one pass of one file: a track of the problem unless skipped */
+typedef struct {
+    int file;
+    sc_arc_span span;
+    int arc_ix;                   /* -1 when skipped */
+    char skip[120];               /* why not used, "" */
+} mr_track;
 
 typedef struct {
     int linked;
-    int n_radars, n_files, n_arcs;
+    int n_radars, n_files, n_arcs, n_tracks;
     mr_radar radar[SC_MA_MAX_RADARS];
     mr_file file[MAX_FILES];
+    mr_track track[SC_MA_MAX_TRACKS];
+    double arc_gap_s;             /* --arc-gap, 0: sc_arc_gap_default */
     int gravity, sun_moon, light_time;
     double sigma[3], pole_arcsec[2], dut1_s;
     const char *json_path, *leap_path;
@@ -153,6 +166,11 @@ parse_args(mr_run *m, int argc, char **argv)
         else if (!strcmp(a, "--dut1")) st = cli_parse_double(a, v, &m->dut1_s);
         else if (!strcmp(a, "--json")) m->json_path = v;
         else if (!strcmp(a, "--leap-seconds")) m->leap_path = v;
+        else if (!strcmp(a, "--arc-gap")) {
+            st = cli_parse_double(a, v, &m->arc_gap_s);
+            if (st == 0 && (!(m->arc_gap_s > 0.0) || !isfinite(m->arc_gap_s)))
+                st = cli_usage_error("%s: expected a gap > 0 s, got '%s'", a, v);
+        }
         else st = cli_usage_error("unknown option '%s' in the multi-arc mode", a);
         if (st < 0)
             return -1;
@@ -168,7 +186,7 @@ parse_args(mr_run *m, int argc, char **argv)
     return 0;
 }
 
-/* files -> radars and arcs: one arc per satellite (linked) or per file */
+/* files -> radars */
 static int
 assign(mr_run *m)
 {
@@ -183,19 +201,90 @@ assign(mr_run *m)
             fprintf(stderr, PROG ": --obs %s: no --radar named '%s'\n", f->path, f->radar);
             return -1;
         }
-        f->arc_ix = -1;
+    }
+    return 0;
+}
+
+/*
+ * Each file split into its passes at gaps (sc_arc_split): every pass is a
+ * track; tracks too short for the estimator are listed and skipped.  The
+ * tracks' arcs: one per satellite (linked: all its passes, from every
+ * file, linked through the dynamics) or one per pass (indep).
+ */
+static int
+split_tracks(mr_run *m)
+{
+    sc_ma_problem dflt;
+    int i, j, k, st;
+    sc_ma_defaults(&dflt);
+    for (i = 0; i < m->n_files; i++) {
+        mr_file *f = &m->file[i];
+        sc_arc_span sp[SC_MA_MAX_TRACKS];
+        f->arc_gap_s = m->arc_gap_s;
+        if (!(f->arc_gap_s > 0.0) && sc_arc_gap_default(f->d.obs, (long)f->d.n, &f->arc_gap_s) < 0)
+            f->arc_gap_s = SC_ARC_GAP_MIN_S;
+        st = sc_arc_split(f->d.obs, (long)f->d.n, f->arc_gap_s, sp, SC_MA_MAX_TRACKS, &f->n_arcs);
+        if (st < 0 || m->n_tracks + f->n_arcs > SC_MA_MAX_TRACKS) {
+            fprintf(stderr, PROG ": %s: %d arcs at gaps > %g s: more than the %d tracks one "
+                    "run takes; split the file or give a longer --arc-gap\n", f->path,
+                    f->n_arcs, f->arc_gap_s, SC_MA_MAX_TRACKS);
+            return -1;
+        }
+        for (k = 0; k < f->n_arcs; k++) {
+            mr_track *t = &m->track[m->n_tracks++];
+            memset(t, 0, sizeof(*t));
+            t->file = i;
+            t->span = sp[k];
+            t->arc_ix = -1;
+            obsfile_arc_unusable(f->d.obs, &sp[k], dflt.min_obs, dflt.min_arc_s, t->skip,
+                                 sizeof t->skip);
+        }
+    }
+    for (i = 0; i < m->n_tracks; i++) {
+        mr_track *t = &m->track[i];
+        if (t->skip[0])
+            continue;
         for (j = 0; m->linked && j < i; j++)
-            if (!strcmp(m->file[j].sat, f->sat))
-                f->arc_ix = m->file[j].arc_ix;
-        if (f->arc_ix < 0) {
+            if (m->track[j].arc_ix >= 0 &&
+                !strcmp(m->file[m->track[j].file].sat, m->file[t->file].sat))
+                t->arc_ix = m->track[j].arc_ix;
+        if (t->arc_ix < 0) {
             if (m->n_arcs >= SC_MA_MAX_ARCS) {
-                fprintf(stderr, PROG ": more than %d arcs\n", SC_MA_MAX_ARCS);
+                fprintf(stderr, PROG ": more than %d arcs (indep: one per pass)\n",
+                        SC_MA_MAX_ARCS);
                 return -1;
             }
-            f->arc_ix = m->n_arcs++;
+            t->arc_ix = m->n_arcs++;
         }
     }
     return 0;
+}
+
+/* files of several passes: "FILE: 2 arcs found (gaps > 60 s): ..." on stderr */
+static void
+print_tracks(const mr_run *m)
+{
+    int i, k;
+    for (i = 0; i < m->n_files; i++) {
+        const mr_file *f = &m->file[i];
+        int skipped = 0;
+        for (k = 0; k < m->n_tracks; k++)
+            skipped += m->track[k].file == i && m->track[k].skip[0];
+        if (f->n_arcs < 2 && !skipped)
+            continue;
+        fprintf(stderr, PROG ": %s: %d arc%s found (gaps > %g s), %d used as tracks of "
+                "satellite %s:\n", f->path, f->n_arcs, f->n_arcs == 1 ? "" : "s",
+                f->arc_gap_s, f->n_arcs - skipped, f->sat);
+        for (k = 0; k < m->n_tracks; k++) {
+            const mr_track *t = &m->track[k];
+            char txt[200];
+            if (t->file != i)
+                continue;
+            obsfile_arc_text(m->use_lt ? &m->lt : NULL, &t->span, txt, sizeof txt);
+            fprintf(stderr, "  track %d: %s%s%s\n", k + 1, txt,
+                    t->skip[0] ? ": skipped, " : "", t->skip);
+        }
+    }
 }
 
 static int
@@ -218,25 +307,24 @@ read_files(mr_run *m)
     return 0;
 }
 
-/* an arc's frame at mid-pass of its first file, spanning all its files */
+/* an arc's frame at mid-pass of its first track, spanning all its tracks */
 static int
 setup_arc(mr_run *m, int a)
 {
-    const obsfile_data *first = NULL;
+    const sc_arc_span *first = NULL;
     sc_epoch t0;
     double lo = 0, hi = 0;
     int i, st;
-    for (i = 0; i < m->n_files && !first; i++)
-        if (m->file[i].arc_ix == a)
-            first = &m->file[i].d;
-    t0 = sc_time_add(first->obs[0].t,
-                     0.5 * sc_time_diff(first->obs[first->n - 1].t, first->obs[0].t));
-    for (i = 0; i < m->n_files; i++) {
-        const obsfile_data *d = &m->file[i].d;
-        if (m->file[i].arc_ix != a)
+    for (i = 0; i < m->n_tracks && !first; i++)
+        if (m->track[i].arc_ix == a)
+            first = &m->track[i].span;
+    t0 = sc_time_add(first->t_start, 0.5 * first->duration_s);
+    for (i = 0; i < m->n_tracks; i++) {
+        const sc_arc_span *sp = &m->track[i].span;
+        if (m->track[i].arc_ix != a)
             continue;
-        lo = fmin(lo, sc_time_diff(d->obs[0].t, t0));
-        hi = fmax(hi, sc_time_diff(d->obs[d->n - 1].t, t0));
+        lo = fmin(lo, sc_time_diff(sp->t_start, t0));
+        hi = fmax(hi, sc_time_diff(sp->t_end, t0));
     }
     st = sc_iframe_init(&m->fr[a], m->use_lt ? &m->lt : NULL, t0, m->dut1_s,
                         m->pole_arcsec[0] * SC_ARCSEC_RAD, m->pole_arcsec[1] * SC_ARCSEC_RAD,
@@ -269,9 +357,13 @@ build_problem(mr_run *m)
         for (k = 0; k < 3; k++)
             pb->radar[st].sigma[k] = m->sigma[k] * (k ? 1e-3 : 1.0);
     }
-    for (i = 0; i < m->n_files; i++) {
-        mr_file *f = &m->file[i];
-        if ((st = sc_ma_add_track(pb, f->arc_ix, f->radar_ix, f->d.obs, (int)f->d.n)) < 0)
+    for (i = 0; i < m->n_tracks; i++) {
+        const mr_track *t = &m->track[i];
+        const mr_file *f = &m->file[t->file];
+        if (t->arc_ix < 0)
+            continue;
+        if ((st = sc_ma_add_track(pb, t->arc_ix, f->radar_ix, f->d.obs + t->span.first,
+                                  (int)t->span.n)) < 0)
             return st;
     }
     return SC_OK;
@@ -296,8 +388,9 @@ print_summary(const mr_run *m)
     static char diag[4096];
     const sc_ma_result *r = &m->res;
     int i;
-    printf("%s mode: %d files, %d arcs, %d radars; %s after %d iterations (%s)\n",
-           m->linked ? "linked" : "independent-arc", m->n_files, m->n_arcs, m->n_radars,
+    printf("%s mode: %d files, %d tracks, %d arcs, %d radars; %s after %d iterations (%s)\n",
+           m->linked ? "linked" : "independent-arc", m->n_files, m->pb.n_tracks, m->n_arcs,
+           m->n_radars,
            r->converged ? "converged" : "NOT converged", r->iterations,
            r->why && r->why[0] ? r->why : sc_strerror(m->status));
     for (i = 0; i < m->n_radars; i++)
@@ -358,6 +451,29 @@ write_json(FILE *f, const mr_run *m)
         jsonw_end(&w);
     }
     jsonw_end(&w);
+    jsonw_array(&w, "tracks");
+    for (i = 0; i < m->n_tracks; i++) {
+        const mr_track *t = &m->track[i];
+        const mr_file *fl = &m->file[t->file];
+        char ts[64];
+        jsonw_object(&w, NULL);
+        jsonw_str(&w, "file", fl->path);
+        jsonw_str(&w, "radar", fl->radar);
+        jsonw_str(&w, "satellite", fl->sat);
+        jsonw_int(&w, "arc", t->arc_ix);
+        obsfile_format_utc(m->use_lt ? &m->lt : NULL, t->span.t_start, ts, sizeof ts);
+        jsonw_str(&w, "t_start_utc", ts);
+        obsfile_format_utc(m->use_lt ? &m->lt : NULL, t->span.t_end, ts, sizeof ts);
+        jsonw_str(&w, "t_end_utc", ts);
+        jsonw_int(&w, "n_obs", t->span.n);
+        jsonw_num(&w, "duration_s", t->span.duration_s);
+        jsonw_num(&w, "max_elevation_deg", t->span.max_el_rad / SC_DEG_RAD);
+        jsonw_num(&w, "gap_before_s", t->span.gap_before_s);
+        jsonw_bool(&w, "solved", !t->skip[0]);
+        jsonw_str(&w, "skipped_because", t->skip);
+        jsonw_end(&w);
+    }
+    jsonw_end(&w);
     jsonw_object(&w, "model");
     jsonw_str(&w, "gravity", models_gravity_names[m->gravity]);
     jsonw_bool(&w, "sun_moon", m->sun_moon);
@@ -373,8 +489,13 @@ run(mr_run *m)
 {
     sc_traj_node *nodes;
     int st;
-    if (assign(m) < 0 || read_files(m) < 0)
+    if (assign(m) < 0 || read_files(m) < 0 || split_tracks(m) < 0)
         return EX_DATA;
+    print_tracks(m);
+    if (m->n_arcs == 0) {
+        fprintf(stderr, PROG ": no arc long enough to solve\n");
+        return EX_NODATA;
+    }
     if ((st = build_problem(m)) < 0) {
         fprintf(stderr, PROG ": set-up failed: %s\n", sc_strerror(st));
         return st == SC_EFULL ? EX_USAGE : EX_INTERNAL;
