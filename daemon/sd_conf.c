@@ -123,7 +123,7 @@ static const char *const sections[] = {"daemon", "station", "pass", "estimator",
 static const char *const prep_sections[] = {"pipeline", "unwrap", "noise", "outliers",
                                             "systematic", "timetag", "refraction", "cutoff"};
 #define N_PREP_SECTIONS ((int)(sizeof(prep_sections) / sizeof(prep_sections[0])))
-#define PREP_KEYS_MAX 64      /* prepconf knows 45 keys; [pipeline] enable */
+#define PREP_KEYS_MAX 64      /* prepconf knows 48 keys; [pipeline] enable */
 static const char *const comp_names[SC_WB_N] = {"range", "azimuth", "elevation", "time"};
 static const char *const mode_names[3] = {"off", "propose", "auto"};
 static const char *const backend_names[3] = {"none", "file", "io"};
@@ -563,6 +563,9 @@ check_prep(parse_ctx *p)
                 "selfcald's default: say enable = yes (or no) in [systematic]", p->syst_term);
     if (!p->c->prep.have_station_h && !isnan(h))
         a->station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
+    /* the outlier test's sigma floor: a tenth of the solve's a-priori
+     * sigmas unless [outliers] sigma_floor_* says (docs/preprocessing.md) */
+    prepconf_floor_default(&p->c->prep, p->c->sigma);
     if (!isnan(p->c->lat_deg))
         a->lat_rad = p->c->lat_deg * DEG;
 }

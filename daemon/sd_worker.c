@@ -389,12 +389,17 @@ log_prep(const sd_job *job)
         return;
     sd_log(LOG_INFO, "pass: preprocessing %d round(s): %d of %d points usable; %d crossings "
            "of north, %d in the keyhole; noise %.3f m %.4f %.4f mrad; outliers replaced "
-           "%d/%d/%d cut %d/%d/%d (R/A/E); refraction max %.4f mrad %.3f m; %d below the "
-           "cut-off", job->prep_rounds, s->n_usable, s->n_in, s->unwrap.n_crossings,
-           s->unwrap.n_keyhole, s->noise.sigma_vd[0], s->noise.sigma_vd[1] * 1e3,
-           s->noise.sigma_vd[2] * 1e3, s->outlier.n_replaced[0], s->outlier.n_replaced[1],
-           s->outlier.n_replaced[2], s->outlier.n_cut[0], s->outlier.n_cut[1],
-           s->outlier.n_cut[2], s->refr.max_del_rad * 1e3, s->refr.max_drange_m,
+           "%d/%d/%d cut %d/%d/%d (R/A/E), test sigma the floor in %s%s%s%s; refraction max "
+           "%.4f mrad %.3f m; %d below the cut-off", job->prep_rounds, s->n_usable, s->n_in,
+           s->unwrap.n_crossings, s->unwrap.n_keyhole, s->noise.sigma_vd[0],
+           s->noise.sigma_vd[1] * 1e3, s->noise.sigma_vd[2] * 1e3, s->outlier.n_replaced[0],
+           s->outlier.n_replaced[1], s->outlier.n_replaced[2], s->outlier.n_cut[0],
+           s->outlier.n_cut[1], s->outlier.n_cut[2],
+           s->outlier.floor_active[0] ? "R" : "", s->outlier.floor_active[1] ? "A" : "",
+           s->outlier.floor_active[2] ? "E" : "",
+           s->outlier.floor_active[0] || s->outlier.floor_active[1]
+           || s->outlier.floor_active[2] ? "" : "none",
+           s->refr.max_del_rad * 1e3, s->refr.max_drange_m,
            s->cutoff.n_cut + s->cutoff.n_solve_cut);
 }
 

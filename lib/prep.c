@@ -30,6 +30,9 @@ sc_prep_defaults(sc_prep_config *c)
     c->outlier.max_run = 3;
     c->outlier.max_iter = 5;
     c->outlier.max_gap_s = 2.0;
+    c->outlier.sigma_floor[0] = SC_PREP_SIGMA_FLOOR_RANGE_M;
+    c->outlier.sigma_floor[1] = SC_PREP_SIGMA_FLOOR_ANGLE_RAD;
+    c->outlier.sigma_floor[2] = SC_PREP_SIGMA_FLOOR_ANGLE_RAD;
     c->syst.enable = 1;
     c->syst.max_el_rad = 89.0 * SC_DEG_RAD;
     c->time.enable = 1;

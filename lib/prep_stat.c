@@ -308,16 +308,19 @@ typedef struct {
     int n;
     sc_prep_work *w;
     int ch;
-    double sigma;
+    double sigma;             /* POLY: of the test, floor included */
+    double floor;             /* the floor of the test's sigma */
     int n_unfit;
+    int floored;              /* HAMPEL: blocks whose MAD sigma was below
+                                 the floor, this round */
 } outlier_ctx;
 
 /* the k-sigma or Hampel threshold of a block and its residual centre */
 static void
-block_threshold(const outlier_ctx *x, const poly *p, int lo, int hi, double *centre,
+block_threshold(outlier_ctx *x, const poly *p, int lo, int hi, double *centre,
                 double *thr)
 {
-    double buf[SC_PREP_MAX_WINDOW];
+    double buf[SC_PREP_MAX_WINDOW], sig;
     int i, m = 0;
     *centre = 0.0;
     *thr = x->c->k_sigma * x->sigma;
@@ -331,7 +334,12 @@ block_threshold(const outlier_ctx *x, const poly *p, int lo, int hi, double *cen
     *centre = median(buf, m);
     for (i = 0; i < m; i++)
         buf[i] = fabs(buf[i] - *centre);
-    *thr = x->c->k_sigma * MAD_SIGMA * median(buf, m);
+    sig = MAD_SIGMA * median(buf, m);
+    if (sig < x->floor) {
+        sig = x->floor;
+        x->floored++;
+    }
+    *thr = x->c->k_sigma * sig;
 }
 
 /*
@@ -428,6 +436,7 @@ detect_channel(outlier_ctx *x)
     for (round = 1; round <= x->c->max_iter; round++) {
         int s0 = 0, changed = 0;
         x->n_unfit = 0;
+        x->floored = 0;
         while (s0 < n) {
             int s1 = segment_end(x->w->t, n, s0, x->c->max_gap_s);
             test_segment(x, s0, s1);
@@ -481,6 +490,8 @@ int
 sc_prep_outliers(const sc_prep_outlier_config *c, const double sigma[3], sc_obs *obs,
                  int n, sc_prep_work *w, int apply, sc_prep_outlier_stats *s)
 {
+    static const double num_floor[3] = {SC_PREP_SIGMA_MIN_RANGE_M, SC_PREP_SIGMA_MIN_ANGLE_RAD,
+                                        SC_PREP_SIGMA_MIN_ANGLE_RAD};
     outlier_ctx x;
     int ch;
     if (!c || !sigma || !obs || !w || !s || n < 1 || n > w->cap || !w->t || !w->fit
@@ -490,8 +501,11 @@ sc_prep_outliers(const sc_prep_outlier_config *c, const double sigma[3], sc_obs 
         || c->degree < 0 || c->degree > SC_PREP_MAX_DEGREE || !(c->k_sigma > 0.0)
         || c->max_run < 0 || c->max_iter < 1 || !(c->max_gap_s > 0.0))
         return SC_EINVAL;
-    if (c->method == SC_PREP_OUTLIER_POLY && !(sigma[0] > 0 && sigma[1] > 0 && sigma[2] > 0))
-        return SC_EINVAL;
+    for (ch = 0; ch < 3; ch++)
+        if (!(c->sigma_floor[ch] >= 0.0 && isfinite(c->sigma_floor[ch]))
+            || (c->method == SC_PREP_OUTLIER_POLY
+                && !(sigma[ch] >= 0.0 && isfinite(sigma[ch]))))
+            return SC_EINVAL;
     memset(s, 0, sizeof *s);
     x.c = c;
     x.obs = obs;
@@ -500,8 +514,19 @@ sc_prep_outliers(const sc_prep_outlier_config *c, const double sigma[3], sc_obs 
     for (ch = 0; ch < 3; ch++) {
         int rounds;
         x.ch = ch;
-        x.sigma = sigma[ch];
+        /* note 4: the test's sigma never below the floor */
+        x.floor = c->sigma_floor[ch] > num_floor[ch] ? c->sigma_floor[ch] : num_floor[ch];
+        s->sigma_floor[ch] = x.floor;
+        if (c->method == SC_PREP_OUTLIER_POLY) {
+            s->floor_active[ch] = sigma[ch] < x.floor;
+            x.sigma = s->floor_active[ch] ? x.floor : sigma[ch];
+        } else {
+            x.sigma = x.floor;
+        }
+        s->sigma_used[ch] = x.sigma;
         rounds = detect_channel(&x);
+        if (c->method != SC_PREP_OUTLIER_POLY)
+            s->floor_active[ch] = x.floored > 0;
         s->iterations = rounds > s->iterations ? rounds : s->iterations;
         s->n_unfit = x.n_unfit > s->n_unfit ? x.n_unfit : s->n_unfit;
         if (apply)

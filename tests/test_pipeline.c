@@ -181,8 +181,8 @@ prep_config(sc_prep_config *pc, int noise)
     pc->time.latency_s = 2e-3;
     pointing_model(&pc->syst.model);
     if (!noise) {
-        /* no noise, no outliers: sigma would be the rounding, and the
-         * k-sigma test would flag the cubic's model error */
+        /* no noise, no outliers: nothing for steps 2 and 3 to find (with
+         * them on nothing changes, bit for bit: test_noise_free_outliers) */
         pc->noise.enable = 0;
         pc->outlier.enable = 0;
     }
@@ -397,6 +397,90 @@ test_noise_free_formula(void **s)
     assert_true(fabs(e[2]) > 10.0);
 }
 
+/* the same observation, bit for bit */
+static int
+same_obs(const sc_obs *a, const sc_obs *b)
+{
+    return a->t.s == b->t.s && a->t.f == b->t.f && a->range_m == b->range_m
+           && a->az_rad == b->az_rad && a->el_rad == b->el_rad && a->flags == b->flags;
+}
+
+/*
+ * Issue 12: steps 2 and 3 on a noise-free pass.  Step 2's sigma is then
+ * the rounding of doubles (~1e-9 m, ~1e-15 rad), and a 5-sigma test on it
+ * flagged the cubic's model curvature everywhere: sc_prep_run failed with
+ * SC_ENODATA (the second noise estimate had no unmarked differences left).
+ * With the floor (prep.h, sc_prep_outliers note 4) the outlier step
+ * changes nothing: no value replaced or cut, every observation bit for bit
+ * as with step 3 off, the floor active in all three channels and the
+ * test's sigma the floor; the solve then gives the biases to the bounds of
+ * test_noise_free_ray (the same data reach it).  Step 2's sigmas stay
+ * finite (no 0/0) and below 1e-3 of the floor.
+ * The noisy pass: its noise (5 m, 0.14 mrad) is ten times the default
+ * floor, which is therefore inactive and the test's sigma is step 2's,
+ * bit for bit: the decisions are those without a floor.
+ */
+static void
+test_noise_free_outliers(void **s)
+{
+    static sc_obs off[MAX_OBS];
+    const pass *ps = get_pass(0);
+    sc_prep_config pc;
+    sc_prep_stats st, st_off;
+    sc_est_result res;
+    sc_prep_work w = work();
+    double e[3];
+    int i, ch, n_diff = 0;
+    (void)s;
+    prep_config(&pc, 1);    /* every step on, as for a noisy pass */
+    memcpy(g_obs, ps->raw, (size_t)ps->n * sizeof *g_obs);
+    assert_int_equal(sc_prep_run(&pc, g_obs, ps->n, &w, &st), SC_OK);
+    pc.outlier.enable = 0;
+    memcpy(off, ps->raw, (size_t)ps->n * sizeof *off);
+    assert_int_equal(sc_prep_run(&pc, off, ps->n, &w, &st_off), SC_OK);
+    for (ch = 0; ch < 3; ch++) {
+        printf("  noise-free ch %d: step-2 sigma VD %.3g MAD %.3g fit %.3g; test sigma %.3g "
+               "(floor %.3g, active %d); replaced %d cut %d (want 0, 0)\n", ch,
+               st.noise.sigma_vd[ch], st.noise_first.sigma_mad[ch], st.noise.sigma_fit[ch],
+               st.outlier.sigma_used[ch], st.outlier.sigma_floor[ch],
+               st.outlier.floor_active[ch], st.outlier.n_replaced[ch], st.outlier.n_cut[ch]);
+        assert_int_equal(st.outlier.n_replaced[ch], 0);
+        assert_int_equal(st.outlier.n_cut[ch], 0);
+        assert_int_equal(st.outlier.floor_active[ch], 1);
+        assert_true(st.outlier.sigma_used[ch] == st.outlier.sigma_floor[ch]);
+        assert_true(st.outlier.sigma_floor[ch] == pc.outlier.sigma_floor[ch]);
+        assert_true(isfinite(st.noise.sigma_vd[ch]) && isfinite(st.noise.sigma_mad[ch])
+                    && isfinite(st.noise.sigma_fit[ch]));
+        assert_true(st.noise.sigma_vd[ch] >= 0.0
+                    && st.noise.sigma_vd[ch] < 1e-3 * st.outlier.sigma_floor[ch]);
+    }
+    assert_int_equal(st.outlier.n_runs_cut, 0);
+    for (i = 0; i < ps->n; i++)
+        n_diff += !same_obs(&g_obs[i], &off[i]);
+    printf("  noise-free: %d of %d observations differ from the run without step 3 "
+           "(want 0); %d usable\n", n_diff, ps->n, st.n_usable);
+    assert_int_equal(n_diff, 0);
+    assert_int_equal(st.n_usable, st_off.n_usable);
+    pc.outlier.enable = 1;
+    assert_int_equal(run(ps, &pc, 1, 6, &st, &res), SC_OK);
+    errors(&res, "noise-free, steps 2 and 3 on", e);
+    tu_close(res.bias[0], g_bias[0], 1e-3, "R0 (m)");
+    tu_close(res.bias[1], g_bias[1], 1e-8, "A0 (rad)");
+    tu_close(res.bias[2], g_bias[2], 1e-8, "E0 (rad)");
+    /* the noisy pass: the floor inactive, the test's sigma step 2's */
+    ps = get_pass(1);
+    prep_config(&pc, 1);
+    memcpy(g_obs, ps->raw, (size_t)ps->n * sizeof *g_obs);
+    assert_int_equal(sc_prep_run(&pc, g_obs, ps->n, &w, &st), SC_OK);
+    for (ch = 0; ch < 3; ch++) {
+        printf("  noisy ch %d: test sigma %.5g = step 2's %.5g (floor %.3g, active %d)\n", ch,
+               st.outlier.sigma_used[ch], st.noise.sigma[ch], st.outlier.sigma_floor[ch],
+               st.outlier.floor_active[ch]);
+        assert_int_equal(st.outlier.floor_active[ch], 0);
+        assert_true(st.outlier.sigma_used[ch] == st.noise.sigma[ch]);
+    }
+}
+
 /* one step off, seed noise: the largest bias error in formal sigmas */
 static double
 step_off(int step, int edit, sc_prep_stats *st, sc_est_result *res, const char *what)
@@ -532,6 +616,7 @@ main(void)
         cmocka_unit_test(test_end_to_end_noise),
         cmocka_unit_test(test_noise_free_ray),
         cmocka_unit_test(test_noise_free_formula),
+        cmocka_unit_test(test_noise_free_outliers),
         cmocka_unit_test(test_step1_unwrap_statistics),
         cmocka_unit_test(test_step3_outliers_cost_precision),
         cmocka_unit_test(test_step4_systematic_matters),

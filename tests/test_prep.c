@@ -218,6 +218,93 @@ outliers_case(sc_prep_outlier_method method)
 static void test_outliers_poly(void **s) { (void)s; outliers_case(SC_PREP_OUTLIER_POLY); }
 static void test_outliers_hampel(void **s) { (void)s; outliers_case(SC_PREP_OUTLIER_HAMPEL); }
 
+/*
+ * Noise-free series (issue 12): the degree-5 polynomial without noise,
+ * whose step-2 sigma is the rounding of doubles, and a series whose every
+ * channel is exactly constant, whose variate differences are exactly 0.
+ * Step 2's sigmas are finite and >= 0 (0 / 0 nowhere: the mean square
+ * divides by the count of differences, 9,994 here); step 3, POLY and
+ * HAMPEL, with the default floor and with a zero floor (the numerical
+ * floor SC_PREP_SIGMA_MIN_* only: the polynomial's cubic misfit over 3.2 s
+ * is ~(3.2 s / 1000 s)^4 of its size, far below 1 mm and 1 urad), marks
+ * nothing and leaves every value bit for bit; the floor is reported
+ * active and is the test's sigma.  Before the floor the constant series'
+ * POLY test was refused (sigma 0) and the polynomial's cut most values.
+ */
+static void
+test_outliers_noise_free(void **s)
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    sc_prep_config d;
+    sc_prep_noise_stats ns;
+    sc_prep_outlier_stats os;
+    sc_prep_work w = work();
+    static sc_obs clean[N];
+    int series, method, fl, i, ch;
+    (void)s;
+    for (series = 0; series < 2; series++) {
+        make_series(N, zero, 1);
+        if (series == 1)
+            for (i = 0; i < N; i++) {
+                g_obs[i].range_m = 1.5e6;
+                g_obs[i].az_rad = 2.0;
+                g_obs[i].el_rad = 0.5;
+            }
+        memcpy(clean, g_obs, sizeof clean);
+        for (method = 0; method < 2; method++)
+            for (fl = 0; fl < 2; fl++) {
+                sc_prep_defaults(&d);
+                d.outlier.method = method ? SC_PREP_OUTLIER_HAMPEL : SC_PREP_OUTLIER_POLY;
+                if (fl)
+                    memset(d.outlier.sigma_floor, 0, sizeof d.outlier.sigma_floor);
+                assert_int_equal(sc_prep_times(g_obs, N, &w), SC_OK);
+                memset(g_mark, 0, sizeof g_mark);
+                assert_int_equal(sc_prep_noise(&d.noise, g_obs, N, &w, &ns), SC_OK);
+                assert_int_equal(sc_prep_outliers(&d.outlier, ns.sigma, g_obs, N, &w, 1, &os),
+                                 SC_OK);
+                for (ch = 0; ch < 3; ch++) {
+                    double want = fl ? (ch ? SC_PREP_SIGMA_MIN_ANGLE_RAD : SC_PREP_SIGMA_MIN_RANGE_M)
+                                     : d.outlier.sigma_floor[ch];
+                    printf("  %s, %s, floor %s, ch %d: sigma VD %.3g MAD %.3g; test sigma %.3g "
+                           "(floor active %d); replaced %d cut %d\n",
+                           series ? "constant" : "polynomial", method ? "hampel" : "poly",
+                           fl ? "numerical" : "default", ch, ns.sigma_vd[ch], ns.sigma_mad[ch],
+                           os.sigma_used[ch], os.floor_active[ch], os.n_replaced[ch],
+                           os.n_cut[ch]);
+                    assert_true(isfinite(ns.sigma_vd[ch]) && ns.sigma_vd[ch] >= 0.0);
+                    assert_true(isfinite(ns.sigma_mad[ch]) && ns.sigma_mad[ch] >= 0.0);
+                    assert_true(isfinite(ns.sigma_fit[ch]) && ns.sigma_fit[ch] >= 0.0);
+                    if (series == 1)
+                        assert_true(ns.sigma_vd[ch] == 0.0 && ns.sigma_mad[ch] == 0.0);
+                    assert_int_equal(os.n_replaced[ch] + os.n_cut[ch], 0);
+                    assert_true(os.sigma_floor[ch] == want);
+                    if (method == 0) {
+                        assert_int_equal(os.floor_active[ch], 1);
+                        assert_true(os.sigma_used[ch] == want);
+                    }
+                }
+                for (i = 0; i < N; i++) {
+                    assert_int_equal(g_mark[i], 0);
+                    assert_int_equal(g_obs[i].flags, 0);
+                    assert_true(g_obs[i].range_m == clean[i].range_m
+                                && g_obs[i].az_rad == clean[i].az_rad
+                                && g_obs[i].el_rad == clean[i].el_rad);
+                }
+            }
+    }
+    /* a floor that is negative or not finite, a step-2 sigma that is NaN */
+    sc_prep_defaults(&d);
+    d.outlier.sigma_floor[1] = -1e-6;
+    assert_int_equal(sc_prep_outliers(&d.outlier, zero, g_obs, N, &w, 0, &os), SC_EINVAL);
+    d.outlier.sigma_floor[1] = INFINITY;
+    assert_int_equal(sc_prep_outliers(&d.outlier, zero, g_obs, N, &w, 0, &os), SC_EINVAL);
+    sc_prep_defaults(&d);
+    {
+        const double bad[3] = {1.0, NAN, 1e-4};
+        assert_int_equal(sc_prep_outliers(&d.outlier, bad, g_obs, N, &w, 0, &os), SC_EINVAL);
+    }
+}
+
 /* unwrap through three crossings of north, either way: a = 15 deg sin(2 pi
  * t / 100 s) from t = 10 s to 160 s crosses 0 at 50, 100 and 150 s */
 static void
@@ -372,6 +459,7 @@ main(void)
         cmocka_unit_test(test_noise_robust_iteration),
         cmocka_unit_test(test_outliers_poly),
         cmocka_unit_test(test_outliers_hampel),
+        cmocka_unit_test(test_outliers_noise_free),
         cmocka_unit_test(test_unwrap_three_crossings),
         cmocka_unit_test(test_tilt_terms_exact),
         cmocka_unit_test(test_syst_time_cutoff),

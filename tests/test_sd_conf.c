@@ -100,6 +100,8 @@ static const bad_case bad[] = {
      "[systematic] tilt_mrad: -0.2 is outside [0, 100]"},
     {"pointing terms with step 4 off by default", BASE "[systematic]\ncollimation_mrad = 0.5\n"
      "droop_mrad = 0.4\n", 6, "[systematic] collimation_mrad: given, but step 4 is off"},
+    {"negative outlier sigma floor", BASE "[outliers]\nsigma_floor_az_mrad = -0.01\n", 6,
+     "[outliers] sigma_floor_az_mrad: -0.01 is outside [0, 100]"},
     {"latency over 10 s", BASE "[timetag]\nlatency_s = 11\n", 6,
      "[timetag] latency_s: 11 is outside [-10, 10]"},
     {"unknown tag reference", BASE "[timetag]\ntag = arrival\n", 6,
@@ -261,6 +263,32 @@ test_prep_sections(void **state)
     TU_CLOSE(c.prep.prep.syst.model.droop_rad, 0.4e-3, 1e-19);
 }
 
+/*
+ * The outlier test's sigma floor (docs/preprocessing.md): a tenth of the
+ * [estimator] sigmas unless [outliers] sigma_floor_* is given, per
+ * component; mrad x 1e-3 (closed form, 1e-19 absolute: one rounding of
+ * one or two multiplications of 1e-5-sized numbers).
+ */
+static void
+test_outlier_floor(void **state)
+{
+    static sd_config c;
+    const double *f = c.prep.prep.outlier.sigma_floor;
+    char err[SD_CONF_MSG_MAX] = "";
+    (void)state;
+    assert_int_equal(sd_conf_load_text(BASE, "f.conf", &c, err, sizeof(err)), 0);
+    TU_CLOSE(f[0], 0.5, 1e-15);
+    TU_CLOSE(f[1], 0.014e-3, 1e-19);
+    TU_CLOSE(f[2], 0.014e-3, 1e-19);
+    assert_int_equal(sd_conf_load_text(BASE "[estimator]\nsigma_range_m = 2\n"
+                                       "sigma_el_mrad = 0.3\n[outliers]\n"
+                                       "sigma_floor_az_mrad = 0\n", "f.conf", &c, err,
+                                       sizeof(err)), 0);
+    TU_CLOSE(f[0], 0.2, 1e-15);
+    TU_CLOSE(f[1], 0.0, 0);
+    TU_CLOSE(f[2], 0.03e-3, 1e-19);
+}
+
 static void
 test_example_loads(void **state)
 {
@@ -325,7 +353,7 @@ main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_bad_table),
         cmocka_unit_test(test_units), cmocka_unit_test(test_prep_sections),
-        cmocka_unit_test(test_example_loads),
+        cmocka_unit_test(test_outlier_floor), cmocka_unit_test(test_example_loads),
         cmocka_unit_test(test_reload),
     };
     sd_log_init(LOG_ERR, 1);

@@ -127,6 +127,9 @@ typedef struct {
  *      (within 10 % of the nominal interval) count: gaps never bridge.
  *   3. Fit residuals: blocks of fit_window points, sum r^2 / (n - blocks
  *      (degree + 1)).
+ *   4. Noise-free data: the sigmas are the rounding (or exactly 0 for an
+ *      exactly representable series), never NaN; step 3 then tests
+ *      against its floor.
  */
 int sc_prep_noise(const sc_prep_noise_config *c, const sc_obs *obs, int n,
                   sc_prep_work *w, sc_prep_noise_stats *s);
@@ -151,7 +154,26 @@ typedef struct {
                                  ones replaced (default 3) */
     int max_iter;             /* refit rounds (default 5) */
     double max_gap_s;         /* segments as in step 2 (default 2 s) */
+    double sigma_floor[3];    /* the least sigma the test uses, m rad rad:
+                                 the test is |r| > k max(sigma, floor)
+                                 (HAMPEL: k max(1.4826 MAD, floor)); default
+                                 SC_PREP_SIGMA_FLOOR_FRAC times the
+                                 estimator's default a-priori sigmas
+                                 (sc_est_defaults: 5 m, 0.14 mrad), i.e.
+                                 0.5 m, 0.014 mrad: a caller whose solve
+                                 weights with other a-priori sigmas passes
+                                 that fraction of those.  0 leaves only the
+                                 numerical floor SC_PREP_SIGMA_MIN_* (note 4
+                                 of sc_prep_outliers) */
 } sc_prep_outlier_config;
+
+/* the default floor: this fraction of the a-priori sigmas */
+#define SC_PREP_SIGMA_FLOOR_FRAC 0.1
+#define SC_PREP_SIGMA_FLOOR_RANGE_M (SC_PREP_SIGMA_FLOOR_FRAC * 5.0)
+#define SC_PREP_SIGMA_FLOOR_ANGLE_RAD (SC_PREP_SIGMA_FLOOR_FRAC * 0.14e-3)
+/* the numerical floor, under any configured one: m, rad */
+#define SC_PREP_SIGMA_MIN_RANGE_M 1e-3
+#define SC_PREP_SIGMA_MIN_ANGLE_RAD 1e-6
 
 typedef struct {
     int n_replaced[3];        /* values replaced by the fit (per channel) */
@@ -159,18 +181,28 @@ typedef struct {
     int n_runs_cut;           /* such runs */
     int n_unfit;              /* points in segments too short to fit */
     int iterations;           /* refit rounds used (largest channel) */
+    double sigma_floor[3];    /* the floor applied: max(c->sigma_floor,
+                                 SC_PREP_SIGMA_MIN_*), m rad rad */
+    double sigma_used[3];     /* POLY: the sigma of the test, max(step 2's
+                                 sigma, floor); HAMPEL: the floor (each
+                                 block's MAD sigma, at least this) */
+    int floor_active[3];      /* 1: the floor was above the estimated sigma
+                                 (POLY: step 2's; HAMPEL: a block's MAD, in
+                                 at least one block of the last round) */
 } sc_prep_outlier_stats;
 
 /*
  * sc_prep_outliers - detect outliers per channel by a sliding polynomial
  * fit and replace isolated ones / cut long runs.
- * Given: c; sigma[3] (step 2's, m rad rad; used by the POLY method);
+ * Given: c; sigma[3] (step 2's, m rad rad; used by the POLY method; 0
+ *   allowed: a noise-free series' sigma is its rounding);
  *   obs[n]; w->t[] filled; apply (0: only set w->mark[]; 1: also edit).
  * Returned: w->mark[] (the outliers found, SC_PREP_MARK_*); if apply, runs
  *   of at most max_run marked points of a channel replaced by the fit and
  *   flagged SC_OBS_REPLACED, longer runs flagged SC_OBS_EDITED and
  *   SC_OBS_NO_RANGE (range) or SC_OBS_NO_ANGLES (az, el); *s.
- * Status: SC_OK; SC_EINVAL (bad config, NULL, sigma <= 0 with POLY).
+ * Status: SC_OK; SC_EINVAL (bad config, NULL, a sigma_floor < 0 or not
+ *   finite, a sigma < 0 or not finite with POLY).
  * Notes:
  *   1. The pass is split at gaps > max_gap_s; each segment is covered by
  *      blocks of `window` points every window/2 points; each point is
@@ -181,6 +213,25 @@ typedef struct {
  *      without it), at most max_iter rounds.
  *   2. A point that is not an outlier is never changed.
  *   3. Cost O(n degree^2) per round.
+ *   4. The floor.  Step 2's sigma is the noise; a noise-free series (the
+ *      simulator without --sigma, a smoothed track) has a sigma that is
+ *      its rounding (5e-15 rad, 3e-7 m for a CSV in um), while the block
+ *      fit's residual is the cubic's model curvature (on the seed's 70-deg
+ *      pass at 10 Hz up to 0.29 mm, 49 nrad; 4.5 urad in azimuth at 83
+ *      deg): a test at k times the rounding cut the range and every
+ *      angle of such a pass (6202 and 7526 of its 7526 values).  So the
+ *      test's sigma is at least sigma_floor and never below
+ *      SC_PREP_SIGMA_MIN_* (1 mm, 1 urad: far above the rounding, below
+ *      any radar's noise; a guard against a zero sigma, not a margin for
+ *      the curvature near the keyhole, 4.5 urad against its 5-urad test:
+ *      the default floor, 14 urad, is that margin).  The default is a tenth
+ *      of the a-priori sigma, not the a-priori sigma itself: a radar
+ *      measured ten times quieter than the solve assumes is a noise-free
+ *      or smoothed series, not noise; but a radar at its a-priori noise
+ *      has a step-2 sigma just below it half the time (sd 1.3 %, note 1 of
+ *      sc_prep_noise), and a floor there would move its threshold and so
+ *      its decisions.  Above the floor the test is what it was without
+ *      one, bit for bit.  s->sigma_used / floor_active say which applied.
  */
 int sc_prep_outliers(const sc_prep_outlier_config *c, const double sigma[3],
                      sc_obs *obs, int n, sc_prep_work *w, int apply,

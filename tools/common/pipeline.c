@@ -77,6 +77,15 @@ pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
             onoff(c->outlier.enable), s->outlier.n_replaced[0], s->outlier.n_replaced[1],
             s->outlier.n_replaced[2], s->outlier.n_cut[0], s->outlier.n_cut[1],
             s->outlier.n_cut[2], s->outlier.n_runs_cut);
+    if (c->outlier.enable)
+        fprintf(f, "      %s test sigma %.4f m%s %.6f%s %.6f%s mrad (floor %.4f m %.6f %.6f "
+                "mrad; * = the floor, above the estimate)\n",
+                c->outlier.method == SC_PREP_OUTLIER_POLY ? "k-sigma" : "Hampel",
+                s->outlier.sigma_used[0], s->outlier.floor_active[0] ? "*" : "",
+                s->outlier.sigma_used[1] * 1e3, s->outlier.floor_active[1] ? "*" : "",
+                s->outlier.sigma_used[2] * 1e3, s->outlier.floor_active[2] ? "*" : "",
+                s->outlier.sigma_floor[0], s->outlier.sigma_floor[1] * 1e3,
+                s->outlier.sigma_floor[2] * 1e3);
     fprintf(f, "    4 systematic %s: %d points corrected (max %.4f m, %.6f / %.6f mrad), "
             "%d above the limit\n", onoff(c->syst.enable), s->syst.n_changed,
             s->syst.max_drange_m, s->syst.max_daz_rad * 1e3, s->syst.max_del_rad * 1e3,
@@ -136,6 +145,13 @@ json_steps_1_3(jsonw *w, const sc_prep_stats *s, const sc_prep_config *c)
     itriple(w, "cut", s->outlier.n_cut);
     jsonw_int(w, "runs_cut", s->outlier.n_runs_cut);
     jsonw_int(w, "unfit_points", s->outlier.n_unfit);
+    triple(w, "sigma_used", s->outlier.sigma_used, 1e3);
+    triple(w, "sigma_floor", s->outlier.sigma_floor, 1e3);
+    jsonw_object(w, "floor_active");
+    jsonw_bool(w, "range", s->outlier.floor_active[0]);
+    jsonw_bool(w, "azimuth", s->outlier.floor_active[1]);
+    jsonw_bool(w, "elevation", s->outlier.floor_active[2]);
+    jsonw_end(w);
     jsonw_end(w);
 }
 

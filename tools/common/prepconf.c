@@ -102,9 +102,21 @@ set_noise(sc_prep_noise_config *c, const char *key, const char *v, char *why, si
     return UNKNOWN;
 }
 
+/* [outliers] sigma_floor_*: m, mrad, mrad; 0 = only the numerical floor */
 static int
-set_outliers(sc_prep_outlier_config *c, const char *key, const char *v, char *why, size_t n)
+set_floor(prepconf *pc, int k, const char *v, char *why, size_t n)
 {
+    static const double hi[3] = {1e4, 100.0, 100.0}, f[3] = {1.0, 1e-3, 1e-3};
+    if (get_scaled(v, 0.0, hi[k], f[k], &pc->prep.outlier.sigma_floor[k], why, n) < 0)
+        return -1;
+    pc->have_floor[k] = 1;
+    return 0;
+}
+
+static int
+set_outliers(prepconf *pc, const char *key, const char *v, char *why, size_t n)
+{
+    sc_prep_outlier_config *c = &pc->prep.outlier;
     if (KEY("enable")) return get_bool(v, &c->enable, why, n);
     if (KEY("method")) {
         if (!strcmp(v, "poly"))
@@ -123,6 +135,9 @@ set_outliers(sc_prep_outlier_config *c, const char *key, const char *v, char *wh
     if (KEY("max_run")) return get_int(v, 0, 1000, &c->max_run, why, n);
     if (KEY("max_iter")) return get_int(v, 1, 100, &c->max_iter, why, n);
     if (KEY("max_gap_s")) return get_double(v, 1e-6, 1e6, &c->max_gap_s, why, n);
+    if (KEY("sigma_floor_range_m")) return set_floor(pc, 0, v, why, n);
+    if (KEY("sigma_floor_az_mrad")) return set_floor(pc, 1, v, why, n);
+    if (KEY("sigma_floor_el_mrad")) return set_floor(pc, 2, v, why, n);
     return UNKNOWN;
 }
 
@@ -231,6 +246,15 @@ known_section(const char *s)
     return 0;
 }
 
+void
+prepconf_floor_default(prepconf *pc, const double sigma[3])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (!pc->have_floor[k])
+            pc->prep.outlier.sigma_floor[k] = SC_PREP_SIGMA_FLOOR_FRAC * sigma[k];
+}
+
 int
 prepconf_set(prepconf *pc, const char *section, const char *key, const char *value,
              char *why, size_t n)
@@ -244,7 +268,7 @@ prepconf_set(prepconf *pc, const char *section, const char *key, const char *val
     else if (!strcmp(section, "noise"))
         st = set_noise(&pc->prep.noise, key, value, w, sizeof w);
     else if (!strcmp(section, "outliers"))
-        st = set_outliers(&pc->prep.outlier, key, value, w, sizeof w);
+        st = set_outliers(pc, key, value, w, sizeof w);
     else if (!strcmp(section, "systematic"))
         st = set_syst(&pc->prep.syst, key, value, w, sizeof w);
     else if (!strcmp(section, "timetag"))

@@ -7,6 +7,7 @@
  *   [unwrap]     enable keyhole_el_deg
  *   [noise]      enable diff_order fit_degree fit_window max_gap_s
  *   [outliers]   enable method k_sigma window degree max_run max_iter max_gap_s
+ *                sigma_floor_range_m sigma_floor_az_mrad sigma_floor_el_mrad
  *   [systematic] enable az_zero_mrad el_zero_mrad collimation_mrad
  *                nonorth_mrad droop_mrad tilt_mrad tilt_az_deg
  *                range_scale_ppm range_offset_m max_el_deg
@@ -34,10 +35,21 @@ typedef struct {
     int have_station_h;       /* [refraction] station_h_m was given (else
                                  the caller puts the station's height) */
     int have_tag;             /* [timetag] tag was given */
+    int have_floor[3];        /* [outliers] sigma_floor_* was given (range,
+                                 az, el) */
 } prepconf;
 
 /* prepconf_defaults - lib defaults (sc_prep_defaults), 3 iterations */
 void prepconf_defaults(prepconf *pc);
+
+/*
+ * prepconf_floor_default - the outlier test's sigma floor from the solve's
+ * a-priori sigmas (m, rad, rad): SC_PREP_SIGMA_FLOOR_FRAC (a tenth) of
+ * each, for each component whose [outliers] sigma_floor_* was not given.
+ * Call after loading, with the sigmas the estimator weights with
+ * (selfcald: [estimator] sigma_*).
+ */
+void prepconf_floor_default(prepconf *pc, const double sigma[3]);
 
 /*
  * prepconf_set - one key: section, key, value text.
