@@ -537,9 +537,10 @@ check_writeback(parse_ctx *p)
     if (w->min_recent_agree > w->min_passes)
         set_err(p, blame(p, "writeback", "min_recent_agree", "writeback", "min_passes"),
                 "[writeback] min_recent_agree must not exceed min_passes");
-    if ((w->enabled & (1u << 3)) && !p->c->estimate_dt)
-        set_err(p, blame(p, "writeback", "components", "estimator", "estimate_dt"),
-                "[writeback] components: 'time' needs [estimator] estimate_dt = yes");
+    if (w->enabled & (1u << 3))
+        set_err(p, blame(p, "writeback", "components", NULL, NULL),
+                "[writeback] components: 'time': selfcald estimates no time-tag bias "
+                "(see [estimator] estimate_dt), so there is none to write");
     if (w->mode != SC_WB_OFF && p->c->corr_backend == SD_CORR_NONE)
         set_err(p, blame(p, "writeback", "mode", "corrections", "backend"),
                 "[writeback] mode %s needs [corrections] backend = file or io",
@@ -570,10 +571,34 @@ check_prep(parse_ctx *p)
         a->lat_rad = p->c->lat_deg * DEG;
 }
 
+/*
+ * [estimator] estimate_dt = yes is refused: the daemon solves one radar's
+ * passes one at a time, and there the orbit absorbs a time-tag bias as an
+ * along-track shift (1 ms = 7.5 m; docs/multiarc.md "Time-tag bias"): every
+ * pass's normal matrix is singular (rcond at rounding level), on any number
+ * of passes of that radar.  A prior would not help honestly: each pass has
+ * its own free orbit, so the fused dT would be the prior back.  dT needs a
+ * time reference (a second radar on the same passes, solved together:
+ * selfcal-replay --mode linked --radar ...,ref --radar ...,dt).
+ */
+static void
+check_estimator(parse_ctx *p)
+{
+    if (p->c->estimate_dt)
+        set_err(p, blame(p, "estimator", "estimate_dt", NULL, NULL),
+                "[estimator] estimate_dt: not supported by selfcald: a single radar's "
+                "passes cannot separate a time-tag bias from the orbit, which absorbs it "
+                "as an along-track shift (1 ms = 7.5 m), so every pass would fail as "
+                "singular; dT needs a time reference, a second radar on the same passes "
+                "solved together (selfcal-replay --radar NAME=...,dt beside a ref "
+                "radar; docs/multiarc.md)");
+}
+
 static void
 check_rules(parse_ctx *p)
 {
     sd_config *c = p->c;
+    check_estimator(p);
     if (isnan(c->lat_deg) || isnan(c->lon_deg) || isnan(c->h_m))
         set_err(p, p->line, "[station] lat_deg, lon_deg and h_m are required (end of file)");
     check_prep(p);

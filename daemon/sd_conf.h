@@ -71,7 +71,10 @@ typedef struct {
     sc_passdet_config pass;               /* internal units (rad, s) */
     /* [estimator] */
     int gravity;                          /* MODELS_* */
-    int sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
+    int sun_moon, light_time, weights_from_data, max_iter;
+    int estimate_dt;                      /* always 0: "yes" is refused (one
+                                             radar cannot separate dT from
+                                             the orbit, sd_conf.c) */
     double sigma[3];                      /* m, rad, rad */
     double edit_k;
     double normal_point_s;                /* normal-point bin, s; 0 = off */

@@ -72,7 +72,7 @@ sd_fuse_init(const sd_config *c)
 {
     int i;
     memset(&F, 0, sizeof(F));
-    F.nb = c->estimate_dt ? 4 : 3;
+    F.nb = c->estimate_dt ? 4 : 3;   /* 3: sd_conf refuses estimate_dt = yes */
     if (sc_fuse_init(&F.f, F.nb, c->fusion_forget_days * 86400.0) < 0)
         return -1;
     if (c->fusion_gate_chi2 > 0)

@@ -72,6 +72,13 @@ static const bad_case bad[] = {
      "k_sigma = 3\nmin_passes = 3\n", 8, "min_recent_agree must not exceed min_passes"},
     {"time component without estimate_dt", BASE "[writeback]\ncomponents = range,time\n", 6,
      "estimate_dt"},
+    /* a single radar's passes cannot separate dT from the orbit (every
+     * pass's solve is singular): refused, with the reason, at its line */
+    {"estimate_dt on a single radar", BASE "[estimator]\nsun_moon = yes\nestimate_dt = yes\n"
+     "max_iter = 30\n", 7, "[estimator] estimate_dt: not supported by selfcald: a single "
+     "radar's passes cannot separate a time-tag bias from the orbit"},
+    {"estimate_dt with the time component", BASE "[writeback]\ncomponents = range,time\n"
+     "[estimator]\nestimate_dt = yes\n", 6, "'time': selfcald estimates no time-tag bias"},
     {"highest elevation below the mask", BASE "[pass]\nmask_deg = 30\n", 6,
      "min_max_el_deg must not be below mask_deg"},
     {"over-long line", BASE "# xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
@@ -338,6 +345,12 @@ test_reload(void **state)
     assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
     assert_non_null(strstr(err, ":8: [refraction] pressure_hpa: "));
     TU_CLOSE(sd_conf_get()->prep.prep.refr.atmos.pressure_hpa, 900, 0);
+    /* estimate_dt = yes by reload: refused with FILE:LINE, old kept */
+    write_text(path, BASE "[pass]\nmax_gap_s = 13\n[estimator]\nestimate_dt = yes\n");
+    assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
+    assert_non_null(strstr(err, ":8: [estimator] estimate_dt: not supported"));
+    TU_CLOSE(sd_conf_get()->pass.max_gap_s, 9, 0);
+    assert_int_equal(sd_conf_get()->estimate_dt, 0);
     /* a path key cannot change by reload: refused, old kept */
     write_text(path, BASE "[pass]\nmax_gap_s = 11\n[daemon]\nstate_dir = /tmp/other\n");
     assert_int_equal(sd_conf_reload(err, sizeof(err)), -1);
