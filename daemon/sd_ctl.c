@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "jsonw.h"
+#include "report.h"
 #include "sd_capture.h"
 #include "sd_fuse.h"
 #include "sd_log.h"
@@ -138,6 +139,12 @@ json_pass(jsonw *w, const sd_pass_rec *r)
     jsonw_str(w, "ended_by", sc_pass_end_text(r->end_reason));
     jsonw_bool(w, "estimated", r->status != SD_PASS_NOT_ESTIMATED && r->status >= 0);
     if (r->status != SD_PASS_NOT_ESTIMATED && r->status >= 0) {
+        /* the shared blocks (docs/report-schema.md); the arrays after
+         * them are schema 1's, kept for the daemon's tests */
+        report_json_rae(w, "bias", r->b, r->np > 3);
+        report_json_rae(w, "sigma", r->sigma, r->np > 3);
+        report_json_rae(w, "rms", r->rms, 0);
+        report_json_rae(w, "correction_in_force", r->c, 1);
         jsonw_nums(w, "bias_m_rad_rad", r->b, 3);
         jsonw_nums(w, "sigma_m_rad_rad", r->sigma, 3);
         jsonw_nums(w, "corrections_in_force", r->c, 4);
@@ -176,6 +183,7 @@ reply_passes(FILE *f, int json)
     if (json) {
         jsonw_init(&w, f);
         jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-passes");
         jsonw_array(&w, "passes");
         for (i = 0; i < n; i++)
             json_pass(&w, sd_state_pass(i));
@@ -198,6 +206,7 @@ reply_corrections(FILE *f, int json)
     if (json) {
         jsonw_init(&w, f);
         jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-corrections");
         jsonw_array(&w, "corrections");
     }
     for (i = 0; i < n; i++) {
@@ -261,6 +270,7 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     int k;
     jsonw_init(&w, f);
     jsonw_object(&w, NULL);
+    report_json_head(&w, "daemon-status");
     jsonw_object(&w, "units");
     jsonw_bool(&w, "live", uh->live);
     jsonw_bool(&w, "link_up", uh->link_up);

@@ -25,9 +25,10 @@ echo "reference pass: R0 $r0 m, A0 $a0 mrad, E0 $e0 mrad"
 near "$r0" 100 0.01 || fail "R0 $r0 not within 1 cm of 100 m"
 near "$a0" 5 1e-4 || fail "A0 $a0 not within 1e-4 mrad of 5"
 near "$e0" -3 1e-4 || fail "E0 $e0 not within 1e-4 mrad of -3"
-for k in '"bias"' '"sigma"' '"correlation"' '"names"' '"matrix"' '"state0"' '"epoch_utc"' \
-         '"ecef"' '"inertial"' '"iterations"' '"converged": true' '"rms"' '"n_used"' \
-         '"n_edited"' '"model"' '"gravity": "20x20"' '"light_time": true' '"warnings"'; do
+for k in '"bias"' '"sigma"' '"correlation"' '"names"' '"matrix"' '"state0"' '"t0_utc"' \
+         '"ecef"' '"inertial"' '"iterations"' '"converged": true' '"rms"' '"n_used": {' \
+         '"n_edited": {' '"model"' '"schema": "selfcal-report/2"' '"gravity": "20x20"' \
+         '"light_time": true' '"warnings"'; do
   grep -q "$k" "$tmp/ref.json" || fail "report lacks $k"
 done
 grep -qi nan "$tmp/ref.json" && fail "NaN in the report"

@@ -354,7 +354,8 @@ test_files(void **state)
     assert_null(strstr(html, "<link"));
     assert_null(strstr(html, "@import"));
     /* report.json */
-    must_hold(json, "\"schema\": \"selfcal-report 1\"", "report.json");
+    must_hold(json, "\"schema\": \"selfcal-report/2\"", "report.json");
+    must_hold(json, "\"kind\": \"report\"", "report.json");
     snprintf(want, sizeof want, "\"range_m\": %.17g", e->bias[0]);
     must_hold(json, want, "report.json");
     must_hold(json, "\"residuals\"", "report.json");

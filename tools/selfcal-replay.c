@@ -382,10 +382,6 @@ typedef struct {
     int arc_exit[MAX_FILE_ARCS];
 } replay;
 
-static const char *const param_names[SC_NP_MAX] = {
-    "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
-    "range_bias_m", "azimuth_bias_rad", "elevation_bias_rad", "time_tag_bias_s"};
-
 static int
 load_station(replay *r)
 {
@@ -462,44 +458,12 @@ setup_estimator(replay *r)
 }
 
 
-/* plain-language warnings: the estimator's flags, with the numbers */
-static int
-warnings(const replay *r, char out[][200], int max)
-{
-    static const char *const what[4] = {"range", "azimuth", "elevation", "time-tag"};
-    const sc_est_result *e = &r->res;
-    unsigned bit;
-    int k, n = 0;
-    for (k = 0; k < e->np - 6 && n < max; k++)
-        if (e->bias_orbit_corr[k] > 0.99)
-            snprintf(out[n++], 200, "%s bias correlated %.4f with the orbit: poorly "
-                     "separated on one arc; add a second arc or radar, or a prior",
-                     what[k], e->bias_orbit_corr[k]);
-    for (bit = 1; bit <= SC_EST_WARN_ILL_CONDITIONED && n < max; bit <<= 1) {
-        if (!(e->warn & bit) || bit == SC_EST_WARN_BIAS_CORRELATED)
-            continue;
-        if (bit == SC_EST_WARN_LOW_ELEVATION)
-            snprintf(out[n++], 200, "highest elevation %.1f deg: %s", e->max_el_rad / SC_DEG_RAD,
-                     sc_est_warn_text(bit));
-        else if (bit == SC_EST_WARN_HIGH_VARIANCE)
-            snprintf(out[n++], 200, "variance factor %.3g: %s", e->sigma0_sq, sc_est_warn_text(bit));
-        else if (bit == SC_EST_WARN_MANY_EDITED)
-            snprintf(out[n++], 200, "edited %d/%d/%d of %d/%d/%d (R/A/E): %s", e->n_edited[0],
-                     e->n_edited[1], e->n_edited[2], e->n_used[0] + e->n_edited[0],
-                     e->n_used[1] + e->n_edited[1], e->n_used[2] + e->n_edited[2],
-                     sc_est_warn_text(bit));
-        else
-            snprintf(out[n++], 200, "rcond %.1e: %s", e->rcond, sc_est_warn_text(bit));
-    }
-    return n;
-}
-
 static void
 print_summary(const replay *r)
 {
     const sc_est_result *e = &r->res;
-    char t0[64], w[8][200];
-    int k, nw = warnings(r, w, 8);
+    char t0[64], w[REPORT_WARN_MAX][REPORT_WARN_LEN];
+    int k, nw = report_warning_texts(e, w, REPORT_WARN_MAX);
     obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
     printf("%s: %zu observations, T0 %s, %s after %d iterations (%s)\n", r->o.file,
            r->d.n, t0, e->converged ? "converged" : "NOT converged", e->iterations,
@@ -522,38 +486,13 @@ print_summary(const replay *r)
 }
 
 static void
-json_state(jsonw *w, const replay *r)
-{
-    double m[3][3], md[3][3], ve[3];
-    const double *x = r->res.x0;
-    char t0[64];
-    int i;
-    obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
-    sc_iframe_to_itrs(&r->fr, 0.0, m, md);
-    for (i = 0; i < 3; i++)
-        ve[i] = m[i][0] * x[3] + m[i][1] * x[4] + m[i][2] * x[5] +
-                md[i][0] * x[0] + md[i][1] * x[1] + md[i][2] * x[2];
-    jsonw_object(w, "state0");
-    jsonw_str(w, "epoch_utc", t0);
-    jsonw_str(w, "inertial_frame", "instant inertial frame at T0 (ITRS at T0 frozen in GCRS)");
-    jsonw_object(w, "inertial");
-    jsonw_nums(w, "r_m", x, 3);
-    jsonw_nums(w, "v_m_s", x + 3, 3);
-    jsonw_end(w);
-    jsonw_object(w, "ecef");
-    jsonw_nums(w, "r_m", x, 3); /* M(T0) = I: the frames coincide at T0 */
-    jsonw_nums(w, "v_m_s", ve, 3);
-    jsonw_end(w);
-    jsonw_end(w);
-}
-
-static void
 json_model(jsonw *w, const replay *r)
 {
     jsonw_object(w, "model");
     jsonw_str(w, "gravity", models_gravity_names[r->o.gravity]);
     jsonw_bool(w, "sun_moon", r->o.sun_moon && r->o.gravity != MODELS_TWO_BODY);
-    jsonw_str(w, "propagator", models_prop_names[r->ec.prop.method]);
+    jsonw_str(w, "propagator", models_prop_names[r->o.gravity == MODELS_TWO_BODY
+                                                 ? SC_PROP_TWO_BODY : r->o.method]);
     jsonw_bool(w, "light_time", r->o.light_time);
     jsonw_str(w, "time_tag", models_tag_names[r->o.tag]);
     jsonw_str(w, "frame_model", models_frame_names[r->o.frame_model]);
@@ -564,32 +503,6 @@ json_model(jsonw *w, const replay *r)
     jsonw_bool(w, "weights_from_data", r->o.weights_from_data);
     jsonw_bool(w, "estimate_time_tag_bias", r->o.estimate_dt);
     jsonw_num(w, "edit_k", r->o.edit_k);
-    jsonw_end(w);
-}
-
-static void
-json_triple(jsonw *w, const char *key, double r_m, double a_rad, double e_rad)
-{
-    jsonw_object(w, key);
-    jsonw_num(w, "range_m", r_m);
-    jsonw_num(w, "azimuth_mrad", a_rad * 1e3);
-    jsonw_num(w, "elevation_mrad", e_rad * 1e3);
-    jsonw_end(w);
-}
-
-static void
-json_correlation(jsonw *w, const sc_est_result *e)
-{
-    int i;
-    jsonw_object(w, "correlation");
-    jsonw_array(w, "names");
-    for (i = 0; i < e->np; i++)
-        jsonw_str(w, NULL, param_names[i]);
-    jsonw_end(w);
-    jsonw_array(w, "matrix");
-    for (i = 0; i < e->np; i++)
-        jsonw_nums(w, NULL, e->corr[i], e->np);
-    jsonw_end(w);
     jsonw_end(w);
 }
 
@@ -612,53 +525,12 @@ json_arc(jsonw *w, const replay *r, int a)
     jsonw_str(w, "skipped_because", r->skip[a]);
 }
 
-/* the estimate's members (an object open in w) */
+/* the estimate's members (an object open in w): the shared estimate block
+ * (report.h, docs/report-schema.md), then the preprocessing */
 static void
 json_estimate(jsonw *w, const replay *r)
 {
-    const sc_est_result *e = &r->res;
-    char wtxt[8][200];
-    int k, nw = warnings(r, wtxt, 8);
-    jsonw_str(w, "status", sc_strerror(r->status));
-    jsonw_str(w, "reason", e->why ? e->why : "");
-    jsonw_int(w, "quality_flags", (long)e->warn);
-    jsonw_num(w, "arc_s", e->arc_s);
-    jsonw_num(w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
-    jsonw_int(w, "exit_code", replay_exit_code(r->status));
-    jsonw_bool(w, "converged", e->converged);
-    jsonw_int(w, "iterations", e->iterations);
-    json_triple(w, "bias", e->bias[0], e->bias[1], e->bias[2]);
-    json_triple(w, "sigma", e->sigma[6], e->sigma[7], e->sigma[8]);
-    if (e->np > 9) {
-        jsonw_num(w, "time_tag_bias_s", e->bias[3]);
-        jsonw_num(w, "time_tag_bias_sigma_s", e->sigma[9]);
-    }
-    json_triple(w, "correction", -e->bias[0], -e->bias[1], -e->bias[2]);
-    json_triple(w, "rms", e->rms[0], e->rms[1], e->rms[2]);
-    json_triple(w, "mean_residual", e->mean[0], e->mean[1], e->mean[2]);
-    jsonw_int(w, "n_obs", e->n_obs);
-    jsonw_int(w, "n_used", e->n_used[0] + e->n_used[1] + e->n_used[2]);
-    jsonw_int(w, "n_edited", e->n_edited[0] + e->n_edited[1] + e->n_edited[2]);
-    jsonw_object(w, "n_used_per_component");
-    jsonw_int(w, "range", e->n_used[0]); jsonw_int(w, "azimuth", e->n_used[1]);
-    jsonw_int(w, "elevation", e->n_used[2]);
-    jsonw_end(w);
-    jsonw_object(w, "n_edited_per_component");
-    jsonw_int(w, "range", e->n_edited[0]); jsonw_int(w, "azimuth", e->n_edited[1]);
-    jsonw_int(w, "elevation", e->n_edited[2]);
-    jsonw_end(w);
-    jsonw_num(w, "variance_factor", e->sigma0_sq);
-    jsonw_num(w, "rcond", e->rcond);
-    jsonw_object(w, "bias_orbit_correlation");
-    jsonw_num(w, "range", e->bias_orbit_corr[0]);
-    jsonw_num(w, "azimuth", e->bias_orbit_corr[1]);
-    jsonw_num(w, "elevation", e->bias_orbit_corr[2]);
-    if (e->np > 9)
-        jsonw_num(w, "time_tag", e->bias_orbit_corr[3]);
-    jsonw_end(w);
-    json_correlation(w, e);
-    json_state(w, r);
-    json_model(w, r);
+    report_json_estimate(w, &r->res, r->status, &r->fr, r->use_lt ? &r->lt : NULL, NULL, 0);
     if (r->o.prep) {
         pipeline_json(w, "preprocessing", &r->pl, &r->pc);
     } else {
@@ -666,10 +538,6 @@ json_estimate(jsonw *w, const replay *r)
         jsonw_bool(w, "enabled", 0);
         jsonw_end(w);
     }
-    jsonw_array(w, "warnings");
-    for (k = 0; k < nw; k++)
-        jsonw_str(w, NULL, wtxt[k]);
-    jsonw_end(w);
 }
 
 /* a file of one arc: the estimate at the top level, and the arc */
@@ -679,9 +547,12 @@ write_json(FILE *f, const replay *r)
     jsonw w;
     jsonw_init(&w, f);
     jsonw_object(&w, NULL);
+    report_json_head(&w, "estimate");
     jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
-    jsonw_str(&w, "file", r->o.file);
+    jsonw_str(&w, "source", r->o.file);
+    jsonw_int(&w, "exit_code", replay_exit_code(r->status));
     json_estimate(&w, r);
+    json_model(&w, r);
     jsonw_num(&w, "arc_gap_s", r->arc_gap_s);
     jsonw_array(&w, "arcs");
     jsonw_object(&w, NULL);
@@ -1061,8 +932,9 @@ run_arcs(replay *r)
         }
         jsonw_init(&w, jf);
         jsonw_object(&w, NULL);
+        report_json_head(&w, "arcs");
         jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
-        jsonw_str(&w, "file", r->o.file);
+        jsonw_str(&w, "source", r->o.file);
         jsonw_num(&w, "arc_gap_s", r->arc_gap_s);
         jsonw_array(&w, "arcs");
     }
@@ -1110,6 +982,7 @@ run_arcs(replay *r)
         fprintf(stderr, PROG ": %s: no arc long enough to solve\n", r->o.file);
     if (jf) {
         jsonw_end(&w);
+        json_model(&w, r);
         jsonw_int(&w, "n_arcs", r->n_arcs);
         jsonw_int(&w, "n_solved", n_solved);
         jsonw_int(&w, "exit_code", ex);

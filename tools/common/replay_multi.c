@@ -11,6 +11,7 @@
 #include "models.h"
 #include "obsfile.h"
 #include "replay_multi.h"
+#include "report.h"
 #include "selfcal/multiarc.h"
 #include "selfcal/passdet.h"
 #include "selfcal/selfcal.h"
@@ -47,7 +48,7 @@ typedef struct {
 } mr_track;
 
 typedef struct {
-    int linked;
+    int linked, quiet;
     int n_radars, n_files, n_arcs, n_tracks;
     mr_radar radar[SC_MA_MAX_RADARS];
     mr_file file[MAX_FILES];
@@ -149,6 +150,7 @@ parse_args(mr_run *m, int argc, char **argv)
         int st = 0;
         if (!strcmp(a, "--no-sun-moon")) { m->sun_moon = 0; continue; }
         if (!strcmp(a, "--no-light-time")) { m->light_time = 0; continue; }
+        if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) { m->quiet = 1; continue; }
         if (!v)
             return cli_usage_error("option '%s' needs a value (or is unknown)", a);
         i++;
@@ -403,6 +405,47 @@ print_summary(const mr_run *m)
     fputs(diag, stdout);
 }
 
+/* one radar's biases: the estimate members of the shared schema that a
+ * joint solve has per radar (docs/report-schema.md) */
+static void
+json_radar(jsonw *w, const mr_run *m, int i)
+{
+    const sc_ma_result *r = &m->res;
+    double cor[4];
+    int k, dt = m->radar[i].dt, n_obs = 0;
+    for (k = 0; k < 4; k++)
+        cor[k] = -r->p.bias[i][k];
+    for (k = 0; k < m->n_tracks; k++)
+        if (m->track[k].arc_ix >= 0 && m->file[m->track[k].file].radar_ix == i)
+            n_obs += (int)m->track[k].span.n;
+    jsonw_object(w, NULL);
+    jsonw_str(w, "name", m->radar[i].name);
+    jsonw_bool(w, "reference", m->radar[i].ref);
+    report_json_rae(w, "bias", r->p.bias[i], dt);
+    report_json_rae(w, "sigma", r->bias_sigma[i], dt);
+    report_json_rae(w, "correction", cor, dt);
+    report_json_rae(w, "rms", r->rms[i], 0);
+    jsonw_int(w, "n_obs", n_obs);
+    report_json_counts(w, "n_used", r->n_used[i]);
+    report_json_counts(w, "n_edited", r->n_edited[i]);
+    report_json_components(w, "bias_orbit_correlation", r->bias_orbit_corr[i], dt);
+    jsonw_end(w);
+}
+
+/* the warnings in words: the multi-arc diagnostics, one line each */
+static void
+json_warnings(jsonw *w, const mr_run *m)
+{
+    static char diag[4096];
+    char *line, *save = NULL;
+    sc_ma_diag_text(&m->pb, &m->res, diag, (int)sizeof(diag));
+    jsonw_array(w, "warnings");
+    for (line = strtok_r(diag, "\n", &save); line; line = strtok_r(NULL, "\n", &save))
+        if (!strncmp(line, "warning: ", 9) || strstr(line, "poorly determined"))
+            jsonw_str(w, NULL, !strncmp(line, "warning: ", 9) ? line + 9 : line);
+    jsonw_end(w);
+}
+
 static void
 write_json(FILE *f, const mr_run *m)
 {
@@ -411,43 +454,28 @@ write_json(FILE *f, const mr_run *m)
     int i;
     jsonw_init(&w, f);
     jsonw_object(&w, NULL);
+    report_json_head(&w, "multi-arc");
     jsonw_str(&w, "tool", PROG " " SELFCAL_VERSION_STRING);
     jsonw_str(&w, "mode", m->linked ? "linked" : "indep");
+    jsonw_int(&w, "exit_code", replay_exit_code(m->status));
     jsonw_str(&w, "status", sc_strerror(m->status));
     jsonw_str(&w, "reason", r->why ? r->why : "");
     jsonw_bool(&w, "converged", r->converged);
     jsonw_int(&w, "iterations", r->iterations);
     jsonw_num(&w, "variance_factor", r->sigma0_sq);
     jsonw_num(&w, "rcond_bias", r->rcond_bias);
+    jsonw_num(&w, "rcond_arc_min", r->rcond_arc_min);
+    jsonw_int(&w, "quality_flags", (long)r->warn);
+    json_warnings(&w, m);
     jsonw_array(&w, "radars");
-    for (i = 0; i < m->n_radars; i++) {
-        jsonw_object(&w, NULL);
-        jsonw_str(&w, "name", m->radar[i].name);
-        jsonw_bool(&w, "reference", m->radar[i].ref);
-        jsonw_object(&w, "bias");
-        jsonw_num(&w, "range_m", r->p.bias[i][0]);
-        jsonw_num(&w, "azimuth_mrad", r->p.bias[i][1] * 1e3);
-        jsonw_num(&w, "elevation_mrad", r->p.bias[i][2] * 1e3);
-        jsonw_num(&w, "time_tag_s", r->p.bias[i][3]);
-        jsonw_end(&w);
-        jsonw_object(&w, "sigma");
-        jsonw_num(&w, "range_m", r->bias_sigma[i][0]);
-        jsonw_num(&w, "azimuth_mrad", r->bias_sigma[i][1] * 1e3);
-        jsonw_num(&w, "elevation_mrad", r->bias_sigma[i][2] * 1e3);
-        jsonw_num(&w, "time_tag_s", r->bias_sigma[i][3]);
-        jsonw_end(&w);
-        jsonw_nums(&w, "bias_orbit_correlation", r->bias_orbit_corr[i], 4);
-        jsonw_end(&w);
-    }
+    for (i = 0; i < m->n_radars; i++)
+        json_radar(&w, m, i);
     jsonw_end(&w);
     jsonw_array(&w, "arcs");
     for (i = 0; i < m->n_arcs; i++) {
-        char t0[64];
-        obsfile_format_utc(m->use_lt ? &m->lt : NULL, m->fr[i].t0, t0, sizeof(t0));
         jsonw_object(&w, NULL);
-        jsonw_str(&w, "epoch_utc", t0);
-        jsonw_nums(&w, "state_inertial", r->p.x[i], 6);
-        jsonw_nums(&w, "state_sigma", r->x_sigma[i], 6);
+        jsonw_int(&w, "index", i + 1);
+        report_json_state(&w, &m->fr[i], m->use_lt ? &m->lt : NULL, r->p.x[i], r->x_sigma[i]);
         jsonw_end(&w);
     }
     jsonw_end(&w);
@@ -457,10 +485,10 @@ write_json(FILE *f, const mr_run *m)
         const mr_file *fl = &m->file[t->file];
         char ts[64];
         jsonw_object(&w, NULL);
-        jsonw_str(&w, "file", fl->path);
+        jsonw_str(&w, "source", fl->path);
         jsonw_str(&w, "radar", fl->radar);
         jsonw_str(&w, "satellite", fl->sat);
-        jsonw_int(&w, "arc", t->arc_ix);
+        jsonw_int(&w, "arc", t->arc_ix + 1);   /* arcs[].index; 0: skipped */
         obsfile_format_utc(m->use_lt ? &m->lt : NULL, t->span.t_start, ts, sizeof ts);
         jsonw_str(&w, "t_start_utc", ts);
         obsfile_format_utc(m->use_lt ? &m->lt : NULL, t->span.t_end, ts, sizeof ts);
@@ -469,6 +497,7 @@ write_json(FILE *f, const mr_run *m)
         jsonw_num(&w, "duration_s", t->span.duration_s);
         jsonw_num(&w, "max_elevation_deg", t->span.max_el_rad / SC_DEG_RAD);
         jsonw_num(&w, "gap_before_s", t->span.gap_before_s);
+        jsonw_num(&w, "arc_gap_s", fl->arc_gap_s);
         jsonw_bool(&w, "solved", !t->skip[0]);
         jsonw_str(&w, "skipped_because", t->skip);
         jsonw_end(&w);
@@ -479,9 +508,11 @@ write_json(FILE *f, const mr_run *m)
     jsonw_bool(&w, "sun_moon", m->sun_moon);
     jsonw_bool(&w, "light_time", m->light_time);
     jsonw_nums(&w, "polar_motion_arcsec", m->pole_arcsec, 2);
+    jsonw_num(&w, "dut1_s", m->dut1_s);
     jsonw_nums(&w, "sigma_weights_m_mrad_mrad", m->sigma, 3);
     jsonw_end(&w);
     jsonw_end(&w);
+    fputc('\n', f);
 }
 
 static int
@@ -508,7 +539,9 @@ run(mr_run *m)
     if (m->status < 0)
         fprintf(stderr, PROG ": %s\n", m->res.why && m->res.why[0] ? m->res.why
                                                                    : sc_strerror(m->status));
-    if (m->status >= 0 || m->status == SC_ENOCONV)
+    /* the summary on stdout unless -q or the JSON goes there */
+    if ((m->status >= 0 || m->status == SC_ENOCONV) && !m->quiet &&
+        !(m->json_path && !strcmp(m->json_path, "-")))
         print_summary(m);
     if (m->json_path) {
         FILE *f = strcmp(m->json_path, "-") ? fopen(m->json_path, "w") : stdout;

@@ -22,7 +22,6 @@
 #include "selfcal/frames.h"
 #include "selfcal/status.h"
 
-#define SCHEMA "selfcal-report 1"
 #define MAX_PLOT_POINTS 20000   /* more are thinned for the page (not the JSON) */
 
 /* ------------------------------------------------------------------------ */
@@ -155,6 +154,7 @@ typedef struct {
     int have_solution;
     char warn[REPORT_WARN_MAX][REPORT_WARN_LEN];
     int n_warn;
+    int n_est_warn;               /* the first n_est_warn are the estimator's */
     char t0[64];
 } report_ctx;
 
@@ -181,14 +181,129 @@ nbias(const sc_est_result *e)
 /* ------------------------------------------------------------------------ */
 /* report.json */
 
-static void
-json_triple(jsonw *w, const char *key, const double v[3])
+/* the blocks every selfcal JSON document shares (report.h) */
+
+void
+report_json_head(jsonw *w, const char *kind)
+{
+    jsonw_str(w, "schema", REPORT_SCHEMA);
+    jsonw_str(w, "kind", kind);
+}
+
+void
+report_json_rae(jsonw *w, const char *key, const double *v, int with_dt)
 {
     jsonw_object(w, key);
     jsonw_num(w, "range_m", v[0]);
     jsonw_num(w, "azimuth_mrad", v[1] * 1e3);
     jsonw_num(w, "elevation_mrad", v[2] * 1e3);
+    if (with_dt)
+        jsonw_num(w, "time_tag_s", v[3]);
     jsonw_end(w);
+}
+
+void
+report_json_counts(jsonw *w, const char *key, const int n[3])
+{
+    int i;
+    jsonw_object(w, key);
+    for (i = 0; i < 3; i++)
+        jsonw_int(w, comp_name[i], n[i]);
+    jsonw_end(w);
+}
+
+void
+report_json_components(jsonw *w, const char *key, const double *v, int with_dt)
+{
+    int i;
+    jsonw_object(w, key);
+    for (i = 0; i < 3; i++)
+        jsonw_num(w, comp_name[i], v[i]);
+    if (with_dt)
+        jsonw_num(w, "time_tag", v[3]);
+    jsonw_end(w);
+}
+
+void
+report_json_state(jsonw *w, const sc_iframe *fr, const sc_leap_table *lt, const double x[6],
+                  const double *sigma)
+{
+    double m[3][3], md[3][3], ve[3];
+    char t0[64];
+    int i;
+    obsfile_format_utc(lt, fr->t0, t0, sizeof t0);
+    jsonw_object(w, "state0");
+    jsonw_str(w, "t0_utc", t0);
+    jsonw_str(w, "inertial_frame", "instant inertial frame at T0 (ITRS at T0 frozen in GCRS)");
+    jsonw_object(w, "inertial");
+    jsonw_nums(w, "r_m", x, 3);
+    jsonw_nums(w, "v_m_s", x + 3, 3);
+    jsonw_end(w);
+    if (sigma) {
+        jsonw_object(w, "inertial_sigma");
+        jsonw_nums(w, "r_m", sigma, 3);
+        jsonw_nums(w, "v_m_s", sigma + 3, 3);
+        jsonw_end(w);
+    }
+    if (sc_iframe_to_itrs(fr, 0.0, m, md) >= 0) {
+        for (i = 0; i < 3; i++)
+            ve[i] = m[i][0] * x[3] + m[i][1] * x[4] + m[i][2] * x[5] +
+                    md[i][0] * x[0] + md[i][1] * x[1] + md[i][2] * x[2];
+        jsonw_object(w, "ecef");
+        jsonw_nums(w, "r_m", x, 3); /* M(T0) = I: the frames coincide at T0 */
+        jsonw_nums(w, "v_m_s", ve, 3);
+        jsonw_end(w);
+    }
+    jsonw_end(w);
+}
+
+void
+report_json_estimate(jsonw *w, const sc_est_result *e, int status, const sc_iframe *fr,
+                     const sc_leap_table *lt, const char *const *extra, int n_extra)
+{
+    char warn[REPORT_WARN_MAX][REPORT_WARN_LEN];
+    double sig[4], cor[4];
+    int i, dt = e->np > 9, nw = report_warning_texts(e, warn, REPORT_WARN_MAX);
+    for (i = 0; i < 4; i++) {
+        sig[i] = e->sigma[6 + i];
+        cor[i] = -e->bias[i];
+    }
+    jsonw_str(w, "status", sc_strerror(status));
+    jsonw_str(w, "reason", e->why ? e->why : "");
+    jsonw_bool(w, "converged", e->converged);
+    jsonw_int(w, "iterations", e->iterations);
+    report_json_rae(w, "bias", e->bias, dt);
+    report_json_rae(w, "sigma", sig, dt);
+    report_json_rae(w, "correction", cor, dt);
+    report_json_rae(w, "rms", e->rms, 0);
+    report_json_rae(w, "mean_residual", e->mean, 0);
+    jsonw_int(w, "n_obs", e->n_obs);
+    report_json_counts(w, "n_used", e->n_used);
+    report_json_counts(w, "n_edited", e->n_edited);
+    jsonw_num(w, "variance_factor", e->sigma0_sq);
+    jsonw_num(w, "rcond", e->rcond);
+    jsonw_num(w, "arc_s", e->arc_s);
+    jsonw_num(w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
+    report_json_components(w, "bias_orbit_correlation", e->bias_orbit_corr, dt);
+    jsonw_object(w, "correlation");
+    jsonw_array(w, "names");
+    for (i = 0; i < e->np; i++)
+        jsonw_str(w, NULL, param_names[i]);
+    jsonw_end(w);
+    jsonw_array(w, "matrix");
+    for (i = 0; i < e->np; i++)
+        jsonw_nums(w, NULL, e->corr[i], e->np);
+    jsonw_end(w);
+    jsonw_end(w);
+    jsonw_int(w, "quality_flags", (long)e->warn);
+    jsonw_array(w, "warnings");
+    for (i = 0; i < nw; i++)
+        jsonw_str(w, NULL, warn[i]);
+    for (i = 0; i < n_extra; i++)
+        jsonw_str(w, NULL, extra[i]);
+    jsonw_end(w);
+    if (fr)
+        report_json_state(w, fr, lt, e->x0, NULL);
 }
 
 static void
@@ -250,12 +365,8 @@ json_history(jsonw *w, const report_input *in)
         for (k = 0; k < 2; k++) {
             const double *b = k ? h->fused_bias : h->bias, *s = k ? h->fused_sigma : h->sigma;
             jsonw_object(w, k ? "fused" : "pass");
-            json_triple(w, "bias", b);
-            json_triple(w, "sigma", s);
-            if (h->np > 3) {
-                jsonw_num(w, "time_tag_bias_s", b[3]);
-                jsonw_num(w, "time_tag_bias_sigma_s", s[3]);
-            }
+            report_json_rae(w, "bias", b, h->np > 3);
+            report_json_rae(w, "sigma", s, h->np > 3);
             jsonw_end(w);
         }
         jsonw_end(w);
@@ -267,65 +378,24 @@ static void
 write_json(FILE *f, const report_ctx *c)
 {
     const report_input *in = c->in;
-    const sc_est_result *e = in->res;
-    double sig[3] = {e->sigma[6], e->sigma[7], e->sigma[8]};
-    double cor[3] = {-e->bias[0], -e->bias[1], -e->bias[2]};
+    const char *extra[REPORT_WARN_MAX];
     jsonw w;
-    int i;
+    int k;
+    for (k = c->n_est_warn; k < c->n_warn; k++)
+        extra[k - c->n_est_warn] = c->warn[k];
     jsonw_init(&w, f);
     jsonw_object(&w, NULL);
-    jsonw_str(&w, "schema", SCHEMA);
+    report_json_head(&w, "report");
     jsonw_str(&w, "tool", in->tool ? in->tool : "");
     jsonw_str(&w, "source", in->source ? in->source : "");
-    jsonw_str(&w, "status", sc_strerror(in->status));
-    jsonw_str(&w, "reason", e->why ? e->why : "");
-    jsonw_bool(&w, "converged", e->converged);
-    jsonw_int(&w, "iterations", e->iterations);
-    jsonw_str(&w, "t0_utc", c->t0);
     jsonw_object(&w, "station");
     jsonw_num(&w, "lat_deg", in->station_llh[0]);
     jsonw_num(&w, "lon_deg", in->station_llh[1]);
     jsonw_num(&w, "h_m", in->station_llh[2]);
     jsonw_end(&w);
-    jsonw_str(&w, "model", in->model_text ? in->model_text : "");
-    json_triple(&w, "bias", e->bias);
-    json_triple(&w, "sigma", sig);
-    json_triple(&w, "correction", cor);
-    if (e->np > 9) {
-        jsonw_num(&w, "time_tag_bias_s", e->bias[3]);
-        jsonw_num(&w, "time_tag_bias_sigma_s", e->sigma[9]);
-    }
-    json_triple(&w, "rms", e->rms);
-    json_triple(&w, "mean_residual", e->mean);
-    jsonw_int(&w, "n_obs", e->n_obs);
-    jsonw_object(&w, "n_used");
-    for (i = 0; i < 3; i++)
-        jsonw_int(&w, comp_name[i], e->n_used[i]);
-    jsonw_end(&w);
-    jsonw_object(&w, "n_edited");
-    for (i = 0; i < 3; i++)
-        jsonw_int(&w, comp_name[i], e->n_edited[i]);
-    jsonw_end(&w);
-    jsonw_num(&w, "variance_factor", e->sigma0_sq);
-    jsonw_num(&w, "rcond", e->rcond);
-    jsonw_num(&w, "arc_s", e->arc_s);
-    jsonw_num(&w, "max_elevation_deg", e->max_el_rad / SC_DEG_RAD);
-    jsonw_nums(&w, "bias_orbit_correlation", e->bias_orbit_corr, nbias(e));
-    jsonw_object(&w, "correlation");
-    jsonw_array(&w, "names");
-    for (i = 0; i < e->np; i++)
-        jsonw_str(&w, NULL, param_names[i]);
-    jsonw_end(&w);
-    jsonw_array(&w, "matrix");
-    for (i = 0; i < e->np; i++)
-        jsonw_nums(&w, NULL, e->corr[i], e->np);
-    jsonw_end(&w);
-    jsonw_end(&w);
-    jsonw_int(&w, "quality_flags", (long)e->warn);
-    jsonw_array(&w, "warnings");
-    for (i = 0; i < c->n_warn; i++)
-        jsonw_str(&w, NULL, c->warn[i]);
-    jsonw_end(&w);
+    jsonw_str(&w, "model_text", in->model_text ? in->model_text : "");
+    report_json_estimate(&w, in->res, in->status, in->fr, in->lt, extra,
+                         c->n_warn - c->n_est_warn);
     json_history(&w, in);
     json_series(&w, c);
     jsonw_end(&w);
@@ -823,7 +893,7 @@ report_write(const char *dir, const report_input *in, char *msg, size_t n)
     c.in = in;
     c.have_solution = in->res->iterations > 0 && (in->status >= 0 || in->status == SC_ENOCONV);
     obsfile_format_utc(in->lt, in->fr->t0, c.t0, sizeof c.t0);
-    c.n_warn = report_warning_texts(in->res, c.warn, REPORT_WARN_MAX);
+    c.n_warn = c.n_est_warn = report_warning_texts(in->res, c.warn, REPORT_WARN_MAX);
     for (k = 0; k < in->n_extra_warnings && c.n_warn < REPORT_WARN_MAX; k++)
         snprintf(c.warn[c.n_warn++], REPORT_WARN_LEN, "%s", in->extra_warnings[k]);
     c.rr = malloc((size_t)in->n * sizeof *c.rr);

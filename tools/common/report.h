@@ -18,6 +18,7 @@
 
 #include <stddef.h>
 
+#include "jsonw.h"
 #include "selfcal/estimate.h"
 #include "selfcal/time.h"
 
@@ -81,6 +82,49 @@ typedef struct {
  * prints).  Returns how many were written to out (at most max).
  */
 int report_warning_texts(const sc_est_result *e, char out[][REPORT_WARN_LEN], int max);
+
+/*
+ * The JSON schema every selfcal JSON document follows (docs/report-schema.md):
+ * report.json, selfcal-replay --json (one arc, several arcs, multi-arc),
+ * selfcalctl --json.  Every document's first member is "schema":
+ * REPORT_SCHEMA, its second "kind" (what document it is).  The blocks
+ * shared by them are written by these functions only, so the same
+ * quantity has the same key and type everywhere.
+ */
+#define REPORT_SCHEMA "selfcal-report/2"
+
+/* "schema": REPORT_SCHEMA and "kind": kind (an object open in w) */
+void report_json_head(jsonw *w, const char *kind);
+
+/* key: {"range_m", "azimuth_mrad", "elevation_mrad"[, "time_tag_s"]} from
+ * v = R0 m, A0 rad, E0 rad[, dT s]; with_dt: the fourth member too */
+void report_json_rae(jsonw *w, const char *key, const double *v, int with_dt);
+
+/* key: {"range", "azimuth", "elevation"} integer counts */
+void report_json_counts(jsonw *w, const char *key, const int n[3]);
+
+/* key: {"range", "azimuth", "elevation"[, "time_tag"]} plain numbers
+ * (dimensionless, e.g. correlations) */
+void report_json_components(jsonw *w, const char *key, const double *v, int with_dt);
+
+/*
+ * report_json_estimate - the members of one single-arc estimate (an object
+ * open in w): status, reason, converged, iterations, bias, sigma,
+ * correction, rms, mean_residual, n_obs, n_used, n_edited,
+ * variance_factor, rcond, arc_s, max_elevation_deg,
+ * bias_orbit_correlation, correlation, quality_flags, warnings (the
+ * estimator's, then extra[n_extra]), state0 (fr, lt for its epoch).
+ */
+void report_json_estimate(jsonw *w, const sc_est_result *e, int status, const sc_iframe *fr,
+                          const sc_leap_table *lt, const char *const *extra, int n_extra);
+
+/*
+ * report_json_state - "state0": {"t0_utc", "inertial_frame", "inertial":
+ * {"r_m", "v_m_s"}[, "inertial_sigma": {"r_m", "v_m_s"}], "ecef": {"r_m",
+ * "v_m_s"}} for the state x[6] at fr's T0 (sigma may be NULL).
+ */
+void report_json_state(jsonw *w, const sc_iframe *fr, const sc_leap_table *lt,
+                       const double x[6], const double *sigma);
 
 /*
  * report_write - write DIR/report.json and DIR/report.html (DIR is
