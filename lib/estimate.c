@@ -35,6 +35,7 @@ sc_est_defaults(sc_est_config *ec)
     ec->min_arc_s = 60.0;
     ec->low_el_rad = 10.0 * SC_DEG_RAD;
     ec->many_edited_frac = 0.1;
+    ec->solve_flags = SC_EST_STAGED | SC_EST_CHART | SC_EST_TURN;
 }
 
 const char *
@@ -140,6 +141,7 @@ typedef struct {
     double thr[3];            /* editing thresholds (|residual|), inf = off */
     unsigned char *edit;
     int write_edit;           /* 1 on the final evaluation only */
+    int stride;               /* every stride-th observation (first stage) */
 } est_ctx;
 
 typedef struct {
@@ -248,7 +250,7 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
     stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
     if (stt < 0)
         return stt;
-    for (j = 0; j < c->n; j++) {
+    for (j = 0; j < c->n; j += c->stride) {
         double r[3], h[3][SC_NP_MAX];
         unsigned char fl = 0;
         stt = obs_rows(c, p, j, r, h);
@@ -453,6 +455,17 @@ update_thresholds(est_ctx *c, const est_eval *ev)
     return changed;
 }
 
+/* the first stage fits the orbit to at most ORBIT_STAGE_OBS observations
+ * spread evenly over the pass: it only has to bring the orbit near the
+ * biased track, and a 100 Hz pass would pay for it in full otherwise */
+#define ORBIT_STAGE_OBS 500
+
+static int
+orbit_stage_stride(int n)
+{
+    return n > ORBIT_STAGE_OBS ? (n + ORBIT_STAGE_OBS - 1) / ORBIT_STAGE_OBS : 1;
+}
+
 static int
 solve_step(est_ctx *c, const double p[], const est_eval *ev, double lambda,
            double dp[], double cov[][SC_NP_MAX], double *rcond)
@@ -462,12 +475,236 @@ solve_step(est_ctx *c, const double p[], const est_eval *ev, double lambda,
     return sc_normal_solve(&ne, lambda, c->ec->rcond_min, dp, cov, rcond);
 }
 
+/* the generator of the azimuth valley at p: d(state)/d(turn) for the
+ * trajectory turned right-handed about the station's vertical through the
+ * station (which lowers every true azimuth by the angle and keeps range and
+ * elevation) */
+static void
+valley_generator(const est_ctx *c, const double p[], double w[6])
+{
+    const sc_station *st = c->st;
+    double u[3], d[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = st->r_lp[k][1];
+        d[k] = p[k] - st->r_ecef_m[k];
+    }
+    w[0] = u[1] * d[2] - u[2] * d[1];
+    w[1] = u[2] * d[0] - u[0] * d[2];
+    w[2] = u[0] * d[1] - u[1] * d[0];
+    w[3] = u[1] * p[5] - u[2] * p[4];
+    w[4] = u[2] * p[3] - u[0] * p[5];
+    w[5] = u[0] * p[4] - u[1] * p[3];
+}
+
+/*
+ * The topocentric chart of the state at the current iterate: position from
+ * the station S as range R along the line of sight u, and small turns
+ * alpha (toward e1, horizontal) and beta (toward e2, the elevation
+ * direction) of that line; velocity as (Rdot, R alphadot, R betadot) on
+ * the turned frame (u, e1, e2).  A step of the biases is mimicked by the
+ * orbit mostly through such turns and range changes; in Cartesian
+ * coordinates a turn of 20 mrad at 1500 km is a straight 30 km step that
+ * also lengthens the range by 300 m, in the chart it is one coordinate.
+ */
+typedef struct {
+    double u[3], e1[3], e2[3];
+    double range, rdot, adot, bdot;  /* m, m/s, rad/s, rad/s */
+} est_chart;
+
+static void
+chart_at(const est_ctx *c, const double p[], est_chart *ch)
+{
+    const sc_station *st = c->st;
+    double up[3], n;
+    int k;
+    for (k = 0; k < 3; k++) {
+        ch->u[k] = p[k] - st->r_ecef_m[k];
+        up[k] = st->r_lp[k][1];
+    }
+    ch->range = sqrt(ch->u[0] * ch->u[0] + ch->u[1] * ch->u[1] + ch->u[2] * ch->u[2]);
+    for (k = 0; k < 3; k++)
+        ch->u[k] /= ch->range;
+    ch->e1[0] = up[1] * ch->u[2] - up[2] * ch->u[1];
+    ch->e1[1] = up[2] * ch->u[0] - up[0] * ch->u[2];
+    ch->e1[2] = up[0] * ch->u[1] - up[1] * ch->u[0];
+    n = sqrt(ch->e1[0] * ch->e1[0] + ch->e1[1] * ch->e1[1] + ch->e1[2] * ch->e1[2]);
+    if (n < 1e-6) {
+        /* the line of sight at the zenith: any horizontal direction */
+        for (k = 0; k < 3; k++)
+            ch->e1[k] = st->r_lp[k][0];
+        n = 1.0;
+    }
+    for (k = 0; k < 3; k++)
+        ch->e1[k] /= n;
+    ch->e2[0] = ch->u[1] * ch->e1[2] - ch->u[2] * ch->e1[1];
+    ch->e2[1] = ch->u[2] * ch->e1[0] - ch->u[0] * ch->e1[2];
+    ch->e2[2] = ch->u[0] * ch->e1[1] - ch->u[1] * ch->e1[0];
+    ch->rdot = ch->adot = ch->bdot = 0.0;
+    for (k = 0; k < 3; k++) {
+        ch->rdot += p[3 + k] * ch->u[k];
+        ch->adot += p[3 + k] * ch->e1[k] / ch->range;
+        ch->bdot += p[3 + k] * ch->e2[k] / ch->range;
+    }
+}
+
+/* t[i][j] = d(state_i)/d(chart_j) at the chart's base point */
+static void
+chart_jacobian(const est_chart *ch, double t[][SC_NP_MAX])
+{
+    double r = ch->range;
+    int k;
+    for (k = 0; k < 3; k++) {
+        t[k][0] = ch->u[k];
+        t[k][1] = r * ch->e1[k];
+        t[k][2] = r * ch->e2[k];
+        t[k][3] = t[k][4] = t[k][5] = 0.0;
+        t[3 + k][0] = ch->adot * ch->e1[k] + ch->bdot * ch->e2[k];
+        t[3 + k][1] = ch->rdot * ch->e1[k] - r * ch->adot * ch->u[k];
+        t[3 + k][2] = ch->rdot * ch->e2[k] - r * ch->bdot * ch->u[k];
+        t[3 + k][3] = ch->u[k];
+        t[3 + k][4] = r * ch->e1[k];
+        t[3 + k][5] = r * ch->e2[k];
+    }
+}
+
+/* the state at chart coordinates dq[0..5] from the base point */
+static void
+chart_apply(const est_chart *ch, const sc_station *st, const double dq[], double x[6])
+{
+    double th = hypot(dq[1], dq[2]), u[3], e1[3], e2[3], kv[3], r = ch->range + dq[0];
+    double cs = cos(th), sn = sin(th), ra = r * (ch->adot + dq[4]),
+           rb = r * (ch->bdot + dq[5]), rd = ch->rdot + dq[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        kv[k] = th > 0.0 ? (dq[1] * ch->e1[k] + dq[2] * ch->e2[k]) / th : 0.0;
+    /* the turn in the plane (u, k) by th: u -> cos u + sin k, k -> cos k -
+     * sin u, the normal to that plane unchanged */
+    {
+        double k1 = th > 0.0 ? dq[1] / th : 0.0, k2 = th > 0.0 ? dq[2] / th : 0.0;
+        for (k = 0; k < 3; k++) {
+            double kk = cs * kv[k] - sn * ch->u[k];
+            u[k] = cs * ch->u[k] + sn * kv[k];
+            /* e1 = k1 k + (e1 - k1 k): only its k part turns */
+            e1[k] = ch->e1[k] + k1 * (kk - kv[k]);
+            e2[k] = ch->e2[k] + k2 * (kk - kv[k]);
+        }
+    }
+    for (k = 0; k < 3; k++) {
+        x[k] = st->r_ecef_m[k] + r * u[k];
+        x[3 + k] = rd * u[k] + ra * e1[k] + rb * e2[k];
+    }
+}
+
+static void
+transform_normal(sc_normal *ne, double t[][SC_NP_MAX])
+{
+    double m[SC_NP_MAX][SC_NP_MAX], mt[SC_NP_MAX][SC_NP_MAX], b[SC_NP_MAX];
+    int i, j, k, np = ne->np;
+    sc_normal_full(ne, m);
+    for (i = 0; i < np; i++)
+        for (j = 0; j < np; j++) {
+            mt[i][j] = 0.0;
+            for (k = 0; k < np; k++)
+                mt[i][j] += m[i][k] * t[k][j];
+        }
+    for (i = 0; i < np; i++) {
+        b[i] = 0.0;
+        for (k = 0; k < np; k++)
+            b[i] += t[k][i] * ne->b[k];
+        for (j = 0; j <= i; j++) {
+            double v = 0.0;
+            for (k = 0; k < np; k++)
+                v += t[k][i] * mt[k][j];
+            ne->n[i][j] = v;
+        }
+    }
+    for (i = 0; i < np; i++)
+        ne->b[i] = b[i];
+}
+
+static int
+solve_valley(est_ctx *c, const double p[], const est_eval *ev, double lambda,
+             int orbit_only, double dq[], double cov[][SC_NP_MAX], double *rcond)
+{
+    sc_normal ne = ev->ne;
+    double w[6], t[SC_NP_MAX][SC_NP_MAX];
+    est_chart ch;
+    int i, k;
+    add_priors(c, p, &ne, NULL);
+    for (i = 0; i < c->np; i++)
+        for (k = 0; k < c->np; k++)
+            t[i][k] = i == k ? 1.0 : 0.0;
+    if (c->ec->solve_flags & SC_EST_CHART) {
+        chart_at(c, p, &ch);
+        chart_jacobian(&ch, t);
+    }
+    if (c->ec->solve_flags & SC_EST_TURN) {
+        valley_generator(c, p, w);
+        for (i = 0; i < 6; i++)
+            t[i][SC_P_A0] = w[i];
+    }
+    transform_normal(&ne, t);
+    if (orbit_only) {
+        /* the state block alone: the biases held */
+        int st;
+        ne.np = 6;
+        st = sc_normal_solve(&ne, lambda, c->ec->rcond_min, dq, cov, rcond);
+        if (st < 0)
+            return st;
+        for (i = 6; i < c->np; i++) {
+            dq[i] = 0.0;
+            for (k = 0; k < c->np; k++)
+                cov[i][k] = cov[k][i] = i == k ? 1.0 : 0.0;
+        }
+        return SC_OK;
+    }
+    return sc_normal_solve(&ne, lambda, c->ec->rcond_min, dq, cov, rcond);
+}
+
+/* p + dq, dq in the coordinates of solve_step: the state stepped in the
+ * chart (or in Cartesian coordinates), then turned by dA0 about the
+ * station's vertical (Rodrigues' formula); the biases added */
+static void
+step_apply(const est_ctx *c, const double p[], const double dq[], double out[])
+{
+    const sc_station *st = c->st;
+    double th = (c->ec->solve_flags & SC_EST_TURN) ? dq[SC_P_A0] : 0.0;
+    double u[3], x[6], cs = cos(th), sn = sin(th);
+    int k, j;
+    for (k = 0; k < 3; k++)
+        u[k] = st->r_lp[k][1];
+    if (c->ec->solve_flags & SC_EST_CHART) {
+        est_chart ch;
+        chart_at(c, p, &ch);
+        chart_apply(&ch, st, dq, x);
+    } else {
+        for (k = 0; k < 6; k++)
+            x[k] = p[k] + dq[k];
+    }
+    for (k = 0; k < 3; k++)
+        x[k] -= st->r_ecef_m[k];
+    for (j = 0; j < 6; j += 3) {
+        double *v = x + j, ud = u[0] * v[0] + u[1] * v[1] + u[2] * v[2], uxv[3];
+        uxv[0] = u[1] * v[2] - u[2] * v[1];
+        uxv[1] = u[2] * v[0] - u[0] * v[2];
+        uxv[2] = u[0] * v[1] - u[1] * v[0];
+        for (k = 0; k < 3; k++)
+            out[j + k] = v[k] * cs + uxv[k] * sn + u[k] * ud * (1.0 - cs) +
+                         (j == 0 ? st->r_ecef_m[k] : 0.0);
+    }
+    for (k = 6; k < c->np; k++)
+        out[k] = p[k] + dq[k];
+}
+
 typedef struct {
     double p[SC_NP_MAX];
     est_eval ev;
     double lambda;
     int reweighted;
+    int orbit_only;           /* 1: the biases held (first stage) */
 } est_state;
+
 
 /* one damped Gauss-Newton iteration; *done set when converged */
 static int
@@ -475,17 +712,25 @@ iterate(est_ctx *c, est_state *s, int *done)
 {
     double dp[SC_NP_MAX], cov[SC_NP_MAX][SC_NP_MAX], rc, ptry[SC_NP_MAX], q;
     est_eval trial;
-    int k, stt;
+    int stt;
 
-    stt = solve_step(c, s->p, &s->ev, s->lambda, dp, cov, &rc);
+    stt = solve_valley(c, s->p, &s->ev, s->lambda, s->orbit_only, dp, cov, &rc);
     if (stt < 0)
         return stt;
     q = step_ratio(dp, cov, c->np);
-    for (k = 0; k < c->np; k++)
-        ptry[k] = s->p[k] + dp[k];
+    step_apply(c, s->p, dp, ptry);
     stt = evaluate(c, ptry, &trial);
     if (stt < 0 && stt != SC_EDOMAIN && stt != SC_ESTEP)
         return stt;
+    if (stt == SC_OK && s->orbit_only && trial.chi2 <= s->ev.chi2 &&
+        (q < 1.0 || trial.chi2 > 0.99 * s->ev.chi2)) {
+        /* the orbit with the biases held has stopped improving the fit
+         * much: the first stage is done */
+        memcpy(s->p, ptry, sizeof(ptry));
+        s->ev = trial;
+        *done = 1;
+        return SC_OK;
+    }
     if (stt == SC_OK && s->lambda == 0.0 && q < c->ec->conv_tol) {
         /* a negligible Gauss-Newton step: converged (its cost change is
          * rounding, so it is not compared) */
@@ -572,6 +817,7 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     memset(&c, 0, sizeof(c));
     c.ec = ec; c.st = st; c.fr = fr; c.obs = obs; c.n = n; c.edit = edit;
     c.np = ec->estimate_dt ? 10 : 9;
+    c.stride = 1;
     c.sig[0] = ec->sigma_range_m; c.sig[1] = ec->sigma_az_rad; c.sig[2] = ec->sigma_el_rad;
     for (k = 0; k < 3; k++)
         c.w[k] = 1.0 / (c.sig[k] * c.sig[k]);
@@ -594,6 +840,8 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     }
     memset(&s, 0, sizeof(s));
     init_params(&c, x0, s.p);
+    s.orbit_only = (ec->solve_flags & SC_EST_STAGED) != 0;
+    c.stride = s.orbit_only ? orbit_stage_stride(n) : 1;
     stt = evaluate(&c, s.p, &s.ev);
     if (stt < 0)
         return res->why = "the model cannot be evaluated at the initial orbit "
@@ -606,6 +854,18 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         if (!done)
             continue;
         done = 0;
+        if (s.orbit_only) {
+            /* second stage: everything free, every observation */
+            s.orbit_only = 0;
+            s.lambda = 0.0;
+            c.stride = 1;
+            res->iterations_orbit = it;
+            if (evaluate(&c, s.p, &s.ev) < 0) {
+                stt = SC_ENOCONV;
+                break;
+            }
+            continue;
+        }
         stt = next_round(&c, &s, &rounds);
         if (stt < 0) {
             stt = SC_ENOCONV;

@@ -498,11 +498,15 @@ step_off(int step, int edit, sc_prep_stats *st, sc_est_result *res, const char *
     int r = run(ps, &pc, edit, 3, st, res);
     if (r != SC_OK)
         printf("  (last solve: %s)\n", sc_strerror(r));
-    assert_true(r == SC_OK || r == SC_ENOCONV);
+    /* what a step costs is measured at a converged solve only: before the
+     * estimator followed the A0 valley (issue 12) the step-7 case stopped
+     * unconverged 29 sigma off, and that was taken for the cost */
+    assert_int_equal(r, SC_OK);
     return errors(res, what, e);
 }
 
-/* steps 4, 6 and 7: without them the biases are off by > 10 formal sigma */
+/* steps 4 and 6: without them the biases are off by > 10 formal sigma
+ * (measured 47 and 398); step 7: > 5 (measured 6.8, in R0) */
 static void
 test_step4_systematic_matters(void **s)
 {
@@ -527,7 +531,7 @@ test_step7_cutoff_matters(void **s)
     sc_prep_stats st;
     sc_est_result res;
     (void)s;
-    assert_true(step_off(7, 1, &st, &res, "step 7 (cut-off) off") > 10.0);
+    assert_true(step_off(7, 1, &st, &res, "step 7 (cut-off) off") > 5.0);
 }
 
 /*

@@ -54,7 +54,17 @@ typedef struct {
                                      elevation is below this (default 10 deg) */
     double many_edited_frac;      /* flag when more than this fraction of a
                                      component is edited (default 0.1) */
+    unsigned solve_flags;         /* SC_EST_STAGED | SC_EST_CHART |
+                                     SC_EST_TURN (the default: all three);
+                                     see sc_estimate note 2 */
 } sc_est_config;
+
+/* how the iteration steps (sc_est_config.solve_flags) */
+enum {
+    SC_EST_STAGED = 1u << 0,      /* first the orbit alone, biases held */
+    SC_EST_CHART = 1u << 1,       /* state steps in the topocentric chart */
+    SC_EST_TURN = 1u << 2         /* an A0 step turns the orbit with it */
+};
 
 /* quality flags of a result (sc_est_result.warn) */
 enum {
@@ -85,7 +95,9 @@ typedef struct {
     double sigma0_sq;             /* a-posteriori variance factor
                                      chi2 / (n_rows - np) */
     double rcond;                 /* of the scaled normal matrix */
-    int iterations, converged;
+    int iterations, converged;    /* iterations of both stages */
+    int iterations_orbit;         /* of which the first stage (the orbit
+                                     alone, biases held, on a subsample) */
     int n_obs;                    /* observations given */
     int n_used[3], n_edited[3];   /* per component R, A, E */
     double rms[3], mean[3];       /* residuals of the used points: m, rad, rad */
@@ -129,6 +141,29 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  * few usable observations); SC_EINVAL (non-finite input, unsorted times);
  * propagation errors.  Never NaN in *res: on errors before any solve its
  * numbers are zero.
+ * Notes:
+ *   1. Convergence: a step whose largest component is below conv_tol
+ *      formal sigmas, undamped, then k-sigma editing and (optionally)
+ *      reweighting rounds, each iterated to convergence again.
+ *   2. The iteration follows the valley along which a single pass trades
+ *      A0 (correlation 1.0000) and R0 (0.9995) against the orbit, so that
+ *      biases of kilometres and tens of milliradians converge as fast as
+ *      small ones (docs/convergence.md has the grid and the measurements):
+ *      SC_EST_STAGED: the first stage fits the orbit alone, the biases held
+ *      at zero (or their prior), on at most 500 observations spread over
+ *      the pass, until the fit stops improving by 1 %; it tames the
+ *      polynomial initial orbit, whose extrapolation to the ends of a
+ *      high pass is kilometres off.  SC_EST_CHART: steps of the state are
+ *      taken in a topocentric chart at the iterate (range along the line
+ *      of sight, turns of that line, their rates), in which the orbit
+ *      mimics a bias by moving one coordinate instead of a straight
+ *      Cartesian step of tens of kilometres whose second-order range
+ *      change is hundreds of metres.  SC_EST_TURN: a step of A0 turns the
+ *      trajectory about the station's vertical by the same angle (which
+ *      leaves range and elevation, and the measured azimuth, unchanged),
+ *      so that moving along the A0 valley is one coordinate too.  The
+ *      three change only how the steps are taken: the fixed point (the
+ *      least-squares estimate) and its covariance are the same.
  */
 int sc_estimate(const sc_est_config *ec, const sc_station *st,
                 const sc_iframe *fr, const sc_obs *obs, int n,
