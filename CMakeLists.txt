@@ -36,7 +36,7 @@ if(SELFCAL_SANITIZE)
 endif()
 
 # --- the shipped gravity field, embedded into the library at build time ------
-set(SELFCAL_GRAVITY_TXT ${CMAKE_CURRENT_SOURCE_DIR}/data/gravity/eigen-6s-static-40.txt)
+set(SELFCAL_GRAVITY_TXT ${CMAKE_CURRENT_SOURCE_DIR}/data/gravity/eigen-6s-40.txt)
 
 # --- libselfcal ---------------------------------------------------------------
 file(GLOB SELFCAL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.c)

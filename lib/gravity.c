@@ -1,6 +1,8 @@
 /*
- * gravity.c - spherical-harmonic gravity field: parsing, the embedded
- * EIGEN-6S copy, potential, acceleration and gravity gradient in ITRS.
+ * gravity.c - spherical-harmonic gravity field: parsing (plain "n m C S"
+ * and ICGEM lines), the embedded EIGEN-6S copy, its time-variable terms
+ * evaluated at an epoch (Foerste et al. 2011; Barthelmes & Foerste 2011),
+ * potential, acceleration and gravity gradient in ITRS.
  *
  * Method: the Cunningham (1970) / Montenbruck & Gill (2000, sec. 3.2)
  * solid harmonics V_nm + i W_nm = (R/r)^(n+1) P_nm(sin phi) e^(i m lambda),
@@ -23,10 +25,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <erfa.h>
+
 #include "selfcal/selfcal.h"
+#include "gravity_rows.h"
 
 /* the table generated from data/gravity/ by cmake/EmbedGravity.cmake */
-extern const double sc_eigen6s_coef[][4];
+extern const sc_gravity_row sc_eigen6s_rows[];
 extern const int sc_eigen6s_count, sc_eigen6s_nmax;
 extern const double sc_eigen6s_gm_m3_s2, sc_eigen6s_re_m;
 
@@ -51,7 +56,33 @@ typedef struct {
 } harm;
 
 /* ------------------------------------------------------------------------ */
-/* parsing */
+/* parsing and evaluation of the time-variable terms */
+
+/* distinct periods of acos/asin terms a field may have */
+#define MAX_PERIODS 4
+/* tokens on one line: key L M C S sC sS arg, one more to detect excess */
+#define MAX_TOKENS 9
+
+/* bits of builder.seen[n][m] */
+#define SEEN_BASE 1u  /* gfc, gfct or "n m C S" */
+#define SEEN_GFCT 2u  /* ... and it was a gfct */
+#define SEEN_TRND 4u
+/* then bit 3 + 2k: acos of period k, bit 4 + 2k: asin of period k */
+
+/* a field being built, line by line (or row by row from the table) */
+typedef struct {
+    sc_gravity_field f;
+    unsigned short seen[SC_GRAVITY_NMAX + 1][SC_GRAVITY_NMAX + 1];
+    int nmax, nfound;
+    int tv;            /* evaluate the time-variable terms at t */
+    sc_epoch t;
+    int have_t0;
+    double t0_date;    /* yyyymmdd */
+    int t0_sod;        /* s of the day, TT */
+    double dt_y;       /* (t - t0) / SC_GRAVITY_YEAR_S, once t0 is known */
+    int nper;
+    double per[MAX_PERIODS];
+} builder;
 
 static void
 field_clear(sc_gravity_field *g)
@@ -59,6 +90,131 @@ field_clear(sc_gravity_field *g)
     memset(g, 0, sizeof *g);
     /* C00 = 1 by definition of GM; a "0 0" line may still override it */
     g->c[0][0] = 1.0;
+}
+
+static void
+builder_init(builder *b, int nmax, int tv, sc_epoch t)
+{
+    memset(b, 0, sizeof *b);
+    field_clear(&b->f);
+    b->nmax = nmax;
+    b->tv = tv;
+    b->t = t;
+    if (tv) {
+        b->f.time_variable = 1;
+        b->f.epoch = t;
+    }
+}
+
+/* t0 of a gfct line, date yyyymmdd and second of the day in TT, as a TAI
+ * epoch; 0 if valid */
+static int
+icgem_epoch(double date, int sod, sc_epoch *e)
+{
+    double djm0, djm;
+    long ymd;
+    if (!(date >= 10000101.0 && date <= 99991231.0) || date != floor(date) ||
+        sod < 0 || sod >= 86400)
+        return -1;
+    ymd = (long)date;
+    if (eraCal2jd((int)(ymd / 10000), (int)(ymd / 100 % 100), (int)(ymd % 100), &djm0, &djm))
+        return -1;
+    /* djm: MJD at 0h; sc_epoch counts from MJD 51544.0 */
+    e->s = ((int64_t)djm - 51544) * 86400 + sod;
+    e->f = 0.0;
+    *e = sc_time_add(*e, -SC_TT_TAI_S);
+    return 0;
+}
+
+/* index of period p in b->per, added if new; -1 if not positive or too many */
+static int
+period_index(builder *b, double p)
+{
+    int k;
+    if (!(p > 0.0) || !isfinite(p))
+        return -1;
+    for (k = 0; k < b->nper; k++)
+        if (b->per[k] == p)
+            return k;
+    if (b->nper == MAX_PERIODS)
+        return -1;
+    b->per[b->nper] = p;
+    return b->nper++;
+}
+
+/*
+ * one term (a line of the text or a row of the table) into b; 0 ok, -1 a
+ * bad term.  The terms of one (n, m) are added in the order they come,
+ * G = gfct + trnd dt + acos cos(..) + asin sin(..) ..., so that the parser
+ * and the table give the same bits.
+ */
+static int
+add_term(builder *b, int key, int n, int m, double c, double s, double arg, int sod)
+{
+    unsigned bits;
+    int k = 0;
+    double x;
+    if (n < 0 || m < 0 || m > n || !isfinite(c) || !isfinite(s) || (m == 0 && s != 0.0))
+        return -1;
+    if (key == SC_GROW_GFCT) {
+        if (!b->have_t0) {
+            sc_epoch t0;
+            if (icgem_epoch(arg, sod, &t0))
+                return -1;
+            b->have_t0 = 1;
+            b->t0_date = arg;
+            b->t0_sod = sod;
+            if (b->tv)
+                b->dt_y = sc_time_diff(b->t, t0) / SC_GRAVITY_YEAR_S;
+        } else if (arg != b->t0_date || sod != b->t0_sod) {
+            return -1; /* one reference epoch per field */
+        }
+    } else if (key == SC_GROW_ACOS || key == SC_GROW_ASIN) {
+        if ((k = period_index(b, arg)) < 0)
+            return -1;
+    } else if (key != SC_GROW_GFC && key != SC_GROW_TRND) {
+        return -1;
+    }
+    if (n > b->nmax)
+        return 0;
+    bits = b->seen[n][m];
+    switch (key) {
+    case SC_GROW_GFC:
+    case SC_GROW_GFCT:
+        if (bits & SEEN_BASE)
+            return -1;
+        bits |= SEEN_BASE | (key == SC_GROW_GFCT ? SEEN_GFCT : 0u);
+        b->f.c[n][m] = c;
+        b->f.s[n][m] = s;
+        if (n > b->nfound)
+            b->nfound = n;
+        break;
+    case SC_GROW_TRND:
+        if (!(bits & SEEN_GFCT) || (bits & SEEN_TRND))
+            return -1;
+        bits |= SEEN_TRND;
+        if (b->tv) {
+            b->f.c[n][m] += c * b->dt_y;
+            b->f.s[n][m] += s * b->dt_y;
+        }
+        break;
+    default: /* ACOS, ASIN */
+    {
+        unsigned bit = 1u << (3 + 2 * k + (key == SC_GROW_ASIN));
+        if (!(bits & SEEN_GFCT) || (bits & bit))
+            return -1;
+        bits |= bit;
+        if (b->tv) {
+            x = SC_2PI * b->dt_y / arg;
+            x = key == SC_GROW_ACOS ? cos(x) : sin(x);
+            b->f.c[n][m] += c * x;
+            b->f.s[n][m] += s * x;
+        }
+        break;
+    }
+    }
+    b->seen[n][m] = (unsigned short)bits;
+    return 0;
 }
 
 /* a number after keyword in a comment line; 0 if found */
@@ -80,89 +236,149 @@ comment_value(const char *line, const char *key, double *x)
     return 0;
 }
 
-/* an integer token; advances *p; 0 if found */
+/* a whole token as a non-negative integer up to 100000; 0 if valid */
 static int
-read_int(char **p, long *v)
+tok_int(const char *t, int *v)
 {
     char *end;
-    *v = strtol(*p, &end, 10);
-    if (end == *p || (*end != ' ' && *end != '\t'))
+    long x = strtol(t, &end, 10);
+    if (end == t || *end != '\0' || x < 0 || x > 100000)
         return -1;
-    *p = end;
+    *v = (int)x;
     return 0;
 }
 
+/* a whole token as a finite number, Fortran 'D' exponents accepted (the
+ * token is modified); 0 if valid */
 static int
-read_num(char **p, double *v)
+tok_num(char *t, double *v)
 {
-    char *end;
-    *v = strtod(*p, &end);
-    if (end == *p || !isfinite(*v) || (*end != '\0' && *end != ' ' && *end != '\t'))
-        return -1;
-    *p = end;
-    return 0;
-}
-
-/* "n m C S" (Fortran 'D' exponents accepted); buf is modified */
-static int
-parse_coef_line(char *buf, int *n, int *m, double *c, double *s)
-{
-    char *p = buf, *q;
-    long ln, lm;
-    for (q = buf; *q; q++)
+    char *q, *end;
+    for (q = t; *q; q++)
         if (*q == 'd' || *q == 'D')
             *q = 'e';
-    if (read_int(&p, &ln) || read_int(&p, &lm) || read_num(&p, c) || read_num(&p, s))
-        return -1;
-    p += strspn(p, " \t");
-    if (*p != '\0' || ln < 0 || lm < 0 || lm > ln || ln > 100000)
-        return -1;
-    *n = (int)ln;
-    *m = (int)lm;
+    *v = strtod(t, &end);
+    return end == t || *end != '\0' || !isfinite(*v) ? -1 : 0;
+}
+
+/* an ICGEM t0, yyyymmdd or yyyymmdd.hhmm (yyyymmdd alone: 12:00), as the
+ * table carries it: date and second of the day; 0 if well formed */
+static int
+tok_date(const char *t, double *date, int *sod)
+{
+    long ymd = 0;
+    int i;
+    for (i = 0; i < 8; i++) {
+        if (t[i] < '0' || t[i] > '9')
+            return -1;
+        ymd = 10 * ymd + (t[i] - '0');
+    }
+    if (t[8] == '\0') {
+        *sod = 43200;
+    } else {
+        if (t[8] != '.')
+            return -1;
+        for (i = 9; i < 13; i++)
+            if (t[i] < '0' || t[i] > '9')
+                return -1;
+        if (t[13] != '\0')
+            return -1;
+        /* minutes above 59 allowed: Orekit reads 20041226.0060 (EIGEN-6S4) */
+        *sod = ((t[9] - '0') * 10 + (t[10] - '0')) * 3600 + ((t[11] - '0') * 10 + (t[12] - '0')) * 60;
+    }
+    *date = (double)ymd;
     return 0;
 }
 
-/* one line (NUL-terminated, no newline) into g; 0 ok, -1 parse error */
+/* blank-separated tokens of buf (modified); their number, MAX_TOKENS if
+ * there are more than MAX_TOKENS - 1 */
 static int
-parse_line(sc_gravity_field *g, char *buf, int nmax,
-           unsigned char seen[][SC_GRAVITY_NMAX + 1], int *nfound)
+tokenize(char *buf, char *tok[MAX_TOKENS])
 {
+    int k = 0;
+    char *p = buf;
+    for (;;) {
+        p += strspn(p, " \t");
+        if (*p == '\0' || k == MAX_TOKENS)
+            return k;
+        tok[k++] = p;
+        p += strcspn(p, " \t");
+        if (*p != '\0')
+            *p++ = '\0';
+    }
+}
+
+/* the key of an ICGEM data line, -1 if unknown */
+static int
+icgem_key(const char *t)
+{
+    static const struct {
+        const char *name;
+        int key;
+    } keys[] = {{"gfc", SC_GROW_GFC},   {"gfct", SC_GROW_GFCT}, {"trnd", SC_GROW_TRND},
+                {"dot", SC_GROW_TRND},  {"acos", SC_GROW_ACOS}, {"asin", SC_GROW_ASIN}};
+    size_t i;
+    for (i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        if (strcmp(t, keys[i].name) == 0)
+            return keys[i].key;
+    return -1;
+}
+
+/* one line (NUL-terminated, no newline) into b; 0 ok, -1 parse error */
+static int
+parse_line(builder *b, char *buf)
+{
+    char *tok[MAX_TOKENS];
     char *p = buf + strspn(buf, " \t");
-    int n, m;
-    double c, s;
+    int nt, key = SC_GROW_GFC, n, m, extra, sod = 0, i;
+    double c, s, arg = 0.0, sig;
     if (*p == '\0')
         return 0;
     if (*p == '#') {
-        comment_value(p, "earth_gravity_constant", &g->gm_m3_s2);
-        comment_value(p, "radius", &g->re_m);
+        comment_value(p, "earth_gravity_constant", &b->f.gm_m3_s2);
+        comment_value(p, "radius", &b->f.re_m);
         return 0;
     }
-    if (parse_coef_line(p, &n, &m, &c, &s))
-        return -1;
-    if (n > nmax)
-        return 0;
-    if (seen[n][m] || (m == 0 && s != 0.0))
-        return -1;
-    seen[n][m] = 1;
-    g->c[n][m] = c;
-    g->s[n][m] = s;
-    if (n > *nfound)
-        *nfound = n;
-    return 0;
+    nt = tokenize(p, tok);
+    if ((tok[0][0] >= 'a' && tok[0][0] <= 'z') || (tok[0][0] >= 'A' && tok[0][0] <= 'Z')) {
+        /* ICGEM: key L M C S [sC sS] [arg] */
+        if ((key = icgem_key(tok[0])) < 0 || nt < 5)
+            return -1;
+        extra = nt - 5;
+        if (key == SC_GROW_GFCT || key == SC_GROW_ACOS || key == SC_GROW_ASIN) {
+            if (extra != 1 && extra != 3)
+                return -1;
+            if (key == SC_GROW_GFCT ? tok_date(tok[nt - 1], &arg, &sod) : tok_num(tok[nt - 1], &arg))
+                return -1;
+            extra--;
+        } else if (extra != 0 && extra != 2) {
+            return -1;
+        }
+        for (i = 0; i < extra; i++)
+            if (tok_num(tok[5 + i], &sig))
+                return -1;
+        if (tok_int(tok[1], &n) || tok_int(tok[2], &m) || tok_num(tok[3], &c) || tok_num(tok[4], &s))
+            return -1;
+    } else {
+        /* n m C S */
+        if (nt != 4 || tok_int(tok[0], &n) || tok_int(tok[1], &m) || tok_num(tok[2], &c) ||
+            tok_num(tok[3], &s))
+            return -1;
+    }
+    return add_term(b, key, n, m, c, s, arg, sod);
 }
 
-int
-sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad_line)
+static int
+parse_text(sc_gravity_field *g, const char *text, int nmax, int tv, sc_epoch t, int *bad_line)
 {
-    sc_gravity_field t;
-    unsigned char seen[SC_GRAVITY_NMAX + 1][SC_GRAVITY_NMAX + 1];
+    static const sc_epoch zero = {0, 0.0};
+    builder b;
     char buf[LINE_MAX_CHARS + 1];
     const char *p = text;
-    int line = 0, nfound = 0;
-    if (!g || !text || nmax < 0 || nmax > SC_GRAVITY_NMAX)
+    int line = 0;
+    if (!g || !text || nmax < 0 || nmax > SC_GRAVITY_NMAX || !isfinite(t.f))
         return SC_EINVAL;
-    field_clear(&t);
-    memset(seen, 0, sizeof seen);
+    builder_init(&b, nmax, tv, tv ? t : zero);
     while (*p) {
         size_t len = strcspn(p, "\n");
         line++;
@@ -172,16 +388,16 @@ sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad
         buf[len] = '\0';
         if (len > 0 && buf[len - 1] == '\r')
             buf[len - 1] = '\0';
-        if (parse_line(&t, buf, nmax, seen, &nfound))
+        if (parse_line(&b, buf))
             goto bad;
         p += len + (p[len] == '\n');
     }
-    if (t.gm_m3_s2 <= 0.0 || t.re_m <= 0.0) {
+    if (b.f.gm_m3_s2 <= 0.0 || b.f.re_m <= 0.0) {
         line = 0; /* the header is missing, not one line */
         goto bad;
     }
-    t.nmax = nfound;
-    *g = t;
+    b.f.nmax = b.nfound;
+    *g = b.f;
     return SC_OK;
 bad:
     if (bad_line)
@@ -190,23 +406,52 @@ bad:
 }
 
 int
+sc_gravity_field_parse_at(sc_gravity_field *g, const char *text, int nmax, sc_epoch t,
+                          int *bad_line)
+{
+    return parse_text(g, text, nmax, 1, t, bad_line);
+}
+
+int
+sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad_line)
+{
+    static const sc_epoch zero = {0, 0.0};
+    return parse_text(g, text, nmax, 0, zero, bad_line);
+}
+
+static int
+eigen6s(sc_gravity_field *g, int nmax, int tv, sc_epoch t)
+{
+    static const sc_epoch zero = {0, 0.0};
+    builder b;
+    int k;
+    if (!g || nmax < 0 || nmax > SC_GRAVITY_NMAX || nmax > sc_eigen6s_nmax || !isfinite(t.f))
+        return SC_EINVAL;
+    builder_init(&b, nmax, tv, tv ? t : zero);
+    for (k = 0; k < sc_eigen6s_count; k++) {
+        const sc_gravity_row *r = &sc_eigen6s_rows[k];
+        /* the build checked the text; a failure here is a corrupt table */
+        if (add_term(&b, r->key, r->n, r->m, r->c, r->s, r->arg, r->sod))
+            return SC_EPARSE;
+    }
+    b.f.nmax = nmax;
+    b.f.gm_m3_s2 = sc_eigen6s_gm_m3_s2;
+    b.f.re_m = sc_eigen6s_re_m;
+    *g = b.f;
+    return SC_OK;
+}
+
+int
+sc_gravity_field_eigen6s_at(sc_gravity_field *g, int nmax, sc_epoch t)
+{
+    return eigen6s(g, nmax, 1, t);
+}
+
+int
 sc_gravity_field_eigen6s(sc_gravity_field *g, int nmax)
 {
-    int k;
-    if (!g || nmax < 0 || nmax > SC_GRAVITY_NMAX || nmax > sc_eigen6s_nmax)
-        return SC_EINVAL;
-    field_clear(g);
-    g->nmax = nmax;
-    g->gm_m3_s2 = sc_eigen6s_gm_m3_s2;
-    g->re_m = sc_eigen6s_re_m;
-    for (k = 0; k < sc_eigen6s_count; k++) {
-        int n = (int)sc_eigen6s_coef[k][0], m = (int)sc_eigen6s_coef[k][1];
-        if (n <= nmax) {
-            g->c[n][m] = sc_eigen6s_coef[k][2];
-            g->s[n][m] = sc_eigen6s_coef[k][3];
-        }
-    }
-    return SC_OK;
+    static const sc_epoch zero = {0, 0.0};
+    return eigen6s(g, nmax, 0, zero);
 }
 
 /* ------------------------------------------------------------------------ */

@@ -11,7 +11,7 @@ if [ "${SELFCAL_SANITIZE:-OFF}" = "ON" ]; then
 fi
 cmake --install "$SELFCAL_BINARY_DIR" --prefix "$tmp/prefix" >/dev/null
 test -f "$tmp/prefix/include/selfcal/selfcal.h"
-test -f "$tmp/prefix/share/selfcal/gravity/eigen-6s-static-40.txt"
+test -f "$tmp/prefix/share/selfcal/gravity/eigen-6s-40.txt"
 libdir=$(find "$tmp/prefix" -name selfcal.pc -printf '%h\n' | head -1)/..
 test -f "$libdir/libselfcal.a"
 ls "$libdir"/libselfcal.so* >/dev/null

@@ -2,7 +2,9 @@
 # selfcal-replay end to end:
 #  - on the independent Orekit pass (tests/data, truth 100 m, 5 mrad,
 #    -3 mrad; the header's pole coordinates) the biases come back within
-#    1 cm and 1e-4 mrad (the target; measured: 0.4 mm, 7e-6 mrad);
+#    1 cm and 1e-4 mrad (the target; measured: 0.012 mm, 1.0e-7
+#    mrad with EIGEN-6S's time-variable terms at T0; 0.38 mm, 7.3e-6 mrad
+#    with the static field);
 #  - the JSON report has every documented field and never NaN;
 #  - exit codes: 0 ok, 1 bad data, 2 usage, 5 too few data; an unwritable
 #    report is an error.

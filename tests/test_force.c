@@ -21,7 +21,7 @@
 #include "selfcal/selfcal.h"
 #include "testutil.h"
 
-#define GRAVITY_TXT "../data/gravity/eigen-6s-static-40.txt"
+#define GRAVITY_TXT "../data/gravity/eigen-6s-40.txt"
 
 /* one shared field: 27 kB each, keep them off the stack */
 static sc_gravity_field g40, gtmp;
@@ -133,8 +133,10 @@ test_embedded_equals_parsed(void **state)
         for (m = 0; m <= n; m++)
             diff += g40.c[n][m] != gtmp.c[n][m] || g40.s[n][m] != gtmp.s[n][m];
     assert_int_equal(diff, 0);
-    /* spot values read from the text (line "2 0 -4.84165299820000e-04 ...",
-     * "40 40 -1.77701427571000e-09 6.03090675178000e-10") */
+    /* static (the gfct values): spot values read from the text (lines
+     * "gfct 2 0 -4.84165299820e-04 ...", "gfct 40 40 -1.77701427571e-09
+     * 6.03090675178e-10 ..."); the time-variable evaluation is tested in
+     * tests/test_gravity_tv.c */
     assert_true(g40.c[2][0] == -4.84165299820000e-04);
     assert_true(g40.c[40][40] == -1.77701427571000e-09);
     assert_true(g40.s[40][40] == 6.03090675178000e-10);

@@ -1,8 +1,9 @@
 /*
  * test_reference_pass.c - the whole forward model (time, frames, the
- * EIGEN-6S 20x20 field, Sun and Moon, RKF78 propagation, two-way light
- * time, az/el) against an independent radar pass generated with Orekit
- * 13.1.8 (tests/data/independent-pass-40n116e-lighttime.csv; origin in
+ * EIGEN-6S 20x20 field with its time-variable terms at T0, Sun and Moon,
+ * RKF78 propagation, two-way light time, az/el) against an independent
+ * radar pass generated with Orekit 13.1.8
+ * (tests/data/independent-pass-40n116e-lighttime.csv; origin in
  * tests/data/REFERENCE-ORIGIN.md).
  *
  * The truth state is taken from the header in ITRF (relative to the
@@ -105,7 +106,8 @@ test_forward_model(void **state)
         x0[3 + i] = xv[i] - (mdot[i][0] * xp[0] + mdot[i][1] * xp[1] + mdot[i][2] * xp[2]);
     }
 
-    assert_int_equal(sc_gravity_field_eigen6s(&field, 20), SC_OK);
+    /* the generator froze EIGEN-6S's time-variable terms at T0 */
+    assert_int_equal(sc_gravity_field_eigen6s_at(&field, 20, t0), SC_OK);
     sc_force_defaults(&fm);
     fm.kind = SC_GRAV_FIELD;
     fm.field = &field;
@@ -147,16 +149,23 @@ test_forward_model(void **state)
      * acceleration difference integrates to well under 1 mm over 800 s),
      * and the Earth-orientation details (Orekit's EOP nutation corrections
      * dX, dY are constant over the pass and cancel in C(t)C(T0)').  What is
-     * left should be millimetres.  Measured (2026-12-13): 1.66e-3 m,
-     * 8.3e-10 rad, 1.7e-9 rad.  The bounds, 5 mm and 5e-9 rad (1 cm at
-     * 2000 km), are three times that: room for libm/ERFA rounding across
-     * platforms, yet a tenth of what the calibration targets tolerate and
-     * far below any real model error (a missed light time is 25 m, the
-     * seed's frame shortcut 2 cm, J2-only 0.2 m).
+     * left should be well under a millimetre.  The generator froze
+     * EIGEN-6S's time-variable terms at T0, as sc_gravity_field_eigen6s_at
+     * does here; the static field (gfct values, 2005) left 1.66e-3 m,
+     * 8.3e-10 rad and 1.7e-9 rad (measured 2026-12-13), the C20 drift alone
+     * being -2.6e-10.  Measured with the terms at T0 (2026-12-20):
+     * 7.5e-5 m, 1.05e-10 rad, 5.6e-11 rad; moving the field's epoch by
+     * half a day changes dR by 1e-6 m.  The bounds, 0.3 mm and 5e-10 rad
+     * (1 mm at 2000 km), are four to nine times that, room for libm/ERFA
+     * rounding across platforms, and below what the static field gives, so
+     * that dropping the time-variable terms again fails here; they are far
+     * below what the calibration targets tolerate (1 cm, 1e-4 mrad) and any
+     * real model error (a missed light time is 25 m, the seed's frame
+     * shortcut 2 cm, J2-only 0.2 m).
      */
-    assert_true(max_dr < 5e-3);
-    assert_true(max_da < 5e-9);
-    assert_true(max_de < 5e-9);
+    assert_true(max_dr < 3e-4);
+    assert_true(max_da < 5e-10);
+    assert_true(max_de < 5e-10);
     free(text);
 }
 

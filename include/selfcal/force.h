@@ -16,54 +16,111 @@ extern "C" {
 #endif
 
 #define SC_GRAVITY_NMAX 40
+/* the year of the time-variable terms' drifts and periods: the Julian year
+ * (365.25 days of 86400 SI seconds), as Orekit's ICGEM reader */
+#define SC_GRAVITY_YEAR_S 31557600.0
 
 /* a spherical-harmonic gravity field, fully normalised coefficients
- * (c[n][m], s[n][m], 0 <= m <= n <= nmax), with its own GM and radius */
+ * (c[n][m], s[n][m], 0 <= m <= n <= nmax), with its own GM and radius.
+ * A field with time-variable terms is held as its value at one epoch. */
 typedef struct {
     int nmax;
     double gm_m3_s2;
     double re_m;
     double c[SC_GRAVITY_NMAX + 1][SC_GRAVITY_NMAX + 1];
     double s[SC_GRAVITY_NMAX + 1][SC_GRAVITY_NMAX + 1];
+    int time_variable;   /* 1: time-variable terms evaluated at epoch;
+                            0: static (gfct values taken as constants) */
+    sc_epoch epoch;      /* that epoch (TAI); {0, 0} when static */
 } sc_gravity_field;
 
 /*
- * sc_gravity_field_parse - read a gravity field from text.
+ * sc_gravity_field_parse_at - read a gravity field from text and evaluate
+ * its time-variable terms at an epoch.
+ * sc_gravity_field_parse - the same, static: time-variable terms dropped.
  *
  * Given:
- *   text      NUL-terminated; lines "n m C S" (degree, order, fully
- *             normalised C_nm and S_nm; blanks or tabs between fields;
- *             Fortran 'D' exponents accepted), blank lines, and '#'
- *             comment lines.  A comment containing "earth_gravity_constant X"
- *             sets GM = X (m^3/s^2), one containing "radius Y" sets the
- *             reference radius Y (m); both are required.
+ *   text      NUL-terminated; blank lines, '#' comment lines, and
+ *             coefficient lines of two kinds (blanks or tabs between
+ *             fields; Fortran 'D' exponents accepted in the numbers):
+ *               n m C S                     a static coefficient
+ *               key L M C S [sC sS] [arg]   an ICGEM format 1.0 data line:
+ *                 gfc  L M C S [sC sS]        static
+ *                 gfct L M C S [sC sS] t0     value at t0, yyyymmdd[.hhmm]
+ *                 trnd L M C S [sC sS]        drift per year ('dot' too)
+ *                 acos L M C S [sC sS] p      cosine amplitude, period p
+ *                 asin L M C S [sC sS] p      sine amplitude   (years)
+ *             (sC, sS: the formal errors, read and not used).  A comment
+ *             containing "earth_gravity_constant X" sets GM = X (m^3/s^2),
+ *             one containing "radius Y" the reference radius Y (m); both
+ *             are required.
  *   nmax      truncate to this degree, 0 <= nmax <= SC_GRAVITY_NMAX
  *             (lines of higher degree are checked for syntax, then skipped)
+ *   t         (_at only) the epoch (TAI) at which to evaluate the field
  * Returned:
  *   g         the field; g->nmax = min(nmax, highest degree in the text);
- *             coefficients absent from the text are 0, except C00 = 1
+ *             coefficients absent from the text are 0, except C00 = 1;
+ *             g->time_variable = 1 and g->epoch = t (_at), 0 and {0, 0}
+ *             (static)
  *   bad_line  (may be NULL) on SC_EPARSE, the 1-based number of the first
  *             bad line, or 0 if GM or the radius is missing
- * Status: SC_OK; SC_EPARSE (a line that is not "n m C S", m > n, a
- *   non-finite number, a repeated (n, m), S_n0 != 0, a line over 256
- *   characters, GM or radius missing); SC_EINVAL (NULL, nmax out of range).
- *   g is untouched on error.
- * Notes: numbers are read with strtod, i.e. in the C locale's notation
- *   (the default unless the program calls setlocale).
+ * Status: SC_OK; SC_EPARSE (a line of neither kind, m > n, a non-finite
+ *   number, a static or gfct term given twice for one (n, m), S_n0 != 0 in
+ *   any term, a trnd/acos/asin line before its (n, m)'s gfct line or given
+ *   twice, a bad date, a second t0, a period not positive or more than 4
+ *   distinct periods, a line over 256 characters, GM or radius missing);
+ *   SC_EINVAL (NULL, nmax out of range, t not finite).  g is untouched on
+ *   error.
+ * Notes:
+ *  1 A coefficient with time-variable terms is, with dt = (t - t0) /
+ *    SC_GRAVITY_YEAR_S,
+ *      G(t) = gfct + trnd dt + sum over its periods p of
+ *             acos_p cos(2 pi dt / p) + asin_p sin(2 pi dt / p),
+ *    the terms added in the order of the lines (EIGEN-6S header; Barthelmes
+ *    and Foerste 2011, sec. on time-variable coefficients).  Static
+ *    (sc_gravity_field_parse): G = gfct, the other terms dropped.
+ *  2 t0: yyyymmdd.hhmm is that time, yyyymmdd alone 12:00, both in TT (the
+ *    convention of Orekit's ICGEM reader, 13.x; the format says neither).
+ *    Read as 00:00 instead, EIGEN-6S moves by 1.2e-12 at most (C20, its
+ *    annual and semi-annual terms); as UTC instead of TT, by 2e-15.
+ *  3 Numbers are read with strtod, i.e. in the C locale's notation (the
+ *    default unless the program calls setlocale).
+ *  4 The ICGEM header (begin_of_head .. end_of_head) is not read: give GM
+ *    and the radius in '#' comments, the data lines as they are.
+ * References: F. Barthelmes, C. Foerste, The ICGEM-format, GFZ Potsdam,
+ *   2011 (ICGEM-Format-2011.pdf); C. Foerste et al., EIGEN-6, Geophysical
+ *   Research Abstracts 13, EGU2011-3242-2, 2011.
  */
+int sc_gravity_field_parse_at(sc_gravity_field *g, const char *text, int nmax,
+                              sc_epoch t, int *bad_line);
 int sc_gravity_field_parse(sc_gravity_field *g, const char *text, int nmax, int *bad_line);
 
 /*
- * sc_gravity_field_eigen6s - the EIGEN-6S static field to degree nmax,
- * from the copy compiled into the library (data/gravity/, GFZ/GRGS,
- * Foerste et al. 2011; GM 3.986004415e14, radius 6378136.46 m, tide-free).
+ * sc_gravity_field_eigen6s_at - the EIGEN-6S field to degree nmax at epoch
+ * t, from the copy compiled into the library (data/gravity/eigen-6s-40.txt:
+ * GFZ/GRGS, Foerste et al. 2011; GM 3.986004415e14, radius 6378136.46 m,
+ * tide-free; time-variable terms for degrees 2..40).
+ * sc_gravity_field_eigen6s - the same, static: the gfct values (epoch
+ * 2005-01-01) as constants, drift and periodic terms dropped.
  *
- * Given: nmax, 0 <= nmax <= 40.  Returned: g (g->nmax = nmax).
- * Status: SC_OK, SC_EINVAL (NULL, nmax out of range; g untouched).
- * Notes: cmake/EmbedGravity.cmake turns the text into a table at build
- *   time, keeping each number's decimal string, so the result is bit for
- *   bit that of sc_gravity_field_parse on the shipped file.
+ * Given: nmax, 0 <= nmax <= 40; t (_at), TAI.
+ * Returned: g (g->nmax = nmax; time_variable and epoch as in
+ *   sc_gravity_field_parse_at).
+ * Status: SC_OK, SC_EINVAL (NULL, nmax out of range, t not finite; g
+ *   untouched).
+ * Notes:
+ *  1 The terms are evaluated as in sc_gravity_field_parse_at (notes 1, 2).
+ *    Evaluate at the arc's T0: over a 15-minute pass the coefficients
+ *    change by less than 3e-14, over a day by 2.5e-12 (C20).  From
+ *    2005-01-01 to 2026 the drift alone moves C20 by -2.6e-10; the largest
+ *    change against the static values by 2026 is 4.7e-10 (S31).
+ *  2 cmake/EmbedGravity.cmake turns the text into a table at build time,
+ *    keeping each number's decimal string, and the table goes through the
+ *    same evaluation as the parser, so the result is bit for bit that of
+ *    sc_gravity_field_parse_at (static: _parse) on the shipped file.
+ * References: as sc_gravity_field_parse_at.
  */
+int sc_gravity_field_eigen6s_at(sc_gravity_field *g, int nmax, sc_epoch t);
 int sc_gravity_field_eigen6s(sc_gravity_field *g, int nmax);
 
 typedef enum {

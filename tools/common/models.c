@@ -27,7 +27,10 @@ models_force_setup(int gravity, int sun_moon, const sc_iframe *fr,
         fm->zonal_nmax = gravity == MODELS_J2 ? 2 : 6;
     } else if (gravity == MODELS_FIELD20 || gravity == MODELS_FIELD40) {
         int nmax = gravity == MODELS_FIELD20 ? 20 : 40;
-        if ((st = sc_gravity_field_eigen6s(field, nmax)) < 0)
+        /* the time-variable terms at the arc's T0 (constant over the arc) */
+        if (!fr)
+            return SC_EINVAL;
+        if ((st = sc_gravity_field_eigen6s_at(field, nmax, fr->t0)) < 0)
             return st;
         fm->kind = SC_GRAV_FIELD;
         fm->field = field;

@@ -21,7 +21,8 @@ extern const char *const models_prop_names[MODELS_N_PROP];   /* by sc_prop_metho
 /*
  * models_force_setup - fill *fm for gravity (MODELS_*) and sun_moon (0/1)
  * with the frame fr, field storage *field, and initialise it over
- * [t_begin_s, t_end_s] from T0.  Returns an sc_status.
+ * [t_begin_s, t_end_s] from T0.  The fields (20x20, 40x40) are EIGEN-6S
+ * with its time-variable terms evaluated at fr->t0.  Returns an sc_status.
  */
 int models_force_setup(int gravity, int sun_moon, const sc_iframe *fr,
                        sc_gravity_field *field, sc_force_model *fm,
