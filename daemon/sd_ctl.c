@@ -274,6 +274,7 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     jsonw_object(&w, "units");
     jsonw_bool(&w, "live", uh->live);
     jsonw_bool(&w, "link_up", uh->link_up);
+    jsonw_num(&w, "down_s", uh->down_s);
     jsonw_int(&w, "time_sync", uh->time_sync);
     jsonw_int(&w, "samples", (long)uh->samples);
     jsonw_int(&w, "frames_bad", (long)uh->frames_bad);
@@ -307,6 +308,7 @@ reply_status_json(FILE *f, const sd_pass_status *ps, const sd_wb_status *ws,
     jsonw_bool(&w, "paused", ws->paused);
     jsonw_bool(&w, "alarm", ws->alarm);
     jsonw_nums(&w, "corrections", ws->c, 4);
+    jsonw_bool(&w, "pending", ws->have_pending);
     jsonw_bool(&w, "proposal", ws->have_proposal);
     if (ws->have_proposal)
         jsonw_nums(&w, "proposed", ws->proposal, 4);
@@ -341,10 +343,11 @@ reply_status(FILE *f, int json)
         reply_status_json(f, &ps, &ws, &uh, &in, have);
         return;
     }
-    fprintf(f, "units: %s; link %s; time sync %s; %lu samples, %lu bad frames, %lu reopened\n",
+    fprintf(f, "units: %s; link %s; time sync %s; %lu samples, %lu bad frames, %lu reopened, "
+            "down %.1f s\n",
             uh.text, uh.link_up ? "up" : "DOWN",
             uh.time_sync < 0 ? "unknown" : uh.time_sync ? "ok" : "LOST", uh.samples,
-            uh.frames_bad, uh.reopen);
+            uh.frames_bad, uh.reopen, uh.down_s);
     fprintf(f, "latest report: %s/report.html (and report.json, pass.tdm)\n", C.reports);
     fprintf(f, "pass: %s", ps.active ? "in a pass" : "no pass");
     if (ps.active)

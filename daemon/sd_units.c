@@ -114,7 +114,32 @@ static struct {
     unsigned long mb_unlogged[IO_MAX_UNITS];
     double fault_logged[IO_MAX_UNITS];
     char mb_last[IO_MAX_UNITS][200];
+    /* time not connected (selfcalctl status: units.down_s): per unit, the
+     * state last noted, since when it has been down (monotonic s, 0 up),
+     * and the time down in outages that are over */
+    int noted_up[IO_MAX_UNITS];
+    double down_since[IO_MAX_UNITS], down_total[IO_MAX_UNITS];
 } L;
+
+/* note unit i's link state after anything that may have changed it: a
+ * loss starts its down time, a reopen ends it */
+static void
+link_note(int i)
+{
+    int up = L.port[i].up != 0;
+    double now;
+    if (up == L.noted_up[i])
+        return;
+    now = mono_s();
+    if (up) {
+        if (L.down_since[i] > 0.0)
+            L.down_total[i] += now - L.down_since[i];
+        L.down_since[i] = 0.0;
+    } else {
+        L.down_since[i] = now;
+    }
+    L.noted_up[i] = up;
+}
 
 static void
 live_record(void *ctx, const io_record *r)
@@ -222,6 +247,7 @@ live_read(int i, int timeout_ms)
     if (!was_up && p->up)
         sd_log(LOG_NOTICE, "unit %s: %s open%s", L.cfg.unit[i].name, p->path,
                p->st.opens > 1 ? " again" : "");
+    link_note(i);
     return r;
 }
 
@@ -258,6 +284,9 @@ live_init(const sd_config *c)
         if (io_port_open(&L.port[i]) != 0)
             sd_log_fault(SD_F_PORT, "unit %s (%s): %s; retrying with backoff", u->name, u->port,
                          L.port[i].last_error);
+        /* a unit not there at start-up is down from now */
+        L.noted_up[i] = 1;
+        link_note(i);
     }
     if (c->corr_backend == SD_CORR_IO && L.zero_unit < 0)
         return sd_log(LOG_ERR, "[corrections] backend io: no [io] unit has zero registers"), -1;
@@ -407,6 +436,7 @@ live_tick(void)
         } else if (!p->up && io_port_retry_in_ms(p) == 0) {
             if (io_port_open(p) == 0)
                 sd_log(LOG_NOTICE, "unit %s: %s open again", L.cfg.unit[i].name, p->path);
+            link_note(i);
         }
     }
 }
@@ -521,6 +551,8 @@ live_health(sd_units_health *h)
     h->time_sync = -1;
     for (i = 0; i < L.n; i++) {
         io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[i].id);
+        link_note(i);
+        h->down_s += L.down_total[i] + (L.down_since[i] > 0.0 ? mono_s() - L.down_since[i] : 0.0);
         up += L.port[i].up;
         h->reopen += L.port[i].st.opens > 0 ? L.port[i].st.opens - 1 : 0;
         if (pu) {

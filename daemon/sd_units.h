@@ -41,6 +41,9 @@ typedef struct {
     int live;            /* 1: live units, 0: replay or none */
     unsigned long samples, frames_bad, reopen;
     int link_up;         /* all ports open and talking */
+    double down_s;       /* s of wall (monotonic) time the units were not
+                            connected since start-up, summed over units,
+                            an outage in progress included */
     int time_sync;       /* 1 synchronised, 0 lost, -1 unknown */
     char text[256];      /* one line per unit, for humans */
 } sd_units_health;
