@@ -65,11 +65,23 @@ static const char usage_text[] =
     "  --exit-at-end         exit after the last pass (default: idle until SIGTERM)\n"
     "  --start-on-connect    Modbus TCP: the play clock starts at the first client\n"
     "                        connection (a test's daemon may take a while to start)\n"
+    "  --start-on-poll       Modbus: the play clock starts at the first read of the\n"
+    "                        input block (the daemon polls it only once its main\n"
+    "                        loop runs: a daemon slow to start misses nothing)\n"
+    "  --max-lag-ms N        Modbus, a client connected: the play clock runs at most\n"
+    "                        N ms of wall time past the client's last read of the\n"
+    "                        input block, then waits for its next read (at 100 times\n"
+    "                        real time a client descheduled for 100 ms on a busy\n"
+    "                        machine would miss 10 s of samples); held_ms, holds in\n"
+    "                        the stats say how long and how often it waited\n"
     "Frames:\n"
     "  --range-every N       one range frame per N angle frames (default 1)\n"
     "  --no-time-tag         no timing-system tag in the frames (TIME_VALID clear)\n"
     "  --target N            target id 0..255 (default 1)\n"
     "  --link PATH           keep a symlink PATH -> the current pty\n"
+    ;
+/* in two parts: C99 compilers need not take a string over 4095 bytes */
+static const char usage_text2[] =
     "Faults (probabilities per frame or reply, seeded):\n"
     "  --seed N              (default 1)\n"
     "  --garbage P           1..16 random bytes before a frame\n"
@@ -102,7 +114,11 @@ static const char usage_text[] =
     "                        inserted at a random point (default 0.25)\n"
     "Reports:\n"
     "  --ready-file PATH     write the READY line to PATH too (atomically)\n"
-    "  --stats-file PATH     at exit: what was sent and injected, key=value lines\n"
+    "  --stats-file PATH     what was sent and injected, key=value lines: kept up\n"
+    "                        to date while playing (every 0.1 s of wall time and\n"
+    "                        at each outage's start and end, replaced atomically;\n"
+    "                        play_ms: the emulated time played, passes_done,\n"
+    "                        down_now, down_wall_ms), final=1 in the one at exit\n"
     "  -h, --help\n"
     "\n"
     "Exit status: 0 stopped (SIGTERM/SIGINT) or done; 1 bad input data;\n"
@@ -124,13 +140,14 @@ typedef struct {
 typedef struct {
     unsigned long angles, ranges, garbage_bursts, garbage_bytes, bad_crc, dropped, truncated;
     unsigned long exceptions, delays, disconnects, zero_sets, zero_queries, replies, served;
-    unsigned long downs, down_lost, storm_bytes, storm_cut, storm_frames;
+    unsigned long downs, down_lost, storm_bytes, storm_cut, storm_frames, holds;
 } emu_stats;
 
 typedef struct {
     int mode, step, no_tag, exit_at_end, target, range_every, slave, start_on_connect;
+    int start_on_poll;
     double speed, gap_s, p_garbage, p_crc, p_drop, p_trunc, p_exc, p_delay;
-    int delay_ms, reconnect_ms;
+    int delay_ms, reconnect_ms, max_lag_ms;
     double down_at[EMU_MAX_DOWN], down_for[EMU_MAX_DOWN];
     int n_down_at, n_down_for;
     double storm_at, storm_for, storm_rate, p_storm_cut;
@@ -157,6 +174,12 @@ typedef struct {
     int report_len;
     int storming;              /* the sample being sent is inside the storm */
     int n_down;                /* --down-at events that have happened */
+    /* the live stats (--stats-file): the emulated time played (s from the
+     * start of the playback, the passes joined by --gap), the wall time of
+     * the play clock's start, the outage in progress (1) and the wall time
+     * of the outages (s), the last write (monotonic s) */
+    double play_pos, wall0, down_wall, stats_written, held;
+    int down_now;
 } emu;
 
 static volatile sig_atomic_t g_stop;
@@ -228,6 +251,7 @@ set_value(emu_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--map")) return o->map_path = v, 0;
     if (!strcmp(opt, "--slave")) return cli_parse_int(opt, v, 1, 247, &o->slave);
     if (!strcmp(opt, "--speed")) return cli_parse_double(opt, v, &o->speed);
+    if (!strcmp(opt, "--max-lag-ms")) return cli_parse_int(opt, v, 1, 60000, &o->max_lag_ms);
     if (!strcmp(opt, "--gap")) return cli_parse_double(opt, v, &o->gap_s);
     if (!strcmp(opt, "--range-every")) return cli_parse_int(opt, v, 1, 1000, &o->range_every);
     if (!strcmp(opt, "--target")) return cli_parse_int(opt, v, 0, 255, &o->target);
@@ -270,6 +294,7 @@ set_flag(emu_opts *o, const char *a)
     else if (!strcmp(a, "--no-time-tag")) o->no_tag = 1;
     else if (!strcmp(a, "--exit-at-end")) o->exit_at_end = 1;
     else if (!strcmp(a, "--start-on-connect")) o->start_on_connect = 1;
+    else if (!strcmp(a, "--start-on-poll")) o->start_on_poll = 1;
     else return 1;
     return 0;
 }
@@ -289,8 +314,8 @@ check_opts(const emu_opts *o)
         return cli_usage_error("--speed in [0, 1e6], --gap >= 0");
     if (o->start_on_connect && o->mode != MODE_TCP)
         return cli_usage_error("--start-on-connect is for --modbus-tcp");
-    if (o->step && o->mode == MODE_SERIAL)
-        return cli_usage_error("--step is for the Modbus modes");
+    if ((o->step || o->start_on_poll) && o->mode == MODE_SERIAL)
+        return cli_usage_error("--step and --start-on-poll are for the Modbus modes");
     for (i = 0; i < EMU_MAX_DOWN; i++)
         if (!(o->down_for[i] >= 0.0 && o->down_for[i] <= 3600.0) ||
             (i > 0 && i < (size_t)o->n_down_at && !(o->down_at[i] > o->down_at[i - 1])))
@@ -530,13 +555,30 @@ announce(emu *e, const char *kind, const char *where)
     }
 }
 
+/* the stats file, replaced atomically (a test reads it while we play):
+ * the counters, and what has been played; final = 1 at exit */
 static void
-write_stats(const emu *e)
+write_stats(emu *e, int final)
 {
     FILE *f;
     const emu_stats *s = &e->st;
-    if (!e->o.stats_path || !(f = fopen(e->o.stats_path, "w")))
+    char tmp[4200];
+    size_t i;
+    unsigned long passes_done = 0;
+    if (!e->o.stats_path)
         return;
+    e->stats_written = mono_s();
+    snprintf(tmp, sizeof tmp, "%s.tmp", e->o.stats_path);
+    if (!(f = fopen(tmp, "w")))
+        return;
+    for (i = 0; i < e->n; i++)  /* passes whose last sample has been played */
+        if ((i + 1 == e->n || e->s[i + 1].pass_start) && e->s[i].play_s <= e->play_pos)
+            passes_done++;
+    fprintf(f, "play_ms=%lld\npasses_done=%lu\ndown_now=%d\ndown_wall_ms=%lld\nholds=%lu\n"
+            "held_ms=%lld\nfinal=%d\n",
+            (long long)llround(e->play_pos * 1e3), passes_done, e->down_now,
+            (long long)llround(e->down_wall * 1e3), s->holds,
+            (long long)llround(e->held * 1e3), final);
     fprintf(f, "angles=%lu\nranges=%lu\ngarbage_bursts=%lu\ngarbage_bytes=%lu\nbad_crc=%lu\n"
             "dropped=%lu\ntruncated=%lu\nexceptions=%lu\ndelays=%lu\ndisconnects=%lu\n"
             "zero_sets=%lu\nzero_queries=%lu\nreplies=%lu\nserved=%lu\n"
@@ -545,7 +587,32 @@ write_stats(const emu *e)
             s->truncated, s->exceptions, s->delays, s->disconnects, s->zero_sets,
             s->zero_queries, s->replies, s->served, s->downs, s->down_lost, s->storm_bytes,
             s->storm_cut, s->storm_frames);
-    fclose(f);
+    if (fclose(f) == 0)
+        rename(tmp, e->o.stats_path);
+    else
+        unlink(tmp);
+}
+
+/* the live stats every 0.1 s of wall time */
+static void
+stats_tick(emu *e)
+{
+    if (e->o.stats_path && mono_s() - e->stats_written >= 0.1)
+        write_stats(e, 0);
+}
+
+/* the play clock (speed > 0): the emulated time reached at wall time now,
+ * at most `upto` */
+static void
+clock_to(emu *e, double now, double upto)
+{
+    double el;
+    if (e->o.speed <= 0.0)
+        return;
+    el = (now - e->wall0) * e->o.speed;
+    el = el < upto ? el : upto;
+    if (el > e->play_pos)
+        e->play_pos = el;
 }
 
 /* ------------------------------------------------------------------------ */
@@ -663,6 +730,7 @@ put_bytes(emu *e, io_lexer *lx, const uint8_t *b, size_t n)
             p.fd = e->master;
             p.events = POLLOUT;
             poll(&p, 1, 50);
+            stats_tick(e);
             service_commands(e, lx, 0);
         }
     }
@@ -752,6 +820,8 @@ wait_until(emu *e, io_lexer *lx, double when)
 {
     double now;
     while (!g_stop && (now = mono_s()) < when) {
+        clock_to(e, now, (when - e->wall0) * e->o.speed);
+        stats_tick(e);
         service_commands(e, lx, when - now < 0.05 ? when - now : 0.05);
         flush_report(e, lx);
     }
@@ -771,24 +841,45 @@ reconnect(emu *e)
 
 /* the unit gone (--down-at): pty closed and the link removed for
  * --down-for s of wall time; the samples due meanwhile are never sent (a
- * real unit's line is dead).  Returns the next sample to send, or -1. */
+ * real unit's line is dead): those of the outage's span on the play clock,
+ * from --down-at for --down-for x --speed emulated s, after which the
+ * clock resumes (a lag behind the wall clock before the outage, the
+ * emulator waiting for a slow reader, is not counted as lost samples).
+ * Returns the next sample to send, or -1. */
 static long
-go_down(emu *e, size_t i, double wall0)
+go_down(emu *e, size_t i)
 {
-    double s = e->o.down_for[e->n_down++], until;
+    double at = e->o.down_at[e->n_down];
+    double s = e->o.down_for[e->n_down++], until, t0;
     e->st.downs++;
     pty_close(e);
     if (e->o.link_path)
         unlink(e->o.link_path);
     fprintf(stderr, PROG ": down for %.1f s (wall)\n", s);
-    until = mono_s() + s;
-    while (!g_stop && mono_s() < until)
+    t0 = mono_s();
+    until = t0 + s;
+    e->down_now = 1;
+    write_stats(e, 0);
+    while (!g_stop && mono_s() < until) {
         sleep_s(until - mono_s() < 0.05 ? until - mono_s() : 0.05);
-    if (e->o.speed > 0.0)
-        for (; i < e->n && wall0 + e->s[i].play_s / e->o.speed < mono_s(); i++)
+        e->down_wall += mono_s() - t0;
+        t0 = mono_s();
+        clock_to(e, t0, at + s * e->o.speed);
+        stats_tick(e);
+    }
+    if (e->o.speed > 0.0) {
+        double back = at + s * e->o.speed;
+        for (; i < e->n && e->s[i].play_s < back; i++)
             e->st.down_lost++;
+        e->wall0 = mono_s() - back / e->o.speed;
+        if (back > e->play_pos)
+            e->play_pos = back;
+    }
     if (pty_open(e) != 0)
         return -1;
+    e->down_wall += mono_s() - t0;
+    e->down_now = 0;
+    write_stats(e, 0);
     announce(e, e->o.mode == MODE_RTU ? "modbus-rtu" : "serial", e->pty);
     return (long)i;
 }
@@ -814,6 +905,8 @@ send_sample(emu *e, io_lexer *lx, const emu_sample *s, size_t i)
     double noise = 0.0;
     e->storming = e->o.storm_at >= 0.0 && s->play_s >= e->o.storm_at &&
                   s->play_s < e->o.storm_at + e->o.storm_for;
+    if (s->play_s > e->play_pos)
+        e->play_pos = s->play_s;
     if (e->storming) {
         /* the line's capacity over this sample's interval, less the frames */
         noise = e->o.storm_rate * sample_dt(e, i) - (double)(IO_LEN_ANGLES + (range ? IO_LEN_RANGE : 0));
@@ -836,9 +929,9 @@ static int
 run_serial(emu *e)
 {
     io_lexer lx;
-    double wall0 = mono_s();
     size_t i;
     long next;
+    e->wall0 = mono_s();
     io_lexer_init(&lx, on_command, e);
     if (pty_open(e) != 0)
         return EX_SYS;
@@ -849,24 +942,27 @@ run_serial(emu *e)
          * samples) begins at its own time */
         if (e->n_down < e->o.n_down_at && s->play_s >= e->o.down_at[e->n_down]) {
             if (e->o.speed > 0.0)
-                wait_until(e, &lx, wall0 + e->o.down_at[e->n_down] / e->o.speed);
-            if ((next = go_down(e, i, wall0)) < 0)
+                wait_until(e, &lx, e->wall0 + e->o.down_at[e->n_down] / e->o.speed);
+            if ((next = go_down(e, i)) < 0)
                 return EX_SYS;
             if ((i = (size_t)next) >= e->n)
                 break;
             s = &e->s[i];
         }
         if (e->o.speed > 0.0)
-            wait_until(e, &lx, wall0 + s->play_s / e->o.speed);
+            wait_until(e, &lx, e->wall0 + s->play_s / e->o.speed);
         else
             service_commands(e, &lx, 0);
         flush_report(e, &lx);
         send_sample(e, &lx, s, i);
+        stats_tick(e);
         if (e->o.disconnect_after && e->since_connect >= e->o.disconnect_after &&
             reconnect(e) < 0)
             return EX_SYS;
     }
     while (!g_stop && !e->o.exit_at_end) {
+        clock_to(e, mono_s(), 1e300);
+        stats_tick(e);
         service_commands(e, &lx, 0.1);
         flush_report(e, &lx);
     }
@@ -942,9 +1038,38 @@ typedef struct {
     modbus_mapping_t *mm;
     size_t i;                  /* sample being served */
     double wall0;
+    double last_block;         /* --max-lag-ms: the client's last read of the
+                                  input block (monotonic s), 0 no client */
     int done;
     int started;               /* --start-on-connect: the clock runs */
 } mb_server;
+
+/* the play clock by the wall clock: emulated s since wall0, held at
+ * --max-lag-ms past the connected client's last block read */
+static double
+play_clock(const mb_server *v)
+{
+    double now = mono_s(), cap = v->last_block + v->e->o.max_lag_ms * 1e-3;
+    if (v->e->o.max_lag_ms > 0 && v->last_block > 0.0 && now > cap)
+        now = cap;
+    return (now - v->wall0) * v->e->o.speed;
+}
+
+/* a block read: a clock held since the last one resumes from where it was
+ * held (wall0 moved on by the wait) */
+static void
+block_read(mb_server *v)
+{
+    emu *e = v->e;
+    double now = mono_s(), cap = v->last_block + e->o.max_lag_ms * 1e-3;
+    if (e->o.max_lag_ms > 0 && v->last_block > 0.0 && now > cap) {
+        v->wall0 += now - cap;
+        e->held += now - cap;
+        e->st.holds++;
+    }
+    if (e->o.max_lag_ms > 0)
+        v->last_block = now;
+}
 
 /* which sample is current: by step, or by the wall clock */
 static void
@@ -954,9 +1079,11 @@ advance_clock(mb_server *v)
     double el;
     if (e->o.step || v->done)
         return;
-    el = e->o.speed > 0.0 ? (mono_s() - v->wall0) * e->o.speed : 1e300;
+    el = e->o.speed > 0.0 ? play_clock(v) : 1e300;
     while (v->i + 1 < e->n && e->s[v->i + 1].play_s <= el)
         v->i++;
+    if (el >= 0.0)  /* --start-on-connect: not before the first client */
+        clock_to(e, mono_s(), el);
     if (v->i + 1 >= e->n && el > e->s[e->n - 1].play_s + 1.0)
         v->done = 1;
 }
@@ -988,6 +1115,12 @@ serve_one(mb_server *v, const uint8_t *q, int len)
         e->st.delays++;
         sleep_s(e->o.delay_ms * 1e-3);
     }
+    if (block && e->o.start_on_poll && !v->started) {
+        v->wall0 = mono_s();  /* the play clock starts now */
+        v->started = 1;
+    }
+    if (block && !e->o.step && e->o.speed > 0.0)
+        block_read(v);
     advance_clock(v);
     if (block)
         latch(e, v->mm, &e->s[v->i], !v->done);
@@ -1017,7 +1150,7 @@ down_due(mb_server *v)
     advance_clock(v);
     /* the play clock: by the sample served (--step) or by the wall clock,
      * so that an outage can begin in a gap between passes */
-    el = e->o.step || e->o.speed <= 0.0 ? e->s[v->i].play_s : (mono_s() - v->wall0) * e->o.speed;
+    el = e->o.step || e->o.speed <= 0.0 ? e->s[v->i].play_s : play_clock(v);
     return el >= e->o.down_at[e->n_down];
 }
 
@@ -1029,12 +1162,23 @@ mb_down(mb_server *v)
     emu *e = v->e;
     size_t i0 = v->i;
     double s = e->o.down_for[e->n_down++], until = mono_s() + s;
+    double t0 = mono_s();
     e->st.downs++;
     fprintf(stderr, PROG ": down for %.1f s (wall)\n", s);
-    while (!g_stop && mono_s() < until)
+    e->down_now = 1;
+    write_stats(e, 0);
+    while (!g_stop && mono_s() < until) {
         sleep_s(until - mono_s() < 0.05 ? until - mono_s() : 0.05);
+        e->down_wall += mono_s() - t0;
+        t0 = mono_s();
+        advance_clock(v);
+        stats_tick(e);
+    }
     advance_clock(v);
     e->st.down_lost += (unsigned long)(v->i - i0);
+    e->down_wall += mono_s() - t0;
+    e->down_now = 0;
+    write_stats(e, 0);
 }
 
 /* serve requests on the context's current descriptor until it fails (0),
@@ -1052,6 +1196,7 @@ serve_link(mb_server *v)
             return 1;
         if (down_due(v))
             return 2;
+        stats_tick(v->e);
         if (poll(&p, 1, 100) <= 0)
             continue;
         len = modbus_receive(v->ctx, q);
@@ -1127,6 +1272,8 @@ run_tcp(mb_server *v)
         p.events = POLLIN;
         if (v->done && v->e->o.exit_at_end)
             break;
+        advance_clock(v);
+        stats_tick(v->e);
         if (down_due(v)) {
             st = 2;
         } else {
@@ -1141,6 +1288,7 @@ run_tcp(mb_server *v)
             modbus_set_socket(v->ctx, s);
             v->e->since_connect = 0;
             st = serve_link(v);
+            v->last_block = 0.0;  /* no client: the clock runs */
             close(s);
         }
         if (st == 1)
@@ -1169,7 +1317,9 @@ run_rtu(mb_server *v)
     while (!g_stop) {
         int st;
         modbus_set_socket(v->ctx, e->master);
-        if ((st = serve_link(v)) == 1)
+        st = serve_link(v);
+        v->last_block = 0.0;
+        if (st == 1)
             break;
         if (st == 2) {  /* gone: the pty and its link, for --down-for */
             pty_close(e);
@@ -1194,7 +1344,7 @@ run_modbus(emu *e)
     memset(&v, 0, sizeof v);
     v.e = e;
     /* --start-on-connect: no sample is due before the first client */
-    v.wall0 = mono_s() + (e->o.start_on_connect ? 1e9 : 0.0);
+    v.wall0 = mono_s() + (e->o.start_on_connect || e->o.start_on_poll ? 1e9 : 0.0);
     v.mm = modbus_mapping_new(0, 0, (int)max_addr(&e->map, 1), (int)max_addr(&e->map, 0));
     if (!v.mm)
         return sys_error("modbus_mapping_new");
@@ -1251,7 +1401,7 @@ main(int argc, char **argv)
     st = parse_args(argc, argv, &e.o);
     if (st != 0) {
         if (st == 1)
-            fputs(usage_text, stdout);
+            fputs(usage_text, stdout), fputs(usage_text2, stdout);
         return st == 1 ? EX_OK : EX_USAGE;
     }
     e.rng = e.o.seed;
@@ -1263,7 +1413,7 @@ main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
     st = e.o.mode == MODE_SERIAL ? run_serial(&e) : run_modbus(&e);
-    write_stats(&e);
+    write_stats(&e, 1);
     pty_close(&e);
     free(e.s);
     return st;
