@@ -279,9 +279,9 @@ close_tmp(FILE *f, const char *path, const char *tmp, int ok)
 
 /*
  * The pipeline's statistics next to the report: preprocessing.json holds
- * {"preprocessing": ...} in the form of selfcal-replay --json's member of
- * that name (report_input has no place for them; {"enabled": false}
- * without the pipeline).
+ * the schema head (docs/report-schema.md) and {"preprocessing": ...} in
+ * the form of selfcal-replay --json's member of that name (report_input
+ * has no place for them; {"enabled": false} without the pipeline).
  */
 static void
 write_prep_json(const sd_job *job, const est_work *w, const char *dir)
@@ -293,6 +293,7 @@ write_prep_json(const sd_job *job, const est_work *w, const char *dir)
         return;
     jsonw_init(&jw, f);
     jsonw_object(&jw, NULL);
+    report_json_head(&jw, "daemon-preprocessing");
     if (job->par.prep_enable) {
         pipeline_json(&jw, "preprocessing", &w->pl, &job->par.prep);
     } else {

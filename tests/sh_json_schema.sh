@@ -10,7 +10,8 @@
 #    failed estimate's documents), and on a pass too short (exit 5);
 #  - a file of two passes (document arcs), linked with a second radar
 #    (multi-arc: radar A with dT, time_tag_s present for A only) and indep;
-#  - selfcald's report.json and selfcalctl --json status/passes/corrections
+#  - selfcald's report.json and preprocessing.json, and selfcalctl --json
+#    status/passes/corrections
 #    after a replayed pass (skipped in a build without the daemon);
 #  - the same quantity agrees across documents (report.json and --json of
 #    one run: bias, sigma, rms, n_used, n_edited equal);
@@ -98,7 +99,9 @@ CONF
   python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["passes"]; sys.exit(not any(x["estimated"] for x in p))' \
     "$tmp/passes.json" || fail "the daemon estimated no pass: $(cat "$tmp/passes.json")"
   cp "$tmp/state/reports/latest/report.json" "$tmp/daemon-report.json"
-  docs+=("$tmp/daemon-report.json=report" "$tmp/status.json=daemon-status"
+  cp "$tmp/state/reports/latest/preprocessing.json" "$tmp/daemon-prep.json"
+  docs+=("$tmp/daemon-report.json=report" "$tmp/daemon-prep.json=daemon-preprocessing"
+         "$tmp/status.json=daemon-status"
          "$tmp/passes.json=daemon-passes" "$tmp/corr.json=daemon-corrections")
 else
   echo "no daemon in this build: selfcald's documents not checked"
