@@ -4,7 +4,8 @@
 # 3 m, 0.2 mrad, -0.1 mrad):
 #  - a two-pass file, single-arc mode: "2 arcs found" with each arc listed
 #    (start - end, obs, max el), each arc solved on its own, the JSON's arcs
-#    with their estimates, every bias within 3 sigma of the truth;
+#    with their estimates, every bias within 3 sigma of the truth; --report
+#    DIR writes DIR/arc-1 and DIR/arc-2, each of its own arc;
 #  - the same file as one --obs in linked mode (one arc of the satellite,
 #    two tracks) and indep mode (two arcs): biases within 3 sigma;
 #  - a 29 s fragment cut off the end of a pass (140 s gap): listed, skipped as too
@@ -26,7 +27,8 @@ A="--station 40,116,50 --epoch 2026-03-01T04:00:00Z --elements 7178137,0.001,98,
 grep -q "pass 2 of 2" "$tmp/sim.err" || fail "the simulated file does not hold two passes"
 
 # single-arc mode: the arcs listed, each solved
-"$R" --json "$tmp/single.json" "$tmp/two.csv" >"$tmp/single.txt" 2>"$tmp/single.err" \
+"$R" --json "$tmp/single.json" --report "$tmp/rep" "$tmp/two.csv" >"$tmp/single.txt" \
+    2>"$tmp/single.err" \
     || fail "single-arc mode on two passes: exit $? ($(cat "$tmp/single.err"))"
 cat "$tmp/single.err"
 grep -q "two.csv: 2 arcs found (gaps > 60 s)" "$tmp/single.err" || fail "no arc listing"
@@ -70,6 +72,18 @@ else:
     within(kind, doc["radars"][0]["bias"], doc["radars"][0]["sigma"])
 EOF
 python3 "$tmp/check.py" "$tmp/single.json" single 2 2 || fail "single-arc JSON"
+# --report DIR: one report per arc, DIR/arc-K, each of its own arc
+python3 - "$tmp" <<'EOF' || fail "--report per arc"
+import json, sys
+d = sys.argv[1]
+arcs = json.load(open(d + "/single.json"))["arcs"]
+for a in arcs:
+    r = json.load(open("%s/rep/arc-%d/report.json" % (d, a["index"])))
+    assert r["n_obs"] == a["n_obs"] and r["bias"] == a["estimate"]["bias"], a["index"]
+    assert len(r["sky_track"]["elevation_deg"]) == a["n_obs"]
+print("reports: arc-1, arc-2 with their own arcs")
+EOF
+test -s "$tmp/rep/arc-2/report.html" || fail "no report.html for arc 2"
 
 # the whole file as one --obs: linked (one arc, two tracks) and indep (two arcs)
 "$R" --mode linked --radar A=40,116,50 --obs "$tmp/two.csv@A@sat1" --json "$tmp/lk.json" \

@@ -918,7 +918,7 @@ run_arcs(replay *r)
 {
     FILE *jf = NULL;
     jsonw w;
-    int k, ex, first_bad = EX_OK, n_solved = 0;
+    int k, ex, first_bad = EX_OK, n_solved = 0, have_est = 0;
     print_arcs(r);
     r->all = r->d;                 /* the whole file; r->d gets one arc at a time */
     r->d.obs = NULL;
@@ -940,6 +940,7 @@ run_arcs(replay *r)
     }
     for (k = 0; k < r->n_arcs; k++) {
         r->arc_exit[k] = EX_NODATA;
+        have_est = 0;
         if (!r->skip[k][0]) {
             if (take_arc(r, k) < 0) {
                 fprintf(stderr, PROG ": out of memory\n");
@@ -947,13 +948,16 @@ run_arcs(replay *r)
             }
             if (!r->o.quiet)
                 printf("arc %d/%d:\n", k + 1, r->n_arcs);
-            if ((ex = solve_pass(r)) != EX_OK)
+            ex = solve_pass(r);   /* bad data in one arc (its preprocessing
+                                     failed): that arc fails, the others go on */
+            if (ex != EX_OK && ex != EX_DATA)
                 return ex;
-            r->arc_exit[k] = replay_exit_code(r->status);
+            have_est = ex == EX_OK;
+            r->arc_exit[k] = ex != EX_OK ? ex : replay_exit_code(r->status);
             n_solved++;
             if (first_bad == EX_OK)
                 first_bad = r->arc_exit[k];
-            if (r->o.report_dir) {
+            if (ex == EX_OK && r->o.report_dir) {
                 char dir[1100];
                 snprintf(dir, sizeof dir, "%s/arc-%d", r->o.report_dir, k + 1);
                 if (mkdir(r->o.report_dir, 0777) < 0 && errno != EEXIST) {
@@ -969,7 +973,7 @@ run_arcs(replay *r)
             jsonw_object(&w, NULL);
             json_arc(&w, r, k);
             jsonw_int(&w, "exit_code", r->skip[k][0] ? EX_NODATA : r->arc_exit[k]);
-            if (!r->skip[k][0]) {
+            if (!r->skip[k][0] && have_est) {
                 jsonw_object(&w, "estimate");
                 json_estimate(&w, r);
                 jsonw_end(&w);
