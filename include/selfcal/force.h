@@ -76,11 +76,12 @@ typedef struct {
  *    SC_GRAVITY_YEAR_S,
  *      G(t) = gfct + trnd dt + sum over its periods p of
  *             acos_p cos(2 pi dt / p) + asin_p sin(2 pi dt / p),
- *    the terms added in the order of the lines (EIGEN-6S header; Barthelmes
- *    and Foerste 2011, sec. on time-variable coefficients).  Static
+ *    the terms added in the order of the lines (the rule stated in the
+ *    EIGEN-6S header; keywords of Barthelmes and Foerste 2011).  Static
  *    (sc_gravity_field_parse): G = gfct, the other terms dropped.
  *  2 t0: yyyymmdd.hhmm is that time, yyyymmdd alone 12:00, both in TT (the
- *    convention of Orekit's ICGEM reader, 13.x; the format says neither).
+ *    reading of Orekit's ICGEMFormatReader, 13.x; the EIGEN-6S file gives
+ *    t0 only as yyyymmdd, without a time scale).
  *    Read as 00:00 instead, EIGEN-6S moves by 1.2e-12 at most (C20, its
  *    annual and semi-annual terms); as UTC instead of TT, by 2e-15.
  *  3 Numbers are read with strtod, i.e. in the C locale's notation (the
