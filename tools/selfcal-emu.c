@@ -46,6 +46,7 @@
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_SYS = 3 };
 enum { MODE_SERIAL, MODE_TCP, MODE_RTU };
 #define EMU_MAX_DOWN 8
+#define EMU_MAX_FILES 32
 
 static const char usage_text[] =
     "usage: " PROG " [options] PASS.csv [PASS.csv ...]\n"
@@ -68,12 +69,12 @@ static const char usage_text[] =
     "  --start-on-poll       Modbus: the play clock starts at the first read of the\n"
     "                        input block (the daemon polls it only once its main\n"
     "                        loop runs: a daemon slow to start misses nothing)\n"
-    "  --max-lag-ms N        Modbus, a client connected: the play clock runs at most\n"
-    "                        N ms of wall time past the client's last read of the\n"
-    "                        input block, then waits for its next read (at 100 times\n"
-    "                        real time a client descheduled for 100 ms on a busy\n"
-    "                        machine would miss 10 s of samples); held_ms, holds in\n"
-    "                        the stats say how long and how often it waited\n"
+    "  --max-lag-ms N        Modbus, a client connected: in a pass the play clock\n"
+    "                        runs at most N ms of wall time past the client's last\n"
+    "                        read of the input block, then waits for its next read\n"
+    "                        (at 100 times real time a client descheduled for 100 ms\n"
+    "                        on a busy machine would miss 10 s of samples); held_ms,\n"
+    "                        holds in the stats say how long and how often it waited\n"
     "Frames:\n"
     "  --range-every N       one range frame per N angle frames (default 1)\n"
     "  --no-time-tag         no timing-system tag in the frames (TIME_VALID clear)\n"
@@ -153,7 +154,7 @@ typedef struct {
     double storm_at, storm_for, storm_rate, p_storm_cut;
     unsigned long seed, disconnect_after;
     const char *tcp_addr, *map_path, *link_path, *ready_path, *stats_path;
-    const char *files[16];
+    const char *files[EMU_MAX_FILES];
     int n_files;
 } emu_opts;
 
@@ -338,8 +339,8 @@ parse_args(int argc, char **argv, emu_opts *o)
         if (!strcmp(a, "-h") || !strcmp(a, "--help"))
             return 1;
         if (a[0] != '-') {
-            if (o->n_files == 16)
-                return cli_usage_error("at most 16 passes");
+            if (o->n_files == EMU_MAX_FILES)
+                return cli_usage_error("at most %d passes", EMU_MAX_FILES);
             o->files[o->n_files++] = a;
         } else if (set_flag(o, a) == 0) {
             continue;
@@ -1044,15 +1045,29 @@ typedef struct {
     int started;               /* --start-on-connect: the clock runs */
 } mb_server;
 
-/* the play clock by the wall clock: emulated s since wall0, held at
- * --max-lag-ms past the connected client's last block read */
+/* the play clock by the wall clock: emulated s since wall0; with
+ * --max-lag-ms and a client connected, inside a pass it runs at most
+ * max_lag_ms of wall time past the client's last block read (in a gap
+ * between passes it runs on, up to the next pass's first sample: no
+ * sample is due there) */
 static double
 play_clock(const mb_server *v)
 {
-    double now = mono_s(), cap = v->last_block + v->e->o.max_lag_ms * 1e-3;
-    if (v->e->o.max_lag_ms > 0 && v->last_block > 0.0 && now > cap)
-        now = cap;
-    return (now - v->wall0) * v->e->o.speed;
+    const emu *e = v->e;
+    double el = (mono_s() - v->wall0) * e->o.speed, cap;
+    size_t k = v->i;
+    if (e->o.max_lag_ms <= 0 || v->last_block <= 0.0)
+        return el;
+    cap = (v->last_block + e->o.max_lag_ms * 1e-3 - v->wall0) * e->o.speed;
+    if (el <= cap)
+        return el;
+    while (k + 1 < e->n && e->s[k + 1].play_s <= cap)
+        k++;
+    if (k + 1 >= e->n)
+        return el;  /* all played */
+    if (e->s[k + 1].pass_start && e->s[k + 1].play_s > cap)
+        cap = e->s[k + 1].play_s;
+    return el < cap ? el : cap;
 }
 
 /* a block read: a clock held since the last one resumes from where it was
@@ -1061,14 +1076,18 @@ static void
 block_read(mb_server *v)
 {
     emu *e = v->e;
-    double now = mono_s(), cap = v->last_block + e->o.max_lag_ms * 1e-3;
-    if (e->o.max_lag_ms > 0 && v->last_block > 0.0 && now > cap) {
-        v->wall0 += now - cap;
-        e->held += now - cap;
+    double now, el, el_free;
+    if (e->o.max_lag_ms <= 0)
+        return;
+    now = mono_s();
+    el = play_clock(v);
+    el_free = (now - v->wall0) * e->o.speed;
+    if (el < el_free) {
+        v->wall0 = now - el / e->o.speed;
+        e->held += (el_free - el) / e->o.speed;
         e->st.holds++;
     }
-    if (e->o.max_lag_ms > 0)
-        v->last_block = now;
+    v->last_block = now;
 }
 
 /* which sample is current: by step, or by the wall clock */
