@@ -4,6 +4,15 @@
 # After test_setup: B (the build directory), D (the test's directory), PID
 # and EPID (the daemon's and the emulator's pids, killed on exit), CTL
 # (the selfcalctl command) and fail.
+#
+# Tests wait for events, never for time: wait_for (the daemon's status),
+# wait_emu (the emulator's live stats, --stats-file), wait_estimated.  A
+# wait's SECONDS is a deadline, multiplied by DL (default 3,
+# $SELFCAL_TEST_DEADLINE_SCALE): a wait that is met returns at once, so
+# only a failing test waits the whole deadline, and a sanitizer build on a
+# busy 2-core machine is not failed for being slow.
+DL=${SELFCAL_TEST_DEADLINE_SCALE:-3}
+SELFCAL_TESTS_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 
 # test_setup NAME: B from SELFCAL_BINARY_DIR, a fresh D, the exit trap
 # (kill PID and EPID, remove D), CTL; exit 77 (skipped) without python3,
@@ -20,7 +29,8 @@ test_setup() {
 test_cleanup() {
   [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
   [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
-  rm -rf "$D"
+  # SELFCAL_TEST_KEEP=1: the test's directory kept (logs, stats, state)
+  if [ -n "${SELFCAL_TEST_KEEP:-}" ]; then echo "kept: $D"; else rm -rf "$D"; fi
 }
 # fail WHAT: say it, show the daemon's last log lines, exit 1
 fail() { echo "FAIL: $*"; [ -f "$D/log" ] && tail -30 "$D/log"; exit 1; }
@@ -41,18 +51,30 @@ make_passes() {
   done
 }
 
+# wait_for PYEXPR SECONDS WHAT: until PYEXPR is true (s: the daemon's
+# status JSON, p: its passes, e: the emulator's live stats, lines(PATH,
+# PREFIX); tests/selfcald_wait.py), polled every 50 ms by one python3;
+# fails if the daemon dies or after SECONDS x DL
+wait_for() {
+  local out
+  out=$(python3 -B "$SELFCAL_TESTS_DIR/selfcald_wait.py" --ctl "$CTL" ${PID:+--pid "$PID"} \
+        --emu-stats "$D/emu.stats" --secs $(( $2 * DL )) --what "$3" "$1") || fail "$out"
+}
+# wait_emu PYEXPR SECONDS WHAT: wait_for on the emulator's stats alone
+# (e: --stats-file $D/emu.stats, kept up to date by the emulator)
+wait_emu() { wait_for "$@"; }
+# emu_get KEY: one value of the emulator's live stats
+emu_get() { sed -n "s/^$1=//p" "$D/emu.stats" 2>/dev/null; }
+
 # wait_estimated N SECONDS: until selfcalctl reports N estimated passes
 wait_estimated() {
-  local want=$1 secs=$2 t
-  for t in $(seq 1 $((secs * 10))); do
-    n=$($CTL --json status 2>/dev/null | python3 -c \
-        'import json,sys; print(json.load(sys.stdin)["pass"]["estimated"])' 2>/dev/null)
-    [ "${n:-0}" -ge "$want" ] && return 0
-    kill -0 "$PID" 2>/dev/null || fail "selfcald died"
-    sleep 0.1
-  done
-  fail "$want passes not estimated in $secs s (got ${n:-none})"
+  wait_for "s['pass']['estimated'] >= $1" "$2" "$1 passes estimated"
 }
+
+# SETTLED: every pass ended has been estimated or refused, none in
+# progress, no write-back due and not yet made, the link up: the daemon's
+# answers are final (a pending write is made at the next loop turn)
+SETTLED='not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"] and (not s["writeback"]["pending"] or s["writeback"]["alarm"]) and s["units"]["link_up"]'
 
 # save_answers: status, corrections and passes as JSON in $D
 save_answers() {

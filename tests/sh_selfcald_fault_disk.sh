@@ -31,7 +31,9 @@ EPID=
 cleanup() {
   [ -n "$PID" ] && kill -KILL "$PID" 2>/dev/null
   [ -n "$EPID" ] && kill -KILL "$EPID" 2>/dev/null
-  [ -n "$PID$EPID" ] && sleep 0.2
+  # gone before the unmount (their files keep the tmpfs busy): children
+  # of this shell, waited for by pid
+  [ -n "$PID$EPID" ] && wait $PID $EPID 2>/dev/null
   mountpoint -q "$D/state" && umount "$D/state"
   rm -rf "$D"
 }
@@ -71,9 +73,10 @@ rm -f "$D/state/ballast"
 echo "space back; passes.txt held ${n_full:-0} passes while the disk was full"
 wait_for 's["capture"]["writing"]' 30 "the capture resumed"
 wait_estimated 3 50
-wait_for 'not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"]' 20 \
-  "every pass recorded"
-sleep 1  # one state tick (status_interval_s = 0.5)
+wait_for "$SETTLED" 20 "every pass recorded"
+# the state written since: passes.txt holds every pass the daemon reports
+# (it is rewritten at a state tick, status_interval_s = 0.5)
+wait_for "lines('$D/state/passes.txt', 'pass ') == len(p)" 10 "passes.txt written with every pass"
 save_answers
 df -k "$D/state" | tail -1
 ls -l "$D/state/reports/latest" | tail -n +2

@@ -1,10 +1,20 @@
 #!/bin/bash
 # sh_selfcald_fault_modbus - the Modbus server down for 30 s.  The emulator
 # is a Modbus TCP server on 127.0.0.1 (a free port) playing two 400 s
-# passes at 100 times real time, 35 s of wall time apart; 1 s of wall time
-# after pass 1 ends the server goes away for 30 s (the connection and the
-# listening socket closed: connections refused), then listens on the same
-# port again (SO_REUSEADDR).  The daemon polls every 1 ms; its reconnect
+# passes at 100 times real time, 35 s of wall time apart, its play clock
+# started by the daemon's first poll of the input block (--start-on-poll:
+# the daemon's loop runs, however slow its start); 100 s of play time
+# (1 s of wall time) after pass 1 ends the server goes away for 30 s (the
+# connection and the listening socket closed: connections refused), then
+# listens on the same port again (SO_REUSEADDR).  --max-lag-ms 1: while
+# the daemon is connected the play clock runs at most 1 ms of wall time
+# (one 10 Hz sample) past its last poll, so it reads every sample however
+# seldom a busy machine lets it poll: under a CPU hog it polled a few
+# hundred times a second, read under half the samples with gaps up to
+# 10 s, and a pass so thinned failed preprocessing ("0 of 0 points") or was
+# split at a 100 ms stall.  What is played is what the daemon could read:
+# the test checks the daemon, not the scheduler (holds / held_ms in the
+# stats say how much the clock waited).  The daemon polls every 1 ms; its reconnect
 # backoff (250 ms doubling) tries 0.25, 0.75, 1.75, 3.75, 7.75, 15.75 and
 # 31.75 s after the loss, so it is back ~1.75 s after the server, 2 s
 # before pass 2.  max_gap_s = 10: 100 ms of wall time between two polls
@@ -15,6 +25,12 @@
 # and its log line, one "open again"; Modbus polled again afterwards (pass
 # 2 read and estimated whole); pass 1 estimated before; every correction
 # verified, none failed, no alarm; the fused estimate within 3 sigma.
+# The outage is observed by events, not by the wall clock: its start and
+# end are the emulator's (its live stats: down_now, down_wall_ms); through
+# it selfcalctl is asked every 0.5 s and must answer each time, and most
+# of the answers (>= 15 of 20) say the link is down; the daemon's own
+# count of time down (units.down_s) covers most of the emulator's outage
+# (>= 15 of 20 parts).
 set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
@@ -27,7 +43,7 @@ rm -f "$D/p3.csv"
 EMU_GAP=3500
 read -r _ p1e <<<"$(play_times "$D/p1.csv" | sed -n 1p)"
 down=$(python3 -c "print($p1e + 100)")  # 1 s of wall time after pass 1
-start_emu --modbus-tcp 127.0.0.1:0 --start-on-connect --speed 100 --gap $EMU_GAP \
+start_emu --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 1 --speed 100 --gap $EMU_GAP \
   --down-at "$down" --down-for 30 "$D/p1.csv" "$D/p2.csv"
 [ "$EKIND" = modbus-tcp ] || fail "emulator READY line: $(cat "$D/emu.out")"
 mkdir -p "$D/state"
@@ -37,26 +53,34 @@ MAX_GAP_S=10 write_conf "$D/d.conf" "$D/state" modbus-tcp "$EWHERE" "unit.radar.
 start_daemon "$D/d.conf"
 
 wait_estimated 1 30
+# the outage: its start is the emulator's (its live stats), the daemon's
+# count of the loss follows
+wait_emu 'e["downs"] >= 1' 30 "the server gone (the emulator's outage)"
 wait_for 's["faults"]["port"] >= 1' 20 "the server's loss counted"
-# the daemon answers all through the outage, and says the link is down
-t_loss=$(date +%s.%N)
+# the daemon answers all through the outage (until the emulator is back),
+# and says the link is down; asked every 0.5 s (a pace, not a wait: the
+# end of the loop is the emulator's)
+probes=0
 downs=0
-for t in $(seq 1 20); do
-  v=$(status_get 's["units"]["link_up"]') || fail "selfcalctl status failed during the outage"
-  [ "$v" = False ] && downs=$((downs + 1))
-  sleep 1
+while [ "$(emu_get down_now)" = 1 ]; do
+  v=$($CTL --json status 2>/dev/null | grep -o '"link_up": *[a-z]*' | head -1) \
+    || fail "selfcalctl status failed during the outage (after $probes answers)"
+  [ -n "$v" ] || fail "selfcalctl status did not answer during the outage (after $probes answers)"
+  probes=$((probes + 1))
+  case $v in *false) downs=$((downs + 1)) ;; esac
+  sleep 0.5
 done
-[ $downs -ge 15 ] || fail "want the link reported down through most of the outage (>= 15 of 20 s), got $downs"
+echo "during the outage: $probes answers from selfcalctl, $downs with the link down"
+[ $probes -ge 20 ] || fail "want selfcalctl asked through the outage (>= 20 answers in its 30 s), got $probes"
+[ $((downs * 20)) -ge $((probes * 15)) ] \
+  || fail "want the link reported down through most of the outage (>= 15 of 20 answers), got $downs of $probes"
 wait_for 's["units"]["link_up"]' 25 "the link back after the server"
-t_back=$(date +%s.%N)
 wait_estimated 2 30
-wait_for 'not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"]' 20 \
-  "every pass recorded"
+wait_for "$SETTLED" 20 "every pass recorded"
 save_answers
 stop_pid "$PID" selfcald; PID=
 stop_pid "$EPID" emulator; EPID=
-echo "link down for $(python3 -c "print('%.1f' % ($t_back - $t_loss))") s after the loss was seen (+ the wait for it)"
-grep -E '^(downs|down_lost|served|replies)=' "$D/emu.stats"
+grep -E '^(downs|down_lost|down_wall_ms|served|replies|holds|held_ms)=' "$D/emu.stats"
 n_lost=$(grep -c "reopening with backoff" "$D/log")
 n_back=$(grep -c "open again" "$D/log")
 [ "$n_lost" -eq 1 ] && [ "$n_back" -eq 1 ] || fail "want 1 loss and 1 reopen in the log, got $n_lost and $n_back"
@@ -76,6 +100,11 @@ def want(ok, what, w, g):
 for p in allp:
     print("pass %d: %s, %d samples, %.0f s, ended by %s, estimated %s" % (p["id"], p["quality"], p["samples"], p["duration_s"], p["ended_by"], p["estimated"]))
 want(st["faults"]["port"] == 1, "port faults (the server's loss)", 1, st["faults"]["port"])
+emu = dict(l.strip().split("=", 1) for l in open(d + "/emu.stats") if "=" in l)
+out_s = int(emu["downs"]) == 1 and int(emu["down_wall_ms"]) / 1e3
+print("link down %.1f s by the daemon's count (units.down_s), the emulator's outage %.1f s" % (st["units"]["down_s"], out_s))
+want(out_s and st["units"]["down_s"] * 20 >= out_s * 15, "the link down through most of the outage (down_s >= 15/20 of it)",
+     ">= %.1f s" % (out_s * 0.75), "%.1f s" % st["units"]["down_s"])
 print("modbus faults: %d" % st["faults"]["modbus"])
 t0 = min(p["t_start_tai_s"] for p in allp)
 day = lambda p: int(round((p["t_start_tai_s"] - t0) / 86400.0))

@@ -49,10 +49,9 @@ wait_for "'radar' in s['units']['text'] and s['units']['link_up'] and s['units']
 wait_for 's["faults"]["port"] >= 2' 30 "the second outage counted"
 wait_estimated 3 40
 # the last piece of pass 3 ends when the unit goes quiet (1 s): wait for
-# every pass to be recorded (ended = estimated + unusable)
-wait_for 's["pass"]["ended"] >= 4 and not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"]' 20 \
-  "pass 3's pieces recorded"
-sleep 1
+# every pass to be recorded (ended = estimated + unusable), the write-back
+# due made, the link up (SETTLED)
+wait_for "s['pass']['ended'] >= 4 and $SETTLED" 20 "pass 3's pieces recorded"
 save_answers
 kill -0 "$PID" || fail "selfcald died"
 stop_pid "$PID" selfcald; PID=

@@ -1,7 +1,7 @@
 #!/bin/bash
 # sh_selfcald_kill_live - SIGKILL on live units.  The emulator (300 times
-# real time, 3 s of wall time between passes) plays twelve simulated passes
-# (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..12) on a pty;
+# real time, 3 s of wall time between passes) plays 24 simulated passes
+# (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..24) on a pty;
 # the daemon (auto write-back, backend io, captures on) reads it and is
 # SIGKILLed at >= 22 seeded random moments, restarted each time on the
 # same state_dir.  Each round picks (seeded) when to kill:
@@ -34,29 +34,39 @@ test_setup sh_selfcald_kill_live
 . "$(dirname "$0")/shim/fault-lib.bash"
 CAPINFO=$(shim_capinfo) || exit 1
 
-NP=12
+# 24 passes: the kills stop at 22 (a loaded machine makes each round
+# slower, so the playback must outlast them: with 12 passes one run under
+# load had time for only 19); the test ends once the run after the last
+# kill has estimated a pass, so passes not reached cost nothing
+NP=24
 files=()
+sims=()
 for i in $(seq 1 $NP); do
   "$B/tools/selfcal-sim" --station 40,116,50 --epoch "2026-03-$(printf %02d "$i")T04:00:00Z" \
     --elements 7178137,0.001,98,346.09502,90,287.574175 --span 900 --rate 10 --mask 5 \
     --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$i" --gravity 20x20 \
-    --refraction 1013.25,15,60 -o "$D/p$i.csv" \
-    2>/dev/null || fail "selfcal-sim pass $i"
+    --refraction 1013.25,15,60 -o "$D/p$i.csv" 2>/dev/null &
+  sims+=($!)
   files+=("$D/p$i.csv")
+done
+for i in $(seq 1 $NP); do
+  wait "${sims[$((i - 1))]}" || fail "selfcal-sim pass $i"
 done
 EMU_GAP=900
 SPEED=300
 play_times "${files[@]}" > "$D/play"
 start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
-T0=$(date +%s.%N)   # the emulator's play clock starts about here
 mkdir -p "$D/state"
 # the daemon's defaults: the preprocessing pipeline on (the passes carry
 # the standard atmosphere's refraction, which it removes)
 write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 
-# the wall time (s since T0) when the gap before pass K begins
+# the emulator's play clock in s of wall time at its speed (its live
+# stats: what it has played; while the daemon is dead it waits for the pty
+# to drain, so its clock, not the wall clock, says how far the passes are)
+# and that clock when the gap before pass K begins
 gap_before() { awk -v k="$1" -v s=$SPEED 'NR == k - 1 {print $2 / s}' "$D/play"; }
-now_s() { awk -v a="$(date +%s.%N)" -v b="$T0" 'BEGIN { print a - b }'; }
+now_s() { awk -v m="$(emu_get play_ms)" -v s=$SPEED 'BEGIN { print m / 1000 / s }'; }
 gt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a > b) }'; }
 # pass counters from the status JSON without python (cheap enough to poll)
 counts() {

@@ -31,7 +31,7 @@ make_passes 900
   --seed 7 --garbage 0.01 --bad-crc 0.005 --drop 0.005 --truncate 0.005 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!
-for t in $(seq 1 100); do
+for t in $(seq 1 $(( 100 * DL ))); do
   grep -q '^READY ' "$D/emu.out" && break
   kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
   sleep 0.05

@@ -28,14 +28,18 @@ make_passes 400
 # a loaded 2-core machine: Modbus has no buffer, a sample not polled is
 # gone); --gap 350 s = 7 s of wall time, in which the unit repeats its last
 # sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
-# estimates the pass and writes back
+# estimates the pass and writes back.  --start-on-poll: the play clock
+# starts at the daemon's first poll of the input block (its loop runs);
+# --max-lag-ms 1: it runs at most 1 ms of wall time (half a 10 Hz sample)
+# past the daemon's last poll, so the daemon reads every sample however
+# seldom a busy machine lets it poll (stats: holds, held_ms)
 # injected faults (seeded): 0.2 % of the replies are exception 6 (busy)
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-connect --speed 50 --gap 350 \
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 1 --speed 50 --gap 350 \
   --stats-file "$D/emu.stats" \
   --seed 7 --exception 0.002 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!
-for t in $(seq 1 100); do
+for t in $(seq 1 $(( 100 * DL ))); do
   grep -q '^READY ' "$D/emu.out" && break
   kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
   sleep 0.05

@@ -7,14 +7,15 @@
 # that pid.  Needs B (build directory), D (the test's directory), CTL and
 # a fail function.
 
-# start_emu ARGS...: selfcal-emu ARGS in the background, its READY line
-# awaited (10 s); sets EPID, EKIND, EWHERE (pty path or HOST:PORT)
+# start_emu ARGS...: selfcal-emu ARGS in the background (its live stats in
+# $D/emu.stats), its READY line awaited (10 s x DL); sets EPID, EKIND,
+# EWHERE (pty path or HOST:PORT)
 start_emu() {
   local t
   : > "$D/emu.out"
   "$B/tools/selfcal-emu" --stats-file "$D/emu.stats" "$@" >"$D/emu.out" 2>"$D/emu.err" &
   EPID=$!
-  for t in $(seq 1 200); do
+  for t in $(seq 1 $(( 200 * DL ))); do
     grep -q '^READY ' "$D/emu.out" && break
     kill -0 "$EPID" 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
     sleep 0.05
@@ -61,37 +62,25 @@ CONF
 }
 
 # start_daemon CONF [ENV=VALUE...]: selfcald --stderr (log appended to
-# $D/log) with the given environment, its control socket awaited (10 s);
-# sets PID
+# $D/log) with the given environment, its control socket awaited (10 s x
+# DL); sets PID
 start_daemon() {
   local conf=$1 t
   shift
   rm -f "$D/ctl.sock"
   env "$@" "$B/selfcald" --stderr --config "$conf" 2>>"$D/log" &
   PID=$!
-  for t in $(seq 1 200); do
+  for t in $(seq 1 $(( 200 * DL ))); do
     $CTL status >/dev/null 2>&1 && return 0
     kill -0 "$PID" 2>/dev/null || fail "selfcald died at start-up"
     sleep 0.05
   done
-  fail "selfcald's control socket did not answer within 10 s"
+  fail "selfcald's control socket did not answer within $(( 10 * DL )) s"
 }
 
 # status_get PYEXPR: one value of the status JSON (s = the parsed object)
 status_get() {
   $CTL --json status 2>/dev/null | python3 -c "import json,sys; s=json.load(sys.stdin); print($1)"
-}
-
-# wait_for PYEXPR SECONDS WHAT: until status_get PYEXPR prints True
-wait_for() {
-  local t v
-  for t in $(seq 1 $(( $2 * 10 ))); do
-    v=$(status_get "$1" 2>/dev/null)
-    [ "$v" = True ] && return 0
-    kill -0 "$PID" 2>/dev/null || fail "selfcald died while waiting for $3"
-    sleep 0.1
-  done
-  fail "$3: not within $2 s"
 }
 
 # play_times CSV...: for each pass, "start end" in the emulator's play
