@@ -35,7 +35,7 @@ sc_est_defaults(sc_est_config *ec)
     ec->min_arc_s = 60.0;
     ec->low_el_rad = 10.0 * SC_DEG_RAD;
     ec->many_edited_frac = 0.1;
-    ec->solve_flags = SC_EST_STAGED | SC_EST_CHART | SC_EST_TURN;
+    ec->solve_flags = SC_EST_STAGED | SC_EST_CHART | SC_EST_TURN | SC_EST_CORRECT;
 }
 
 const char *
@@ -142,6 +142,7 @@ typedef struct {
     unsigned char *edit;
     int write_edit;           /* 1 on the final evaluation only */
     int stride;               /* every stride-th observation (first stage) */
+    int n_eval;               /* model evaluations so far */
 } est_ctx;
 
 typedef struct {
@@ -149,6 +150,7 @@ typedef struct {
     double chi2;              /* data + priors */
     double sum[3], sum2[3];
     double maxabs[3];         /* largest |residual| of the used points */
+    double minedit[3];        /* smallest |residual| of the edited points */
     int used[3], edited[3];
 } est_eval;
 
@@ -263,6 +265,8 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
                 return SC_EINVAL;
             if (fabs(r[i]) > c->thr[i]) {
                 fl |= (unsigned char)(1u << i);
+                if (ev->edited[i] == 0 || fabs(r[i]) < ev->minedit[i])
+                    ev->minedit[i] = fabs(r[i]);
                 ev->edited[i]++;
                 continue;
             }
@@ -448,7 +452,9 @@ update_thresholds(est_ctx *c, const est_eval *ev)
         if (s < c->sig[i])
             s = c->sig[i];
         thr = c->ec->edit_k * s;
-        if (ev->maxabs[i] > thr || (ev->edited[i] > 0 && fabs(thr - c->thr[i]) > 1e-3 * thr))
+        /* another round only if the new threshold changes which points
+         * are edited: a used point beyond it, or an edited one within */
+        if (ev->maxabs[i] > thr || (ev->edited[i] > 0 && ev->minedit[i] <= thr))
             changed = 1;
         c->thr[i] = thr;
     }
@@ -723,7 +729,7 @@ iterate(est_ctx *c, est_state *s, int *done)
     if (stt < 0 && stt != SC_EDOMAIN && stt != SC_ESTEP)
         return stt;
     if (stt == SC_OK && s->orbit_only && trial.chi2 <= s->ev.chi2 &&
-        (q < 1.0 || trial.chi2 > 0.99 * s->ev.chi2)) {
+        (q < 1.0 || trial.chi2 > 0.9 * s->ev.chi2)) {
         /* the orbit with the biases held has stopped improving the fit
          * much: the first stage is done */
         memcpy(s->p, ptry, sizeof(ptry));
@@ -748,6 +754,24 @@ iterate(est_ctx *c, est_state *s, int *done)
         s->lambda = 0.0;
         *done = 1;
         return SC_OK;
+    }
+    if (stt == SC_OK && !(trial.chi2 <= s->ev.chi2) && !s->orbit_only &&
+        (c->ec->solve_flags & SC_EST_CORRECT)) {
+        /* worse: the step in the biases may be right and the orbit off
+         * the curved valley floor by the step's second-order terms; one
+         * orbit-only step from the trial, with its biases held, puts it
+         * back (a second-order correction), and is kept if it beats p */
+        double dq2[SC_NP_MAX], cov2[SC_NP_MAX][SC_NP_MAX], rc2, p2[SC_NP_MAX];
+        est_eval t2;
+        if (solve_valley(c, ptry, &trial, 0.0, 1, dq2, cov2, &rc2) == SC_OK) {
+            step_apply(c, ptry, dq2, p2);
+            c->n_eval++;
+            if (evaluate(c, p2, &t2) == SC_OK && t2.chi2 <= s->ev.chi2) {
+                memcpy(s->p, p2, sizeof(p2));
+                s->ev = t2;
+                return SC_OK;
+            }
+        }
     }
     if (stt < 0 || !(trial.chi2 <= s->ev.chi2)) {
         /* worse: damp harder (Levenberg-Marquardt) and retry from p */
@@ -796,7 +820,8 @@ init_params(const est_ctx *c, const double x0[6], double p[])
     for (k = 0; k < 6; k++)
         p[k] = x0[k];
     for (k = 0; k < c->np - 6; k++)
-        p[6 + k] = c->ec->prior_sigma[k] > 0.0 ? c->ec->prior[k] : 0.0;
+        p[6 + k] = c->ec->warm_start ? c->ec->start_bias[k]
+                   : c->ec->prior_sigma[k] > 0.0 ? c->ec->prior[k] : 0.0;
 }
 
 int
@@ -832,6 +857,8 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         return SC_EINVAL;
     if (sc_traj_init(&c.tr, work, work_cap) < 0)
         return SC_EINVAL;
+    if (ec->warm_start && !x0_guess)
+        return res->why = "warm start without a state to start from", SC_EINVAL;
     if (x0_guess) {
         for (k = 0; k < 6; k++)
             x0[k] = x0_guess[k];
@@ -840,7 +867,7 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     }
     memset(&s, 0, sizeof(s));
     init_params(&c, x0, s.p);
-    s.orbit_only = (ec->solve_flags & SC_EST_STAGED) != 0;
+    s.orbit_only = (ec->solve_flags & SC_EST_STAGED) && !ec->warm_start;
     c.stride = s.orbit_only ? orbit_stage_stride(n) : 1;
     stt = evaluate(&c, s.p, &s.ev);
     if (stt < 0)

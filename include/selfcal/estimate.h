@@ -54,8 +54,14 @@ typedef struct {
                                      elevation is below this (default 10 deg) */
     double many_edited_frac;      /* flag when more than this fraction of a
                                      component is edited (default 0.1) */
+    int warm_start;               /* 1: start from x0_guess and start_bias
+                                     (a solution of nearly the same data,
+                                     e.g. the previous pipeline round),
+                                     without the first stage */
+    double start_bias[4];         /* R0 m, A0 rad, E0 rad, dT s */
     unsigned solve_flags;         /* SC_EST_STAGED | SC_EST_CHART |
-                                     SC_EST_TURN (the default: all three);
+                                     SC_EST_TURN | SC_EST_CORRECT (the
+                                     default: all four);
                                      see sc_estimate note 2 */
 } sc_est_config;
 
@@ -63,7 +69,9 @@ typedef struct {
 enum {
     SC_EST_STAGED = 1u << 0,      /* first the orbit alone, biases held */
     SC_EST_CHART = 1u << 1,       /* state steps in the topocentric chart */
-    SC_EST_TURN = 1u << 2         /* an A0 step turns the orbit with it */
+    SC_EST_TURN = 1u << 2,        /* an A0 step turns the orbit with it */
+    SC_EST_CORRECT = 1u << 3      /* a failed step is corrected by an
+                                     orbit-only step before damping */
 };
 
 /* quality flags of a result (sc_est_result.warn) */
@@ -161,9 +169,17 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      change is hundreds of metres.  SC_EST_TURN: a step of A0 turns the
  *      trajectory about the station's vertical by the same angle (which
  *      leaves range and elevation, and the measured azimuth, unchanged),
- *      so that moving along the A0 valley is one coordinate too.  The
- *      three change only how the steps are taken: the fixed point (the
- *      least-squares estimate) and its covariance are the same.
+ *      so that moving along the A0 valley is one coordinate too.
+ *      SC_EST_CORRECT: a step that raises the cost is first corrected by
+ *      one orbit-only step from the trial point, its biases held (a
+ *      second-order correction: the biases were often right and the orbit
+ *      off the curved valley floor), and kept if it beats the current
+ *      point; else Levenberg-Marquardt damping as usual.  All four change
+ *      only how the steps are taken: the fixed point (the least-squares
+ *      estimate) and its covariance are the same.
+ *   3. warm_start skips the first stage; the pipeline's later rounds (the
+ *      refraction redone at the estimated E0) start from the previous
+ *      round's solution.
  */
 int sc_estimate(const sc_est_config *ec, const sc_station *st,
                 const sc_iframe *fr, const sc_obs *obs, int n,
