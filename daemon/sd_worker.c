@@ -464,35 +464,39 @@ prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
 }
 
 /*
- * selfcal-replay's solve(): [pipeline] iterations rounds of pipeline
- * (from the raw pass, refraction and cut-off at the last E0, R0:
- * prep_round) and sc_estimate; a failed solve other than "not converged"
- * ends the rounds.
+ * selfcal-replay's solve(): rounds of pipeline (from the raw pass,
+ * refraction and cut-off at the last E0, R0: prep_round) and sc_estimate,
+ * each later round from the previous solution, until the biases move by
+ * less than [pipeline] round_tol_sigma or [pipeline] iterations rounds
+ * (pipeline_round_next); a failed or unconverged solve ends the rounds.
  * Without the pipeline one solve of the raw pass.
  */
 static int
 solve_rounds(sd_job *job, est_ctx *e, est_work *w)
 {
     const sd_est_params *p = &job->par;
-    int rounds = p->prep_enable ? p->prep.iterations : 1, k, st = SC_OK, n = (int)job->n;
-    double e0 = 0.0, r0 = 0.0;
+    int k, st = SC_OK, n = (int)job->n;
+    double e0 = 0.0, r0 = 0.0, x0[6];
+    sc_est_result prev;
     if (p->prep_enable && (pipeline_init(&w->pl, job->obs, n) < 0 ||
                            !(w->obs = malloc((size_t)n * sizeof(*w->obs)))))
         return SC_EFULL;
     if ((st = setup_npoints(job, w)) < 0)
         return st;
-    for (k = 0; k < rounds; k++) {
+    for (k = 0;; k++) {
         if (p->prep_enable && (st = prep_round(w, &p->prep, e0, r0, n)) < 0) {
             job->why = "preprocessing failed";
             return st;
         }
         if ((st = round_input(job, e, w, p->prep_enable ? w->obs : job->obs)) < 0)
             return st;
-        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used, NULL, w->nodes,
-                         w->n_nodes, w->edit, &e->res);
+        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used, k ? x0 : NULL,
+                         w->nodes, w->n_nodes, w->edit, &e->res);
         job->why = e->res.why ? e->res.why : "";
-        if (st < 0 && st != SC_ENOCONV)
+        if (!p->prep_enable || !pipeline_round_next(&p->prep, k + 1, k ? &prev : NULL,
+                                                    &e->res, st, &e->ec, x0))
             break;
+        prev = e->res;
         e0 = e->res.bias[2];
         r0 = e->res.bias[0];
     }

@@ -34,6 +34,7 @@ sc_est_defaults(sc_est_config *ec)
     ec->min_obs = 20;
     ec->min_arc_s = 60.0;
     ec->low_el_rad = 10.0 * SC_DEG_RAD;
+    ec->min_max_el_rad = 15.0 * SC_DEG_RAD;
     ec->many_edited_frac = 0.1;
     ec->solve_flags = SC_EST_STAGED | SC_EST_CHART | SC_EST_TURN | SC_EST_CORRECT;
 }
@@ -420,6 +421,10 @@ check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
         return res->why = "arc too short", SC_ENODATA;
     if (constant_data(obs, n))
         return res->why = "observations constant over the arc: no satellite motion", SC_ENODATA;
+    if (res->max_el_rad < ec->min_max_el_rad)
+        return res->why = "pass too low: its highest elevation is below the single-pass "
+                          "minimum (min_max_el), the biases would not be determined",
+               SC_ENODATA;
     return SC_OK;
 }
 

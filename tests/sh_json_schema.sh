@@ -134,7 +134,10 @@ for r in (ra, rb):
     assert r["n_obs"] == sum(t["n_obs"] for t in mine), (r, mine)
     assert sum(r["n_used"].values()) > 0 and r["rms"]["range_m"] > 0, r
 arcs = json.load(open(d + "/arcs.json"))
-assert [a["estimate"]["n_obs"] for a in arcs["arcs"]] == [a["n_obs"] for a in arcs["arcs"]]
+solved = [a for a in arcs["arcs"] if a["solved"]]
+assert solved and [a["estimate"]["n_obs"] for a in solved] == [a["n_obs"] for a in solved]
+# the 13.5-deg second pass is below the single-pass minimum: skipped, said why
+assert all(a["skipped_because"].startswith("too low") for a in arcs["arcs"] if not a["solved"])
 print("time-tag members where estimated; the multi-arc radar's counts and rms")
 EOF
 

@@ -4,8 +4,10 @@
 # 3 m, 0.2 mrad, -0.1 mrad):
 #  - a two-pass file, single-arc mode: "2 arcs found" with each arc listed
 #    (start - end, obs, max el), each arc solved on its own, the JSON's arcs
-#    with their estimates, every bias within 3 sigma of the truth; --report
-#    DIR writes DIR/arc-1 and DIR/arc-2, each of its own arc;
+#    with their estimates, every bias within 3 sigma of the truth; the
+#    13.5-deg second pass skipped as too low for a single-pass solve, and
+#    solved with --min-max-el 10; --report DIR writes DIR/arc-1 and
+#    DIR/arc-2, each of its own arc;
 #  - the same file as one --obs in linked mode (one arc of the satellite,
 #    two tracks) and indep mode (two arcs): biases within 3 sigma;
 #  - a 29 s fragment cut off the end of a pass (140 s gap): listed, skipped as too
@@ -36,7 +38,15 @@ grep -Eq "arc 1: 2026-03-01T04:00:16.5Z? ?.* - 04:12:49.*, 7526 obs, 752 s, max 
     "$tmp/single.err" || fail "arc 1 not listed as expected"
 grep -Eq "arc 2: 2026-03-01T05:42:17.*, 5261 obs, 526 s, max el 13.[45] deg" "$tmp/single.err" \
     || fail "arc 2 not listed as expected"
-[ "$(grep -c "^arc [12]/2:" "$tmp/single.txt")" -eq 2 ] || fail "not two arc summaries"
+# arc 2 culminates at 13.5 deg, below the single-pass minimum (15): skipped
+# with the reason; with --min-max-el 10 it is solved too
+[ "$(grep -c "^arc [12]/2:" "$tmp/single.txt")" -eq 1 ] || fail "not one arc summary"
+grep -q "arc 2: .*skipped, too low for a single-pass solve: highest elevation 13.[45] deg" \
+    "$tmp/single.err" || fail "arc 2 not skipped as too low"
+"$R" --min-max-el 10 --json "$tmp/single10.json" --report "$tmp/rep10" "$tmp/two.csv" \
+    >"$tmp/single10.txt" \
+    2>/dev/null || fail "single-arc mode, --min-max-el 10: exit $?"
+[ "$(grep -c "^arc [12]/2:" "$tmp/single10.txt")" -eq 2 ] || fail "not two arc summaries"
 
 # bias within 3 sigma of the truth: python3 check.py FILE KIND
 cat > "$tmp/check.py" <<'EOF'
@@ -54,7 +64,7 @@ if kind == "single":
     assert doc["n_arcs"] == len(arcs) and doc["exit_code"] == 0
     for a in arcs:
         if not a["solved"]:
-            assert a["skipped_because"].startswith("too short"), a
+            assert a["skipped_because"].startswith(("too short", "too low")), a
             assert "estimate" not in a
             print("arc %d skipped: %s" % (a["index"], a["skipped_because"]))
             continue
@@ -71,19 +81,21 @@ else:
     assert doc["converged"]
     within(kind, doc["radars"][0]["bias"], doc["radars"][0]["sigma"])
 EOF
-python3 "$tmp/check.py" "$tmp/single.json" single 2 2 || fail "single-arc JSON"
+python3 "$tmp/check.py" "$tmp/single.json" single 2 1 || fail "single-arc JSON"
+python3 "$tmp/check.py" "$tmp/single10.json" single 2 2 || fail "single-arc JSON, --min-max-el 10"
 # --report DIR: one report per arc, DIR/arc-K, each of its own arc
 python3 - "$tmp" <<'EOF' || fail "--report per arc"
 import json, sys
 d = sys.argv[1]
-arcs = json.load(open(d + "/single.json"))["arcs"]
+arcs = json.load(open(d + "/single10.json"))["arcs"]
 for a in arcs:
-    r = json.load(open("%s/rep/arc-%d/report.json" % (d, a["index"])))
+    r = json.load(open("%s/rep10/arc-%d/report.json" % (d, a["index"])))
     assert r["n_obs"] == a["n_obs"] and r["bias"] == a["estimate"]["bias"], a["index"]
     assert len(r["sky_track"]["elevation_deg"]) == a["n_obs"]
 print("reports: arc-1, arc-2 with their own arcs")
 EOF
-test -s "$tmp/rep/arc-2/report.html" || fail "no report.html for arc 2"
+test -s "$tmp/rep10/arc-2/report.html" || fail "no report.html for arc 2"
+test -s "$tmp/rep/arc-1/report.html" || fail "no report.html for arc 1"
 
 # the whole file as one --obs: linked (one arc, two tracks) and indep (two arcs)
 "$R" --mode linked --radar A=40,116,50 --obs "$tmp/two.csv@A@sat1" --json "$tmp/lk.json" \
@@ -97,7 +109,7 @@ python3 "$tmp/check.py" "$tmp/in.json" indep 2 2 || fail "indep JSON"
 
 # a 29 s fragment: pass 1 with 04:10:00-04:12:19.9 cut out
 awk -F, '!/^2026-03-01T04:1[01]:|^2026-03-01T04:12:[01]/' "$tmp/two.csv" > "$tmp/frag.csv"
-"$R" -q --json "$tmp/frag.json" "$tmp/frag.csv" 2>"$tmp/frag.err" \
+"$R" -q --min-max-el 10 --json "$tmp/frag.json" "$tmp/frag.csv" 2>"$tmp/frag.err" \
     || fail "a short fragment is fatal: exit $? ($(cat "$tmp/frag.err"))"
 grep -q "frag.csv: 3 arcs found" "$tmp/frag.err" || fail "fragment: $(cat "$tmp/frag.err")"
 grep -Eq "arc 2: .*, 291 obs, 29 s, .*: skipped, too short: 29 s \(minimum 60 s\)" \
@@ -125,7 +137,7 @@ done
 # shellcheck disable=SC2086
 "$S" $A --seed 7 -o "$tmp/day.csv" 2>"$tmp/sim.err" || fail "sim (a day): exit $?"
 np=$(grep -c "^selfcal-sim: pass " "$tmp/sim.err")
-"$R" -q --json "$tmp/day.json" "$tmp/day.csv" 2>"$tmp/day.err" \
+"$R" -q --min-max-el 0 --json "$tmp/day.json" "$tmp/day.csv" 2>"$tmp/day.err" \
     || fail "a day of passes: exit $? ($(cat "$tmp/day.err"))"
 grep -q "day.csv: $np arcs found" "$tmp/day.err" || fail "a day: $(cat "$tmp/day.err")"
 python3 "$tmp/check.py" "$tmp/day.json" single "$np" "$np" || fail "a day: JSON"

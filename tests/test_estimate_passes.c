@@ -130,12 +130,22 @@ test_low_pass_flagged(void **state)
     sc_est_result r;
     int st;
     (void)state;
+    sc_est_config ec;
     make(&s, 24, 1); /* highest elevation 9.8 degrees */
     assert_true(s.max_el_rad < 10.0 * SC_DEG_RAD);
+    /* by default refused, with the reason */
     st = solve(&s, s.obs, s.n, &r);
-    printf("  low pass: status %d (%s), warn 0x%x, A0 sigma %.3g mrad\n", st, r.why, r.warn,
-           r.sigma[7] * 1e3);
-    /* a result may come out, but it must say the pass is low */
+    printf("  low pass: status %d (%s)\n", st, r.why);
+    assert_int_equal(st, SC_ENODATA);
+    assert_non_null(strstr(r.why, "too low"));
+    /* with the minimum lowered a result may come out, but it must say the
+     * pass is low */
+    scenario_est_config(&s, &ec);
+    ec.min_max_el_rad = 0.0;
+    st = sc_estimate(&ec, &s.st, &s.fr_est, s.obs, s.n, NULL, g_nodes, NODES, NULL, &r);
+    assert_no_nan(&r);
+    printf("  low pass, no minimum: status %d (%s), warn 0x%x, A0 sigma %.3g mrad\n", st, r.why,
+           r.warn, r.sigma[7] * 1e3);
     if (st == SC_OK || st == SC_ENOCONV)
         assert_true(r.warn & SC_EST_WARN_LOW_ELEVATION);
     else

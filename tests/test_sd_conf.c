@@ -90,7 +90,7 @@ static const bad_case bad[] = {
     /* the preprocessing sections: prepconf_set's checks and messages, with
      * the line (one case per kind of error: range, word, type, section key) */
     {"pipeline rounds out of range", BASE "[pipeline]\niterations = 0\n", 6,
-     "[pipeline] iterations: 0 is outside [1, 10]"},
+     "[pipeline] iterations: 0 is outside [1, 20]"},
     {"pipeline enable not a boolean", BASE "[pipeline]\nenable = perhaps\n", 6,
      "[pipeline] enable: 'perhaps': expected yes or no"},
     {"step enable not a boolean", BASE "[unwrap]\nenable = maybe\n", 6,
@@ -257,7 +257,8 @@ test_prep_sections(void **state)
                                        sizeof(err)), 0);
     assert_int_equal(c.prep_enable, 0);
     assert_int_equal(c.prep.prep.syst.enable, 0);
-    assert_int_equal(c.prep.iterations, 3);
+    assert_int_equal(c.prep.iterations, 10);
+    TU_CLOSE(c.prep.round_tol_sigma, 0.01, 0);
     TU_CLOSE(c.prep.prep.refr.atmos.station_h_m, 75, 0);
     assert_int_equal(sd_conf_load_text(BASE, "r.conf", &c, err, sizeof(err)), 0);
     assert_int_equal(c.prep_enable, 1);

@@ -425,12 +425,18 @@ test_pipeline_on_off(void **state)
     on.run_s = now_s() - on.run_s;
     assert_int_equal(on.rec.status, SC_OK);
     assert_true(err_sigma(&on, "pipeline on") <= 3.0);
-    assert_int_equal(on.prep_rounds, 3);
+    /* rounds until the biases settle (0.01 sigma): at least one round to
+     * confirm, well below the cap of 10 */
+    assert_true(on.prep_rounds >= 2 && on.prep_rounds < 10);
     assert_int_equal(on.prep_st.n_in, (int)g_n);
     assert_true(on.prep_st.outlier.n_replaced[0] > 0 && on.prep_st.refr.n_changed > 0);
     snprintf(path, sizeof(path), "%s/reports/latest/preprocessing.json", g_dir);
     assert_non_null(js = tu_read_file(path));
-    assert_non_null(strstr(js, "\"rounds\": 3"));
+    {
+        char want[40];
+        snprintf(want, sizeof(want), "\"rounds\": %d", on.prep_rounds);
+        assert_non_null(strstr(js, want));
+    }
     assert_non_null(strstr(js, "\"refraction\": {"));
     free(js);
     strcat(conf, "[pipeline]\nenable = no\n");

@@ -70,6 +70,9 @@ static const char usage_text[] =
     "  --prior R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD  prior values and sigmas\n"
     "  --edit-k K          k-sigma residual editing (default 5; 0 = off)\n"
     "  --max-iter N        iteration limit (default 30)\n"
+    "  --min-max-el DEG    refuse a pass whose highest elevation is below DEG\n"
+    "                      (default 15; 0 = never): its biases are not\n"
+    "                      determined on one pass (link it: --mode linked)\n"
     "Preprocessing (seed 1.1; off unless one of these is given):\n"
     "  --config FILE       preprocessing configuration, INI, one section per step\n"
     "                      (every key: conf/selfcal.conf.example); runs the pipeline\n"
@@ -85,7 +88,9 @@ static const char usage_text[] =
     "  --cutoff DEG        low-elevation cut-off ([cutoff] min_el_deg, default 5)\n"
     "  --outlier-k K       k-sigma of the outlier test (default 5)\n"
     "  The pipeline runs before each solve; the refraction is redone with the\n"
-    "  estimated E0 and R0 ([pipeline] iterations rounds, default 3).\n";
+    "  estimated E0 and R0 until no bias moves by more than [pipeline]\n"
+    "  round_tol_sigma (0.01) formal sigma, at most [pipeline] iterations\n"
+    "  rounds (10).\n";
 
 /* split from usage_text: C99 caps a literal at 4095 characters */
 static const char usage_input[] =
@@ -124,6 +129,7 @@ typedef struct {
     double sigma[3], prior[6];
     int have_prior, weights_from_data, estimate_dt, max_iter;
     double edit_k;
+    double min_max_el_deg;        /* refuse lower passes (sc_est_config) */
     double arc_gap_s;             /* 0: sc_arc_gap_default */
     const char *leap_path, *json_path, *file, *report_dir;
     int tdm_range;                /* tdm_range_conv */
@@ -147,6 +153,7 @@ opts_defaults(replay_opts *o)
     o->sigma[1] = o->sigma[2] = 0.14;
     o->edit_k = 5.0;
     o->max_iter = 30;
+    o->min_max_el_deg = 15.0;
 }
 
 /* queue one configuration assignment (applied after --config) */
@@ -280,6 +287,12 @@ set_value(void *ctx, const char *opt, const char *v)
         return cli_parse_double(opt, v, &o->edit_k);
     if (!strcmp(opt, "--max-iter"))
         return cli_parse_int(opt, v, 1, 1000, &o->max_iter);
+    if (!strcmp(opt, "--min-max-el")) {
+        if (cli_parse_double(opt, v, &o->min_max_el_deg) < 0)
+            return -1;
+        return o->min_max_el_deg >= 0.0 && o->min_max_el_deg <= 90.0
+               ? 0 : cli_usage_error("--min-max-el: expected 0..90 degrees");
+    }
     if (!strcmp(opt, "--json"))
         return (o->json_path = v), 0;
     if (!strcmp(opt, "--report"))
@@ -446,6 +459,7 @@ setup_estimator(replay *r)
     ec->estimate_dt = r->o.estimate_dt;
     ec->edit_k = r->o.edit_k;
     ec->max_iter = r->o.max_iter;
+    ec->min_max_el_rad = r->o.min_max_el_deg * SC_DEG_RAD;
     if (r->o.have_prior)
         for (k = 0; k < 3; k++) {
             double u = k == 0 ? 1.0 : 1e-3;
@@ -777,23 +791,28 @@ setup_prep(replay *r)
     return EX_OK;
 }
 
-/* pipeline and solve, [pipeline] iterations rounds (the refraction redone
- * with the estimated E0 and R0); without the pipeline one solve */
+/* pipeline and solve rounds (the refraction redone with the estimated E0
+ * and R0, each round from the previous solution) until the biases settle:
+ * pipeline_round_next; without the pipeline one solve */
 static int
 solve(replay *r)
 {
-    int rounds = r->o.prep ? r->pc.iterations : 1, k, st;
-    double e0 = 0.0, r0 = 0.0;
-    for (k = 0; k < rounds; k++) {
+    sc_est_config ec = r->ec;
+    sc_est_result prev;
+    double e0 = 0.0, r0 = 0.0, x0[6];
+    int k, st;
+    for (k = 0;; k++) {
         if (r->o.prep && (st = pipeline_run(&r->pl, &r->pc, e0, r0, r->d.obs)) < 0) {
             fprintf(stderr, PROG ": %s: preprocessing failed: %s\n", r->o.file,
                     sc_strerror(st));
             return EX_DATA;
         }
-        r->status = sc_estimate(&r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, NULL,
-                                r->nodes, r->n_nodes, r->edit, &r->res);
-        if (r->status < 0 && r->status != SC_ENOCONV)
+        r->status = sc_estimate(&ec, &r->st, &r->fr, r->d.obs, (int)r->d.n,
+                                k ? x0 : NULL, r->nodes, r->n_nodes, r->edit, &r->res);
+        if (!r->o.prep || !pipeline_round_next(&r->pc, k + 1, k ? &prev : NULL, &r->res,
+                                               r->status, &ec, x0))
             break;
+        prev = r->res;
         e0 = r->res.bias[2];
         r0 = r->res.bias[0];
     }
@@ -867,7 +886,8 @@ find_arcs(replay *r)
         r->skip[k][0] = '\0';
         if (r->n_arcs > 1)
             obsfile_arc_unusable(r->d.obs, &r->arcs[k], dflt.min_obs, dflt.min_arc_s,
-                                 r->skip[k], sizeof r->skip[k]);
+                                 r->o.min_max_el_deg * SC_DEG_RAD, r->skip[k],
+                                 sizeof r->skip[k]);
     }
     return EX_OK;
 }

@@ -52,6 +52,13 @@ typedef struct {
     double min_arc_s;             /* shorter arcs: SC_ENODATA (default 60 s) */
     double low_el_rad;            /* flag passes whose highest measured
                                      elevation is below this (default 10 deg) */
+    double min_max_el_rad;        /* refuse (SC_ENODATA) passes whose highest
+                                     measured elevation is below this
+                                     (default 15 deg; 0 = never): one such
+                                     pass leaves R0 at hundreds of metres and
+                                     A0 at milliradians (the seed's noise),
+                                     along a valley so flat that the solve
+                                     may need more than 10 iterations */
     double many_edited_frac;      /* flag when more than this fraction of a
                                      component is edited (default 0.1) */
     int warm_start;               /* 1: start from x0_guess and start_bias

@@ -616,20 +616,30 @@ obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, size_
 
 int
 obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs, double min_arc_s,
-                     char *why, size_t n)
+                     double min_max_el_rad, char *why, size_t n)
 {
     long j, usable = 0;
     int need = min_obs > 4 ? min_obs : 4;
-    for (j = a->first; j < a->first + a->n; j++)
+    double max_el = -SC_PI / 2;
+    for (j = a->first; j < a->first + a->n; j++) {
         if ((obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
             (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
             usable++;
+        if (obs[j].el_rad > max_el)
+            max_el = obs[j].el_rad;
+    }
     if (usable < need) {
         snprintf(why, n, "too few usable observations: %ld (minimum %d)", usable, need);
         return 1;
     }
     if (a->duration_s < min_arc_s) {
         snprintf(why, n, "too short: %.0f s (minimum %.0f s)", a->duration_s, min_arc_s);
+        return 1;
+    }
+    if (max_el < min_max_el_rad) {
+        snprintf(why, n, "too low for a single-pass solve: highest elevation %.1f deg "
+                 "(minimum %.0f deg; --min-max-el, or link it: --mode linked)",
+                 max_el / SC_DEG_RAD, min_max_el_rad / SC_DEG_RAD);
         return 1;
     }
     return 0;

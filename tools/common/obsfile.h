@@ -153,12 +153,14 @@ void obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, 
 /*
  * obsfile_arc_unusable - why the arc obs[a->first ..] cannot be solved on
  * its own, with the estimator's minimums (sc_est_config / sc_ma_problem
- * min_obs and min_arc_s): "too short: 30 s (minimum 60 s)" or "too few
- * usable observations: 12 (minimum 20)".  Returns 1 with why filled when
- * unusable, 0 when the arc can be given to the estimator.
+ * min_obs and min_arc_s, and for a single-pass solve min_max_el_rad, 0
+ * for none): "too short: 30 s (minimum 60 s)", "too few usable
+ * observations: 12 (minimum 20)" or "too low for a single-pass solve: ...".
+ * Returns 1 with why filled when unusable, 0 when the arc can be given to
+ * the estimator.
  */
 int obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs,
-                         double min_arc_s, char *why, size_t n);
+                         double min_arc_s, double min_max_el_rad, char *why, size_t n);
 
 /* short name of an error kind, e.g. "bad header" */
 const char *obsfile_errkind_name(obsfile_errkind k);

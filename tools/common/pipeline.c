@@ -1,4 +1,5 @@
 /* pipeline.c - see pipeline.h */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -51,6 +52,27 @@ pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_b
     p->range_bias_m = range_bias_m;
     p->rounds++;
     return sc_prep_run(&c, obs, p->n, &p->w, &p->st);
+}
+
+int
+pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *prev,
+                    const sc_est_result *cur, int cur_status, sc_est_config *ec,
+                    double x0[6])
+{
+    int k, moved = prev == NULL;
+    if (rounds_done >= pc->iterations || cur_status != SC_OK)
+        return 0;
+    for (k = 0; prev && k < cur->np - 6; k++)
+        if (!(fabs(cur->bias[k] - prev->bias[k]) <= pc->round_tol_sigma * cur->sigma[6 + k]))
+            moved = 1;
+    if (!moved)
+        return 0;
+    ec->warm_start = 1;
+    for (k = 0; k < 4; k++)
+        ec->start_bias[k] = cur->bias[k];
+    for (k = 0; k < 6; k++)
+        x0[k] = cur->x0[k];
+    return 1;
 }
 
 static const char *

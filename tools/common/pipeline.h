@@ -11,6 +11,7 @@
 
 #include "jsonw.h"
 #include "prepconf.h"
+#include "selfcal/estimate.h"
 #include "selfcal/prep.h"
 
 typedef struct {
@@ -34,6 +35,19 @@ void pipeline_free(pipeline *p);
  */
 int pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
                  sc_obs *obs);
+
+/*
+ * pipeline_round_next - after a round's solve: 1 if another round is due
+ * (fewer than pc->iterations rounds so far, the solve converged, and some
+ * bias moved by more than pc->round_tol_sigma formal sigmas since the
+ * previous round, or this was the first), 0 if the rounds are done; with
+ * another round due, *ec is set to start from this solution (warm_start,
+ * start_bias) and x0 to its state.  prev is the previous round's result
+ * (NULL after the first).  The recipe of selfcal-replay and selfcald.
+ */
+int pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *prev,
+                        const sc_est_result *cur, int cur_status, sc_est_config *ec,
+                        double x0[6]);
 
 /* pipeline_print - the statistics as indented summary lines */
 void pipeline_print(FILE *f, const pipeline *p, const prepconf *pc);

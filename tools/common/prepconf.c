@@ -15,7 +15,8 @@ prepconf_defaults(prepconf *pc)
 {
     memset(pc, 0, sizeof *pc);
     sc_prep_defaults(&pc->prep);
-    pc->iterations = 3;
+    pc->iterations = 10;
+    pc->round_tol_sigma = 0.01;
 }
 
 /* typed value parsers: 0 ok, -1 with why */
@@ -262,7 +263,9 @@ prepconf_set(prepconf *pc, const char *section, const char *key, const char *val
     char w[200] = "";
     int st = UNKNOWN;
     if (!strcmp(section, "pipeline") && KEY("iterations"))
-        st = get_int(value, 1, 10, &pc->iterations, w, sizeof w);
+        st = get_int(value, 1, 20, &pc->iterations, w, sizeof w);
+    else if (!strcmp(section, "pipeline") && KEY("round_tol_sigma"))
+        st = get_double(value, 0.0, 1.0, &pc->round_tol_sigma, w, sizeof w);
     else if (!strcmp(section, "unwrap"))
         st = set_unwrap(&pc->prep.unwrap, key, value, w, sizeof w);
     else if (!strcmp(section, "noise"))

@@ -29,9 +29,12 @@
 
 typedef struct {
     sc_prep_config prep;
-    int iterations;           /* pipeline + solve rounds: the refraction is
-                                 re-run with the estimated E0 and R0
-                                 (default 3, 1..10) */
+    int iterations;           /* at most this many pipeline + solve rounds:
+                                 the refraction is re-run with the estimated
+                                 E0 and R0 (default 10, 1..20) */
+    double round_tol_sigma;   /* the rounds stop once no bias moved by more
+                                 than this many formal sigmas (default 0.01,
+                                 0..1; 0 = always every round) */
     int have_station_h;       /* [refraction] station_h_m was given (else
                                  the caller puts the station's height) */
     int have_tag;             /* [timetag] tag was given */
@@ -39,7 +42,8 @@ typedef struct {
                                  az, el) */
 } prepconf;
 
-/* prepconf_defaults - lib defaults (sc_prep_defaults), 3 iterations */
+/* prepconf_defaults - lib defaults (sc_prep_defaults), at most 10 rounds
+ * stopping at 0.01 sigma */
 void prepconf_defaults(prepconf *pc);
 
 /*

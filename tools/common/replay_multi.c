@@ -238,7 +238,9 @@ split_tracks(mr_run *m)
             t->file = i;
             t->span = sp[k];
             t->arc_ix = -1;
-            obsfile_arc_unusable(f->d.obs, &sp[k], dflt.min_obs, dflt.min_arc_s, t->skip,
+            /* a low pass is no reason to skip a track: linked, it is what
+             * separates A0 from the orbit */
+            obsfile_arc_unusable(f->d.obs, &sp[k], dflt.min_obs, dflt.min_arc_s, 0.0, t->skip,
                                  sizeof t->skip);
         }
     }
