@@ -30,11 +30,13 @@ make_passes 400
 # sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
 # estimates the pass and writes back.  --start-on-poll: the play clock
 # starts at the daemon's first poll of the input block (its loop runs);
-# --max-lag-ms 1: it runs at most 1 ms of wall time (half a 10 Hz sample)
-# past the daemon's last poll, so the daemon reads every sample however
-# seldom a busy machine lets it poll (stats: holds, held_ms)
+# --max-lag-ms 2: inside a pass it runs at most 2 ms of wall time (one
+# 10 Hz sample interval at 50 times real time) past the daemon's last poll,
+# so the daemon reads every sample however seldom a busy machine lets it
+# poll (stats: holds, held_ms; with 1 ms, half an interval, a quiet run
+# took 82 s instead of 37)
 # injected faults (seeded): 0.2 % of the replies are exception 6 (busy)
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 1 --speed 50 --gap 350 \
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 2 --speed 50 --gap 350 \
   --stats-file "$D/emu.stats" \
   --seed 7 --exception 0.002 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
