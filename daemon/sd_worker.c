@@ -417,11 +417,12 @@ log_prep(const sd_job *job)
 static int
 prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
 {
-    sc_prep_config c = pc->prep;
+    sc_prep_config c;
     sc_prep_stats *s = &w->pl.st;
     int st, i;
+    pipeline_round_config(pc, w->pl.rounds, e0, r0, &c);
     if (!w->have15) {
-        sc_prep_config c15 = c;
+        sc_prep_config c15 = pc->prep;
         c15.refr.enable = 0;
         c15.cutoff.enable = 0;
         /* in place: from here on pl.raw holds the pass after steps 1-5 (the
@@ -440,8 +441,6 @@ prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
         w->pl.w.mark = NULL;
     }
     memcpy(w->obs, w->pl.raw, (size_t)n * sizeof(*w->obs));
-    c.refr.el_bias_rad = e0;
-    c.refr.range_bias_m = r0;
     memset(&s->refr, 0, sizeof(s->refr));
     memset(&s->cutoff, 0, sizeof(s->cutoff));
     w->pl.rounds++;
@@ -449,12 +448,8 @@ prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
     w->pl.range_bias_m = r0;
     if (c.refr.enable && (st = sc_prep_refraction(&c.refr, w->obs, n, &w->pl.w, &s->refr)) < 0)
         return st;
-    if (c.cutoff.enable) {
-        sc_prep_cutoff_config cc = c.cutoff;
-        cc.el_bias_rad = e0;
-        if ((st = sc_prep_cutoff(&cc, w->obs, n, &s->cutoff)) < 0)
-            return st;
-    }
+    if (c.cutoff.enable && (st = sc_prep_cutoff(&c.cutoff, w->obs, n, &s->cutoff)) < 0)
+        return st;
     s->n_usable = 0;
     for (i = 0; i < n; i++)
         if ((w->obs[i].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
@@ -490,8 +485,8 @@ solve_rounds(sd_job *job, est_ctx *e, est_work *w)
         }
         if ((st = round_input(job, e, w, p->prep_enable ? w->obs : job->obs)) < 0)
             return st;
-        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used, k ? x0 : NULL,
-                         w->nodes, w->n_nodes, w->edit, &e->res);
+        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used,
+                         e->ec.warm_start ? x0 : NULL, w->nodes, w->n_nodes, w->edit, &e->res);
         job->why = e->res.why ? e->res.why : "";
         if (!p->prep_enable || !pipeline_round_next(&p->prep, k + 1, k ? &prev : NULL,
                                                     &e->res, st, &e->ec, x0))

@@ -28,7 +28,7 @@ sc_est_defaults(sc_est_config *ec)
     for (i = 0; i < 4; i++)
         ec->prior[i] = ec->prior_sigma[i] = 0.0;
     ec->max_iter = 30;
-    ec->conv_tol = 1e-4;
+    ec->conv_tol = 1e-3;
     ec->edit_k = 5.0;
     ec->rcond_min = 1e-14;
     ec->min_obs = 20;
@@ -149,6 +149,14 @@ typedef struct {
 typedef struct {
     sc_normal ne;             /* data only */
     double chi2;              /* data + priors */
+    double clip;              /* sum of w thr^2 over the edited components */
+    double cost;              /* chi2 + clip: what the iteration minimises.
+                                 An edited residual counts as its threshold,
+                                 so the cost stays continuous when a point
+                                 crosses it between two trials (dropping it
+                                 instead made the cost jump by its w r^2, and
+                                 a point hovering at the threshold froze the
+                                 iteration: 30 iterations for 0.06 sigma) */
     double sum[3], sum2[3];
     double maxabs[3];         /* largest |residual| of the used points */
     double minedit[3];        /* smallest |residual| of the edited points */
@@ -269,6 +277,7 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
                 if (ev->edited[i] == 0 || fabs(r[i]) < ev->minedit[i])
                     ev->minedit[i] = fabs(r[i]);
                 ev->edited[i]++;
+                ev->clip += c->w[i] * c->thr[i] * c->thr[i];
                 continue;
             }
             add_component(&ev->ne, h[i], i, r[i], c->w[i]);
@@ -283,6 +292,7 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
     }
     ev->chi2 = ev->ne.chi2;
     add_priors(c, p, NULL, &ev->chi2);
+    ev->cost = ev->chi2 + ev->clip;
     return SC_OK;
 }
 
@@ -634,9 +644,25 @@ transform_normal(sc_normal *ne, double t[][SC_NP_MAX])
         ne->b[i] = b[i];
 }
 
+/* the cost reduction the linear model predicts for the step dq of the
+ * normal system ne: 2 b'dq - dq' N dq (ne's lower triangle) */
+static double
+predicted_reduction(const sc_normal *ne, const double dq[])
+{
+    double r = 0.0;
+    int i, k;
+    for (i = 0; i < ne->np; i++) {
+        r += 2.0 * ne->b[i] * dq[i] - ne->n[i][i] * dq[i] * dq[i];
+        for (k = 0; k < i; k++)
+            r -= 2.0 * ne->n[i][k] * dq[i] * dq[k];
+    }
+    return r;
+}
+
 static int
 solve_valley(est_ctx *c, const double p[], const est_eval *ev, double lambda,
-             int orbit_only, double dq[], double cov[][SC_NP_MAX], double *rcond)
+             int orbit_only, double dq[], double cov[][SC_NP_MAX], double *rcond,
+             double *pred)
 {
     sc_normal ne = ev->ne;
     double w[6], t[SC_NP_MAX][SC_NP_MAX];
@@ -663,6 +689,8 @@ solve_valley(est_ctx *c, const double p[], const est_eval *ev, double lambda,
         st = sc_normal_solve(&ne, lambda, c->ec->rcond_min, dq, cov, rcond);
         if (st < 0)
             return st;
+        if (pred)
+            *pred = predicted_reduction(&ne, dq);
         for (i = 6; i < c->np; i++) {
             dq[i] = 0.0;
             for (k = 0; k < c->np; k++)
@@ -670,7 +698,10 @@ solve_valley(est_ctx *c, const double p[], const est_eval *ev, double lambda,
         }
         return SC_OK;
     }
-    return sc_normal_solve(&ne, lambda, c->ec->rcond_min, dq, cov, rcond);
+    i = sc_normal_solve(&ne, lambda, c->ec->rcond_min, dq, cov, rcond);
+    if (i == SC_OK && pred)
+        *pred = predicted_reduction(&ne, dq);
+    return i;
 }
 
 /* p + dq, dq in the coordinates of solve_step: the state stepped in the
@@ -714,27 +745,69 @@ typedef struct {
     double lambda;
     int reweighted;
     int orbit_only;           /* 1: the biases held (first stage) */
+    double last[SC_NP_MAX];   /* the last accepted undamped step, in formal
+                                 sigmas (0: none) */
 } est_state;
 
+
+/*
+ * Where the valley is flat and the data disagree with the model (a
+ * pipeline round whose refraction was taken at a poor E0), the neglected
+ * second-order term of the Hessian can be most of the Gauss-Newton one
+ * along the valley, and the undamped iteration overshoots by a constant
+ * factor: each step the last one reversed and shortened by r (measured
+ * r = 0.77, 30 iterations to go nowhere).  The fixed point of such an
+ * iteration lies at dp / (1 + r) (Aitken's extrapolation of a linearly
+ * converging sequence), so a step that reverses the last one (cosine below
+ * -0.9, in formal sigmas) is shortened so.  The step is remembered in
+ * formal sigmas of the current coordinates (which turn little between
+ * iterations).
+ */
+static void
+damp_oscillation(const est_ctx *c, est_state *s, double dp[], double cov[][SC_NP_MAX],
+                 double *pred)
+{
+    double z[SC_NP_MAX], zz = 0.0, ll = 0.0, zl = 0.0, r;
+    int i;
+    for (i = 0; i < c->np; i++) {
+        double sg = sqrt(cov[i][i]);
+        z[i] = sg > 0.0 ? dp[i] / sg : 0.0;
+        zz += z[i] * z[i];
+        ll += s->last[i] * s->last[i];
+        zl += z[i] * s->last[i];
+    }
+    if (s->lambda == 0.0 && !s->orbit_only && ll > 0.0 && zz > 0.0 &&
+        zl < -0.9 * sqrt(zz * ll) && zz < ll) {
+        r = sqrt(zz / ll);
+        for (i = 0; i < c->np; i++) {
+            dp[i] /= 1.0 + r;
+            z[i] /= 1.0 + r;
+        }
+        *pred *= (1.0 - 1.0 / ((1.0 + r) * (1.0 + r))) > 0.0 ? 1.0 / (1.0 + r) : 1.0;
+    }
+    for (i = 0; i < c->np; i++)
+        s->last[i] = s->lambda == 0.0 ? z[i] : 0.0;
+}
 
 /* one damped Gauss-Newton iteration; *done set when converged */
 static int
 iterate(est_ctx *c, est_state *s, int *done)
 {
-    double dp[SC_NP_MAX], cov[SC_NP_MAX][SC_NP_MAX], rc, ptry[SC_NP_MAX], q;
+    double dp[SC_NP_MAX], cov[SC_NP_MAX][SC_NP_MAX], rc, ptry[SC_NP_MAX], q, pred = 0.0;
     est_eval trial;
     int stt;
 
-    stt = solve_valley(c, s->p, &s->ev, s->lambda, s->orbit_only, dp, cov, &rc);
+    stt = solve_valley(c, s->p, &s->ev, s->lambda, s->orbit_only, dp, cov, &rc, &pred);
     if (stt < 0)
         return stt;
     q = step_ratio(dp, cov, c->np);
+    damp_oscillation(c, s, dp, cov, &pred);
     step_apply(c, s->p, dp, ptry);
     stt = evaluate(c, ptry, &trial);
     if (stt < 0 && stt != SC_EDOMAIN && stt != SC_ESTEP)
         return stt;
-    if (stt == SC_OK && s->orbit_only && trial.chi2 <= s->ev.chi2 &&
-        (q < 1.0 || trial.chi2 > 0.9 * s->ev.chi2)) {
+    if (stt == SC_OK && s->orbit_only && trial.cost <= s->ev.cost &&
+        (q < 1.0 || trial.cost > 0.9 * s->ev.cost)) {
         /* the orbit with the biases held has stopped improving the fit
          * much: the first stage is done */
         memcpy(s->p, ptry, sizeof(ptry));
@@ -750,7 +823,7 @@ iterate(est_ctx *c, est_state *s, int *done)
         *done = 1;
         return SC_OK;
     }
-    if (stt == SC_OK && q < 1e-3 && fabs(trial.chi2 - s->ev.chi2) <= 1e-12 * s->ev.chi2) {
+    if (stt == SC_OK && q < 1e-3 && fabs(trial.cost - s->ev.cost) <= 1e-12 * s->ev.cost) {
         /* the cost is flat to rounding and the step far below the formal
          * sigmas: a minimum (large model errors put the cost's rounding
          * noise above what the undamped step test can resolve) */
@@ -760,7 +833,7 @@ iterate(est_ctx *c, est_state *s, int *done)
         *done = 1;
         return SC_OK;
     }
-    if (stt == SC_OK && !(trial.chi2 <= s->ev.chi2) && !s->orbit_only &&
+    if (stt == SC_OK && !(trial.cost <= s->ev.cost) && !s->orbit_only &&
         (c->ec->solve_flags & SC_EST_CORRECT)) {
         /* worse: the step in the biases may be right and the orbit off
          * the curved valley floor by the step's second-order terms; one
@@ -768,17 +841,19 @@ iterate(est_ctx *c, est_state *s, int *done)
          * back (a second-order correction), and is kept if it beats p */
         double dq2[SC_NP_MAX], cov2[SC_NP_MAX][SC_NP_MAX], rc2, p2[SC_NP_MAX];
         est_eval t2;
-        if (solve_valley(c, ptry, &trial, 0.0, 1, dq2, cov2, &rc2) == SC_OK) {
+        if (solve_valley(c, ptry, &trial, 0.0, 1, dq2, cov2, &rc2, NULL) == SC_OK) {
             step_apply(c, ptry, dq2, p2);
             c->n_eval++;
-            if (evaluate(c, p2, &t2) == SC_OK && t2.chi2 <= s->ev.chi2) {
+            /* kept only if it gains a quarter of what the step promised:
+             * a corrected step that barely improves would creep */
+            if (evaluate(c, p2, &t2) == SC_OK && s->ev.cost - t2.cost >= 0.25 * pred) {
                 memcpy(s->p, p2, sizeof(p2));
                 s->ev = t2;
                 return SC_OK;
             }
         }
     }
-    if (stt < 0 || !(trial.chi2 <= s->ev.chi2)) {
+    if (stt < 0 || !(trial.cost <= s->ev.cost)) {
         /* worse: damp harder (Levenberg-Marquardt) and retry from p */
         s->lambda = s->lambda > 0 ? s->lambda * 10.0 : LM_LAMBDA_START;
         return s->lambda > LM_LAMBDA_MAX ? SC_ENOCONV : SC_OK;

@@ -808,7 +808,8 @@ solve(replay *r)
             return EX_DATA;
         }
         r->status = sc_estimate(&ec, &r->st, &r->fr, r->d.obs, (int)r->d.n,
-                                k ? x0 : NULL, r->nodes, r->n_nodes, r->edit, &r->res);
+                                ec.warm_start ? x0 : NULL, r->nodes, r->n_nodes, r->edit,
+                                &r->res);
         if (!r->o.prep || !pipeline_round_next(&r->pc, k + 1, k ? &prev : NULL, &r->res,
                                                r->status, &ec, x0))
             break;

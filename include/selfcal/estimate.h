@@ -41,9 +41,10 @@ typedef struct {
     double prior[4], prior_sigma[4]; /* R0, A0, E0, dT priors; sigma 0 = none */
     int max_iter;                 /* default 30 */
     double conv_tol;              /* converged when a step max |dp_i| / sigma_i
-                                     is below tol (default 1e-4: convergence
+                                     is below tol (default 1e-3: convergence
                                      is quadratic, so what is left after that
-                                     step is ~1e-8 sigma) */
+                                     step is ~1e-6 sigma; the noise-free
+                                     Table 1 errors are the same as at 1e-4) */
     double edit_k;                /* k-sigma editing threshold, 0 = off
                                      (default 5) */
     double rcond_min;             /* refuse below this (default 1e-14) */

@@ -44,14 +44,25 @@ int
 pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
              sc_obs *obs)
 {
-    sc_prep_config c = pc->prep;
-    c.refr.el_bias_rad = el_bias_rad;
-    c.refr.range_bias_m = range_bias_m;
+    sc_prep_config c;
+    pipeline_round_config(pc, p->rounds, el_bias_rad, range_bias_m, &c);
     memcpy(obs, p->raw, (size_t)p->n * sizeof *obs);
     p->el_bias_rad = el_bias_rad;
     p->range_bias_m = range_bias_m;
     p->rounds++;
     return sc_prep_run(&c, obs, p->n, &p->w, &p->st);
+}
+
+void
+pipeline_round_config(const prepconf *pc, int round, double el_bias_rad, double range_bias_m,
+                      sc_prep_config *c)
+{
+    *c = pc->prep;
+    c->refr.el_bias_rad = el_bias_rad;
+    c->refr.range_bias_m = range_bias_m;
+    c->cutoff.el_bias_rad = el_bias_rad;
+    if (round == 0 && c->refr.enable && pc->first_min_el_rad > c->cutoff.solve_min_el_rad)
+        c->cutoff.solve_min_el_rad = pc->first_min_el_rad;
 }
 
 int
@@ -60,8 +71,15 @@ pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *pr
                     double x0[6])
 {
     int k, moved = prev == NULL;
-    if (rounds_done >= pc->iterations || cur_status != SC_OK)
+    if (rounds_done >= pc->iterations || (cur_status != SC_OK && cur_status != SC_ENOCONV))
         return 0;
+    if (cur_status == SC_ENOCONV) {
+        /* the round's data (refraction at a poor E0) may be what kept it
+         * from converging: the next round from the pass's own orbit, with
+         * this round's E0 and R0 */
+        ec->warm_start = 0;
+        return 1;
+    }
     for (k = 0; prev && k < cur->np - 6; k++)
         if (!(fabs(cur->bias[k] - prev->bias[k]) <= pc->round_tol_sigma * cur->sigma[6 + k]))
             moved = 1;

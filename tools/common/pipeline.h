@@ -37,12 +37,26 @@ int pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double ran
                  sc_obs *obs);
 
 /*
+ * pipeline_round_config - the preprocessing of round `round` (0 = the
+ * first): pc's, with the refraction and cut-off at el - el_bias_rad and
+ * range - range_bias_m, and in the first round, with the refraction on, the
+ * solve's cut-off raised to pc->first_min_el_rad: until E0 is estimated
+ * the bending of the lowest points is unknown by d(bending)/dE x E0 (2 mrad
+ * at 5 deg for a 50 mrad E0, 0.2 mrad at 15 deg), and that error, pulled
+ * along the A0 valley, can take the first solve hundreds of milliradians
+ * away.
+ */
+void pipeline_round_config(const prepconf *pc, int round, double el_bias_rad,
+                           double range_bias_m, sc_prep_config *c);
+
+/*
  * pipeline_round_next - after a round's solve: 1 if another round is due
- * (fewer than pc->iterations rounds so far, the solve converged, and some
- * bias moved by more than pc->round_tol_sigma formal sigmas since the
- * previous round, or this was the first), 0 if the rounds are done; with
- * another round due, *ec is set to start from this solution (warm_start,
- * start_bias) and x0 to its state.  prev is the previous round's result
+ * (fewer than pc->iterations rounds so far, and the solve did not
+ * converge, or some bias moved by more than pc->round_tol_sigma formal
+ * sigmas since the previous round, or this was the first), 0 if the rounds
+ * are done (or the solve failed otherwise); after a converged round *ec is
+ * set to start the next from its solution (warm_start, start_bias) and x0
+ * to its state, after an unconverged one from the pass's own orbit.  prev is the previous round's result
  * (NULL after the first).  The recipe of selfcal-replay and selfcald.
  */
 int pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *prev,

@@ -17,6 +17,7 @@ prepconf_defaults(prepconf *pc)
     sc_prep_defaults(&pc->prep);
     pc->iterations = 10;
     pc->round_tol_sigma = 0.01;
+    pc->first_min_el_rad = 15.0 * SC_DEG_RAD;
 }
 
 /* typed value parsers: 0 ok, -1 with why */
@@ -266,6 +267,10 @@ prepconf_set(prepconf *pc, const char *section, const char *key, const char *val
         st = get_int(value, 1, 20, &pc->iterations, w, sizeof w);
     else if (!strcmp(section, "pipeline") && KEY("round_tol_sigma"))
         st = get_double(value, 0.0, 1.0, &pc->round_tol_sigma, w, sizeof w);
+    else if (!strcmp(section, "pipeline") && KEY("first_round_min_el_deg")) {
+        st = get_double(value, 0.0, 90.0, &pc->first_min_el_rad, w, sizeof w);
+        pc->first_min_el_rad *= SC_DEG_RAD;
+    }
     else if (!strcmp(section, "unwrap"))
         st = set_unwrap(&pc->prep.unwrap, key, value, w, sizeof w);
     else if (!strcmp(section, "noise"))

@@ -32,6 +32,9 @@ typedef struct {
     int iterations;           /* at most this many pipeline + solve rounds:
                                  the refraction is re-run with the estimated
                                  E0 and R0 (default 10, 1..20) */
+    double first_min_el_rad;  /* the first round's solve cut-off (default
+                                 15 deg; [pipeline] first_round_min_el_deg,
+                                 0 = the configured cut-off) */
     double round_tol_sigma;   /* the rounds stop once no bias moved by more
                                  than this many formal sigmas (default 0.01,
                                  0..1; 0 = always every round) */
