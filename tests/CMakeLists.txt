@@ -44,3 +44,10 @@ foreach(src ${SELFCAL_SH_TESTS})
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     ENVIRONMENT "SELFCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};SELFCAL_BINARY_DIR=${CMAKE_BINARY_DIR};SELFCAL_SANITIZE=${SELFCAL_SANITIZE}")
 endforeach()
+
+# the convergence grid in full (about 2 minutes) in the plain build; under
+# the sanitizers the seed's orbit from 40 N, east of the station (all
+# elevations, both directions, every bias set), so the suite stays short
+if(SELFCAL_SANITIZE AND TEST test_convergence_grid)
+  set_property(TEST test_convergence_grid APPEND PROPERTY ENVIRONMENT "SELFCAL_GRID=reduced")
+endif()

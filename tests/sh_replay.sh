@@ -5,6 +5,9 @@
 #    1 cm and 1e-4 mrad (the issue's target; measured: 0.012 mm, 1.0e-7
 #    mrad with EIGEN-6S's time-variable terms at T0; 0.38 mm, 7.3e-6 mrad
 #    with the static field);
+#  - the same pass through --pipeline --no-refraction --no-outliers
+#    --cutoff 15: the same biases in <= 10 iterations (30 iterations and
+#    120 m / 40 mrad off before the valley-following solve);
 #  - the JSON report has every documented field and never NaN;
 #  - exit codes: 0 ok, 1 bad data, 2 usage, 5 too few data; an unwritable
 #    report is an error.
@@ -34,6 +37,27 @@ for k in '"bias"' '"sigma"' '"correlation"' '"names"' '"matrix"' '"state0"' '"t0
   grep -q "$k" "$tmp/ref.json" || fail "report lacks $k"
 done
 grep -qi nan "$tmp/ref.json" && fail "NaN in the report"
+
+# the same pass through the pipeline with refraction and outliers off and a
+# 15-degree cut-off (issue 12: before the estimator followed the A0 valley
+# this stopped after 30 iterations 120 m / 40 mrad off): the same answer,
+# converged in at most 10 iterations
+"$R" -q --station 40,116,50 --polar-motion 0.105079,0.389075 --pipeline --no-refraction \
+    --no-outliers --cutoff 15 --json "$tmp/pipe.json" \
+    data/independent-pass-40n116e-lighttime.csv 2>/dev/null || fail "pipeline, cut-off 15: exit $?"
+r0=$(jget bias range_m "$tmp/pipe.json"); a0=$(jget bias azimuth_mrad "$tmp/pipe.json")
+e0=$(jget bias elevation_mrad "$tmp/pipe.json")
+# the first round alone (from the pass's own orbit; the later rounds start
+# from the previous solution and take one or two)
+"$R" -q --station 40,116,50 --polar-motion 0.105079,0.389075 --pipeline --no-refraction \
+    --no-outliers --cutoff 15 --prep pipeline.iterations=1 --json "$tmp/pipe1.json" \
+    data/independent-pass-40n116e-lighttime.csv 2>/dev/null || fail "one round: exit $?"
+it=$(grep -m1 '"iterations":' "$tmp/pipe1.json" | tr -dc '0-9')
+echo "reference pass, pipeline, cut-off 15: R0 $r0 m, A0 $a0 mrad, E0 $e0 mrad, $it iterations"
+near "$r0" 100 0.01 || fail "cut-off 15: R0 $r0 not within 1 cm of 100 m"
+near "$a0" 5 1e-4 || fail "cut-off 15: A0 $a0 not within 1e-4 mrad of 5"
+near "$e0" -3 1e-4 || fail "cut-off 15: E0 $e0 not within 1e-4 mrad of -3"
+[ "$it" -ge 1 ] && [ "$it" -le 10 ] || fail "cut-off 15: $it iterations"
 
 # a pass too short to calibrate: 30 s of the reference pass -> exit 5, a report without NaN
 head -n 43 data/independent-pass-40n116e-lighttime.csv > "$tmp/short.csv"
