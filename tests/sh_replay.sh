@@ -6,8 +6,7 @@
 #    mrad with EIGEN-6S's time-variable terms at T0; 0.38 mm, 7.3e-6 mrad
 #    with the static field);
 #  - the same pass through --pipeline --no-refraction --no-outliers
-#    --cutoff 15: the same biases in <= 10 iterations (30 iterations and
-#    120 m / 40 mrad off before the valley-following solve);
+#    --cutoff 15: the same biases in <= 10 iterations;
 #  - the JSON report has every documented field and never NaN;
 #  - exit codes: 0 ok, 1 bad data, 2 usage, 5 too few data; an unwritable
 #    report is an error.
@@ -39,8 +38,9 @@ done
 grep -qi nan "$tmp/ref.json" && fail "NaN in the report"
 
 # the same pass through the pipeline with refraction and outliers off and a
-# 15-degree cut-off (issue 12: before the estimator followed the A0 valley
-# this stopped after 30 iterations 120 m / 40 mrad off): the same answer,
+# 15-degree cut-off (issue 12 saw this command stop after 30 iterations
+# 120 m / 40 mrad off on an independent pass of its own; on this pass the
+# estimator converged before too, in 4 iterations): the same answer,
 # converged in at most 10 iterations
 "$R" -q --station 40,116,50 --polar-motion 0.105079,0.389075 --pipeline --no-refraction \
     --no-outliers --cutoff 15 --json "$tmp/pipe.json" \
