@@ -26,9 +26,12 @@ make_passes 400
 # a few ms: most of the 10 Hz samples); max_gap_s = 5 s of data = 100 ms of
 # wall time between polls tolerated (50 ms at 100 times broke passes up on
 # a loaded 2-core machine: Modbus has no buffer, a sample not polled is
-# gone); --gap 350 s = 7 s of wall time, in which the unit repeats its last
-# sample (the pipe drops repeats), the daemon sees it go quiet (5 s),
-# estimates the pass and writes back.  --start-on-poll: the play clock
+# gone); --gap 600 s = 12 s of wall time, in which the unit repeats its last
+# sample (the pipe drops repeats), the daemon sees it go quiet (5 s of
+# wall time), estimates the pass and writes back before the next pass
+# (with 350 s, 7 s, an ASan build under a CPU hog took 2.2 s to estimate
+# pass 2 and wrote after pass 3 had begun: pass 3 did not see b + c).
+# --start-on-poll: the play clock
 # starts at the daemon's first poll of the input block (its loop runs);
 # --max-lag-ms 2: inside a pass it runs at most 2 ms of wall time (one
 # 10 Hz sample interval at 50 times real time) past the daemon's last poll,
@@ -36,7 +39,7 @@ make_passes 400
 # poll (stats: holds, held_ms; with 1 ms, half an interval, a quiet run
 # took 82 s instead of 37)
 # injected faults (seeded): 0.2 % of the replies are exception 6 (busy)
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 2 --speed 50 --gap 350 \
+"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --start-on-poll --max-lag-ms 2 --speed 50 --gap 600 \
   --stats-file "$D/emu.stats" \
   --seed 7 --exception 0.002 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
@@ -79,7 +82,7 @@ CONF
 
 "$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
-# three passes of 8 s with 7 s gaps: estimated within 60 s
+# three passes of 8 s with 12 s gaps: estimated within 60 s (x DL)
 wait_estimated 3 60
 save_answers
 stop_pid $PID selfcald; PID=
