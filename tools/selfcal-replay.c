@@ -777,6 +777,12 @@ setup_prep(replay *r)
             fprintf(stderr, PROG ": command line: %s\n", err);
             return EX_USAGE;
         }
+    {
+        /* the outlier test's floor from this run's a-priori sigmas, as
+         * selfcald does (a tenth of them unless configured) */
+        const double sg[3] = {r->o.sigma[0], r->o.sigma[1] * 1e-3, r->o.sigma[2] * 1e-3};
+        prepconf_floor_default(&r->pc, sg);
+    }
     if (!r->pc.have_station_h) {
         double h = r->o.station[2];
         r->pc.prep.refr.atmos.station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
