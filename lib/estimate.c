@@ -1,6 +1,6 @@
 /*
  * estimate.c - single-arc self-calibration by weighted least squares.
- * See selfcal/estimate.h; DESIGN.md "Estimation"; seed 2.4.
+ * See selfcal/estimate.h; seed 2.4.
  */
 #include <math.h>
 #include <string.h>
@@ -143,7 +143,6 @@ typedef struct {
     unsigned char *edit;
     int write_edit;           /* 1 on the final evaluation only */
     int stride;               /* every stride-th observation (first stage) */
-    int n_eval;               /* model evaluations so far */
 } est_ctx;
 
 typedef struct {
@@ -783,7 +782,7 @@ damp_oscillation(const est_ctx *c, est_state *s, double dp[], double cov[][SC_NP
             dp[i] /= 1.0 + r;
             z[i] /= 1.0 + r;
         }
-        *pred *= (1.0 - 1.0 / ((1.0 + r) * (1.0 + r))) > 0.0 ? 1.0 / (1.0 + r) : 1.0;
+        *pred /= 1.0 + r;
     }
     for (i = 0; i < c->np; i++)
         s->last[i] = s->lambda == 0.0 ? z[i] : 0.0;
@@ -843,7 +842,6 @@ iterate(est_ctx *c, est_state *s, int *done)
         est_eval t2;
         if (solve_valley(c, ptry, &trial, 0.0, 1, dq2, cov2, &rc2, NULL) == SC_OK) {
             step_apply(c, ptry, dq2, p2);
-            c->n_eval++;
             /* kept only if it gains a quarter of what the step promised:
              * a corrected step that barely improves would creep */
             if (evaluate(c, p2, &t2) == SC_OK && s->ev.cost - t2.cost >= 0.25 * pred) {

@@ -1,7 +1,7 @@
 /*
  * multiarc.c - joint self-calibration over several arcs, satellites and
  * radars by Gauss-Newton with block elimination of the arc blocks.
- * See selfcal/multiarc.h; DESIGN.md "Estimation"; seed sections 2.4, 4.
+ * See selfcal/multiarc.h; seed sections 2.4, 4.
  *
  * The iteration follows sc_estimate (estimate.c) step for step - initial
  * orbit, damping schedule, convergence tests, editing rounds - so that one

@@ -388,7 +388,7 @@ bounce_partials(const obs_ctx *c, const lt_geom *g, double m[3][3],
 }
 
 /*
- * Exact position partials with the tag at reception (DESIGN.md asks for the
+ * Exact position partials with the tag at reception (the design asks for the
  * exact Jacobian: on one arc the normal matrix has rcond ~1e-8, and a
  * relative Jacobian error of 2.7e-5 from dropping the light-time terms is
  * amplified enough to stall Gauss-Newton near the solution).  A change dX

@@ -232,7 +232,7 @@ sc_time_dat(const sc_leap_table *lt, int y, int m, int d, double *dat_s)
     /* the validity is that of the source used: the list's explicit
      * expiry, or ERFA's own "dubious" horizon when ERFA's table is the
      * newer one.  (With a current list, a date past its expiry warns even
-     * where ERFA's release-year + 5 rule would not: DESIGN.md, past the
+     * where ERFA's release-year + 5 rule would not: the project's rule: past the
      * expiry warn and assume no new leap second.) */
     if (lt->entry[lt->n - 1].mjd >= erfa_last_change_mjd()) {
         *dat_s = dt;

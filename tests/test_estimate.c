@@ -167,7 +167,7 @@ static void test_table1_case3_full(void **s) { (void)s; noise_free_case(500, 21,
 
 /*
  * The two-body analytic model on a real-like pass (simulated with the
- * 20x20 field, Sun and Moon): what model error it leaves.  DESIGN.md:
+ * 20x20 field, Sun and Moon): what model error it leaves.  Expected:
  * 100 to 300 m of misfit and azimuth-bias errors of ~100 mrad.  The test
  * records the numbers (printed; README quotes them) and asserts that they
  * are of that size: a two-body fit good to metres would mean the simulator

@@ -670,7 +670,7 @@ test_iframe_station(void **state)
     print_message("V_I vs 4th-order difference: max %.3e m/s\n", worst);
 }
 
-/* DESIGN.md: the seed's shortcut puts a 40 N station 1.7 cm off after
+/* Expected (ERFA): the seed's shortcut puts a 40 N station 1.7 cm off after
  * 800 s, 15 cm after 100 min, 1.6 m after a day (measured with ERFA, at this
  * T0 and 116 E, with the shortcut turning at the ERA rate) */
 static void
@@ -691,7 +691,7 @@ test_seed_shortcut(void **state)
         assert_int_equal(sc_iframe_station(&fe, &st, t[k], re, ve), SC_OK);
         assert_int_equal(sc_iframe_station(&fs, &st, t[k], rs, vs), SC_OK);
         assert_int_equal(sc_iframe_station(&fw, &st, t[k], rw, vw), SC_OK);
-        print_message("shortcut vs ERFA after %6.0f s: ERA rate %.4f m (DESIGN.md %.3f m), "
+        print_message("shortcut vs ERFA after %6.0f s: ERA rate %.4f m (expected %.3f m), "
                       "WGS-84 omega %.4f m\n", t[k], dist3(re, rs), want[k], dist3(re, rw));
         tu_close_rel(dist3(re, rs), want[k], 0.15, 0.0, "seed shortcut offset (m)");
         /* the two shortcuts differ by a turn about z of (ERA rate - omega) t:

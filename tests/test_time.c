@@ -286,7 +286,7 @@ test_stale_2027(void **state)
 
 /* with the Debian 12 list (expiry 2026-06-28), a date after the expiry
  * warns even though ERFA 2.0.0 still counts 2026 as valid: the list is the
- * source used, and DESIGN.md says past the expiry warn */
+ * source used, and past the expiry the rule is to warn */
 static void
 test_stale_after_list_expiry(void **state)
 {

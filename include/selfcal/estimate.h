@@ -1,7 +1,8 @@
 /*
  * selfcal/estimate.h - single-arc self-calibration: the satellite state at
  * T0 and the radar zero values (R0, A0, E0[, dT]) estimated together by
- * weighted least squares (DESIGN.md "Estimation"; seed sections 2.2-2.4).
+ * weighted least squares (Zhang, Zhao & Cui 2018, sections 2.2-2.4;
+ * docs/convergence.md: how the iteration follows the A0/orbit valley).
  *
  * Parameters p = (r0, v0, R0, A0, E0[, dT]) with the state in the instant
  * inertial frame at T0 (m, m/s), R0 in m, A0 and E0 in rad, dT in s.

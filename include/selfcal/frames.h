@@ -6,7 +6,7 @@
  * x = R cosE cosA, y = R sinE, z = R cosE sinA.  Azimuth from north,
  * clockwise toward east, in [0, 2pi); elevation above the local horizontal.
  *
- * Instant inertial frame (DESIGN.md "Frames"): r_I = C(T0) r_GCRS, where
+ * Instant inertial frame: r_I = C(T0) r_GCRS, where
  * C(t) is the GCRS-to-ITRS matrix of IAU 2006/2000A (ERFA: C = W R3(ERA) Q).
  * Then r_ITRS(t) = M(t) r_I with M(t) = C(t) C(T0)'.  The seed's shortcut
  * M(t) = R3(omega (t - T0)) is kept as an option.
@@ -146,7 +146,7 @@ typedef enum {
                                     rate SC_WGS84_OMEGA_RAD_S */
     SC_IFRAME_SEED_ERA_RATE = 2  /* the same shortcut at the Earth rotation
                                     angle's rate SC_ERA_RATE_RAD_S (the one
-                                    DESIGN.md's 1.7 cm / 15 cm / 1.6 m were
+                                    the quoted 1.7 cm / 15 cm / 1.6 m were
                                     measured with) */
 } sc_iframe_model;
 

@@ -1,10 +1,10 @@
 /*
  * selfcal/fusion.h - fusion of the bias information of successive passes
- * of one radar (what the daemon runs after every pass; DESIGN.md
- * "Estimation": summing the reduced informations is the joint multi-arc
+ * of one radar (what the daemon runs after every pass:
+ * summing the reduced informations is the joint multi-arc
  * solution with independent arcs, linearised at each pass's estimate).
  *
- * Signs (DESIGN.md: measured = true + bias; the correction a unit must
+ * Signs (measured = true + bias; the correction a unit must
  * apply is -bias).  The unit adds its zero-value correction c to its raw
  * output:  output = raw + c,  raw = true + b_raw.  So the bias a pass sees
  * is

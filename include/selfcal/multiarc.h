@@ -1,7 +1,7 @@
 /*
  * selfcal/multiarc.h - joint self-calibration over several arcs,
  * satellites and radars (seed section 4: the dual-arc, multi-satellite
- * multi-arc and multi-radar modes; DESIGN.md "Estimation").
+ * multi-arc and multi-radar modes).
  *
  * The problem is made of
  *   arcs    state blocks: the satellite state (r, v) at the arc's epoch T0
@@ -23,7 +23,7 @@
  *
  * Model for an observation of radar q tagged t, of arc k:
  *   z = h_q(X_k(t - dT_q)) + (R0_q, A0_q, E0_q)
- * measured = true + bias (DESIGN.md); a time-tag bias means the recorded
+ * measured = true + bias; a time-tag bias means the recorded
  * tag is the true one plus dT.
  */
 #ifndef SELFCAL_MULTIARC_H

@@ -8,7 +8,7 @@
  * twelve orders of magnitude) by Cholesky (GSL), with GSL's 1-norm estimate
  * of the reciprocal condition number of the scaled matrix.  The Schur
  * complement of a leading block gives the reduced information of the
- * trailing block (seed 2.4; DESIGN.md "Estimation").  No heap.
+ * trailing block (seed 2.4).  No heap.
  */
 #ifndef SELFCAL_NORMAL_H
 #define SELFCAL_NORMAL_H

@@ -2,7 +2,7 @@
  * selfcal/obsmodel.h - the observation record and the two-way radar
  * observation model (range, azimuth, elevation) from the inertial orbit.
  *
- * Light time (DESIGN.md "Observation model"), tag at reception t_r:
+ * Light time, tag at reception t_r:
  *   bounce    t_b = t_r - |X(t_b) - S(t_r)| / c
  *   transmit  t_t = t_b - |X(t_b) - S(t_t)| / c
  *   range     R   = c (t_r - t_t) / 2
@@ -133,7 +133,7 @@ typedef struct {
  *      partials are exact for the instantaneous model.
  *   2. A time-tag bias dT (recorded = true + dT) has partials -rate.
  *   3. No heap; safe to call from several threads on shared inputs.
- * References: DESIGN.md "Observation model"; Montenbruck & Gill,
+ * References: Montenbruck & Gill,
  *   Satellite Orbits (2000), 6.2.2 (two-way light time); seed paper 2.2.
  */
 int sc_obs_predict(const sc_obs_config *oc, const sc_station *st,

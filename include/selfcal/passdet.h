@@ -6,7 +6,7 @@
  * elevation is at or above the mask; it ends at loss of track, a change of
  * target, a drop below the mask, or a gap between samples longer than
  * max_gap_s.  An ended pass is classified: usable, too short, too low, too
- * few points (DESIGN.md "I/O and the daemon"; issue 7).  No heap, no I/O.
+ * few points (issue 7).  No heap, no I/O.
  *
  * For a recorded file: sc_arc_split cuts a time-ordered observation array
  * into arcs (passes) at gaps longer than a threshold (issue 12).

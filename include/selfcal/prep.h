@@ -1,6 +1,6 @@
 /*
  * selfcal/prep.h - preprocessing of one pass before the bias solve (seed
- * 1.1, its Fig. 2; DESIGN.md "Preprocessing"), in order:
+ * 1.1, its Fig. 2), in order:
  *   1 azimuth wrap correction (unwrap; keyhole: no azimuth above a limit)
  *   2 random-error statistics (variate differences, polynomial residuals)
  *   3 outlier detection and replacement (sliding polynomial, k-sigma or

@@ -3,7 +3,7 @@
  * bending, range delay) and the ionospheric range delay, for correcting
  * radar observations (lib/prep.c) and simulating them (lib/sim.c).
  *
- * Sign convention (DESIGN.md, seed 1.1 (6)): measured = true + effect.
+ * Sign convention (seed 1.1 (6)): measured = true + effect.
  * The apparent elevation is higher than the geometric one by the bending;
  * the measured range is longer than the geometric one by the delay.
  *

@@ -4,7 +4,7 @@
  * what.  Pure logic (no I/O): the daemon calls it after each fusion and
  * does what it says.
  *
- * Conventions (DESIGN.md): the unit's physical bias b is what it would show
+ * Conventions: the unit's physical bias b is what it would show
  * with no correction applied, measured = true + b; a correction register
  * holding c makes it show measured = true + b + c (register scale and sign
  * are configuration, turned into this c by the caller).  The ideal
