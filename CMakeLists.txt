@@ -62,26 +62,34 @@ endforeach()
 add_library(selfcal::selfcal ALIAS selfcal)
 add_library(selfcal::selfcal_static ALIAS selfcal_static)
 
-option(SELFCAL_BUILD_DAEMON "Build selfcald and the unit I/O (serial, Modbus)" ON)
+option(SELFCAL_BUILD_IO "Build libselfcal_io (io/: serial, Modbus, captures)" ON)
+option(SELFCAL_BUILD_DAEMON "Build selfcald (daemon/; needs io/ and support/)" ON)
+if(SELFCAL_BUILD_DAEMON AND NOT SELFCAL_BUILD_IO)
+  message(FATAL_ERROR "SELFCAL_BUILD_DAEMON=ON needs SELFCAL_BUILD_IO=ON "
+                      "(selfcald reads its units through libselfcal_io)")
+endif()
+find_package(Threads REQUIRED)
 
-# --- daemon and unit I/O (daemon/: serial, Modbus, captures) -------------------
-if(SELFCAL_BUILD_DAEMON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
+# The layers, each a folder and a library; dependencies run one way
+# (scripts/check-layers.sh checks the includes):
+#   lib/ + include/selfcal/  libselfcal          <- GSL, ERFA
+#   io/                      libselfcal_io       <- lib       (unit I/O)
+#   support/                 libselfcal_support  <- lib       (files, formats)
+#   daemon/                  selfcald            <- io, support, lib
+#   tools/ (+ tools/common)  the programs        <- io, support, lib
+if(SELFCAL_BUILD_IO)
+  add_subdirectory(io)
+endif()
+if(SELFCAL_BUILD_DAEMON OR SELFCAL_BUILD_TOOLS OR SELFCAL_BUILD_TESTS)
+  add_subdirectory(support)
+endif()
+if(SELFCAL_BUILD_DAEMON)
   add_subdirectory(daemon)
 endif()
-
-# --- tools ----------------------------------------------------------------------
 if(SELFCAL_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
-endif()
-
-# --- selfcald itself (daemon/selfcald.cmake: the daemon core, after the tools
-# so that it can use selfcal_tools and selfcal_io) -------------------------------
-if(SELFCAL_BUILD_DAEMON AND SELFCAL_BUILD_TOOLS)
-  include(daemon/selfcald.cmake OPTIONAL)
-endif()
+add_subdirectory(bench)
 
 # --- tests ------------------------------------------------------------------------
 if(SELFCAL_BUILD_TESTS)
@@ -89,7 +97,7 @@ if(SELFCAL_BUILD_TESTS)
   add_subdirectory(tests)
   # helpers of the daemon's live fault and kill tests (LD_PRELOAD clock
   # step, capture inspector)
-  if(TARGET selfcal_io AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/shim/CMakeLists.txt)
+  if(TARGET selfcald)
     add_subdirectory(tests/shim)
   endif()
 endif()

@@ -1,6 +1,6 @@
 /*
  * bench_io - decoding, time-tagging and merging of unit frames, the
- * daemon's and replay's path (daemon/io_pipe.c), in frames per second.
+ * daemon's and replay's path (io/io_pipe.c), in frames per second.
  *
  *   bench_io [N_PAIRS]   (default 1,000,000 angle + 1,000,000 range frames)
  *

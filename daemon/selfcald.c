@@ -1,9 +1,9 @@
 /*
  * selfcald - the selfcal daemon: makes calibration a by-product of normal
- * tracking.  It reads the units (sd_units), detects passes (sd_pass),
- * estimates them off the I/O path (sd_worker), fuses them (sd_fuse),
- * writes corrections back when the policy allows (sd_writeback), keeps
- * its state durable (sd_state), answers selfcalctl (sd_ctl) and talks to
+ * tracking.  It reads the units (scd_units), detects passes (scd_pass),
+ * estimates them off the I/O path (scd_worker), fuses them (scd_fuse),
+ * writes corrections back when the policy allows (scd_writeback), keeps
+ * its state durable (scd_state), answers selfcalctl (scd_ctl) and talks to
  * systemd (sd_notify).  One single-threaded ppoll loop; signals arrive
  * through a signalfd, so no handler runs anywhere.
  *
@@ -26,17 +26,17 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "sd_capture.h"
-#include "sd_conf.h"
-#include "sd_ctl.h"
-#include "sd_fuse.h"
-#include "sd_log.h"
-#include "sd_notify.h"
-#include "sd_pass.h"
-#include "sd_state.h"
-#include "sd_units.h"
-#include "sd_worker.h"
-#include "sd_writeback.h"
+#include "scd_capture.h"
+#include "scd_conf.h"
+#include "scd_ctl.h"
+#include "scd_fuse.h"
+#include "scd_log.h"
+#include "scd_notify.h"
+#include "scd_pass.h"
+#include "scd_state.h"
+#include "scd_units.h"
+#include "scd_worker.h"
+#include "scd_writeback.h"
 #include "selfcal/status.h"
 
 #define MAX_FDS 64
@@ -44,7 +44,7 @@
 
 static const char usage_text[] =
     "usage: selfcald [--config FILE] [--stderr] [--replay FILE]...\n"
-    "  --config FILE  configuration (default " SD_CONF_DEFAULT_PATH ")\n"
+    "  --config FILE  configuration (default " SCD_CONF_DEFAULT_PATH ")\n"
     "  --stderr       log to stderr instead of syslog\n"
     "  --replay FILE  feed a recorded pass (observation CSV) through the same\n"
     "                 pass / estimation / fusion / write-back path instead of\n"
@@ -72,7 +72,7 @@ parse_args(int argc, char **argv, opts *o)
 {
     int i;
     memset(o, 0, sizeof(*o));
-    o->config = SD_CONF_DEFAULT_PATH;
+    o->config = SCD_CONF_DEFAULT_PATH;
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
             return fputs(usage_text, stdout), 1;
@@ -120,21 +120,21 @@ signals_init(void)
 static void
 reload(void)
 {
-    char err[SD_CONF_MSG_MAX];
-    const sd_config *c;
-    sd_notify_reloading(0);
-    if (sd_conf_reload(err, sizeof(err)) < 0) {
-        sd_log_fault(SD_F_CONFIG, "reload refused, old configuration kept: %s", err);
+    char err[SCD_CONF_MSG_MAX];
+    const scd_config *c;
+    scd_notify_reloading(0);
+    if (scd_conf_reload(err, sizeof(err)) < 0) {
+        scd_log_fault(SCD_F_CONFIG, "reload refused, old configuration kept: %s", err);
     } else {
-        c = sd_conf_get();
-        sd_log_set_level(c->log_level);
-        sd_pass_conf(c);
-        sd_writeback_conf(c);
-        sd_units_conf(c);
-        sd_capture_conf(c);
-        sd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
+        c = scd_conf_get();
+        scd_log_set_level(c->log_level);
+        scd_pass_conf(c);
+        scd_writeback_conf(c);
+        scd_units_conf(c);
+        scd_capture_conf(c);
+        scd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
     }
-    sd_notify_reloading(1);
+    scd_notify_reloading(1);
 }
 
 static void
@@ -156,8 +156,8 @@ check_clock(void)
     double m = clock_s(CLOCK_MONOTONIC), r = clock_s(CLOCK_REALTIME);
     double jump = (r - M.t_real) - (m - M.t_mono);
     if (M.t_mono > 0 && fabs(jump) > 1.0) {
-        sd_log_fault(SD_F_CLOCK, "host clock stepped by %+.3f s", jump);
-        sd_pass_clock_step(jump);
+        scd_log_fault(SCD_F_CLOCK, "host clock stepped by %+.3f s", jump);
+        scd_pass_clock_step(jump);
     }
     M.t_mono = m;
     M.t_real = r;
@@ -166,12 +166,12 @@ check_clock(void)
 static void
 status_line(void)
 {
-    sd_pass_status ps;
+    scd_pass_status ps;
     char s[200];
-    sd_pass_get_status(&ps);
+    scd_pass_get_status(&ps);
     snprintf(s, sizeof(s), "%s; %lu passes, %lu estimated", ps.active ? "in a pass" : "idle",
              ps.passes_ended, ps.passes_estimated);
-    sd_notify_status(s);
+    scd_notify_status(s);
 }
 
 /* replay: one file at a time; after each, wait until its pass has been
@@ -179,19 +179,19 @@ status_line(void)
 static void
 replay_turn(void)
 {
-    sd_wb_status ws;
+    scd_wb_status ws;
     int r;
     if (M.replay_done)
         return;
     if (M.replay_wait) {
-        sd_writeback_status(&ws);
-        if (!sd_pass_busy() && !ws.have_pending)
+        scd_writeback_status(&ws);
+        if (!scd_pass_busy() && !ws.have_pending)
             M.replay_wait = 0;
         return;
     }
-    r = sd_units_replay_step(REPLAY_CHUNK);
+    r = scd_units_replay_step(REPLAY_CHUNK);
     if (r == 0) {
-        sd_pass_flush();
+        scd_pass_flush();
         M.replay_wait = 1;
     } else if (r < 0) {
         M.replay_done = 1;
@@ -204,18 +204,18 @@ collect_fds(struct pollfd *fds, int *n_ctl, int *n_units)
     int n = 0;
     fds[n].fd = M.sfd;
     fds[n++].events = POLLIN;
-    fds[n].fd = sd_worker_fd();
+    fds[n].fd = scd_worker_fd();
     fds[n++].events = POLLIN;
-    *n_ctl = sd_ctl_pollfds(fds + n, MAX_FDS - n);
+    *n_ctl = scd_ctl_pollfds(fds + n, MAX_FDS - n);
     n += *n_ctl;
-    *n_units = sd_units_pollfds(fds + n, MAX_FDS - n);
+    *n_units = scd_units_pollfds(fds + n, MAX_FDS - n);
     return n + *n_units;
 }
 
 static int
 timeout_ms(void)
 {
-    int t = 500, u = sd_units_timeout_ms(), w = sd_notify_tick();
+    int t = 500, u = scd_units_timeout_ms(), w = scd_notify_tick();
     if (M.replay && !M.replay_done && !M.replay_wait)
         return 0;
     if (u >= 0 && u < t)
@@ -232,31 +232,31 @@ loop_turn(void)
     int n_ctl, n_units, n = collect_fds(fds, &n_ctl, &n_units), t = timeout_ms();
     struct timespec ts = {t / 1000, (long)(t % 1000) * 1000000L};
     if (ppoll(fds, (nfds_t)n, &ts, NULL) < 0 && errno != EINTR) {
-        sd_log(LOG_ERR, "ppoll: %s", strerror(errno));
+        scd_log(LOG_ERR, "ppoll: %s", strerror(errno));
         return;
     }
     check_clock();
     if (fds[0].revents)
         handle_signals();
     if (fds[1].revents)
-        sd_pass_results();
-    sd_ctl_handle(fds + 2, n_ctl);
-    sd_units_handle(fds + 2 + n_ctl, n_units);
-    sd_units_tick();
-    if (sd_units_went_quiet())
-        sd_pass_flush();
+        scd_pass_results();
+    scd_ctl_handle(fds + 2, n_ctl);
+    scd_units_handle(fds + 2 + n_ctl, n_units);
+    scd_units_tick();
+    if (scd_units_went_quiet())
+        scd_pass_flush();
     if (M.replay)
         replay_turn();
     {
-        sd_pass_status ps;
-        sd_pass_get_status(&ps);
-        sd_writeback_tick(ps.active);  /* writes only between passes */
-        sd_capture_tick(ps.active);    /* rotates between passes */
+        scd_pass_status ps;
+        scd_pass_get_status(&ps);
+        scd_writeback_tick(ps.active);  /* writes only between passes */
+        scd_capture_tick(ps.active);    /* rotates between passes */
     }
     if (clock_s(CLOCK_MONOTONIC) >= M.next_status) {
-        sd_state_tick();
+        scd_state_tick();
         status_line();
-        M.next_status = clock_s(CLOCK_MONOTONIC) + sd_conf_get()->status_interval_s;
+        M.next_status = clock_s(CLOCK_MONOTONIC) + scd_conf_get()->status_interval_s;
     }
 }
 
@@ -267,20 +267,20 @@ loop_turn(void)
 static int
 start(const opts *o)
 {
-    char err[SD_CONF_MSG_MAX];
-    const sd_config *c;
+    char err[SCD_CONF_MSG_MAX];
+    const scd_config *c;
     int i;
-    sd_log_init(LOG_INFO, o->to_stderr);
+    scd_log_init(LOG_INFO, o->to_stderr);
     /* blocked before any thread exists, so that every thread inherits the
      * mask and the signals reach only the signalfd */
     if (signals_init() < 0)
-        return sd_log(LOG_ERR, "signalfd: %s", strerror(errno)), -1;
-    if (sd_conf_init(o->config, err, sizeof(err)) < 0)
-        return sd_log(LOG_ERR, "%s", err), -1;
-    c = sd_conf_get();
+        return scd_log(LOG_ERR, "signalfd: %s", strerror(errno)), -1;
+    if (scd_conf_init(o->config, err, sizeof(err)) < 0)
+        return scd_log(LOG_ERR, "%s", err), -1;
+    c = scd_conf_get();
     if (o->check)
         return 1;
-    sd_log_set_level(c->log_level);
+    scd_log_set_level(c->log_level);
     sc_gsl_quiet();
 #ifdef M_MMAP_THRESHOLD
     /* glibc: every block of 128 KiB or more (a pass's copies in the
@@ -290,22 +290,22 @@ start(const opts *o)
      * the heap for good (resident memory growing by a pass copy or two) */
     mallopt(M_MMAP_THRESHOLD, 128 * 1024);
 #endif
-    if (sd_state_init(c->state_dir, err, sizeof(err)) < 0)
-        return sd_log(LOG_ERR, "state: %s", err), -1;
-    if (sd_fuse_init(c) < 0)
-        return sd_log(LOG_ERR, "fusion: bad configuration"), -1;
-    if (sd_units_init(c, sd_pass_feed, NULL) < 0)
+    if (scd_state_init(c->state_dir, err, sizeof(err)) < 0)
+        return scd_log(LOG_ERR, "state: %s", err), -1;
+    if (scd_fuse_init(c) < 0)
+        return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
+    if (scd_units_init(c, scd_pass_feed, NULL) < 0)
         return -1;
     for (i = 0; i < o->n_replay; i++)
-        if (sd_units_replay_add(o->replay[i]) < 0)
-            return sd_log(LOG_ERR, "replay: too many files"), -1;
-    if (sd_writeback_init(c) < 0 || sd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
-        sd_pass_init(c) < 0 || sd_ctl_init(c) < 0)
-        return sd_log(LOG_ERR, "start-up failed"), -1;
-    sd_notify_init();
-    sd_notify_ready("started");
-    sd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
-           sd_state_n_passes(), sd_state_n_corr(),
+        if (scd_units_replay_add(o->replay[i]) < 0)
+            return scd_log(LOG_ERR, "replay: too many files"), -1;
+    if (scd_writeback_init(c) < 0 || scd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
+        scd_pass_init(c) < 0 || scd_ctl_init(c) < 0)
+        return scd_log(LOG_ERR, "start-up failed"), -1;
+    scd_notify_init();
+    scd_notify_ready("started");
+    scd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
+           scd_state_n_passes(), scd_state_n_corr(),
            c->wb.mode == SC_WB_AUTO ? "auto" : c->wb.mode == SC_WB_PROPOSE ? "propose" : "off");
     return 0;
 }
@@ -313,24 +313,24 @@ start(const opts *o)
 static void
 stop(void)
 {
-    sd_notify_fini();
-    sd_ctl_fini();
+    scd_notify_fini();
+    scd_ctl_fini();
     /* passes already handed over are estimated and recorded first */
-    while (sd_worker_busy()) {
-        struct pollfd p = {sd_worker_fd(), POLLIN, 0};
+    while (scd_worker_busy()) {
+        struct pollfd p = {scd_worker_fd(), POLLIN, 0};
         poll(&p, 1, 100);
-        sd_pass_results();
+        scd_pass_results();
     }
-    sd_worker_fini();
-    sd_pass_fini();
-    sd_writeback_fini();
-    sd_units_fini();
-    sd_fuse_fini();
-    sd_state_tick();
-    sd_state_fini();
-    sd_conf_fini();
-    sd_log(LOG_NOTICE, "stopped");
-    sd_log_fini();
+    scd_worker_fini();
+    scd_pass_fini();
+    scd_writeback_fini();
+    scd_units_fini();
+    scd_fuse_fini();
+    scd_state_tick();
+    scd_state_fini();
+    scd_conf_fini();
+    scd_log(LOG_NOTICE, "stopped");
+    scd_log_fini();
 }
 
 int
@@ -343,7 +343,7 @@ main(int argc, char **argv)
     if ((st = start(&o)) != 0)
         return st > 0 ? 0 : 1;
     M.replay = o.n_replay > 0;
-    while (!M.quit && !(M.replay && !o.stay && M.replay_done && !sd_pass_busy()))
+    while (!M.quit && !(M.replay && !o.stay && M.replay_done && !scd_pass_busy()))
         loop_turn();
     stop();
     return 0;

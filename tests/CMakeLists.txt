@@ -7,35 +7,40 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 file(GLOB SELFCAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${SELFCAL_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  # without the daemon/ build (-DSELFCAL_BUILD_DAEMON=OFF) its tests go too
+  # a test goes with the layer it tests: test_io_* with libselfcal_io,
+  # test_scd_* with the daemon, one that includes a tools/common header
+  # with the tools
+  file(STRINGS ${src} uses_tools REGEX
+       "#include \"(cli|mc|multimc|multiscen|scenario|replay_multi)\\.h\"")
   if((name MATCHES "^test_io_" AND NOT TARGET selfcal_io) OR
-     (name MATCHES "^test_sd_" AND NOT TARGET selfcald_core))
+     (name MATCHES "^test_scd_" AND NOT TARGET selfcald_core) OR
+     (uses_tools AND NOT TARGET selfcal_tools))
     continue()
   endif()
   add_executable(${name} ${src} testutil.c)
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${CMAKE_SOURCE_DIR}/lib)
-  target_link_libraries(${name} PRIVATE selfcal_static PkgConfig::CMOCKA m)
-  if(TARGET selfcal_tools)
-    target_link_libraries(${name} PRIVATE selfcal_tools)
-  endif()
-  # the daemon's unit tests link its core modules
-  if(name MATCHES "^test_sd_" AND TARGET selfcald_core)
-    target_link_libraries(${name} PRIVATE selfcald_core)
-  endif()
+  target_link_libraries(${name} PRIVATE selfcal_support selfcal_static PkgConfig::CMOCKA m)
+  foreach(t selfcal_tools selfcal_io selfcald_core)
+    if(TARGET ${t})
+      target_link_libraries(${name} PRIVATE ${t})
+    endif()
+  endforeach()
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     ENVIRONMENT "SELFCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};SELFCAL_BINARY_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
 
-# shell-driven tests (tools, install consumer): tests/*.sh, each one test
+# shell-driven tests: tests/sh_*.sh, each one test; all but the install
+# consumer run the tools, the daemon's also selfcald
 file(GLOB SELFCAL_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sh_*.sh)
 foreach(src ${SELFCAL_SH_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  if((name MATCHES "^sh_io|^sh_replay_capture" AND NOT TARGET selfcal_io) OR
-     (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald_core))
+  if((NOT name STREQUAL "sh_install_consumer" AND NOT TARGET selfcal_tools) OR
+     (name MATCHES "^sh_replay_capture" AND NOT TARGET selfcal_io) OR
+     (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald))
     continue()
   endif()
   add_test(NAME ${name} COMMAND bash ${src})

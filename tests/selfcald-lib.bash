@@ -23,7 +23,7 @@ test_setup() {
   PID=
   EPID=
   trap test_cleanup EXIT
-  CTL="$B/selfcalctl --socket $D/ctl.sock"
+  CTL="$B/tools/selfcalctl --socket $D/ctl.sock"
   command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 77; }
 }
 test_cleanup() {

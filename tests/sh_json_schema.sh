@@ -62,7 +62,7 @@ docs=("$tmp/one.json=estimate" "$tmp/rep1/report.json=report" "$tmp/dt.json=esti
       "$tmp/lk.json=multi-arc" "$tmp/in.json=multi-arc")
 
 # selfcald on one replayed pass: its report.json and selfcalctl's answers
-if [ -x "$B/selfcald" ] && [ -x "$B/selfcalctl" ]; then
+if [ -x "$B/daemon/selfcald" ] && [ -x "$B/tools/selfcalctl" ]; then
   # shellcheck disable=SC2086
   "$S" $A --span 900 --seed 4 -o "$tmp/p1.csv" 2>/dev/null || fail "sim p1"
   mkdir -p "$tmp/state"
@@ -79,10 +79,10 @@ mode = off
 [pipeline]
 enable = no
 CONF
-  "$B/selfcald" --stderr --config "$tmp/d.conf" --replay "$tmp/p1.csv" --stay \
+  "$B/daemon/selfcald" --stderr --config "$tmp/d.conf" --replay "$tmp/p1.csv" --stay \
     2>"$tmp/d.log" &
   PID=$!
-  CTL="$B/selfcalctl --socket $tmp/ctl.sock"
+  CTL="$B/tools/selfcalctl --socket $tmp/ctl.sock"
   for _ in $(seq 1 600); do
     kill -0 "$PID" 2>/dev/null || fail "selfcald died"
     if $CTL --json status > "$tmp/status.json" 2>/dev/null &&

@@ -8,7 +8,7 @@
 set -euo pipefail
 : "${SELFCAL_BINARY_DIR:?}" "${SELFCAL_SOURCE_DIR:?}"
 R="$SELFCAL_BINARY_DIR/tools/selfcal-replay"
-C="$SELFCAL_SOURCE_DIR/daemon/tests/captures"
+C="$SELFCAL_SOURCE_DIR/io/tests/captures"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 run() { set +e; "$R" --station 40,116,50 --json "$tmp/r.json" "$@" 2>"$tmp/err"; st=$?; set -e; }

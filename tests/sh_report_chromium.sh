@@ -2,7 +2,7 @@
 # sh_report_chromium.sh - the calibration report page in a real browser.
 #
 # Writes the demo pass's report with the library (sc_estimate) and
-# tools/common/report.c (test_report --write-demo), loads report.html in
+# support/report.c (test_report --write-demo), loads report.html in
 # headless Chromium and checks:
 #   - no console message at all (errors, exceptions, failed loads): a
 #     negative control page with a console.error and an exception must be

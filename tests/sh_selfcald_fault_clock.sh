@@ -25,8 +25,8 @@ test_setup sh_selfcald_fault_clock
 SHIM=$(shim_clockstep) || exit 1
 # an ASan build's daemon wants its runtime first: the shim then goes after it
 PRE=$SHIM
-if ldd "$B/selfcald" 2>/dev/null | grep -q libasan; then
-  PRE="$(ldd "$B/selfcald" | awk '/libasan/ {print $3}'):$SHIM"
+if ldd "$B/daemon/selfcald" 2>/dev/null | grep -q libasan; then
+  PRE="$(ldd "$B/daemon/selfcald" | awk '/libasan/ {print $3}'):$SHIM"
 fi
 
 make_passes 900

@@ -20,10 +20,10 @@
 # of the state loads it; fused within 3 sigma, corrections verified.
 set -u
 B=${SELFCAL_BINARY_DIR:?}
-if [ -z "${SD_FAULT_DISK_NS:-}" ]; then
+if [ -z "${SCD_FAULT_DISK_NS:-}" ]; then
   [ "$(id -u)" -eq 0 ] || { echo "not root: cannot mount a tmpfs"; exit 77; }
   unshare -m true 2>/dev/null || { echo "unshare -m not possible here"; exit 77; }
-  SD_FAULT_DISK_NS=1 exec unshare -m --propagation private bash "$0" "$@"
+  SCD_FAULT_DISK_NS=1 exec unshare -m --propagation private bash "$0" "$@"
 fi
 D=$(mktemp -d /tmp/sh_selfcald_fault_disk.XXXXXX)
 PID=
@@ -44,7 +44,7 @@ command -v python3 >/dev/null || { echo "python3 needed to read the JSON"; exit 
 . "$(dirname "$0")/selfcald-lib.bash"
 # shellcheck source=tests/shim/fault-lib.bash
 . "$(dirname "$0")/shim/fault-lib.bash"
-CTL="$B/selfcalctl --socket $D/ctl.sock"
+CTL="$B/tools/selfcalctl --socket $D/ctl.sock"
 CAPINFO=$(shim_capinfo) || exit 1
 
 mkdir -p "$D/state"
@@ -67,7 +67,7 @@ n_full=$(grep -c '^pass ' "$D/copy1/passes.txt" 2>/dev/null)
 sed -e "s|^state_dir = .*|state_dir = $D/copy1|" -e "s|^control_socket = .*|control_socket = $D/copy1.sock|" \
     -e "s|^capture = yes|capture = no|" -e '/^\[io\]/,$d' -e 's|^backend = io|backend = none|' -e 's|^mode = auto|mode = off|' \
     "$D/d.conf" > "$D/copy.conf"
-"$B/selfcald" --stderr --config "$D/copy.conf" --replay /dev/null 2>"$D/copy1.log"
+"$B/daemon/selfcald" --stderr --config "$D/copy.conf" --replay /dev/null 2>"$D/copy1.log"
 grep -q "err: state" "$D/copy1.log" && fail "state written while the disk was full does not load: $(cat "$D/copy1.log")"
 rm -f "$D/state/ballast"
 echo "space back; passes.txt held ${n_full:-0} passes while the disk was full"
@@ -95,7 +95,7 @@ n_caps=$(ls "$D"/state/captures/*.cap | wc -l)
 n_pass=$(grep -c '^pass ' "$D/state/passes.txt")
 mkdir -p "$D/copy2" && cp "$D"/state/*.txt "$D/copy2/"
 sed -i "s|copy1|copy2|g" "$D/copy.conf"
-"$B/selfcald" --stderr --config "$D/copy.conf" --replay /dev/null 2>"$D/copy2.log"
+"$B/daemon/selfcald" --stderr --config "$D/copy.conf" --replay /dev/null 2>"$D/copy2.log"
 grep -q "err: state" "$D/copy2.log" && fail "the final state does not load: $(cat "$D/copy2.log")"
 
 python3 - "$D" "$n_pass" <<'PY' || fail "checks on the daemon's answers"

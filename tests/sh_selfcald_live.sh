@@ -64,7 +64,7 @@ unit.radar.port = $pty
 unit.radar.unit_time = yes
 CONF
 
-"$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
 # three passes of 3 s with 5 s gaps: estimated within 60 s
 wait_estimated 3 60

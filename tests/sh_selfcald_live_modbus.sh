@@ -80,7 +80,7 @@ unit.radar.idle_poll_ms = 4
 unit.radar.unit_time = yes
 CONF
 
-"$B/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
 # three passes of 8 s with 12 s gaps: estimated within 60 s (x DL)
 wait_estimated 3 60

@@ -39,9 +39,9 @@ mode = auto
 backend = file
 file = $D/state/unit-corr.txt
 CONF
-CTL="$B/selfcalctl --socket $D/ctl.sock"
+CTL="$B/tools/selfcalctl --socket $D/ctl.sock"
 
-"$B/selfcald" --stderr --config "$D/d.conf" --replay "$D/p1.csv" --replay "$D/p2.csv" \
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p1.csv" --replay "$D/p2.csv" \
   --replay "$D/p3.csv" --stay 2>"$D/log" &
 PID=$!
 # ready when the socket answers and the three passes are estimated (30 s max)
@@ -88,13 +88,13 @@ PY
 RANDOM=4242
 prev=0
 for k in $(seq 1 20); do
-  "$B/selfcald" --stderr --config "$D/d.conf" --replay "$D/p$(( k % 3 + 1 )).csv" 2>>"$D/log" &
+  "$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p$(( k % 3 + 1 )).csv" 2>>"$D/log" &
   PID=$!
   sleep "0.$(printf '%03d' $(( RANDOM % 700 )))"
   kill -KILL $PID 2>/dev/null; wait $PID 2>/dev/null; PID=
-  "$B/selfcald" --check --config "$D/d.conf" 2>>"$D/log" || fail "config check"
+  "$B/daemon/selfcald" --check --config "$D/d.conf" 2>>"$D/log" || fail "config check"
   # a restart must load the state: it replays nothing and exits 0
-  "$B/selfcald" --stderr --config "$D/d.conf" --replay /dev/null 2>"$D/restart.log"
+  "$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay /dev/null 2>"$D/restart.log"
   grep -q "^selfcald: err: state" "$D/restart.log" && fail "kill $k: state corrupt: $(cat "$D/restart.log")"
   n=$(grep -c '^pass ' "$D/state/passes.txt" 2>/dev/null || echo 0)
   [ "$n" -ge "$prev" ] || fail "kill $k: passes went from $prev to $n"

@@ -1,5 +1,5 @@
 /*
- * test_io_capture.c - capture files (daemon/io_capture.c).
+ * test_io_capture.c - capture files (io/io_capture.c).
  *
  * Independent answers: the record layout is checked byte by byte against
  * the table in docs/wire-protocols.md with a CRC-32 computed bit by bit
@@ -271,7 +271,7 @@ test_header_checks(void **state)
 /* the writer refuses to overwrite a capture */
 /* unit.NAME.idle_poll_ms: absent from the canonical text at its default
  * (captures made before the key existed keep their digest: the committed
- * ones in daemon/tests/captures still open in test_io_regress), present
+ * ones in io/tests/captures still open in test_io_regress), present
  * and round-tripped through a capture header when set */
 static void
 test_idle_poll_key(void **state)

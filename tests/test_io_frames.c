@@ -1,5 +1,5 @@
 /*
- * test_io_frames.c - wire frames and the frame lexer (daemon/io_frames.c).
+ * test_io_frames.c - wire frames and the frame lexer (io/io_frames.c).
  *
  * Independent answers: the published check values of CRC-16/CCITT-FALSE
  * and CRC-32 (Greg Cook's CRC catalogue: 0x29B1, 0xCBF43926) and a

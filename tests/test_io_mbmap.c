@@ -1,6 +1,6 @@
 /*
  * test_io_mbmap.c - Modbus register maps and the unit I/O configuration
- * (daemon/io_mbmap.c, daemon/io_config.c).
+ * (io/io_mbmap.c, io/io_config.c).
  *
  * Independent answers: registers written out by hand from the word order
  * (hi-first: most significant word at the lowest address) and two's

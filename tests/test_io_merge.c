@@ -1,5 +1,5 @@
 /*
- * test_io_merge.c - pairing of angle and range streams (daemon/io_merge.c).
+ * test_io_merge.c - pairing of angle and range streams (io/io_merge.c).
  *
  * Independent answer: streams sampled from linear functions of time, on
  * which linear interpolation is exact, so every interpolated value must

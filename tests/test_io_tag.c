@@ -1,6 +1,6 @@
 /*
- * test_io_tag.c - time tags (daemon/io_tag.c) and the ZDA timing-unit
- * driver (daemon/io_timing.c).
+ * test_io_tag.c - time tags (io/io_tag.c) and the ZDA timing-unit
+ * driver (io/io_timing.c).
  *
  * Independent answers: the library's ISO-8601 parser (sc_time_from_iso, a
  * separate code path through the calendar) for every unit tag, including

@@ -1,6 +1,6 @@
 /*
- * test_obsfile.c - the plain observation CSV (tools/common/obsfile.c) and
- * the leap-second file loader (tools/common/leapfile.c).
+ * test_obsfile.c - the plain observation CSV (support/obsfile.c) and
+ * the leap-second file loader (support/leapfile.c).
  *
  * Round trip: values written and read back must agree to the format's
  * resolution (1 ns, 1e-6 m, 1e-12 deg), and a second write of what was

@@ -1,5 +1,5 @@
 /*
- * test_report.c - the calibration report (tools/common/report.c): the
+ * test_report.c - the calibration report (support/report.c): the
  * residuals it recomputes and the files it writes.
  *
  * Independent answers:

@@ -1,6 +1,6 @@
 /*
  * test_tdm.c - the CCSDS TDM (503.0-B-2 KVN) reader and writer
- * (tools/common/tdm.c).
+ * (support/tdm.c).
  *
  * Independent answers: the fixture's values are the decimal numbers of its
  * text, turned into metres / radians / epochs here by hand (km -> m by

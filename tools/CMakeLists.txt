@@ -1,26 +1,24 @@
-# tools: command-line fronts of the library.  tools/common/ holds the text
-# I/O shared by the tools (observation CSV, leap-second file loading).
+# tools/: the command-line programs.  tools/common/ holds what only the
+# tools use (option parsing, Monte Carlo drivers, scenarios, the
+# multi-arc replay); files and formats are libselfcal_support's, unit I/O
+# libselfcal_io's.
 file(GLOB SELFCAL_TOOLS_COMMON CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.c)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
-if(SELFCAL_TOOLS_COMMON)
-  add_library(selfcal_tools STATIC ${SELFCAL_TOOLS_COMMON})
-  target_include_directories(selfcal_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-  target_compile_options(selfcal_tools PRIVATE ${SELFCAL_WARN})
-  target_link_libraries(selfcal_tools PUBLIC selfcal_static PkgConfig::INIH)
-  # the unit I/O library (daemon/io), when built, is available to the tools
-  # (selfcal-replay then reads captures: SELFCAL_HAVE_IO)
-  if(TARGET selfcal_io)
-    target_link_libraries(selfcal_tools PUBLIC selfcal_io)
-    target_compile_definitions(selfcal_tools PUBLIC SELFCAL_HAVE_IO=1)
-  endif()
+add_library(selfcal_tools STATIC ${SELFCAL_TOOLS_COMMON})
+target_include_directories(selfcal_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_compile_options(selfcal_tools PRIVATE ${SELFCAL_WARN})
+target_link_libraries(selfcal_tools PUBLIC selfcal_support selfcal_static m)
+# with libselfcal_io, selfcal-replay reads captures and selfcal-emu exists
+if(TARGET selfcal_io)
+  target_link_libraries(selfcal_tools PUBLIC selfcal_io)
+  target_compile_definitions(selfcal_tools PUBLIC SELFCAL_HAVE_IO=1)
 endif()
 
-file(GLOB SELFCAL_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/selfcal-*.c)
+file(GLOB SELFCAL_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/selfcal-*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/selfcalctl.c)
 foreach(src ${SELFCAL_TOOL_MAINS})
   get_filename_component(name ${src} NAME_WE)
   if(name STREQUAL "selfcal-emu" AND NOT TARGET selfcal_io)
-    continue()   # the unit emulator needs the I/O layer (daemon/)
+    continue()   # the unit emulator speaks through libselfcal_io
   endif()
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})

@@ -2,7 +2,7 @@
 # tools/report-screenshot.sh BUILD_DIR [OUT.png] - regenerate
 # docs/report-screenshot.png: the demo pass (data/demo/demo-pass.csv)
 # calibrated with the library (sc_estimate, selfcal-replay's default
-# models) and drawn by tools/common/report.c, rendered by headless
+# models) and drawn by support/report.c, rendered by headless
 # Chromium (Debian package 'chromium').  The driver is
 # BUILD_DIR/tests/test_report --write-demo; once selfcal-replay has
 # --report DIR, "selfcal-replay --report DIR data/demo/demo-pass.csv" gives

@@ -386,7 +386,7 @@ def latency_rows(d, label, details):
     row(label + ":   estimation + report (worker, logged)", "",
         "%.0f ms (fsync inside: %.0f ms)" % (run_s * 1e3, f_est * 1e3), "")
     # the report's first large buffer marks where the estimation ended
-    # (sd_worker_estimate: sc_estimate, then write_pass_report)
+    # (scd_worker_estimate: sc_estimate, then write_pass_report)
     t0w = wk["mono"] if wk else s["mono"]
     rep = [t["mono"] for t in read_traces(os.path.join(d, "mc.trace"))
            if t["mono"] and t0w <= t["mono"] <= t_est_end

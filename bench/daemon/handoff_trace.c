@@ -4,7 +4,7 @@
  * daemon does not log, by the library calls that mark them, and appends one
  * line per event to HANDOFF_TRACE_FILE:
  *
- *   submit REALTIME MONO tid      pthread_cond_signal: sd_worker_submit()
+ *   submit REALTIME MONO tid      pthread_cond_signal: scd_worker_submit()
  *                                 hands a finished pass to the worker (the
  *                                 daemon's only other call is at shutdown)
  *   wake REALTIME MONO tid        pthread_cond_wait returned: the worker

@@ -199,7 +199,7 @@ start_daemon() {   # DIR PRELOAD [BIG] ; stderr time-stamped into DIR/log; sets 
   env LD_PRELOAD="$2" MALLOC_COUNT_FILE="$d/mc.cnt" MALLOC_COUNT_TRACE="$d/mc.trace" \
     MALLOC_COUNT_BIG="${3:-}" \
     HANDOFF_TRACE_FILE="$d/handoff.trace" \
-    "$B/selfcald" --stderr --config "$d/d.conf" 2>"$d/log.fifo" &
+    "$B/daemon/selfcald" --stderr --config "$d/d.conf" 2>"$d/log.fifo" &
   PID=$!; PIDS+=("$PID")
   for t in $(seq 1 250); do
     [ -S "$d/ctl.sock" ] && return 0
@@ -208,7 +208,7 @@ start_daemon() {   # DIR PRELOAD [BIG] ; stderr time-stamped into DIR/log; sets 
   done
   die "selfcald: no control socket after 5 s"
 }
-ctl() { "$B/selfcalctl" --socket "$1/ctl.sock" --json status > "$1/$2.json" 2>/dev/null; }
+ctl() { "$B/tools/selfcalctl" --socket "$1/ctl.sock" --json status > "$1/$2.json" 2>/dev/null; }
 stop_all() {   # DIR
   stop "$PID"; echo "daemon_exit=$RC" >> "$1/meta"
   wait "$TPID" 2>/dev/null; forget "$TPID"
@@ -274,7 +274,7 @@ latency() {
   done
   sleep 0.5
   ctl "$d" st.end; snap end "$PID" "$d"
-  "$B/selfcalctl" --socket "$d/ctl.sock" --json passes > "$d/passes.json" 2>/dev/null
+  "$B/tools/selfcalctl" --socket "$d/ctl.sock" --json passes > "$d/passes.json" 2>/dev/null
   stop_all "$d"
 }
 

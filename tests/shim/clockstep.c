@@ -8,7 +8,7 @@
  * file is an offset of 0).  CLOCK_MONOTONIC and the other clocks are left
  * alone, as a real step (settimeofday, an NTP step) leaves them.
  *
- *   SHIM_CLOCK_FILE=/tmp/x/offset LD_PRELOAD=.../libsd_clockstep.so selfcald ...
+ *   SHIM_CLOCK_FILE=/tmp/x/offset LD_PRELOAD=.../libscd_clockstep.so selfcald ...
  *   echo 3600 > /tmp/x/offset.tmp && mv /tmp/x/offset.tmp /tmp/x/offset
  *
  * Used by tests/sh_selfcald_fault_clock.sh.  Built as a shared library by

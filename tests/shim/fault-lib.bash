@@ -68,7 +68,7 @@ start_daemon() {
   local conf=$1 t
   shift
   rm -f "$D/ctl.sock"
-  env "$@" "$B/selfcald" --stderr --config "$conf" 2>>"$D/log" &
+  env "$@" "$B/daemon/selfcald" --stderr --config "$conf" 2>>"$D/log" &
   PID=$!
   for t in $(seq 1 $(( 200 * DL ))); do
     $CTL status >/dev/null 2>&1 && return 0
@@ -105,12 +105,12 @@ PY
 # tests/shim/CMakeLists.txt into $B/tests/shim; built here with cc into
 # $D when that build has not got them); print the path, or fail
 shim_clockstep() {
-  local so="$B/tests/shim/libsd_clockstep.so" src
+  local so="$B/tests/shim/libscd_clockstep.so" src
   src="$(dirname "${BASH_SOURCE[0]}")/clockstep.c"
   [ -f "$so" ] && { echo "$so"; return 0; }
-  cc -std=gnu99 -O2 -shared -fPIC -o "$D/libsd_clockstep.so" "$src" -ldl -lpthread \
+  cc -std=gnu99 -O2 -shared -fPIC -o "$D/libscd_clockstep.so" "$src" -ldl -lpthread \
     || fail "cannot build the clock shim"
-  echo "$D/libsd_clockstep.so"
+  echo "$D/libscd_clockstep.so"
 }
 shim_capinfo() {
   local exe="$B/tests/shim/capinfo" src top
@@ -118,8 +118,8 @@ shim_capinfo() {
   top="$src/../.."
   [ -x "$exe" ] && { echo "$exe"; return 0; }
   [ -x "$D/capinfo" ] && { echo "$D/capinfo"; return 0; }
-  cc -std=c99 -O2 -I "$top/daemon" -I "$top/include" -I "$top/tools/common" -o "$D/capinfo" \
-    "$src/capinfo.c" "$B/tools/libselfcal_tools.a" "$B/daemon/libselfcal_io.a" "$B/libselfcal.a" \
+  cc -std=c99 -O2 -I "$top/io" -I "$top/include" -I "$top/support" -o "$D/capinfo" \
+    "$src/capinfo.c" "$B/support/libselfcal_support.a" "$B/io/libselfcal_io.a" "$B/libselfcal.a" \
     -linih -lmodbus -lserialport -lgsl -lgslcblas -lerfa -lm || fail "cannot build capinfo"
   echo "$D/capinfo"
 }

@@ -1,0 +1,767 @@
+/*
+ * scd_conf.c - the INI configuration: one table of typed keys, file:line
+ * errors, cross-key checks, reload keeping the old configuration on error
+ * (scd_conf.h).
+ *
+ * inih (Debian's build has no line numbers in the handler) is fed through
+ * our own line reader, which counts lines: when the handler runs, the
+ * count is the line of the key.  The reader also refuses lines longer than
+ * inih's buffer instead of letting inih split them silently.
+ *
+ * The preprocessing sections go key by key to prepconf_set (one parser
+ * for selfcal-replay and the daemon: the same keys, units, ranges and
+ * messages); this file adds the line, refuses duplicates as it does for
+ * its own keys, owns [pipeline] enable, and applies the daemon's defaults
+ * and cross-key rules (set_prep, check_prep).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "scd_conf.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <syslog.h>
+
+#include "leapfile.h"
+#include "models.h"
+#include "scd_log.h"
+#include "scd_units.h"
+#include "selfcal/constants.h"
+
+enum { K_DOUBLE, K_INT, K_LONG, K_BOOL, K_GRAVITY, K_PATH, K_NAME, K_LEVEL, K_WBMODE,
+       K_COMPONENTS, K_BACKEND, K_EDITK };
+
+typedef struct {
+    const char *section, *name;
+    int type;
+    size_t off;
+    double lo, hi;        /* accepted range, in the file's unit */
+    double scale;         /* file unit -> internal unit */
+    size_t size;          /* K_PATH / K_NAME buffer */
+} key_def;
+
+#define OFF(m) offsetof(scd_config, m)
+#define MRAD 1e-3
+#define DEG SC_DEG_RAD
+
+/* every key; the example file documents each one (conf/selfcald.conf.example) */
+static const key_def keys[] = {
+    {"daemon", "state_dir", K_PATH, OFF(state_dir), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"daemon", "control_socket", K_PATH, OFF(control_socket), 0, 0, 1, SCD_CONF_SOCK_MAX},
+    {"daemon", "control_group", K_NAME, OFF(control_group), 0, 0, 1, 64},
+    {"daemon", "log_level", K_LEVEL, OFF(log_level), 0, 0, 1, 0},
+    {"daemon", "worker_queue", K_INT, OFF(worker_queue), 1, 64, 1, 0},
+    {"daemon", "max_pass_points", K_LONG, OFF(max_pass_points), 1000, 2e6, 1, 0},
+    {"daemon", "status_interval_s", K_DOUBLE, OFF(status_interval_s), 0.1, 3600, 1, 0},
+    {"daemon", "read_batch_ms", K_INT, OFF(read_batch_ms), 0, 200, 1, 0},
+    {"daemon", "capture", K_BOOL, OFF(capture), 0, 0, 1, 0},
+    {"daemon", "capture_max_mb", K_DOUBLE, OFF(capture_max_mb), 1, 1e6, 1, 0},
+    {"daemon", "capture_max_age_days", K_DOUBLE, OFF(capture_max_age_days), 0.01, 3650, 1, 0},
+    {"station", "lat_deg", K_DOUBLE, OFF(lat_deg), -90, 90, 1, 0},
+    {"station", "lon_deg", K_DOUBLE, OFF(lon_deg), -360, 360, 1, 0},
+    {"station", "h_m", K_DOUBLE, OFF(h_m), -1000, 10000, 1, 0},
+    {"pass", "mask_deg", K_DOUBLE, OFF(pass.mask_rad), -5, 89, DEG, 0},
+    {"pass", "max_gap_s", K_DOUBLE, OFF(pass.max_gap_s), 0.01, 3600, 1, 0},
+    {"pass", "min_duration_s", K_DOUBLE, OFF(pass.min_duration_s), 1, 86400, 1, 0},
+    {"pass", "min_max_el_deg", K_DOUBLE, OFF(pass.min_max_el_rad), 0, 90, DEG, 0},
+    {"pass", "min_points", K_LONG, OFF(pass.min_points), 20, 2e6, 1, 0},
+    {"estimator", "gravity", K_GRAVITY, OFF(gravity), 0, 0, 1, 0},
+    {"estimator", "sun_moon", K_BOOL, OFF(sun_moon), 0, 0, 1, 0},
+    {"estimator", "light_time", K_BOOL, OFF(light_time), 0, 0, 1, 0},
+    {"estimator", "estimate_dt", K_BOOL, OFF(estimate_dt), 0, 0, 1, 0},
+    {"estimator", "weights_from_data", K_BOOL, OFF(weights_from_data), 0, 0, 1, 0},
+    {"estimator", "max_iter", K_INT, OFF(max_iter), 1, 1000, 1, 0},
+    {"estimator", "sigma_range_m", K_DOUBLE, OFF(sigma[0]), 1e-4, 1e4, 1, 0},
+    {"estimator", "sigma_az_mrad", K_DOUBLE, OFF(sigma[1]), 1e-5, 100, MRAD, 0},
+    {"estimator", "sigma_el_mrad", K_DOUBLE, OFF(sigma[2]), 1e-5, 100, MRAD, 0},
+    {"estimator", "edit_k", K_EDITK, OFF(edit_k), 0, 100, 1, 0},
+    {"estimator", "normal_point_s", K_DOUBLE, OFF(normal_point_s), 0, 60, 1, 0},
+    {"estimator", "normal_point_min_obs", K_LONG, OFF(normal_point_min_obs), 0, 2e6, 1, 0},
+    {"estimator", "leap_seconds", K_PATH, OFF(leap_seconds), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"fusion", "forget_days", K_DOUBLE, OFF(fusion_forget_days), 0, 36500, 1, 0},
+    {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
+    {"fusion", "confirm_n", K_INT, OFF(fusion_confirm_n), 0, 100, 1, 0},
+    {"writeback", "mode", K_WBMODE, OFF(wb.mode), 0, 0, 1, 0},
+    {"writeback", "components", K_COMPONENTS, OFF(wb.enabled), 0, 0, 1, 0},
+    {"writeback", "k_sigma", K_DOUBLE, OFF(wb.k_sigma), 1, 100, 1, 0},
+    {"writeback", "min_passes", K_INT, OFF(wb.min_passes), 1, 1000, 1, 0},
+    {"writeback", "min_recent_agree", K_INT, OFF(wb.min_recent_agree), 1, 1000, 1, 0},
+    {"writeback", "retries", K_INT, OFF(wb_retries), 0, 10, 1, 0},
+    {"writeback", "max_sigma_range_m", K_DOUBLE, OFF(wb.max_sigma[0]), 1e-4, 1e3, 1, 0},
+    {"writeback", "max_sigma_az_mrad", K_DOUBLE, OFF(wb.max_sigma[1]), 1e-6, 10, MRAD, 0},
+    {"writeback", "max_sigma_el_mrad", K_DOUBLE, OFF(wb.max_sigma[2]), 1e-6, 10, MRAD, 0},
+    {"writeback", "max_sigma_time_s", K_DOUBLE, OFF(wb.max_sigma[3]), 1e-9, 1, 1, 0},
+    {"writeback", "min_change_range_m", K_DOUBLE, OFF(wb.min_change[0]), 0, 1e3, 1, 0},
+    {"writeback", "min_change_az_mrad", K_DOUBLE, OFF(wb.min_change[1]), 0, 10, MRAD, 0},
+    {"writeback", "min_change_el_mrad", K_DOUBLE, OFF(wb.min_change[2]), 0, 10, MRAD, 0},
+    {"writeback", "min_change_time_s", K_DOUBLE, OFF(wb.min_change[3]), 0, 1, 1, 0},
+    {"writeback", "max_step_range_m", K_DOUBLE, OFF(wb.max_step[0]), 1e-3, 1e4, 1, 0},
+    {"writeback", "max_step_az_mrad", K_DOUBLE, OFF(wb.max_step[1]), 1e-6, 100, MRAD, 0},
+    {"writeback", "max_step_el_mrad", K_DOUBLE, OFF(wb.max_step[2]), 1e-6, 100, MRAD, 0},
+    {"writeback", "max_step_time_s", K_DOUBLE, OFF(wb.max_step[3]), 1e-9, 10, 1, 0},
+    {"writeback", "max_abs_range_m", K_DOUBLE, OFF(wb.max_abs[0]), 1e-3, 1e5, 1, 0},
+    {"writeback", "max_abs_az_mrad", K_DOUBLE, OFF(wb.max_abs[1]), 1e-6, 1000, MRAD, 0},
+    {"writeback", "max_abs_el_mrad", K_DOUBLE, OFF(wb.max_abs[2]), 1e-6, 1000, MRAD, 0},
+    {"writeback", "max_abs_time_s", K_DOUBLE, OFF(wb.max_abs[3]), 1e-9, 100, 1, 0},
+    {"writeback", "verify_tol_range_m", K_DOUBLE, OFF(wb_verify_tol[0]), 0, 10, 1, 0},
+    {"writeback", "verify_tol_az_mrad", K_DOUBLE, OFF(wb_verify_tol[1]), 0, 1, MRAD, 0},
+    {"writeback", "verify_tol_el_mrad", K_DOUBLE, OFF(wb_verify_tol[2]), 0, 1, MRAD, 0},
+    {"writeback", "verify_tol_time_s", K_DOUBLE, OFF(wb_verify_tol[3]), 0, 1, 1, 0},
+    {"corrections", "backend", K_BACKEND, OFF(corr_backend), 0, 0, 1, 0},
+    {"corrections", "file", K_PATH, OFF(corr_file), 0, 0, 1, SCD_CONF_PATH_MAX},
+};
+#define N_KEYS ((int)(sizeof(keys) / sizeof(keys[0])))
+
+static const char *const sections[] = {"daemon", "station", "pass", "estimator", "fusion",
+                                       "writeback", "corrections", "io"};
+/* the preprocessing sections, parsed by prepconf_set */
+static const char *const prep_sections[] = {"pipeline", "unwrap", "noise", "outliers",
+                                            "systematic", "timetag", "refraction", "cutoff"};
+#define N_PREP_SECTIONS ((int)(sizeof(prep_sections) / sizeof(prep_sections[0])))
+#define PREP_KEYS_MAX 64      /* prepconf knows 48 keys; [pipeline] enable */
+static const char *const comp_names[SC_WB_N] = {"range", "azimuth", "elevation", "time"};
+static const char *const mode_names[3] = {"off", "propose", "auto"};
+static const char *const backend_names[3] = {"none", "file", "io"};
+
+/* one parse */
+typedef struct {
+    scd_config *c;
+    const char *name;
+    FILE *f;
+    const char *text;      /* or text in memory */
+    size_t text_pos;
+    int line;              /* lines handed to inih so far */
+    int key_line[N_KEYS];  /* where each key was set, 0 = default */
+    struct {               /* preprocessing keys set so far (duplicates) */
+        char section[16], key[32];
+        int line;
+    } prep_seen[PREP_KEYS_MAX];
+    int n_prep_seen;
+    int syst_enable_line;  /* [systematic] enable given there, 0 = not */
+    int syst_term_line;    /* the first other [systematic] key */
+    char syst_term[32];
+    int err_line;          /* first error, 0 = none */
+    char err[SCD_CONF_MSG_MAX];
+} parse_ctx;
+
+static void
+set_err(parse_ctx *p, int line, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static void
+set_err(parse_ctx *p, int line, const char *fmt, ...)
+{
+    char msg[SCD_CONF_MSG_MAX - 64];
+    va_list ap;
+    if (p->err_line && p->err_line <= line)
+        return; /* keep the first error of the file */
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    p->err_line = line;
+    snprintf(p->err, sizeof(p->err), "%s:%d: %s", p->name, line, msg);
+}
+
+void
+scd_conf_defaults(scd_config *c)
+{
+    int k;
+    memset(c, 0, sizeof(*c));
+    snprintf(c->state_dir, sizeof(c->state_dir), "/var/lib/selfcal");
+    snprintf(c->control_socket, sizeof(c->control_socket), "/run/selfcal/control.sock");
+    c->log_level = LOG_INFO;
+    c->worker_queue = 4;
+    c->max_pass_points = 200000;    /* 20 min at 100 Hz, ~8 MB */
+    c->status_interval_s = 5.0;
+    c->read_batch_ms = 50;
+    c->capture = 1;
+    c->capture_max_mb = 1024;
+    c->capture_max_age_days = 90;
+    c->lat_deg = c->lon_deg = c->h_m = NAN;   /* required */
+    sc_passdet_defaults(&c->pass);
+    c->gravity = MODELS_FIELD20;
+    c->sun_moon = c->light_time = 1;
+    c->max_iter = 30;
+    c->sigma[0] = 5.0;
+    c->sigma[1] = c->sigma[2] = 0.14 * MRAD;  /* as the file gives it (and
+                                                selfcal-replay): 0.14e-3 is
+                                                one ulp away */
+    c->edit_k = 5.0;
+    /* normal points for long dense passes (60,000 samples of a 10-minute
+     * pass at 100 Hz -> 600 points): the solve's cost per bin, the answer
+     * within a few hundredths of a sigma (test_npoint) */
+    c->normal_point_s = 1.0;
+    c->normal_point_min_obs = 20000;
+    snprintf(c->leap_seconds, sizeof(c->leap_seconds), "%s", LEAPFILE_DEFAULT);
+    /* preprocessing: selfcal-replay's defaults (prepconf), the pipeline
+     * on; step 4 off: its pointing terms are site data no default knows
+     * (an explicit [systematic] enable is required with them, check_prep) */
+    c->prep_enable = 1;
+    prepconf_defaults(&c->prep);
+    c->prep.prep.syst.enable = 0;
+    c->fusion_forget_days = 0;
+    c->fusion_gate_chi2 = 0;
+    c->fusion_confirm_n = 2;
+    sc_wb_defaults(&c->wb);
+    c->wb.mode = SC_WB_OFF;         /* nothing is written unless configured */
+    c->wb_retries = 2;
+    for (k = 0; k < SC_WB_N; k++)   /* a verified write must read back exact to
+                                       well below the smallest change allowed */
+        c->wb_verify_tol[k] = 0.01 * c->wb.min_change[k];
+    c->corr_backend = SCD_CORR_NONE;
+}
+
+/* ---- typed value parsers: the whole value must be one token ------------ */
+
+static int
+parse_double(const char *v, double *x)
+{
+    char *end;
+    errno = 0;
+    *x = strtod(v, &end);
+    return end != v && *end == '\0' && errno == 0 && isfinite(*x) ? 0 : -1;
+}
+
+static int
+parse_long(const char *v, long *x)
+{
+    char *end;
+    errno = 0;
+    *x = strtol(v, &end, 10);
+    return end != v && *end == '\0' && errno == 0 ? 0 : -1;
+}
+
+static int
+parse_choice(const char *v, const char *const *names, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!strcmp(v, names[i]))
+            return i;
+    return -1;
+}
+
+static int
+parse_bool(const char *v)
+{
+    static const char *const yes[] = {"yes", "true", "on", "1"};
+    static const char *const no[] = {"no", "false", "off", "0"};
+    if (parse_choice(v, yes, 4) >= 0)
+        return 1;
+    return parse_choice(v, no, 4) >= 0 ? 0 : -1;
+}
+
+/* "range,azimuth" -> bits; "none" -> 0 */
+static int
+parse_components(const char *v, unsigned *bits)
+{
+    char buf[128], *tok, *save = NULL;
+    int k;
+    *bits = 0;
+    if (!strcmp(v, "none"))
+        return 0;
+    if (strlen(v) >= sizeof(buf) || !v[0])
+        return -1;
+    memcpy(buf, v, strlen(v) + 1);
+    for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if ((k = parse_choice(tok, comp_names, SC_WB_N)) < 0 || (*bits & (1u << k)))
+            return -1;
+        *bits |= 1u << k;
+    }
+    return 0;
+}
+
+static int
+set_number(parse_ctx *p, const key_def *d, const char *v, void *dst)
+{
+    double x;
+    long l;
+    if (d->type == K_DOUBLE || d->type == K_EDITK) {
+        if (parse_double(v, &x) < 0) {
+            set_err(p, p->line, "[%s] %s: '%s' is not a number", d->section, d->name, v);
+            return -1;
+        }
+        if (x < d->lo || x > d->hi || (d->type == K_EDITK && x != 0 && x < 2)) {
+            set_err(p, p->line, "[%s] %s: %g outside [%g, %g]%s", d->section, d->name, x,
+                    d->type == K_EDITK ? 2.0 : d->lo, d->hi,
+                    d->type == K_EDITK ? " (or 0 = off)" : "");
+            return -1;
+        }
+        *(double *)dst = x * d->scale;
+        return 0;
+    }
+    if (parse_long(v, &l) < 0 || (double)l < d->lo || (double)l > d->hi) {
+        set_err(p, p->line, "[%s] %s: '%s' is not an integer in [%.0f, %.0f]", d->section,
+                d->name, v, d->lo, d->hi);
+        return -1;
+    }
+    if (d->type == K_INT)
+        *(int *)dst = (int)l;
+    else
+        *(long *)dst = l;
+    return 0;
+}
+
+static int
+set_text(parse_ctx *p, const key_def *d, const char *v, char *dst)
+{
+    size_t len = strlen(v), i;
+    if (len == 0 || len >= d->size) {
+        set_err(p, p->line, "[%s] %s: %s (at most %zu characters)", d->section, d->name,
+                len ? "too long" : "empty", d->size - 1);
+        return -1;
+    }
+    if (d->type == K_PATH && v[0] != '/') {
+        set_err(p, p->line, "[%s] %s: '%s' is not an absolute path", d->section, d->name, v);
+        return -1;
+    }
+    for (i = 0; i < len; i++)
+        if ((unsigned char)v[i] < 0x20 || (d->type == K_NAME && v[i] == ' ')) {
+            set_err(p, p->line, "[%s] %s: bad character in '%s'", d->section, d->name, v);
+            return -1;
+        }
+    memcpy(dst, v, len + 1);
+    return 0;
+}
+
+static int
+set_choice(parse_ctx *p, const key_def *d, const char *v, void *dst)
+{
+    int i = -1;
+    unsigned bits;
+    const char *form = "";
+    switch (d->type) {
+    case K_BOOL: i = parse_bool(v); form = "yes or no"; break;
+    case K_LEVEL: i = scd_log_level_from_name(v); form = "err, warning, notice, info or debug"; break;
+    case K_GRAVITY:
+        i = parse_choice(v, models_gravity_names, MODELS_N_GRAVITY);
+        form = "two-body, j2, zonal6, 20x20 or 40x40";
+        break;
+    case K_WBMODE: i = parse_choice(v, mode_names, 3); form = "off, propose or auto"; break;
+    case K_BACKEND: i = parse_choice(v, backend_names, 3); form = "none, file or io"; break;
+    case K_COMPONENTS:
+        if (parse_components(v, &bits) == 0) {
+            *(unsigned *)dst = bits;
+            return 0;
+        }
+        form = "none, or a comma list of distinct range, azimuth, elevation, time";
+        break;
+    default: break;
+    }
+    if (i < 0) {
+        set_err(p, p->line, "[%s] %s: '%s': expected %s", d->section, d->name, v, form);
+        return -1;
+    }
+    if (d->type == K_WBMODE)
+        *(sc_wb_mode *)dst = (sc_wb_mode)i;
+    else
+        *(int *)dst = i;
+    return 0;
+}
+
+static int
+set_key(parse_ctx *p, int k, const char *v)
+{
+    const key_def *d = &keys[k];
+    void *dst = (char *)p->c + d->off;
+    if (p->key_line[k]) {
+        set_err(p, p->line, "[%s] %s: given twice (first at line %d)", d->section, d->name,
+                p->key_line[k]);
+        return -1;
+    }
+    p->key_line[k] = p->line;
+    switch (d->type) {
+    case K_DOUBLE: case K_INT: case K_LONG: case K_EDITK: return set_number(p, d, v, dst);
+    case K_PATH: case K_NAME: return set_text(p, d, v, (char *)dst);
+    default: return set_choice(p, d, v, dst);
+    }
+}
+
+static int
+add_io(parse_ctx *p, const char *name, const char *v)
+{
+    scd_config *c = p->c;
+    int i;
+    for (i = 0; i < c->n_io; i++)
+        if (!strcmp(c->io[i].key, name)) {
+            set_err(p, p->line, "[io] %s: given twice (first at line %d)", name, c->io[i].line);
+            return -1;
+        }
+    if (c->n_io >= SCD_CONF_IO_MAX || strlen(name) >= sizeof(c->io[0].key) ||
+        strlen(v) >= sizeof(c->io[0].value)) {
+        set_err(p, p->line, "[io] %s: too many keys (%d) or key/value too long", name,
+                SCD_CONF_IO_MAX);
+        return -1;
+    }
+    snprintf(c->io[c->n_io].key, sizeof(c->io[0].key), "%s", name);
+    snprintf(c->io[c->n_io].value, sizeof(c->io[0].value), "%s", v);
+    c->io[c->n_io++].line = p->line;
+    return 0;
+}
+
+/* one key of a preprocessing section */
+static int
+set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
+{
+    char why[400];
+    int i, b;
+    for (i = 0; i < p->n_prep_seen; i++)
+        if (!strcmp(p->prep_seen[i].section, section) && !strcmp(p->prep_seen[i].key, name)) {
+            set_err(p, p->line, "[%s] %s: given twice (first at line %d)", section, name,
+                    p->prep_seen[i].line);
+            return -1;
+        }
+    if (!strcmp(section, "pipeline") && !strcmp(name, "enable")) {
+        if ((b = parse_bool(v)) < 0) {
+            set_err(p, p->line, "[pipeline] enable: '%s': expected yes or no", v);
+            return -1;
+        }
+        p->c->prep_enable = b;
+    } else if (prepconf_set(&p->c->prep, section, name, v, why, sizeof(why)) < 0) {
+        set_err(p, p->line, "%s", why);
+        return -1;
+    }
+    /* known now: prepconf refused anything else; names are short */
+    if (p->n_prep_seen < PREP_KEYS_MAX) {
+        snprintf(p->prep_seen[p->n_prep_seen].section, sizeof(p->prep_seen[0].section), "%s",
+                 section);
+        snprintf(p->prep_seen[p->n_prep_seen].key, sizeof(p->prep_seen[0].key), "%s", name);
+        p->prep_seen[p->n_prep_seen++].line = p->line;
+    }
+    if (!strcmp(section, "systematic")) {
+        if (!strcmp(name, "enable"))
+            p->syst_enable_line = p->line;
+        else if (!p->syst_term_line) {
+            p->syst_term_line = p->line;
+            snprintf(p->syst_term, sizeof(p->syst_term), "%s", name);
+        }
+    }
+    return 0;
+}
+
+static int
+handler(void *user, const char *section, const char *name, const char *value)
+{
+    parse_ctx *p = user;
+    int k;
+    if (parse_choice(section, prep_sections, N_PREP_SECTIONS) >= 0)
+        return set_prep(p, section, name, value) == 0;
+    if (parse_choice(section, sections, (int)(sizeof(sections) / sizeof(sections[0]))) < 0) {
+        set_err(p, p->line, "unknown section [%s]", section);
+        return 0;
+    }
+    if (!strcmp(section, "io"))
+        return add_io(p, name, value) == 0;
+    for (k = 0; k < N_KEYS; k++)
+        if (!strcmp(keys[k].section, section) && !strcmp(keys[k].name, name))
+            return set_key(p, k, value) == 0;
+    set_err(p, p->line, "[%s] %s: unknown key", section, name);
+    return 0;
+}
+
+/* line reader for inih: counts lines, refuses over-long ones */
+static char *
+reader(char *str, int num, void *stream)
+{
+    parse_ctx *p = stream;
+    size_t len = 0;
+    int ch = 0, too_long = 0;
+    for (;;) {
+        if (p->f)
+            ch = fgetc(p->f);
+        else
+            ch = p->text[p->text_pos] ? (unsigned char)p->text[p->text_pos++] : EOF;
+        if (ch == EOF)
+            break;
+        if (len + 2 < (size_t)num)
+            str[len++] = (char)ch;
+        else
+            too_long = 1;
+        if (ch == '\n')
+            break;
+    }
+    if (ch == EOF && len == 0)
+        return NULL;
+    str[len] = '\0';
+    p->line++;
+    if (too_long)
+        set_err(p, p->line, "line longer than %d characters", num - 2);
+    return str;
+}
+
+static int
+key_index(const char *section, const char *name)
+{
+    int k;
+    for (k = 0; k < N_KEYS; k++)
+        if (!strcmp(keys[k].section, section) && !strcmp(keys[k].name, name))
+            return k;
+    return -1;
+}
+
+/* the line to blame for a rule between keys a and b: the later one given */
+static int
+blame(const parse_ctx *p, const char *sa, const char *a, const char *sb, const char *b)
+{
+    int la = p->key_line[key_index(sa, a)], lb = b ? p->key_line[key_index(sb, b)] : 0;
+    int l = la > lb ? la : lb;
+    return l > 0 ? l : p->line;
+}
+
+static void
+check_writeback(parse_ctx *p)
+{
+    static const char *const unit[SC_WB_N] = {"range_m", "az_mrad", "el_mrad", "time_s"};
+    const sc_wb_config *w = &p->c->wb;
+    char a[64], b[64];
+    int k;
+    for (k = 0; k < SC_WB_N; k++) {
+        snprintf(a, sizeof(a), "min_change_%s", unit[k]);
+        snprintf(b, sizeof(b), "max_step_%s", unit[k]);
+        if (!(w->min_change[k] < w->max_step[k]))
+            set_err(p, blame(p, "writeback", a, "writeback", b), "[writeback] %s must be "
+                    "below %s", a, b);
+        snprintf(a, sizeof(a), "max_abs_%s", unit[k]);
+        if (!(w->max_step[k] <= w->max_abs[k]))
+            set_err(p, blame(p, "writeback", a, "writeback", b), "[writeback] %s must not "
+                    "exceed %s", b, a);
+    }
+    if (w->min_recent_agree > w->min_passes)
+        set_err(p, blame(p, "writeback", "min_recent_agree", "writeback", "min_passes"),
+                "[writeback] min_recent_agree must not exceed min_passes");
+    if (w->enabled & (1u << 3))
+        set_err(p, blame(p, "writeback", "components", NULL, NULL),
+                "[writeback] components: 'time': selfcald estimates no time-tag bias "
+                "(see [estimator] estimate_dt), so there is none to write");
+    if (w->mode != SC_WB_OFF && p->c->corr_backend == SCD_CORR_NONE)
+        set_err(p, blame(p, "writeback", "mode", "corrections", "backend"),
+                "[writeback] mode %s needs [corrections] backend = file or io",
+                mode_names[w->mode]);
+}
+
+/*
+ * Preprocessing after the whole file: pointing terms given while step 4
+ * is off by the daemon's default would be silently unused (a wrong
+ * calibration), so they need an explicit enable; the refraction's station
+ * height (unless [refraction] station_h_m) and latitude come from
+ * [station], clamped to prepconf's range, as selfcal-replay's setup_prep.
+ */
+static void
+check_prep(parse_ctx *p)
+{
+    sc_refr_atmos *a = &p->c->prep.prep.refr.atmos;
+    double h = p->c->h_m;
+    if (p->syst_term_line && !p->syst_enable_line)
+        set_err(p, p->syst_term_line, "[systematic] %s: given, but step 4 is off by "
+                "selfcald's default: say enable = yes (or no) in [systematic]", p->syst_term);
+    if (!p->c->prep.have_station_h && !isnan(h))
+        a->station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
+    /* the outlier test's sigma floor: a tenth of the solve's a-priori
+     * sigmas unless [outliers] sigma_floor_* says (docs/preprocessing.md) */
+    prepconf_floor_default(&p->c->prep, p->c->sigma);
+    if (!isnan(p->c->lat_deg))
+        a->lat_rad = p->c->lat_deg * DEG;
+}
+
+/*
+ * [estimator] estimate_dt = yes is refused: the daemon solves one radar's
+ * passes one at a time, and there the orbit absorbs a time-tag bias as an
+ * along-track shift (1 ms = 7.5 m; docs/multiarc.md "Time-tag bias"): every
+ * pass's normal matrix is singular (rcond at rounding level), on any number
+ * of passes of that radar.  A prior would not help honestly: each pass has
+ * its own free orbit, so the fused dT would be the prior back.  dT needs a
+ * time reference (a second radar on the same passes, solved together:
+ * selfcal-replay --mode linked --radar ...,ref --radar ...,dt).
+ */
+static void
+check_estimator(parse_ctx *p)
+{
+    if (p->c->estimate_dt)
+        set_err(p, blame(p, "estimator", "estimate_dt", NULL, NULL),
+                "[estimator] estimate_dt: not supported by selfcald: a single radar's "
+                "passes cannot separate a time-tag bias from the orbit, which absorbs it "
+                "as an along-track shift (1 ms = 7.5 m), so every pass would fail as "
+                "singular; dT needs a time reference, a second radar on the same passes "
+                "solved together (selfcal-replay --radar NAME=...,dt beside a ref "
+                "radar; docs/multiarc.md)");
+}
+
+static void
+check_rules(parse_ctx *p)
+{
+    scd_config *c = p->c;
+    check_estimator(p);
+    if (isnan(c->lat_deg) || isnan(c->lon_deg) || isnan(c->h_m))
+        set_err(p, p->line, "[station] lat_deg, lon_deg and h_m are required (end of file)");
+    check_prep(p);
+    if (c->pass.min_max_el_rad < c->pass.mask_rad)
+        set_err(p, blame(p, "pass", "min_max_el_deg", "pass", "mask_deg"),
+                "[pass] min_max_el_deg must not be below mask_deg");
+    if (c->corr_backend == SCD_CORR_FILE && !c->corr_file[0])
+        set_err(p, blame(p, "corrections", "backend", NULL, NULL),
+                "[corrections] backend = file needs file = PATH");
+    if (c->corr_backend == SCD_CORR_IO && c->n_io == 0)
+        set_err(p, blame(p, "corrections", "backend", NULL, NULL),
+                "[corrections] backend = io needs an [io] section with the units");
+    check_writeback(p);
+}
+
+static int
+finish(parse_ctx *p, int ret, char *err, size_t n)
+{
+    char msg[SCD_CONF_MSG_MAX];
+    int line;
+    if (ret == -1 || ret == -2) {
+        snprintf(err, n, "%s: %s", p->name, ret == -1 ? strerror(errno) : "out of memory");
+        return -1;
+    }
+    if (ret > 0 && (!p->err_line || ret < p->err_line))
+        set_err(p, ret, "syntax error: expected '[section]' or 'key = value'");
+    if (!p->err_line)
+        check_rules(p);
+    if (!p->err_line && scd_units_check_conf(p->c, p->name, msg, sizeof(msg), &line) < 0)
+        set_err(p, line, "%s", msg);
+    if (p->err_line) {
+        snprintf(err, n, "%s", p->err);
+        return -1;
+    }
+    return 0;
+}
+
+static int
+load(parse_ctx *p, scd_config *c, const char *name, char *err, size_t n)
+{
+    int ret;
+    scd_conf_defaults(c);
+    snprintf(c->path, sizeof(c->path), "%s", name);
+    p->c = c;
+    p->name = name;
+    ret = ini_parse_stream(reader, p, handler, p);
+    return finish(p, ret, err, n);
+}
+
+int
+scd_conf_load(const char *path, scd_config *c, char *err, size_t n)
+{
+    parse_ctx *p = calloc(1, sizeof(*p));
+    int st;
+    if (!p) {
+        snprintf(err, n, "%s: out of memory", path);
+        return -1;
+    }
+    if (!(p->f = fopen(path, "r"))) {
+        snprintf(err, n, "%s: cannot open: %s", path, strerror(errno));
+        free(p);
+        return -1;
+    }
+    st = load(p, c, path, err, n);
+    if (st == 0 && ferror(p->f)) {
+        snprintf(err, n, "%s: read error", path);
+        st = -1;
+    }
+    fclose(p->f);
+    free(p);
+    return st;
+}
+
+int
+scd_conf_load_text(const char *text, const char *name, scd_config *c, char *err, size_t n)
+{
+    parse_ctx *p = calloc(1, sizeof(*p));
+    int st;
+    if (!p) {
+        snprintf(err, n, "%s: out of memory", name);
+        return -1;
+    }
+    p->text = text;
+    st = load(p, c, name, err, n);
+    free(p);
+    return st;
+}
+
+int
+scd_conf_restart_needed(const scd_config *old, const scd_config *nw, char *what, size_t n)
+{
+    const char *k = NULL;
+    if (strcmp(old->state_dir, nw->state_dir))
+        k = "[daemon] state_dir";
+    else if (strcmp(old->control_socket, nw->control_socket))
+        k = "[daemon] control_socket";
+    else if (strcmp(old->control_group, nw->control_group))
+        k = "[daemon] control_group";
+    else if (old->worker_queue != nw->worker_queue || old->max_pass_points != nw->max_pass_points)
+        k = "[daemon] worker_queue / max_pass_points";
+    else if (old->n_io != nw->n_io ||
+             memcmp(old->io, nw->io, (size_t)old->n_io * sizeof(old->io[0])))
+        k = "[io]";
+    if (k)
+        snprintf(what, n, "%s", k);
+    return k != NULL;
+}
+
+/* ---- the current configuration --------------------------------------- */
+
+static scd_config *current;
+
+int
+scd_conf_init(const char *path, char *err, size_t n)
+{
+    scd_config *c = malloc(sizeof(*c));
+    if (!c) {
+        snprintf(err, n, "%s: out of memory", path);
+        return -1;
+    }
+    if (scd_conf_load(path, c, err, n) < 0) {
+        free(c);
+        return -1;
+    }
+    free(current);
+    current = c;
+    return 0;
+}
+
+const scd_config *
+scd_conf_get(void)
+{
+    return current;
+}
+
+int
+scd_conf_reload(char *err, size_t n)
+{
+    scd_config *c = malloc(sizeof(*c));
+    char what[64];
+    if (!c || !current) {
+        free(c);
+        snprintf(err, n, "out of memory");
+        return -1;
+    }
+    if (scd_conf_load(current->path, c, err, n) < 0) {
+        free(c);
+        return -1;
+    }
+    if (scd_conf_restart_needed(current, c, what, sizeof(what))) {
+        snprintf(err, n, "%s: %s changed: needs a restart; the old configuration is kept",
+                 current->path, what);
+        free(c);
+        return -1;
+    }
+    free(current);
+    current = c;
+    return 0;
+}
+
+void
+scd_conf_fini(void)
+{
+    free(current);
+    current = NULL;
+}

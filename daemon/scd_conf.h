@@ -1,0 +1,127 @@
+/*
+ * scd_conf.h - selfcald's configuration: an INI file (default
+ * /etc/selfcal/selfcald.conf; conf/selfcald.conf.example documents every
+ * key with its unit and default).
+ *
+ * Every key is parsed by a typed helper from one table (type, range,
+ * unit conversion), each value exactly once; unknown sections and keys,
+ * duplicates, bad numbers and out-of-range values are errors naming
+ * FILE:LINE.  Cross-key rules are checked after the whole file is read and
+ * name the line of the key that breaks them.  The [io] section is handed
+ * verbatim to the unit I/O layer (scd_units) which checks it the same way.
+ *
+ * Reload (SIGHUP): scd_conf_load into a new struct; only when it succeeds
+ * does the caller swap it in, so a bad new file keeps the old
+ * configuration running.  Keys that cannot change without a restart
+ * (paths, socket) are reported by scd_conf_restart_needed.
+ *
+ * The preprocessing sections ([pipeline] [unwrap] [noise] [outliers]
+ * [systematic] [timetag] [refraction] [cutoff]) are those of
+ * conf/selfcal.conf.example: every key but [pipeline] enable is handed to
+ * prepconf_set (support/prepconf.h), so keys, units, ranges and
+ * messages are selfcal-replay's, here with FILE:LINE.  Daemon defaults:
+ * the pipeline on, [systematic] off (its terms are site data), the
+ * refraction's station height and latitude from [station] (as
+ * selfcal-replay's setup_prep does).  All of them reload on SIGHUP.
+ *
+ * Prefix scd_conf_.
+ */
+#ifndef SELFCAL_SD_CONF_H
+#define SELFCAL_SD_CONF_H
+
+#include <stddef.h>
+
+#include "prepconf.h"
+#include "selfcal/passdet.h"
+#include "selfcal/wbpolicy.h"
+
+#define SCD_CONF_PATH_MAX 256
+#define SCD_CONF_SOCK_MAX 108      /* sun_path */
+#define SCD_CONF_MSG_MAX 512
+#define SCD_CONF_IO_MAX 160        /* [io] keys kept */
+#define SCD_CONF_DEFAULT_PATH "/etc/selfcal/selfcald.conf"
+
+enum { SCD_CORR_NONE = 0, SCD_CORR_FILE = 1, SCD_CORR_IO = 2 };
+
+typedef struct {
+    char key[80];
+    char value[256];
+    int line;
+} scd_conf_io_entry;
+
+typedef struct {
+    char path[SCD_CONF_PATH_MAX];          /* file it was read from */
+    /* [daemon] */
+    char state_dir[SCD_CONF_PATH_MAX];
+    char control_socket[SCD_CONF_SOCK_MAX];
+    char control_group[64];               /* "" = the daemon's own group */
+    int log_level;                        /* LOG_* */
+    int worker_queue;                     /* finished passes waiting */
+    long max_pass_points;                 /* observations kept per pass */
+    double status_interval_s;             /* STATUS= and state heartbeat */
+    int read_batch_ms;                    /* serial units whose samples carry
+                                             the unit's own time tags are
+                                             read at most every this many ms
+                                             (0: at every byte) */
+    int capture;                          /* 1: raw captures on */
+    double capture_max_mb, capture_max_age_days;
+    /* [station] */
+    double lat_deg, lon_deg, h_m;
+    /* [pass] */
+    sc_passdet_config pass;               /* internal units (rad, s) */
+    /* [estimator] */
+    int gravity;                          /* MODELS_* */
+    int sun_moon, light_time, weights_from_data, max_iter;
+    int estimate_dt;                      /* always 0: "yes" is refused (one
+                                             radar cannot separate dT from
+                                             the orbit, scd_conf.c) */
+    double sigma[3];                      /* m, rad, rad */
+    double edit_k;
+    double normal_point_s;                /* normal-point bin, s; 0 = off */
+    long normal_point_min_obs;            /* used when a pass has more */
+    char leap_seconds[SCD_CONF_PATH_MAX];
+    /* [pipeline] enable and the preprocessing sections */
+    int prep_enable;                      /* 1: pipeline before the solve */
+    prepconf prep;                        /* lib units (rad, s, m) */
+    /* [fusion] */
+    double fusion_forget_days;            /* forgetting time tau, days; 0 = off */
+    double fusion_gate_chi2;              /* 0: chi2(nb) 99% point */
+    int fusion_confirm_n;                 /* restart after this many agreeing
+                                             flagged passes, 0 = never */
+    /* [writeback] */
+    sc_wb_config wb;                      /* internal units (m, rad, s) */
+    int wb_retries;
+    double wb_verify_tol[SC_WB_N];        /* read-back tolerance (m, rad) */
+    /* [corrections] where the unit's correction registers are */
+    int corr_backend;                     /* SCD_CORR_* */
+    char corr_file[SCD_CONF_PATH_MAX];
+    /* [io] the unit I/O layer's keys, verbatim */
+    int n_io;
+    scd_conf_io_entry io[SCD_CONF_IO_MAX];
+} scd_config;
+
+/* scd_conf_defaults - every key at its documented default (no station) */
+void scd_conf_defaults(scd_config *c);
+
+/*
+ * scd_conf_load - read and check path into *c (defaults first).
+ * Return: 0 ok; -1 with "PATH:LINE: what is wrong" in err (the first error;
+ * *c is then unspecified and must not be used).
+ */
+int scd_conf_load(const char *path, scd_config *c, char *err, size_t n);
+
+/* scd_conf_load_text - the same from text in memory, named name */
+int scd_conf_load_text(const char *text, const char *name, scd_config *c, char *err, size_t n);
+
+/* scd_conf_restart_needed - 1 (and the key in what) when new differs from
+ * old in a key that reload cannot change */
+int scd_conf_restart_needed(const scd_config *old, const scd_config *nw, char *what, size_t n);
+
+/* the current configuration (set by scd_conf_init / scd_conf_reload) */
+int scd_conf_init(const char *path, char *err, size_t n);
+const scd_config *scd_conf_get(void);
+/* scd_conf_reload - 0 swapped in; -1 kept the old one (err says why) */
+int scd_conf_reload(char *err, size_t n);
+void scd_conf_fini(void);
+
+#endif

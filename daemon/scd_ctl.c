@@ -1,0 +1,510 @@
+/*
+ * scd_ctl.c - the control socket and its commands (scd_ctl.h).
+ */
+#define _GNU_SOURCE /* accept4 */
+#include "scd_ctl.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <grp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/time.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "jsonw.h"
+#include "report.h"
+#include "scd_capture.h"
+#include "scd_fuse.h"
+#include "scd_log.h"
+#include "scd_pass.h"
+#include "scd_state.h"
+#include "scd_units.h"
+#include "scd_writeback.h"
+#include "selfcal/constants.h"
+#include "selfcal/passdet.h"
+
+typedef struct {
+    int fd;
+    char buf[128];
+    size_t n;
+    double t_open;
+} client;
+
+static struct {
+    int lfd;
+    char path[SCD_CONF_SOCK_MAX];
+    client cl[SCD_CTL_MAX_CLIENTS];
+    char reports[SCD_CONF_PATH_MAX + 32];  /* where the latest report is */
+} C = {-1, "", {{0}}, ""};
+
+static double
+mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int
+set_group(const char *path, const char *group)
+{
+    struct group *g;
+    if (!group[0])
+        return 0;
+    if (!(g = getgrnam(group)) || chown(path, (uid_t)-1, g->gr_gid) < 0) {
+        scd_log(LOG_ERR, "control socket %s: group %s: %s", path, group,
+               g ? strerror(errno) : "no such group");
+        return -1;
+    }
+    return 0;
+}
+
+int
+scd_ctl_init(const scd_config *c)
+{
+    struct sockaddr_un a;
+    int i;
+    for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++)
+        C.cl[i].fd = -1;
+    memset(&a, 0, sizeof(a));
+    a.sun_family = AF_UNIX;
+    snprintf(a.sun_path, sizeof(a.sun_path), "%s", c->control_socket);
+    snprintf(C.path, sizeof(C.path), "%s", c->control_socket);
+    snprintf(C.reports, sizeof(C.reports), "%s/reports/latest", c->state_dir);
+    C.lfd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (C.lfd < 0)
+        return scd_log(LOG_ERR, "control socket: %s", strerror(errno)), -1;
+    unlink(a.sun_path);
+    if (bind(C.lfd, (struct sockaddr *)&a, sizeof(a)) < 0 || listen(C.lfd, 8) < 0 ||
+        chmod(a.sun_path, 0660) < 0) {
+        scd_log(LOG_ERR, "control socket %s: %s", a.sun_path, strerror(errno));
+        close(C.lfd);
+        C.lfd = -1;
+        return -1;
+    }
+    return set_group(a.sun_path, c->control_group);
+}
+
+void
+scd_ctl_fini(void)
+{
+    int i;
+    for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++)
+        if (C.cl[i].fd >= 0) {
+            close(C.cl[i].fd);
+            C.cl[i].fd = -1;
+        }
+    if (C.lfd >= 0) {
+        close(C.lfd);
+        unlink(C.path);
+    }
+    C.lfd = -1;
+}
+
+int
+scd_ctl_pollfds(struct pollfd *fds, int max)
+{
+    int i, n = 0;
+    if (C.lfd < 0 || max < 1)
+        return 0;
+    fds[n].fd = C.lfd;
+    fds[n++].events = POLLIN;
+    for (i = 0; i < SCD_CTL_MAX_CLIENTS && n < max; i++) {
+        fds[n].fd = C.cl[i].fd;   /* -1 entries are ignored by poll */
+        fds[n++].events = POLLIN;
+    }
+    return n;
+}
+
+/* ---- replies ----------------------------------------------------------- */
+
+static const char *const corr_result[] = {"pending", "verified", "failed", "unknown"};
+
+static void
+json_pass(jsonw *w, const scd_pass_rec *r)
+{
+    jsonw_object(w, NULL);
+    jsonw_int(w, "id", r->id);
+    jsonw_num(w, "t_start_tai_s", (double)r->t_start.s + r->t_start.f);
+    jsonw_num(w, "duration_s", sc_time_diff(r->t_end, r->t_start));
+    jsonw_int(w, "samples", r->n);
+    jsonw_num(w, "max_elevation_deg", r->max_el_rad / SC_DEG_RAD);
+    jsonw_str(w, "quality", sc_pass_quality_text(r->quality));
+    jsonw_str(w, "ended_by", sc_pass_end_text(r->end_reason));
+    jsonw_bool(w, "estimated", r->status != SCD_PASS_NOT_ESTIMATED && r->status >= 0);
+    if (r->status != SCD_PASS_NOT_ESTIMATED && r->status >= 0) {
+        /* the shared blocks (docs/report-schema.md); the arrays after
+         * them are schema 1's, kept for the daemon's tests */
+        report_json_rae(w, "bias", r->b, r->np > 3);
+        report_json_rae(w, "sigma", r->sigma, r->np > 3);
+        report_json_rae(w, "rms", r->rms, 0);
+        report_json_rae(w, "correction_in_force", r->c, 1);
+        jsonw_nums(w, "bias_m_rad_rad", r->b, 3);
+        jsonw_nums(w, "sigma_m_rad_rad", r->sigma, 3);
+        jsonw_nums(w, "corrections_in_force", r->c, 4);
+        jsonw_num(w, "variance_factor", r->sigma0_sq);
+        jsonw_int(w, "agrees", r->agree);
+    }
+    /* kept out of the fusion, and why */
+    jsonw_bool(w, "fused_excluded", r->taint != 0);
+    if (r->taint & SCD_TAINT_CLOCK)
+        jsonw_str(w, "excluded_because", "host clock stepped during the pass");
+    jsonw_end(w);
+}
+
+static void
+text_pass(FILE *f, const scd_pass_rec *r)
+{
+    fprintf(f, "pass %ld: %4.0f s, %ld samples, max el %5.1f deg, %s, ended by %s", r->id,
+            sc_time_diff(r->t_end, r->t_start), r->n, r->max_el_rad / SC_DEG_RAD,
+            sc_pass_quality_text(r->quality), sc_pass_end_text(r->end_reason));
+    if (r->status != SCD_PASS_NOT_ESTIMATED && r->status >= 0)
+        fprintf(f, "\n    bias range %+.3f m  az %+.5f mrad  el %+.5f mrad  (+- %.3f, %.5f, "
+                "%.5f)%s", r->b[0], r->b[1] * 1e3, r->b[2] * 1e3, r->sigma[0],
+                r->sigma[1] * 1e3, r->sigma[2] * 1e3,
+                r->taint & SCD_TAINT_CLOCK ? "  NOT FUSED: host clock stepped"
+                : r->agree == 0 ? "  DISAGREES" : "");
+    else if (r->status < 0)
+        fprintf(f, "\n    estimation failed (status %d)", r->status);
+    fputc('\n', f);
+}
+
+static void
+reply_passes(FILE *f, int json)
+{
+    int i, n = scd_state_n_passes();
+    jsonw w;
+    if (json) {
+        jsonw_init(&w, f);
+        jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-passes");
+        jsonw_array(&w, "passes");
+        for (i = 0; i < n; i++)
+            json_pass(&w, scd_state_pass(i));
+        jsonw_end(&w);
+        jsonw_end(&w);
+        fputc('\n', f);
+        return;
+    }
+    for (i = 0; i < n; i++)
+        text_pass(f, scd_state_pass(i));
+    if (!n)
+        fprintf(f, "no passes recorded\n");
+}
+
+static void
+reply_corrections(FILE *f, int json)
+{
+    int i, n = scd_state_n_corr();
+    jsonw w;
+    if (json) {
+        jsonw_init(&w, f);
+        jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-corrections");
+        jsonw_array(&w, "corrections");
+    }
+    for (i = 0; i < n; i++) {
+        const scd_corr_rec *r = scd_state_corr(i);
+        if (!json) {
+            fprintf(f, "correction %ld at %.0f: %s%s; range %+.4f -> %+.4f m, az %+.6f -> "
+                    "%+.6f mrad, el %+.6f -> %+.6f mrad; passes %ld..%ld (%d fused)\n",
+                    r->id, r->t_unix, corr_result[r->result & 3],
+                    r->approved ? " (approved)" : "", r->c_old[0], r->c_new[0],
+                    r->c_old[1] * 1e3, r->c_new[1] * 1e3, r->c_old[2] * 1e3,
+                    r->c_new[2] * 1e3, r->pass_first, r->pass_last, r->n_passes);
+            continue;
+        }
+        jsonw_object(&w, NULL);
+        jsonw_int(&w, "id", r->id);
+        jsonw_num(&w, "time_unix_s", r->t_unix);
+        jsonw_str(&w, "result", corr_result[r->result & 3]);
+        jsonw_bool(&w, "approved", r->approved);
+        jsonw_nums(&w, "old", r->c_old, 4);
+        jsonw_nums(&w, "new", r->c_new, 4);
+        jsonw_nums(&w, "fused_bias", r->b, 4);
+        jsonw_nums(&w, "fused_sigma", r->sigma, 4);
+        jsonw_int(&w, "pass_first", r->pass_first);
+        jsonw_int(&w, "pass_last", r->pass_last);
+        jsonw_int(&w, "n_passes", r->n_passes);
+        jsonw_end(&w);
+    }
+    if (json) {
+        jsonw_end(&w);
+        jsonw_end(&w);
+        fputc('\n', f);
+    } else if (!n) {
+        fprintf(f, "no corrections written\n");
+    }
+}
+
+static void
+json_capture(jsonw *w)
+{
+    scd_capture_stats cs;
+    scd_capture_get_stats(&cs);
+    jsonw_object(w, "capture");
+    jsonw_bool(w, "on", cs.on);
+    jsonw_bool(w, "writing", cs.writing);
+    jsonw_str(w, "file", cs.path);
+    jsonw_int(w, "files_made", (long)cs.files_made);
+    jsonw_int(w, "files_removed", (long)cs.files_removed);
+    jsonw_int(w, "write_faults", (long)cs.write_faults);
+    jsonw_num(w, "bytes_file", (double)cs.bytes_file);
+    jsonw_num(w, "bytes_total", (double)cs.bytes_total);
+    jsonw_num(w, "bytes_not_captured", (double)cs.bytes_lost);
+    jsonw_end(w);
+}
+
+static void
+reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
+                  const scd_units_health *uh, const sc_wb_input *in, int have_fused)
+{
+    static const char *const modes[3] = {"off", "propose", "auto"};
+    jsonw w;
+    int k;
+    jsonw_init(&w, f);
+    jsonw_object(&w, NULL);
+    report_json_head(&w, "daemon-status");
+    jsonw_object(&w, "units");
+    jsonw_bool(&w, "live", uh->live);
+    jsonw_bool(&w, "link_up", uh->link_up);
+    jsonw_num(&w, "down_s", uh->down_s);
+    jsonw_int(&w, "time_sync", uh->time_sync);
+    jsonw_int(&w, "samples", (long)uh->samples);
+    jsonw_int(&w, "frames_bad", (long)uh->frames_bad);
+    jsonw_int(&w, "reopened", (long)uh->reopen);
+    jsonw_str(&w, "text", uh->text);
+    jsonw_end(&w);
+    jsonw_object(&w, "pass");
+    jsonw_bool(&w, "active", ps->active);
+    jsonw_int(&w, "samples", ps->n);
+    jsonw_int(&w, "ended", (long)ps->passes_ended);
+    jsonw_int(&w, "estimated", (long)ps->passes_estimated);
+    jsonw_int(&w, "unusable", (long)ps->passes_unusable);
+    jsonw_num(&w, "last_estimation_s", ps->last_run_s);
+    jsonw_end(&w);
+    if (scd_state_n_passes() > 0) {
+        jsonw_array(&w, "last_pass");
+        json_pass(&w, scd_state_pass(scd_state_n_passes() - 1));
+        jsonw_end(&w);
+    }
+    jsonw_object(&w, "fused");
+    jsonw_bool(&w, "valid", have_fused);
+    if (have_fused) {
+        jsonw_nums(&w, "raw_bias_m_rad_rad_s", in->b, 4);
+        jsonw_nums(&w, "sigma", in->sigma, 4);
+        jsonw_int(&w, "passes", in->n_passes);
+        jsonw_int(&w, "recent_agree", in->n_recent_agree);
+    }
+    jsonw_end(&w);
+    jsonw_object(&w, "writeback");
+    jsonw_str(&w, "mode", modes[ws->mode % 3]);
+    jsonw_bool(&w, "paused", ws->paused);
+    jsonw_bool(&w, "alarm", ws->alarm);
+    jsonw_nums(&w, "corrections", ws->c, 4);
+    jsonw_bool(&w, "pending", ws->have_pending);
+    jsonw_bool(&w, "proposal", ws->have_proposal);
+    if (ws->have_proposal)
+        jsonw_nums(&w, "proposed", ws->proposal, 4);
+    jsonw_str(&w, "policy", ws->last_why ? ws->last_why : "");
+    jsonw_int(&w, "writes", (long)ws->writes);
+    jsonw_int(&w, "verified", (long)ws->verified);
+    jsonw_int(&w, "failed", (long)ws->failed);
+    jsonw_end(&w);
+    jsonw_str(&w, "latest_report", C.reports);
+    json_capture(&w);
+    jsonw_object(&w, "faults");
+    for (k = 0; k < SCD_F_N; k++)
+        jsonw_int(&w, scd_log_fault_name((scd_fault)k), (long)scd_log_count((scd_fault)k));
+    jsonw_end(&w);
+    jsonw_end(&w);
+    fputc('\n', f);
+}
+
+static void
+reply_status(FILE *f, int json)
+{
+    scd_pass_status ps;
+    scd_wb_status ws;
+    scd_units_health uh;
+    sc_wb_input in;
+    int k, have;
+    scd_pass_get_status(&ps);
+    scd_writeback_status(&ws);
+    scd_units_get_health(&uh);
+    have = scd_fuse_input(ws.c, &in, NULL, NULL) == 0;
+    if (json) {
+        reply_status_json(f, &ps, &ws, &uh, &in, have);
+        return;
+    }
+    fprintf(f, "units: %s; link %s; time sync %s; %lu samples, %lu bad frames, %lu reopened, "
+            "down %.1f s\n",
+            uh.text, uh.link_up ? "up" : "DOWN",
+            uh.time_sync < 0 ? "unknown" : uh.time_sync ? "ok" : "LOST", uh.samples,
+            uh.frames_bad, uh.reopen, uh.down_s);
+    fprintf(f, "latest report: %s/report.html (and report.json, pass.tdm)\n", C.reports);
+    fprintf(f, "pass: %s", ps.active ? "in a pass" : "no pass");
+    if (ps.active)
+        fprintf(f, " (%ld samples, max el %.1f deg)", ps.n, ps.el_max_deg);
+    fprintf(f, "; %lu ended, %lu estimated, %lu not usable\n", ps.passes_ended,
+            ps.passes_estimated, ps.passes_unusable);
+    if (scd_state_n_passes() > 0)
+        text_pass(f, scd_state_pass(scd_state_n_passes() - 1));
+    if (have)
+        fprintf(f, "fused raw bias (%d passes, %d agreeing): range %+.3f +- %.3f m, az %+.5f "
+                "+- %.5f mrad, el %+.5f +- %.5f mrad\n", in.n_passes, in.n_recent_agree,
+                in.b[0], in.sigma[0], in.b[1] * 1e3, in.sigma[1] * 1e3, in.b[2] * 1e3,
+                in.sigma[2] * 1e3);
+    fprintf(f, "write-back: %s%s%s; unit holds range %+.4f m az %+.6f mrad el %+.6f mrad; %lu "
+            "writes, %lu verified, %lu failed; policy: %s\n",
+            ws.mode == 2 ? "auto" : ws.mode == 1 ? "propose" : "off", ws.paused ? ", PAUSED" : "",
+            ws.alarm ? ", ALARM" : "", ws.c[0], ws.c[1] * 1e3, ws.c[2] * 1e3, ws.writes,
+            ws.verified, ws.failed, ws.last_why ? ws.last_why : "");
+    {
+        scd_capture_stats cs;
+        scd_capture_get_stats(&cs);
+        if (cs.on)
+            fprintf(f, "capture: %s %s; %lu files made, %lu removed; %llu bytes not captured\n",
+                    cs.writing ? "writing" : "SUSPENDED, last", cs.path, cs.files_made,
+                    cs.files_removed, cs.bytes_lost);
+    }
+    fprintf(f, "faults:");
+    for (k = 0; k < SCD_F_N; k++)
+        fprintf(f, " %s=%lu", scd_log_fault_name((scd_fault)k), scd_log_count((scd_fault)k));
+    fputc('\n', f);
+}
+
+static void
+reply_action(FILE *f, int json, int ok, const char *what)
+{
+    if (json)
+        fprintf(f, "{\"ok\": %s, \"message\": \"%s\"}\n", ok ? "true" : "false", what);
+    else
+        fprintf(f, "%s\n", what);
+}
+
+static void
+run_command(FILE *f, const char *line)
+{
+    char cmd[32] = "", opt[16] = "";
+    const char *why;
+    int json, n = sscanf(line, "%31s %15s", cmd, opt);
+    json = n == 2 && !strcmp(opt, "json");
+    if (n < 1 || (n == 2 && !json)) {
+        scd_log_fault(SCD_F_CONTROL, "control: malformed request");
+        reply_action(f, json, 0, "malformed request");
+    } else if (!strcmp(cmd, "status"))
+        reply_status(f, json);
+    else if (!strcmp(cmd, "passes"))
+        reply_passes(f, json);
+    else if (!strcmp(cmd, "corrections"))
+        reply_corrections(f, json);
+    else if (!strcmp(cmd, "approve")) {
+        int ok = scd_writeback_approve(&why) == 0;
+        reply_action(f, json, ok, why);
+    } else if (!strcmp(cmd, "pause")) {
+        scd_writeback_pause();
+        reply_action(f, json, 1, "write-back paused");
+    } else if (!strcmp(cmd, "resume")) {
+        scd_writeback_resume();
+        reply_action(f, json, 1, "write-back resumed (alarm cleared)");
+    } else {
+        scd_log_fault(SCD_F_CONTROL, "control: unknown command");
+        reply_action(f, json, 0, "unknown command");
+    }
+}
+
+/* the reply is small; a send timeout bounds the time a stuck reader can
+ * hold the loop */
+static void
+answer(client *c)
+{
+    char *out = NULL;
+    size_t len = 0, off = 0;
+    FILE *f = open_memstream(&out, &len);
+    struct timeval tv = {0, 200000};
+    int fl;
+    if (!f)
+        return;
+    c->buf[strcspn(c->buf, "\r\n")] = '\0';
+    run_command(f, c->buf);
+    fclose(f);
+    fl = fcntl(c->fd, F_GETFL);
+    fcntl(c->fd, F_SETFL, fl & ~O_NONBLOCK);
+    setsockopt(c->fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    while (off < len) {
+        ssize_t w = send(c->fd, out + off, len - off, MSG_NOSIGNAL);
+        if (w <= 0)
+            break;
+        off += (size_t)w;
+    }
+    free(out);
+}
+
+static void
+drop(client *c)
+{
+    close(c->fd);
+    c->fd = -1;
+    c->n = 0;
+}
+
+static void
+accept_one(void)
+{
+    int fd = accept4(C.lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC), i;
+    if (fd < 0)
+        return;
+    for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++)
+        if (C.cl[i].fd < 0) {
+            C.cl[i].fd = fd;
+            C.cl[i].n = 0;
+            C.cl[i].t_open = mono_s();
+            return;
+        }
+    scd_log_fault(SCD_F_CONTROL, "control: too many clients");
+    close(fd);
+}
+
+static void
+read_client(client *c)
+{
+    ssize_t r = recv(c->fd, c->buf + c->n, sizeof(c->buf) - 1 - c->n, 0);
+    if (r <= 0) {
+        if (r == 0 || (errno != EAGAIN && errno != EINTR))
+            drop(c);
+        return;
+    }
+    c->n += (size_t)r;
+    c->buf[c->n] = '\0';
+    if (strchr(c->buf, '\n') || c->n == sizeof(c->buf) - 1) {
+        answer(c);
+        drop(c);
+    }
+}
+
+void
+scd_ctl_handle(const struct pollfd *fds, int n)
+{
+    int i;
+    double t = mono_s();
+    if (n > 0 && (fds[0].revents & POLLIN))
+        accept_one();
+    for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++) {
+        client *c = &C.cl[i];
+        if (c->fd < 0)
+            continue;
+        if (1 + i < n && fds[1 + i].fd == c->fd && fds[1 + i].revents)
+            read_client(c);
+        else if (t - c->t_open > 2.0) {
+            scd_log_fault(SCD_F_CONTROL, "control: client sent no request within 2 s");
+            drop(c);
+        }
+    }
+}

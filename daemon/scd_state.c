@@ -1,0 +1,482 @@
+/*
+ * scd_state.c - pass results and correction history, replaced atomically
+ * (scd_state.h).
+ *
+ * Record lines are "pass key=v1,v2,... key=..." with every number printed
+ * %.17g (round-trip exact), so a reload gives back the same doubles and
+ * the fused estimate recomputed at start-up is bit-identical.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "scd_state.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "scd_log.h"
+
+#define PASS_FILE "passes.txt"
+#define CORR_FILE "corrections.txt"
+
+static struct {
+    char dir[256];
+    scd_pass_rec *pass;
+    int n_pass;
+    scd_corr_rec *corr;
+    int n_corr;
+    int dirty_pass, dirty_corr;
+} S;
+
+unsigned long
+scd_state_crc32(const char *p, size_t n)
+{
+    unsigned long crc = 0xFFFFFFFFul;
+    size_t i;
+    int k;
+    for (i = 0; i < n; i++) {
+        crc ^= (unsigned char)p[i];
+        for (k = 0; k < 8; k++)  /* IEEE 802.3 polynomial, reflected */
+            crc = (crc >> 1) ^ (0xEDB88320ul & (0ul - (crc & 1ul)));
+    }
+    return (crc ^ 0xFFFFFFFFul) & 0xFFFFFFFFul;
+}
+
+/* ---- atomic replacement ---------------------------------------------- */
+
+static int
+write_all(int fd, const char *p, size_t len)
+{
+    while (len > 0) {
+        ssize_t w = write(fd, p, len);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w < 0)
+            return -errno;
+        p += w;
+        len -= (size_t)w;
+    }
+    return 0;
+}
+
+int
+scd_state_write_atomic(const char *dir, const char *name, const char *data, size_t len)
+{
+    char tmp[512], dst[512];
+    int fd, st, dfd;
+    snprintf(tmp, sizeof(tmp), "%s/.%s.tmp", dir, name);
+    snprintf(dst, sizeof(dst), "%s/%s", dir, name);
+    if ((fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640)) < 0)
+        return -errno;
+    st = write_all(fd, data, len);
+    if (st == 0 && fsync(fd) < 0)
+        st = -errno;
+    if (close(fd) < 0 && st == 0)
+        st = -errno;
+    if (st == 0 && rename(tmp, dst) < 0)
+        st = -errno;
+    if (st < 0) {
+        unlink(tmp);
+        return st;
+    }
+    /* the rename itself is durable only once the directory is synced */
+    if ((dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) < 0)
+        return -errno;
+    st = fsync(dfd) < 0 ? -errno : 0;
+    close(dfd);
+    return st;
+}
+
+/* ---- formatting ------------------------------------------------------- */
+
+static void
+put_nums(FILE *f, const char *key, const double *x, int n)
+{
+    int i;
+    fprintf(f, " %s=", key);
+    for (i = 0; i < n; i++)
+        fprintf(f, "%s%.17g", i ? "," : "", x[i]);
+}
+
+static void
+put_epoch(FILE *f, const char *key, sc_epoch t)
+{
+    double x[2] = {(double)t.s, t.f};
+    put_nums(f, key, x, 2);
+}
+
+static void
+format_pass(FILE *f, const scd_pass_rec *r)
+{
+    double m[5] = {(double)r->n, r->max_el_rad, r->quality, r->end_reason, r->status};
+    double u[4] = {r->np, r->sigma0_sq, (double)r->n_used, r->agree};
+    fprintf(f, "pass id=%ld", r->id);
+    put_epoch(f, "t0", r->t_start);
+    put_epoch(f, "t1", r->t_end);
+    put_nums(f, "info", m, 5);
+    put_nums(f, "est", u, 4);
+    put_nums(f, "b", r->b, SC_WB_N);
+    put_nums(f, "lam", &r->lam[0][0], SC_WB_N * SC_WB_N);
+    put_nums(f, "eta", r->eta, SC_WB_N);
+    put_nums(f, "sig", r->sigma, SC_WB_N);
+    put_nums(f, "c", r->c, SC_WB_N);
+    put_nums(f, "rms", r->rms, 3);
+    if (r->taint)  /* optional: files from before it load unchanged */
+        fprintf(f, " taint=%d", r->taint);
+    fputc('\n', f);
+}
+
+static void
+format_corr(FILE *f, const scd_corr_rec *r)
+{
+    double m[6] = {r->t_unix, r->result, r->approved, (double)r->pass_first,
+                   (double)r->pass_last, r->n_passes};
+    fprintf(f, "corr id=%ld", r->id);
+    put_nums(f, "info", m, 6);
+    put_nums(f, "old", r->c_old, SC_WB_N);
+    put_nums(f, "new", r->c_new, SC_WB_N);
+    put_nums(f, "b", r->b, SC_WB_N);
+    put_nums(f, "sigma", r->sigma, SC_WB_N);
+    fputc('\n', f);
+}
+
+/* header, records, and the checksummed end line */
+static int
+format_file(const char *kind, const void *recs, int n, char **text, size_t *len)
+{
+    char *buf = NULL;
+    size_t sz = 0;
+    FILE *f = open_memstream(&buf, &sz);
+    int i;
+    if (!f)
+        return -1;
+    fprintf(f, "# selfcald state: %s (do not edit: checksummed)\n", kind);
+    for (i = 0; i < n; i++) {
+        if (!strcmp(kind, "passes"))
+            format_pass(f, (const scd_pass_rec *)recs + i);
+        else
+            format_corr(f, (const scd_corr_rec *)recs + i);
+    }
+    if (fclose(f) != 0) {
+        free(buf);
+        return -1;
+    }
+    *text = buf;
+    *len = sz;
+    {
+        char end[64];
+        int m = snprintf(end, sizeof(end), "end %d %08lx\n", n, scd_state_crc32(buf, sz));
+        char *nb = realloc(buf, sz + (size_t)m + 1);
+        if (!nb) {
+            free(buf);
+            return -1;
+        }
+        memcpy(nb + sz, end, (size_t)m + 1);
+        *text = nb;
+        *len = sz + (size_t)m;
+    }
+    return 0;
+}
+
+int
+scd_state_format_passes(const scd_pass_rec *r, int n, char **text, size_t *len)
+{
+    return format_file("passes", r, n, text, len);
+}
+
+int
+scd_state_format_corr(const scd_corr_rec *r, int n, char **text, size_t *len)
+{
+    return format_file("corrections", r, n, text, len);
+}
+
+/* ---- parsing ------------------------------------------------------------ */
+
+/* n comma-separated numbers after " key=" in line; 0 or -1 */
+static int
+get_nums(const char *line, const char *key, double *x, int n)
+{
+    char pat[32];
+    const char *p;
+    char *end;
+    int i;
+    snprintf(pat, sizeof(pat), " %s=", key);
+    if (!(p = strstr(line, pat)))
+        return -1;
+    p += strlen(pat);
+    for (i = 0; i < n; i++) {
+        x[i] = strtod(p, &end);
+        if (end == p || (i + 1 < n ? *end != ',' : (*end != ' ' && *end != '\0')))
+            return -1;
+        p = end + 1;
+    }
+    return 0;
+}
+
+static int
+parse_pass(const char *line, scd_pass_rec *r)
+{
+    double t0[2], t1[2], m[5], u[4];
+    memset(r, 0, sizeof(*r));
+    if (sscanf(line, "pass id=%ld", &r->id) != 1 || get_nums(line, "t0", t0, 2) ||
+        get_nums(line, "t1", t1, 2) || get_nums(line, "info", m, 5) ||
+        get_nums(line, "est", u, 4) || get_nums(line, "b", r->b, SC_WB_N) ||
+        get_nums(line, "lam", &r->lam[0][0], SC_WB_N * SC_WB_N) ||
+        get_nums(line, "eta", r->eta, SC_WB_N) || get_nums(line, "sig", r->sigma, SC_WB_N) ||
+        get_nums(line, "c", r->c, SC_WB_N) || get_nums(line, "rms", r->rms, 3))
+        return -1;
+    r->t_start.s = (int64_t)t0[0]; r->t_start.f = t0[1];
+    r->t_end.s = (int64_t)t1[0]; r->t_end.f = t1[1];
+    r->n = (long)m[0]; r->max_el_rad = m[1]; r->quality = (int)m[2];
+    r->end_reason = (int)m[3]; r->status = (int)m[4];
+    r->np = (int)u[0]; r->sigma0_sq = u[1]; r->n_used = (long)u[2]; r->agree = (int)u[3];
+    if (strstr(line, " taint=")) {
+        double t;
+        if (get_nums(line, "taint", &t, 1) || t < 0 || t > 255 || t != (int)t)
+            return -1;
+        r->taint = (int)t;
+    }
+    return 0;
+}
+
+static int
+parse_corr(const char *line, scd_corr_rec *r)
+{
+    double m[6];
+    memset(r, 0, sizeof(*r));
+    if (sscanf(line, "corr id=%ld", &r->id) != 1 || get_nums(line, "info", m, 6) ||
+        get_nums(line, "old", r->c_old, SC_WB_N) || get_nums(line, "new", r->c_new, SC_WB_N) ||
+        get_nums(line, "b", r->b, SC_WB_N) || get_nums(line, "sigma", r->sigma, SC_WB_N))
+        return -1;
+    r->t_unix = m[0]; r->result = (int)m[1]; r->approved = (int)m[2];
+    r->pass_first = (long)m[3]; r->pass_last = (long)m[4]; r->n_passes = (int)m[5];
+    return 0;
+}
+
+/* check the end line's count and checksum before believing any record */
+static int
+check_end(const char *text, const char *name, long *n_rec, char *err, size_t n)
+{
+    const char *e = strstr(text, "\nend ");
+    unsigned long crc;
+    long cnt;
+    char tail;
+    if (!e || sscanf(e + 1, "end %ld %lx%c", &cnt, &crc, &tail) != 3 || tail != '\n' ||
+        e[1 + strcspn(e + 1, "\n") + 1] != '\0') {
+        snprintf(err, n, "%s: no valid 'end N CRC' line: file truncated or damaged", name);
+        return -1;
+    }
+    if (scd_state_crc32(text, (size_t)(e + 1 - text)) != crc) {
+        snprintf(err, n, "%s: checksum mismatch: file damaged", name);
+        return -1;
+    }
+    *n_rec = cnt;
+    return 0;
+}
+
+int
+scd_state_parse(const char *text, const char *name, scd_pass_rec *passes, int *n_passes,
+               scd_corr_rec *corr, int *n_corr, char *err, size_t n)
+{
+    long cnt, got = 0;
+    int line = 0;
+    const char *p = text;
+    if (check_end(text, name, &cnt, err, n) < 0)
+        return -1;
+    while (*p && strncmp(p, "end ", 4)) {
+        const char *nl = strchr(p, '\n');
+        char buf[2048];
+        size_t l = nl ? (size_t)(nl - p) : strlen(p);
+        line++;
+        if (l >= sizeof(buf)) {
+            snprintf(err, n, "%s:%d: line too long", name, line);
+            return -1;
+        }
+        memcpy(buf, p, l);
+        buf[l] = '\0';
+        p += l + (nl ? 1 : 0);
+        if (buf[0] == '#')
+            continue;
+        if (passes && got < SCD_STATE_MAX_PASSES && parse_pass(buf, &passes[got]) == 0)
+            got++;
+        else if (corr && got < SCD_STATE_MAX_CORR && parse_corr(buf, &corr[got]) == 0)
+            got++;
+        else {
+            snprintf(err, n, "%s:%d: malformed record", name, line);
+            return -1;
+        }
+    }
+    if (got != cnt) {
+        snprintf(err, n, "%s: %ld records, end line says %ld", name, got, cnt);
+        return -1;
+    }
+    if (n_passes)
+        *n_passes = (int)got;
+    if (n_corr)
+        *n_corr = (int)got;
+    return 0;
+}
+
+/* ---- the files --------------------------------------------------------- */
+
+static int
+load_file(const char *name, int passes, char *err, size_t n)
+{
+    char path[512], *text;
+    FILE *f;
+    long sz;
+    int st;
+    snprintf(path, sizeof(path), "%s/%s", S.dir, name);
+    if (!(f = fopen(path, "r"))) {
+        if (errno == ENOENT)
+            return 0;  /* first start */
+        snprintf(err, n, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    fseek(f, 0, SEEK_END);
+    sz = ftell(f);
+    rewind(f);
+    if (sz < 0 || !(text = malloc((size_t)sz + 1))) {
+        fclose(f);
+        snprintf(err, n, "%s: cannot read", path);
+        return -1;
+    }
+    st = fread(text, 1, (size_t)sz, f) == (size_t)sz ? 0 : -1;
+    fclose(f);
+    text[sz] = '\0';
+    if (st == 0)
+        st = scd_state_parse(text, path, passes ? S.pass : NULL, passes ? &S.n_pass : NULL,
+                            passes ? NULL : S.corr, passes ? NULL : &S.n_corr, err, n);
+    else
+        snprintf(err, n, "%s: read error", path);
+    free(text);
+    return st;
+}
+
+int
+scd_state_init(const char *dir, char *err, size_t n)
+{
+    scd_state_fini();  /* a second init replaces the first */
+    memset(&S, 0, sizeof(S));
+    snprintf(S.dir, sizeof(S.dir), "%s", dir);
+    S.pass = calloc(SCD_STATE_MAX_PASSES, sizeof(*S.pass));
+    S.corr = calloc(SCD_STATE_MAX_CORR, sizeof(*S.corr));
+    if (!S.pass || !S.corr) {
+        snprintf(err, n, "out of memory");
+        scd_state_fini();
+        return -1;
+    }
+    if (load_file(PASS_FILE, 1, err, n) < 0 || load_file(CORR_FILE, 0, err, n) < 0) {
+        scd_state_fini();
+        return -1;
+    }
+    return 0;
+}
+
+void
+scd_state_fini(void)
+{
+    free(S.pass);
+    free(S.corr);
+    S.pass = NULL;
+    S.corr = NULL;
+    S.n_pass = S.n_corr = 0;
+}
+
+int scd_state_n_passes(void) { return S.n_pass; }
+int scd_state_n_corr(void) { return S.n_corr; }
+const scd_pass_rec *scd_state_pass(int i) { return i >= 0 && i < S.n_pass ? &S.pass[i] : NULL; }
+const scd_corr_rec *scd_state_corr(int i) { return i >= 0 && i < S.n_corr ? &S.corr[i] : NULL; }
+
+static int
+flush_one(int passes)
+{
+    char *text;
+    size_t len;
+    int st;
+    const char *name = passes ? PASS_FILE : CORR_FILE;
+    st = passes ? scd_state_format_passes(S.pass, S.n_pass, &text, &len)
+                : scd_state_format_corr(S.corr, S.n_corr, &text, &len);
+    if (st < 0)
+        st = -ENOMEM;
+    else {
+        st = scd_state_write_atomic(S.dir, name, text, len);
+        free(text);
+    }
+    if (st < 0) {
+        int full = st == -ENOSPC || st == -EDQUOT || st == -EFBIG;
+        scd_log_fault(full ? SCD_F_DISK_FULL : SCD_F_STATE, "state: %s/%s not written: %s "
+                     "(kept in memory, retried)", S.dir, name, strerror(-st));
+        return 1;
+    }
+    return 0;
+}
+
+static int
+flush_dirty(void)
+{
+    if (S.dirty_pass)
+        S.dirty_pass = flush_one(1);
+    if (S.dirty_corr)
+        S.dirty_corr = flush_one(0);
+    return S.dirty_pass || S.dirty_corr;
+}
+
+int
+scd_state_add_pass(scd_pass_rec *r)
+{
+    if (!S.pass)
+        return -1;
+    r->id = S.n_pass ? S.pass[S.n_pass - 1].id + 1 : 1;
+    if (S.n_pass == SCD_STATE_MAX_PASSES) { /* oldest beyond the cap dropped */
+        memmove(S.pass, S.pass + 1, (size_t)(S.n_pass - 1) * sizeof(*S.pass));
+        S.n_pass--;
+    }
+    S.pass[S.n_pass++] = *r;
+    S.dirty_pass = 1;
+    return flush_dirty() ? 1 : 0;
+}
+
+int
+scd_state_add_corr(scd_corr_rec *r)
+{
+    if (!S.corr)
+        return -1;
+    r->id = S.n_corr ? S.corr[S.n_corr - 1].id + 1 : 1;
+    if (S.n_corr == SCD_STATE_MAX_CORR) {
+        memmove(S.corr, S.corr + 1, (size_t)(S.n_corr - 1) * sizeof(*S.corr));
+        S.n_corr--;
+    }
+    S.corr[S.n_corr++] = *r;
+    S.dirty_corr = 1;
+    return flush_dirty() ? 1 : 0;
+}
+
+int
+scd_state_update_corr(const scd_corr_rec *r)
+{
+    int i;
+    for (i = S.n_corr - 1; i >= 0; i--)
+        if (S.corr[i].id == r->id) {
+            S.corr[i] = *r;
+            S.dirty_corr = 1;
+            return flush_dirty() ? 1 : 0;
+        }
+    return -1;
+}
+
+int
+scd_state_tick(void)
+{
+    return flush_dirty();
+}
+
+int
+scd_state_dirty(void)
+{
+    return S.dirty_pass || S.dirty_corr;
+}

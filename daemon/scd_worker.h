@@ -1,0 +1,95 @@
+/*
+ * scd_worker.h - estimation off the I/O path: one worker thread with a
+ * bounded queue of finished passes.  The main loop submits a pass (its
+ * observations stay in a buffer owned by scd_pass until the result comes
+ * back) and is woken through an eventfd when a result is ready, so no
+ * frame waits while a pass is being estimated.  A full queue refuses the
+ * submission (the caller records the pass as not estimated and counts the
+ * fault): nothing blocks the loop.
+ *
+ * Prefix scd_worker_.
+ */
+#ifndef SELFCAL_SD_WORKER_H
+#define SELFCAL_SD_WORKER_H
+
+#include "scd_conf.h"
+#include "scd_state.h"
+#include "selfcal/npoint.h"
+#include "selfcal/obsmodel.h"
+#include "selfcal/passdet.h"
+
+/* what one estimation needs, copied at submission (a reload meanwhile does
+ * not change a job in flight) */
+typedef struct {
+    double lat_deg, lon_deg, h_m;
+    int gravity, sun_moon, light_time, estimate_dt, weights_from_data, max_iter;
+    double sigma[3], edit_k;
+    double normal_point_s;  /* > 0: passes of more than normal_point_min_obs
+                               samples are solved from normal points of
+                               this bin (lib/npoint.c) */
+    long normal_point_min_obs;
+    int prep_enable;        /* 1: the preprocessing pipeline before the
+                               solve, prep.iterations rounds (as
+                               selfcal-replay's solve()) */
+    prepconf prep;          /* steps, station height and latitude set */
+    char report_dir[512];   /* "": none; else reports go to
+                               report_dir/latest/ (report.json, report.html,
+                               pass.tdm) after every estimated pass */
+} scd_est_params;
+
+typedef struct {
+    sc_pass_info info;
+    const sc_obs *obs;      /* the pass buffer (scd_pass owns it) */
+    long n;
+    int buf;                /* buffer index, handed back with the result */
+    double c[SC_WB_N];      /* corrections in effect during the pass */
+    scd_est_params par;
+    /* filled by the worker */
+    scd_pass_rec rec;        /* id left 0 */
+    sc_prep_stats prep_st;  /* the pipeline's last round (prep_enable) */
+    int prep_rounds;        /* pipeline rounds run (0: pipeline off) */
+    int n_np;               /* normal points solved (0: all samples) */
+    sc_npoint_stats np_st;  /* of the last round's compression */
+    int np_nominal[2];      /* samples per full bin: range, angles */
+    const char *why;        /* the estimator's reason on failure */
+    int buf_held;           /* 1: the worker still reads the pass buffer
+                               (the report's TDM export); it is given back
+                               by scd_worker_released, not with the result */
+    double run_s;           /* wall time of the estimation */
+} scd_job;
+
+/* estimator function (replaceable for tests: a fake that sleeps) */
+typedef void (*scd_worker_fn)(scd_job *job, const sc_leap_table *lt);
+
+/* scd_worker_init - queue of depth jobs; fn NULL = scd_worker_estimate.
+ * lt may be NULL (ERFA's leap table).  Return 0 or -1. */
+int scd_worker_init(int depth, scd_worker_fn fn, const sc_leap_table *lt);
+void scd_worker_fini(void);
+
+/* scd_worker_submit - queue a copy of *job; 0, or -1 when the queue is full */
+int scd_worker_submit(const scd_job *job);
+/* scd_worker_result - take one finished job; 1 got one, 0 none */
+int scd_worker_result(scd_job *job);
+/* scd_worker_released - a pass buffer the worker no longer reads (of a job
+ * whose result had buf_held); 1 got one in *buf, 0 none */
+int scd_worker_released(int *buf);
+/* eventfd readable when results wait (for ppoll); scd_worker_ack clears it */
+int scd_worker_fd(void);
+void scd_worker_ack(void);
+/* jobs queued or running (0 = idle) */
+int scd_worker_busy(void);
+
+/*
+ * scd_worker_estimate - the estimation itself: pass -> record (used by the
+ * thread).  With par.prep_enable: pipeline (support/pipeline.h) from
+ * the raw pass, then sc_estimate, prep.iterations rounds, each round's
+ * refraction and cut-off taken at the previous round's E0 and R0; the
+ * pass buffer job->obs is not changed (the pipeline works on a copy).
+ * With par.normal_point_s > 0 and more than normal_point_min_obs samples,
+ * each round's solve sees the normal points of the (preprocessed) pass,
+ * weighted sigma / sqrt(samples per full bin).
+ * The result is selfcal-replay's --config on the same pass (test_scd_worker).
+ */
+void scd_worker_estimate(scd_job *job, const sc_leap_table *lt);
+
+#endif

@@ -1,0 +1,251 @@
+/*
+ * scd_writeback.c - policy, write, read back, verify, record (scd_writeback.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "scd_writeback.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "scd_fuse.h"
+#include "scd_log.h"
+#include "scd_state.h"
+#include "scd_units.h"
+
+static struct {
+    const scd_config *conf;
+    scd_wb_status s;
+    scd_corr_rec pending;          /* what the queued write will be */
+    int waiting_unit;             /* a write held: the unit is not connected */
+} B;
+
+static double
+unix_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int
+matches(const double a[SC_WB_N], const double b[SC_WB_N], const double tol[SC_WB_N])
+{
+    int k;
+    for (k = 0; k < SC_WB_N; k++)
+        if (!(fabs(a[k] - b[k]) <= tol[k]))
+            return 0;
+    return 1;
+}
+
+/* a PENDING record left by a crash: the unit says whether it happened */
+static void
+reconcile(void)
+{
+    int i;
+    for (i = 0; i < scd_state_n_corr(); i++) {
+        scd_corr_rec r = *scd_state_corr(i);
+        if (r.result != SCD_CORR_PENDING)
+            continue;
+        r.result = matches(r.c_new, B.s.c, B.conf->wb_verify_tol) ? SCD_CORR_VERIFIED
+                                                                  : SCD_CORR_UNKNOWN;
+        scd_log(LOG_NOTICE, "write-back: correction %ld left pending by a restart: %s", r.id,
+               r.result == SCD_CORR_VERIFIED ? "the unit holds it (verified now)"
+                                            : "the unit does not hold it (not applied)");
+        scd_state_update_corr(&r);
+    }
+}
+
+int
+scd_writeback_init(const scd_config *c)
+{
+    memset(&B, 0, sizeof(B));
+    B.conf = c;
+    B.s.mode = c->wb.mode;
+    B.s.last_why = "no fused estimate yet";
+    if (c->corr_backend == SCD_CORR_NONE)
+        return 0;
+    if (scd_units_read_corr(B.s.c) < 0) {
+        scd_log(LOG_ERR, "write-back: cannot read the unit's corrections");
+        return -1;
+    }
+    reconcile();
+    return 0;
+}
+
+void
+scd_writeback_fini(void)
+{
+    memset(&B, 0, sizeof(B));
+}
+
+void
+scd_writeback_conf(const scd_config *c)
+{
+    B.conf = c;
+    B.s.mode = c->wb.mode;
+    if (c->wb.mode != SC_WB_PROPOSE)
+        B.s.have_proposal = 0;
+}
+
+void
+scd_writeback_corrections(double c[SC_WB_N])
+{
+    double v[SC_WB_N];
+    if (B.conf && B.conf->corr_backend != SCD_CORR_NONE && scd_units_read_corr(v) == 0)
+        memcpy(B.s.c, v, sizeof(v));
+    memcpy(c, B.s.c, sizeof(B.s.c));
+}
+
+/* a decision is carried out only if every value is finite and within the
+ * absolute limits: the last guard against a bad correction */
+static int
+sane(const double c[SC_WB_N])
+{
+    int k;
+    for (k = 0; k < SC_WB_N; k++)
+        if (!isfinite(c[k]) || fabs(c[k]) > B.conf->wb.max_abs[k])
+            return 0;
+    return 1;
+}
+
+void
+scd_writeback_consider(void)
+{
+    sc_wb_input in;
+    sc_wb_decision d;
+    scd_corr_rec *p = &B.pending;
+    int k;
+    if (B.conf->corr_backend == SCD_CORR_NONE || B.s.have_pending)
+        return;
+    if (scd_fuse_input(B.s.c, &in, &p->pass_first, &p->pass_last) < 0)
+        return;
+    if (sc_wb_decide(&B.conf->wb, &in, &d) < 0) {
+        scd_log_fault(SCD_F_WB_ALARM, "write-back: policy refused its input");
+        return;
+    }
+    B.s.last_why = d.why;
+    if (d.action == SC_WB_REFUSE) {
+        B.s.alarm = 1;
+        scd_log_fault(SCD_F_WB_ALARM, "write-back ALARM: %s; nothing written", d.why);
+        return;
+    }
+    if (d.action == SC_WB_NONE || !sane(d.c_new))
+        return;
+    memcpy(p->c_old, B.s.c, sizeof(p->c_old));
+    memcpy(p->c_new, d.c_new, sizeof(p->c_new));
+    for (k = 0; k < SC_WB_N; k++) {
+        p->b[k] = in.b[k];
+        p->sigma[k] = in.sigma[k];
+    }
+    p->n_passes = in.n_passes;
+    p->approved = 0;
+    if (d.action == SC_WB_DO_PROPOSE) {
+        B.s.have_proposal = 1;
+        memcpy(B.s.proposal, d.c_new, sizeof(B.s.proposal));
+        scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad: %s "
+               "(selfcalctl approve)", d.c_new[0], d.c_new[1] * 1e3, d.c_new[2] * 1e3, d.why);
+    } else {
+        B.s.have_pending = 1;
+    }
+}
+
+/* write, read back, compare; retries; PENDING -> VERIFIED / FAILED */
+static void
+do_write(void)
+{
+    scd_corr_rec *r = &B.pending;
+    double back[SC_WB_N];
+    int attempt;
+    r->t_unix = unix_now();
+    r->result = SCD_CORR_PENDING;
+    scd_state_add_corr(r);  /* recorded before the unit is touched */
+    B.s.writes++;
+    for (attempt = 0; attempt <= B.conf->wb_retries; attempt++) {
+        if (scd_units_write_corr(r->c_new) == 0 && scd_units_read_corr(back) == 0 &&
+            matches(back, r->c_new, B.conf->wb_verify_tol)) {
+            r->result = SCD_CORR_VERIFIED;
+            memcpy(B.s.c, back, sizeof(back));
+            B.s.verified++;
+            scd_state_update_corr(r);
+            scd_log(LOG_NOTICE, "write-back %ld verified: range %+.4f m, az %+.6f mrad, el "
+                   "%+.6f mrad (from %d passes)", r->id, r->c_new[0], r->c_new[1] * 1e3,
+                   r->c_new[2] * 1e3, r->n_passes);
+            return;
+        }
+        scd_log_fault(SCD_F_WB_VERIFY, "write-back %ld: attempt %d not verified", r->id,
+                     attempt + 1);
+    }
+    r->result = SCD_CORR_FAILED;
+    B.s.failed++;
+    B.s.alarm = 1;
+    scd_state_update_corr(r);
+    if (scd_units_read_corr(back) == 0)
+        memcpy(B.s.c, back, sizeof(back));
+    scd_log_fault(SCD_F_WB_ALARM, "write-back ALARM: correction %ld failed verification %d "
+                 "times; writing stopped (selfcalctl resume)", r->id, B.conf->wb_retries + 1);
+}
+
+void
+scd_writeback_tick(int pass_active)
+{
+    if (!B.s.have_pending || pass_active || B.s.paused || B.s.alarm)
+        return;
+    /* a unit that is not there cannot be written, nor read back: the write
+     * waits for it (a link outage is not a verification failure, which
+     * would raise the alarm) */
+    if (!scd_units_corr_ready()) {
+        if (!B.waiting_unit)
+            scd_log(LOG_NOTICE, "write-back waits: the unit holding the zero values is not "
+                   "connected");
+        B.waiting_unit = 1;
+        return;
+    }
+    if (B.waiting_unit)
+        scd_log(LOG_NOTICE, "write-back: the unit is back, writing");
+    B.waiting_unit = 0;
+    B.s.have_pending = 0;
+    do_write();
+}
+
+int
+scd_writeback_approve(const char **why)
+{
+    if (!B.s.have_proposal) {
+        *why = "no proposal to approve";
+        return -1;
+    }
+    if (B.s.alarm) {
+        *why = "write-back alarm raised: resume first";
+        return -1;
+    }
+    B.s.have_proposal = 0;
+    B.pending.approved = 1;
+    B.s.have_pending = 1;
+    *why = "approved: written at the end of the current pass";
+    return 0;
+}
+
+void
+scd_writeback_pause(void)
+{
+    B.s.paused = 1;
+    scd_log(LOG_NOTICE, "write-back paused by an operator");
+}
+
+void
+scd_writeback_resume(void)
+{
+    B.s.paused = 0;
+    if (B.s.alarm)
+        scd_log(LOG_NOTICE, "write-back alarm cleared by an operator");
+    B.s.alarm = 0;
+    scd_log(LOG_NOTICE, "write-back resumed");
+}
+
+void
+scd_writeback_status(scd_wb_status *s)
+{
+    *s = B.s;
+}

@@ -1,0 +1,53 @@
+/*
+ * scd_writeback.h - the write-back of zero-value corrections: the policy
+ * (sc_wb_decide on the fused estimate) decides; this module writes, reads
+ * back, verifies, retries, and on repeated mismatch raises the alarm and
+ * stops writing until an operator resumes.  Every write is recorded in
+ * scd_state before it is made (PENDING) and updated after the read-back
+ * (VERIFIED / FAILED); a crash between the two is resolved at start-up by
+ * reading the unit.  Writes happen only between passes, so a pass never
+ * mixes two corrections.
+ *
+ * Prefix scd_writeback_.
+ */
+#ifndef SELFCAL_SD_WRITEBACK_H
+#define SELFCAL_SD_WRITEBACK_H
+
+#include "scd_conf.h"
+#include "selfcal/wbpolicy.h"
+
+typedef struct {
+    int mode;                      /* SC_WB_* */
+    int paused, alarm, have_proposal, have_pending;
+    double c[SC_WB_N];             /* corrections the unit holds (last read) */
+    double proposal[SC_WB_N];      /* waiting for "approve" */
+    const char *last_why;          /* the policy's last sentence */
+    unsigned long writes, verified, failed;
+} scd_wb_status;
+
+/* scd_writeback_init - read the unit's corrections, reconcile PENDING
+ * records.  Return 0, -1 (cannot read the unit: logged). */
+int scd_writeback_init(const scd_config *c);
+void scd_writeback_fini(void);
+/* scd_writeback_conf - a reloaded configuration */
+void scd_writeback_conf(const scd_config *c);
+
+/* scd_writeback_corrections - what the unit applies now (re-read; on a
+ * read failure the last known value) */
+void scd_writeback_corrections(double c[SC_WB_N]);
+
+/* scd_writeback_consider - run the policy on the fused estimate (after each
+ * fusion update); may queue a write (auto) or a proposal (propose) */
+void scd_writeback_consider(void);
+
+/* scd_writeback_tick - carry out a queued write when no pass is open */
+void scd_writeback_tick(int pass_active);
+
+/* operator actions (control socket); 0 ok, -1 with why */
+int scd_writeback_approve(const char **why);
+void scd_writeback_pause(void);
+void scd_writeback_resume(void);   /* also clears the alarm */
+
+void scd_writeback_status(scd_wb_status *s);
+
+#endif
