@@ -39,10 +39,14 @@ endif()
 set(SELFCAL_GRAVITY_TXT ${CMAKE_CURRENT_SOURCE_DIR}/data/gravity/eigen-6s-40.txt)
 
 # --- libselfcal ---------------------------------------------------------------
+# selfcal/version.h from project(VERSION), into the build tree's include/
+set(SELFCAL_GEN_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+configure_file(include/selfcal/version.h.in ${SELFCAL_GEN_INCLUDE}/selfcal/version.h @ONLY)
 file(GLOB SELFCAL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.c)
 add_library(selfcal_obj OBJECT ${SELFCAL_LIB_SOURCES})
 target_include_directories(selfcal_obj PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${SELFCAL_GEN_INCLUDE}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lib ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(selfcal_obj PRIVATE ${SELFCAL_WARN})
 target_link_libraries(selfcal_obj PUBLIC PkgConfig::GSL PkgConfig::ERFA)
@@ -56,6 +60,7 @@ set_target_properties(selfcal PROPERTIES VERSION ${PROJECT_VERSION}
 foreach(t selfcal selfcal_static)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${SELFCAL_GEN_INCLUDE}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PUBLIC PkgConfig::GSL PkgConfig::ERFA m)
 endforeach()
@@ -103,7 +108,10 @@ if(SELFCAL_BUILD_TESTS)
 endif()
 
 # --- install ------------------------------------------------------------------------
-install(DIRECTORY include/selfcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/selfcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "*.in" EXCLUDE)
+install(FILES ${SELFCAL_GEN_INCLUDE}/selfcal/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/selfcal)
 install(TARGETS selfcal selfcal_static EXPORT selfcalTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

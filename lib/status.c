@@ -32,9 +32,3 @@ sc_gsl_quiet(void)
     /* GSL's default handler calls abort(); a library must return a status */
     gsl_set_error_handler_off();
 }
-
-const char *
-sc_version(void)
-{
-    return SELFCAL_VERSION_STRING;
-}

@@ -8,10 +8,10 @@ file(GLOB SELFCAL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${SELFCAL_TESTS})
   get_filename_component(name ${src} NAME_WE)
   # a test goes with the layer it tests: test_io_* with libselfcal_io,
-  # test_scd_* with the daemon, one that includes a tools/common header
-  # with the tools
+  # test_scd_* with the daemon, one that includes a tools/common header or
+  # runs a tool program (tools/selfcal-*) with the tools
   file(STRINGS ${src} uses_tools REGEX
-       "#include \"(cli|mc|multimc|multiscen|scenario|replay_multi)\\.h\"")
+       "#include \"(cli|mc|multimc|multiscen|scenario|replay_multi)\\.h\"|tools/selfcal")
   if((name MATCHES "^test_io_" AND NOT TARGET selfcal_io) OR
      (name MATCHES "^test_scd_" AND NOT TARGET selfcald_core) OR
      (uses_tools AND NOT TARGET selfcal_tools))
@@ -34,11 +34,11 @@ foreach(src ${SELFCAL_TESTS})
 endforeach()
 
 # shell-driven tests: tests/sh_*.sh, each one test; all but the install
-# consumer run the tools, the daemon's also selfcald
+# consumer and the layering check run the tools, the daemon's also selfcald
 file(GLOB SELFCAL_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sh_*.sh)
 foreach(src ${SELFCAL_SH_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  if((NOT name STREQUAL "sh_install_consumer" AND NOT TARGET selfcal_tools) OR
+  if((NOT name MATCHES "^sh_(install_consumer|layers)$" AND NOT TARGET selfcal_tools) OR
      (name MATCHES "^sh_replay_capture" AND NOT TARGET selfcal_io) OR
      (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald))
     continue()
