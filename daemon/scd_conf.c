@@ -145,7 +145,8 @@ typedef struct {
     int syst_enable_line;  /* [systematic] enable given there, 0 = not */
     int syst_term_line;    /* the first other [systematic] key */
     char syst_term[32];
-    int err_line;          /* first error, 0 = none */
+    int have_err;          /* an error was found (err_line may be 0: none to blame) */
+    int err_line;          /* its line; 0 = the file as a whole (e.g. an empty file) */
     char err[SCD_CONF_MSG_MAX];
 } parse_ctx;
 
@@ -161,13 +162,17 @@ set_err(parse_ctx *p, int line, const char *fmt, ...)
 {
     char msg[SCD_CONF_MSG_MAX - 64];
     va_list ap;
-    if (p->err_line && p->err_line <= line)
+    if (p->have_err && p->err_line <= line)
         return; /* keep the first error of the file */
     va_start(ap, fmt);
     vsnprintf(msg, sizeof(msg), fmt, ap);
     va_end(ap);
+    p->have_err = 1;
     p->err_line = line;
-    snprintf(p->err, sizeof(p->err), "%s:%d: %s", p->name, line, msg);
+    if (line > 0)
+        snprintf(p->err, sizeof(p->err), "%s:%d: %s", p->name, line, msg);
+    else /* no line to name: an empty file missing a required key */
+        snprintf(p->err, sizeof(p->err), "%s: %s", p->name, msg);
 }
 
 void
@@ -600,7 +605,12 @@ check_rules(parse_ctx *p)
     scd_config *c = p->c;
     check_estimator(p);
     if (isnan(c->lat_deg) || isnan(c->lon_deg) || isnan(c->h_m))
-        set_err(p, p->line, "[station] lat_deg, lon_deg and h_m are required (end of file)");
+        set_err(p, p->line, "[station] %s%s%s%s%s: required, not given%s",
+                isnan(c->lat_deg) ? "lat_deg" : "",
+                isnan(c->lat_deg) && (isnan(c->lon_deg) || isnan(c->h_m)) ? ", " : "",
+                isnan(c->lon_deg) ? "lon_deg" : "",
+                isnan(c->lon_deg) && isnan(c->h_m) ? ", " : "", isnan(c->h_m) ? "h_m" : "",
+                p->line > 0 ? " (end of file)" : " (the file is empty)");
     check_prep(p);
     if (c->pass.min_max_el_rad < c->pass.mask_rad)
         set_err(p, blame(p, "pass", "min_max_el_deg", "pass", "mask_deg"),
@@ -623,13 +633,13 @@ finish(parse_ctx *p, int ret, char *err, size_t n)
         snprintf(err, n, "%s: %s", p->name, ret == -1 ? strerror(errno) : "out of memory");
         return -1;
     }
-    if (ret > 0 && (!p->err_line || ret < p->err_line))
+    if (ret > 0 && (!p->have_err || ret < p->err_line))
         set_err(p, ret, "syntax error: expected '[section]' or 'key = value'");
-    if (!p->err_line)
+    if (!p->have_err)
         check_rules(p);
-    if (!p->err_line && scd_units_check_conf(p->c, p->name, msg, sizeof(msg), &line) < 0)
+    if (!p->have_err && scd_units_check_conf(p->c, p->name, msg, sizeof(msg), &line) < 0)
         set_err(p, line, "%s", msg);
-    if (p->err_line) {
+    if (p->have_err) {
         snprintf(err, n, "%s", p->err);
         return -1;
     }

@@ -154,6 +154,38 @@ test_bad_table(void **state)
     assert_int_equal(failures, 0);
 }
 
+/* issue 14, defect 9: an empty file has no line to blame, and the parser
+ * used line 0 as "no error", so it loaded (station NaN).  Every file
+ * without the required keys must be refused with "NAME: " (no line) or
+ * "NAME:LINE: " and the missing keys named; also from a file on disk */
+static void
+test_empty_refused(void **state)
+{
+    static const char *const texts[] = {"", "\n", "# only a comment\n", "[station]\n"};
+    static scd_config c;
+    char err[SCD_CONF_MSG_MAX], path[] = "/tmp/test_scd_conf_empty.XXXXXX";
+    size_t i;
+    int fd;
+    (void)state;
+    for (i = 0; i < sizeof(texts) / sizeof(texts[0]); i++) {
+        err[0] = '\0';
+        assert_int_equal(scd_conf_load_text(texts[i], "e.conf", &c, err, sizeof(err)), -1);
+        fprintf(stderr, "'%s': %s\n", texts[i], err);
+        assert_true(!strncmp(err, i == 0 ? "e.conf: " : "e.conf:", i == 0 ? 8 : 7));
+        assert_non_null(strstr(err, "[station] lat_deg, lon_deg, h_m: required"));
+    }
+    assert_int_equal(scd_conf_load_text("[station]\nlat_deg = 1\nh_m = 2\n", "e.conf", &c,
+                                        err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "e.conf:3: [station] lon_deg: required"));
+    assert_true((fd = mkstemp(path)) >= 0);
+    close(fd);
+    assert_int_equal(scd_conf_load(path, &c, err, sizeof(err)), -1);
+    assert_true(!strncmp(err, path, strlen(path)) && !strncmp(err + strlen(path), ": [station]", 11));
+    assert_int_equal(scd_conf_init(path, err, sizeof(err)), -1);
+    assert_null(scd_conf_get());
+    unlink(path);
+}
+
 /* each bad case differs from a valid file by the one thing it tests: the
  * base alone must load, or the table would prove nothing */
 static void
@@ -368,7 +400,7 @@ main(void)
         cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_bad_table),
         cmocka_unit_test(test_units), cmocka_unit_test(test_prep_sections),
         cmocka_unit_test(test_outlier_floor), cmocka_unit_test(test_example_loads),
-        cmocka_unit_test(test_reload),
+        cmocka_unit_test(test_reload), cmocka_unit_test(test_empty_refused),
     };
     scd_log_init(LOG_ERR, 1);
     return cmocka_run_group_tests(tests, NULL, NULL);
