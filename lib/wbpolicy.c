@@ -25,20 +25,53 @@ sc_wb_defaults(sc_wb_config *wc)
     wc->min_recent_agree = 2;
 }
 
+/* a finite number above lo (or at it, when lo_ok) */
 static int
-valid(const sc_wb_config *wc, const sc_wb_input *in)
+finite_above(double x, double lo, int lo_ok)
+{
+    return isfinite(x) && (x > lo || (lo_ok && x == lo));
+}
+
+/* the thresholds: NULL if usable, else why not.  A NaN threshold makes
+ * every comparison with it false, which for max_sigma read as "precise
+ * enough" and let a write through: every one is checked here */
+static const char *
+bad_config(const sc_wb_config *wc)
 {
     int k;
-    if (wc->mode < SC_WB_OFF || wc->mode > SC_WB_AUTO || !(wc->k_sigma > 0))
-        return 0;
+    if (wc->mode < SC_WB_OFF || wc->mode > SC_WB_AUTO)
+        return "invalid policy: mode is not off, propose or auto; nothing written";
+    if (!finite_above(wc->k_sigma, 0.0, 0))
+        return "invalid policy: k_sigma is not a positive number; nothing written";
+    if (wc->min_passes < 0 || wc->min_recent_agree < 0)
+        return "invalid policy: min_passes or min_recent_agree negative; nothing written";
     for (k = 0; k < SC_WB_N; k++) {
         if (!((wc->enabled >> k) & 1u))
             continue;
-        if (!isfinite(in->b[k]) || !isfinite(in->c[k]) || !(in->sigma[k] > 0) ||
-            !isfinite(in->sigma[k]) || !(wc->max_step[k] > 0) || !(wc->max_abs[k] > 0))
-            return 0;
+        if (!finite_above(wc->max_sigma[k], 0.0, 0))
+            return "invalid policy: a max_sigma is not a positive number; nothing written";
+        if (!finite_above(wc->min_change[k], 0.0, 1))
+            return "invalid policy: a min_change is negative or not a number; nothing written";
+        if (!finite_above(wc->max_step[k], 0.0, 0))
+            return "invalid policy: a max_step is not a positive number; nothing written";
+        if (!finite_above(wc->max_abs[k], 0.0, 0))
+            return "invalid policy: a max_abs is not a positive number; nothing written";
     }
-    return 1;
+    return NULL;
+}
+
+static const char *
+bad_input(const sc_wb_config *wc, const sc_wb_input *in)
+{
+    int k;
+    for (k = 0; k < SC_WB_N; k++) {
+        if (!((wc->enabled >> k) & 1u))
+            continue;
+        if (!isfinite(in->b[k]) || !isfinite(in->c[k]) || !finite_above(in->sigma[k], 0.0, 0))
+            return "invalid input: a bias, sigma or correction is not a number (or sigma "
+                   "<= 0); nothing written";
+    }
+    return NULL;
 }
 
 /* component k: its new value and outcome bits */
@@ -98,9 +131,21 @@ sc_wb_decide(const sc_wb_config *wc, const sc_wb_input *in, sc_wb_decision *d)
 {
     unsigned impr = 0, lim = 0;
     sc_wb_decision out;
+    const char *bad = NULL;
     int k;
-    if (!wc || !in || !d || !valid(wc, in))
+    if (!d)
         return SC_EINVAL;
+    if (!wc || !in || (bad = bad_config(wc)) != NULL || (bad = bad_input(wc, in)) != NULL) {
+        /* not the ERFA rule (outputs untouched on error): a caller that
+         * misses the status must find "do nothing" and the reason, not a
+         * stale decision */
+        memset(d, 0, sizeof(*d));
+        d->action = SC_WB_NONE;
+        if (in)
+            memcpy(d->c_new, in->c, sizeof(d->c_new));
+        d->why = wc && in ? bad : "invalid call: no configuration or input; nothing written";
+        return SC_EINVAL;
+    }
     memset(&out, 0, sizeof(out));
     for (k = 0; k < SC_WB_N; k++) {
         out.c_new[k] = in->c[k];

@@ -65,8 +65,14 @@ typedef struct {
 
 /*
  * sc_wb_decide - apply the policy.
- * Returned: *d.  Status: SC_OK, SC_EINVAL (NaN, sigma <= 0 for an enabled
- * component, bad config).
+ * Returned: *d.  Status: SC_OK, SC_EINVAL: an invalid configuration (a
+ * threshold of an enabled component NaN or infinite, max_sigma, max_step,
+ * max_abs or k_sigma not above 0, min_change below 0, min_passes or
+ * min_recent_agree below 0, an unknown mode) or input (b, c or sigma of an
+ * enabled component NaN or infinite, sigma <= 0).  On SC_EINVAL *d is
+ * still set (unlike most routines here): action SC_WB_NONE, c_new = c,
+ * why saying which rule failed; a NaN threshold would otherwise pass every
+ * comparison as "within limits".
  * Notes: REFUSE means a correction is due but would leave the absolute
  * limits: nothing is written and the daemon raises an alarm.  A change
  * larger than max_step is clamped to it (moving toward the target).
