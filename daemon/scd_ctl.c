@@ -65,6 +65,21 @@ set_group(const char *path, const char *group)
     return 0;
 }
 
+/* someone answers on path: a live daemon (perhaps on another state
+ * directory) whose socket must not be taken away.  Non-blocking: a full
+ * backlog (EAGAIN) is a live listener too */
+static int
+socket_live(const struct sockaddr_un *a)
+{
+    int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0), live;
+    if (fd < 0)
+        return 0;
+    live = connect(fd, (const struct sockaddr *)a, sizeof(*a)) == 0 || errno == EAGAIN ||
+           errno == EINPROGRESS;
+    close(fd);
+    return live;
+}
+
 int
 scd_ctl_init(const scd_config *c)
 {
@@ -80,8 +95,15 @@ scd_ctl_init(const scd_config *c)
     C.lfd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (C.lfd < 0)
         return scd_log(LOG_ERR, "control socket: %s", strerror(errno)), -1;
-    unlink(a.sun_path);
-    if (bind(C.lfd, (struct sockaddr *)&a, sizeof(a)) < 0 || listen(C.lfd, 8) < 0 ||
+    if (socket_live(&a)) {
+        scd_log(LOG_ERR, "control socket %s: another process is listening on it (another "
+               "selfcald?): not replaced, not started", a.sun_path);
+        close(C.lfd);
+        C.lfd = -1;
+        return -2;
+    }
+    unlink(a.sun_path); /* stale: nobody listens */
+    if (bind(C.lfd, (struct sockaddr *)&a, sizeof(a)) < 0 || listen(C.lfd, 32) < 0 ||
         chmod(a.sun_path, 0660) < 0) {
         scd_log(LOG_ERR, "control socket %s: %s", a.sun_path, strerror(errno));
         close(C.lfd);
@@ -279,6 +301,8 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_int(&w, "samples", (long)uh->samples);
     jsonw_int(&w, "frames_bad", (long)uh->frames_bad);
     jsonw_int(&w, "reopened", (long)uh->reopen);
+    jsonw_bool(&w, "slow", uh->slow);
+    jsonw_num(&w, "last_time_jump_s", uh->last_jump_s);
     jsonw_str(&w, "text", uh->text);
     jsonw_end(&w);
     jsonw_object(&w, "pass");
@@ -322,6 +346,10 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_object(&w, "faults");
     for (k = 0; k < SCD_F_N; k++)
         jsonw_int(&w, scd_log_fault_name((scd_fault)k), (long)scd_log_count((scd_fault)k));
+    /* the units' own counters (scd_units_health) */
+    jsonw_int(&w, "time_tag", (long)uh->tag_refused);
+    jsonw_int(&w, "time_jump", (long)uh->tag_jumps);
+    jsonw_int(&w, "modbus_slow", (long)uh->mb_slow);
     jsonw_end(&w);
     jsonw_end(&w);
     fputc('\n', f);
@@ -377,16 +405,19 @@ reply_status(FILE *f, int json)
     fprintf(f, "faults:");
     for (k = 0; k < SCD_F_N; k++)
         fprintf(f, " %s=%lu", scd_log_fault_name((scd_fault)k), scd_log_count((scd_fault)k));
-    fputc('\n', f);
+    fprintf(f, " time_tag=%lu time_jump=%lu modbus_slow=%lu\n", uh.tag_refused, uh.tag_jumps,
+            uh.mb_slow);
 }
 
+/* text: the message; a failure reads "error: ..." or "refused: ..." so
+ * that a client can tell it from an answer */
 static void
 reply_action(FILE *f, int json, int ok, const char *what)
 {
     if (json)
         fprintf(f, "{\"ok\": %s, \"message\": \"%s\"}\n", ok ? "true" : "false", what);
     else
-        fprintf(f, "%s\n", what);
+        fprintf(f, "%s%s\n", ok || !strncmp(what, "refused: ", 9) ? "" : "error: ", what);
 }
 
 static void
@@ -455,21 +486,54 @@ drop(client *c)
     c->n = 0;
 }
 
+/* a short line to a client, without waiting (the socket buffer is empty) */
 static void
-accept_one(void)
+send_line(int fd, const char *line)
 {
-    int fd = accept4(C.lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC), i;
-    if (fd < 0)
-        return;
-    for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++)
-        if (C.cl[i].fd < 0) {
-            C.cl[i].fd = fd;
-            C.cl[i].n = 0;
-            C.cl[i].t_open = mono_s();
+    if (send(fd, line, strlen(line), MSG_NOSIGNAL | MSG_DONTWAIT) < 0)
+        return; /* the client has gone: nothing to tell */
+}
+
+static void read_client(client *c);
+
+/* the table full: the client open longest without a whole request goes,
+ * told why, so that idle connections cannot lock selfcalctl out (they
+ * used to be accepted and closed in silence, newest first) */
+static client *
+evict_oldest(void)
+{
+    client *o = &C.cl[0];
+    int i;
+    for (i = 1; i < SCD_CTL_MAX_CLIENTS; i++)
+        if (C.cl[i].t_open < o->t_open)
+            o = &C.cl[i];
+    scd_log_fault(SCD_F_CONTROL, "control: %d clients open: the oldest (%.1f s without a "
+                 "request) dropped", SCD_CTL_MAX_CLIENTS, mono_s() - o->t_open);
+    send_line(o->fd, "error: busy: dropped, no request sent while other clients waited\n");
+    drop(o);
+    return o;
+}
+
+/* every connection waiting, so that none is left in the backlog to be
+ * refused; a request already there is answered at once */
+static void
+accept_all(void)
+{
+    int fd, i, k;
+    for (k = 0; k < 4 * SCD_CTL_MAX_CLIENTS; k++) {
+        client *c = NULL;
+        if ((fd = accept4(C.lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC)) < 0)
             return;
-        }
-    scd_log_fault(SCD_F_CONTROL, "control: too many clients");
-    close(fd);
+        for (i = 0; i < SCD_CTL_MAX_CLIENTS && !c; i++)
+            if (C.cl[i].fd < 0)
+                c = &C.cl[i];
+        if (!c)
+            c = evict_oldest();
+        c->fd = fd;
+        c->n = 0;
+        c->t_open = mono_s();
+        read_client(c);
+    }
 }
 
 static void
@@ -483,7 +547,14 @@ read_client(client *c)
     }
     c->n += (size_t)r;
     c->buf[c->n] = '\0';
-    if (strchr(c->buf, '\n') || c->n == sizeof(c->buf) - 1) {
+    if (memchr(c->buf, '\0', c->n)) {
+        /* a request is one text line: a NUL in it hid the newline from
+         * the line search, and the client got no reply, only a drop 2 s
+         * later */
+        scd_log_fault(SCD_F_CONTROL, "control: request with a NUL byte refused");
+        send_line(c->fd, "error: malformed request: NUL byte\n");
+        drop(c);
+    } else if (memchr(c->buf, '\n', c->n) || c->n == sizeof(c->buf) - 1) {
         answer(c);
         drop(c);
     }
@@ -495,7 +566,7 @@ scd_ctl_handle(const struct pollfd *fds, int n)
     int i;
     double t = mono_s();
     if (n > 0 && (fds[0].revents & POLLIN))
-        accept_one();
+        accept_all();
     for (i = 0; i < SCD_CTL_MAX_CLIENTS; i++) {
         client *c = &C.cl[i];
         if (c->fd < 0)
@@ -504,6 +575,7 @@ scd_ctl_handle(const struct pollfd *fds, int n)
             read_client(c);
         else if (t - c->t_open > 2.0) {
             scd_log_fault(SCD_F_CONTROL, "control: client sent no request within 2 s");
+            send_line(c->fd, "error: no request within 2 s\n");
             drop(c);
         }
     }

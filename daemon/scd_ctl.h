@@ -5,7 +5,10 @@
  * with COMMAND one of status, passes, corrections, approve, pause, resume,
  * and reads the reply (human text, or one JSON object with "json") until
  * the daemon closes the connection.  Clients are non-blocking and few
- * (SCD_CTL_MAX_CLIENTS); a client that sends nothing is dropped after 2 s.
+ * (SCD_CTL_MAX_CLIENTS); a client that sends nothing is dropped after 2 s,
+ * told so; with the table full the oldest client still without a request
+ * is dropped (told "error: busy") for the new one.  A request with a NUL
+ * byte is answered "error: malformed request".
  *
  * Prefix scd_ctl_.
  */
@@ -18,8 +21,9 @@
 
 #define SCD_CTL_MAX_CLIENTS 8
 
-/* scd_ctl_init - bind and listen (a stale socket file is replaced).
- * Return 0, -1 (logged: fatal at start-up) */
+/* scd_ctl_init - bind and listen (a stale socket file, on which nobody
+ * listens, is replaced).  Return 0, -1 (logged: fatal at start-up), -2
+ * (logged: a live process listens on the socket; it is left alone) */
 int scd_ctl_init(const scd_config *c);
 void scd_ctl_fini(void);
 int scd_ctl_pollfds(struct pollfd *fds, int max);

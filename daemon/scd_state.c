@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -357,12 +358,51 @@ load_file(const char *name, int passes, char *err, size_t n)
     return st;
 }
 
+/* the lock file: an flock held while the state is open (released by the
+ * kernel when the process dies, however it dies); it holds the pid of the
+ * holder for the message a second daemon gives */
+static int lock_fd = -1;
+
+static int
+lock_dir(const char *dir, char *err, size_t n)
+{
+    char path[512], pid[32] = "";
+    ssize_t k;
+    snprintf(path, sizeof(path), "%s/%s", dir, SCD_STATE_LOCK_FILE);
+    if ((lock_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0640)) < 0) {
+        snprintf(err, n, "%s: cannot open the lock file: %s", path, strerror(errno));
+        return -1;
+    }
+    if (flock(lock_fd, LOCK_EX | LOCK_NB) < 0) {
+        int e = errno;
+        if ((k = pread(lock_fd, pid, sizeof(pid) - 1, 0)) > 0)
+            pid[k] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        close(lock_fd);
+        lock_fd = -1;
+        if (e != EWOULDBLOCK) {
+            snprintf(err, n, "%s: cannot lock: %s", path, strerror(e));
+            return -1;
+        }
+        snprintf(err, n, "%s is in use by another selfcald (pid %s, lock %s): not started",
+                 dir, pid[0] ? pid : "unknown", path);
+        return -2;
+    }
+    snprintf(pid, sizeof(pid), "%ld\n", (long)getpid());
+    if (ftruncate(lock_fd, 0) < 0 || pwrite(lock_fd, pid, strlen(pid), 0) < 0)
+        scd_log(LOG_WARNING, "state: %s: pid not recorded: %s", path, strerror(errno));
+    return 0;
+}
+
 int
 scd_state_init(const char *dir, char *err, size_t n)
 {
+    int st;
     scd_state_fini();  /* a second init replaces the first */
     memset(&S, 0, sizeof(S));
     snprintf(S.dir, sizeof(S.dir), "%s", dir);
+    if ((st = lock_dir(dir, err, n)) < 0)
+        return st;
     S.pass = calloc(SCD_STATE_MAX_PASSES, sizeof(*S.pass));
     S.corr = calloc(SCD_STATE_MAX_CORR, sizeof(*S.corr));
     if (!S.pass || !S.corr) {
@@ -380,6 +420,9 @@ scd_state_init(const char *dir, char *err, size_t n)
 void
 scd_state_fini(void)
 {
+    if (lock_fd >= 0)
+        close(lock_fd); /* the lock goes with it */
+    lock_fd = -1;
     free(S.pass);
     free(S.corr);
     S.pass = NULL;

@@ -28,6 +28,7 @@
 
 #define SCD_STATE_MAX_PASSES 2000
 #define SCD_STATE_MAX_CORR 1000
+#define SCD_STATE_LOCK_FILE "selfcald.lock"  /* in the state directory */
 
 /* one completed pass (estimated or not) */
 typedef struct {
@@ -75,8 +76,12 @@ typedef struct {
     int n_passes;
 } scd_corr_rec;
 
-/* scd_state_init - load (or create empty) the files in dir.
- * Return 0; -1 with err (unreadable, corrupt: the daemon must not start) */
+/* scd_state_init - lock dir (flock on dir/selfcald.lock, held until
+ * scd_state_fini or the process's end, the pid written in it), then load
+ * (or create empty) the files in dir.
+ * Return 0; -1 with err (no lock file, unreadable, corrupt: the daemon
+ * must not start); -2 with err: dir is locked by another process (a
+ * second selfcald on the same state: it would rewrite the same files) */
 int scd_state_init(const char *dir, char *err, size_t n);
 void scd_state_fini(void);
 

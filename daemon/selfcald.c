@@ -11,7 +11,9 @@
  *
  * Exit status: 0 stopped by SIGTERM/SIGINT or replay finished; 1 start-up
  * failure (configuration, state, ports: the message says which, with
- * FILE:LINE for configuration errors); 2 usage error.
+ * FILE:LINE for configuration errors); 2 usage error; 3 another selfcald
+ * runs on the same state directory (its lock) or control socket: nothing
+ * of it was touched.
  */
 #define _GNU_SOURCE /* ppoll */
 #include <errno.h>
@@ -51,7 +53,8 @@ static const char usage_text[] =
     "                 live units; repeatable; exits when all are done\n"
     "  --stay         after the replay, keep serving until SIGTERM\n"
     "  --check        check the configuration and exit (0 valid, 1 not)\n"
-    "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage.\n";
+    "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage;\n"
+    "3 another selfcald holds the state directory or the control socket.\n";
 
 typedef struct {
     const char *config;
@@ -290,8 +293,8 @@ start(const opts *o)
      * the heap for good (resident memory growing by a pass copy or two) */
     mallopt(M_MMAP_THRESHOLD, 128 * 1024);
 #endif
-    if (scd_state_init(c->state_dir, err, sizeof(err)) < 0)
-        return scd_log(LOG_ERR, "state: %s", err), -1;
+    if ((i = scd_state_init(c->state_dir, err, sizeof(err))) < 0)
+        return scd_log(LOG_ERR, "state: %s", err), i == -2 ? -2 : -1;
     if (scd_fuse_init(c) < 0)
         return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
     if (scd_units_init(c, scd_pass_feed, NULL) < 0)
@@ -300,8 +303,8 @@ start(const opts *o)
         if (scd_units_replay_add(o->replay[i]) < 0)
             return scd_log(LOG_ERR, "replay: too many files"), -1;
     if (scd_writeback_init(c) < 0 || scd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
-        scd_pass_init(c) < 0 || scd_ctl_init(c) < 0)
-        return scd_log(LOG_ERR, "start-up failed"), -1;
+        scd_pass_init(c) < 0 || (i = scd_ctl_init(c)) < 0)
+        return scd_log(LOG_ERR, "start-up failed"), i == -2 ? -2 : -1;
     scd_notify_init();
     scd_notify_ready("started");
     scd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
@@ -341,7 +344,7 @@ main(int argc, char **argv)
     if (st != 0)
         return st > 0 ? 0 : 2;
     if ((st = start(&o)) != 0)
-        return st > 0 ? 0 : 1;
+        return st > 0 ? 0 : st == -2 ? 3 : 1;
     M.replay = o.n_replay > 0;
     while (!M.quit && !(M.replay && !o.stay && M.replay_done && !scd_pass_busy()))
         loop_turn();

@@ -272,13 +272,59 @@ test_retry(void **state)
     remove_dir();
 }
 
+/* issue 14, defect 5: a second process on the same state directory (a
+ * second selfcald on the same configuration) rewrote the same files.  The
+ * directory is locked while its state is open: a second init refuses with
+ * -2 and the holder's pid; the holder's death (SIGKILL: no clean-up)
+ * frees it */
+static void
+test_lock(void **state)
+{
+    char err[256], want[64];
+    int p[2], status;
+    pid_t pid;
+    (void)state;
+    make_dir();
+    assert_int_equal(pipe(p), 0);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        char ok = scd_state_init(dir, err, sizeof(err)) == 0 ? 'y' : 'n';
+        close(p[0]);
+        if (write(p[1], &ok, 1) != 1)
+            _exit(5);
+        for (;;)
+            pause();
+    }
+    close(p[1]);
+    {
+        char ok = 0;
+        assert_int_equal(read(p[0], &ok, 1), 1);
+        assert_int_equal(ok, 'y');
+    }
+    close(p[0]);
+    err[0] = '\0';
+    assert_int_equal(scd_state_init(dir, err, sizeof(err)), -2);
+    fprintf(stderr, "second init: %s\n", err);
+    snprintf(want, sizeof(want), "in use by another selfcald (pid %ld,", (long)pid);
+    assert_non_null(strstr(err, want));
+    assert_int_equal(scd_state_n_passes(), 0);
+    kill(pid, SIGKILL);
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_int_equal(scd_state_init(dir, err, sizeof(err)), 0);
+    /* the same process again: a second init replaces the first */
+    assert_int_equal(scd_state_init(dir, err, sizeof(err)), 0);
+    scd_state_fini();
+    remove_dir();
+}
+
 int
 main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip), cmocka_unit_test(test_damage_detected),
         cmocka_unit_test(test_sigkill), cmocka_unit_test(test_disk_full),
-        cmocka_unit_test(test_retry),
+        cmocka_unit_test(test_retry), cmocka_unit_test(test_lock),
     };
     scd_log_init(LOG_CRIT, 1);
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,26 +1,43 @@
 /*
  * selfcalctl - talk to selfcald over its control socket.
  *
- * usage: selfcalctl [--socket PATH] [--json] COMMAND
+ * usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND
  *   COMMAND: status | passes | corrections | approve | pause | resume
  *
- * Exit status: 0 the daemon answered (for approve: and approved); 1 the
- * daemon refused (approve with no proposal ...); 2 usage error; 3 cannot
- * reach the daemon (socket missing, permission: the user must be in the
- * socket's group).
+ * Exit status: 0 the daemon answered, and for approve / pause / resume
+ * confirmed that it acted; 1 the daemon refused (approve with no proposal,
+ * under an alarm, or no longer allowed by the policy; a request it does
+ * not understand); 2 usage error; 3 daemon unreachable: the socket cannot
+ * be connected (missing, permission: the user must be in the socket's
+ * group), no whole reply within the timeout (a stopped or stuck daemon),
+ * the connection closed without a reply, or the daemon too busy.  Never 0
+ * unless the daemon confirmed: a silent close is not an answer.
+ *
+ * Actions are always asked as "COMMAND json": their answer, {"ok": true |
+ * false, "message": "..."}, says whether the daemon acted; in text mode
+ * the message is printed.  SIGPIPE is ignored (a daemon that closes early
+ * is an error to report, not a reason to die silently).
  */
-#define _GNU_SOURCE /* memmem */
+#define _GNU_SOURCE /* MSG_NOSIGNAL on old glibc */
 #include <errno.h>
+#include <poll.h>
+#include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 
 #define DEFAULT_SOCKET "/run/selfcal/control.sock"
+#define DEFAULT_TIMEOUT_S 10.0
+
+enum { EXIT_OK = 0, EXIT_REFUSED = 1, EXIT_USAGE = 2, EXIT_UNREACHABLE = 3 };
 
 static const char usage_text[] =
-    "usage: selfcalctl [--socket PATH] [--json] COMMAND\n"
+    "usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND\n"
     "  status       units, link health, time sync, current pass, last and fused\n"
     "               estimates, write-back state, fault counters\n"
     "  passes       every recorded pass and its estimate\n"
@@ -30,66 +47,213 @@ static const char usage_text[] =
     "  resume       allow writing again (clears a write-back alarm)\n"
     "  --socket PATH  control socket (default " DEFAULT_SOCKET ")\n"
     "  --json         one JSON object instead of text\n"
-    "Exit status: 0 ok; 1 refused by the daemon; 2 usage; 3 daemon unreachable.\n";
+    "  --timeout S    give up when the daemon has not answered within S seconds\n"
+    "                 (default 10)\n"
+    "Exit status: 0 ok (an action confirmed by the daemon); 1 refused by the daemon;\n"
+    "2 usage; 3 daemon unreachable (no connection, no reply within the timeout, busy).\n";
 
 static const char *const commands[] = {"status", "passes", "corrections", "approve", "pause",
                                        "resume"};
+#define N_COMMANDS 6
+#define FIRST_ACTION 3         /* approve, pause, resume: the daemon acts */
+
+typedef struct {
+    char *p;
+    size_t n, cap;
+} reply;
+
+static double
+mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int
-talk(const char *path, const char *cmd, int json)
+unreachable(const char *path, const char *what, int err)
+{
+    fprintf(stderr, "selfcalctl: daemon unreachable: %s: %s%s%s\n", path, what,
+            err ? ": " : "", err ? strerror(err) : "");
+    return EXIT_UNREACHABLE;
+}
+
+/* connect and send the request, each bounded by the timeout (a Unix
+ * socket's connect waits while the daemon's backlog is full) */
+static int
+connect_send(const char *path, const char *req, double timeout_s, int *fdp)
 {
     struct sockaddr_un a;
-    char buf[4096], req[64];
-    int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0), refused = 0;
-    ssize_t n;
+    struct timeval tv;
+    int fd;
+    size_t len = strlen(req);
     memset(&a, 0, sizeof(a));
     a.sun_family = AF_UNIX;
-    if (strlen(path) >= sizeof(a.sun_path)) {
-        fprintf(stderr, "selfcalctl: socket path too long\n");
-        return 2;
-    }
     memcpy(a.sun_path, path, strlen(path) + 1);
-    if (fd < 0 || connect(fd, (struct sockaddr *)&a, sizeof(a)) < 0) {
-        fprintf(stderr, "selfcalctl: %s: %s\n", path, strerror(errno));
-        return 3;
-    }
-    snprintf(req, sizeof(req), "%s%s\n", cmd, json ? " json" : "");
-    if (write(fd, req, strlen(req)) != (ssize_t)strlen(req)) {
-        fprintf(stderr, "selfcalctl: %s: write: %s\n", path, strerror(errno));
+    if ((fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0)) < 0)
+        return unreachable(path, "socket", errno);
+    tv.tv_sec = (time_t)timeout_s;
+    tv.tv_usec = (suseconds_t)((timeout_s - (double)tv.tv_sec) * 1e6);
+    setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    if (connect(fd, (struct sockaddr *)&a, sizeof(a)) < 0) {
+        int e = errno;
         close(fd);
-        return 3;
+        return unreachable(path, e == EAGAIN || e == EINPROGRESS ? "connect timed out"
+                                                                 : "connect", e);
     }
-    while ((n = read(fd, buf, sizeof(buf))) > 0) {
-        fwrite(buf, 1, (size_t)n, stdout);
-        if (!strcmp(cmd, "approve") && (memmem(buf, (size_t)n, "\"ok\": false", 11) ||
-                                        memmem(buf, (size_t)n, "no proposal", 11) ||
-                                        memmem(buf, (size_t)n, "alarm raised", 12)))
-            refused = 1;
+    if (send(fd, req, len, MSG_NOSIGNAL) != (ssize_t)len) {
+        int e = errno;
+        close(fd);
+        return unreachable(path, "request not sent", e);
     }
+    *fdp = fd;
+    return EXIT_OK;
+}
+
+/* the whole reply, until the daemon closes, within the deadline.  A reset
+ * after the reply (the daemon closed with our request unread) ends it as
+ * a close does */
+static int
+read_reply(int fd, const char *path, double deadline, reply *r)
+{
+    for (;;) {
+        struct pollfd p = {fd, POLLIN, 0};
+        double left = deadline - mono_s();
+        ssize_t k;
+        if (left <= 0)
+            return unreachable(path, "no reply within the timeout (daemon stopped or stuck?)",
+                               0);
+        if (poll(&p, 1, (int)(left * 1e3) + 1) < 0) {
+            if (errno == EINTR)
+                continue;
+            return unreachable(path, "poll", errno);
+        }
+        if (!p.revents)
+            continue;
+        if (r->cap - r->n < 4096) {
+            char *q = realloc(r->p, r->cap * 2 + 8192);
+            if (!q)
+                return unreachable(path, "reply too large", ENOMEM);
+            r->p = q;
+            r->cap = r->cap * 2 + 8192;
+        }
+        k = recv(fd, r->p + r->n, r->cap - r->n - 1, 0);
+        if (k > 0) {
+            r->n += (size_t)k;
+            continue;
+        }
+        if (k == 0 || errno == ECONNRESET)
+            break;
+        if (errno != EINTR && errno != EAGAIN)
+            return unreachable(path, "read", errno);
+    }
+    r->p[r->n] = '\0';
+    return EXIT_OK;
+}
+
+/* the "message" of an action's JSON answer, in place */
+static const char *
+message_of(char *json)
+{
+    char *m = strstr(json, "\"message\": \""), *e;
+    if (!m)
+        return json;
+    m += 12;
+    if ((e = strrchr(m, '"')) != NULL)
+        *e = '\0';
+    return m;
+}
+
+/* what the reply says: printed; the exit status */
+static int
+judge(const char *path, const char *cmd, int action, int json, reply *r)
+{
+    if (r->n == 0)
+        return unreachable(path, "the connection closed without a reply", 0);
+    if (r->p[r->n - 1] != '\n' || memchr(r->p, '\0', r->n))
+        return unreachable(path, "the reply was cut short", 0);
+    if (!strncmp(r->p, "error: busy", 11))
+        return unreachable(path, r->p + 7, 0);
+    if (!strncmp(r->p, "error: ", 7)) {
+        fprintf(stderr, "selfcalctl: %s: the daemon refused the request: %s", cmd, r->p + 7);
+        return EXIT_REFUSED;
+    }
+    if (!action) {
+        fwrite(r->p, 1, r->n, stdout);
+        return !strncmp(r->p, "{\"ok\": false", 12) ? EXIT_REFUSED : EXIT_OK;
+    }
+    if (json)
+        fwrite(r->p, 1, r->n, stdout);
+    if (!strncmp(r->p, "{\"ok\": true", 11)) {
+        if (!json)
+            printf("%s\n", message_of(r->p));
+        return EXIT_OK;
+    }
+    if (!strncmp(r->p, "{\"ok\": false", 12)) {
+        fprintf(stderr, "selfcalctl: %s: %s\n", cmd, message_of(r->p));
+        return EXIT_REFUSED;
+    }
+    return unreachable(path, "the daemon's answer does not say whether it acted", 0);
+}
+
+static int
+talk(const char *path, int k, int json, double timeout_s)
+{
+    char req[64];
+    reply r = {NULL, 0, 0};
+    int fd = -1, action = k >= FIRST_ACTION, st;
+    double deadline = mono_s() + timeout_s;
+    snprintf(req, sizeof(req), "%s%s\n", commands[k], json || action ? " json" : "");
+    if ((st = connect_send(path, req, timeout_s, &fd)) != EXIT_OK)
+        return st;
+    st = read_reply(fd, path, deadline, &r);
     close(fd);
-    return refused;
+    if (st == EXIT_OK)
+        st = judge(path, commands[k], action, json, &r);
+    free(r.p);
+    if (fflush(stdout) != 0 && st == EXIT_OK) {
+        fprintf(stderr, "selfcalctl: stdout: %s\n", strerror(errno));
+        st = EXIT_REFUSED;
+    }
+    return st;
+}
+
+static int
+bad_usage(const char *what, const char *arg)
+{
+    fprintf(stderr, "selfcalctl: %s%s%s%s\n%s", what, arg ? " '" : "", arg ? arg : "",
+            arg ? "'" : "", usage_text);
+    return EXIT_USAGE;
 }
 
 int
 main(int argc, char **argv)
 {
     const char *path = DEFAULT_SOCKET, *cmd = NULL;
+    double timeout_s = DEFAULT_TIMEOUT_S;
+    char *end;
     int i, k, json = 0;
+    signal(SIGPIPE, SIG_IGN);
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
-            return fputs(usage_text, stdout), 0;
+            return fputs(usage_text, stdout), EXIT_OK;
         if (!strcmp(argv[i], "--json"))
             json = 1;
         else if (!strcmp(argv[i], "--socket") && i + 1 < argc)
             path = argv[++i];
-        else if (!cmd && argv[i][0] != '-')
+        else if (!strcmp(argv[i], "--timeout") && i + 1 < argc) {
+            timeout_s = strtod(argv[++i], &end);
+            if (*end || end == argv[i] || !(timeout_s > 0 && timeout_s <= 3600))
+                return bad_usage("--timeout: not a number of seconds in (0, 3600]:", argv[i]);
+        } else if (!cmd && argv[i][0] != '-')
             cmd = argv[i];
         else
-            return fprintf(stderr, "selfcalctl: bad argument '%s'\n%s", argv[i], usage_text), 2;
+            return bad_usage("bad argument", argv[i]);
     }
-    for (k = 0; cmd && k < 6; k++)
+    if (strlen(path) >= sizeof(((struct sockaddr_un *)0)->sun_path))
+        return bad_usage("socket path too long:", path);
+    for (k = 0; cmd && k < N_COMMANDS; k++)
         if (!strcmp(cmd, commands[k]))
-            return talk(path, cmd, json);
-    fprintf(stderr, "selfcalctl: %s\n%s", cmd ? "unknown command" : "no command", usage_text);
-    return 2;
+            return talk(path, k, json, timeout_s);
+    return bad_usage(cmd ? "unknown command" : "no command", cmd);
 }
