@@ -19,6 +19,7 @@ static struct {
     scd_wb_status s;
     scd_corr_rec pending;          /* what the queued write will be */
     int waiting_unit;             /* a write held: the unit is not connected */
+    char why[256];                /* an operator action's answer */
 } B;
 
 static double
@@ -110,29 +111,69 @@ sane(const double c[SC_WB_N])
     return 1;
 }
 
+/* a later decision says no: a proposal not approved, or a write queued by
+ * the policy and not yet made, no longer stands (an approved write stands:
+ * the operator's decision, re-checked when it was given) */
+static void
+withdraw(const char *why)
+{
+    if (B.s.have_proposal)
+        scd_log(LOG_NOTICE, "write-back: proposal withdrawn: %s", why);
+    B.s.have_proposal = 0;
+    if (B.s.have_pending && !B.pending.approved) {
+        scd_log(LOG_NOTICE, "write-back: queued write withdrawn: %s", why);
+        B.s.have_pending = 0;
+    }
+}
+
+/* the policy on the fused estimate now: 0 and *d, or -1 with *d saying
+ * why not (no estimate, invalid thresholds or input) */
+static int
+decide(sc_wb_input *in, sc_wb_decision *d, long *first, long *last)
+{
+    if (scd_fuse_input(B.s.c, in, first, last) < 0) {
+        memset(d, 0, sizeof(*d));
+        d->why = "no fused estimate";
+        return -1;
+    }
+    if (sc_wb_decide(&B.conf->wb, in, d) < 0) {
+        if (!d->why)
+            d->why = "policy refused its input";
+        scd_log_fault(SCD_F_WB_ALARM, "write-back: %s", d->why);
+        return -1;
+    }
+    return 0;
+}
+
 void
 scd_writeback_consider(void)
 {
     sc_wb_input in;
     sc_wb_decision d;
     scd_corr_rec *p = &B.pending;
+    long first, last;
     int k;
-    if (B.conf->corr_backend == SCD_CORR_NONE || B.s.have_pending)
+    if (B.conf->corr_backend == SCD_CORR_NONE || (B.s.have_pending && p->approved))
         return;
-    if (scd_fuse_input(B.s.c, &in, &p->pass_first, &p->pass_last) < 0)
-        return;
-    if (sc_wb_decide(&B.conf->wb, &in, &d) < 0) {
-        scd_log_fault(SCD_F_WB_ALARM, "write-back: policy refused its input");
+    if (decide(&in, &d, &first, &last) < 0) {
+        if (d.why && strcmp(d.why, "no fused estimate"))
+            B.s.last_why = d.why;
+        withdraw(d.why);
         return;
     }
     B.s.last_why = d.why;
     if (d.action == SC_WB_REFUSE) {
         B.s.alarm = 1;
+        withdraw(d.why);
         scd_log_fault(SCD_F_WB_ALARM, "write-back ALARM: %s; nothing written", d.why);
         return;
     }
-    if (d.action == SC_WB_NONE || !sane(d.c_new))
+    if (d.action == SC_WB_NONE || !sane(d.c_new)) {
+        withdraw(d.action == SC_WB_NONE ? d.why : "correction outside the absolute limits");
         return;
+    }
+    p->pass_first = first;
+    p->pass_last = last;
     memcpy(p->c_old, B.s.c, sizeof(p->c_old));
     memcpy(p->c_new, d.c_new, sizeof(p->c_new));
     for (k = 0; k < SC_WB_N; k++) {
@@ -142,11 +183,13 @@ scd_writeback_consider(void)
     p->n_passes = in.n_passes;
     p->approved = 0;
     if (d.action == SC_WB_DO_PROPOSE) {
+        B.s.have_pending = 0;
         B.s.have_proposal = 1;
         memcpy(B.s.proposal, d.c_new, sizeof(B.s.proposal));
         scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad: %s "
                "(selfcalctl approve)", d.c_new[0], d.c_new[1] * 1e3, d.c_new[2] * 1e3, d.why);
     } else {
+        B.s.have_proposal = 0;
         B.s.have_pending = 1;
     }
 }
@@ -209,21 +252,42 @@ scd_writeback_tick(int pass_active)
     do_write();
 }
 
+/* approval: the proposal must still be what the policy says now (a
+ * later pass, a reload or the unit may have changed it since) */
 int
 scd_writeback_approve(const char **why)
 {
+    sc_wb_input in;
+    sc_wb_decision d;
+    long first, last;
+    *why = B.why;
     if (!B.s.have_proposal) {
-        *why = "no proposal to approve";
+        snprintf(B.why, sizeof(B.why), "refused: no proposal to approve%s%s",
+                 B.s.last_why ? "; policy: " : "", B.s.last_why ? B.s.last_why : "");
         return -1;
     }
     if (B.s.alarm) {
-        *why = "write-back alarm raised: resume first";
+        snprintf(B.why, sizeof(B.why), "refused: write-back alarm raised: resume first");
+        return -1;
+    }
+    if (decide(&in, &d, &first, &last) < 0 || d.action != SC_WB_DO_PROPOSE ||
+        !sane(d.c_new)) {
+        snprintf(B.why, sizeof(B.why), "refused: the policy no longer allows the proposal: "
+                 "%s; proposal withdrawn, nothing written",
+                 d.action == SC_WB_DO_PROPOSE ? "outside the absolute limits" : d.why);
+        withdraw(B.why);
+        return -1;
+    }
+    if (!matches(d.c_new, B.s.proposal, B.conf->wb_verify_tol)) {
+        scd_writeback_consider(); /* the new proposal */
+        snprintf(B.why, sizeof(B.why), "refused: the proposal changed since it was made: "
+                 "see selfcalctl status, and approve again");
         return -1;
     }
     B.s.have_proposal = 0;
     B.pending.approved = 1;
     B.s.have_pending = 1;
-    *why = "approved: written at the end of the current pass";
+    snprintf(B.why, sizeof(B.why), "approved: written at the end of the current pass");
     return 0;
 }
 
