@@ -15,6 +15,7 @@ endif()
 
 option(SELFCAL_WERROR "Treat warnings as errors" OFF)
 option(SELFCAL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SELFCAL_TSAN "Build with -fsanitize=thread (scripts/tsan.sh)" OFF)
 option(SELFCAL_BUILD_TESTS "Build the test suite" ON)
 option(SELFCAL_BUILD_TOOLS "Build the command-line tools" ON)
 
@@ -33,6 +34,13 @@ if(SELFCAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SELFCAL_TSAN)
+  if(SELFCAL_SANITIZE)
+    message(FATAL_ERROR "SELFCAL_TSAN and SELFCAL_SANITIZE exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # --- the shipped gravity field, embedded into the library at build time ------

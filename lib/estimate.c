@@ -5,14 +5,13 @@
 #include <math.h>
 #include <string.h>
 
+#include "lm.h"
 #include "selfcal/constants.h"
 #include "selfcal/estimate.h"
 #include "selfcal/status.h"
 
 #define IOD_HALF_WINDOW_S 150.0
 #define IOD_DEGREE 5
-#define LM_LAMBDA_START 1e-3
-#define LM_LAMBDA_MAX 1e10
 
 void
 sc_est_defaults(sc_est_config *ec)
@@ -739,11 +738,13 @@ step_apply(const est_ctx *c, const double p[], const double dq[], double out[])
 }
 
 typedef struct {
-    double p[SC_NP_MAX];
+    est_ctx *c;
+    double p[SC_NP_MAX];      /* the current point and its evaluation */
     est_eval ev;
-    double lambda;
+    double dp[SC_NP_MAX];     /* the step from p (solve_valley's coordinates) */
+    double ptry[SC_NP_MAX];   /* p + dp and its evaluation */
+    est_eval trial;
     int reweighted;
-    int orbit_only;           /* 1: the biases held (first stage) */
     double last[SC_NP_MAX];   /* the last accepted undamped step, in formal
                                  sigmas (0: none) */
 } est_state;
@@ -763,133 +764,138 @@ typedef struct {
  * iterations).
  */
 static void
-damp_oscillation(const est_ctx *c, est_state *s, double dp[], double cov[][SC_NP_MAX],
+damp_oscillation(const sc_lm *lm, est_state *s, double dp[], double cov[][SC_NP_MAX],
                  double *pred)
 {
     double z[SC_NP_MAX], zz = 0.0, ll = 0.0, zl = 0.0, r;
-    int i;
-    for (i = 0; i < c->np; i++) {
+    int i, np = s->c->np;
+    for (i = 0; i < np; i++) {
         double sg = sqrt(cov[i][i]);
         z[i] = sg > 0.0 ? dp[i] / sg : 0.0;
         zz += z[i] * z[i];
         ll += s->last[i] * s->last[i];
         zl += z[i] * s->last[i];
     }
-    if (s->lambda == 0.0 && !s->orbit_only && ll > 0.0 && zz > 0.0 &&
+    if (lm->lambda == 0.0 && !lm->staged && ll > 0.0 && zz > 0.0 &&
         zl < -0.9 * sqrt(zz * ll) && zz < ll) {
         r = sqrt(zz / ll);
-        for (i = 0; i < c->np; i++) {
+        for (i = 0; i < np; i++) {
             dp[i] /= 1.0 + r;
             z[i] /= 1.0 + r;
         }
         *pred /= 1.0 + r;
     }
-    for (i = 0; i < c->np; i++)
-        s->last[i] = s->lambda == 0.0 ? z[i] : 0.0;
+    for (i = 0; i < np; i++)
+        s->last[i] = lm->lambda == 0.0 ? z[i] : 0.0;
 }
 
-/* one damped Gauss-Newton iteration; *done set when converged */
-static int
-iterate(est_ctx *c, est_state *s, int *done)
-{
-    double dp[SC_NP_MAX], cov[SC_NP_MAX][SC_NP_MAX], rc, ptry[SC_NP_MAX], q, pred = 0.0;
-    est_eval trial;
-    int stt;
+/* ---- the callbacks of the LM core (lm.h) ---- */
 
-    stt = solve_valley(c, s->p, &s->ev, s->lambda, s->orbit_only, dp, cov, &rc, &pred);
+static int
+lm_step(sc_lm *lm, double *q, double *pred)
+{
+    est_state *s = lm->ctx;
+    double cov[SC_NP_MAX][SC_NP_MAX], rc;
+    int stt = solve_valley(s->c, s->p, &s->ev, lm->lambda, lm->staged, s->dp, cov, &rc, pred);
     if (stt < 0)
         return stt;
-    q = step_ratio(dp, cov, c->np);
-    damp_oscillation(c, s, dp, cov, &pred);
-    step_apply(c, s->p, dp, ptry);
-    stt = evaluate(c, ptry, &trial);
-    if (stt < 0 && stt != SC_EDOMAIN && stt != SC_ESTEP)
-        return stt;
-    if (stt == SC_OK && s->orbit_only && trial.cost <= s->ev.cost &&
-        (q < 1.0 || trial.cost > 0.9 * s->ev.cost)) {
-        /* the orbit with the biases held has stopped improving the fit
-         * much: the first stage is done */
-        memcpy(s->p, ptry, sizeof(ptry));
-        s->ev = trial;
-        *done = 1;
-        return SC_OK;
-    }
-    if (stt == SC_OK && s->lambda == 0.0 && q < c->ec->conv_tol) {
-        /* a negligible Gauss-Newton step: converged (its cost change is
-         * rounding, so it is not compared) */
-        memcpy(s->p, ptry, sizeof(ptry));
-        s->ev = trial;
-        *done = 1;
-        return SC_OK;
-    }
-    if (stt == SC_OK && q < 1e-3 && fabs(trial.cost - s->ev.cost) <= 1e-12 * s->ev.cost) {
-        /* the cost is flat to rounding and the step far below the formal
-         * sigmas: a minimum (large model errors put the cost's rounding
-         * noise above what the undamped step test can resolve) */
-        memcpy(s->p, ptry, sizeof(ptry));
-        s->ev = trial;
-        s->lambda = 0.0;
-        *done = 1;
-        return SC_OK;
-    }
-    if (stt == SC_OK && !(trial.cost <= s->ev.cost) && !s->orbit_only &&
-        (c->ec->solve_flags & SC_EST_CORRECT)) {
-        /* worse: the step in the biases may be right and the orbit off
-         * the curved valley floor by the step's second-order terms; one
-         * orbit-only step from the trial, with its biases held, puts it
-         * back (a second-order correction), and is kept if it beats p */
-        double dq2[SC_NP_MAX], cov2[SC_NP_MAX][SC_NP_MAX], rc2, p2[SC_NP_MAX];
-        est_eval t2;
-        if (solve_valley(c, ptry, &trial, 0.0, 1, dq2, cov2, &rc2, NULL) == SC_OK) {
-            step_apply(c, ptry, dq2, p2);
-            /* kept only if it gains a quarter of what the step promised:
-             * a corrected step that barely improves would creep */
-            if (evaluate(c, p2, &t2) == SC_OK && s->ev.cost - t2.cost >= 0.25 * pred) {
-                memcpy(s->p, p2, sizeof(p2));
-                s->ev = t2;
-                return SC_OK;
-            }
-        }
-    }
-    if (stt < 0 || !(trial.cost <= s->ev.cost)) {
-        /* worse: damp harder (Levenberg-Marquardt) and retry from p */
-        s->lambda = s->lambda > 0 ? s->lambda * 10.0 : LM_LAMBDA_START;
-        return s->lambda > LM_LAMBDA_MAX ? SC_ENOCONV : SC_OK;
-    }
-    memcpy(s->p, ptry, sizeof(ptry));
-    s->ev = trial;
-    s->lambda = s->lambda > 1e-7 ? s->lambda / 10.0 : 0.0;
+    *q = step_ratio(s->dp, cov, s->c->np);
+    damp_oscillation(lm, s, s->dp, cov, pred);
     return SC_OK;
 }
 
-#define MAX_EDIT_ROUNDS 4
-
-/* after convergence: new edit thresholds or weights; 1 = iterate again */
 static int
-next_round(est_ctx *c, est_state *s, int *rounds)
+lm_trial(sc_lm *lm, double *cost)
 {
-    int i, again = 0;
-    if (c->ec->edit_k > 0 && *rounds < MAX_EDIT_ROUNDS && update_thresholds(c, &s->ev)) {
-        (*rounds)++;
-        again = 1;
-    }
-    if (!again && c->ec->weights_from_data && !s->reweighted) {
-        for (i = 0; i < 3; i++) {
-            double r = comp_rms(&s->ev, i);
-            if (r > 0.0)
-                c->sig[i] = r;
-            c->w[i] = 1.0 / (c->sig[i] * c->sig[i]);
-        }
-        s->reweighted = 1;
-        *rounds = 0;
-        again = 1;
-    }
-    if (again) {
-        s->lambda = 0.0;
-        return evaluate(c, s->p, &s->ev) < 0 ? -1 : 1;
-    }
-    return 0;
+    est_state *s = lm->ctx;
+    int stt;
+    step_apply(s->c, s->p, s->dp, s->ptry);
+    stt = evaluate(s->c, s->ptry, &s->trial);
+    *cost = s->trial.cost;
+    return stt;
 }
+
+static void
+lm_accept(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    memcpy(s->p, s->ptry, sizeof(s->p));
+    s->ev = s->trial;
+}
+
+/*
+ * A worse trial: the step in the biases may be right and the orbit off the
+ * curved valley floor by the step's second-order terms; one orbit-only
+ * step from the trial, with its biases held, puts it back (a second-order
+ * correction), and is kept if it gains a quarter of what the step promised
+ * (a corrected step that barely improves would creep).
+ */
+static int
+lm_rescue(sc_lm *lm, double pred)
+{
+    est_state *s = lm->ctx;
+    est_ctx *c = s->c;
+    double dq2[SC_NP_MAX], cov2[SC_NP_MAX][SC_NP_MAX], rc2, p2[SC_NP_MAX];
+    est_eval t2;
+    if (!(c->ec->solve_flags & SC_EST_CORRECT) ||
+        solve_valley(c, s->ptry, &s->trial, 0.0, 1, dq2, cov2, &rc2, NULL) != SC_OK)
+        return 0;
+    step_apply(c, s->ptry, dq2, p2);
+    if (evaluate(c, p2, &t2) != SC_OK || !(s->ev.cost - t2.cost >= 0.25 * pred))
+        return 0;
+    memcpy(s->p, p2, sizeof(p2));
+    s->ev = t2;
+    lm->cost = t2.cost;
+    return 1;
+}
+
+static int
+lm_reevaluate(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    int stt = evaluate(s->c, s->p, &s->ev);
+    lm->cost = s->ev.cost;
+    return stt;
+}
+
+/* the first stage done: every observation, everything free */
+static int
+lm_end_stage(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    s->c->stride = 1;
+    return lm_reevaluate(lm);
+}
+
+static int
+lm_edit(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    return s->c->ec->edit_k > 0 && update_thresholds(s->c, &s->ev);
+}
+
+static int
+lm_reweight(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    est_ctx *c = s->c;
+    int i;
+    if (!c->ec->weights_from_data || s->reweighted)
+        return 0;
+    for (i = 0; i < 3; i++) {
+        double r = comp_rms(&s->ev, i);
+        if (r > 0.0)
+            c->sig[i] = r;
+        c->w[i] = 1.0 / (c->sig[i] * c->sig[i]);
+    }
+    s->reweighted = 1;
+    return 1;
+}
+
+static const sc_lm_ops est_lm_ops = {
+    lm_step, lm_trial, lm_accept, NULL, lm_rescue, lm_end_stage,
+    lm_edit, lm_reweight, lm_reevaluate
+};
 
 static void
 init_params(const est_ctx *c, const double x0[6], double p[])
@@ -910,8 +916,9 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
 {
     est_ctx c;
     est_state s;
+    sc_lm lm;
     double x0[6], cov[SC_NP_MAX][SC_NP_MAX], dp[SC_NP_MAX], rc = 0.0;
-    int it, stt, done = 0, rounds = 0, k;
+    int stt, k;
 
     if (!ec || !st || !fr || !obs || !work || !res || n < 1)
         return SC_EINVAL;
@@ -944,41 +951,24 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         return res->why = "no initial orbit: too few points around mid-pass", stt;
     }
     memset(&s, 0, sizeof(s));
+    s.c = &c;
     init_params(&c, x0, s.p);
-    s.orbit_only = (ec->solve_flags & SC_EST_STAGED) && !ec->warm_start;
-    c.stride = s.orbit_only ? orbit_stage_stride(n) : 1;
+    memset(&lm, 0, sizeof(lm));
+    lm.ops = &est_lm_ops;
+    lm.ctx = &s;
+    lm.conv_tol = ec->conv_tol;
+    lm.max_iter = ec->max_iter;
+    lm.staged = (ec->solve_flags & SC_EST_STAGED) && !ec->warm_start;
+    c.stride = lm.staged ? orbit_stage_stride(n) : 1;
     stt = evaluate(&c, s.p, &s.ev);
     if (stt < 0)
         return res->why = "the model cannot be evaluated at the initial orbit "
                           "(not a satellite pass?)", SC_ENOCONV;
-    for (it = 1; it <= ec->max_iter && !res->converged; it++) {
-        stt = iterate(&c, &s, &done);
-        res->iterations = it;
-        if (stt < 0)
-            break;
-        if (!done)
-            continue;
-        done = 0;
-        if (s.orbit_only) {
-            /* second stage: everything free, every observation */
-            s.orbit_only = 0;
-            s.lambda = 0.0;
-            c.stride = 1;
-            res->iterations_orbit = it;
-            if (evaluate(&c, s.p, &s.ev) < 0) {
-                stt = SC_ENOCONV;
-                break;
-            }
-            continue;
-        }
-        stt = next_round(&c, &s, &rounds);
-        if (stt < 0) {
-            stt = SC_ENOCONV;
-            break;
-        }
-        res->converged = stt == 0;
-        stt = SC_OK;
-    }
+    lm.cost = s.ev.cost;
+    stt = sc_lm_run(&lm);
+    res->iterations = lm.iterations;
+    res->iterations_orbit = lm.iterations_stage;
+    res->converged = lm.converged;
     if (stt == SC_ESINGULAR)
         return res->why = "unobservable or ill-conditioned: normal matrix singular", stt;
     if (stt == SC_EINVAL)
@@ -996,7 +986,7 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
             return res->why = "model evaluation failed at the last iterate", SC_ENOCONV;
     }
     fill_result(&c, s.p, &s.ev, cov, rc, res);
-    res->lambda_final = s.lambda;
+    res->lambda_final = lm.lambda;
     if (stt < 0)
         return res->why = stt == SC_ENOCONV ? "diverged: damping limit reached"
                                             : "propagation or observation model failed", stt;

@@ -8,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_cdf.h>
 
 #include "selfcal/fusion.h"
 #include "selfcal/normal.h"
@@ -16,16 +15,24 @@
 
 #define NB SC_FUSE_NB_MAX
 
+/* the chi-square distribution's 99 % points for 1..4 degrees of freedom
+ * (6.6349, 9.2103, 11.3449, 13.2767), as GSL's gsl_cdf_chisq_Pinv(0.99, nb)
+ * returns them, to the bit: a table instead of the call, so that the
+ * fusion never reaches GSL (and its error handler) at all */
+typedef char gate_table_covers_nb[NB == 4 ? 1 : -1];
+static const double gate_chi2_99[NB] = {
+    0x1.a8a2255a6e928p+2, 0x1.26bb1bbb55514p+3, 0x1.6b0925f3ee5a6p+3, 0x1.a8dac2a1d7835p+3
+};
+
 int
 sc_fuse_init(sc_fusion *f, int nb, double tau_s)
 {
     if (!f || nb < 1 || nb > NB || !(tau_s >= 0.0) || !isfinite(tau_s))
         return SC_EINVAL;
-    sc_gsl_quiet();
     memset(f, 0, sizeof(*f));
     f->nb = nb;
     f->tau_s = tau_s;
-    f->gate_chi2 = gsl_cdf_chisq_Pinv(0.99, (double)nb);
+    f->gate_chi2 = gate_chi2_99[nb - 1];
     f->confirm_n = 2;
     return SC_OK;
 }

@@ -3,28 +3,27 @@
  * radars by Gauss-Newton with block elimination of the arc blocks.
  * See selfcal/multiarc.h; seed sections 2.4, 4.
  *
- * The iteration follows sc_estimate (estimate.c) step for step - initial
- * orbit, damping schedule, convergence tests, editing rounds - so that one
- * arc seen by one radar gives the single-arc solution; only the linear
- * algebra differs (blocks instead of one 9x9 matrix).
+ * The iteration is sc_estimate's (estimate.c): the same LM core (lm.c:
+ * damping schedule, convergence tests, editing rounds) from the same
+ * initial orbit, so that one arc seen by one radar gives the single-arc
+ * solution; only the linear algebra differs (blocks instead of one 9x9
+ * matrix) and the valley steps of sc_estimate are not (yet) used.
  */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_linalg.h>
-#include <gsl/gsl_matrix.h>
-
+#include "chol.h"
+#include "lm.h"
 #include "selfcal/constants.h"
 #include "selfcal/estimate.h"
 #include "selfcal/multiarc.h"
 #include "selfcal/status.h"
 
 #define MD SC_MA_NB_MAX            /* stride of the dense helpers (>= 7) */
-#define LM_LAMBDA_START 1e-3
-#define LM_LAMBDA_MAX 1e10
-#define MAX_EDIT_ROUNDS 4
+
+/* the dense helpers' stride is the Cholesky's (chol.h) */
+typedef char md_fits_chol[MD <= SC_CHOL_MAX ? 1 : -1];
 
 void
 sc_ma_defaults(sc_ma_problem *pb)
@@ -106,80 +105,6 @@ sc_ma_warn_text(unsigned bit)
     default:
         return "";
     }
-}
-
-/* ------------------------------------------------------------------------ */
-/* dense helpers: scaled Cholesky of a symmetric n x n (n <= MD) */
-
-typedef struct {
-    int n;
-    double s[MD];          /* scaling 1/sqrt(a_ii) */
-    double l[MD * MD];     /* factor of S A S (GSL layout) */
-    double rcond;
-} chol_t;
-
-static int
-chol_factor(chol_t *c, double a[][MD], int n, double lambda)
-{
-    double work[3 * MD];
-    gsl_matrix_view lv = gsl_matrix_view_array(c->l, (size_t)n, (size_t)n);
-    gsl_vector_view wv = gsl_vector_view_array(work, (size_t)(3 * n));
-    int i, j;
-    sc_gsl_quiet();
-    c->n = n;
-    c->rcond = 0.0;
-    for (i = 0; i < n; i++) {
-        double d = a[i][i] * (1.0 + lambda);
-        if (!isfinite(d))
-            return SC_EINVAL;
-        if (!(d > 0.0))
-            return SC_ESINGULAR;
-        c->s[i] = 1.0 / sqrt(d);
-    }
-    for (i = 0; i < n; i++)
-        for (j = 0; j < n; j++) {
-            double v = i == j ? a[i][i] * (1.0 + lambda) : a[i][j];
-            if (!isfinite(v))
-                return SC_EINVAL;
-            c->l[i * n + j] = c->s[i] * v * c->s[j];
-        }
-    if (gsl_linalg_cholesky_decomp1(&lv.matrix) != GSL_SUCCESS)
-        return SC_ESINGULAR;
-    if (gsl_linalg_cholesky_rcond(&lv.matrix, &c->rcond, &wv.vector) != GSL_SUCCESS)
-        return SC_ESINGULAR;
-    return SC_OK;
-}
-
-/* x := A^-1 x */
-static void
-chol_solve(chol_t *c, double x[])
-{
-    gsl_matrix_view lv = gsl_matrix_view_array(c->l, (size_t)c->n, (size_t)c->n);
-    double y[MD];
-    gsl_vector_view yv = gsl_vector_view_array(y, (size_t)c->n);
-    int i;
-    for (i = 0; i < c->n; i++)
-        y[i] = c->s[i] * x[i];
-    gsl_linalg_cholesky_svx(&lv.matrix, &yv.vector);
-    for (i = 0; i < c->n; i++)
-        x[i] = c->s[i] * y[i];
-}
-
-/* inv = A^-1 (full) */
-static void
-chol_inverse(chol_t *c, double inv[][MD])
-{
-    int i, j;
-    for (j = 0; j < c->n; j++) {
-        double e[MD] = {0};
-        e[j] = 1.0;
-        chol_solve(c, e);
-        for (i = 0; i < c->n; i++)
-            inv[i][j] = e[i];
-    }
-    for (i = 0; i < c->n; i++)
-        for (j = 0; j < i; j++)
-            inv[i][j] = inv[j][i] = 0.5 * (inv[i][j] + inv[j][i]);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -523,11 +448,11 @@ eliminate_arc(const ma_ctx *c, int k, double lambda, double rcond_min, reduced_t
     sc_ma_work *ws = c->ws;
     int nx = c->nx[k], nb = c->nb, a, b, i, st;
     double m[MD][MD];
-    chol_t ch;
+    sc_chol ch;
     for (a = 0; a < nx; a++)
         for (b = 0; b <= a; b++)
             m[a][b] = m[b][a] = ws->nxx[k][a][b];
-    st = chol_factor(&ch, m, nx, lambda);
+    st = sc_chol_factor(&ch, &m[0][0], MD, nx, lambda);
     if (st < 0)
         return st;
     if (ch.rcond < rd->rcond_arc_min)
@@ -538,14 +463,14 @@ eliminate_arc(const ma_ctx *c, int k, double lambda, double rcond_min, reduced_t
         double col[MD];
         for (a = 0; a < nx; a++)
             col[a] = ws->nxb[k][a][i];
-        chol_solve(&ch, col);
+        sc_chol_solve(&ch, col);
         for (a = 0; a < nx; a++)
             ws->y[k][a][i] = col[a];
     }
     for (a = 0; a < nx; a++)
         ws->z[k][a] = ws->bx[k][a];
-    chol_solve(&ch, ws->z[k]);
-    chol_inverse(&ch, m);
+    sc_chol_solve(&ch, ws->z[k]);
+    sc_chol_inverse(&ch, &m[0][0], MD);
     for (a = 0; a < nx; a++)
         for (b = 0; b < nx; b++)
             ws->c[k][a][b] = m[a][b];
@@ -588,7 +513,7 @@ solve_blocks(const ma_ctx *c, const sc_ma_params *p, double lambda, sc_ma_params
     sc_ma_work *ws = c->ws;
     int nb = c->nb, i, j, k, a, st;
     double db[MD], d0[MD], q = 0.0;
-    chol_t ch;
+    sc_chol ch;
 
     memset(rd, 0, sizeof(*rd));
     rd->rcond_bias = 1.0;
@@ -619,15 +544,15 @@ solve_blocks(const ma_ctx *c, const sc_ma_params *p, double lambda, sc_ma_params
         rd->rcond_bias = left;
         if (!(left >= pb->rcond_min))
             return SC_ESINGULAR;
-        if ((st = chol_factor(&ch, rd->s, nb, 0.0)) < 0)
+        if ((st = sc_chol_factor(&ch, &rd->s[0][0], MD, nb, 0.0)) < 0)
             return st;
         rd->rcond_bias = fmin(left, ch.rcond);
         if (ch.rcond < pb->rcond_min)
             return SC_ESINGULAR;
         for (i = 0; i < nb; i++)
             db[i] = rd->e[i];
-        chol_solve(&ch, db);
-        chol_inverse(&ch, rd->cb);
+        sc_chol_solve(&ch, db);
+        sc_chol_inverse(&ch, &rd->cb[0][0], MD);
         for (i = 0; i < pb->n_radars; i++)
             for (j = 0; j < 4; j++)
                 if (c->bidx[i][j] >= 0) {
@@ -675,14 +600,14 @@ bias_corr(const ma_ctx *c, const sc_ma_params *p, reduced_t *rd, sc_ma_result *r
 {
     double nbb[MD][MD], inv[MD][MD], dummy[MD] = {0};
     int q, i, j, nb = c->nb;
-    chol_t ch;
+    sc_chol ch;
     for (i = 0; i < nb; i++)
         for (j = 0; j < nb; j++)
             nbb[i][j] = c->ws->nbb[i][j];
     bias_priors(c, p, nbb, dummy, 1);
-    if (nb < 1 || chol_factor(&ch, nbb, nb, 0.0) < 0)
+    if (nb < 1 || sc_chol_factor(&ch, &nbb[0][0], MD, nb, 0.0) < 0)
         return;
-    chol_inverse(&ch, inv);
+    sc_chol_inverse(&ch, &inv[0][0], MD);
     for (q = 0; q < c->pb->n_radars; q++)
         for (i = 0; i < 4; i++) {
             int ib = c->bidx[q][i];
@@ -767,55 +692,69 @@ fill_result(const ma_ctx *c, const sc_ma_params *p, double chi2, reduced_t *rd,
 }
 
 /* ------------------------------------------------------------------------ */
-/* iteration (estimate.c's iterate / next_round, on blocks) */
+/* the iteration: the LM core's callbacks (lm.h), on blocks */
 
 typedef struct {
-    sc_ma_params p;
-    double chi2;
-    double lambda;
+    const ma_ctx *c;
+    sc_traj_node *nodes;
+    int cap;
+    sc_ma_params p;           /* the current point (ws holds its normals) */
+    sc_ma_params dp, ptry;    /* the step, p + dp */
 } ma_state;
 
 static int
-iterate(const ma_ctx *c, ma_state *s, sc_traj_node *nodes, int cap, int *done)
+lm_step(sc_lm *lm, double *q, double *pred)
 {
-    sc_ma_params dp, ptry;
+    ma_state *s = lm->ctx;
     reduced_t rd;
-    double q, chi2_try = 0.0;
-    int st;
-    /* ws holds the normals at s->p */
-    st = solve_blocks(c, &s->p, s->lambda, &dp, &q, &rd);
-    if (st < 0)
-        return st;
-    add_params(c, &s->p, &dp, &ptry);
-    st = evaluate(c, &ptry, nodes, cap, &chi2_try);
-    if (st < 0 && st != SC_EDOMAIN && st != SC_ESTEP)
-        return st;
-    if (st == SC_OK && s->lambda == 0.0 && q < c->pb->conv_tol) {
-        s->p = ptry;
-        s->chi2 = chi2_try;
-        *done = 1;
-        return SC_OK;
-    }
-    if (st == SC_OK && q < 1e-3 && fabs(chi2_try - s->chi2) <= 1e-12 * s->chi2) {
-        s->p = ptry;
-        s->chi2 = chi2_try;
-        s->lambda = 0.0;
-        *done = 1;
-        return SC_OK;
-    }
-    if (st < 0 || !(chi2_try <= s->chi2)) {
-        s->lambda = s->lambda > 0 ? s->lambda * 10.0 : LM_LAMBDA_START;
-        /* ws now holds the rejected trial: restore the normals at p */
-        st = evaluate(c, &s->p, nodes, cap, &chi2_try);
-        if (st < 0)
-            return st;
-        return s->lambda > LM_LAMBDA_MAX ? SC_ENOCONV : SC_OK;
-    }
-    s->p = ptry;
-    s->chi2 = chi2_try;
-    s->lambda = s->lambda > 1e-7 ? s->lambda / 10.0 : 0.0;
-    return SC_OK;
+    (void)pred;
+    return solve_blocks(s->c, &s->p, lm->lambda, &s->dp, q, &rd);
 }
+
+static int
+lm_trial(sc_lm *lm, double *cost)
+{
+    ma_state *s = lm->ctx;
+    add_params(s->c, &s->p, &s->dp, &s->ptry);
+    return evaluate(s->c, &s->ptry, s->nodes, s->cap, cost);
+}
+
+static void
+lm_accept(sc_lm *lm)
+{
+    ma_state *s = lm->ctx;
+    s->p = s->ptry;
+}
+
+/* ws holds the rejected trial: restore the normals at p */
+static int
+lm_reject(sc_lm *lm)
+{
+    ma_state *s = lm->ctx;
+    double chi2;
+    return evaluate(s->c, &s->p, s->nodes, s->cap, &chi2);
+}
+
+static int
+lm_reevaluate(sc_lm *lm)
+{
+    ma_state *s = lm->ctx;
+    return evaluate(s->c, &s->p, s->nodes, s->cap, &lm->cost);
+}
+
+static int update_thresholds(const ma_ctx *c);
+
+static int
+lm_edit(sc_lm *lm)
+{
+    ma_state *s = lm->ctx;
+    return s->c->pb->edit_k > 0 && update_thresholds(s->c);
+}
+
+/* no first stage, second-order correction or re-weighting (yet) */
+static const sc_lm_ops ma_lm_ops = {
+    lm_step, lm_trial, lm_accept, lm_reject, NULL, NULL, lm_edit, NULL, lm_reevaluate
+};
 
 /* new k-sigma thresholds; 1 if the edited set would change */
 static int
@@ -962,36 +901,28 @@ solve_core(const sc_ma_problem *pb, const sc_ma_params *p0, sc_ma_work *ws,
 {
     ma_ctx c;
     ma_state s;
+    sc_lm lm;
     sc_ma_params dp;
     reduced_t rd;
     double q;
-    int it, st, done = 0, rounds = 0, converged = 0;
+    int st;
 
     if ((st = setup(&c, pb, ws, nodes, cap, res)) < 0)
         return st;
     memset(&s, 0, sizeof(s));
+    s.c = &c;
+    s.nodes = nodes;
+    s.cap = cap;
     init_params(&c, p0, NULL, &s.p);
-    if (evaluate(&c, &s.p, nodes, cap, &s.chi2) < 0)
+    memset(&lm, 0, sizeof(lm));
+    lm.ops = &ma_lm_ops;
+    lm.ctx = &s;
+    lm.conv_tol = pb->conv_tol;
+    lm.max_iter = pb->max_iter;
+    if (evaluate(&c, &s.p, nodes, cap, &lm.cost) < 0)
         return res->why = "the model cannot be evaluated at the initial orbits", SC_ENOCONV;
-    for (it = 1; it <= pb->max_iter && !converged; it++) {
-        st = iterate(&c, &s, nodes, cap, &done);
-        res->iterations = it;
-        if (st < 0)
-            break;
-        if (!done)
-            continue;
-        done = 0;
-        if (pb->edit_k > 0 && rounds < MAX_EDIT_ROUNDS && update_thresholds(&c)) {
-            rounds++;
-            s.lambda = 0.0;
-            if (evaluate(&c, &s.p, nodes, cap, &s.chi2) < 0) {
-                st = SC_ENOCONV;
-                break;
-            }
-            continue;
-        }
-        converged = 1;
-    }
+    st = sc_lm_run(&lm);
+    res->iterations = lm.iterations;
     if (st == SC_ESINGULAR || st == SC_EINVAL || st == SC_EFULL)
         return res->why = fail_text(st), st;
     /* covariance at the last iterate, undamped (ws holds its normals) */
@@ -999,15 +930,15 @@ solve_core(const sc_ma_problem *pb, const sc_ma_params *p0, sc_ma_work *ws,
         res->why = "unobservable or ill-conditioned at the last iterate";
         return SC_ESINGULAR;
     }
-    fill_result(&c, &s.p, s.chi2, &rd, res);
-    res->iterations = it - 1;
-    res->converged = converged;
-    res->lambda_final = s.lambda;
+    fill_result(&c, &s.p, lm.cost, &rd, res);
+    res->iterations = lm.iterations;
+    res->converged = lm.converged;
+    res->lambda_final = lm.lambda;
     if (st < 0)
         return res->why = fail_text(st), st;
-    if (!converged)
+    if (!lm.converged)
         res->why = "not converged within the iteration limit";
-    return converged ? SC_OK : SC_ENOCONV;
+    return lm.converged ? SC_OK : SC_ENOCONV;
 }
 
 int
@@ -1083,17 +1014,17 @@ sc_ma_radar_info(const sc_ma_result *res, int radar, int *nb, double lam[4][4],
         eta[i] = res->eta_b[own[i]];
     }
     if (n_oth > 0) {
-        chol_t ch;
+        sc_chol ch;
         for (i = 0; i < n_oth; i++)
             for (j = 0; j < n_oth; j++)
                 m[i][j] = res->info_b[other[i]][other[j]];
-        if ((st = chol_factor(&ch, m, n_oth, 0.0)) < 0)
+        if ((st = sc_chol_factor(&ch, &m[0][0], MD, n_oth, 0.0)) < 0)
             return st;
         for (j = 0; j <= n_own; j++) {
             double col[MD];
             for (k = 0; k < n_oth; k++)
                 col[k] = j < n_own ? res->info_b[other[k]][own[j]] : res->eta_b[other[k]];
-            chol_solve(&ch, col);
+            sc_chol_solve(&ch, col);
             for (i = 0; i < n_own; i++)
                 for (k = 0; k < n_oth; k++) {
                     double v = res->info_b[own[i]][other[k]] * col[k];

@@ -51,6 +51,35 @@ typedef struct {
     int rate_ok;
 } coarse_pt;
 
+/*
+ * The generator without gsl_rng_alloc: a gsl_rng whose state is this
+ * struct's own storage, set by the type's own seeding, so the stream is
+ * gsl_rng_alloc + gsl_rng_set's bit for bit while nothing allocates and
+ * nothing can reach GSL's error handler (gsl_rng_alloc calls it when out of
+ * memory).  mt19937 keeps 624 words and an index; the size is checked at run
+ * time against the type's own.
+ */
+typedef struct {
+    gsl_rng r;
+    union {
+        unsigned long mt[640];
+        double align_d;
+        void *align_p;
+    } state;
+} sim_rng;
+
+static int
+sim_rng_init(sim_rng *g, unsigned long seed)
+{
+    const gsl_rng_type *t = gsl_rng_mt19937;
+    if (!t || t->size > sizeof(g->state))
+        return SC_EGSL;
+    g->r.type = t;
+    g->r.state = &g->state;
+    gsl_rng_set(&g->r, seed);
+    return SC_OK;
+}
+
 typedef struct {
     const sc_sim_config *sc;
     const sc_station *st;
@@ -60,7 +89,8 @@ typedef struct {
     sc_traj_node *work;
     int work_cap;
     double t_carry, x_carry[6];   /* the next chunk starts from this state */
-    gsl_rng *rng;
+    gsl_rng *rng;                 /* &gen.r */
+    sim_rng gen;
     sc_refr_model refr;           /* prepared when sc->refraction */
     sc_obs *out;
     int out_cap, n_out;
@@ -447,7 +477,6 @@ sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
         return SC_EINVAL;
     if ((s = check_config(sc)) < 0)
         return s;
-    sc_gsl_quiet();
     memset(&c, 0, sizeof c);
     c.sc = sc;
     c.st = st;
@@ -465,11 +494,10 @@ sc_sim_run(const sc_sim_config *sc, const sc_station *st, const sc_iframe *fr,
     memcpy(c.x_carry, sc->x0, sizeof c.x_carry);
     if (sc->refraction && (s = sc_refr_model_init(&sc->atmos, &c.refr)) < 0)
         return s;
-    if (!(c.rng = gsl_rng_alloc(gsl_rng_mt19937)))
-        return SC_EGSL;
-    gsl_rng_set(c.rng, sc->seed);
+    if ((s = sim_rng_init(&c.gen, sc->seed)) < 0)
+        return s;
+    c.rng = &c.gen.r;
     s = run_all(&c);
-    gsl_rng_free(c.rng);
     *n_out = c.n_out;
     *n_pass = c.n_pass;
     return s;
@@ -513,6 +541,9 @@ place_bursts(const sc_sim_corrupt_config *cc, gsl_rng *rng, sc_obs *obs, int n,
 {
     static const unsigned char bit[3] = {SC_PREP_MARK_RANGE, SC_PREP_MARK_AZ, SC_PREP_MARK_EL};
     int b = 0, tries = 0;
+    /* gsl_rng_uniform_int calls GSL's error handler for 0 or for more
+     * than the generator's range (2^32 - 1): here 1 <= n - burst_len - 1
+     * < 2^31, since corrupt_check holds n >= n_bursts (burst_len + 2) */
     while (b < cc->n_bursts && tries++ < 100000) {
         int s0 = 1 + (int)gsl_rng_uniform_int(rng, (unsigned long)(n - cc->burst_len - 1));
         int j, ch, clash = 0;
@@ -554,7 +585,7 @@ cut_gaps(const sc_sim_corrupt_config *cc, gsl_rng *rng, sc_obs *obs, int n,
          unsigned char *mk, unsigned char *truth)
 {
     int g, i, m = 0;
-    for (g = 0; g < cc->n_gaps && n > 0; g++) {
+    for (g = 0; g < cc->n_gaps && n > 0; g++) {   /* 1 <= n < 2^31 (as above) */
         int s0 = (int)gsl_rng_uniform_int(rng, (unsigned long)n);
         for (i = s0; i < n && sc_time_diff(obs[i].t, obs[s0].t) < cc->gap_s; i++)
             mk[i] |= 0x80;  /* removal mark */
@@ -572,19 +603,18 @@ int
 sc_sim_corrupt(const sc_sim_corrupt_config *cc, sc_obs *obs, int n, int *n_out,
                unsigned char *truth)
 {
-    gsl_rng *rng;
+    sim_rng gen;
+    gsl_rng *rng = &gen.r;
+    int s;
     if (!cc || !truth || corrupt_check(cc, obs, n, n_out) < 0)
         return SC_EINVAL;
-    sc_gsl_quiet();
-    if (!(rng = gsl_rng_alloc(gsl_rng_mt19937)))
-        return SC_EGSL;
-    gsl_rng_set(rng, cc->seed);
+    if ((s = sim_rng_init(&gen, cc->seed)) < 0)
+        return s;
     memset(truth, 0, (size_t)n);
     if (n > 0) {
         place_bursts(cc, rng, obs, n, truth);
         place_isolated(cc, rng, obs, n, truth);
     }
     *n_out = cut_gaps(cc, rng, obs, n, truth, truth);
-    gsl_rng_free(rng);
     return SC_OK;
 }

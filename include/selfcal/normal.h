@@ -5,8 +5,10 @@
  * observation at a time (no Jacobian stored), at most SC_NP_MAX parameters
  * (9: state + 3 biases; 10 with a time-tag bias).  Solved after diagonal
  * scaling (D N D with D = diag(N)^-1/2: metres, m/s and radians differ by
- * twelve orders of magnitude) by Cholesky (GSL), with GSL's 1-norm estimate
- * of the reciprocal condition number of the scaled matrix.  The Schur
+ * twelve orders of magnitude) by Cholesky, with a 1-norm estimate (Higham
+ * 1988) of the reciprocal condition number of the scaled matrix; the
+ * library's own routine (no GSL call, nothing can reach GSL's error
+ * handler), computed in the order of GSL's, whose results it reproduces.  The Schur
  * complement of a leading block gives the reduced information of the
  * trailing block (seed 2.4).  No heap.
  */

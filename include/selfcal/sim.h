@@ -137,7 +137,8 @@ double sc_sim_margin_s(const sc_sim_config *sc);
  *      day costs little more than its passes.
  *   4. Passes shorter than min_pass_s (set - rise) are dropped with their
  *      samples (their noise draws are still consumed).
- *   5. One heap allocation per call (the GSL generator), none per sample.
+ *   5. No heap: the GSL generator's state is on the stack (the stream is
+ *      gsl_rng_alloc's); no GSL call can reach GSL's error handler.
  *   6. Forward effects on each emitted sample, in the order of the
  *      physics: geometric (R, A, E) at the true time -> troposphere (ray
  *      trace: apparent E, electrical R) -> ionospheric range delay at the
@@ -188,7 +189,7 @@ typedef struct {
  * Notes: draws: the burst starts (distinct, not overlapping nor touching,
  *   isolated outliers skip their neighbours), then per sample and channel
  *   a uniform for the outlier test and one for the sign, then the gaps.
- *   One heap allocation (the generator).
+ *   No heap (the generator's state on the stack, its stream gsl_rng_alloc's).
  */
 int sc_sim_corrupt(const sc_sim_corrupt_config *cc, sc_obs *obs, int n, int *n_out,
                    unsigned char *truth);

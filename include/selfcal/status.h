@@ -42,11 +42,27 @@ enum sc_status {
 const char *sc_strerror(int status);
 
 /*
- * sc_gsl_quiet - switch GSL's default (aborting) error handler off.
- * Every libselfcal entry point that may reach GSL calls it; it is also
- * public so that an embedding program can call it once at start-up.
- * Notes: GSL's handler is process-global; this sets it to "off", which is
- * idempotent and safe to repeat.  GSL errors then come back as status codes.
+ * GSL's error handler.  GSL reports an error by calling one process-wide
+ * handler, whose default prints and calls abort().  The library's
+ * guarantee:
+ *   1. no libselfcal routine reads or changes GSL's handler (it is the
+ *      program's, like the locale and the signal dispositions), so two
+ *      threads may call the library at once and an embedder's own handler
+ *      stays in place;
+ *   2. no libselfcal routine calls GSL in a way that can reach the handler:
+ *      the linear algebra is the library's own (no GSL linalg), the fusion's
+ *      chi-square gate is a table, and the simulator's random generator
+ *      (GSL's mt19937) keeps its state on the routine's stack instead of
+ *      gsl_rng_alloc, with every gsl_rng_uniform_int argument in range.
+ * So the default handler may stay installed; library errors come back as
+ * status codes.
+ *
+ * sc_gsl_quiet - a convenience for programs: switch GSL's default
+ * (aborting) handler off, for the program's own GSL calls.
+ * Notes: GSL's handler is process-global and setting it is not
+ * thread-safe: call it once from main() before any thread starts (the
+ * tools and selfcald do), or install your own handler instead.  The
+ * library itself never calls it.
  */
 void sc_gsl_quiet(void);
 
