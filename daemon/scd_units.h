@@ -31,6 +31,10 @@ typedef struct {
     sc_obs obs;          /* tag (TAI), range, az, el, SC_OBS_NO_* flags */
     int tracking;        /* the unit reports track / lock */
     int target;          /* target id */
+    int resync;          /* the units' time tags jumped back before this
+                            sample (confirmed, io_merge.h): what follows
+                            may be earlier than what went before, so the
+                            pass detector starts afresh */
 } scd_sample;
 
 typedef void (*scd_sample_cb)(void *ctx, const scd_sample *s);
@@ -45,6 +49,15 @@ typedef struct {
                             connected since start-up, summed over units,
                             an outage in progress included */
     int time_sync;       /* 1 synchronised, 0 lost, -1 unknown */
+    /* time tags (docs/daemon-faults.md): samples refused for their tag
+     * (impossible, far from the host clock, far from their neighbours),
+     * jumps of a unit's clock confirmed and accepted, the last one's size */
+    unsigned long tag_refused, tag_jumps;
+    double last_jump_s;
+    /* Modbus replies not complete within reply_ms (each a lost poll; the
+     * port closed and reopened with backoff); a unit slow now */
+    unsigned long mb_slow;
+    int slow;
     char text[256];      /* one line per unit, for humans */
 } scd_units_health;
 
