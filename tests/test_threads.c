@@ -100,7 +100,7 @@ simulate(job *j, int *first, int *n)
     sc_sim_config cfg;
     sc_epoch t0, tm;
     double span, xg[6], c0[3][3];
-    int n_out = 0, n_pass = 0, i, a, k, best = 0;
+    int n_out = 0, n_pass = 0, i, a, best = 0;
 
     CHECK(sc_station_init(&j->st, 40.0 * SC_DEG_RAD, 116.0 * SC_DEG_RAD, 50.0, 0.0, 0.0),
           "station");
@@ -112,12 +112,9 @@ simulate(job *j, int *first, int *n)
     CHECK(sc_kepler_to_state(SC_WGS84_GM_M3_S2, &el, xg), "elements");
     /* the elements are GCRS: the state in the instant inertial frame at T0 */
     sc_iframe_gcrs_matrix(&j->fr_sim, c0);
-    for (a = 0; a < 3; a++) {
-        cfg.x0[a] = cfg.x0[3 + a] = 0.0;
-        for (k = 0; k < 3; k++) {
-            cfg.x0[a] += c0[a][k] * xg[k];
-            cfg.x0[3 + a] += c0[a][k] * xg[3 + k];
-        }
+    for (a = 0; a < 6; a++) {
+        const double *m = c0[a % 3], *v = xg + (a < 3 ? 0 : 3);
+        cfg.x0[a] = m[0] * v[0] + m[1] * v[1] + m[2] * v[2];
     }
     cfg.bias_range_m = 210.0;
     cfg.bias_az_rad = 11e-3;
