@@ -1,16 +1,14 @@
 /*
  * scd_worker.c - the estimation thread and its bounded queues (scd_worker.h).
  *
- * The estimation follows selfcal-replay (same library calls, same model
- * choices): T0 at mid-pass, instant inertial frame and force model over
- * the pass +- 60 s, sc_estimate from the pass's own initial orbit; the
- * reduced bias information (orbit eliminated) goes to the fusion.  With
- * [pipeline] enable (the default) the preprocessing pipeline
- * (support/pipeline.h) runs before each solve, [pipeline] iterations
- * rounds, as selfcal-replay's solve() does.  A long pass (more than
- * [estimator] normal_point_min_obs samples) is solved from its normal
- * points (lib/npoint.c, [estimator] normal_point_s), each round's made
- * from that round's preprocessed pass.
+ * The estimation is selfcal-replay's: the same library call,
+ * sc_pass_solve (selfcal/passsolve.h), with T0 at mid-pass, the instant
+ * inertial frame and force model over the pass +- 60 s.  With [pipeline]
+ * enable (the default) the preprocessing runs before each solve, in
+ * rounds until the biases settle; a long pass (more than [estimator]
+ * normal_point_min_obs samples) is solved from its normal points
+ * ([estimator] normal_point_s).  The reduced bias information (orbit
+ * eliminated) goes to the fusion.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "scd_worker.h"
@@ -62,7 +60,8 @@ typedef struct {
     sc_gravity_field field;
     sc_force_model fm;
     sc_est_config ec;
-    sc_est_result res;
+    sc_pass_config pc;
+    sc_pass_result res;
 } est_ctx;
 
 static double
@@ -94,12 +93,19 @@ set_estimator(est_ctx *e, const scd_est_params *p)
     /* what the tags refer to: [timetag] tag (default receive), as
      * selfcal-replay takes it from its configuration */
     ec->obs.tag_ref = p->prep.prep.time.tag_ref;
+    sc_pass_defaults(&e->pc);
+    if (p->prep_enable)
+        pipeline_pass_config(&p->prep, &e->pc);
+    else
+        e->pc.prep_enable = 0;
+    e->pc.npoint_bin_s = p->normal_point_s;
+    e->pc.npoint_min_obs = p->normal_point_min_obs;
 }
 
 static void
 fill_record(scd_job *job, const est_ctx *e, int status)
 {
-    const sc_est_result *r = &e->res;
+    const sc_est_result *r = &e->res.est;
     double lam[SC_NP_MAX][SC_NP_MAX];
     scd_pass_rec *rec = &job->rec;
     int i, j, nb = r->np - 6;
@@ -121,134 +127,17 @@ fill_record(scd_job *job, const est_ctx *e, int status)
     rec->n_used = r->n_used[0] + r->n_used[1] + r->n_used[2];
 }
 
-/* what one estimation allocates (freed by work_free) */
+/* what one estimation allocates: sc_pass_solve's workspace */
 typedef struct {
-    pipeline pl;              /* raw copy + the pipeline's work space */
-    sc_obs *obs;              /* the preprocessed pass (prep_enable) */
-    int have15;
-    const sc_obs *used;       /* what sc_estimate saw: obs, the raw pass or
-                                 the normal points */
-    int n_used;
-    sc_traj_node *nodes;
-    int n_nodes;
-    unsigned char *edit;
-    /* normal points (normal_point_s > 0 and a long pass) */
-    int np_on, np_cap;
-    sc_npoint_config npc;
-    sc_obs *np;
-    sc_npoint_info *npi;
-    sc_npoint_bin *npw;
+    void *buf;
+    size_t size;
 } est_work;
 
 static void
 work_free(est_work *w)
 {
-    pipeline_free(&w->pl);
-    free(w->obs);
-    free(w->nodes);
-    free(w->edit);
-    free(w->np);
-    free(w->npi);
-    free(w->npw);
-}
-
-static int
-cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static int
-cmp_int(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return x < y ? -1 : x > y;
-}
-
-/*
- * Normal points: 1 s bins (normal_point_s) starting half a sample
- * interval (the median one) before the first sample, so a regular grid
- * keeps its samples off the edges; a channel formed where a bin holds at
- * least half the nominal count (bin / interval), the fit npoint.h's
- * default (degree 6 over 13 bins).  Returns 0, or SC_EFULL.
- */
-static int
-setup_npoints(const scd_job *job, est_work *w)
-{
-    const scd_est_params *p = &job->par;
-    long i, n = job->n;
-    double *d, step, span;
-    int nom;
-    w->np_on = p->normal_point_s > 0.0 && n > p->normal_point_min_obs && n >= 3;
-    if (!w->np_on)
-        return 0;
-    if (!(d = malloc((size_t)(n - 1) * sizeof(*d))))
-        return SC_EFULL;
-    for (i = 1; i < n; i++)
-        d[i - 1] = sc_time_diff(job->obs[i].t, job->obs[i - 1].t);
-    qsort(d, (size_t)(n - 1), sizeof(*d), cmp_double);
-    step = d[(n - 1) / 2];
-    free(d);
-    sc_npoint_defaults(&w->npc);
-    w->npc.bin_s = p->normal_point_s;
-    w->npc.phase_s = step > 0.0 && 0.5 * step < p->normal_point_s ? 0.5 * step : 0.0;
-    nom = step > 0.0 ? (int)floor(p->normal_point_s / step + 0.5) : 1;
-    w->npc.min_points = nom / 2 > 3 ? nom / 2 : 3;
-    memcpy(w->npc.sigma, p->sigma, sizeof(w->npc.sigma));
-    /* bins k = floor((t - t_first + phase) / bin) hold the samples, so at
-     * most floor((span + phase) / bin) + 1 of them exist (one spare) */
-    span = sc_time_diff(job->obs[n - 1].t, job->obs[0].t);
-    w->np_cap = (int)floor((span + w->npc.phase_s) / w->npc.bin_s) + 2;
-    if (w->np_cap > n || w->np_cap < 1)
-        w->np_cap = (int)n;
-    w->np = malloc((size_t)w->np_cap * sizeof(*w->np));
-    w->npi = malloc((size_t)w->np_cap * sizeof(*w->npi));
-    w->npw = malloc((size_t)w->np_cap * sizeof(*w->npw));
-    return w->np && w->npi && w->npw ? 0 : SC_EFULL;
-}
-
-/* the median samples per formed point of group g (0 range, 1 angles) */
-static int
-nominal_count(const est_work *w, int n_np, int g)
-{
-    int *c = malloc((size_t)(n_np > 0 ? n_np : 1) * sizeof(*c)), k = 0, i, med;
-    if (!c)
-        return 1;
-    for (i = 0; i < n_np; i++)
-        if (w->npi[i].n[g] > 0)
-            c[k++] = w->npi[i].n[g];
-    qsort(c, (size_t)k, sizeof(*c), cmp_int);
-    med = k > 0 ? c[k / 2] : 1;
-    free(c);
-    return med;
-}
-
-/* the solve's input for this round: src itself, or its normal points with
- * the weights of their nominal counts */
-static int
-round_input(scd_job *job, est_ctx *e, est_work *w, const sc_obs *src)
-{
-    int st, nr, na;
-    w->used = src;
-    w->n_used = (int)job->n;
-    if (!w->np_on)
-        return 0;
-    if ((st = sc_npoint_make(&w->npc, src, (int)job->n, w->np, w->npi, w->npw, w->np_cap,
-                             &job->n_np, &job->np_st)) < 0) {
-        job->why = "normal points failed";
-        return st;
-    }
-    nr = nominal_count(w, job->n_np, 0);
-    na = nominal_count(w, job->n_np, 1);
-    job->np_nominal[0] = nr;
-    job->np_nominal[1] = na;
-    e->ec.sigma_range_m = job->par.sigma[0] / sqrt((double)nr);
-    e->ec.sigma_az_rad = job->par.sigma[1] / sqrt((double)na);
-    e->ec.sigma_el_rad = job->par.sigma[2] / sqrt((double)na);
-    w->used = w->np;
-    w->n_used = job->n_np;
-    return 0;
+    free(w->buf);
+    w->buf = NULL;
 }
 
 /* a file under dir written whole under a temporary name, then renamed */
@@ -284,7 +173,7 @@ close_tmp(FILE *f, const char *path, const char *tmp, int ok)
  * has no place for them; {"enabled": false} without the pipeline).
  */
 static void
-write_prep_json(const scd_job *job, const est_work *w, const char *dir)
+write_prep_json(const scd_job *job, const est_ctx *e, const char *dir)
 {
     char path[700], tmp[720];
     jsonw jw;
@@ -295,26 +184,13 @@ write_prep_json(const scd_job *job, const est_work *w, const char *dir)
     jsonw_object(&jw, NULL);
     report_json_head(&jw, "daemon-preprocessing");
     if (job->par.prep_enable) {
-        pipeline_json(&jw, "preprocessing", &w->pl, &job->par.prep);
+        pipeline_json_result(&jw, "preprocessing", &e->res, &e->pc);
     } else {
         jsonw_object(&jw, "preprocessing");
         jsonw_bool(&jw, "enabled", 0);
         jsonw_end(&jw);
     }
-    jsonw_object(&jw, "normal_points");
-    jsonw_bool(&jw, "enabled", job->n_np > 0);
-    if (job->n_np > 0) {
-        jsonw_num(&jw, "bin_s", job->par.normal_point_s);
-        jsonw_int(&jw, "samples", job->n);
-        jsonw_int(&jw, "points", job->n_np);
-        jsonw_int(&jw, "per_bin_range", job->np_nominal[0]);
-        jsonw_int(&jw, "per_bin_angles", job->np_nominal[1]);
-        jsonw_int(&jw, "short_bins_range", job->np_st.n_short[0]);
-        jsonw_int(&jw, "short_bins_angles", job->np_st.n_short[1]);
-        jsonw_int(&jw, "unfit_bins_range", job->np_st.n_unfit[0]);
-        jsonw_int(&jw, "unfit_bins_angles", job->np_st.n_unfit[1]);
-    }
-    jsonw_end(&jw);
+    pipeline_json_npoints(&jw, &e->res, &e->pc, job->n);
     jsonw_end(&jw);
     fputc('\n', f);
     close_tmp(f, path, tmp, 1);
@@ -329,8 +205,7 @@ write_prep_json(const scd_job *job, const est_work *w, const char *dir)
  * pass record is what matters.
  */
 static void
-write_pass_report(const scd_job *job, const est_ctx *e, int st, const est_work *w,
-                  const sc_leap_table *lt)
+write_pass_report(const scd_job *job, const est_ctx *e, int st, const sc_leap_table *lt)
 {
     char dir[600], path[700], tmp[720], msg[512];
     report_input in;
@@ -354,14 +229,14 @@ write_pass_report(const scd_job *job, const est_ctx *e, int st, const est_work *
     in.st = &e->st;
     in.fr = &e->fr;
     in.ec = &e->ec;
-    in.obs = w->used;
-    in.n = w->n_used;
-    in.res = &e->res;
+    in.obs = e->res.solved;
+    in.n = e->res.n_solved;
+    in.res = &e->res.est;
     in.status = st;
-    in.edit = w->edit;
+    in.edit = e->res.edit;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0)
         scd_log_fault(SCD_F_STATE, "reports: %s", msg);
-    write_prep_json(job, w, dir);
+    write_prep_json(job, e, dir);
     if (!job->obs) {
         scd_log(LOG_WARNING, "reports: no memory for the raw pass: no TDM export");
         return;
@@ -375,7 +250,7 @@ write_pass_report(const scd_job *job, const est_ctx *e, int st, const est_work *
     close_tmp(f, path, tmp, ok);
 }
 
-/* the pipeline's statistics in one log line (pipeline_print's items) */
+/* the pipeline's statistics in one log line (pipeline_print_result's items) */
 static void
 log_prep(const scd_job *job)
 {
@@ -404,101 +279,24 @@ log_prep(const scd_job *job)
            s->cutoff.n_cut + s->cutoff.n_solve_cut);
 }
 
-/*
- * One pipeline round: pipeline_run's result (the raw pass preprocessed,
- * refraction and cut-off at the current E0 and R0), but steps 1-5, which
- * do not depend on E0 and R0, run once and are kept; later rounds copy
- * them and redo steps 6 and 7 only.  Bit for bit what pipeline_run gives:
- * sc_prep_run runs the same steps in the same order on the same arrays,
- * and step 6 reads nothing of the work space but the table it rebuilds.
- * The pipeline struct's statistics and round count are kept as
- * pipeline_run keeps them (pipeline_json reads them).
- */
+/* the pass through sc_pass_solve in a workspace of its size; what it
+ * says goes into the job */
 static int
-prep_round(est_work *w, const prepconf *pc, double e0, double r0, int n)
+solve_pass(scd_job *job, est_ctx *e, est_work *w)
 {
-    sc_prep_config c;
-    sc_prep_stats *s = &w->pl.st;
-    int st, i;
-    pipeline_round_config(pc, w->pl.rounds, e0, r0, &c);
-    if (!w->have15) {
-        sc_prep_config c15 = pc->prep;
-        c15.refr.enable = 0;
-        c15.cutoff.enable = 0;
-        /* in place: from here on pl.raw holds the pass after steps 1-5 (the
-         * raw pass is still in the pass buffer, job->obs); one copy of the
-         * pass fewer at the daemon's peak memory */
-        if ((st = sc_prep_run(&c15, w->pl.raw, n, &w->pl.w, s)) < 0)
-            return st;
-        w->have15 = 1;
-        /* steps 6-7 need only the ray-trace table: the per-sample work
-         * arrays go now, before the round's copy is made (peak memory) */
-        free(w->pl.w.t);
-        free(w->pl.w.fit);
-        free(w->pl.w.scratch);
-        free(w->pl.w.mark);
-        w->pl.w.t = w->pl.w.fit = w->pl.w.scratch = NULL;
-        w->pl.w.mark = NULL;
-    }
-    memcpy(w->obs, w->pl.raw, (size_t)n * sizeof(*w->obs));
-    memset(&s->refr, 0, sizeof(s->refr));
-    memset(&s->cutoff, 0, sizeof(s->cutoff));
-    w->pl.rounds++;
-    w->pl.el_bias_rad = e0;
-    w->pl.range_bias_m = r0;
-    if (c.refr.enable && (st = sc_prep_refraction(&c.refr, w->obs, n, &w->pl.w, &s->refr)) < 0)
-        return st;
-    if (c.cutoff.enable && (st = sc_prep_cutoff(&c.cutoff, w->obs, n, &s->cutoff)) < 0)
-        return st;
-    s->n_usable = 0;
-    for (i = 0; i < n; i++)
-        if ((w->obs[i].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
-            (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
-            s->n_usable++;
-    return SC_OK;
-}
-
-/*
- * selfcal-replay's solve(): rounds of pipeline (from the raw pass,
- * refraction and cut-off at the last E0, R0: prep_round) and sc_estimate,
- * each later round from the previous solution, until the biases move by
- * less than [pipeline] round_tol_sigma or [pipeline] iterations rounds
- * (pipeline_round_next); a failed or unconverged solve ends the rounds.
- * Without the pipeline one solve of the raw pass.
- */
-static int
-solve_rounds(scd_job *job, est_ctx *e, est_work *w)
-{
-    const scd_est_params *p = &job->par;
-    int k, st = SC_OK, n = (int)job->n;
-    double e0 = 0.0, r0 = 0.0, x0[6];
-    sc_est_result prev;
-    if (p->prep_enable && (pipeline_init(&w->pl, job->obs, n) < 0 ||
-                           !(w->obs = malloc((size_t)n * sizeof(*w->obs)))))
+    const sc_pass_result *r = &e->res;
+    int st, n = (int)job->n;
+    w->size = sc_pass_work_size(&e->pc, &e->ec, job->obs, n);
+    if (!w->size || !(w->buf = malloc(w->size)))
         return SC_EFULL;
-    if ((st = setup_npoints(job, w)) < 0)
-        return st;
-    for (k = 0;; k++) {
-        if (p->prep_enable && (st = prep_round(w, &p->prep, e0, r0, n)) < 0) {
-            job->why = "preprocessing failed";
-            return st;
-        }
-        if ((st = round_input(job, e, w, p->prep_enable ? w->obs : job->obs)) < 0)
-            return st;
-        st = sc_estimate(&e->ec, &e->st, &e->fr, w->used, w->n_used,
-                         e->ec.warm_start ? x0 : NULL, w->nodes, w->n_nodes, w->edit, &e->res);
-        job->why = e->res.why ? e->res.why : "";
-        if (!p->prep_enable || !pipeline_round_next(&p->prep, k + 1, k ? &prev : NULL,
-                                                    &e->res, st, &e->ec, x0))
-            break;
-        prev = e->res;
-        e0 = e->res.bias[2];
-        r0 = e->res.bias[0];
-    }
-    if (p->prep_enable) {
-        job->prep_st = w->pl.st;
-        job->prep_rounds = w->pl.rounds;
-    }
+    st = sc_pass_solve(&e->pc, &e->ec, &e->st, &e->fr, job->obs, n, w->buf, w->size, &e->res);
+    job->why = r->why;
+    job->prep_st = r->prep;
+    job->prep_rounds = r->prep_rounds;
+    job->n_np = r->n_np;
+    job->np_st = r->np;
+    job->np_nominal[0] = r->np_nominal[0];
+    job->np_nominal[1] = r->np_nominal[1];
     return st;
 }
 
@@ -530,7 +328,7 @@ keep_for_report(scd_job *job, est_ctx *e, est_work *w, int st)
 static void
 report_stage(report_job *r, const sc_leap_table *lt)
 {
-    write_pass_report(&r->job, r->e, r->st, &r->w, lt);
+    write_pass_report(&r->job, r->e, r->st, lt);
     work_free(&r->w);
     free(r->e);
     free(r);
@@ -547,8 +345,7 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
     report_job *r = NULL;
     est_ctx *e = calloc(1, sizeof(*e));
     est_work w;
-    const sc_obs *ob = job->obs;
-    double span, half;
+    double half;
     int st;
     sc_epoch t0;
     job->why = "";
@@ -563,11 +360,10 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
         free(e);
         return NULL;
     }
-    span = sc_time_diff(ob[job->n - 1].t, ob[0].t);
-    half = 0.5 * span + 60.0;
-    t0 = sc_time_add(ob[0].t, 0.5 * span);
-    st = sc_station_init(&e->st, job->par.lat_deg * SC_DEG_RAD, job->par.lon_deg * SC_DEG_RAD,
-                         job->par.h_m, 0.0, 0.0);
+    st = sc_pass_frame_span(job->obs, (int)job->n, &t0, &half);
+    if (st >= 0)
+        st = sc_station_init(&e->st, job->par.lat_deg * SC_DEG_RAD,
+                             job->par.lon_deg * SC_DEG_RAD, job->par.h_m, 0.0, 0.0);
     if (st >= 0)
         st = sc_iframe_init(&e->fr, lt, t0, 0.0, 0.0, 0.0, models_frame_models[0], -half, half);
     if (st >= 0)
@@ -575,15 +371,11 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
                                 job->par.sun_moon && job->par.gravity != MODELS_TWO_BODY,
                                 &e->fr, &e->field, &e->fm, -half, half);
     set_estimator(e, &job->par);
-    w.n_nodes = (int)(2.0 * half / 5.0) + 64;
-    if (st >= 0 && (!(w.nodes = malloc((size_t)w.n_nodes * sizeof(*w.nodes))) ||
-                    !(w.edit = calloc((size_t)job->n, 1))))
-        st = SC_EFULL;
     if (st >= 0)
-        st = solve_rounds(job, e, &w);
+        st = solve_pass(job, e, &w);
     fill_record(job, e, st);
     log_prep(job);
-    if (job->par.report_dir[0] && w.edit && w.used && (r = keep_for_report(job, e, &w, st)))
+    if (job->par.report_dir[0] && e->res.solved && (r = keep_for_report(job, e, &w, st)))
         return r;
     work_free(&w);
     free(e);

@@ -28,9 +28,9 @@ typedef struct {
                                samples are solved from normal points of
                                this bin (lib/npoint.c) */
     long normal_point_min_obs;
-    int prep_enable;        /* 1: the preprocessing pipeline before the
-                               solve, prep.iterations rounds (as
-                               selfcal-replay's solve()) */
+    int prep_enable;        /* 1: the preprocessing before the solve, at
+                               most prep.iterations rounds (sc_pass_solve,
+                               as selfcal-replay) */
     prepconf prep;          /* steps, station height and latitude set */
     char report_dir[512];   /* "": none; else reports go to
                                report_dir/latest/ (report.json, report.html,
@@ -81,14 +81,15 @@ int scd_worker_busy(void);
 
 /*
  * scd_worker_estimate - the estimation itself: pass -> record (used by the
- * thread).  With par.prep_enable: pipeline (support/pipeline.h) from
- * the raw pass, then sc_estimate, prep.iterations rounds, each round's
- * refraction and cut-off taken at the previous round's E0 and R0; the
- * pass buffer job->obs is not changed (the pipeline works on a copy).
- * With par.normal_point_s > 0 and more than normal_point_min_obs samples,
- * each round's solve sees the normal points of the (preprocessed) pass,
- * weighted sigma / sqrt(samples per full bin).
- * The result is selfcal-replay's --config on the same pass (test_scd_worker).
+ * thread), through sc_pass_solve (selfcal/passsolve.h), the call
+ * selfcal-replay makes: with par.prep_enable the preprocessing and the
+ * solve in rounds until the biases settle (at most prep.iterations), each
+ * round's refraction and cut-off at the previous round's E0 and R0; with
+ * par.normal_point_s > 0 and more than normal_point_min_obs samples each
+ * round's solve sees the normal points of the (preprocessed) pass,
+ * weighted sigma / sqrt(samples per full bin).  The pass buffer job->obs
+ * is not changed.  The result is selfcal-replay's --config (and
+ * --normal-points) on the same pass, to the last bit (test_scd_worker).
  */
 void scd_worker_estimate(scd_job *job, const sc_leap_table *lt);
 

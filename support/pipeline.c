@@ -44,25 +44,16 @@ int
 pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
              sc_obs *obs)
 {
-    sc_prep_config c;
-    pipeline_round_config(pc, p->rounds, el_bias_rad, range_bias_m, &c);
+    sc_pass_config c;
+    sc_prep_config pr;
+    sc_pass_defaults(&c);
+    pipeline_pass_config(pc, &c);
+    sc_pass_round_config(&c, p->rounds, el_bias_rad, range_bias_m, &pr);
     memcpy(obs, p->raw, (size_t)p->n * sizeof *obs);
     p->el_bias_rad = el_bias_rad;
     p->range_bias_m = range_bias_m;
     p->rounds++;
-    return sc_prep_run(&c, obs, p->n, &p->w, &p->st);
-}
-
-void
-pipeline_round_config(const prepconf *pc, int round, double el_bias_rad, double range_bias_m,
-                      sc_prep_config *c)
-{
-    *c = pc->prep;
-    c->refr.el_bias_rad = el_bias_rad;
-    c->refr.range_bias_m = range_bias_m;
-    c->cutoff.el_bias_rad = el_bias_rad;
-    if (round == 0 && c->refr.enable && pc->first_min_el_rad > c->cutoff.solve_min_el_rad)
-        c->cutoff.solve_min_el_rad = pc->first_min_el_rad;
+    return sc_prep_run(&pr, obs, p->n, &p->w, &p->st);
 }
 
 int
@@ -70,27 +61,20 @@ pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *pr
                     const sc_est_result *cur, int cur_status, sc_est_config *ec,
                     double x0[6])
 {
-    int k, moved = prev == NULL;
-    if (rounds_done >= pc->iterations || (cur_status != SC_OK && cur_status != SC_ENOCONV))
-        return 0;
-    if (cur_status == SC_ENOCONV) {
-        /* the round's data (refraction at a poor E0) may be what kept it
-         * from converging: the next round from the pass's own orbit, with
-         * this round's E0 and R0 */
-        ec->warm_start = 0;
-        return 1;
-    }
-    for (k = 0; prev && k < cur->np - 6; k++)
-        if (!(fabs(cur->bias[k] - prev->bias[k]) <= pc->round_tol_sigma * cur->sigma[6 + k]))
-            moved = 1;
-    if (!moved)
-        return 0;
-    ec->warm_start = 1;
-    for (k = 0; k < 4; k++)
-        ec->start_bias[k] = cur->bias[k];
-    for (k = 0; k < 6; k++)
-        x0[k] = cur->x0[k];
-    return 1;
+    sc_pass_config c;
+    sc_pass_defaults(&c);
+    pipeline_pass_config(pc, &c);
+    return sc_pass_round_next(&c, rounds_done, prev, cur, cur_status, ec, x0);
+}
+
+void
+pipeline_pass_config(const prepconf *pc, sc_pass_config *c)
+{
+    c->prep_enable = 1;
+    c->prep = pc->prep;
+    c->max_rounds = pc->iterations;
+    c->round_tol_sigma = pc->round_tol_sigma;
+    c->first_min_el_rad = pc->first_min_el_rad;
 }
 
 static const char *
@@ -99,14 +83,14 @@ onoff(int x)
     return x ? "on" : "off";
 }
 
-void
-pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
+/* the lines of pipeline_print_result: the statistics s of the last of
+ * `rounds` runs, at E0 e0 and R0 r0, configured as c */
+static void
+print_stats(FILE *f, const sc_prep_stats *s, int rounds, double e0, double r0,
+            const sc_prep_config *c)
 {
-    const sc_prep_stats *s = &p->st;
-    const sc_prep_config *c = &pc->prep;
     fprintf(f, "  preprocessing (%d round(s), last with E0 %+.6f mrad, R0 %+.3f m): "
-            "%d of %d points usable\n", p->rounds, p->el_bias_rad * 1e3, p->range_bias_m,
-            s->n_usable, s->n_in);
+            "%d of %d points usable\n", rounds, e0 * 1e3, r0, s->n_usable, s->n_in);
     fprintf(f, "    1 unwrap %s: %d crossings of north, %d points above the keyhole\n",
             onoff(c->unwrap.enable), s->unwrap.n_crossings, s->unwrap.n_keyhole);
     fprintf(f, "    2 noise %s: variate differences (k=%d) %.4f m %.6f %.6f mrad; fit "
@@ -140,6 +124,19 @@ pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
     fprintf(f, "    7 cut-off %s: %d points below %.2f deg, %d below the solve's %.2f deg\n",
             onoff(c->cutoff.enable), s->cutoff.n_cut, c->cutoff.min_el_rad / SC_DEG_RAD,
             s->cutoff.n_solve_cut, c->cutoff.solve_min_el_rad / SC_DEG_RAD);
+}
+
+void
+pipeline_print_result(FILE *f, const sc_pass_result *r, const sc_pass_config *c)
+{
+    print_stats(f, &r->prep, r->prep_rounds, r->prep_el_bias_rad, r->prep_range_bias_m,
+                &c->prep);
+}
+
+void
+pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
+{
+    print_stats(f, &p->st, p->rounds, p->el_bias_rad, p->range_bias_m, &pc->prep);
 }
 
 static void
@@ -231,16 +228,47 @@ json_steps_4_7(jsonw *w, const sc_prep_stats *s, const sc_prep_config *c)
 }
 
 void
-pipeline_json(jsonw *w, const char *key, const pipeline *p, const prepconf *pc)
+pipeline_json_result(jsonw *w, const char *key, const sc_pass_result *r,
+                     const sc_pass_config *c)
 {
     jsonw_object(w, key);
     jsonw_bool(w, "enabled", 1);
-    jsonw_int(w, "rounds", p->rounds);
-    jsonw_num(w, "last_el_bias_mrad", p->el_bias_rad * 1e3);
-    jsonw_num(w, "last_range_bias_m", p->range_bias_m);
-    jsonw_int(w, "n_in", p->st.n_in);
-    jsonw_int(w, "n_usable", p->st.n_usable);
-    json_steps_1_3(w, &p->st, &pc->prep);
-    json_steps_4_7(w, &p->st, &pc->prep);
+    jsonw_int(w, "rounds", r->prep_rounds);
+    jsonw_num(w, "last_el_bias_mrad", r->prep_el_bias_rad * 1e3);
+    jsonw_num(w, "last_range_bias_m", r->prep_range_bias_m);
+    jsonw_int(w, "n_in", r->prep.n_in);
+    jsonw_int(w, "n_usable", r->prep.n_usable);
+    json_steps_1_3(w, &r->prep, &c->prep);
+    json_steps_4_7(w, &r->prep, &c->prep);
+    jsonw_end(w);
+}
+
+void
+pipeline_print_npoints(FILE *f, const sc_pass_result *r, const sc_pass_config *c,
+                       long samples)
+{
+    fprintf(f, "  normal points: %d of %.3g s from %ld samples (%d / %d per full bin, range "
+            "/ angles; short bins %d/%d, unfit %d/%d)\n", r->n_np, c->npoint_bin_s, samples,
+            r->np_nominal[0], r->np_nominal[1], r->np.n_short[0], r->np.n_short[1],
+            r->np.n_unfit[0], r->np.n_unfit[1]);
+}
+
+void
+pipeline_json_npoints(jsonw *w, const sc_pass_result *r, const sc_pass_config *c,
+                      long samples)
+{
+    jsonw_object(w, "normal_points");
+    jsonw_bool(w, "enabled", r->n_np > 0);
+    if (r->n_np > 0) {
+        jsonw_num(w, "bin_s", c->npoint_bin_s);
+        jsonw_int(w, "samples", samples);
+        jsonw_int(w, "points", r->n_np);
+        jsonw_int(w, "per_bin_range", r->np_nominal[0]);
+        jsonw_int(w, "per_bin_angles", r->np_nominal[1]);
+        jsonw_int(w, "short_bins_range", r->np.n_short[0]);
+        jsonw_int(w, "short_bins_angles", r->np.n_short[1]);
+        jsonw_int(w, "unfit_bins_range", r->np.n_unfit[0]);
+        jsonw_int(w, "unfit_bins_angles", r->np.n_unfit[1]);
+    }
     jsonw_end(w);
 }

@@ -29,6 +29,7 @@
 #include <string.h>
 
 #include "testutil.h"
+#include "seedpass.h"
 #include "selfcal/selfcal.h"
 #include "selfcal/estimate.h"
 #include "selfcal/prep.h"
@@ -75,66 +76,21 @@ pointing_model(sc_prep_pointing *pm)
 }
 
 static void
-zonal(sc_force_model *fm, const sc_iframe *fr, double t0, double t1)
-{
-    sc_force_defaults(fm);
-    fm->frame = fr;
-    fm->kind = SC_GRAV_ZONAL;
-    fm->zonal_nmax = 6;
-    assert_int_equal(sc_force_init(fm, t0, t1), SC_OK);
-}
-
-static void
-initial_state(const sc_iframe *fr, double x0[6])
-{
-    sc_kepler_elements el = {7178137.0, 0.001, 98.0 * SC_DEG_RAD, 346.09502 * SC_DEG_RAD,
-                             90.0 * SC_DEG_RAD, 287.574175 * SC_DEG_RAD};
-    double xg[6], c0[3][3];
-    int a, k;
-    assert_int_equal(sc_kepler_to_state(SC_WGS84_GM_M3_S2, &el, xg), SC_OK);
-    sc_iframe_gcrs_matrix(fr, c0);
-    for (a = 0; a < 3; a++) {
-        x0[a] = x0[3 + a] = 0.0;
-        for (k = 0; k < 3; k++) {
-            x0[a] += c0[a][k] * xg[k];
-            x0[3 + a] += c0[a][k] * xg[3 + k];
-        }
-    }
-}
-
-static void
 simulate(pass *ps, const sim_opts *so)
 {
     static sc_sim_pass passes[8];
     sc_sim_config cfg;
     sc_sim_corrupt_config cc;
     sc_epoch t0;
-    int n_out = 0, n_pass = 0, i, best = 0, n;
+    int n_out = 0, n_pass = 0, best, n;
     assert_int_equal(sc_station_init(&ps->st, 40.0 * SC_DEG_RAD, 116.0 * SC_DEG_RAD, 50.0,
                                      0.0, 0.0), SC_OK);
     assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
     assert_true(sc_iframe_init(&ps->fr_sim, NULL, t0, 0.0, 0.0, 0.0, SC_IFRAME_ERFA, -5.0,
                                1000.0) >= 0);
-    zonal(&ps->fm_sim, &ps->fr_sim, -5.0, 1000.0);
-    sc_sim_defaults(&cfg);
-    initial_state(&ps->fr_sim, cfg.x0);
-    cfg.bias_range_m = g_bias[0];
-    cfg.bias_az_rad = g_bias[1];
-    cfg.bias_el_rad = g_bias[2];
-    if (so->noise) {
-        cfg.sigma_range_m = g_sigma[0];
-        cfg.sigma_az_rad = g_sigma[1];
-        cfg.sigma_el_rad = g_sigma[2];
-    }
-    cfg.seed = 11;
-    cfg.rate_hz = 10.0;
+    seed_zonal6(&ps->fm_sim, &ps->fr_sim, -5.0, 1000.0);
+    seed_sim_config(&cfg, &ps->fr_sim, g_bias, so->noise ? g_sigma : NULL);
     cfg.mask_rad = so->mask_deg * SC_DEG_RAD;
-    cfg.span_s = 900.0;
-    cfg.latency_s = 2e-3;
-    cfg.refraction = 1;
-    sc_refr_atmos_standard(&cfg.atmos);
-    cfg.atmos.station_h_m = 50.0;
-    cfg.atmos.lat_rad = 40.0 * SC_DEG_RAD;
     pointing_model(&cfg.pointing);
     cfg.lowel_el_rad = so->lowel_el_rad;
     cfg.lowel_range_m = so->lowel_range_m;
@@ -142,9 +98,7 @@ simulate(pass *ps, const sim_opts *so)
     assert_int_equal(sc_sim_run(&cfg, &ps->st, &ps->fr_sim, &ps->fm_sim, g_nodes, NODES,
                                 g_all, MAX_OBS, &n_out, passes, 8, &n_pass), SC_OK);
     assert_true(n_pass >= 1);
-    for (i = 1; i < n_pass; i++)
-        if (passes[i].max_el_rad > passes[best].max_el_rad)
-            best = i;
+    best = seed_highest(passes, n_pass);
     assert_true(passes[best].max_el_rad > 60.0 * SC_DEG_RAD);
     n = passes[best].n;
     memcpy(ps->raw, g_all + passes[best].first, (size_t)n * sizeof *ps->raw);
@@ -167,7 +121,7 @@ simulate(pass *ps, const sim_opts *so)
         double span = 0.5 * sc_time_diff(r[ps->n - 1].t, r[0].t) + 10.0;
         assert_true(sc_iframe_init(&ps->fr_est, NULL, tm, 0.0, 0.0, 0.0, SC_IFRAME_ERFA,
                                    -span, span) >= 0);
-        zonal(&ps->fm_est, &ps->fr_est, -span, span);
+        seed_zonal6(&ps->fm_est, &ps->fr_est, -span, span);
     }
 }
 

@@ -14,7 +14,9 @@
  *  - pipeline on: the biases within 3 formal sigma of the simulated ones
  *    (the independent answer); pipeline off: far off (numbers printed);
  *  - the same pass and configuration through selfcal-replay (the tool,
- *    run as a program on the pass written as CSV): equal to 1e-9 relative;
+ *    run as a program on the pass written as CSV): the same estimate and
+ *    statistics to the last bit (both call sc_pass_solve), with and
+ *    without normal points;
  *  - a 10-minute 100 Hz pass: normal points give the all-sample answer
  *    to < 0.1 sigma; the worker's wall time both ways (printed, not
  *    asserted: a benchmark figure, not a test).
@@ -30,6 +32,7 @@
 #include <unistd.h>
 
 #include "testutil.h"
+#include "seedpass.h"
 
 #include "leapfile.h"
 #include "models.h"
@@ -185,16 +188,6 @@ typedef struct {
     int outliers;             /* 1 % isolated outliers at 20 sigma */
 } sim_opts;
 
-static void
-zonal(sc_force_model *fm, const sc_iframe *fr, double t0, double t1)
-{
-    sc_force_defaults(fm);
-    fm->frame = fr;
-    fm->kind = SC_GRAV_ZONAL;
-    fm->zonal_nmax = 6;
-    assert_int_equal(sc_force_init(fm, t0, t1), SC_OK);
-}
-
 /* the highest pass of the span, with every forward effect of a real
  * radar the pipeline removes (sim.h note 6): malloc'd, *n points */
 static sc_obs *
@@ -208,10 +201,7 @@ simulate(const sim_opts *so, long *n)
     sc_sim_corrupt_config cc;
     sc_station st;
     sc_epoch t0;
-    sc_kepler_elements el = {7178137.0, 0.001, 98.0 * SC_DEG_RAD, so->raan_deg * SC_DEG_RAD,
-                             90.0 * SC_DEG_RAD, 287.574175 * SC_DEG_RAD};
-    double xg[6], c0[3][3];
-    int cap = (int)(900.0 * so->rate_hz) + 10, n_out = 0, n_pass = 0, i, a, k, best = 0, m;
+    int cap = (int)(900.0 * so->rate_hz) + 10, n_out = 0, n_pass = 0, best, m;
     sc_obs *all = malloc((size_t)cap * sizeof(*all)), *out;
     unsigned char *truth = malloc((size_t)cap);
     assert_non_null(all);
@@ -220,32 +210,11 @@ simulate(const sim_opts *so, long *n)
                      SC_OK);
     assert_int_equal(sc_time_from_iso(g_ltp, "2026-03-01T04:00:00Z", &t0), SC_OK);
     assert_true(sc_iframe_init(&fr, g_ltp, t0, 0, 0, 0, SC_IFRAME_ERFA, -5.0, 1000.0) >= 0);
-    zonal(&fm, &fr, -5.0, 1000.0);
-    sc_sim_defaults(&cfg);
-    assert_int_equal(sc_kepler_to_state(SC_WGS84_GM_M3_S2, &el, xg), SC_OK);
-    sc_iframe_gcrs_matrix(&fr, c0);
-    for (a = 0; a < 3; a++) {
-        cfg.x0[a] = cfg.x0[3 + a] = 0.0;
-        for (k = 0; k < 3; k++) {
-            cfg.x0[a] += c0[a][k] * xg[k];
-            cfg.x0[3 + a] += c0[a][k] * xg[3 + k];
-        }
-    }
-    cfg.bias_range_m = g_bias[0];
-    cfg.bias_az_rad = g_bias[1];
-    cfg.bias_el_rad = g_bias[2];
-    cfg.sigma_range_m = g_sigma[0];
-    cfg.sigma_az_rad = g_sigma[1];
-    cfg.sigma_el_rad = g_sigma[2];
+    seed_zonal6(&fm, &fr, -5.0, 1000.0);
+    seed_sim_config(&cfg, &fr, g_bias, g_sigma);
+    seed_state(&fr, so->raan_deg, cfg.x0);
     cfg.seed = so->seed;
     cfg.rate_hz = so->rate_hz;
-    cfg.mask_rad = 5.0 * SC_DEG_RAD;
-    cfg.span_s = 900.0;
-    cfg.latency_s = 2e-3;
-    cfg.refraction = 1;
-    sc_refr_atmos_standard(&cfg.atmos);
-    cfg.atmos.station_h_m = 50.0;
-    cfg.atmos.lat_rad = 40.0 * SC_DEG_RAD;
     cfg.pointing.collimation_rad = 0.5e-3;
     cfg.pointing.nonorth_rad = 0.3e-3;
     cfg.pointing.tilt_rad = 0.2e-3;
@@ -256,9 +225,7 @@ simulate(const sim_opts *so, long *n)
     assert_int_equal(sc_sim_run(&cfg, &st, &fr, &fm, nodes, 2048, all, cap, &n_out, passes, 8,
                                 &n_pass), SC_OK);
     assert_true(n_pass >= 1);
-    for (i = 1; i < n_pass; i++)
-        if (passes[i].max_el_rad > passes[best].max_el_rad)
-            best = i;
+    best = seed_highest(passes, n_pass);
     out = all + passes[best].first;
     m = passes[best].n;
     if (so->keep_s > 0) {
@@ -304,6 +271,10 @@ params_from_conf(const char *text, scd_est_params *p)
     p->prep = c.prep;
 }
 
+static const sc_obs *g_pass;      /* the 10 Hz pass, read back from CSV */
+static long g_n;
+static char g_dir[64];
+
 static double
 now_s(void)
 {
@@ -312,13 +283,17 @@ now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* the worker on obs[n] configured by conf; reports under g_dir/sub unless
+ * sub is NULL */
 static void
-run_job(const char *conf, const sc_obs *obs, long n, scd_job *job)
+run_job(const char *conf, const sc_obs *obs, long n, const char *sub, scd_job *job)
 {
     memset(job, 0, sizeof(*job));
     job->obs = obs;
     job->n = n;
     params_from_conf(conf, &job->par);
+    if (sub)
+        snprintf(job->par.report_dir, sizeof(job->par.report_dir), "%s/%s", g_dir, sub);
     job->run_s = now_s();
     scd_worker_estimate(job, g_ltp);
     job->run_s = now_s() - job->run_s;
@@ -342,29 +317,6 @@ err_sigma(const scd_job *job, const char *what)
     return m;
 }
 
-/* bias and sigma (m, rad) of selfcal-replay's JSON report: the member
- * name of the objects "bias" and "sigma" */
-static void
-json_triple(const char *text, const char *obj, double v[3])
-{
-    static const char *const names[3] = {"\"range_m\":", "\"azimuth_mrad\":",
-                                         "\"elevation_mrad\":"};
-    char key[32];
-    const char *o, *q;
-    int k;
-    snprintf(key, sizeof(key), "\"%s\": {", obj);
-    o = strstr(text, key);
-    assert_non_null(o);
-    for (k = 0; k < 3; k++) {
-        q = strstr(o, names[k]);
-        assert_non_null(q);
-        v[k] = strtod(q + strlen(names[k]), NULL) * (k ? 1e-3 : 1.0);
-    }
-}
-
-static const sc_obs *g_pass;      /* the 10 Hz pass, read back from CSV */
-static long g_n;
-static char g_dir[64];
 
 /*
  * The 10 Hz pass (seed noise, 1 % outliers at 20 sigma, refraction,
@@ -415,14 +367,7 @@ test_pipeline_on_off(void **state)
     make_pass();
     snprintf(conf, sizeof(conf), STATION "[estimator]\ngravity = zonal6\nsun_moon = no\n"
              RADAR_PREP);
-    memset(&on, 0, sizeof(on));
-    on.obs = g_pass;
-    on.n = g_n;
-    params_from_conf(conf, &on.par);
-    snprintf(on.par.report_dir, sizeof(on.par.report_dir), "%s/reports", g_dir);
-    on.run_s = now_s();
-    scd_worker_estimate(&on, g_ltp);
-    on.run_s = now_s() - on.run_s;
+    run_job(conf, g_pass, g_n, "reports", &on);
     assert_int_equal(on.rec.status, SC_OK);
     assert_true(err_sigma(&on, "pipeline on") <= 3.0);
     /* rounds until the biases settle (0.01 sigma): at least one round to
@@ -440,30 +385,72 @@ test_pipeline_on_off(void **state)
     assert_non_null(strstr(js, "\"refraction\": {"));
     free(js);
     strcat(conf, "[pipeline]\nenable = no\n");
-    run_job(conf, g_pass, g_n, &off);
+    run_job(conf, g_pass, g_n, NULL, &off);
     assert_int_equal(off.prep_rounds, 0);
     /* the raw pass may not converge: the last iterate is what it gives */
     assert_true(off.rec.status == SC_OK || off.rec.status == SC_ENOCONV);
     assert_true(err_sigma(&off, "pipeline off") > 10.0);
 }
 
+/* the text of the JSON object "key": {...} in text (braces balanced),
+ * malloc'd */
+static char *
+json_object(const char *text, const char *key)
+{
+    char k[64], *out;
+    const char *o, *q;
+    int depth = 0;
+    snprintf(k, sizeof(k), "\"%s\": {", key);
+    o = strstr(text, k);
+    assert_non_null(o);
+    for (q = o + strlen(k) - 1; *q; q++) {
+        depth += *q == '{';
+        depth -= *q == '}';
+        if (depth == 0)
+            break;
+    }
+    assert_int_equal(*q, '}');
+    out = malloc((size_t)(q - o) + 2);
+    assert_non_null(out);
+    memcpy(out, o, (size_t)(q - o) + 1);
+    out[q - o + 1] = '\0';
+    return out;
+}
+
+/* the member "key" of both documents, the same text */
+static void
+same_object(const char *a, const char *b, const char *key)
+{
+    char *x = json_object(a, key), *y = json_object(b, key);
+    if (strcmp(x, y) != 0)
+        printf("  \"%s\" differs:\n    worker %s\n    replay %s\n", key, x, y);
+    assert_string_equal(x, y);
+    free(x);
+    free(y);
+}
+
 /*
- * The worker = selfcal-replay --config on the same pass (CSV) and the same
- * configuration: biases and formal sigmas equal to 1e-9 relative (both
- * make the same library calls in the same order; the JSON's %.17g loses
- * nothing, so this is a wiring check with room only for the mrad scaling's
- * rounding).
+ * The worker = selfcal-replay on the same pass (CSV) and the same
+ * configuration, bit for bit: both call sc_pass_solve, so the estimate
+ * block of the worker's report.json and of selfcal-replay --json (the
+ * same writer, %.17g) must be the same text - bias, sigma, state,
+ * residuals, iterations - and so must the preprocessing statistics
+ * (preprocessing.json next to the report), with and without normal
+ * points (selfcald's [estimator] normal_point_min_obs lowered so that this
+ * pass has them; selfcal-replay --normal-points 1,N).  This
+ * checks the wiring (models, sigmas, the recipe's configuration), not a
+ * second copy of the recipe: there is none.
  */
 static void
-test_equals_replay(void **state)
+equals_replay(const char *np_conf, const char *np_opt)
 {
-    char conf[1024], cmd[1024], path[160], *js;
-    double b[3], sg[3];
+    static const char *const keys[] = {"bias", "sigma", "correction", "rms", "mean_residual",
+                                       "state0", "n_used", "n_edited"};
+    char conf[1024], cmd[1200], path[200], *js, *wr, *wp;
     const char *bin = getenv("SELFCAL_BINARY_DIR");
     scd_job job;
     FILE *f;
-    int k;
-    (void)state;
+    size_t k;
     if (!bin)
         skip();
     make_pass();
@@ -472,28 +459,39 @@ test_equals_replay(void **state)
     fputs(RADAR_PREP, f);
     assert_int_equal(fclose(f), 0);
     snprintf(cmd, sizeof(cmd), "%s/tools/selfcal-replay --gravity zonal6 --no-sun-moon "
-             "--station 40,116,50 --config %s/radar.conf --json %s/replay.json -q "
-             "%s/pass.csv", bin, g_dir, g_dir, g_dir);
+             "--station 40,116,50 --config %s/radar.conf %s --json %s/replay.json -q "
+             "%s/pass.csv", bin, g_dir, np_opt, g_dir, g_dir);
     assert_int_equal(system(cmd), 0);
     snprintf(path, sizeof(path), "%s/replay.json", g_dir);
     assert_non_null(js = tu_read_file(path));
-    assert_non_null(strstr(js, "\"preprocessing\": {"));
-    json_triple(js, "bias", b);
-    json_triple(js, "sigma", sg);
-    free(js);
     /* the sigmas as selfcal-replay converts them (0.14 * 1e-3 is one ulp
-     * from the daemon's built-in default 0.14e-3; the bias-orbit
-     * correlation of 0.9999 amplifies that to ~1e-8 in the formal sigmas) */
+     * from the daemon's built-in default 0.14e-3) */
     snprintf(conf, sizeof(conf), STATION "[estimator]\ngravity = zonal6\nsun_moon = no\n"
-             "sigma_range_m = 5\nsigma_az_mrad = 0.14\nsigma_el_mrad = 0.14\n" RADAR_PREP);
-    run_job(conf, g_pass, g_n, &job);
+             "sigma_range_m = 5\nsigma_az_mrad = 0.14\nsigma_el_mrad = 0.14\n%s" RADAR_PREP,
+             np_conf);
+    run_job(conf, g_pass, g_n, "eq", &job);
     assert_int_equal(job.rec.status, SC_OK);
-    for (k = 0; k < 3; k++) {
-        printf("  bias %d: worker %.15g replay %.15g; sigma %.15g %.15g\n", k, job.rec.b[k],
-               b[k], job.rec.sigma[k], sg[k]);
-        tu_close_rel(job.rec.b[k], b[k], 1e-9, 0, "bias worker vs selfcal-replay");
-        tu_close_rel(job.rec.sigma[k], sg[k], 1e-9, 0, "sigma worker vs selfcal-replay");
-    }
+    snprintf(path, sizeof(path), "%s/eq/latest/report.json", g_dir);
+    assert_non_null(wr = tu_read_file(path));
+    snprintf(path, sizeof(path), "%s/eq/latest/preprocessing.json", g_dir);
+    assert_non_null(wp = tu_read_file(path));
+    for (k = 0; k < sizeof(keys) / sizeof(keys[0]); k++)
+        same_object(wr, js, keys[k]);
+    same_object(wp, js, "preprocessing");
+    assert_true(np_opt[0] ? job.n_np > 0 : job.n_np == 0);
+    printf("  worker = selfcal-replay%s%s: R0 %.17g m, %d rounds, %d normal points\n",
+           np_opt[0] ? " " : "", np_opt, job.rec.b[0], job.prep_rounds, job.n_np);
+    free(js);
+    free(wr);
+    free(wp);
+}
+
+static void
+test_equals_replay(void **state)
+{
+    (void)state;
+    equals_replay("", "");
+    equals_replay("normal_point_min_obs = 1000\n", "--normal-points 1,1000");
 }
 
 /*
@@ -521,9 +519,9 @@ test_long_pass_npoints(void **state)
     for (m = 0; m < 2; m++) {
         snprintf(conf, sizeof(conf), STATION "%s%s" RADAR_PREP, models[m][0] ? models[m]
                  : "[estimator]\n", "normal_point_s = 0\n");
-        run_job(conf, obs, n, &full);
+        run_job(conf, obs, n, NULL, &full);
         snprintf(conf, sizeof(conf), STATION "%s" RADAR_PREP, models[m]);
-        run_job(conf, obs, n, &np);
+        run_job(conf, obs, n, NULL, &np);
         printf("  %s: all samples %.0f ms, normal points (%d from %ld) %.0f ms\n",
                m ? "zonal6" : "20x20 + Sun + Moon", full.run_s * 1e3, np.n_np, n,
                np.run_s * 1e3);

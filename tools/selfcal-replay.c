@@ -3,7 +3,8 @@
  * reads a plain observation CSV (docs/obs-format.md), estimates the
  * satellite state at mid-pass and the biases R0, A0, E0 (optionally the
  * time-tag bias) with lib/estimate.c, prints a summary, writes a JSON
- * report.  The same library path as the daemon.
+ * report.  The same library call as the daemon: sc_pass_solve
+ * (selfcal/passsolve.h), preprocessing and solve rounds.
  *
  * Exit status (documented in --help and README):
  *   0 converged;  1 bad input data (file, line named);  2 usage error;
@@ -33,6 +34,7 @@
 #endif
 #include "selfcal/estimate.h"
 #include "selfcal/passdet.h"
+#include "selfcal/passsolve.h"
 #include "selfcal/selfcal.h"
 
 #define PROG "selfcal-replay"
@@ -90,7 +92,10 @@ static const char usage_text[] =
     "  The pipeline runs before each solve; the refraction is redone with the\n"
     "  estimated E0 and R0 until no bias moves by more than [pipeline]\n"
     "  round_tol_sigma (0.01) formal sigma, at most [pipeline] iterations\n"
-    "  rounds (10).\n";
+    "  rounds (10).\n"
+    "  --normal-points S[,MIN_OBS]  solve a pass of more than MIN_OBS samples\n"
+    "                      (default 20000, as selfcald) from normal points of\n"
+    "                      S seconds (default off; selfcald: 1 s)\n";
 
 /* split from usage_text: C99 caps a literal at 4095 characters */
 static const char usage_input[] =
@@ -133,6 +138,8 @@ typedef struct {
     double arc_gap_s;             /* 0: sc_arc_gap_default */
     const char *leap_path, *json_path, *file, *report_dir;
     int tdm_range;                /* tdm_range_conv */
+    double np_bin_s;              /* --normal-points: 0 off */
+    long np_min_obs;
     int tag_given;
     int prep;                     /* run the preprocessing pipeline */
     const char *config;           /* --config FILE */
@@ -154,6 +161,7 @@ opts_defaults(replay_opts *o)
     o->edit_k = 5.0;
     o->max_iter = 30;
     o->min_max_el_deg = 15.0;
+    o->np_min_obs = 20000;
 }
 
 /* queue one configuration assignment (applied after --config) */
@@ -304,6 +312,16 @@ set_value(void *ctx, const char *opt, const char *v)
             return cli_usage_error("%s: expected a gap > 0 s, got '%s'", opt, v);
         return 0;
     }
+    if (!strcmp(opt, "--normal-points")) {
+        double v2[2] = {0.0, 20000.0};
+        if (cli_parse_list(opt, v, 1, 2, v2, "S[,MIN_OBS]") < 0)
+            return -1;
+        if (!(v2[0] >= 0.0 && v2[0] <= 60.0) || !(v2[1] >= 0.0 && v2[1] <= 2e6))
+            return cli_usage_error("%s: expected S in 0..60 s, MIN_OBS in 0..2000000", opt);
+        o->np_bin_s = v2[0];
+        o->np_min_obs = (long)v2[1];
+        return 0;
+    }
     if (!strcmp(opt, "--tdm-range")) {
         static const char *const conv[] = {"half", "round-trip"};
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
@@ -378,14 +396,12 @@ typedef struct {
     sc_gravity_field field;
     sc_force_model fm;
     sc_est_config ec;
-    sc_est_result res;
-    sc_traj_node *nodes;
-    int n_nodes;
-    unsigned char *edit;
     int status;
     double half_span_s;
     prepconf pc;                  /* preprocessing (o.prep) */
-    pipeline pl;
+    sc_pass_config pcfg;          /* the recipe sc_pass_solve runs */
+    sc_pass_result pr;            /* what it returned (pr.est: the estimate) */
+    void *work;                   /* its workspace */
     /* the file's arcs (passes): each solved on its own when several */
     obsfile_data all;             /* the whole file (r->d holds one arc) */
     double arc_gap_s;
@@ -424,12 +440,10 @@ load_station(replay *r)
 static int
 setup_models(replay *r)
 {
-    const sc_obs *ob = r->d.obs;
-    size_t n = r->d.n;
-    double span = sc_time_diff(ob[n - 1].t, ob[0].t);
-    sc_epoch t0 = sc_time_add(ob[0].t, 0.5 * span);
-    int st;
-    r->half_span_s = 0.5 * span + 60.0;
+    sc_epoch t0;
+    int st = sc_pass_frame_span(r->d.obs, (int)r->d.n, &t0, &r->half_span_s);
+    if (st < 0)
+        return st;
     st = sc_iframe_init(&r->fr, r->use_lt ? &r->lt : NULL, t0, r->o.dut1_s,
                         r->o.pole_arcsec[0] * SC_ARCSEC_RAD, r->o.pole_arcsec[1] * SC_ARCSEC_RAD,
                         models_frame_models[r->o.frame_model],
@@ -466,16 +480,20 @@ setup_estimator(replay *r)
             ec->prior[k] = r->o.prior[k] * u;
             ec->prior_sigma[k] = r->o.prior[3 + k] * u;
         }
-    /* node buffer: one node per step at the smallest step any method takes
-     * here, plus margin */
-    r->n_nodes = (int)(2.0 * r->half_span_s / (r->o.step_s < 10.0 ? r->o.step_s : 10.0)) + 64;
+    sc_pass_defaults(&r->pcfg);
+    if (r->o.prep)
+        pipeline_pass_config(&r->pc, &r->pcfg);
+    else
+        r->pcfg.prep_enable = 0;
+    r->pcfg.npoint_bin_s = r->o.np_bin_s;
+    r->pcfg.npoint_min_obs = r->o.np_min_obs;
 }
 
 
 static void
 print_summary(const replay *r)
 {
-    const sc_est_result *e = &r->res;
+    const sc_est_result *e = &r->pr.est;
     char t0[64], w[REPORT_WARN_MAX][REPORT_WARN_LEN];
     int k, nw = report_warning_texts(e, w, REPORT_WARN_MAX);
     obsfile_format_utc(r->use_lt ? &r->lt : NULL, r->fr.t0, t0, sizeof(t0));
@@ -544,9 +562,9 @@ json_arc(jsonw *w, const replay *r, int a)
 static void
 json_estimate(jsonw *w, const replay *r)
 {
-    report_json_estimate(w, &r->res, r->status, &r->fr, r->use_lt ? &r->lt : NULL, NULL, 0);
+    report_json_estimate(w, &r->pr.est, r->status, &r->fr, r->use_lt ? &r->lt : NULL, NULL, 0);
     if (r->o.prep) {
-        pipeline_json(w, "preprocessing", &r->pl, &r->pc);
+        pipeline_json_result(w, "preprocessing", &r->pr, &r->pcfg);
     } else {
         jsonw_object(w, "preprocessing");
         jsonw_bool(w, "enabled", 0);
@@ -746,11 +764,11 @@ write_html_report(const replay *r, const char *dir)
     in.st = &r->st;
     in.fr = &r->fr;
     in.ec = &r->ec;
-    in.obs = r->d.obs;
-    in.n = (int)r->d.n;
-    in.res = &r->res;
+    in.obs = r->pr.solved;
+    in.n = r->pr.n_solved;
+    in.res = &r->pr.est;
     in.status = r->status;
-    in.edit = r->edit;
+    in.edit = r->pr.edit;
     in.model_text = model;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0) {
         fprintf(stderr, PROG ": %s\n", msg);
@@ -790,38 +808,27 @@ setup_prep(replay *r)
     r->pc.prep.refr.atmos.lat_rad = r->o.station[0] * SC_DEG_RAD;
     if (r->pc.have_tag && !r->o.tag_given)
         r->o.tag = (int)r->pc.prep.time.tag_ref;
-    if (pipeline_init(&r->pl, r->d.obs, (int)r->d.n) < 0) {
-        fprintf(stderr, PROG ": out of memory\n");
-        return EX_INTERNAL;
-    }
     return EX_OK;
 }
 
-/* pipeline and solve rounds (the refraction redone with the estimated E0
- * and R0, each round from the previous solution) until the biases settle:
- * pipeline_round_next; without the pipeline one solve */
+/* the pass through sc_pass_solve (preprocessing and solve rounds, the
+ * refraction redone at the estimated E0 and R0 until the biases settle;
+ * without the pipeline one solve) */
 static int
 solve(replay *r)
 {
-    sc_est_config ec = r->ec;
-    sc_est_result prev;
-    double e0 = 0.0, r0 = 0.0, x0[6];
-    int k, st;
-    for (k = 0;; k++) {
-        if (r->o.prep && (st = pipeline_run(&r->pl, &r->pc, e0, r0, r->d.obs)) < 0) {
-            fprintf(stderr, PROG ": %s: preprocessing failed: %s\n", r->o.file,
-                    sc_strerror(st));
-            return EX_DATA;
-        }
-        r->status = sc_estimate(&ec, &r->st, &r->fr, r->d.obs, (int)r->d.n,
-                                ec.warm_start ? x0 : NULL, r->nodes, r->n_nodes, r->edit,
-                                &r->res);
-        if (!r->o.prep || !pipeline_round_next(&r->pc, k + 1, k ? &prev : NULL, &r->res,
-                                               r->status, &ec, x0))
-            break;
-        prev = r->res;
-        e0 = r->res.bias[2];
-        r0 = r->res.bias[0];
+    size_t size = sc_pass_work_size(&r->pcfg, &r->ec, r->d.obs, (int)r->d.n);
+    free(r->work);
+    if (!size || !(r->work = malloc(size))) {
+        r->work = NULL;
+        fprintf(stderr, PROG ": %s\n", size ? "out of memory" : "observations out of order");
+        return size ? EX_INTERNAL : EX_DATA;
+    }
+    r->status = sc_pass_solve(&r->pcfg, &r->ec, &r->st, &r->fr, r->d.obs, (int)r->d.n, r->work,
+                              size, &r->pr);
+    if (r->pr.stage == SC_PASS_STAGE_PREP || r->pr.stage == SC_PASS_STAGE_NPOINT) {
+        fprintf(stderr, PROG ": %s: %s: %s\n", r->o.file, r->pr.why, sc_strerror(r->status));
+        return EX_DATA;
     }
     return EX_OK;
 }
@@ -831,24 +838,13 @@ static int
 solve_pass(replay *r)
 {
     int ex, st;
-    if (r->o.prep) {
-        pipeline_free(&r->pl);
-        if ((ex = setup_prep(r)) != EX_OK)
-            return ex;
-    }
+    if (r->o.prep && (ex = setup_prep(r)) != EX_OK)
+        return ex;
     if ((st = setup_models(r)) < 0) {
         fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
         return EX_INTERNAL;
     }
     setup_estimator(r);
-    free(r->nodes);
-    free(r->edit);
-    r->nodes = malloc((size_t)r->n_nodes * sizeof(*r->nodes));
-    r->edit = malloc(r->d.n);
-    if (!r->nodes || !r->edit) {
-        fprintf(stderr, PROG ": out of memory\n");
-        return EX_INTERNAL;
-    }
     if ((ex = solve(r)) != EX_OK)
         return ex;
     if (r->status < 0) {
@@ -857,12 +853,14 @@ solve_pass(replay *r)
             snprintf(arc, sizeof arc, ": arc %d", r->arc + 1);
         fprintf(stderr, PROG ": %s%s: %s: %s\n", r->o.file, arc,
                 r->status == SC_ENOCONV ? "not converged" : "estimation failed",
-                r->res.why && r->res.why[0] ? r->res.why : sc_strerror(r->status));
+                r->pr.why[0] ? r->pr.why : sc_strerror(r->status));
     }
     if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV)) {
         print_summary(r);
+        if (r->pr.n_np > 0)
+            pipeline_print_npoints(stdout, &r->pr, &r->pcfg, (long)r->d.n);
         if (r->o.prep)
-            pipeline_print(stdout, &r->pl, &r->pc);
+            pipeline_print_result(stdout, &r->pr, &r->pcfg);
     }
     return EX_OK;
 }
@@ -1068,8 +1066,6 @@ main(int argc, char **argv)
     ex = run(&r);
     obsfile_free(&r.d);
     obsfile_free(&r.all);
-    pipeline_free(&r.pl);
-    free(r.nodes);
-    free(r.edit);
+    free(r.work);
     return ex;
 }
