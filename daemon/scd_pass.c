@@ -239,6 +239,16 @@ scd_pass_feed(void *ctx, const scd_sample *s)
     int r;
     (void)ctx;
     P.st.samples++;
+    if (s->resync) {
+        /* the units' clock went back (a jump the merge confirmed): the
+         * open pass ends before it and the detector starts afresh, as
+         * after a host clock step; a pass made of the new times follows */
+        if (P.pd.active)
+            scd_log(LOG_WARNING, "the units' time tags went back: the pass in progress ends "
+                   "here");
+        scd_pass_flush();
+        sc_passdet_init(&P.pd, &P.conf->pass);
+    }
     /* a sample without angles cannot say where the radar points */
     if (s->obs.flags & SC_OBS_NO_ANGLES)
         return;

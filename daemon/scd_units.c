@@ -84,7 +84,6 @@ mono_s(void)
 #define LIVE_BUF 4096
 #define LIVE_READS_PER_WAKE 8  /* drain a busy fd, but let the loop turn */
 #define ZERO_WAIT_MS 2000      /* serial read-back: the ZERO_REPORT's time */
-#define MB_REPLY_MS 1000       /* a Modbus reply's time */
 #define FAULT_LOG_S 5.0        /* at most one summary line per unit per 5 s
                                   for faults that come in storms */
 
@@ -119,6 +118,12 @@ static struct {
      * and the time down in outages that are over */
     int noted_up[IO_MAX_UNITS];
     double down_since[IO_MAX_UNITS], down_total[IO_MAX_UNITS];
+    /* time tags: refused so far (impossible, far from the host clock, far
+     * from their neighbours), jumps and out-of-order drops counted, those
+     * not yet in a log line, and when the last line was */
+    unsigned long tag_seen[3], tag_unlogged[3], jumps_seen, order_seen, order_unlogged;
+    double tag_logged;
+    unsigned long mb_slow[IO_MAX_UNITS];
 } L;
 
 /* note unit i's link state after anything that may have changed it: a
@@ -155,10 +160,58 @@ live_record(void *ctx, const io_record *r)
     if (s.tracking)
         L.last_lock_ms = io_port_now_ms();
     s.target = r->target;
+    s.resync = (r->mflags & IO_MRG_RESYNC) != 0;
     U.samples++;
     U.fresh = 1;
     U.last_sample = mono_s();
     U.cb(U.ctx, &s);
+}
+
+/* the time-tag faults of the pipe so far: refused tags (impossible, far
+ * from the host clock, far from their neighbours) counted and logged as
+ * one summary line at most every FAULT_LOG_S, a confirmed jump of a
+ * unit's clock logged at once (they are rare), samples out of order
+ * counted as time_order */
+static void
+count_tag_faults(void)
+{
+    unsigned long now[3] = {0, 0, 0}, ord = L.pipe.merge.st.out_of_order;
+    double t = mono_s();
+    int i, k, any = 0;
+    for (i = 0; i < L.n; i++) {
+        now[0] += L.pipe.unit[i].st.tag_errors;
+        now[1] += L.pipe.unit[i].st.tag_far_host;
+    }
+    now[2] = L.pipe.merge.st.tag_refused;
+    for (k = 0; k < 3; k++) {
+        L.tag_unlogged[k] += now[k] - L.tag_seen[k];
+        L.tag_seen[k] = now[k];
+        any |= L.tag_unlogged[k] != 0;
+    }
+    if (ord > L.order_seen) {
+        scd_log_fault_count(SCD_F_TIME_ORDER, ord - L.order_seen);
+        L.order_unlogged += ord - L.order_seen;
+        L.order_seen = ord;
+    }
+    if (L.pipe.merge.st.tag_jumps > L.jumps_seen) {
+        L.jumps_seen = L.pipe.merge.st.tag_jumps;
+        scd_log(LOG_WARNING, "time tags jumped by %+.3f s and stayed there (%d samples in a "
+               "row): accepted as the unit's new time (%lu jumps so far)",
+               L.pipe.merge.st.last_jump_s, L.cfg.merge.jump_confirm, L.jumps_seen);
+    }
+    if ((!any && !L.order_unlogged) || t - L.tag_logged < FAULT_LOG_S)
+        return;
+    if (any)
+        scd_log(LOG_WARNING, "%lu samples refused for their time tag: %lu impossible, %lu "
+               "far from the host clock (tag.max_host_offset_s), %lu far from their "
+               "neighbours (merge.max_jump_s; the order of the others kept)",
+               L.tag_unlogged[0] + L.tag_unlogged[1] + L.tag_unlogged[2], L.tag_unlogged[0],
+               L.tag_unlogged[1], L.tag_unlogged[2]);
+    if (L.order_unlogged)
+        scd_log(LOG_WARNING, "%lu samples dropped: not after the previous one of their stream",
+               L.order_unlogged);
+    L.tag_unlogged[0] = L.tag_unlogged[1] = L.tag_unlogged[2] = L.order_unlogged = 0;
+    L.tag_logged = t;
 }
 
 /* the capture first (what was received, before anything can misread it),
@@ -171,6 +224,12 @@ live_bytes(int i, const uint8_t *b, long n, const io_stamp *rx)
     if (L.cap_on)
         scd_capture_write(type, u->id, rx, b, (size_t)n);
     io_pipe_input(&L.pipe, u->id, type, b, (size_t)n, rx);
+    count_tag_faults();
+    /* a fixed year carries on across 1 January (io_tag.h): the captures
+     * made from now on name the year their tags are in, so that each
+     * replays alone as it was decoded live */
+    if (L.cfg.year > 0 && L.pipe.tg.have_ref)
+        L.cfg.year = L.pipe.tg.ref_year;
 }
 
 static int
@@ -241,6 +300,15 @@ live_read(int i, int timeout_ms)
     else if (r == IO_PORT_EIO && was_up)
         scd_log_fault(SCD_F_PORT, "unit %s (%s): %s; reopening with backoff", L.cfg.unit[i].name,
                      p->path, p->last_error);
+    else if (r == IO_PORT_ESLOW) {
+        /* the wrapper closed the port: the reply's rest goes with the
+         * connection; its backoff doubles while the unit stays slow, which
+         * bounds these lines */
+        L.mb_slow[i]++;
+        scd_log(LOG_WARNING, "unit %s: %s; link slow: closed, reopening in %d ms (%lu slow "
+               "replies so far, each a poll lost)", L.cfg.unit[i].name, p->last_error,
+               p->slow_backoff_ms, L.mb_slow[i]);
+    }
     /* a Modbus exception, garbled reply or reply timeout: the link stays
      * up (io_port_mb flushed what came late) and the next poll is due */
     count_faults(i, is_modbus(i) && was_up && (r == IO_PORT_EPROTO || r == IO_PORT_TIMEOUT));
@@ -275,6 +343,8 @@ live_init(const scd_config *c)
         const io_unit_config *u = &L.cfg.unit[i];
         io_port_init(&L.port[i], io_port_for(u), u->port, u->baud);
         L.port[i].map = &u->map;
+        /* a Modbus reply, whole, within this: the loop's longest wait */
+        L.port[i].reply_ms = io_unit_reply_ms(u);
         if (L.zero_unit < 0 && (u->protocol == IO_PROTO_FRAMES ||
                                 ((u->protocol == IO_PROTO_MODBUS_TCP ||
                                   u->protocol == IO_PROTO_MODBUS_RTU) &&
@@ -430,9 +500,10 @@ live_tick(void)
             if (now < L.next_poll_ms[i])
                 continue;
             L.next_poll_ms[i] = now + poll_period_ms(i, now);
-            /* the reply's timeout is not the poll period: a reply that
-             * came after a short one would be taken for the next poll's */
-            (void)live_read(i, MB_REPLY_MS);
+            /* the whole reply within the port's reply_ms (unit.NAME.
+             * reply_ms; not the poll period: a reply that came after a
+             * short one would be taken for the next poll's) */
+            (void)live_read(i, 0);
         } else if (!p->up && io_port_retry_in_ms(p) == 0) {
             if (io_port_open(p) == 0)
                 scd_log(LOG_NOTICE, "unit %s: %s open again", L.cfg.unit[i].name, p->path);
@@ -555,17 +626,23 @@ live_health(scd_units_health *h)
         h->down_s += L.down_total[i] + (L.down_since[i] > 0.0 ? mono_s() - L.down_since[i] : 0.0);
         up += L.port[i].up;
         h->reopen += L.port[i].st.opens > 0 ? L.port[i].st.opens - 1 : 0;
+        h->mb_slow += L.mb_slow[i];
+        h->slow |= L.port[i].slow_backoff_ms > 0;
         if (pu) {
             bad += pu->lx.st.bad_crc + pu->lx.st.truncated + pu->st.decode_errors;
             if (pu->st.samples)
                 h->time_sync = (pu->st.host_tags == 0) ? 1 : (h->time_sync == 1 ? 1 : 0);
         }
         if (off < sizeof(h->text))
-            off += (size_t)snprintf(h->text + off, sizeof(h->text) - off, "%s%s %s %s%s",
+            off += (size_t)snprintf(h->text + off, sizeof(h->text) - off, "%s%s %s %s%s%s",
                                     i ? "; " : "", L.cfg.unit[i].name,
                                     io_protocol_names[L.cfg.unit[i].protocol], L.port[i].path,
+                                    L.port[i].slow_backoff_ms > 0 ? " SLOW" : "",
                                     L.port[i].up ? " up" : " DOWN");
     }
+    h->tag_refused = L.tag_seen[0] + L.tag_seen[1] + L.tag_seen[2];
+    h->tag_jumps = L.jumps_seen;
+    h->last_jump_s = L.pipe.merge.st.last_jump_s;
     h->frames_bad = bad;
     h->link_up = up == L.n;
 }
@@ -764,6 +841,7 @@ scd_units_replay_step(long max)
         s.obs.t = sc_time_add(s.obs.t, c[3]);
         s.tracking = 1;
         s.target = U.cur_file;  /* each file is another satellite */
+        s.resync = 0;
         U.samples++;
         U.cb(U.ctx, &s);
     }

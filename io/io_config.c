@@ -19,7 +19,17 @@ void
 io_config_init(io_config *c)
 {
     memset(c, 0, sizeof *c);
+    c->max_host_offset_s = -1.0;
     io_merge_defaults(&c->merge);
+}
+
+int
+io_unit_reply_ms(const io_unit_config *u)
+{
+    int ms = u->poll_ms * IO_REPLY_PER_POLL;
+    if (u->reply_ms > 0)
+        return u->reply_ms;
+    return ms < IO_REPLY_MIN_MS ? IO_REPLY_MIN_MS : ms > IO_REPLY_MAX_MS ? IO_REPLY_MAX_MS : ms;
 }
 
 static int
@@ -134,6 +144,11 @@ unit_set(io_unit_config *u, const char *k, const char *v, char *err, size_t n)
         return get_int(v, 1, 60000, &u->poll_ms, err, n);
     if (!strcmp(k, "idle_poll_ms"))
         return get_int(v, 1, 60000, &u->idle_poll_ms, err, n);
+    if (!strcmp(k, "reply_ms")) {
+        if (!strcmp(v, "auto"))
+            return (u->reply_ms = 0), 0;
+        return get_int(v, 10, 10000, &u->reply_ms, err, n);
+    }
     if (!strncmp(k, "map.", 4)) {
         u->map_set = 1;
         return io_mb_map_set(&u->map, k + 4, v, err, n);
@@ -169,6 +184,15 @@ io_config_set(io_config *c, const char *key, const char *v, char *err, size_t n)
     }
     if (!strcmp(key, "merge.max_gap_s"))
         return get_double(v, 1e-6, 3600.0, &c->merge.max_gap_s, err, n);
+    if (!strcmp(key, "merge.max_jump_s"))
+        return get_double(v, 0.0, 1e7, &c->merge.max_jump_s, err, n);
+    if (!strcmp(key, "merge.jump_confirm"))
+        return get_int(v, 2, IO_MERGE_HOLD, &c->merge.jump_confirm, err, n);
+    if (!strcmp(key, "tag.max_host_offset_s")) {
+        if (!strcmp(v, "auto"))
+            return (c->max_host_offset_s = -1.0), 0;
+        return get_double(v, 0.0, 1e9, &c->max_host_offset_s, err, n);
+    }
     if (!strncmp(key, "unit.", 5)) {
         const char *name = key + 5, *dot = strchr(name, '.');
         io_unit_config *u;
@@ -288,6 +312,8 @@ unit_text(const io_unit_config *u, const char *p, char *buf, size_t n, int *len)
     put(buf, n, len, p, "unit.%s.poll_ms = %d\n", u->name, u->poll_ms);
     if (u->idle_poll_ms != IO_IDLE_POLL_MS)
         put(buf, n, len, p, "unit.%s.idle_poll_ms = %d\n", u->name, u->idle_poll_ms);
+    if (u->reply_ms > 0)
+        put(buf, n, len, p, "unit.%s.reply_ms = %d\n", u->name, u->reply_ms);
     if (u->protocol != IO_PROTO_MODBUS_TCP && u->protocol != IO_PROTO_MODBUS_RTU)
         return;
     put(buf, n, len, p, "unit.%s.map.slave = %d\n", u->name, u->map.slave);
@@ -320,6 +346,15 @@ io_config_text(const io_config *c, const char *p, char *buf, size_t n)
     put(buf, n, &len, p, "merge.reference = %s\n",
         c->merge.reference == IO_CH_ANGLES ? "angles" : "range");
     put(buf, n, &len, p, "merge.max_gap_s = %s\n", num(c->merge.max_gap_s, a, sizeof a));
+    /* the keys below only when not their defaults: a capture made before
+     * they existed keeps its digest */
+    if (c->merge.max_jump_s != IO_MERGE_MAX_JUMP_S)
+        put(buf, n, &len, p, "merge.max_jump_s = %s\n", num(c->merge.max_jump_s, a, sizeof a));
+    if (c->merge.jump_confirm != IO_MERGE_JUMP_CONFIRM)
+        put(buf, n, &len, p, "merge.jump_confirm = %d\n", c->merge.jump_confirm);
+    if (c->max_host_offset_s >= 0.0)
+        put(buf, n, &len, p, "tag.max_host_offset_s = %s\n",
+            num(c->max_host_offset_s, a, sizeof a));
     for (i = 0; i < c->n_units; i++)
         unit_text(&c->unit[i], p, buf, n, &len);
     return len;

@@ -11,6 +11,14 @@
  *                                     (0: nearest the host clock)
  *   merge.reference = range | angles  the slower stream (records' epochs)
  *   merge.max_gap_s = S               widest bracket interpolated (0.5)
+ *   merge.max_jump_s = S              time-tag guard: a tag this far from
+ *                                     its neighbours is suspect (10; 0 off)
+ *   merge.jump_confirm = N            suspect tags in a row that confirm a
+ *                                     jump of the unit's clock (5, 2..16)
+ *   tag.max_host_offset_s = S | auto  unit tags farther than S from the host
+ *                                     receive time are refused (0: never;
+ *                                     auto: 86400 with year 0, never with
+ *                                     a fixed year)
  *   unit.NAME.id = 1..255             port id in captures (unique)
  *   unit.NAME.protocol = frames | modbus-tcp | modbus-rtu | zda
  *   unit.NAME.port = PATH | HOST:PORT serial device / pty, or TCP peer
@@ -21,6 +29,9 @@
  *   unit.NAME.idle_poll_ms = 200      ... while the radar is not tracking
  *                                     (no LOCK for 2 s); never faster
  *                                     than poll_ms
+ *   unit.NAME.reply_ms = N | auto     Modbus: the whole reply of one request
+ *                                     within N ms, or the link is slow
+ *                                     (auto: 5 x poll_ms within 500..1000)
  *   unit.NAME.map.FIELD = ...         Modbus register map (io_mbmap.h)
  * Units are created by the first key that names them (at most
  * IO_MAX_UNITS); NAME is [A-Za-z0-9_-]{1,23}.
@@ -34,6 +45,12 @@
 /* the default of unit.NAME.idle_poll_ms (written into a capture header only
  * when different, so that captures made before the key keep their digest) */
 #define IO_IDLE_POLL_MS 200
+/* tag.max_host_offset_s = auto with year = 0 (s) */
+#define IO_MAX_HOST_OFFSET_AUTO_S 86400.0
+/* unit.NAME.reply_ms = auto: IO_REPLY_PER_POLL x poll_ms, clamped */
+#define IO_REPLY_PER_POLL 5
+#define IO_REPLY_MIN_MS 500
+#define IO_REPLY_MAX_MS 1000
 
 #include "io_mbmap.h"
 #include "io_merge.h"
@@ -54,6 +71,7 @@ typedef struct {
     int unit_time;
     int poll_ms;
     int idle_poll_ms;
+    int reply_ms;                 /* 0: auto (io_unit_reply_ms) */
     io_mb_map map;
     int map_set;                  /* a map.* key was given (else default) */
 } io_unit_config;
@@ -63,6 +81,7 @@ typedef struct {
     int have_station;
     double station[3];            /* lat_deg, lon_deg, h_m */
     int year;
+    double max_host_offset_s;     /* -1: auto (io_pipe.c host_bound_s) */
     io_merge_config merge;
     int n_units;
     io_unit_config unit[IO_MAX_UNITS];
@@ -82,6 +101,9 @@ int io_config_line(io_config *c, const char *line, char *err, size_t n);
 /* io_config_finish - check (ids unique, ports given, maps complete);
  * 0 or -1 (err) */
 int io_config_finish(io_config *c, char *err, size_t n);
+
+/* io_unit_reply_ms - the Modbus reply deadline of unit u (ms) */
+int io_unit_reply_ms(const io_unit_config *u);
 
 /* io_config_find - the unit with capture port id, or NULL */
 const io_unit_config *io_config_find(const io_config *c, int id);

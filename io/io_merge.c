@@ -12,6 +12,8 @@ io_merge_defaults(io_merge_config *c)
 {
     c->reference = IO_CH_RANGE;
     c->max_gap_s = 0.5;
+    c->max_jump_s = IO_MERGE_MAX_JUMP_S;
+    c->jump_confirm = IO_MERGE_JUMP_CONFIRM;
 }
 
 void
@@ -24,6 +26,10 @@ io_merge_init(io_merge *m, const io_merge_config *c, io_record_cb cb, void *ctx)
         io_merge_defaults(&m->c);
     if (m->c.reference != IO_CH_ANGLES)
         m->c.reference = IO_CH_RANGE;
+    if (!(m->c.max_jump_s >= 0.0))
+        m->c.max_jump_s = IO_MERGE_MAX_JUMP_S;
+    if (m->c.jump_confirm < 2 || m->c.jump_confirm > IO_MERGE_HOLD)
+        m->c.jump_confirm = IO_MERGE_JUMP_CONFIRM;
     m->cb = cb;
     m->ctx = ctx;
 }
@@ -85,6 +91,10 @@ emit(io_merge *m, io_record *r)
     if (r->mflags & IO_MRG_GAP) m->st.gaps++;
     if (r->mflags & IO_MRG_NO_BRACKET) m->st.no_bracket++;
     if (r->mflags & IO_MRG_COMBINED) m->st.combined++;
+    if (m->resync) {
+        r->mflags |= IO_MRG_RESYNC;
+        m->resync = 0;
+    }
     if (m->cb)
         m->cb(m->ctx, r);
 }
@@ -147,6 +157,13 @@ pop_pending(io_merge *m)
     m->p_n--;
 }
 
+static void
+flush_pending(io_merge *m)
+{
+    while (m->p_n > 0)
+        pop_pending(m);
+}
+
 static int
 in_order(sc_epoch *last, int *have, sc_epoch t)
 {
@@ -185,8 +202,9 @@ push_ref(io_merge *m, const io_sample *s)
     m->p_n++;
 }
 
-void
-io_merge_push(io_merge *m, const io_sample *s)
+/* the order check and the merge proper, for a sample the guard let through */
+static void
+merge_sample(io_merge *m, const io_sample *s)
 {
     unsigned ref = m->c.reference;
     if (s->chan == IO_CH_BOTH) {
@@ -216,6 +234,92 @@ io_merge_push(io_merge *m, const io_sample *s)
     }
 }
 
+/* s lies far from the time base (t, t_host) of its stream: more than
+ * max_jump_s before it, or ahead of it by more than the host clock
+ * advanced plus max_jump_s.  Without host stamps (0) on either side the
+ * host is taken to have advanced as the tag did. */
+static int
+far_from(const io_merge *m, sc_epoch t, sc_epoch t_host, const io_sample *s)
+{
+    double dt = sc_time_diff(s->t, t), dh;
+    if (dt < -m->c.max_jump_s)
+        return 1;
+    if (t_host.s == 0 || s->t_host.s == 0)
+        return 0;
+    dh = sc_time_diff(s->t_host, t_host);
+    return dt > (dh > 0.0 ? dh : 0.0) + m->c.max_jump_s;
+}
+
+static void
+guard_accept(io_merge *m, io_merge_guard *g, const io_sample *s)
+{
+    g->t = s->t;
+    g->t_host = s->t_host;
+    g->have = 1;
+    merge_sample(m, s);
+}
+
+/* a backward jump of stream k confirmed: what waits is decided as it
+ * stands, the stream's order state (and its ring, for the other stream)
+ * starts afresh, the next record says so */
+static void
+restart_stream(io_merge *m, int k)
+{
+    flush_pending(m);
+    if (k == 0) {
+        m->have_ref = 0;
+    } else {
+        m->have_other = 0;
+        m->r_head = m->r_n = 0;
+    }
+    m->resync = 1;
+}
+
+static void
+guard_confirm(io_merge *m, io_merge_guard *g, int k)
+{
+    unsigned i, n = g->n_hold;
+    double jump = sc_time_diff(g->hold[0].t, g->t);
+    /* the jump itself: less the time that passed (by the host clock) */
+    if (g->t_host.s != 0 && g->hold[0].t_host.s != 0)
+        jump -= sc_time_diff(g->hold[0].t_host, g->t_host);
+    m->st.tag_jumps++;
+    m->st.last_jump_s = jump;
+    g->n_hold = 0;
+    if (jump < 0.0)
+        restart_stream(m, k);
+    for (i = 0; i < n; i++)
+        guard_accept(m, g, &g->hold[i]);
+}
+
+void
+io_merge_push(io_merge *m, const io_sample *s)
+{
+    int k = s->chan == m->c.reference ? 0 : 1;
+    io_merge_guard *g = &m->guard[k];
+    if (s->chan != IO_CH_ANGLES && s->chan != IO_CH_RANGE && s->chan != IO_CH_BOTH)
+        return; /* no measurement */
+    if (m->c.max_jump_s <= 0.0 || !g->have) {
+        guard_accept(m, g, s);
+        return;
+    }
+    if (!far_from(m, g->t, g->t_host, s)) {
+        /* back on the time base: whatever was held was wrong */
+        m->st.tag_refused += g->n_hold;
+        g->n_hold = 0;
+        guard_accept(m, g, s);
+        return;
+    }
+    if (g->n_hold > 0 && far_from(m, g->hold[g->n_hold - 1].t, g->hold[g->n_hold - 1].t_host, s)) {
+        /* fits neither the base nor the held ones: those were wrong */
+        m->st.tag_refused += g->n_hold;
+        g->n_hold = 0;
+    }
+    g->hold[g->n_hold++] = *s;
+    if (g->n_hold >= (unsigned)m->c.jump_confirm)
+        guard_confirm(m, g, k);
+}
+
 void
 io_merge_expire(io_merge *m, sc_epoch t_now, double wait_s)
 {
@@ -226,6 +330,10 @@ io_merge_expire(io_merge *m, sc_epoch t_now, double wait_s)
 void
 io_merge_flush(io_merge *m)
 {
-    while (m->p_n > 0)
-        pop_pending(m);
+    int k;
+    for (k = 0; k < 2; k++) {
+        m->st.tag_refused += m->guard[k].n_hold;
+        m->guard[k].n_hold = 0;
+    }
+    flush_pending(m);
 }

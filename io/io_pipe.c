@@ -1,6 +1,7 @@
 /*
  * io_pipe.c - the decoding chain of the daemon and of replay (io_pipe.h).
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,11 +22,28 @@ io_pipe_unit_of(io_pipe *p, int port_id)
     return NULL;
 }
 
-/* tag a sample: host stamp always, unit tag when valid and enabled */
-static void
+/* the bound on |unit tag - host tag| in force (tag.max_host_offset_s;
+ * auto: a day with year 0, where the host clock already names the year,
+ * none with a fixed year, which says the host's date is not to be relied
+ * on) */
+static double
+host_bound_s(const io_config *c)
+{
+    if (c->max_host_offset_s >= 0.0)
+        return c->max_host_offset_s;
+    return c->year == 0 ? IO_MAX_HOST_OFFSET_AUTO_S : 0.0;
+}
+
+/* tag a sample: host stamp always, unit tag when valid and enabled.
+ * Returns -1 for a sample to refuse: its unit tag impossible (day 366 of
+ * a common year...) or far from the host clock.  Such a tag is never
+ * replaced by the host's: that is another time base, which would put the
+ * sample months away from its neighbours. */
+static int
 tag(io_pipe_unit *pu, io_sample *s, int tag_valid, unsigned doy, uint32_t sod, uint32_t ns)
 {
     io_tagger *tg = &pu->pipe->tg;
+    double bound;
     if (io_tag_host(tg, &pu->rx, pu->u->latency_s, &s->t_host) < 0) {
         s->t_host.s = 0;
         s->t_host.f = 0.0;
@@ -33,15 +51,20 @@ tag(io_pipe_unit *pu, io_sample *s, int tag_valid, unsigned doy, uint32_t sod, u
     s->t = s->t_host;
     s->tag_source = IO_TAGSRC_HOST;
     if (pu->u->unit_time && tag_valid) {
-        if (io_tag_unit(tg, doy, sod, ns, &pu->rx, &s->t) >= 0)
-            s->tag_source = IO_TAGSRC_UNIT;
-        else {
-            s->t = s->t_host;
+        if (io_tag_unit(tg, doy, sod, ns, &pu->rx, &s->t) < 0) {
             pu->st.tag_errors++;
+            return -1;
+        }
+        s->tag_source = IO_TAGSRC_UNIT;
+        bound = host_bound_s(pu->pipe->cfg);
+        if (bound > 0.0 && s->t_host.s != 0 && fabs(sc_time_diff(s->t, s->t_host)) > bound) {
+            pu->st.tag_far_host++;
+            return -1;
         }
     }
     if (s->tag_source == IO_TAGSRC_HOST)
         pu->st.host_tags++;
+    return 0;
 }
 
 static void
@@ -84,7 +107,8 @@ on_frame(void *ctx, const io_frame *f)
         return;
     memset(&s, 0, sizeof s);
     count_gap(pu, f->type == IO_FT_RANGE, f->counter);
-    tag(pu, &s, (f->status & IO_ST_TIME_VALID) && f->doy > 0, f->doy, f->sod, f->ns);
+    if (tag(pu, &s, (f->status & IO_ST_TIME_VALID) && f->doy > 0, f->doy, f->sod, f->ns) < 0)
+        return;
     s.status = f->status;
     s.target = f->target;
     s.port = (uint8_t)pu->u->id;
@@ -116,7 +140,8 @@ on_modbus(io_pipe_unit *pu, const uint8_t *b, size_t n)
         return;
     }
     memset(&s, 0, sizeof s);
-    tag(pu, &s, v.have_time && (v.status & IO_ST_TIME_VALID), v.doy, v.sod, v.ns);
+    if (tag(pu, &s, v.have_time && (v.status & IO_ST_TIME_VALID), v.doy, v.sod, v.ns) < 0)
+        return;
     if (pu->have_last && s.tag_source == IO_TAGSRC_UNIT && sc_time_diff(s.t, pu->last_t) == 0.0) {
         pu->st.repeats++; /* polled faster than the unit latches */
         return;
@@ -238,6 +263,7 @@ sum_stats(const io_pipe *p, io_replay_stats *st)
         st->lex.bad_type += a->bad_type; st->lex.bad_field += a->bad_field;
         st->unit.samples += u->samples; st->unit.not_valid += u->not_valid;
         st->unit.tag_errors += u->tag_errors; st->unit.host_tags += u->host_tags;
+        st->unit.tag_far_host += u->tag_far_host;
         st->unit.counter_gaps += u->counter_gaps; st->unit.repeats += u->repeats;
         st->unit.decode_errors += u->decode_errors; st->unit.zero_reports += u->zero_reports;
     }

@@ -4,7 +4,11 @@
  *   bytes of a port (live, or a capture record) -> lexer (serial frames) or
  *   register-map decoder (Modbus images) or ZDA driver (timing unit) ->
  *   time tag (unit's tag when valid and enabled, host stamp - latency
- *   always kept) -> merge of angle and range streams -> io_record.
+ *   always kept; an impossible unit tag, or one farther from the host
+ *   stamp than tag.max_host_offset_s, refuses the sample) -> merge of
+ *   angle and range streams (with its time-tag guard) -> io_record.
+ * The host stamp is the receive time: live, CLOCK_REALTIME; in replay the
+ * one recorded in the capture, so a replay refuses what the daemon did.
  *
  * The daemon writes each read to the capture and then calls
  * io_pipe_input with the same bytes and stamp; replay reads the capture
@@ -29,7 +33,9 @@ typedef struct {
     unsigned long samples;        /* measurements decoded */
     unsigned long not_valid;      /* without DATA_VALID: not merged */
     unsigned long tag_errors;     /* unit tag impossible (e.g. day 366 of a
-                                     common year): host tag used */
+                                     common year): the sample refused */
+    unsigned long tag_far_host;   /* unit tag farther from the host clock
+                                     than tag.max_host_offset_s: refused */
     unsigned long host_tags;      /* tagged by host time */
     unsigned long counter_gaps;   /* frames missing by the frame counter */
     unsigned long repeats;        /* Modbus polls of an unchanged sample */

@@ -120,6 +120,19 @@ lost(io_port *p)
                                                               : 2 * p->backoff_min_ms;
 }
 
+/* a reply too slow: closed now (what is still on its way goes with the
+ * connection), reopened after a wait that doubles while the unit stays
+ * slow (a successful open does not reset it; a reply in time does) */
+static void
+slowed(io_port *p)
+{
+    int b = p->slow_backoff_ms ? 2 * p->slow_backoff_ms : p->backoff_min_ms;
+    p->st.slow++;
+    io_port_close(p);
+    p->slow_backoff_ms = b > p->backoff_max_ms ? p->backoff_max_ms : b;
+    p->next_open_ms = p->now_ms() + p->slow_backoff_ms;
+}
+
 long
 io_port_read(io_port *p, uint8_t *buf, size_t n, int timeout_ms, io_stamp *rx)
 {
@@ -137,6 +150,10 @@ io_port_read(io_port *p, uint8_t *buf, size_t n, int timeout_ms, io_stamp *rx)
         p->st.exceptions++;
     else if (r == IO_PORT_EIO)
         lost(p);
+    else if (r == IO_PORT_ESLOW)
+        slowed(p);
+    if (r > 0)
+        p->slow_backoff_ms = 0;
     return r;
 }
 

@@ -14,7 +14,9 @@
  *
  * A read waits up to timeout_ms and stamps what it got with CLOCK_REALTIME
  * read right after the wait ended.  A Modbus "read" is one poll of the
- * map's input block and returns its image (io_mb_image).  io_port_read
+ * map's input block and returns its image (io_mb_image); timeout_ms (or,
+ * when 0, the port's reply_ms) bounds the whole reply, not only the wait
+ * for its first byte as libmodbus's timeouts do.  io_port_read
  * and io_port_write wrap the ops: a port that fails (unplugged, hung up,
  * peer gone) is closed and reopened with exponential backoff.
  */
@@ -35,8 +37,12 @@ enum {
                                      will be reopened with backoff */
     IO_PORT_EDOWN = -2,           /* closed, next open attempt not yet due */
     IO_PORT_EOF = -3,             /* end of a replay file */
-    IO_PORT_EPROTO = -4           /* a bad or exception reply (Modbus); the
+    IO_PORT_EPROTO = -4,          /* a bad or exception reply (Modbus); the
                                      port stays open */
+    IO_PORT_ESLOW = -5            /* Modbus: a reply begun but not complete
+                                     within the port's reply_ms: the port is
+                                     closed now and reopened after a backoff
+                                     that doubles while the unit stays slow */
 };
 
 typedef struct io_port io_port;
@@ -53,6 +59,7 @@ typedef struct {
 
 typedef struct {
     unsigned long opens, open_failures, reads, bytes, timeouts, errors, writes, exceptions;
+    unsigned long slow;           /* replies too slow (IO_PORT_ESLOW) */
 } io_port_stats;
 
 struct io_port {
@@ -65,6 +72,12 @@ struct io_port {
     int up;
     int64_t next_open_ms;
     int backoff_ms, backoff_min_ms, backoff_max_ms;
+    int reply_ms;                 /* Modbus: the whole reply of one request
+                                     within this (0: IO_REPLY_MAX_MS); a
+                                     zero-value read or write, all its
+                                     registers within it */
+    int slow_backoff_ms;          /* the wait after the last slow reply (0:
+                                     the last reply was in time) */
     int64_t (*now_ms)(void);      /* monotonic clock (tests replace it) */
     int last_errno;
     char last_error[200];

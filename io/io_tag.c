@@ -92,33 +92,54 @@ day_start(const sc_leap_table *lt, int year, unsigned doy, sc_epoch *t0, int *le
     return st != SC_OK ? st : st2;
 }
 
-static int
-year_for(io_tagger *tg, unsigned doy, uint32_t sod, const io_stamp *host)
+/* POSIX seconds of year y, day doy, second sod (exact for y >= 1970) */
+static double
+posix_of(int y, unsigned doy, uint32_t sod)
 {
-    int y, best = 0, hy;
-    double bestd = 1e300;
-    time_t hs;
-    struct tm tm;
-    if (tg->year > 0 || !host)
-        return tg->year > 0 ? tg->year : 0;
-    hs = (time_t)host->sec;
-    if (!gmtime_r(&hs, &tm))
-        return 0;
-    hy = tm.tm_year + 1900;
-    for (y = hy - 1; y <= hy + 1; y++) {
-        int m, d;
-        double dd;
-        if (io_doy_to_date(y, doy, &m, &d) < 0)
+    long days = 365L * (y - 1970) + (y - 1969) / 4 - (y - 1901) / 100 + (y - 1601) / 400;
+    return ((double)days + (double)doy - 1.0) * 86400.0 + (double)sod;
+}
+
+/* of years cy - 1, cy, cy + 1 the one in which doy exists and puts the tag
+ * nearest ref (POSIX s), if within half a year of it; 0 if none */
+static int
+year_near(int cy, unsigned doy, uint32_t sod, double ref)
+{
+    int y, best = 0;
+    double bestd = 183.0 * 86400.0;
+    for (y = cy - 1; y <= cy + 1; y++) {
+        double d;
+        if (doy < 1 || doy > (unsigned)(is_leap_year(y) ? 366 : 365))
             continue;
-        /* POSIX days: close enough to choose a year */
-        dd = fabs((double)(io_date_to_doy(y, m, d) - 1) * 86400.0 + sod +
-                  (double)(y - 1970) * 365.2425 * 86400.0 - (double)host->sec);
-        if (dd < bestd) {
-            bestd = dd;
+        d = fabs(posix_of(y, doy, sod) - ref);
+        if (d <= bestd) {
+            bestd = d;
             best = y;
         }
     }
     return best;
+}
+
+/* the year of a tag: a fixed year until the first tag, then the year that
+ * keeps the tag nearest the previous one (so day 1 after day 365 or 366
+ * is the next year's, and a late day-365 tag after day 1 the year
+ * before); year 0: the year nearest the host stamp.  0: no such year. */
+static int
+year_for(io_tagger *tg, unsigned doy, uint32_t sod, const io_stamp *host)
+{
+    time_t hs;
+    struct tm tm;
+    if (tg->year > 0) {
+        if (!tg->have_ref)
+            return doy <= (unsigned)(is_leap_year(tg->year) ? 366 : 365) ? tg->year : 0;
+        return year_near(tg->ref_year, doy, sod, tg->ref_posix);
+    }
+    if (!host)
+        return 0;
+    hs = (time_t)host->sec;
+    if (!gmtime_r(&hs, &tm))
+        return 0;
+    return year_near(tm.tm_year + 1900, doy, sod, (double)host->sec);
 }
 
 int
@@ -143,6 +164,11 @@ io_tag_unit(io_tagger *tg, unsigned doy, uint32_t sod, uint32_t ns, const io_sta
         return SC_EINVAL;
     t->s = tg->c_day0.s + (int64_t)sod;
     t->f = (double)ns * 1e-9;
+    if (tg->year > 0) {
+        tg->have_ref = 1;
+        tg->ref_year = year;
+        tg->ref_posix = posix_of(year, doy, sod);
+    }
     if (tg->c_status == SC_WARN_LEAP_STALE)
         tg->n_stale++;
     return tg->c_status;

@@ -27,8 +27,11 @@ io_stamp io_stamp_now(void);
 
 typedef struct {
     const sc_leap_table *lt;      /* NULL: ERFA's table */
-    int year;                     /* year of the unit tags; 0: the year that
-                                     puts the tag nearest the host time */
+    int year;                     /* year of the first unit tag, which is
+                                     then carried on from tag to tag (a
+                                     day-1 tag after day 365/366 is the
+                                     next year's); 0: each tag in the year
+                                     that puts it nearest the host time */
     int c_year, c_doy;            /* cached day of the unit tags */
     sc_epoch c_day0;              /* its 0h UTC as TAI */
     int c_leap;                   /* that day ends with a leap second */
@@ -36,6 +39,8 @@ typedef struct {
     int64_t h_day;                /* cached POSIX day of host stamps */
     sc_epoch h_day0;
     int h_status;
+    int have_ref, ref_year;       /* fixed year: the previous tag's year */
+    double ref_posix;             /* ... and the tag (POSIX s) */
     unsigned long n_stale;        /* tags past the leap table's validity */
 } io_tagger;
 
@@ -47,12 +52,17 @@ void io_tagger_init(io_tagger *tg, const sc_leap_table *lt, int year);
  * Given: doy 1..366, sod 0..86400 (86400 only on a day that ends with a
  * leap second), ns < 1e9; host the receive stamp (used only when
  * tg->year is 0, to pick the year: of host's year -1, 0, +1 the one whose
- * tag lies nearest the host time).
+ * tag lies nearest the host time, within half a year of it).  With a
+ * fixed year the first tag is in that year and each later one in the
+ * year, of the previous tag's -1, 0, +1, that puts it nearest the
+ * previous tag (within half a year): a pass across 1 January keeps both
+ * halves, a tag of day 366 in a common year is no day at all.
  * Returned: *t = TAI of 0h of that day + sod, f = ns * 1e-9 (the same
  * single rounding as the observation CSV reader's, so a tag decodes to
  * the same epoch as its ISO text).
  * Status: SC_OK, SC_WARN_LEAP_STALE, SC_EINVAL (day 366 of a common year,
  * sod 86400 on a day without a leap second, fields out of range).
+ * A refused tag leaves the reference for the next one unchanged.
  */
 int io_tag_unit(io_tagger *tg, unsigned doy, uint32_t sod, uint32_t ns,
                 const io_stamp *host, sc_epoch *t);

@@ -300,6 +300,136 @@ test_combined_and_expiry(void **state)
     assert_true(s.r[1].mflags & IO_MRG_NO_BRACKET);
 }
 
+/* ------------------------------------------------------------------------ */
+/* the time-tag guard */
+
+/* angles and range at 10 Hz from t0 for n samples, tags shifted by
+ * shift_s, received in real time (host = the unshifted time); returns the
+ * records made so far */
+static void
+play(io_merge *m, double t0, int n, double shift_s)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        double t = t0 + 0.1 * i;
+        io_sample a = angles(t + shift_s), r = range(t + shift_s);
+        a.t_host = r.t_host = at(t);
+        io_merge_push(m, &a);
+        io_merge_push(m, &r);
+    }
+}
+
+/* one valid angle + range pair tagged 30 days ahead, mid-stream: both
+ * refused and counted, every later sample merged, nothing out of order */
+static void
+test_future_tag_refused(void **state)
+{
+    static io_merge m;
+    static sink s;
+    io_sample a, r;
+    (void)state;
+    s.n = 0;
+    io_merge_init(&m, NULL, collect, &s);
+    play(&m, 0.0, 100, 0.0);
+    a = angles(10.0 + 30 * 86400.0);
+    r = range(10.0 + 30 * 86400.0);
+    a.t_host = r.t_host = at(9.95);
+    io_merge_push(&m, &a);
+    io_merge_push(&m, &r);
+    play(&m, 10.0, 1000, 0.0);
+    io_merge_flush(&m);
+    assert_int_equal(m.st.tag_refused, 2);
+    assert_int_equal(m.st.tag_jumps, 0);
+    assert_int_equal(m.st.out_of_order, 0);
+    assert_int_equal(s.n, 1100);
+    assert_true(t_of(&s.r[s.n - 1]) == 109.9 || fabs(t_of(&s.r[s.n - 1]) - 109.9) < 1e-6);
+    assert_int_equal(m.st.exact, 1100);
+    /* the same far tag at the very end of the data: never confirmed */
+    a.t_host = r.t_host = at(200.0);
+    io_merge_push(&m, &a);
+    io_merge_push(&m, &r);
+    io_merge_flush(&m);
+    assert_int_equal(m.st.tag_refused, 4);
+    assert_int_equal(s.n, 1100);
+}
+
+/* a few bad tags in a row (fewer than jump_confirm), scattered: refused */
+static void
+test_scattered_bad_tags(void **state)
+{
+    static io_merge m;
+    static sink s;
+    int i;
+    (void)state;
+    s.n = 0;
+    io_merge_init(&m, NULL, collect, &s);
+    play(&m, 0.0, 50, 0.0);
+    for (i = 0; i < 4; i++) { /* 4 < 5 angles, each far from the last too */
+        io_sample a = angles(5.0 + 86400.0 * (i + 1) * (i % 2 ? -1 : 1));
+        a.t_host = at(4.95);
+        io_merge_push(&m, &a);
+    }
+    play(&m, 5.0, 50, 0.0);
+    io_merge_flush(&m);
+    assert_int_equal(m.st.tag_refused, 4);
+    assert_int_equal(m.st.tag_jumps, 0);
+    assert_int_equal(s.n, 100);
+}
+
+/* the unit's clock really jumps (every later tag 1 h ahead, or 1 day
+ * back): accepted after jump_confirm samples, counted once per stream, no
+ * sample lost; after the backward jump the first record says RESYNC and
+ * every later sample is merged */
+static void
+test_clock_jump_confirmed(void **state)
+{
+    static io_merge m;
+    static sink s;
+    int i, resync = -1;
+    (void)state;
+    s.n = 0;
+    io_merge_init(&m, NULL, collect, &s);
+    play(&m, 0.0, 100, 0.0);
+    play(&m, 10.0, 300, 3600.0);
+    assert_int_equal(m.st.tag_jumps, 2);
+    tu_close(m.st.last_jump_s, 3600.0, 1e-6, "forward jump");
+    play(&m, 40.0, 300, 3600.0 - 86400.0);
+    io_merge_flush(&m);
+    assert_int_equal(m.st.tag_jumps, 4);
+    tu_close(m.st.last_jump_s, -86400.0, 1e-6, "backward jump");
+    assert_int_equal(m.st.tag_refused, 0);
+    assert_int_equal(m.st.out_of_order, 0);
+    assert_int_equal(s.n, 700);
+    for (i = 0; i < s.n; i++)
+        if (s.r[i].mflags & IO_MRG_RESYNC) {
+            assert_int_equal(resync, -1);
+            resync = i;
+        }
+    /* the first record after the jump back: one of the new time base */
+    assert_true(resync >= 400);
+    tu_close(t_of(&s.r[resync]), 40.0 + 3600.0 - 86400.0, 0.5, "first record after the jump");
+    for (i = resync + 1; i < s.n; i++)
+        assert_true(t_of(&s.r[i]) > t_of(&s.r[i - 1]));
+    tu_close(t_of(&s.r[s.n - 1]), 69.9 + 3600.0 - 86400.0, 1e-6, "last record");
+}
+
+/* a pass gap: the tag advances with the host clock, however long */
+static void
+test_gap_is_no_jump(void **state)
+{
+    static io_merge m;
+    static sink s;
+    (void)state;
+    s.n = 0;
+    io_merge_init(&m, NULL, collect, &s);
+    play(&m, 0.0, 100, 0.0);
+    play(&m, 7200.0, 100, 0.0);
+    io_merge_flush(&m);
+    assert_int_equal(m.st.tag_jumps, 0);
+    assert_int_equal(m.st.tag_refused, 0);
+    assert_int_equal(s.n, 200);
+}
+
 int
 main(void)
 {
@@ -311,6 +441,10 @@ main(void)
         cmocka_unit_test(test_angles_reference),
         cmocka_unit_test(test_out_of_order),
         cmocka_unit_test(test_combined_and_expiry),
+        cmocka_unit_test(test_future_tag_refused),
+        cmocka_unit_test(test_scattered_bad_tags),
+        cmocka_unit_test(test_clock_jump_confirmed),
+        cmocka_unit_test(test_gap_is_no_jump),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

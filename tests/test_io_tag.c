@@ -41,12 +41,17 @@ test_unit_tags_vs_iso(void **state)
     expect_iso(&tg, 60, 14416, 500000000, "2026-03-01T04:00:16.500Z");
     expect_iso(&tg, 60, 14416, 1, "2026-03-01T04:00:16.000000001Z");
     expect_iso(&tg, 1, 0, 0, "2026-01-01T00:00:00Z");
+    /* the year carries on from the previous tag (test_year_rollover):
+     * a tag of 31 December in a stream now at 1 January is the year
+     * before, so this one starts a new tagger */
+    io_tagger_init(&tg, NULL, 2026);
     expect_iso(&tg, 365, 86399, 999999999, "2026-12-31T23:59:59.999999999Z");
     io_tagger_init(&tg, NULL, 2016);
     expect_iso(&tg, 366, 86399, 0, "2016-12-31T23:59:59Z");
     expect_iso(&tg, 366, 86400, 500000000, "2016-12-31T23:59:60.5Z");
     io_tagger_init(&tg, NULL, 2024);
     expect_iso(&tg, 366, 3600, 0, "2024-12-31T01:00:00Z");
+    io_tagger_init(&tg, NULL, 2024);
     expect_iso(&tg, 60, 0, 0, "2024-02-29T00:00:00Z");
 }
 
@@ -63,6 +68,59 @@ test_unit_tags_refused(void **state)
     assert_int_equal(io_tag_unit(&tg, 60, 0, 1000000000u, NULL, &t), SC_EINVAL);
     io_tagger_init(&tg, NULL, 0);
     assert_int_equal(io_tag_unit(&tg, 60, 0, 0, NULL, &t), SC_EINVAL); /* year from host, no host */
+}
+
+/* a fixed year is the first tag's; a pass across 1 January keeps both
+ * halves: day 1 after day 365 is the next year's (and after day 366 of a
+ * leap year), a late day-365 tag after day 1 the year before; the tags
+ * run on second by second across midnight */
+static void
+test_year_rollover(void **state)
+{
+    io_tagger tg;
+    sc_epoch t, prev;
+    uint32_t k;
+    (void)state;
+    io_tagger_init(&tg, NULL, 2026);
+    expect_iso(&tg, 365, 86390, 0, "2026-12-31T23:59:50Z");
+    expect_iso(&tg, 1, 10, 0, "2027-01-01T00:00:10Z");
+    expect_iso(&tg, 365, 86399, 500000000, "2026-12-31T23:59:59.5Z"); /* a straggler */
+    expect_iso(&tg, 2, 0, 0, "2027-01-02T00:00:00Z");
+    expect_iso(&tg, 150, 0, 0, "2027-05-30T00:00:00Z"); /* and the year stays */
+    io_tagger_init(&tg, NULL, 2028);
+    expect_iso(&tg, 366, 86399, 0, "2028-12-31T23:59:59Z");
+    expect_iso(&tg, 1, 0, 0, "2029-01-01T00:00:00Z");
+    /* 20 minutes across midnight, one tag a second: each 1 s after the last */
+    io_tagger_init(&tg, NULL, 2026);
+    for (k = 0; k < 1200; k++) {
+        uint32_t s = (86400 - 600 + k) % 86400;
+        assert_true(io_tag_unit(&tg, k < 600 ? 365 : 1, s, 0, NULL, &t) >= 0);
+        if (k > 0 && sc_time_diff(t, prev) != 1.0)
+            fprintf(stderr, "tag %u: %.9f s after the last\n", k, sc_time_diff(t, prev));
+        assert_true(k == 0 || sc_time_diff(t, prev) == 1.0);
+        prev = t;
+    }
+}
+
+/* day 366 of a common year is no day: refused, with a fixed or a derived
+ * year, and the year of the next tag is still the previous tag's */
+static void
+test_day_366_refused(void **state)
+{
+    io_tagger tg;
+    sc_epoch t;
+    io_stamp h = {1814400000, 0}; /* 2027-07-01T00:00:00Z */
+    (void)state;
+    io_tagger_init(&tg, NULL, 2026);
+    expect_iso(&tg, 365, 86000, 0, "2026-12-31T23:53:20Z");
+    assert_int_equal(io_tag_unit(&tg, 366, 100, 0, NULL, &t), SC_EINVAL);
+    expect_iso(&tg, 1, 100, 0, "2027-01-01T00:01:40Z");
+    /* mid-2027: the next day 366 (2028) is more than half a year away */
+    io_tagger_init(&tg, NULL, 2027);
+    expect_iso(&tg, 182, 0, 0, "2027-07-01T00:00:00Z");
+    assert_int_equal(io_tag_unit(&tg, 366, 0, 0, NULL, &t), SC_EINVAL);
+    io_tagger_init(&tg, NULL, 0);
+    assert_int_equal(io_tag_unit(&tg, 366, 0, 0, &h, &t), SC_EINVAL);
 }
 
 /* year 0: the year that puts the tag nearest the host clock */
@@ -203,6 +261,8 @@ main(void)
         cmocka_unit_test(test_unit_tags_vs_iso),
         cmocka_unit_test(test_unit_tags_refused),
         cmocka_unit_test(test_year_from_host),
+        cmocka_unit_test(test_year_rollover),
+        cmocka_unit_test(test_day_366_refused),
         cmocka_unit_test(test_host_tags),
         cmocka_unit_test(test_zda_format),
         cmocka_unit_test(test_zda_offset_and_flags),

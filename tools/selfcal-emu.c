@@ -113,6 +113,11 @@ static const char usage_text2[] =
     "                        115200 baud 8N1); frames take their share\n"
     "  --storm-cut P         during the storm, a frame cut by 1..64 random bytes\n"
     "                        inserted at a random point (default 0.25)\n"
+    "  --future-at T         serial: before the sample due at T, one extra ANGLES +\n"
+    "                        RANGE pair (valid CRC, that sample's values) tagged\n"
+    "  --future-days D       ...D days ahead (default 30; negative: behind)\n"
+    "  --tag-shift-at T      from the sample due at T on, every tag shifted by\n"
+    "  --tag-shift S         ...S seconds (the unit's clock jumps; default 3600)\n"
     "Reports:\n"
     "  --ready-file PATH     write the READY line to PATH too (atomically)\n"
     "  --stats-file PATH     what was sent and injected, key=value lines: kept up\n"
@@ -142,6 +147,7 @@ typedef struct {
     unsigned long angles, ranges, garbage_bursts, garbage_bytes, bad_crc, dropped, truncated;
     unsigned long exceptions, delays, disconnects, zero_sets, zero_queries, replies, served;
     unsigned long downs, down_lost, storm_bytes, storm_cut, storm_frames, holds;
+    unsigned long future_frames, shifted;
 } emu_stats;
 
 typedef struct {
@@ -152,6 +158,7 @@ typedef struct {
     double down_at[EMU_MAX_DOWN], down_for[EMU_MAX_DOWN];
     int n_down_at, n_down_for;
     double storm_at, storm_for, storm_rate, p_storm_cut;
+    double future_at, future_days, shift_at, shift_s;
     unsigned long seed, disconnect_after;
     const char *tcp_addr, *map_path, *link_path, *ready_path, *stats_path;
     const char *files[EMU_MAX_FILES];
@@ -174,6 +181,9 @@ typedef struct {
                                       boundary (report_len > 0) */
     int report_len;
     int storming;              /* the sample being sent is inside the storm */
+    emu_sample future;         /* --future-at: the extra sample, sent before
+                                  sample future_i */
+    size_t future_i;
     int n_down;                /* --down-at events that have happened */
     /* the live stats (--stats-file): the emulated time played (s from the
      * start of the playback, the passes joined by --gap), the wall time of
@@ -281,6 +291,10 @@ set_value(emu_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--storm-for")) return cli_parse_double(opt, v, &o->storm_for);
     if (!strcmp(opt, "--storm-rate")) return cli_parse_double(opt, v, &o->storm_rate);
     if (!strcmp(opt, "--storm-cut")) return cli_parse_double(opt, v, &o->p_storm_cut);
+    if (!strcmp(opt, "--future-at")) return cli_parse_double(opt, v, &o->future_at);
+    if (!strcmp(opt, "--future-days")) return cli_parse_double(opt, v, &o->future_days);
+    if (!strcmp(opt, "--tag-shift-at")) return cli_parse_double(opt, v, &o->shift_at);
+    if (!strcmp(opt, "--tag-shift")) return cli_parse_double(opt, v, &o->shift_s);
     if (!strcmp(opt, "--ready-file")) return o->ready_path = v, 0;
     if (!strcmp(opt, "--stats-file")) return o->stats_path = v, 0;
     return cli_usage_error("unknown option '%s'", opt);
@@ -326,6 +340,10 @@ check_opts(const emu_opts *o)
         return cli_usage_error("--storm-for >= 0, --storm-rate in (0, 1e7] bytes/s");
     if (o->storm_at >= 0.0 && o->mode != MODE_SERIAL)
         return cli_usage_error("--storm-at is for --serial");
+    if (o->future_at >= 0.0 && o->mode != MODE_SERIAL)
+        return cli_usage_error("--future-at is for --serial");
+    if (fabs(o->future_days) > 3650.0 || fabs(o->shift_s) > 3650.0 * 86400.0)
+        return cli_usage_error("--future-days, --tag-shift within 10 years");
     return 0;
 }
 
@@ -588,6 +606,7 @@ write_stats(emu *e, int final)
             s->truncated, s->exceptions, s->delays, s->disconnects, s->zero_sets,
             s->zero_queries, s->replies, s->served, s->downs, s->down_lost, s->storm_bytes,
             s->storm_cut, s->storm_frames);
+    fprintf(f, "future_frames=%lu\nshifted=%lu\n", s->future_frames, s->shifted);
     if (fclose(f) == 0)
         rename(tmp, e->o.stats_path);
     else
@@ -955,6 +974,14 @@ run_serial(emu *e)
         else
             service_commands(e, &lx, 0);
         flush_report(e, &lx);
+        if (e->o.future_at >= 0.0 && i == e->future_i) {
+            io_frame f;
+            make_frame(e, &e->future, IO_FT_ANGLES, &f);
+            send_frame(e, &lx, &f);
+            make_frame(e, &e->future, IO_FT_RANGE, &f);
+            send_frame(e, &lx, &f);
+            e->st.future_frames += 2;
+        }
         send_sample(e, &lx, s, i);
         stats_tick(e);
         if (e->o.disconnect_after && e->since_connect >= e->o.disconnect_after &&
@@ -1379,6 +1406,31 @@ run_modbus(emu *e)
 
 /* ------------------------------------------------------------------------ */
 
+/* --future-at and --tag-shift-at: the tags they change, made once */
+static int
+tag_faults(emu *e, const sc_leap_table *lt)
+{
+    size_t i;
+    if (e->o.future_at >= 0.0) {
+        for (i = 0; i < e->n && e->s[i].play_s < e->o.future_at; i++)
+            ;
+        if (i == e->n)
+            return fprintf(stderr, PROG ": --future-at after the last sample\n"), -1;
+        e->future_i = i;
+        e->future = e->s[i];
+        if (utc_fields(lt, sc_time_add(e->s[i].t, e->o.future_days * 86400.0), &e->future) < 0)
+            return -1;
+    }
+    if (e->o.shift_at >= 0.0)
+        for (i = 0; i < e->n; i++)
+            if (e->s[i].play_s >= e->o.shift_at) {
+                if (utc_fields(lt, sc_time_add(e->s[i].t, e->o.shift_s), &e->s[i]) < 0)
+                    return -1;
+                e->st.shifted++;
+            }
+    return 0;
+}
+
 static int
 load_all(emu *e)
 {
@@ -1393,6 +1445,8 @@ load_all(emu *e)
         if (load_pass(e, e->o.files[i], use ? &lt : NULL) < 0)
             return EX_DATA;
     fill_rates(e->s, e->n, e->o.gap_s);
+    if (tag_faults(e, use ? &lt : NULL) < 0)
+        return EX_DATA;
     return load_map(e) < 0 ? EX_DATA : EX_OK;
 }
 
@@ -1411,6 +1465,9 @@ main(int argc, char **argv)
     e.o.delay_ms = 1500;
     e.o.reconnect_ms = 500;
     e.o.storm_at = -1.0;  /* off */
+    e.o.future_at = e.o.shift_at = -1.0;
+    e.o.future_days = 30.0;
+    e.o.shift_s = 3600.0;
     for (st = 0; st < EMU_MAX_DOWN; st++)
         e.o.down_for[st] = 3.0;
     e.o.storm_for = 60.0;
