@@ -168,7 +168,7 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      small ones (docs/convergence.md has the grid and the measurements):
  *      SC_EST_STAGED: the first stage fits the orbit alone, the biases held
  *      at zero (or their prior), on at most 500 observations spread over
- *      the pass, until the fit stops improving by 1 %; it tames the
+ *      the pass, until an iteration improves the fit by less than 10 %; it tames the
  *      polynomial initial orbit, whose extrapolation to the ends of a
  *      high pass is kilometres off.  SC_EST_CHART: steps of the state are
  *      taken in a topocentric chart at the iterate (range along the line
