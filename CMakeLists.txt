@@ -57,6 +57,9 @@ target_include_directories(selfcal_obj PUBLIC
   $<BUILD_INTERFACE:${SELFCAL_GEN_INCLUDE}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lib ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(selfcal_obj PRIVATE ${SELFCAL_WARN})
+# only what the public headers declare (SC_BEGIN_DECLS, selfcal/api.h) is
+# exported from libselfcal.so
+set_target_properties(selfcal_obj PROPERTIES C_VISIBILITY_PRESET hidden)
 target_link_libraries(selfcal_obj PUBLIC PkgConfig::GSL PkgConfig::ERFA)
 include(cmake/EmbedGravity.cmake OPTIONAL RESULT_VARIABLE SELFCAL_EMBED)
 

@@ -5,6 +5,10 @@
 #ifndef SELFCAL_CONSTANTS_H
 #define SELFCAL_CONSTANTS_H
 
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
+
 /* speed of light in vacuum (exact, SI) */
 #define SC_C_M_S 299792458.0
 
@@ -39,5 +43,7 @@
 
 /* astronomical unit, IAU 2012 (exact) */
 #define SC_AU_M 149597870700.0
+
+SC_END_DECLS
 
 #endif

@@ -18,10 +18,9 @@
 #include "selfcal/force.h"
 #include "selfcal/normal.h"
 #include "selfcal/obsmodel.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /* parameter indices */
 enum { SC_P_RX = 0, SC_P_RY, SC_P_RZ, SC_P_VX, SC_P_VY, SC_P_VZ,
@@ -195,7 +194,6 @@ int sc_estimate(const sc_est_config *ec, const sc_station *st,
                 const double x0_guess[6], sc_traj_node *work, int work_cap,
                 unsigned char *edit, sc_est_result *res);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -10,10 +10,9 @@
 #define SELFCAL_FORCE_H
 
 #include "selfcal/frames.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 #define SC_GRAVITY_NMAX 40
 /* the year of the time-variable terms' drifts and periods: the Julian year
@@ -291,7 +290,6 @@ int sc_gravity_field_potential(const sc_gravity_field *g, int nmax, int mmax,
 int sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
                            const double r_itrs_m[3], double a[3], double dadr[3][3]);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -18,10 +18,9 @@
 #define SELFCAL_FRAMES_H
 
 #include "selfcal/time.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /*
  * sc_geodetic_to_ecef - WGS-84 geodetic -> ECEF.
@@ -255,7 +254,6 @@ void sc_iframe_gcrs_matrix(const sc_iframe *f, double c0[3][3]);
 int sc_iframe_station(const sc_iframe *f, const sc_station *st, double t_s,
                       double r_m[3], double v_m_s[3]);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

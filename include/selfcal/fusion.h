@@ -37,10 +37,9 @@
 #include <stddef.h>
 
 #include "selfcal/time.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 #define SC_FUSE_NB_MAX 4     /* R0, A0, E0, dT */
 
@@ -143,7 +142,6 @@ int sc_fuse_save(const sc_fusion *f, char *buf, size_t cap);
  */
 int sc_fuse_load(sc_fusion *f, const char *text);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

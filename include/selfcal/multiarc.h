@@ -31,10 +31,9 @@
 
 #include "selfcal/force.h"
 #include "selfcal/obsmodel.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /* compile-time limits: a problem beyond them is refused with SC_EFULL and
  * a reason naming the limit */
@@ -273,7 +272,6 @@ int sc_ma_diag_text(const sc_ma_problem *pb, const sc_ma_result *res, char *buf,
 /* sc_ma_warn_text - a sentence for one SC_MA_WARN_* bit (static) */
 const char *sc_ma_warn_text(unsigned bit);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

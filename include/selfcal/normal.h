@@ -15,9 +15,9 @@
 #ifndef SELFCAL_NORMAL_H
 #define SELFCAL_NORMAL_H
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
 
 #define SC_NP_MAX 10
 
@@ -77,7 +77,6 @@ int sc_normal_reduce(const sc_normal *ne, int nx, sc_normal *out);
 /* sc_normal_full - copy N (both triangles) into m */
 void sc_normal_full(const sc_normal *ne, double m[][SC_NP_MAX]);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -18,10 +18,9 @@
 #define SELFCAL_NPOINT_H
 
 #include "selfcal/obsmodel.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 #define SC_NPOINT_MAX_DEGREE 8    /* local polynomial degree */
 #define SC_NPOINT_MAX_HALF 12     /* neighbouring bins on each side */
@@ -172,7 +171,6 @@ int sc_npoint_make(const sc_npoint_config *c, const sc_obs *obs, int n, sc_obs *
                    sc_npoint_info *info, sc_npoint_bin *work, int cap, int *n_out,
                    sc_npoint_stats *s);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -28,10 +28,9 @@
 
 #include "selfcal/frames.h"
 #include "selfcal/orbit.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /* one radar observation as the library takes it */
 typedef struct {
@@ -140,7 +139,6 @@ int sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
                    const sc_iframe *fr, const sc_traj *tr, double t_tag_s,
                    int want, sc_obs_pred *p);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

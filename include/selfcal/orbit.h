@@ -15,9 +15,9 @@
 #ifndef SELFCAL_ORBIT_H
 #define SELFCAL_ORBIT_H
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
 
 /*
  * The acceleration callback: a(t, r, v) in the inertial frame, and its
@@ -238,7 +238,6 @@ int sc_kepler_to_state(double gm_m3_s2, const sc_kepler_elements *el, double x[6
  */
 int sc_kepler_from_state(double gm_m3_s2, const double x[6], sc_kepler_elements *el);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -16,10 +16,9 @@
 
 #include "selfcal/obsmodel.h"
 #include "selfcal/time.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 typedef struct {
     double mask_rad;          /* elevation mask (default 5 deg) */
@@ -136,7 +135,6 @@ int sc_arc_gap_default(const sc_obs *obs, long n, double *gap_s);
 int sc_arc_split(const sc_obs *obs, long n, double max_gap_s, sc_arc_span *arcs,
                  int max_arcs, int *n_arcs);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

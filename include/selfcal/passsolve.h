@@ -29,10 +29,9 @@
 #include "selfcal/estimate.h"
 #include "selfcal/npoint.h"
 #include "selfcal/prep.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 #define SC_PASS_MAX_ROUNDS 20
 
@@ -220,7 +219,6 @@ int sc_pass_solve(const sc_pass_config *c, const sc_est_config *ec, const sc_sta
                   const sc_iframe *fr, const sc_obs *obs, int n, void *work, size_t size,
                   sc_pass_result *res);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

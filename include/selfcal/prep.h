@@ -25,10 +25,9 @@
 
 #include "selfcal/obsmodel.h"
 #include "selfcal/refraction.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /* channels, and the per-point channel marks of sc_prep_work.mark */
 enum { SC_PREP_RANGE = 0, SC_PREP_AZ = 1, SC_PREP_EL = 2 };
@@ -403,7 +402,6 @@ int sc_prep_times(const sc_obs *obs, int n, sc_prep_work *w);
 int sc_prep_run(const sc_prep_config *c, sc_obs *obs, int n, sc_prep_work *w,
                 sc_prep_stats *s);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -24,9 +24,9 @@
 #ifndef SELFCAL_REFRACTION_H
 #define SELFCAL_REFRACTION_H
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
 
 /* the ray trace is integrated up to this height above the station (m);
  * the exponential profile leaves N0 exp(-100/7.35) ~ 4e-4 N-units above it:
@@ -231,7 +231,6 @@ double sc_refr_chao_wet(double el_rad);
 int sc_refr_iono_delay(double tec_tecu, double f_hz, double el_rad, double shell_h_m,
                        double r_earth_m, double *delay_m);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

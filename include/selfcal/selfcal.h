@@ -4,6 +4,7 @@
  */
 #ifndef SELFCAL_SELFCAL_H
 #define SELFCAL_SELFCAL_H
+#include "selfcal/api.h"
 #include "selfcal/status.h"
 #include "selfcal/version.h"
 #include "selfcal/constants.h"
@@ -18,6 +19,7 @@
 #include "selfcal/npoint.h"
 #include "selfcal/normal.h"
 #include "selfcal/estimate.h"
+#include "selfcal/passsolve.h"
 #include "selfcal/multiarc.h"
 #include "selfcal/fusion.h"
 #include "selfcal/wbpolicy.h"

@@ -12,10 +12,9 @@
 #include "selfcal/obsmodel.h"
 #include "selfcal/prep.h"
 #include "selfcal/refraction.h"
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 typedef struct {
     /* orbit: a state in the instant inertial frame at the orbit epoch
@@ -194,7 +193,6 @@ typedef struct {
 int sc_sim_corrupt(const sc_sim_corrupt_config *cc, sc_obs *obs, int n, int *n_out,
                    unsigned char *truth);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -8,9 +8,9 @@
 #ifndef SELFCAL_STATUS_H
 #define SELFCAL_STATUS_H
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
 
 enum sc_status {
     SC_OK = 0,
@@ -66,7 +66,6 @@ const char *sc_strerror(int status);
  */
 void sc_gsl_quiet(void);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

@@ -21,10 +21,9 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "selfcal/api.h"
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+SC_BEGIN_DECLS
 
 /* TAI seconds since 2000-01-01T00:00:00 TAI = s + f, 0 <= f < 1 */
 typedef struct {
@@ -210,7 +209,6 @@ void sc_time_jd_tai(sc_epoch t, double *jd1, double *jd2);
 void sc_time_jd_tt(sc_epoch t, double *jd1, double *jd2);
 void sc_time_jd_ut1(sc_epoch t, double ut1_tai_s, double *jd1, double *jd2);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif

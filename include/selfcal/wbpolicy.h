@@ -15,9 +15,9 @@
 #ifndef SELFCAL_WBPOLICY_H
 #define SELFCAL_WBPOLICY_H
 
-#ifdef __cplusplus
-extern "C" {
-#endif
+#include "selfcal/api.h"
+
+SC_BEGIN_DECLS
 
 #define SC_WB_N 4
 
@@ -80,7 +80,6 @@ typedef struct {
  */
 int sc_wb_decide(const sc_wb_config *wc, const sc_wb_input *in, sc_wb_decision *d);
 
-#ifdef __cplusplus
-}
-#endif
+SC_END_DECLS
+
 #endif
