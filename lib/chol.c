@@ -41,6 +41,8 @@ static void
 solve_scaled(const sc_chol *c, double x[])
 {
     int n = c->n, i, j;
+    if (n < 1)
+        return;
     x[0] = x[0] / c->l[0][0];
     for (i = 1; i < n; i++) {
         double t = x[i];

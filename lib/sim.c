@@ -56,16 +56,13 @@ typedef struct {
  * struct's own storage, set by the type's own seeding, so the stream is
  * gsl_rng_alloc + gsl_rng_set's bit for bit while nothing allocates and
  * nothing can reach GSL's error handler (gsl_rng_alloc calls it when out of
- * memory).  mt19937 keeps 624 words and an index; the size is checked at run
- * time against the type's own.
+ * memory).  mt19937 keeps 624 unsigned longs and an int index (an array of
+ * unsigned long is aligned for it); the size is checked at run time
+ * against the type's own.
  */
 typedef struct {
     gsl_rng r;
-    union {
-        unsigned long mt[640];
-        double align_d;
-        void *align_p;
-    } state;
+    unsigned long state[640];
 } sim_rng;
 
 static int
@@ -75,7 +72,7 @@ sim_rng_init(sim_rng *g, unsigned long seed)
     if (!t || t->size > sizeof(g->state))
         return SC_EGSL;
     g->r.type = t;
-    g->r.state = &g->state;
+    g->r.state = g->state;
     gsl_rng_set(&g->r, seed);
     return SC_OK;
 }

@@ -7,66 +7,6 @@
 #include "selfcal/constants.h"
 #include "selfcal/status.h"
 
-int
-pipeline_init(pipeline *p, const sc_obs *obs, int n)
-{
-    memset(p, 0, sizeof *p);
-    p->n = p->cap = n;
-    p->raw = malloc((size_t)(n > 0 ? n : 1) * sizeof *p->raw);
-    p->w.cap = n;
-    p->w.t = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
-    p->w.fit = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
-    p->w.scratch = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
-    p->w.mark = malloc((size_t)(n > 0 ? n : 1));
-    p->w.table = malloc(sizeof *p->w.table);
-    if (!p->raw || !p->w.t || !p->w.fit || !p->w.scratch || !p->w.mark || !p->w.table) {
-        pipeline_free(p);
-        return -1;
-    }
-    if (n > 0)
-        memcpy(p->raw, obs, (size_t)n * sizeof *obs);
-    return 0;
-}
-
-void
-pipeline_free(pipeline *p)
-{
-    free(p->raw);
-    free(p->w.t);
-    free(p->w.fit);
-    free(p->w.scratch);
-    free(p->w.mark);
-    free(p->w.table);
-    memset(p, 0, sizeof *p);
-}
-
-int
-pipeline_run(pipeline *p, const prepconf *pc, double el_bias_rad, double range_bias_m,
-             sc_obs *obs)
-{
-    sc_pass_config c;
-    sc_prep_config pr;
-    sc_pass_defaults(&c);
-    pipeline_pass_config(pc, &c);
-    sc_pass_round_config(&c, p->rounds, el_bias_rad, range_bias_m, &pr);
-    memcpy(obs, p->raw, (size_t)p->n * sizeof *obs);
-    p->el_bias_rad = el_bias_rad;
-    p->range_bias_m = range_bias_m;
-    p->rounds++;
-    return sc_prep_run(&pr, obs, p->n, &p->w, &p->st);
-}
-
-int
-pipeline_round_next(const prepconf *pc, int rounds_done, const sc_est_result *prev,
-                    const sc_est_result *cur, int cur_status, sc_est_config *ec,
-                    double x0[6])
-{
-    sc_pass_config c;
-    sc_pass_defaults(&c);
-    pipeline_pass_config(pc, &c);
-    return sc_pass_round_next(&c, rounds_done, prev, cur, cur_status, ec, x0);
-}
-
 void
 pipeline_pass_config(const prepconf *pc, sc_pass_config *c)
 {
@@ -131,12 +71,6 @@ pipeline_print_result(FILE *f, const sc_pass_result *r, const sc_pass_config *c)
 {
     print_stats(f, &r->prep, r->prep_rounds, r->prep_el_bias_rad, r->prep_range_bias_m,
                 &c->prep);
-}
-
-void
-pipeline_print(FILE *f, const pipeline *p, const prepconf *pc)
-{
-    print_stats(f, &p->st, p->rounds, p->el_bias_rad, p->range_bias_m, &pc->prep);
 }
 
 static void

@@ -41,6 +41,7 @@
 #include "testutil.h"
 #include "models.h"
 #include "pipeline.h"
+#include "selfcal/passsolve.h"
 #include "prepconf.h"
 #include "selfcal/estimate.h"
 #include "selfcal/selfcal.h"
@@ -329,36 +330,31 @@ solve(const gcase *c, gpass *p, const double b[3], gsolve *g)
         g->rounds = 1;
     } else {
         /* selfcal-replay --pipeline: the default pipeline, its rounds with
-         * the refraction and cut-off redone at the estimated E0 and R0 */
+         * the refraction and cut-off redone at the estimated E0 and R0
+         * (sc_pass_solve, the call of selfcal-replay and selfcald) */
         prepconf pc;
-        pipeline pl;
-        double e0 = 0.0, r0 = 0.0, x0[6];
-        sc_est_result prev;
-        int k;
+        sc_pass_config pcfg;
+        sc_pass_result pr;
+        size_t size;
+        void *work;
         prepconf_defaults(&pc);
         pc.prep.refr.atmos.station_h_m = 50.0;
         pc.prep.refr.atmos.lat_rad = c->lat_deg * SC_DEG_RAD;
-        assert_int_equal(pipeline_init(&pl, o, p->n), 0);
-        for (k = 0;; k++) {
-            st = pipeline_run(&pl, &pc, e0, r0, o);
-            if (st < 0) {
-                g->status = st;
-                g->why = "preprocessing failed";
-                break;
-            }
-            st = sc_estimate(&ec, &p->st, &p->fr_est, o, p->n, ec.warm_start ? x0 : NULL,
-                             g_nodes, NODES, NULL, &r);
-            take(&r, st, g);
-            g->rounds = k + 1;
-            if (!pipeline_round_next(&pc, k + 1, k ? &prev : NULL, &r, st, &ec, x0))
-                break;
-            prev = r;
-            e0 = r.bias[2];
-            r0 = r.bias[0];
-        }
+        sc_pass_defaults(&pcfg);
+        pipeline_pass_config(&pc, &pcfg);
+        pcfg.npoint_bin_s = 0.0;
+        size = sc_pass_work_size(&pcfg, &ec, o, p->n);
+        assert_true(size > 0);
+        assert_non_null(work = malloc(size));
+        st = sc_pass_solve(&pcfg, &ec, &p->st, &p->fr_est, o, p->n, work, size, &pr);
+        take(&pr.est, st, g);
+        g->iterations = pr.iterations_max;   /* the most of any round */
+        g->rounds = pr.rounds;
+        if (pr.stage == SC_PASS_STAGE_PREP)
+            g->why = pr.why;
         if (g_verbose)
-            pipeline_print(stdout, &pl, &pc);
-        pipeline_free(&pl);
+            pipeline_print_result(stdout, &pr, &pcfg);
+        free(work);
     }
     free(o);
 }

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "mc.h"
 #include "models.h"
+#include "selfcal/status.h"
 
 #define PROG "selfcal-mc"
 
@@ -49,6 +50,7 @@ main(int argc, char **argv)
     FILE *f = NULL;
     int i, st;
     cli_set_prog(PROG);
+    sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     scenario_defaults(&sc);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;

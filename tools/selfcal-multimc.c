@@ -16,6 +16,7 @@
 #include "cli.h"
 #include "models.h"
 #include "multimc.h"
+#include "selfcal/status.h"
 
 #define PROG "selfcal-multimc"
 
@@ -144,6 +145,7 @@ main(int argc, char **argv)
     const char *csv = NULL;
     int config = MS_N_CONFIG, runs = 200, seed = 1, st, c, bad = 0;
     cli_set_prog(PROG);
+    sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     ms_defaults(&opt, 0);
     if ((st = parse(argc, argv, &opt, &config, &runs, &seed, &csv)) != 0)
         return st > 0 ? 0 : 2;
