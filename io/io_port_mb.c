@@ -165,7 +165,9 @@ read_reply(io_port *p, uint8_t *b, int max, int pdu_len, int64_t end)
                               p->path, p->reply_ms, got, want ? want : pdu_len);
             return IO_PORT_ESLOW;
         }
-        r = read(p->fd, b + got, (size_t)((want ? want : max) - got));
+        /* the head (up to the function code) first: nothing read past
+         * this reply's end */
+        r = read(p->fd, b + got, (size_t)((want ? want : (tcp ? MB_TCP_HEADER + 1 : 2)) - got));
         if (r < 0 && (errno == EINTR || errno == EAGAIN))
             continue;
         if (r <= 0) {
@@ -180,7 +182,7 @@ read_reply(io_port *p, uint8_t *b, int max, int pdu_len, int64_t end)
     return got;
 }
 
-/* check a whole reply; the PDU (function code first) at *pdu.  0, or
+/* check a whole reply; the PDU (function code first) at *pdu.  1, or
  * IO_PORT_EPROTO (an exception, or a garbled reply: flushed) */
 static long
 check_reply(io_port *p, uint8_t *b, int len, int fc, uint8_t **pdu)
@@ -209,13 +211,13 @@ check_reply(io_port *p, uint8_t *b, int len, int fc, uint8_t **pdu)
         return IO_PORT_EPROTO;
     }
     *pdu = b + h;
-    return 0;
+    return 1;
 }
 
 /*
  * one request (req: slave, function, data) and its reply within the
  * deadline end (monotonic ms); pdu_len the normal reply's PDU length.
- * Returns 0 with *pdu, or IO_PORT_TIMEOUT / _EPROTO / _ESLOW / _EIO.
+ * Returns 1 with *pdu, or IO_PORT_TIMEOUT (0) / _EPROTO / _ESLOW / _EIO.
  */
 static long
 mb_transact(io_port *p, const uint8_t *req, int req_len, int pdu_len, int64_t end,
@@ -242,7 +244,8 @@ reply_ms(const io_port *p, int timeout_ms)
     return timeout_ms > 0 ? timeout_ms : p->reply_ms > 0 ? p->reply_ms : 1000;
 }
 
-/* read n registers (function 3 or 4) at addr within the deadline */
+/* read n registers (function 3 or 4) at addr within the deadline: 1, or
+ * as mb_transact (IO_PORT_TIMEOUT is 0) */
 static long
 mb_registers(io_port *p, int fc, int addr, int n, uint16_t *regs, int64_t end)
 {
@@ -253,7 +256,7 @@ mb_registers(io_port *p, int fc, int addr, int n, uint16_t *regs, int64_t end)
     req[1] = (uint8_t)fc;
     req[2] = (uint8_t)(addr >> 8); req[3] = (uint8_t)addr;
     req[4] = (uint8_t)(n >> 8); req[5] = (uint8_t)n;
-    if ((r = mb_transact(p, req, 6, 2 + 2 * n, end, b, (int)sizeof b, &pdu)) != 0)
+    if ((r = mb_transact(p, req, 6, 2 + 2 * n, end, b, (int)sizeof b, &pdu)) <= 0)
         return r;
     if (pdu[1] != 2 * n) {
         io_port_set_error(p, "%s: %d bytes of registers, asked %d", p->path, pdu[1], 2 * n);
@@ -262,10 +265,11 @@ mb_registers(io_port *p, int fc, int addr, int n, uint16_t *regs, int64_t end)
     }
     for (k = 0; k < n; k++)
         regs[k] = (uint16_t)((pdu[2 + 2 * k] << 8) | pdu[3 + 2 * k]);
-    return 0;
+    return 1;
 }
 
-/* write n holding registers at addr (function 16) within the deadline */
+/* write n holding registers at addr (function 16) within the deadline:
+ * 1, or as mb_transact */
 static long
 mb_write_registers(io_port *p, int addr, int n, const uint16_t *regs, int64_t end)
 {
@@ -294,7 +298,7 @@ mb_read(io_port *p, uint8_t *buf, size_t n, int timeout_ms, io_stamp *rx)
     r = mb_registers(p, 4, p->map->in_start, p->map->in_count, regs,
                      mono_ms() + reply_ms(p, timeout_ms));
     *rx = io_stamp_now(); /* the reply has just arrived */
-    if (r < 0)
+    if (r <= 0)
         return r;
     len = io_mb_image(buf, n, 4, p->map->slave, p->map->in_start, p->map->in_count, regs);
     return len < 0 ? IO_PORT_EPROTO : len;
@@ -347,7 +351,7 @@ io_mb_write_zero(io_port *p, const double zero[3])
         if (io_mb_raw(f, zero[k], &raw) < 0)
             return -10;
         io_mb_put_raw(f, raw, regs, f->addr);
-        if ((r = mb_write_registers(p, f->addr, f->words, regs, end)) != 0)
+        if ((r = mb_write_registers(p, f->addr, f->words, regs, end)) <= 0)
             return zero_failed(p, r);
         p->st.writes++;
     }
@@ -368,7 +372,7 @@ io_mb_read_zero(io_port *p, double zero[3])
         long r;
         if (!f->present)
             continue;
-        if ((r = mb_registers(p, 3, f->addr, f->words, regs, end)) != 0)
+        if ((r = mb_registers(p, 3, f->addr, f->words, regs, end)) <= 0)
             return zero_failed(p, r);
         z[k] = io_mb_value(f, io_mb_get_raw(f, regs, f->addr));
     }

@@ -13,13 +13,16 @@
 # "SLOW" in units.text, link down in some answers) and counted
 # (faults.modbus_slow >= 3, one warning per slow reply); the server was
 # reconnected, each wait at least as long as the one before (backoff).
+# First the server leaves 3 requests unanswered: reply timeouts, counted
+# as modbus faults, the link kept (a timeout made the first version of the
+# fix take the reply it never got: a crash).
 # Started here, waited for, stopped by pid.
 set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
 test_setup sh_selfcald_hostile_slowmb
 
-python3 -B "$SELFCAL_TESTS_DIR/slow_modbus.py" --drip-ms 400 --stats-file "$D/srv.stats" \
+python3 -B "$SELFCAL_TESTS_DIR/slow_modbus.py" --silent 3 --drip-ms 400 --stats-file "$D/srv.stats" \
   >"$D/srv.out" 2>"$D/srv.err" &
 EPID=$!
 for t in $(seq 1 $(( 100 * DL ))); do
@@ -117,9 +120,13 @@ want(slow >= 3, "faults.modbus_slow", ">= 3", slow)
 want(lines == slow, "log lines 'link slow' = slow replies counted", slow, lines)
 want(int(srv["connections"]) >= 4, "server connections (reconnected)", ">= 4", srv["connections"])
 want(int(srv["replies_done"]) == 0, "replies the server completed", 0, srv["replies_done"])
+want(int(srv["unanswered"]) == 3 and st["faults"]["modbus"] >= 3, "requests left unanswered, "
+     "modbus faults (timeouts)", "3, >= 3", "%s, %d" % (srv["unanswered"], st["faults"]["modbus"]))
 t = [float(x) for x in srv["conn_t"].split(",")]
-gaps = [b - a for a, b in zip(t, t[1:])]
-print("waits between connections (s):", ["%.2f" % g for g in gaps])
+# (from the second connection on: the first also held the timeouts)
+gaps = [b - a for a, b in zip(t[1:], t[2:])]
+print("waits between connections after the first (s):", ["%.2f" % g for g in gaps])
+want(len(gaps) >= 2, "waits to compare", ">= 2", len(gaps))
 want(all(b >= a - 0.3 for a, b in zip(gaps, gaps[1:])), "each wait >= the one before (backoff)",
      "non-decreasing (0.3 s slack)", gaps)
 PY

@@ -4,7 +4,8 @@ time, --drip-ms apart (for sh_selfcald_hostile_slowmb; not a test itself).
 
 It answers function 04 (read input registers) and 03 (read holding
 registers) with zeros, and 16 (write registers) with the usual echo, for
-any unit id; the first --fast replies go out whole, the rest drip.  A
+any unit id; the first --silent requests get no reply at all (the master
+times out), the next --fast replies go out whole, the rest drip.  A
 reply at 0.4 s a byte stays inside libmodbus's default byte timeout
 (0.5 s), so a master that trusts libmodbus's timeouts waits the whole
 reply: 61 bytes for the daemon's default map, 24 s.
@@ -26,7 +27,8 @@ import threading
 import time
 
 lock = threading.Lock()
-stats = {"connections": 0, "requests": 0, "replies_done": 0, "replies_cut": 0}
+stats = {"connections": 0, "requests": 0, "unanswered": 0, "replies_done": 0,
+         "replies_cut": 0}
 conn_t = []
 
 
@@ -77,8 +79,12 @@ def serve(c, a):
             rep = reply_for(head + body)
             with lock:
                 stats["requests"] += 1
-                fast = stats["requests"] <= a.fast
+                silent = stats["requests"] <= a.silent
+                fast = stats["requests"] <= a.silent + a.fast
+                stats["unanswered"] += silent
             write_stats(a.stats_file)
+            if silent:
+                continue
             try:
                 if fast:
                     c.sendall(rep)
@@ -104,7 +110,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--port", type=int, default=0)
     p.add_argument("--drip-ms", type=float, default=400.0)
-    p.add_argument("--fast", type=int, default=0, help="replies sent whole first")
+    p.add_argument("--silent", type=int, default=0, help="requests not answered first")
+    p.add_argument("--fast", type=int, default=0, help="replies sent whole next")
     p.add_argument("--ready-file")
     p.add_argument("--stats-file")
     a = p.parse_args()
