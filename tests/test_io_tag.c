@@ -15,6 +15,9 @@
 #include <string.h>
 
 #include "testutil.h"
+#include "io_capture.h"
+#include "io_frames.h"
+#include "io_pipe.h"
 #include "io_tag.h"
 #include "io_timing.h"
 #include "selfcal/status.h"
@@ -121,6 +124,96 @@ test_day_366_refused(void **state)
     assert_int_equal(io_tag_unit(&tg, 366, 0, 0, NULL, &t), SC_EINVAL);
     io_tagger_init(&tg, NULL, 0);
     assert_int_equal(io_tag_unit(&tg, 366, 0, 0, &h, &t), SC_EINVAL);
+}
+
+/* ------------------------------------------------------------------------ */
+/* the pipe's tag rules: an impossible tag or one far from the host
+ * receive time refuses its sample (it is never given the host's tag) */
+
+static unsigned long n_records;
+
+static void
+count_record(void *ctx, const io_record *r)
+{
+    (void)ctx;
+    (void)r;
+    n_records++;
+}
+
+/* an ANGLES and a RANGE frame tagged doy/sod, received at host */
+static void
+send_pair(io_pipe *p, unsigned doy, uint32_t sod, uint32_t ns, io_stamp host)
+{
+    io_frame f;
+    uint8_t b[IO_FRAME_MAX];
+    int k, len;
+    for (k = 0; k < 2; k++) {
+        memset(&f, 0, sizeof f);
+        f.type = k ? IO_FT_RANGE : IO_FT_ANGLES;
+        f.status = IO_ST_TIME_VALID | IO_ST_DATA_VALID | IO_ST_LOCK | IO_MODE_AUTOTRACK;
+        f.doy = (uint16_t)doy;
+        f.sod = sod;
+        f.ns = ns;
+        f.v[0] = k ? 2000000000000LL : 100000000000000LL; /* 2e6 m; 100 deg */
+        f.v[1] = 30000000000000LL;                        /* 30 deg */
+        len = io_frame_encode(&f, b, sizeof b);
+        assert_true(len > 0);
+        io_pipe_input(p, 1, IO_REC_RX, b, (size_t)len, &host);
+    }
+}
+
+/* 10 Hz from 2027-07-01T00:00:00Z, received when tagged; at sample 50 a
+ * pair tagged day 366 (2027 is a common year) and one two days ahead */
+static void
+run_pipe(io_pipe *p, const io_config *c)
+{
+    io_stamp h = {1814400000, 0};
+    int i;
+    n_records = 0;
+    assert_int_equal(io_pipe_init(p, c, NULL, count_record, NULL), 0);
+    for (i = 0; i < 100; i++) {
+        h.sec = 1814400000 + i / 10;
+        h.nsec = (i % 10) * 100000000;
+        if (i == 50) {
+            send_pair(p, 366, (uint32_t)(i / 10), (uint32_t)h.nsec, h);
+            send_pair(p, 184, (uint32_t)(i / 10), (uint32_t)h.nsec, h);
+        }
+        send_pair(p, 182, (uint32_t)(i / 10), (uint32_t)h.nsec, h);
+    }
+    io_pipe_finish(p);
+}
+
+static void
+test_pipe_tag_rules(void **state)
+{
+    static io_config c;
+    static io_pipe p;
+    char err[200];
+    (void)state;
+    io_config_init(&c);
+    assert_int_equal(io_config_line(&c, "unit.u.id = 1", err, sizeof err), 0);
+    assert_int_equal(io_config_line(&c, "unit.u.port = tcp:127.0.0.1:9", err, sizeof err), 0);
+    assert_int_equal(io_config_finish(&c, err, sizeof err), 0);
+    /* year 0: the host bound is a day (auto) */
+    run_pipe(&p, &c);
+    assert_int_equal(p.unit[0].st.tag_errors, 2);
+    assert_int_equal(p.unit[0].st.tag_far_host, 2);
+    assert_int_equal(p.unit[0].st.host_tags, 0);
+    assert_int_equal(p.merge.st.tag_refused, 0);
+    assert_int_equal(n_records, 100);
+    /* a fixed year: no host bound (auto); the far pair is refused by the
+     * merge's guard, as in a replay */
+    assert_int_equal(io_config_line(&c, "year = 2027", err, sizeof err), 0);
+    run_pipe(&p, &c);
+    assert_int_equal(p.unit[0].st.tag_errors, 2);
+    assert_int_equal(p.unit[0].st.tag_far_host, 0);
+    assert_int_equal(p.merge.st.tag_refused, 2);
+    assert_int_equal(n_records, 100);
+    /* an explicit bound of 1 h with a fixed year */
+    assert_int_equal(io_config_line(&c, "tag.max_host_offset_s = 3600", err, sizeof err), 0);
+    run_pipe(&p, &c);
+    assert_int_equal(p.unit[0].st.tag_far_host, 2);
+    assert_int_equal(n_records, 100);
 }
 
 /* year 0: the year that puts the tag nearest the host clock */
@@ -263,6 +356,7 @@ main(void)
         cmocka_unit_test(test_year_from_host),
         cmocka_unit_test(test_year_rollover),
         cmocka_unit_test(test_day_366_refused),
+        cmocka_unit_test(test_pipe_tag_rules),
         cmocka_unit_test(test_host_tags),
         cmocka_unit_test(test_zda_format),
         cmocka_unit_test(test_zda_offset_and_flags),
