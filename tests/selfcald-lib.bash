@@ -89,3 +89,51 @@ stop_pid() {
   kill -TERM "$1"; wait "$1"; rc=$?
   [ $rc -eq 0 ] || fail "$2 exit status $rc after SIGTERM"
 }
+
+# start_emu_serial [EMU_OPTION...]: the emulator on a pty playing $D/p1.csv
+# .. $D/p3.csv at 300 times real time with 1500 s (emulated) between
+# passes, its live stats in $D/emu.stats, the given options (faults,
+# shifted tags) added; sets EPID and, once it printed READY, PTY
+start_emu_serial() {
+  local t kind
+  "$B/tools/selfcal-emu" --serial --speed 300 --gap 1500 --stats-file "$D/emu.stats" "$@" \
+    "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
+  EPID=$!
+  for t in $(seq 1 $(( 100 * DL ))); do
+    grep -q '^READY ' "$D/emu.out" && break
+    kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
+    sleep 0.05
+  done
+  read -r _ kind PTY _ < <(grep '^READY ' "$D/emu.out")
+  [ "$kind" = serial ] && [ -c "$PTY" ] || fail "emulator READY line: $(cat "$D/emu.out")"
+}
+
+# write_serial_conf SITE: $D/d.conf for one framed serial unit on $PTY
+# with unit time tags (year 2026), auto write-back through the unit, a
+# 1 s pass gap and captures, the state in $D/state
+write_serial_conf() {
+  mkdir -p "$D/state"
+  cat > "$D/d.conf" <<CONF
+[daemon]
+state_dir = $D/state
+control_socket = $D/ctl.sock
+capture = yes
+[station]
+lat_deg = 40
+lon_deg = 116
+h_m = 50
+[pass]
+max_gap_s = 1
+[writeback]
+mode = auto
+[corrections]
+backend = io
+[io]
+site = $1
+year = 2026
+unit.radar.id = 1
+unit.radar.protocol = frames
+unit.radar.port = $PTY
+unit.radar.unit_time = yes
+CONF
+}

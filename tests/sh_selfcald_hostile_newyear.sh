@@ -37,41 +37,9 @@ done
 grep -q '^2026-12-31T23:5' "$D/p2.csv" && grep -q '^2027-01-01T00:0' "$D/p2.csv" ||
   fail "pass 2 does not cross midnight"
 
-"$B/tools/selfcal-emu" --serial --speed 300 --gap 1500 --stats-file "$D/emu.stats" \
-  "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
-EPID=$!
-for t in $(seq 1 $(( 100 * DL ))); do
-  grep -q '^READY ' "$D/emu.out" && break
-  kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
-  sleep 0.05
-done
-read -r _ kind pty _ < <(grep '^READY ' "$D/emu.out")
-[ "$kind" = serial ] && [ -c "$pty" ] || fail "emulator READY line: $(cat "$D/emu.out")"
+start_emu_serial
 
-mkdir -p "$D/state"
-cat > "$D/d.conf" <<CONF
-[daemon]
-state_dir = $D/state
-control_socket = $D/ctl.sock
-capture = yes
-[station]
-lat_deg = 40
-lon_deg = 116
-h_m = 50
-[pass]
-max_gap_s = 1
-[writeback]
-mode = auto
-[corrections]
-backend = io
-[io]
-site = sh_selfcald_hostile_newyear
-year = 2026
-unit.radar.id = 1
-unit.radar.protocol = frames
-unit.radar.port = $pty
-unit.radar.unit_time = yes
-CONF
+write_serial_conf sh_selfcald_hostile_newyear
 
 "$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
