@@ -4,8 +4,10 @@
  *
  * The test installs its own GSL error handler, then two pthreads each
  * simulate a pass (lib/sim.c, noise from its own seed), solve it with
- * sc_estimate, solve it again as a one-arc multi-arc problem (sc_ma_solve)
- * and fuse the two reduced bias informations (sc_fuse_*), twice over.  The
+ * sc_estimate, solve it with the whole recipe (sc_pass_solve: the
+ * preprocessing rounds, each thread in its own workspace), solve it again
+ * as a one-arc multi-arc problem (sc_ma_solve) and fuse the two reduced
+ * bias informations (sc_fuse_*), three times over.  The
  * results must equal, bit for bit, those of the same work done on one
  * thread before; GSL's handler must never have been called, and must still
  * be the test's own afterwards: the library does not touch process-wide
@@ -29,6 +31,7 @@
 #include "selfcal/fusion.h"
 #include "selfcal/multiarc.h"
 #include "selfcal/normal.h"
+#include "selfcal/passsolve.h"
 #include "selfcal/sim.h"
 
 #define MAX_OBS 2000
@@ -40,8 +43,9 @@
 typedef struct {
     double bias[4], sigma[3], x0[6];
     double ma_bias[4], ma_sigma[3];
+    double ps_bias[4], ps_sigma[3];
     double fused[3], fused_cov[3][SC_FUSE_NB_MAX];
-    int iterations, n, ma_iterations, outcome[2], spare;
+    int iterations, n, ma_iterations, outcome[2], ps_rounds;
 } job_result;
 
 typedef struct {
@@ -61,6 +65,9 @@ typedef struct {
     sc_ma_work ws;
     sc_ma_result ma;
     sc_fusion fu;
+    sc_pass_result pr;
+    void *pass_work;          /* sc_pass_solve's workspace (the caller's) */
+    size_t pass_work_size;
 } job;
 
 /* ---- GSL's error handler: the test's own, counting ---- */
@@ -175,6 +182,34 @@ fuse(job *j, sc_epoch t)
     return SC_OK;
 }
 
+/* the recipe on the pass, in the job's own workspace (allocated by the
+ * test, once, at the size the library asks for) */
+static int
+pass_solve(job *j, const sc_est_config *ec, int first, int n)
+{
+    sc_pass_config pc;
+    size_t size;
+    int k;
+    sc_pass_defaults(&pc);
+    pc.prep.refr.enable = 0;  /* the simulated pass carries no refraction */
+    size = sc_pass_work_size(&pc, ec, j->obs + first, n);
+    FAIL_IF(size == 0, "sc_pass_work_size");
+    if (size > j->pass_work_size) {
+        free(j->pass_work);
+        j->pass_work_size = 0;
+        FAIL_IF(!(j->pass_work = malloc(size)), "workspace");
+        j->pass_work_size = size;
+    }
+    CHECK(sc_pass_solve(&pc, ec, &j->st, &j->fr_est, j->obs + first, n, j->pass_work,
+                        j->pass_work_size, &j->pr), "sc_pass_solve");
+    j->res.ps_rounds = j->pr.rounds;
+    for (k = 0; k < 4; k++)
+        j->res.ps_bias[k] = j->pr.est.bias[k];
+    for (k = 0; k < 3; k++)
+        j->res.ps_sigma[k] = j->pr.est.sigma[6 + k];
+    return SC_OK;
+}
+
 static int
 run_job(job *j)
 {
@@ -195,6 +230,8 @@ run_job(job *j)
     for (k = 0; k < 3; k++)
         j->res.sigma[k] = j->est.sigma[6 + k];
     memcpy(j->res.x0, j->est.x0, sizeof(j->res.x0));
+
+    CHECK(pass_solve(j, &ec, first, n), "sc_pass_solve");
 
     sc_ma_defaults(&j->pb);
     CHECK(sc_ma_add_arc(&j->pb, &j->fr_est, &j->fm_est), "multi-arc: arc");
@@ -245,10 +282,12 @@ test_two_threads(void **state)
                     sc_strerror(ref[i].status));
         assert_int_equal(ref[i].status, SC_OK);
         printf("  seed %lu: %d obs, %d iterations, R0 %+.4f m A0 %+.6f mrad E0 %+.6f mrad; "
-               "multi-arc %d iterations; fused R0 %+.4f m (outcomes %d %d)\n",
+               "recipe %d rounds, R0 %+.4f m; multi-arc %d iterations; fused R0 %+.4f m "
+               "(outcomes %d %d)\n",
                seed[i], ref[i].res.n, ref[i].res.iterations, ref[i].res.bias[0],
-               ref[i].res.bias[1] * 1e3, ref[i].res.bias[2] * 1e3, ref[i].res.ma_iterations,
-               ref[i].res.fused[0], ref[i].res.outcome[0], ref[i].res.outcome[1]);
+               ref[i].res.bias[1] * 1e3, ref[i].res.bias[2] * 1e3, ref[i].res.ps_rounds,
+               ref[i].res.ps_bias[0], ref[i].res.ma_iterations, ref[i].res.fused[0],
+               ref[i].res.outcome[0], ref[i].res.outcome[1]);
     }
     assert_false(same_result(&ref[0].res, &ref[1].res)); /* two different passes */
     /* then both at once */
@@ -264,6 +303,10 @@ test_two_threads(void **state)
             fprintf(stderr, "thread %d: %s: %s\n", i, par[i].where, sc_strerror(par[i].status));
         assert_int_equal(par[i].status, SC_OK);
         assert_true(same_result(&par[i].res, &ref[i].res));
+    }
+    for (i = 0; i < 2; i++) {
+        free(ref[i].pass_work);
+        free(par[i].pass_work);
     }
     /* GSL's handler: never called, and still the test's own */
     assert_int_equal(g_handler_calls, 0);
