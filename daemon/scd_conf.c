@@ -3,22 +3,20 @@
  * errors, cross-key checks, reload keeping the old configuration on error
  * (scd_conf.h).
  *
- * inih (Debian's build has no line numbers in the handler) is fed through
- * our own line reader, which counts lines: when the handler runs, the
- * count is the line of the key.  The reader also refuses lines longer than
- * inih's buffer instead of letting inih split them silently.
+ * The file is read by support/inipolicy.c, selfcal-replay's --config
+ * reading rules too: each key with its line; over-long lines, keys or
+ * sections given twice, continuation lines and unknown sections refused
+ * at their line; the first error of the file kept.
  *
  * The preprocessing sections go key by key to prepconf_set (one parser
  * for selfcal-replay and the daemon: the same keys, units, ranges and
- * messages); this file adds the line, refuses duplicates as it does for
- * its own keys, owns [pipeline] enable, and applies the daemon's defaults
+ * messages); this file owns [pipeline] enable, and applies the daemon's defaults
  * and cross-key rules (set_prep, check_prep).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "scd_conf.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -27,6 +25,7 @@
 #include <string.h>
 #include <syslog.h>
 
+#include "inipolicy.h"
 #include "leapfile.h"
 #include "models.h"
 #include "scd_log.h"
@@ -117,13 +116,15 @@ static const key_def keys[] = {
 };
 #define N_KEYS ((int)(sizeof(keys) / sizeof(keys[0])))
 
-static const char *const sections[] = {"daemon", "station", "pass", "estimator", "fusion",
-                                       "writeback", "corrections", "io"};
+/* every section: selfcald's and the preprocessing ones */
+static const char *const all_sections[] = {"daemon", "station", "pass", "estimator", "fusion",
+                                           "writeback", "corrections", "io", "pipeline",
+                                           "unwrap", "noise", "outliers", "systematic",
+                                           "timetag", "refraction", "cutoff"};
 /* the preprocessing sections, parsed by prepconf_set */
 static const char *const prep_sections[] = {"pipeline", "unwrap", "noise", "outliers",
                                             "systematic", "timetag", "refraction", "cutoff"};
 #define N_PREP_SECTIONS ((int)(sizeof(prep_sections) / sizeof(prep_sections[0])))
-#define PREP_KEYS_MAX 64      /* prepconf knows 48 keys; [pipeline] enable */
 static const char *const comp_names[SC_WB_N] = {"range", "azimuth", "elevation", "time"};
 static const char *const mode_names[3] = {"off", "propose", "auto"};
 static const char *const backend_names[3] = {"none", "file", "io"};
@@ -132,22 +133,12 @@ static const char *const backend_names[3] = {"none", "file", "io"};
 typedef struct {
     scd_config *c;
     const char *name;
-    FILE *f;
-    const char *text;      /* or text in memory */
-    size_t text_pos;
-    int line;              /* lines handed to inih so far */
+    inipolicy ip;          /* the reading, and the first error of the file */
+    int line;              /* the key's line; after the parse, the lines read */
     int key_line[N_KEYS];  /* where each key was set, 0 = default */
-    struct {               /* preprocessing keys set so far (duplicates) */
-        char section[16], key[32];
-        int line;
-    } prep_seen[PREP_KEYS_MAX];
-    int n_prep_seen;
     int syst_enable_line;  /* [systematic] enable given there, 0 = not */
     int syst_term_line;    /* the first other [systematic] key */
     char syst_term[32];
-    int have_err;          /* an error was found (err_line may be 0: none to blame) */
-    int err_line;          /* its line; 0 = the file as a whole (e.g. an empty file) */
-    char err[SCD_CONF_MSG_MAX];
 } parse_ctx;
 
 static void
@@ -162,17 +153,12 @@ set_err(parse_ctx *p, int line, const char *fmt, ...)
 {
     char msg[SCD_CONF_MSG_MAX - 64];
     va_list ap;
-    if (p->have_err && p->err_line <= line)
-        return; /* keep the first error of the file */
     va_start(ap, fmt);
     vsnprintf(msg, sizeof(msg), fmt, ap);
     va_end(ap);
-    p->have_err = 1;
-    p->err_line = line;
-    if (line > 0)
-        snprintf(p->err, sizeof(p->err), "%s:%d: %s", p->name, line, msg);
-    else /* no line to name: an empty file missing a required key */
-        snprintf(p->err, sizeof(p->err), "%s: %s", p->name, msg);
+    /* the first error of the file is kept; line 0: none to name (an
+     * empty file missing a required key) */
+    inipolicy_fail(&p->ip, line, "%s", msg);
 }
 
 void
@@ -377,12 +363,7 @@ set_key(parse_ctx *p, int k, const char *v)
 {
     const key_def *d = &keys[k];
     void *dst = (char *)p->c + d->off;
-    if (p->key_line[k]) {
-        set_err(p, p->line, "[%s] %s: given twice (first at line %d)", d->section, d->name,
-                p->key_line[k]);
-        return -1;
-    }
-    p->key_line[k] = p->line;
+    p->key_line[k] = p->line;  /* once: inipolicy refuses a key given twice */
     switch (d->type) {
     case K_DOUBLE: case K_INT: case K_LONG: case K_EDITK: return set_number(p, d, v, dst);
     case K_PATH: case K_NAME: return set_text(p, d, v, (char *)dst);
@@ -394,12 +375,6 @@ static int
 add_io(parse_ctx *p, const char *name, const char *v)
 {
     scd_config *c = p->c;
-    int i;
-    for (i = 0; i < c->n_io; i++)
-        if (!strcmp(c->io[i].key, name)) {
-            set_err(p, p->line, "[io] %s: given twice (first at line %d)", name, c->io[i].line);
-            return -1;
-        }
     if (c->n_io >= SCD_CONF_IO_MAX || strlen(name) >= sizeof(c->io[0].key) ||
         strlen(v) >= sizeof(c->io[0].value)) {
         set_err(p, p->line, "[io] %s: too many keys (%d) or key/value too long", name,
@@ -417,13 +392,7 @@ static int
 set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
 {
     char why[400];
-    int i, b;
-    for (i = 0; i < p->n_prep_seen; i++)
-        if (!strcmp(p->prep_seen[i].section, section) && !strcmp(p->prep_seen[i].key, name)) {
-            set_err(p, p->line, "[%s] %s: given twice (first at line %d)", section, name,
-                    p->prep_seen[i].line);
-            return -1;
-        }
+    int b;
     if (!strcmp(section, "pipeline") && !strcmp(name, "enable")) {
         if ((b = parse_bool(v)) < 0) {
             set_err(p, p->line, "[pipeline] enable: '%s': expected yes or no", v);
@@ -433,13 +402,6 @@ set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
     } else if (prepconf_set(&p->c->prep, section, name, v, why, sizeof(why)) < 0) {
         set_err(p, p->line, "%s", why);
         return -1;
-    }
-    /* known now: prepconf refused anything else; names are short */
-    if (p->n_prep_seen < PREP_KEYS_MAX) {
-        snprintf(p->prep_seen[p->n_prep_seen].section, sizeof(p->prep_seen[0].section), "%s",
-                 section);
-        snprintf(p->prep_seen[p->n_prep_seen].key, sizeof(p->prep_seen[0].key), "%s", name);
-        p->prep_seen[p->n_prep_seen++].line = p->line;
     }
     if (!strcmp(section, "systematic")) {
         if (!strcmp(name, "enable"))
@@ -452,54 +414,25 @@ set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
     return 0;
 }
 
+/* a key, at its line (inipolicy has refused unknown sections, keys given
+ * twice and the rest of its rules) */
 static int
-handler(void *user, const char *section, const char *name, const char *value)
+key_fn(inipolicy *ip, void *user, int line, const char *section, const char *name,
+       const char *value)
 {
     parse_ctx *p = user;
     int k;
+    (void)ip;
+    p->line = line;
     if (parse_choice(section, prep_sections, N_PREP_SECTIONS) >= 0)
-        return set_prep(p, section, name, value) == 0;
-    if (parse_choice(section, sections, (int)(sizeof(sections) / sizeof(sections[0]))) < 0) {
-        set_err(p, p->line, "unknown section [%s]", section);
-        return 0;
-    }
+        return set_prep(p, section, name, value);
     if (!strcmp(section, "io"))
-        return add_io(p, name, value) == 0;
+        return add_io(p, name, value);
     for (k = 0; k < N_KEYS; k++)
         if (!strcmp(keys[k].section, section) && !strcmp(keys[k].name, name))
-            return set_key(p, k, value) == 0;
+            return set_key(p, k, value);
     set_err(p, p->line, "[%s] %s: unknown key", section, name);
-    return 0;
-}
-
-/* line reader for inih: counts lines, refuses over-long ones */
-static char *
-reader(char *str, int num, void *stream)
-{
-    parse_ctx *p = stream;
-    size_t len = 0;
-    int ch = 0, too_long = 0;
-    for (;;) {
-        if (p->f)
-            ch = fgetc(p->f);
-        else
-            ch = p->text[p->text_pos] ? (unsigned char)p->text[p->text_pos++] : EOF;
-        if (ch == EOF)
-            break;
-        if (len + 2 < (size_t)num)
-            str[len++] = (char)ch;
-        else
-            too_long = 1;
-        if (ch == '\n')
-            break;
-    }
-    if (ch == EOF && len == 0)
-        return NULL;
-    str[len] = '\0';
-    p->line++;
-    if (too_long)
-        set_err(p, p->line, "line longer than %d characters", num - 2);
-    return str;
+    return -1;
 }
 
 static int
@@ -625,59 +558,63 @@ check_rules(parse_ctx *p)
 }
 
 static int
-finish(parse_ctx *p, int ret, char *err, size_t n)
+finish(parse_ctx *p, char *err, size_t n)
 {
     char msg[SCD_CONF_MSG_MAX];
     int line;
-    if (ret == -1 || ret == -2) {
-        snprintf(err, n, "%s: %s", p->name, ret == -1 ? strerror(errno) : "out of memory");
-        return -1;
-    }
-    if (ret > 0 && (!p->have_err || ret < p->err_line))
-        set_err(p, ret, "syntax error: expected '[section]' or 'key = value'");
-    if (!p->have_err)
+    if (!p->ip.have_err)
         check_rules(p);
-    if (!p->have_err && scd_units_check_conf(p->c, p->name, msg, sizeof(msg), &line) < 0)
+    if (!p->ip.have_err && scd_units_check_conf(p->c, p->name, msg, sizeof(msg), &line) < 0)
         set_err(p, line, "%s", msg);
-    if (p->have_err) {
-        snprintf(err, n, "%s", p->err);
+    if (p->ip.have_err) {
+        snprintf(err, n, "%s", p->ip.err);
         return -1;
     }
     return 0;
 }
 
+
 static int
-load(parse_ctx *p, scd_config *c, const char *name, char *err, size_t n)
+load(parse_ctx *p, FILE *f, const char *text, scd_config *c, const char *name, char *err,
+     size_t n)
 {
-    int ret;
+    int st;
     scd_conf_defaults(c);
     snprintf(c->path, sizeof(c->path), "%s", name);
     p->c = c;
     p->name = name;
-    ret = ini_parse_stream(reader, p, handler, p);
-    return finish(p, ret, err, n);
+    p->ip.name = name;
+    p->ip.sections = all_sections;
+    p->ip.n_sections = (int)(sizeof(all_sections) / sizeof(all_sections[0]));
+    p->ip.key = key_fn;
+    p->ip.user = p;
+    if (f)
+        inipolicy_parse_file(&p->ip, f);
+    else
+        inipolicy_parse_text(&p->ip, text);
+    p->line = p->ip.line;
+    st = finish(p, err, n);
+    inipolicy_fini(&p->ip);
+    return st;
 }
 
 int
 scd_conf_load(const char *path, scd_config *c, char *err, size_t n)
 {
     parse_ctx *p = calloc(1, sizeof(*p));
+    FILE *f;
     int st;
     if (!p) {
         snprintf(err, n, "%s: out of memory", path);
         return -1;
     }
-    if (!(p->f = fopen(path, "r"))) {
+    if (!(f = fopen(path, "r"))) {
         snprintf(err, n, "%s: cannot open: %s", path, strerror(errno));
         free(p);
         return -1;
     }
-    st = load(p, c, path, err, n);
-    if (st == 0 && ferror(p->f)) {
-        snprintf(err, n, "%s: read error", path);
-        st = -1;
-    }
-    fclose(p->f);
+    st = load(p, f, NULL, c, path, err, n);
+    fclose(f);
     free(p);
     return st;
 }
@@ -691,8 +628,7 @@ scd_conf_load_text(const char *text, const char *name, scd_config *c, char *err,
         snprintf(err, n, "%s: out of memory", name);
         return -1;
     }
-    p->text = text;
-    st = load(p, c, name, err, n);
+    st = load(p, NULL, text, c, name, err, n);
     free(p);
     return st;
 }

@@ -5,8 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <ini.h>
-
+#include "inipolicy.h"
 #include "prepconf.h"
 #include "selfcal/constants.h"
 
@@ -236,14 +235,16 @@ set_cutoff(sc_prep_cutoff_config *c, const char *key, const char *v, char *why, 
     return UNKNOWN;
 }
 
+/* the sections, one per step of lib/prep.c and [pipeline] */
+static const char *const prep_sections[8] = {"pipeline", "unwrap", "noise", "outliers",
+                                             "systematic", "timetag", "refraction", "cutoff"};
+
 static int
 known_section(const char *s)
 {
-    static const char *const names[8] = {"pipeline", "unwrap", "noise", "outliers",
-                                         "systematic", "timetag", "refraction", "cutoff"};
     int i;
     for (i = 0; i < 8; i++)
-        if (!strcmp(s, names[i]))
+        if (!strcmp(s, prep_sections[i]))
             return 1;
     return 0;
 }
@@ -293,104 +294,53 @@ prepconf_set(prepconf *pc, const char *section, const char *key, const char *val
     return st < 0 ? -1 : 0;
 }
 
-/* inih glue: a reader that counts lines, so the handler knows where it is */
-typedef struct {
-    FILE *f;                  /* file, or NULL for text */
-    const char *text;
-    int line;
-    prepconf *pc;
-    const char *name;
-    char *err;
-    size_t n;
-    int failed;
-} load_ctx;
-
-static char *
-reader(char *str, int num, void *stream)
-{
-    load_ctx *c = stream;
-    char *r;
-    if (c->f) {
-        r = fgets(str, num, c->f);
-    } else {
-        int i = 0;
-        if (!*c->text)
-            return NULL;
-        while (i < num - 1 && c->text[0]) {
-            str[i++] = *c->text;
-            if (*c->text++ == '\n')
-                break;
-        }
-        str[i] = '\0';
-        r = str;
-    }
-    if (r)
-        c->line++;
-    return r;
-}
-
+/* the file: inipolicy's reading rules (the daemon's), prepconf_set's keys */
 static int
-handler(void *user, const char *section, const char *name, const char *value)
+key_fn(inipolicy *ip, void *user, int line, const char *section, const char *key,
+       const char *value)
 {
-    load_ctx *c = user;
     char why[400];
-    if (c->failed)
-        return 1;
-    if (prepconf_set(c->pc, section, name, value, why, sizeof why) < 0) {
-        snprintf(c->err, c->n, "%s:%d: %s", c->name, c->line, why);
-        c->failed = 1;
-        return 0;
-    }
-    return 1;
-}
-
-static int
-load(load_ctx *c)
-{
-    int st = ini_parse_stream(reader, c, handler, c);
-    if (c->failed)
-        return -1;
-    if (st > 0) {
-        snprintf(c->err, c->n, "%s:%d: not an INI line ('[section]' or 'key = value')",
-                 c->name, st);
-        return -1;
-    }
-    if (st < 0) {
-        snprintf(c->err, c->n, "%s: cannot read", c->name);
+    if (prepconf_set(user, section, key, value, why, sizeof why) < 0) {
+        inipolicy_fail(ip, line, "%s", why);
         return -1;
     }
     return 0;
 }
 
+static int
+load(FILE *f, const char *text, const char *name, prepconf *pc, char *err, size_t n)
+{
+    inipolicy ip;
+    int st;
+    memset(&ip, 0, sizeof ip);
+    ip.name = name;
+    ip.sections = prep_sections;
+    ip.n_sections = 8;
+    ip.key = key_fn;
+    ip.user = pc;
+    st = f ? inipolicy_parse_file(&ip, f) : inipolicy_parse_text(&ip, text);
+    if (st < 0)
+        snprintf(err, n, "%s", ip.err);
+    inipolicy_fini(&ip);
+    return st;
+}
+
 int
 prepconf_load(const char *path, prepconf *pc, char *err, size_t n)
 {
-    load_ctx c;
+    FILE *f = fopen(path, "r");
     int st;
-    memset(&c, 0, sizeof c);
-    c.f = fopen(path, "r");
-    if (!c.f) {
+    if (!f) {
         snprintf(err, n, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
-    c.pc = pc;
-    c.name = path;
-    c.err = err;
-    c.n = n;
-    st = load(&c);
-    fclose(c.f);
+    st = load(f, NULL, path, pc, err, n);
+    fclose(f);
     return st;
 }
 
 int
 prepconf_load_string(const char *text, const char *name, prepconf *pc, char *err, size_t n)
 {
-    load_ctx c;
-    memset(&c, 0, sizeof c);
-    c.text = text;
-    c.pc = pc;
-    c.name = name;
-    c.err = err;
-    c.n = n;
-    return load(&c);
+    return load(NULL, text, name, pc, err, n);
 }

@@ -18,7 +18,10 @@
  *   [cutoff]     enable min_el_deg solve_min_el_deg
  * Errors: "FILE:LINE: [section] key: what is wrong".  Unknown sections or
  * keys are errors (a misspelt key silently ignored would be a wrong
- * calibration).  Tools code: prefix prepconf_.
+ * calibration).  The file is read by selfcald's rules (support/
+ * inipolicy.h): over-long lines, keys or sections given twice and
+ * continuation lines are refused at their line.  Tools code: prefix
+ * prepconf_.
  */
 #ifndef SELFCAL_TOOLS_PREPCONF_H
 #define SELFCAL_TOOLS_PREPCONF_H

@@ -16,6 +16,8 @@
 
 #include "testutil.h"
 
+#include "ini_cases.h"
+
 #include "scd_conf.h"
 #include "scd_log.h"
 #include "selfcal/constants.h"
@@ -33,7 +35,8 @@ typedef struct {
 static const bad_case bad[] = {
     {"syntax: no '='", BASE "mask_deg 5\n", 5, "syntax error"},
     {"syntax: unclosed section", BASE "[pass\nmask_deg = 5\n", 5, "syntax error"},
-    {"unknown section", BASE "[radar]\nx = 1\n", 6, "unknown section [radar]"},
+    /* refused at the header since one INI policy (support/inipolicy.c) */
+    {"unknown section", BASE "[radar]\nx = 1\n", 5, "unknown section [radar]"},
     {"unknown key", BASE "foo = 1\n", 5, "unknown key"},
     {"duplicate key", BASE "lat_deg = 41\n", 5, "given twice (first at line 2)"},
     {"not a number", "[station]\nlat_deg = forty\nlon_deg = 116\nh_m = 50\n", 2,
@@ -151,6 +154,40 @@ test_bad_table(void **state)
         }
     }
     assert_true(sizeof(bad) / sizeof(bad[0]) >= 20);
+    assert_int_equal(failures, 0);
+}
+
+/* issue 14, defect 8: the INI inputs selfcal-replay's reader must refuse
+ * as this one does, with the same whole message (tests/ini_cases.h; the
+ * same table in tests/test_prepconf.c), from text and from a file */
+static void
+test_shared_ini_table(void **state)
+{
+    static scd_config c;
+    char text[2048], err[SCD_CONF_MSG_MAX], want[SCD_CONF_MSG_MAX];
+    char path[] = "/tmp/test_scd_conf_ini.XXXXXX";
+    int i, fd, failures = 0;
+    (void)state;
+    for (i = 0; i < N_INI_CASES; i++) {
+        snprintf(text, sizeof(text), "%s%s", BASE, ini_cases[i].text);
+        err[0] = '\0';
+        snprintf(want, sizeof(want), "t.conf:%s", ini_cases[i].msg);
+        if (scd_conf_load_text(text, "t.conf", &c, err, sizeof(err)) != -1 || strcmp(err, want)) {
+            fprintf(stderr, "text '%s': '%s'\n  want '%s'\n", ini_cases[i].legend, err, want);
+            failures++;
+        }
+        assert_true((fd = mkstemp(path)) >= 0);
+        assert_int_equal(write(fd, text, strlen(text)), (long)strlen(text));
+        close(fd);
+        err[0] = '\0';
+        snprintf(want, sizeof(want), "%s:%s", path, ini_cases[i].msg);
+        if (scd_conf_load(path, &c, err, sizeof(err)) != -1 || strcmp(err, want)) {
+            fprintf(stderr, "file '%s': '%s'\n  want '%s'\n", ini_cases[i].legend, err, want);
+            failures++;
+        }
+        unlink(path);
+        memcpy(path + strlen(path) - 6, "XXXXXX", 6);
+    }
     assert_int_equal(failures, 0);
 }
 
@@ -397,7 +434,8 @@ int
 main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_bad_table),
+        cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_shared_ini_table),
+        cmocka_unit_test(test_bad_table),
         cmocka_unit_test(test_units), cmocka_unit_test(test_prep_sections),
         cmocka_unit_test(test_outlier_floor), cmocka_unit_test(test_example_loads),
         cmocka_unit_test(test_reload), cmocka_unit_test(test_empty_refused),
