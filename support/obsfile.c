@@ -23,7 +23,7 @@ obsfile_errkind_name(obsfile_errkind k)
     static const char *const names[] = {
         "ok", "I/O error", "out of memory", "bad header", "malformed line",
         "wrong field count", "bad time tag", "not a number", "not finite",
-        "time not increasing", "angle out of range", "range not positive",
+        "time not increasing", "angle out of range", "range out of bounds",
         "no observations", "bad metadata"};
     return (unsigned)k < sizeof names / sizeof names[0] ? names[k] : "unknown";
 }
@@ -141,6 +141,46 @@ obsfile_format_double(double x, char *buf, size_t n)
     }
 }
 
+int
+obsfile_decimal(const char *s)
+{
+    int nd = 0;
+    if (*s == '+' || *s == '-')
+        s++;
+    for (; isdigit((unsigned char)*s); s++)
+        nd++;
+    if (*s == '.')
+        for (s++; isdigit((unsigned char)*s); s++)
+            nd++;
+    if (nd == 0)
+        return 0;
+    if (*s == 'e' || *s == 'E') {
+        s++;
+        if (*s == '+' || *s == '-')
+            s++;
+        if (!isdigit((unsigned char)*s))
+            return 0;
+        while (isdigit((unsigned char)*s))
+            s++;
+    }
+    return *s == '\0';
+}
+
+int
+obsfile_year_ok(const char *iso, int *year)
+{
+    int i, y = 0;
+    for (i = 0; i < 4; i++) {
+        if (!isdigit((unsigned char)iso[i])) {
+            *year = -1;
+            return 0;
+        }
+        y = 10 * y + (iso[i] - '0');
+    }
+    *year = iso[4] == '-' ? y : -1;
+    return *year >= OBSFILE_YEAR_MIN && *year <= OBSFILE_YEAR_MAX;
+}
+
 /* ------------------------------------------------------------------------ */
 /* reader */
 
@@ -211,22 +251,52 @@ split_fields(char *s, char **f, int max)
     return n;
 }
 
-/* '# key: value' -> metadata; anything else is a comment */
-static void
+/* the line of the entry key already holds, or 0 */
+static int
+meta_line_of(const obsfile_meta *m, const char *key, size_t klen)
+{
+    int i;
+    for (i = 0; i < m->n; i++)
+        if (strlen(m->e[i].key) == klen && !memcmp(m->e[i].key, key, klen))
+            return m->e[i].line > 0 ? m->e[i].line : -1;
+    return 0;
+}
+
+/* '# key: value' -> metadata; anything else is a comment.  An entry that
+ * cannot be kept is an error at its own line, never dropped: a reader
+ * asking for "station" must not hear "no station line" about a station
+ * line that was too long, or the 129th entry */
+static int
 comment_line(parser *p, const char *line)
 {
     const char *k = line + 1, *e;
+    char val[OBSFILE_LINE_MAX + 1], *v;
+    size_t klen;
+    int prev;
     while (*k == ' ' || *k == '\t')
         k++;
     for (e = k; key_char((unsigned char)*e); e++)
         ;
     if (e == k || *e != ':' || (e[1] && e[1] != ' ' && e[1] != '\t'))
-        return;
-    {
-        char val[OBSFILE_LINE_MAX + 1];
-        snprintf(val, sizeof val, "%s", e + 1);
-        meta_store(&p->d->meta, k, (size_t)(e - k), trim(val), p->lineno);
-    }
+        return 0;
+    klen = (size_t)(e - k);
+    if (klen >= OBSFILE_KEY_MAX)
+        return fail(p, OBSFILE_E_META, p->lineno, "metadata key '%.*s...' longer than %d "
+                    "characters", 20, k, OBSFILE_KEY_MAX - 1);
+    if ((prev = meta_line_of(&p->d->meta, k, klen)) != 0)
+        return fail(p, OBSFILE_E_META, p->lineno, "metadata '%.*s' given twice (first at "
+                    "line %d): one line per key", (int)klen, k, prev);
+    snprintf(val, sizeof val, "%s", e + 1);
+    v = trim(val);
+    if (strlen(v) >= OBSFILE_VALUE_MAX)
+        return fail(p, OBSFILE_E_META, p->lineno, "metadata '%.*s': value of %zu characters, "
+                    "at most %d", (int)klen, k, strlen(v), OBSFILE_VALUE_MAX - 1);
+    if (p->d->meta.n >= OBSFILE_MAX_META)
+        return fail(p, OBSFILE_E_META, p->lineno, "metadata '%.*s': more than %d metadata "
+                    "lines", (int)klen, k, OBSFILE_MAX_META);
+    return meta_store(&p->d->meta, k, klen, v, p->lineno) < 0
+        ? fail(p, OBSFILE_E_META, p->lineno, "metadata '%.*s' cannot be stored", (int)klen, k)
+        : 0;
 }
 
 static int
@@ -273,6 +343,9 @@ number_field(parser *p, const char *s, int col, double *x)
         return fail(p, OBSFILE_E_NUMBER, p->lineno, "%s '%s' is not a number", name, s);
     if (!isfinite(*x))
         return fail(p, OBSFILE_E_NONFINITE, p->lineno, "%s '%s' is not finite", name, s);
+    if (!obsfile_decimal(s)) /* strtod also reads C99 hexadecimal: "0x1p3" */
+        return fail(p, OBSFILE_E_NUMBER, p->lineno, "%s '%s' is not a decimal number "
+                    "(digits[.digits][e[+-]digits]; no hexadecimal)", name, s);
     return 0;
 }
 
@@ -280,10 +353,14 @@ static int
 time_field(parser *p, const char *s, sc_epoch *t)
 {
     size_t n = strlen(s);
-    int st;
+    int st, year = -1;
     if (n == 0)
         return fail(p, OBSFILE_E_FIELDS, p->lineno, "empty field utc");
-    if (s[n - 1] != 'Z' || (st = sc_time_from_iso(p->lt, s, t)) < 0)
+    if (s[n - 1] == 'Z' && !obsfile_year_ok(s, &year) && year >= 0)
+        return fail(p, OBSFILE_E_TIME, p->lineno, "time tag '%s': year %d outside the "
+                    "supported %d..%d (UTC with leap seconds)", s, year, OBSFILE_YEAR_MIN,
+                    OBSFILE_YEAR_MAX);
+    if (s[n - 1] != 'Z' || year < 0 || (st = sc_time_from_iso(p->lt, s, t)) < 0)
         return fail(p, OBSFILE_E_TIME, p->lineno,
                     "time tag '%s' is not UTC ISO-8601 'YYYY-MM-DDThh:mm:ss[.f...]Z'", s);
     if (st == SC_WARN_LEAP_STALE)
@@ -296,6 +373,9 @@ check_values(parser *p, double r, double a, double e)
 {
     if (!(r > 0.0))
         return fail(p, OBSFILE_E_RANGE, p->lineno, "range_m %.17g is not positive", r);
+    if (r > OBSFILE_RANGE_MAX_M)
+        return fail(p, OBSFILE_E_RANGE, p->lineno, "range_m %.17g above %g m (2.6 times the "
+                    "Moon's distance: a unit or scaling error?)", r, OBSFILE_RANGE_MAX_M);
     if (!(a >= 0.0 && a < 360.0))
         return fail(p, OBSFILE_E_ANGLE, p->lineno, "az_deg %.17g outside [0, 360)", a);
     if (!(e >= -90.0 && e <= 90.0))
@@ -362,6 +442,14 @@ data_line(parser *p, char *line)
     return append(p, &o);
 }
 
+static int
+blank(const char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    return *s == '\0';
+}
+
 /* one line without its '\n' (a trailing '\r' is removed here) */
 static int
 feed_line(parser *p, char *line)
@@ -374,12 +462,12 @@ feed_line(parser *p, char *line)
         memmove(line, line + 3, strlen(line + 3) + 1); /* UTF-8 byte-order mark */
     if (!p->have_header) {
         if (line[0] == '#')
-            comment_line(p, line);
+            return comment_line(p, line);
         else if (*trim(line))
             return header_line(p, line);
         return 0;
     }
-    if (!*line) {
+    if (blank(line)) { /* blank lines may end the file */
         if (!p->blank_line)
             p->blank_line = p->lineno;
         return 0;
@@ -429,6 +517,31 @@ too_long(parser *p)
                 OBSFILE_LINE_MAX);
 }
 
+enum { RL_EOF = -1, RL_LONG = -2, RL_NUL = -3 };
+
+/*
+ * One line of f into buf without its '\n': its length, RL_EOF at the end,
+ * RL_LONG when longer than n - 2, or RL_NUL - k for a NUL byte at column
+ * k + 1 (fgets would end the C string there and lose the rest silently).
+ */
+static int
+read_line(FILE *f, char *buf, size_t n)
+{
+    size_t k = 0;
+    int c;
+    while ((c = getc(f)) != EOF && c != '\n') {
+        if (c == '\0')
+            return RL_NUL - (int)k;
+        if (k + 2 >= n)
+            return RL_LONG;
+        buf[k++] = (char)c;
+    }
+    if (c == EOF && k == 0)
+        return RL_EOF;
+    buf[k] = '\0';
+    return (int)k;
+}
+
 int
 obsfile_read_stream(FILE *f, const char *name, const sc_leap_table *lt,
                     obsfile_data *d, obsfile_error *err)
@@ -437,17 +550,16 @@ obsfile_read_stream(FILE *f, const char *name, const sc_leap_table *lt,
     parser p;
     int st = 0;
     parser_init(&p, name, lt, d, err);
-    while (st == 0 && fgets(buf, sizeof buf, f)) {
-        size_t n = strlen(buf);
-        p.lineno++;
-        if (n && buf[n - 1] == '\n')
-            buf[--n] = '\0';
-        else if (n == sizeof buf - 1 && !feof(f)) {
-            st = too_long(&p);
+    while (st == 0) {
+        int n = read_line(f, buf, sizeof buf);
+        if (n == RL_EOF)
             break;
-        }
-        if (n > OBSFILE_LINE_MAX)
+        p.lineno++;
+        if (n == RL_LONG)
             st = too_long(&p);
+        else if (n < 0) /* RL_NUL - column */
+            st = fail(&p, OBSFILE_E_MALFORMED, p.lineno, "NUL byte at column %d: not a "
+                      "text file", RL_NUL - n + 1);
         else
             st = feed_line(&p, buf);
     }
@@ -536,9 +648,10 @@ obsfile_format_utc(const sc_leap_table *lt, sc_epoch t, char *buf, size_t n)
 static int
 check_record(parser *p, const sc_obs *o, size_t i, int64_t *prev_ns)
 {
-    int line = (int)i + 1;
+    int line = (int)i + 1, year;
     double el = o->el_rad / SC_DEG_RAD;
-    int64_t ns = epoch_ns(o->t);
+    char utc[64];
+    int64_t ns;
     p->lineno = 0;
     if (!isfinite(o->range_m) || !isfinite(o->az_rad) || !isfinite(o->el_rad)
         || !isfinite(o->t.f))
@@ -546,6 +659,14 @@ check_record(parser *p, const sc_obs *o, size_t i, int64_t *prev_ns)
     if (!(o->range_m >= 0.5e-6)) /* printed to 1e-6 m: must stay > 0 */
         return fail(p, OBSFILE_E_RANGE, 0, "observation %d: range %.17g m is not positive",
                     line, o->range_m);
+    if (o->range_m > OBSFILE_RANGE_MAX_M)
+        return fail(p, OBSFILE_E_RANGE, 0, "observation %d: range %.17g m above %g m", line,
+                    o->range_m, OBSFILE_RANGE_MAX_M);
+    /* the date first: epoch_ns overflows int64 after 2292 */
+    if (obsfile_format_utc(p->lt, o->t, utc, sizeof utc) < 0 || !obsfile_year_ok(utc, &year))
+        return fail(p, OBSFILE_E_TIME, 0, "observation %d: time tag outside the supported "
+                    "years %d..%d", line, OBSFILE_YEAR_MIN, OBSFILE_YEAR_MAX);
+    ns = epoch_ns(o->t);
     if (fabs(el) > 90.0 + 0.5e-12)
         return fail(p, OBSFILE_E_ANGLE, 0,
                     "observation %d: elevation %.12f deg outside [-90, 90] (the format "

@@ -31,6 +31,20 @@
 #define OBSFILE_LINE_MAX 4096
 #define OBSFILE_MSG_MAX 768
 
+/*
+ * What the readers and writers take as physically possible (docs/obs-format.md):
+ * a range in (0, OBSFILE_RANGE_MAX_M] m - 1e9 m is 2.6 times the Moon's
+ * distance, beyond every target a ground radar tracks (LEO to GEO and
+ * cislunar space), while a larger number is a unit or scaling error (and
+ * the %.6f text of 1e40 m is 47 digits long); dates in the years
+ * OBSFILE_YEAR_MIN..OBSFILE_YEAR_MAX - UTC with leap seconds starts on
+ * 1972-01-01, and 2100 keeps every epoch far inside the 1 ns integer
+ * arithmetic of the writers (int64 nanoseconds since 2000 end in 2292).
+ */
+#define OBSFILE_RANGE_MAX_M 1e9
+#define OBSFILE_YEAR_MIN 1972
+#define OBSFILE_YEAR_MAX 2100
+
 /* metadata: the '# key: value' lines and the header's column names */
 typedef struct {
     int n;
@@ -57,7 +71,7 @@ typedef enum {
     OBSFILE_E_NONFINITE,   /* NaN or infinity */
     OBSFILE_E_ORDER,       /* time tag not after the previous one */
     OBSFILE_E_ANGLE,       /* az outside [0, 360) or el outside [-90, 90] */
-    OBSFILE_E_RANGE,       /* range <= 0 */
+    OBSFILE_E_RANGE,       /* range <= 0 or above OBSFILE_RANGE_MAX_M */
     OBSFILE_E_EMPTY,       /* no observation after the header */
     OBSFILE_E_META         /* metadata table full / key too long (writer) */
 } obsfile_errkind;
@@ -103,9 +117,9 @@ int obsfile_read_text(const char *text, const char *name, const sc_leap_table *l
  * obsfile_write - write meta (may be NULL) as '# key: value' lines, the
  * header, and the observations: UTC with 3..9 fractional digits (as many
  * as the value rounded to 1 ns needs), range %.6f m, angles %.12f deg.
- * Every record is checked with the reader's rules first (finite, range > 0,
- * az in [0, 360), el in [-90, 90], strictly increasing after rounding to
- * 1 ns): nothing is written if one fails (err names the observation index).
+ * Every record is checked with the reader's rules first (finite, range in
+ * (0, OBSFILE_RANGE_MAX_M], az in [0, 360), el in [-90, 90], a date in the
+ * supported years, strictly increasing after rounding to 1 ns): nothing is written if one fails (err names the observation index).
  * Return: 0 ok, 1 ok with tags past the leap table, -1 error.
  */
 int obsfile_write(FILE *f, const char *name, const sc_leap_table *lt,
@@ -161,6 +175,18 @@ void obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, 
  */
 int obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs,
                          double min_arc_s, double min_max_el_rad, char *why, size_t n);
+
+/*
+ * obsfile_decimal - 1 when s is a whole decimal number as the files write
+ * one, [+-]digits[.digits][(e|E)[+-]digits] (also ".5" and "5."), and
+ * nothing else: no hexadecimal ("0x1p3"), no "nan" / "inf", no blanks.
+ */
+int obsfile_decimal(const char *s);
+
+/* obsfile_year_ok - the year of ISO text "YYYY-..." lies in
+ * OBSFILE_YEAR_MIN..OBSFILE_YEAR_MAX (1), or not / no 4-digit year (0);
+ * *year gets the year read (-1 when there is none) */
+int obsfile_year_ok(const char *iso, int *year);
 
 /* short name of an error kind, e.g. "bad header" */
 const char *obsfile_errkind_name(obsfile_errkind k);

@@ -352,6 +352,9 @@ scan_time(parser *p, const char *what, const char *s, sc_epoch *t)
     size_t n;
     if (y < 0 || s[4] != '-')
         goto bad;
+    if (y < OBSFILE_YEAR_MIN || y > OBSFILE_YEAR_MAX)
+        return fail(p, TDM_E_TIME, "%s: '%s': year %d outside the supported %d..%d (UTC with "
+                    "leap seconds)", what, s, y, OBSFILE_YEAR_MIN, OBSFILE_YEAR_MAX);
     if (digits(s + 5, 3) >= 0 && s[8] == 'T') {
         static const int cum[2][13] = {
             {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365},
@@ -512,6 +515,7 @@ static int
 header_comment(parser *p, const char *text)
 {
     const char *k = text, *e;
+    int i;
     while (*k == ' ')
         k++;
     for (e = k; isalnum((unsigned char)*e) || *e == '_' || *e == '.' || *e == '-'; e++)
@@ -528,6 +532,10 @@ header_comment(parser *p, const char *text)
         key[e - k] = '\0';
         while (*v == ' ')
             v++;
+        for (i = 0; i < p->d->meta.n; i++)
+            if (!strcmp(p->d->meta.e[i].key, key))
+                return fail(p, TDM_E_META, "COMMENT %s: given twice (first at line %d): one "
+                            "line per key", key, p->d->meta.e[i].line);
         if (obsfile_meta_add(&p->d->meta, key, "%s", v) < 0)
             return fail(p, TDM_E_META, "metadata table full (%d entries)", OBSFILE_MAX_META);
         p->d->meta.e[p->d->meta.n - 1].line = p->lineno;
@@ -822,6 +830,9 @@ range_value(parser *p, const char *m, double *r_m)
     *r_m *= c;
     if (!(*r_m > 0.0))
         return fail(p, TDM_E_RANGE, "RANGE %s is not positive", m);
+    if (*r_m > OBSFILE_RANGE_MAX_M)
+        return fail(p, TDM_E_RANGE, "RANGE %s: %.6g m above %g m (2.6 times the Moon's "
+                    "distance: a unit or scaling error?)", m, *r_m, OBSFILE_RANGE_MAX_M);
     return 0;
 }
 
@@ -1365,8 +1376,8 @@ storable(const char *s, size_t max)
 }
 
 static int
-check_write(const tdm_write_config *c, const char *name, const obsfile_meta *meta,
-            const sc_obs *obs, size_t n, tdm_error *err)
+check_write(const tdm_write_config *c, const char *name, const sc_leap_table *lt,
+            const obsfile_meta *meta, const sc_obs *obs, size_t n, tdm_error *err)
 {
     size_t i;
     int64_t prev = 0;
@@ -1391,16 +1402,27 @@ check_write(const tdm_write_config *c, const char *name, const obsfile_meta *met
         return wfail(err, name, TDM_E_EMPTY, "no observation to write");
     for (i = 0; i < n; i++) {
         const sc_obs *o = &obs[i];
-        int64_t ns = epoch_ns(o->t);
+        char utc[64];
+        int64_t ns;
+        int year;
         if (!isfinite(o->range_m) || !isfinite(o->az_rad) || !isfinite(o->el_rad) ||
             !isfinite(o->t.f))
             return wfail(err, name, TDM_E_NUMBER, "observation %zu: a value is not finite", i + 1);
+        /* the date first: epoch_ns overflows int64 after 2292 */
+        if (obsfile_format_utc(lt, o->t, utc, sizeof utc) < 0 || !obsfile_year_ok(utc, &year))
+            return wfail(err, name, TDM_E_TIME, "observation %zu: time tag outside the "
+                         "supported years %d..%d", i + 1, OBSFILE_YEAR_MIN, OBSFILE_YEAR_MAX);
+        ns = epoch_ns(o->t);
         if ((o->flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) == (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
             return wfail(err, name, TDM_E_EMPTY, "observation %zu has neither range nor angles",
                          i + 1);
         if (!(o->flags & SC_OBS_NO_RANGE) && !(o->range_m >= 0.5e-6))
             return wfail(err, name, TDM_E_RANGE, "observation %zu: range %.17g m is not "
                          "positive", i + 1, o->range_m);
+        /* the reader bounds the range after halving a round trip: this number */
+        if (!(o->flags & SC_OBS_NO_RANGE) && o->range_m > OBSFILE_RANGE_MAX_M)
+            return wfail(err, name, TDM_E_RANGE, "observation %zu: range %.17g m above %g m",
+                         i + 1, o->range_m, OBSFILE_RANGE_MAX_M);
         if (!(o->flags & SC_OBS_NO_ANGLES) && fabs(o->el_rad / SC_DEG_RAD) > 90.0 + 0.5e-12)
             return wfail(err, name, TDM_E_ANGLE, "observation %zu: elevation %.12f deg outside "
                          "[-90, 90]", i + 1, o->el_rad / SC_DEG_RAD);
@@ -1480,38 +1502,44 @@ az_deg_out(double az_rad)
  * it back (scan_number shifts the exponent the other way) gives the same
  * double as the CSV, with no rounding of a product r * 1e-3 in between.
  */
-static const char *
+static int
 km_text(double r_m, char *buf, size_t n)
 {
-    char m[48], ip[48];
+    char m[64], ip[72];
     const char *dot;
-    size_t k;
-    snprintf(m, sizeof m, "%.6f", r_m);  /* r_m > 0 (checked) */
-    dot = strchr(m, '.');
-    k = (size_t)(dot - m);
-    snprintf(ip, sizeof ip, "%0*d%.*s", k < 4 ? (int)(4 - k) : 0, 0, (int)k, m);
-    if (k >= 4) /* no padding wanted: drop the "0" that %0*d printed */
-        memmove(ip, ip + 1, strlen(ip));
-    k = strlen(ip);
-    snprintf(buf, n, "%.*s.%s%s", (int)(k - 3), ip, ip + k - 3, dot + 1);
-    return buf;
+    int len, k, pad, w;
+    if (!isfinite(r_m) || r_m < 0.0)
+        return -1;
+    len = snprintf(m, sizeof m, "%.6f", r_m);
+    if (len < 0 || (size_t)len >= sizeof m || !(dot = strchr(m, '.')))
+        return -1;     /* above 1e56 m: the writer's check stops it long before */
+    k = (int)(dot - m);               /* digits before the point, >= 1 */
+    pad = k < 4 ? 4 - k : 0;          /* 12.5 m -> "0012" -> 0.012 km */
+    w = snprintf(ip, sizeof ip, "%.*s%.*s", pad, "000", k, m);
+    if (w < 4 || (size_t)w >= sizeof ip)
+        return -1;
+    len = snprintf(buf, n, "%.*s.%s%s", w - 3, ip, ip + w - 3, dot + 1);
+    return len < 0 || (size_t)len >= n ? -1 : 0;
 }
 
-static void
+static int
 write_record(FILE *f, const tdm_write_config *c, const char *tag, const sc_obs *o)
 {
     double k = c->range_conv == TDM_RANGE_ROUND_TRIP ? 2.0 : 1.0;
-    char km[64];
+    char km[96];
     if (!(o->flags & SC_OBS_NO_RANGE)) {
         if (c->range_units == TDM_UNITS_S)
             fprintf(f, "RANGE = %s %.16e\n", tag, k * o->range_m / SC_C_M_S);
+        else if (km_text(k * o->range_m, km, sizeof km) < 0)
+            return -1;
         else
-            fprintf(f, "RANGE = %s %s\n", tag, km_text(k * o->range_m, km, sizeof km));
+            fprintf(f, "RANGE = %s %s\n", tag, km);
     }
     if (!(o->flags & SC_OBS_NO_ANGLES)) {
         fprintf(f, "ANGLE_1 = %s %.12f\n", tag, az_deg_out(o->az_rad));
         fprintf(f, "ANGLE_2 = %s %.12f\n", tag, o->el_rad / SC_DEG_RAD);
     }
+    return 0;
 }
 
 int
@@ -1526,7 +1554,7 @@ tdm_write(FILE *f, const char *name, const sc_leap_table *lt, const tdm_write_co
     else
         tdm_write_defaults(&c);
     memset(err, 0, sizeof *err);
-    if (check_write(&c, name, meta, obs, n, err) < 0)
+    if (check_write(&c, name, lt, meta, obs, n, err) < 0)
         return -1;
     if (c.creation_date) {
         sc_epoch t;
@@ -1553,7 +1581,9 @@ tdm_write(FILE *f, const char *name, const sc_leap_table *lt, const tdm_write_co
                 return wfail(err, name, TDM_E_TIME, "observation %zu: cannot format its time "
                              "tag: %s", k + 1, sc_strerror(st));
             stale |= st == SC_WARN_LEAP_STALE;
-            write_record(f, &c, tag, &obs[k]);
+            if (write_record(f, &c, tag, &obs[k]) < 0)
+                return wfail(err, name, TDM_E_RANGE, "observation %zu: range %.17g m cannot "
+                             "be written in km", k + 1, obs[k].range_m);
         }
         fprintf(f, "DATA_STOP\n");
         i = j;

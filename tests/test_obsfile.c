@@ -234,6 +234,22 @@ static const bad_case bad_cases[] = {
     {"range negative", HDR OK1 "2026-03-01T04:00:17Z,-5,1,1\n", OBSFILE_E_RANGE, 3},
     {"comment after header", HDR OK1 "# late comment\n", OBSFILE_E_MALFORMED, 3},
     {"empty line inside", HDR OK1 "\n2026-03-01T04:00:17Z,1000,1,1\n", OBSFILE_E_MALFORMED, 3},
+    {"blank line inside", HDR OK1 " \t\n2026-03-01T04:00:17Z,1000,1,1\n", OBSFILE_E_MALFORMED, 3},
+    /* issue 14: physically absurd values, dates outside the supported
+     * years, hexadecimal numbers, metadata that cannot be kept */
+    {"range 1e41 m", HDR OK1 "2026-03-01T04:00:17Z,1e41,1,1\n", OBSFILE_E_RANGE, 3},
+    {"range just above 1e9 m", HDR "2026-03-01T04:00:17Z,1000000000.000001,1,1\n",
+     OBSFILE_E_RANGE, 2},
+    {"year 9999", HDR OK1 "9999-03-01T04:00:17Z,1000,1,1\n", OBSFILE_E_TIME, 3},
+    {"year 2101", HDR "2101-01-01T00:00:00Z,1000,1,1\n", OBSFILE_E_TIME, 2},
+    {"year 1971", HDR "1971-12-31T23:59:59Z,1000,1,1\n", OBSFILE_E_TIME, 2},
+    {"hex range", HDR OK1 "2026-03-01T04:00:17Z,0x1p20,1,1\n", OBSFILE_E_NUMBER, 3},
+    {"hex elevation", HDR "2026-03-01T04:00:17Z,1000,1,0x1.8p3\n", OBSFILE_E_NUMBER, 2},
+    {"infinity spelt out", HDR "2026-03-01T04:00:17Z,infinity,1,1\n", OBSFILE_E_NONFINITE, 2},
+    {"station twice", "# station: lat_deg=40 lon_deg=116 h_m=50\n# c\n"
+     "# station: lat_deg=41 lon_deg=116 h_m=50\n" HDR OK1, OBSFILE_E_META, 3},
+    {"key too long", "# a_key_of_forty_characters_is_one_too_long: 1\n" HDR OK1,
+     OBSFILE_E_META, 1},
 };
 
 static void
@@ -264,6 +280,106 @@ test_bad_inputs(void **state)
         assert_true(strlen(err.msg) > strlen(prefix) + 5);
         assert_null(d.obs);
         assert_int_equal((int)d.n, 0);
+    }
+}
+
+/* the messages of the issue-14 refusals say what and where (both lines
+ * for a repeated key) */
+static void
+expect_msg(const char *text, obsfile_errkind kind, int line, const char *what)
+{
+    obsfile_data d;
+    obsfile_error err;
+    obsfile_data_init(&d);
+    assert_int_equal(obsfile_read_text(text, "m.csv", NULL, &d, &err), -1);
+    if (err.kind != kind || err.line != line || !strstr(err.msg, what)) {
+        print_error("want %s at line %d saying '%s', got %s line %d: %s\n",
+                    obsfile_errkind_name(kind), line, what, obsfile_errkind_name(err.kind),
+                    err.line, err.msg);
+        fail();
+    }
+}
+
+static void
+test_bad_messages(void **state)
+{
+    (void)state;
+    expect_msg(HDR "2026-03-01T04:00:17Z,1e41,1,1\n", OBSFILE_E_RANGE, 2, "above 1e+09 m");
+    expect_msg(HDR "9999-03-01T04:00:17Z,1000,1,1\n", OBSFILE_E_TIME, 2,
+               "year 9999 outside the supported 1972..2100");
+    expect_msg(HDR "2026-03-01T04:00:17Z,0x1p20,1,1\n", OBSFILE_E_NUMBER, 2,
+               "not a decimal number");
+    expect_msg("# station: lat_deg=40 lon_deg=116 h_m=50\n# c\n"
+               "# station: lat_deg=41 lon_deg=116 h_m=50\n" HDR OK1, OBSFILE_E_META, 3,
+               "m.csv:3: metadata 'station' given twice (first at line 1)");
+}
+
+/* a station line too long to keep, or past the 128th entry, is refused at
+ * its own line (it used to be dropped, then "no station line") */
+static void
+test_meta_limits(void **state)
+{
+    char *text = malloc(200 * 64 + 2048);
+    size_t k;
+    int i;
+    (void)state;
+    assert_non_null(text);
+    k = (size_t)sprintf(text, "# station: lat_deg=40 lon_deg=116 h_m=50 ");
+    memset(text + k, 'x', 600);
+    strcpy(text + k + 600, "\n" HDR OK1);
+    expect_msg(text, OBSFILE_E_META, 1, "value of 630 characters, at most 511");
+    k = 0;
+    for (i = 0; i < OBSFILE_MAX_META; i++)
+        k += (size_t)sprintf(text + k, "# key%d: %d\n", i, i);
+    sprintf(text + k, "# station: lat_deg=40 lon_deg=116 h_m=50\n" HDR OK1);
+    expect_msg(text, OBSFILE_E_META, OBSFILE_MAX_META + 1, "station': more than 128 metadata");
+    free(text);
+}
+
+/* a NUL byte ends a C string: fgets dropped the rest of its line */
+static void
+test_nul_byte(void **state)
+{
+    static const char text[] = HDR OK1 "2026-03-01T04:00:17Z,1000\0,1,1\n";
+    FILE *f = tmpfile();
+    obsfile_data d;
+    obsfile_error err;
+    (void)state;
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, sizeof text - 1, f), sizeof text - 1);
+    rewind(f);
+    obsfile_data_init(&d);
+    assert_int_equal(obsfile_read_stream(f, "nul.csv", NULL, &d, &err), -1);
+    fclose(f);
+    if (err.kind != OBSFILE_E_MALFORMED || err.line != 3 || !strstr(err.msg, "column 26")) {
+        print_error("want a NUL at 3:26, got %s line %d: %s\n", obsfile_errkind_name(err.kind),
+                    err.line, err.msg);
+        fail();
+    }
+}
+
+/* the docs allow blank lines at the end: blanks and TABs included; the
+ * largest range allowed, 1e9 m, and the first and last supported years */
+static void
+test_accepted_edges(void **state)
+{
+    static const char *const texts[] = {
+        HDR OK1 "  \t \n",
+        HDR OK1 " \r\n\t",
+        HDR "1972-01-01T00:00:00Z,1000000000,0,0\n2100-12-31T23:59:59.999Z,0.5,1,1\n",
+    };
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof texts / sizeof texts[0]; i++) {
+        obsfile_data d;
+        obsfile_error err;
+        int st;
+        obsfile_data_init(&d);
+        st = obsfile_read_text(texts[i], "edge.csv", NULL, &d, &err);
+        if (st < 0) /* 1: 2100 is past the leap-second table (a warning) */
+            print_error("text %zu: %s\n", i, err.msg);
+        assert_true(st >= 0);
+        obsfile_free(&d);
     }
 }
 
@@ -312,6 +428,19 @@ test_writer_checks(void **state)
     o[0].range_m = NAN;
     text = write_to_string(NULL, o, 2, &st);
     assert_int_equal(st, -1);
+    free(text);
+    make_obs(o, 2, t0);
+    o[1].range_m = 1e41;                   /* above the readers' bound */
+    text = write_to_string(NULL, o, 2, &st);
+    assert_int_equal(st, -1);
+    assert_string_equal(text, "");
+    free(text);
+    /* year 2300: its nanosecond count overflows int64 (UBSan) */
+    assert_true(sc_time_from_iso(NULL, "2300-03-01T04:00:00Z", &t0) >= 0);
+    make_obs(o, 2, t0);
+    text = write_to_string(NULL, o, 2, &st);
+    assert_int_equal(st, -1);
+    assert_string_equal(text, "");
     free(text);
 }
 
@@ -376,6 +505,10 @@ main(void)
         cmocka_unit_test(test_accepted_variants),
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_long_line),
+        cmocka_unit_test(test_bad_messages),
+        cmocka_unit_test(test_meta_limits),
+        cmocka_unit_test(test_nul_byte),
+        cmocka_unit_test(test_accepted_edges),
         cmocka_unit_test(test_writer_checks),
         cmocka_unit_test(test_reference_file),
         cmocka_unit_test(test_leapfile),

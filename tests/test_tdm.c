@@ -331,7 +331,7 @@ test_writer_refuses(void **state)
     FILE *f;
     int k;
     (void)state;
-    for (k = 0; k < 6; k++) {
+    for (k = 0; k < 8; k++) {
         memset(o, 0, sizeof o);
         o[0].t = iso("2026-03-01T04:00:00Z");
         o[1].t = iso("2026-03-01T04:00:01Z");
@@ -344,6 +344,10 @@ test_writer_refuses(void **state)
         case 2: o[1].el_rad = 1.6; break;
         case 3: o[1].t = o[0].t; break;
         case 4: o[1].range_m = -1.0; break;
+        case 5: o[1].range_m = 1e50; break;   /* km_text's fixed buffer: a crash */
+        case 6: /* 2300: int64 ns overflow (a leap-table warning, 1) */
+            assert_int_equal(sc_time_from_iso(NULL, "2300-03-01T04:00:00Z", &o[1].t), 1);
+            break;
         default: wc.station = "two\tfields"; break;
         }
         f = tmpfile();
@@ -449,6 +453,14 @@ static const bad_case bad[] = {
     {"keyword between segments", NBASE + 1, NBASE + 1, "TIME_SYSTEM = UTC", 18, TDM_E_STRUCTURE, "META_START"},
     {"a segment of another radar", NBASE + 1, NBASE + 1, SEG2("OTHER", "2026-03-01T04:00:01"), 26, TDM_E_MERGE, "one radar"},
     {"two ranges at one time tag", NBASE + 1, NBASE + 1, SEG2("RADAR", "2026-03-01T04:00:00"), 26, TDM_E_MERGE, "line 14"},
+    /* issue 14: absurd ranges, dates outside 1972..2100, a repeated key */
+    {"range 1e41 km", 14, 14, "RANGE = 2026-03-01T04:00:00 1e41", 14, TDM_E_RANGE, "above 1e+09 m"},
+    {"range just above 1e9 m", 14, 14, "RANGE = 2026-03-01T04:00:00 1000000.000001", 14, TDM_E_RANGE, "above 1e+09 m"},
+    {"year 9999", 14, 14, "RANGE = 9999-03-01T04:00:00 1000.0", 14, TDM_E_TIME, "year 9999 outside the supported 1972..2100"},
+    {"year 2300, day of year", 14, 14, "RANGE = 2300-060T04:00:00 1000.0", 14, TDM_E_TIME, "year 2300"},
+    {"creation in 1960", 2, 2, "CREATION_DATE = 1960-03-01T05:00:00", 2, TDM_E_TIME, "year 1960"},
+    {"station comment twice", 3, 3, "ORIGINATOR = SELFCAL\nCOMMENT station: lat_deg=40 lon_deg=116 h_m=50\n"
+     "COMMENT station: lat_deg=41 lon_deg=116 h_m=50", 5, TDM_E_META, "given twice (first at line 4)"},
 };
 
 static char *
