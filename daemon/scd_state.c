@@ -11,6 +11,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -218,43 +219,121 @@ get_nums(const char *line, const char *key, double *x, int n)
     return 0;
 }
 
+/*
+ * Integer fields are printed as integers but read as doubles: a value the
+ * target type cannot hold (a CRC-valid "info=8.26e89", a hand-edited file)
+ * must be refused before the cast, which would be undefined (C99 6.3.1.4p1).
+ * The bounds are the type's, or 2^53 for longs and int64 seconds (beyond
+ * that a double no longer holds every integer, and no count or time of
+ * ours comes near it); the value must also be whole.  0, or -1 with why.
+ */
+#define WHOLE_MAX 9007199254740992.0   /* 2^53 */
+
 static int
-parse_pass(const char *line, scd_pass_rec *r)
+get_whole(double x, double lo, double hi, const char *key, int i, char *why, size_t n)
+{
+    if (x >= lo && x <= hi && x == floor(x))
+        return 0;
+    snprintf(why, n, "%s[%d] = %.17g: not an integer in [%.0f, %.0f]", key, i, x, lo, hi);
+    return -1;
+}
+
+static int
+get_int(double x, const char *key, int i, int *dst, char *why, size_t n)
+{
+    if (get_whole(x, INT_MIN, INT_MAX, key, i, why, n) < 0)
+        return -1;
+    *dst = (int)x;
+    return 0;
+}
+
+static int
+get_long(double x, const char *key, int i, long *dst, char *why, size_t n)
+{
+    if (get_whole(x, -WHOLE_MAX, WHOLE_MAX, key, i, why, n) < 0)
+        return -1;
+    *dst = (long)x;
+    return 0;
+}
+
+/* "pass id=N" / "corr id=N": a decimal long (strtol: sscanf's %ld is
+ * undefined on overflow, C99 7.19.6.2p10) */
+static int
+get_id(const char *line, const char *kind, long *id, char *why, size_t n)
+{
+    size_t k = strlen(kind);
+    char *end;
+    if (strncmp(line, kind, k) || strncmp(line + k, " id=", 4)) {
+        snprintf(why, n, "not a %s record", kind);
+        return -1;
+    }
+    errno = 0;
+    *id = strtol(line + k + 4, &end, 10);
+    if (end == line + k + 4 || errno || (*end != ' ' && *end != '\0')) {
+        snprintf(why, n, "%s id: not a number in range", kind);
+        return -1;
+    }
+    return 0;
+}
+
+static int
+parse_pass(const char *line, scd_pass_rec *r, char *why, size_t n)
 {
     double t0[2], t1[2], m[5], u[4];
+    long s0, s1;
     memset(r, 0, sizeof(*r));
-    if (sscanf(line, "pass id=%ld", &r->id) != 1 || get_nums(line, "t0", t0, 2) ||
+    if (get_id(line, "pass", &r->id, why, n) < 0)
+        return -1;
+    if (get_nums(line, "t0", t0, 2) ||
         get_nums(line, "t1", t1, 2) || get_nums(line, "info", m, 5) ||
         get_nums(line, "est", u, 4) || get_nums(line, "b", r->b, SC_WB_N) ||
         get_nums(line, "lam", &r->lam[0][0], SC_WB_N * SC_WB_N) ||
         get_nums(line, "eta", r->eta, SC_WB_N) || get_nums(line, "sig", r->sigma, SC_WB_N) ||
-        get_nums(line, "c", r->c, SC_WB_N) || get_nums(line, "rms", r->rms, 3))
+        get_nums(line, "c", r->c, SC_WB_N) || get_nums(line, "rms", r->rms, 3)) {
+        snprintf(why, n, "malformed record");
         return -1;
-    r->t_start.s = (int64_t)t0[0]; r->t_start.f = t0[1];
-    r->t_end.s = (int64_t)t1[0]; r->t_end.f = t1[1];
-    r->n = (long)m[0]; r->max_el_rad = m[1]; r->quality = (int)m[2];
-    r->end_reason = (int)m[3]; r->status = (int)m[4];
-    r->np = (int)u[0]; r->sigma0_sq = u[1]; r->n_used = (long)u[2]; r->agree = (int)u[3];
+    }
+    if (get_long(t0[0], "t0", 0, &s0, why, n) || get_long(t1[0], "t1", 0, &s1, why, n) ||
+        get_long(m[0], "info", 0, &r->n, why, n) || get_int(m[2], "info", 2, &r->quality, why, n) ||
+        get_int(m[3], "info", 3, &r->end_reason, why, n) ||
+        get_int(m[4], "info", 4, &r->status, why, n) || get_int(u[0], "est", 0, &r->np, why, n) ||
+        get_long(u[2], "est", 2, &r->n_used, why, n) || get_int(u[3], "est", 3, &r->agree, why, n))
+        return -1;
+    r->t_start.s = (int64_t)s0; r->t_start.f = t0[1];
+    r->t_end.s = (int64_t)s1; r->t_end.f = t1[1];
+    r->max_el_rad = m[1]; r->sigma0_sq = u[1];
     if (strstr(line, " taint=")) {
         double t;
-        if (get_nums(line, "taint", &t, 1) || t < 0 || t > 255 || t != (int)t)
+        if (get_nums(line, "taint", &t, 1) || get_whole(t, 0, 255, "taint", 0, why, n) < 0) {
+            if (!strstr(why, "taint"))
+                snprintf(why, n, "malformed taint");
             return -1;
+        }
         r->taint = (int)t;
     }
     return 0;
 }
 
 static int
-parse_corr(const char *line, scd_corr_rec *r)
+parse_corr(const char *line, scd_corr_rec *r, char *why, size_t n)
 {
     double m[6];
     memset(r, 0, sizeof(*r));
-    if (sscanf(line, "corr id=%ld", &r->id) != 1 || get_nums(line, "info", m, 6) ||
-        get_nums(line, "old", r->c_old, SC_WB_N) || get_nums(line, "new", r->c_new, SC_WB_N) ||
-        get_nums(line, "b", r->b, SC_WB_N) || get_nums(line, "sigma", r->sigma, SC_WB_N))
+    if (get_id(line, "corr", &r->id, why, n) < 0)
         return -1;
-    r->t_unix = m[0]; r->result = (int)m[1]; r->approved = (int)m[2];
-    r->pass_first = (long)m[3]; r->pass_last = (long)m[4]; r->n_passes = (int)m[5];
+    if (get_nums(line, "info", m, 6) ||
+        get_nums(line, "old", r->c_old, SC_WB_N) || get_nums(line, "new", r->c_new, SC_WB_N) ||
+        get_nums(line, "b", r->b, SC_WB_N) || get_nums(line, "sigma", r->sigma, SC_WB_N)) {
+        snprintf(why, n, "malformed record");
+        return -1;
+    }
+    if (get_int(m[1], "info", 1, &r->result, why, n) ||
+        get_int(m[2], "info", 2, &r->approved, why, n) ||
+        get_long(m[3], "info", 3, &r->pass_first, why, n) ||
+        get_long(m[4], "info", 4, &r->pass_last, why, n) ||
+        get_int(m[5], "info", 5, &r->n_passes, why, n))
+        return -1;
+    r->t_unix = m[0];
     return 0;
 }
 
@@ -263,11 +342,18 @@ static int
 check_end(const char *text, const char *name, long *n_rec, char *err, size_t n)
 {
     const char *e = strstr(text, "\nend ");
-    unsigned long crc;
-    long cnt;
-    char tail;
-    if (!e || sscanf(e + 1, "end %ld %lx%c", &cnt, &crc, &tail) != 3 || tail != '\n' ||
-        e[1 + strcspn(e + 1, "\n") + 1] != '\0') {
+    unsigned long crc = 0;
+    long cnt = -1;
+    char *q = NULL, *r = NULL;
+    /* strtol/strtoul, not sscanf's %ld/%lx: undefined on overflow */
+    errno = 0;
+    if (e) {
+        cnt = strtol(e + 5, &q, 10);
+        if (q != e + 5 && *q == ' ' && q[1] != '-')
+            crc = strtoul(q + 1, &r, 16);
+    }
+    if (!e || errno || !r || r == q + 1 || cnt < 0 || crc > 0xFFFFFFFFul || *r != '\n' ||
+        r[1] != '\0') {
         snprintf(err, n, "%s: no valid 'end N CRC' line: file truncated or damaged", name);
         return -1;
     }
@@ -290,7 +376,7 @@ scd_state_parse(const char *text, const char *name, scd_pass_rec *passes, int *n
         return -1;
     while (*p && strncmp(p, "end ", 4)) {
         const char *nl = strchr(p, '\n');
-        char buf[2048];
+        char buf[2048], why[160];
         size_t l = nl ? (size_t)(nl - p) : strlen(p);
         line++;
         if (l >= sizeof(buf)) {
@@ -302,14 +388,17 @@ scd_state_parse(const char *text, const char *name, scd_pass_rec *passes, int *n
         p += l + (nl ? 1 : 0);
         if (buf[0] == '#')
             continue;
-        if (passes && got < SCD_STATE_MAX_PASSES && parse_pass(buf, &passes[got]) == 0)
-            got++;
-        else if (corr && got < SCD_STATE_MAX_CORR && parse_corr(buf, &corr[got]) == 0)
-            got++;
-        else {
-            snprintf(err, n, "%s:%d: malformed record", name, line);
+        if ((passes ? got >= SCD_STATE_MAX_PASSES : got >= SCD_STATE_MAX_CORR) ||
+            !(passes || corr)) {
+            snprintf(err, n, "%s:%d: too many records", name, line);
             return -1;
         }
+        if (passes ? parse_pass(buf, &passes[got], why, sizeof(why))
+                   : parse_corr(buf, &corr[got], why, sizeof(why))) {
+            snprintf(err, n, "%s:%d: record refused: %s", name, line, why);
+            return -1;
+        }
+        got++;
     }
     if (got != cnt) {
         snprintf(err, n, "%s: %ld records, end line says %ld", name, got, cnt);

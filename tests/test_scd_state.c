@@ -126,6 +126,106 @@ test_damage_detected(void **state)
     free(text);
 }
 
+/* text with the record line's field KEY= replaced by VALUE (up to the
+ * next space), and a new end line: CRC-valid, so only the record's own
+ * checks stand between it and the casts */
+static char *
+resealed(const char *text, const char *key, const char *value)
+{
+    char pat[32], *out = malloc(strlen(text) + strlen(value) + 64);
+    const char *k, *v, *e;
+    size_t n;
+    assert_non_null(out);
+    snprintf(pat, sizeof(pat), "%s=", key);
+    assert_non_null(k = strstr(text, pat));
+    v = k + strlen(pat);
+    e = v + strcspn(v, " \n");
+    n = (size_t)(v - text);
+    memcpy(out, text, n);
+    n += (size_t)sprintf(out + n, "%s", value);
+    assert_non_null(k = strstr(e, "\nend "));
+    memcpy(out + n, e, (size_t)(k + 1 - e));
+    n += (size_t)(k + 1 - e);
+    sprintf(out + n, "end 1 %08lx\n", scd_state_crc32(out, n));
+    return out;
+}
+
+/*
+ * issue 14, defect 11: an integer field is read as a double and cast; a
+ * CRC-valid value no integer type holds (info=8.26e89 under UBSan: "is
+ * outside the range of representable values of type 'long'") was
+ * converted regardless.  Each must be refused before the cast, at its
+ * line, naming the field; the ids too (sscanf %ld overflowed).
+ */
+static void
+test_out_of_range_refused(void **state)
+{
+    static const struct {
+        const char *legend, *key, *value, *why;
+    } pass_cases[] = {
+        {"samples 8.26e89", "info", "8.26e89,0.7,0,0,0", "info[0] = 8.2"},
+        {"quality above INT_MAX", "info", "6000,0.7,3e9,0,0", "info[2] = 3000000000"},
+        {"status -inf", "info", "6000,0.7,0,0,-inf", "info[4] = -inf"},
+        {"status a fraction", "info", "6000,0.7,0,0,0.5", "info[4] = 0.5"},
+        {"np NaN", "est", "nan,0.33,17999,-1", "est[0] = nan"},
+        {"n_used 1e300", "est", "3,0.33,1e300,-1", "est[2] = 1"},
+        {"start seconds -1e30", "t0", "-1e30,0.1", "t0[0] = -1e+30"},
+        {"end seconds 2^63", "t1", "9223372036854775808,0.1", "t1[0] = 9.22"},
+        {"taint 1e20", "taint", "1e20", "taint[0]"},
+        {"id beyond LONG_MAX", "id", "99999999999999999999", "pass id"},
+    };
+    static const struct {
+        const char *legend, *value, *why;
+    } corr_cases[] = {
+        {"first pass 8.26e89", "1.5e9,0,0,8.26e89,2,1", "info[3]"},
+        {"result -3e9", "1.5e9,-3e9,0,1,2,1", "info[1]"},
+        {"passes NaN", "1.5e9,0,0,1,2,nan", "info[5]"},
+    };
+    static scd_pass_rec in, out[SCD_STATE_MAX_PASSES];
+    static scd_corr_rec cin, cout[SCD_STATE_MAX_CORR];
+    char *text, *bad, err[256];
+    size_t len, i;
+    int n, failures = 0;
+    (void)state;
+    make_pass(&in, 1);   /* odd: has the taint key */
+    in.id = 1;
+    assert_int_equal(scd_state_format_passes(&in, 1, &text, &len), 0);
+    assert_int_equal(scd_state_parse(text, "p", out, &n, NULL, NULL, err, sizeof(err)), 0);
+    for (i = 0; i < sizeof(pass_cases) / sizeof(pass_cases[0]); i++) {
+        bad = resealed(text, pass_cases[i].key, pass_cases[i].value);
+        err[0] = '\0';
+        if (scd_state_parse(bad, "p", out, &n, NULL, NULL, err, sizeof(err)) != -1 ||
+            strncmp(err, "p:2: record refused: ", 21) || !strstr(err, pass_cases[i].why)) {
+            fprintf(stderr, "pass case '%s': '%s'; want 'p:2: record refused: ...%s'\n",
+                    pass_cases[i].legend, err, pass_cases[i].why);
+            failures++;
+        }
+        free(bad);
+    }
+    free(text);
+    memset(&cin, 0, sizeof(cin));
+    cin.id = 1;
+    cin.t_unix = 1.5e9;
+    cin.pass_first = 1;
+    cin.pass_last = 2;
+    cin.n_passes = 1;
+    assert_int_equal(scd_state_format_corr(&cin, 1, &text, &len), 0);
+    assert_int_equal(scd_state_parse(text, "c", NULL, NULL, cout, &n, err, sizeof(err)), 0);
+    for (i = 0; i < sizeof(corr_cases) / sizeof(corr_cases[0]); i++) {
+        bad = resealed(text, "info", corr_cases[i].value);
+        err[0] = '\0';
+        if (scd_state_parse(bad, "c", NULL, NULL, cout, &n, err, sizeof(err)) != -1 ||
+            strncmp(err, "c:2: record refused: ", 21) || !strstr(err, corr_cases[i].why)) {
+            fprintf(stderr, "corr case '%s': '%s'; want 'c:2: record refused: ...%s'\n",
+                    corr_cases[i].legend, err, corr_cases[i].why);
+            failures++;
+        }
+        free(bad);
+    }
+    free(text);
+    assert_int_equal(failures, 0);
+}
+
 /* the writer child: adds passes forever, acknowledging each one on the
  * pipe only after scd_state_add_pass returned 0 (durable) */
 static void
@@ -323,6 +423,7 @@ main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip), cmocka_unit_test(test_damage_detected),
+        cmocka_unit_test(test_out_of_range_refused),
         cmocka_unit_test(test_sigkill), cmocka_unit_test(test_disk_full),
         cmocka_unit_test(test_retry), cmocka_unit_test(test_lock),
     };
