@@ -31,6 +31,8 @@
 #include "scd_log.h"
 #include "scd_units.h"
 #include "selfcal/constants.h"
+#include "selfcal/frames.h"
+#include "selfcal/status.h"
 
 enum { K_DOUBLE, K_INT, K_LONG, K_BOOL, K_GRAVITY, K_PATH, K_NAME, K_LEVEL, K_WBMODE,
        K_COMPONENTS, K_BACKEND, K_EDITK };
@@ -532,6 +534,14 @@ check_estimator(parse_ctx *p)
                 "radar; docs/multiarc.md)");
 }
 
+/* the library's rule for a station frame (a pole has none), not a copy */
+static int
+station_refused(const scd_config *c)
+{
+    sc_station st;
+    return sc_station_init(&st, c->lat_deg * DEG, c->lon_deg * DEG, c->h_m, 0.0, 0.0) != SC_OK;
+}
+
 static void
 check_rules(parse_ctx *p)
 {
@@ -544,6 +554,10 @@ check_rules(parse_ctx *p)
                 isnan(c->lon_deg) ? "lon_deg" : "",
                 isnan(c->lon_deg) && isnan(c->h_m) ? ", " : "", isnan(c->h_m) ? "h_m" : "",
                 p->line > 0 ? " (end of file)" : " (the file is empty)");
+    else if (station_refused(c))
+        set_err(p, blame(p, "station", "lat_deg", NULL, NULL), "[station] lat_deg: %g: a "
+                "station at a pole has no north, so no azimuth (include/selfcal/frames.h, "
+                "sc_station_init note 3)", c->lat_deg);
     check_prep(p);
     if (c->pass.min_max_el_rad < c->pass.mask_rad)
         set_err(p, blame(p, "pass", "min_max_el_deg", "pass", "mask_deg"),

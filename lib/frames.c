@@ -122,8 +122,11 @@ sc_station_init(sc_station *st, double lat_rad, double lon_rad, double h_m,
         sc_geodetic_to_ecef(lat_rad, lon_rad, h_m, r) != SC_OK)
         return SC_EINVAL;
     phi_a = lat_rad + xi_rad;
-    if (fabs(phi_a) > SC_PI / 2 || (eta_rad != 0.0 && fabs(cp) < 1e-12))
-        return SC_EINVAL;   /* eta is undefined at a pole */
+    /* a vertical at a pole (sc_station_init note 3): no north, so no
+     * azimuth; the same test for eta, which is undefined there too */
+    if (fabs(phi_a) > SC_PI / 2 || fabs(cos(phi_a)) < SC_POLE_COS_MIN ||
+        fabs(cp) < SC_POLE_COS_MIN)
+        return SC_EINVAL;
     lam_a = lon_rad + (eta_rad != 0.0 ? eta_rad / cp : 0.0);
     st->lat_rad = lat_rad;
     st->lon_rad = lon_rad;

@@ -186,6 +186,47 @@ test_station_axes(void **state)
     TU_CLOSE(det, 1.0, 1e-15);
 }
 
+/*
+ * issue 14, defect 15: a station at a pole has no north (frames.h
+ * sc_station_init note 3).  It was accepted, with "north" taken from the
+ * longitude given, and the estimator's verdict on the azimuth zero (an
+ * Earth rotation there) left to rounding: rc 4 at the north pole, rc 0
+ * with rcond 1.5e-14 and sigma A0 184 mrad at the south.  Both poles, and
+ * a vertical deflected onto one, are refused alike; 1e-9 rad (6.4 mm)
+ * off the axis the frame is defined, right-handed, up along the axis.
+ */
+static void
+test_station_poles(void **state)
+{
+    static const double off[] = {0.0, 1e-13, 5e-13};   /* rad from the pole */
+    sc_station st;
+    int k, s;
+    (void)state;
+    for (s = -1; s <= 1; s += 2)
+        for (k = 0; k < 3; k++) {
+            double lat = s * (SC_PI / 2 - off[k]), lon;
+            for (lon = -3.0; lon <= 3.0; lon += 1.5)
+                if (sc_station_init(&st, lat, lon, 2800.0, 0.0, 0.0) != SC_EINVAL) {
+                    fprintf(stderr, "pole %+d, %g rad off, lon %g: accepted\n", s, off[k],
+                            lon);
+                    fail();
+                }
+            assert_int_equal(sc_station_init(&st, lat, 0.3, 0.0, 0.0, 1e-5), SC_EINVAL);
+        }
+    /* a vertical deflected onto the pole (lat + xi = pi/2) */
+    assert_int_equal(sc_station_init(&st, SC_PI / 2 - 1e-5, 0.3, 0.0, 1e-5, 0.0), SC_EINVAL);
+    for (s = -1; s <= 1; s += 2) {
+        double lat = s * (SC_PI / 2 - 1e-9), det;
+        assert_int_equal(sc_station_init(&st, lat, 0.3, 2800.0, 0.0, 0.0), SC_OK);
+        TU_CLOSE(st.r_lp[2][1], (double)s, 1e-15);            /* up = +-z */
+        TU_CLOSE(fabs(st.r_lp[2][0]), 1e-9, 1e-15);           /* north ~ horizontal */
+        det = st.r_lp[0][0] * (st.r_lp[1][1] * st.r_lp[2][2] - st.r_lp[2][1] * st.r_lp[1][2]) -
+              st.r_lp[0][1] * (st.r_lp[1][0] * st.r_lp[2][2] - st.r_lp[2][0] * st.r_lp[1][2]) +
+              st.r_lp[0][2] * (st.r_lp[1][0] * st.r_lp[2][1] - st.r_lp[2][0] * st.r_lp[1][1]);
+        TU_CLOSE(det, 1.0, 1e-15);
+    }
+}
+
 /* target = station + d * hand-worked axis; expected R, A, E by hand */
 static void
 test_cardinal_directions(void **state)
@@ -759,6 +800,7 @@ main(void)
         cmocka_unit_test(test_geodetic_csv),
         cmocka_unit_test(test_geodetic_invalid),
         cmocka_unit_test(test_station_axes),
+        cmocka_unit_test(test_station_poles),
         cmocka_unit_test(test_cardinal_directions),
         cmocka_unit_test(test_azimuth_wrap),
         cmocka_unit_test(test_aer_csv),

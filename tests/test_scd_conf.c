@@ -43,6 +43,12 @@ static const bad_case bad[] = {
      "not a number"},
     {"number with a unit suffix", "[station]\nlat_deg = 40 deg\nlon_deg = 116\nh_m = 50\n", 2,
      "not a number"},
+    /* issue 14, defect 15: the library's pole rule (frames.h) at start-up,
+     * not on every pass */
+    {"station at the north pole", "[station]\nlat_deg = 90\nlon_deg = 116\nh_m = 50\n", 2,
+     "[station] lat_deg: 90: a station at a pole has no north"},
+    {"station at the south pole", "[station]\nh_m = 2835\nlon_deg = 0\nlat_deg = -90\n", 4,
+     "[station] lat_deg: -90: a station at a pole has no north"},
     {"latitude out of range", "[station]\nlat_deg = 91\nlon_deg = 116\nh_m = 50\n", 2,
      "outside [-90, 90]"},
     {"NaN", "[station]\nlat_deg = nan\nlon_deg = 116\nh_m = 50\n", 2, "not a number"},

@@ -72,7 +72,7 @@ typedef struct {
  *                          for the geodetic frame
  * Returned: *st: the inputs, X_G0 (r_ecef_m) and R_lp (r_lp).
  * Status: SC_OK; SC_EINVAL for NaN, |lat| > pi/2, |lat + xi| > pi/2, or
- *   eta != 0 at a pole.
+ *   a station or vertical at a pole (note 3).
  * Notes:
  *   1. The axes are those of the vertical at astronomical latitude
  *      lat + xi and longitude lon + eta / cos(lat) (Torge, Geodesy, 6.1):
@@ -84,7 +84,25 @@ typedef struct {
  *      to second order otherwise.
  *   2. X_G0 is always the geodetic position: the deflection turns the
  *      axes, not the station.
+ *   3. At a pole there is no north: every direction is south (north at
+ *      the south pole), the longitude of a point on the Earth's axis is
+ *      undefined, and the formulas of note 1 would take "north" from the
+ *      longitude given, so one site spelt with two longitudes would get
+ *      two frames turned by their difference.  The vertical then is the
+ *      Earth's axis, and an azimuth zero offset is a rotation about it:
+ *      an Earth rotation, which no pass separates from the orbit's node.
+ *      The rule: |cos(lat)| or |cos(lat + xi)| below SC_POLE_COS_MIN
+ *      (1e-12: within 6.4 um of the axis; +-pi/2 in double has cos
+ *      6.1e-17) is refused, north and south alike.  Off the pole the
+ *      frame is defined, but the azimuth zero is not well determined
+ *      close to it: its formal sigma grows as 1/cos(lat) and the normal
+ *      matrix's rcond as cos^2(lat) (a 98-deg LEO pass: sigma 3 mrad at
+ *      85 deg, 15 mrad at 89, 177 mrad at 89.9); the estimator's rcond
+ *      test decides there.
  */
+/* a pole for sc_station_init: |cos(latitude)| below this (note 3) */
+#define SC_POLE_COS_MIN 1e-12
+
 int sc_station_init(sc_station *st, double lat_rad, double lon_rad, double h_m,
                     double xi_rad, double eta_rad);
 
