@@ -48,6 +48,10 @@ inipolicy_line_of(const inipolicy *ip, const char *section, const char *key)
     return 0;
 }
 
+/* the key under which a section's header is remembered: inih ends a key's
+ * name at '=' or ':', so no key is called "=" */
+#define SECTION_MARK "="
+
 static int
 remember(inipolicy *ip, const char *section, const char *key)
 {
@@ -98,12 +102,12 @@ check_section(inipolicy *ip, const char *start)
         inipolicy_fail(ip, ip->line, "unknown section [%s]", name);
         return;
     }
-    if ((first = inipolicy_line_of(ip, name, "")) > 0) {
+    if ((first = inipolicy_line_of(ip, name, SECTION_MARK)) > 0) {
         inipolicy_fail(ip, ip->line, "[%s]: section given twice (first at line %d): "
                        "give each section once", name, first);
         return;
     }
-    if (remember(ip, name, "") < 0)
+    if (remember(ip, name, SECTION_MARK) < 0)
         inipolicy_fail(ip, ip->line, "out of memory");
 }
 
@@ -191,6 +195,10 @@ handler(void *user, const char *section, const char *name, const char *value)
     }
     if (!known(ip, section))
         return 1;  /* refused at its header */
+    if (!name[0]) {
+        inipolicy_fail(ip, ip->line, "[%s]: a value without a key", section);
+        return 1;
+    }
     if ((first = inipolicy_line_of(ip, section, name)) > 0) {
         inipolicy_fail(ip, ip->line, "[%s] %s: given twice (first at line %d)", section, name,
                        first);

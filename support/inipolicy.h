@@ -40,7 +40,7 @@ typedef int (*inipolicy_key_fn)(inipolicy *ip, void *user, int line, const char 
                                 const char *key, const char *value);
 
 struct inipolicy_seen {
-    char section[64], key[64];   /* key "" = the section header */
+    char section[64], key[64];   /* key "=" = the section header */
     int line;
 };
 

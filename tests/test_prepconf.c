@@ -89,6 +89,9 @@ test_edges(void **state)
     assert_int_equal(prepconf_load_string("# c\niterations = 3\n", "t.conf", &pc, err,
                                           sizeof(err)), -1);
     assert_string_equal(err, "t.conf:2: iterations: a key before any [section]");
+    assert_int_equal(prepconf_load_string("[cutoff]\n= 5\n", "t.conf", &pc, err, sizeof(err)),
+                     -1);
+    assert_string_equal(err, "t.conf:2: [cutoff]: a value without a key");
     assert_int_equal(prepconf_load_string("\xEF\xBB\xBF[pipeline]\niterations = 2\n", "t.conf",
                                           &pc, err, sizeof(err)), 0);
     snprintf(path, sizeof(path), "%s/conf/selfcal.conf.example", src ? src : "..");
