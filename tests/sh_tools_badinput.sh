@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # sh_tools_badinput.sh - selfcal-sim's command line, and the observation
-# CSV reader through `selfcal-sim --check`, on bad input.
+# CSV reader through `selfcal-sim --check`, on bad input; the other tools'
+# exit codes for bad option values, and what their -o does on an error.
 #
 #  - --help exits 0 and documents every option;
 #  - each bad option exits 2 with a message naming the option;
@@ -8,11 +9,19 @@
 #  - every fixture in data/bad/ exits 1 with "FILE:LINE: what" on stderr,
 #    the line and the text given by the fixture's own "# expect:" line;
 #  - a good simulated file passes --check (so the failures above are not
-#    a reader that refuses everything).
+#    a reader that refuses everything);
+#  - issue 14: bad option values of selfcal-replay / selfcal-mc exit 2, not
+#    6; selfcal-tdm refuses an absurd range (it crashed); an output that
+#    cannot be written leaves the target as it was: a device node is not
+#    removed, a regular file not truncated or removed, a FIFO stays a FIFO,
+#    and no temporary file is left behind.
 # Run by CTest from tests/ with SELFCAL_BINARY_DIR set.
 set -uo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
 sim="$SELFCAL_BINARY_DIR/tools/selfcal-sim"
+tdm="$SELFCAL_BINARY_DIR/tools/selfcal-tdm"
+replay="$SELFCAL_BINARY_DIR/tools/selfcal-replay"
+mc="$SELFCAL_BINARY_DIR/tools/selfcal-mc"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fails=0
@@ -20,19 +29,21 @@ checks=0
 
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-# expect CODE TEXT ARGS...: exit status CODE and TEXT (literal) on stderr
-expect() {
-    local code=$1 text=$2 rc
-    shift 2
+# expect_of PROGRAM CODE TEXT ARGS...: exit status CODE and TEXT (literal)
+# on stderr
+expect_of() {
+    local prog=$1 code=$2 text=$3 rc
+    shift 3
     checks=$((checks + 1))
-    "$sim" "$@" >"$tmp/out" 2>"$tmp/err"
+    "$prog" "$@" >"$tmp/out" 2>"$tmp/err"
     rc=$?
     if [ "$rc" -ne "$code" ]; then
-        fail "selfcal-sim $*: exit $rc, want $code; stderr: $(cat "$tmp/err")"
+        fail "${prog##*/} $*: exit $rc, want $code; stderr: $(cat "$tmp/err")"
     elif ! grep -qF -- "$text" "$tmp/err"; then
-        fail "selfcal-sim $*: stderr lacks '$text': $(cat "$tmp/err")"
+        fail "${prog##*/} $*: stderr lacks '$text': $(cat "$tmp/err")"
     fi
 }
+expect() { expect_of "$sim" "$@"; }
 
 [ -x "$sim" ] || { echo "FAIL: $sim not built"; exit 1; }
 
@@ -132,6 +143,69 @@ if "$sim" "${RUN[@]}" --bias 100,5,-3 -o "$tmp/good.csv" 2>"$tmp/err"; then
 else
     fail "the good run failed: $(cat "$tmp/err")"
 fi
+
+# ---- issue 14: option values are usage errors (2), bad data data errors (1) ----
+expect 2 "--epoch: year 9999 outside the supported 1972..2100" "${ST[@]}" "${EL[@]}" \
+       --epoch 9999-03-01T04:00:00Z
+good=$tmp/good.csv
+expect_of "$replay" 2 "--dut1: UT1 - UTC must be within 1 s" --dut1 1e300 "$good"
+expect_of "$replay" 2 "--polar-motion: pole coordinates must be within 10 arcsec" \
+          --polar-motion 1e300,0 "$good"
+expect_of "$replay" 2 "--step: expected a value in [0.01, 120] s" --step 1e-6 "$good"
+expect_of "$replay" 2 "--step: expected a value in [0.01, 120] s" --step 1e-300 "$good"
+expect_of "$replay" 1 "data/bad/year-9999.csv:6: " data/bad/year-9999.csv
+expect_of "$mc" 2 "--bias: R_M must be within 10 km" --bias 1e300,0,0
+expect_of "$tdm" 1 "data/bad/range-huge.csv:6: range_m 1e+41 above 1e+09 m" \
+          to-tdm data/bad/range-huge.csv -o "$tmp/huge.tdm"
+checks=$((checks + 1))
+[ -e "$tmp/huge.tdm" ] && fail "a refused to-tdm left $tmp/huge.tdm behind"
+
+# ---- issue 14: -o never removes or damages what the tool did not create ------
+# no_temps DIR: nothing but what the test made is left in DIR
+no_temps() {
+    checks=$((checks + 1))
+    local left
+    left=$(find "$1" -name '*.??????' -newer "$good" | head -3)
+    [ -z "$left" ] || fail "temporary files left behind: $left"
+}
+out=$tmp/out-dir
+mkdir -p "$out"
+# a device node that fails every write: a private copy of /dev/full when we
+# may make one (root), else /dev/full itself (which we could not remove)
+dev=$out/full
+mknod "$dev" c 1 7 2>/dev/null || dev=/dev/full
+expect 1 "write error" "${RUN[@]}" -o "$dev"
+expect_of "$tdm" 1 "write error" to-tdm "$good" -o "$dev"
+checks=$((checks + 1))
+[ -c "$dev" ] || fail "$dev is no longer a character device after a write error"
+# a regular file: a refused write leaves it byte for byte, mode and all
+printf 'precious\n' >"$out/keep.csv"
+chmod 640 "$out/keep.csv"
+cp -p "$out/keep.csv" "$out/keep.orig"
+expect 1 "outside [-90, 90]" "${RUN[@]}" --bias 0,0,600 -o "$out/keep.csv"
+{ sed -n '1,/^utc,/p' "$good" | sed '$d'
+  printf '# long: %0300d\n' 0
+  sed -n '/^utc,/,$p' "$good"; } >"$tmp/longmeta.csv"
+expect_of "$tdm" 1 "does not fit a COMMENT line" to-tdm "$tmp/longmeta.csv" -o "$out/keep.csv"
+checks=$((checks + 1))
+cmp -s "$out/keep.csv" "$out/keep.orig" || fail "a failed write changed $out/keep.csv"
+checks=$((checks + 1))
+[ "$(stat -c %a "$out/keep.csv")" = 640 ] || fail "a failed write changed the mode of keep.csv"
+# ... and a successful one replaces it whole, keeping its mode
+expect_of "$tdm" 0 "" to-tdm "$good" -o "$out/keep.csv"
+checks=$((checks + 1))
+head -1 "$out/keep.csv" | grep -qF "CCSDS_TDM_VERS = 2.0" || fail "to-tdm did not replace keep.csv"
+[ "$(stat -c %a "$out/keep.csv")" = 640 ] || fail "to-tdm changed the mode of keep.csv"
+# a FIFO is written through, not renamed over
+mkfifo "$out/fifo"
+timeout 60 cat "$out/fifo" >"$tmp/fifo.out" &
+reader=$!
+expect_of "$tdm" 0 "" to-tdm "$good" -o "$out/fifo"
+wait "$reader"
+checks=$((checks + 1))
+[ -p "$out/fifo" ] || fail "the FIFO was replaced"
+grep -qF "CCSDS_TDM_VERS = 2.0" "$tmp/fifo.out" || fail "nothing came through the FIFO"
+no_temps "$out"
 
 echo "sh_tools_badinput: $checks checks, $n_fix fixtures, $fails failure(s)"
 [ "$fails" -eq 0 ]

@@ -47,7 +47,7 @@ main(int argc, char **argv)
     double v[3], bias[3] = {210.0, 11e-3, -21e-3};
     const char *csv = NULL;
     mc_summary s;
-    FILE *f = NULL;
+    cli_out out;
     int i, st;
     cli_set_prog(PROG);
     sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
@@ -78,6 +78,14 @@ main(int argc, char **argv)
         } else if (!strcmp(a, "--bias")) {
             st = cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD");
             bias[0] = v[0]; bias[1] = v[1] * 1e-3; bias[2] = v[2] * 1e-3;
+            /* 10 km and 100 mrad: five times the biases the solve is shown
+             * to converge from (README); beyond, a typo, not a radar */
+            if (st >= 0 && (cli_check_range(a, v[0], -1e4, 1e4, "R_M must be within 10 km") < 0
+                            || cli_check_range(a, v[1], -100, 100, "A_MRAD must be within "
+                                               "100 mrad") < 0
+                            || cli_check_range(a, v[2], -100, 100, "E_MRAD must be within "
+                                               "100 mrad") < 0))
+                st = -1;
         } else if (!strcmp(a, "--gravity"))
             st = cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &sc.gravity);
         else if (!strcmp(a, "--rate")) {
@@ -95,17 +103,14 @@ main(int argc, char **argv)
         fprintf(stderr, PROG ": simulation failed: %s\n", sc_strerror(st));
         return 1;
     }
-    if (csv && !(f = fopen(csv, "w"))) {
-        fprintf(stderr, PROG ": %s: cannot write\n", csv);
+    /* the CSV through a temporary renamed over it when complete (cli.h) */
+    if (csv && cli_out_open(&out, csv) < 0)
         return 1;
-    }
-    st = mc_run(&sc, &mc, &s, f);
-    if (f)
-        fclose(f);
-    if (st < 0) {
+    st = mc_run(&sc, &mc, &s, csv ? out.f : NULL);
+    if (st < 0)
         fprintf(stderr, PROG ": %s\n", sc_strerror(st));
+    if ((csv && cli_out_close(&out, st >= 0) < 0) || st < 0)
         return 1;
-    }
     printf("%d runs (%d failed), %d observations per pass, max elevation %.1f deg, "
            "gravity %s, mean %.1f iterations\n", s.n_ok + s.n_fail, s.n_fail, sc.n,
            sc.max_el_rad / SC_DEG_RAD, models_gravity_names[sc.gravity], s.mean_iter);

@@ -60,7 +60,7 @@ run_config(int config, const multiscen *opt, int runs, unsigned long seed, const
 {
     static multiscen ms;
     mmc_summary s;
-    FILE *f = NULL;
+    cli_out out;
     int st, k, nobs = 0;
     ms_defaults(&ms, config);
     ms.gravity = opt->gravity;
@@ -74,14 +74,14 @@ run_config(int config, const multiscen *opt, int runs, unsigned long seed, const
         ms_free(&ms);
         return 1;
     }
-    if (csv && !(f = fopen(csv, "w"))) {
-        fprintf(stderr, PROG ": %s: cannot write\n", csv);
+    /* the CSV through a temporary renamed over it when complete (cli.h) */
+    if (csv && cli_out_open(&out, csv) < 0) {
         ms_free(&ms);
         return 1;
     }
-    st = mmc_run(&ms, runs, seed, &s, f);
-    if (f)
-        fclose(f);
+    st = mmc_run(&ms, runs, seed, &s, csv ? out.f : NULL);
+    if (csv && cli_out_close(&out, st >= 0) < 0 && st >= 0)
+        st = -1;
     for (k = 0; k < ms.n_tracks; k++)
         nobs += ms.track[k].n;
     printf("<!-- %s: %d runs, %d failed%s%s; %d tracks, %d observations, max el",

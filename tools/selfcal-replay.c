@@ -118,6 +118,8 @@ static const char usage_input[] =
     "Output:\n"
     "  --json OUT          write the JSON report to OUT ('-' = stdout)\n"
     "  --report DIR        write DIR/report.json and DIR/report.html (plots)\n"
+    "  --report-full       report.json with every observation (default: at most\n"
+    "                      5000 per series, the edited ones and extremes kept)\n"
     "  -q, --quiet         no summary on stdout\n"
     "  -h, --help          this text\n"
     "\n"
@@ -141,6 +143,7 @@ typedef struct {
     double np_bin_s;              /* --normal-points: 0 off */
     long np_min_obs;
     int tag_given;
+    int report_full;              /* --report-full: report.json in full */
     int prep;                     /* run the preprocessing pipeline */
     const char *config;           /* --config FILE */
     int n_prep;                   /* --prep and step switches, in order */
@@ -340,6 +343,8 @@ set_flag(replay_opts *o, const char *opt)
         o->weights_from_data = 1;
     else if (!strcmp(opt, "--estimate-dt"))
         o->estimate_dt = 1;
+    else if (!strcmp(opt, "--report-full"))
+        o->report_full = 1;
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
     else
@@ -380,8 +385,16 @@ parse_args(int argc, char **argv, replay_opts *o)
         return cli_usage_error("--prior: the three sigmas must be > 0");
     if (!(o->edit_k == 0 || o->edit_k >= 2))
         return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
-    if (!(o->step_s > 0 && o->step_s <= 120))
-        return cli_usage_error("--step: expected a value in (0, 120] s");
+    /* 10 ms already costs 35 s on the demo pass with RK4, and 1e-6 s ended
+     * in a misleading "observations out of order"; the EOP bounded as the
+     * simulator bounds them (|UT1 - UTC| < 0.9 s by definition, the pole
+     * within 1 arcsec): 1e300 was an "internal" exit 6 */
+    if (!(o->step_s >= 0.01 && o->step_s <= 120))
+        return cli_usage_error("--step: expected a value in [0.01, 120] s, got %g", o->step_s);
+    if (!(fabs(o->dut1_s) < 1.0))
+        return cli_usage_error("--dut1: UT1 - UTC must be within 1 s, got %g", o->dut1_s);
+    if (!(fabs(o->pole_arcsec[0]) <= 10.0 && fabs(o->pole_arcsec[1]) <= 10.0))
+        return cli_usage_error("--polar-motion: pole coordinates must be within 10 arcsec");
     return 0;
 }
 
@@ -770,6 +783,7 @@ write_html_report(const replay *r, const char *dir)
     in.status = r->status;
     in.edit = r->pr.edit;
     in.model_text = model;
+    in.full_series = r->o.report_full;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0) {
         fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;

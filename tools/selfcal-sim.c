@@ -438,6 +438,12 @@ check_opts(const sim_opts *o)
     if (!o->epoch)
         return cli_usage_error("no epoch: give --epoch ISO (UTC, e.g. "
                            "2026-03-01T04:00:00Z)");
+    {
+        int year; /* what the observation files can hold (obsfile.h) */
+        if (!obsfile_year_ok(o->epoch, &year) && year >= 0)
+            return cli_usage_error("--epoch: year %d outside the supported %d..%d", year,
+                                   OBSFILE_YEAR_MIN, OBSFILE_YEAR_MAX);
+    }
     return check_values(o);
 }
 
@@ -879,7 +885,7 @@ write_output(const sim_opts *o, const sim_setup *s, const sim_output *r)
     obsfile_error err;
     const char *name = o->out_path ? o->out_path : "(stdout)";
     int first = 0, n = r->n_obs, st;
-    FILE *f;
+    cli_out out;
     if (o->pass) {
         if (o->pass > r->n_pass) {
             fprintf(stderr, PROG ": --pass %ld: only %d pass(es) found\n", o->pass, r->n_pass);
@@ -890,22 +896,14 @@ write_output(const sim_opts *o, const sim_setup *s, const sim_output *r)
     }
     if (build_meta(&meta, o, s, r) < 0)
         return -1;
-    f = o->out_path ? fopen(o->out_path, "w") : stdout;
-    if (!f) {
-        fprintf(stderr, PROG ": %s: cannot open for writing: %s\n", name, strerror(errno));
+    if (cli_out_open(&out, o->out_path) < 0) /* "-" and no -o: stdout */
         return -1;
-    }
-    st = obsfile_write(f, name, s->lt, &meta, r->obs + first, (size_t)n, &err);
-    if (f != stdout && fclose(f) != 0 && st >= 0) {
-        fprintf(stderr, PROG ": %s: write error: %s\n", name, strerror(errno));
-        return -1;
-    }
-    if (st < 0) {
+    st = obsfile_write(out.f, name, s->lt, &meta, r->obs + first, (size_t)n, &err);
+    if (st < 0)
         fprintf(stderr, PROG ": %s\n", err.msg);
-        if (o->out_path)
-            remove(o->out_path); /* no half-written file left behind */
-    }
-    return st < 0 ? -1 : 0;
+    /* a temporary beside the target, renamed over it when complete: an
+     * error leaves the target as it was and removes nothing but ours */
+    return cli_out_close(&out, st >= 0) < 0 ? -1 : 0;
 }
 
 /* ------------------------------------------------------------------------ */

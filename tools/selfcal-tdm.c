@@ -167,28 +167,12 @@ csv_tag(const obsfile_meta *m, sc_timetag_ref *tag)
     return 0;
 }
 
-static FILE *
-open_out(const char *path)
-{
-    FILE *f = path && strcmp(path, "-") ? fopen(path, "w") : stdout;
-    if (!f) {
-        fprintf(stderr, PROG ": %s: cannot write: ", path);
-        perror(NULL);
-    }
-    return f;
-}
-
+/* the output through a temporary file renamed over the target when
+ * complete (cli.h): an error never removes what the tool did not create */
 static int
-close_out(FILE *f, const char *path, int ok)
+close_out(cli_out *out, int ok)
 {
-    int bad = f == stdout ? fflush(f) != 0 : fclose(f) != 0;
-    if (bad) {
-        fprintf(stderr, PROG ": %s: write failed\n", path ? path : "stdout");
-        return EX_DATA;
-    }
-    if (!ok && path && strcmp(path, "-"))
-        remove(path); /* nothing half-written is left behind */
-    return ok ? EX_OK : EX_DATA;
+    return cli_out_close(out, ok) < 0 ? EX_DATA : EX_OK;
 }
 
 static int
@@ -197,7 +181,7 @@ to_tdm(opts *o, const sc_leap_table *lt)
     obsfile_data d;
     obsfile_error e;
     tdm_error te;
-    FILE *f;
+    cli_out out;
     int st;
     obsfile_data_init(&d);
     if (obsfile_read(o->in, lt, &d, &e) < 0) {
@@ -208,15 +192,15 @@ to_tdm(opts *o, const sc_leap_table *lt)
         obsfile_free(&d);
         return EX_DATA;
     }
-    if (!(f = open_out(o->out))) {
+    if (cli_out_open(&out, o->out) < 0) {
         obsfile_free(&d);
         return EX_DATA;
     }
-    st = tdm_write(f, o->out ? o->out : "stdout", lt, &o->wc, &d.meta, d.obs, d.n, &te);
+    st = tdm_write(out.f, out.path, lt, &o->wc, &d.meta, d.obs, d.n, &te);
     if (st < 0)
         fprintf(stderr, PROG ": %s\n", te.msg);
     obsfile_free(&d);
-    return close_out(f, o->out, st >= 0);
+    return close_out(&out, st >= 0);
 }
 
 static void
@@ -246,7 +230,7 @@ from_tdm(opts *o, const sc_leap_table *lt)
     obsfile_error e;
     tdm_error te;
     tdm_info in;
-    FILE *f;
+    cli_out out;
     size_t i;
     int st;
     obsfile_data_init(&d);
@@ -273,15 +257,15 @@ from_tdm(opts *o, const sc_leap_table *lt)
             obsfile_free(&d);
             return EX_DATA;
         }
-    if (!(f = open_out(o->out))) {
+    if (cli_out_open(&out, o->out) < 0) {
         obsfile_free(&d);
         return EX_DATA;
     }
-    st = obsfile_write(f, o->out ? o->out : "stdout", lt, &d.meta, d.obs, d.n, &e);
+    st = obsfile_write(out.f, out.path, lt, &d.meta, d.obs, d.n, &e);
     if (st < 0)
         fprintf(stderr, PROG ": %s\n", e.msg);
     obsfile_free(&d);
-    return close_out(f, o->out, st >= 0);
+    return close_out(&out, st >= 0);
 }
 
 int

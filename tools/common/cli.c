@@ -1,4 +1,5 @@
 /* cli.c - see cli.h */
+#define _POSIX_C_SOURCE 200809L /* mkstemp, fchmod, lstat, umask */
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -6,6 +7,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -119,4 +123,92 @@ cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx)
         return set(ctx, a, argv[*i]);
     }
     return cli_usage_error("option '%s' needs a value (or is unknown)", a);
+}
+
+int
+cli_check_range(const char *opt, double x, double lo, double hi, const char *why)
+{
+    if (!(x >= lo && x <= hi))
+        return cli_usage_error("%s: %s (got %g)", opt, why, x);
+    return 0;
+}
+
+/* the mode a new file would get: 0666 less the umask */
+static mode_t
+new_file_mode(void)
+{
+    mode_t m = umask(022);
+    umask(m);
+    return 0666 & ~m;
+}
+
+int
+cli_out_open(cli_out *o, const char *path)
+{
+    struct stat sb;
+    mode_t mode = new_file_mode();
+    int fd;
+    memset(o, 0, sizeof *o);
+    if (!path || !strcmp(path, "-")) {
+        o->f = stdout;
+        o->path = "(stdout)";
+        o->is_stdout = 1;
+        return 0;
+    }
+    o->path = path;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+        if (!(o->f = fopen(path, "w"))) /* a device or FIFO: in place */
+            goto fail;
+        return 0;
+    }
+    if (stat(path, &sb) == 0)
+        mode = sb.st_mode & 07777;
+    if (!(o->tmp = malloc(strlen(path) + 8)))
+        goto fail;
+    sprintf(o->tmp, "%s.XXXXXX", path);
+    if ((fd = mkstemp(o->tmp)) < 0)
+        goto fail;
+    if (fchmod(fd, mode) != 0 || !(o->f = fdopen(fd, "w"))) {
+        int e = errno;
+        close(fd);
+        remove(o->tmp);
+        errno = e;
+        goto fail;
+    }
+    return 0;
+fail:
+    fprintf(stderr, "%s: %s: cannot open for writing: %s\n", g_prog, path, strerror(errno));
+    free(o->tmp);
+    o->tmp = NULL;
+    o->f = NULL;
+    return -1;
+}
+
+int
+cli_out_close(cli_out *o, int ok)
+{
+    int bad;
+    if (!o->f)
+        return -1;
+    bad = fflush(o->f) != 0 || ferror(o->f);
+    if (o->tmp && !bad && ok)
+        bad = fsync(fileno(o->f)) != 0; /* complete on disk before it replaces the target */
+    if (!o->is_stdout)
+        bad |= fclose(o->f) != 0;
+    if (bad && ok)
+        fprintf(stderr, "%s: %s: write error: %s\n", g_prog, o->path, strerror(errno));
+    ok = ok && !bad;
+    if (o->tmp) {
+        if (ok && rename(o->tmp, o->path) != 0) {
+            fprintf(stderr, "%s: %s: cannot replace it with %s: %s\n", g_prog, o->path, o->tmp,
+                    strerror(errno));
+            ok = 0;
+        }
+        if (!ok)
+            remove(o->tmp); /* ours (mkstemp made it); the target is untouched */
+        free(o->tmp);
+    }
+    o->tmp = NULL;
+    o->f = NULL;
+    return ok ? 0 : -1;
 }

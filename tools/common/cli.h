@@ -6,6 +6,8 @@
 #ifndef SELFCAL_TOOLS_CLI_H
 #define SELFCAL_TOOLS_CLI_H
 
+#include <stdio.h>
+
 /* the program name used in messages (a string literal, kept by pointer) */
 void cli_set_prog(const char *prog);
 const char *cli_prog(void);
@@ -36,5 +38,34 @@ int cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx);
 /* s must be one of names[0..n-1]; *out its index */
 int cli_parse_choice(const char *opt, const char *s, const char *const *names, int n,
                      int *out);
+
+/* cli_check_range - lo <= x <= hi, or -1 after "OPT: why (got X)" */
+int cli_check_range(const char *opt, double x, double lo, double hi, const char *why);
+
+/*
+ * An output file named by the user, written so that an error never costs
+ * what was there and never removes what the tool did not create:
+ *   - NULL or "-": stdout;
+ *   - an existing target that is not a regular file (a device, a FIFO, a
+ *     terminal): written in place, never renamed over or removed;
+ *   - otherwise a temporary file beside the target (same directory,
+ *     mkstemp "PATH.XXXXXX", the target's mode or 0666 & ~umask), renamed
+ *     over the target only when complete; on error only that temporary
+ *     file is removed, and the target is as it was.
+ * cli_out_open prints "PROG: PATH: why" and returns -1 when it cannot.
+ * cli_out_close(o, ok): ok = the caller's writing succeeded; flushes,
+ * closes, renames (ok) or removes the temporary (not ok, or a failure
+ * here).  Returns 0 when the output is complete, -1 otherwise (a message
+ * printed for the failures it found itself).
+ */
+typedef struct {
+    FILE *f;
+    const char *path;    /* the target, "(stdout)" for stdout */
+    char *tmp;           /* malloc'd temporary name, or NULL when direct */
+    int is_stdout;
+} cli_out;
+
+int cli_out_open(cli_out *o, const char *path);
+int cli_out_close(cli_out *o, int ok);
 
 #endif
