@@ -122,8 +122,9 @@ obsfile_meta_number(const obsfile_meta *m, const char *key, const char *field, d
         errno = 0;
         y = strtod(p + fl + 1, &end);
         if (end == p + fl + 1 || errno == ERANGE || !isfinite(y)
-            || (*end && !isspace((unsigned char)*end)))
-            return -1;
+            || (*end && !isspace((unsigned char)*end))
+            || strspn(p + fl + 1, "0123456789+-.eE") != (size_t)(end - p - fl - 1))
+            return -1; /* the last: decimal only, as obsfile_decimal (no "0x1p3") */
         *x = y;
         return 0;
     }

@@ -76,6 +76,7 @@ expect 2 "--station: latitude must be in [-90, 90]" --station 91,116,50 "${EP[@]
 expect 2 "--rate: expected a number, got 'fast'" "${RUN[@]}" --rate fast
 expect 2 "--rate: must be in (0, 1000] Hz" "${RUN[@]}" --rate 0
 expect 2 "--rate: expected a number" "${RUN[@]}" --rate=1e999
+expect 2 "--rate: expected a number, got '0x10'" "${RUN[@]}" --rate 0x10
 expect 2 "--span: must be in (0, 30 days]" "${RUN[@]}" --span -5
 expect 2 "--mask: must be in [-90, 90)" "${RUN[@]}" --mask 95
 expect 2 "--gravity: unknown value 'egm96'" "${RUN[@]}" --gravity egm96

@@ -309,6 +309,17 @@ test_bad_messages(void **state)
                "year 9999 outside the supported 1972..2100");
     expect_msg(HDR "2026-03-01T04:00:17Z,0x1p20,1,1\n", OBSFILE_E_NUMBER, 2,
                "not a decimal number");
+    {   /* a metadata number in hexadecimal is not a number (strtod reads it) */
+        obsfile_meta m;
+        double x = 0;
+        obsfile_meta_init(&m);
+        assert_int_equal(obsfile_meta_add(&m, "station", "lat_deg=0x28 lon_deg=1.16e2 h_m=5."), 0);
+        assert_int_equal(obsfile_meta_number(&m, "station", "lat_deg", &x), -1);
+        assert_int_equal(obsfile_meta_number(&m, "station", "lon_deg", &x), 0);
+        assert_true(x == 116.0);
+        assert_int_equal(obsfile_meta_number(&m, "station", "h_m", &x), 0);
+        assert_true(x == 5.0);
+    }
     expect_msg("# station: lat_deg=40 lon_deg=116 h_m=50\n# c\n"
                "# station: lat_deg=41 lon_deg=116 h_m=50\n" HDR OK1, OBSFILE_E_META, 3,
                "m.csv:3: metadata 'station' given twice (first at line 1)");

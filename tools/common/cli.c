@@ -51,7 +51,10 @@ cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v,
             return cli_usage_error("%s: too many values in '%s'", opt, s);
         errno = 0;
         v[n] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ','))
+        /* the last test: decimal notation only, as the files (strtod also
+         * reads hexadecimal, "0x1p3") */
+        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ',')
+            || strspn(p, "0123456789+-.eE") != (size_t)(end - p))
             return cli_usage_error("%s: expected %s, got '%s'", opt, form, s);
         n++;
         if (!*end)
