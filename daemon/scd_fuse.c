@@ -15,6 +15,7 @@ static struct {
     int nb;
     int recent_agree;        /* consecutive latest estimated passes agreeing */
     long first, last;        /* pass ids in the fused state */
+    int n_refused;           /* stored records the fusion refused at init */
 } F;
 
 static void
@@ -80,10 +81,24 @@ scd_fuse_init(const scd_config *c)
     F.f.confirm_n = c->fusion_confirm_n;
     for (i = 0; i < scd_state_n_passes(); i++) {
         scd_pass_rec r = *scd_state_pass(i);
-        if (r.status >= 0 && r.status != SCD_PASS_NOT_ESTIMATED && r.np == F.nb && !r.taint)
-            scd_fuse_add(&r, NULL);
+        /* a usable record the fusion refuses (a non-finite time or
+         * information: sc_fuse_add checks each number) is counted and
+         * named, not dropped in silence */
+        if (r.status >= 0 && r.status != SCD_PASS_NOT_ESTIMATED && r.np == F.nb && !r.taint &&
+            scd_fuse_add(&r, NULL) < 0 && F.n_refused++ < 5)
+            scd_log(LOG_WARNING, "fusion: stored pass %ld refused (a non-finite time or "
+                    "information): not fused", r.id);
     }
+    if (F.n_refused)
+        scd_log(LOG_WARNING, "fusion: %d stored pass%s refused at start-up", F.n_refused,
+                F.n_refused == 1 ? "" : "es");
     return 0;
+}
+
+int
+scd_fuse_refused(void)
+{
+    return F.n_refused;
 }
 
 void

@@ -18,6 +18,10 @@
 /* scd_fuse_init - empty fusion for the configuration, then every usable
  * pass record of scd_state in order.  Return 0, -1 (bad configuration). */
 int scd_fuse_init(const scd_config *c);
+
+/* scd_fuse_refused - usable stored records the fusion refused at init (a
+ * non-finite number: each is logged, the first five by id) */
+int scd_fuse_refused(void);
 void scd_fuse_fini(void);
 
 /* scd_fuse_add - one estimated pass (status >= 0, np == nb); sets rec->agree

@@ -20,6 +20,8 @@
 
 #include "testutil.h"
 
+#include "scd_conf.h"
+#include "scd_fuse.h"
 #include "scd_log.h"
 #include "scd_state.h"
 
@@ -226,6 +228,40 @@ test_out_of_range_refused(void **state)
     assert_int_equal(failures, 0);
 }
 
+/* the fusion state loader (scd_fuse_init) replays the stored records: one
+ * whose information is not finite (eta=nan, CRC-valid) was skipped in
+ * silence; it is counted (and logged), the good ones fused */
+static void
+test_fuse_loader_counts(void **state)
+{
+    static scd_config c;
+    scd_pass_rec r;
+    char err[256];
+    int k;
+    (void)state;
+    make_dir();
+    assert_int_equal(scd_state_init(dir, err, sizeof(err)), 0);
+    for (k = 0; k < 3; k++) {
+        make_pass(&r, 2 * k);   /* even: no taint */
+        if (k == 1)
+            r.eta[0] = NAN;
+        assert_int_equal(scd_state_add_pass(&r), 0);
+    }
+    scd_state_fini();
+    assert_int_equal(scd_state_init(dir, err, sizeof(err)), 0);
+    assert_int_equal(scd_state_n_passes(), 3);
+    assert_true(isnan(scd_state_pass(1)->eta[0]));
+    scd_conf_defaults(&c);
+    assert_int_equal(scd_fuse_init(&c), 0);
+    assert_int_equal(scd_fuse_refused(), 1);
+    /* the two good ones reached the fusion (merged, or flagged: their
+     * biases differ by design) */
+    assert_int_equal(scd_fuse_state()->n_merged + scd_fuse_state()->n_flagged, 2);
+    scd_fuse_fini();
+    scd_state_fini();
+    remove_dir();
+}
+
 /* the writer child: adds passes forever, acknowledging each one on the
  * pipe only after scd_state_add_pass returned 0 (durable) */
 static void
@@ -423,7 +459,7 @@ main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip), cmocka_unit_test(test_damage_detected),
-        cmocka_unit_test(test_out_of_range_refused),
+        cmocka_unit_test(test_out_of_range_refused), cmocka_unit_test(test_fuse_loader_counts),
         cmocka_unit_test(test_sigkill), cmocka_unit_test(test_disk_full),
         cmocka_unit_test(test_retry), cmocka_unit_test(test_lock),
     };
