@@ -532,6 +532,13 @@ header_comment(parser *p, const char *text)
         key[e - k] = '\0';
         while (*v == ' ')
             v++;
+        static const char *const own[] = {"tdm", "tdm_originator", "tdm_creation_date",
+                                          "tdm_message_id", "tdm_station", "tdm_object",
+                                          "timetag_ref"};
+        for (i = 0; i < (int)(sizeof own / sizeof own[0]); i++)
+            if (!strcmp(own[i], key)) /* else twice in the CSV made from it */
+                return fail(p, TDM_E_META, "COMMENT %s: the reader makes this entry itself "
+                            "from the message (docs/tdm.md)", key);
         for (i = 0; i < p->d->meta.n; i++)
             if (!strcmp(p->d->meta.e[i].key, key))
                 return fail(p, TDM_E_META, "COMMENT %s: given twice (first at line %d): one "

@@ -461,6 +461,7 @@ static const bad_case bad[] = {
     {"creation in 1960", 2, 2, "CREATION_DATE = 1960-03-01T05:00:00", 2, TDM_E_TIME, "year 1960"},
     {"station comment twice", 3, 3, "ORIGINATOR = SELFCAL\nCOMMENT station: lat_deg=40 lon_deg=116 h_m=50\n"
      "COMMENT station: lat_deg=41 lon_deg=116 h_m=50", 5, TDM_E_META, "given twice (first at line 4)"},
+    {"a COMMENT with a reader's own key", 3, 3, "ORIGINATOR = SELFCAL\nCOMMENT tdm_station: X", 4, TDM_E_META, "makes this entry itself"},
 };
 
 static char *
