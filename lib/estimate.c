@@ -11,6 +11,9 @@
 #include "selfcal/status.h"
 
 #define IOD_HALF_WINDOW_S 150.0
+/* first-round gates when the initial orbit rejected samples (sc_estimate) */
+#define EST_GROSS_RANGE_M 1e5
+#define EST_GROSS_ANGLE_RAD 0.2
 #define IOD_DEGREE 5
 
 void
@@ -77,39 +80,89 @@ obs_position(const sc_station *st, const sc_iframe *fr, const sc_obs *o,
     return SC_OK;
 }
 
-int
-sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
-                     const sc_obs *obs, int n, double x0[6])
+/* The robust part (issue 14): a gross sample (a range of 9e7 m, an
+ * elevation of 90 deg) pulls an unweighted fit kilometres off and the solve
+ * never recovers.  The plain fit is kept when no sample lies beyond
+ * max(IOD_REJECT_FLOOR_M, IOD_REJECT_K x the median position residual): at
+ * the seed's noise the median is ~150 m, the largest of 3000 clean
+ * residuals ~4 sigma, so clean data keep the plain fit to the bit.  Else
+ * the fit is redone without the samples beyond the threshold, from the
+ * last fit, until their number stops changing (a trimmed least-squares
+ * iteration: Rousseeuw & Leroy 1987, Robust Regression and Outlier
+ * Detection, ch. 1 and 5).  More than IOD_MAX_REJECT_FRAC rejected is no
+ * longer "a few bad samples" and is refused. */
+#define IOD_REJECT_K 10.0
+#define IOD_REJECT_FLOOR_M 1000.0
+#define IOD_MAX_REJECT_FRAC 0.2
+#define IOD_MAX_PASSES 20
+#define IOD_SCALE_SAMPLES 512
+
+typedef struct {
+    const sc_station *st;
+    const sc_iframe *fr;
+    const sc_obs *obs;
+    int n, deg;
+    double c[3][SC_NP_MAX];   /* current fit, coordinates of tau = t / window */
+    double thr;               /* residual above which a sample is rejected */
+} iod_fit;
+
+static int
+iod_usable(const iod_fit *f, int j, double *t)
+{
+    *t = sc_time_diff(f->obs[j].t, f->fr->t0);
+    return fabs(*t) <= IOD_HALF_WINDOW_S &&
+           !(f->obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES));
+}
+
+static void
+iod_powers(const iod_fit *f, double t, double h[SC_NP_MAX])
+{
+    double tau = t / IOD_HALF_WINDOW_S;
+    int k;
+    h[0] = 1.0;
+    for (k = 1; k <= f->deg; k++)
+        h[k] = h[k - 1] * tau;
+}
+
+/* distance, m, of sample j's measured position (r) from the current fit */
+static double
+iod_residual(const iod_fit *f, double t, const double r[3])
+{
+    double h[SC_NP_MAX], d2 = 0.0;
+    int a, k;
+    iod_powers(f, t, h);
+    for (a = 0; a < 3; a++) {
+        double p = 0.0;
+        for (k = 0; k <= f->deg; k++)
+            p += f->c[a][k] * h[k];
+        d2 += (r[a] - p) * (r[a] - p);
+    }
+    return sqrt(d2);
+}
+
+/* one fit over the usable samples within f->thr of the current fit
+ * (f->thr = inf: all of them); the new coefficients replace f->c */
+static int
+iod_refit(iod_fit *f)
 {
     sc_normal fit[3];
     double c[3][SC_NP_MAX];
-    int j, k, deg, used = 0, stt;
-
-    if (!st || !fr || !obs || !x0 || n < 1)
-        return SC_EINVAL;
-    for (j = 0; j < n; j++) {
-        double t = sc_time_diff(obs[j].t, fr->t0);
-        if (fabs(t) <= IOD_HALF_WINDOW_S && !(obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)))
-            used++;
-    }
-    if (used < 12)
-        return SC_ENODATA;
-    deg = used >= 60 ? IOD_DEGREE : 3;
+    int j, k, stt;
     for (k = 0; k < 3; k++)
-        sc_normal_reset(&fit[k], deg + 1);
-    for (j = 0; j < n; j++) {
-        double t = sc_time_diff(obs[j].t, fr->t0), r[3], h[SC_NP_MAX], tau;
-        if (fabs(t) > IOD_HALF_WINDOW_S || (obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)))
+        sc_normal_reset(&fit[k], f->deg + 1);
+    for (j = 0; j < f->n; j++) {
+        double t, r[3], h[SC_NP_MAX];
+        if (!iod_usable(f, j, &t))
             continue;
-        if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) || !isfinite(obs[j].el_rad))
+        if (!isfinite(f->obs[j].range_m) || !isfinite(f->obs[j].az_rad) ||
+            !isfinite(f->obs[j].el_rad))
             return SC_EINVAL;
-        stt = obs_position(st, fr, &obs[j], t, r);
+        stt = obs_position(f->st, f->fr, &f->obs[j], t, r);
         if (stt < 0)
             return stt;
-        tau = t / IOD_HALF_WINDOW_S;
-        h[0] = 1.0;
-        for (k = 1; k <= deg; k++)
-            h[k] = h[k - 1] * tau;
+        if (isfinite(f->thr) && !(iod_residual(f, t, r) <= f->thr))
+            continue;
+        iod_powers(f, t, h);
         for (k = 0; k < 3; k++)
             sc_normal_add_row(&fit[k], h, r[k], 1.0);
     }
@@ -118,11 +171,104 @@ sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
         if (stt < 0)
             return stt == SC_ESINGULAR ? SC_ENODATA : stt;
     }
-    for (k = 0; k < 3; k++) {
-        x0[k] = c[k][0];
-        x0[3 + k] = c[k][1] / IOD_HALF_WINDOW_S;
+    memcpy(f->c, c, sizeof(c));
+    return SC_OK;
+}
+
+static void
+sort_doubles(double *v, int m)
+{
+    int i, j;
+    for (i = 1; i < m; i++) {
+        double x = v[i];
+        for (j = i; j > 0 && v[j - 1] > x; j--)
+            v[j] = v[j - 1];
+        v[j] = x;
+    }
+}
+
+/* the rejection threshold from the median residual of (at most
+ * IOD_SCALE_SAMPLES, evenly spread) usable samples, and the number of
+ * usable samples beyond it (*first: the first of them, or -1) */
+static int
+iod_screen(iod_fit *f, int used, int *rejected, int *first)
+{
+    double v[IOD_SCALE_SAMPLES], t, r[3];
+    int j, m = 0, u = 0, stride = used / IOD_SCALE_SAMPLES + 1, stt;
+    for (j = 0; j < f->n; j++) {
+        if (!iod_usable(f, j, &t) || u++ % stride)
+            continue;
+        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, r)) < 0)
+            return stt;
+        if (m < IOD_SCALE_SAMPLES)
+            v[m++] = iod_residual(f, t, r);
+    }
+    sort_doubles(v, m);
+    f->thr = fmax(IOD_REJECT_FLOOR_M, IOD_REJECT_K * v[m / 2]);
+    *rejected = 0;
+    *first = -1;
+    for (j = 0; j < f->n; j++) {
+        if (!iod_usable(f, j, &t))
+            continue;
+        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, r)) < 0)
+            return stt;
+        if (!(iod_residual(f, t, r) <= f->thr)) {
+            if (*first < 0)
+                *first = j;
+            ++*rejected;
+        }
     }
     return SC_OK;
+}
+
+static int
+initial_orbit(const sc_station *st, const sc_iframe *fr, const sc_obs *obs, int n,
+              double x0[6], int *rejected, int *first)
+{
+    iod_fit f;
+    int j, k, used = 0, stt, pass, last = -1;
+    double t;
+
+    *rejected = 0;
+    *first = -1;
+    if (!st || !fr || !obs || !x0 || n < 1)
+        return SC_EINVAL;
+    memset(&f, 0, sizeof(f));
+    f.st = st; f.fr = fr; f.obs = obs; f.n = n;
+    for (j = 0; j < n; j++)
+        used += iod_usable(&f, j, &t);
+    if (used < 12)
+        return SC_ENODATA;
+    f.deg = used >= 60 ? IOD_DEGREE : 3;
+    f.thr = INFINITY;
+    if ((stt = iod_refit(&f)) < 0)
+        return stt;
+    for (pass = 0; pass < IOD_MAX_PASSES; pass++) {
+        if ((stt = iod_screen(&f, used, rejected, first)) < 0)
+            return stt;
+        if (*rejected == 0 || *rejected == last)
+            break;
+        if (*rejected > IOD_MAX_REJECT_FRAC * used || used - *rejected < 12)
+            return SC_ENODATA;
+        last = *rejected;
+        if ((stt = iod_refit(&f)) < 0)
+            return stt;
+    }
+    if (*rejected > IOD_MAX_REJECT_FRAC * used)
+        return SC_ENODATA;
+    for (k = 0; k < 3; k++) {
+        x0[k] = f.c[k][0];
+        x0[3 + k] = f.c[k][1] / IOD_HALF_WINDOW_S;
+    }
+    return SC_OK;
+}
+
+int
+sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
+                     const sc_obs *obs, int n, double x0[6])
+{
+    int rejected, first;
+    return initial_orbit(st, fr, obs, n, x0, &rejected, &first);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -411,9 +557,15 @@ check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
     for (j = 0; j < n; j++) {
         if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) ||
             !isfinite(obs[j].el_rad) || !isfinite(obs[j].t.f))
-            return res->why = "non-finite observation (NaN or infinity)", SC_EINVAL;
-        if (j > 0 && sc_time_diff(obs[j].t, obs[j - 1].t) < 0.0)
-            return res->why = "observations not in time order", SC_EINVAL;
+            return res->bad_obs = j, res->why = "non-finite observation (NaN or infinity)",
+                   SC_EINVAL;
+        /* tags strictly increase (sc_estimate note 4): a repeated tag is
+         * refused, not dropped, as the file readers refuse it */
+        if (j > 0 && !(sc_time_diff(obs[j].t, obs[j - 1].t) > 0.0))
+            return res->bad_obs = j,
+                   res->why = "time tag not after the previous one (duplicated or out of "
+                              "order; bad_obs is its index)",
+                   SC_EINVAL;
         if ((obs[j].flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
             (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
             usable++;
@@ -918,12 +1070,13 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     est_state s;
     sc_lm lm;
     double x0[6], cov[SC_NP_MAX][SC_NP_MAX], dp[SC_NP_MAX], rc = 0.0;
-    int stt, k;
+    int stt, k, first = -1;
 
     if (!ec || !st || !fr || !obs || !work || !res || n < 1)
         return SC_EINVAL;
     memset(res, 0, sizeof(*res));
     res->n_obs = n;
+    res->bad_obs = -1;
     memset(&c, 0, sizeof(c));
     c.ec = ec; c.st = st; c.fr = fr; c.obs = obs; c.n = n; c.edit = edit;
     c.np = ec->estimate_dt ? 10 : 9;
@@ -947,8 +1100,25 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     if (x0_guess) {
         for (k = 0; k < 6; k++)
             x0[k] = x0_guess[k];
-    } else if ((stt = sc_est_initial_orbit(st, fr, obs, n, x0)) < 0) {
+    } else if ((stt = initial_orbit(st, fr, obs, n, x0, &res->iod_rejected, &first)) < 0) {
+        if (stt == SC_ENODATA && res->iod_rejected > 0)
+            return res->bad_obs = first,
+                   res->why = "no initial orbit: more than 20 % of the samples around mid-pass "
+                              "are off one smooth trajectory (iod_rejected of them, the first "
+                              "bad_obs): gross outliers, run the preprocessing",
+                   stt;
         return res->why = "no initial orbit: too few points around mid-pass", stt;
+    }
+    if (res->iod_rejected > 0) {
+        /* the initial orbit found gross samples: keep them out of the first
+         * round too (a 9e7 m range at full weight drags the first
+         * convergence 400 km away, and the editing after it never
+         * recovers); the editing rounds set k-sigma thresholds after it.
+         * The gates are far beyond any residual of a clean start (biases
+         * of 2 km and 50 mrad, the initial orbit's extrapolation), and
+         * clean data never come here, so their solve is unchanged. */
+        c.thr[0] = EST_GROSS_RANGE_M;
+        c.thr[1] = c.thr[2] = EST_GROSS_ANGLE_RAD;
     }
     memset(&s, 0, sizeof(s));
     s.c = &c;

@@ -236,6 +236,106 @@ test_unobservable(void **state)
     scenario_free(&s);
 }
 
+/* issue 14: one gross sample among the pass's 7,526, solved without the
+ * preprocessing pipeline.  The unweighted polynomial initial orbit took it
+ * at full weight (rc 3 in selfcal-replay); the robust fit rejects it and
+ * the solve's own editing drops it after the first round. */
+static void
+test_one_bad_sample(void **state)
+{
+    static const char *what[] = {"range 9e7 m", "range 1e-6 m", "azimuth 0", "elevation 90 deg"};
+    int i, k;
+    (void)state;
+    for (i = 0; i < 4; i++) {
+        static scenario s;
+        sc_est_result r;
+        int st, j;
+        make(&s, 0, 1);
+        j = s.n / 2 + 17; /* near mid-pass, inside the initial orbit's window */
+        if (i == 0)
+            s.obs[j].range_m = 9e7;
+        else if (i == 1)
+            s.obs[j].range_m = 1e-6;
+        else if (i == 2)
+            s.obs[j].az_rad = 0.0;
+        else
+            s.obs[j].el_rad = SC_PI / 2;
+        st = solve(&s, s.obs, s.n, &r);
+        printf("  one bad sample (%s) of %d: status %d (%s), %d iterations, errors %+.2f m "
+               "%+.4f %+.5f mrad, edited %d/%d/%d\n", what[i], s.n, st, r.why, r.iterations,
+               r.bias[0] - s.bias[0], (r.bias[1] - s.bias[1]) * 1e3,
+               (r.bias[2] - s.bias[2]) * 1e3, r.n_edited[0], r.n_edited[1], r.n_edited[2]);
+        assert_int_equal(st, SC_OK);
+        for (k = 0; k < 3; k++)
+            assert_true(fabs(r.bias[k] - s.bias[k]) < 3.0 * r.sigma[6 + k]);
+        scenario_free(&s);
+    }
+}
+
+/* a duplicated time tag: refused with the sample's index (the rule of
+ * sc_estimate note 1: tags strictly increase, as the file readers demand) */
+static void
+test_duplicated_tag(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    int j, st;
+    (void)state;
+    make(&s, 0, 1);
+    j = s.n / 2;
+    s.obs[j].t = s.obs[j - 1].t;
+    st = solve(&s, s.obs, s.n, &r);
+    printf("  duplicated tag at %d: status %d (%s), bad_obs %d\n", j, st, r.why, r.bad_obs);
+    assert_int_equal(st, SC_EINVAL);
+    assert_non_null(strstr(r.why, "not after the previous"));
+    assert_int_equal(r.bad_obs, j);
+    /* and out of order likewise */
+    s.obs[j].t = s.obs[j - 2].t;
+    assert_int_equal(solve(&s, s.obs, s.n, &r), SC_EINVAL);
+    assert_int_equal(r.bad_obs, j);
+    scenario_free(&s);
+}
+
+/* 30 % gross outliers (range, azimuth or elevation replaced by a value
+ * drawn over the whole measurement range): a clear refusal or an answer
+ * within 3 sigma, never a wrong converged answer */
+static void
+test_gross_outliers_30pct(void **state)
+{
+    static scenario s;
+    sc_est_result r;
+    unsigned long u = 12345;
+    int j, k, st, bad = 0;
+    (void)state;
+    make(&s, 0, 1);
+    for (j = 0; j < s.n; j++) {
+        double x;
+        u = u * 6364136223846793005ul + 1442695040888963407ul;
+        if ((u >> 33) % 100 >= 30)
+            continue;
+        u = u * 6364136223846793005ul + 1442695040888963407ul;
+        x = (double)(u >> 11) / 9007199254740992.0;
+        switch ((u >> 33) % 3) {
+        case 0: s.obs[j].range_m = 1e5 + x * 5e6; break;
+        case 1: s.obs[j].az_rad = x * 2.0 * SC_PI; break;
+        default: s.obs[j].el_rad = x * SC_PI / 2; break;
+        }
+        bad++;
+    }
+    st = solve(&s, s.obs, s.n, &r);
+    printf("  %d gross outliers of %d: status %d (%s), errors %+.2f m %+.4f %+.5f mrad\n",
+           bad, s.n, st, r.why, r.bias[0] - s.bias[0], (r.bias[1] - s.bias[1]) * 1e3,
+           (r.bias[2] - s.bias[2]) * 1e3);
+    if (st == SC_OK) {
+        for (k = 0; k < 3; k++)
+            assert_true(fabs(r.bias[k] - s.bias[k]) < 3.0 * r.sigma[6 + k]);
+    } else {
+        assert_true(st == SC_ENODATA || st == SC_ENOCONV);
+        assert_true(r.why[0] != '\0');
+    }
+    scenario_free(&s);
+}
+
 int
 main(void)
 {
@@ -247,6 +347,9 @@ main(void)
         cmocka_unit_test(test_nan),
         cmocka_unit_test(test_azimuth_jump),
         cmocka_unit_test(test_unobservable),
+        cmocka_unit_test(test_one_bad_sample),
+        cmocka_unit_test(test_duplicated_tag),
+        cmocka_unit_test(test_gross_outliers_30pct),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -126,6 +126,11 @@ typedef struct {
     const char *why;              /* static text: why it failed, or "" */
     double arc_s;                 /* first to last tag, s */
     double max_el_rad;            /* highest measured elevation */
+    int bad_obs;                  /* index of the observation an SC_EINVAL
+                                     refusal names (non-finite, tag not
+                                     after the previous one), else -1 */
+    int iod_rejected;             /* samples the robust initial orbit
+                                     rejected (0 with x0_guess) */
 } sc_est_result;
 
 /* sc_est_warn_text - a sentence for one SC_EST_WARN_* bit (static) */
@@ -138,7 +143,18 @@ const char *sc_est_warn_text(unsigned bit);
  * +-150 s, fewer if the pass is short); r and v are its value and slope.
  * Given: st, fr (frame at T0), obs[n] (times as epochs), t0.
  * Returned: x0[6].  Status: SC_OK, SC_ENODATA (fewer than 12 points in the
- * window), SC_EINVAL.
+ * window, or more than 20 % of them gross outliers), SC_EINVAL.
+ * Notes:
+ *   1. Robust to gross samples (a trimmed least-squares iteration;
+ *      Rousseeuw & Leroy 1987, Robust Regression and Outlier Detection):
+ *      a sample whose measured position lies farther from the fit than
+ *      max(1 km, 10 x the median distance) is rejected and the fit redone
+ *      without it, from the last fit, until the number rejected stops
+ *      changing.  The median distance is ~1.2 sigma of the position noise
+ *      (150-200 m at the seed's 0.14 mrad), so noise never reaches the
+ *      threshold and clean data keep the plain fit bit for bit.  More
+ *      than 20 % rejected is not "a few bad samples": SC_ENODATA (the
+ *      preprocessing's outlier step is the tool for such data).
  */
 int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
                          const sc_obs *obs, int n, double x0[6]);
@@ -154,7 +170,8 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  * Status: SC_OK (converged); SC_ENOCONV (not converged in max_iter or
  * diverged: *res holds the last iterate, converged = 0); SC_ESINGULAR
  * (unobservable or ill-conditioned: rcond below rcond_min); SC_ENODATA (too
- * few usable observations); SC_EINVAL (non-finite input, unsorted times);
+ * few usable observations, no initial orbit); SC_EINVAL (non-finite input,
+ * a time tag not after the previous one: res->bad_obs names the sample);
  * propagation errors.  Never NaN in *res: on errors before any solve its
  * numbers are zero.
  * Notes:
@@ -188,6 +205,23 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *   3. warm_start skips the first stage; the pipeline's later rounds (the
  *      refraction redone at the estimated E0) start from the previous
  *      round's solution.
+ *   4. Input rules (issue 14).  Time tags strictly increase: a repeated
+ *      or earlier tag is refused with SC_EINVAL and its index in
+ *      res->bad_obs, not dropped.  Two samples at one instant mean that
+ *      the tag or the sample is wrong and the solve cannot tell which; a
+ *      silently dropped repeat would hide a timing fault, the very error
+ *      a calibration must not absorb; and the file readers (observation
+ *      CSV, TDM) refuse a repeated tag with its line, so the library
+ *      keeps the same rule.  Gross samples: without x0_guess the initial
+ *      orbit rejects them (sc_est_initial_orbit note 1; their number in
+ *      res->iod_rejected, SC_ENODATA with the first in res->bad_obs when
+ *      more than 20 % of the window), and when it rejected any, the first
+ *      round gates residuals beyond 100 km and 0.2 rad (far beyond any
+ *      clean start) before the k-sigma editing rounds take over; with
+ *      edit_k = 0 (no editing) the gates stay.  One bad sample among
+ *      7,526 (a range of 9e7 m or 1e-6 m, azimuth 0, elevation 90 deg)
+ *      then costs nothing: the seed's pass converges in 6 iterations
+ *      within 1.3 sigma, as without it (test_estimate_passes).
  */
 int sc_estimate(const sc_est_config *ec, const sc_station *st,
                 const sc_iframe *fr, const sc_obs *obs, int n,
