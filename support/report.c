@@ -156,7 +156,70 @@ typedef struct {
     int n_warn;
     int n_est_warn;               /* the first n_est_warn are the estimator's */
     char t0[64];
+    int *idx;                     /* the observations report.json's series hold */
+    int n_idx;
 } report_ctx;
+
+/* ------------------------------------------------------------------------ */
+/* decimation of report.json's series */
+
+#define PICK_PER_BUCKET 13        /* the first, and min and max of 6 series */
+
+static double
+resid_value(const report_resid *r, int s)
+{
+    return s < 3 ? r->before[s] : r->after[s - 3];
+}
+
+static void
+pick_bucket(const report_resid *rr, int lo, int hi, unsigned char *keep)
+{
+    int s, j;
+    keep[lo] = 1;
+    for (s = 0; rr && s < 6; s++) {
+        int jmin = -1, jmax = -1;
+        for (j = lo; j < hi; j++) {
+            double v = resid_value(&rr[j], s);
+            if (!isfinite(v))
+                continue;
+            if (jmin < 0 || v < resid_value(&rr[jmin], s))
+                jmin = j;
+            if (jmax < 0 || v > resid_value(&rr[jmax], s))
+                jmax = j;
+        }
+        if (jmin >= 0)
+            keep[jmin] = keep[jmax] = 1;
+    }
+}
+
+int
+report_series_pick(const report_resid *rr, int n, int max, int *idx)
+{
+    unsigned char *keep;
+    int j, m = 0, n_edit = 0, every, kept = 2, nb, b, per = rr ? PICK_PER_BUCKET : 1;
+    if (n <= max) {
+        for (j = 0; j < n; j++)
+            idx[j] = j;
+        return n;
+    }
+    if (!(keep = calloc((size_t)n, 1)))
+        return -1;
+    keep[0] = keep[n - 1] = 1;
+    for (j = 0; rr && j < n; j++)
+        n_edit += rr[j].edit != 0;
+    every = n_edit > max / 4 ? (n_edit + max / 4 - 1) / (max / 4) : 1;
+    for (j = 0, n_edit = 0; rr && j < n; j++)
+        if (rr[j].edit && n_edit++ % every == 0 && !keep[j])
+            keep[j] = 1, kept++;
+    nb = (max - kept) / per;
+    for (b = 0; b < nb; b++)
+        pick_bucket(rr, (int)((double)b * n / nb), (int)((double)(b + 1) * n / nb), keep);
+    for (j = 0; j < n; j++)
+        if (keep[j])
+            idx[m++] = j;
+    free(keep);
+    return m;
+}
 
 static const char *const param_names[SC_NP_MAX] = {
     "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
@@ -306,50 +369,70 @@ report_json_estimate(jsonw *w, const sc_est_result *e, int status, const sc_ifra
         report_json_state(w, fr, lt, e->x0, NULL);
 }
 
+/* "decimated", "points_total" and "index" of a series block */
 static void
-json_residual_block(jsonw *w, const report_ctx *c, const char *key, int after)
+json_series_head(jsonw *w, const report_ctx *c)
 {
-    int i, j, n = c->in->n;
-    double *v = malloc((size_t)n * sizeof *v);
+    int j;
+    jsonw_bool(w, "decimated", c->n_idx < c->in->n);
+    jsonw_int(w, "points_total", c->in->n);
+    jsonw_array(w, "index");
+    for (j = 0; j < c->n_idx; j++)
+        jsonw_int(w, NULL, c->idx[j]);
+    jsonw_end(w);
+}
+
+static void
+json_residual_block(jsonw *w, const report_ctx *c, const char *key, int after, double *v)
+{
+    int i, j;
     jsonw_object(w, key);
-    for (i = 0; v && i < 3; i++) {
-        for (j = 0; j < n; j++)
-            v[j] = (after ? c->rr[j].after[i] : c->rr[j].before[i]) * (i ? 1e3 : 1.0);
-        jsonw_nums(w, comp_key[i], v, n);
+    for (i = 0; i < 3; i++) {
+        for (j = 0; j < c->n_idx; j++) {
+            const report_resid *r = &c->rr[c->idx[j]];
+            v[j] = (after ? r->after[i] : r->before[i]) * (i ? 1e3 : 1.0);
+        }
+        jsonw_nums(w, comp_key[i], v, c->n_idx);
     }
     jsonw_end(w);
-    free(v);
 }
 
 static void
 json_series(jsonw *w, const report_ctx *c)
 {
     const report_input *in = c->in;
-    int j, n = in->n;
-    double *v = malloc((size_t)n * sizeof *v);
-    if (!v)
-        return;
+    int j, m = c->n_idx;
+    double *v = malloc((size_t)(m > 0 ? m : 1) * sizeof *v);
+    if (!v || !c->idx)
+        goto out;
     if (c->rr) {
         jsonw_object(w, "residuals");
-        for (j = 0; j < n; j++)
-            v[j] = c->rr[j].t_s;
-        jsonw_nums(w, "t_s", v, n);
+        json_series_head(w, c);
+        for (j = 0; j < m; j++)
+            v[j] = c->rr[c->idx[j]].t_s;
+        jsonw_nums(w, "t_s", v, m);
         jsonw_array(w, "edited");
-        for (j = 0; j < n; j++)
-            jsonw_int(w, NULL, c->rr[j].edit);
+        for (j = 0; j < m; j++)
+            jsonw_int(w, NULL, c->rr[c->idx[j]].edit);
         jsonw_end(w);
-        json_residual_block(w, c, "before", 0);
-        json_residual_block(w, c, "after", 1);
+        json_residual_block(w, c, "before", 0, v);
+        json_residual_block(w, c, "after", 1, v);
         jsonw_end(w);
     }
     jsonw_object(w, "sky_track");
-    for (j = 0; j < n; j++)
-        v[j] = in->obs[j].flags & SC_OBS_NO_ANGLES ? NAN : sc_wrap_2pi(in->obs[j].az_rad) / SC_DEG_RAD;
-    jsonw_nums(w, "azimuth_deg", v, n);
-    for (j = 0; j < n; j++)
-        v[j] = in->obs[j].flags & SC_OBS_NO_ANGLES ? NAN : in->obs[j].el_rad / SC_DEG_RAD;
-    jsonw_nums(w, "elevation_deg", v, n);
+    json_series_head(w, c);
+    for (j = 0; j < m; j++) {
+        const sc_obs *o = &in->obs[c->idx[j]];
+        v[j] = o->flags & SC_OBS_NO_ANGLES ? NAN : sc_wrap_2pi(o->az_rad) / SC_DEG_RAD;
+    }
+    jsonw_nums(w, "azimuth_deg", v, m);
+    for (j = 0; j < m; j++) {
+        const sc_obs *o = &in->obs[c->idx[j]];
+        v[j] = o->flags & SC_OBS_NO_ANGLES ? NAN : o->el_rad / SC_DEG_RAD;
+    }
+    jsonw_nums(w, "elevation_deg", v, m);
     jsonw_end(w);
+out:
     free(v);
 }
 
@@ -910,9 +993,18 @@ report_write(const char *dir, const report_input *in, char *msg, size_t n)
         free(c.rr);
         c.rr = NULL;
     }
+    c.idx = malloc((size_t)in->n * sizeof *c.idx);
+    c.n_idx = !c.idx ? -1
+              : report_series_pick(c.rr, in->n, in->full_series ? in->n : REPORT_SERIES_MAX, c.idx);
+    if (c.n_idx < 0) {
+        free(c.rr);
+        free(c.idx);
+        return emsg(msg, n, "report: out of memory");
+    }
     st = write_file(dir, "report.json", &c, write_json, msg, n);
     if (st == 0)
         st = write_file(dir, "report.html", &c, write_html, msg, n);
     free(c.rr);
+    free(c.idx);
     return st;
 }

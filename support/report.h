@@ -74,7 +74,31 @@ typedef struct {
     int n_extra_warnings;
     const report_history_entry *history; /* n_history >= 2: history plot */
     int n_history;
+    int full_series;              /* 1: every observation in report.json's
+                                     residual and sky-track series; 0 (the
+                                     default, selfcald's): at most
+                                     REPORT_SERIES_MAX, report_series_pick */
 } report_input;
+
+/* the most observations report.json's series hold by default: 5000
+ * points of ~290 bytes is ~1.5 MB, where a 2e6-point pass in full is
+ * ~0.57 GB (docs/report-schema.md, "Decimation") */
+#define REPORT_SERIES_MAX 5000
+
+/*
+ * report_series_pick - the observations report.json keeps when n > max:
+ * the first and the last; every edited one (rr[j].edit != 0) up to max/4,
+ * evenly thinned beyond; and, in (max - the above)/13 equal buckets of
+ * time, each bucket's first observation and, for each of the six residual
+ * series (before and after, range / azimuth / elevation), its smallest
+ * and its largest value - so the extremes and the edited points survive
+ * and the series keep their shape.  rr may be NULL (no residuals: the
+ * sky track only; buckets of one).
+ * Given: rr[n] (or NULL), n >= 1, max >= 64.
+ * Returned: idx[0 .. m-1], increasing (idx holds n).  Return: m (<= max,
+ * = n when n <= max), or -1 out of memory.
+ */
+int report_series_pick(const report_resid *rr, int n, int max, int *idx);
 
 /*
  * report_warning_texts - the estimator's quality flags and bias-orbit

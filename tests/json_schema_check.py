@@ -17,7 +17,11 @@ The document's tables: a heading "### block `NAME`" or "### document
 members of block `NAME`)" includes that block's members).  Types: string,
 int, number (a JSON number, or null for a value that is not finite), bool,
 object (not checked inside), object `NAME` (a block), array of T; ",
-optional" after the type: the member may be absent.
+optional" after the type: the member may be absent.  One rule beyond the
+tables (report.json's decimation): in the blocks `residuals` and
+`sky_track` every array holds one entry per `index` entry, `index`
+increases within [0, points_total), and `decimated` is true exactly when
+it holds fewer than `points_total`.
 """
 import json
 import re
@@ -112,7 +116,29 @@ class Checker:
         for k, (ty, opt) in spec.items():
             if not opt and k not in obj:
                 self.err(path, "member '%s' (%s) missing from %s `%s`" % ((k, ty) + table))
+        if table in (("block", "residuals"), ("block", "sky_track")):
+            self.decimation(path, obj)
         return None
+
+    def decimation(self, path, obj):
+        """a series block's subset: index increasing within points_total,
+        decimated exactly when it holds fewer, every array one per index"""
+        idx, total = obj.get("index"), obj.get("points_total")
+        if not isinstance(idx, list) or not isinstance(total, int):
+            return
+        if any(not isinstance(i, int) for i in idx):
+            return
+        if idx != sorted(set(idx)) or (idx and (idx[0] < 0 or idx[-1] >= total)):
+            self.err(path, "index not increasing within [0, points_total)")
+        if obj.get("decimated") != (len(idx) < total):
+            self.err(path, "decimated %r with %d of %d points" % (obj.get("decimated"), len(idx),
+                                                                    total))
+        arrays = [(k, v) for k, v in obj.items() if isinstance(v, list) and k != "index"]
+        arrays += [(k + "." + k2, v2) for k, v in obj.items() if isinstance(v, dict)
+                   for k2, v2 in v.items() if isinstance(v2, list)]
+        for k, v in arrays:
+            if len(v) != len(idx):
+                self.err(path, "%s has %d entries, index %d" % (k, len(v), len(idx)))
 
 
 def main(argv):

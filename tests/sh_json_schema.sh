@@ -15,6 +15,8 @@
 #    after a replayed pass (skipped in a build without the daemon);
 #  - the same quantity agrees across documents (report.json and --json of
 #    one run: bias, sigma, rms, n_used, n_edited equal);
+#  - report.json decimated by default (the demo's 7526 points > 5000) and
+#    whole with --report-full, the decimated series a subset of the full;
 #  - the checker is not vacuous: the version 1 shapes (n_edited an integer,
 #    no rms per radar, no schema key) are refused.
 set -euo pipefail
@@ -31,6 +33,8 @@ fail() { echo "FAIL: $*" >&2; [ -f "$tmp/d.log" ] && tail -20 "$tmp/d.log" >&2; 
 P=$SELFCAL_SOURCE_DIR/data/demo/demo-pass.csv
 
 "$R" -q --json "$tmp/one.json" --report "$tmp/rep1" "$P" 2>/dev/null || fail "demo: exit $?"
+# report.json's series whole (--report-full); the default above is decimated
+"$R" -q --report-full --report "$tmp/repfull" "$P" 2>/dev/null || fail "demo --report-full: exit $?"
 # dT on one pass is ill-posed (exit 4): the documents are written all the same
 set +e
 "$R" -q --pipeline --estimate-dt --json "$tmp/dt.json" --report "$tmp/rep2" "$P" 2>/dev/null
@@ -57,7 +61,8 @@ A="--station 40,116,50 --epoch 2026-03-01T04:00:00Z --elements 7178137,0.001,98,
 "$R" --mode indep --radar A=40,116,50 --obs "$tmp/two.csv@A@s1" --json "$tmp/in.json" \
   >/dev/null 2>&1 || fail "indep: exit $?"
 
-docs=("$tmp/one.json=estimate" "$tmp/rep1/report.json=report" "$tmp/dt.json=estimate"
+docs=("$tmp/one.json=estimate" "$tmp/rep1/report.json=report" "$tmp/repfull/report.json=report"
+      "$tmp/dt.json=estimate"
       "$tmp/rep2/report.json=report" "$tmp/short.json=estimate" "$tmp/arcs.json=arcs"
       "$tmp/lk.json=multi-arc" "$tmp/in.json=multi-arc")
 
@@ -139,6 +144,21 @@ assert solved and [a["estimate"]["n_obs"] for a in solved] == [a["n_obs"] for a 
 # the 13.5-deg second pass is below the single-pass minimum: skipped, said why
 assert all(a["skipped_because"].startswith("too low") for a in arcs["arcs"] if not a["solved"])
 print("time-tag members where estimated; the multi-arc radar's counts and rms")
+# report.json decimated by default (7526 points > 5000), whole with --report-full,
+# the same estimate, and the decimated series a subset of the full ones
+dec, full = json.load(open(d + "/rep1/report.json")), json.load(open(d + "/repfull/report.json"))
+for blk in ("residuals", "sky_track"):
+    a, b = dec[blk], full[blk]
+    assert a["decimated"] and not b["decimated"], blk
+    assert a["points_total"] == b["points_total"] == dec["n_obs"] == len(b["index"]), blk
+    assert len(a["index"]) <= 5000, len(a["index"])
+for k in ("bias", "sigma", "rms", "n_edited", "state0"):
+    assert dec[k] == full[k], k
+r, f = dec["residuals"], full["residuals"]
+for j, i in enumerate(r["index"]):
+    assert r["t_s"][j] == f["t_s"][i] and r["after"]["range_m"][j] == f["after"]["range_m"][i]
+print("report.json: %d of %d points by default, %d with --report-full" %
+      (len(r["index"]), r["points_total"], len(f["index"])))
 EOF
 
 # not vacuous: schema 1's shapes are refused

@@ -369,6 +369,110 @@ test_files(void **state)
     remove_dir(dir);
 }
 
+/* report.json's series bounded (issue 14): at most REPORT_SERIES_MAX
+ * points, the edited ones and every series' extremes kept */
+static void
+test_series_pick(void **state)
+{
+    const int n = 100000;
+    report_resid *rr = calloc((size_t)n, sizeof *rr);
+    int *idx = malloc((size_t)n * sizeof *idx), j, s, m, k, lo[6], hi[6];
+    (void)state;
+    assert_non_null(rr);
+    assert_non_null(idx);
+    for (j = 0; j < n; j++) {
+        rr[j].t_s = 0.01 * j;
+        for (s = 0; s < 3; s++) {
+            rr[j].before[s] = sin(1e-3 * j + s) + 1e-3 * sin(7.7 * j);
+            rr[j].after[s] = 1e-3 * sin(3.1 * j + s);
+        }
+        if (j % 2000 == 1234)
+            rr[j].edit = 1; /* 50 edited */
+        if (j % 10 == 3)
+            rr[j].after[1] = NAN; /* a missing channel */
+    }
+    rr[77777].after[2] = 42.0;   /* one spike */
+    rr[55555].before[0] = -42.0; /* and one the other way */
+    for (s = 0; s < 6; s++) {
+        lo[s] = hi[s] = -1;
+        for (j = 0; j < n; j++) {
+            double v = s < 3 ? rr[j].before[s] : rr[j].after[s - 3];
+            if (!isfinite(v))
+                continue;
+            if (lo[s] < 0 || v < (s < 3 ? rr[lo[s]].before[s] : rr[lo[s]].after[s - 3]))
+                lo[s] = j;
+            if (hi[s] < 0 || v > (s < 3 ? rr[hi[s]].before[s] : rr[hi[s]].after[s - 3]))
+                hi[s] = j;
+        }
+    }
+    m = report_series_pick(rr, n, REPORT_SERIES_MAX, idx);
+    printf("  %d points: %d kept (max %d)\n", n, m, REPORT_SERIES_MAX);
+    assert_true(m > REPORT_SERIES_MAX / 2 && m <= REPORT_SERIES_MAX);
+    assert_int_equal(idx[0], 0);
+    assert_int_equal(idx[m - 1], n - 1);
+    for (k = 1; k < m; k++)
+        assert_true(idx[k] > idx[k - 1]);
+    for (j = 0; j < n; j++) {
+        int found = 0, want = rr[j].edit != 0 || j == 77777 || j == 55555;
+        for (s = 0; s < 6; s++)
+            want |= j == lo[s] || j == hi[s];
+        if (!want)
+            continue;
+        for (k = 0; k < m && !found; k++)
+            found = idx[k] == j;
+        if (!found)
+            fprintf(stderr, "observation %d (edited or an extreme) not kept\n", j);
+        assert_true(found);
+    }
+    /* very many edited: thinned to a quarter of the budget, still bounded */
+    for (j = 0; j < n; j++)
+        rr[j].edit = j % 3 == 0 ? 4 : 0;
+    m = report_series_pick(rr, n, REPORT_SERIES_MAX, idx);
+    assert_true(m <= REPORT_SERIES_MAX);
+    for (j = 0, k = 0; j < m; j++)
+        k += rr[idx[j]].edit != 0;
+    assert_true(k >= REPORT_SERIES_MAX / 4 - 1);
+    /* no residuals (a failed estimate: the sky track only) */
+    m = report_series_pick(NULL, n, REPORT_SERIES_MAX, idx);
+    assert_true(m > REPORT_SERIES_MAX - 10 && m <= REPORT_SERIES_MAX);
+    /* short series whole */
+    assert_int_equal(report_series_pick(rr, 4000, REPORT_SERIES_MAX, idx), 4000);
+    free(rr);
+    free(idx);
+}
+
+/* the demo's 7,526 points: decimated by default, whole with full_series */
+static void
+test_decimated_json(void **state)
+{
+    report_input in;
+    char *dir = temp_dir(), *json[2], want[64];
+    size_t len[2];
+    int k;
+    (void)state;
+    for (k = 0; k < 2; k++) {
+        char msg[512];
+        demo_input(&in, "demo-pass.csv");
+        in.full_series = k;
+        assert_int_equal(report_write(dir, &in, msg, sizeof msg), 0);
+        json[k] = read_in(dir, "report.json");
+        len[k] = strlen(json[k]);
+        snprintf(want, sizeof want, "\"points_total\": %d", in.n);
+        must_hold(json[k], want, "report.json");
+        must_hold(json[k], k ? "\"decimated\": false" : "\"decimated\": true", "report.json");
+        assert_null(strstr(json[k], k ? "\"decimated\": true" : "\"decimated\": false"));
+    }
+    printf("  demo report.json: %zu bytes decimated, %zu in full (%d points, %.0f bytes a "
+           "point)\n", len[0], len[1], in.n, (double)len[1] / in.n);
+    assert_true(len[0] < len[1]);
+    /* the estimate's part is the same: only the series differ */
+    assert_int_equal(strncmp(json[0], json[1], (size_t)(strstr(json[1], "\"residuals\"") - json[1])),
+                     0);
+    free(json[0]);
+    free(json[1]);
+    remove_dir(dir);
+}
+
 /* a failed estimate still gives a report that says why, without the
  * plots that need a solution */
 static void
@@ -415,6 +519,8 @@ main(int argc, char **argv)
         cmocka_unit_test(test_residuals_match_estimator),
         cmocka_unit_test(test_files),
         cmocka_unit_test(test_failed_estimate),
+        cmocka_unit_test(test_series_pick),
+        cmocka_unit_test(test_decimated_json),
         cmocka_unit_test(test_unwritable),
     };
     sc_gsl_quiet();
