@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# daemon/fuzz/run.sh - the daemon's libFuzzer harnesses (clang-14,
+# -fsanitize=fuzzer,address,undefined): fuzz_conf (selfcald.conf),
+# fuzz_state (passes.txt / corrections.txt), fuzz_fuse (the fusion
+# loaded from a state file), fuzz_ctl (the control socket's requests).
+# The daemon's modules and the libraries under them are built by CMake
+# into WORK/build (selfcald_core, instrumented: -fsanitize=fuzzer-no-link,
+# address,undefined), each harness linked against them.
+#
+#   run.sh SECONDS              build all, run each for SECONDS
+#   run.sh --list               the harness names
+#   run.sh --build WORK         build all into WORK
+#   run.sh --run WORK NAME SECONDS   run one harness built in WORK
+#
+# Seeds: daemon/fuzz/corpus/NAME/ (not written to: new inputs go to
+# WORK/corpus_NAME); dictionaries daemon/fuzz/NAME.dict.  One line per
+# harness: "fuzz_NAME: N executions in S s, no finding", or
+# "fuzz_NAME: FINDING (...) reproducer: PATH".  Exit 0 when nothing was
+# found, 1 otherwise.  Environment: CC (default clang-14), FUZZ_DIR (the
+# work directory of the SECONDS form, default a mktemp, kept on a finding).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+cc=${CC:-clang-14}
+names=(conf state fuse ctl)
+
+
+# compile jobs two at a time; any failure fails the build
+pids=()
+bg() { "$@" & pids+=($!); }
+join() {
+    local p st=0
+    for p in "${pids[@]}"; do wait "$p" || st=1; done
+    pids=()
+    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
+}
+
+build() {
+    local w=$1 bd="$1/build" san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
+    local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                 -I"$top/include" -I"$bd/include" -I"$top/daemon" -I"$top/support" -I"$top/io")
+    local libs=("$bd/daemon/libselfcald_core.a" "$bd/io/libselfcal_io.a"
+                "$bd/support/libselfcal_support.a" "$bd/libselfcal.a"
+                $(pkg-config --libs inih libserialport libmodbus erfa gsl)
+                $(pkg-config --libs libsystemd 2>/dev/null || true) -lpthread -lm)
+    mkdir -p "$w"
+    cmake -S "$top" -B "$bd" -DCMAKE_C_COMPILER="$cc" -DCMAKE_BUILD_TYPE=Debug \
+        -DCMAKE_C_FLAGS="-O1 -g $san" -DSELFCAL_BUILD_TOOLS=OFF -DSELFCAL_BUILD_TESTS=OFF \
+        > "$w/cmake.log" 2>&1 || { tail -20 "$w/cmake.log" >&2; exit 2; }
+    cmake --build "$bd" --target selfcald_core -j2 >> "$w/cmake.log" 2>&1 ||
+        { tail -30 "$w/cmake.log" >&2; exit 2; }
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_conf" "$here/fuzz_conf.c" "${libs[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_state" "$here/fuzz_state.c" "${libs[@]}"
+    join
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_fuse" "$here/fuzz_fuse.c" "${libs[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_ctl" "$here/fuzz_ctl.c" "${libs[@]}"
+    join
+}
+
+seeds() {
+    echo "$here/corpus/$1"
+}
+
+# run_one WORK NAME SECONDS: one summary line; status 1 on a finding
+run_one() {
+    local w=$1 n=$2 secs=$3 log dict=() st=0 execs art
+    log="$w/fuzz_$n.log"
+    mkdir -p "$w/corpus_$n"
+    [ -f "$here/$n.dict" ] && dict=(-dict="$here/$n.dict")
+    "$w/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+        -artifact_prefix="$w/$n-" -print_final_stats=1 "${dict[@]}" \
+        "$w/corpus_$n" $(seeds "$n") > "$log" 2>&1 || st=$?
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    if [ "$st" -ne 0 ]; then
+        art=$(ls "$w/$n"-* 2>/dev/null | tr '\n' ' ')
+        echo "fuzz_$n: FINDING (exit $st, ${execs:-?} executions; log $log) reproducer: ${art:-none}"
+        grep -E "^SUMMARY|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error" "$log" \
+            | head -3 | sed "s/^/fuzz_$n:   /"
+        return 1
+    fi
+    echo "fuzz_$n: ${execs:-?} executions in $secs s, no finding"
+}
+
+case ${1:?usage: run-all.sh SECONDS | --list | --build WORK | --run WORK NAME SECONDS} in
+--list) printf '%s\n' "${names[@]}" ;;
+--build) build "${2:?WORK}" ;;
+--run) run_one "${2:?WORK}" "${3:?NAME}" "${4:?SECONDS}" ;;
+*)
+    secs=$1
+    work=${FUZZ_DIR:-$(mktemp -d /tmp/selfcal-fuzz-daemon.XXXXXX)}
+    build "$work"
+    status=0
+    for n in "${names[@]}"; do
+        run_one "$work" "$n" "$secs" || status=1
+    done
+    [ -n "${FUZZ_DIR:-}" ] || [ "$status" -ne 0 ] || rm -rf "$work"
+    exit $status ;;
+esac

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# io/fuzz/run-all.sh - every libFuzzer harness of io/ (clang-14,
+# -fsanitize=fuzzer,address,undefined): fuzz_lexer (the frame lexer),
+# fuzz_capture (capture replay), fuzz_mbmap (Modbus register maps and the
+# decoding of an input block), fuzz_mbreply (the Modbus master's reply
+# handling, io_port_mb.c over libmodbus).  io/fuzz/run.sh still runs the
+# first two alone.
+#
+#   run-all.sh SECONDS              build all, run each for SECONDS
+#   run-all.sh --list               the harness names
+#   run-all.sh --build WORK         build all into WORK
+#   run-all.sh --run WORK NAME SECONDS   run one harness built in WORK
+#
+# Seeds: io/fuzz/corpus/NAME/; they are not written to (new inputs go to
+# WORK/corpus_NAME); dictionaries io/fuzz/NAME.dict.  One line per
+# harness: "fuzz_NAME: N executions in S s, no finding", or
+# "fuzz_NAME: FINDING (...) reproducer: PATH".  Exit 0 when nothing was
+# found, 1 otherwise.  Environment: CC (default clang-14), FUZZ_DIR (the
+# work directory of the SECONDS form, default a mktemp, kept on a finding).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+cc=${CC:-clang-14}
+names=(lexer capture mbmap mbreply)
+
+# selfcal/version.h, which CMake makes from project(VERSION), into WORK/gen
+gen_version() {
+    local v
+    v=$(sed -n 's/^project(selfcal VERSION \([0-9.]*\).*/\1/p' "$top/CMakeLists.txt")
+    mkdir -p "$1/gen/selfcal"
+    sed -e "s/@PROJECT_VERSION_MAJOR@/${v%%.*}/" -e "s/@PROJECT_VERSION_PATCH@/${v##*.}/" \
+        -e "s/@PROJECT_VERSION_MINOR@/$(echo "$v" | cut -d. -f2)/" -e "s/@PROJECT_VERSION@/$v/" \
+        "$top/include/selfcal/version.h.in" > "$1/gen/selfcal/version.h"
+}
+
+# compile jobs two at a time; any failure fails the build
+pids=()
+bg() { "$@" & pids+=($!); }
+join() {
+    local p st=0
+    for p in "${pids[@]}"; do wait "$p" || st=1; done
+    pids=()
+    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
+}
+
+build() {
+    local w=$1
+    local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                 -I"$top/include" -I"$top/io")
+    local io_all=("$top"/io/io_*.c "$top/lib/time.c" "$top/lib/status.c")
+    local libs=(-lserialport -lmodbus $(pkg-config --libs erfa gsl) -lm)
+    gen_version "$w"
+    flags+=(-I"$w/gen")
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_lexer" "$here/fuzz_lexer.c" "$top/io/io_frames.c" \
+        "$top/io/io_crc.c"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_capture" "$here/fuzz_capture.c" "${io_all[@]}" "${libs[@]}"
+    join
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_mbmap" "$here/fuzz_mbmap.c" "${io_all[@]}" "${libs[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_mbreply" "$here/fuzz_mbreply.c" "${io_all[@]}" "${libs[@]}"
+    join
+}
+
+seeds() {
+    echo "$here/corpus/$1"
+}
+
+# run_one WORK NAME SECONDS: one summary line; status 1 on a finding
+run_one() {
+    local w=$1 n=$2 secs=$3 log dict=() st=0 execs art
+    log="$w/fuzz_$n.log"
+    mkdir -p "$w/corpus_$n"
+    [ -f "$here/$n.dict" ] && dict=(-dict="$here/$n.dict")
+    "$w/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+        -artifact_prefix="$w/$n-" -print_final_stats=1 "${dict[@]}" \
+        "$w/corpus_$n" $(seeds "$n") > "$log" 2>&1 || st=$?
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    if [ "$st" -ne 0 ]; then
+        art=$(ls "$w/$n"-* 2>/dev/null | tr '\n' ' ')
+        echo "fuzz_$n: FINDING (exit $st, ${execs:-?} executions; log $log) reproducer: ${art:-none}"
+        grep -E "^SUMMARY|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error" "$log" \
+            | head -3 | sed "s/^/fuzz_$n:   /"
+        return 1
+    fi
+    echo "fuzz_$n: ${execs:-?} executions in $secs s, no finding"
+}
+
+case ${1:?usage: run-all.sh SECONDS | --list | --build WORK | --run WORK NAME SECONDS} in
+--list) printf '%s\n' "${names[@]}" ;;
+--build) build "${2:?WORK}" ;;
+--run) run_one "${2:?WORK}" "${3:?NAME}" "${4:?SECONDS}" ;;
+*)
+    secs=$1
+    work=${FUZZ_DIR:-$(mktemp -d /tmp/selfcal-fuzz-io.XXXXXX)}
+    build "$work"
+    status=0
+    for n in "${names[@]}"; do
+        run_one "$work" "$n" "$secs" || status=1
+    done
+    [ -n "${FUZZ_DIR:-}" ] || [ "$status" -ne 0 ] || rm -rf "$work"
+    exit $status ;;
+esac

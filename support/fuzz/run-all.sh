@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# support/fuzz/run-all.sh - every libFuzzer harness of support/ (clang-14,
+# -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM), fuzz_obsfile
+# (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
+# (the preprocessing INI file).
+#
+#   run-all.sh SECONDS              build all, run each for SECONDS
+#   run-all.sh --list               the harness names
+#   run-all.sh --build WORK         build all into WORK
+#   run-all.sh --run WORK NAME SECONDS   run one harness built in WORK
+#
+# Seeds: support/fuzz/corpus-NAME/ (corpus/ for tdm) and the test data;
+# they are not written to (new inputs go to WORK/corpus_NAME).  One line
+# per harness: "fuzz_NAME: N executions in S s, no finding", or
+# "fuzz_NAME: FINDING (...) reproducer: PATH".  Exit 0 when nothing was
+# found, 1 otherwise.  Environment: CC (default clang-14), FUZZ_DIR (the
+# work directory of the SECONDS form, default a mktemp, kept on a finding).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+cc=${CC:-clang-14}
+names=(tdm obsfile leapfile prepconf)
+
+# selfcal/version.h, which CMake makes from project(VERSION), into WORK/gen
+gen_version() {
+    local v
+    v=$(sed -n 's/^project(selfcal VERSION \([0-9.]*\).*/\1/p' "$top/CMakeLists.txt")
+    mkdir -p "$1/gen/selfcal"
+    sed -e "s/@PROJECT_VERSION_MAJOR@/${v%%.*}/" -e "s/@PROJECT_VERSION_PATCH@/${v##*.}/" \
+        -e "s/@PROJECT_VERSION_MINOR@/$(echo "$v" | cut -d. -f2)/" -e "s/@PROJECT_VERSION@/$v/" \
+        "$top/include/selfcal/version.h.in" > "$1/gen/selfcal/version.h"
+}
+
+# compile jobs two at a time; any failure fails the build
+pids=()
+bg() { "$@" & pids+=($!); }
+join() {
+    local p st=0
+    for p in "${pids[@]}"; do wait "$p" || st=1; done
+    pids=()
+    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
+}
+
+build() {
+    local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
+    local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                 -I"$top/include" -I"$top/support")
+    local tl=("$top/lib/time.c" "$top/lib/status.c")
+    gen_version "$w"
+    flags+=(-I"$w/gen")
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_tdm" "$here/fuzz_tdm.c" "$top/support/tdm.c" \
+        "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_obsfile" "$here/fuzz_obsfile.c" "$top/support/obsfile.c" \
+        "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
+    join
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_leapfile" "$here/fuzz_leapfile.c" "$top/support/leapfile.c" \
+        "${tl[@]}" "${lib[@]}"
+    # prepconf's INI key policy, where the tree has it as its own module
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \
+        $(ls "$top/support/inipolicy.c" 2>/dev/null) \
+        "$top/lib/prep.c" "$top/lib/prep_stat.c" "$top/lib/refraction.c" "$top/lib/normal.c" \
+        "$top/lib/chol.c" "${tl[@]}" "$top/lib/frames.c" \
+        $(pkg-config --libs inih) "${lib[@]}"
+    join
+}
+
+seeds() {
+    case $1 in
+    tdm) echo "$here/corpus" ;;
+    *) echo "$here/corpus-$1" ;;
+    esac
+}
+
+# run_one WORK NAME SECONDS: one summary line; status 1 on a finding
+run_one() {
+    local w=$1 n=$2 secs=$3 log dict=() st=0 execs art
+    log="$w/fuzz_$n.log"
+    mkdir -p "$w/corpus_$n"
+    [ -f "$here/$n.dict" ] && dict=(-dict="$here/$n.dict")
+    "$w/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+        -artifact_prefix="$w/$n-" -print_final_stats=1 "${dict[@]}" \
+        "$w/corpus_$n" $(seeds "$n") > "$log" 2>&1 || st=$?
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    if [ "$st" -ne 0 ]; then
+        art=$(ls "$w/$n"-* 2>/dev/null | tr '\n' ' ')
+        echo "fuzz_$n: FINDING (exit $st, ${execs:-?} executions; log $log) reproducer: ${art:-none}"
+        grep -E "^SUMMARY|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error" "$log" \
+            | head -3 | sed "s/^/fuzz_$n:   /"
+        return 1
+    fi
+    echo "fuzz_$n: ${execs:-?} executions in $secs s, no finding"
+}
+
+case ${1:?usage: run-all.sh SECONDS | --list | --build WORK | --run WORK NAME SECONDS} in
+--list) printf '%s\n' "${names[@]}" ;;
+--build) build "${2:?WORK}" ;;
+--run) run_one "${2:?WORK}" "${3:?NAME}" "${4:?SECONDS}" ;;
+*)
+    secs=$1
+    work=${FUZZ_DIR:-$(mktemp -d /tmp/selfcal-fuzz-support.XXXXXX)}
+    build "$work"
+    status=0
+    for n in "${names[@]}"; do
+        run_one "$work" "$n" "$secs" || status=1
+    done
+    [ -n "${FUZZ_DIR:-}" ] || [ "$status" -ne 0 ] || rm -rf "$work"
+    exit $status ;;
+esac
