@@ -588,6 +588,82 @@ check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
     return SC_OK;
 }
 
+/*
+ * Gross samples anywhere in the pass (the initial orbit sees only its
+ * +-150 s window; a range of 9e7 m at the pass's ends, ungated, still took
+ * the first round 2e5 sigma away): a sample is gross in a channel when it
+ * lies farther than floor + (accel / 2) |(t - ta)(t - tb)| from every line
+ * through two neighbours a, b around it ((j-2, j-1), (j-1, j+1), (j+1,
+ * j+2), those with the channel): the error bound of linear interpolation
+ * for a second derivative below accel.  Each channel on its own, because
+ * a constant bias leaves a channel as smooth as it was, while the measured
+ * positions of a biased zenith pass are not smooth at all (an elevation
+ * bias of 50 mrad turns with the azimuth: 50 km/s^2 at 1 Hz).  Range: 10
+ * km and 500 m/s^2 (a LEO's range acceleration is below v^2 / range ~ 120
+ * m/s^2); elevation and azimuth x cos(elevation) (the angle on the sky):
+ * 0.1 rad and 1 rad/s^2 (an 89.5-degree pass: 0.01 and 0.07 rad/s^2).  The
+ * noise (5 m, 0.14 mrad, tripled by extrapolation) stays far below the
+ * floors.  One bad sample makes its neighbours' lines through it miss, but
+ * their third line agrees.
+ */
+#define GROSS_RANGE_FLOOR_M 1e4
+#define GROSS_RANGE_ACCEL_M_S2 500.0
+#define GROSS_ANGLE_FLOOR_RAD 0.1
+#define GROSS_ANGLE_ACCEL_RAD_S2 1.0
+
+/* channel c (0 range, 1 azimuth, 2 elevation) of o; the azimuth as the
+ * wrapped difference from ref's */
+static double
+channel(const sc_obs *o, const sc_obs *ref, int c)
+{
+    return c == 0 ? o->range_m : c == 2 ? o->el_rad : sc_wrap_pi(o->az_rad - ref->az_rad);
+}
+
+static int
+has_channel(const sc_obs *o, int c)
+{
+    return !(o->flags & (c == 0 ? SC_OBS_NO_RANGE : SC_OBS_NO_ANGLES));
+}
+
+/* is channel c of obs[j] off every line through two of its neighbours?
+ * (azimuth: the miss times cos(elevation), the angle on the sky) */
+static int
+gross_in(const sc_obs *obs, int n, int j, int c)
+{
+    static const int pair[3][2] = {{-2, -1}, {-1, 1}, {1, 2}};
+    double floor_ = c ? GROSS_ANGLE_FLOOR_RAD : GROSS_RANGE_FLOOR_M;
+    double accel = c ? GROSS_ANGLE_ACCEL_RAD_S2 : GROSS_RANGE_ACCEL_M_S2;
+    double x = channel(&obs[j], &obs[j], c), scale = c == 1 ? fabs(cos(obs[j].el_rad)) : 1.0;
+    int k, lines = 0, off = 0;
+    for (k = 0; k < 3; k++) {
+        int a = j + pair[k][0], b = j + pair[k][1];
+        double ta, tb, xa, xb, miss;
+        if (a < 0 || b >= n || !has_channel(&obs[a], c) || !has_channel(&obs[b], c))
+            continue;
+        ta = sc_time_diff(obs[a].t, obs[j].t);
+        tb = sc_time_diff(obs[b].t, obs[j].t);
+        xa = channel(&obs[a], &obs[j], c);
+        xb = channel(&obs[b], &obs[j], c);
+        miss = scale * fabs(x - (xa + (-ta / (tb - ta)) * (xb - xa)));
+        lines++;
+        off += !(miss <= floor_ + 0.5 * accel * fabs(ta * tb));
+    }
+    return lines > 0 && off == lines;
+}
+
+static int
+count_gross(const sc_obs *obs, int n)
+{
+    int j, c, gross = 0;
+    for (j = 0; j < n; j++) {
+        int any = 0;
+        for (c = 0; c < 3; c++)
+            any |= has_channel(&obs[j], c) && gross_in(obs, n, j, c);
+        gross += any;
+    }
+    return gross;
+}
+
 /* largest step relative to the formal sigma */
 static double
 step_ratio(const double dp[], double cov[][SC_NP_MAX], int np)
@@ -1109,14 +1185,16 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
                    stt;
         return res->why = "no initial orbit: too few points around mid-pass", stt;
     }
-    if (res->iod_rejected > 0) {
-        /* the initial orbit found gross samples: keep them out of the first
-         * round too (a 9e7 m range at full weight drags the first
-         * convergence 400 km away, and the editing after it never
-         * recovers); the editing rounds set k-sigma thresholds after it.
-         * The gates are far beyond any residual of a clean start (biases
-         * of 2 km and 50 mrad, the initial orbit's extrapolation), and
-         * clean data never come here, so their solve is unchanged. */
+    res->n_gross = count_gross(obs, n);
+    if (res->iod_rejected > 0 || res->n_gross > 0) {
+        /* gross samples (off the initial orbit's fit, or off the line
+         * through their neighbours): keep them out of the first round too
+         * (a 9e7 m range at full weight drags the first convergence 400 km
+         * away, and the editing after it never recovers); the editing
+         * rounds set k-sigma thresholds after it.  The gates are far
+         * beyond any residual of a clean start (biases of 2 km and 50
+         * mrad, the initial orbit's extrapolation), and clean data rarely
+         * come here, so their solve is unchanged. */
         c.thr[0] = EST_GROSS_RANGE_M;
         c.thr[1] = c.thr[2] = EST_GROSS_ANGLE_RAD;
     }

@@ -238,33 +238,38 @@ test_unobservable(void **state)
 
 /* issue 14: one gross sample among the pass's 7,526, solved without the
  * preprocessing pipeline.  The unweighted polynomial initial orbit took it
- * at full weight (rc 3 in selfcal-replay); the robust fit rejects it and
- * the solve's own editing drops it after the first round. */
+ * at full weight (rc 3 in selfcal-replay); the robust fit rejects it, the
+ * first round is gated, and the solve's own editing drops it after that.
+ * Near mid-pass (inside the initial orbit's window) and near the ends
+ * (outside it: found as off the line through its neighbours). */
 static void
 test_one_bad_sample(void **state)
 {
     static const char *what[] = {"range 9e7 m", "range 1e-6 m", "azimuth 0", "elevation 90 deg"};
-    int i, k;
+    static const double where[] = {0.5, 0.02, 0.25, 0.98};
+    int i, k, w;
     (void)state;
-    for (i = 0; i < 4; i++) {
+    for (i = 0; i < 16; i++) {
         static scenario s;
         sc_est_result r;
         int st, j;
+        w = i / 4;
         make(&s, 0, 1);
-        j = s.n / 2 + 17; /* near mid-pass, inside the initial orbit's window */
-        if (i == 0)
+        j = (int)(where[w] * s.n) + 17;
+        if (i % 4 == 0)
             s.obs[j].range_m = 9e7;
-        else if (i == 1)
+        else if (i % 4 == 1)
             s.obs[j].range_m = 1e-6;
-        else if (i == 2)
+        else if (i % 4 == 2)
             s.obs[j].az_rad = 0.0;
         else
             s.obs[j].el_rad = SC_PI / 2;
         st = solve(&s, s.obs, s.n, &r);
-        printf("  one bad sample (%s) of %d: status %d (%s), %d iterations, errors %+.2f m "
-               "%+.4f %+.5f mrad, edited %d/%d/%d\n", what[i], s.n, st, r.why, r.iterations,
-               r.bias[0] - s.bias[0], (r.bias[1] - s.bias[1]) * 1e3,
-               (r.bias[2] - s.bias[2]) * 1e3, r.n_edited[0], r.n_edited[1], r.n_edited[2]);
+        printf("  one bad sample (%s) at %d of %d: status %d (%s), %d iterations, errors "
+               "%+.2f m %+.4f %+.5f mrad, edited %d/%d/%d, rejected %d, gross %d\n",
+               what[i % 4], j, s.n, st, r.why, r.iterations, r.bias[0] - s.bias[0],
+               (r.bias[1] - s.bias[1]) * 1e3, (r.bias[2] - s.bias[2]) * 1e3, r.n_edited[0],
+               r.n_edited[1], r.n_edited[2], r.iod_rejected, r.n_gross);
         assert_int_equal(st, SC_OK);
         for (k = 0; k < 3; k++)
             assert_true(fabs(r.bias[k] - s.bias[k]) < 3.0 * r.sigma[6 + k]);

@@ -131,6 +131,8 @@ typedef struct {
                                      after the previous one), else -1 */
     int iod_rejected;             /* samples the robust initial orbit
                                      rejected (0 with x0_guess) */
+    int n_gross;                  /* samples off every line through two
+                                     neighbours, in one channel (note 4) */
 } sc_est_result;
 
 /* sc_est_warn_text - a sentence for one SC_EST_WARN_* bit (static) */
@@ -215,9 +217,13 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      keeps the same rule.  Gross samples: without x0_guess the initial
  *      orbit rejects them (sc_est_initial_orbit note 1; their number in
  *      res->iod_rejected, SC_ENODATA with the first in res->bad_obs when
- *      more than 20 % of the window), and when it rejected any, the first
- *      round gates residuals beyond 100 km and 0.2 rad (far beyond any
- *      clean start) before the k-sigma editing rounds take over; with
+ *      more than 20 % of the window); anywhere in the pass a sample that
+ *      is, in one channel, more than 10 km of range or 0.1 rad of
+ *      elevation or of azimuth x cos(elevation) (plus the bound of 500
+ *      m/s^2, 1 rad/s^2 over the gaps) off every line through two of its
+ *      neighbours is counted in res->n_gross.  When either found any, the
+ *      first round gates residuals beyond 100 km and 0.2 rad (far beyond
+ *      any clean start) before the k-sigma editing rounds take over; with
  *      edit_k = 0 (no editing) the gates stay.  One bad sample among
  *      7,526 (a range of 9e7 m or 1e-6 m, azimuth 0, elevation 90 deg)
  *      then costs nothing: the seed's pass converges in 6 iterations
