@@ -30,10 +30,13 @@ set(SELFCAL_WARN -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
 if(SELFCAL_WERROR)
   list(APPEND SELFCAL_WARN -Werror)
 endif()
+# -fsanitize=undefined leaves out float-cast-overflow with GCC: a double
+# out of an integer type's range cast to it (a state file's 8.26e89) is
+# undefined behaviour too, so it is asked for by name
 if(SELFCAL_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(SELFCAL_TSAN)
   if(SELFCAL_SANITIZE)

@@ -33,6 +33,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/frames.h"
 #include "selfcal/status.h"
+#include "selfcal/parse.h"
 
 enum { K_DOUBLE, K_INT, K_LONG, K_BOOL, K_GRAVITY, K_PATH, K_NAME, K_LEVEL, K_WBMODE,
        K_COMPONENTS, K_BACKEND, K_EDITK };
@@ -217,10 +218,8 @@ scd_conf_defaults(scd_config *c)
 static int
 parse_double(const char *v, double *x)
 {
-    char *end;
-    errno = 0;
-    *x = strtod(v, &end);
-    return end != v && *end == '\0' && errno == 0 && isfinite(*x) ? 0 : -1;
+    /* decimal notation only (selfcal/parse.h): no "0x28", "inf", "nan" */
+    return sc_parse_decimal_all(v, x) == SC_OK ? 0 : -1;
 }
 
 static int

@@ -11,6 +11,8 @@
 
 #include "io_err.h"
 #include "io_config.h"
+#include "selfcal/parse.h"
+#include "selfcal/status.h"
 
 const char *const io_protocol_names[4] = {"frames", "modbus-tcp", "modbus-rtu", "zda"};
 
@@ -35,14 +37,12 @@ io_unit_reply_ms(const io_unit_config *u)
 static int
 get_double(const char *v, double lo, double hi, double *x, char *err, size_t n)
 {
-    char *end;
-    double y;
-    errno = 0;
-    y = strtod(v, &end);
-    while (*end && isspace((unsigned char)*end))
-        end++;
-    if (end == v || *end || errno || !isfinite(y) || y < lo || y > hi)
-        return io_fail(err, n, "'%s': expected a number in [%g, %g]", v, lo, hi);
+    double y = 0.0;
+    /* decimal notation only (selfcal/parse.h): no "0x28", "inf", "nan" */
+    if (sc_parse_decimal_all(v, &y) != SC_OK || y < lo || y > hi) {
+        io_fail(err, n, "'%s': expected a number in [%g, %g] (decimal notation)", v, lo, hi);
+        return -1;
+    }
     *x = y;
     return 0;
 }

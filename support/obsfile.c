@@ -14,6 +14,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/frames.h"
 #include "selfcal/status.h"
+#include "selfcal/parse.h"
 
 static const char *const header_cols[4] = {"utc", "range_m", "az_deg", "el_deg"};
 
@@ -111,7 +112,7 @@ obsfile_meta_number(const obsfile_meta *m, const char *key, const char *field, d
 {
     const char *v = obsfile_meta_get(m, key), *p;
     size_t fl = strlen(field);
-    char *end;
+    const char *end;
     double y;
     if (!v)
         return -1;
@@ -119,12 +120,9 @@ obsfile_meta_number(const obsfile_meta *m, const char *key, const char *field, d
         /* a whole word: start of value or after a blank, then '=' */
         if ((p != v && !isspace((unsigned char)p[-1])) || p[fl] != '=')
             continue;
-        errno = 0;
-        y = strtod(p + fl + 1, &end);
-        if (end == p + fl + 1 || errno == ERANGE || !isfinite(y)
-            || (*end && !isspace((unsigned char)*end))
-            || strspn(p + fl + 1, "0123456789+-.eE") != (size_t)(end - p - fl - 1))
-            return -1; /* the last: decimal only, as obsfile_decimal (no "0x1p3") */
+        if (sc_parse_decimal(p + fl + 1, &end, &y) != SC_OK
+            || (*end && !isspace((unsigned char)*end)))
+            return -1; /* decimal notation only (selfcal/parse.h) */
         *x = y;
         return 0;
     }
@@ -140,31 +138,6 @@ obsfile_format_double(double x, char *buf, size_t n)
         if (strtod(buf, NULL) == x)
             return;
     }
-}
-
-int
-obsfile_decimal(const char *s)
-{
-    int nd = 0;
-    if (*s == '+' || *s == '-')
-        s++;
-    for (; isdigit((unsigned char)*s); s++)
-        nd++;
-    if (*s == '.')
-        for (s++; isdigit((unsigned char)*s); s++)
-            nd++;
-    if (nd == 0)
-        return 0;
-    if (*s == 'e' || *s == 'E') {
-        s++;
-        if (*s == '+' || *s == '-')
-            s++;
-        if (!isdigit((unsigned char)*s))
-            return 0;
-        while (isdigit((unsigned char)*s))
-            s++;
-    }
-    return *s == '\0';
 }
 
 int
@@ -334,19 +307,26 @@ header_line(parser *p, char *line)
 static int
 number_field(parser *p, const char *s, int col, double *x)
 {
-    char *end;
+    const char *end;
     const char *name = p->d->meta.column[col];
+    int st;
     if (!*s)
         return fail(p, OBSFILE_E_FIELDS, p->lineno, "empty field %s", name);
-    errno = 0;
-    *x = strtod(s, &end);
-    if (end == s || *end)
-        return fail(p, OBSFILE_E_NUMBER, p->lineno, "%s '%s' is not a number", name, s);
-    if (!isfinite(*x))
+    /* decimal notation only (selfcal/parse.h): strtod alone also reads
+     * "0x1p3", "inf" and "nan" */
+    st = sc_parse_decimal(s, &end, x);
+    if (st == SC_EDOMAIN)
         return fail(p, OBSFILE_E_NONFINITE, p->lineno, "%s '%s' is not finite", name, s);
-    if (!obsfile_decimal(s)) /* strtod also reads C99 hexadecimal: "0x1p3" */
+    if (st != SC_OK || *end) {
+        char *e;
+        double y = strtod(s, &e);   /* "nan", "inf", "infinity": say so */
+        if (e != s && !*e && !isfinite(y))
+            return fail(p, OBSFILE_E_NONFINITE, p->lineno, "%s '%s' is not finite", name, s);
+        if (e == s || *e)  /* not a number in any notation */
+            return fail(p, OBSFILE_E_NUMBER, p->lineno, "%s '%s' is not a number", name, s);
         return fail(p, OBSFILE_E_NUMBER, p->lineno, "%s '%s' is not a decimal number "
                     "(digits[.digits][e[+-]digits]; no hexadecimal)", name, s);
+    }
     return 0;
 }
 

@@ -176,13 +176,6 @@ void obsfile_arc_text(const sc_leap_table *lt, const sc_arc_span *a, char *buf, 
 int obsfile_arc_unusable(const sc_obs *obs, const sc_arc_span *a, int min_obs,
                          double min_arc_s, double min_max_el_rad, char *why, size_t n);
 
-/*
- * obsfile_decimal - 1 when s is a whole decimal number as the files write
- * one, [+-]digits[.digits][(e|E)[+-]digits] (also ".5" and "5."), and
- * nothing else: no hexadecimal ("0x1p3"), no "nan" / "inf", no blanks.
- */
-int obsfile_decimal(const char *s);
-
 /* obsfile_year_ok - the year of ISO text "YYYY-..." lies in
  * OBSFILE_YEAR_MIN..OBSFILE_YEAR_MAX (1), or not / no 4-digit year (0);
  * *year gets the year read (-1 when there is none) */

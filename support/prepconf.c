@@ -8,6 +8,8 @@
 #include "inipolicy.h"
 #include "prepconf.h"
 #include "selfcal/constants.h"
+#include "selfcal/parse.h"
+#include "selfcal/status.h"
 
 void
 prepconf_defaults(prepconf *pc)
@@ -23,14 +25,10 @@ prepconf_defaults(prepconf *pc)
 static int
 get_double(const char *v, double lo, double hi, double *x, char *why, size_t n)
 {
-    char *end;
-    double d;
-    errno = 0;
-    d = strtod(v, &end);
-    while (*end == ' ' || *end == '\t')
-        end++;
-    if (end == v || *end || errno || !isfinite(d)) {
-        snprintf(why, n, "'%s' is not a number", v);
+    double d = 0.0;
+    /* decimal notation only (selfcal/parse.h): no "0x28", "inf", "nan" */
+    if (sc_parse_decimal_all(v, &d) != SC_OK) {
+        snprintf(why, n, "'%s' is not a number (decimal notation)", v);
         return -1;
     }
     if (d < lo || d > hi) {

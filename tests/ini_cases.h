@@ -49,6 +49,11 @@ static const ini_case ini_cases[] = {
      "on the key's line"},
     {"unknown section, even empty", "[cutof]\n[cutoff]\nenable = yes\n",
      "5: unknown section [cutof]"},
+    /* strtod alone reads "0x28" as 40 and takes "nan" (selfcal/parse.h) */
+    {"hexadecimal value", "[cutoff]\nmin_el_deg = 0x28\n",
+     "6: [cutoff] min_el_deg: '0x28' is not a number (decimal notation)"},
+    {"nan value", "[cutoff]\nmin_el_deg = nan\n",
+     "6: [cutoff] min_el_deg: 'nan' is not a number (decimal notation)"},
     {"syntax error after a comment and a blank line", "[cutoff]\n# c\n\nmin_el_deg 5\n",
      "8: syntax error: expected '[section]' or 'key = value'"},
 };

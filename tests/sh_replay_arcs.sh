@@ -91,7 +91,7 @@ arcs = json.load(open(d + "/single10.json"))["arcs"]
 for a in arcs:
     r = json.load(open("%s/rep10/arc-%d/report.json" % (d, a["index"])))
     assert r["n_obs"] == a["n_obs"] and r["bias"] == a["estimate"]["bias"], a["index"]
-    assert len(r["sky_track"]["elevation_deg"]) == a["n_obs"]
+    assert r["sky_track"]["points_total"] == a["n_obs"] and len(r["sky_track"]["elevation_deg"]) == len(r["sky_track"]["index"])
 print("reports: arc-1, arc-2 with their own arcs")
 EOF
 test -s "$tmp/rep10/arc-2/report.html" || fail "no report.html for arc 2"

@@ -203,6 +203,7 @@ test_config_lines(void **state)
         {"year = 2026x", "expected an integer"},
         {"merge.reference = both", "expected range or angles"},
         {"merge.max_gap_s = -1", "expected a number"},
+        {"merge.max_gap_s = 0x1p-1", "expected a number in [1e-06, 3600] (decimal notation)"},
         {"unit.a b.id = 1", "only letters, digits"},
         {"unit.radar.id = 0", "expected an integer in [1, 255]"},
         {"unit.radar.protocol = serial", "expected frames, modbus-tcp"},

@@ -8,6 +8,7 @@
 #include "selfcal/status.h"
 #include "selfcal/version.h"
 #include "selfcal/constants.h"
+#include "selfcal/parse.h"
 #include "selfcal/time.h"
 #include "selfcal/frames.h"
 #include "selfcal/force.h"

@@ -12,6 +12,8 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "selfcal/parse.h"
+#include "selfcal/status.h"
 
 static const char *g_prog = "selfcal";
 
@@ -46,15 +48,11 @@ cli_parse_list(const char *opt, const char *s, int nmin, int nmax, double *v,
     const char *p = s;
     int n = 0;
     for (;;) {
-        char *end;
+        const char *end;
         if (n == nmax)
             return cli_usage_error("%s: too many values in '%s'", opt, s);
-        errno = 0;
-        v[n] = strtod(p, &end);
-        /* the last test: decimal notation only, as the files (strtod also
-         * reads hexadecimal, "0x1p3") */
-        if (end == p || errno == ERANGE || !isfinite(v[n]) || (*end && *end != ',')
-            || strspn(p, "0123456789+-.eE") != (size_t)(end - p))
+        /* decimal notation only, as the files (selfcal/parse.h) */
+        if (sc_parse_decimal(p, &end, &v[n]) != SC_OK || (*end && *end != ','))
             return cli_usage_error("%s: expected %s, got '%s'", opt, form, s);
         n++;
         if (!*end)
