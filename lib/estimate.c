@@ -548,12 +548,17 @@ constant_data(const sc_obs *obs, int n)
 }
 
 static int
-check_input(const sc_est_config *ec, const sc_iframe *fr, const sc_obs *obs,
-            int n, double *t_lo, double *t_hi, sc_est_result *res)
+check_input(const sc_est_config *ec, const sc_station *st, const sc_iframe *fr,
+            const sc_obs *obs, int n, double *t_lo, double *t_hi, sc_est_result *res)
 {
     int j, usable = 0;
     if (!(ec->sigma_range_m > 0) || !(ec->sigma_az_rad > 0) || !(ec->sigma_el_rad > 0))
         return res->why = "weights: every sigma must be > 0", SC_EINVAL;
+    /* note 5: the azimuth zero is not separable from the orbit at a pole */
+    if (!(fabs(cos(st->lat_rad + st->xi_rad)) >= SC_EST_POLE_COS_MIN))
+        return res->why = "station within 0.57 deg of a pole: the azimuth zero cannot be "
+                          "told from the orbit's node (sc_estimate note 5)",
+               SC_ESINGULAR;
     for (j = 0; j < n; j++) {
         if (!isfinite(obs[j].range_m) || !isfinite(obs[j].az_rad) ||
             !isfinite(obs[j].el_rad) || !isfinite(obs[j].t.f))
@@ -1164,7 +1169,7 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         c.thr[k] = INFINITY;
     res->why = "";
     res->max_el_rad = -SC_PI / 2;
-    stt = check_input(ec, fr, obs, n, &c.t_lo, &c.t_hi, res);
+    stt = check_input(ec, st, fr, obs, n, &c.t_lo, &c.t_hi, res);
     if (stt < 0)
         return stt;
     if (ec->prop.method != SC_PROP_TWO_BODY && !ec->force)

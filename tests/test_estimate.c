@@ -173,6 +173,51 @@ static void test_table1_case3_full(void **s) { (void)s; noise_free_case(500, 21,
  * are of that size: a two-body fit good to metres would mean the simulator
  * lost its perturbations.
  */
+/*
+ * The pole rule (sc_estimate note 5): within 0.57 deg of either pole the
+ * azimuth zero is refused with SC_ESINGULAR and its reason, north and
+ * south alike, before any solve (before it, the same near-pole pass gave
+ * rc 4 at +89.95 deg and rc 0 with sigma A0 122 mrad at -89.95 deg, by
+ * the rounding of rcond); 0.1 deg farther out the rule does not apply.
+ */
+static void
+test_pole_rule(void **s)
+{
+    static scenario sc;
+    static const double lat_deg[4] = {89.7, -89.7, 89.99, -90.0 + 1e-9};
+    const double bias[3] = {210.0, 11e-3, -21e-3}, sigma[3] = {5.0, 0.14e-3, 0.14e-3};
+    sc_est_config ec;
+    sc_est_result res;
+    int i;
+    (void)s;
+    simulate(&sc, bias, sigma, 1, 0);
+    for (i = 0; i < 4; i++) {
+        assert_int_equal(sc_station_init(&sc.st, lat_deg[i] * SC_DEG_RAD, 116.0 * SC_DEG_RAD,
+                                         50.0, 0.0, 0.0), SC_OK);
+        sc_est_defaults(&ec);
+        assert_int_equal(solve(&sc, &ec, &res), SC_ESINGULAR);
+        assert_non_null(strstr(res.why, "pole"));
+        assert_int_equal(res.iterations, 0);
+    }
+    printf("  %+.2f .. %+.9f deg: %s\n", lat_deg[0], lat_deg[3], res.why);
+    /* the rule's edge: cos(lat) = 0.01 at 89.427 deg; 89.3 is outside it (the
+     * pass, simulated from 40 N, then fits badly or not at all, but not by
+     * this rule), a deflection of the vertical moving 89.3 inside it is
+     * refused */
+    for (i = -1; i <= 1; i += 2) {
+        assert_int_equal(sc_station_init(&sc.st, i * 89.3 * SC_DEG_RAD, 116.0 * SC_DEG_RAD,
+                                         50.0, 0.0, 0.0), SC_OK);
+        sc_est_defaults(&ec);
+        (void)solve(&sc, &ec, &res);
+        assert_true(res.why == NULL || strstr(res.why, "pole") == NULL);
+        assert_int_equal(sc_station_init(&sc.st, i * 89.3 * SC_DEG_RAD, 116.0 * SC_DEG_RAD,
+                                         50.0, i * 0.2 * SC_DEG_RAD, 0.0), SC_OK);
+        sc_est_defaults(&ec);
+        assert_int_equal(solve(&sc, &ec, &res), SC_ESINGULAR);
+        assert_non_null(strstr(res.why, "pole"));
+    }
+}
+
 static void
 test_two_body_model_error(void **s)
 {
@@ -208,6 +253,7 @@ main(void)
         cmocka_unit_test(test_table1_case2_full),
         cmocka_unit_test(test_table1_case3_full),
         cmocka_unit_test(test_two_body_model_error),
+        cmocka_unit_test(test_pole_rule),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -446,7 +446,12 @@ load_station(replay *r)
         return -1;
     }
     r->o.station[0] = lat; r->o.station[1] = lon; r->o.station[2] = h;
-    return sc_station_init(&r->st, lat * SC_DEG_RAD, lon * SC_DEG_RAD, h, 0.0, 0.0) < 0 ? -1 : 0;
+    if (sc_station_init(&r->st, lat * SC_DEG_RAD, lon * SC_DEG_RAD, h, 0.0, 0.0) < 0) {
+        fprintf(stderr, PROG ": station at latitude %.9g deg: at a pole the station frame's "
+                "azimuth is undefined (sc_station_init note 3)\n", lat);
+        return -1;
+    }
+    return 0;
 }
 
 /* T0 at mid-pass, the frame and the force model around it */

@@ -228,7 +228,20 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      7,526 (a range of 9e7 m or 1e-6 m, azimuth 0, elevation 90 deg)
  *      then costs nothing: the seed's pass converges in 6 iterations
  *      within 1.3 sigma, as without it (test_estimate_passes).
+ *   5. Near a pole the azimuth zero is refused, by a stated rule, not by
+ *      the rounding of the normal matrix: A0 turns the measured
+ *      directions about the station's vertical, and there that vertical
+ *      is nearly the Earth's axis, about which the orbit's node turns
+ *      too; what separates them shrinks as cos(latitude) (formal sigma of
+ *      A0 ~ 1/cos(lat): 3 mrad at 85 deg, 32 mrad at 89.5 deg, 177 mrad at
+ *      89.9 deg on a 98-deg LEO pass).  A station whose vertical (lat +
+ *      xi) has |cos| below SC_EST_POLE_COS_MIN (0.01: within 0.57 deg of
+ *      a pole, where sigma A0 is a hundred times its mid-latitude value)
+ *      is refused with SC_ESINGULAR and the reason, north and south alike.
  */
+/* the pole rule of sc_estimate (note 5) */
+#define SC_EST_POLE_COS_MIN 0.01
+
 int sc_estimate(const sc_est_config *ec, const sc_station *st,
                 const sc_iframe *fr, const sc_obs *obs, int n,
                 const double x0_guess[6], sc_traj_node *work, int work_cap,
