@@ -14,6 +14,8 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "jsonw.h"
 #include "obsfile.h"
@@ -930,25 +932,44 @@ emsg(char *msg, size_t n, const char *fmt, ...)
     return -1;
 }
 
-/* write through a temporary name, then rename: never half a report */
+/* a temporary file of our own beside the target: created exclusively
+ * (O_EXCL: an existing name, a planted symlink or FIFO, is never opened)
+ * with the mode the umask gives a new file; -1 when none can be made */
+static int
+open_own_tmp(const char *dir, const char *name, char *tmp, size_t len)
+{
+    int k, fd = -1;
+    for (k = 0; k < 64; k++) {
+        snprintf(tmp, len, "%s/.%s.%ld-%d.tmp", dir, name, (long)getpid(), k);
+        fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0 || errno != EEXIST)
+            break;
+    }
+    return fd;
+}
+
+/* write through that temporary, then rename: never half a report; on
+ * error only the temporary the writer created is removed */
 static int
 write_file(const char *dir, const char *name, const report_ctx *c,
            void (*fn)(FILE *, const report_ctx *), char *msg, size_t n)
 {
-    size_t len = strlen(dir) + strlen(name) + 16;
+    size_t len = strlen(dir) + strlen(name) + 48;
     char *path = malloc(len), *tmp = malloc(len);
-    FILE *f;
-    int st = 0;
+    FILE *f = NULL;
+    int st = 0, fd;
     if (!path || !tmp) {
         free(path);
         free(tmp);
         return emsg(msg, n, "out of memory");
     }
     snprintf(path, len, "%s/%s", dir, name);
-    snprintf(tmp, len, "%s/.%s.tmp", dir, name);
-    f = fopen(tmp, "w");
-    if (!f) {
+    if ((fd = open_own_tmp(dir, name, tmp, len)) < 0 || !(f = fdopen(fd, "w"))) {
         st = emsg(msg, n, "%s: cannot write: %s", tmp, strerror(errno));
+        if (fd >= 0) {
+            close(fd);
+            unlink(tmp);
+        }
     } else {
         fn(f, c);
         if (ferror(f) | fclose(f))
@@ -956,7 +977,7 @@ write_file(const char *dir, const char *name, const report_ctx *c,
         else if (rename(tmp, path) != 0)
             st = emsg(msg, n, "%s: cannot rename to %s: %s", tmp, path, strerror(errno));
         if (st)
-            remove(tmp);
+            unlink(tmp);
     }
     free(path);
     free(tmp);

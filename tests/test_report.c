@@ -499,6 +499,62 @@ test_failed_estimate(void **state)
     remove_dir(dir);
 }
 
+/*
+ * Planted temporary names (issue 14, item 7's rule for every writer): a
+ * symlink at the name the writer would take first, pointing at a file of
+ * someone else's, is neither followed nor removed; the report is written
+ * under the next name and renamed into place; no temporary is left.
+ * Before, report_write opened ".report.json.tmp" with fopen "w": it wrote
+ * through the symlink and removed the name on error.
+ */
+static void
+test_planted_tmp(void **state)
+{
+    report_input in;
+    sc_est_result bad;
+    char *dir = temp_dir(), msg[512], victim[512], link[512], *v;
+    const char *names[2] = {"report.json", "report.html"};
+    FILE *f;
+    int k;
+    (void)state;
+    snprintf(victim, sizeof victim, "%s/victim", dir);
+    assert_non_null(f = fopen(victim, "w"));
+    fputs("not yours\n", f);
+    fclose(f);
+    for (k = 0; k < 2; k++) {
+        snprintf(link, sizeof link, "%s/.%s.%ld-0.tmp", dir, names[k], (long)getpid());
+        assert_int_equal(symlink(victim, link), 0);
+        snprintf(link, sizeof link, "%s/.%s.tmp", dir, names[k]);   /* the old fixed name */
+        assert_int_equal(symlink(victim, link), 0);
+    }
+    memset(&bad, 0, sizeof bad);
+    bad.np = 9;
+    bad.n_obs = (int)demo.d.n;
+    bad.why = "too few usable observations";
+    demo_input(&in, "planted.csv");
+    in.res = &bad;
+    in.status = SC_ENODATA;
+    assert_int_equal(report_write(dir, &in, msg, sizeof msg), 0);
+    v = read_in(dir, "victim");
+    assert_string_equal(v, "not yours\n");
+    free(v);
+    for (k = 0; k < 2; k++) {
+        char path[600];
+        snprintf(link, sizeof link, "%s/.%s.%ld-0.tmp", dir, names[k], (long)getpid());
+        assert_int_equal(access(link, F_OK), 0);          /* still there, untouched */
+        assert_int_equal(unlink(link), 0);
+        snprintf(path, sizeof path, "%s/.%s.%ld-1.tmp", dir, names[k], (long)getpid());
+        assert_int_not_equal(access(path, F_OK), 0);      /* renamed away */
+        snprintf(link, sizeof link, "%s/.%s.tmp", dir, names[k]);
+        assert_int_equal(unlink(link), 0);
+    }
+    v = read_in(dir, "report.json");
+    must_hold(v, "too few usable observations", "report.json");
+    free(v);
+    unlink(victim);
+    remove_dir(dir);
+}
+
 /* an unwritable directory: an error naming it, no crash */
 static void
 test_unwritable(void **state)
@@ -522,6 +578,7 @@ main(int argc, char **argv)
         cmocka_unit_test(test_series_pick),
         cmocka_unit_test(test_decimated_json),
         cmocka_unit_test(test_unwritable),
+        cmocka_unit_test(test_planted_tmp),
     };
     sc_gsl_quiet();
     if (argc == 4 && !strcmp(argv[1], "--write-demo")) {
