@@ -153,6 +153,16 @@ expect_of "$replay" 2 "--dut1: UT1 - UTC must be within 1 s" --dut1 1e300 "$good
 expect_of "$replay" 2 "--polar-motion: pole coordinates must be within 10 arcsec" \
           --polar-motion 1e300,0 "$good"
 expect_of "$replay" 2 "--step: expected a value in [0.01, 120] s" --step 1e-6 "$good"
+# the multi-arc mode bounds them the same (it took 1e300 and exited 6)
+expect_of "$replay" 2 "--dut1: UT1 - UTC must be within 1 s" --mode linked \
+          --radar A=40,116,50 --obs "$good@A@s1" --dut1 1e300
+expect_of "$replay" 2 "--polar-motion: pole coordinates must be within 10 arcsec" \
+          --mode indep --radar A=40,116,50 --obs "$good@A@s1" --polar-motion 0,1e300
+# --json to a device: written in place, never replaced or removed; to a
+# directory that does not exist: refused, nothing left behind
+expect_of "$replay" 1 "/dev/full" --json /dev/full "$good"
+[ -c /dev/full ] || fail "/dev/full is gone"
+expect_of "$replay" 1 "cannot open for writing" --json "$tmp/no/such/r.json" "$good"
 expect_of "$replay" 2 "--step: expected a value in [0.01, 120] s" --step 1e-300 "$good"
 expect_of "$replay" 1 "data/bad/year-9999.csv:6: " data/bad/year-9999.csv
 expect_of "$mc" 2 "--bias: R_M must be within 10 km" --bias 1e300,0,0

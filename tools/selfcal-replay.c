@@ -745,20 +745,14 @@ load_input(replay *r)
 static int
 write_report(const replay *r)
 {
-    FILE *f;
+    cli_out out;
     if (!r->o.json_path)
         return EX_OK;
-    f = strcmp(r->o.json_path, "-") ? fopen(r->o.json_path, "w") : stdout;
-    if (!f) {
-        fprintf(stderr, PROG ": %s: cannot write: ", r->o.json_path);
-        perror(NULL);
+    if (cli_out_open(&out, r->o.json_path) < 0)
         return EX_DATA;
-    }
-    write_json(f, r);
-    if ((f != stdout && fclose(f) != 0) || (f == stdout && fflush(f) != 0)) {
-        fprintf(stderr, PROG ": %s: write failed\n", r->o.json_path);
+    write_json(out.f, r);
+    if (cli_out_close(&out, 1) < 0)   /* says what failed */
         return EX_DATA;
-    }
     return EX_OK;
 }
 
@@ -958,22 +952,15 @@ take_arc(replay *r, int k)
  * could be solved.
  */
 static int
-run_arcs(replay *r)
+solve_arcs(replay *r, FILE *jf, int *json_done)
 {
-    FILE *jf = NULL;
     jsonw w;
     int k, ex, first_bad = EX_OK, n_solved = 0, have_est = 0;
     print_arcs(r);
     r->all = r->d;                 /* the whole file; r->d gets one arc at a time */
     r->d.obs = NULL;
     r->d.n = r->d.cap = 0;
-    if (r->o.json_path) {
-        jf = strcmp(r->o.json_path, "-") ? fopen(r->o.json_path, "w") : stdout;
-        if (!jf) {
-            fprintf(stderr, PROG ": %s: cannot write: ", r->o.json_path);
-            perror(NULL);
-            return EX_DATA;
-        }
+    if (jf) {
         jsonw_init(&w, jf);
         jsonw_object(&w, NULL);
         report_json_head(&w, "arcs");
@@ -1036,11 +1023,25 @@ run_arcs(replay *r)
         jsonw_int(&w, "exit_code", ex);
         jsonw_end(&w);
         fputc('\n', jf);
-        if ((jf != stdout && fclose(jf) != 0) || (jf == stdout && fflush(jf) != 0)) {
-            fprintf(stderr, PROG ": %s: write failed\n", r->o.json_path);
-            return EX_DATA;
-        }
+        *json_done = 1;
     }
+    return ex;
+}
+
+/* run_arcs - solve_arcs with its JSON written through cli_out: a new file
+ * replaces the old one only when complete, never half a report */
+static int
+run_arcs(replay *r)
+{
+    cli_out out;
+    int ex, done = 0;
+    if (!r->o.json_path)
+        return solve_arcs(r, NULL, &done);
+    if (cli_out_open(&out, r->o.json_path) < 0)
+        return EX_DATA;
+    ex = solve_arcs(r, out.f, &done);
+    if (cli_out_close(&out, done) < 0 && done)
+        return EX_DATA;
     return ex;
 }
 

@@ -163,9 +163,18 @@ parse_args(mr_run *m, int argc, char **argv)
         else if (!strcmp(a, "--gravity"))
             st = cli_parse_choice(a, v, models_gravity_names, MODELS_N_GRAVITY, &m->gravity);
         else if (!strcmp(a, "--sigma")) st = cli_parse_list(a, v, 3, 3, m->sigma, "R_M,A_MRAD,E_MRAD");
-        else if (!strcmp(a, "--polar-motion"))
+        else if (!strcmp(a, "--polar-motion")) {
             st = cli_parse_list(a, v, 2, 2, m->pole_arcsec, "XP_ARCSEC,YP_ARCSEC");
-        else if (!strcmp(a, "--dut1")) st = cli_parse_double(a, v, &m->dut1_s);
+            if (st >= 0)   /* the count of values read */
+                st = cli_check_range(a, fabs(m->pole_arcsec[0]) > fabs(m->pole_arcsec[1])
+                                            ? fabs(m->pole_arcsec[0]) : fabs(m->pole_arcsec[1]),
+                                     0.0, 10.0, "pole coordinates must be within 10 arcsec");
+        }
+        else if (!strcmp(a, "--dut1")) {
+            st = cli_parse_double(a, v, &m->dut1_s);
+            if (st == 0)   /* as selfcal-replay and selfcal-sim */
+                st = cli_check_range(a, m->dut1_s, -1.0, 1.0, "UT1 - UTC must be within 1 s");
+        }
         else if (!strcmp(a, "--json")) m->json_path = v;
         else if (!strcmp(a, "--leap-seconds")) m->leap_path = v;
         else if (!strcmp(a, "--arc-gap")) {
@@ -545,14 +554,12 @@ run(mr_run *m)
     if ((m->status >= 0 || m->status == SC_ENOCONV) && !m->quiet &&
         !(m->json_path && !strcmp(m->json_path, "-")))
         print_summary(m);
-    if (m->json_path) {
-        FILE *f = strcmp(m->json_path, "-") ? fopen(m->json_path, "w") : stdout;
-        if (!f) {
-            fprintf(stderr, PROG ": %s: cannot write\n", m->json_path);
+    if (m->json_path) {   /* through a temporary: never half a report */
+        cli_out out;
+        if (cli_out_open(&out, m->json_path) < 0)
             return EX_DATA;
-        }
-        write_json(f, m);
-        if (f != stdout && fclose(f) != 0)
+        write_json(out.f, m);
+        if (cli_out_close(&out, 1) < 0)
             return EX_DATA;
     }
     return replay_exit_code(m->status);
