@@ -47,7 +47,9 @@ build() {
     local w=$1
     local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
                  -I"$top/include" -I"$top/io")
-    local io_all=("$top"/io/io_*.c "$top/lib/time.c" "$top/lib/status.c")
+    # lib/parse.c: the decimal number parser of io_config.c, where the tree has it
+    local io_all=("$top"/io/io_*.c "$top/lib/time.c" "$top/lib/status.c"
+                  $(ls "$top/lib/parse.c" 2>/dev/null))
     local libs=(-lserialport -lmodbus $(pkg-config --libs erfa gsl) -lm)
     gen_version "$w"
     flags+=(-I"$w/gen")

@@ -45,7 +45,9 @@ build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
     local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
                  -I"$top/include" -I"$top/support")
-    local tl=("$top/lib/time.c" "$top/lib/status.c")
+    # the lib/ and support/ modules the readers use; parse.c (the decimal
+    # number parser) and inipolicy.c (the INI key policy) where the tree has them
+    local tl=("$top/lib/time.c" "$top/lib/status.c" $(ls "$top/lib/parse.c" 2>/dev/null))
     gen_version "$w"
     flags+=(-I"$w/gen")
     bg "$cc" "${flags[@]}" -o "$w/fuzz_tdm" "$here/fuzz_tdm.c" "$top/support/tdm.c" \
