@@ -80,7 +80,8 @@ angles_of(const sc_iframe *fr, const sc_station *st, double t, const double los_
 
 /*
  * A station at the north pole of a frame that turns about the z axis (the
- * seed's rotation model, no polar motion) stays at one inertial point, so
+ * seed's rotation model, no polar motion) stays at one inertial point (to
+ * 6.4e-5 m: 1e-11 rad off the pole, which sc_station_init refuses), so
  * for a target X(t) = X0 + V t the light time solves
  *   c tau = |D - V tau| (reception, D = X(t_r) - S)
  *   c tau = |D + V tau| (transmission, D = X(t_t) - S)
@@ -107,13 +108,16 @@ test_closed_form_uniform_motion(void **state)
     int i, k, ref;
     (void)state;
 
-    assert_int_equal(sc_station_init(&st, 0.5 * SC_PI, 0.0, 0.0, 0.0, 0.0), SC_OK);
+    /* 1e-11 rad from the pole: sc_station_init refuses the pole itself
+     * (|cos(lat)| < SC_POLE_COS_MIN, the azimuth origin undefined) */
+    assert_int_equal(sc_station_init(&st, 0.5 * SC_PI - 1e-11, 0.0, 0.0, 0.0, 0.0), SC_OK);
     assert_int_equal(sc_iframe_init(&fr, NULL, epoch0(), 0.0, 0.0, 0.0,
                                     SC_IFRAME_SEED_ROTATION, -10.0, 10.0), SC_OK);
     assert_int_equal(sc_iframe_station(&fr, &st, 0.7, s, vs), SC_OK);
-    /* the premise: the station does not move (cos(pi/2) = 6e-17 leaves it
-     * 4e-10 m off the axis: 3e-14 m/s, 1e-16 m over a light time) */
-    assert_true(norm3(vs) < 1e-13);
+    /* the premise: the station does not move (1e-11 rad leaves it 6.4e-5 m
+     * off the axis: 4.7e-9 m/s, 3e-11 m over a light time, 2e-8 m over the
+     * 4 s of the test: far below the 1e-6 m and 1e-12 rad checked) */
+    assert_true(norm3(vs) < 1e-8);
     /* 1000 to 1500 km away, 7.9 km/s with a large radial component */
     x0[0] = 800e3; x0[1] = -300e3; x0[2] = s[2] + 900e3;
     x0[3] = 7000.0; x0[4] = 2500.0; x0[5] = -2700.0;
