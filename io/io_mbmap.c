@@ -339,7 +339,10 @@ io_mb_decode(const io_mb_map *m, const uint8_t *img, size_t n, io_mb_values *out
     if (f[IO_MB_RANGE].present) {
         v.have_range = 1;
         v.range_m = io_mb_value(&f[IO_MB_RANGE], io_mb_get_raw(&f[IO_MB_RANGE], regs, base));
-        if (!(v.range_m >= 0.0))
+        /* the observation readers' bound (docs/obs-format.md): a range
+         * beyond 1e9 m, or one a huge map scale made infinite, is a scaling
+         * error, not a measurement */
+        if (!(v.range_m >= 0.0 && v.range_m <= IO_MB_RANGE_MAX_M))
             return -1;
     }
     if (f[IO_MB_AZ_RATE].present)
@@ -348,6 +351,8 @@ io_mb_decode(const io_mb_map *m, const uint8_t *img, size_t n, io_mb_values *out
         v.el_rate_deg_s = io_mb_value(&f[IO_MB_EL_RATE], io_mb_get_raw(&f[IO_MB_EL_RATE], regs, base));
     if (f[IO_MB_RANGE_RATE].present)
         v.range_rate_m_s = io_mb_value(&f[IO_MB_RANGE_RATE], io_mb_get_raw(&f[IO_MB_RANGE_RATE], regs, base));
+    if (!isfinite(v.az_rate_deg_s) || !isfinite(v.el_rate_deg_s) || !isfinite(v.range_rate_m_s))
+        return -1;   /* a scale large enough to overflow the field's raw values */
     v.status = f[IO_MB_STATUS].present
                    ? map_status(m, (uint16_t)io_mb_get_raw(&f[IO_MB_STATUS], regs, base))
                    : (uint16_t)(IO_ST_DATA_VALID | IO_ST_LOCK | IO_MODE_AUTOTRACK);

@@ -27,6 +27,9 @@
 #ifndef SELFCAL_IO_MBMAP_H
 #define SELFCAL_IO_MBMAP_H
 
+/* the largest range io_mb_decode accepts, m (the observation readers' bound) */
+#define IO_MB_RANGE_MAX_M 1e9
+
 #include <stddef.h>
 #include <stdint.h>
 

@@ -129,6 +129,47 @@ test_default_map_decode(void **state)
     assert_int_equal(io_mb_decode(&m, img, (size_t)n, &v), -1);
 }
 
+/*
+ * A map scale so large that the field's raw values overflow to infinity
+ * (found by fuzz_mbmap: "range = input 0 u32 hi-first 1e306" with
+ * 0xffffffff decoded as range +inf, accepted; the same for a rate): the
+ * decoder refuses a range outside [0, 1e9] m and any non-finite rate.
+ */
+static void
+test_overflowing_scale(void **state)
+{
+    static const char *const field[2] = {"range", "az_rate"};
+    io_mb_map m;
+    io_mb_values v;
+    uint16_t regs[4] = {0xFFFF, 0xFFFF, 0xFFFF, 0xFFFF};
+    uint8_t img[IO_MB_IMAGE_MAX];
+    char err[256];
+    int n, k;
+    (void)state;
+    for (k = 0; k < 2; k++) {
+        io_mb_map_clear(&m);
+        assert_int_equal(io_mb_map_set(&m, field[k], "input 0 u32 hi-first 1e306", err,
+                                       sizeof err), 0);
+        if (k == 1)
+            assert_int_equal(io_mb_map_set(&m, "range", "input 2 u32 hi-first 1e-6", err,
+                                           sizeof err), 0);
+        assert_int_equal(io_mb_map_finish(&m, err, sizeof err), 0);
+        n = io_mb_image(img, sizeof img, 4, 1, 0, 4, regs);
+        assert_int_equal(io_mb_decode(&m, img, (size_t)n, &v), -1);
+    }
+    /* 1e9 m itself is taken, just above it is not */
+    io_mb_map_clear(&m);
+    assert_int_equal(io_mb_map_set(&m, "range", "input 0 u32 hi-first 1", err, sizeof err), 0);
+    assert_int_equal(io_mb_map_finish(&m, err, sizeof err), 0);
+    regs[0] = 0x3B9A; regs[1] = 0xCA00;          /* 1000000000 */
+    n = io_mb_image(img, sizeof img, 4, 1, 0, 2, regs);
+    assert_int_equal(io_mb_decode(&m, img, (size_t)n, &v), 0);
+    assert_true(v.range_m == 1e9);
+    regs[1] = 0xCA01;
+    n = io_mb_image(img, sizeof img, 4, 1, 0, 2, regs);
+    assert_int_equal(io_mb_decode(&m, img, (size_t)n, &v), -1);
+}
+
 /* invalid maps: each refused, the message says why */
 static void
 test_bad_maps(void **state)
@@ -264,6 +305,7 @@ main(void)
         cmocka_unit_test(test_word_order_and_sign),
         cmocka_unit_test(test_exact_scales),
         cmocka_unit_test(test_default_map_decode),
+        cmocka_unit_test(test_overflowing_scale),
         cmocka_unit_test(test_bad_maps),
         cmocka_unit_test(test_config_lines),
     };

@@ -3,8 +3,7 @@
 # -fsanitize=fuzzer,address,undefined): fuzz_lexer (the frame lexer),
 # fuzz_capture (capture replay), fuzz_mbmap (Modbus register maps and the
 # decoding of an input block), fuzz_mbreply (the Modbus master's reply
-# handling, io_port_mb.c over libmodbus).  io/fuzz/run.sh still runs the
-# first two alone.
+# handling, io_port_mb.c over libmodbus).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names

@@ -2,7 +2,7 @@
  * fuzz_tdm.c - libFuzzer harness for the CCSDS TDM reader
  * (support/tdm.c): any bytes must give either observations that obey
  * the reader's contract or an error with a message, never a crash, a leak
- * or undefined behaviour.  Built and run by support/fuzz/run.sh.
+ * or undefined behaviour.  Built and run by support/fuzz/run-all.sh.
  */
 #include <math.h>
 #include <stddef.h>
