@@ -65,38 +65,6 @@ seeds() {
     echo "$here/corpus/$1"
 }
 
-# run_one WORK NAME SECONDS: one summary line; status 1 on a finding
-run_one() {
-    local w=$1 n=$2 secs=$3 log dict=() st=0 execs art
-    log="$w/fuzz_$n.log"
-    mkdir -p "$w/corpus_$n"
-    [ -f "$here/$n.dict" ] && dict=(-dict="$here/$n.dict")
-    "$w/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
-        -artifact_prefix="$w/$n-" -print_final_stats=1 "${dict[@]}" \
-        "$w/corpus_$n" $(seeds "$n") > "$log" 2>&1 || st=$?
-    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-    if [ "$st" -ne 0 ]; then
-        art=$(ls "$w/$n"-* 2>/dev/null | tr '\n' ' ')
-        echo "fuzz_$n: FINDING (exit $st, ${execs:-?} executions; log $log) reproducer: ${art:-none}"
-        grep -E "^SUMMARY|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error" "$log" \
-            | head -3 | sed "s/^/fuzz_$n:   /"
-        return 1
-    fi
-    echo "fuzz_$n: ${execs:-?} executions in $secs s, no finding"
-}
-
-case ${1:?usage: run-all.sh SECONDS | --list | --build WORK | --run WORK NAME SECONDS} in
---list) printf '%s\n' "${names[@]}" ;;
---build) build "${2:?WORK}" ;;
---run) run_one "${2:?WORK}" "${3:?NAME}" "${4:?SECONDS}" ;;
-*)
-    secs=$1
-    work=${FUZZ_DIR:-$(mktemp -d /tmp/selfcal-fuzz-io.XXXXXX)}
-    build "$work"
-    status=0
-    for n in "${names[@]}"; do
-        run_one "$work" "$n" "$secs" || status=1
-    done
-    [ -n "${FUZZ_DIR:-}" ] || [ "$status" -ne 0 ] || rm -rf "$work"
-    exit $status ;;
-esac
+# shellcheck source=scripts/fuzz-lib.bash
+. "$top/scripts/fuzz-lib.bash"
+fuzz_main io "$@"
