@@ -137,3 +137,25 @@ unit.radar.port = $PTY
 unit.radar.unit_time = yes
 CONF
 }
+
+# run_daemon_to_settled: selfcald on $D/d.conf until three passes are
+# estimated and its answers are final; the answers saved, then the daemon
+# and the emulator stopped by their pids
+run_daemon_to_settled() {
+  "$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
+  PID=$!
+  wait_estimated 3 60
+  wait_for "$SETTLED" 30 "the daemon settled"
+  save_answers
+  stop_pid $PID selfcald; PID=
+  stop_pid $EPID emulator; EPID=
+}
+
+# save_rows: $D/rows, the data lines of $D/p1.csv .. p3.csv, then the
+# samples decoded before the daemon's loop ran (not used: docs/daemon.md)
+save_rows() {
+  local i early
+  for i in 1 2 3; do grep -vc '^#\|^utc' "$D/p$i.csv"; done > "$D/rows"
+  early=$(sed -n 's/.*notice: \([0-9]*\) samples received during start-up.*/\1/p' "$D/log")
+  echo "${early:-0}" >> "$D/rows"
+}

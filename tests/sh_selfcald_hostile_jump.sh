@@ -22,17 +22,8 @@ start_emu_serial --tag-shift-at 3500 --tag-shift -172800
 
 write_serial_conf sh_selfcald_hostile_jump
 
-"$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
-PID=$!
-wait_estimated 3 60
-wait_for "$SETTLED" 30 "the daemon settled"
-save_answers
-stop_pid $PID selfcald; PID=
-stop_pid $EPID emulator; EPID=
-for i in 1 2 3; do grep -vc '^#\|^utc' "$D/p$i.csv"; done > "$D/rows"
-# samples decoded before the daemon's loop ran are not used (docs/daemon.md)
-early=$(sed -n 's/.*notice: \([0-9]*\) samples received during start-up.*/\1/p' "$D/log")
-echo "${early:-0}" >> "$D/rows"
+run_daemon_to_settled
+save_rows
 grep -q 'time tags jumped by -' "$D/log" || fail "no log line for the jump back"
 
 python3 -B - "$D" "$(dirname "$0")" <<'PY' || fail "checks on the daemon's answers"

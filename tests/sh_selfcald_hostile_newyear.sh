@@ -41,13 +41,7 @@ start_emu_serial
 
 write_serial_conf sh_selfcald_hostile_newyear
 
-"$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
-PID=$!
-wait_estimated 3 60
-wait_for "$SETTLED" 30 "the daemon settled"
-save_answers
-stop_pid $PID selfcald; PID=
-stop_pid $EPID emulator; EPID=
+run_daemon_to_settled
 
 python3 -B - "$D" "$(dirname "$0")" <<'PY' || fail "checks on the daemon's answers"
 import sys, datetime as dt
