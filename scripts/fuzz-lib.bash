@@ -1,9 +1,30 @@
 # fuzz-lib.bash - sourced by the per-folder fuzz scripts (io/fuzz/run-all.sh,
 # support/fuzz/run-all.sh, daemon/fuzz/run.sh), not run itself: one
 # harness's run with its summary line, and the scripts' common command
-# line.  The sourcing script defines here (its folder), names (its
+# line, the generated version header, parallel compile jobs.  The sourcing
+# script defines top (the source tree), here (its folder), names (its
 # harnesses), build WORK (compiles fuzz_NAME into WORK) and seeds NAME (the
 # seed corpus folders of one harness).
+
+# gen_version WORK: selfcal/version.h, which CMake makes from project(VERSION), into WORK/gen
+gen_version() {
+    local v
+    v=$(sed -n 's/^project(selfcal VERSION \([0-9.]*\).*/\1/p' "$top/CMakeLists.txt")
+    mkdir -p "$1/gen/selfcal"
+    sed -e "s/@PROJECT_VERSION_MAJOR@/${v%%.*}/" -e "s/@PROJECT_VERSION_PATCH@/${v##*.}/" \
+        -e "s/@PROJECT_VERSION_MINOR@/$(echo "$v" | cut -d. -f2)/" -e "s/@PROJECT_VERSION@/$v/" \
+        "$top/include/selfcal/version.h.in" > "$1/gen/selfcal/version.h"
+}
+
+# bg CMD... / join: compile jobs two at a time; any failure fails the build
+pids=()
+bg() { "$@" & pids+=($!); }
+join() {
+    local p st=0
+    for p in "${pids[@]}"; do wait "$p" || st=1; done
+    pids=()
+    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
+}
 
 # fuzz_run_one WORK NAME SECONDS: one summary line; status 1 on a finding
 fuzz_run_one() {

@@ -25,16 +25,6 @@ cc=${CC:-clang-14}
 names=(conf state fuse ctl)
 
 
-# compile jobs two at a time; any failure fails the build
-pids=()
-bg() { "$@" & pids+=($!); }
-join() {
-    local p st=0
-    for p in "${pids[@]}"; do wait "$p" || st=1; done
-    pids=()
-    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
-}
-
 build() {
     local w=$1 bd="$1/build" san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
     local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all

@@ -22,26 +22,6 @@ top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
 names=(lexer capture mbmap mbreply)
 
-# selfcal/version.h, which CMake makes from project(VERSION), into WORK/gen
-gen_version() {
-    local v
-    v=$(sed -n 's/^project(selfcal VERSION \([0-9.]*\).*/\1/p' "$top/CMakeLists.txt")
-    mkdir -p "$1/gen/selfcal"
-    sed -e "s/@PROJECT_VERSION_MAJOR@/${v%%.*}/" -e "s/@PROJECT_VERSION_PATCH@/${v##*.}/" \
-        -e "s/@PROJECT_VERSION_MINOR@/$(echo "$v" | cut -d. -f2)/" -e "s/@PROJECT_VERSION@/$v/" \
-        "$top/include/selfcal/version.h.in" > "$1/gen/selfcal/version.h"
-}
-
-# compile jobs two at a time; any failure fails the build
-pids=()
-bg() { "$@" & pids+=($!); }
-join() {
-    local p st=0
-    for p in "${pids[@]}"; do wait "$p" || st=1; done
-    pids=()
-    [ "$st" -eq 0 ] || { echo "fuzz build failed" >&2; exit 2; }
-}
-
 build() {
     local w=$1
     local flags=(-std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
