@@ -1,8 +1,9 @@
 /*
  * force.c - the force model in the instant inertial frame at T0: central
  * body, zonal harmonics (closed form) or the full field (gravity.c),
- * exponential drag, Sun and Moon (ERFA ephemerides, tabulated and
- * interpolated), with the partials da/dr and da/dv for the STM.
+ * exponential or Harris-Priester drag, Sun and Moon (ERFA ephemerides,
+ * tabulated and interpolated), cannonball solar radiation pressure with a
+ * conical shadow, with the partials da/dr and da/dv for the STM.
  */
 #include <math.h>
 #include <string.h>
@@ -27,6 +28,34 @@
 static const double egm2008_cn0[7] = {
     0.0, 0.0, -0.484165143790815e-03, 0.957161207093473e-06,
     0.539965866638991e-06, 0.686702913736681e-07, -0.149953927978527e-06};
+
+/*
+ * Harris-Priester densities for mean solar activity, Montenbruck & Gill
+ * (2000) Table 3.8: height (km), minimum (antapex) and maximum (apex)
+ * density (g/km^3 = 1e-12 kg/m^3).
+ */
+#define HP_NH 50
+static const double hp_h_km[HP_NH] = {
+    100, 120, 130, 140, 150, 160, 170, 180, 190, 200, 210, 220, 230, 240, 250,
+    260, 270, 280, 290, 300, 320, 340, 360, 380, 400, 420, 440, 460, 480, 500,
+    520, 540, 560, 580, 600, 620, 640, 660, 680, 700, 720, 740, 760, 780, 800,
+    840, 880, 920, 960, 1000};
+static const double hp_min[HP_NH] = {
+    497400.0, 24900.0, 8377.0, 3899.0, 2122.0, 1263.0, 800.8, 528.3, 361.7,
+    255.7, 183.9, 134.1, 99.49, 74.88, 57.09, 44.03, 34.30, 26.97, 21.39,
+    17.08, 10.99, 7.214, 4.824, 3.274, 2.249, 1.558, 1.091, 0.7701, 0.5474,
+    0.3916, 0.2819, 0.2042, 0.1488, 0.1092, 0.08070, 0.06012, 0.04519,
+    0.03430, 0.02632, 0.02043, 0.01607, 0.01281, 0.01036, 0.008496,
+    0.007069, 0.004680, 0.003200, 0.002210, 0.001560, 0.001150};
+static const double hp_max[HP_NH] = {
+    497400.0, 24900.0, 8710.0, 4059.0, 2215.0, 1344.0, 875.8, 601.0, 429.7,
+    316.2, 239.6, 185.3, 145.5, 115.7, 93.08, 75.55, 61.82, 50.95, 42.26,
+    35.26, 25.11, 18.19, 13.37, 9.955, 7.492, 5.684, 4.355, 3.362, 2.612,
+    2.042, 1.605, 1.267, 1.005, 0.7997, 0.6390, 0.5123, 0.4121, 0.3325,
+    0.2691, 0.2185, 0.1779, 0.1452, 0.1190, 0.09776, 0.08059, 0.05741,
+    0.04210, 0.03130, 0.02360, 0.01810};
+/* the bulge's apex lags the sub-solar point by 30 deg (M&G 3.5.2) */
+#define HP_LAG_RAD (30.0 * SC_DEG_RAD)
 
 /* Legendre polynomials P_n(u) = sum_k leg[n][k] u^(n-2k), n = 2..6 (exact) */
 static const double leg[7][4] = {
@@ -102,6 +131,8 @@ sc_force_defaults(sc_force_model *fm)
     fm->drag_rho0_kg_m3 = 3.725e-12;
     fm->drag_h0_m = 400e3;
     fm->drag_scale_h_m = 58.515e3;
+    /* Harris-Priester cos^n: M&G 3.5.2, n = 6 for polar orbits */
+    fm->drag_hp_n = 6.0;
 }
 
 void
@@ -320,6 +351,163 @@ earth_gravity(const sc_force_model *fm, const double re[3], double a[3], double 
 }
 
 /* ------------------------------------------------------------------------ */
+/* Harris-Priester atmosphere */
+
+/* the table interval i with h_i <= h < h_i+1, the end ones beyond the table */
+static int
+hp_interval(double h_km)
+{
+    int lo = 0, hi = HP_NH - 2;
+    while (lo < hi) {
+        int mid = (lo + hi + 1) / 2;
+        if (hp_h_km[mid] <= h_km)
+            lo = mid;
+        else
+            hi = mid - 1;
+    }
+    return lo;
+}
+
+/* rho and (drho/dh, drho/dc) at height h (m) and c = cos psi in [-1, 1] */
+static void
+hp_eval(double h_m, double c, double n, double *rho, double drho[2])
+{
+    int i = hp_interval(h_m / 1e3);
+    double dh = (hp_h_km[i + 1] - hp_h_km[i]) * 1e3, x = h_m - hp_h_km[i] * 1e3;
+    /* 1/H for the two profiles, from consecutive table values */
+    double km = log(hp_min[i] / hp_min[i + 1]) / dh, kx = log(hp_max[i] / hp_max[i + 1]) / dh;
+    double rm = 1e-12 * hp_min[i] * exp(-km * x), rx = 1e-12 * hp_max[i] * exp(-kx * x);
+    double b = 0.5 + 0.5 * c, f, df;
+    f = pow(b, 0.5 * n);
+    /* d/dc ((1 + c)/2)^(n/2); infinite at c = -1 for 0 < n < 2: 0 there */
+    if (n == 2.0)
+        df = 0.5;
+    else if (n > 0.0 && b > 0.0)
+        df = 0.25 * n * pow(b, 0.5 * n - 1.0);
+    else
+        df = 0.0;
+    *rho = rm + (rx - rm) * f;
+    if (drho) {
+        drho[0] = -km * rm * (1.0 - f) - kx * rx * f;
+        drho[1] = (rx - rm) * df;
+    }
+}
+
+int
+sc_force_hp_density(double h_m, double cos_psi, double n, double *rho_kg_m3, double drho[2])
+{
+    double r, d[2];
+    if (!rho_kg_m3 || !isfinite(h_m) || !isfinite(cos_psi) || !isfinite(n)
+        || !(cos_psi >= -1.0 && cos_psi <= 1.0) || !(n >= 0.0))
+        return SC_EINVAL;
+    hp_eval(h_m, cos_psi, n, &r, d);
+    *rho_kg_m3 = r;
+    if (drho) {
+        drho[0] = d[0];
+        drho[1] = d[1];
+    }
+    return SC_OK;
+}
+
+/*
+ * The bulge's apex e_b (ITRS unit vector) from the Sun in ITRS: the Sun's
+ * direction turned by the lag about the Earth's axis (z), i.e. right
+ * ascension + 30 deg at the same declination.
+ */
+static void
+hp_apex(const double sun_e[3], double eb[3])
+{
+    double s = sqrt(dot3(sun_e, sun_e)), cl = cos(HP_LAG_RAD), sl = sin(HP_LAG_RAD);
+    eb[0] = (cl * sun_e[0] - sl * sun_e[1]) / s;
+    eb[1] = (sl * sun_e[0] + cl * sun_e[1]) / s;
+    eb[2] = sun_e[2] / s;
+}
+
+/*
+ * HP density at the ITRS point re (geodetic height h, normal ne) and its
+ * gradient with respect to re: drho/dh ne + drho/dc (e_b - c e_r)/|re|.
+ */
+static void
+hp_at(const sc_force_model *fm, const double re[3], const double sun_e[3], double h,
+      const double ne[3], double *rho, double grad_e[3])
+{
+    double eb[3], rr = sqrt(dot3(re, re)), c, d[2];
+    int i;
+    hp_apex(sun_e, eb);
+    c = dot3(eb, re) / rr;
+    c = c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c;
+    hp_eval(h, c, fm->drag_hp_n, rho, d);
+    for (i = 0; i < 3; i++)
+        grad_e[i] = d[0] * ne[i] + d[1] * (eb[i] - c * re[i] / rr) / rr;
+}
+
+/* ------------------------------------------------------------------------ */
+/* solar radiation pressure */
+
+static double
+clamp1(double x)
+{
+    return x > 1.0 ? 1.0 : x < -1.0 ? -1.0 : x;
+}
+
+/* conical shadow of a spherical Earth (M&G 3.4.2); r != 0, r != sun */
+static double
+shadow_conical(const double r[3], const double sun[3])
+{
+    double d[3], rr = sqrt(dot3(r, r)), dd, a, b, c, x, y, area;
+    int i;
+    if (rr <= SC_WGS84_A_M)
+        return 0.0;
+    for (i = 0; i < 3; i++)
+        d[i] = sun[i] - r[i];
+    dd = sqrt(dot3(d, d));
+    a = asin(fmin(SC_SUN_RADIUS_M / dd, 1.0));
+    b = asin(SC_WGS84_A_M / rr);
+    c = acos(clamp1(-dot3(r, d) / (rr * dd)));
+    if (c >= a + b)
+        return 1.0;
+    if (c <= b - a)
+        return 0.0;
+    if (c <= a - b)
+        return 1.0 - b * b / (a * a);
+    /* overlap of two discs of radii a, b whose centres are c apart */
+    x = (c * c + a * a - b * b) / (2.0 * c);
+    y = sqrt(fmax(a * a - x * x, 0.0));
+    area = a * a * acos(clamp1(x / a)) + b * b * acos(clamp1((c - x) / b)) - c * y;
+    return fmin(fmax(1.0 - area / (SC_PI * a * a), 0.0), 1.0);
+}
+
+int
+sc_force_shadow(const double r_m[3], const double sun_m[3], double *nu)
+{
+    double d[3];
+    int i;
+    if (!r_m || !sun_m || !nu || !finite3(r_m) || !finite3(sun_m))
+        return SC_EINVAL;
+    for (i = 0; i < 3; i++)
+        d[i] = sun_m[i] - r_m[i];
+    if (!(dot3(r_m, r_m) > 0.0) || !(dot3(d, d) > 0.0))
+        return SC_EINVAL;
+    *nu = shadow_conical(r_m, sun_m);
+    return SC_OK;
+}
+
+/* a += -nu P (Cr A/m) (AU/|d|)^2 d/|d|, d = s - r; no partials (force.h) */
+static void
+srp_accel(const sc_force_model *fm, const double sun[3], const double r[3], double a[3])
+{
+    double d[3], dd, q, k;
+    int i;
+    for (i = 0; i < 3; i++)
+        d[i] = sun[i] - r[i];
+    dd = sqrt(dot3(d, d));
+    q = SC_AU_M / dd;
+    k = -shadow_conical(r, sun) * SC_SRP_P_SUN_N_M2 * fm->srp_cr_am_m2_kg * q * q / dd;
+    for (i = 0; i < 3; i++)
+        a[i] += k * d[i];
+}
+
+/* ------------------------------------------------------------------------ */
 /* drag */
 
 /*
@@ -329,6 +517,8 @@ earth_gravity(const sc_force_model *fm, const double re[3], double a[3], double 
  * WGS-84 ellipsoid (eraGc2gd), whose gradient is the ellipsoid normal n.
  *   da/dw = -1/2 B rho (|w| I + w w'/|w|)
  *   da/dr = da/dw A + 1/2 B |w| w (rho/H) n',   da/dv = da/dw
+ * Harris-Priester: rho(h, cos psi) and da/dr = da/dw A - 1/2 B |w| w grad',
+ * grad = M' (drho/dh n_E + drho/dc (e_b - c e_r)/|r|).
  */
 static void
 drag_matrices(double m[3][3], double mdot[3][3], double rm[3][3],
@@ -352,18 +542,27 @@ drag_matrices(double m[3][3], double mdot[3][3], double rm[3][3],
 }
 
 static int
-drag(const sc_force_model *fm, const double r[3], const double v[3],
+drag(const sc_force_model *fm, const double r[3], const double v[3], const double sun[3],
      double m[3][3], double mdot[3][3], double a[3],
      double dadr[3][3], double dadv[3][3])
 {
     double rm[3][3], amat[3][3], re[3], w[3], ww, rho, lon, lat, h, ne[3], n[3];
-    double dw[3][3], c;
+    double dw[3][3], c, sun_e[3], grad_e[3], grad[3];
     int i, j, k;
     drag_matrices(m, mdot, rm, amat);
     mat_vec(rm, r, 0, re);
     if (eraGc2gd(1, re, &lon, &lat, &h) != 0)
         return SC_EINVAL;
-    rho = fm->drag_rho0_kg_m3 * exp(-(h - fm->drag_h0_m) / fm->drag_scale_h_m);
+    ne[0] = cos(lat) * cos(lon);
+    ne[1] = cos(lat) * sin(lon);
+    ne[2] = sin(lat);
+    if (fm->drag == SC_DRAG_HP) {
+        mat_vec(rm, sun, 0, sun_e);
+        hp_at(fm, re, sun_e, h, ne, &rho, grad_e);
+        mat_vec(rm, grad_e, 1, grad);
+    } else {
+        rho = fm->drag_rho0_kg_m3 * exp(-(h - fm->drag_h0_m) / fm->drag_scale_h_m);
+    }
     mat_vec(amat, r, 0, w);
     for (i = 0; i < 3; i++)
         w[i] += v[i];
@@ -380,13 +579,12 @@ drag(const sc_force_model *fm, const double r[3], const double v[3],
                 dadv[i][j] += dw[i][j];
     if (!dadr)
         return SC_OK;
-    ne[0] = cos(lat) * cos(lon);
-    ne[1] = cos(lat) * sin(lon);
-    ne[2] = sin(lat);
     mat_vec(rm, ne, 1, n);
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++) {
-            double s = -c * ww * w[i] * n[j] / fm->drag_scale_h_m;
+            /* d rho/dr: -rho n/H (EXP), grad (HP) */
+            double s = fm->drag == SC_DRAG_HP ? -0.5 * fm->drag_b_m2_kg * ww * w[i] * grad[j]
+                                              : -c * ww * w[i] * n[j] / fm->drag_scale_h_m;
             for (k = 0; k < 3; k++)
                 s += dw[i][k] * amat[k][j];
             dadr[i][j] += s;
@@ -396,6 +594,13 @@ drag(const sc_force_model *fm, const double r[3], const double v[3],
 
 /* ------------------------------------------------------------------------ */
 /* model */
+
+/* the Sun's position is wanted: third bodies, the bulge, radiation */
+static int
+needs_sun(const sc_force_model *fm)
+{
+    return fm->third_body || fm->drag == SC_DRAG_HP || fm->srp;
+}
 
 static int
 check_model(const sc_force_model *fm)
@@ -421,10 +626,22 @@ check_model(const sc_force_model *fm)
     default:
         return SC_EINVAL;
     }
-    if (fm->drag && (!(fm->drag_b_m2_kg >= 0.0) || !(fm->drag_rho0_kg_m3 >= 0.0)
-                     || !(fm->drag_scale_h_m > 0.0) || !isfinite(fm->drag_b_m2_kg)
-                     || !isfinite(fm->drag_rho0_kg_m3) || !isfinite(fm->drag_h0_m)
-                     || !isfinite(fm->drag_scale_h_m)))
+    if (fm->drag < SC_DRAG_OFF || fm->drag > SC_DRAG_HP)
+        return SC_EINVAL;
+    if (fm->drag == SC_DRAG_EXP
+        && (!(fm->drag_b_m2_kg >= 0.0) || !(fm->drag_rho0_kg_m3 >= 0.0)
+            || !(fm->drag_scale_h_m > 0.0) || !isfinite(fm->drag_b_m2_kg)
+            || !isfinite(fm->drag_rho0_kg_m3) || !isfinite(fm->drag_h0_m)
+            || !isfinite(fm->drag_scale_h_m)))
+        return SC_EINVAL;
+    if (fm->drag == SC_DRAG_HP
+        && (!(fm->drag_b_m2_kg >= 0.0) || !isfinite(fm->drag_b_m2_kg)
+            || !(fm->drag_hp_n >= 0.0) || !isfinite(fm->drag_hp_n)))
+        return SC_EINVAL;
+    if ((fm->srp != 0 && fm->srp != 1)
+        || (fm->srp && (!(fm->srp_cr_am_m2_kg >= 0.0) || !isfinite(fm->srp_cr_am_m2_kg))))
+        return SC_EINVAL;
+    if (needs_sun(fm) && !fm->frame)
         return SC_EINVAL;
     if (fm->third_body & ~(SC_THIRD_SUN | SC_THIRD_MOON))
         return SC_EINVAL;
@@ -443,7 +660,7 @@ sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s)
     if (st)
         return st;
     fm->eph_n = 0;
-    if (fm->third_body)
+    if (needs_sun(fm))
         return eph_tabulate(fm, t_begin_s, t_end_s);
     return SC_OK;
 }
@@ -454,20 +671,23 @@ perturbations(const sc_force_model *fm, double t_s, const double r[3], const dou
               double m[3][3], double mdot[3][3], double a[3],
               double dadr[3][3], double dadv[3][3])
 {
-    double sun[3], moon[3];
+    double sun[3] = {0.0, 0.0, 0.0}, moon[3];
     int st;
+    if (needs_sun(fm))
+        eph_eval(fm, t_s, sun, moon);
     if (fm->drag) {
-        st = drag(fm, r, v, m, mdot, a, dadr, dadv);
+        st = drag(fm, r, v, sun, m, mdot, a, dadr, dadv);
         if (st)
             return st;
     }
     if (fm->third_body) {
-        eph_eval(fm, t_s, sun, moon);
         if (fm->third_body & SC_THIRD_SUN)
             third_body(SC_GM_SUN_M3_S2, sun, r, a, dadr);
         if (fm->third_body & SC_THIRD_MOON)
             third_body(SC_GM_MOON_M3_S2, moon, r, a, dadr);
     }
+    if (fm->srp)
+        srp_accel(fm, sun, r, a);
     return SC_OK;
 }
 
@@ -478,7 +698,7 @@ check_state(const sc_force_model *fm, double t_s, const double r[3], const doubl
     if (!isfinite(t_s) || !finite3(r) || (v && !finite3(v)) || (fm->drag && !v))
         return SC_EINVAL;
     if ((fm->kind == SC_GRAV_FIELD && (!fm->field || !fm->frame))
-        || (fm->third_body && !fm->frame))
+        || (needs_sun(fm) && !fm->frame))
         return SC_EINVAL;
     rr = sqrt(dot3(r, r));
     if (!(rr > 0.0))

@@ -1,8 +1,9 @@
 /*
  * selfcal/force.h - the force model in the instant inertial frame at T0:
  * central body, zonal harmonics J2..J6 or a full spherical-harmonic field
- * (evaluated in ITRS through sc_iframe_to_itrs), optional exponential drag,
- * optional Sun and Moon point masses (ERFA ephemerides).  Each evaluation
+ * (evaluated in ITRS through sc_iframe_to_itrs), optional drag (exponential
+ * or Harris-Priester atmosphere), optional Sun and Moon point masses (ERFA
+ * ephemerides), optional cannonball solar radiation pressure.  Each evaluation
  * returns the acceleration and its partials with respect to position and
  * velocity, for the variational equations of the state transition matrix.
  */
@@ -131,6 +132,14 @@ typedef enum {
 
 enum { SC_THIRD_SUN = 1, SC_THIRD_MOON = 2 };
 
+/* values of sc_force_model.drag */
+enum { SC_DRAG_OFF = 0, SC_DRAG_EXP = 1, SC_DRAG_HP = 2 };
+
+/* solar radiation pressure at 1 AU (N/m^2), Montenbruck & Gill (2000)
+ * sec. 3.4.1, and the Sun's radius for the shadow (m), their sec. 3.4.2 */
+#define SC_SRP_P_SUN_N_M2 4.56e-6
+#define SC_SUN_RADIUS_M 696000e3
+
 #define SC_FORCE_MAX_EPH_NODES 97
 
 typedef struct {
@@ -142,10 +151,18 @@ typedef struct {
     const sc_gravity_field *field; /* FIELD: coefficients, GM and radius */
     int field_nmax, field_mmax; /* FIELD truncation */
     int third_body;             /* SC_THIRD_SUN | SC_THIRD_MOON */
-    int drag;                   /* 0 off, 1 exponential atmosphere */
-    double drag_b_m2_kg;        /* B = Cd A / m */
-    double drag_rho0_kg_m3;     /* density at drag_h0_m */
-    double drag_h0_m, drag_scale_h_m;
+    int drag;                   /* SC_DRAG_OFF (0), SC_DRAG_EXP (1):
+                                   exponential atmosphere, SC_DRAG_HP (2):
+                                   Harris-Priester (needs the frame) */
+    double drag_b_m2_kg;        /* B = Cd A / m (both modes) */
+    double drag_rho0_kg_m3;     /* EXP: density at drag_h0_m */
+    double drag_h0_m, drag_scale_h_m; /* EXP: reference height, scale height */
+    double drag_hp_n;           /* HP: exponent n of cos^n(psi/2), >= 0;
+                                   2 low-inclination, 6 polar orbits */
+    int srp;                    /* 0 off, 1 cannonball solar radiation
+                                   pressure with the conical Earth shadow
+                                   (needs the frame) */
+    double srp_cr_am_m2_kg;     /* Cr A / m (m^2/kg), >= 0 */
     const sc_iframe *frame;     /* ITRS <-> inertial; required for FIELD
                                    and third bodies; optional for ZONAL
                                    and drag (NULL: inertial z = Earth's
@@ -172,6 +189,10 @@ typedef struct {
  *   field_nmax = field_mmax = 20 (field NULL),
  *   drag off, B = 0; atmosphere rho0 = 3.725e-12 kg/m^3 at h0 = 400 km,
  *     scale height 58.515 km (Vallado 2013, Table 8-4),
+ *   Harris-Priester exponent drag_hp_n = 6 (Montenbruck & Gill 2000,
+ *     sec. 3.5.2: n = 6 for polar orbits, 2 for low inclinations; set 2
+ *     for an orbit below ~30 deg),
+ *   srp off, srp_cr_am_m2_kg = 0,
  *   no third bodies, frame NULL, no ephemeris table.
  */
 void sc_force_defaults(sc_force_model *fm);
@@ -195,13 +216,18 @@ void sc_force_zonal_from_field(sc_force_model *fm, const sc_gravity_field *g, in
  *
  * Given: *fm with the members above set; t_begin_s <= t_end_s, the span
  *   (s from T0) over which accelerations will be wanted.
- * Returned: fm->eph_* filled when fm->third_body is set.
+ * Returned: fm->eph_* filled when fm->third_body is set, or drag is
+ *   SC_DRAG_HP, or srp is on (the bulge and the radiation need the Sun;
+ *   the table, and so the third-body terms, are the same whichever of the
+ *   three asks for it).
  * Status: SC_OK; SC_WARN_DUBIOUS (a node outside 1900-2100, where ERFA's
  *   ephemerides lose accuracy); SC_EINVAL (kind unknown, GM or radius not
  *   positive and finite, zonal_nmax outside 2..6, FIELD without field or
- *   frame or with field_nmax > field->nmax, negative drag parameters or
- *   scale height <= 0, unknown third_body bits, third bodies without a
- *   frame, a bad span).
+ *   frame or with field_nmax > field->nmax, drag not 0, 1 or 2, negative
+ *   or non-finite drag parameters or scale height <= 0 (EXP), B or
+ *   drag_hp_n negative or non-finite (HP), srp not 0 or 1,
+ *   srp_cr_am_m2_kg negative or non-finite, unknown third_body bits,
+ *   third bodies, HP drag or srp without a frame, a bad span).
  * Notes:
  *  1 Sun = minus the heliocentric Earth of eraEpv00, Moon = eraMoon98,
  *    both on TT (used for TDB: < 2 ms apart), GCRS, turned into the
@@ -224,6 +250,7 @@ int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
  *   v_m_s[3] (inertial; v may be NULL when drag is off).
  * Returned: a[3] (m/s^2); dadr[3][3] = da/dr (1/s^2) and dadv[3][3] = da/dv
  *   (1/s; zero unless drag is on); either may be NULL and is then skipped.
+ *   Solar radiation pressure adds to a only (note 5).
  * Status: SC_OK; SC_EINVAL (NULL, a NaN or infinite input, r = 0, |r| below
  *   half the reference radius for ZONAL, FIELD or drag, a frame error).
  *   Outputs are untouched on error.
@@ -241,9 +268,29 @@ int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
  *    the height above the WGS-84 ellipsoid (eraGc2gd); dh/dr is the
  *    ellipsoid normal.  The dependence of rho on B, and of M on t, are
  *    not partials here.
- *  3 Sun and Moon: the indirect (tidal) form a = GM (d/|d|^3 - s/|s|^3),
+ *  3 Harris-Priester drag (SC_DRAG_HP): the same a and w, B = drag_b_m2_kg,
+ *    rho from sc_force_hp_density at the same geodetic height h and
+ *    cos psi = e_b . r/|r|, e_b the apex of the diurnal bulge: the Sun's
+ *    direction turned by 30 deg east about the Earth's axis (in ITRS:
+ *    right ascension + 30 deg, same declination).  da/dv is exact;
+ *    da/dr = da/dw A - 1/2 B |w| w (drho/dh n + drho/dcos grad cos psi)'
+ *    with grad cos psi = (e_b - cos psi r/|r|)/|r|: the whole dependence
+ *    on r within a table interval (the bulge term is ~1% of the height
+ *    term at 400 km).  At the table heights the density's height gradient
+ *    jumps (piecewise scale heights) and the upper interval's is used;
+ *    the Sun's motion is a time dependence, not a partial.
+ *  4 Sun and Moon: the indirect (tidal) form a = GM (d/|d|^3 - s/|s|^3),
  *    d = s - r, gradient GM (3 d d'/|d|^5 - I/|d|^3); GM from
  *    constants.h (DE430).
+ *  5 Solar radiation pressure (srp = 1), cannonball:
+ *      a = -nu P Cr(A/m) (AU/|d|)^2 d/|d|,   d = s - r,
+ *    P = SC_SRP_P_SUN_N_M2, Cr A/m = srp_cr_am_m2_kg, nu from
+ *    sc_force_shadow.  Its partials are neglected: in sunlight
+ *    |da/dr| <= 3|a|/|d| = 1.8e-18 1/s^2 per 0.01 m^2/kg; inside the
+ *    penumbra nu changes over ~10-20 km and |da/dr| reaches ~1e-11 1/s^2
+ *    per 0.01 m^2/kg for the few seconds of the crossing
+ *    (tests/test_force_hp.c measures both; the gravity gradient is
+ *    ~1e-6 1/s^2).
  */
 int sc_force_accel(const sc_force_model *fm, double t_s, const double r_m[3],
                    const double v_m_s[3], double a[3], double dadr[3][3],
@@ -268,6 +315,67 @@ int sc_force_accel_cb(void *ctx, double t_s, const double r_m[3],
  */
 int sc_force_sun_moon(const sc_force_model *fm, double t_s, double sun_m[3],
                       double moon_m[3]);
+
+/*
+ * sc_force_hp_density - the Harris-Priester density, mean solar activity.
+ *
+ * Given:
+ *   h_m       height above the WGS-84 ellipsoid (m); sc_force_accel gives
+ *             the geodetic height (eraGc2gd), as for the exponential mode
+ *   cos_psi   cosine of the angle between the position and the bulge's
+ *             apex, -1 <= cos_psi <= 1
+ *   n         the exponent of cos^n(psi/2), n >= 0
+ * Returned:
+ *   rho_kg_m3 the density (kg/m^3)
+ *   drho      (may be NULL) drho[0] = drho/dh (kg/m^4),
+ *             drho[1] = drho/dcos_psi (kg/m^3)
+ * Status: SC_OK; SC_EINVAL (NULL rho, a non-finite argument, cos_psi
+ *   outside [-1, 1], n < 0); outputs untouched on error.
+ * Notes:
+ *  1 rho = rho_m(h) + (rho_M(h) - rho_m(h)) cos^n(psi/2), with
+ *    cos^n(psi/2) = ((1 + cos psi)/2)^(n/2), and rho_m, rho_M the minimum
+ *    (antapex) and maximum (apex) densities of Montenbruck & Gill (2000)
+ *    Table 3.8 (mean solar activity, 50 heights 100..1000 km, g/km^3 =
+ *    1e-12 kg/m^3), interpolated exponentially between table heights
+ *    h_i <= h < h_i+1: rho_m(h) = rho_m(h_i) exp((h_i - h)/H_m,i) with
+ *    H_m,i = (h_i+1 - h_i) / ln(rho_m(h_i) / rho_m(h_i+1)), the same for
+ *    rho_M (M&G sec. 3.5.2).  At a table height the result is the
+ *    tabulated value.
+ *  2 Outside 100..1000 km the end intervals' scale heights continue the
+ *    table (M&G's routine returns 0 there): the density stays continuous
+ *    at 1000 km (1.15e-15 kg/m^3 on the night side) for orbits that
+ *    cross it; below 100 km it is of no physical use.
+ *  3 n: M&G recommend 2 for low-inclination and 6 for polar orbits.  For
+ *    0 < n < 2 the derivative in cos_psi is infinite at cos_psi = -1;
+ *    0 is returned there.
+ * References: I. Harris, W. Priester, Time-dependent structure of the
+ *   upper atmosphere, J. Atmos. Sci. 19, 286-301, 1962; O. Montenbruck,
+ *   E. Gill, Satellite Orbits, Springer 2000, sec. 3.5.2, Table 3.8.
+ */
+int sc_force_hp_density(double h_m, double cos_psi, double n, double *rho_kg_m3,
+                        double drho[2]);
+
+/*
+ * sc_force_shadow - the fraction nu of the Sun's disc seen from r: the
+ * conical shadow of a spherical Earth, penumbra included.
+ *
+ * Given: r_m[3], sun_m[3] the satellite's and the Sun's geocentric
+ *   positions (m), any one frame.
+ * Returned: *nu, 0 (umbra) .. 1 (full sunlight).
+ * Status: SC_OK; SC_EINVAL (NULL, non-finite, r = 0, r = sun); nu
+ *   untouched on error.
+ * Notes:
+ *  1 Montenbruck & Gill (2000) sec. 3.4.2 (conical model): apparent
+ *    radii a = asin(R_sun/|s - r|), b = asin(R_E/|r|), separation
+ *    c = angle(-r, s - r); nu = 1 for c >= a + b, 0 for c <= b - a,
+ *    1 - b^2/a^2 for c <= a - b (annular, only beyond ~1.4e9 m), else
+ *    1 - A/(pi a^2) with A the overlap of the two discs.
+ *  2 R_E = 6378137 m (WGS-84 a) and R_sun = SC_SUN_RADIUS_M; the
+ *    flattening moves the shadow's edge by up to 21 km (~3 s of a LEO
+ *    orbit) and refraction and the atmosphere's absorption are not
+ *    modelled.  A point with |r| <= R_E gets nu = 0.
+ */
+int sc_force_shadow(const double r_m[3], const double sun_m[3], double *nu);
 
 /*
  * sc_gravity_field_potential / sc_gravity_field_accel - the field's
