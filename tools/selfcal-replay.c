@@ -24,14 +24,11 @@
 #include "leapfile.h"
 #include "models.h"
 #include "obsfile.h"
+#include "obsinput.h"
 #include "pipeline.h"
 #include "prepconf.h"
 #include "replay_multi.h"
 #include "report.h"
-#include "tdm.h"
-#ifdef SELFCAL_HAVE_IO
-#include "io_pipe.h"
-#endif
 #include "selfcal/estimate.h"
 #include "selfcal/passdet.h"
 #include "selfcal/passsolve.h"
@@ -613,110 +610,10 @@ write_json(FILE *f, const replay *r)
     fputc('\n', f);
 }
 
-/* a CCSDS TDM begins with the keyword CCSDS_TDM_VERS (after blank lines) */
-static int
-is_tdm(const char *path)
-{
-    char line[256];
-    FILE *f = fopen(path, "r");
-    int yes = 0;
-    if (!f)
-        return 0;   /* the CSV reader reports the error */
-    while (fgets(line, sizeof(line), f)) {
-        const char *p = line;
-        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
-            p++;
-        if (!*p)
-            continue;
-        yes = !strncmp(p, "CCSDS_TDM_VERS", 14);
-        break;
-    }
-    fclose(f);
-    return yes;
-}
-
-/* a unit capture (docs/wire-protocols.md) begins "# selfcal-capture 1" */
-static int
-is_capture(const char *path)
-{
-    char line[64];
-    FILE *f = fopen(path, "r");
-    int yes;
-    if (!f)
-        return 0;
-    yes = fgets(line, sizeof(line), f) && !strncmp(line, "# selfcal-capture", 17);
-    fclose(f);
-    return yes;
-}
-
-/*
- * A capture through the daemon's own decoding chain (lexer, time tags,
- * merge: io_capture_to_obs), so that a replayed capture gives what the
- * daemon saw; its configuration digest and station come with it.
- */
-static int
-read_capture(replay *r)
-{
-#ifdef SELFCAL_HAVE_IO
-    static io_config cfg;
-    io_replay_stats rs;
-    sc_obs *obs = NULL;
-    size_t n = 0;
-    char err[512];
-    int st = io_capture_to_obs(r->o.file, r->use_lt ? &r->lt : NULL, &obs, &n, &rs, &cfg,
-                               err, sizeof(err));
-    if (st < 0) {
-        fprintf(stderr, PROG ": %s\n", err);
-        return -1;
-    }
-    if (st == 1)
-        fprintf(stderr, PROG ": %s: warning: the last record is torn (a capture cut "
-                "mid-write): replayed up to it\n", r->o.file);
-    obsfile_free(&r->d);
-    r->d.obs = obs;
-    r->d.n = r->d.cap = n;
-    if (cfg.have_station)
-        obsfile_meta_add(&r->d.meta, "station", "lat_deg=%.17g lon_deg=%.17g h_m=%.17g",
-                         cfg.station[0], cfg.station[1], cfg.station[2]);
-    if (n == 0) {
-        fprintf(stderr, PROG ": %s: the capture holds no observation\n", r->o.file);
-        return -1;
-    }
-    return 0;
-#else
-    fprintf(stderr, PROG ": %s: a unit capture, but this build has no I/O layer "
-            "(configured with SELFCAL_BUILD_DAEMON=OFF)\n", r->o.file);
-    return -1;
-#endif
-}
-
-static int
-read_tdm(replay *r)
-{
-    tdm_read_config rc;
-    tdm_info info;
-    tdm_error terr;
-    tdm_read_defaults(&rc);
-    rc.range_conv = (tdm_range_conv)r->o.tdm_range;
-    if (tdm_read(r->o.file, r->use_lt ? &r->lt : NULL, &rc, &r->d, &info, &terr) < 0) {
-        fprintf(stderr, PROG ": %s\n", terr.msg);
-        return -1;
-    }
-    if (!r->o.tag_given)
-        r->o.tag = (int)info.tag_ref;
-    if (info.n_ignored > 0)
-        fprintf(stderr, PROG ": %s: %ld records of data types not used were ignored\n",
-                r->o.file, info.n_ignored);
-    if (info.delay_s != 0.0)
-        fprintf(stderr, PROG ": %s: TRANSMIT/RECEIVE_DELAY %.9g s not applied: the range "
-                "bias includes it\n", r->o.file, info.delay_s);
-    return 0;
-}
-
 static int
 load_input(replay *r)
 {
-    obsfile_error err;
+    obsinput_info info;
     char msg[512];
     int st = leapfile_load(r->o.leap_path, leapfile_today_mjd(), &r->lt, &r->use_lt,
                            msg, sizeof(msg));
@@ -726,16 +623,12 @@ load_input(replay *r)
     }
     if (msg[0])
         fprintf(stderr, PROG ": warning: %s\n", msg);
-    if (is_tdm(r->o.file)) {
-        if (read_tdm(r) < 0)
-            return EX_DATA;
-    } else if (is_capture(r->o.file)) {
-        if (read_capture(r) < 0)
-            return EX_DATA;
-    } else if (obsfile_read(r->o.file, r->use_lt ? &r->lt : NULL, &r->d, &err) < 0) {
-        fprintf(stderr, PROG ": %s\n", err.msg);
+    /* CSV, TDM or capture: tools/common/obsinput.c */
+    if (obsinput_read(PROG, r->o.file, r->use_lt ? &r->lt : NULL, r->o.tdm_range, &r->d,
+                      &info) < 0)
         return EX_DATA;
-    }
+    if (info.have_tag && !r->o.tag_given)
+        r->o.tag = info.tag_ref;
     if (r->d.n_leap_stale > 0)
         fprintf(stderr, PROG ": warning: %d time tags past the leap-second table's "
                 "validity: no new leap second assumed\n", r->d.n_leap_stale);
