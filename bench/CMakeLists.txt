@@ -22,3 +22,8 @@ if(NOT SELFCAL_SANITIZE AND CMAKE_SYSTEM_NAME STREQUAL "Linux"
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/daemon/CMakeLists.txt)
   add_subdirectory(daemon)
 endif()
+if(TARGET selfcal_tools)
+  add_executable(bench_campaign bench_campaign.c)
+  target_compile_options(bench_campaign PRIVATE ${SELFCAL_WARN})
+  target_link_libraries(bench_campaign PRIVATE selfcal_tools selfcal_static m)
+endif()

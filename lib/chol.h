@@ -21,7 +21,7 @@
 #ifndef SELFCAL_LIB_CHOL_H
 #define SELFCAL_LIB_CHOL_H
 
-#define SC_CHOL_MAX 16   /* largest order (multiarc's 4 radars x 4 biases) */
+#define SC_CHOL_MAX 52   /* largest order (a campaign's global system: 4 radars x 13 terms) */
 
 typedef struct {
     int n;

@@ -21,6 +21,7 @@
 #include "selfcal/normal.h"
 #include "selfcal/estimate.h"
 #include "selfcal/passsolve.h"
+#include "selfcal/campaign.h"
 #include "selfcal/multiarc.h"
 #include "selfcal/fusion.h"
 #include "selfcal/wbpolicy.h"
