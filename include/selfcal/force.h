@@ -286,11 +286,11 @@ int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
  *      a = -nu P Cr(A/m) (AU/|d|)^2 d/|d|,   d = s - r,
  *    P = SC_SRP_P_SUN_N_M2, Cr A/m = srp_cr_am_m2_kg, nu from
  *    sc_force_shadow.  Its partials are neglected: in sunlight
- *    |da/dr| <= 3|a|/|d| = 1.8e-18 1/s^2 per 0.01 m^2/kg; inside the
- *    penumbra nu changes over ~10-20 km and |da/dr| reaches ~1e-11 1/s^2
- *    per 0.01 m^2/kg for the few seconds of the crossing
- *    (tests/test_force_hp.c measures both; the gravity gradient is
- *    ~1e-6 1/s^2).
+ *    |da/dr| <= 3|a|/|d| = 9.1e-19 1/s^2 per 0.01 m^2/kg; across the
+ *    penumbra (65 km, ~9 s, for an orbit at 500 km in the Sun's plane)
+ *    nu goes from 0 to 1 and |da/dr| reaches 2.3e-12 1/s^2 per
+ *    0.01 m^2/kg (tests/test_force_hp.c measures both; the gravity
+ *    gradient is ~1e-6 1/s^2).
  */
 int sc_force_accel(const sc_force_model *fm, double t_s, const double r_m[3],
                    const double v_m_s[3], double a[3], double dadr[3][3],
