@@ -156,6 +156,7 @@ typedef struct {
     sc_force_model fm;
     const int *plist;             /* its passes */
     int np, target;
+    int ref;                      /* plist[ref]: the pass of its epoch */
     int nx;                       /* 6 or 7 */
     double t_lo, t_hi;            /* tag span from t0, s */
     double period_s;
@@ -168,6 +169,7 @@ typedef struct {
 typedef struct {
     sc_epoch t_first, t_mid;
     double period_s;              /* from its initial orbit, 0 = none */
+    double max_el_rad;
 } pass_info;
 
 typedef struct {
@@ -854,12 +856,12 @@ gm_of(const sc_camp_config *c)
 /* set a cluster slot up: frame at the mid-time of its first pass over its
  * span, force model, sizes */
 static int
-cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int want_drag,
+cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int ref, int want_drag,
               const char **why)
 {
     const sc_camp_config *c = x->c;
     cl_work *w = &x->ws->cl[slot];
-    sc_epoch t0 = mid_of(&x->ps[plist[0]]);
+    sc_epoch t0 = mid_of(&x->ps[plist[ref]]);
     double lo = INFINITY, hi = -INFINITY, pad = 5.0;
     int j, st;
     for (j = 0; j < np; j++) {
@@ -869,6 +871,7 @@ cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int want_dr
     }
     w->plist = plist;
     w->np = np;
+    w->ref = ref;
     w->target = x->ps[plist[0]].target;
     w->t_lo = lo;
     w->t_hi = hi;
@@ -1106,12 +1109,13 @@ ctx_init(camp_ctx *x, const drv *d)
             x->g[q * CT + i] = d->rd[q].value[i];
 }
 
-/* fit one pass alone in the scratch slot from its own initial orbit:
- * est[] the free globals (g start), edit on or with thresholds thr.
- * Returns the status, the state (scratch slot of ws->xp), chi2, rows. */
+/* fit one pass alone in the scratch slot: est[] the free globals (g
+ * start), edit on or with thresholds thr; from xstart (in the frame at
+ * the pass's mid-time) or, when NULL, its own initial orbit.  Returns the
+ * status, the state (scratch slot of ws->xp), chi2, rows. */
 static int
-fit_alone(const drv *d, int pidx, const int *est, const double *g,
-          const double thr[][3], int edit, double *chi2, int *rows, const char **why)
+fit_alone(const drv *d, int pidx, const int *est, const double *g, const double thr[][3],
+          int edit, const double *xstart, double *chi2, int *rows, const char **why)
 {
     camp_ctx x;
     int slot = d->scratch, st, it = 0, conv = 0, i;
@@ -1120,14 +1124,16 @@ fit_alone(const drv *d, int pidx, const int *est, const double *g,
     ctx_init(&x, d);
     memcpy(x.g, g, sizeof(x.g));
     one[0] = pidx;
-    if ((st = cluster_setup(&x, slot, one, 1, 0, why)) < 0)
+    if ((st = cluster_setup(&x, slot, one, 1, 0, 0, why)) < 0)
         return st;
     xs = xstate(&x, d->ws->xp, slot);
     memset(xs, 0, NX * sizeof(double));
-    if (sc_est_initial_orbit(d->rd[d->ps[pidx].radar].st, &d->ws->cl[slot].fr,
-                             d->ps[pidx].obs, d->ps[pidx].n, xs) < 0)
-        return *why = "no initial orbit from a pass (put its mid-time inside it; too few "
-                      "good points near it)", SC_ENODATA;
+    if (xstart)
+        memcpy(xs, xstart, 6 * sizeof(double));
+    else if (sc_est_initial_orbit(d->rd[d->ps[pidx].radar].st, &d->ws->cl[slot].fr,
+                                  d->ps[pidx].obs, d->ps[pidx].n, xs) < 0)
+        return *why = "no initial orbit from a pass (too few good points near its "
+                      "mid-time)", SC_ENODATA;
     x.cls = &slot;
     x.n_cls = 1;
     x.use_scratch = 1;
@@ -1143,29 +1149,113 @@ fit_alone(const drv *d, int pidx, const int *est, const double *g,
     return st;
 }
 
-/* the initial state of cluster k: its first pass alone with R0, A0, E0
- * of its radar free (the one-pass orbit is too rough to carry across a
- * gap of hours), then carried into the cluster's slot */
+/* the single-pass solve (sc_estimate: the one that converges from
+ * anywhere) of pass pidx in the scratch slot's frame, R0, A0, E0 free,
+ * uniform weights (the pass's mean point sigmas); its state into xs */
+static int
+pass_estimate(const drv *d, int pidx, double xs[6])
+{
+    const sc_camp_pass *p = &d->ps[pidx];
+    const sc_camp_radar *rd = &d->rd[p->radar];
+    cl_work *w = &d->ws->cl[d->scratch];
+    sc_est_config ec;
+    sc_est_result er;
+    double s[3] = {0.0, 0.0, 0.0};
+    int j, i, st;
+    sc_est_defaults(&ec);
+    ec.prop = d->c->prop;
+    ec.obs = d->c->obs;
+    ec.force = d->c->force ? &w->fm : NULL;
+    for (i = 0; i < 3; i++) {
+        if (p->sigma) {
+            for (j = 0; j < p->n; j++)
+                s[i] += p->sigma[j][i];
+            s[i] /= p->n;
+        } else {
+            s[i] = rd->sigma[i];
+        }
+    }
+    ec.sigma_range_m = s[0];
+    ec.sigma_az_rad = s[1];
+    ec.sigma_el_rad = s[2];
+    ec.min_obs = d->c->min_obs;
+    ec.min_arc_s = d->c->min_arc_s;
+    ec.min_max_el_rad = 0.0;
+    ec.max_iter = 60;
+    for (i = 0; i < 3; i++)
+        ec.prior[i] = ec.start_bias[i] = rd->value[i == 0 ? SC_CT_R0 : i == 1 ? SC_CT_IA
+                                                                                : SC_CT_IE];
+    st = sc_estimate(&ec, rd->st, &w->fr, p->obs, p->n, NULL, d->ws->nodes, d->ws->cap, NULL,
+                     &er);
+    if (st < 0)
+        return st;
+    memcpy(xs, er.x0, 6 * sizeof(double));
+    return SC_OK;
+}
+
+/* the initial state of cluster k: its highest pass solved alone (R0, A0,
+ * E0 of its radar free: the one-pass orbit from the polynomial fit is too
+ * rough to carry across a gap of hours), carried into the cluster's slot */
 static int
 start_cluster(const drv *d, int k, const char **why)
 {
     const sc_camp_cluster *cl = &d->res->cluster[k];
-    int est[NG] = {0}, rows, st, q = d->ps[d->res->order[cl->first]].radar;
-    double chi2, g[NG];
+    int none[NG] = {0}, rows, st, one[1];
+    double chi2, xs[6];
     camp_ctx x;
     ctx_init(&x, d);
-    memcpy(g, x.g, sizeof(g));
-    if (!d->rd[q].reference) {
-        est[q * CT + SC_CT_R0] = est[q * CT + SC_CT_IA] = est[q * CT + SC_CT_IE] = 1;
+    one[0] = cl->ref_pass;
+    if ((st = cluster_setup(&x, d->scratch, one, 1, 0, 0, why)) < 0)
+        return st;
+    st = pass_estimate(d, cl->ref_pass, xs);
+    if (st == SC_OK) {
+        memcpy(xstate(&x, d->ws->xp, d->scratch), xs, sizeof(xs));
+    } else {
+        /* a low pass: its zero values and its orbit are one; the orbit
+         * alone, the globals held */
+        st = fit_alone(d, cl->ref_pass, none, x.g, NULL, 1, NULL, &chi2, &rows, why);
+        if (st < 0 && st != SC_ENOCONV)
+            return st == SC_ENODATA ? st : (*why = "the reference pass of a cluster could "
+                                                   "not be solved alone", st);
     }
-    st = fit_alone(d, d->res->order[cl->first], est, g, NULL, 1, &chi2, &rows, why);
-    if (st < 0 && st != SC_ENOCONV)
-        return st == SC_ENODATA ? st : (*why = "the first pass of a cluster could not be "
-                                               "solved alone", st);
+    d->ws->cl[d->scratch].plist = NULL;
     memcpy(xstate(&x, d->ws->xp, k), xstate(&x, d->ws->xp, d->scratch), 6 * sizeof(double));
     if (d->ws->cl[k].nx == 7)
         d->ws->xp[(size_t)k * NX + 6] = d->c->force->drag_b_m2_kg;
     d->ws->cl[k].period_s = period_of(xstate(&x, d->ws->xp, k), gm_of(d->c));
+    return SC_OK;
+}
+
+/* cluster k's state at the mid-time of pass pidx, in the frame at that
+ * instant (the scratch slot's after cluster_setup) */
+static int
+cluster_state_at(camp_ctx *x, int k, const sc_iframe *fr2, double out[6])
+{
+    cl_work *w = &x->ws->cl[k];
+    cl_traj ct;
+    double xs[6], c1[3][3], c2[3][3], m[3][3], t;
+    int i, j, l, st;
+    if ((st = propagate_cluster(x, k, xstate(x, x->ws->xp, k), &ct)) < 0)
+        return st;
+    t = sc_time_diff(fr2->t0, w->fr.t0);
+    if ((st = sc_traj_eval(&ct.tr, t, xs, NULL)) < 0)
+        return st;
+    /* both frames are the GCRS turned by a fixed matrix: r2 = C2 C1' r1 */
+    sc_iframe_gcrs_matrix(&w->fr, c1);
+    sc_iframe_gcrs_matrix(fr2, c2);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            m[i][j] = 0.0;
+            for (l = 0; l < 3; l++)
+                m[i][j] += c2[i][l] * c1[j][l];
+        }
+    for (i = 0; i < 3; i++) {
+        out[i] = out[3 + i] = 0.0;
+        for (j = 0; j < 3; j++) {
+            out[i] += m[i][j] * xs[j];
+            out[3 + i] += m[i][j] * xs[3 + j];
+        }
+    }
     return SC_OK;
 }
 
@@ -1225,13 +1315,19 @@ setup_cluster_slot(const drv *d, int k, const char **why)
                d->c->drag_after_revs >= 0.0 && per > 0.0 &&
                span > d->c->drag_after_revs * per;
     camp_ctx x;
-    int j;
+    int j, ref = 0;
+    double best = -10.0;
     ctx_init(&x, d);
-    for (j = 0; j < cl->n_pass; j++)
-        d->res->pass[d->res->order[cl->first + j]].cluster = k;
+    for (j = 0; j < cl->n_pass; j++) {
+        int pidx = d->res->order[cl->first + j];
+        d->res->pass[pidx].cluster = k;
+        if (d->ws->pi[pidx].max_el_rad > best)
+            best = d->ws->pi[pidx].max_el_rad, ref = j;
+    }
     cl->span_s = span;
     cl->revs = per > 0.0 ? span / per : 0.0;
-    return cluster_setup(&x, k, &d->res->order[cl->first], cl->n_pass, drag, why);
+    cl->ref_pass = d->res->order[cl->first + ref];
+    return cluster_setup(&x, k, &d->res->order[cl->first], cl->n_pass, ref, drag, why);
 }
 
 static void
@@ -1281,9 +1377,13 @@ fill_result(camp_ctx *x, const drv *d, const int *want, const int *held, const d
             const double *gvif)
 {
     sc_camp_result *res = d->res;
-    double sfull[NG][NG], efull[NG], k_mat[NG][NG];
+    double sfull[NG][NG], efull[NG], k_mat[NG][NG], cost, qr;
     int cons[NG], ncons = 0, i, j, l, q, t, st, npar = x->ne;
-    if ((st = reduced_full(x, sfull, efull)) < 0)
+    /* the normals at the solution (the link gate's fits used the shared
+     * sums), the undamped system, the full reduced one */
+    if ((st = evaluate(x, x->ws->xp, x->g, &cost)) < 0 ||
+        (st = solve_blocks(x, x->ws->xp, x->g, 0.0, &qr)) < 0 ||
+        (st = reduced_full(x, sfull, efull)) < 0)
         return st;
     res->ng = x->ne;
     for (i = 0; i < x->ne; i++) {
@@ -1481,10 +1581,15 @@ link_gate(camp_ctx *x, const drv *d, const char **why)
         if (cl->link == SC_CAMP_LINK_KEPT)
             continue;
         for (j = 0; j < cl->n_pass; j++) {
-            int pidx = res->order[cl->first + j], r;
-            double c2;
+            int pidx = res->order[cl->first + j], r, one[1];
+            double c2, xs[6];
             chi2_link += res->pass[pidx].chi2;
-            st = fit_alone(d, pidx, none, x->g, (const double (*)[3])x->thr, 0, &c2, &r, why);
+            one[0] = pidx;
+            if ((st = cluster_setup(x, d->scratch, one, 1, 0, 0, why)) < 0 ||
+                (st = cluster_state_at(x, k, &d->ws->cl[d->scratch].fr, xs)) < 0)
+                return st;
+            st = fit_alone(d, pidx, none, x->g, (const double (*)[3])x->thr, 0, xs, &c2, &r,
+                           why);
             if (st < 0 && st != SC_ENOCONV)
                 return st;
             res->pass[pidx].chi2_alone = c2;
@@ -1585,6 +1690,10 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
         sc_iframe *fr = &ws->cl[n_pass].fr;
         double h = 0.5 * sc_time_diff(passes[j].obs[passes[j].n - 1].t, passes[j].obs[0].t);
         ws->pi[j].t_first = passes[j].obs[0].t;
+        ws->pi[j].max_el_rad = -10.0;
+        for (k = 0; k < passes[j].n; k++)
+            if (passes[j].obs[k].el_rad > ws->pi[j].max_el_rad)
+                ws->pi[j].max_el_rad = passes[j].obs[k].el_rad;
         ws->pi[j].t_mid = mid_of(&passes[j]);
         if ((st = frame_at(c, ws->pi[j].t_mid, -h - 5.0, h + 5.0, fr)) < 0)
             return res->why = "a pass's frame cannot be set up (EOP or leap table)", st;

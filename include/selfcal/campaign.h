@@ -17,7 +17,7 @@
  *             optional per-point sigmas and per-point modelled refraction
  *   clusters  formed here: the passes of one target whose start lies
  *             within the link window of the cluster's first pass share one
- *             state (r, v) at the cluster's epoch (mid-time of its first
+ *             state (r, v) at the cluster's epoch (mid-time of its highest
  *             pass), in the instant inertial frame at that epoch; a
  *             cluster longer than drag_after_revs revolutions also
  *             estimates the drag parameter B (a drag scale: the force
@@ -221,7 +221,9 @@ enum {
 typedef struct {
     int target;
     int first, n_pass;            /* passes order[first .. first+n_pass-1] */
-    sc_epoch t0;                  /* epoch of the state */
+    int ref_pass;                 /* the pass of its epoch (its highest) */
+    sc_epoch t0;                  /* epoch of the state: mid-time of
+                                     ref_pass */
     double span_s;                /* first tag to last tag */
     double revs;                  /* span in revolutions */
     int nx;                       /* 6, or 7 with B */
@@ -310,11 +312,12 @@ size_t sc_camp_work_size(const sc_camp_config *c, const sc_camp_pass *passes, in
  *    current cluster when it starts within link_window_revs revolutions
  *    (the period from the initial orbit of the cluster's first pass) of
  *    the cluster's first tag.  Each cluster's epoch is the mid-time of its
- *    first pass; its frame spans the cluster; its force model is the
- *    template initialised over that span.
- *  2 Start: each cluster's state from its first pass alone (initial orbit,
- *    then the single-pass fit with R0, A0, E0 of its radar free), the
- *    globals at value[].
+ *    highest pass (ref_pass); its frame spans the cluster; its force
+ *    model is the template initialised over that span.
+ *  2 Start: each cluster's state from its highest pass alone (initial
+ *    orbit, then the single-pass fit with R0, A0, E0 of its radar free;
+ *    when that is singular - a low pass - the orbit alone with the globals
+ *    held), the globals at value[].
  *  3 Observability gate, at the start and again at the solution (re-solved
  *    when a verdict changed): from the eliminated global system S (all
  *    SC_CT_N terms of every radar, orbits eliminated), a wanted term whose
