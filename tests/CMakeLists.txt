@@ -40,7 +40,8 @@ foreach(src ${SELFCAL_SH_TESTS})
   get_filename_component(name ${src} NAME_WE)
   if((NOT name MATCHES "^sh_(install_consumer|layers)$" AND NOT TARGET selfcal_tools) OR
      (name MATCHES "^sh_replay_capture" AND NOT TARGET selfcal_io) OR
-     (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald))
+     (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald) OR
+     (name MATCHES "^sh_campaign" AND NOT TARGET selfcal-campaign))
     continue()
   endif()
   add_test(NAME ${name} COMMAND bash ${src})

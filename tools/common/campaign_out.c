@@ -12,6 +12,13 @@
 
 static const char *const link_text[3] = {"single pass", "kept", "untested"};
 
+/* a result to show: converged, or its last iterate */
+static int
+solved(const campout *c)
+{
+    return c->status >= 0 || c->status == SC_ENOCONV;
+}
+
 static const char *
 link_name(int l)
 {
@@ -126,6 +133,11 @@ campout_summary(FILE *f, const campout *c)
     fprintf(f, "  variance factor %.4g, chi2 %.6g over %ld rows, rcond global %.2e, cluster "
             "min %.2e; %d terms held by the observability gate\n", s->sigma0_sq, s->chi2,
             s->n_rows, s->rcond_global, s->rcond_cluster_min, s->n_held);
+    if (!solved(c)) {
+        fprintf(f, "  no estimate: the campaign solve failed (%s)\n",
+                s->why && s->why[0] ? s->why : sc_strerror(c->status));
+        return;
+    }
     for (r = 0; r < in->n_radars; r++) {
         fprintf(f, "radar %s (%.6f, %.6f, %.1f m)%s, %d passes (measured = true + term):\n",
                 in->radar[r].name, in->radar[r].geo[0], in->radar[r].geo[1],
@@ -206,11 +218,12 @@ json_radars(jsonw *w, const campout *c)
         jsonw_bool(w, "reference", in->radar[r].ref);
         jsonw_int(w, "n_passes", in->radar[r].n_passes);
         jsonw_array(w, "terms");
-        for (k = 0; k < SC_CT_N; k++)
+        for (k = 0; solved(c) && k < SC_CT_N; k++)
             json_term(w, c, r, k);
         jsonw_end(w);
         json_model_ini(w, "known_model", &known);
-        json_model_ini(w, "systematic", &out);
+        if (solved(c))
+            json_model_ini(w, "systematic", &out);
         jsonw_end(w);
     }
     jsonw_end(w);
@@ -222,8 +235,9 @@ json_globals(jsonw *w, const campout *c)
     const sc_camp_result *s = c->res;
     int i, j;
     double row[SC_CAMP_NG_MAX];
+    int ng = solved(c) ? s->ng : 0;
     jsonw_array(w, "globals");
-    for (i = 0; i < s->ng; i++) {
+    for (i = 0; i < ng; i++) {
         char nm[CAMPIN_NAME_MAX + 16];
         snprintf(nm, sizeof nm, "%s.%s", c->in->radar[s->g_radar[i]].name,
                  sc_camp_term_name(s->g_term[i]));
@@ -231,10 +245,10 @@ json_globals(jsonw *w, const campout *c)
     }
     jsonw_end(w);
     jsonw_array(w, "correlation");
-    for (i = 0; i < s->ng; i++) {
-        for (j = 0; j < s->ng; j++)
+    for (i = 0; i < ng; i++) {
+        for (j = 0; j < ng; j++)
             row[j] = s->corr[i][j];
-        jsonw_nums(w, NULL, row, s->ng);
+        jsonw_nums(w, NULL, row, ng);
     }
     jsonw_end(w);
 }
@@ -326,7 +340,8 @@ json_clusters(jsonw *w, const campout *c)
             jsonw_num(w, "drag_b_m2_kg", k->x[6]);
             jsonw_num(w, "drag_b_sigma_m2_kg", k->sigma[6]);
         }
-        json_cluster_states(w, c, k);
+        if (solved(c))
+            json_cluster_states(w, c, k);
         jsonw_object(w, "link");
         jsonw_str(w, "decision", link_name(k->link));
         jsonw_num(w, "chi2", k->link_chi2);
@@ -374,7 +389,7 @@ json_one_pass(jsonw *w, const campout *c, int i)
         report_json_rae(w, "sigma", p->bias_sigma, 0);
         jsonw_end(w);
     }
-    if (p->used && c->res->pass) {
+    if (p->used && c->res->pass && solved(c)) {
         const sc_camp_pass_stat *ps = &c->res->pass[p->cp];
         jsonw_int(w, "cluster", ps->cluster + 1);
         report_json_rae(w, "rms", ps->rms, 0);
@@ -401,6 +416,7 @@ campout_json(FILE *f, const campout *c)
     jsonw_int(&w, "exit_code", c->exit_code);
     jsonw_str(&w, "status", sc_strerror(c->status));
     jsonw_str(&w, "reason", s->why ? s->why : "");
+    jsonw_bool(&w, "solved", solved(c));
     jsonw_bool(&w, "converged", s->converged);
     jsonw_int(&w, "iterations", s->iterations);
     jsonw_num(&w, "chi2", s->chi2);
@@ -685,7 +701,7 @@ html_tables(FILE *f, const campout *c)
         fputs("</td><td>", f);
         esc(f, in->target[fl->target_ix]);
         fprintf(f, "</td><td>%.1f</td><td>%d</td>", p->span.max_el_rad / SC_DEG_RAD, p->n);
-        if (p->used && s->pass) {
+        if (p->used && s->pass && solved(c)) {
             const sc_camp_pass_stat *ps = &s->pass[p->cp];
             fprintf(f, "<td>%.4f</td><td>%.5f</td><td>%.5f</td><td>%d</td><td></td></tr>\n",
                     ps->rms[0], ps->rms[1] * 1e3, ps->rms[2] * 1e3, ps->cluster + 1);
@@ -721,7 +737,12 @@ campout_html(FILE *f, const campout *c)
             s->iterations, sc_strerror(c->status), s->sigma0_sq, s->n_held);
     esc(f, c->model_text);
     fputs("</p>\n", f);
-    for (r = 0; r < in->n_radars; r++) {
+    if (!solved(c)) {
+        fputs("<p class=\"warn\">No estimate: the campaign solve failed: ", f);
+        esc(f, s->why && s->why[0] ? s->why : sc_strerror(c->status));
+        fputs("</p>\n", f);
+    }
+    for (r = 0; solved(c) && r < in->n_radars; r++) {
         fputs("<h2>Radar ", f);
         esc(f, in->radar[r].name);
         fprintf(f, "%s</h2>\n<p>Terms (measured = true + term); thick bar 1&#963;, thin 3&#963;"
@@ -739,14 +760,15 @@ campout_html(FILE *f, const campout *c)
         }
     }
     fputs("<h2>Residuals per pass</h2>\n<div>", f);
-    for (comp = 0; comp < 3 && s->pass; comp++) {
+    for (comp = 0; comp < 3 && s->pass && solved(c); comp++) {
         svg_pass_resid(f, c, comp, 0);
         svg_pass_resid(f, c, comp, 1);
     }
     fputs("</div>\n<h2>Sky</h2>\n", f);
     svg_sky(f, c);
     fputs("<h2>Correlations of the estimated terms</h2>\n", f);
-    svg_corr(f, c);
+    if (solved(c))
+        svg_corr(f, c);
     html_tables(f, c);
     fputs("</body></html>\n", f);
 }
