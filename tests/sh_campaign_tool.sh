@@ -89,7 +89,8 @@ for p in d["passes"]:
     need(abs(p["rms"]["azimuth_mrad"] - 0.14) < 0.02, "azimuth rms near the noise")
 PY
 grep -q "<svg" "$tmp/c.html" && grep -q "Link decisions" "$tmp/c.html" \
-    && grep -q "passes used on the sky" "$tmp/c.html" || fail "HTML report incomplete"
+    && grep -q "passes used on the sky" "$tmp/c.html" \
+    && grep -q "residual against elevation" "$tmp/c.html" || fail "HTML report incomplete"
 grep -qi nan "$tmp/c.json" && fail "NaN in the JSON"
 
 # the zero values written back as [systematic] and read by selfcal-replay
@@ -112,6 +113,38 @@ for k in ("range_m", "azimuth_mrad", "elevation_mrad"):
         sys.exit(1)
 print("replayed with the model: R0 %.3f m, A0 %.4f, E0 %.4f mrad" %
       (b["range_m"], b["azimuth_mrad"], b["elevation_mrad"]))
+PY
+
+# a day of passes with a pointing model (collimation 0.5, non-perpendicularity
+# 0.3, tilt 0.4 mrad toward 30 deg, flexure 0.6 mrad, range scale 20 ppm):
+# the nine terms within 5 sigma of the truth (the preprocessing's tilt is
+# first order); the model written back and given as the preprocessing's
+# known model, a second campaign finds what is left within 4 sigma of zero
+# (the known model plus the estimate: the [systematic] formulas)
+# shellcheck disable=SC2086
+"$S" $E --pointing 0.5,0.3,0.4,30,0.6 --range-scale 20,0 --epoch 2026-03-01T04:00:00Z \
+     --span 86400 --seed 7 -o "$tmp/day.csv" 2>/dev/null
+sed -i '2a # target: sat1' "$tmp/day.csv"
+"$C" --radar A=40,116,50 --pipeline --prep pipeline.first_round_min_el_deg=0 -q "$tmp/day.csv" \
+     --json "$tmp/day.json" --write-systematic "A=$tmp/day.ini" 2>/dev/null \
+     || fail "day campaign: exit $?"
+printf '[pipeline]\nfirst_round_min_el_deg = 0\n' | cat - "$tmp/day.ini" > "$tmp/day2.ini"
+"$C" --radar A=40,116,50 --config "$tmp/day2.ini" -q "$tmp/day.csv" --json "$tmp/day2.json" \
+     2>/dev/null || fail "day campaign with the model: exit $?"
+python3 - "$tmp/day.json" "$tmp/day2.json" <<'PY' || fail "pointing model"
+import json, math, sys
+t1 = {t["name"]: t for t in json.load(open(sys.argv[1]))["radars"][0]["terms"]}
+t2 = {t["name"]: t for t in json.load(open(sys.argv[2]))["radars"][0]["terms"]}
+truth = {"R0": 210, "IA": 11, "IE": -21, "CA": 0.5, "NPAE": 0.3, "TN": 0.4 * math.cos(math.radians(30)),
+         "TE": 0.4 * math.sin(math.radians(30)), "TF": 0.6, "RS": 20}
+for k, v in truth.items():
+    a, b = t1[k], t2[k]
+    if not (a["estimated"] and abs(a["value"] - v) <= 5 * a["sigma"]):
+        print("FAIL: %s %.6g +- %.3g, truth %g" % (k, a["value"], a["sigma"], v)); sys.exit(1)
+    if not (b["estimated"] and abs(b["value"]) <= 4 * b["sigma"]):
+        print("FAIL: %s left after the model: %.6g +- %.3g" % (k, b["value"], b["sigma"])); sys.exit(1)
+    print("%-4s %+.5f +- %.5f (truth %+.5f); after the model %+.5f %s" % (k, a["value"], a["sigma"],
+          v, b["value"], a["unit"]))
 PY
 
 # the default cut-off: the 12-degree pass fails its single-pass solve,

@@ -621,6 +621,12 @@ model_text(const camp_run *c, char *buf, size_t n)
              o->prep ? "on" : "off");
 }
 
+static int
+solved_status(int st)
+{
+    return st >= 0 || st == SC_ENOCONV;
+}
+
 /* one output through cli_out: a new file replaces the old only when
  * complete */
 static int
@@ -680,8 +686,15 @@ outputs(camp_run *c, int ex)
         campout_summary(stdout, &co);
     if (c->json_path && (e = write_out(c->json_path, &co, 0, 0)) != EX_OK)
         return e;
-    if (c->html_path && (e = write_out(c->html_path, &co, 1, 0)) != EX_OK)
-        return e;
+    if (c->html_path) {
+        if (campout_residuals(&co, &c->cfg) < 0 && solved_status(c->status))
+            fprintf(stderr, PROG ": %s: the residuals per point could not be formed: the "
+                    "page shows each pass's statistics only\n", c->html_path);
+        e = write_out(c->html_path, &co, 1, 0);
+        campout_free_residuals(&co);
+        if (e != EX_OK)
+            return e;
+    }
     for (k = 0; k < c->n_syst; k++) {
         int r = syst_radar(c, k);
         if (r < 0)

@@ -2,12 +2,14 @@
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "campaign_out.h"
 #include "jsonw.h"
 #include "models.h"
 #include "report.h"
+#include "selfcal/estimate.h"
 #include "selfcal/selfcal.h"
 
 static const char *const link_text[3] = {"single pass", "kept", "untested"};
@@ -644,6 +646,49 @@ svg_pass_resid(FILE *f, const campout *c, int comp, int ax)
     fputs("</svg>\n", f);
 }
 
+/* every used point's residual of one component against its elevation
+ * (ax 0) or azimuth (ax 1), one colour per pass, the y range four times
+ * the largest pass rms (beyond it drawn on the edge) */
+static void
+svg_point_resid(FILE *f, const campout *c, int comp, int ax)
+{
+    static const char *const cname[3] = {"range (m)", "azimuth (mrad)", "elevation (mrad)"};
+    const campin *in = c->in;
+    double ymax = 0.0, u = comp ? 1e3 : 1.0;
+    int j, i;
+    for (j = 0; j < in->n_cp; j++)
+        ymax = fmax(ymax, 4.0 * c->res->pass[j].rms[comp] * u);
+    ymax = ymax > 0.0 ? ymax : 1.0;
+    fprintf(f, "<svg class=\"plot\" width=\"380\" height=\"210\" viewBox=\"0 0 380 210\" "
+            "xmlns=\"http://www.w3.org/2000/svg\"><text x=\"8\" y=\"14\" class=\"title\">"
+            "%s residual against %s</text>\n", cname[comp], ax ? "azimuth" : "elevation");
+    fprintf(f, "<rect x=\"60\" y=\"24\" width=\"300\" height=\"150\" class=\"area\"/>"
+            "<line x1=\"60\" x2=\"360\" y1=\"99\" y2=\"99\" class=\"zero\"/>"
+            "<text x=\"56\" y=\"28\" class=\"yt\">%.3g</text><text x=\"56\" y=\"103\" "
+            "class=\"yt\">0</text><text x=\"56\" y=\"178\" class=\"yt\">%.3g</text>"
+            "<text x=\"60\" y=\"188\" class=\"xt\">0</text><text x=\"360\" y=\"188\" "
+            "class=\"xt\">%d</text><text x=\"210\" y=\"202\" class=\"xl\">%s (deg)</text>\n",
+            ymax, -ymax, ax ? 360 : 90, ax ? "azimuth" : "elevation");
+    for (j = 0; j < in->n_cp; j++) {
+        const sc_camp_pass *q = &in->cp[j];
+        int thin = q->n > 600 ? q->n / 600 + 1 : 1;
+        fprintf(f, "<path stroke=\"%s\" stroke-width=\"2\" stroke-linecap=\"round\" d=\"",
+                pass_colour[j % 8]);
+        for (i = 0; i < q->n; i += thin) {
+            const sc_obs *o = &q->obs[i];
+            double r = c->resid[j][i][comp] * u, x, y;
+            if (!isfinite(r) || (o->flags & (comp ? SC_OBS_NO_ANGLES : SC_OBS_NO_RANGE)))
+                continue;
+            x = 60.0 + (ax ? sc_wrap_2pi(o->az_rad) / (2 * SC_PI)
+                           : fmax(o->el_rad, 0.0) / (0.5 * SC_PI)) * 300.0;
+            y = 99.0 - fmax(-1.0, fmin(1.0, r / ymax)) * 75.0;
+            fprintf(f, "M%.1f %.1fh0", x, y);
+        }
+        fputs("\"/>\n", f);
+    }
+    fputs("</svg>\n", f);
+}
+
 static void
 svg_corr(FILE *f, const campout *c)
 {
@@ -759,7 +804,15 @@ campout_html(FILE *f, const campout *c)
             }
         }
     }
-    fputs("<h2>Residuals per pass</h2>\n<div>", f);
+    fputs("<h2>Residuals per pass</h2>\n<p>At the solution, the radar's terms included; "
+          "one colour per pass (the sky plot's).</p>\n<div>", f);
+    for (comp = 0; comp < 3 && s->pass && solved(c); comp++) {
+        if (c->resid) {
+            svg_point_resid(f, c, comp, 0);
+            svg_point_resid(f, c, comp, 1);
+        }
+    }
+    fputs("</div>\n<p>Mean and rms of each pass.</p>\n<div>", f);
     for (comp = 0; comp < 3 && s->pass && solved(c); comp++) {
         svg_pass_resid(f, c, comp, 0);
         svg_pass_resid(f, c, comp, 1);
@@ -771,4 +824,125 @@ campout_html(FILE *f, const campout *c)
         svg_corr(f, c);
     html_tables(f, c);
     fputs("</body></html>\n", f);
+}
+
+/* ---- residuals at the solution ---------------------------------------- */
+
+/* one cluster's frame over its passes, at its epoch */
+static int
+cluster_frame(const campout *c, const sc_camp_cluster *k, double pad, sc_iframe *fr,
+              double *lo, double *hi)
+{
+    const campin *in = c->in;
+    int j;
+    *lo = *hi = 0.0;
+    for (j = 0; j < k->n_pass; j++) {
+        const campin_pass *p = &in->pass[in->cp_pass[c->res->order[k->first + j]]];
+        *lo = fmin(*lo, sc_time_diff(p->obs[0].t, k->t0));
+        *hi = fmax(*hi, sc_time_diff(p->obs[p->n - 1].t, k->t0));
+    }
+    *lo -= 60.0 + pad;
+    *hi += 60.0 + pad;
+    return sc_iframe_init(fr, c->cfg->lt, k->t0, in->o.dut1_s,
+                          in->o.pole_arcsec[0] * SC_ARCSEC_RAD,
+                          in->o.pole_arcsec[1] * SC_ARCSEC_RAD,
+                          (sc_iframe_model)c->cfg->frame_model, *lo, *hi);
+}
+
+/* the terms of the pass's radar taken off the residuals of the orbit */
+static void
+take_terms(const campout *c, const sc_camp_pass *q, const report_resid *rr, double (*out)[3])
+{
+    const sc_camp_term *t = c->res->term[q->radar];
+    int j, i, k;
+    for (j = 0; j < q->n; j++) {
+        const sc_obs *o = &q->obs[j];
+        double d[3][SC_CT_N], rtrue = o->range_m - rr[j].after[0];
+        sc_camp_partials(o->az_rad, o->el_rad, isfinite(rtrue) ? rtrue : o->range_m, NULL,
+                         q->refr ? q->refr[j] : NULL, d);
+        for (i = 0; i < 3; i++) {
+            double m = 0.0;
+            for (k = 0; k < SC_CT_N; k++)
+                if (k != SC_CT_DT)
+                    m += d[i][k] * t[k].value;
+            out[j][i] = rr[j].after[i] - m;
+        }
+        out[j][1] = sc_wrap_pi(out[j][1]);
+    }
+}
+
+static int
+cluster_residuals(campout *c, const sc_camp_config *cfg, const sc_camp_cluster *k,
+                  sc_iframe *fr, sc_gravity_field *field)
+{
+    const campin_opts *o = &c->in->o;
+    sc_force_model fm;
+    sc_est_config ec;
+    sc_est_result er;
+    double lo, hi, dt_max = 0.0;
+    int j, r, st;
+    for (r = 0; r < c->in->n_radars; r++)
+        dt_max = fmax(dt_max, fabs(c->res->term[r][SC_CT_DT].value));
+    if ((st = cluster_frame(c, k, dt_max, fr, &lo, &hi)) < 0)
+        return st;
+    sc_est_defaults(&ec);
+    if (cfg->force) {
+        if ((st = models_force_setup(o->gravity, o->sun_moon, fr, field, &fm, lo, hi)) < 0)
+            return st;
+        fm.drag = cfg->force->drag;
+        fm.drag_b_m2_kg = k->nx == 7 ? k->x[6] : cfg->force->drag_b_m2_kg;
+        ec.force = &fm;
+    }
+    ec.prop = cfg->prop;
+    ec.obs = cfg->obs;
+    memset(&er, 0, sizeof er);
+    memcpy(er.x0, k->x, sizeof er.x0);
+    er.np = 10;
+    for (j = 0; j < k->n_pass; j++) {
+        int cp = c->res->order[k->first + j];
+        const sc_camp_pass *q = &c->in->cp[cp];
+        report_resid *rr = malloc((size_t)q->n * sizeof *rr);
+        er.bias[3] = c->res->term[q->radar][SC_CT_DT].value;
+        if (!rr || !(c->resid[cp] = malloc((size_t)q->n * sizeof *c->resid[cp]))) {
+            free(rr);
+            return SC_EFULL;
+        }
+        st = report_residuals(&ec, c->radars[q->radar].st, fr, q->obs, q->n, &er, NULL, rr);
+        if (st < 0 && st != SC_ENODATA) {
+            free(rr);
+            return st;
+        }
+        take_terms(c, q, rr, c->resid[cp]);
+        free(rr);
+    }
+    return SC_OK;
+}
+
+int
+campout_residuals(campout *c, const sc_camp_config *cfg)
+{
+    static sc_iframe fr;
+    static sc_gravity_field field;
+    int k;
+    c->resid = NULL;
+    if (!solved(c) || !c->res->cluster || !c->res->order)
+        return -1;
+    if (!(c->resid = calloc((size_t)c->in->n_cp, sizeof *c->resid)))
+        return -1;
+    for (k = 0; k < c->res->n_clusters; k++)
+        if (cluster_residuals(c, cfg, &c->res->cluster[k], &fr, &field) < 0) {
+            campout_free_residuals(c);
+            return -1;
+        }
+    return 0;
+}
+
+void
+campout_free_residuals(campout *c)
+{
+    int j;
+    for (j = 0; c->resid && j < c->in->n_cp; j++)
+        free(c->resid[j]);
+    free(c->resid);
+    c->resid = NULL;
 }

@@ -23,7 +23,22 @@ typedef struct {
     int exit_code;
     const char *tool;             /* "selfcal-campaign VERSION" */
     const char *model_text;       /* one line on the models */
+    double (**resid)[3];          /* campout_residuals: per used pass, per
+                                     point, z - model (m, rad, rad; NaN
+                                     where a channel is missing), or NULL */
 } campout;
+
+/*
+ * campout_residuals - every used point's residual at the solution, for
+ * the HTML page: each cluster's orbit propagated from its state with the
+ * campaign's models (report_residuals), the radar's terms added by
+ * sc_camp_partials as the campaign's model adds them (range (1 + RS) R +
+ * R0 + KR dR; the tags shifted by DT).  Returns 0, or -1 when they could
+ * not be formed (c->resid left NULL; the page then shows the per-pass
+ * statistics only).  campout_free_residuals releases them.
+ */
+int campout_residuals(campout *c, const sc_camp_config *cfg);
+void campout_free_residuals(campout *c);
 
 /* the pointing model of radar r to apply as known corrections: the one
  * its preprocessing removed combined with the campaign's estimate
