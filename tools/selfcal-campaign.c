@@ -49,15 +49,17 @@ static const char usage_main[] =
     "  R0 range zero (m), IA azimuth zero, IE elevation zero, CA collimation,\n"
     "  NPAE axis non-perpendicularity, TN, TE azimuth-axis tilt north and east,\n"
     "  TF flexure (mrad), RS range scale (ppm); optional ACEC, ACES azimuth\n"
-    "  encoder eccentricity (mrad), KR refraction scale (ppm), DT time-tag bias\n"
-    "  (ms; needs a reference radar).  Sign: measured = true + term.\n"
+    "  encoder eccentricity (mrad), KR refraction scale error (dimensionless),\n"
+    "  DT time-tag bias (ms; needs a reference radar).  Sign: measured = true +\n"
+    "  term.\n"
     "A term the passes cannot determine is held (the observability gate) and\n"
     "said so; a cluster whose passes do not fit one orbit is split (the link\n"
     "gate).\n"
     "\n"
     "Radars and satellites:\n"
     "  --radar NAME=LAT_DEG,LON_DEG,H_M[,ref][,config=FILE]  a radar's site;\n"
-    "                      ref: a reference radar, every term held at zero;\n"
+    "                      ref: a reference radar, every term held (at --value,\n"
+    "                      default 0);\n"
     "                      config=FILE: its own preprocessing configuration (its\n"
     "                      atmosphere and known pointing model; default --config).\n"
     "                      Without --radar each distinct '# station:' line of the\n"
@@ -86,13 +88,19 @@ static const char usage_main[] =
     "  --gate-alpha P      the link gate's false-split probability (default 1e-3)\n"
     "  --obs-max-ratio R   hold a term whose sigma exceeds R times its consider\n"
     "                      sigma (default 0.5)\n"
-    "  --drag B_M2_KG      exponential drag with ballistic coefficient B = Cd A/m\n"
-    "                      in every orbit (default off); clusters longer than\n"
-    "  --drag-after REVS   revolutions (default 1; < 0 never) estimate B\n"
+    "  --drag B_M2_KG      exponential drag, ballistic coefficient B = Cd A/m, in\n"
+    "                      every orbit (default off)\n"
+    "  --drag-after REVS   with --drag, clusters longer than REVS revolutions\n"
+    "                      estimate B (default 1; < 0 never)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
     "  --dry-run           read, cut and solve the passes, list them, stop\n";
 
+/* split from usage_main: C99 caps a literal at 4095 characters */
 static const char usage_models[] =
+    "A pass that never rises above 15 deg fails its single-pass solve with the\n"
+    "default preprocessing (the first round solves above [pipeline]\n"
+    "first_round_min_el_deg): give --prep pipeline.first_round_min_el_deg=0 to\n"
+    "keep the low passes a linked cluster needs.\n"
     "Models and the single-pass solve (as selfcal-replay):\n"
     "  --gravity MODEL     two-body | j2 | zonal6 | 20x20 | 40x40 (default 20x20)\n"
     "  --no-sun-moon       drop the Sun and Moon point masses\n"
@@ -133,6 +141,7 @@ static const char usage_models[] =
     "                      known model plus the estimate, for selfcal-replay\n"
     "                      --config (RADAR= needed with several radars)\n"
     "  -q, --quiet         no summary   -h, --help  this text\n"
+    "Options take their value as the next argument or after '='.\n"
     "\n"
     "Exit status: 0 converged; 1 bad input data; 2 usage error; 3 not\n"
     "converged; 4 ill-posed (a singular system after the gates); 5 too few\n"
@@ -700,8 +709,8 @@ outputs(camp_run *c, int ex)
         if (r < 0)
             return EX_USAGE;
         if (c->status < 0) {
-            fprintf(stderr, PROG ": %s: not written: the campaign solve failed\n",
-                    c->syst_path[k]);
+            fprintf(stderr, PROG ": %s: not written: the campaign solve %s\n",
+                    c->syst_path[k], c->status == SC_ENOCONV ? "did not converge" : "failed");
             continue;
         }
         if ((e = write_out(c->syst_path[k], &co, 2, r)) != EX_OK)
@@ -716,6 +725,10 @@ run(camp_run *c)
     int ex = campin_load(&c->in, PROG);
     if (c->in.n_passes > 0 && (!c->in.o.quiet || ex != EX_OK))
         campin_print_passes(&c->in, stderr);
+    if (ex == EX_NODATA)
+        fprintf(stderr, PROG ": no pass usable for the campaign (%d cut, %d too short or too "
+                "low, %d failed the pass solve)\n", c->in.n_passes, c->in.n_skipped,
+                c->in.n_failed);
     if (ex != EX_OK || c->dry_run)
         return ex;
     if ((ex = solve(c)) != EX_OK)

@@ -736,12 +736,7 @@ campin_load(campin *c, const char *prog)
         }
     free(s);
     collect(c);
-    if (c->n_cp == 0) {
-        fprintf(stderr, "%s: no pass usable for the campaign (%d cut, %d too short, %d failed "
-                "the pass solve)\n", prog, c->n_passes, c->n_skipped, c->n_failed);
-        return 5;
-    }
-    return 0;
+    return c->n_cp == 0 ? 5 : 0;   /* the caller lists the passes, then says so */
 }
 
 void

@@ -116,8 +116,8 @@ int campin_queue_prep(campin_opts *o, const char *opt, const char *sec, const ch
  * satellites assigned, each file cut into passes (sc_arc_split), each
  * pass through sc_pass_solve; the used ones in c->cp[0 .. n_cp-1].
  * Messages on stderr (PROG: FILE: ...).  Returns an exit code of
- * selfcal-replay's (0; 1 bad data; 2 usage; 5 no pass usable; 6
- * internal).
+ * selfcal-replay's (0; 1 bad data; 2 usage; 5 no pass usable, not said:
+ * the caller lists the passes first; 6 internal).
  */
 int campin_load(campin *c, const char *prog);
 
