@@ -750,6 +750,9 @@ html_tables(FILE *f, const campout *c)
             const sc_camp_pass_stat *ps = &s->pass[p->cp];
             fprintf(f, "<td>%.4f</td><td>%.5f</td><td>%.5f</td><td>%d</td><td></td></tr>\n",
                     ps->rms[0], ps->rms[1] * 1e3, ps->rms[2] * 1e3, ps->cluster + 1);
+        } else if (p->used) {
+            fputs("<td></td><td></td><td></td><td></td><td class=\"warn\">no estimate</td>"
+                  "</tr>\n", f);
         } else {
             fputs("<td></td><td></td><td></td><td></td><td class=\"warn\">left out: ", f);
             esc(f, p->why);
