@@ -553,6 +553,7 @@ drag(const sc_force_model *fm, const double r[3], const double v[3], const doubl
     mat_vec(rm, r, 0, re);
     if (eraGc2gd(1, re, &lon, &lat, &h) != 0)
         return SC_EINVAL;
+    /* the ellipsoid normal: dh/dr_ITRS */
     ne[0] = cos(lat) * cos(lon);
     ne[1] = cos(lat) * sin(lon);
     ne[2] = sin(lat);

@@ -190,8 +190,7 @@ typedef struct {
  *   drag off, B = 0; atmosphere rho0 = 3.725e-12 kg/m^3 at h0 = 400 km,
  *     scale height 58.515 km (Vallado 2013, Table 8-4),
  *   Harris-Priester exponent drag_hp_n = 6 (Montenbruck & Gill 2000,
- *     sec. 3.5.2: n = 6 for polar orbits, 2 for low inclinations; set 2
- *     for an orbit below ~30 deg),
+ *     sec. 3.5.2: n = 6 for polar orbits, 2 for low inclinations),
  *   srp off, srp_cr_am_m2_kg = 0,
  *   no third bodies, frame NULL, no ephemeris table.
  */
@@ -252,7 +251,8 @@ int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
  *   (1/s; zero unless drag is on); either may be NULL and is then skipped.
  *   Solar radiation pressure adds to a only (note 5).
  * Status: SC_OK; SC_EINVAL (NULL, a NaN or infinite input, r = 0, |r| below
- *   half the reference radius for ZONAL, FIELD or drag, a frame error).
+ *   half the reference radius for ZONAL, FIELD or drag, third bodies, HP
+ *   drag or srp without a frame, a frame error).
  *   Outputs are untouched on error.
  * Notes:
  *  1 Earth's gravity: POINT -GM r/|r|^3; ZONAL and FIELD are evaluated at
@@ -275,8 +275,8 @@ int sc_force_init(sc_force_model *fm, double t_begin_s, double t_end_s);
  *    right ascension + 30 deg, same declination).  da/dv is exact;
  *    da/dr = da/dw A - 1/2 B |w| w (drho/dh n + drho/dcos grad cos psi)'
  *    with grad cos psi = (e_b - cos psi r/|r|)/|r|: the whole dependence
- *    on r within a table interval (the bulge term is ~1% of the height
- *    term at 400 km).  At the table heights the density's height gradient
+ *    on r within a table interval (the bulge term measured up to 1.4% of
+ *    the height term).  At the table heights the density's height gradient
  *    jumps (piecewise scale heights) and the upper interval's is used;
  *    the Sun's motion is a time dependence, not a partial.
  *  4 Sun and Moon: the indirect (tidal) form a = GM (d/|d|^3 - s/|s|^3),
