@@ -17,6 +17,7 @@
 #  - the same without the lowered cut-off: the low pass is listed as left
 #    out with the reason and counted (n_passes_failed 1);
 #  - an HTML page with the terms, the sky and the link table;
+#  - every JSON document follows docs/report-schema.md (document campaign);
 #  - usage errors exit 2, an unknown radar 1, a file without a satellite 1.
 set -euo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
@@ -159,6 +160,12 @@ out = [p for p in d["passes"] if not p["used"]]
 if d["n_passes_failed"] != 1 or len(out) != 1 or not out[0]["left_out_because"]:
     print("FAIL: want one pass left out with a reason"); sys.exit(1)
 PY
+
+# every document against docs/report-schema.md's `campaign` tables
+python3 "${SELFCAL_SOURCE_DIR:-$(dirname "$0")/..}/tests/json_schema_check.py" \
+    "${SELFCAL_SOURCE_DIR:-$(dirname "$0")/..}/docs/report-schema.md" "$tmp/c.json=campaign" \
+    "$tmp/day.json=campaign" "$tmp/day2.json=campaign" "$tmp/d.json=campaign" > /dev/null \
+    || fail "a campaign document does not follow docs/report-schema.md"
 
 set +e
 "$C" "$tmp/p.csv" --terms R0,XX >/dev/null 2>&1; st=$?
