@@ -91,7 +91,7 @@ sc_camp_defaults(sc_camp_config *c)
     c->obs_max_sigma_ratio = 0.5;
     c->obs_max_vif = 1e6;
     c->max_iter = 40;
-    c->conv_tol = 1e-4;
+    c->conv_tol = 1e-3;
     c->edit_k = 5.0;
     c->rcond_min = 1e-12;
     c->min_obs = 10;
@@ -862,7 +862,7 @@ cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int ref, in
     const sc_camp_config *c = x->c;
     cl_work *w = &x->ws->cl[slot];
     sc_epoch t0 = mid_of(&x->ps[plist[ref]]);
-    double lo = INFINITY, hi = -INFINITY, pad = 5.0;
+    double lo = INFINITY, hi = -INFINITY, pad = 60.0;
     int j, st;
     for (j = 0; j < np; j++) {
         const sc_camp_pass *p = &x->ps[plist[j]];

@@ -167,7 +167,9 @@ typedef struct {
                                      1e6) */
     /* iteration and editing (as sc_ma_problem) */
     int max_iter;                 /* default 40 */
-    double conv_tol;              /* default 1e-4 sigma */
+    double conv_tol;              /* default 1e-3 sigma (as sc_estimate:
+                                     convergence is quadratic, what is left
+                                     after that step is ~1e-6 sigma) */
     double edit_k;                /* default 5, 0 = off */
     double rcond_min;             /* default 1e-12 */
     int min_obs;                  /* per pass (default 10) */
