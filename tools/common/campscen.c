@@ -36,7 +36,7 @@ cs_defaults(campscen *cs)
     cs->n_sats = 3;
     cs->truth_gravity = MODELS_FIELD40;
     cs->est_gravity = MODELS_FIELD20;
-    cs->truth_drag = 1;
+    cs->truth_drag = SC_DRAG_HP;
     cs->truth_srp = 1;
     cs->b_m2_kg[0] = 0.02;
     cs->b_m2_kg[1] = 0.03;
@@ -112,12 +112,10 @@ sim_sat(campscen *cs, int s, sc_traj_node *nodes, sc_obs *all, sc_sim_pass *pa)
         fm.drag = cs->truth_drag;
         fm.drag_b_m2_kg = cs->b_m2_kg[s];
     }
-#ifdef SC_FORCE_HAS_SRP
     if (cs->truth_srp) {
         fm.srp = 1;
         fm.srp_cr_am_m2_kg = cs->cr_am_m2_kg[s];
     }
-#endif
     st = sc_sim_run(&cfg, &cs->st, &cs->fr_sim, &fm, nodes, SIM_NODES, all, SIM_MAX_OBS,
                     &n_out, pa, SIM_MAX_PASS, &n_pass);
     if (st < 0)

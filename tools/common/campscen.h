@@ -36,10 +36,8 @@ typedef struct {
     double days, rate_hz, mask_deg, min_pass_s;
     int n_sats;
     int truth_gravity, est_gravity;   /* MODELS_* */
-    int truth_drag;                   /* 0 off, 1 exponential, 2 Harris-Priester
-                                         (when the force model has it) */
-    int truth_srp;                    /* 1: solar radiation pressure (when the
-                                         force model has it) */
+    int truth_drag;                   /* SC_DRAG_OFF, _EXP or _HP (force.h) */
+    int truth_srp;                    /* 1: solar radiation pressure */
     double b_m2_kg[CS_MAX_SATS];      /* true Cd A / m */
     double cr_am_m2_kg[CS_MAX_SATS];  /* true Cr A / m */
     double terms[SC_CT_N];            /* the radar's true terms (campaign.h) */
@@ -58,8 +56,8 @@ typedef struct {
 
 /* defaults: 7 days, 5 Hz, 10 deg mask, passes >= 240 s, three satellites
  * (800 km 98 deg, 650 km 53 deg, 1000 km 74 deg, nodes 0, 60, 120 deg
- * apart), truth 40x40 + Sun/Moon + exponential drag (B 0.02, 0.03, 0.01)
- * [+ SRP Cr A/m 0.02 when available]; estimator 20x20 + Sun/Moon +
+ * apart), truth 40x40 + Sun/Moon + Harris-Priester drag (B 0.02, 0.03,
+ * 0.01 m^2/kg) + solar radiation pressure (Cr A/m 0.02); estimator 20x20 + Sun/Moon +
  * exponential drag; terms R0 12 m, IA 0.18, IE -0.12, CA 0.10, NPAE
  * -0.08, TN 0.06, TE -0.05, TF 0.15 mrad, RS 8 ppm; noise 5 m, 0.14 mrad;
  * 5 s normal points */
