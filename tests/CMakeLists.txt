@@ -11,7 +11,7 @@ foreach(src ${SELFCAL_TESTS})
   # test_scd_* with the daemon, one that includes a tools/common header or
   # runs a tool program (tools/selfcal-*) with the tools
   file(STRINGS ${src} uses_tools REGEX
-       "#include \"(cli|mc|multimc|multiscen|campscen|scenario|replay_multi)\\.h\"|tools/selfcal")
+       "#include \"(cli|mc|multimc|multiscen|campscen|campmc|scenario|replay_multi)\\.h\"|tools/selfcal")
   if((name MATCHES "^test_io_" AND NOT TARGET selfcal_io) OR
      (name MATCHES "^test_scd_" AND NOT TARGET selfcald_core) OR
      (uses_tools AND NOT TARGET selfcal_tools))
