@@ -262,91 +262,42 @@ parse_syst(camp_run *c, const char *v)
     return 0;
 }
 
-/* the preprocessing options (selfcal-replay's): 0 handled, 1 not one */
-static int
-set_prep_value(campin_opts *o, const char *opt, const char *v)
-{
-    static const char *const refr_models[2] = {"ray", "formula"};
-    int m;
-    if (!strcmp(opt, "--config")) {
-        o->config = v;
-        o->prep = 1;
-        return 0;
-    }
-    if (!strcmp(opt, "--prep")) {
-        const char *dot = strchr(v, '.'), *eq = strchr(v, '=');
-        char sec[128], key[128];
-        if (!dot || !eq || eq < dot || (size_t)(dot - v) >= sizeof sec
-            || (size_t)(eq - dot - 1) >= sizeof key)
-            return cli_usage_error("%s: expected SECTION.KEY=VALUE, got '%s'", opt, v);
-        memcpy(sec, v, (size_t)(dot - v));
-        sec[dot - v] = '\0';
-        memcpy(key, dot + 1, (size_t)(eq - dot - 1));
-        key[eq - dot - 1] = '\0';
-        return campin_queue_prep(o, opt, sec, key, eq + 1);
-    }
-    if (!strcmp(opt, "--latency"))
-        return campin_queue_prep(o, opt, "timetag", "latency_s", v);
-    if (!strcmp(opt, "--cutoff"))
-        return campin_queue_prep(o, opt, "cutoff", "min_el_deg", v);
-    if (!strcmp(opt, "--outlier-k"))
-        return campin_queue_prep(o, opt, "outliers", "k_sigma", v);
-    if (!strcmp(opt, "--refraction-model"))
-        return cli_parse_choice(opt, v, refr_models, 2, &m) < 0
-               ? -1 : campin_queue_prep(o, opt, "refraction", "model", v);
-    if (!strcmp(opt, "--met")) {
-        static const char *const keys[3] = {"pressure_hpa", "temperature_c", "rh_percent"};
-        double met[3];
-        int k;
-        if (cli_parse_list(opt, v, 3, 3, met, "P_HPA,T_C,RH_PCT") < 0)
-            return -1;
-        for (k = 0; k < 3; k++) {
-            char b[40];
-            snprintf(b, sizeof b, "%.17g", met[k]);
-            if (campin_queue_prep(o, opt, "refraction", keys[k], b) < 0)
-                return -1;
-        }
-        return 0;
-    }
-    return 1;
-}
-
 /* the model and single-pass options: 0 handled, 1 not one, -1 error */
 static int
 set_model_value(campin_opts *o, const char *opt, const char *v)
 {
     int m;
     if (!strcmp(opt, "--gravity"))
-        return cli_parse_choice(opt, v, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
+        return cli_parse_choice(opt, v, models_gravity_names, MODELS_N_GRAVITY, &o->m.gravity);
     if (!strcmp(opt, "--propagator")) {
         if (cli_parse_choice(opt, v, models_prop_names, MODELS_N_PROP, &m) < 0)
             return -1;
         if (m == SC_PROP_TWO_BODY)
             return cli_usage_error("%s: use --gravity two-body for analytic propagation", opt);
-        o->method = m;
+        o->m.method = m;
         return 0;
     }
     if (!strcmp(opt, "--step"))
-        return cli_parse_double(opt, v, &o->step_s);
+        return cli_parse_double(opt, v, &o->m.step_s);
     if (!strcmp(opt, "--tag"))
-        return (o->tag_given = 1), cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->tag);
+        return (o->tag_given = 1), cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->m.tag);
     if (!strcmp(opt, "--frame-model"))
-        return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->frame_model);
+        return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->m.frame_model);
     if (!strcmp(opt, "--polar-motion"))
-        return cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 2, 2, o->m.pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
     if (!strcmp(opt, "--dut1"))
-        return cli_parse_double(opt, v, &o->dut1_s);
+        return cli_parse_double(opt, v, &o->m.dut1_s);
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
     if (!strcmp(opt, "--sigma"))
-        return cli_parse_list(opt, v, 3, 3, o->sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
+        return cli_parse_list(opt, v, 3, 3, o->m.sigma, "R_M,A_MRAD,E_MRAD") < 0 ? -1 : 0;
     if (!strcmp(opt, "--edit-k"))
-        return cli_parse_double(opt, v, &o->edit_k);
+        return cli_parse_double(opt, v, &o->m.edit_k);
     if (!strcmp(opt, "--max-iter"))
-        return cli_parse_int(opt, v, 1, 1000, &o->max_iter);
+        return cli_parse_int(opt, v, 1, 1000, &o->m.max_iter);
     if (!strcmp(opt, "--min-max-el"))
-        return cli_parse_double(opt, v, &o->min_max_el_deg) < 0
-               ? -1 : cli_check_range(opt, o->min_max_el_deg, 0.0, 90.0, "expected 0..90 degrees");
+        return cli_parse_double(opt, v, &o->m.min_max_el_deg) < 0
+               ? -1 : cli_check_range(opt, o->m.min_max_el_deg, 0.0, 90.0, "expected 0..90 degrees");
     if (!strcmp(opt, "--arc-gap")) {
         if (cli_parse_double(opt, v, &o->arc_gap_s) < 0)
             return -1;
@@ -359,8 +310,8 @@ set_model_value(campin_opts *o, const char *opt, const char *v)
             return -1;
         if (!(v2[0] >= 0.0 && v2[0] <= 60.0) || !(v2[1] >= 0.0 && v2[1] <= 2e6))
             return cli_usage_error("%s: expected S in 0..60 s, MIN_OBS in 0..2000000", opt);
-        o->np_bin_s = v2[0];
-        o->np_min_obs = (long)v2[1];
+        o->m.np_bin_s = v2[0];
+        o->m.np_min_obs = (long)v2[1];
         return 0;
     }
     if (!strcmp(opt, "--tdm-range")) {
@@ -368,11 +319,11 @@ set_model_value(campin_opts *o, const char *opt, const char *v)
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
     }
     if (!strcmp(opt, "--drag")) {
-        if (cli_parse_double(opt, v, &o->drag_b) < 0)
+        if (cli_parse_double(opt, v, &o->m.drag_b) < 0)
             return -1;
-        return cli_check_range(opt, o->drag_b, 1e-6, 10.0, "expected B in 1e-6..10 m^2/kg");
+        return cli_check_range(opt, o->m.drag_b, 1e-6, 10.0, "expected B in 1e-6..10 m^2/kg");
     }
-    return set_prep_value(o, opt, v);
+    return prepopts_value(&o->pp, opt, v);   /* passsetup.h */
 }
 
 static int
@@ -420,30 +371,19 @@ set_value(void *ctx, const char *opt, const char *v)
 static int
 set_flag(camp_run *c, const char *opt)
 {
-    static const char *const steps[7][2] = {
-        {"--no-unwrap", "unwrap"}, {"--no-noise", "noise"}, {"--no-outliers", "outliers"},
-        {"--no-systematic", "systematic"}, {"--no-timetag", "timetag"},
-        {"--no-refraction", "refraction"}, {"--no-cutoff", "cutoff"}};
     campin_opts *o = &c->in.o;
-    int k;
     if (!strcmp(opt, "--no-sun-moon"))
-        o->sun_moon = 0;
+        o->m.sun_moon = 0;
     else if (!strcmp(opt, "--no-light-time"))
-        o->light_time = 0;
+        o->m.light_time = 0;
     else if (!strcmp(opt, "--no-gate"))
         c->no_gate = 1;
     else if (!strcmp(opt, "--dry-run"))
         c->dry_run = 1;
-    else if (!strcmp(opt, "--pipeline"))
-        o->prep = 1;
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
-    else {
-        for (k = 0; k < 7; k++)
-            if (!strcmp(opt, steps[k][0]))
-                return campin_queue_prep(o, opt, steps[k][1], "enable", "no") < 0 ? -1 : 0;
-        return 1;
-    }
+    else
+        return prepopts_flag(&o->pp, opt);   /* --pipeline, --no-STEP */
     return 0;
 }
 
@@ -454,17 +394,17 @@ check_args(const camp_run *c)
     int k, r, have_ref = 0;
     if (c->in.n_files < 1)
         return cli_usage_error("no observation FILE");
-    if (!(o->sigma[0] > 0 && o->sigma[1] > 0 && o->sigma[2] > 0))
+    if (!(o->m.sigma[0] > 0 && o->m.sigma[1] > 0 && o->m.sigma[2] > 0))
         return cli_usage_error("--sigma: every sigma must be > 0");
-    if (!(o->edit_k == 0 || o->edit_k >= 2))
+    if (!(o->m.edit_k == 0 || o->m.edit_k >= 2))
         return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
-    if (!(o->step_s >= 0.01 && o->step_s <= 120))
-        return cli_usage_error("--step: expected a value in [0.01, 120] s, got %g", o->step_s);
-    if (!(fabs(o->dut1_s) < 1.0))
-        return cli_usage_error("--dut1: UT1 - UTC must be within 1 s, got %g", o->dut1_s);
-    if (!(fabs(o->pole_arcsec[0]) <= 10.0 && fabs(o->pole_arcsec[1]) <= 10.0))
+    if (!(o->m.step_s >= 0.01 && o->m.step_s <= 120))
+        return cli_usage_error("--step: expected a value in [0.01, 120] s, got %g", o->m.step_s);
+    if (!(fabs(o->m.dut1_s) < 1.0))
+        return cli_usage_error("--dut1: UT1 - UTC must be within 1 s, got %g", o->m.dut1_s);
+    if (!(fabs(o->m.pole_arcsec[0]) <= 10.0 && fabs(o->m.pole_arcsec[1]) <= 10.0))
         return cli_usage_error("--polar-motion: pole coordinates must be within 10 arcsec");
-    if (o->gravity == MODELS_TWO_BODY && o->drag_b > 0.0)
+    if (o->m.gravity == MODELS_TWO_BODY && o->m.drag_b > 0.0)
         return cli_usage_error("--drag needs a numerical model (not --gravity two-body)");
     for (r = 0; r < c->in.n_radars; r++)
         have_ref |= c->in.radar[r].ref;
@@ -523,7 +463,7 @@ setup_radars(camp_run *c)
         if (c->terms_given)
             q->estimate = c->terms;
         for (k = 0; k < 3; k++)
-            q->sigma[k] = c->in.o.sigma[k] * (k ? 1e-3 : 1.0);
+            q->sigma[k] = c->in.o.m.sigma[k] * (k ? 1e-3 : 1.0);
         for (k = 0; k < c->n_set; k++) {
             const term_setting *t = &c->set[k];
             const char *unit;
@@ -555,28 +495,28 @@ setup_config(camp_run *c)
     g->lt = c->in.use_lt ? &c->in.lt : NULL;
     g->eop = campin_eop;
     g->eop_ctx = &c->in.o;
-    g->frame_model = (int)models_frame_models[o->frame_model];
-    if (o->gravity != MODELS_TWO_BODY) {
-        st = sc_iframe_init(&c->tfr, g->lt, t0, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
-                            o->pole_arcsec[1] * SC_ARCSEC_RAD, models_frame_models[o->frame_model],
+    g->frame_model = (int)models_frame_models[o->m.frame_model];
+    if (o->m.gravity != MODELS_TWO_BODY) {
+        st = sc_iframe_init(&c->tfr, g->lt, t0, o->m.dut1_s, o->m.pole_arcsec[0] * SC_ARCSEC_RAD,
+                            o->m.pole_arcsec[1] * SC_ARCSEC_RAD, models_frame_models[o->m.frame_model],
                             -7200.0, 7200.0);
-        if (st < 0 || (st = models_force_setup(o->gravity, o->sun_moon, &c->tfr, &c->field,
+        if (st < 0 || (st = models_force_setup(o->m.gravity, o->m.sun_moon, &c->tfr, &c->field,
                                                &c->fm, -7200.0, 7200.0)) < 0)
             return st;
-        if (o->drag_b > 0.0) {
+        if (o->m.drag_b > 0.0) {
             c->fm.drag = 1;
-            c->fm.drag_b_m2_kg = o->drag_b;
+            c->fm.drag_b_m2_kg = o->m.drag_b;
         }
         g->force = &c->fm;
-        g->prop.method = (sc_prop_method)o->method;
+        g->prop.method = (sc_prop_method)o->m.method;
     } else {
         g->force = NULL;
         g->prop.method = SC_PROP_TWO_BODY;
     }
-    g->prop.gm_m3_s2 = models_gm(o->gravity);
-    g->prop.step_s = o->step_s;
-    g->obs.light_time = o->light_time;
-    g->obs.tag_ref = (sc_timetag_ref)o->tag;
+    g->prop.gm_m3_s2 = models_gm(o->m.gravity);
+    g->prop.step_s = o->m.step_s;
+    g->obs.light_time = o->m.light_time;
+    g->obs.tag_ref = (sc_timetag_ref)o->m.tag;
     if (c->link_window >= 0.0)
         g->link_window_revs = c->link_window;
     if (c->drag_after > -1e300)
@@ -588,7 +528,7 @@ setup_config(camp_run *c)
         g->obs_max_sigma_ratio = c->obs_ratio;
     if (c->camp_iter > 0)
         g->max_iter = c->camp_iter;
-    g->edit_k = o->edit_k;
+    g->edit_k = o->m.edit_k;
     setup_radars(c);
     return SC_OK;
 }
@@ -622,12 +562,12 @@ model_text(const camp_run *c, char *buf, size_t n)
 {
     const campin_opts *o = &c->in.o;
     snprintf(buf, n, "gravity %s%s, %s, %s light time, tag at %s, frames %s%s, "
-             "preprocessing %s", models_gravity_names[o->gravity],
-             o->sun_moon && o->gravity != MODELS_TWO_BODY ? " + Sun + Moon" : "",
-             models_prop_names[o->gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : o->method],
-             o->light_time ? "two-way" : "no", models_tag_names[o->tag],
-             models_frame_names[o->frame_model], o->drag_b > 0.0 ? ", drag" : "",
-             o->prep ? "on" : "off");
+             "preprocessing %s", models_gravity_names[o->m.gravity],
+             o->m.sun_moon && o->m.gravity != MODELS_TWO_BODY ? " + Sun + Moon" : "",
+             models_prop_names[o->m.gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : o->m.method],
+             o->m.light_time ? "two-way" : "no", models_tag_names[o->m.tag],
+             models_frame_names[o->m.frame_model], o->m.drag_b > 0.0 ? ", drag" : "",
+             o->pp.prep ? "on" : "off");
 }
 
 static int

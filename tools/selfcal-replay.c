@@ -25,6 +25,7 @@
 #include "models.h"
 #include "obsfile.h"
 #include "obsinput.h"
+#include "passsetup.h"
 #include "pipeline.h"
 #include "prepconf.h"
 #include "replay_multi.h"
@@ -141,10 +142,7 @@ typedef struct {
     long np_min_obs;
     int tag_given;
     int report_full;              /* --report-full: report.json in full */
-    int prep;                     /* run the preprocessing pipeline */
-    const char *config;           /* --config FILE */
-    int n_prep;                   /* --prep and step switches, in order */
-    char prep_set[64][3][128];    /* section, key, value */
+    prepopts pp;                  /* the preprocessing options (passsetup.h) */
 } replay_opts;
 
 static void
@@ -162,96 +160,6 @@ opts_defaults(replay_opts *o)
     o->max_iter = 30;
     o->min_max_el_deg = 15.0;
     o->np_min_obs = 20000;
-}
-
-/* queue one configuration assignment (applied after --config) */
-static int
-queue_prep(replay_opts *o, const char *opt, const char *sec, const char *key, const char *v)
-{
-    if (o->n_prep >= 64)
-        return cli_usage_error("%s: too many preprocessing settings (64 at most)", opt);
-    if (strlen(sec) >= 128 || strlen(key) >= 128 || strlen(v) >= 128)
-        return cli_usage_error("%s: setting too long", opt);
-    strcpy(o->prep_set[o->n_prep][0], sec);
-    strcpy(o->prep_set[o->n_prep][1], key);
-    strcpy(o->prep_set[o->n_prep][2], v);
-    o->n_prep++;
-    o->prep = 1;
-    return 0;
-}
-
-/* --met P,T,RH: three settings */
-static int
-queue_met(replay_opts *o, const char *opt, const char *v)
-{
-    static const char *const keys[3] = {"pressure_hpa", "temperature_c", "rh_percent"};
-    double met[3];
-    int k;
-    if (cli_parse_list(opt, v, 3, 3, met, "P_HPA,T_C,RH_PCT") < 0)
-        return -1;
-    for (k = 0; k < 3; k++) {
-        char b[40];
-        snprintf(b, sizeof b, "%.17g", met[k]);
-        if (queue_prep(o, opt, "refraction", keys[k], b) < 0)
-            return -1;
-    }
-    return 0;
-}
-
-/* the preprocessing options that take a value */
-static int
-set_prep_value(replay_opts *o, const char *opt, const char *v)
-{
-    static const char *const refr_models[2] = {"ray", "formula"};
-    int m;
-    if (!strcmp(opt, "--config")) {
-        o->config = v;
-        o->prep = 1;
-        return 0;
-    }
-    if (!strcmp(opt, "--prep")) {
-        const char *dot = strchr(v, '.'), *eq = strchr(v, '=');
-        char sec[128], key[128];
-        if (!dot || !eq || eq < dot || (size_t)(dot - v) >= sizeof sec
-            || (size_t)(eq - dot - 1) >= sizeof key)
-            return cli_usage_error("%s: expected SECTION.KEY=VALUE, got '%s'", opt, v);
-        memcpy(sec, v, (size_t)(dot - v));
-        sec[dot - v] = '\0';
-        memcpy(key, dot + 1, (size_t)(eq - dot - 1));
-        key[eq - dot - 1] = '\0';
-        return queue_prep(o, opt, sec, key, eq + 1);
-    }
-    if (!strcmp(opt, "--latency"))
-        return queue_prep(o, opt, "timetag", "latency_s", v);
-    if (!strcmp(opt, "--cutoff"))
-        return queue_prep(o, opt, "cutoff", "min_el_deg", v);
-    if (!strcmp(opt, "--outlier-k"))
-        return queue_prep(o, opt, "outliers", "k_sigma", v);
-    if (!strcmp(opt, "--refraction-model"))
-        return cli_parse_choice(opt, v, refr_models, 2, &m) < 0
-               ? -1 : queue_prep(o, opt, "refraction", "model", v);
-    if (!strcmp(opt, "--met"))
-        return queue_met(o, opt, v);
-    return cli_usage_error("unknown option '%s'", opt);
-}
-
-/* --no-STEP switches and --pipeline: 0 handled, 1 not one of them, -1 error */
-static int
-set_prep_flag(replay_opts *o, const char *opt)
-{
-    static const char *const flags[7][2] = {
-        {"--no-unwrap", "unwrap"}, {"--no-noise", "noise"}, {"--no-outliers", "outliers"},
-        {"--no-systematic", "systematic"}, {"--no-timetag", "timetag"},
-        {"--no-refraction", "refraction"}, {"--no-cutoff", "cutoff"}};
-    int k;
-    if (!strcmp(opt, "--pipeline")) {
-        o->prep = 1;
-        return 0;
-    }
-    for (k = 0; k < 7; k++)
-        if (!strcmp(opt, flags[k][0]))
-            return queue_prep(o, opt, flags[k][1], "enable", "no") < 0 ? -1 : 0;
-    return 1;
 }
 
 static int
@@ -326,7 +234,10 @@ set_value(void *ctx, const char *opt, const char *v)
         static const char *const conv[] = {"half", "round-trip"};
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);
     }
-    return set_prep_value(o, opt, v);
+    {
+        int st = prepopts_value(&o->pp, opt, v);   /* passsetup.h */
+        return st == 1 ? cli_usage_error("unknown option '%s'", opt) : st;
+    }
 }
 
 static int
@@ -345,7 +256,7 @@ set_flag(replay_opts *o, const char *opt)
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
     else
-        return set_prep_flag(o, opt);
+        return prepopts_flag(&o->pp, opt);
     return 0;
 }
 
@@ -408,7 +319,7 @@ typedef struct {
     sc_est_config ec;
     int status;
     double half_span_s;
-    prepconf pc;                  /* preprocessing (o.prep) */
+    prepconf pc;                  /* preprocessing (o.pp.prep) */
     sc_pass_config pcfg;          /* the recipe sc_pass_solve runs */
     sc_pass_result pr;            /* what it returned (pr.est: the estimate) */
     void *work;                   /* its workspace */
@@ -451,57 +362,49 @@ load_station(replay *r)
     return 0;
 }
 
+/* the single-pass recipe's choices (passsetup.h, shared with
+ * selfcal-campaign) from the options */
+static void
+to_setup(const replay_opts *o, passsetup_opts *p)
+{
+    memset(p, 0, sizeof *p);
+    p->gravity = o->gravity;
+    p->sun_moon = o->sun_moon;
+    p->light_time = o->light_time;
+    p->tag = o->tag;
+    p->frame_model = o->frame_model;
+    p->method = (int)o->method;
+    p->step_s = o->step_s;
+    memcpy(p->pole_arcsec, o->pole_arcsec, sizeof p->pole_arcsec);
+    p->dut1_s = o->dut1_s;
+    memcpy(p->sigma, o->sigma, sizeof p->sigma);
+    p->weights_from_data = o->weights_from_data;
+    p->estimate_dt = o->estimate_dt;
+    p->max_iter = o->max_iter;
+    p->edit_k = o->edit_k;
+    p->min_max_el_deg = o->min_max_el_deg;
+    p->have_prior = o->have_prior;
+    memcpy(p->prior, o->prior, sizeof p->prior);
+    p->np_bin_s = o->np_bin_s;
+    p->np_min_obs = o->np_min_obs;
+}
+
 /* T0 at mid-pass, the frame and the force model around it */
 static int
 setup_models(replay *r)
 {
-    sc_epoch t0;
-    int st = sc_pass_frame_span(r->d.obs, (int)r->d.n, &t0, &r->half_span_s);
-    if (st < 0)
-        return st;
-    st = sc_iframe_init(&r->fr, r->use_lt ? &r->lt : NULL, t0, r->o.dut1_s,
-                        r->o.pole_arcsec[0] * SC_ARCSEC_RAD, r->o.pole_arcsec[1] * SC_ARCSEC_RAD,
-                        models_frame_models[r->o.frame_model],
-                        -r->half_span_s, r->half_span_s);
-    if (st < 0)
-        return st;
-    return models_force_setup(r->o.gravity, r->o.sun_moon && r->o.gravity != MODELS_TWO_BODY,
-                              &r->fr, &r->field, &r->fm, -r->half_span_s, r->half_span_s);
+    passsetup_opts po;
+    to_setup(&r->o, &po);
+    return passsetup_models(&po, r->use_lt ? &r->lt : NULL, r->d.obs, (int)r->d.n, &r->fr,
+                            &r->field, &r->fm, &r->half_span_s);
 }
 
 static void
 setup_estimator(replay *r)
 {
-    sc_est_config *ec = &r->ec;
-    int k;
-    sc_est_defaults(ec);
-    ec->force = &r->fm;
-    ec->prop.method = r->o.gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : r->o.method;
-    ec->prop.gm_m3_s2 = models_gm(r->o.gravity);
-    ec->prop.step_s = r->o.step_s;
-    ec->obs.light_time = r->o.light_time;
-    ec->obs.tag_ref = (sc_timetag_ref)r->o.tag;
-    ec->sigma_range_m = r->o.sigma[0];
-    ec->sigma_az_rad = r->o.sigma[1] * 1e-3;
-    ec->sigma_el_rad = r->o.sigma[2] * 1e-3;
-    ec->weights_from_data = r->o.weights_from_data;
-    ec->estimate_dt = r->o.estimate_dt;
-    ec->edit_k = r->o.edit_k;
-    ec->max_iter = r->o.max_iter;
-    ec->min_max_el_rad = r->o.min_max_el_deg * SC_DEG_RAD;
-    if (r->o.have_prior)
-        for (k = 0; k < 3; k++) {
-            double u = k == 0 ? 1.0 : 1e-3;
-            ec->prior[k] = r->o.prior[k] * u;
-            ec->prior_sigma[k] = r->o.prior[3 + k] * u;
-        }
-    sc_pass_defaults(&r->pcfg);
-    if (r->o.prep)
-        pipeline_pass_config(&r->pc, &r->pcfg);
-    else
-        r->pcfg.prep_enable = 0;
-    r->pcfg.npoint_bin_s = r->o.np_bin_s;
-    r->pcfg.npoint_min_obs = r->o.np_min_obs;
+    passsetup_opts po;
+    to_setup(&r->o, &po);
+    passsetup_estimator(&po, &r->fm, r->o.pp.prep ? &r->pc : NULL, &r->ec, &r->pcfg);
 }
 
 
@@ -578,7 +481,7 @@ static void
 json_estimate(jsonw *w, const replay *r)
 {
     report_json_estimate(w, &r->pr.est, r->status, &r->fr, r->use_lt ? &r->lt : NULL, NULL, 0);
-    if (r->o.prep) {
+    if (r->o.pp.prep) {
         pipeline_json_result(w, "preprocessing", &r->pr, &r->pcfg);
     } else {
         jsonw_object(w, "preprocessing");
@@ -684,34 +587,14 @@ write_html_report(const replay *r, const char *dir)
 }
 
 /* the configuration: file, then the command line's settings in order;
- * the station's height and latitude for the refraction unless given */
+ * the station's height and latitude for the refraction unless given
+ * (passsetup_prep) */
 static int
 setup_prep(replay *r)
 {
-    char err[600];
-    int k;
-    prepconf_defaults(&r->pc);
-    if (r->o.config && prepconf_load(r->o.config, &r->pc, err, sizeof err) < 0) {
-        fprintf(stderr, PROG ": %s\n", err);
-        return EX_DATA;
-    }
-    for (k = 0; k < r->o.n_prep; k++)
-        if (prepconf_set(&r->pc, r->o.prep_set[k][0], r->o.prep_set[k][1],
-                         r->o.prep_set[k][2], err, sizeof err) < 0) {
-            fprintf(stderr, PROG ": command line: %s\n", err);
-            return EX_USAGE;
-        }
-    {
-        /* the outlier test's floor from this run's a-priori sigmas, as
-         * selfcald does (a tenth of them unless configured) */
-        const double sg[3] = {r->o.sigma[0], r->o.sigma[1] * 1e-3, r->o.sigma[2] * 1e-3};
-        prepconf_floor_default(&r->pc, sg);
-    }
-    if (!r->pc.have_station_h) {
-        double h = r->o.station[2];
-        r->pc.prep.refr.atmos.station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
-    }
-    r->pc.prep.refr.atmos.lat_rad = r->o.station[0] * SC_DEG_RAD;
+    int st = passsetup_prep(PROG, &r->o.pp, r->o.pp.config, r->o.sigma, r->o.station, &r->pc);
+    if (st != 0)
+        return st == 1 ? EX_DATA : EX_USAGE;
     if (r->pc.have_tag && !r->o.tag_given)
         r->o.tag = (int)r->pc.prep.time.tag_ref;
     return EX_OK;
@@ -744,7 +627,7 @@ static int
 solve_pass(replay *r)
 {
     int ex, st;
-    if (r->o.prep && (ex = setup_prep(r)) != EX_OK)
+    if (r->o.pp.prep && (ex = setup_prep(r)) != EX_OK)
         return ex;
     if ((st = setup_models(r)) < 0) {
         fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
@@ -765,7 +648,7 @@ solve_pass(replay *r)
         print_summary(r);
         if (r->pr.n_np > 0)
             pipeline_print_npoints(stdout, &r->pr, &r->pcfg, (long)r->d.n);
-        if (r->o.prep)
+        if (r->o.pp.prep)
             pipeline_print_result(stdout, &r->pr, &r->pcfg);
     }
     return EX_OK;

@@ -10,7 +10,6 @@
 #include "cli.h"
 #include "leapfile.h"
 #include "models.h"
-#include "pipeline.h"
 #include "selfcal/estimate.h"
 #include "selfcal/refraction.h"
 #include "selfcal/selfcal.h"
@@ -19,32 +18,16 @@ void
 campin_opts_defaults(campin_opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->gravity = MODELS_FIELD20;
-    o->sun_moon = 1;
-    o->light_time = 1;
-    o->method = SC_PROP_RKF78;
-    o->step_s = 5.0;
-    o->sigma[0] = 5.0;
-    o->sigma[1] = o->sigma[2] = 0.14;
-    o->edit_k = 5.0;
-    o->max_iter = 30;
-    o->np_min_obs = 20000;
-}
-
-int
-campin_queue_prep(campin_opts *o, const char *opt, const char *sec, const char *key,
-                  const char *v)
-{
-    if (o->n_prep >= 64)
-        return cli_usage_error("%s: too many preprocessing settings (64 at most)", opt);
-    if (strlen(sec) >= 128 || strlen(key) >= 128 || strlen(v) >= 128)
-        return cli_usage_error("%s: setting too long", opt);
-    strcpy(o->prep_set[o->n_prep][0], sec);
-    strcpy(o->prep_set[o->n_prep][1], key);
-    strcpy(o->prep_set[o->n_prep][2], v);
-    o->n_prep++;
-    o->prep = 1;
-    return 0;
+    o->m.gravity = MODELS_FIELD20;
+    o->m.sun_moon = 1;
+    o->m.light_time = 1;
+    o->m.method = SC_PROP_RKF78;
+    o->m.step_s = 5.0;
+    o->m.sigma[0] = 5.0;
+    o->m.sigma[1] = o->m.sigma[2] = 0.14;
+    o->m.edit_k = 5.0;
+    o->m.max_iter = 30;
+    o->m.np_min_obs = 20000;
 }
 
 /* one flag of --radar after the site: ref, config=FILE */
@@ -359,34 +342,14 @@ assign(campin *c, const char *prog)
 
 /* ---- the preprocessing of each radar --------------------------------- */
 
-/* selfcal-replay's setup_prep for radar r: its file (or --config), then
- * the command line's settings in order, the outlier floor from --sigma,
- * the site's height and latitude for the refraction unless given */
+/* selfcal-replay's setup_prep for radar r (passsetup_prep): its file
+ * (or --config), then the command line's settings, the outlier floor
+ * from --sigma, the site's height and latitude for the refraction */
 static int
 setup_prep(campin *c, campin_radar *r, const char *prog)
 {
-    const char *path = r->config[0] ? r->config : c->o.config;
-    const double sg[3] = {c->o.sigma[0], c->o.sigma[1] * 1e-3, c->o.sigma[2] * 1e-3};
-    char err[600];
-    int k;
-    prepconf_defaults(&r->pc);
-    if (path && prepconf_load(path, &r->pc, err, sizeof err) < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err);
-        return 1;
-    }
-    for (k = 0; k < c->o.n_prep; k++)
-        if (prepconf_set(&r->pc, c->o.prep_set[k][0], c->o.prep_set[k][1],
-                         c->o.prep_set[k][2], err, sizeof err) < 0) {
-            fprintf(stderr, "%s: command line: %s\n", prog, err);
-            return 2;
-        }
-    prepconf_floor_default(&r->pc, sg);
-    if (!r->pc.have_station_h) {
-        double h = r->geo[2];
-        r->pc.prep.refr.atmos.station_h_m = h < -500.0 ? -500.0 : h > 9000.0 ? 9000.0 : h;
-    }
-    r->pc.prep.refr.atmos.lat_rad = r->geo[0] * SC_DEG_RAD;
-    return 0;
+    return passsetup_prep(prog, &c->o.pp, r->config[0] ? r->config : c->o.pp.config,
+                          c->o.m.sigma, r->geo, &r->pc);
 }
 
 /* one time-tag reference for the campaign: --tag, else the one the
@@ -398,7 +361,7 @@ settle_tag(campin *c, const char *prog)
     const char *from = NULL;
     if (c->o.tag_given)
         return 0;
-    for (i = 0; c->o.prep && i < c->n_radars; i++)
+    for (i = 0; c->o.pp.prep && i < c->n_radars; i++)
         if (c->radar[i].pc.have_tag) {
             int t = (int)c->radar[i].pc.prep.time.tag_ref;
             if (tag >= 0 && t != tag)
@@ -414,7 +377,7 @@ settle_tag(campin *c, const char *prog)
             from = c->file[i].path;
         }
     if (tag >= 0)
-        c->o.tag = tag;
+        c->o.m.tag = tag;
     return 0;
 differ:
     fprintf(stderr, "%s: the files and configurations give different time-tag references "
@@ -450,15 +413,15 @@ cut_passes(campin *c, const char *prog)
             p->span = sp[k];
             p->cp = -1;
             if (obsfile_arc_unusable(f->d.obs, &sp[k], c->o.min_obs, c->o.min_arc_s,
-                                     c->o.min_max_el_deg * SC_DEG_RAD, p->why, sizeof p->why))
+                                     c->o.m.min_max_el_deg * SC_DEG_RAD, p->why, sizeof p->why))
                 c->n_skipped++;
         }
     }
     return 0;
 }
 
-/* frames, force model and estimator of one pass, as selfcal-replay's
- * single-pass mode sets them up (setup_models, setup_estimator) */
+/* frames, force model and estimator of one pass, set up as
+ * selfcal-replay's single-pass mode sets them up (passsetup.h) */
 typedef struct {
     sc_iframe fr;
     sc_gravity_field field;
@@ -472,43 +435,13 @@ typedef struct {
 static int
 setup_pass(const campin *c, const campin_radar *r, const sc_obs *obs, int n, pass_setup *s)
 {
-    const campin_opts *o = &c->o;
-    sc_epoch t0;
     double half;
-    int st = sc_pass_frame_span(obs, n, &t0, &half);
+    int st = passsetup_models(&c->o.m, c->use_lt ? &c->lt : NULL, obs, n, &s->fr, &s->field,
+                              &s->fm, &half);
     if (st < 0)
         return st;
-    st = sc_iframe_init(&s->fr, c->use_lt ? &c->lt : NULL, t0, o->dut1_s,
-                        o->pole_arcsec[0] * SC_ARCSEC_RAD, o->pole_arcsec[1] * SC_ARCSEC_RAD,
-                        models_frame_models[o->frame_model], -half, half);
-    if (st < 0 || (st = models_force_setup(o->gravity, o->sun_moon && o->gravity != MODELS_TWO_BODY,
-                                           &s->fr, &s->field, &s->fm, -half, half)) < 0)
-        return st;
-    if (o->drag_b > 0.0) {
-        s->fm.drag = 1;
-        s->fm.drag_b_m2_kg = o->drag_b;
-    }
-    sc_est_defaults(&s->ec);
-    s->ec.force = &s->fm;
-    s->ec.prop.method = o->gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY
-                                                      : (sc_prop_method)o->method;
-    s->ec.prop.gm_m3_s2 = models_gm(o->gravity);
-    s->ec.prop.step_s = o->step_s;
-    s->ec.obs.light_time = o->light_time;
-    s->ec.obs.tag_ref = (sc_timetag_ref)o->tag;
-    s->ec.sigma_range_m = o->sigma[0];
-    s->ec.sigma_az_rad = o->sigma[1] * 1e-3;
-    s->ec.sigma_el_rad = o->sigma[2] * 1e-3;
-    s->ec.edit_k = o->edit_k;
-    s->ec.max_iter = o->max_iter;
-    s->ec.min_max_el_rad = o->min_max_el_deg * SC_DEG_RAD;
-    sc_pass_defaults(&s->pcfg);
-    if (o->prep)
-        pipeline_pass_config(&r->pc, &s->pcfg);
-    else
-        s->pcfg.prep_enable = 0;
-    s->pcfg.npoint_bin_s = o->np_bin_s;
-    s->pcfg.npoint_min_obs = o->np_min_obs;
+    /* the tag reference settled over the campaign (settle_tag) is in c->o.m */
+    passsetup_estimator(&c->o.m, &s->fm, c->o.pp.prep ? &r->pc : NULL, &s->ec, &s->pcfg);
     return SC_OK;
 }
 
@@ -722,7 +655,7 @@ campin_load(campin *c, const char *prog)
     int i, ex;
     if (read_files(c, prog) < 0 || assign(c, prog) < 0)
         return 1;
-    for (i = 0; c->o.prep && i < c->n_radars; i++)
+    for (i = 0; c->o.pp.prep && i < c->n_radars; i++)
         if ((ex = setup_prep(c, &c->radar[i], prog)) != 0)
             return ex;
     if (settle_tag(c, prog) < 0 || cut_passes(c, prog) < 0)
@@ -770,9 +703,9 @@ campin_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad
 {
     const campin_opts *o = ctx;
     (void)t;
-    *dut1_s = o->dut1_s;
-    *xp_rad = o->pole_arcsec[0] * SC_ARCSEC_RAD;
-    *yp_rad = o->pole_arcsec[1] * SC_ARCSEC_RAD;
+    *dut1_s = o->m.dut1_s;
+    *xp_rad = o->m.pole_arcsec[0] * SC_ARCSEC_RAD;
+    *yp_rad = o->m.pole_arcsec[1] * SC_ARCSEC_RAD;
     return SC_OK;
 }
 
@@ -780,7 +713,7 @@ void
 campin_known_model(const campin *c, int r, sc_prep_pointing *m)
 {
     memset(m, 0, sizeof *m);
-    if (c->o.prep && c->radar[r].pc.prep.syst.enable)
+    if (c->o.pp.prep && c->radar[r].pc.prep.syst.enable)
         *m = c->radar[r].pc.prep.syst.model;
 }
 

@@ -14,6 +14,7 @@
 
 #include "obsfile.h"
 #include "obsinput.h"
+#include "passsetup.h"
 #include "prepconf.h"
 #include "selfcal/campaign.h"
 #include "selfcal/passdet.h"
@@ -65,24 +66,15 @@ typedef struct {
 } campin_pass;
 
 typedef struct {
-    /* models and estimator, as selfcal-replay's options */
-    int gravity, sun_moon, light_time, tag, tag_given, frame_model, method;
-    double step_s, pole_arcsec[2], dut1_s, sigma[3], edit_k;
-    int max_iter;                 /* single-pass solve */
-    double min_max_el_deg;        /* single-pass refusal, 0 = none */
-    double drag_b;                /* > 0: drag on with this B, m^2/kg */
+    passsetup_opts m;             /* models and the single-pass solve, as
+                                     selfcal-replay's options */
+    prepopts pp;                  /* the preprocessing options */
+    int tag_given;
     double arc_gap_s;             /* 0: sc_arc_gap_default per file */
-    double np_bin_s;
-    long np_min_obs;
     int tdm_range;
     const char *leap_path;
     int min_obs;                  /* a pass needs this many usable points */
     double min_arc_s;             /* over this span (sc_camp_config's) */
-    /* preprocessing */
-    int prep;
-    const char *config;
-    int n_prep;
-    char prep_set[64][3][128];
     int quiet;
 } campin_opts;
 
@@ -106,10 +98,6 @@ void campin_opts_defaults(campin_opts *o);
 int campin_add_radar(campin *c, const char *v);
 /* FILE[@RADAR[@SAT]]; 0 or -1 */
 int campin_add_file(campin *c, const char *v);
-
-/* a preprocessing setting of the command line (SECTION, KEY, VALUE) */
-int campin_queue_prep(campin_opts *o, const char *opt, const char *sec, const char *key,
-                      const char *v);
 
 /*
  * campin_load - leap seconds, every file read (obsinput), radars and

@@ -292,9 +292,9 @@ json_cluster_states(jsonw *w, const campout *c, const sc_camp_cluster *k)
     int a, b;
     memset(jg, 0, sizeof jg);
     memset(ji, 0, sizeof ji);
-    if (sc_iframe_init(&fr, c->cfg->lt, k->t0, c->in->o.dut1_s,
-                       c->in->o.pole_arcsec[0] * SC_ARCSEC_RAD,
-                       c->in->o.pole_arcsec[1] * SC_ARCSEC_RAD,
+    if (sc_iframe_init(&fr, c->cfg->lt, k->t0, c->in->o.m.dut1_s,
+                       c->in->o.m.pole_arcsec[0] * SC_ARCSEC_RAD,
+                       c->in->o.m.pole_arcsec[1] * SC_ARCSEC_RAD,
                        (sc_iframe_model)c->cfg->frame_model, -60.0, 60.0) < 0 ||
         sc_iframe_to_itrs(&fr, 0.0, m, md) < 0) {
         json_state(w, "gcrs", k->x_gcrs, k->sigma);
@@ -448,18 +448,18 @@ campout_json(FILE *f, const campout *c)
     jsonw_end(&w);
     jsonw_object(&w, "model");
     jsonw_str(&w, "text", c->model_text ? c->model_text : "");
-    jsonw_str(&w, "gravity", models_gravity_names[in->o.gravity]);
-    jsonw_bool(&w, "sun_moon", in->o.sun_moon && in->o.gravity != MODELS_TWO_BODY);
-    jsonw_bool(&w, "light_time", in->o.light_time);
-    jsonw_str(&w, "time_tag", models_tag_names[in->o.tag]);
-    jsonw_str(&w, "frame_model", models_frame_names[in->o.frame_model]);
-    jsonw_num(&w, "drag_b_m2_kg", in->o.drag_b);
+    jsonw_str(&w, "gravity", models_gravity_names[in->o.m.gravity]);
+    jsonw_bool(&w, "sun_moon", in->o.m.sun_moon && in->o.m.gravity != MODELS_TWO_BODY);
+    jsonw_bool(&w, "light_time", in->o.m.light_time);
+    jsonw_str(&w, "time_tag", models_tag_names[in->o.m.tag]);
+    jsonw_str(&w, "frame_model", models_frame_names[in->o.m.frame_model]);
+    jsonw_num(&w, "drag_b_m2_kg", in->o.m.drag_b);
     jsonw_num(&w, "link_window_revs", c->cfg->link_window_revs);
     jsonw_bool(&w, "link_gate", c->cfg->gate);
     jsonw_num(&w, "gate_alpha", c->cfg->gate_alpha);
     jsonw_num(&w, "drag_after_revs", c->cfg->drag_after_revs);
-    jsonw_bool(&w, "preprocessing", in->o.prep);
-    jsonw_nums(&w, "sigma_weights_m_mrad_mrad", in->o.sigma, 3);
+    jsonw_bool(&w, "preprocessing", in->o.pp.prep);
+    jsonw_nums(&w, "sigma_weights_m_mrad_mrad", in->o.m.sigma, 3);
     jsonw_end(&w);
     jsonw_end(&w);
     fputc('\n', f);
@@ -499,7 +499,7 @@ campout_ini(FILE *f, const campout *c, int r)
     fprintf(f, "tilt_az_deg = %.17g\n", m.tilt_az_rad / SC_DEG_RAD);
     fprintf(f, "range_scale_ppm = %.17g\n", m.range_scale * 1e6);
     fprintf(f, "range_offset_m = %.17g\n", m.range_offset_m);
-    if (c->in->o.prep)
+    if (c->in->o.pp.prep)
         fprintf(f, "max_el_deg = %.17g\n", c->in->radar[r].pc.prep.syst.max_el_rad / SC_DEG_RAD);
     return ferror(f) ? -1 : 0;
 }
@@ -846,9 +846,9 @@ cluster_frame(const campout *c, const sc_camp_cluster *k, double pad, sc_iframe 
     }
     *lo -= 60.0 + pad;
     *hi += 60.0 + pad;
-    return sc_iframe_init(fr, c->cfg->lt, k->t0, in->o.dut1_s,
-                          in->o.pole_arcsec[0] * SC_ARCSEC_RAD,
-                          in->o.pole_arcsec[1] * SC_ARCSEC_RAD,
+    return sc_iframe_init(fr, c->cfg->lt, k->t0, in->o.m.dut1_s,
+                          in->o.m.pole_arcsec[0] * SC_ARCSEC_RAD,
+                          in->o.m.pole_arcsec[1] * SC_ARCSEC_RAD,
                           (sc_iframe_model)c->cfg->frame_model, *lo, *hi);
 }
 
@@ -890,7 +890,7 @@ cluster_residuals(campout *c, const sc_camp_config *cfg, const sc_camp_cluster *
         return st;
     sc_est_defaults(&ec);
     if (cfg->force) {
-        if ((st = models_force_setup(o->gravity, o->sun_moon, fr, field, &fm, lo, hi)) < 0)
+        if ((st = models_force_setup(o->m.gravity, o->m.sun_moon, fr, field, &fm, lo, hi)) < 0)
             return st;
         fm.drag = cfg->force->drag;
         fm.drag_b_m2_kg = k->nx == 7 ? k->x[6] : cfg->force->drag_b_m2_kg;
