@@ -68,9 +68,8 @@ summary_terms(FILE *f, const campout *c, int r)
                     sc_camp_term_name(k), t->value * u, unit, t->sigma * u,
                     t->sigma_consider * u, t->vif);
         else
-            fprintf(f, "  %-5s %+14.6f %-4s held: %s%s\n", sc_camp_term_name(k), t->value * u,
-                    unit, sc_camp_status_text(t->status),
-                    t->status == SC_CAMP_HELD_SIGMA || t->status == SC_CAMP_HELD_VIF ? "" : "");
+            fprintf(f, "  %-5s %+14.6f %-4s %s\n", sc_camp_term_name(k), t->value * u,
+                    unit, sc_camp_status_text(t->status));
         if (t->status == SC_CAMP_HELD_SIGMA || t->status == SC_CAMP_HELD_VIF)
             fprintf(f, "        (gate: sigma %.4g %s against consider %.4g %s, vif %.3g)\n",
                     t->gate_sigma * u, unit, c->radars[r].consider_sigma[k] * u, unit, t->vif);
@@ -127,13 +126,15 @@ campout_summary(FILE *f, const campout *c)
     const sc_camp_result *s = c->res;
     const campin *in = c->in;
     int r;
-    fprintf(f, "campaign: %d passes used of %d cut (%d too short, %d failed the pass solve), "
-            "%d satellites, %d radars; %s after %d iterations (%s)\n", in->n_cp, in->n_passes,
-            in->n_skipped, in->n_failed, in->n_targets, in->n_radars,
+    fprintf(f, "campaign: %d pass%s used of %d cut (%d too short or too low, %d failed the "
+            "pass solve), %d satellite%s, %d radar%s; %s after %d iterations (%s)\n", in->n_cp,
+            in->n_cp == 1 ? "" : "es", in->n_passes, in->n_skipped, in->n_failed,
+            in->n_targets, in->n_targets == 1 ? "" : "s", in->n_radars,
+            in->n_radars == 1 ? "" : "s",
             s->converged ? "converged" : "NOT converged", s->iterations,
             s->why && s->why[0] ? s->why : sc_strerror(c->status));
     fprintf(f, "  variance factor %.4g, chi2 %.6g over %ld rows, rcond global %.2e, cluster "
-            "min %.2e; %d terms held by the observability gate\n", s->sigma0_sq, s->chi2,
+            "min %.2e; terms held by the observability gate: %d\n", s->sigma0_sq, s->chi2,
             s->n_rows, s->rcond_global, s->rcond_cluster_min, s->n_held);
     if (!solved(c)) {
         fprintf(f, "  no estimate: the campaign solve failed (%s)\n",
@@ -141,10 +142,10 @@ campout_summary(FILE *f, const campout *c)
         return;
     }
     for (r = 0; r < in->n_radars; r++) {
-        fprintf(f, "radar %s (%.6f, %.6f, %.1f m)%s, %d passes (measured = true + term):\n",
+        fprintf(f, "radar %s (%.6f, %.6f, %.1f m)%s, %d pass%s (measured = true + term):\n",
                 in->radar[r].name, in->radar[r].geo[0], in->radar[r].geo[1],
                 in->radar[r].geo[2], in->radar[r].ref ? ", reference" : "",
-                in->radar[r].n_passes);
+                in->radar[r].n_passes, in->radar[r].n_passes == 1 ? "" : "es");
         summary_terms(f, c, r);
     }
     summary_links(f, c);
@@ -779,8 +780,8 @@ campout_html(FILE *f, const campout *c)
     fputs("<h1>Calibration campaign</h1>\n<p>", f);
     esc(f, c->tool);
     fprintf(f, ": %d passes used of %d (%d too short, %d failed the pass solve), %d clusters, "
-            "%s after %d iterations (%s); variance factor %.4g; %d terms held by the "
-            "observability gate.</p>\n<p>", in->n_cp, in->n_passes, in->n_skipped,
+            "%s after %d iterations (%s); variance factor %.4g; terms held by the "
+            "observability gate: %d.</p>\n<p>", in->n_cp, in->n_passes, in->n_skipped,
             in->n_failed, s->n_clusters, s->converged ? "converged" : "NOT converged",
             s->iterations, sc_strerror(c->status), s->sigma0_sq, s->n_held);
     esc(f, c->model_text);
