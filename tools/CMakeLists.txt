@@ -20,9 +20,6 @@ foreach(src ${SELFCAL_TOOL_MAINS})
   if(name STREQUAL "selfcal-emu" AND NOT TARGET selfcal_io)
     continue()   # the unit emulator speaks through libselfcal_io
   endif()
-  if(name STREQUAL "selfcal-campaign" AND NOT EXISTS ${CMAKE_SOURCE_DIR}/lib/campaign.c)
-    continue()   # the campaign solve (lib/campaign.c) not in this tree yet
-  endif()
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})
   target_link_libraries(${name} PRIVATE selfcal_tools selfcal_static m)
