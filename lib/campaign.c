@@ -97,6 +97,9 @@ sc_camp_defaults(sc_camp_config *c)
     c->min_obs = 10;
     c->min_arc_s = 60.0;
     c->drag_db_rel = 1e-3;
+    c->drag_prior_rel = 1.0;
+    c->cluster_extra = SC_CAMP_EXTRA_ALONG;
+    c->along_prior_m_s2 = 1e-6;
 }
 
 void
@@ -288,6 +291,36 @@ typedef struct {
     double db;
 } cl_traj;
 
+/* the force model plus an empirical constant along-track acceleration
+ * at (m/s^2) along the inertial velocity, with its partials */
+typedef struct {
+    const sc_force_model *fm;
+    double at;
+} emp_ctx;
+
+static int
+emp_accel(void *ctx, double t_s, const double r[3], const double v[3], double a[3],
+          double dadr[3][3], double dadv[3][3])
+{
+    const emp_ctx *e = ctx;
+    double vn, u[3];
+    int i, j, st = sc_force_accel(e->fm, t_s, r, v, a, dadr, dadv);
+    if (st < 0 || e->at == 0.0 || !v)
+        return st;
+    vn = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(vn > 0.0))
+        return SC_EDOMAIN;
+    for (i = 0; i < 3; i++)
+        u[i] = v[i] / vn;
+    for (i = 0; i < 3; i++) {
+        a[i] += e->at * u[i];
+        if (dadv)
+            for (j = 0; j < 3; j++)
+                dadv[i][j] += e->at * ((i == j) - u[i] * u[j]) / vn;
+    }
+    return st;
+}
+
 static int
 propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
 {
@@ -306,21 +339,35 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
             return SC_EINVAL;
         return sc_propagate(&c->prop, f, &w->fm, xs, 0.0, lo, hi, &ct->tr);
     } else {
+        /* the 7th parameter enters the acceleration linearly: a forward
+         * difference of the trajectory gives its partials to the
+         * second-order coupling of the tiny step with the orbit change */
         sc_force_model fm = w->fm;
         sc_prop_config pc = c->prop;
-        double b = xs[6];
-        ct->db = fmax(fabs(b) * c->drag_db_rel, 1e-6);
+        emp_ctx e;
+        double p7 = xs[6];
         if (sc_traj_init(&ct->tr, x->ws->nodes, x->ws->cap / 2) < 0 ||
             sc_traj_init(&ct->tr_b, x->ws->nodes + x->ws->cap / 2,
                          x->ws->cap - x->ws->cap / 2) < 0)
             return SC_EINVAL;
-        fm.drag_b_m2_kg = b;
-        st = sc_propagate(&pc, f, &fm, xs, 0.0, lo, hi, &ct->tr);
+        e.fm = &fm;
+        e.at = 0.0;
+        if (c->cluster_extra == SC_CAMP_EXTRA_DRAG) {
+            ct->db = fmax(fabs(p7) * c->drag_db_rel, 1e-6);
+            fm.drag_b_m2_kg = p7;
+        } else {
+            ct->db = 1e-9;
+            e.at = p7;
+        }
+        st = sc_propagate(&pc, emp_accel, &e, xs, 0.0, lo, hi, &ct->tr);
         if (st < 0)
             return st;
-        fm.drag_b_m2_kg = b + ct->db;
+        if (c->cluster_extra == SC_CAMP_EXTRA_DRAG)
+            fm.drag_b_m2_kg = p7 + ct->db;
+        else
+            e.at = p7 + ct->db;
         pc.with_stm = 0;
-        return sc_propagate(&pc, f, &fm, xs, 0.0, lo, hi, &ct->tr_b);
+        return sc_propagate(&pc, emp_accel, &e, xs, 0.0, lo, hi, &ct->tr_b);
     }
 }
 
@@ -509,6 +556,21 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
         for (j = 0; j < w->np; j++)
             if ((st = eval_pass(x, slot, xs, gl, w->plist[j], &ct)) < 0)
                 return st;
+        if (w->nx == 7 && x->c->cluster_extra == SC_CAMP_EXTRA_ALONG &&
+            x->c->along_prior_m_s2 > 0.0) {
+            /* the along-track acceleration's prior: 0 +- along_prior */
+            double wb = 1.0 / (x->c->along_prior_m_s2 * x->c->along_prior_m_s2);
+            w->nxx[6][6] += wb;
+            w->bx[6] -= wb * xs[6];
+            ws->chi2 += wb * xs[6] * xs[6];
+        } else if (w->nx == 7 && x->c->drag_prior_rel > 0.0 && w->fm.drag_b_m2_kg > 0.0) {
+            /* the drag scale's prior: B0 (the template's) +- drag_prior_rel B0 */
+            double sb = x->c->drag_prior_rel * w->fm.drag_b_m2_kg, wb = 1.0 / (sb * sb);
+            double db = w->fm.drag_b_m2_kg - xs[6];
+            w->nxx[6][6] += wb;
+            w->bx[6] += wb * db;
+            ws->chi2 += wb * db * db;
+        }
     }
     (void)gsave;
     for (i = 0; i < x->ngf; i++)
@@ -1221,7 +1283,8 @@ start_cluster(const drv *d, int k, const char **why)
     d->ws->cl[d->scratch].plist = NULL;
     memcpy(xstate(&x, d->ws->xp, k), xstate(&x, d->ws->xp, d->scratch), 6 * sizeof(double));
     if (d->ws->cl[k].nx == 7)
-        d->ws->xp[(size_t)k * NX + 6] = d->c->force->drag_b_m2_kg;
+        d->ws->xp[(size_t)k * NX + 6] =
+            d->c->cluster_extra == SC_CAMP_EXTRA_DRAG ? d->c->force->drag_b_m2_kg : 0.0;
     d->ws->cl[k].period_s = period_of(xstate(&x, d->ws->xp, k), gm_of(d->c));
     return SC_OK;
 }
@@ -1311,7 +1374,8 @@ setup_cluster_slot(const drv *d, int k, const char **why)
     const sc_camp_pass *pl = &d->ps[d->res->order[cl->first + cl->n_pass - 1]];
     double span = sc_time_diff(pl->obs[pl->n - 1].t, p0->obs[0].t);
     double per = d->ws->pi[d->res->order[cl->first]].period_s;
-    int drag = d->c->force && d->c->force->drag && d->c->prop.method != SC_PROP_TWO_BODY &&
+    int drag = d->c->force && d->c->prop.method != SC_PROP_TWO_BODY &&
+               (d->c->force->drag || d->c->cluster_extra == SC_CAMP_EXTRA_ALONG) &&
                d->c->drag_after_revs >= 0.0 && per > 0.0 &&
                span > d->c->drag_after_revs * per;
     camp_ctx x;

@@ -20,8 +20,8 @@
  *             state (r, v) at the cluster's epoch (mid-time of its highest
  *             pass), in the instant inertial frame at that epoch; a
  *             cluster longer than drag_after_revs revolutions also
- *             estimates the drag parameter B (a drag scale: the force
- *             template's B is the start)
+ *             estimates an empirical along-track acceleration (or the
+ *             drag parameter B: cluster_extra)
  *   globals   per radar, the terms below (SC_CT_*), each estimated, held
  *             at its value, or held because the passes cannot determine
  *             it (the observability gate)
@@ -80,7 +80,11 @@ enum {
 
 #define SC_CAMP_MAX_RADARS 4
 #define SC_CAMP_NG_MAX (SC_CT_N * SC_CAMP_MAX_RADARS)   /* 52 */
-#define SC_CAMP_NX_MAX 7          /* r, v, B */
+#define SC_CAMP_NX_MAX 7          /* r, v, and an along-track
+                                     acceleration or B */
+
+/* a long cluster's 7th parameter (sc_camp_config.cluster_extra) */
+enum { SC_CAMP_EXTRA_ALONG = 0, SC_CAMP_EXTRA_DRAG = 1 };
 
 /* the default set of estimated terms: the nine of a radar's pointing
  * model and range calibration (ACEC, ACES, KR and dT are optional) */
@@ -149,9 +153,20 @@ typedef struct {
                                      this many revolutions of a cluster's
                                      first pass join it (default 2; 0 =
                                      every pass alone) */
-    double drag_after_revs;       /* clusters longer than this estimate B
-                                     when the force template has drag on
-                                     (default 1; < 0 never) */
+    double drag_after_revs;       /* clusters longer than this many
+                                     revolutions get a 7th parameter,
+                                     cluster_extra (default 1; < 0 never) */
+    int cluster_extra;            /* SC_CAMP_EXTRA_ALONG (default): a
+                                     constant empirical along-track
+                                     acceleration (m/s^2, along the inertial
+                                     velocity), which absorbs what the
+                                     model lacks along the track (drag
+                                     model error, solar pressure);
+                                     SC_CAMP_EXTRA_DRAG: the drag parameter
+                                     B (m^2/kg; the template must have
+                                     drag on) */
+    double along_prior_m_s2;      /* prior sigma of the along-track
+                                     acceleration (default 1e-6; 0 none) */
     int gate;                     /* 1: the link consistency gate (default) */
     double gate_alpha;            /* its false-split probability (default
                                      1e-3) */
@@ -175,6 +190,14 @@ typedef struct {
     int min_obs;                  /* per pass (default 10) */
     double min_arc_s;             /* per pass (default 60 s) */
     double drag_db_rel;           /* default 1e-3 */
+    double drag_prior_rel;        /* a cluster's B has the prior B0 +-
+                                     drag_prior_rel B0, B0 the template's
+                                     (default 1: 100 %; 0 = none).  Over one
+                                     or two revolutions B is weakly
+                                     determined (a 1000-km orbit feels
+                                     almost no drag); the prior keeps it
+                                     physical and the iteration from
+                                     wandering along its valley */
 } sc_camp_config;
 
 /* why a term ended as it did (sc_camp_term.status) */
@@ -229,7 +252,9 @@ typedef struct {
     double span_s;                /* first tag to last tag */
     double revs;                  /* span in revolutions */
     int nx;                       /* 6, or 7 with B */
-    double x[SC_CAMP_NX_MAX];     /* state at t0, instant inertial frame */
+    double x[SC_CAMP_NX_MAX];     /* state at t0, instant inertial frame;
+                                     [6] the along-track acceleration
+                                     (m/s^2) or B (m^2/kg) when nx = 7 */
     double x_gcrs[6], x_itrs[6];  /* the same in GCRS and ITRS (m, m/s) */
     double sigma[SC_CAMP_NX_MAX]; /* formal, instant inertial frame */
     double cov[SC_CAMP_NX_MAX][SC_CAMP_NX_MAX];
@@ -307,7 +332,7 @@ size_t sc_camp_work_size(const sc_camp_config *c, const sc_camp_pass *passes, in
  *   gate); SC_ENODATA (a pass too short, no initial orbit for a cluster);
  *   SC_EFULL (buffer too small, a cluster's trajectory beyond it);
  *   SC_EINVAL (NULL, NaN, bad indices, sigmas not > 0, dT wanted without a
- *   reference radar, drag wanted without drag in the template).  res->why
+ *   reference radar).  res->why
  *   says which.
  * Notes:
  *  1 Clusters: passes grouped by target, in time order; a pass joins the
