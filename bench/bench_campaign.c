@@ -5,8 +5,12 @@
  * the truth.
  *
  *   bench_campaign [DAYS [SATS [SEED]]]     (default 7 3 1)
+ *   bench_campaign geometry [DAYS]          (default 3): the same passes
+ *       in subsets (northbound or southbound only, low or high only, one
+ *       side of the zenith): which terms each geometry determines
  */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +38,76 @@ print_result(const campscen *cs, const sc_camp_result *res)
     }
 }
 
+/* pass properties from its samples: northbound (rises in the south
+ * half), culminates east of the station, max elevation */
+static void
+pass_geometry(const cs_pass *p, int *north, int *east)
+{
+    int j, jm = 0;
+    for (j = 0; j < p->n_raw; j++)
+        if (p->clean[j].el_rad > p->clean[jm].el_rad)
+            jm = j;
+    *north = cos(p->clean[0].az_rad) < cos(p->clean[p->n_raw - 1].az_rad);
+    *east = sin(p->clean[jm].az_rad) > 0.0;
+}
+
+static int
+geometry(double days)
+{
+    static campscen cs;
+    static const char *const names[] = {"all passes", "northbound only", "southbound only",
+                                        "max el < 40 deg", "max el >= 40 deg",
+                                        "culminating east", "culminating west"};
+    sc_camp_pass sub[CS_MAX_PASS];
+    sc_camp_config c;
+    sc_camp_radar r;
+    int set, k, t, st;
+    cs_defaults(&cs);
+    cs.days = days;
+    if ((st = cs_build(&cs)) < 0 || (st = cs_noise(&cs, 1)) < 0)
+        return 1;
+    cs_camp_setup(&cs, &c, &r);
+    printf("%.0f days, 3 satellites, %d passes; sigma of each term (mrad; R0 m, RS ppm), "
+           "'held' when the gate holds it\n%-18s %3s", days, cs.n_pass, "geometry", "n");
+    for (t = 0; t <= SC_CT_RS; t++)
+        printf(" %8s", sc_camp_term_name(t));
+    printf("\n");
+    for (set = 0; set < 7; set++) {
+        sc_camp_result res;
+        size_t size;
+        void *buf;
+        int n = 0;
+        for (k = 0; k < cs.n_pass; k++) {
+            int north, east, take;
+            double me = cs.pass[k].max_el_rad / SC_DEG_RAD;
+            pass_geometry(&cs.pass[k], &north, &east);
+            take = set == 0 || (set == 1 && north) || (set == 2 && !north) ||
+                   (set == 3 && me < 40.0) || (set == 4 && me >= 40.0) || (set == 5 && east) ||
+                   (set == 6 && !east);
+            if (take)
+                sub[n++] = cs.cp[k];
+        }
+        size = sc_camp_work_size(&c, sub, n, 1);
+        buf = malloc(size);
+        st = sc_camp_solve(&c, &r, 1, sub, n, buf, size, &res);
+        printf("%-18s %3d", names[set], n);
+        for (t = 0; t <= SC_CT_RS; t++) {
+            const sc_camp_term *tm = &res.term[0][t];
+            if (st < 0 && st != SC_ENOCONV)
+                printf(" %8s", "fail");
+            else if (tm->status != SC_CAMP_ESTIMATED)
+                printf(" %8s", "held");
+            else
+                printf(" %8.4f", tm->sigma * sc_camp_term_unit_scale(t, NULL));
+        }
+        printf("%s\n", st == SC_ENOCONV ? "  (not converged)" : "");
+        fflush(stdout);
+        free(buf);
+    }
+    cs_free(&cs);
+    return 0;
+}
+
 int
 main(int argc, char **argv)
 {
@@ -46,6 +120,9 @@ main(int argc, char **argv)
     unsigned long seed = argc > 3 ? strtoul(argv[3], NULL, 10) : 1;
     size_t size;
     void *buf;
+    sc_gsl_quiet();
+    if (argc > 1 && strcmp(argv[1], "geometry") == 0)
+        return geometry(argc > 2 ? atof(argv[2]) : 3.0);
     cs_defaults(&cs);
     cs.days = days;
     cs.n_sats = sats;

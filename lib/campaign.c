@@ -186,7 +186,8 @@ typedef struct {
     int cap;
     /* the global system over every term of every radar */
     double ngg[NG][NG], bg[NG];
-    double chi2;
+    double chi2;                  /* of the used points (and priors) */
+    double edit_cost;             /* thr^2 per edited point */
 } camp_ws;
 
 static size_t
@@ -475,6 +476,12 @@ eval_pass(camp_ctx *x, int slot, const double *xs, const double *g, int pidx,
             if ((i > 0 && fabs(d[1][SC_CT_CA]) > SEC_E_MAX) || fabs(nr) > x->thr[q][i]) {
                 x->nedit[q][i]++;
                 s->n_edited[i]++;
+                /* the cost is continuous across the threshold (a
+                 * truncated quadratic, as sc_estimate's): an edited
+                 * point costs thr^2, so a step that moves a point across
+                 * it does not jump the cost */
+                if (fabs(nr) > x->thr[q][i])
+                    x->ws->edit_cost += x->thr[q][i] * x->thr[q][i];
                 continue;
             }
             (void)xs;
@@ -500,6 +507,7 @@ reset_sums(camp_ctx *x)
     memset(ws->ngg, 0, sizeof(ws->ngg));
     memset(ws->bg, 0, sizeof(ws->bg));
     ws->chi2 = 0.0;
+    ws->edit_cost = 0.0;
     for (k = 0; k < x->n_cls; k++) {
         cl_work *w = &ws->cl[x->cls[k]];
         memset(w->nxx, 0, sizeof(w->nxx));
@@ -576,7 +584,7 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
     for (i = 0; i < x->ngf; i++)
         for (j = 0; j < i; j++)
             ws->ngg[j][i] = ws->ngg[i][j];
-    *cost = ws->chi2;
+    *cost = ws->chi2 + ws->edit_cost;
     for (i = 0; i < x->ngf; i++) {
         double pw = x->est[i] ? prior_w(x, i) : 0.0, dv;
         if (pw > 0.0) {
