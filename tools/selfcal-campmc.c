@@ -7,6 +7,7 @@
  * simulator's truth richer than the estimator).
  *
  *   selfcal-campmc [--days D] [--sats N] [--runs N] [--seed S] [--same-model]
+ *                  [--truth-field 20|40] [--truth-drag off|exp|hp] [--no-srp]
  */
 #include <getopt.h>
 #include <stdio.h>
@@ -27,6 +28,7 @@ static void
 usage(FILE *f)
 {
     fputs("usage: selfcal-campmc [--days D] [--sats N] [--runs N] [--seed S] [--same-model]\n"
+          "                      [--truth-field 20|40] [--truth-drag off|exp|hp] [--no-srp]\n"
           "  A simulated calibration campaign (one radar at 40 N 116 E, N <= 3 satellites\n"
           "  in different planes, D days at 5 Hz, every pointing term at 0.05-0.2 mrad,\n"
           "  RS 8 ppm, the seed's noise, 5-s normal points) solved RUNS times with noise\n"
@@ -34,7 +36,8 @@ usage(FILE *f)
           "  truth richer than the estimator (40x40 + Harris-Priester drag + solar\n"
           "  pressure against 20x20 + a drag scale).  --same-model: the simulator uses\n"
           "  the estimator's model (20x20, exponential drag), so the formal sigmas are\n"
-          "  tested.  Prints per term: mean error, sample sd, mean formal and consider\n"
+          "  tested.  --truth-field, --truth-drag, --no-srp change one part of the\n"
+          "  richer truth (default 40, hp, with solar pressure).  Prints per term: mean error, sample sd, mean formal and consider\n"
           "  sigma, sd / sigma, runs within 3 sigma.  Exit 0; 1 on bad usage; 2 when the\n"
           "  scenario cannot be built.\n", f);
 }
@@ -46,13 +49,16 @@ main(int argc, char **argv)
         {"days", required_argument, NULL, 'd'}, {"sats", required_argument, NULL, 'n'},
         {"runs", required_argument, NULL, 'r'}, {"seed", required_argument, NULL, 's'},
         {"same-model", no_argument, NULL, 'm'}, {"help", no_argument, NULL, 'h'},
+        {"truth-field", required_argument, NULL, 'f'}, {"no-srp", no_argument, NULL, 'p'},
+        {"truth-drag", required_argument, NULL, 'g'},
         {NULL, 0, NULL, 0}};
     static campscen cs;
     sc_camp_config c;
     sc_camp_radar r;
     campmc_result mr;
     double days = 3.0;
-    int sats = 3, runs = 100, same = 0, o, t, st;
+    int sats = 3, runs = 100, same = 0, o, t, st, truth_field = 40, no_srp = 0,
+        truth_drag = SC_DRAG_HP;
     unsigned long seed = 1;
     sc_gsl_quiet();
     while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -63,6 +69,17 @@ main(int argc, char **argv)
         case 'r': runs = (int)strtol(optarg, &end, 10); break;
         case 's': seed = strtoul(optarg, &end, 10); break;
         case 'm': same = 1; break;
+        case 'f': truth_field = (int)strtol(optarg, &end, 10); break;
+        case 'p': no_srp = 1; break;
+        case 'g':
+            truth_drag = strcmp(optarg, "exp") == 0 ? SC_DRAG_EXP
+                         : strcmp(optarg, "hp") == 0 ? SC_DRAG_HP
+                         : strcmp(optarg, "off") == 0 ? SC_DRAG_OFF : -1;
+            if (truth_drag < 0) {
+                fprintf(stderr, "selfcal-campmc: --truth-drag off|exp|hp\n");
+                return 1;
+            }
+            break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 1;
         }
@@ -78,6 +95,13 @@ main(int argc, char **argv)
     cs_defaults(&cs);
     cs.days = days;
     cs.n_sats = sats;
+    if (truth_field != 20 && truth_field != 40) {
+        fprintf(stderr, "selfcal-campmc: --truth-field 20 or 40\n");
+        return 1;
+    }
+    cs.truth_gravity = truth_field == 20 ? MODELS_FIELD20 : MODELS_FIELD40;
+    cs.truth_drag = truth_drag;
+    cs.truth_srp = !no_srp;
     if (same) {
         cs.truth_gravity = cs.est_gravity;
         cs.truth_drag = SC_DRAG_EXP;
