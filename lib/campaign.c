@@ -412,8 +412,7 @@ add_row(camp_ws *ws, cl_work *w, int q, const double h[NX], const double d[CT], 
 }
 
 static int
-eval_pass(camp_ctx *x, int slot, const double *xs, const double *g, int pidx,
-          const cl_traj *ct)
+eval_pass(camp_ctx *x, int slot, const double *g, int pidx, const cl_traj *ct)
 {
     const sc_camp_pass *p = &x->ps[pidx];
     const sc_camp_radar *rd = &x->rd[p->radar];
@@ -484,7 +483,6 @@ eval_pass(camp_ctx *x, int slot, const double *xs, const double *g, int pidx,
                     x->ws->edit_cost += x->thr[q][i] * x->thr[q][i];
                 continue;
             }
-            (void)xs;
             add_row(x->ws, w, q, hx[i], d[i], r[i], 1.0 / (sig[i] * sig[i]));
             x->nsum2[q][i] += nr * nr;
             if (fabs(nr) > x->nmax[q][i])
@@ -544,7 +542,6 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
 {
     camp_ws *ws = x->ws;
     int k, j, i, st;
-    const double *gsave = x->g;
     double gl[NG];
     memcpy(gl, g, sizeof(gl));
     reset_sums(x);
@@ -562,7 +559,7 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
         if (st < 0)
             return st;
         for (j = 0; j < w->np; j++)
-            if ((st = eval_pass(x, slot, xs, gl, w->plist[j], &ct)) < 0)
+            if ((st = eval_pass(x, slot, gl, w->plist[j], &ct)) < 0)
                 return st;
         if (w->nx == 7 && x->c->cluster_extra == SC_CAMP_EXTRA_ALONG &&
             x->c->along_prior_m_s2 > 0.0) {
@@ -580,7 +577,6 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
             ws->chi2 += wb * db * db;
         }
     }
-    (void)gsave;
     for (i = 0; i < x->ngf; i++)
         for (j = 0; j < i; j++)
             ws->ngg[j][i] = ws->ngg[i][j];
@@ -670,14 +666,12 @@ reduced_full(camp_ctx *x, double s[][NG], double e[])
  * estimated reduced system and its inverse (in the e2g order).
  */
 static int
-solve_blocks(camp_ctx *x, const double *xbase, const double *g, double lambda, double *q)
+solve_blocks(camp_ctx *x, const double *g, double lambda, double *q)
 {
     camp_ws *ws = x->ws;
-    static double sf_dummy;
     double sf[NG][NG], ef[NG], d0[NG], dge[NG], ratio = 0.0;
     int ne = x->ne, i, j, k, a, st;
     sc_chol ch;
-    (void)sf_dummy;
     x->rcond_g = 1.0;
     x->rcond_cl = 1.0;
     for (i = 0; i < x->ngf; i++) {
@@ -744,7 +738,6 @@ solve_blocks(camp_ctx *x, const double *xbase, const double *g, double lambda, d
             ratio = fmax(ratio, var > 0 ? fabs(v) / sqrt(var) : INFINITY);
         }
     }
-    (void)xbase;
     *q = ratio;
     return SC_OK;
 }
@@ -773,7 +766,7 @@ lm_step(sc_lm *lm, double *q, double *pred)
 {
     camp_ctx *x = lm->ctx;
     (void)pred;
-    return solve_blocks(x, x->ws->xp, x->g, lm->lambda, q);
+    return solve_blocks(x, x->g, lm->lambda, q);
 }
 
 static int
@@ -874,7 +867,7 @@ run_lm(camp_ctx *x, int *iterations, int *converged)
     if (st < 0 && st != SC_ENOCONV)
         return st;
     {
-        int s2 = solve_blocks(x, x->ws->xp, x->g, 0.0, &q);
+        int s2 = solve_blocks(x, x->g, 0.0, &q);
         if (s2 < 0)
             return s2;
     }
@@ -1454,7 +1447,7 @@ fill_result(camp_ctx *x, const drv *d, const int *want, const int *held, const d
     /* the normals at the solution (the link gate's fits used the shared
      * sums), the undamped system, the full reduced one */
     if ((st = evaluate(x, x->ws->xp, x->g, &cost)) < 0 ||
-        (st = solve_blocks(x, x->ws->xp, x->g, 0.0, &qr)) < 0 ||
+        (st = solve_blocks(x, x->g, 0.0, &qr)) < 0 ||
         (st = reduced_full(x, sfull, efull)) < 0)
         return st;
     res->ng = x->ne;
@@ -1778,9 +1771,8 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     for (k = 0; k < res->n_clusters; k++) {
         if ((st = setup_cluster_slot(&d, k, &why)) < 0 || (st = start_cluster(&d, k, &why)) < 0)
             return res->why = why, st;
-        res->cluster[k].link = res->cluster[k].n_pass > 1 && c->gate ? SC_CAMP_LINK_UNTESTED
-                               : res->cluster[k].n_pass > 1 ? SC_CAMP_LINK_UNTESTED
-                                                            : SC_CAMP_LINK_SINGLE;
+        res->cluster[k].link = res->cluster[k].n_pass > 1 ? SC_CAMP_LINK_UNTESTED
+                                                          : SC_CAMP_LINK_SINGLE;
     }
     for (q = 0; q < n_radar; q++)
         for (t = 0; t < CT; t++)
@@ -1791,7 +1783,7 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     ctx_init(&x, &d);
     for (round = 0;; round++) {
         double gkeep[NG];
-        int n_split, conv;
+        int n_split;
         memcpy(gkeep, x.g, sizeof(gkeep));
         ctx_init(&x, &d);
         memcpy(x.g, gkeep, sizeof(gkeep));
@@ -1799,7 +1791,6 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
         x.n_cls = res->n_clusters;
         x.edit = 1;
         st = solve_all(&x, &d, want, held, gsig, gvif);
-        conv = res->converged;
         if (st < 0 && st != SC_ENOCONV)
             return res->why = st == SC_ESINGULAR
                 ? "unobservable or ill-conditioned: a cluster block or the global system is "
@@ -1812,7 +1803,6 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
         res->gate_rounds = round + 1;
         if (n_split == 0)
             break;
-        (void)conv;
     }
     /* normals and the reduced system at the solution are in x */
     if (fill_result(&x, &d, want, held, gsig, gvif) < 0)
