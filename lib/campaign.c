@@ -1404,6 +1404,7 @@ finish_cluster(const camp_ctx *x, int k, sc_camp_cluster *cl)
     int a, b, i, j;
     cl->t0 = w->fr.t0;
     cl->nx = w->nx;
+    cl->extra = x->c->cluster_extra;
     for (a = 0; a < NX; a++)
         cl->x[a] = a < w->nx ? xs[a] : 0.0;
     for (a = 0; a < w->nx; a++)

@@ -90,8 +90,10 @@ static const char usage_main[] =
     "                      sigma (default 0.5)\n"
     "  --drag B_M2_KG      exponential drag, ballistic coefficient B = Cd A/m, in\n"
     "                      every orbit (default off)\n"
-    "  --drag-after REVS   with --drag, clusters longer than REVS revolutions\n"
-    "                      estimate B (default 1; < 0 never)\n"
+    "  --drag-after REVS   clusters longer than REVS revolutions get a 7th\n"
+    "                      parameter: a constant empirical along-track\n"
+    "                      acceleration (default 1; < 0 never)\n"
+    "  --drag-scale        that parameter is B instead (needs --drag)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
     "  --dry-run           read, cut and solve the passes, list them, stop\n";
 
@@ -159,7 +161,7 @@ typedef struct {
     unsigned terms;
     int terms_given;
     double link_window, gate_alpha, obs_ratio, drag_after;
-    int no_gate, camp_iter, dry_run;
+    int no_gate, camp_iter, dry_run, drag_scale;
     int n_set;
     term_setting set[MAX_TERM_SETTINGS];
     const char *json_path, *html_path;
@@ -378,6 +380,8 @@ set_flag(camp_run *c, const char *opt)
         o->m.light_time = 0;
     else if (!strcmp(opt, "--no-gate"))
         c->no_gate = 1;
+    else if (!strcmp(opt, "--drag-scale"))
+        c->drag_scale = 1;
     else if (!strcmp(opt, "--dry-run"))
         c->dry_run = 1;
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
@@ -404,6 +408,8 @@ check_args(const camp_run *c)
         return cli_usage_error("--dut1: UT1 - UTC must be within 1 s, got %g", o->m.dut1_s);
     if (!(fabs(o->m.pole_arcsec[0]) <= 10.0 && fabs(o->m.pole_arcsec[1]) <= 10.0))
         return cli_usage_error("--polar-motion: pole coordinates must be within 10 arcsec");
+    if (c->drag_scale && !(o->m.drag_b > 0.0))
+        return cli_usage_error("--drag-scale needs --drag B_M2_KG");
     if (o->m.gravity == MODELS_TWO_BODY && o->m.drag_b > 0.0)
         return cli_usage_error("--drag needs a numerical model (not --gravity two-body)");
     for (r = 0; r < c->in.n_radars; r++)
@@ -522,6 +528,8 @@ setup_config(camp_run *c)
     if (c->drag_after > -1e300)
         g->drag_after_revs = c->drag_after;
     g->gate = !c->no_gate;
+    if (c->drag_scale)
+        g->cluster_extra = SC_CAMP_EXTRA_DRAG;
     if (c->gate_alpha > 0.0)
         g->gate_alpha = c->gate_alpha;
     if (c->obs_ratio > 0.0)

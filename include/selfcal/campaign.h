@@ -251,7 +251,9 @@ typedef struct {
                                      ref_pass */
     double span_s;                /* first tag to last tag */
     double revs;                  /* span in revolutions */
-    int nx;                       /* 6, or 7 with B */
+    int nx;                       /* 6, or 7 with the 7th parameter */
+    int extra;                    /* what x[6] is when nx = 7:
+                                     SC_CAMP_EXTRA_ALONG or _DRAG */
     double x[SC_CAMP_NX_MAX];     /* state at t0, instant inertial frame;
                                      [6] the along-track acceleration
                                      (m/s^2) or B (m^2/kg) when nx = 7 */

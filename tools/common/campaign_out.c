@@ -88,7 +88,9 @@ summary_links(FILE *f, const campout *c)
         const sc_camp_cluster *k = &s->cluster[i];
         fprintf(f, "  cluster %d: satellite %s, %d pass%s over %.2f rev%s: %s", i + 1,
                 c->in->target[k->target], k->n_pass, k->n_pass == 1 ? "" : "es", k->revs,
-                k->nx == 7 ? ", drag B estimated" : "", link_name(k->link));
+                k->nx == 7 ? (k->extra == SC_CAMP_EXTRA_DRAG ? ", drag B estimated"
+                                                      : ", along-track acceleration estimated")
+                   : "", link_name(k->link));
         if (k->link == SC_CAMP_LINK_KEPT)
             fprintf(f, " (chi2 %.3g <= %.3g, %d dof)", k->link_chi2, k->link_limit,
                     k->link_dof);
@@ -339,7 +341,10 @@ json_clusters(jsonw *w, const campout *c)
         jsonw_nums(w, "x", k->x, k->nx);
         jsonw_nums(w, "sigma", k->sigma, k->nx);
         jsonw_end(w);
-        if (k->nx == 7) {
+        if (k->nx == 7 && k->extra == SC_CAMP_EXTRA_ALONG) {
+            jsonw_num(w, "along_track_m_s2", k->x[6]);
+            jsonw_num(w, "along_track_sigma_m_s2", k->sigma[6]);
+        } else if (k->nx == 7) {
             jsonw_num(w, "drag_b_m2_kg", k->x[6]);
             jsonw_num(w, "drag_b_sigma_m2_kg", k->sigma[6]);
         }
