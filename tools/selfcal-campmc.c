@@ -29,17 +29,19 @@ usage(FILE *f)
 {
     fputs("usage: selfcal-campmc [--days D] [--sats N] [--runs N] [--seed S] [--same-model]\n"
           "                      [--truth-field 20|40] [--truth-drag off|exp|hp] [--no-srp]\n"
+          "                      [--np-bin S]\n"
           "  A simulated calibration campaign (one radar at 40 N 116 E, N <= 3 satellites\n"
           "  in different planes, D days at 5 Hz, every pointing term at 0.05-0.2 mrad,\n"
-          "  RS 8 ppm, the seed's noise, 5-s normal points) solved RUNS times with noise\n"
+          "  RS 8 ppm, the seed's noise, 1-s normal points) solved RUNS times with noise\n"
           "  seeds S, S+1, ...  Default: 3 days, 3 satellites, 100 runs, seed 1, the\n"
           "  truth richer than the estimator (40x40 + Harris-Priester drag + solar\n"
           "  pressure against 20x20 + a drag scale).  --same-model: the simulator uses\n"
           "  the estimator's model (20x20, exponential drag), so the formal sigmas are\n"
           "  tested.  --truth-field, --truth-drag, --no-srp change one part of the\n"
-          "  richer truth (default 40, hp, with solar pressure).  Prints per term: mean error, sample sd, mean formal and consider\n"
-          "  sigma, sd / sigma, runs within 3 sigma.  Exit 0; 1 on bad usage; 2 when the\n"
-          "  scenario cannot be built.\n", f);
+          "  richer truth (default 40, hp, with solar pressure); --np-bin the\n"
+          "  normal-point bin (default 1 s; 0 = the samples).  Prints per term: mean\n"
+          "  error, sample sd, mean formal and consider sigma, sd / sigma, runs within\n"
+          "  3 sigma.  Exit 0; 1 on bad usage; 2 when the scenario cannot be built.\n", f);
 }
 
 int
@@ -50,7 +52,7 @@ main(int argc, char **argv)
         {"runs", required_argument, NULL, 'r'}, {"seed", required_argument, NULL, 's'},
         {"same-model", no_argument, NULL, 'm'}, {"help", no_argument, NULL, 'h'},
         {"truth-field", required_argument, NULL, 'f'}, {"no-srp", no_argument, NULL, 'p'},
-        {"truth-drag", required_argument, NULL, 'g'},
+        {"truth-drag", required_argument, NULL, 'g'}, {"np-bin", required_argument, NULL, 'b'},
         {NULL, 0, NULL, 0}};
     static campscen cs;
     sc_camp_config c;
@@ -59,6 +61,7 @@ main(int argc, char **argv)
     double days = 3.0;
     int sats = 3, runs = 100, same = 0, o, t, st, truth_field = 40, no_srp = 0,
         truth_drag = SC_DRAG_HP;
+    double np_bin = 1.0;
     unsigned long seed = 1;
     sc_gsl_quiet();
     while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -71,6 +74,7 @@ main(int argc, char **argv)
         case 'm': same = 1; break;
         case 'f': truth_field = (int)strtol(optarg, &end, 10); break;
         case 'p': no_srp = 1; break;
+        case 'b': np_bin = strtod(optarg, &end); break;
         case 'g':
             truth_drag = strcmp(optarg, "exp") == 0 ? SC_DRAG_EXP
                          : strcmp(optarg, "hp") == 0 ? SC_DRAG_HP
@@ -102,6 +106,7 @@ main(int argc, char **argv)
     cs.truth_gravity = truth_field == 20 ? MODELS_FIELD20 : MODELS_FIELD40;
     cs.truth_drag = truth_drag;
     cs.truth_srp = !no_srp;
+    cs.np_bin_s = np_bin;
     if (same) {
         cs.truth_gravity = cs.est_gravity;
         cs.truth_drag = SC_DRAG_EXP;

@@ -54,7 +54,7 @@ cs_defaults(campscen *cs)
     cs->terms[SC_CT_RS] = 8e-6;
     cs->sigma[0] = 5.0;
     cs->sigma[1] = cs->sigma[2] = 0.14e-3;
-    cs->np_bin_s = 5.0;
+    cs->np_bin_s = 1.0;
 }
 
 static int

@@ -60,7 +60,8 @@ typedef struct {
  * 0.01 m^2/kg) + solar radiation pressure (Cr A/m 0.02); estimator 20x20 + Sun/Moon +
  * exponential drag; terms R0 12 m, IA 0.18, IE -0.12, CA 0.10, NPAE
  * -0.08, TN 0.06, TE -0.05, TF 0.15 mrad, RS 8 ppm; noise 5 m, 0.14 mrad;
- * 5 s normal points */
+ * 1-s normal points (5 samples each; 5-s bins bias the azimuth terms near
+ * the zenith: the local degree-6 fit over 65 s cannot follow a high pass) */
 void cs_defaults(campscen *cs);
 
 /* simulate (noise-free); returns an sc_status */
