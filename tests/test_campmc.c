@@ -1,7 +1,7 @@
 /*
  * test_campmc.c - a seeded Monte Carlo of the campaign solve, smaller than
  * selfcal-campmc's (README): 40 noise draws of a 1-day campaign of two
- * satellites, the simulator on the estimator's model (zonal J2..J6,
+ * satellites at 2 Hz in 2-s normal points, the simulator on the estimator's model (zonal J2..J6,
  * exponential drag; no model error), so the formal sigmas are what is
  * tested: per term the sample standard deviation s against the mean
  * formal sigma.  With white noise and a converged linear problem
@@ -45,6 +45,7 @@ test_sd_matches_formal_sigma(void **state)
     cs.days = 1.0;
     cs.n_sats = 2;
     cs.rate_hz = 2.0;
+    cs.np_bin_s = 2.0;    /* 4 samples a point (a point needs 3) */
     cs.truth_gravity = cs.est_gravity = MODELS_ZONAL6;
     cs.truth_drag = SC_DRAG_EXP;
     cs.truth_srp = 0;

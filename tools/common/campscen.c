@@ -217,6 +217,8 @@ cs_noise(campscen *cs, unsigned long seed)
             for (j = 0; j < p->n_np; j++)
                 memcpy(p->np_sigma[j], cs->sigma, sizeof(cs->sigma));
         }
+        if (st >= 0 && p->n_np < 1)
+            st = SC_ENODATA;   /* bins shorter than min_points samples */
         memset(&cs->cp[k], 0, sizeof(cs->cp[k]));
         cs->cp[k].target = p->sat;
         cs->cp[k].radar = 0;

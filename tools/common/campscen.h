@@ -67,7 +67,8 @@ void cs_defaults(campscen *cs);
 /* simulate (noise-free); returns an sc_status */
 int cs_build(campscen *cs);
 
-/* noise (seed), normal points, campaign passes; returns an sc_status */
+/* noise (seed), normal points, campaign passes; returns an sc_status
+ * (SC_ENODATA when a pass forms no normal point: a bin needs 3 samples) */
 int cs_noise(campscen *cs, unsigned long seed);
 
 /* the sc_camp_radar and sc_camp_config for the scenario's estimator */
