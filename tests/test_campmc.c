@@ -1,8 +1,9 @@
 /*
  * test_campmc.c - a seeded Monte Carlo of the campaign solve, smaller than
  * selfcal-campmc's (README): 40 noise draws of a 1-day campaign of two
- * satellites at 2 Hz in 2-s normal points, the simulator on the estimator's model (zonal J2..J6,
- * exponential drag; no model error), so the formal sigmas are what is
+ * satellites at 2 Hz in 2-s normal points, the simulator on the
+ * estimator's model (zonal J2..J6, exponential drag; no model error), so
+ * the formal sigmas are what is
  * tested: per term the sample standard deviation s against the mean
  * formal sigma.  With white noise and a converged linear problem
  * (n - 1) s^2 / sigma^2 is chi-square with n - 1 degrees of freedom; the
