@@ -29,7 +29,7 @@ usage(FILE *f)
 {
     fputs("usage: selfcal-campmc [--days D] [--sats N] [--runs N] [--seed S] [--same-model]\n"
           "                      [--truth-field 20|40] [--truth-drag off|exp|hp] [--no-srp]\n"
-          "                      [--np-bin S]\n"
+          "                      [--np-bin S] [--verbose]\n"
           "  A simulated calibration campaign (one radar at 40 N 116 E, N <= 3 satellites\n"
           "  in different planes, D days at 5 Hz, every pointing term at 0.05-0.2 mrad,\n"
           "  RS 8 ppm, the seed's noise, 1-s normal points) solved RUNS times with noise\n"
@@ -41,7 +41,7 @@ usage(FILE *f)
           "  richer truth (default 40, hp, with solar pressure); --np-bin the\n"
           "  normal-point bin (default 1 s; 0 = the samples).  Prints per term: mean\n"
           "  error, sample sd, mean formal and consider sigma, sd / sigma, runs within\n"
-          "  3 sigma.  Exit 0; 1 on bad usage; 2 when the scenario cannot be built.\n", f);
+          "  3 sigma (--verbose: also one line per run).  Exit 0; 1 on bad usage; 2 when the scenario cannot be built.\n", f);
 }
 
 int
@@ -53,6 +53,7 @@ main(int argc, char **argv)
         {"same-model", no_argument, NULL, 'm'}, {"help", no_argument, NULL, 'h'},
         {"truth-field", required_argument, NULL, 'f'}, {"no-srp", no_argument, NULL, 'p'},
         {"truth-drag", required_argument, NULL, 'g'}, {"np-bin", required_argument, NULL, 'b'},
+        {"verbose", no_argument, NULL, 'v'},
         {NULL, 0, NULL, 0}};
     static campscen cs;
     sc_camp_config c;
@@ -75,6 +76,7 @@ main(int argc, char **argv)
         case 'f': truth_field = (int)strtol(optarg, &end, 10); break;
         case 'p': no_srp = 1; break;
         case 'b': np_bin = strtod(optarg, &end); break;
+        case 'v': campmc_trace = stdout; break;
         case 'g':
             truth_drag = strcmp(optarg, "exp") == 0 ? SC_DRAG_EXP
                          : strcmp(optarg, "hp") == 0 ? SC_DRAG_HP

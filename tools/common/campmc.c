@@ -7,6 +7,8 @@
 
 #include "campmc.h"
 
+FILE *campmc_trace = NULL;
+
 static double
 now_s(void)
 {
@@ -35,6 +37,16 @@ campmc_run(campscen *cs, const sc_camp_config *c, const sc_camp_radar *r, int ru
         if (!size || !(buf = malloc(size)))
             return SC_EFULL;
         st = sc_camp_solve(c, r, 1, cs->cp, cs->n_pass, buf, size, &res);
+        if (campmc_trace) {
+            fprintf(campmc_trace, "run seed %lu: status %d, %d iterations, %d clusters, %d split:",
+                    seed0 + (unsigned long)k, st, res.iterations, res.n_clusters,
+                    res.n_links_split);
+            for (t = 0; t < SC_CT_N; t++)
+                if (res.term[0][t].status == SC_CAMP_ESTIMATED && res.term[0][t].sigma > 0.0)
+                    fprintf(campmc_trace, " %s %+.2f", sc_camp_term_name(t),
+                            (res.term[0][t].value - cs->terms[t]) / res.term[0][t].sigma);
+            fputc('\n', campmc_trace);
+        }
         if (st < 0) {
             out->failed++;
         } else {

@@ -8,6 +8,8 @@
 #ifndef SELFCAL_TOOLS_CAMPMC_H
 #define SELFCAL_TOOLS_CAMPMC_H
 
+#include <stdio.h>
+
 #include "campscen.h"
 
 typedef struct {
@@ -29,5 +31,9 @@ typedef struct {
 int campmc_run(campscen *cs, const sc_camp_config *c, const sc_camp_radar *r, int runs,
                unsigned long seed0, void (*progress)(int done, int runs),
                campmc_result *out);
+
+/* when set (non-NULL), campmc_run prints one line per run to it: seed,
+ * status, iterations, clusters, links split, each term's error / sigma */
+extern FILE *campmc_trace;
 
 #endif
