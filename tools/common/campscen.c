@@ -9,6 +9,7 @@
 
 #include "campscen.h"
 #include "models.h"
+#include "scenario.h"
 
 #define SIM_NODES 4096
 #define SIM_MAX_OBS 2000000
@@ -60,18 +61,11 @@ cs_defaults(campscen *cs)
 static int
 sat_state(const campscen *cs, int s, double x0[6])
 {
-    double xg[6], c0[3][3];
-    int i, k, st;
+    double xg[6];
+    int st;
     if ((st = sc_kepler_to_state(models_gm(cs->truth_gravity), &sats[s], xg)) < 0)
         return st;
-    sc_iframe_gcrs_matrix(&cs->fr_sim, c0);
-    for (i = 0; i < 3; i++) {
-        x0[i] = x0[3 + i] = 0.0;
-        for (k = 0; k < 3; k++) {
-            x0[i] += c0[i][k] * xg[k];
-            x0[3 + i] += c0[i][k] * xg[3 + k];
-        }
-    }
+    scenario_gcrs_to_frame(&cs->fr_sim, xg, x0);
     return SC_OK;
 }
 

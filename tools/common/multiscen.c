@@ -7,6 +7,7 @@
 
 #include "models.h"
 #include "multiscen.h"
+#include "scenario.h"
 
 #define SIM_NODES 4096
 #define SIM_MAX_OBS 400000
@@ -46,19 +47,12 @@ sat_state(const multiscen *ms, int s, double x0[6])
 {
     sc_kepler_elements el = {7178137.0, 0.001, 98.0 * SC_DEG_RAD, 346.09502 * SC_DEG_RAD,
                              90.0 * SC_DEG_RAD, 287.574175 * SC_DEG_RAD};
-    double xg[6], c0[3][3];
-    int i, k, st;
+    double xg[6];
+    int st;
     el.raan_rad += sat_raan_deg[s] * SC_DEG_RAD;
     if ((st = sc_kepler_to_state(models_gm(ms->gravity), &el, xg)) < 0)
         return st;
-    sc_iframe_gcrs_matrix(&ms->fr_sim, c0);
-    for (i = 0; i < 3; i++) {
-        x0[i] = x0[3 + i] = 0.0;
-        for (k = 0; k < 3; k++) {
-            x0[i] += c0[i][k] * xg[k];
-            x0[3 + i] += c0[i][k] * xg[3 + k];
-        }
-    }
+    scenario_gcrs_to_frame(&ms->fr_sim, xg, x0);
     return SC_OK;
 }
 

@@ -26,20 +26,13 @@ initial_state(const scenario *s, double x0[6])
     sc_kepler_elements el = {7178137.0, 0.001, 98.0 * SC_DEG_RAD,
                              346.09502 * SC_DEG_RAD, 90.0 * SC_DEG_RAD,
                              287.574175 * SC_DEG_RAD};
-    double xg[6], c0[3][3];
-    int i, k, st;
+    double xg[6];
+    int st;
     el.raan_rad += s->raan_offset_deg * SC_DEG_RAD;
     st = sc_kepler_to_state(models_gm(s->gravity), &el, xg);
     if (st < 0)
         return st;
-    sc_iframe_gcrs_matrix(&s->fr_sim, c0);
-    for (i = 0; i < 3; i++) {
-        x0[i] = x0[3 + i] = 0.0;
-        for (k = 0; k < 3; k++) {
-            x0[i] += c0[i][k] * xg[k];
-            x0[3 + i] += c0[i][k] * xg[3 + k];
-        }
-    }
+    scenario_gcrs_to_frame(&s->fr_sim, xg, x0);
     return SC_OK;
 }
 
@@ -176,4 +169,19 @@ scenario_free(scenario *s)
 {
     free(s->obs);
     s->obs = NULL;
+}
+
+void
+scenario_gcrs_to_frame(const sc_iframe *fr, const double xg[6], double x[6])
+{
+    double c0[3][3];
+    int i, k;
+    sc_iframe_gcrs_matrix(fr, c0);
+    for (i = 0; i < 3; i++) {
+        x[i] = x[3 + i] = 0.0;
+        for (k = 0; k < 3; k++) {
+            x[i] += c0[i][k] * xg[k];
+            x[3 + i] += c0[i][k] * xg[3 + k];
+        }
+    }
 }

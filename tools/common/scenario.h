@@ -43,4 +43,8 @@ void scenario_est_config(const scenario *s, sc_est_config *ec);
 
 void scenario_free(scenario *s);
 
+/* a GCRS state xg (m, m/s) in the instant inertial frame fr:
+ * r_I = C(T0) r_GCRS, v likewise (a fixed rotation) */
+void scenario_gcrs_to_frame(const sc_iframe *fr, const double xg[6], double x[6]);
+
 #endif
