@@ -98,7 +98,8 @@ cat "$D/probes"
 save_answers
 stop_pid $PID selfcald; PID=
 kill -TERM $EPID; wait $EPID; EPID=
-grep -c 'link slow: closed, reopening' "$D/log" > "$D/slowlines"
+# the running count each 'link slow' line carries, in log order
+sed -n 's/.*link slow: closed, reopening in [0-9]* ms (\([0-9]*\) slow .*/\1/p' "$D/log" > "$D/slowlines"
 
 python3 -B - "$D" <<'PY' || fail "checks on the daemon's answers"
 import json, sys
@@ -106,7 +107,7 @@ d = sys.argv[1]
 probes = json.load(open(d + "/srv.stats.probes.json"))
 st = json.load(open(d + "/status.json"))
 srv = dict(l.strip().split("=", 1) for l in open(d + "/srv.stats") if "=" in l)
-lines = int(open(d + "/slowlines").read())
+nums = [int(x) for x in open(d + "/slowlines").read().split()]
 def want(ok, what, w, g):
     print("%s: want %s, got %s" % (what, w, g))
     assert ok, what
@@ -117,7 +118,13 @@ worst = max(p[0] for p in probes)
 want(worst < 2.0, "the slowest answer (s)", "< 2", "%.3f" % worst)
 slow = st["faults"]["modbus_slow"]
 want(slow >= 3, "faults.modbus_slow", ">= 3", slow)
-want(lines == slow, "log lines 'link slow' = slow replies counted", slow, lines)
+# one line per slow reply, numbered 1, 2, ... with no gap or repeat; the
+# status was read before the daemon stopped, so lines after it (slow
+# replies while it was stopping) may follow, numbered above its count
+want(nums == list(range(1, len(nums) + 1)), "'link slow' lines numbered 1..n",
+     "1..%d" % len(nums), nums)
+want(len(nums) >= slow and slow in nums, "a 'link slow' line for each slow reply counted",
+     "lines 1..%d present" % slow, nums)
 want(int(srv["connections"]) >= 4, "server connections (reconnected)", ">= 4", srv["connections"])
 want(int(srv["replies_done"]) == 0, "replies the server completed", 0, srv["replies_done"])
 want(int(srv["unanswered"]) == 3 and st["faults"]["modbus"] >= 3, "requests left unanswered, "
