@@ -23,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <syslog.h>
 
 #include "inipolicy.h"
@@ -31,12 +32,13 @@
 #include "scd_log.h"
 #include "scd_units.h"
 #include "selfcal/constants.h"
+#include "selfcal/campaign.h"
 #include "selfcal/frames.h"
 #include "selfcal/status.h"
 #include "selfcal/parse.h"
 
 enum { K_DOUBLE, K_INT, K_LONG, K_BOOL, K_GRAVITY, K_PATH, K_NAME, K_LEVEL, K_WBMODE,
-       K_COMPONENTS, K_BACKEND, K_EDITK };
+       K_COMPONENTS, K_BACKEND, K_EDITK, K_TERMS };
 
 typedef struct {
     const char *section, *name;
@@ -88,6 +90,17 @@ static const key_def keys[] = {
     {"fusion", "forget_days", K_DOUBLE, OFF(fusion_forget_days), 0, 36500, 1, 0},
     {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
     {"fusion", "confirm_n", K_INT, OFF(fusion_confirm_n), 0, 100, 1, 0},
+    {"campaign", "enable", K_BOOL, OFF(camp_enable), 0, 0, 1, 0},
+    {"campaign", "span_days", K_DOUBLE, OFF(camp_span_days), 0.05, 60, 1, 0},
+    {"campaign", "link_window_revs", K_DOUBLE, OFF(camp_link_window_revs), 0, 20, 1, 0},
+    {"campaign", "forget_days", K_DOUBLE, OFF(camp_forget_days), 0, 36500, 1, 0},
+    {"campaign", "keep_days", K_DOUBLE, OFF(camp_keep_days), 0, 36500, 1, 0},
+    {"campaign", "normal_point_s", K_DOUBLE, OFF(camp_bin_s), 0.1, 30, 1, 0},
+    {"campaign", "drag_b_m2_kg", K_DOUBLE, OFF(camp_drag_b), 0, 1, 1, 0},
+    {"campaign", "agree_k", K_DOUBLE, OFF(camp_agree_k), 0.5, 100, 1, 0},
+    {"campaign", "link_min_max_el_deg", K_DOUBLE, OFF(camp_link_min_el_rad), 0, 90, DEG, 0},
+    {"campaign", "terms", K_TERMS, OFF(camp_terms), 0, 0, 1, 0},
+    {"campaign", "target", K_INT, OFF(camp_target), -1, 2147483647.0, 1, 0},
     {"writeback", "mode", K_WBMODE, OFF(wb.mode), 0, 0, 1, 0},
     {"writeback", "components", K_COMPONENTS, OFF(wb.enabled), 0, 0, 1, 0},
     {"writeback", "k_sigma", K_DOUBLE, OFF(wb.k_sigma), 1, 100, 1, 0},
@@ -121,7 +134,7 @@ static const key_def keys[] = {
 
 /* every section: selfcald's and the preprocessing ones */
 static const char *const all_sections[] = {"daemon", "station", "pass", "estimator", "fusion",
-                                           "writeback", "corrections", "io", "pipeline",
+                                           "campaign", "writeback", "corrections", "io", "pipeline",
                                            "unwrap", "noise", "outliers", "systematic",
                                            "timetag", "refraction", "cutoff"};
 /* the preprocessing sections, parsed by prepconf_set */
@@ -204,6 +217,17 @@ scd_conf_defaults(scd_config *c)
     c->fusion_forget_days = 0;
     c->fusion_gate_chi2 = 0;
     c->fusion_confirm_n = 2;
+    c->camp_enable = 1;
+    c->camp_span_days = 3;
+    c->camp_link_window_revs = 2;
+    c->camp_forget_days = 0;
+    c->camp_keep_days = 30;
+    c->camp_bin_s = 1;
+    c->camp_drag_b = 0.01;
+    c->camp_agree_k = 3;
+    c->camp_link_min_el_rad = 5 * DEG;
+    c->camp_terms = SC_CT_DEFAULT_SET;
+    c->camp_target = -1;
     sc_wb_defaults(&c->wb);
     c->wb.mode = SC_WB_OFF;         /* nothing is written unless configured */
     c->wb_retries = 2;
@@ -269,6 +293,29 @@ parse_components(const char *v, unsigned *bits)
         *bits |= 1u << k;
     }
     return 0;
+}
+
+/* "R0,IA,IE,CA" -> SC_CT_BIT set; the zero values are always in it, KR
+ * and dT are not offered (the daemon keeps no per-point refraction and has
+ * no reference radar) */
+static int
+parse_terms(const char *v, unsigned *bits)
+{
+    char buf[160], *tok, *save = NULL;
+    int k;
+    *bits = 0;
+    if (strlen(v) >= sizeof(buf) || !v[0])
+        return -1;
+    memcpy(buf, v, strlen(v) + 1);
+    for (tok = strtok_r(buf, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save)) {
+        for (k = 0; k < SC_CT_N; k++)
+            if (!strcasecmp(tok, sc_camp_term_name(k)))
+                break;
+        if (k == SC_CT_N || k == SC_CT_KR || k == SC_CT_DT || (*bits & SC_CT_BIT(k)))
+            return -1;
+        *bits |= SC_CT_BIT(k);
+    }
+    return (*bits & SC_CT_ZERO_SET) == SC_CT_ZERO_SET ? 0 : -1;
 }
 
 static int
@@ -339,6 +386,14 @@ set_choice(parse_ctx *p, const key_def *d, const char *v, void *dst)
         break;
     case K_WBMODE: i = parse_choice(v, mode_names, 3); form = "off, propose or auto"; break;
     case K_BACKEND: i = parse_choice(v, backend_names, 3); form = "none, file or io"; break;
+    case K_TERMS:
+        if (parse_terms(v, &bits) == 0) {
+            *(unsigned *)dst = bits;
+            return 0;
+        }
+        form = "a comma list of distinct campaign terms (R0, IA, IE, CA, NPAE, TN, TE, TF, RS, "
+               "ACEC, ACES; at least R0, IA, IE)";
+        break;
     case K_COMPONENTS:
         if (parse_components(v, &bits) == 0) {
             *(unsigned *)dst = bits;

@@ -88,6 +88,23 @@ typedef struct {
     double fusion_gate_chi2;              /* 0: chi2(nb) 99% point */
     int fusion_confirm_n;                 /* restart after this many agreeing
                                              flagged passes, 0 = never */
+    /* [campaign] the rolling campaign (scd_camp.h) */
+    int camp_enable;                      /* 1: corrections from the campaign;
+                                             0: from the fusion of single
+                                             passes */
+    double camp_span_days;                /* passes of the last span */
+    double camp_link_window_revs;         /* 0: every pass alone */
+    double camp_forget_days;              /* tau of the age weighting; 0 off */
+    double camp_keep_days;                /* points files kept on disk; 0 ever */
+    double camp_bin_s;                    /* its normal-point bin, s */
+    double camp_drag_b;                   /* B of the drag model, m^2/kg; 0 off */
+    double camp_agree_k;                  /* successive updates agree within
+                                             this many sigma */
+    double camp_link_min_el_rad;          /* passes between this and [pass]
+                                             min_max_el_deg: kept for linking */
+    unsigned camp_terms;                  /* SC_CT_BIT set (campaign.h) */
+    int camp_target;                      /* -1: the units' target id; else
+                                             every pass is this satellite */
     /* [writeback] */
     sc_wb_config wb;                      /* internal units (m, rad, s) */
     int wb_retries;

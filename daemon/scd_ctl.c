@@ -19,14 +19,18 @@
 
 #include "jsonw.h"
 #include "report.h"
+#include "scd_camp.h"
 #include "scd_capture.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
 #include "scd_pass.h"
+#include "scd_points.h"
 #include "scd_state.h"
 #include "scd_units.h"
 #include "scd_writeback.h"
+#include "selfcal/campaign.h"
 #include "selfcal/constants.h"
+#include "selfcal/status.h"
 #include "selfcal/passdet.h"
 
 typedef struct {
@@ -148,11 +152,34 @@ scd_ctl_pollfds(struct pollfd *fds, int max)
 
 static const char *const corr_result[] = {"pending", "verified", "failed", "unknown"};
 
+/* an epoch as UTC ISO-8601 (ms) */
+static void
+json_utc(jsonw *w, const char *key, sc_epoch t)
+{
+    char buf[48];
+    if (sc_time_to_iso(NULL, t, 3, buf, sizeof(buf)) < 0)
+        snprintf(buf, sizeof(buf), "invalid");
+    jsonw_str(w, key, buf);
+}
+
+static const char *
+utc_text(sc_epoch t, char *buf, size_t n)
+{
+    if (sc_time_to_iso(NULL, t, 0, buf, n) < 0)
+        snprintf(buf, n, "invalid");
+    return buf;
+}
+
 static void
 json_pass(jsonw *w, const scd_pass_rec *r)
 {
     jsonw_object(w, NULL);
     jsonw_int(w, "id", r->id);
+    json_utc(w, "start_utc", r->t_start);
+    json_utc(w, "end_utc", r->t_end);
+    jsonw_int(w, "target", r->target);
+    jsonw_bool(w, "campaign_points", r->points);
+    jsonw_bool(w, "link_only", r->link_only);
     jsonw_num(w, "t_start_tai_s", (double)r->t_start.s + r->t_start.f);
     jsonw_num(w, "duration_s", sc_time_diff(r->t_end, r->t_start));
     jsonw_int(w, "samples", r->n);
@@ -183,9 +210,12 @@ json_pass(jsonw *w, const scd_pass_rec *r)
 static void
 text_pass(FILE *f, const scd_pass_rec *r)
 {
-    fprintf(f, "pass %ld: %4.0f s, %ld samples, max el %5.1f deg, %s, ended by %s", r->id,
+    char t0[48];
+    fprintf(f, "pass %ld: %s, satellite %d, %4.0f s, %ld samples, max el %5.1f deg, %s%s, "
+            "ended by %s", r->id, utc_text(r->t_start, t0, sizeof(t0)), r->target,
             sc_time_diff(r->t_end, r->t_start), r->n, r->max_el_rad / SC_DEG_RAD,
-            sc_pass_quality_text(r->quality), sc_pass_end_text(r->end_reason));
+            sc_pass_quality_text(r->quality), r->link_only ? " (kept for linking)" : "",
+            sc_pass_end_text(r->end_reason));
     if (r->status != SCD_PASS_NOT_ESTIMATED && r->status >= 0)
         fprintf(f, "\n    bias range %+.3f m  az %+.5f mrad  el %+.5f mrad  (+- %.3f, %.5f, "
                 "%.5f)%s", r->b[0], r->b[1] * 1e3, r->b[2] * 1e3, r->sigma[0],
@@ -266,6 +296,145 @@ reply_corrections(FILE *f, int json)
 }
 
 static void
+json_camp_brief(jsonw *w)
+{
+    const scd_camp_summary *s = scd_camp_latest();
+    const scd_config *c = scd_conf_get();
+    jsonw_object(w, "campaign");
+    jsonw_bool(w, "enabled", c->camp_enable);
+    jsonw_bool(w, "busy", scd_camp_busy());
+    jsonw_str(w, "restart_check", scd_camp_restart_check());
+    jsonw_int(w, "points_missing", scd_points_missing());
+    jsonw_int(w, "passes_held", scd_points_n());
+    jsonw_bool(w, "valid", s && s->status >= 0);
+    if (s) {
+        jsonw_int(w, "update", s->seq);
+        jsonw_str(w, "status", sc_strerror(s->status));
+        jsonw_str(w, "why", s->why);
+        jsonw_num(w, "run_s", s->run_s);
+        jsonw_int(w, "passes", s->n_passes);
+        jsonw_int(w, "clusters", s->n_clusters);
+        jsonw_int(w, "linked_passes", s->n_linked);
+        jsonw_int(w, "splits", s->n_split);
+        jsonw_int(w, "iterations", s->iterations);
+        jsonw_int(w, "pass_first", s->id_first);
+        jsonw_int(w, "pass_last", s->id_last);
+        jsonw_nums(w, "zero_values_m_rad_rad", s->b, 3);
+        jsonw_nums(w, "sigma_m_rad_rad", s->sigma, 3);
+        jsonw_int(w, "recent_agree", s->n_recent_agree);
+    }
+    jsonw_end(w);
+}
+
+static void
+reply_campaign(FILE *f, int json)
+{
+    const scd_camp_summary *s = scd_camp_latest();
+    jsonw w;
+    int k, i;
+    if (json) {
+        jsonw_init(&w, f);
+        jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-campaign");
+        json_camp_brief(&w);
+        if (s) {
+            char t[48];
+            time_t tu = (time_t)s->t_unix;
+            struct tm tm;
+            gmtime_r(&tu, &tm);
+            strftime(t, sizeof(t), "%Y-%m-%dT%H:%M:%SZ", &tm);
+            jsonw_str(&w, "computed_utc", t);
+            json_utc(&w, "first_pass_utc", s->t_first);
+            json_utc(&w, "last_pass_utc", s->t_last);
+            jsonw_num(&w, "variance_factor", s->sigma0_sq);
+            jsonw_array(&w, "terms");
+            for (k = 0; k < SC_CT_N; k++) {
+                const char *unit;
+                double sc = sc_camp_term_unit_scale(k, &unit);
+                const sc_camp_term *tm_ = &s->term[k];
+                jsonw_object(&w, NULL);
+                jsonw_str(&w, "name", sc_camp_term_name(k));
+                jsonw_str(&w, "unit", unit);
+                jsonw_num(&w, "value", tm_->value * sc);
+                jsonw_num(&w, "sigma", tm_->sigma * sc);
+                jsonw_num(&w, "sigma_consider", tm_->sigma_consider * sc);
+                jsonw_num(&w, "sigma_alone", tm_->sigma_alone * sc);
+                jsonw_num(&w, "vif", tm_->vif);
+                jsonw_bool(&w, "estimated", tm_->status == SC_CAMP_ESTIMATED);
+                jsonw_str(&w, "verdict", sc_camp_status_text(tm_->status));
+                jsonw_end(&w);
+            }
+            jsonw_end(&w);
+            jsonw_array(&w, "clusters");
+            for (i = 0; i < s->n_cl; i++) {
+                const scd_camp_cl *c = &s->cl[i];
+                jsonw_object(&w, NULL);
+                jsonw_int(&w, "target", c->target);
+                jsonw_int(&w, "passes", c->n_pass);
+                jsonw_int(&w, "pass_first", c->first_id);
+                jsonw_int(&w, "pass_last", c->last_id);
+                jsonw_num(&w, "revolutions", c->revs);
+                jsonw_str(&w, "link", c->link == SC_CAMP_LINK_KEPT ? "kept"
+                          : c->link == SC_CAMP_LINK_UNTESTED ? "untested" : "single");
+                jsonw_num(&w, "link_chi2", c->link_chi2);
+                jsonw_num(&w, "link_limit", c->link_limit);
+                jsonw_bool(&w, "from_split", c->from_split);
+                jsonw_end(&w);
+            }
+            jsonw_end(&w);
+            jsonw_array(&w, "passes");
+            for (i = 0; i < s->n_ps; i++) {
+                const scd_camp_ps *p = &s->ps[i];
+                jsonw_object(&w, NULL);
+                jsonw_int(&w, "id", p->id);
+                jsonw_int(&w, "cluster", p->cluster);
+                jsonw_bool(&w, "link_only", p->link_only);
+                jsonw_num(&w, "max_elevation_deg", p->max_el_rad / SC_DEG_RAD);
+                jsonw_int(&w, "points_used", p->n_used);
+                jsonw_nums(&w, "rms_m_rad_rad", p->rms, 3);
+                jsonw_num(&w, "chi2", p->chi2);
+                jsonw_end(&w);
+            }
+            jsonw_end(&w);
+        }
+        jsonw_end(&w);
+        fputc('\n', f);
+        return;
+    }
+    if (!s) {
+        fprintf(f, "campaign: %s\n", scd_conf_get()->camp_enable
+                ? (scd_camp_busy() ? "the first update is being computed" : "no update yet")
+                : "off ([campaign] enable = no: corrections from the fusion)");
+        return;
+    }
+    {
+        char t0[48], t1[48];
+        fprintf(f, "campaign update %ld: %s; %d passes %s .. %s in %d clusters (%d passes "
+                "linked, %d splits), %d iterations, %.2f s%s\n", s->seq, sc_strerror(s->status),
+                s->n_passes, utc_text(s->t_first, t0, sizeof(t0)),
+                utc_text(s->t_last, t1, sizeof(t1)), s->n_clusters, s->n_linked, s->n_split,
+                s->iterations, s->run_s, scd_camp_busy() ? "; an update is running" : "");
+    }
+    fprintf(f, "  %-5s %14s %12s %12s  %s\n", "term", "value", "sigma", "consider", "verdict");
+    for (k = 0; k < SC_CT_N; k++) {
+        const char *unit;
+        double sc = sc_camp_term_unit_scale(k, &unit);
+        const sc_camp_term *t = &s->term[k];
+        fprintf(f, "  %-5s %+14.6f %12.6f %12.6f  %s %s\n", sc_camp_term_name(k), t->value * sc,
+                t->sigma * sc, t->sigma_consider * sc, unit, sc_camp_status_text(t->status));
+    }
+    for (i = 0; i < s->n_cl; i++) {
+        const scd_camp_cl *c = &s->cl[i];
+        if (c->n_pass > 1 || c->from_split)
+            fprintf(f, "  cluster %d: satellite %d, passes %ld..%ld (%d), %.2f revs: link %s "
+                    "(chi2 %.1f, limit %.1f)%s\n", i + 1, c->target, c->first_id, c->last_id,
+                    c->n_pass, c->revs, c->link == SC_CAMP_LINK_KEPT ? "kept" : "untested",
+                    c->link_chi2, c->link_limit, c->from_split ? ", made by a split" : "");
+    }
+    fprintf(f, "  restart check: %s\n", scd_camp_restart_check());
+}
+
+static void
 json_capture(jsonw *w)
 {
     scd_capture_stats cs;
@@ -341,6 +510,7 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_int(&w, "verified", (long)ws->verified);
     jsonw_int(&w, "failed", (long)ws->failed);
     jsonw_end(&w);
+    json_camp_brief(&w);
     jsonw_str(&w, "latest_report", C.reports);
     json_capture(&w);
     jsonw_object(&w, "faults");
@@ -436,6 +606,8 @@ run_command(FILE *f, const char *line)
         reply_passes(f, json);
     else if (!strcmp(cmd, "corrections"))
         reply_corrections(f, json);
+    else if (!strcmp(cmd, "campaign"))
+        reply_campaign(f, json);
     else if (!strcmp(cmd, "approve")) {
         int ok = scd_writeback_approve(&why) == 0;
         reply_action(f, json, ok, why);

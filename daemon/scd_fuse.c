@@ -84,7 +84,7 @@ scd_fuse_init(const scd_config *c)
         /* a usable record the fusion refuses (a non-finite time or
          * information: sc_fuse_add checks each number) is counted and
          * named, not dropped in silence */
-        if (r.status >= 0 && r.status != SCD_PASS_NOT_ESTIMATED && r.np == F.nb && !r.taint &&
+        if (r.status >= 0 && r.status != SCD_PASS_NOT_ESTIMATED && r.np == F.nb && !r.taint && !r.link_only &&
             scd_fuse_add(&r, NULL) < 0 && F.n_refused++ < 5)
             scd_log(LOG_WARNING, "fusion: stored pass %ld refused (a non-finite time or "
                     "information): not fused", r.id);

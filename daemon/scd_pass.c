@@ -14,6 +14,9 @@
 #define _DEFAULT_SOURCE /* MAP_ANONYMOUS, madvise */
 #include "scd_pass.h"
 
+#include "scd_camp.h"
+#include "scd_points.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -116,10 +119,18 @@ fill_est_params(scd_est_params *p, const scd_config *c)
      * pass, not this one */
     p->prep_enable = c->prep_enable;
     p->prep = c->prep;
+    p->camp_bin_s = c->camp_enable ? c->camp_bin_s : 0.0;
     /* the latest pass's report where selfcalctl points to it */
     if (snprintf(p->report_dir, sizeof(p->report_dir), "%s/reports", c->state_dir) >=
         (int)sizeof(p->report_dir))
         p->report_dir[0] = '\0';
+}
+
+/* the satellite of a pass: the configured one, else the units' designation */
+static int
+pass_target(const sc_pass_info *info)
+{
+    return P.conf->camp_target >= 0 ? P.conf->camp_target : info->target;
 }
 
 static void
@@ -136,6 +147,7 @@ record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
     r.status = SCD_PASS_NOT_ESTIMATED;
     r.agree = -1;
     r.taint = P.taint;
+    r.target = pass_target(info);
     memcpy(r.c, c, sizeof(r.c));
     scd_state_add_pass(&r);
     P.st.passes_unusable++;
@@ -174,8 +186,10 @@ static void
 pass_ended(const sc_pass_info *info)
 {
     scd_job job;
+    int link_only = info->quality == SC_PASS_TOO_LOW && P.conf->camp_enable &&
+                    info->max_el_rad >= P.conf->camp_link_min_el_rad;
     P.st.passes_ended++;
-    if (info->quality != SC_PASS_USABLE || P.cur < 0) {
+    if ((info->quality != SC_PASS_USABLE && !link_only) || P.cur < 0) {
         record_unestimated(info, P.c);
         release_cur();
         return;
@@ -185,6 +199,7 @@ pass_ended(const sc_pass_info *info)
     job.obs = P.buf[P.cur];
     job.n = P.n;
     job.buf = P.cur;
+    job.link_only = link_only;
     P.buf_taint[P.cur] = P.taint;
     memcpy(job.c, P.c, sizeof(job.c));
     fill_est_params(&job.par, P.conf);
@@ -288,6 +303,36 @@ scd_pass_clock_step(double jump_s)
     sc_passdet_init(&P.pd, &P.conf->pass);
 }
 
+/* the pass's campaign points to disk (before its record: a record never
+ * names points that are not there) and to memory; the worker's arrays
+ * are freed here */
+static void
+keep_points(scd_job *job, scd_pass_rec *r)
+{
+    scd_points_pass pp;
+    r->points = 0;
+    if (job->pts && job->n_pts > 0 && P.conf->camp_enable) {
+        memset(&pp, 0, sizeof(pp));
+        pp.id = r->id;
+        pp.target = r->target;
+        pp.link_only = r->link_only;
+        pp.t_start = r->t_start;
+        pp.t_end = r->t_end;
+        pp.max_el_rad = r->max_el_rad;
+        memcpy(pp.c, r->c, sizeof(pp.c));
+        pp.n = job->n_pts;
+        pp.obs = job->pts;
+        pp.sigma = job->pts_sigma;
+        r->points = scd_points_store(&pp) == 0;
+        scd_points_prune(r->t_end, P.conf->camp_span_days * 86400.0,
+                         P.conf->camp_keep_days * 86400.0);
+    }
+    free(job->pts);
+    free(job->pts_sigma);
+    job->pts = NULL;
+    job->pts_sigma = NULL;
+}
+
 static void
 job_done(scd_job *job)
 {
@@ -302,12 +347,23 @@ job_done(scd_job *job)
     r->end_reason = job->info.end_reason;
     memcpy(r->c, job->c, sizeof(r->c));
     r->taint = P.buf_taint[job->buf];
+    r->target = pass_target(&job->info);
+    r->link_only = job->link_only;
     if (!job->buf_held)  /* else given back when the report is written */
         release_buf(job->buf);
     P.st.last_run_s = job->run_s;
     /* the id the record will get, for the fusion's bookkeeping */
     r->id = scd_state_n_passes() ? scd_state_pass(scd_state_n_passes() - 1)->id + 1 : 1;
-    if (r->status < 0) {
+    if (r->link_only) {
+        /* its campaign points are what it is for: a single-pass solve that
+         * fails (too low to determine the biases alone) is no fault */
+        P.st.passes_estimated++;
+        r->agree = -1;
+        outcome = -1;
+        if (r->status < 0)
+            scd_log(LOG_INFO, "pass %ld: too low to be estimated alone: %s", r->id,
+                   job->why && job->why[0] ? job->why : sc_strerror(r->status));
+    } else if (r->status < 0) {
         scd_log_fault(SCD_F_ESTIMATE, "pass %ld: estimation failed: %s%s%s", r->id,
                      sc_strerror(r->status), job->why && job->why[0] ? ": " : "",
                      job->why ? job->why : "");
@@ -324,16 +380,23 @@ job_done(scd_job *job)
             scd_log_fault(SCD_F_INCONSISTENT, "pass %ld disagrees with the fused estimate "
                          "(chi2 %.1f): held, not merged", r->id, chi2);
     }
+    keep_points(job, r);
     scd_state_add_pass(r);
-    if (r->status >= 0)
+    if (r->link_only)
+        scd_log(LOG_NOTICE, "pass %ld: satellite %d, max el %.1f deg (below min_max_el_deg): "
+               "%d campaign points kept for linking, not estimated alone", r->id, r->target,
+               r->max_el_rad / SC_DEG_RAD, job->n_pts);
+    else if (r->status >= 0)
         scd_log(LOG_NOTICE, "pass %ld: bias range %+.3f m az %+.5f mrad el %+.5f mrad "
                "(+- %.3f, %.5f, %.5f), %.0f ms, fusion: %s", r->id, r->b[0], r->b[1] * 1e3,
                r->b[2] * 1e3, r->sigma[0], r->sigma[1] * 1e3, r->sigma[2] * 1e3,
                job->run_s * 1e3,
                r->taint ? "not fused (host clock stepped during the pass)"
                : outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
-    if (outcome >= 0)
+    if (outcome >= 0 && !P.conf->camp_enable)
         scd_writeback_consider();
+    if (r->points)
+        scd_camp_update();
 }
 
 void

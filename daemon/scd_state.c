@@ -129,6 +129,10 @@ format_pass(FILE *f, const scd_pass_rec *r)
     put_nums(f, "rms", r->rms, 3);
     if (r->taint)  /* optional: files from before it load unchanged */
         fprintf(f, " taint=%d", r->taint);
+    if (r->points || r->link_only || r->target >= 0) {  /* optional, as taint */
+        double cp[3] = {r->target, r->points, r->link_only};
+        put_nums(f, "camp", cp, 3);
+    }
     fputc('\n', f);
 }
 
@@ -310,6 +314,20 @@ parse_pass(const char *line, scd_pass_rec *r, char *why, size_t n)
             return -1;
         }
         r->taint = (int)t;
+    }
+    r->target = -1;
+    if (strstr(line, " camp=")) {
+        double cp[3];
+        if (get_nums(line, "camp", cp, 3) || get_whole(cp[0], -1, 2147483647.0, "camp", 0, why, n) < 0 ||
+            get_whole(cp[1], 0, 1, "camp", 1, why, n) < 0 ||
+            get_whole(cp[2], 0, 1, "camp", 2, why, n) < 0) {
+            if (!strstr(why, "camp"))
+                snprintf(why, n, "malformed camp");
+            return -1;
+        }
+        r->target = (int)cp[0];
+        r->points = (int)cp[1];
+        r->link_only = (int)cp[2];
     }
     return 0;
 }

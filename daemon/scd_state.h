@@ -54,6 +54,11 @@ typedef struct {
     int taint;                     /* SCD_TAINT_* bits: estimated and kept,
                                       but never fused (so no correction
                                       comes from it) */
+    int target;                    /* satellite id of the pass (-1 unknown) */
+    int points;                    /* 1: its campaign points are on disk
+                                      (scd_points.h) */
+    int link_only;                 /* 1: below [pass] min_max_el_deg: not
+                                      estimated alone, kept for linking */
 } scd_pass_rec;
 
 /* why a pass is kept out of the fusion */

@@ -36,6 +36,7 @@
 #include "scd_log.h"
 #include "selfcal/constants.h"
 #include "selfcal/estimate.h"
+#include "selfcal/npoint.h"
 #include "selfcal/selfcal.h"
 #include "selfcal/status.h"
 
@@ -100,6 +101,72 @@ set_estimator(est_ctx *e, const scd_est_params *p)
         e->pc.prep_enable = 0;
     e->pc.npoint_bin_s = p->normal_point_s;
     e->pc.npoint_min_obs = p->normal_point_min_obs;
+}
+
+/*
+ * The campaign's points of the pass: what the last solve saw (the
+ * preprocessed pass above the cut-off, refraction removed), as normal
+ * points of par.camp_bin_s with sigmas sigma / sqrt(samples) from the
+ * configured per-sample sigmas; when the solve already saw normal points
+ * of that kind, those.  A solve that failed leaves what the preprocessing
+ * gave.  Nothing formed: job->pts NULL (the campaign goes without it).
+ */
+static void
+campaign_points(scd_job *job, const est_ctx *e)
+{
+    const sc_pass_result *r = &e->res;
+    const double sg[3] = {e->ec.sigma_range_m, e->ec.sigma_az_rad, e->ec.sigma_el_rad};
+    const sc_obs *src = r->solved ? r->solved : r->prepped;
+    int n = r->solved ? r->n_solved : (int)job->n, i, k, n_out = 0;
+    job->pts = NULL;
+    job->pts_sigma = NULL;
+    job->n_pts = 0;
+    if (job->par.camp_bin_s <= 0 || !src || n < 1)
+        return;
+    if (r->solved && r->n_np > 0) {
+        /* normal points already: the solve's weights */
+        double f[3] = {r->np_nominal[0], r->np_nominal[1], r->np_nominal[1]};
+        if (!(job->pts = malloc((size_t)n * sizeof(*job->pts))) ||
+            !(job->pts_sigma = malloc((size_t)n * sizeof(*job->pts_sigma))))
+            goto oom;
+        memcpy(job->pts, src, (size_t)n * sizeof(*job->pts));
+        for (i = 0; i < n; i++)
+            for (k = 0; k < 3; k++)
+                job->pts_sigma[i][k] = sg[k] / sqrt(f[k] > 0 ? f[k] : 1.0);
+        job->n_pts = n;
+        return;
+    }
+    {
+        sc_npoint_config nc;
+        sc_npoint_stats ns;
+        sc_npoint_info *info = malloc((size_t)n * sizeof(*info));
+        sc_npoint_bin *work = malloc((size_t)n * sizeof(*work));
+        job->pts = malloc((size_t)n * sizeof(*job->pts));
+        job->pts_sigma = malloc((size_t)n * sizeof(*job->pts_sigma));
+        if (!info || !work || !job->pts || !job->pts_sigma) {
+            free(info), free(work);
+            goto oom;
+        }
+        sc_npoint_defaults(&nc);
+        nc.bin_s = job->par.camp_bin_s;
+        memcpy(nc.sigma, sg, sizeof(nc.sigma));
+        if (sc_npoint_make(&nc, src, n, job->pts, info, work, n, &n_out, &ns) < 0)
+            n_out = 0;
+        for (i = 0; i < n_out; i++)
+            for (k = 0; k < 3; k++)
+                /* a channel not formed is flagged; its sigma only has to be
+                 * positive */
+                job->pts_sigma[i][k] = info[i].sigma[k] > 0 ? info[i].sigma[k] : sg[k];
+        free(info), free(work);
+        job->n_pts = n_out;
+        if (n_out > 0)
+            return;
+    }
+oom:
+    free(job->pts), free(job->pts_sigma);
+    job->pts = NULL;
+    job->pts_sigma = NULL;
+    job->n_pts = 0;
 }
 
 static void
@@ -355,6 +422,9 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
     memset(&job->prep_st, 0, sizeof(job->prep_st));
     memset(&job->np_st, 0, sizeof(job->np_st));
     memset(&w, 0, sizeof(w));
+    job->pts = NULL;
+    job->pts_sigma = NULL;
+    job->n_pts = 0;
     if (!e || job->n < 2) {
         job->rec.status = e ? SC_ENODATA : SC_EFULL;
         free(e);
@@ -371,9 +441,14 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
                                 job->par.sun_moon && job->par.gravity != MODELS_TWO_BODY,
                                 &e->fr, &e->field, &e->fm, -half, half);
     set_estimator(e, &job->par);
+    if (job->link_only)
+        /* a low pass: no solve cut-off of its own in the first round (the
+         * default 15 deg would leave nothing of it) */
+        e->pc.first_min_el_rad = 0.0;
     if (st >= 0)
         st = solve_pass(job, e, &w);
     fill_record(job, e, st);
+    campaign_points(job, e);
     log_prep(job);
     if (job->par.report_dir[0] && e->res.solved && (r = keep_for_report(job, e, &w, st)))
         return r;

@@ -32,6 +32,9 @@ typedef struct {
                                most prep.iterations rounds (sc_pass_solve,
                                as selfcal-replay) */
     prepconf prep;          /* steps, station height and latitude set */
+    double camp_bin_s;      /* > 0: the campaign's normal points of this
+                               bin are formed from what the solve saw
+                               (scd_job.pts); 0: none */
     char report_dir[512];   /* "": none; else reports go to
                                report_dir/latest/ (report.json, report.html,
                                pass.tdm) after every estimated pass */
@@ -56,6 +59,15 @@ typedef struct {
                                (the report's TDM export); it is given back
                                by scd_worker_released, not with the result */
     double run_s;           /* wall time of the estimation */
+    int link_only;          /* 1: a pass below the single-pass elevation
+                               limit: preprocessed (the first round's
+                               cut-off at the configured one) for its
+                               campaign points; its own solve is not fused */
+    /* the campaign's points (par.camp_bin_s > 0), malloc'd by the worker,
+     * freed by the receiver: NULL when none could be formed */
+    sc_obs *pts;
+    double (*pts_sigma)[3];
+    int n_pts;
 } scd_job;
 
 /* estimator function (replaceable for tests: a fake that sleeps) */

@@ -9,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "scd_camp.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
 #include "scd_state.h"
@@ -131,9 +132,12 @@ withdraw(const char *why)
 static int
 decide(sc_wb_input *in, sc_wb_decision *d, long *first, long *last)
 {
-    if (scd_fuse_input(B.s.c, in, first, last) < 0) {
+    const char *why = "no fused estimate";
+    /* the campaign's zero values when it is on, else the fusion's */
+    if (B.conf->camp_enable ? scd_camp_input(B.s.c, in, first, last, &why) < 0
+                            : scd_fuse_input(B.s.c, in, first, last) < 0) {
         memset(d, 0, sizeof(*d));
-        d->why = "no fused estimate";
+        d->why = why;
         return -1;
     }
     if (sc_wb_decide(&B.conf->wb, in, d) < 0) {
@@ -156,7 +160,7 @@ scd_writeback_consider(void)
     if (B.conf->corr_backend == SCD_CORR_NONE || (B.s.have_pending && p->approved))
         return;
     if (decide(&in, &d, &first, &last) < 0) {
-        if (d.why && strcmp(d.why, "no fused estimate"))
+        if (d.why && strcmp(d.why, "no fused estimate") && strncmp(d.why, "no campaign", 11))
             B.s.last_why = d.why;
         withdraw(d.why);
         return;

@@ -31,7 +31,9 @@
 #include "scd_capture.h"
 #include "scd_conf.h"
 #include "scd_ctl.h"
+#include "scd_camp.h"
 #include "scd_fuse.h"
+#include "scd_points.h"
 #include "scd_log.h"
 #include "scd_notify.h"
 #include "scd_pass.h"
@@ -133,6 +135,7 @@ reload(void)
         scd_log_set_level(c->log_level);
         scd_pass_conf(c);
         scd_writeback_conf(c);
+        scd_camp_conf(c);
         scd_units_conf(c);
         scd_capture_conf(c);
         scd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
@@ -209,6 +212,8 @@ collect_fds(struct pollfd *fds, int *n_ctl, int *n_units)
     fds[n++].events = POLLIN;
     fds[n].fd = scd_worker_fd();
     fds[n++].events = POLLIN;
+    fds[n].fd = scd_camp_fd();
+    fds[n++].events = POLLIN;
     *n_ctl = scd_ctl_pollfds(fds + n, MAX_FDS - n);
     n += *n_ctl;
     *n_units = scd_units_pollfds(fds + n, MAX_FDS - n);
@@ -243,8 +248,10 @@ loop_turn(void)
         handle_signals();
     if (fds[1].revents)
         scd_pass_results();
-    scd_ctl_handle(fds + 2, n_ctl);
-    scd_units_handle(fds + 2 + n_ctl, n_units);
+    if (fds[2].revents)
+        scd_camp_results();
+    scd_ctl_handle(fds + 3, n_ctl);
+    scd_units_handle(fds + 3 + n_ctl, n_units);
     scd_units_tick();
     if (scd_units_went_quiet())
         scd_pass_flush();
@@ -297,6 +304,8 @@ start(const opts *o)
         return scd_log(LOG_ERR, "state: %s", err), i == -2 ? -2 : -1;
     if (scd_fuse_init(c) < 0)
         return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
+    if (scd_points_init(c->state_dir, c->camp_span_days * 86400.0, err, sizeof(err)) < 0)
+        return scd_log(LOG_ERR, "campaign points: %s", err), -1;
     if (scd_units_init(c, scd_pass_feed, NULL) < 0)
         return -1;
     for (i = 0; i < o->n_replay; i++)
@@ -305,6 +314,8 @@ start(const opts *o)
     if (scd_writeback_init(c) < 0 || scd_worker_init(c->worker_queue, NULL, NULL) < 0 ||
         scd_pass_init(c) < 0 || (i = scd_ctl_init(c)) < 0)
         return scd_log(LOG_ERR, "start-up failed"), i == -2 ? -2 : -1;
+    if (scd_camp_init(c) < 0)
+        return scd_log(LOG_ERR, "campaign: start-up failed"), -1;
     scd_notify_init();
     scd_notify_ready("started");
     scd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
@@ -325,10 +336,14 @@ stop(void)
         scd_pass_results();
     }
     scd_worker_fini();
+    /* a campaign solve in progress is abandoned: it is recomputed from the
+     * stored points at the next start */
+    scd_camp_fini();
     scd_pass_fini();
     scd_writeback_fini();
     scd_units_fini();
     scd_fuse_fini();
+    scd_points_fini();
     scd_state_tick();
     scd_state_fini();
     scd_conf_fini();

@@ -9,11 +9,17 @@
 #   0..200 ms after a pass was handed to the estimator (estimation, then
 #     the state write, the report, a write-back),
 #   0..50 ms after a pass was recorded (the state write just done, the
-#     report and the write-back under way).
+#     report and the write-back under way),
+#   0..300 ms into a campaign update (the campaign thread solving the
+#     passes of the last 3 days, issue 16).
 # Checks after every restart: the daemon starts (its state loads: a corrupt
 # state file stops start-up), and `selfcalctl passes` lists every pass it
 # reported estimated before the kill, with the same id, start, samples and
-# estimate, and every correction record it reported.  At the end: every
+# estimate, and every correction record it reported; every pass that had
+# its campaign points on disk still has them, and none is missing
+# (campaign.points_missing 0); the campaign recomputed after the restart
+# equals the one stored before the kill whenever both cover the same
+# passes (restart_check "equal", never "different"; counted).  At the end: every
 # capture under state_dir/captures replays through the daemon's reader
 # (capinfo: a clean end, or a torn last record); and the last pass the
 # run after the last kill estimated is replayed from that run's capture:
@@ -73,6 +79,7 @@ counts() {
   $CTL --json status 2>/dev/null | tr -d ' \n' | sed -n 's/.*"pass":{[^}]*"ended":\([0-9]*\),"estimated":\([0-9]*\),"unusable":\([0-9]*\).*/\1 \2 \3/p'
 }
 pass_ids() { $CTL --json passes > "$1" 2>/dev/null && $CTL --json corrections > "$1.corr" 2>/dev/null; }
+camp_busy() { $CTL --json status 2>/dev/null | tr -d ' \n' | grep -q '"campaign":{[^}]*"busy":true'; }
 check_kept() {  # BEFORE AFTER: every estimated pass and correction kept
   python3 - "$1" "$2" <<'PY'
 import json, sys
@@ -92,13 +99,28 @@ ids = set(c["id"] for c in ac)
 for c in bc:
     if c["id"] not in ids:
         print("lost: correction %d" % c["id"]); bad = 1
+for p in b:
+    q = by_id.get(p["id"])
+    if p.get("campaign_points") and not (q and q.get("campaign_points")):
+        print("lost: the campaign points of pass %d" % p["id"]); bad = 1
 sys.exit(bad)
 PY
+}
+# after a restart: no points missing; the recomputed campaign vs the
+# stored one (prints the check's verdict)
+camp_check() {
+  wait_for "not s['campaign']['busy']" 60 "the campaign after the restart"
+  $CTL --json status | python3 -c '
+import json, sys
+c = json.load(sys.stdin)["campaign"]
+print(c["restart_check"])
+sys.exit(1 if c["points_missing"] or c["restart_check"] == "different" else 0)'
 }
 
 RANDOM=2718
 kills=0
 modes=(0 0 0 0)
+n_equal=0
 last_gap=$(gap_before $NP)
 : > "$D/log"
 while :; do
@@ -106,13 +128,15 @@ while :; do
   if [ $kills -gt 0 ]; then
     pass_ids "$D/after.json" || fail "kill $kills: no answer after the restart"
     check_kept "$D/before.json" "$D/after.json" || fail "kill $kills: a pass or correction reported before the kill is gone"
+    v=$(camp_check) || fail "kill $kills: campaign after the restart: $v"
+    [ "$v" = equal ] && n_equal=$((n_equal + 1))
   fi
   # stop killing in time for the last pass to be read by one whole run
   t=$(now_s)
   if [ $kills -ge 22 ] || gt "$t" "$(awk -v g="$last_gap" 'BEGIN { print g - 8 }')"; then
     break
   fi
-  mode=$(( RANDOM % 5 )); [ $mode -gt 2 ] && mode=0
+  mode=$(( RANDOM % 6 )); [ $mode -gt 3 ] && mode=0
   case $mode in
     0) sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.1 + 1.4 * r / 32767 }')" ;;
     1) for t in $(seq 1 400); do  # a pass at the estimator (8 s at most)
@@ -124,14 +148,21 @@ while :; do
          read -r _ n _ <<<"$(counts)"
          [ "${n:-0}" -gt "${n0:-0}" ] && break; sleep 0.02; done
        sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.05 * r / 32767 }')" ;;
+    3) mode=0  # counted as a campaign kill only if an update was seen running
+       for t in $(seq 1 400); do
+         camp_busy && { mode=3; break; }; sleep 0.02; done
+       sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.3 * r / 32767 }')" ;;
   esac
   pass_ids "$D/before.json" || fail "kill $kills: no answer before the kill"
   kill -KILL "$PID"; wait "$PID" 2>/dev/null; PID=
   kills=$((kills + 1))
   modes[$mode]=$(( ${modes[$mode]} + 1 ))
 done
-echo "$kills kills: ${modes[0]} at random moments, ${modes[1]} during estimation, ${modes[2]} just after a record"
+echo "$kills kills: ${modes[0]} at random moments, ${modes[1]} during estimation, ${modes[2]} just after a record, ${modes[3]} during a campaign update"
+echo "campaign after a restart equal to the stored one: $n_equal times (the others covered other passes: a pass recorded before its update finished)"
 [ $kills -ge 20 ] || fail "want >= 20 kills, got $kills"
+[ "${modes[3]}" -ge 3 ] || fail "want >= 3 kills during a campaign update, got ${modes[3]}"
+[ $n_equal -ge 5 ] || fail "want the restart check equal >= 5 times, got $n_equal"
 n_passes=$(python3 -c "import json; print(len(json.load(open('$D/after.json'))['passes']))")
 echo "passes on record after the kills: $n_passes"
 

@@ -46,7 +46,7 @@
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_SYS = 3 };
 enum { MODE_SERIAL, MODE_TCP, MODE_RTU };
 #define EMU_MAX_DOWN 8
-#define EMU_MAX_FILES 32
+#define EMU_MAX_FILES 128
 
 static const char usage_text[] =
     "usage: " PROG " [options] PASS.csv [PASS.csv ...]\n"
@@ -79,6 +79,8 @@ static const char usage_text[] =
     "  --range-every N       one range frame per N angle frames (default 1)\n"
     "  --no-time-tag         no timing-system tag in the frames (TIME_VALID clear)\n"
     "  --target N            target id 0..255 (default 1)\n"
+    "  --targets N1,N2,...   target id of each pass file, in order (one per file;\n"
+    "                        a campaign of several satellites)\n"
     "  --link PATH           keep a symlink PATH -> the current pty\n"
     ;
 /* in two parts: C99 compilers need not take a string over 4095 bytes */
@@ -139,6 +141,7 @@ typedef struct {
     int32_t az_rate, el_rate;  /* 1e-6 deg/s */
     int32_t range_rate;        /* 1e-4 m/s */
     int pass_start;            /* first sample of a pass */
+    int target;                /* target id sent with it */
     double play_s;             /* when to send it, s of emulated time from the
                                   start (passes joined by --gap) */
 } emu_sample;
@@ -163,12 +166,15 @@ typedef struct {
     const char *tcp_addr, *map_path, *link_path, *ready_path, *stats_path;
     const char *files[EMU_MAX_FILES];
     int n_files;
+    int targets[EMU_MAX_FILES];  /* --targets: per file (n_targets of them) */
+    int n_targets;
 } emu_opts;
 
 typedef struct {
     emu_opts o;
     emu_sample *s;
     size_t n;
+    int cur_load;              /* file being loaded (its --targets entry) */
     io_mb_map map;
     int64_t zero[3];           /* applied zero values, wire units */
     uint16_t counter[2];
@@ -266,6 +272,20 @@ set_value(emu_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--gap")) return cli_parse_double(opt, v, &o->gap_s);
     if (!strcmp(opt, "--range-every")) return cli_parse_int(opt, v, 1, 1000, &o->range_every);
     if (!strcmp(opt, "--target")) return cli_parse_int(opt, v, 0, 255, &o->target);
+    if (!strcmp(opt, "--targets")) {
+        char buf[1024], *tok, *save = NULL;
+        if (strlen(v) >= sizeof(buf))
+            return cli_usage_error("--targets: list too long");
+        memcpy(buf, v, strlen(v) + 1);
+        for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+            if (o->n_targets == EMU_MAX_FILES)
+                return cli_usage_error("--targets: at most %d", EMU_MAX_FILES);
+            if (cli_parse_int(opt, tok, 0, 255, &o->targets[o->n_targets]) != 0)
+                return -1;
+            o->n_targets++;
+        }
+        return 0;
+    }
     if (!strcmp(opt, "--link")) return o->link_path = v, 0;
     if (!strcmp(opt, "--seed")) return cli_parse_ulong(opt, v, &o->seed);
     if (!strcmp(opt, "--garbage")) return cli_parse_double(opt, v, &o->p_garbage);
@@ -320,6 +340,8 @@ check_opts(const emu_opts *o)
     const double p[] = {o->p_garbage, o->p_crc, o->p_drop, o->p_trunc, o->p_exc, o->p_delay,
                         o->p_storm_cut};
     size_t i;
+    if (o->n_targets > 0 && o->n_targets != o->n_files)
+        return cli_usage_error("--targets: %d ids for %d files", o->n_targets, o->n_files);
     if (o->n_files == 0)
         return cli_usage_error("no PASS.csv given");
     for (i = 0; i < sizeof p / sizeof p[0]; i++)
@@ -448,6 +470,7 @@ load_pass(emu *e, const char *path, const sc_leap_table *lt)
         memset(s, 0, sizeof *s);
         s->t = o->t;
         s->pass_start = i == 0;
+        s->target = e->o.n_targets > 0 ? e->o.targets[e->cur_load] : e->o.target;
         /* back to the CSV's decimal digits: exact (docs/wire-protocols.md) */
         s->range = llround(o->range_m * 1e6);
         s->az = llround(o->az_rad / SC_DEG_RAD * 1e12);
@@ -538,7 +561,7 @@ make_frame(emu *e, const emu_sample *s, int type, io_frame *f)
         f->sod = s->sod;
         f->ns = s->ns;
     }
-    f->target = (uint8_t)e->o.target;
+    f->target = (uint8_t)s->target;
     if (type == IO_FT_ANGLES) {
         f->unit = 1;
         f->v[0] = az_sent(e, s);
@@ -1022,7 +1045,7 @@ latch(emu *e, modbus_mapping_t *mm, const emu_sample *s, int tracking)
     if (st & IO_ST_DATA_VALID) raw |= (uint16_t)(1u << m->valid_bit);
     put_field(e, mm, IO_MB_STATUS, raw);
     put_field(e, mm, IO_MB_COUNTER, (double)(e->counter[0]++));
-    put_field(e, mm, IO_MB_TARGET, e->o.target);
+    put_field(e, mm, IO_MB_TARGET, s->target);
     put_field(e, mm, IO_MB_DOY, e->o.no_tag ? 0 : s->doy);
     put_field(e, mm, IO_MB_SOD, e->o.no_tag ? 0 : s->sod);
     put_field(e, mm, IO_MB_SUBSEC, e->o.no_tag ? 0 : (double)s->ns / 1e9);
@@ -1442,7 +1465,7 @@ load_all(emu *e)
         return EX_DATA;
     }
     for (i = 0; i < e->o.n_files; i++)
-        if (load_pass(e, e->o.files[i], use ? &lt : NULL) < 0)
+        if ((e->cur_load = i, load_pass(e, e->o.files[i], use ? &lt : NULL)) < 0)
             return EX_DATA;
     fill_rates(e->s, e->n, e->o.gap_s);
     if (tag_faults(e, use ? &lt : NULL) < 0)

@@ -2,7 +2,7 @@
  * selfcalctl - talk to selfcald over its control socket.
  *
  * usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND
- *   COMMAND: status | passes | corrections | approve | pause | resume
+ *   COMMAND: status | passes | corrections | campaign | approve | pause | resume
  *
  * Exit status: 0 the daemon answered, and for approve / pause / resume
  * confirmed that it acted; 1 the daemon refused (approve with no proposal,
@@ -42,6 +42,9 @@ static const char usage_text[] =
     "               estimates, write-back state, fault counters\n"
     "  passes       every recorded pass and its estimate\n"
     "  corrections  the history of corrections written\n"
+    "  campaign     the latest campaign update: terms with formal and consider\n"
+    "               sigmas and observability verdicts, clusters and link\n"
+    "               decisions, per-pass residuals\n"
     "  approve      write the proposed correction (write-back mode propose)\n"
     "  pause        stop writing corrections\n"
     "  resume       allow writing again (clears a write-back alarm)\n"
@@ -52,10 +55,10 @@ static const char usage_text[] =
     "Exit status: 0 ok (an action confirmed by the daemon); 1 refused by the daemon;\n"
     "2 usage; 3 daemon unreachable (no connection, no reply within the timeout, busy).\n";
 
-static const char *const commands[] = {"status", "passes", "corrections", "approve", "pause",
+static const char *const commands[] = {"status", "passes", "corrections", "campaign", "approve", "pause",
                                        "resume"};
 #define N_COMMANDS 6
-#define FIRST_ACTION 3         /* approve, pause, resume: the daemon acts */
+#define FIRST_ACTION 4         /* approve, pause, resume: the daemon acts */
 
 typedef struct {
     char *p;

@@ -1,0 +1,101 @@
+/*
+ * scd_camp.h - the rolling campaign: at every pass end (and at start-up)
+ * the passes of the last [campaign] span_days are solved together with
+ * lib/campaign.c (passes of one satellite linked through the dynamics,
+ * the radar's zero values and pointing terms estimated), on a thread of
+ * its own so that neither the poll loop nor the single-pass worker waits
+ * for it.  Updates coalesce: a pass that ends while a solve runs is taken
+ * by the next one.
+ *
+ * Each pass's points are measured with the corrections c in force during
+ * it (measured = true + b + c, wbpolicy.h), so c is taken off every point
+ * before the solve: the campaign's R0, IA, IE are the unit's physical
+ * biases b, which the write-back policy compares with the corrections
+ * now.  Older passes can be down-weighted (forget_days: each pass's
+ * sigmas scaled by exp(age / (2 tau)), age from the newest pass's end),
+ * for terms that drift.
+ *
+ * The campaign is a pure function of the stored points and the
+ * configuration: at start-up it is recomputed, and compared with the
+ * summary stored after the last update (campaign.txt in the state
+ * directory) when both cover the same passes.
+ *
+ * Prefix scd_camp_.
+ */
+#ifndef SELFCAL_SD_CAMP_H
+#define SELFCAL_SD_CAMP_H
+
+#include "scd_conf.h"
+#include "scd_points.h"
+#include "selfcal/campaign.h"
+#include "selfcal/wbpolicy.h"
+
+#define SCD_CAMP_MAX_CL SCD_POINTS_MAX_PASSES
+
+typedef struct {
+    int target, n_pass, link, from_split, nx;
+    double revs, link_chi2, link_limit;
+    long first_id, last_id;
+} scd_camp_cl;
+
+typedef struct {
+    long id;
+    int cluster, n_used;
+    double rms[3], chi2, max_el_rad;
+    int link_only;
+} scd_camp_ps;
+
+/* one campaign update's outcome */
+typedef struct {
+    long seq;                 /* 1, 2, ... since start-up */
+    int status;               /* sc_status of sc_camp_solve; SC_ENODATA:
+                                 no passes */
+    char why[160];
+    double t_unix;            /* host time it finished */
+    double run_s;             /* wall time of the solve */
+    sc_epoch t_first, t_last; /* its passes' span */
+    int n_passes, n_clusters, n_linked, n_split, iterations, converged, gate_rounds;
+    long id_first, id_last;
+    unsigned long id_sum;     /* sum of the pass ids (the restart check) */
+    double sigma0_sq, chi2;
+    sc_camp_term term[SC_CT_N];
+    double b[SC_WB_N], sigma[SC_WB_N];  /* R0, IA, IE (dT: 0, 1e30) */
+    int n_recent_agree;       /* consecutive updates agreeing with the one
+                                 before (within agree_k sigma) */
+    int n_cl;
+    scd_camp_cl cl[SCD_CAMP_MAX_CL];
+    int n_ps;
+    scd_camp_ps ps[SCD_POINTS_MAX_PASSES];
+} scd_camp_summary;
+
+int scd_camp_init(const scd_config *c);
+void scd_camp_fini(void);
+void scd_camp_conf(const scd_config *c);
+
+/* scd_camp_update - the passes changed: solve now, or after the solve in
+ * progress */
+void scd_camp_update(void);
+/* eventfd readable when a solve finished; scd_camp_results takes it */
+int scd_camp_fd(void);
+/* scd_camp_results - take a finished solve: store, log, write-back */
+void scd_camp_results(void);
+/* 1 while a solve runs or one is due */
+int scd_camp_busy(void);
+
+/* the latest summary (NULL: none yet) */
+const scd_camp_summary *scd_camp_latest(void);
+/* the restart check: "none" (nothing stored), "pending", "equal",
+ * "different" (logged as an error), "other passes" */
+const char *scd_camp_restart_check(void);
+
+/* scd_camp_input - the write-back policy's input from the latest
+ * successful update; 0, or -1 (none yet: *why says so) */
+int scd_camp_input(const double c[SC_WB_N], sc_wb_input *in, long *pass_first,
+                   long *pass_last, const char **why);
+
+/* text of a summary, for campaign.txt and tests; parse back the fields the
+ * restart check compares (0, -1) */
+int scd_camp_format(const scd_camp_summary *s, char **text, size_t *len);
+int scd_camp_parse_head(const char *text, scd_camp_summary *s);
+
+#endif

@@ -1,0 +1,216 @@
+#!/bin/bash
+# sh_selfcald_campaign - selfcald calibrates from the campaign (issue 16),
+# end to end through the emulator on a pty, accelerated.
+#
+# The data: three satellites (800 km 98 deg, 650 km 53 deg, 1000 km 74
+# deg, nodes 60 deg apart) over 3 days, simulated by selfcal-sim with a
+# 40x40 field, Sun and Moon (the daemon estimates with 20x20), the
+# tropospheric refraction of a standard atmosphere (the daemon's pipeline
+# removes it), the seed's noise (5 m, 0.14 mrad at 10 Hz), and every
+# pointing term of the campaign model: R0 12 m, IA 0.18, IE -0.12, CA
+# 0.10, NPAE -0.08, TN 0.06, TE -0.05, TF 0.15 mrad, RS 8 ppm.  Cut into
+# passes in the order one radar tracks them (tests/make_campaign_passes.py;
+# overlapping passes dropped), each sent with its satellite's target id.
+# The emulator plays them at 500 times real time.
+#
+# The daemon ([campaign] defaults: 3-day span, link window 2 revs, the
+# nine terms; drag off as the truth has none) keeps every pass's normal
+# points, the low ones (5-20 deg) for linking only, updates the campaign
+# after each pass on its own thread, and in auto mode writes the zero
+# values R0, A0, E0 into the emulator once the campaign's sigmas allow.
+# Checks:
+#  - every pass recorded with its target id, low passes kept for linking;
+#  - passes linked (clusters of several passes, links kept by the gate);
+#  - at least one correction written and verified (the emulator's count);
+#    the passes after it see b + c (the campaign takes each pass's
+#    corrections in force off its points: their residuals after the write
+#    are those of the passes before it);
+#  - the last campaign: A0 sigma <= 0.002 mrad; every estimated term
+#    within 3 sigma of the truth;
+#  - the same passes with linking off: restarted on a copy of the state,
+#    (a) [campaign] enable = no (the fusion of single passes, as before
+#    this issue) and (b) link_window_revs = 0 (each pass alone): their A0
+#    sigmas printed, each at least 10 times the linked one; (a) is the
+#    fusion's figure (~0.05 mrad after 3 days: between 0.015 and 0.2);
+#  - restarted on the state itself: the recomputed campaign equals the
+#    stored one (restart_check "equal").
+set -u
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
+test_setup sh_selfcald_campaign
+
+COMMON="--station 40,116,50 --epoch 2026-03-01T04:00:00Z --span 259200 --rate 10 --mask 5
+ --min-pass 240 --bias 11.999904,0.18,-0.12 --pointing 0.10,-0.08,0.078102497,-39.805571,0.15
+ --range-scale 8,0 --sigma 5,0.14,0.14 --gravity 40x40 --refraction 1013.25,15,60"
+# shellcheck disable=SC2086
+"$B/tools/selfcal-sim" $COMMON --seed 11 --elements 7178137,0.001,98,346.09502,90,287.574175 \
+  -o "$D/s1.csv" 2>/dev/null || fail "selfcal-sim satellite 1" &
+# shellcheck disable=SC2086
+"$B/tools/selfcal-sim" $COMMON --seed 12 --elements 7028137,0.0015,53,46.09502,30,100 \
+  -o "$D/s2.csv" 2>/dev/null || fail "selfcal-sim satellite 2" &
+wait
+# shellcheck disable=SC2086
+"$B/tools/selfcal-sim" $COMMON --seed 13 --elements 7378137,0.002,74,106.09502,200,20 \
+  -o "$D/s3.csv" 2>/dev/null || fail "selfcal-sim satellite 3"
+mkdir -p "$D/passes"
+python3 -B "$SELFCAL_TESTS_DIR/make_campaign_passes.py" "$D/passes" 1="$D/s1.csv" \
+  2="$D/s2.csv" 3="$D/s3.csv" > "$D/passes.txt" || fail "cutting the passes"
+NP=$(wc -l < "$D/passes.txt")
+echo "$NP passes of 3 satellites over 3 days"
+FILES=$(awk '{print $1}' "$D/passes.txt")
+TARGETS=$(awk '{print $2}' "$D/passes.txt" | paste -sd, -)
+
+# shellcheck disable=SC2086
+"$B/tools/selfcal-emu" --serial --speed 500 --gap 1200 --stats-file "$D/emu.stats" \
+  --targets "$TARGETS" $FILES >"$D/emu.out" 2>"$D/emu.err" &
+EPID=$!
+for t in $(seq 1 $(( 100 * DL ))); do
+  grep -q '^READY ' "$D/emu.out" && break
+  kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
+  sleep 0.05
+done
+read -r _ kind PTY _ < <(grep '^READY ' "$D/emu.out")
+[ "$kind" = serial ] && [ -c "$PTY" ] || fail "emulator READY line: $(cat "$D/emu.out")"
+
+write_serial_conf sh_selfcald_campaign
+cat >> "$D/d.conf" <<CONF
+[campaign]
+drag_b_m2_kg = 0
+CONF
+# the write-back section of write_serial_conf: components by default
+# range, azimuth, elevation
+
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
+PID=$!
+# every pass ended and recorded, the campaign over all of them finished
+wait_for "s['pass']['ended'] >= $NP and $SETTLED and not s['campaign']['busy'] and s['campaign']['valid'] and s['campaign']['pass_last'] == p[-1]['id']" \
+  600 "all $NP passes and the last campaign update"
+save_answers
+$CTL --json campaign > "$D/campaign.json" || fail "selfcalctl campaign"
+$CTL campaign > "$D/campaign.txt" || fail "selfcalctl campaign (text)"
+cat "$D/campaign.txt"
+stop_pid $PID selfcald; PID=
+stop_pid $EPID emulator; EPID=
+grep zero_sets "$D/emu.stats"
+
+python3 -B - "$D" "$(dirname "$0")" "$NP" <<'PY' || fail "checks on the daemon's answers"
+import json, math, sys
+sys.path.insert(0, sys.argv[2])
+from selfcald_answers import Answers
+d, n_pass = sys.argv[1], int(sys.argv[3])
+a = Answers(d)
+camp = json.load(open(d + "/campaign.json"))
+passes = a.passes
+def want(ok, what, w, g):
+    print("%-66s want %-12s got %s" % (what, w, g))
+    assert ok, what
+want(len(passes) == n_pass, "passes recorded", n_pass, len(passes))
+want(all(p["target"] in (1, 2, 3) for p in passes), "each with its target id", "1..3",
+     sorted(set(p["target"] for p in passes)))
+low = [p for p in passes if p["link_only"]]
+want(len(low) >= 3 and all(5 <= p["max_elevation_deg"] < 20 for p in low),
+     "low passes (5-20 deg) kept for linking", ">= 3", len(low))
+want(all(p["campaign_points"] for p in passes), "every pass's points on disk", "all",
+     sum(p["campaign_points"] for p in passes))
+c = camp["campaign"]
+want(c["passes"] == n_pass, "campaign passes", n_pass, c["passes"])
+multi = [k for k in camp["clusters"] if k["passes"] > 1]
+want(len(multi) >= 6 and all(k["link"] == "kept" for k in multi),
+     "clusters of linked passes, all kept by the gate", ">= 6", len(multi))
+corr = [x for x in a.corr if x["result"] == "verified"]
+want(len(corr) >= 1, "corrections written and verified", ">= 1", len(corr))
+want(int(a.emu["zero_sets"]) >= len(corr), "ZERO_SET the emulator received", ">= %d" % len(corr),
+     a.emu["zero_sets"])
+truth = {"R0": 12.0, "IA": 0.18, "IE": -0.12, "CA": 0.10, "NPAE": -0.08, "TN": 0.06,
+         "TE": -0.05, "TF": 0.15, "RS": 8.0}
+# the passes after the last write see b + c: the campaign takes each
+# pass's corrections in force off its points, so a correction the unit
+# did not apply would leave its size in those passes' residuals
+# (corrections in force = what the unit reported back: c on the wire's
+# grid, 1e-6 m and 1e-12 deg)
+cnew = corr[-1]["new"]
+tol = [1.1e-6, 1.8e-14, 1.8e-14]
+after = set(p["id"] for p in passes if
+            all(abs(p["corrections_in_force"][k] - cnew[k]) <= tol[k] for k in range(3)))
+before = set(p["id"] for p in passes if
+             all(abs(p["corrections_in_force"][k]) == 0 for k in range(3)))
+want(len(after) >= 2 and len(before) >= 2, "passes before the first write / after the last",
+     ">= 2 each", "%d / %d" % (len(before), len(after)))
+cp = {p["id"]: p for p in camp["passes"]}
+def med(ids, k):
+    v = sorted(cp[i]["rms_m_rad_rad"][k] for i in ids if i in cp)
+    return v[len(v) // 2]
+for k, unit, f in ((0, "m", 1.0), (1, "mrad", 1e3), (2, "mrad", 1e3)):
+    rb, ra = med(before, k), med(after, k)
+    want(ra < 1.5 * rb, "campaign residual rms %s after the write vs before (%s)" % (
+        "RAE"[k], unit), "< 1.5 x %.4g" % (rb * f), "%.4g" % (ra * f))
+print("correction written: range %+.3f m, az %+.5f mrad, el %+.5f mrad" % (
+    cnew[0], cnew[1] * 1e3, cnew[2] * 1e3))
+terms = {t["name"]: t for t in camp["terms"]}
+ia = terms["IA"]
+want(ia["estimated"] and ia["sigma"] <= 0.002, "campaign A0 sigma (mrad)", "<= 0.002",
+     "%.5f" % ia["sigma"])
+for name, tv in truth.items():
+    t = terms[name]
+    z = (t["value"] - tv) / t["sigma"] if t["estimated"] else float("nan")
+    print("  %-5s truth %+9.4f  estimate %+10.5f +- %.5f %s  (%+.2f sigma)" % (
+        name, tv, t["value"], t["sigma"], t["unit"], z))
+    want(t["estimated"] and abs(z) < 3, "%s within 3 sigma of the truth" % name, "< 3",
+         "%.2f" % abs(z))
+json.dump({"ia_sigma": ia["sigma"]}, open(d + "/linked.json", "w"))
+PY
+
+# the same passes with linking off: the state copied, the daemon restarted
+# without units (the records carry the corrections in force)
+restart_on() {  # DIR EXTRA_CONF -> status.json, campaign.json in DIR
+  local dir=$1
+  cat > "$dir/d.conf" <<CONF
+[daemon]
+state_dir = $dir/state
+control_socket = $dir/ctl.sock
+[station]
+lat_deg = 40
+lon_deg = 116
+h_m = 50
+[campaign]
+drag_b_m2_kg = 0
+$2
+CONF
+  "$B/daemon/selfcald" --stderr --config "$dir/d.conf" 2>"$dir/log" &
+  PID=$!
+  local ctl="$B/tools/selfcalctl --socket $dir/ctl.sock"
+  local saved=$CTL
+  CTL=$ctl
+  wait_for "not s['campaign']['busy'] and (s['campaign']['valid'] or not s['campaign']['enabled'])" \
+    300 "the restarted daemon's campaign"
+  $CTL --json status > "$dir/status.json" || fail "status"
+  CTL=$saved
+  stop_pid $PID selfcald; PID=
+}
+for v in fusion single same; do
+  mkdir -p "$D/$v"
+  cp -a "$D/state" "$D/$v/state"
+  rm -f "$D/$v/state/selfcald.lock"
+done
+restart_on "$D/fusion" "enable = no"
+restart_on "$D/single" "link_window_revs = 0"
+restart_on "$D/same" ""
+python3 -B - "$D" <<'PY' || fail "linking off"
+import json, sys
+d = sys.argv[1]
+linked = json.load(open(d + "/linked.json"))["ia_sigma"]
+fu = json.load(open(d + "/fusion/status.json"))
+si = json.load(open(d + "/single/status.json"))
+same = json.load(open(d + "/same/status.json"))
+f_ia = fu["fused"]["sigma"][1] * 1e3
+s_ia = si["campaign"]["sigma_m_rad_rad"][1] * 1e3
+print("A0 sigma (mrad): linked campaign %.5f; linking off: fusion of single passes %.5f "
+      "(%d passes), each pass alone in the campaign %.5f" % (linked, f_ia,
+      fu["fused"]["passes"], s_ia))
+assert fu["fused"]["valid"], "no fused estimate"
+assert 0.015 <= f_ia <= 0.2, "fusion's A0 sigma %.4f outside today's 0.015..0.2" % f_ia
+assert f_ia >= 10 * linked and s_ia >= 10 * linked, "linking gains less than 10x"
+print("restart on the same state: campaign restart check:", same["campaign"]["restart_check"])
+assert same["campaign"]["restart_check"] == "equal", same["campaign"]["restart_check"]
+PY
+echo "PASS"
