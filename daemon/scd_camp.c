@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "models.h"
+#include "scd_eop.h"
 #include "scd_log.h"
 #include "scd_state.h"
 #include "scd_writeback.h"
@@ -37,6 +38,7 @@ typedef struct {
     int gravity, sun_moon, light_time, tag_ref;
     double sigma[3], edit_k, link_window_revs, drag_b;
     unsigned terms;
+    eop_table eop;            /* the rows over the passes (n 0: none) */
     scd_camp_summary out;
 } camp_job;
 
@@ -77,6 +79,7 @@ free_job(camp_job *j)
         return;
     for (i = 0; i < j->n; i++)
         scd_points_free_pass(&j->p[i]);
+    eop_free(&j->eop);
     free(j);
 }
 
@@ -141,6 +144,22 @@ summarise(camp_job *j, const sc_camp_result *r, int st)
     }
 }
 
+/* the campaign's Earth orientation at a cluster's epoch: the job's rows
+ * (zeros without a table, as the passes had) */
+static int
+camp_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad)
+{
+    const eop_table *e = ctx;
+    eop_value v;
+    *dut1_s = *xp_rad = *yp_rad = 0.0;
+    if (e->n >= 4 && eop_at(e, NULL, t, &v) >= 0) {
+        *dut1_s = v.dut1_s;
+        *xp_rad = v.xp_rad;
+        *yp_rad = v.yp_rad;
+    }
+    return SC_OK;
+}
+
 static void
 solve(camp_job *j)
 {
@@ -182,6 +201,8 @@ solve(camp_job *j)
     }
     sc_camp_defaults(&cc);
     cc.force = &fm;
+    cc.eop = camp_eop;
+    cc.eop_ctx = &j->eop;
     cc.prop.method = j->gravity == MODELS_TWO_BODY ? SC_PROP_TWO_BODY : SC_PROP_RKF78;
     cc.prop.gm_m3_s2 = models_gm(j->gravity);
     cc.obs.light_time = j->light_time;
@@ -285,7 +306,7 @@ make_job(void)
     j->lat_deg = c->lat_deg;
     j->lon_deg = c->lon_deg;
     j->h_m = c->h_m;
-    j->gravity = c->gravity;
+    j->gravity = c->camp_gravity;
     j->sun_moon = c->sun_moon;
     j->light_time = c->light_time;
     j->tag_ref = c->prep.prep.time.tag_ref;
@@ -294,6 +315,7 @@ make_job(void)
     j->link_window_revs = c->camp_link_window_revs;
     j->drag_b = c->camp_drag_b;
     j->terms = c->camp_terms;
+    scd_eop_copy(j->p[0].t_start, j->p[j->n - 1].t_end, &j->eop);
     return j;
 }
 

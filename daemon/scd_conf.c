@@ -90,7 +90,9 @@ static const key_def keys[] = {
     {"fusion", "forget_days", K_DOUBLE, OFF(fusion_forget_days), 0, 36500, 1, 0},
     {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
     {"fusion", "confirm_n", K_INT, OFF(fusion_confirm_n), 0, 100, 1, 0},
+    {"eop", "file", K_PATH, OFF(eop_file), 0, 0, 1, SCD_CONF_PATH_MAX},
     {"campaign", "enable", K_BOOL, OFF(camp_enable), 0, 0, 1, 0},
+    {"campaign", "gravity", K_GRAVITY, OFF(camp_gravity), 0, 0, 1, 0},
     {"campaign", "span_days", K_DOUBLE, OFF(camp_span_days), 0.05, 60, 1, 0},
     {"campaign", "link_window_revs", K_DOUBLE, OFF(camp_link_window_revs), 0, 20, 1, 0},
     {"campaign", "forget_days", K_DOUBLE, OFF(camp_forget_days), 0, 36500, 1, 0},
@@ -134,7 +136,7 @@ static const key_def keys[] = {
 
 /* every section: selfcald's and the preprocessing ones */
 static const char *const all_sections[] = {"daemon", "station", "pass", "estimator", "fusion",
-                                           "campaign", "writeback", "corrections", "io", "pipeline",
+                                           "campaign", "eop", "writeback", "corrections", "io", "pipeline",
                                            "unwrap", "noise", "outliers", "systematic",
                                            "timetag", "refraction", "cutoff"};
 /* the preprocessing sections, parsed by prepconf_set */
@@ -219,6 +221,7 @@ scd_conf_defaults(scd_config *c)
     c->fusion_confirm_n = 2;
     c->camp_enable = 1;
     c->camp_span_days = 3;
+    c->camp_gravity = MODELS_FIELD40;
     c->camp_link_window_revs = 2;
     c->camp_forget_days = 0;
     c->camp_keep_days = 30;

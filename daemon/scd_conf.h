@@ -80,6 +80,8 @@ typedef struct {
     double normal_point_s;                /* normal-point bin, s; 0 = off */
     long normal_point_min_obs;            /* used when a pass has more */
     char leap_seconds[SCD_CONF_PATH_MAX];
+    /* [eop] */
+    char eop_file[SCD_CONF_PATH_MAX];     /* IERS finals2000A / EOP 20 C04; "" none */
     /* [pipeline] enable and the preprocessing sections */
     int prep_enable;                      /* 1: pipeline before the solve */
     prepconf prep;                        /* lib units (rad, s, m) */
@@ -93,6 +95,7 @@ typedef struct {
                                              0: from the fusion of single
                                              passes */
     double camp_span_days;                /* passes of the last span */
+    int camp_gravity;                     /* MODELS_* of the campaign's orbits */
     double camp_link_window_revs;         /* 0: every pass alone */
     double camp_forget_days;              /* tau of the age weighting; 0 off */
     double camp_keep_days;                /* points files kept on disk; 0 ever */

@@ -20,6 +20,7 @@
 #include "jsonw.h"
 #include "report.h"
 #include "scd_camp.h"
+#include "scd_eop.h"
 #include "scd_capture.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
@@ -31,6 +32,8 @@
 #include "selfcal/campaign.h"
 #include "selfcal/constants.h"
 #include "selfcal/status.h"
+
+#define SC_ARCSEC_RAD_LOCAL (SC_PI / (180.0 * 3600.0))
 #include "selfcal/passdet.h"
 
 typedef struct {
@@ -180,6 +183,12 @@ json_pass(jsonw *w, const scd_pass_rec *r)
     jsonw_int(w, "target", r->target);
     jsonw_bool(w, "campaign_points", r->points);
     jsonw_bool(w, "link_only", r->link_only);
+    jsonw_object(w, "eop_used");
+    jsonw_num(w, "ut1_utc_s", r->eop[0]);
+    jsonw_num(w, "xp_arcsec", r->eop[1] / SC_ARCSEC_RAD_LOCAL);
+    jsonw_num(w, "yp_arcsec", r->eop[2] / SC_ARCSEC_RAD_LOCAL);
+    jsonw_str(w, "data", scd_eop_quality_text(r->eop_quality));
+    jsonw_end(w);
     jsonw_num(w, "t_start_tai_s", (double)r->t_start.s + r->t_start.f);
     jsonw_num(w, "duration_s", sc_time_diff(r->t_end, r->t_start));
     jsonw_int(w, "samples", r->n);
@@ -293,6 +302,42 @@ reply_corrections(FILE *f, int json)
     } else if (!n) {
         fprintf(f, "no corrections written\n");
     }
+}
+
+static void
+json_mjd_utc(jsonw *w, const char *key, double mjd)
+{
+    char buf[32];
+    int jd = (int)mjd + 2400001, a = jd + 32044, b = (4 * a + 3) / 146097;
+    int c = a - 146097 * b / 4, d = (4 * c + 3) / 1461, e = c - 1461 * d / 4;
+    int m = (5 * e + 2) / 153;
+    if (mjd <= 0) {
+        jsonw_str(w, key, "");
+        return;
+    }
+    snprintf(buf, sizeof(buf), "%04d-%02d-%02d", 100 * b + d - 4800 + m / 10,
+             m + 3 - 12 * (m / 10), e - (153 * m + 2) / 5 + 1);
+    jsonw_str(w, key, buf);
+}
+
+static void
+json_eop(jsonw *w)
+{
+    scd_eop_status es;
+    scd_eop_status_get(&es);
+    jsonw_object(w, "eop");
+    jsonw_str(w, "file", es.path);
+    jsonw_str(w, "state", es.state);
+    jsonw_str(w, "format", es.format == EOP_FINALS2000A ? "finals2000A"
+              : es.format == EOP_C04 ? "EOP 20 C04" : "");
+    json_mjd_utc(w, "first_day_utc", es.first_mjd);
+    json_mjd_utc(w, "last_observed_day_utc", es.last_observed_mjd);
+    json_mjd_utc(w, "last_day_utc", es.last_mjd);
+    jsonw_int(w, "reloads", (long)es.reloads);
+    jsonw_str(w, "last_pass_data", scd_eop_quality_text(es.last_quality));
+    jsonw_bool(w, "stale", es.last_quality == EOP_PAST_FILE || es.last_quality == EOP_BEFORE_FILE);
+    jsonw_bool(w, "predicted", es.last_quality == EOP_PREDICTED);
+    jsonw_end(w);
 }
 
 static void
@@ -511,6 +556,7 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_int(&w, "failed", (long)ws->failed);
     jsonw_end(&w);
     json_camp_brief(&w);
+    json_eop(&w);
     jsonw_str(&w, "latest_report", C.reports);
     json_capture(&w);
     jsonw_object(&w, "faults");
@@ -559,6 +605,12 @@ reply_status(FILE *f, int json)
                 "+- %.5f mrad, el %+.5f +- %.5f mrad\n", in.n_passes, in.n_recent_agree,
                 in.b[0], in.sigma[0], in.b[1] * 1e3, in.sigma[1] * 1e3, in.b[2] * 1e3,
                 in.sigma[2] * 1e3);
+    {
+        scd_eop_status es;
+        scd_eop_status_get(&es);
+        fprintf(f, "eop: %s%s%s; last pass: %s\n", es.state, es.path[0] ? " " : "", es.path,
+                scd_eop_quality_text(es.last_quality));
+    }
     fprintf(f, "write-back: %s%s%s; unit holds range %+.4f m az %+.6f mrad el %+.6f mrad; %lu "
             "writes, %lu verified, %lu failed; policy: %s\n",
             ws.mode == 2 ? "auto" : ws.mode == 1 ? "propose" : "off", ws.paused ? ", PAUSED" : "",

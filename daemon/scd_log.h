@@ -28,6 +28,7 @@ typedef enum {
     SCD_F_WB_VERIFY,       /* a write-back whose read-back did not match */
     SCD_F_WB_ALARM,        /* write-back stopped (verify failures, limits) */
     SCD_F_CONTROL,         /* a malformed or refused control request */
+    SCD_F_EOP,             /* the EOP file missing, damaged, or stale */
     SCD_F_N
 } scd_fault;
 

@@ -15,6 +15,7 @@
 #include "scd_pass.h"
 
 #include "scd_camp.h"
+#include "scd_eop.h"
 #include "scd_points.h"
 
 #include <errno.h>
@@ -126,6 +127,20 @@ fill_est_params(scd_est_params *p, const scd_config *c)
         p->report_dir[0] = '\0';
 }
 
+/* the Earth orientation at mid-pass (the record keeps what was used) */
+static void
+pass_eop(const sc_pass_info *info, scd_pass_rec *r)
+{
+    scd_eop_used u;
+    sc_epoch mid = info->t_start;
+    mid.f += 0.5 * sc_time_diff(info->t_end, info->t_start);
+    scd_eop_get(mid, &u);
+    r->eop[0] = u.dut1_s;
+    r->eop[1] = u.xp_rad;
+    r->eop[2] = u.yp_rad;
+    r->eop_quality = u.quality;
+}
+
 /* the satellite of a pass: the configured one, else the units' designation */
 static int
 pass_target(const sc_pass_info *info)
@@ -148,6 +163,7 @@ record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
     r.agree = -1;
     r.taint = P.taint;
     r.target = pass_target(info);
+    pass_eop(info, &r);
     memcpy(r.c, c, sizeof(r.c));
     scd_state_add_pass(&r);
     P.st.passes_unusable++;
@@ -203,6 +219,13 @@ pass_ended(const sc_pass_info *info)
     P.buf_taint[P.cur] = P.taint;
     memcpy(job.c, P.c, sizeof(job.c));
     fill_est_params(&job.par, P.conf);
+    {
+        scd_pass_rec tmp;
+        memset(&tmp, 0, sizeof(tmp));
+        pass_eop(info, &tmp);
+        memcpy(job.par.eop, tmp.eop, sizeof(job.par.eop));
+        job.eop_quality = tmp.eop_quality;
+    }
     if (scd_worker_submit(&job) < 0) {
         scd_log_fault(SCD_F_QUEUE_FULL, "pass ended while the estimator queue is full");
         record_unestimated(info, P.c);
@@ -311,7 +334,9 @@ keep_points(scd_job *job, scd_pass_rec *r)
 {
     scd_points_pass pp;
     r->points = 0;
-    if (job->pts && job->n_pts > 0 && P.conf->camp_enable) {
+    /* a tainted pass (the host clock stepped during it) stays out of the
+     * campaign as it stays out of the fusion */
+    if (job->pts && job->n_pts > 0 && P.conf->camp_enable && !r->taint) {
         memset(&pp, 0, sizeof(pp));
         pp.id = r->id;
         pp.target = r->target;
@@ -349,6 +374,8 @@ job_done(scd_job *job)
     r->taint = P.buf_taint[job->buf];
     r->target = pass_target(&job->info);
     r->link_only = job->link_only;
+    memcpy(r->eop, job->par.eop, sizeof(r->eop));
+    r->eop_quality = job->eop_quality;
     if (!job->buf_held)  /* else given back when the report is written */
         release_buf(job->buf);
     P.st.last_run_s = job->run_s;

@@ -133,6 +133,13 @@ format_pass(FILE *f, const scd_pass_rec *r)
         double cp[3] = {r->target, r->points, r->link_only};
         put_nums(f, "camp", cp, 3);
     }
+    if (r->eop_quality) {  /* optional: 0 (observed, zeros) is not written */
+        double e[4] = {r->eop[0], r->eop[1], r->eop[2], r->eop_quality};
+        put_nums(f, "eop", e, 4);
+    } else if (r->eop[0] != 0 || r->eop[1] != 0 || r->eop[2] != 0) {
+        double e[4] = {r->eop[0], r->eop[1], r->eop[2], 0};
+        put_nums(f, "eop", e, 4);
+    }
     fputc('\n', f);
 }
 
@@ -328,6 +335,17 @@ parse_pass(const char *line, scd_pass_rec *r, char *why, size_t n)
         r->target = (int)cp[0];
         r->points = (int)cp[1];
         r->link_only = (int)cp[2];
+    }
+    if (strstr(line, " eop=")) {
+        double e[4];
+        if (get_nums(line, "eop", e, 4) || get_whole(e[3], 0, 9, "eop", 3, why, n) < 0 ||
+            !(fabs(e[0]) < 1.0 && fabs(e[1]) < 1e-4 && fabs(e[2]) < 1e-4)) {
+            if (!strstr(why, "eop"))
+                snprintf(why, n, "malformed eop");
+            return -1;
+        }
+        memcpy(r->eop, e, sizeof(r->eop));
+        r->eop_quality = (int)e[3];
     }
     return 0;
 }

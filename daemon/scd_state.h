@@ -59,6 +59,9 @@ typedef struct {
                                       (scd_points.h) */
     int link_only;                 /* 1: below [pass] min_max_el_deg: not
                                       estimated alone, kept for linking */
+    double eop[3];                 /* Earth orientation used: UT1-UTC (s),
+                                      xp, yp (rad) */
+    int eop_quality;               /* EOP_* (support/eop.h), 9 none (zeros) */
 } scd_pass_rec;
 
 /* why a pass is kept out of the fusion */

@@ -435,7 +435,8 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
         st = sc_station_init(&e->st, job->par.lat_deg * SC_DEG_RAD,
                              job->par.lon_deg * SC_DEG_RAD, job->par.h_m, 0.0, 0.0);
     if (st >= 0)
-        st = sc_iframe_init(&e->fr, lt, t0, 0.0, 0.0, 0.0, models_frame_models[0], -half, half);
+        st = sc_iframe_init(&e->fr, lt, t0, job->par.eop[0], job->par.eop[1], job->par.eop[2],
+                            models_frame_models[0], -half, half);
     if (st >= 0)
         st = models_force_setup(job->par.gravity,
                                 job->par.sun_moon && job->par.gravity != MODELS_TWO_BODY,

@@ -32,6 +32,7 @@ typedef struct {
                                most prep.iterations rounds (sc_pass_solve,
                                as selfcal-replay) */
     prepconf prep;          /* steps, station height and latitude set */
+    double eop[3];          /* UT1-UTC (s), xp, yp (rad) at mid-pass */
     double camp_bin_s;      /* > 0: the campaign's normal points of this
                                bin are formed from what the solve saw
                                (scd_job.pts); 0: none */
@@ -59,6 +60,7 @@ typedef struct {
                                (the report's TDM export); it is given back
                                by scd_worker_released, not with the result */
     double run_s;           /* wall time of the estimation */
+    int eop_quality;        /* what par.eop rests on (scd_eop.h) */
     int link_only;          /* 1: a pass below the single-pass elevation
                                limit: preprocessed (the first round's
                                cut-off at the configured one) for its

@@ -32,6 +32,7 @@
 #include "scd_conf.h"
 #include "scd_ctl.h"
 #include "scd_camp.h"
+#include "scd_eop.h"
 #include "scd_fuse.h"
 #include "scd_points.h"
 #include "scd_log.h"
@@ -136,6 +137,7 @@ reload(void)
         scd_pass_conf(c);
         scd_writeback_conf(c);
         scd_camp_conf(c);
+        scd_eop_conf(c);
         scd_units_conf(c);
         scd_capture_conf(c);
         scd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
@@ -191,7 +193,10 @@ replay_turn(void)
         return;
     if (M.replay_wait) {
         scd_writeback_status(&ws);
-        if (!scd_pass_busy() && !ws.have_pending)
+        /* the next file once this one's passes are estimated, the
+         * campaign updated and its write made: a replay gives the answers
+         * of a live run whose passes are hours apart */
+        if (!scd_pass_busy() && !scd_camp_busy() && !ws.have_pending)
             M.replay_wait = 0;
         return;
     }
@@ -265,6 +270,7 @@ loop_turn(void)
     }
     if (clock_s(CLOCK_MONOTONIC) >= M.next_status) {
         scd_state_tick();
+        scd_eop_tick();
         status_line();
         M.next_status = clock_s(CLOCK_MONOTONIC) + scd_conf_get()->status_interval_s;
     }
@@ -304,6 +310,8 @@ start(const opts *o)
         return scd_log(LOG_ERR, "state: %s", err), i == -2 ? -2 : -1;
     if (scd_fuse_init(c) < 0)
         return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
+    if (scd_eop_init(c) < 0)
+        return scd_log(LOG_ERR, "eop: start-up failed"), -1;
     if (scd_points_init(c->state_dir, c->camp_span_days * 86400.0, err, sizeof(err)) < 0)
         return scd_log(LOG_ERR, "campaign points: %s", err), -1;
     if (scd_units_init(c, scd_pass_feed, NULL) < 0)
@@ -344,6 +352,7 @@ stop(void)
     scd_units_fini();
     scd_fuse_fini();
     scd_points_fini();
+    scd_eop_fini();
     scd_state_tick();
     scd_state_fini();
     scd_conf_fini();

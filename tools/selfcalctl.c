@@ -57,7 +57,7 @@ static const char usage_text[] =
 
 static const char *const commands[] = {"status", "passes", "corrections", "campaign", "approve", "pause",
                                        "resume"};
-#define N_COMMANDS 6
+#define N_COMMANDS 7
 #define FIRST_ACTION 4         /* approve, pause, resume: the daemon acts */
 
 typedef struct {
