@@ -70,6 +70,7 @@ static const key_def keys[] = {
     {"station", "lon_deg", K_DOUBLE, OFF(lon_deg), -360, 360, 1, 0},
     {"station", "h_m", K_DOUBLE, OFF(h_m), -1000, 10000, 1, 0},
     {"pass", "mask_deg", K_DOUBLE, OFF(pass.mask_rad), -5, 89, DEG, 0},
+    {"pass", "hysteresis_deg", K_DOUBLE, OFF(pass.hysteresis_rad), 0, 10, DEG, 0},
     {"pass", "max_gap_s", K_DOUBLE, OFF(pass.max_gap_s), 0.01, 3600, 1, 0},
     {"pass", "min_duration_s", K_DOUBLE, OFF(pass.min_duration_s), 1, 86400, 1, 0},
     {"pass", "min_max_el_deg", K_DOUBLE, OFF(pass.min_max_el_rad), 0, 90, DEG, 0},

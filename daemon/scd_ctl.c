@@ -213,6 +213,8 @@ json_pass(jsonw *w, const scd_pass_rec *r)
     jsonw_bool(w, "fused_excluded", r->taint != 0);
     if (r->taint & SCD_TAINT_CLOCK)
         jsonw_str(w, "excluded_because", "host clock stepped during the pass");
+    else if (r->taint & SCD_TAINT_CORR)
+        jsonw_str(w, "excluded_because", "the unit's corrections in force were not known");
     jsonw_end(w);
 }
 
@@ -551,6 +553,8 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     if (ws->have_proposal)
         jsonw_nums(&w, "proposed", ws->proposal, 4);
     jsonw_str(&w, "policy", ws->last_why ? ws->last_why : "");
+    jsonw_bool(&w, "corrections_known", ws->corr_known);
+    jsonw_int(&w, "corrections_reads_tried", (long)ws->corr_tries);
     jsonw_int(&w, "writes", (long)ws->writes);
     jsonw_int(&w, "verified", (long)ws->verified);
     jsonw_int(&w, "failed", (long)ws->failed);

@@ -251,7 +251,8 @@ pass_started(void)
         }
     if (P.cur < 0)
         scd_log_fault(SCD_F_QUEUE_FULL, "no free pass buffer: this pass is not kept");
-    scd_writeback_corrections(P.c);
+    if (!scd_writeback_corrections(P.c))
+        P.taint |= SCD_TAINT_CORR;
 }
 
 static void
@@ -259,6 +260,13 @@ keep(const scd_sample *s)
 {
     if (P.cur < 0)
         return;
+    /* a tag equal to the previous one (a unit that repeats a frame: the
+     * detector lets equal tags through) would make the whole pass
+     * unusable to the estimator: the repeat is dropped and counted */
+    if (P.n > 0 && sc_time_diff(s->obs.t, P.buf[P.cur][P.n - 1].t) <= 0.0) {
+        P.st.rejected++;
+        return;
+    }
     if (P.n >= P.cap) {
         if (!P.overflow)
             scd_log_fault(SCD_F_PASS_OVERFLOW, "pass longer than max_pass_points = %ld: "

@@ -66,6 +66,8 @@ typedef struct {
 
 /* why a pass is kept out of the fusion */
 #define SCD_TAINT_CLOCK 1           /* the host clock stepped during it */
+#define SCD_TAINT_CORR 2            /* the unit's corrections in force were
+                                       unknown (not yet read) */
 
 /* status of a pass that was not estimated (not usable, queue full) */
 #define SCD_PASS_NOT_ESTIMATED 100

@@ -20,8 +20,17 @@ static struct {
     scd_wb_status s;
     scd_corr_rec pending;          /* what the queued write will be */
     int waiting_unit;             /* a write held: the unit is not connected */
+    double next_try, backoff;     /* reading the corrections while unknown */
     char why[256];                /* an operator action's answer */
 } B;
+
+static double
+mono_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static double
 unix_now(void)
@@ -66,14 +75,47 @@ scd_writeback_init(const scd_config *c)
     B.conf = c;
     B.s.mode = c->wb.mode;
     B.s.last_why = "no fused estimate yet";
-    if (c->corr_backend == SCD_CORR_NONE)
+    if (c->corr_backend == SCD_CORR_NONE) {
+        B.s.corr_known = 1;
         return 0;
-    if (scd_units_read_corr(B.s.c) < 0) {
-        scd_log(LOG_ERR, "write-back: cannot read the unit's corrections");
-        return -1;
     }
+    if (scd_units_read_corr(B.s.c) < 0) {
+        memset(B.s.c, 0, sizeof(B.s.c));
+        B.backoff = 1.0;
+        B.next_try = mono_now() + B.backoff;
+        B.s.corr_tries = 1;
+        scd_log(LOG_WARNING, "write-back: the unit's corrections cannot be read yet (unit not "
+               "up?): nothing is decided or written, passes measured meanwhile stay out of "
+               "the campaign; retried with backoff");
+        return 0;
+    }
+    B.s.corr_known = 1;
     reconcile();
     return 0;
+}
+
+/* while the corrections are unknown: one read when due, the wait doubling */
+static void
+retry_corr(void)
+{
+    double now = mono_now();
+    if (B.s.corr_known || now < B.next_try)
+        return;
+    B.s.corr_tries++;
+    if (scd_units_read_corr(B.s.c) < 0) {
+        memset(B.s.c, 0, sizeof(B.s.c));
+        B.backoff = B.backoff * 2 > 10 ? 10 : B.backoff * 2;
+        B.next_try = now + B.backoff;
+        if (B.s.corr_tries <= 3 || B.s.corr_tries % 30 == 0)
+            scd_log(LOG_WARNING, "write-back: the unit's corrections still cannot be read (%lu "
+                   "tries); next in %.0f s", B.s.corr_tries, B.backoff);
+        return;
+    }
+    B.s.corr_known = 1;
+    scd_log(LOG_NOTICE, "write-back: the unit's corrections read after %lu tries: range %+.4f "
+           "m az %+.6f mrad el %+.6f mrad", B.s.corr_tries, B.s.c[0], B.s.c[1] * 1e3,
+           B.s.c[2] * 1e3);
+    reconcile();
 }
 
 void
@@ -91,13 +133,20 @@ scd_writeback_conf(const scd_config *c)
         B.s.have_proposal = 0;
 }
 
-void
+int
 scd_writeback_corrections(double c[SC_WB_N])
 {
     double v[SC_WB_N];
-    if (B.conf && B.conf->corr_backend != SCD_CORR_NONE && scd_units_read_corr(v) == 0)
+    if (B.conf && B.conf->corr_backend != SCD_CORR_NONE && scd_units_read_corr(v) == 0) {
         memcpy(B.s.c, v, sizeof(v));
+        if (!B.s.corr_known) {
+            B.s.corr_known = 1;
+            scd_log(LOG_NOTICE, "write-back: the unit's corrections read at a pass start");
+            reconcile();
+        }
+    }
     memcpy(c, B.s.c, sizeof(B.s.c));
+    return B.s.corr_known;
 }
 
 /* a decision is carried out only if every value is finite and within the
@@ -159,6 +208,10 @@ scd_writeback_consider(void)
     int k;
     if (B.conf->corr_backend == SCD_CORR_NONE || (B.s.have_pending && p->approved))
         return;
+    if (!B.s.corr_known) {
+        B.s.last_why = "the unit's corrections are not known yet (unit not up)";
+        return;
+    }
     if (decide(&in, &d, &first, &last) < 0) {
         if (d.why && strcmp(d.why, "no fused estimate") && strncmp(d.why, "no campaign", 11))
             B.s.last_why = d.why;
@@ -237,6 +290,8 @@ do_write(void)
 void
 scd_writeback_tick(int pass_active)
 {
+    if (!pass_active)
+        retry_corr();
     if (!B.s.have_pending || pass_active || B.s.paused || B.s.alarm)
         return;
     /* a unit that is not there cannot be written, nor read back: the write

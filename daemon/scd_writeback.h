@@ -23,18 +23,26 @@ typedef struct {
     double proposal[SC_WB_N];      /* waiting for "approve" */
     const char *last_why;          /* the policy's last sentence */
     unsigned long writes, verified, failed;
+    int corr_known;                /* 0: the unit's corrections not read yet
+                                      (unit not up at start): nothing is
+                                      decided or written until they are */
+    unsigned long corr_tries;      /* reads tried while unknown */
 } scd_wb_status;
 
 /* scd_writeback_init - read the unit's corrections, reconcile PENDING
- * records.  Return 0, -1 (cannot read the unit: logged). */
+ * records.  A unit that does not answer yet does not stop the start: the
+ * read is retried from scd_writeback_tick with a backoff (1 s doubling
+ * to 10 s), reported in the status, and the PENDING records are
+ * reconciled once it answers.  Return 0. */
 int scd_writeback_init(const scd_config *c);
 void scd_writeback_fini(void);
 /* scd_writeback_conf - a reloaded configuration */
 void scd_writeback_conf(const scd_config *c);
 
 /* scd_writeback_corrections - what the unit applies now (re-read; on a
- * read failure the last known value) */
-void scd_writeback_corrections(double c[SC_WB_N]);
+ * read failure the last known value); returns 1 known, 0 never read (c
+ * then 0: a pass measured so is kept out of the campaign and fusion) */
+int scd_writeback_corrections(double c[SC_WB_N]);
 
 /* scd_writeback_consider - run the policy on the fused estimate (after each
  * fusion update); may queue a write (auto) or a proposal (propose) */

@@ -66,9 +66,51 @@ is_pty_path(const char *path)
     return realpath(path, real) && !strncmp(real, "/dev/pts/", 9);
 }
 
+/* a serial path that does not exist yet (the unit not up at start-up, a
+ * udev link not made yet): whether it is a pty or a serial line is known
+ * only once it exists, so the first open that finds it decides, and the
+ * port keeps those operations from then on */
+static int
+auto_open(io_port *p)
+{
+    char real[PATH_MAX];
+    if (!realpath(p->path, real)) {
+        p->last_errno = errno;
+        io_port_set_error(p, "%s: no such port: %s", p->path, strerror(errno));
+        return -1;
+    }
+    p->ops = is_pty_path(p->path) ? &io_port_fd_ops : &io_port_sp_ops;
+    return p->ops->open(p);
+}
+
+static void
+auto_close(io_port *p)
+{
+    (void)p;
+}
+
+static long
+auto_read(io_port *p, uint8_t *buf, size_t n, int timeout_ms, io_stamp *rx)
+{
+    (void)p, (void)buf, (void)n, (void)timeout_ms;
+    *rx = io_stamp_now();
+    return IO_PORT_EIO;
+}
+
+static int
+auto_fd(const io_port *p)
+{
+    (void)p;
+    return -1;
+}
+
+static const io_port_ops io_port_auto_ops = {"serial (type found at open)", IO_REC_RX, auto_open,
+                                             auto_close, auto_read, NULL, auto_fd};
+
 const io_port_ops *
 io_port_for(const io_unit_config *u)
 {
+    char real[PATH_MAX];
     switch (u->protocol) {
     case IO_PROTO_MODBUS_TCP: return &io_port_mbtcp_ops;
     case IO_PROTO_MODBUS_RTU: return &io_port_mbrtu_ops;
@@ -76,6 +118,8 @@ io_port_for(const io_unit_config *u)
         if (!strncmp(u->port, "tcp:", 4) || !strncmp(u->port, "fd:", 3) ||
             is_pty_path(u->port))
             return &io_port_fd_ops;
+        if (u->port[0] == '/' && !realpath(u->port, real))
+            return &io_port_auto_ops;
         return &io_port_sp_ops;
     }
 }

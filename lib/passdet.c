@@ -10,6 +10,7 @@ void
 sc_passdet_defaults(sc_passdet_config *pc)
 {
     pc->mask_rad = 5.0 * SC_DEG_RAD;
+    pc->hysteresis_rad = 0.25 * SC_DEG_RAD;
     pc->max_gap_s = 10.0;
     pc->min_duration_s = 120.0;
     pc->min_max_el_rad = 20.0 * SC_DEG_RAD;
@@ -19,7 +20,8 @@ sc_passdet_defaults(sc_passdet_config *pc)
 int
 sc_passdet_init(sc_passdet *pd, const sc_passdet_config *pc)
 {
-    if (!pd || !pc || !isfinite(pc->mask_rad) || !(pc->max_gap_s > 0) ||
+    if (!pd || !pc || !isfinite(pc->mask_rad) || !(pc->hysteresis_rad >= 0) ||
+        !(pc->hysteresis_rad <= 0.5 * SC_PI) || !(pc->max_gap_s > 0) ||
         !(pc->min_duration_s >= 0) || !isfinite(pc->min_max_el_rad) || pc->min_points < 1)
         return SC_EINVAL;
     memset(pd, 0, sizeof(*pd));
@@ -74,7 +76,7 @@ end_reason(const sc_passdet *pd, sc_epoch t, double el, int tracking, int target
         return SC_PASS_END_LOSS_OF_TRACK;
     if (target != pd->cur.target)
         return SC_PASS_END_TARGET_CHANGE;
-    if (el < pd->cfg.mask_rad)
+    if (el < pd->cfg.mask_rad - pd->cfg.hysteresis_rad)
         return SC_PASS_END_BELOW_MASK;
     return 0;
 }

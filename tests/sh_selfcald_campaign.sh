@@ -50,22 +50,9 @@ FULL=1
 if [ -n "${SELFCAL_SANITIZE:-}" ]; then SPAN=86400; FULL=0; fi
 export FULL
 
-COMMON="--station 40,116,50 --epoch 2026-03-01T04:00:00Z --span $SPAN --rate 10 --mask 5
- --min-pass 240 --bias 11.999904,0.18,-0.12 --pointing 0.10,-0.08,0.078102497,-39.805571,0.15
- --range-scale 8,0 --sigma 5,0.14,0.14 --gravity 40x40 --refraction 1013.25,15,60"
-# shellcheck disable=SC2086
-"$B/tools/selfcal-sim" $COMMON --seed 11 --elements 7178137,0.001,98,346.09502,90,287.574175 \
-  -o "$D/s1.csv" 2>/dev/null || fail "selfcal-sim satellite 1" &
-# shellcheck disable=SC2086
-"$B/tools/selfcal-sim" $COMMON --seed 12 --elements 7028137,0.0015,53,46.09502,30,100 \
-  -o "$D/s2.csv" 2>/dev/null || fail "selfcal-sim satellite 2" &
-wait
-# shellcheck disable=SC2086
-"$B/tools/selfcal-sim" $COMMON --seed 13 --elements 7378137,0.002,74,106.09502,200,20 \
-  -o "$D/s3.csv" 2>/dev/null || fail "selfcal-sim satellite 3"
-mkdir -p "$D/passes"
-python3 -B "$SELFCAL_TESTS_DIR/make_campaign_passes.py" "$D/passes" 1="$D/s1.csv" \
-  2="$D/s2.csv" 3="$D/s3.csv" > "$D/passes.txt" || fail "cutting the passes"
+# shellcheck source=tests/campaign-scenario.bash
+. "$(dirname "$0")/campaign-scenario.bash"
+make_campaign "$D" $SPAN || fail "simulating the campaign"
 NP=$(wc -l < "$D/passes.txt")
 echo "$NP passes of 3 satellites over $((SPAN / 86400)) day(s)"
 FILES=$(awk '{print $1}' "$D/passes.txt")
@@ -100,6 +87,8 @@ save_answers
 $CTL --json campaign > "$D/campaign.json" || fail "selfcalctl campaign"
 $CTL campaign > "$D/campaign.txt" || fail "selfcalctl campaign (text)"
 cat "$D/campaign.txt"
+# printed, not checked (a benchmark's figure: bench/daemon/campaign.sh)
+echo "daemon peak resident memory: $(awk '/VmHWM/ {print $2 " " $3}' /proc/$PID/status)"
 stop_pid $PID selfcald; PID=
 stop_pid $EPID emulator; EPID=
 grep zero_sets "$D/emu.stats"

@@ -136,7 +136,7 @@ while :; do
   if [ $kills -ge 22 ] || gt "$t" "$(awk -v g="$last_gap" 'BEGIN { print g - 8 }')"; then
     break
   fi
-  mode=$(( RANDOM % 6 )); [ $mode -gt 3 ] && mode=0
+  mode=$(( RANDOM % 5 )); [ $mode -gt 3 ] && mode=3
   case $mode in
     0) sleep "$(awk -v r=$RANDOM 'BEGIN { print 0.1 + 1.4 * r / 32767 }')" ;;
     1) for t in $(seq 1 400); do  # a pass at the estimator (8 s at most)
@@ -161,7 +161,7 @@ done
 echo "$kills kills: ${modes[0]} at random moments, ${modes[1]} during estimation, ${modes[2]} just after a record, ${modes[3]} during a campaign update"
 echo "campaign after a restart equal to the stored one: $n_equal times (the others covered other passes: a pass recorded before its update finished)"
 [ $kills -ge 20 ] || fail "want >= 20 kills, got $kills"
-[ "${modes[3]}" -ge 3 ] || fail "want >= 3 kills during a campaign update, got ${modes[3]}"
+[ "${modes[3]}" -ge 5 ] || fail "want >= 5 kills during a campaign update, got ${modes[3]}"
 [ $n_equal -ge 5 ] || fail "want the restart check equal >= 5 times, got $n_equal"
 n_passes=$(python3 -c "import json; print(len(json.load(open('$D/after.json'))['passes']))")
 echo "passes on record after the kills: $n_passes"

@@ -66,7 +66,9 @@ test_one_pass(void **state)
     init(&pd, &ty);
     for (k = 0; k <= 7500; k++) {
         double t = k / RATE, el = profile(t, 70.0, 750.0);
-        if (el >= 5.0 * SC_DEG_RAD) {
+        /* from the first sample at the mask to the last above the mask
+         * less the hysteresis (0.25 deg) */
+        if (first < 0 ? el >= 5.0 * SC_DEG_RAD : el >= 4.75 * SC_DEG_RAD) {
             expect++;
             if (first < 0)
                 first = t;
@@ -84,6 +86,52 @@ test_one_pass(void **state)
     assert_int_equal(ty.last[0].target, 7);
     /* the peak sample is at t = 375 s exactly: 70 degrees */
     TU_CLOSE(ty.last[0].max_el_rad, 70.0 * SC_DEG_RAD, 1e-12);
+}
+
+/* noise at the mask: a pass whose elevation dithers +-0.05 deg about 5
+ * deg for its first and last minute (a radar's 1 mrad noise) stays one
+ * pass; without the hysteresis it falls into pieces */
+static void
+test_hysteresis(void **state)
+{
+    sc_passdet pd;
+    sc_passdet_config c;
+    tally ty;
+    int k, h, k_first;
+    (void)state;
+    for (h = 0; h < 2; h++) {
+        k_first = -1;
+        sc_passdet_defaults(&c);
+        if (h == 0)
+            c.hysteresis_rad = 0.0;
+        assert_int_equal(sc_passdet_init(&pd, &c), SC_OK);
+        ty.n_end = ty.n_start = 0;
+        for (k = 0; k <= 6000; k++) {
+            double t = k / RATE, el;
+            if (t < 60.0 || t > 540.0)
+                el = (5.0 + ((k * 7919) % 11 - 5) * 0.01) * SC_DEG_RAD;
+            else
+                el = (5.0 + 40.0 * sin(SC_PI * (t - 60.0) / 480.0)) * SC_DEG_RAD;
+            if (h == 0 && ty.n_end >= 3)
+                break;   /* broken up: enough seen */
+            if (k_first < 0 && el >= c.mask_rad)
+                k_first = k;
+            feed(&pd, &ty, t, el, 1, 3);
+        }
+        sc_passdet_flush(&pd, &ty.last[ty.n_end < 4 ? ty.n_end++ : 3]);
+        if (h == 0) {
+            assert_true(ty.n_start >= 3);
+        } else {
+            assert_int_equal(ty.n_start, 1);
+            assert_int_equal(ty.n_end, 1);
+            /* every sample from the first at the mask on */
+            assert_int_equal(ty.last[0].n, 6001 - k_first);
+        }
+    }
+    /* a negative hysteresis is refused */
+    sc_passdet_defaults(&c);
+    c.hysteresis_rad = -0.1;
+    assert_int_equal(sc_passdet_init(&pd, &c), SC_EINVAL);
 }
 
 static void
@@ -174,6 +222,7 @@ main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_one_pass),
+        cmocka_unit_test(test_hysteresis),
         cmocka_unit_test(test_loss_of_track_and_target_change),
         cmocka_unit_test(test_gap_short_low),
         cmocka_unit_test(test_bad_input_and_flush),

@@ -4,7 +4,8 @@
  *
  * A pass begins with a sample taken while the radar is tracking and the
  * elevation is at or above the mask; it ends at loss of track, a change of
- * target, a drop below the mask, or a gap between samples longer than
+ * target, a drop below the mask by more than the hysteresis (samples
+ * between the two stay in the pass), or a gap between samples longer than
  * max_gap_s.  An ended pass is classified: usable, too short, too low, too
  * few points (issue 7).  No heap, no I/O.
  *
@@ -22,6 +23,9 @@ SC_BEGIN_DECLS
 
 typedef struct {
     double mask_rad;          /* elevation mask (default 5 deg) */
+    double hysteresis_rad;    /* an open pass ends below mask - this, so
+                                 that noise at the mask does not cut it
+                                 into pieces (default 0.25 deg, >= 0) */
     double max_gap_s;         /* longer gap ends the pass (default 10 s) */
     double min_duration_s;    /* shorter passes are SC_PASS_TOO_SHORT (120 s) */
     double min_max_el_rad;    /* lower passes are SC_PASS_TOO_LOW (20 deg) */
