@@ -274,10 +274,17 @@ reply_corrections(FILE *f, int json)
     }
     for (i = 0; i < n; i++) {
         const scd_corr_rec *r = scd_state_corr(i);
+        char tu[32];
+        {
+            time_t tt = (time_t)r->t_unix;
+            struct tm tm;
+            gmtime_r(&tt, &tm);
+            strftime(tu, sizeof(tu), "%Y-%m-%dT%H:%M:%SZ", &tm);
+        }
         if (!json) {
-            fprintf(f, "correction %ld at %.0f: %s%s; range %+.4f -> %+.4f m, az %+.6f -> "
+            fprintf(f, "correction %ld at %s: %s%s; range %+.4f -> %+.4f m, az %+.6f -> "
                     "%+.6f mrad, el %+.6f -> %+.6f mrad; passes %ld..%ld (%d fused)\n",
-                    r->id, r->t_unix, corr_result[r->result & 3],
+                    r->id, tu, corr_result[r->result & 3],
                     r->approved ? " (approved)" : "", r->c_old[0], r->c_new[0],
                     r->c_old[1] * 1e3, r->c_new[1] * 1e3, r->c_old[2] * 1e3,
                     r->c_new[2] * 1e3, r->pass_first, r->pass_last, r->n_passes);
@@ -286,6 +293,7 @@ reply_corrections(FILE *f, int json)
         jsonw_object(&w, NULL);
         jsonw_int(&w, "id", r->id);
         jsonw_num(&w, "time_unix_s", r->t_unix);
+        jsonw_str(&w, "time_utc", tu);
         jsonw_str(&w, "result", corr_result[r->result & 3]);
         jsonw_bool(&w, "approved", r->approved);
         jsonw_nums(&w, "old", r->c_old, 4);
@@ -609,6 +617,17 @@ reply_status(FILE *f, int json)
                 "+- %.5f mrad, el %+.5f +- %.5f mrad\n", in.n_passes, in.n_recent_agree,
                 in.b[0], in.sigma[0], in.b[1] * 1e3, in.sigma[1] * 1e3, in.b[2] * 1e3,
                 in.sigma[2] * 1e3);
+    if (ws.have_proposal)
+        fprintf(f, "proposed (selfcalctl approve): range %+.4f m az %+.6f mrad el %+.6f mrad\n",
+                ws.proposal[0], ws.proposal[1] * 1e3, ws.proposal[2] * 1e3);
+    {
+        const scd_camp_summary *cs = scd_camp_latest();
+        if (cs && cs->status >= 0)
+            fprintf(f, "campaign %ld (%d passes, %d linked): R0 %+.3f +- %.3f m, A0 %+.5f +- %.5f "
+                    "mrad, E0 %+.5f +- %.5f mrad%s\n", cs->seq, cs->n_passes, cs->n_linked,
+                    cs->b[0], cs->sigma[0], cs->b[1] * 1e3, cs->sigma[1] * 1e3, cs->b[2] * 1e3,
+                    cs->sigma[2] * 1e3, scd_camp_busy() ? "; updating" : "");
+    }
     {
         scd_eop_status es;
         scd_eop_status_get(&es);

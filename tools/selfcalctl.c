@@ -3,6 +3,7 @@
  *
  * usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND
  *   COMMAND: status | passes | corrections | campaign | approve | pause | resume
+ *            | watch [--interval S] (status every S seconds until interrupted)
  *
  * Exit status: 0 the daemon answered, and for approve / pause / resume
  * confirmed that it acted; 1 the daemon refused (approve with no proposal,
@@ -48,8 +49,12 @@ static const char usage_text[] =
     "  approve      write the proposed correction (write-back mode propose)\n"
     "  pause        stop writing corrections\n"
     "  resume       allow writing again (clears a write-back alarm)\n"
+    "  watch        status, refreshed every --interval S seconds (default 2)\n"
+    "               until interrupted; a daemon that does not answer is said\n"
+    "               and retried\n"
     "  --socket PATH  control socket (default " DEFAULT_SOCKET ")\n"
     "  --json         one JSON object instead of text\n"
+    "  --interval S   watch: seconds between refreshes, (0.2, 3600]\n"
     "  --timeout S    give up when the daemon has not answered within S seconds\n"
     "                 (default 10)\n"
     "Exit status: 0 ok (an action confirmed by the daemon); 1 refused by the daemon;\n"
@@ -221,6 +226,41 @@ talk(const char *path, int k, int json, double timeout_s)
     return st;
 }
 
+/* watch: status again and again, the screen cleared before each (a
+ * terminal), until SIGINT / SIGTERM */
+static volatile sig_atomic_t watch_stop;
+static void on_stop(int sig) { (void)sig; watch_stop = 1; }
+
+static int
+watch(const char *path, int json, double timeout_s, double interval_s)
+{
+    int tty = isatty(STDOUT_FILENO);
+    signal(SIGINT, on_stop);
+    signal(SIGTERM, on_stop);
+    while (!watch_stop) {
+        struct timespec ts;
+        time_t now = time(NULL);
+        struct tm tm;
+        char t[32];
+        int st;
+        gmtime_r(&now, &tm);
+        strftime(t, sizeof(t), "%Y-%m-%dT%H:%M:%SZ", &tm);
+        if (tty)
+            fputs("\033[H\033[2J", stdout);
+        if (!json)
+            printf("selfcalctl watch: %s (every %g s; Ctrl-C ends)\n", t, interval_s);
+        fflush(stdout);
+        st = talk(path, 0, json, timeout_s);
+        if (st == EXIT_UNREACHABLE)
+            printf("(the daemon did not answer: retrying)\n");
+        fflush(stdout);
+        ts.tv_sec = (time_t)interval_s;
+        ts.tv_nsec = (long)((interval_s - (double)ts.tv_sec) * 1e9);
+        nanosleep(&ts, NULL);
+    }
+    return EXIT_OK;
+}
+
 static int
 bad_usage(const char *what, const char *arg)
 {
@@ -233,7 +273,7 @@ int
 main(int argc, char **argv)
 {
     const char *path = DEFAULT_SOCKET, *cmd = NULL;
-    double timeout_s = DEFAULT_TIMEOUT_S;
+    double timeout_s = DEFAULT_TIMEOUT_S, interval_s = 2.0;
     char *end;
     int i, k, json = 0;
     signal(SIGPIPE, SIG_IGN);
@@ -248,6 +288,10 @@ main(int argc, char **argv)
             timeout_s = strtod(argv[++i], &end);
             if (*end || end == argv[i] || !(timeout_s > 0 && timeout_s <= 3600))
                 return bad_usage("--timeout: not a number of seconds in (0, 3600]:", argv[i]);
+        } else if (!strcmp(argv[i], "--interval") && i + 1 < argc) {
+            interval_s = strtod(argv[++i], &end);
+            if (*end || end == argv[i] || !(interval_s > 0.2 && interval_s <= 3600))
+                return bad_usage("--interval: not a number of seconds in (0.2, 3600]:", argv[i]);
         } else if (!cmd && argv[i][0] != '-')
             cmd = argv[i];
         else
@@ -255,6 +299,8 @@ main(int argc, char **argv)
     }
     if (strlen(path) >= sizeof(((struct sockaddr_un *)0)->sun_path))
         return bad_usage("socket path too long:", path);
+    if (cmd && !strcmp(cmd, "watch"))
+        return watch(path, json, timeout_s, interval_s);
     for (k = 0; cmd && k < N_COMMANDS; k++)
         if (!strcmp(cmd, commands[k]))
             return talk(path, k, json, timeout_s);
