@@ -72,9 +72,10 @@ wait_estimated() {
 }
 
 # SETTLED: every pass ended has been estimated or refused, none in
-# progress, no write-back due and not yet made, the link up: the daemon's
+# progress, no campaign update running or due, no write-back due and not
+# yet made, the link up: the daemon's
 # answers are final (a pending write is made at the next loop turn)
-SETTLED='not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"] and (not s["writeback"]["pending"] or s["writeback"]["alarm"]) and s["units"]["link_up"]'
+SETTLED='not s["pass"]["active"] and s["pass"]["ended"] == s["pass"]["estimated"] + s["pass"]["unusable"] and not s["campaign"]["busy"] and (not s["writeback"]["pending"] or s["writeback"]["alarm"]) and s["units"]["link_up"]'
 
 # save_answers: status, corrections and passes as JSON in $D
 save_answers() {

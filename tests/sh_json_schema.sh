@@ -97,7 +97,13 @@ CONF
     fi
     sleep 0.1
   done
+  # the campaign of that pass computed
+  for _ in $(seq 1 600); do
+    $CTL --json status 2>/dev/null | tr -d ' \n' | grep -q '"campaign":{[^}]*"busy":false,[^}]*"valid":true' && break
+    sleep 0.1
+  done
   $CTL --json status > "$tmp/status.json" || fail "selfcalctl status"
+  $CTL --json campaign > "$tmp/campaign.json" || fail "selfcalctl campaign"
   $CTL --json passes > "$tmp/passes.json" || fail "selfcalctl passes"
   $CTL --json corrections > "$tmp/corr.json" || fail "selfcalctl corrections"
   kill "$PID"; wait "$PID" 2>/dev/null || true; PID=
@@ -106,7 +112,7 @@ CONF
   cp "$tmp/state/reports/latest/report.json" "$tmp/daemon-report.json"
   cp "$tmp/state/reports/latest/preprocessing.json" "$tmp/daemon-prep.json"
   docs+=("$tmp/daemon-report.json=report" "$tmp/daemon-prep.json=daemon-preprocessing"
-         "$tmp/status.json=daemon-status"
+         "$tmp/status.json=daemon-status" "$tmp/campaign.json=daemon-campaign"
          "$tmp/passes.json=daemon-passes" "$tmp/corr.json=daemon-corrections")
 else
   echo "no daemon in this build: selfcald's documents not checked"

@@ -11,7 +11,7 @@
 # 0.10, NPAE -0.08, TN 0.06, TE -0.05, TF 0.15 mrad, RS 8 ppm.  Cut into
 # passes in the order one radar tracks them (tests/make_campaign_passes.py;
 # overlapping passes dropped), each sent with its satellite's target id.
-# The emulator plays them at 500 times real time.
+# The emulator plays them at 1000 times real time (2 s between passes).
 #
 # The daemon ([campaign] defaults: 3-day span, link window 2 revs, the
 # nine terms; drag off as the truth has none) keeps every pass's normal
@@ -59,7 +59,7 @@ FILES=$(awk '{print $1}' "$D/passes.txt")
 TARGETS=$(awk '{print $2}' "$D/passes.txt" | paste -sd, -)
 
 # shellcheck disable=SC2086
-"$B/tools/selfcal-emu" --serial --speed 500 --gap 1200 --stats-file "$D/emu.stats" \
+"$B/tools/selfcal-emu" --serial --speed 1000 --gap 2000 --stats-file "$D/emu.stats" \
   --targets "$TARGETS" $FILES >"$D/emu.out" 2>"$D/emu.err" &
 EPID=$!
 for t in $(seq 1 $(( 100 * DL ))); do
