@@ -257,21 +257,25 @@ thread_main(void *arg)
 
 /* ---- requests (main thread) ------------------------------------------------ */
 
-/* the passes of the span, c off, sigmas weighted by age */
+/* the passes of the span ending with the last pass of id <= max_id (< 0:
+ * every pass), c off, sigmas weighted by age */
 static camp_job *
-make_job(void)
+make_job(long max_id)
 {
     const scd_config *c = C.conf;
     camp_job *j;
-    int i, k, n = scd_points_n();
+    int i, k, n = scd_points_n(), last = -1;
     sc_epoch t_now;
     double tau = c->camp_forget_days * 86400.0;
-    if (n == 0)
+    for (i = 0; i < n; i++)
+        if (max_id < 0 || scd_points_get(i)->id <= max_id)
+            last = i;
+    if (last < 0)
         return NULL;
     if (!(j = calloc(1, sizeof(*j))))
         return NULL;
-    t_now = scd_points_get(n - 1)->t_end;
-    for (i = 0; i < n; i++) {
+    t_now = scd_points_get(last)->t_end;
+    for (i = 0; i <= last; i++) {
         const scd_points_pass *s = scd_points_get(i);
         scd_points_pass *d = &j->p[j->n];
         double age = sc_time_diff(t_now, s->t_end), w;
@@ -320,19 +324,25 @@ make_job(void)
 }
 
 static void
-submit(void)
+submit_upto(long max_id)
 {
     camp_job *j;
     if (!C.running || C.job)
         return;
     C.due = 0;
-    if (!(j = make_job()))
+    if (!(j = make_job(max_id)))
         return;
     pthread_mutex_lock(&C.mu);
     C.job = j;
     C.done = 0;
     pthread_cond_signal(&C.cv);
     pthread_mutex_unlock(&C.mu);
+}
+
+static void
+submit(void)
+{
+    submit_upto(-1);
 }
 
 void
@@ -347,6 +357,8 @@ scd_camp_update(void)
 }
 
 /* ---- the stored summary ---------------------------------------------------- */
+
+static void load_stored(const char *dir);
 
 int
 scd_camp_format(const scd_camp_summary *s, char **text, size_t *len)
@@ -395,6 +407,29 @@ scd_camp_parse_head(const char *text, scd_camp_summary *s)
             return -1;
     }
     return 0;
+}
+
+long
+scd_camp_stored_last(const char *dir)
+{
+    long id;
+    int had;
+    const char *check;
+    scd_camp_summary *keep = malloc(sizeof(*keep));
+    if (!keep)
+        return 0;
+    /* load_stored fills C.stored; keep what C holds */
+    had = C.have_stored;
+    check = C.check;
+    *keep = C.stored;
+    C.have_stored = 0;
+    load_stored(dir);
+    id = C.have_stored ? C.stored.id_last : 0;
+    C.have_stored = had;
+    C.check = check;
+    C.stored = *keep;
+    free(keep);
+    return id;
 }
 
 static void
@@ -561,7 +596,17 @@ scd_camp_init(const scd_config *c)
     if (pthread_create(&C.th, NULL, thread_main, NULL) != 0)
         return -1;
     C.running = 1;
-    scd_camp_update();   /* the campaign of the stored passes */
+    /* the campaign of the stored passes; when passes were recorded after
+     * the stored update (stopped before it was redone), first the stored
+     * update's own passes, so that the restart check always compares
+     * like with like, then all of them */
+    if (c->camp_enable && C.have_stored && scd_points_n() > 0 &&
+        scd_points_get(scd_points_n() - 1)->id > C.stored.id_last) {
+        submit_upto(C.stored.id_last);
+        C.due = 1;
+    } else {
+        scd_camp_update();
+    }
     return 0;
 }
 

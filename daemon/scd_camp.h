@@ -68,6 +68,9 @@ typedef struct {
     scd_camp_ps ps[SCD_POINTS_MAX_PASSES];
 } scd_camp_summary;
 
+/* scd_camp_stored_last - the last pass id of the update stored in
+ * state_dir (0 none): scd_points_init keeps its span */
+long scd_camp_stored_last(const char *state_dir);
 int scd_camp_init(const scd_config *c);
 void scd_camp_fini(void);
 void scd_camp_conf(const scd_config *c);

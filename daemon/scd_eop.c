@@ -24,6 +24,9 @@ static struct {
     unsigned long reloads;
     int warned_past, warned_pred, warned_none;
     int last_quality;
+    char path[SCD_CONF_PATH_MAX];   /* the file loaded from (a reload
+                                       frees the configuration it came
+                                       from) */
 } E;
 
 static int
@@ -84,6 +87,7 @@ scd_eop_init(const scd_config *c)
 {
     memset(&E, 0, sizeof(E));
     E.conf = c;
+    snprintf(E.path, sizeof(E.path), "%s", c->eop_file);
     E.last_quality = SCD_EOP_NONE;
     load(1);
     if (!E.have)
@@ -104,9 +108,12 @@ scd_eop_fini(void)
 void
 scd_eop_conf(const scd_config *c)
 {
-    int other = strcmp(c->eop_file, E.conf->eop_file) != 0;
+    /* E.conf may point to the configuration the reload just freed: only
+     * the new one is read */
+    int other = strcmp(c->eop_file, E.path) != 0;
     E.conf = c;
     if (other) {
+        snprintf(E.path, sizeof(E.path), "%s", c->eop_file);
         E.stat_ok = 0;
         load(0);
     }

@@ -301,10 +301,11 @@ remove_orphans(void)
 }
 
 int
-scd_points_init(const char *state_dir, double span_s, char *err, size_t n)
+scd_points_init(const char *state_dir, double span_s, long also_id, char *err, size_t n)
 {
     int i, np = scd_state_n_passes();
-    sc_epoch last;
+    sc_epoch last, also;
+    int have_also = 0;
     memset(&Q, 0, sizeof(Q));
     if (snprintf(Q.dir, sizeof(Q.dir), "%s/%s", state_dir, SCD_POINTS_DIR) >= (int)sizeof(Q.dir)) {
         snprintf(err, n, "state directory name too long");
@@ -318,11 +319,18 @@ scd_points_init(const char *state_dir, double span_s, char *err, size_t n)
     if (np == 0)
         return 0;
     last = scd_state_pass(np - 1)->t_end;
+    for (i = 0; i < np && also_id > 0; i++)
+        if (scd_state_pass(i)->id == also_id) {
+            also = scd_state_pass(i)->t_end;
+            have_also = 1;
+        }
     for (i = 0; i < np; i++) {
         const scd_pass_rec *r = scd_state_pass(i);
         char name[64], path[400], why[128] = "", *text;
         scd_points_pass p;
-        if (!r->points || sc_time_diff(last, r->t_end) > span_s)
+        double d_also = have_also ? sc_time_diff(also, r->t_end) : -1.0;
+        if (!r->points || (sc_time_diff(last, r->t_end) > span_s &&
+                           !(d_also >= 0.0 && d_also <= span_s)))
             continue;
         file_name(r->id, name, sizeof(name));
         snprintf(path, sizeof(path), "%s/%s", Q.dir, name);

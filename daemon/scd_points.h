@@ -40,9 +40,11 @@ typedef struct {
 
 /* scd_points_init - the directory dir/points (created), then the files of
  * the pass records in scd_state whose end lies within span_s of the last
- * record's end (those with points).  Orphan files are removed.  0, or -1
- * with err (the directory cannot be made). */
-int scd_points_init(const char *state_dir, double span_s, char *err, size_t n);
+ * record's end, or of the end of record also_id (> 0: the last pass of the
+ * campaign update stored before the stop, which the restart check
+ * recomputes).  Orphan files are removed.  0, or -1 with err (the
+ * directory cannot be made). */
+int scd_points_init(const char *state_dir, double span_s, long also_id, char *err, size_t n);
 void scd_points_fini(void);
 
 /* scd_points_store - write pass p's file (p->id set: the id its record

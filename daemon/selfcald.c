@@ -312,7 +312,8 @@ start(const opts *o)
         return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
     if (scd_eop_init(c) < 0)
         return scd_log(LOG_ERR, "eop: start-up failed"), -1;
-    if (scd_points_init(c->state_dir, c->camp_span_days * 86400.0, err, sizeof(err)) < 0)
+    if (scd_points_init(c->state_dir, c->camp_span_days * 86400.0,
+                        scd_camp_stored_last(c->state_dir), err, sizeof(err)) < 0)
         return scd_log(LOG_ERR, "campaign points: %s", err), -1;
     if (scd_units_init(c, scd_pass_feed, NULL) < 0)
         return -1;
@@ -344,8 +345,9 @@ stop(void)
         scd_pass_results();
     }
     scd_worker_fini();
-    /* a campaign solve in progress is abandoned: it is recomputed from the
-     * stored points at the next start */
+    /* a campaign solve in progress is waited for (seconds; its result is
+     * not used: the campaign is recomputed from the stored points at the
+     * next start) */
     scd_camp_fini();
     scd_pass_fini();
     scd_writeback_fini();

@@ -111,7 +111,9 @@ start_emu_serial() {
 
 # write_serial_conf SITE: $D/d.conf for one framed serial unit on $PTY
 # with unit time tags (year 2026), auto write-back through the unit, a
-# 1 s pass gap and captures, the state in $D/state
+# 1 s pass gap and captures, the state in $D/state; the campaign off
+# unless CAMPAIGN=yes (CAMPAIGN_CONF: more [campaign] lines): these tests
+# check the I/O paths against the fusion's deterministic write-backs
 write_serial_conf() {
   mkdir -p "$D/state"
   cat > "$D/d.conf" <<CONF
@@ -129,6 +131,9 @@ max_gap_s = 1
 mode = auto
 [corrections]
 backend = io
+[campaign]
+enable = ${CAMPAIGN:-no}
+${CAMPAIGN_CONF:-}
 [io]
 site = $1
 year = 2026

@@ -22,9 +22,10 @@
 #  - every pass recorded with its target id, low passes kept for linking;
 #  - passes linked (clusters of several passes, links kept by the gate);
 #  - at least one correction written and verified (the emulator's count);
-#    the passes after it see b + c (the campaign takes each pass's
-#    corrections in force off its points: their residuals after the write
-#    are those of the passes before it);
+#    the passes measured with a written correction in force see b + c
+#    (the campaign takes each pass's corrections off its points: their
+#    residuals are their noise, 1.6 m / 0.044 mrad a point, where a
+#    correction the unit did not apply would leave 12 m / 0.18 mrad);
 #  - the last campaign: A0 sigma <= 0.003 mrad (issue 16 asks 0.002: at
 #    10 Hz with all nine terms estimated it is 0.0026, not met; 0.0019 at
 #    20 Hz, the sigma going as 1 / sqrt(rate)); every estimated term
@@ -70,11 +71,7 @@ done
 read -r _ kind PTY _ < <(grep '^READY ' "$D/emu.out")
 [ "$kind" = serial ] && [ -c "$PTY" ] || fail "emulator READY line: $(cat "$D/emu.out")"
 
-write_serial_conf sh_selfcald_campaign
-cat >> "$D/d.conf" <<CONF
-[campaign]
-drag_b_m2_kg = 0
-CONF
+CAMPAIGN=yes CAMPAIGN_CONF="drag_b_m2_kg = 0" write_serial_conf sh_selfcald_campaign
 # the write-back section of write_serial_conf: components by default
 # range, azimuth, elevation
 
@@ -124,29 +121,33 @@ want(int(a.emu["zero_sets"]) >= len(corr), "ZERO_SET the emulator received", ">=
      a.emu["zero_sets"])
 truth = {"R0": 12.0, "IA": 0.18, "IE": -0.12, "CA": 0.10, "NPAE": -0.08, "TN": 0.06,
          "TE": -0.05, "TF": 0.15, "RS": 8.0}
-# the passes after the last write see b + c: the campaign takes each
-# pass's corrections in force off its points, so a correction the unit
-# did not apply would leave its size in those passes' residuals
-# (corrections in force = what the unit reported back: c on the wire's
-# grid, 1e-6 m and 1e-12 deg)
-cnew = corr[-1]["new"]
+# the passes after a write see b + c: the campaign takes each pass's
+# corrections in force off its points, so a correction the unit did not
+# apply would leave its size in those passes' residuals (corrections in
+# force = what the unit reported back: c on the wire's grid, 1e-6 m and
+# 1e-12 deg).  "after": passes measured with one of the written
+# corrections in force; "before": with none
 tol = [1.1e-6, 1.8e-14, 1.8e-14]
 est = [p for p in passes if "corrections_in_force" in p]
-after = set(p["id"] for p in est if
-            all(abs(p["corrections_in_force"][k] - cnew[k]) <= tol[k] for k in range(3)))
-before = set(p["id"] for p in est) - after
-want(len(after) >= 2 and len(before) >= 2, "passes before the last write / after it",
-     ">= 2 each", "%d / %d" % (len(before), len(after)))
+def written(c):
+    return any(all(abs(c[k] - w["new"][k]) <= tol[k] for k in range(3)) for w in corr)
+after = set(p["id"] for p in est if written(p["corrections_in_force"]))
+before = set(p["id"] for p in est if not any(p["corrections_in_force"][:3]))
+want(len(after) >= 2, "passes measured with a written correction in force (none: %d)" %
+     len(before), ">= 2", len(after))
+cnew = corr[-1]["new"]
 cp = {p["id"]: p for p in camp["passes"]}
 def med(ids, k):
     v = sorted(cp[i]["rms_m_rad_rad"][k] for i in ids if i in cp)
     return v[len(v) // 2]
-# and against the points' own noise: 5 m, 0.14 mrad over 10 samples a point
+# against the points' own noise (5 m, 0.14 mrad over 10 samples a point):
+# a correction not applied would leave its 12 m / 0.18 mrad there
 for k, unit, f, s_np in ((0, "m", 1.0, 5 / 10 ** 0.5), (1, "mrad", 1e3, 0.14e-3 / 10 ** 0.5),
                          (2, "mrad", 1e3, 0.14e-3 / 10 ** 0.5)):
-    rb, ra = med(before, k), med(after, k)
-    want(ra < 1.5 * rb and ra < 1.5 * s_np, "campaign residual rms %s after the write (%s)" % (
-        "RAE"[k], unit), "< 1.5 x %.4g, %.4g" % (rb * f, s_np * f), "%.4g" % (ra * f))
+    ra = med(after, k)
+    rb = "%.4g" % (med(before, k) * f) if before else "-"
+    want(ra < 1.5 * s_np, "residual rms %s of those passes (%s; with none: %s)" % (
+        "RAE"[k], unit, rb), "< 1.5 x %.4g" % (s_np * f), "%.4g" % (ra * f))
 print("correction written: range %+.3f m, az %+.5f mrad, el %+.5f mrad" % (
     cnew[0], cnew[1] * 1e3, cnew[2] * 1e3))
 terms = {t["name"]: t for t in camp["terms"]}

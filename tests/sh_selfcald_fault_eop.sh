@@ -31,7 +31,7 @@ FINALS="$SRC/data/eop/finals2000A-2025-12-to-2026-08.all"
 make_passes 900
 start_emu --serial --speed 300 --gap 1500 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 mkdir -p "$D/state"
-write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
+CAMPAIGN=yes write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 printf '[eop]\nfile = %s\n' "$D/finals.all" >> "$D/d.conf"
 start_daemon "$D/d.conf"
 grep -q "taken as zero" "$D/log" || fail "no start-up warning about the missing EOP file"

@@ -21,7 +21,7 @@ test_setup sh_selfcald_fault_nounit
 
 make_passes 900
 mkdir -p "$D/state"
-write_conf "$D/d.conf" "$D/state" frames "$D/pty"
+CAMPAIGN=yes write_conf "$D/d.conf" "$D/state" frames "$D/pty"
 start_daemon "$D/d.conf"
 wait_for "not s['writeback']['corrections_known'] and s['writeback']['corrections_reads_tried'] >= 3" \
   20 "the corrections tried three times"

@@ -18,8 +18,10 @@
 # estimate, and every correction record it reported; every pass that had
 # its campaign points on disk still has them, and none is missing
 # (campaign.points_missing 0); the campaign recomputed after the restart
-# equals the one stored before the kill whenever both cover the same
-# passes (restart_check "equal", never "different"; counted).  At the end: every
+# (over the stored update's own passes first) equals the one stored before
+# the kill: restart_check "equal" after every restart that found one
+# stored ("none" before the first update), never "different" or "other
+# passes".  At the end: every
 # capture under state_dir/captures replays through the daemon's reader
 # (capinfo: a clean end, or a torn last record); and the last pass the
 # run after the last kill estimated is replayed from that run's capture:
@@ -65,7 +67,7 @@ start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
 mkdir -p "$D/state"
 # the daemon's defaults: the preprocessing pipeline on (the passes carry
 # the standard atmosphere's refraction, which it removes)
-write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
+CAMPAIGN=yes write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 
 # the emulator's play clock in s of wall time at its speed (its live
 # stats: what it has played; while the daemon is dead it waits for the pty
@@ -114,13 +116,14 @@ camp_check() {
 import json, sys
 c = json.load(sys.stdin)["campaign"]
 print(c["restart_check"])
-sys.exit(1 if c["points_missing"] or c["restart_check"] == "different" else 0)'
+sys.exit(1 if c["points_missing"] or c["restart_check"] not in ("equal", "none") else 0)'
 }
 
 RANDOM=2718
 kills=0
 modes=(0 0 0 0)
 n_equal=0
+n_none=0
 last_gap=$(gap_before $NP)
 : > "$D/log"
 while :; do
@@ -130,6 +133,7 @@ while :; do
     check_kept "$D/before.json" "$D/after.json" || fail "kill $kills: a pass or correction reported before the kill is gone"
     v=$(camp_check) || fail "kill $kills: campaign after the restart: $v"
     [ "$v" = equal ] && n_equal=$((n_equal + 1))
+    [ "$v" = none ] && n_none=$((n_none + 1))
   fi
   # stop killing in time for the last pass to be read by one whole run
   t=$(now_s)
@@ -159,10 +163,11 @@ while :; do
   modes[$mode]=$(( ${modes[$mode]} + 1 ))
 done
 echo "$kills kills: ${modes[0]} at random moments, ${modes[1]} during estimation, ${modes[2]} just after a record, ${modes[3]} during a campaign update"
-echo "campaign after a restart equal to the stored one: $n_equal times (the others covered other passes: a pass recorded before its update finished)"
+echo "campaign after a restart equal to the stored one: $n_equal times ($n_none restarts before any update was stored)"
 [ $kills -ge 20 ] || fail "want >= 20 kills, got $kills"
 [ "${modes[3]}" -ge 5 ] || fail "want >= 5 kills during a campaign update, got ${modes[3]}"
-[ $n_equal -ge 5 ] || fail "want the restart check equal >= 5 times, got $n_equal"
+[ $((n_equal + n_none)) -eq $kills ] && [ $n_equal -ge 10 ] || \
+  fail "want the restart check equal after every restart that found an update (>= 10), got $n_equal equal, $n_none none of $kills"
 n_passes=$(python3 -c "import json; print(len(json.load(open('$D/after.json'))['passes']))")
 echo "passes on record after the kills: $n_passes"
 

@@ -27,7 +27,9 @@ start_emu() {
 # write_conf FILE STATE_DIR PROTOCOL PORT [EXTRA [io] LINES...]: the
 # configuration of sh_selfcald_live.sh (auto write-back, backend io,
 # captures on, max_gap_s 1 for serial frames / 5 for Modbus, or
-# $MAX_GAP_S)
+# $MAX_GAP_S).  The campaign is off unless CAMPAIGN=yes (CAMPAIGN_CONF:
+# more [campaign] lines): the fault tests check the I/O paths against the
+# fusion's deterministic write-backs; the campaign's own tests turn it on
 write_conf() {
   local f=$1 st=$2 proto=$3 port=$4 gap=1
   shift 4
@@ -49,6 +51,9 @@ max_gap_s = $gap
 mode = auto
 [corrections]
 backend = io
+[campaign]
+enable = ${CAMPAIGN:-no}
+${CAMPAIGN_CONF:-}
 [io]
 site = selfcald fault test
 year = 2026
