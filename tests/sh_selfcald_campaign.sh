@@ -38,7 +38,7 @@
 #  - restarted on the state itself: the recomputed campaign equals the
 #    stored one (restart_check "equal").
 #
-# Under the sanitizers (SELFCAL_SANITIZE set) the same run over one day
+# Under the sanitizers (SELFCAL_SANITIZE=ON) the same run over one day
 # (the code paths, each update several times slower): the accuracy and
 # linking-off figures are printed, not checked (one day is not the
 # issue's campaign); everything else is checked.
@@ -48,7 +48,7 @@ set -u
 test_setup sh_selfcald_campaign
 SPAN=259200
 FULL=1
-if [ -n "${SELFCAL_SANITIZE:-}" ]; then SPAN=86400; FULL=0; fi
+if [ "${SELFCAL_SANITIZE:-OFF}" = "ON" ]; then SPAN=86400; FULL=0; fi
 export FULL
 
 # shellcheck source=tests/campaign-scenario.bash
