@@ -639,7 +639,7 @@ scd_camp_conf(const scd_config *c)
 int scd_camp_fd(void) { return C.efd; }
 int scd_camp_busy(void) { return C.job != NULL || C.due; }
 const scd_camp_summary *scd_camp_latest(void) { return C.have_latest ? &C.latest : NULL; }
-const char *scd_camp_restart_check(void) { return C.check; }
+const char *scd_camp_restart_check(void) { return C.check ? C.check : "none"; }
 
 int
 scd_camp_input(const double c[SC_WB_N], sc_wb_input *in, long *pass_first, long *pass_last,

@@ -356,7 +356,9 @@ json_camp_brief(jsonw *w)
     const scd_camp_summary *s = scd_camp_latest();
     const scd_config *c = scd_conf_get();
     jsonw_object(w, "campaign");
-    jsonw_bool(w, "enabled", c->camp_enable);
+    /* no configuration (the control fuzzer runs the socket alone) reads as
+     * the campaign off */
+    jsonw_bool(w, "enabled", c && c->camp_enable);
     jsonw_bool(w, "busy", scd_camp_busy());
     jsonw_str(w, "restart_check", scd_camp_restart_check());
     jsonw_int(w, "points_missing", scd_points_missing());
@@ -457,7 +459,7 @@ reply_campaign(FILE *f, int json)
         return;
     }
     if (!s) {
-        fprintf(f, "campaign: %s\n", scd_conf_get()->camp_enable
+        fprintf(f, "campaign: %s\n", scd_conf_get() && scd_conf_get()->camp_enable
                 ? (scd_camp_busy() ? "the first update is being computed" : "no update yet")
                 : "off ([campaign] enable = no: corrections from the fusion)");
         return;
