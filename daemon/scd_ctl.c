@@ -17,6 +17,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <erfa.h>
+
 #include "jsonw.h"
 #include "report.h"
 #include "scd_camp.h"
@@ -318,15 +320,13 @@ static void
 json_mjd_utc(jsonw *w, const char *key, double mjd)
 {
     char buf[32];
-    int jd = (int)mjd + 2400001, a = jd + 32044, b = (4 * a + 3) / 146097;
-    int c = a - 146097 * b / 4, d = (4 * c + 3) / 1461, e = c - 1461 * d / 4;
-    int m = (5 * e + 2) / 153;
-    if (mjd <= 0) {
+    int y, m, d;
+    double fd;
+    if (mjd <= 0 || eraJd2cal(2400000.5, mjd, &y, &m, &d, &fd) != 0) {
         jsonw_str(w, key, "");
         return;
     }
-    snprintf(buf, sizeof(buf), "%04d-%02d-%02d", 100 * b + d - 4800 + m / 10,
-             m + 3 - 12 * (m / 10), e - (153 * m + 2) / 5 + 1);
+    snprintf(buf, sizeof(buf), "%04d-%02d-%02d", y, m, d);
     jsonw_str(w, key, buf);
 }
 

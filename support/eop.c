@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <erfa.h>
+
 #include "selfcal/constants.h"
 
 #define AS_RAD (SC_PI / (180.0 * 3600.0))
@@ -273,19 +275,12 @@ double
 eop_mjd_utc(const sc_leap_table *lt, sc_epoch tai)
 {
     sc_civil c;
-    long y, m, a;
-    double jdn;
-    if (sc_time_to_utc(lt, tai, &c) < 0)
+    double djm0, djm;
+    if (sc_time_to_utc(lt, tai, &c) < 0 || eraCal2jd(c.year, c.month, c.day, &djm0, &djm) != 0)
         return NAN;
-    /* the civil date's Julian day number (Fliegel and Van Flandern) */
-    y = c.year;
-    m = c.month;
-    a = (14 - m) / 12;
-    y = y + 4800 - a;
-    m = m + 12 * a - 3;
-    jdn = (double)(c.day + (153 * m + 2) / 5 + 365 * y + y / 4 - y / 100 + y / 400 - 32045);
     /* a leap second's 60th second counts into the day's last second */
-    return jdn - 2400001.0 + (c.hour * 3600.0 + c.minute * 60.0 + (c.second < 60 ? c.second : 59.999999999)) / 86400.0;
+    return djm + (c.hour * 3600.0 + c.minute * 60.0 + (c.second < 60 ? c.second : 59.999999999)) /
+                 86400.0;
 }
 
 int
