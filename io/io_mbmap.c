@@ -71,8 +71,8 @@ set_scale(io_mb_field *f, double s)
     }
 }
 
-static int
-parse_field(io_mb_field *f, const char *v, char *err, size_t n)
+int
+io_mb_field_parse(io_mb_field *f, const char *v, char *err, size_t n)
 {
     char table[16], type[8], order[16], extra[2];
     unsigned long addr;
@@ -132,7 +132,7 @@ io_mb_map_set(io_mb_map *m, const char *key, const char *value, char *err, size_
     int i;
     for (i = 0; i < IO_MB_NFIELDS; i++)
         if (!strcmp(key, io_mb_field_names[i]))
-            return parse_field(&m->f[i], value, err, n);
+            return io_mb_field_parse(&m->f[i], value, err, n);
     if (!strcmp(key, "slave")) {
         if (parse_bit(&m->slave, value, 247, err, n) < 0)
             return -1;

@@ -84,6 +84,10 @@ int io_mb_map_set(io_mb_map *m, const char *key, const char *value, char *err, s
  */
 int io_mb_map_finish(io_mb_map *m, char *err, size_t errn);
 
+/* io_mb_field_parse - one field from "TABLE ADDR TYPE ORDER SCALE" (for
+ * other register maps: io_met.h); 0, or -1 with a message in err */
+int io_mb_field_parse(io_mb_field *f, const char *v, char *err, size_t errn);
+
 /* io_mb_field_text - a field back as its "TABLE ADDR TYPE ORDER SCALE"
  * text (for captures and digests); buf of n >= 64 */
 void io_mb_field_text(const io_mb_field *f, char *buf, size_t n);

@@ -3,7 +3,8 @@
 # -fsanitize=fuzzer,address,undefined): fuzz_lexer (the frame lexer),
 # fuzz_capture (capture replay), fuzz_mbmap (Modbus register maps and the
 # decoding of an input block), fuzz_mbreply (the Modbus master's reply
-# handling, io_port_mb.c over libmodbus).
+# handling, io_port_mb.c over libmodbus), fuzz_met (the meteorological
+# sensor's NMEA lines and Modbus registers, io_met.c).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -20,7 +21,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(lexer capture mbmap mbreply)
+names=(lexer capture mbmap mbreply met)
 
 build() {
     local w=$1
@@ -38,6 +39,8 @@ build() {
     join
     bg "$cc" "${flags[@]}" -o "$w/fuzz_mbmap" "$here/fuzz_mbmap.c" "${io_all[@]}" "${libs[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_mbreply" "$here/fuzz_mbreply.c" "${io_all[@]}" "${libs[@]}"
+    join
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_met" "$here/fuzz_met.c" "${io_all[@]}" "${libs[@]}"
     join
 }
 
