@@ -38,7 +38,7 @@
 #include "selfcal/parse.h"
 
 enum { K_DOUBLE, K_INT, K_LONG, K_BOOL, K_GRAVITY, K_PATH, K_NAME, K_LEVEL, K_WBMODE,
-       K_COMPONENTS, K_BACKEND, K_EDITK, K_TERMS };
+       K_COMPONENTS, K_BACKEND, K_EDITK, K_TERMS, K_METSRC, K_METFB };
 
 typedef struct {
     const char *section, *name;
@@ -92,6 +92,12 @@ static const key_def keys[] = {
     {"fusion", "gate_chi2", K_DOUBLE, OFF(fusion_gate_chi2), 0, 1000, 1, 0},
     {"fusion", "confirm_n", K_INT, OFF(fusion_confirm_n), 0, 100, 1, 0},
     {"eop", "file", K_PATH, OFF(eop_file), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"met", "source", K_METSRC, OFF(met_source), 0, 0, 1, 0},
+    {"met", "port", K_NAME, OFF(met_port), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"met", "baud", K_INT, OFF(met_baud), 300, 921600, 1, 0},
+    {"met", "poll_s", K_DOUBLE, OFF(met_poll_s), 0.5, 3600, 1, 0},
+    {"met", "max_age_s", K_DOUBLE, OFF(met_max_age_s), 1, 86400, 1, 0},
+    {"met", "fallback", K_METFB, OFF(met_fallback), 0, 0, 1, 0},
     {"campaign", "enable", K_BOOL, OFF(camp_enable), 0, 0, 1, 0},
     {"campaign", "gravity", K_GRAVITY, OFF(camp_gravity), 0, 0, 1, 0},
     {"campaign", "span_days", K_DOUBLE, OFF(camp_span_days), 0.05, 60, 1, 0},
@@ -137,7 +143,7 @@ static const key_def keys[] = {
 
 /* every section: selfcald's and the preprocessing ones */
 static const char *const all_sections[] = {"daemon", "station", "pass", "estimator", "fusion",
-                                           "campaign", "eop", "writeback", "corrections", "io", "pipeline",
+                                           "campaign", "eop", "met", "writeback", "corrections", "io", "pipeline",
                                            "unwrap", "noise", "outliers", "systematic",
                                            "timetag", "refraction", "cutoff"};
 /* the preprocessing sections, parsed by prepconf_set */
@@ -147,6 +153,8 @@ static const char *const prep_sections[] = {"pipeline", "unwrap", "noise", "outl
 static const char *const comp_names[SC_WB_N] = {"range", "azimuth", "elevation", "time"};
 static const char *const mode_names[3] = {"off", "propose", "auto"};
 static const char *const backend_names[3] = {"none", "file", "io"};
+static const char *const met_source_names[4] = {"none", "serial", "modbus-tcp", "modbus-rtu"};
+static const char *const met_fallback_names[3] = {"refuse", "fixed", "last"};
 
 /* one parse */
 typedef struct {
@@ -157,6 +165,7 @@ typedef struct {
     int key_line[N_KEYS];  /* where each key was set, 0 = default */
     int syst_enable_line;  /* [systematic] enable given there, 0 = not */
     int syst_term_line;    /* the first other [systematic] key */
+    int met_map_line;      /* the last [met] register key given, 0 none */
     char syst_term[32];
 } parse_ctx;
 
@@ -239,6 +248,12 @@ scd_conf_defaults(scd_config *c)
                                        well below the smallest change allowed */
         c->wb_verify_tol[k] = 0.01 * c->wb.min_change[k];
     c->corr_backend = SCD_CORR_NONE;
+    c->met_source = SCD_MET_SRC_NONE;
+    c->met_baud = 4800;             /* NMEA 0183's rate */
+    c->met_poll_s = 10;
+    c->met_max_age_s = 300;
+    c->met_fallback = SCD_MET_FB_REFUSE;
+    io_met_map_default(&c->met_map);
 }
 
 /* ---- typed value parsers: the whole value must be one token ------------ */
@@ -390,6 +405,11 @@ set_choice(parse_ctx *p, const key_def *d, const char *v, void *dst)
         break;
     case K_WBMODE: i = parse_choice(v, mode_names, 3); form = "off, propose or auto"; break;
     case K_BACKEND: i = parse_choice(v, backend_names, 3); form = "none, file or io"; break;
+    case K_METSRC:
+        i = parse_choice(v, met_source_names, 4);
+        form = "none, serial, modbus-tcp or modbus-rtu";
+        break;
+    case K_METFB: i = parse_choice(v, met_fallback_names, 3); form = "refuse, fixed or last"; break;
     case K_TERMS:
         if (parse_terms(v, &bits) == 0) {
             *(unsigned *)dst = bits;
@@ -463,6 +483,10 @@ set_prep(parse_ctx *p, const char *section, const char *name, const char *v)
         set_err(p, p->line, "%s", why);
         return -1;
     }
+    if (!strcmp(section, "refraction"))
+        p->c->refr_given |= !strcmp(name, "pressure_hpa")    ? SCD_REFR_GIVEN_P
+                            : !strcmp(name, "temperature_c") ? SCD_REFR_GIVEN_T
+                            : !strcmp(name, "rh_percent")    ? SCD_REFR_GIVEN_RH : 0u;
     if (!strcmp(section, "systematic")) {
         if (!strcmp(name, "enable"))
             p->syst_enable_line = p->line;
@@ -488,6 +512,16 @@ key_fn(inipolicy *ip, void *user, int line, const char *section, const char *nam
         return set_prep(p, section, name, value);
     if (!strcmp(section, "io"))
         return add_io(p, name, value);
+    if (!strcmp(section, "met") && (!strcmp(name, "pressure") || !strcmp(name, "temperature") ||
+                                    !strcmp(name, "humidity") || !strcmp(name, "slave"))) {
+        char why[200];
+        p->met_map_line = line;
+        if (io_met_map_set(&p->c->met_map, name, value, why, sizeof(why)) < 0) {
+            set_err(p, line, "[met] %s: %s", name, why);
+            return -1;
+        }
+        return 0;
+    }
     for (k = 0; k < N_KEYS; k++)
         if (!strcmp(keys[k].section, section) && !strcmp(keys[k].name, name))
             return set_key(p, k, value);
@@ -592,6 +626,41 @@ check_estimator(parse_ctx *p)
                 "radar; docs/multiarc.md)");
 }
 
+/* [met]: a port for a sensor, the registers complete, a fixed fallback
+ * with the values it falls back to */
+static void
+check_met(parse_ctx *p)
+{
+    scd_config *c = p->c;
+    char why[200];
+    int src = c->met_source;
+    if (src == SCD_MET_SRC_NONE) {
+        if (c->met_port[0] || p->met_map_line)
+            set_err(p, c->met_port[0] ? blame(p, "met", "port", NULL, NULL) : p->met_map_line,
+                    "[met] a port or registers given, but source = none");
+        return;
+    }
+    if (!c->met_port[0])
+        set_err(p, blame(p, "met", "source", NULL, NULL), "[met] source = %s needs port = %s",
+                met_source_names[src], src == SCD_MET_SRC_MBTCP ? "HOST:PORT" : "/dev/...");
+    else if (src != SCD_MET_SRC_MBTCP && c->met_port[0] != '/')
+        set_err(p, blame(p, "met", "port", NULL, NULL), "[met] port: '%s' is not a device path",
+                c->met_port);
+    else if (src == SCD_MET_SRC_MBTCP && !strchr(c->met_port, ':'))
+        set_err(p, blame(p, "met", "port", NULL, NULL), "[met] port: '%s' is not HOST:PORT",
+                c->met_port);
+    if (src == SCD_MET_SRC_SERIAL && p->met_map_line)
+        set_err(p, p->met_map_line, "[met] registers are for a Modbus sensor, source is serial");
+    if ((src == SCD_MET_SRC_MBTCP || src == SCD_MET_SRC_MBRTU) &&
+        io_met_map_finish(&c->met_map, why, sizeof(why)) < 0)
+        set_err(p, p->met_map_line ? p->met_map_line : blame(p, "met", "source", NULL, NULL),
+                "[met] registers: %s", why);
+    if (c->met_fallback == SCD_MET_FB_FIXED && c->refr_given != SCD_REFR_GIVEN_ALL)
+        set_err(p, blame(p, "met", "fallback", NULL, NULL),
+                "[met] fallback = fixed: give the values it falls back to, [refraction] "
+                "pressure_hpa, temperature_c and rh_percent (the site's means)");
+}
+
 /* the library's rule for a station frame (a pole has none), not a copy */
 static int
 station_refused(const scd_config *c)
@@ -627,6 +696,7 @@ check_rules(parse_ctx *p)
         set_err(p, blame(p, "corrections", "backend", NULL, NULL),
                 "[corrections] backend = io needs an [io] section with the units");
     check_writeback(p);
+    check_met(p);
 }
 
 static int
@@ -705,6 +775,21 @@ scd_conf_load_text(const char *text, const char *name, scd_config *c, char *err,
     return st;
 }
 
+/* field by field (a struct's padding is not compared) */
+static int
+met_map_same(const io_met_map *a, const io_met_map *b)
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        const io_mb_field *x = &a->f[i], *y = &b->f[i];
+        if (x->present != y->present || x->addr != y->addr || x->words != y->words ||
+            x->is_signed != y->is_signed || x->lo_first != y->lo_first || x->mul != y->mul ||
+            x->div != y->div)
+            return 0;
+    }
+    return a->poll.slave == b->poll.slave;
+}
+
 int
 scd_conf_restart_needed(const scd_config *old, const scd_config *nw, char *what, size_t n)
 {
@@ -717,6 +802,10 @@ scd_conf_restart_needed(const scd_config *old, const scd_config *nw, char *what,
         k = "[daemon] control_group";
     else if (old->worker_queue != nw->worker_queue || old->max_pass_points != nw->max_pass_points)
         k = "[daemon] worker_queue / max_pass_points";
+    else if (old->met_source != nw->met_source || strcmp(old->met_port, nw->met_port) ||
+             old->met_baud != nw->met_baud ||
+             !met_map_same(&old->met_map, &nw->met_map))
+        k = "[met] source / port / baud / registers";
     else if (old->n_io != nw->n_io ||
              memcmp(old->io, nw->io, (size_t)old->n_io * sizeof(old->io[0])))
         k = "[io]";

@@ -31,6 +31,7 @@
 
 #include <stddef.h>
 
+#include "io_met.h"
 #include "prepconf.h"
 #include "selfcal/passdet.h"
 #include "selfcal/wbpolicy.h"
@@ -42,6 +43,14 @@
 #define SCD_CONF_DEFAULT_PATH "/etc/selfcal/selfcald.conf"
 
 enum { SCD_CORR_NONE = 0, SCD_CORR_FILE = 1, SCD_CORR_IO = 2 };
+/* [met] source and fallback (scd_met.h) */
+enum { SCD_MET_SRC_NONE = 0, SCD_MET_SRC_SERIAL, SCD_MET_SRC_MBTCP, SCD_MET_SRC_MBRTU };
+enum { SCD_MET_FB_REFUSE = 0, SCD_MET_FB_FIXED, SCD_MET_FB_LAST };
+/* [refraction] keys given (scd_config.refr_given) */
+#define SCD_REFR_GIVEN_P 1u
+#define SCD_REFR_GIVEN_T 2u
+#define SCD_REFR_GIVEN_RH 4u
+#define SCD_REFR_GIVEN_ALL 7u
 
 typedef struct {
     char key[80];
@@ -82,6 +91,20 @@ typedef struct {
     char leap_seconds[SCD_CONF_PATH_MAX];
     /* [eop] */
     char eop_file[SCD_CONF_PATH_MAX];     /* IERS finals2000A / EOP 20 C04; "" none */
+    /* [met] the meteorological sensor (scd_met.h) */
+    int met_source;                       /* SCD_MET_SRC_* */
+    char met_port[SCD_CONF_PATH_MAX];     /* serial / RTU device, or HOST:PORT */
+    int met_baud;
+    double met_poll_s;                    /* Modbus poll interval */
+    double met_max_age_s;                 /* older: stale */
+    int met_fallback;                     /* SCD_MET_FB_* */
+    io_met_map met_map;                   /* Modbus registers */
+    unsigned refr_given;                  /* SCD_REFR_GIVEN_* bits: the
+                                             [refraction] values given; those
+                                             not given are the sea-level
+                                             standard atmosphere's (as
+                                             selfcal-replay's), used with a
+                                             warning (scd_met) */
     /* [pipeline] enable and the preprocessing sections */
     int prep_enable;                      /* 1: pipeline before the solve */
     prepconf prep;                        /* lib units (rad, s, m) */

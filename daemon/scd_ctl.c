@@ -23,6 +23,7 @@
 #include "report.h"
 #include "scd_camp.h"
 #include "scd_eop.h"
+#include "scd_met.h"
 #include "scd_capture.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
@@ -191,6 +192,24 @@ json_pass(jsonw *w, const scd_pass_rec *r)
     jsonw_num(w, "yp_arcsec", r->eop[2] / SC_ARCSEC_RAD_LOCAL);
     jsonw_str(w, "data", scd_eop_quality_text(r->eop_quality));
     jsonw_end(w);
+    jsonw_object(w, "met_used");
+    jsonw_str(w, "source", scd_met_source_text(r->met_source));
+    jsonw_bool(w, "stale", scd_met_is_stale(r->met_source));
+    if (r->met_source) {
+        jsonw_num(w, "pressure_hpa", r->met[0]);
+        jsonw_num(w, "temperature_c", r->met[1]);
+        jsonw_num(w, "rh_percent", r->met[2]);
+    } else {
+        jsonw_num(w, "pressure_hpa", NAN);
+        jsonw_num(w, "temperature_c", NAN);
+        jsonw_num(w, "rh_percent", NAN);
+    }
+    if (r->met_age_s >= 0 && r->met_source)
+        jsonw_num(w, "reading_age_s", r->met_age_s);
+    else
+        jsonw_num(w, "reading_age_s", NAN);
+    jsonw_int(w, "readings", r->met_n);
+    jsonw_end(w);
     jsonw_num(w, "t_start_tai_s", (double)r->t_start.s + r->t_start.f);
     jsonw_num(w, "duration_s", sc_time_diff(r->t_end, r->t_start));
     jsonw_int(w, "samples", r->n);
@@ -217,6 +236,8 @@ json_pass(jsonw *w, const scd_pass_rec *r)
         jsonw_str(w, "excluded_because", "host clock stepped during the pass");
     else if (r->taint & SCD_TAINT_CORR)
         jsonw_str(w, "excluded_because", "the unit's corrections in force were not known");
+    else if (r->taint & SCD_TAINT_MET)
+        jsonw_str(w, "excluded_because", "stale meteorology ([met] fallback refuse)");
     jsonw_end(w);
 }
 
@@ -234,6 +255,7 @@ text_pass(FILE *f, const scd_pass_rec *r)
                 "%.5f)%s", r->b[0], r->b[1] * 1e3, r->b[2] * 1e3, r->sigma[0],
                 r->sigma[1] * 1e3, r->sigma[2] * 1e3,
                 r->taint & SCD_TAINT_CLOCK ? "  NOT FUSED: host clock stepped"
+                : r->taint & SCD_TAINT_MET ? "  NOT FUSED: stale meteorology"
                 : r->agree == 0 ? "  DISAGREES" : "");
     else if (r->status < 0)
         fprintf(f, "\n    estimation failed (status %d)", r->status);
@@ -328,6 +350,39 @@ json_mjd_utc(jsonw *w, const char *key, double mjd)
     }
     snprintf(buf, sizeof(buf), "%04d-%02d-%02d", y, m, d);
     jsonw_str(w, key, buf);
+}
+
+static void
+json_met(jsonw *w)
+{
+    scd_met_status ms;
+    scd_met_status_get(&ms);
+    jsonw_object(w, "met");
+    jsonw_str(w, "source", ms.source);
+    jsonw_str(w, "port", ms.port);
+    jsonw_str(w, "state", ms.state);
+    jsonw_bool(w, "stale", !strcmp(ms.state, "stale") || !strcmp(ms.state, "no reading yet"));
+    jsonw_str(w, "fallback", ms.fallback);
+    jsonw_bool(w, "port_up", ms.port_up);
+    if (ms.have) {
+        jsonw_num(w, "pressure_hpa", ms.p_hpa);
+        jsonw_num(w, "temperature_c", ms.t_c);
+        jsonw_num(w, "rh_percent", ms.rh_percent);
+        jsonw_num(w, "age_s", ms.age_s);
+    } else {
+        jsonw_num(w, "pressure_hpa", NAN);
+        jsonw_num(w, "temperature_c", NAN);
+        jsonw_num(w, "rh_percent", NAN);
+        jsonw_num(w, "age_s", NAN);
+    }
+    jsonw_num(w, "max_age_s", ms.max_age_s);
+    jsonw_int(w, "readings", (long)ms.readings);
+    jsonw_int(w, "bad", (long)ms.bad);
+    jsonw_int(w, "port_failures", (long)ms.port_failures);
+    jsonw_int(w, "stale_passes", (long)ms.stale_passes);
+    jsonw_str(w, "last_pass", ms.last_pass_source < 0 ? "" : scd_met_source_text(ms.last_pass_source));
+    jsonw_str(w, "last_error", ms.last_error);
+    jsonw_end(w);
 }
 
 static void
@@ -571,6 +626,7 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_end(&w);
     json_camp_brief(&w);
     json_eop(&w);
+    json_met(&w);
     jsonw_str(&w, "latest_report", C.reports);
     json_capture(&w);
     jsonw_object(&w, "faults");
@@ -635,6 +691,17 @@ reply_status(FILE *f, int json)
         scd_eop_status_get(&es);
         fprintf(f, "eop: %s%s%s; last pass: %s\n", es.state, es.path[0] ? " " : "", es.path,
                 scd_eop_quality_text(es.last_quality));
+    }
+    {
+        scd_met_status ms;
+        scd_met_status_get(&ms);
+        fprintf(f, "met: %s%s%s, %s", ms.source, ms.port[0] ? " " : "", ms.port, ms.state);
+        if (ms.have)
+            fprintf(f, " (%.1f hPa, %.1f C, %.0f %%, %.0f s old)", ms.p_hpa, ms.t_c, ms.rh_percent,
+                    ms.age_s);
+        fprintf(f, "; %lu readings, %lu bad, %lu stale passes; last pass: %s\n", ms.readings,
+                ms.bad, ms.stale_passes,
+                ms.last_pass_source < 0 ? "none yet" : scd_met_source_text(ms.last_pass_source));
     }
     fprintf(f, "write-back: %s%s%s; unit holds range %+.4f m az %+.6f mrad el %+.6f mrad; %lu "
             "writes, %lu verified, %lu failed; policy: %s\n",

@@ -18,7 +18,7 @@ static unsigned long fault_count[SCD_F_N];
 static const char *const fault_names[SCD_F_N] = {
     "config", "port", "modbus", "frame", "clock", "time_order", "state", "disk_full",
     "pass_overflow", "queue_full", "estimate", "inconsistent", "wb_verify", "wb_alarm",
-    "control", "eop"};
+    "control", "eop", "met"};
 
 static const char *const level_names[LOG_DEBUG + 1] = {
     "emerg", "alert", "crit", "err", "warning", "notice", "info", "debug"};

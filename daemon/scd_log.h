@@ -29,6 +29,7 @@ typedef enum {
     SCD_F_WB_ALARM,        /* write-back stopped (verify failures, limits) */
     SCD_F_CONTROL,         /* a malformed or refused control request */
     SCD_F_EOP,             /* the EOP file missing, damaged, or stale */
+    SCD_F_MET,             /* the met sensor: port lost, garbage, stale */
     SCD_F_N
 } scd_fault;
 

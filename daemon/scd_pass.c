@@ -16,6 +16,7 @@
 
 #include "scd_camp.h"
 #include "scd_eop.h"
+#include "scd_met.h"
 #include "scd_points.h"
 
 #include <errno.h>
@@ -148,8 +149,20 @@ pass_target(const sc_pass_info *info)
     return P.conf->camp_target >= 0 ? P.conf->camp_target : info->target;
 }
 
+/* the meteorology the pass used into its record */
 static void
-record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
+rec_met(scd_pass_rec *r, const scd_met_used *u)
+{
+    r->met[0] = u->p_hpa;
+    r->met[1] = u->t_c;
+    r->met[2] = u->rh_percent;
+    r->met_source = u->source;
+    r->met_age_s = u->age_s;
+    r->met_n = u->n;
+}
+
+static void
+record_unestimated(const sc_pass_info *info, const double c[SC_WB_N], const scd_met_used *mu)
 {
     scd_pass_rec r;
     memset(&r, 0, sizeof(r));
@@ -164,6 +177,7 @@ record_unestimated(const sc_pass_info *info, const double c[SC_WB_N])
     r.taint = P.taint;
     r.target = pass_target(info);
     pass_eop(info, &r);
+    rec_met(&r, mu);
     memcpy(r.c, c, sizeof(r.c));
     scd_state_add_pass(&r);
     P.st.passes_unusable++;
@@ -202,11 +216,15 @@ static void
 pass_ended(const sc_pass_info *info)
 {
     scd_job job;
+    scd_met_used mu;
     int link_only = info->quality == SC_PASS_TOO_LOW && P.conf->camp_enable &&
                     info->max_el_rad >= P.conf->camp_link_min_el_rad;
     P.st.passes_ended++;
+    scd_met_for_pass(&mu);
+    if (mu.source == SCD_MET_STALE_REFUSED)
+        P.taint |= SCD_TAINT_MET;
     if ((info->quality != SC_PASS_USABLE && !link_only) || P.cur < 0) {
-        record_unestimated(info, P.c);
+        record_unestimated(info, P.c, &mu);
         release_cur();
         return;
     }
@@ -219,6 +237,8 @@ pass_ended(const sc_pass_info *info)
     P.buf_taint[P.cur] = P.taint;
     memcpy(job.c, P.c, sizeof(job.c));
     fill_est_params(&job.par, P.conf);
+    job.met = mu;
+    scd_met_apply(&mu, &job.par.prep.prep.refr.atmos);
     {
         scd_pass_rec tmp;
         memset(&tmp, 0, sizeof(tmp));
@@ -228,7 +248,7 @@ pass_ended(const sc_pass_info *info)
     }
     if (scd_worker_submit(&job) < 0) {
         scd_log_fault(SCD_F_QUEUE_FULL, "pass ended while the estimator queue is full");
-        record_unestimated(info, P.c);
+        record_unestimated(info, P.c, &mu);
         release_cur();
         return;
     }
@@ -243,6 +263,7 @@ pass_started(void)
     P.overflow = 0;
     P.taint = 0;
     P.cur = -1;
+    scd_met_pass_begin();
     for (i = 0; i < P.n_buf; i++)
         if (!P.buf_busy[i]) {
             P.buf_busy[i] = 1;
@@ -384,6 +405,7 @@ job_done(scd_job *job)
     r->link_only = job->link_only;
     memcpy(r->eop, job->par.eop, sizeof(r->eop));
     r->eop_quality = job->eop_quality;
+    rec_met(r, &job->met);
     if (!job->buf_held)  /* else given back when the report is written */
         release_buf(job->buf);
     P.st.last_run_s = job->run_s;
@@ -426,7 +448,8 @@ job_done(scd_job *job)
                "(+- %.3f, %.5f, %.5f), %.0f ms, fusion: %s", r->id, r->b[0], r->b[1] * 1e3,
                r->b[2] * 1e3, r->sigma[0], r->sigma[1] * 1e3, r->sigma[2] * 1e3,
                job->run_s * 1e3,
-               r->taint ? "not fused (host clock stepped during the pass)"
+               r->taint & SCD_TAINT_MET ? "not fused (stale meteorology, [met] fallback refuse)"
+               : r->taint ? "not fused (host clock stepped during the pass)"
                : outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
     if (outcome >= 0 && !P.conf->camp_enable)
         scd_writeback_consider();

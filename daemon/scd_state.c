@@ -140,6 +140,10 @@ format_pass(FILE *f, const scd_pass_rec *r)
         double e[4] = {r->eop[0], r->eop[1], r->eop[2], 0};
         put_nums(f, "eop", e, 4);
     }
+    if (r->met_source) {   /* optional, as eop */
+        double mt[6] = {r->met[0], r->met[1], r->met[2], r->met_source, r->met_age_s, r->met_n};
+        put_nums(f, "met", mt, 6);
+    }
     fputc('\n', f);
 }
 
@@ -346,6 +350,21 @@ parse_pass(const char *line, scd_pass_rec *r, char *why, size_t n)
         }
         memcpy(r->eop, e, sizeof(r->eop));
         r->eop_quality = (int)e[3];
+    }
+    if (strstr(line, " met=")) {
+        double mt[6];
+        if (get_nums(line, "met", mt, 6) || get_whole(mt[3], 1, 7, "met", 3, why, n) < 0 ||
+            get_whole(mt[5], 0, 1e9, "met", 5, why, n) < 0 ||
+            !(mt[0] >= 100 && mt[0] <= 1200 && mt[1] >= -100 && mt[1] <= 100 && mt[2] >= 0 &&
+              mt[2] <= 100 && (mt[4] == -1 || (mt[4] >= 0 && mt[4] < 1e10)))) {
+            if (!strstr(why, "met"))
+                snprintf(why, n, "malformed met");
+            return -1;
+        }
+        memcpy(r->met, mt, sizeof(r->met));
+        r->met_source = (int)mt[3];
+        r->met_age_s = mt[4];
+        r->met_n = (int)mt[5];
     }
     return 0;
 }

@@ -62,10 +62,18 @@ typedef struct {
     double eop[3];                 /* Earth orientation used: UT1-UTC (s),
                                       xp, yp (rad) */
     int eop_quality;               /* EOP_* (support/eop.h), 9 none (zeros) */
+    double met[3];                 /* meteorology used by the refraction:
+                                      hPa, deg C, % */
+    int met_source;                /* SCD_MET_* (scd_met.h); 0: refraction
+                                      off, none used */
+    double met_age_s;              /* of the sensor's newest reading at the
+                                      pass end, -1 n/a */
+    int met_n;                     /* sensor readings averaged */
 } scd_pass_rec;
 
 /* why a pass is kept out of the fusion */
 #define SCD_TAINT_CLOCK 1           /* the host clock stepped during it */
+#define SCD_TAINT_MET 4             /* stale meteorology, fallback refuse */
 #define SCD_TAINT_CORR 2            /* the unit's corrections in force were
                                        unknown (not yet read) */
 

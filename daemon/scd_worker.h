@@ -13,6 +13,7 @@
 #define SELFCAL_SD_WORKER_H
 
 #include "scd_conf.h"
+#include "scd_met.h"
 #include "scd_state.h"
 #include "selfcal/npoint.h"
 #include "selfcal/obsmodel.h"
@@ -61,6 +62,7 @@ typedef struct {
                                by scd_worker_released, not with the result */
     double run_s;           /* wall time of the estimation */
     int eop_quality;        /* what par.eop rests on (scd_eop.h) */
+    scd_met_used met;       /* the meteorology in par.prep (scd_met.h) */
     int link_only;          /* 1: a pass below the single-pass elevation
                                limit: preprocessed (the first round's
                                cut-off at the configured one) for its

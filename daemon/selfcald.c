@@ -34,6 +34,7 @@
 #include "scd_camp.h"
 #include "scd_eop.h"
 #include "scd_fuse.h"
+#include "scd_met.h"
 #include "scd_points.h"
 #include "scd_log.h"
 #include "scd_notify.h"
@@ -138,6 +139,7 @@ reload(void)
         scd_writeback_conf(c);
         scd_camp_conf(c);
         scd_eop_conf(c);
+        scd_met_conf(c);
         scd_units_conf(c);
         scd_capture_conf(c);
         scd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
@@ -210,7 +212,7 @@ replay_turn(void)
 }
 
 static int
-collect_fds(struct pollfd *fds, int *n_ctl, int *n_units)
+collect_fds(struct pollfd *fds, int *n_ctl, int *n_units, int *n_met)
 {
     int n = 0;
     fds[n].fd = M.sfd;
@@ -222,19 +224,23 @@ collect_fds(struct pollfd *fds, int *n_ctl, int *n_units)
     *n_ctl = scd_ctl_pollfds(fds + n, MAX_FDS - n);
     n += *n_ctl;
     *n_units = scd_units_pollfds(fds + n, MAX_FDS - n);
-    return n + *n_units;
+    n += *n_units;
+    *n_met = scd_met_pollfds(fds + n, MAX_FDS - n);
+    return n + *n_met;
 }
 
 static int
 timeout_ms(void)
 {
-    int t = 500, u = scd_units_timeout_ms(), w = scd_notify_tick();
+    int t = 500, u = scd_units_timeout_ms(), w = scd_notify_tick(), m = scd_met_timeout_ms();
     if (M.replay && !M.replay_done && !M.replay_wait)
         return 0;
     if (u >= 0 && u < t)
         t = u;
     if (w >= 0 && w < t)
         t = w;
+    if (m >= 0 && m < t)
+        t = m;
     return t;
 }
 
@@ -242,7 +248,7 @@ static void
 loop_turn(void)
 {
     struct pollfd fds[MAX_FDS];
-    int n_ctl, n_units, n = collect_fds(fds, &n_ctl, &n_units), t = timeout_ms();
+    int n_ctl, n_units, n_met, n = collect_fds(fds, &n_ctl, &n_units, &n_met), t = timeout_ms();
     struct timespec ts = {t / 1000, (long)(t % 1000) * 1000000L};
     if (ppoll(fds, (nfds_t)n, &ts, NULL) < 0 && errno != EINTR) {
         scd_log(LOG_ERR, "ppoll: %s", strerror(errno));
@@ -257,7 +263,9 @@ loop_turn(void)
         scd_camp_results();
     scd_ctl_handle(fds + 3, n_ctl);
     scd_units_handle(fds + 3 + n_ctl, n_units);
+    scd_met_handle(fds + 3 + n_ctl + n_units, n_met);
     scd_units_tick();
+    scd_met_tick();
     if (scd_units_went_quiet())
         scd_pass_flush();
     if (M.replay)
@@ -312,6 +320,8 @@ start(const opts *o)
         return scd_log(LOG_ERR, "fusion: bad configuration"), -1;
     if (scd_eop_init(c) < 0)
         return scd_log(LOG_ERR, "eop: start-up failed"), -1;
+    if (scd_met_init(c) < 0)
+        return scd_log(LOG_ERR, "met: start-up failed"), -1;
     if (scd_points_init(c->state_dir, c->camp_span_days * 86400.0,
                         scd_camp_stored_last(c->state_dir), err, sizeof(err)) < 0)
         return scd_log(LOG_ERR, "campaign points: %s", err), -1;
@@ -354,6 +364,7 @@ stop(void)
     scd_units_fini();
     scd_fuse_fini();
     scd_points_fini();
+    scd_met_fini();
     scd_eop_fini();
     scd_state_tick();
     scd_state_fini();

@@ -121,6 +121,11 @@ write_serial_conf() {
 state_dir = $D/state
 control_socket = $D/ctl.sock
 capture = yes
+# the meteorology the passes were simulated with
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
 [station]
 lat_deg = 40
 lon_deg = 116

@@ -75,6 +75,11 @@ if [ -x "$B/daemon/selfcald" ] && [ -x "$B/tools/selfcalctl" ]; then
 [daemon]
 state_dir = $tmp/state
 control_socket = $tmp/ctl.sock
+# the meteorology the passes were simulated with
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
 [station]
 lat_deg = 40
 lon_deg = 116

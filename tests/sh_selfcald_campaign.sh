@@ -175,6 +175,11 @@ restart_on() {  # DIR EXTRA_CONF -> status.json, campaign.json in DIR
 [daemon]
 state_dir = $dir/state
 control_socket = $dir/ctl.sock
+# the meteorology the passes were simulated with
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
 [station]
 lat_deg = 40
 lon_deg = 116

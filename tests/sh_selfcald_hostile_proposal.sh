@@ -29,6 +29,11 @@ conf() { # conf FILE STATE_DIR [EXTRA WRITEBACK KEY]
 [daemon]
 state_dir = $2
 control_socket = $D/ctl.sock
+# the meteorology the passes were simulated with
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
 [station]
 lat_deg = 40
 lon_deg = 116

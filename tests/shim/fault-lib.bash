@@ -41,6 +41,11 @@ state_dir = $st
 control_socket = $D/ctl.sock
 capture = yes
 status_interval_s = 0.5
+# the meteorology the passes were simulated with
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
 [station]
 lat_deg = 40
 lon_deg = 116
