@@ -64,6 +64,7 @@ static const key_def keys[] = {
     {"daemon", "status_interval_s", K_DOUBLE, OFF(status_interval_s), 0.1, 3600, 1, 0},
     {"daemon", "read_batch_ms", K_INT, OFF(read_batch_ms), 0, 200, 1, 0},
     {"daemon", "capture", K_BOOL, OFF(capture), 0, 0, 1, 0},
+    {"daemon", "reports_keep", K_INT, OFF(reports_keep), 0, 100000, 1, 0},
     {"daemon", "capture_max_mb", K_DOUBLE, OFF(capture_max_mb), 1, 1e6, 1, 0},
     {"daemon", "capture_max_age_days", K_DOUBLE, OFF(capture_max_age_days), 0.01, 3650, 1, 0},
     {"station", "lat_deg", K_DOUBLE, OFF(lat_deg), -90, 90, 1, 0},
@@ -202,6 +203,7 @@ scd_conf_defaults(scd_config *c)
     c->status_interval_s = 5.0;
     c->read_batch_ms = 50;
     c->capture = 1;
+    c->reports_keep = 500;
     c->capture_max_mb = 1024;
     c->capture_max_age_days = 90;
     c->lat_deg = c->lon_deg = c->h_m = NAN;   /* required */

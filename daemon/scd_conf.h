@@ -73,6 +73,7 @@ typedef struct {
                                              read at most every this many ms
                                              (0: at every byte) */
     int capture;                          /* 1: raw captures on */
+    int reports_keep;                     /* passes' reports archived */
     double capture_max_mb, capture_max_age_days;
     /* [station] */
     double lat_deg, lon_deg, h_m;

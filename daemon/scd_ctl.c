@@ -31,6 +31,7 @@
 #include "scd_points.h"
 #include "scd_state.h"
 #include "scd_units.h"
+#include "scd_worker.h"
 #include "scd_writeback.h"
 #include "selfcal/campaign.h"
 #include "selfcal/constants.h"
@@ -283,6 +284,113 @@ reply_passes(FILE *f, int json)
         text_pass(f, scd_state_pass(i));
     if (!n)
         fprintf(f, "no passes recorded\n");
+}
+
+/* the directory of pass r's archived report, 0 when it exists */
+static int
+archive_dir(const scd_pass_rec *r, char *dir, size_t n)
+{
+    char name[32];
+    struct stat sb;
+    size_t len = strlen(C.reports);
+    if (r->status < 0 || r->status == SCD_PASS_NOT_ESTIMATED ||
+        scd_worker_archive_name(r->t_start, name, sizeof(name)) < 0 || len < 7)
+        return -1;
+    /* C.reports is ".../reports/latest" */
+    if (snprintf(dir, n, "%.*sarchive/%s", (int)(len - 6), C.reports, name) >= (int)n)
+        return -1;
+    return stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode) ? 0 : -1;
+}
+
+static void
+json_report_entry(jsonw *w, const scd_pass_rec *r, const char *dir)
+{
+    char path[SCD_CONF_PATH_MAX + 96];
+    jsonw_object(w, NULL);
+    jsonw_int(w, "id", r->id);
+    json_utc(w, "start_utc", r->t_start);
+    jsonw_int(w, "target", r->target);
+    jsonw_num(w, "max_elevation_deg", r->max_el_rad / SC_DEG_RAD);
+    jsonw_str(w, "directory", dir);
+    snprintf(path, sizeof(path), "%s/report.html", dir);
+    jsonw_str(w, "html", path);
+    snprintf(path, sizeof(path), "%s/report.json", dir);
+    jsonw_str(w, "json", path);
+    jsonw_end(w);
+}
+
+/* reports: the passes whose report is archived (state_dir/reports/archive) */
+static void
+reply_reports(FILE *f, int json)
+{
+    char dir[SCD_CONF_PATH_MAX + 64], t0[48];
+    int i, n = scd_state_n_passes(), k = 0;
+    jsonw w;
+    if (json) {
+        jsonw_init(&w, f);
+        jsonw_object(&w, NULL);
+        report_json_head(&w, "daemon-reports");
+        jsonw_array(&w, "reports");
+    }
+    for (i = 0; i < n; i++) {
+        const scd_pass_rec *r = scd_state_pass(i);
+        if (archive_dir(r, dir, sizeof(dir)) < 0)
+            continue;
+        k++;
+        if (json)
+            json_report_entry(&w, r, dir);
+        else
+            fprintf(f, "pass %ld: %s, satellite %d, max el %5.1f deg: %s/report.html\n", r->id,
+                    utc_text(r->t_start, t0, sizeof(t0)), r->target, r->max_el_rad / SC_DEG_RAD,
+                    dir);
+    }
+    if (json) {
+        jsonw_end(&w);
+        jsonw_end(&w);
+        fputc('\n', f);
+    } else if (!k) {
+        fprintf(f, "no archived reports\n");
+    }
+}
+
+/* report ID: one pass's record and where its archived report is */
+static void
+reply_report(FILE *f, int json, const char *id_text)
+{
+    char dir[SCD_CONF_PATH_MAX + 64], *end;
+    long id = strtol(id_text, &end, 10);
+    int i, n = scd_state_n_passes();
+    jsonw w;
+    for (i = 0; *end == '\0' && end != id_text && i < n; i++) {
+        const scd_pass_rec *r = scd_state_pass(i);
+        if (r->id != id)
+            continue;
+        if (archive_dir(r, dir, sizeof(dir)) < 0) {
+            fprintf(f, json ? "{\"ok\": false, \"message\": \"pass %ld has no archived report\"}\n"
+                            : "refused: pass %ld has no archived report\n", id);
+            return;
+        }
+        if (json) {
+            jsonw_init(&w, f);
+            jsonw_object(&w, NULL);
+            report_json_head(&w, "daemon-report");
+            jsonw_object(&w, "report");
+            jsonw_str(&w, "directory", dir);
+            jsonw_end(&w);
+            jsonw_array(&w, "pass");
+            json_pass(&w, r);
+            jsonw_end(&w);
+            jsonw_end(&w);
+            fputc('\n', f);
+        } else {
+            text_pass(f, r);
+            fprintf(f, "report: %s/report.html (and report.json, preprocessing.json, pass.tdm)\n", dir);
+        }
+        return;
+    }
+    scd_log_fault(SCD_F_CONTROL, "control: report of an unknown pass");
+    fprintf(f, json ? "{\"ok\": false, \"message\": \"no pass %s\"}\n" : "refused: no pass %s\n",
+            id_text);
 }
 
 static void
@@ -737,11 +845,21 @@ reply_action(FILE *f, int json, int ok, const char *what)
 static void
 run_command(FILE *f, const char *line)
 {
-    char cmd[32] = "", opt[16] = "";
+    char cmd[32] = "", opt[16] = "", opt2[16] = "";
     const char *why;
-    int json, n = sscanf(line, "%31s %15s", cmd, opt);
+    int json, n = sscanf(line, "%31s %15s %15s", cmd, opt, opt2);
+    if (n >= 2 && !strcmp(cmd, "report")) {   /* report ID [json] */
+        json = n == 3 && !strcmp(opt2, "json");
+        if (n == 3 && !json) {
+            scd_log_fault(SCD_F_CONTROL, "control: malformed request");
+            reply_action(f, json, 0, "malformed request");
+        } else {
+            reply_report(f, json, opt);
+        }
+        return;
+    }
     json = n == 2 && !strcmp(opt, "json");
-    if (n < 1 || (n == 2 && !json)) {
+    if (n < 1 || n > 2 || (n == 2 && !json)) {
         scd_log_fault(SCD_F_CONTROL, "control: malformed request");
         reply_action(f, json, 0, "malformed request");
     } else if (!strcmp(cmd, "status"))
@@ -752,6 +870,8 @@ run_command(FILE *f, const char *line)
         reply_corrections(f, json);
     else if (!strcmp(cmd, "campaign"))
         reply_campaign(f, json);
+    else if (!strcmp(cmd, "reports"))
+        reply_reports(f, json);
     else if (!strcmp(cmd, "approve")) {
         int ok = scd_writeback_approve(&why) == 0;
         reply_action(f, json, ok, why);

@@ -5,10 +5,12 @@
 #include "scd_fuse.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "scd_log.h"
 #include "selfcal/status.h"
+#include "selfcal/time.h"
 
 static struct {
     sc_fusion f;
@@ -16,7 +18,43 @@ static struct {
     int recent_agree;        /* consecutive latest estimated passes agreeing */
     long first, last;        /* pass ids in the fused state */
     int n_refused;           /* stored records the fusion refused at init */
+    report_history_entry hist[SCD_FUSE_HISTORY];  /* oldest first */
+    int n_hist;
 } F;
+
+/* the merged pass and the fused estimate after it, for the history plot */
+static void
+push_history(const scd_pass_rec *r)
+{
+    double b[SC_FUSE_NB_MAX], cov[SC_FUSE_NB_MAX][SC_FUSE_NB_MAX];
+    report_history_entry *h;
+    int k;
+    if (sc_fuse_estimate(&F.f, NULL, b, cov, NULL) < 0)
+        return;
+    if (F.n_hist == SCD_FUSE_HISTORY) {
+        memmove(F.hist, F.hist + 1, (SCD_FUSE_HISTORY - 1) * sizeof(F.hist[0]));
+        F.n_hist--;
+    }
+    h = &F.hist[F.n_hist++];
+    memset(h, 0, sizeof(*h));
+    if (sc_time_to_iso(NULL, r->t_start, 0, h->label, sizeof(h->label)) < 0)
+        snprintf(h->label, sizeof(h->label), "pass %ld", r->id);
+    h->np = F.nb;
+    for (k = 0; k < F.nb && k < 4; k++) {
+        h->bias[k] = r->b[k] - r->c[k];
+        h->sigma[k] = r->sigma[k];
+        h->fused_bias[k] = b[k];
+        h->fused_sigma[k] = sqrt(cov[k][k]);
+    }
+}
+
+int
+scd_fuse_history(report_history_entry *out, int max)
+{
+    int n = F.n_hist < max ? F.n_hist : max;
+    memcpy(out, F.hist + (F.n_hist - n), (size_t)n * sizeof(out[0]));
+    return n;
+}
 
 static void
 to_fuse_pass(const scd_pass_rec *r, int nb, sc_fuse_pass *p)
@@ -64,6 +102,7 @@ scd_fuse_add(scd_pass_rec *rec, double *chi2)
                 F.first = rec->id;
         }
         F.last = rec->id;
+        push_history(rec);
     }
     return outcome;
 }

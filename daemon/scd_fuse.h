@@ -11,6 +11,7 @@
 #define SELFCAL_SD_FUSE_H
 
 #include "scd_conf.h"
+#include "report.h"
 #include "scd_state.h"
 #include "selfcal/fusion.h"
 #include "selfcal/wbpolicy.h"
@@ -36,5 +37,11 @@ int scd_fuse_input(const double c[SC_WB_N], sc_wb_input *in, long *pass_first,
                   long *pass_last);
 
 const sc_fusion *scd_fuse_state(void);
+
+/* the history plot of a pass's report: the last SCD_FUSE_HISTORY merged
+ * passes, each its own estimate of the raw bias (b - c) with its sigmas
+ * and the fused estimate after it (rebuilt from the records at start) */
+#define SCD_FUSE_HISTORY 30
+int scd_fuse_history(report_history_entry *out, int max);
 
 #endif

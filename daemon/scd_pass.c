@@ -123,6 +123,7 @@ fill_est_params(scd_est_params *p, const scd_config *c)
     p->prep = c->prep;
     p->camp_bin_s = c->camp_enable ? c->camp_bin_s : 0.0;
     /* the latest pass's report where selfcalctl points to it */
+    p->report_keep = c->reports_keep;
     if (snprintf(p->report_dir, sizeof(p->report_dir), "%s/reports", c->state_dir) >=
         (int)sizeof(p->report_dir))
         p->report_dir[0] = '\0';
@@ -239,6 +240,7 @@ pass_ended(const sc_pass_info *info)
     fill_est_params(&job.par, P.conf);
     job.met = mu;
     scd_met_apply(&mu, &job.par.prep.prep.refr.atmos);
+    job.par.n_history = scd_fuse_history(job.par.history, SCD_FUSE_HISTORY);
     {
         scd_pass_rec tmp;
         memset(&tmp, 0, sizeof(tmp));

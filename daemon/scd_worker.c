@@ -13,6 +13,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "scd_worker.h"
 
+#include <dirent.h>
 #include <errno.h>
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -263,6 +264,86 @@ write_prep_json(const scd_job *job, const est_ctx *e, const char *dir)
     close_tmp(f, path, tmp, 1);
 }
 
+/* a name of the archive ("pass-YYYYmmddTHHMMSSZ") */
+static int
+archive_entry(const struct dirent *d)
+{
+    return !strncmp(d->d_name, "pass-", 5) && strlen(d->d_name) == 21;
+}
+
+/* remove an archived pass's directory and the files in it */
+static void
+remove_archived(const char *dir)
+{
+    char path[1100];
+    DIR *dp = opendir(dir);
+    struct dirent *d;
+    if (dp) {
+        while ((d = readdir(dp)))
+            if (d->d_name[0] != '.' && snprintf(path, sizeof(path), "%s/%s", dir, d->d_name) <
+                                           (int)sizeof(path))
+                unlink(path);
+        closedir(dp);
+    }
+    if (rmdir(dir) < 0)
+        scd_log(LOG_WARNING, "reports: cannot remove %s: %s", dir, strerror(errno));
+}
+
+/*
+ * The report just written kept: report_dir/archive/pass-<start, UTC>/
+ * holds hard links to the files of latest/ (which are replaced by rename,
+ * so the links keep this pass's), no copy; the oldest beyond keep are
+ * removed (names sort by time).  keep 0: nothing archived.
+ */
+int
+scd_worker_archive_name(sc_epoch t_start, char *buf, size_t n)
+{
+    sc_civil u;
+    if (sc_time_to_utc(NULL, t_start, &u) != SC_OK)
+        return -1;
+    return snprintf(buf, n, "pass-%04d%02d%02dT%02d%02d%02dZ", u.year % 10000, u.month % 100,
+                    u.day % 100, u.hour % 100, u.minute % 100, (int)u.second % 100) < (int)n ? 0 : -1;
+}
+
+static void
+archive_report(const scd_job *job, const char *latest)
+{
+    char arch[600], name[32], dir[700], a[1100], b[1100];
+    struct dirent **names = NULL, *d;
+    DIR *dp;
+    int n, i;
+    if (job->par.report_keep <= 0 || scd_worker_archive_name(job->info.t_start, name, sizeof(name)) < 0)
+        return;
+    snprintf(arch, sizeof(arch), "%s/archive", job->par.report_dir);
+    snprintf(dir, sizeof(dir), "%s/%s", arch, name);
+    if ((mkdir(arch, 0750) < 0 && errno != EEXIST) || (mkdir(dir, 0750) < 0 && errno != EEXIST)) {
+        scd_log_fault(SCD_F_STATE, "reports: cannot create %s: %s", dir, strerror(errno));
+        return;
+    }
+    if (!(dp = opendir(latest)))
+        return;
+    while ((d = readdir(dp))) {
+        if (d->d_name[0] == '.' || strstr(d->d_name, ".tmp"))
+            continue;
+        if (snprintf(a, sizeof(a), "%s/%s", latest, d->d_name) >= (int)sizeof(a) ||
+            snprintf(b, sizeof(b), "%s/%s", dir, d->d_name) >= (int)sizeof(b))
+            continue;
+        unlink(b);
+        if (link(a, b) < 0)
+            scd_log(LOG_WARNING, "reports: cannot archive %s: %s", a, strerror(errno));
+    }
+    closedir(dp);
+    if ((n = scandir(arch, &names, archive_entry, alphasort)) < 0)
+        return;
+    for (i = 0; i < n; i++) {
+        if (i < n - job->par.report_keep &&
+            snprintf(a, sizeof(a), "%s/%s", arch, names[i]->d_name) < (int)sizeof(a))
+            remove_archived(a);
+        free(names[i]);
+    }
+    free(names);
+}
+
 /*
  * The pass's report (support/report.c: report.json + report.html) of
  * the observations the solve saw (preprocessed when the pipeline is on),
@@ -301,6 +382,8 @@ write_pass_report(const scd_job *job, const est_ctx *e, int st, const sc_leap_ta
     in.res = &e->res.est;
     in.status = st;
     in.edit = e->res.edit;
+    in.history = job->par.history;
+    in.n_history = job->par.n_history;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0)
         scd_log_fault(SCD_F_STATE, "reports: %s", msg);
     write_prep_json(job, e, dir);
@@ -315,6 +398,7 @@ write_pass_report(const scd_job *job, const est_ctx *e, int st, const sc_leap_ta
     if (!ok)
         scd_log(LOG_WARNING, "reports: TDM export: %s", terr.msg);
     close_tmp(f, path, tmp, ok);
+    archive_report(job, dir);
 }
 
 /* the pipeline's statistics in one log line (pipeline_print_result's items) */

@@ -13,6 +13,7 @@
 #define SELFCAL_SD_WORKER_H
 
 #include "scd_conf.h"
+#include "scd_fuse.h"
 #include "scd_met.h"
 #include "scd_state.h"
 #include "selfcal/npoint.h"
@@ -37,6 +38,10 @@ typedef struct {
     double camp_bin_s;      /* > 0: the campaign's normal points of this
                                bin are formed from what the solve saw
                                (scd_job.pts); 0: none */
+    int report_keep;        /* passes' reports kept in report_dir/archive */
+    report_history_entry history[SCD_FUSE_HISTORY];  /* the report's history
+                                                        plot (scd_fuse.h) */
+    int n_history;
     char report_dir[512];   /* "": none; else reports go to
                                report_dir/latest/ (report.json, report.html,
                                pass.tdm) after every estimated pass */
@@ -73,6 +78,11 @@ typedef struct {
     double (*pts_sigma)[3];
     int n_pts;
 } scd_job;
+
+/* scd_worker_archive_name - the directory name of a pass's archived
+ * report under report_dir/archive: "pass-YYYYmmddTHHMMSSZ" of its start
+ * (UTC, ERFA's leap seconds); 0, or -1 */
+int scd_worker_archive_name(sc_epoch t_start, char *buf, size_t n);
 
 /* estimator function (replaceable for tests: a fake that sleeps) */
 typedef void (*scd_worker_fn)(scd_job *job, const sc_leap_table *lt);

@@ -111,6 +111,14 @@ CONF
   $CTL --json campaign > "$tmp/campaign.json" || fail "selfcalctl campaign"
   $CTL --json passes > "$tmp/passes.json" || fail "selfcalctl passes"
   $CTL --json corrections > "$tmp/corr.json" || fail "selfcalctl corrections"
+  $CTL --json reports > "$tmp/reports.json" || fail "selfcalctl reports"
+  rid=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))["reports"]; print(r[-1]["id"] if r else "")'         "$tmp/reports.json")
+  [ -n "$rid" ] || fail "no archived report: $(cat "$tmp/reports.json")"
+  $CTL --json report "$rid" > "$tmp/report1.json" || fail "selfcalctl report $rid"
+  $CTL report 999999 >/dev/null 2>&1 && fail "selfcalctl report of an unknown pass: exit 0"
+  adir=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["report"]["directory"])'          "$tmp/report1.json")
+  cmp -s "$adir/report.json" "$tmp/state/reports/latest/report.json" ||
+    fail "the archived report.json of the last pass is not the latest one"
   kill "$PID"; wait "$PID" 2>/dev/null || true; PID=
   python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["passes"]; sys.exit(not any(x["estimated"] for x in p))' \
     "$tmp/passes.json" || fail "the daemon estimated no pass: $(cat "$tmp/passes.json")"
@@ -118,7 +126,8 @@ CONF
   cp "$tmp/state/reports/latest/preprocessing.json" "$tmp/daemon-prep.json"
   docs+=("$tmp/daemon-report.json=report" "$tmp/daemon-prep.json=daemon-preprocessing"
          "$tmp/status.json=daemon-status" "$tmp/campaign.json=daemon-campaign"
-         "$tmp/passes.json=daemon-passes" "$tmp/corr.json=daemon-corrections")
+         "$tmp/passes.json=daemon-passes" "$tmp/corr.json=daemon-corrections"
+         "$tmp/reports.json=daemon-reports" "$tmp/report1.json=daemon-report")
 else
   echo "no daemon in this build: selfcald's documents not checked"
 fi

@@ -64,4 +64,27 @@ assert 1 <= int(emu["zero_sets"]) <= 1 + st["faults"]["wb_verify"] + st["faults"
 saw_b_plus_c(a, c)
 sys.exit(0 if ok else 1)
 PY
+
+# the reports: one archived per estimated pass (hard links into
+# reports/archive), the last one's history plot holding the passes fused
+# before it, each the pass's raw bias (b - c) and the fused estimate after it
+python3 -B - "$D" <<'PY' || fail "the archived reports and the history plot"
+import json, os, sys
+d = sys.argv[1]
+passes = json.load(open(d + "/passes.json"))["passes"]
+est = [p for p in passes if p["estimated"]]
+arch = sorted(os.listdir(d + "/state/reports/archive"))
+print("estimated passes %d, archived reports %s" % (len(est), arch))
+assert len(arch) == len(est), (arch, len(est))
+last = json.load(open(d + "/state/reports/archive/" + arch[-1] + "/report.json"))
+h = last["history"]
+fused = [p for p in est[:-1] if not p["fused_excluded"] and p["agrees"] == 1]
+print("history entries %d (passes fused before the last: %d)" % (len(h), len(fused)))
+assert len(h) == len(fused) and len(h) >= 2, (len(h), len(fused))
+for e, p in zip(h, fused):
+    raw = p["bias_m_rad_rad"][0] - p["corrections_in_force"][0]
+    assert abs(e["pass"]["bias"]["range_m"] - raw) < 1e-9, (e, p)
+html = open(d + "/state/reports/archive/" + arch[-1] + "/report.html").read()
+assert 'id="plot-history-' in html, "no history plot"
+PY
 echo PASS

@@ -131,6 +131,29 @@ static const bad_case bad[] = {
     {"preprocessing key given twice", BASE "[refraction]\npressure_hpa = 1000\n"
      "rh_percent = 50\npressure_hpa = 990\n", 8,
      "[refraction] pressure_hpa: given twice (first at line 6)"},
+    /* [met]: the sensor's keys and their rules */
+    {"met source unknown", BASE "[met]\nsource = nmea\n", 6,
+     "[met] source: 'nmea': expected none, serial, modbus-tcp or modbus-rtu"},
+    {"met serial without a port", BASE "[met]\nsource = serial\n", 6,
+     "[met] source = serial needs port = /dev/..."},
+    {"met serial port not a path", BASE "[met]\nsource = serial\nport = ttyUSB2\n", 7,
+     "[met] port: 'ttyUSB2' is not a device path"},
+    {"met TCP port not HOST:PORT", BASE "[met]\nsource = modbus-tcp\nport = 10.0.0.5\n", 7,
+     "is not HOST:PORT"},
+    {"met port with source none", BASE "[met]\nport = /dev/ttyUSB2\n", 6,
+     "a port or registers given, but source = none"},
+    {"met registers on a serial sensor", BASE "[met]\nsource = serial\nport = /dev/ttyS1\n"
+     "pressure = input 4 u16 hi-first 0.1\n", 8, "registers are for a Modbus sensor"},
+    {"met register malformed", BASE "[met]\nsource = modbus-tcp\nport = h:502\n"
+     "humidity = input 2 u16\n", 8, "[met] humidity: expected 'TABLE ADDR TYPE ORDER SCALE'"},
+    {"met register holding", BASE "[met]\nsource = modbus-tcp\nport = h:502\n"
+     "pressure = holding 0 u16 hi-first 0.1\n", 8, "input registers only"},
+    {"met registers overlapping", BASE "[met]\nsource = modbus-rtu\nport = /dev/ttyS1\n"
+     "pressure = input 1 u32 hi-first 0.01\n", 8, "overlaps"},
+    {"met fixed fallback without values", BASE "[met]\nsource = serial\nport = /dev/ttyS1\n"
+     "fallback = fixed\n", 8, "fallback = fixed: give the values it falls back to"},
+    {"met max age zero", BASE "[met]\nmax_age_s = 0\n", 6, "[met] max_age_s: 0 outside [1, 86400]"},
+    {"met fallback unknown", BASE "[met]\nfallback = zero\n", 6, "expected refuse, fixed or last"},
     {"unknown preprocessing key", BASE "[cutoff]\nmin_el = 5\n", 6,
      "[cutoff] min_el: unknown key"},
 #ifndef SELFCAL_HAVE_IO
@@ -266,6 +289,43 @@ test_units(void **state)
     assert_int_equal(c.wb.mode, SC_WB_PROPOSE);
     assert_int_equal(c.wb.enabled, 1u | 4u);
     assert_string_equal(c.corr_file, "/tmp/x/corr.txt");
+}
+
+/* a Modbus met sensor: every key as written; the [refraction] values
+ * given are flagged (only all three allow fallback = fixed) */
+static void
+test_met(void **state)
+{
+    static scd_config c;
+    char err[SCD_CONF_MSG_MAX] = "";
+    const char *text = BASE "[refraction]\npressure_hpa = 955\ntemperature_c = 12\nrh_percent = 40\n"
+                       "[met]\nsource = modbus-rtu\nport = /dev/ttyS3\nbaud = 19200\n"
+                       "pressure = input 10 u32 lo-first 0.01\ntemperature = input 12 s16 "
+                       "hi-first 0.1\nhumidity = input 13 u16 hi-first 1\nslave = 7\n"
+                       "poll_s = 30\nmax_age_s = 600\nfallback = fixed\n";
+    (void)state;
+    assert_int_equal(scd_conf_load_text(text, "m.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.met_source, SCD_MET_SRC_MBRTU);
+    assert_string_equal(c.met_port, "/dev/ttyS3");
+    assert_int_equal(c.met_baud, 19200);
+    assert_int_equal(c.met_fallback, SCD_MET_FB_FIXED);
+    TU_CLOSE(c.met_poll_s, 30, 0);
+    TU_CLOSE(c.met_max_age_s, 600, 0);
+    assert_int_equal(c.refr_given, SCD_REFR_GIVEN_ALL);
+    assert_int_equal(c.met_map.poll.slave, 7);
+    assert_int_equal(c.met_map.poll.in_start, 10);
+    assert_int_equal(c.met_map.poll.in_count, 4);
+    assert_int_equal(c.met_map.f[0].words, 2);
+    assert_int_equal(c.met_map.f[0].lo_first, 1);
+    assert_int_equal(c.met_map.f[1].is_signed, 1);
+    TU_CLOSE(c.prep.prep.refr.atmos.pressure_hpa, 955, 0);
+    /* defaults: no sensor, 4800 baud, refuse, 300 s; nothing given */
+    assert_int_equal(scd_conf_load_text(BASE, "d.conf", &c, err, sizeof(err)), 0);
+    assert_int_equal(c.met_source, SCD_MET_SRC_NONE);
+    assert_int_equal(c.met_fallback, SCD_MET_FB_REFUSE);
+    assert_int_equal(c.met_baud, 4800);
+    TU_CLOSE(c.met_max_age_s, 300, 0);
+    assert_int_equal(c.refr_given, 0u);
 }
 
 /*
@@ -442,7 +502,8 @@ main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_base_is_valid), cmocka_unit_test(test_shared_ini_table),
         cmocka_unit_test(test_bad_table),
-        cmocka_unit_test(test_units), cmocka_unit_test(test_prep_sections),
+        cmocka_unit_test(test_units), cmocka_unit_test(test_met),
+        cmocka_unit_test(test_prep_sections),
         cmocka_unit_test(test_outlier_floor), cmocka_unit_test(test_example_loads),
         cmocka_unit_test(test_reload), cmocka_unit_test(test_empty_refused),
     };

@@ -2,7 +2,8 @@
  * selfcalctl - talk to selfcald over its control socket.
  *
  * usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND
- *   COMMAND: status | passes | corrections | campaign | approve | pause | resume
+ *   COMMAND: status | passes | corrections | campaign | reports | report ID
+ *            | approve | pause | resume
  *            | watch [--interval S] (status every S seconds until interrupted)
  *
  * Exit status: 0 the daemon answered, and for approve / pause / resume
@@ -46,6 +47,9 @@ static const char usage_text[] =
     "  campaign     the latest campaign update: terms with formal and consider\n"
     "               sigmas and observability verdicts, clusters and link\n"
     "               decisions, per-pass residuals\n"
+    "  reports      the passes whose report is archived, and where\n"
+    "  report ID    one pass's record and its archived report (report.html,\n"
+    "               report.json, preprocessing.json, pass.tdm)\n"
     "  approve      write the proposed correction (write-back mode propose)\n"
     "  pause        stop writing corrections\n"
     "  resume       allow writing again (clears a write-back alarm)\n"
@@ -60,10 +64,11 @@ static const char usage_text[] =
     "Exit status: 0 ok (an action confirmed by the daemon); 1 refused by the daemon;\n"
     "2 usage; 3 daemon unreachable (no connection, no reply within the timeout, busy).\n";
 
-static const char *const commands[] = {"status", "passes", "corrections", "campaign", "approve", "pause",
-                                       "resume"};
-#define N_COMMANDS 7
-#define FIRST_ACTION 4         /* approve, pause, resume: the daemon acts */
+static const char *const commands[] = {"status", "passes", "corrections", "campaign", "reports",
+                                       "report", "approve", "pause", "resume"};
+#define N_COMMANDS 9
+#define CMD_REPORT 5           /* report ID: the one with an argument */
+#define FIRST_ACTION 6         /* approve, pause, resume: the daemon acts */
 
 typedef struct {
     char *p;
@@ -186,6 +191,10 @@ judge(const char *path, const char *cmd, int action, int json, reply *r)
         fprintf(stderr, "selfcalctl: %s: the daemon refused the request: %s", cmd, r->p + 7);
         return EXIT_REFUSED;
     }
+    if (!action && !strncmp(r->p, "refused: ", 9)) {
+        fprintf(stderr, "selfcalctl: %s: %s", cmd, r->p + 9);
+        return EXIT_REFUSED;
+    }
     if (!action) {
         fwrite(r->p, 1, r->n, stdout);
         return !strncmp(r->p, "{\"ok\": false", 12) ? EXIT_REFUSED : EXIT_OK;
@@ -205,13 +214,14 @@ judge(const char *path, const char *cmd, int action, int json, reply *r)
 }
 
 static int
-talk(const char *path, int k, int json, double timeout_s)
+talk(const char *path, int k, const char *arg, int json, double timeout_s)
 {
-    char req[64];
+    char req[96];
     reply r = {NULL, 0, 0};
     int fd = -1, action = k >= FIRST_ACTION, st;
     double deadline = mono_s() + timeout_s;
-    snprintf(req, sizeof(req), "%s%s\n", commands[k], json || action ? " json" : "");
+    snprintf(req, sizeof(req), "%s%s%s%s\n", commands[k], arg ? " " : "", arg ? arg : "",
+             json || action ? " json" : "");
     if ((st = connect_send(path, req, timeout_s, &fd)) != EXIT_OK)
         return st;
     st = read_reply(fd, path, deadline, &r);
@@ -250,7 +260,7 @@ watch(const char *path, int json, double timeout_s, double interval_s)
         if (!json)
             printf("selfcalctl watch: %s (every %g s; Ctrl-C ends)\n", t, interval_s);
         fflush(stdout);
-        st = talk(path, 0, json, timeout_s);
+        st = talk(path, 0, NULL, json, timeout_s);
         if (st == EXIT_UNREACHABLE)
             printf("(the daemon did not answer: retrying)\n");
         fflush(stdout);
@@ -272,7 +282,7 @@ bad_usage(const char *what, const char *arg)
 int
 main(int argc, char **argv)
 {
-    const char *path = DEFAULT_SOCKET, *cmd = NULL;
+    const char *path = DEFAULT_SOCKET, *cmd = NULL, *arg = NULL;
     double timeout_s = DEFAULT_TIMEOUT_S, interval_s = 2.0;
     char *end;
     int i, k, json = 0;
@@ -294,6 +304,8 @@ main(int argc, char **argv)
                 return bad_usage("--interval: not a number of seconds in (0.2, 3600]:", argv[i]);
         } else if (!cmd && argv[i][0] != '-')
             cmd = argv[i];
+        else if (cmd && !strcmp(cmd, "report") && !arg && argv[i][0] != '-')
+            arg = argv[i];
         else
             return bad_usage("bad argument", argv[i]);
     }
@@ -301,8 +313,14 @@ main(int argc, char **argv)
         return bad_usage("socket path too long:", path);
     if (cmd && !strcmp(cmd, "watch"))
         return watch(path, json, timeout_s, interval_s);
+    if (cmd && !strcmp(cmd, "report")) {
+        /* a pass id: digits only (it goes into the request line) */
+        if (!arg || !arg[0] || strspn(arg, "0123456789") != strlen(arg) || strlen(arg) > 12)
+            return bad_usage("report: a pass id (digits) is needed, got", arg ? arg : "nothing");
+        return talk(path, CMD_REPORT, arg, json, timeout_s);
+    }
     for (k = 0; cmd && k < N_COMMANDS; k++)
         if (!strcmp(cmd, commands[k]))
-            return talk(path, k, json, timeout_s);
+            return talk(path, k, NULL, json, timeout_s);
     return bad_usage(cmd ? "unknown command" : "no command", cmd);
 }
