@@ -4,6 +4,7 @@
 #define _GNU_SOURCE /* accept4 */
 #include "scd_ctl.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <grp.h>
@@ -52,7 +53,13 @@ static struct {
     char path[SCD_CONF_SOCK_MAX];
     client cl[SCD_CTL_MAX_CLIENTS];
     char reports[SCD_CONF_PATH_MAX + 32];  /* where the latest report is */
-} C = {-1, "", {{0}}, ""};
+    char archive[SCD_CONF_PATH_MAX + 32];  /* reports/archive */
+    long camp_seq_archived;                /* the last update archived */
+    int reports_keep;
+} C = {-1, "", {{0}}, "", "", 0, 0};
+
+static int campaign_entry(const struct dirent *d);
+static void reply_campaign(FILE *f, int json);
 
 static double
 mono_s(void)
@@ -103,6 +110,8 @@ scd_ctl_init(const scd_config *c)
     snprintf(a.sun_path, sizeof(a.sun_path), "%s", c->control_socket);
     snprintf(C.path, sizeof(C.path), "%s", c->control_socket);
     snprintf(C.reports, sizeof(C.reports), "%s/reports/latest", c->state_dir);
+    snprintf(C.archive, sizeof(C.archive), "%s/reports/archive", c->state_dir);
+    C.reports_keep = c->reports_keep;
     C.lfd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (C.lfd < 0)
         return scd_log(LOG_ERR, "control socket: %s", strerror(errno)), -1;
@@ -344,6 +353,25 @@ reply_reports(FILE *f, int json)
                     utc_text(r->t_start, t0, sizeof(t0)), r->target, r->max_el_rad / SC_DEG_RAD,
                     dir);
     }
+    {
+        struct dirent **names = NULL;
+        int m = scandir(C.archive, &names, campaign_entry, alphasort), j;
+        if (json) {
+            jsonw_end(&w);
+            jsonw_array(&w, "campaigns");
+        }
+        for (j = 0; j < m; j++) {
+            if (snprintf(dir, sizeof(dir), "%s/%s", C.archive, names[j]->d_name) < (int)sizeof(dir)) {
+                if (json)
+                    jsonw_str(&w, NULL, dir);
+                else
+                    fprintf(f, "campaign update %.16s: %s\n", names[j]->d_name + 9, dir);
+                k++;
+            }
+            free(names[j]);
+        }
+        free(names);
+    }
     if (json) {
         jsonw_end(&w);
         jsonw_end(&w);
@@ -351,6 +379,58 @@ reply_reports(FILE *f, int json)
     } else if (!k) {
         fprintf(f, "no archived reports\n");
     }
+}
+
+/* "campaign-YYYYmmddTHHMMSSZ-SEQ.json" */
+static int
+campaign_entry(const struct dirent *d)
+{
+    size_t n = strlen(d->d_name);
+    return !strncmp(d->d_name, "campaign-", 9) && n > 30 && !strcmp(d->d_name + n - 5, ".json");
+}
+
+void
+scd_ctl_archive_campaign(void)
+{
+    const scd_camp_summary *cs = scd_camp_latest();
+    char path[SCD_CONF_PATH_MAX + 96], tmp[SCD_CONF_PATH_MAX + 128], stamp[32];
+    struct dirent **names = NULL;
+    struct tm tm;
+    time_t tt;
+    FILE *f;
+    int n, i, bad;
+    if (!cs || cs->seq == C.camp_seq_archived || C.reports_keep <= 0)
+        return;
+    C.camp_seq_archived = cs->seq;
+    tt = (time_t)cs->t_unix;
+    gmtime_r(&tt, &tm);
+    strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &tm);
+    snprintf(path, sizeof(path), "%s/campaign-%s-%06ld.json", C.archive, stamp, cs->seq % 1000000);
+    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+    if (mkdir(C.archive, 0750) < 0 && errno != EEXIST) {
+        scd_log_fault(SCD_F_STATE, "reports: cannot create %s: %s", C.archive, strerror(errno));
+        return;
+    }
+    if (!(f = fopen(tmp, "w"))) {
+        scd_log_fault(SCD_F_STATE, "reports: %s: %s", tmp, strerror(errno));
+        return;
+    }
+    reply_campaign(f, 1);
+    bad = ferror(f);
+    if (fclose(f) != 0 || bad || rename(tmp, path) < 0) {
+        scd_log_fault(SCD_F_STATE, "reports: %s not written: %s", path, strerror(errno));
+        unlink(tmp);
+        return;
+    }
+    if ((n = scandir(C.archive, &names, campaign_entry, alphasort)) < 0)
+        return;
+    for (i = 0; i < n; i++) {
+        if (i < n - C.reports_keep &&
+            snprintf(path, sizeof(path), "%s/%s", C.archive, names[i]->d_name) < (int)sizeof(path))
+            unlink(path);
+        free(names[i]);
+    }
+    free(names);
 }
 
 /* report ID: one pass's record and where its archived report is */

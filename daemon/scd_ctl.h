@@ -28,5 +28,10 @@ int scd_ctl_init(const scd_config *c);
 void scd_ctl_fini(void);
 int scd_ctl_pollfds(struct pollfd *fds, int max);
 void scd_ctl_handle(const struct pollfd *fds, int n);
+/* scd_ctl_archive_campaign - a new campaign update's JSON (that of
+ * `selfcalctl --json campaign`) to state_dir/reports/archive/
+ * campaign-<finished UTC>-<seq>.json, the oldest beyond [daemon]
+ * reports_keep removed; nothing when the latest update is archived */
+void scd_ctl_archive_campaign(void);
 
 #endif

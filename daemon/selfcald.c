@@ -259,8 +259,10 @@ loop_turn(void)
         handle_signals();
     if (fds[1].revents)
         scd_pass_results();
-    if (fds[2].revents)
+    if (fds[2].revents) {
         scd_camp_results();
+        scd_ctl_archive_campaign();
+    }
     scd_ctl_handle(fds + 3, n_ctl);
     scd_units_handle(fds + 3 + n_ctl, n_units);
     scd_met_handle(fds + 3 + n_ctl + n_units, n_met);

@@ -119,6 +119,10 @@ CONF
   adir=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["report"]["directory"])'          "$tmp/report1.json")
   cmp -s "$adir/report.json" "$tmp/state/reports/latest/report.json" ||
     fail "the archived report.json of the last pass is not the latest one"
+  carch=$(python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["campaigns"]; print(c[-1] if c else "")' \
+          "$tmp/reports.json")
+  [ -n "$carch" ] && [ -s "$carch" ] || fail "no archived campaign update: $(cat "$tmp/reports.json")"
+  cp "$carch" "$tmp/campaign-archived.json"
   kill "$PID"; wait "$PID" 2>/dev/null || true; PID=
   python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["passes"]; sys.exit(not any(x["estimated"] for x in p))' \
     "$tmp/passes.json" || fail "the daemon estimated no pass: $(cat "$tmp/passes.json")"
@@ -127,7 +131,8 @@ CONF
   docs+=("$tmp/daemon-report.json=report" "$tmp/daemon-prep.json=daemon-preprocessing"
          "$tmp/status.json=daemon-status" "$tmp/campaign.json=daemon-campaign"
          "$tmp/passes.json=daemon-passes" "$tmp/corr.json=daemon-corrections"
-         "$tmp/reports.json=daemon-reports" "$tmp/report1.json=daemon-report")
+         "$tmp/reports.json=daemon-reports" "$tmp/report1.json=daemon-report"
+         "$tmp/campaign-archived.json=daemon-campaign")
 else
   echo "no daemon in this build: selfcald's documents not checked"
 fi
