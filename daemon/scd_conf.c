@@ -117,6 +117,7 @@ static const key_def keys[] = {
     {"writeback", "min_passes", K_INT, OFF(wb.min_passes), 1, 1000, 1, 0},
     {"writeback", "min_recent_agree", K_INT, OFF(wb.min_recent_agree), 1, 1000, 1, 0},
     {"writeback", "retries", K_INT, OFF(wb_retries), 0, 10, 1, 0},
+    {"writeback", "readback_timeout_s", K_DOUBLE, OFF(wb_readback_s), 0.1, 60, 1, 0},
     {"writeback", "max_sigma_range_m", K_DOUBLE, OFF(wb.max_sigma[0]), 1e-4, 1e3, 1, 0},
     {"writeback", "max_sigma_az_mrad", K_DOUBLE, OFF(wb.max_sigma[1]), 1e-6, 10, MRAD, 0},
     {"writeback", "max_sigma_el_mrad", K_DOUBLE, OFF(wb.max_sigma[2]), 1e-6, 10, MRAD, 0},
@@ -246,6 +247,7 @@ scd_conf_defaults(scd_config *c)
     sc_wb_defaults(&c->wb);
     c->wb.mode = SC_WB_OFF;         /* nothing is written unless configured */
     c->wb_retries = 2;
+    c->wb_readback_s = 2.0;
     for (k = 0; k < SC_WB_N; k++)   /* a verified write must read back exact to
                                        well below the smallest change allowed */
         c->wb_verify_tol[k] = 0.01 * c->wb.min_change[k];

@@ -135,6 +135,8 @@ typedef struct {
     /* [writeback] */
     sc_wb_config wb;                      /* internal units (m, rad, s) */
     int wb_retries;
+    double wb_readback_s;                 /* serial: the ZERO_REPORT awaited
+                                             this long after a ZERO_SET */
     double wb_verify_tol[SC_WB_N];        /* read-back tolerance (m, rad) */
     /* [corrections] where the unit's correction registers are */
     int corr_backend;                     /* SCD_CORR_* */

@@ -48,6 +48,7 @@ static struct {
     long n, cap;
     int overflow;               /* this pass hit the cap */
     int taint;                  /* SCD_TAINT_* of the pass being filled */
+    int corr_wait;              /* SCD_WB_C_* at its start */
     int *buf_taint;             /* ... and of the pass in each buffer */
     double step_s;              /* the last host clock step */
     double c[SC_WB_N];          /* corrections when the pass began */
@@ -274,8 +275,25 @@ pass_started(void)
         }
     if (P.cur < 0)
         scd_log_fault(SCD_F_QUEUE_FULL, "no free pass buffer: this pass is not kept");
-    if (!scd_writeback_corrections(P.c))
+    P.corr_wait = scd_writeback_corrections(P.c);
+    if (P.corr_wait != SCD_WB_C_KNOWN)
         P.taint |= SCD_TAINT_CORR;
+}
+
+void
+scd_pass_corrections_known(const double c[SC_WB_N])
+{
+    if (!P.pd.active || P.corr_wait == SCD_WB_C_KNOWN)
+        return;
+    memcpy(P.c, c, sizeof(P.c));
+    /* never read before: nothing was written since, so these were in
+     * force all along; a write in flight: the pass may hold both */
+    if (P.corr_wait == SCD_WB_C_UNKNOWN) {
+        P.taint &= ~SCD_TAINT_CORR;
+        scd_log(LOG_INFO, "pass in progress: the unit's corrections now known, in force since "
+               "its start");
+    }
+    P.corr_wait = SCD_WB_C_KNOWN;
 }
 
 static void
@@ -451,6 +469,7 @@ job_done(scd_job *job)
                r->b[2] * 1e3, r->sigma[0], r->sigma[1] * 1e3, r->sigma[2] * 1e3,
                job->run_s * 1e3,
                r->taint & SCD_TAINT_MET ? "not fused (stale meteorology, [met] fallback refuse)"
+               : r->taint & SCD_TAINT_CORR ? "not fused (the corrections in force were not known)"
                : r->taint ? "not fused (host clock stepped during the pass)"
                : outcome == SC_FUSE_FLAGGED ? "flagged" : "merged");
     if (outcome >= 0 && !P.conf->camp_enable)

@@ -97,6 +97,11 @@ static struct {
     int n_fd;
     int zero_unit;              /* unit holding the zero values, -1 none */
     uint16_t zero_counter;
+    /* an asynchronous zero-value request (serial: its ZERO_REPORT awaited
+     * from the normal reads; scd_units_corr_poll) */
+    int zop;                    /* 0 none, 1 awaiting a ZERO_REPORT */
+    unsigned long zop_before;   /* zero_reports when it was sent */
+    int64_t zop_deadline_ms;
     unsigned long frames_bad;
     int cap_on;
     int64_t last_lock_ms;       /* the last sample with the track LOCK bit */
@@ -609,6 +614,106 @@ live_write_corr(const double c[SC_WB_N])
     return 0;
 }
 
+/* the asynchronous forms: a request sent, its answer taken by
+ * live_corr_poll from what the normal reads decode */
+static int
+live_zero_values(double c[SC_WB_N], const double z[3])
+{
+    const double d2r = 3.14159265358979323846 / 180.0;
+    c[0] = z[0];
+    c[1] = z[1] * d2r;
+    c[2] = z[2] * d2r;
+    c[3] = 0;
+    return 0;
+}
+
+static int
+live_corr_start(const double *cw)
+{
+    const double r2d = 180.0 / 3.14159265358979323846;
+    double z[3];
+    int zu = L.zero_unit, r;
+    io_pipe_unit *pu;
+    if (!U.live || zu < 0)
+        return -1;
+    if (is_modbus(zu)) {      /* one bounded request now; the read-back in poll */
+        if (!cw)
+            return 1;
+        z[0] = cw[0];
+        z[1] = cw[1] * r2d;
+        z[2] = cw[2] * r2d;
+        if ((r = io_mb_write_zero(&L.port[zu], z)) != 0) {
+            scd_log_fault(SCD_F_PORT, "unit %s: zero values not written (%d): %s",
+                         L.cfg.unit[zu].name, r, L.port[zu].last_error);
+            return -1;
+        }
+        return 1;
+    }
+    if (!(pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id)))
+        return -1;
+    if (!cw && pu->have_zero)  /* the unit reports its zeros: known now */
+        return 0;
+    L.zop_before = pu->st.zero_reports;
+    if (cw) {
+        z[0] = cw[0];
+        z[1] = cw[1] * r2d;
+        z[2] = cw[2] * r2d;
+        if (cw[3] != 0)
+            scd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
+                   L.cfg.unit[zu].name, cw[3]);
+        r = io_frames_write_zero(&L.port[zu], z, L.zero_counter++);
+    } else {
+        io_frame f;
+        uint8_t b[IO_FRAME_MAX];
+        int len;
+        memset(&f, 0, sizeof(f));
+        f.type = IO_FT_ZERO_QUERY;
+        f.counter = L.zero_counter++;
+        len = io_frame_encode(&f, b, sizeof(b));
+        r = len > 0 && io_port_write(&L.port[zu], b, (size_t)len, 200) == len ? 0 : -1;
+    }
+    if (r != 0) {
+        scd_log_fault(SCD_F_PORT, "unit %s: %s not sent: %s", L.cfg.unit[zu].name,
+                     cw ? "ZERO_SET" : "ZERO_QUERY", L.port[zu].last_error);
+        return -1;
+    }
+    L.zop = 1;
+    L.zop_deadline_ms = io_port_now_ms() + (int64_t)(U.conf->wb_readback_s * 1000.0);
+    return 1;
+}
+
+static int
+live_corr_poll(double c[SC_WB_N])
+{
+    double z[3];
+    int zu = L.zero_unit, r;
+    io_pipe_unit *pu;
+    if (!U.live || zu < 0)
+        return -1;
+    if (is_modbus(zu)) {
+        if ((r = io_mb_read_zero(&L.port[zu], z)) != 0) {
+            scd_log_fault(SCD_F_PORT, "unit %s: zero registers not read (%d): %s",
+                         L.cfg.unit[zu].name, r, L.port[zu].last_error);
+            return -1;
+        }
+        return live_zero_values(c, z);
+    }
+    if (!(pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id)))
+        return -1;
+    if (!L.zop)
+        return pu->have_zero ? live_zero_values(c, pu->zero) : -1;
+    if (pu->st.zero_reports > L.zop_before) {
+        L.zop = 0;
+        return live_zero_values(c, pu->zero);
+    }
+    if (io_port_now_ms() < L.zop_deadline_ms)
+        return 1;
+    L.zop = 0;
+    scd_log_fault(SCD_F_PORT, "unit %s: no ZERO_REPORT within %.1f s ([writeback] "
+                 "readback_timeout_s)", L.cfg.unit[zu].name, U.conf->wb_readback_s);
+    return -1;
+}
+
 static void
 live_health(scd_units_health *h)
 {
@@ -658,6 +763,8 @@ static void live_tick(void) {}
 static int live_corr_ready(void) { return 0; }
 static int live_read_corr(double c[SC_WB_N]) { (void)c; return -1; }
 static int live_write_corr(const double c[SC_WB_N]) { (void)c; return -1; }
+static int live_corr_start(const double *c) { (void)c; return -1; }
+static int live_corr_poll(double c[SC_WB_N]) { (void)c; return -1; }
 static void live_health(scd_units_health *h) { (void)h; }
 
 #endif
@@ -909,6 +1016,26 @@ scd_units_write_corr(const double c[SC_WB_N])
         return -1;
     }
     return 0;
+}
+
+int
+scd_units_corr_start(const double *c)
+{
+    if (U.conf->corr_backend == SCD_CORR_IO)
+        return live_corr_start(c);
+    if (U.conf->corr_backend != SCD_CORR_FILE)
+        return -1;
+    if (!c)
+        return 0;     /* a file is read at once */
+    return scd_units_write_corr(c) < 0 ? -1 : 1;   /* read back in poll */
+}
+
+int
+scd_units_corr_poll(double c[SC_WB_N])
+{
+    if (U.conf->corr_backend == SCD_CORR_IO)
+        return live_corr_poll(c);
+    return scd_units_read_corr(c);
 }
 
 void

@@ -102,6 +102,20 @@ int scd_units_read_corr(double c[SC_WB_N]);
 int scd_units_corr_ready(void);
 int scd_units_write_corr(const double c[SC_WB_N]);
 
+/*
+ * The same without waiting (the write-back's state machine, scd_writeback):
+ * scd_units_corr_start sends a write of c (c NULL: a read) and returns 0
+ * when the values are known at once (serial: the unit's last ZERO_REPORT),
+ * 1 when scd_units_corr_poll must be asked, -1 on failure (logged,
+ * counted).  scd_units_corr_poll returns 0 with the unit's values (serial:
+ * the ZERO_REPORT that answered; Modbus: the registers read back, one
+ * request bounded by reply_ms; file: read back), 1 while the answer is
+ * awaited (serial, up to 2 s: the frames keep being read by the loop), -1
+ * on failure or timeout.
+ */
+int scd_units_corr_start(const double *c);
+int scd_units_corr_poll(double c[SC_WB_N]);
+
 void scd_units_get_health(scd_units_health *h);
 
 #endif

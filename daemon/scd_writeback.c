@@ -12,6 +12,7 @@
 #include "scd_camp.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
+#include "scd_pass.h"
 #include "scd_state.h"
 #include "scd_units.h"
 
@@ -22,7 +23,18 @@ static struct {
     int waiting_unit;             /* a write held: the unit is not connected */
     double next_try, backoff;     /* reading the corrections while unknown */
     char why[256];                /* an operator action's answer */
+    /* the unit's zero values are read and written as steps of a state
+     * machine driven by scd_writeback_tick (scd_units_corr_start / _poll):
+     * the loop never waits for the unit's answer */
+    int op;                       /* OP_* in flight */
+    int attempt;                  /* of the write in flight */
+    int start_failed;             /* the request itself failed */
+    double next_refresh;          /* the idle re-read of the unit's values */
+    int was_ready;                /* the unit was connected at the last tick */
 } B;
+
+enum { OP_NONE = 0, OP_READ, OP_WRITE };
+#define REFRESH_S 30.0             /* idle: the unit's values re-read this often */
 
 static double
 mono_now(void)
@@ -68,6 +80,8 @@ reconcile(void)
     }
 }
 
+static void start_read(void);
+
 int
 scd_writeback_init(const scd_config *c)
 {
@@ -79,30 +93,26 @@ scd_writeback_init(const scd_config *c)
         B.s.corr_known = 1;
         return 0;
     }
-    if (scd_units_read_corr(B.s.c) < 0) {
-        memset(B.s.c, 0, sizeof(B.s.c));
-        B.backoff = 1.0;
-        B.next_try = mono_now() + B.backoff;
-        B.s.corr_tries = 1;
+    /* the first read is a step of the state machine too: the loop starts
+     * at once (a serial unit's report is taken as it comes) */
+    B.backoff = 0.5;
+    B.s.corr_tries = 1;
+    start_read();
+    if (!B.s.corr_known && B.op == OP_NONE)
         scd_log(LOG_WARNING, "write-back: the unit's corrections cannot be read yet (unit not "
                "up?): nothing is decided or written, passes measured meanwhile stay out of "
                "the campaign; retried with backoff");
-        return 0;
-    }
-    B.s.corr_known = 1;
-    reconcile();
     return 0;
 }
 
-/* while the corrections are unknown: one read when due, the wait doubling */
+/* a read of the unit's values answered (v) or failed (v NULL) */
 static void
-retry_corr(void)
+read_done(const double *v)
 {
     double now = mono_now();
-    if (B.s.corr_known || now < B.next_try)
-        return;
-    B.s.corr_tries++;
-    if (scd_units_read_corr(B.s.c) < 0) {
+    if (!v) {
+        if (B.s.corr_known)
+            return;          /* an idle refresh that failed: the last values stay */
         memset(B.s.c, 0, sizeof(B.s.c));
         B.backoff = B.backoff * 2 > 10 ? 10 : B.backoff * 2;
         B.next_try = now + B.backoff;
@@ -111,11 +121,59 @@ retry_corr(void)
                    "tries); next in %.0f s", B.s.corr_tries, B.backoff);
         return;
     }
-    B.s.corr_known = 1;
-    scd_log(LOG_NOTICE, "write-back: the unit's corrections read after %lu tries: range %+.4f "
-           "m az %+.6f mrad el %+.6f mrad", B.s.corr_tries, B.s.c[0], B.s.c[1] * 1e3,
-           B.s.c[2] * 1e3);
-    reconcile();
+    if (B.s.corr_known && !matches(v, B.s.c, B.conf->wb_verify_tol))
+        scd_log(LOG_WARNING, "write-back: the unit's corrections changed outside selfcald: "
+               "range %+.4f m az %+.6f mrad el %+.6f mrad (were %+.4f, %+.6f, %+.6f)", v[0],
+               v[1] * 1e3, v[2] * 1e3, B.s.c[0], B.s.c[1] * 1e3, B.s.c[2] * 1e3);
+    memcpy(B.s.c, v, sizeof(B.s.c));
+    B.next_refresh = now + REFRESH_S;
+    if (!B.s.corr_known) {
+        B.s.corr_known = 1;
+        scd_log(LOG_NOTICE, "write-back: the unit's corrections read after %lu tries: range "
+               "%+.4f m az %+.6f mrad el %+.6f mrad", B.s.corr_tries, B.s.c[0], B.s.c[1] * 1e3,
+               B.s.c[2] * 1e3);
+        reconcile();
+    }
+}
+
+/* a read started: answered at once, or awaited by the tick */
+static void
+start_read(void)
+{
+    double v[SC_WB_N];
+    int st = scd_units_corr_start(NULL);
+    if (st == 0 && scd_units_corr_poll(v) == 0)
+        read_done(v);
+    else if (st == 1)
+        B.op = OP_READ;
+    else
+        read_done(NULL);
+}
+
+/* while the corrections are unknown: one read when due, the wait
+ * doubling; once known, a re-read every REFRESH_S between passes (a
+ * change made at the unit by hand is then seen before the next pass) */
+static void
+retry_corr(int pass_active)
+{
+    double now = mono_now();
+    int ready;
+    if (B.op != OP_NONE || !B.conf || B.conf->corr_backend == SCD_CORR_NONE)
+        return;
+    /* unknown: also at once when the unit comes up (a pass may be starting:
+     * it is then given the values, scd_pass_corrections_known) */
+    ready = scd_units_corr_ready();
+    if (!B.s.corr_known && (now >= B.next_try || (ready && !B.was_ready))) {
+        B.was_ready = ready;
+        B.s.corr_tries++;
+        start_read();
+        return;
+    }
+    B.was_ready = ready;
+    if (B.s.corr_known && !pass_active && now >= B.next_refresh && ready) {
+        B.next_refresh = now + REFRESH_S;
+        start_read();
+    }
 }
 
 void
@@ -136,17 +194,8 @@ scd_writeback_conf(const scd_config *c)
 int
 scd_writeback_corrections(double c[SC_WB_N])
 {
-    double v[SC_WB_N];
-    if (B.conf && B.conf->corr_backend != SCD_CORR_NONE && scd_units_read_corr(v) == 0) {
-        memcpy(B.s.c, v, sizeof(v));
-        if (!B.s.corr_known) {
-            B.s.corr_known = 1;
-            scd_log(LOG_NOTICE, "write-back: the unit's corrections read at a pass start");
-            reconcile();
-        }
-    }
     memcpy(c, B.s.c, sizeof(B.s.c));
-    return B.s.corr_known;
+    return B.op == OP_WRITE ? SCD_WB_C_WRITING : B.s.corr_known ? SCD_WB_C_KNOWN : SCD_WB_C_UNKNOWN;
 }
 
 /* a decision is carried out only if every value is finite and within the
@@ -251,48 +300,97 @@ scd_writeback_consider(void)
     }
 }
 
-/* write, read back, compare; retries; PENDING -> VERIFIED / FAILED */
+/* one attempt of the write in flight: sent now, its read-back awaited */
+static void
+attempt_write(void)
+{
+    B.op = OP_WRITE;
+    B.start_failed = scd_units_corr_start(B.pending.c_new) < 0;
+}
+
+/* write, read back, compare; retries; PENDING -> VERIFIED / FAILED.  The
+ * record is made before the unit is touched; the steps run from the tick */
 static void
 do_write(void)
 {
     scd_corr_rec *r = &B.pending;
-    double back[SC_WB_N];
-    int attempt;
     r->t_unix = unix_now();
     r->result = SCD_CORR_PENDING;
     scd_state_add_corr(r);  /* recorded before the unit is touched */
     B.s.writes++;
-    for (attempt = 0; attempt <= B.conf->wb_retries; attempt++) {
-        if (scd_units_write_corr(r->c_new) == 0 && scd_units_read_corr(back) == 0 &&
-            matches(back, r->c_new, B.conf->wb_verify_tol)) {
-            r->result = SCD_CORR_VERIFIED;
-            memcpy(B.s.c, back, sizeof(back));
-            B.s.verified++;
-            scd_state_update_corr(r);
-            scd_log(LOG_NOTICE, "write-back %ld verified: range %+.4f m, az %+.6f mrad, el "
-                   "%+.6f mrad (from %d passes)", r->id, r->c_new[0], r->c_new[1] * 1e3,
-                   r->c_new[2] * 1e3, r->n_passes);
-            return;
-        }
-        scd_log_fault(SCD_F_WB_VERIFY, "write-back %ld: attempt %d not verified", r->id,
-                     attempt + 1);
+    B.attempt = 0;
+    attempt_write();
+}
+
+static void
+write_step(int st, const double back[SC_WB_N])
+{
+    scd_corr_rec *r = &B.pending;
+    if (st == 0 && matches(back, r->c_new, B.conf->wb_verify_tol)) {
+        B.op = OP_NONE;
+        r->result = SCD_CORR_VERIFIED;
+        memcpy(B.s.c, back, sizeof(B.s.c));
+        B.next_refresh = mono_now() + REFRESH_S;
+        B.s.verified++;
+        scd_state_update_corr(r);
+        scd_pass_corrections_known(B.s.c);
+        scd_log(LOG_NOTICE, "write-back %ld verified: range %+.4f m, az %+.6f mrad, el "
+               "%+.6f mrad (from %d passes)", r->id, r->c_new[0], r->c_new[1] * 1e3,
+               r->c_new[2] * 1e3, r->n_passes);
+        return;
     }
+    scd_log_fault(SCD_F_WB_VERIFY, "write-back %ld: attempt %d not verified", r->id,
+                 B.attempt + 1);
+    if (st == 0)
+        memcpy(B.s.c, back, sizeof(B.s.c));   /* what the unit holds now */
+    if (++B.attempt <= B.conf->wb_retries) {
+        attempt_write();
+        return;
+    }
+    B.op = OP_NONE;
     r->result = SCD_CORR_FAILED;
     B.s.failed++;
     B.s.alarm = 1;
     scd_state_update_corr(r);
-    if (scd_units_read_corr(back) == 0)
-        memcpy(B.s.c, back, sizeof(back));
     scd_log_fault(SCD_F_WB_ALARM, "write-back ALARM: correction %ld failed verification %d "
                  "times; writing stopped (selfcalctl resume)", r->id, B.conf->wb_retries + 1);
+    if (st != 0)
+        start_read();     /* what the unit holds, for the passes to come */
+    else
+        scd_pass_corrections_known(B.s.c);
+}
+
+/* the request in flight: its answer, when there is one */
+static void
+progress(void)
+{
+    double v[SC_WB_N];
+    int st;
+    if (B.op == OP_NONE)
+        return;
+    if (B.op == OP_WRITE && B.start_failed) {
+        B.start_failed = 0;
+        write_step(-1, NULL);
+        return;
+    }
+    if ((st = scd_units_corr_poll(v)) == 1)
+        return;
+    if (B.op == OP_READ) {
+        B.op = OP_NONE;
+        read_done(st == 0 ? v : NULL);
+        if (st == 0)
+            scd_pass_corrections_known(B.s.c);
+        return;
+    }
+    write_step(st, v);
 }
 
 void
 scd_writeback_tick(int pass_active)
 {
-    if (!pass_active)
-        retry_corr();
-    if (!B.s.have_pending || pass_active || B.s.paused || B.s.alarm)
+    progress();
+    retry_corr(pass_active);
+    if (B.op != OP_NONE || !B.s.have_pending || pass_active || B.s.paused || B.s.alarm)
         return;
     /* a unit that is not there cannot be written, nor read back: the write
      * waits for it (a link outage is not a verification failure, which

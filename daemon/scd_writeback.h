@@ -5,8 +5,11 @@
  * stops writing until an operator resumes.  Every write is recorded in
  * scd_state before it is made (PENDING) and updated after the read-back
  * (VERIFIED / FAILED); a crash between the two is resolved at start-up by
- * reading the unit.  Writes happen only between passes, so a pass never
- * mixes two corrections.
+ * reading the unit.  Writes start only between passes.  Reads and writes
+ * are steps of a state machine run by scd_writeback_tick: a request is
+ * sent, its answer taken at a later turn of the loop (serial: the unit's
+ * ZERO_REPORT, up to 2 s; Modbus: one bounded request per step), so the
+ * loop never waits for the unit.
  *
  * Prefix scd_writeback_.
  */
@@ -39,9 +42,15 @@ void scd_writeback_fini(void);
 /* scd_writeback_conf - a reloaded configuration */
 void scd_writeback_conf(const scd_config *c);
 
-/* scd_writeback_corrections - what the unit applies now (re-read; on a
- * read failure the last known value); returns 1 known, 0 never read (c
- * then 0: a pass measured so is kept out of the campaign and fusion) */
+/* scd_writeback_corrections - what the unit applies now, as last read or
+ * verified (no I/O: the unit is re-read between passes, every 30 s, by the
+ * tick; a value changed at the unit by hand is logged).  Returns
+ * SCD_WB_C_KNOWN; SCD_WB_C_UNKNOWN, never read (c then 0); or
+ * SCD_WB_C_WRITING, a write in flight (c the old value): a pass that starts
+ * so is kept out of the campaign and the fusion, and is given the values
+ * the unit is found to hold when the read or write completes
+ * (scd_pass_corrections_known) */
+enum { SCD_WB_C_UNKNOWN = 0, SCD_WB_C_KNOWN = 1, SCD_WB_C_WRITING = 2 };
 int scd_writeback_corrections(double c[SC_WB_N]);
 
 /* scd_writeback_consider - run the policy on the fused estimate (after each

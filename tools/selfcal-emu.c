@@ -93,6 +93,8 @@ static const char usage_text2[] =
     "  --truncate P          only the first half of a frame sent\n"
     "  --exception P         Modbus: reply with exception 6 (server busy)\n"
     "  --delay P             Modbus: reply --delay-ms late (default 1500)\n"
+    "  --zero-report-delay-ms N  serial: the ZERO_REPORT answering a ZERO_SET\n"
+    "                        sent N ms late (the zeros applied at once)\n"
     "  --disconnect-after N  after N frames / replies hang up (pty: a new pty\n"
     "                        after --reconnect-ms, default 500, new READY line;\n"
     "                        TCP: the connection is closed)\n"
@@ -158,6 +160,7 @@ typedef struct {
     int start_on_poll;
     double speed, gap_s, p_garbage, p_crc, p_drop, p_trunc, p_exc, p_delay;
     int delay_ms, reconnect_ms, max_lag_ms;
+    int zero_report_delay_ms;  /* serial: ZERO_REPORT sent this late */
     double down_at[EMU_MAX_DOWN], down_for[EMU_MAX_DOWN];
     int n_down_at, n_down_for;
     double storm_at, storm_for, storm_rate, p_storm_cut;
@@ -186,6 +189,7 @@ typedef struct {
     uint8_t report[IO_FRAME_MAX];  /* a ZERO_REPORT waiting for a frame
                                       boundary (report_len > 0) */
     int report_len;
+    double report_due;         /* mono s: not before (--zero-report-delay-ms) */
     int storming;              /* the sample being sent is inside the storm */
     emu_sample future;         /* --future-at: the extra sample, sent before
                                   sample future_i */
@@ -295,6 +299,8 @@ set_value(emu_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--exception")) return cli_parse_double(opt, v, &o->p_exc);
     if (!strcmp(opt, "--delay")) return cli_parse_double(opt, v, &o->p_delay);
     if (!strcmp(opt, "--delay-ms")) return cli_parse_int(opt, v, 0, 60000, &o->delay_ms);
+    if (!strcmp(opt, "--zero-report-delay-ms"))
+        return cli_parse_int(opt, v, 0, 60000, &o->zero_report_delay_ms);
     if (!strcmp(opt, "--reconnect-ms")) return cli_parse_int(opt, v, 0, 60000, &o->reconnect_ms);
     if (!strcmp(opt, "--disconnect-after")) {
         if (cli_parse_int(opt, v, 1, 2000000000, &k) < 0)
@@ -733,6 +739,7 @@ apply_zero_frame(emu *e, const io_frame *f)
     if (len > 0) {
         memcpy(e->report, b, (size_t)len);
         e->report_len = len;
+        e->report_due = mono_s() + (f->type == IO_FT_ZERO_SET ? 1e-3 * e->o.zero_report_delay_ms : 0.0);
     }
 }
 
@@ -786,7 +793,7 @@ flush_report(emu *e, io_lexer *lx)
 {
     uint8_t b[IO_FRAME_MAX];
     int len = e->report_len;
-    if (len <= 0)
+    if (len <= 0 || mono_s() < e->report_due)
         return;
     memcpy(b, e->report, (size_t)len);
     e->report_len = 0;
