@@ -443,6 +443,23 @@ eval_pass(camp_ctx *x, int slot, const double *g, int pidx, const cl_traj *ct)
         /* range: (1 + RS) R_true + R0 + KR dR; its state and dT partials
          * carry the scale */
         model[0] = one_rs * pr.range_m + gq[SC_CT_R0] + d[0][SC_CT_KR] * gq[SC_CT_KR];
+        if (p->refr_de) {
+            /* the refraction was removed at E - e0_prep, the model's
+             * apparent elevation is E - bE: the first-order difference,
+             * through the elevation terms */
+            static const int et[4] = {SC_CT_IE, SC_CT_TN, SC_CT_TE, SC_CT_TF};
+            double be = 0.0, dd = p->refr_de[j][0], db = p->refr_de[j][1], de[4];
+            for (k = 0; k < 4; k++) {
+                de[k] = d[2][et[k]];
+                be += de[k] * gq[et[k]];
+            }
+            model[0] -= dd * (be - p->e0_prep);
+            model[2] -= db * (be - p->e0_prep);
+            for (k = 0; k < 4; k++) {
+                d[0][et[k]] -= dd * de[k];
+                d[2][et[k]] -= db * de[k];
+            }
+        }
         for (k = 0; k < 6; k++)
             hx[0][k] *= one_rs;
         d[0][SC_CT_DT] *= one_rs;
@@ -1001,12 +1018,18 @@ check_input(const sc_camp_config *c, const sc_camp_radar *rd, int n_radar,
             if (k > 0 && sc_time_diff(o->t, p->obs[k - 1].t) <= 0.0)
                 return *why = "pass: observations not in strictly increasing time order",
                        SC_EINVAL;
+            if (p->refr_de && k == 0 && !(fabs(p->e0_prep) < 0.1))
+                return *why = "pass: e0_prep not finite or beyond 0.1 rad", SC_EINVAL;
             if (p->sigma && !(p->sigma[k][0] > 0.0 && p->sigma[k][1] > 0.0 &&
                               p->sigma[k][2] > 0.0 && isfinite(p->sigma[k][0]) &&
                               isfinite(p->sigma[k][1]) && isfinite(p->sigma[k][2])))
                 return *why = "pass: a per-point sigma not > 0", SC_EINVAL;
             if (p->refr && !(isfinite(p->refr[k][0]) && isfinite(p->refr[k][1])))
                 return *why = "pass: non-finite refraction value", SC_EINVAL;
+            /* a derivative of the refraction beyond 1 (rad/rad) or 1e5 m/rad
+             * is no atmosphere's (at 3 deg: ~0.1 and ~1e3) */
+            if (p->refr_de && !(fabs(p->refr_de[k][0]) < 1e5 && fabs(p->refr_de[k][1]) < 1.0))
+                return *why = "pass: refraction derivative not finite or implausible", SC_EINVAL;
             if ((o->flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) !=
                 (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
                 usable++;

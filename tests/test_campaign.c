@@ -545,6 +545,94 @@ test_recovery_three_days(void **state)
     cs_free(&g_cs);
 }
 
+
+/*
+ * The refraction coupling (campaign.h): points whose refraction was
+ * removed at an elevation bias e0_prep other than the pointing model's bE
+ * hold E - B'(E) (bE - e0_prep) and R - D'(E) (bE - e0_prep).  The same
+ * 1-day campaign solved (1) as simulated, (2) with that perturbation
+ * applied here from the TRUE terms (B' = -3.2e-4 / sin^2 E, D' = -2.3 cos E
+ * / sin^2 E: an exponential atmosphere's cot E and 1/sin E laws, N0 320,
+ * 2.3 m at the zenith; e0_prep = 0: the preprocessing knew no E0) and the
+ * derivatives given, (3) perturbed but without them.  The model is the
+ * perturbation's exact first-order form, so (2) must equal (1): within
+ * 0.02 sigma per term (the iteration's convergence and the editing's
+ * threshold moving with the residuals; measured 0.005); (3) must not:
+ * some term moves by more than 0.1 sigma (measured: TN 0.18, TE 0.14 of
+ * a 1-day sigma at this 10-degree mask; relative to the sigma it grows as
+ * the square root of the span, and with lower masks as 1 / sin^2 E: the
+ * daemon's 5-degree passes kept for linking).
+ */
+static void
+test_refraction_coupling(void **state)
+{
+    sc_camp_config c;
+    sc_camp_radar r;
+    sc_camp_result r1, r2, r3;
+    sc_camp_pass cp[CS_MAX_PASS];
+    sc_obs *obs[CS_MAX_PASS];
+    double (*de[CS_MAX_PASS])[2];
+    size_t size;
+    void *buf;
+    int i, j, t;
+    double worst2 = 0, worst3 = 0;
+    const double *g = g_cs.terms;
+    (void)state;
+    cs_defaults(&g_cs);
+    g_cs.days = 1.0;
+    assert_int_equal(cs_build(&g_cs), SC_OK);
+    assert_int_equal(cs_noise(&g_cs, 7), SC_OK);
+    cs_camp_setup(&g_cs, &c, &r);
+    buf = camp_buf(&c, g_cs.cp, g_cs.n_pass, &size);
+    assert_int_equal(sc_camp_solve(&c, &r, 1, g_cs.cp, g_cs.n_pass, buf, size, &r1), SC_OK);
+    for (i = 0; i < g_cs.n_pass; i++) {
+        const sc_camp_pass *p = &g_cs.cp[i];
+        cp[i] = *p;
+        obs[i] = malloc((size_t)p->n * sizeof(*obs[i]));
+        de[i] = malloc((size_t)p->n * sizeof(*de[i]));
+        assert_non_null(obs[i]);
+        assert_non_null(de[i]);
+        for (j = 0; j < p->n; j++) {
+            sc_obs o = p->obs[j];
+            double se = sin(o.el_rad), ce = cos(o.el_rad);
+            double be = g[SC_CT_IE] + g[SC_CT_TN] * cos(o.az_rad) + g[SC_CT_TE] * sin(o.az_rad) +
+                        g[SC_CT_TF] * ce;
+            de[i][j][0] = -2.3 * ce / (se * se);
+            de[i][j][1] = -3.2e-4 / (se * se);
+            o.range_m -= de[i][j][0] * be;
+            o.el_rad -= de[i][j][1] * be;
+            obs[i][j] = o;
+        }
+        cp[i].obs = obs[i];
+        cp[i].refr_de = (const double (*)[2])de[i];
+        cp[i].e0_prep = 0.0;
+    }
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp, g_cs.n_pass, buf, size, &r2), SC_OK);
+    for (i = 0; i < g_cs.n_pass; i++)
+        cp[i].refr_de = NULL;
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp, g_cs.n_pass, buf, size, &r3), SC_OK);
+    for (t = 0; t < SC_CT_N; t++) {
+        const sc_camp_term *a = &r1.term[0][t];
+        double d2, d3;
+        if (a->status != SC_CAMP_ESTIMATED)
+            continue;
+        d2 = (r2.term[0][t].value - a->value) / a->sigma;
+        d3 = (r3.term[0][t].value - a->value) / a->sigma;
+        printf("  %-5s coupled %+.4f sigma, uncoupled %+.3f sigma\n", sc_camp_term_name(t), d2,
+               d3);
+        worst2 = fmax(worst2, fabs(d2));
+        worst3 = fmax(worst3, fabs(d3));
+    }
+    assert_true(worst2 < 0.02);
+    assert_true(worst3 > 0.1);
+    for (i = 0; i < g_cs.n_pass; i++) {
+        free(obs[i]);
+        free(de[i]);
+    }
+    free(buf);
+    cs_free(&g_cs);
+}
+
 int
 main(void)
 {
@@ -556,6 +644,7 @@ main(void)
         cmocka_unit_test(test_observability_gate_holds_and_says_why),
         cmocka_unit_test(test_link_gate_splits_a_manoeuvre),
         cmocka_unit_test(test_recovery_three_days),
+        cmocka_unit_test(test_refraction_coupling),
     };
     sc_gsl_quiet();
     return cmocka_run_group_tests(tests, NULL, NULL);

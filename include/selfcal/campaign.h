@@ -36,6 +36,14 @@
  * refraction the preprocessing removed, so KR is the error of its scale;
  * dT the time-tag bias, recorded tag = true tag + dT).  R0 = A0 and IE =
  * E0 of the single-pass solve.
+ * Refraction coupling (a pass with refr_de): the preprocessing removed the
+ * bending B and delay D at the apparent elevation E - e0_prep, where the
+ * pointing model says E - bE (bE = IE + TN cos A + TE sin A + TF cos E,
+ * this point's elevation terms); to first order the points then hold
+ *   E += -B'(E) (bE - e0_prep),   R += -D'(E) (bE - e0_prep)
+ * which the model adds (and the elevation terms' partials carry).  Without
+ * it a tilt shows up 1-2 % larger at 10 degrees (B' ~ -0.017 there), about
+ * a sigma of TN, TE, IE and TF on a 3-day campaign.
  *
  * Solve: Gauss-Newton / Levenberg-Marquardt (lm.c, the one iteration of
  * the library) on all cluster states and the globals together, by block
@@ -131,6 +139,15 @@ typedef struct {
                                      preprocessing removed per point: range
                                      delay (m), elevation bending (rad); the
                                      partials of KR (zero without) */
+    const double (*refr_de)[2];   /* NULL, or per point the derivatives of
+                                     the refraction removed with respect to
+                                     the apparent elevation: dD/dE (m/rad),
+                                     dB/dE (rad/rad), with e0_prep: the
+                                     coupling below */
+    double e0_prep;               /* the elevation bias the preprocessing
+                                     evaluated the refraction at (rad; in
+                                     the frame of the globals: corrections
+                                     in force taken off) */
 } sc_camp_pass;
 
 /* Earth orientation at an epoch: UT1-UTC (s), pole x, y (rad) */
