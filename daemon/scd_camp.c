@@ -187,6 +187,8 @@ solve(camp_job *j)
         cp[i].obs = j->p[i].obs;
         cp[i].n = j->p[i].n;
         cp[i].sigma = (const double (*)[3])j->p[i].sigma;
+        cp[i].refr_de = (const double (*)[2])j->p[i].refr_de;
+        cp[i].e0_prep = j->p[i].e0_rad;
     }
     stt = sc_station_init(&st, j->lat_deg * SC_DEG_RAD, j->lon_deg * SC_DEG_RAD, j->h_m, 0, 0);
     /* the force model's template: its frame and span are set per cluster */
@@ -286,7 +288,9 @@ make_job(long max_id)
         *d = *s;
         d->obs = malloc((size_t)s->n * sizeof(*d->obs));
         d->sigma = malloc((size_t)s->n * sizeof(*d->sigma));
-        if (!d->obs || !d->sigma) {
+        d->refr_de = s->refr_de && c->camp_refr_coupling ? malloc((size_t)s->n * sizeof(*d->refr_de))
+                                                         : NULL;
+        if (!d->obs || !d->sigma || (s->refr_de && c->camp_refr_coupling && !d->refr_de)) {
             scd_points_free_pass(d);
             free_job(j);
             return NULL;
@@ -301,6 +305,10 @@ make_job(long max_id)
             for (k = 0; k < 3; k++)
                 d->sigma[m][k] = s->sigma[m][k] * w;
         }
+        if (d->refr_de)
+            memcpy(d->refr_de, s->refr_de, (size_t)s->n * sizeof(*d->refr_de));
+        /* the E0 of its refraction in the campaign's frame (c taken off) */
+        d->e0_rad = s->e0_rad - s->c[2];
         j->n++;
     }
     if (j->n == 0) {

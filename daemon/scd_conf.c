@@ -111,6 +111,7 @@ static const key_def keys[] = {
     {"campaign", "link_min_max_el_deg", K_DOUBLE, OFF(camp_link_min_el_rad), 0, 90, DEG, 0},
     {"campaign", "terms", K_TERMS, OFF(camp_terms), 0, 0, 1, 0},
     {"campaign", "target", K_INT, OFF(camp_target), -1, 2147483647.0, 1, 0},
+    {"campaign", "refraction_coupling", K_BOOL, OFF(camp_refr_coupling), 0, 0, 1, 0},
     {"writeback", "mode", K_WBMODE, OFF(wb.mode), 0, 0, 1, 0},
     {"writeback", "components", K_COMPONENTS, OFF(wb.enabled), 0, 0, 1, 0},
     {"writeback", "k_sigma", K_DOUBLE, OFF(wb.k_sigma), 1, 100, 1, 0},
@@ -244,6 +245,7 @@ scd_conf_defaults(scd_config *c)
     c->camp_link_min_el_rad = 5 * DEG;
     c->camp_terms = SC_CT_DEFAULT_SET;
     c->camp_target = -1;
+    c->camp_refr_coupling = 1;
     sc_wb_defaults(&c->wb);
     c->wb.mode = SC_WB_OFF;         /* nothing is written unless configured */
     c->wb_retries = 2;

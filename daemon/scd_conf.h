@@ -130,6 +130,9 @@ typedef struct {
     double camp_link_min_el_rad;          /* passes between this and [pass]
                                              min_max_el_deg: kept for linking */
     unsigned camp_terms;                  /* SC_CT_BIT set (campaign.h) */
+    int camp_refr_coupling;               /* 1: the refraction coupling
+                                             (campaign.h) with the points'
+                                             derivatives */
     int camp_target;                      /* -1: the units' target id; else
                                              every pass is this satellite */
     /* [writeback] */

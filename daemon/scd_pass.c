@@ -397,12 +397,16 @@ keep_points(scd_job *job, scd_pass_rec *r)
         pp.n = job->n_pts;
         pp.obs = job->pts;
         pp.sigma = job->pts_sigma;
+        pp.refr_de = job->pts_refr_de;
+        pp.e0_rad = job->pts_e0;
         r->points = scd_points_store(&pp) == 0;
         scd_points_prune(r->t_end, P.conf->camp_span_days * 86400.0,
                          P.conf->camp_keep_days * 86400.0);
     }
     free(job->pts);
     free(job->pts_sigma);
+    free(job->pts_refr_de);
+    job->pts_refr_de = NULL;
     job->pts = NULL;
     job->pts_sigma = NULL;
 }

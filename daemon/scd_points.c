@@ -35,8 +35,10 @@ scd_points_free_pass(scd_points_pass *p)
 {
     free(p->obs);
     free(p->sigma);
+    free(p->refr_de);
     p->obs = NULL;
     p->sigma = NULL;
+    p->refr_de = NULL;
     p->n = 0;
 }
 
@@ -54,14 +56,20 @@ scd_points_format(const scd_points_pass *p, char **text, size_t *len)
     fprintf(f, "# selfcald campaign points: one pass's normal points (tag TAI s,frac; "
             "range m, az rad, el rad, flags; sigmas)\n");
     fprintf(f, "pass id=%ld target=%d link_only=%d t0=%.17g,%.17g t1=%.17g,%.17g max_el=%.17g "
-            "c=%.17g,%.17g,%.17g,%.17g n=%d\n", p->id, p->target, p->link_only,
+            "c=%.17g,%.17g,%.17g,%.17g n=%d", p->id, p->target, p->link_only,
             (double)p->t_start.s, p->t_start.f, (double)p->t_end.s, p->t_end.f, p->max_el_rad,
             p->c[0], p->c[1], p->c[2], p->c[3], p->n);
+    if (p->refr_de)
+        fprintf(f, " e0=%.17g", p->e0_rad);
+    fputc('\n', f);
     for (i = 0; i < p->n; i++) {
         const sc_obs *o = &p->obs[i];
-        fprintf(f, "p %.17g,%.17g %.17g,%.17g,%.17g %u %.17g,%.17g,%.17g\n", (double)o->t.s,
+        fprintf(f, "p %.17g,%.17g %.17g,%.17g,%.17g %u %.17g,%.17g,%.17g", (double)o->t.s,
                 o->t.f, o->range_m, o->az_rad, o->el_rad, o->flags, p->sigma[i][0],
                 p->sigma[i][1], p->sigma[i][2]);
+        if (p->refr_de)
+            fprintf(f, " rd=%.17g,%.17g", p->refr_de[i][0], p->refr_de[i][1]);
+        fputc('\n', f);
     }
     if (fclose(f) != 0) {
         free(buf);
@@ -129,6 +137,21 @@ scd_points_parse(const char *text, scd_points_pass *p, char *why, size_t n)
     p->t_start.f = t0[1];
     p->t_end.s = (int64_t)t1[0];
     p->t_end.f = t1[1];
+    {
+        /* optional e0= on the pass line: the points carry rd= */
+        const char *eol = strchr(s + 1, '\n'), *e0 = strstr(s + 1, " e0=");
+        int have = e0 && eol && e0 < eol;
+        if (have && (sscanf(e0, " e0=%lf", &p->e0_rad) != 1 || !(fabs(p->e0_rad) < 0.1))) {
+            snprintf(why, n, "malformed e0 on the pass line");
+            p->n = 0;
+            return -1;
+        }
+        if (have && !(p->refr_de = calloc((size_t)p->n + 1, sizeof(*p->refr_de)))) {
+            snprintf(why, n, "out of memory");
+            p->n = 0;
+            return -1;
+        }
+    }
     p->obs = calloc((size_t)p->n + 1, sizeof(*p->obs));
     p->sigma = calloc((size_t)p->n + 1, sizeof(*p->sigma));
     if (!p->obs || !p->sigma) {
@@ -140,13 +163,23 @@ scd_points_parse(const char *text, scd_points_pass *p, char *why, size_t n)
     for (i = 0; i < p->n; i++) {
         double t[2], v[3], sg[3];
         unsigned fl;
-        if (!s || sscanf(s + 1, "p %lf,%lf %lf,%lf,%lf %u %lf,%lf,%lf", &t[0], &t[1], &v[0],
-                         &v[1], &v[2], &fl, &sg[0], &sg[1], &sg[2]) != 9 ||
+        int used = 0;
+        if (!s || sscanf(s + 1, "p %lf,%lf %lf,%lf,%lf %u %lf,%lf,%lf%n", &t[0], &t[1], &v[0],
+                         &v[1], &v[2], &fl, &sg[0], &sg[1], &sg[2], &used) != 9 ||
             !finite_all(t, 2) || !finite_all(v, 3) || !finite_all(sg, 3) ||
             fabs(t[0]) > 9e15 || sg[0] <= 0 || sg[1] <= 0 || sg[2] <= 0) {
             snprintf(why, n, "point %ld malformed", i + 1);
             scd_points_free_pass(p);
             return -1;
+        }
+        if (p->refr_de) {   /* " rd=dD/dE,dB/dE" */
+            double *rd = p->refr_de[i];
+            if (sscanf(s + 1 + used, " rd=%lf,%lf", &rd[0], &rd[1]) != 2 ||
+                !(fabs(rd[0]) < 1e5 && fabs(rd[1]) < 1.0)) {
+                snprintf(why, n, "point %ld: refraction derivatives malformed", i + 1);
+                scd_points_free_pass(p);
+                return -1;
+            }
         }
         p->obs[i].t.s = (int64_t)t[0];
         p->obs[i].t.f = t[1];
@@ -186,7 +219,8 @@ keep_copy(const scd_points_pass *p)
     *d = *p;
     d->obs = malloc(((size_t)p->n + 1) * sizeof(*d->obs));
     d->sigma = malloc(((size_t)p->n + 1) * sizeof(*d->sigma));
-    if (!d->obs || !d->sigma) {
+    d->refr_de = p->refr_de ? malloc(((size_t)p->n + 1) * sizeof(*d->refr_de)) : NULL;
+    if (!d->obs || !d->sigma || (p->refr_de && !d->refr_de)) {
         scd_points_free_pass(d);
         memmove(Q.pass + k, Q.pass + k + 1, (size_t)(Q.n - k - 1) * sizeof(Q.pass[0]));
         Q.n--;
@@ -194,6 +228,8 @@ keep_copy(const scd_points_pass *p)
     }
     memcpy(d->obs, p->obs, (size_t)p->n * sizeof(*d->obs));
     memcpy(d->sigma, p->sigma, (size_t)p->n * sizeof(*d->sigma));
+    if (p->refr_de)
+        memcpy(d->refr_de, p->refr_de, (size_t)p->n * sizeof(*d->refr_de));
     return 0;
 }
 

@@ -5,8 +5,11 @@
  * it) and in memory for the passes inside the campaign's span.
  *
  * A file holds the pass's target id, the corrections in force during it,
- * and its points (the preprocessed pass compressed into normal points:
- * tag, range, azimuth, elevation, flags, and each point's sigmas), every
+ * the E0 its refraction was evaluated at, and its points (the preprocessed
+ * pass compressed into normal points: tag, range, azimuth, elevation,
+ * flags, each point's sigmas, and the refraction's derivatives with
+ * respect to elevation: "rd=dD/dE,dB/dE"; files without e0= and rd= load
+ * as before, without the coupling), every
  * number %.17g, ending in "end N CRC32" as the state files do.  A file
  * without a pass record (the daemon was killed between the two writes)
  * is removed at start-up; a record whose file is missing or damaged is
@@ -36,6 +39,11 @@ typedef struct {
     int n;
     sc_obs *obs;              /* [n] normal points */
     double (*sigma)[3];       /* [n] their sigmas (m, rad, rad) */
+    double (*refr_de)[2];     /* [n] or NULL: dD/dE (m/rad), dB/dE (rad/rad)
+                                 of the refraction removed (the campaign's
+                                 refraction coupling) */
+    double e0_rad;            /* the E0 that refraction was evaluated at (the
+                                 pass's frame, corrections in force in it) */
 } scd_points_pass;
 
 /* scd_points_init - the directory dir/points (created), then the files of

@@ -170,6 +170,50 @@ oom:
     job->n_pts = 0;
 }
 
+/*
+ * The derivatives of the refraction removed from each campaign point with
+ * respect to the apparent elevation (the campaign's refraction coupling,
+ * campaign.h), by central differences (h = 2e-4 rad) of the ray-trace
+ * table of the pass's atmosphere (whatever model removed it: the
+ * coupling is a first-order correction, and the formula model's bending
+ * differs from the trace by ~0.1 mrad at 20-45 deg); the apparent
+ * elevation is the point's plus its bending.  Points below the table
+ * (3 deg) get zero.  Without refraction in the pipeline: none.
+ */
+static void
+campaign_refr_de(scd_job *job, const est_ctx *e)
+{
+    sc_refr_table *t;
+    const double h = 2e-4;
+    int i;
+    job->pts_refr_de = NULL;
+    job->pts_e0 = e->res.prep_el_bias_rad;
+    if (!job->pts || job->n_pts < 1 || !job->par.prep_enable || !job->par.prep.prep.refr.enable)
+        return;
+    if (!(t = malloc(sizeof(*t))) || sc_refr_table_init(&job->par.prep.prep.refr.atmos, t) < 0 ||
+        !(job->pts_refr_de = malloc((size_t)job->n_pts * sizeof(*job->pts_refr_de)))) {
+        free(t);
+        return;
+    }
+    for (i = 0; i < job->n_pts; i++) {
+        const sc_obs *o = &job->pts[i];
+        double el = o->el_rad, rg = o->range_m > 2e5 ? o->range_m : 2e5, eg, rgeo, e1, r1, e2, r2;
+        job->pts_refr_de[i][0] = job->pts_refr_de[i][1] = 0.0;
+        /* the apparent elevation: the point's (refraction removed) plus
+         * its bending, one fixed-point step */
+        if (sc_refr_correct_ray(t, el, rg, &eg, &rgeo) == SC_OK)
+            el += el - eg;
+        if (el - h < SC_REFR_MIN_EL_RAD || el + h > 1.5707963267948966 ||
+            sc_refr_correct_ray(t, el - h, rg, &e1, &r1) != SC_OK ||
+            sc_refr_correct_ray(t, el + h, rg, &e2, &r2) != SC_OK)
+            continue;
+        /* B = E - e_geo, D = R - r_geo at the same apparent range */
+        job->pts_refr_de[i][0] = ((rg - r2) - (rg - r1)) / (2 * h);
+        job->pts_refr_de[i][1] = ((el + h - e2) - (el - h - e1)) / (2 * h);
+    }
+    free(t);
+}
+
 static void
 fill_record(scd_job *job, const est_ctx *e, int status)
 {
@@ -508,6 +552,7 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
     memset(&w, 0, sizeof(w));
     job->pts = NULL;
     job->pts_sigma = NULL;
+    job->pts_refr_de = NULL;
     job->n_pts = 0;
     if (!e || job->n < 2) {
         job->rec.status = e ? SC_ENODATA : SC_EFULL;
@@ -534,6 +579,7 @@ estimate_stage(scd_job *job, const sc_leap_table *lt)
         st = solve_pass(job, e, &w);
     fill_record(job, e, st);
     campaign_points(job, e);
+    campaign_refr_de(job, e);
     log_prep(job);
     if (job->par.report_dir[0] && e->res.solved && (r = keep_for_report(job, e, &w, st)))
         return r;

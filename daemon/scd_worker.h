@@ -76,6 +76,10 @@ typedef struct {
      * freed by the receiver: NULL when none could be formed */
     sc_obs *pts;
     double (*pts_sigma)[3];
+    double (*pts_refr_de)[2];   /* NULL, or per point dD/dE (m/rad), dB/dE
+                                   (rad/rad) of the refraction removed */
+    double pts_e0;              /* the E0 that refraction was evaluated at
+                                   (rad, the pass's frame: with c) */
     int n_pts;
 } scd_job;
 
