@@ -35,6 +35,8 @@
 #    this issue) and (b) link_window_revs = 0 (each pass alone): their A0
 #    sigmas printed, each at least 10 times the linked one; (a) is the
 #    fusion's figure (~0.05 mrad after 3 days: between 0.015 and 0.2);
+#    (c) refraction_coupling = no: each term's error / sigma printed beside
+#    the coupled campaign's (not asserted: a measurement);
 #  - restarted on the state itself: the recomputed campaign equals the
 #    stored one (restart_check "equal").
 #
@@ -164,7 +166,9 @@ for name, tv in truth.items():
         name, tv, t["value"], t["sigma"], t["unit"], z))
     want(not full or (t["estimated"] and abs(z) < 3), "%s within 3 sigma of the truth" % name,
          "< 3" if full else "(printed)", "%.2f" % abs(z))
-json.dump({"ia_sigma": ia["sigma"]}, open(d + "/linked.json", "w"))
+json.dump({"ia_sigma": ia["sigma"], "z": {n: (terms[n]["value"] - tv) / terms[n]["sigma"]
+                                            for n, tv in truth.items() if terms[n]["estimated"]}},
+          open(d + "/linked.json", "w"))
 PY
 
 # the same passes with linking off: the state copied, the daemon restarted
@@ -196,16 +200,18 @@ CONF
   wait_for "not s['campaign']['busy'] and (s['campaign']['valid'] or not s['campaign']['enabled'])" \
     300 "the restarted daemon's campaign"
   $CTL --json status > "$dir/status.json" || fail "status"
+  $CTL --json campaign > "$dir/campaign.json" || fail "campaign"
   CTL=$saved
   stop_pid $PID selfcald; PID=
 }
-for v in fusion single same; do
+for v in fusion single same nocoupling; do
   mkdir -p "$D/$v"
   cp -a "$D/state" "$D/$v/state"
   rm -f "$D/$v/state/selfcald.lock"
 done
 restart_on "$D/fusion" "enable = no"
 [ $FULL = 1 ] && restart_on "$D/single" "link_window_revs = 0"
+[ $FULL = 1 ] && restart_on "$D/nocoupling" "refraction_coupling = no"
 restart_on "$D/same" ""
 python3 -B - "$D" <<'PY' || fail "linking off"
 import json, os, sys
@@ -224,6 +230,16 @@ if full:
     print("linking off: each pass alone in the campaign (the nine terms) %.5f" % s_ia)
     assert 0.015 <= f_ia <= 0.2, "fusion's A0 sigma %.4f outside today's 0.015..0.2" % f_ia
     assert f_ia >= 10 * linked and s_ia >= 10 * linked, "linking gains less than 10x"
+    # the refraction coupling off (each pass's refraction taken at its own
+    # E0): the terms' distances from the truth, printed beside the coupled
+    z_on = json.load(open(d + "/linked.json"))["z"]
+    nc = {t["name"]: t for t in json.load(open(d + "/nocoupling/campaign.json"))["terms"]}
+    truth = {"R0": 12.0, "IA": 0.18, "IE": -0.12, "CA": 0.10, "NPAE": -0.08, "TN": 0.06,
+             "TE": -0.05, "TF": 0.15, "RS": 8.0}
+    print("refraction coupling (error / sigma):  on / off")
+    for n in z_on:
+        t = nc[n]
+        print("  %-5s %+.2f / %+.2f" % (n, z_on[n], (t["value"] - truth[n]) / t["sigma"]))
 print("restart on the same state: campaign restart check:", same["campaign"]["restart_check"])
 assert same["campaign"]["restart_check"] == "equal", same["campaign"]["restart_check"]
 PY
