@@ -1,7 +1,7 @@
 #!/bin/bash
 # sh_selfcald_kill_live - SIGKILL on live units.  The emulator (300 times
-# real time, 3 s of wall time between passes) plays 24 simulated passes
-# (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..24) on a pty;
+# real time, 5 s of wall time between passes) plays 22 simulated passes
+# (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..22) on a pty;
 # the daemon (auto write-back, backend io, captures on) reads it and is
 # SIGKILLed at >= 22 seeded random moments, restarted each time on the
 # same state_dir.  Each round picks (seeded) when to kill:
@@ -42,15 +42,20 @@ test_setup sh_selfcald_kill_live
 . "$(dirname "$0")/shim/fault-lib.bash"
 CAPINFO=$(shim_capinfo) || exit 1
 
-# 24 passes: the kills stop at 22 (a loaded machine makes each round
-# slower, so the playback must outlast them: with 12 passes one run under
-# load had time for only 19); the test ends once the run after the last
-# kill has estimated a pass, so passes not reached cost nothing
-NP=24
+# 22 passes (2026-03-01..22: maximum elevations 88.9 down to 20.2 deg, all
+# estimated alone; from the 23rd on they fall below min_max_el_deg and
+# are kept for linking only), 1500 s apart: the kills stop at 22, and a
+# loaded machine makes each round slower, so the playback must outlast
+# them (with 12 passes one run under load had time for only 19, with 24
+# passes 900 s apart one ASan run beside another test 19 too); the test
+# ends once the run after the last kill has estimated a pass, so passes
+# not reached cost nothing
+NP=22
 files=()
 sims=()
 for i in $(seq 1 $NP); do
-  "$B/tools/selfcal-sim" --station 40,116,50 --epoch "2026-03-$(printf %02d "$i")T04:00:00Z" \
+  day=$(date -u -d "2026-03-01 +$((i - 1)) days" +%Y-%m-%d)
+  "$B/tools/selfcal-sim" --station 40,116,50 --epoch "${day}T04:00:00Z" \
     --elements 7178137,0.001,98,346.09502,90,287.574175 --span 900 --rate 10 --mask 5 \
     --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed "$i" --gravity 20x20 \
     --refraction 1013.25,15,60 -o "$D/p$i.csv" 2>/dev/null &
@@ -60,7 +65,7 @@ done
 for i in $(seq 1 $NP); do
   wait "${sims[$((i - 1))]}" || fail "selfcal-sim pass $i"
 done
-EMU_GAP=900
+EMU_GAP=1500
 SPEED=300
 play_times "${files[@]}" > "$D/play"
 start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
@@ -172,9 +177,11 @@ n_passes=$(python3 -c "import json; print(len(json.load(open('$D/after.json'))['
 echo "passes on record after the kills: $n_passes"
 
 # the run after the last kill is left alone until it has estimated a pass
-# of its own (its capture holds what it read)
-wait_for "s['pass']['estimated'] >= 1 and not s['pass']['active'] and s['pass']['ended'] == s['pass']['estimated'] + s['pass']['unusable']" 30 \
-  "a pass estimated by the last run"
+# of its own (its capture holds what it read), one estimated alone (a
+# pass kept for linking only is solved with other cut-offs than
+# selfcal-replay's)
+wait_for "p and any(x['estimated'] and not x['link_only'] and x['id'] > $n_passes for x in p) and not s['pass']['active'] and s['pass']['ended'] == s['pass']['estimated'] + s['pass']['unusable']" 60 \
+  "a pass estimated alone by the last run"
 $CTL --json passes > "$D/final.json"
 stop_pid "$PID" selfcald; PID=
 stop_pid "$EPID" emulator; EPID=
@@ -188,11 +195,11 @@ for c in "$D"/state/captures/*.cap; do
 done
 echo "$ncap captures replay ($ntorn end in a torn record)"
 last_cap=$(ls -t "$D"/state/captures/*.cap | head -1)
-# the last estimated pass's span of that capture, as the daemon's pass
+# the last pass estimated alone: its span of that capture, as the daemon's pass
 # detector took it (samples with angles from its first to its last)
 read -r t1 t2 <<<"$(python3 -c "
 import json
-p = [p for p in json.load(open('$D/final.json'))['passes'] if p['estimated']][-1]
+p = [p for p in json.load(open('$D/final.json'))['passes'] if p['estimated'] and not p['link_only']][-1]
 print('%.6f %.6f' % (p['t_start_tai_s'] - 1e-4, p['t_start_tai_s'] + p['duration_s'] + 1e-4))")"
 "$CAPINFO" --csv "$t1" "$t2" "$D/span.csv" "$last_cap" > "$D/span.info" || [ $? -eq 1 ] || fail "capinfo --csv"
 "$B/tools/selfcal-replay" --station 40,116,50 --pipeline --json "$D/replay.json" -q "$D/span.csv" 2>"$D/replay.err" \
@@ -202,7 +209,7 @@ import json, sys
 d = sys.argv[1]
 cap = dict(l.strip().split("=", 1) for l in open(d + "/span.info") if "=" in l)
 rep = json.load(open(d + "/replay.json"))
-p = [p for p in json.load(open(d + "/final.json"))["passes"] if p["estimated"]][-1]
+p = [p for p in json.load(open(d + "/final.json"))["passes"] if p["estimated"] and not p["link_only"]][-1]
 b = rep["bias"]
 got = [b["range_m"], b["azimuth_mrad"] * 1e-3, b["elevation_mrad"] * 1e-3]
 print("daemon's pass %d: %d samples, bias %s" % (p["id"], p["samples"], p["bias_m_rad_rad"]))
