@@ -1,6 +1,7 @@
 #!/bin/bash
 # sh_selfcald_kill_live - SIGKILL on live units.  The emulator (300 times
-# real time, 5 s of wall time between passes) plays 22 simulated passes
+# real time, 3 s of wall time between passes, 5 s under the sanitizers)
+# plays 22 simulated passes
 # (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..22) on a pty;
 # the daemon (auto write-back, backend io, captures on) reads it and is
 # SIGKILLed at >= 22 seeded random moments, restarted each time on the
@@ -44,7 +45,8 @@ CAPINFO=$(shim_capinfo) || exit 1
 
 # 22 passes (2026-03-01..22: maximum elevations 88.9 down to 20.2 deg, all
 # estimated alone; from the 23rd on they fall below min_max_el_deg and
-# are kept for linking only), 1500 s apart: the kills stop at 22, and a
+# are kept for linking only), 900 s apart (1500 s under the sanitizers):
+# the kills stop at 22, and a
 # loaded machine makes each round slower, so the playback must outlast
 # them (with 12 passes one run under load had time for only 19, with 24
 # passes 900 s apart one ASan run beside another test 19 too); the test
@@ -65,7 +67,10 @@ done
 for i in $(seq 1 $NP); do
   wait "${sims[$((i - 1))]}" || fail "selfcal-sim pass $i"
 done
-EMU_GAP=1500
+# 900 s (3 s of wall time) apart; 1500 s under the sanitizers, whose
+# restarts are slower
+EMU_GAP=900
+[ "${SELFCAL_SANITIZE:-OFF}" = "ON" ] && EMU_GAP=1500
 SPEED=300
 play_times "${files[@]}" > "$D/play"
 start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
