@@ -928,7 +928,8 @@ run_command(FILE *f, const char *line)
     char cmd[32] = "", opt[16] = "", opt2[16] = "";
     const char *why;
     int json, n = sscanf(line, "%31s %15s %15s", cmd, opt, opt2);
-    if (n >= 2 && !strcmp(cmd, "report")) {   /* report ID [json] */
+    /* a second word "json" always gets a JSON answer, even a refusal */
+    if (n >= 2 && !strcmp(cmd, "report") && strcmp(opt, "json")) {   /* report ID [json] */
         json = n == 3 && !strcmp(opt2, "json");
         if (n == 3 && !json) {
             scd_log_fault(SCD_F_CONTROL, "control: malformed request");
@@ -938,7 +939,7 @@ run_command(FILE *f, const char *line)
         }
         return;
     }
-    json = n == 2 && !strcmp(opt, "json");
+    json = n >= 2 && !strcmp(opt, "json");
     if (n < 1 || n > 2 || (n == 2 && !json)) {
         scd_log_fault(SCD_F_CONTROL, "control: malformed request");
         reply_action(f, json, 0, "malformed request");
