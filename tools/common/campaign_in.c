@@ -499,11 +499,26 @@ pass_refraction(const pass_setup *s, campin_pass *p, sc_refr_table *tb)
                                     &zwd) < 0) {
         return -1;
     }
-    if (!(p->refr = calloc((size_t)p->n, sizeof *p->refr)))
+    if (!(p->refr = calloc((size_t)p->n, sizeof *p->refr)) ||
+        !(p->refr_de = calloc((size_t)p->n, sizeof *p->refr_de)))
         return -1;
-    for (i = 0; i < p->n; i++)
+    for (i = 0; i < p->n; i++) {
+        /* the derivatives by central differences in the elevation (2e-4
+         * rad: the table's interpolation error, 1e-9 rad, is 5e-6 of it),
+         * of whichever model removed it */
+        const double h = 2e-4;
+        sc_obs lo = p->obs[i], hi = p->obs[i];
+        double a[2], b[2];
+        lo.el_rad -= h;
+        hi.el_rad += h;
         if (refr_effects(&pc.refr, tb, zhd, zwd, &p->obs[i], p->refr[i]) < 0)
             p->refr[i][0] = p->refr[i][1] = 0.0;   /* out of the model's range */
+        if (refr_effects(&pc.refr, tb, zhd, zwd, &lo, a) == 0 &&
+            refr_effects(&pc.refr, tb, zhd, zwd, &hi, b) == 0) {
+            p->refr_de[i][0] = (b[0] - a[0]) / (2 * h);
+            p->refr_de[i][1] = (b[1] - a[1]) / (2 * h);
+        }
+    }
     return 0;
 }
 
@@ -644,6 +659,8 @@ collect(campin *c)
         q->n = p->n;
         q->sigma = (const double (*)[3])p->sigma;
         q->refr = (const double (*)[2])p->refr;
+        q->refr_de = (const double (*)[2])p->refr_de;
+        q->e0_prep = p->e0_rad;
         c->radar[f->radar_ix].n_passes++;
     }
 }
@@ -727,8 +744,10 @@ campin_free(campin *c)
         free(c->pass[i].obs);
         free(c->pass[i].sigma);
         free(c->pass[i].refr);
+        free(c->pass[i].refr_de);
         c->pass[i].obs = NULL;
         c->pass[i].sigma = NULL;
         c->pass[i].refr = NULL;
+        c->pass[i].refr_de = NULL;
     }
 }

@@ -62,6 +62,9 @@ typedef struct {
     int n;
     double (*sigma)[3];
     double (*refr)[2];            /* NULL without the refraction step */
+    double (*refr_de)[2];         /* its derivatives with respect to the
+                                     elevation (the campaign's refraction
+                                     coupling, campaign.h); NULL without */
     int cp;                       /* index into campin.cp, -1 */
 } campin_pass;
 
