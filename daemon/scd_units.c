@@ -83,7 +83,6 @@ mono_s(void)
 
 #define LIVE_BUF 4096
 #define LIVE_READS_PER_WAKE 8  /* drain a busy fd, but let the loop turn */
-#define ZERO_WAIT_MS 2000      /* serial read-back: the ZERO_REPORT's time */
 #define FAULT_LOG_S 5.0        /* at most one summary line per unit per 5 s
                                   for faults that come in storms */
 
@@ -517,101 +516,11 @@ live_tick(void)
     }
 }
 
-/* serial frames: read (and capture, and decode) until unit zu has sent a
- * ZERO_REPORT beyond `before`, or ZERO_WAIT_MS pass */
-static int
-live_wait_report(int zu, unsigned long before)
-{
-    io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
-    int64_t end = io_port_now_ms() + ZERO_WAIT_MS;
-    while (pu && pu->st.zero_reports == before && io_port_now_ms() < end)
-        (void)live_read(zu, 50);
-    return pu && pu->st.zero_reports > before ? 0 : -1;
-}
-
 /* the unit holding the zero values is open (a write now can be verified) */
 static int
 live_corr_ready(void)
 {
     return L.zero_unit >= 0 && L.port[L.zero_unit].up;
-}
-
-static int
-live_read_corr(double c[SC_WB_N])
-{
-    const double d2r = 3.14159265358979323846 / 180.0;
-    double z[3];
-    int zu = L.zero_unit, r;
-    if (!U.live || zu < 0)
-        return -1;
-    if (is_modbus(zu)) {
-        if ((r = io_mb_read_zero(&L.port[zu], z)) != 0) {
-            scd_log_fault(SCD_F_PORT, "unit %s: zero registers not read (%d): %s",
-                         L.cfg.unit[zu].name, r, L.port[zu].last_error);
-            return -1;
-        }
-    } else {
-        io_pipe_unit *pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
-        if (!pu)
-            return -1;
-        if (!pu->have_zero) {  /* ask once: ZERO_QUERY, answered by a report */
-            io_frame f;
-            uint8_t b[IO_FRAME_MAX];
-            int len;
-            memset(&f, 0, sizeof(f));
-            f.type = IO_FT_ZERO_QUERY;
-            f.counter = L.zero_counter++;
-            len = io_frame_encode(&f, b, sizeof(b));
-            if (len <= 0 || io_port_write(&L.port[zu], b, (size_t)len, 1000) != len ||
-                live_wait_report(zu, pu->st.zero_reports) < 0) {
-                scd_log_fault(SCD_F_PORT, "unit %s: no ZERO_REPORT to a ZERO_QUERY",
-                             L.cfg.unit[zu].name);
-                return -1;
-            }
-        }
-        memcpy(z, pu->zero, sizeof(z));
-    }
-    c[0] = z[0];
-    c[1] = z[1] * d2r;
-    c[2] = z[2] * d2r;
-    c[3] = 0;  /* no time-tag zero register on these units */
-    return 0;
-}
-
-static int
-live_write_corr(const double c[SC_WB_N])
-{
-    const double r2d = 180.0 / 3.14159265358979323846;
-    double z[3];
-    int zu = L.zero_unit, r;
-    unsigned long before = 0;
-    io_pipe_unit *pu;
-    if (!U.live || zu < 0)
-        return -1;
-    z[0] = c[0];
-    z[1] = c[1] * r2d;
-    z[2] = c[2] * r2d;
-    if (c[3] != 0)
-        scd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
-               L.cfg.unit[zu].name, c[3]);
-    if (is_modbus(zu)) {
-        r = io_mb_write_zero(&L.port[zu], z);
-    } else {
-        pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id);
-        before = pu ? pu->st.zero_reports : 0;
-        r = io_frames_write_zero(&L.port[zu], z, L.zero_counter++);
-        if (r == 0 && live_wait_report(zu, before) < 0) {
-            scd_log_fault(SCD_F_PORT, "unit %s: ZERO_SET not answered by a ZERO_REPORT",
-                         L.cfg.unit[zu].name);
-            return -1;
-        }
-    }
-    if (r != 0) {
-        scd_log_fault(SCD_F_PORT, "unit %s: zero values not written (%d): %s",
-                     L.cfg.unit[zu].name, r, L.port[zu].last_error);
-        return -1;
-    }
-    return 0;
 }
 
 /* the asynchronous forms: a request sent, its answer taken by
@@ -636,12 +545,17 @@ live_corr_start(const double *cw)
     io_pipe_unit *pu;
     if (!U.live || zu < 0)
         return -1;
-    if (is_modbus(zu)) {      /* one bounded request now; the read-back in poll */
-        if (!cw)
-            return 1;
+    if (cw) {                 /* the units' zero values: m, deg, deg */
         z[0] = cw[0];
         z[1] = cw[1] * r2d;
         z[2] = cw[2] * r2d;
+        if (cw[3] != 0)
+            scd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
+                   L.cfg.unit[zu].name, cw[3]);
+    }
+    if (is_modbus(zu)) {      /* one bounded request now; the read-back in poll */
+        if (!cw)
+            return 1;
         if ((r = io_mb_write_zero(&L.port[zu], z)) != 0) {
             scd_log_fault(SCD_F_PORT, "unit %s: zero values not written (%d): %s",
                          L.cfg.unit[zu].name, r, L.port[zu].last_error);
@@ -655,12 +569,6 @@ live_corr_start(const double *cw)
         return 0;
     L.zop_before = pu->st.zero_reports;
     if (cw) {
-        z[0] = cw[0];
-        z[1] = cw[1] * r2d;
-        z[2] = cw[2] * r2d;
-        if (cw[3] != 0)
-            scd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
-                   L.cfg.unit[zu].name, cw[3]);
         r = io_frames_write_zero(&L.port[zu], z, L.zero_counter++);
     } else {
         io_frame f;
@@ -761,8 +669,6 @@ static void live_handle(const struct pollfd *f, int n) { (void)f; (void)n; }
 static int live_timeout_ms(void) { return -1; }
 static void live_tick(void) {}
 static int live_corr_ready(void) { return 0; }
-static int live_read_corr(double c[SC_WB_N]) { (void)c; return -1; }
-static int live_write_corr(const double c[SC_WB_N]) { (void)c; return -1; }
 static int live_corr_start(const double *c) { (void)c; return -1; }
 static int live_corr_poll(double c[SC_WB_N]) { (void)c; return -1; }
 static void live_health(scd_units_health *h) { (void)h; }
@@ -924,6 +830,8 @@ replay_open(void)
     return 0;
 }
 
+static int file_read_corr(double c[SC_WB_N]);
+
 int
 scd_units_replay_step(long max)
 {
@@ -936,7 +844,7 @@ scd_units_replay_step(long max)
         return 0;
     }
     /* the corrections the "unit" holds now are applied as a unit would */
-    if (U.conf->corr_backend == SCD_CORR_FILE && scd_units_read_corr(c) < 0)
+    if (U.conf->corr_backend == SCD_CORR_FILE && file_read_corr(c) < 0)
         c[0] = c[1] = c[2] = c[3] = 0;
     for (k = 0; k < max && U.pos < U.d.n; k++, U.pos++) {
         scd_sample s;
@@ -961,15 +869,14 @@ scd_units_replay_step(long max)
 
 /* ---- corrections -------------------------------------------------------- */
 
-int
-scd_units_read_corr(double c[SC_WB_N])
+/* the corrections backend "file": a small text file replaced atomically */
+static int
+file_read_corr(double c[SC_WB_N])
 {
     char path[512];
     FILE *f;
     double v[SC_WB_N];
     int got;
-    if (U.conf->corr_backend == SCD_CORR_IO)
-        return live_read_corr(c);
     if (U.conf->corr_backend != SCD_CORR_FILE)
         return -1;
     snprintf(path, sizeof(path), "%s/%s", U.corr_dir, U.corr_name);
@@ -998,13 +905,11 @@ scd_units_corr_ready(void)
     return U.conf->corr_backend == SCD_CORR_IO ? live_corr_ready() : 1;
 }
 
-int
-scd_units_write_corr(const double c[SC_WB_N])
+static int
+file_write_corr(const double c[SC_WB_N])
 {
     char text[256];
     int n, st;
-    if (U.conf->corr_backend == SCD_CORR_IO)
-        return live_write_corr(c);
     if (U.conf->corr_backend != SCD_CORR_FILE)
         return -1;
     n = snprintf(text, sizeof(text), "range_m = %.17g\nazimuth_rad = %.17g\n"
@@ -1027,7 +932,7 @@ scd_units_corr_start(const double *c)
         return -1;
     if (!c)
         return 0;     /* a file is read at once */
-    return scd_units_write_corr(c) < 0 ? -1 : 1;   /* read back in poll */
+    return file_write_corr(c) < 0 ? -1 : 1;   /* read back in poll */
 }
 
 int
@@ -1035,7 +940,7 @@ scd_units_corr_poll(double c[SC_WB_N])
 {
     if (U.conf->corr_backend == SCD_CORR_IO)
         return live_corr_poll(c);
-    return scd_units_read_corr(c);
+    return file_read_corr(c);
 }
 
 void

@@ -94,16 +94,14 @@ int scd_units_went_quiet(void);
 int scd_units_replay_add(const char *path);
 int scd_units_replay_step(long max);
 
-/* corrections: read / write the unit's zero-value registers.
- * Return 0, -1 on failure (logged and counted). */
-int scd_units_read_corr(double c[SC_WB_N]);
-/* scd_units_corr_ready - 1 when a write now could be read back (backend io:
+/* corrections: the unit's zero-value registers.
+ * scd_units_corr_ready - 1 when a write now could be read back (backend io:
  * the unit holding the zero values is connected; file: always), else 0 */
 int scd_units_corr_ready(void);
-int scd_units_write_corr(const double c[SC_WB_N]);
 
 /*
- * The same without waiting (the write-back's state machine, scd_writeback):
+ * Read and write them without waiting (the write-back's state machine,
+ * scd_writeback):
  * scd_units_corr_start sends a write of c (c NULL: a read) and returns 0
  * when the values are known at once (serial: the unit's last ZERO_REPORT),
  * 1 when scd_units_corr_poll must be asked, -1 on failure (logged,
