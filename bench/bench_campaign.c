@@ -5,6 +5,10 @@
  * the truth.
  *
  *   bench_campaign [DAYS [SATS [SEED]]]     (default 7 3 1)
+ *   bench_campaign rolling [DAYS [N [DEG]]] (default 3 8 20): the campaign
+ *       grown a pass at a time with the cache (sc_camp_update), the last N
+ *       updates timed, then the difference to a solve without it; DEG 40:
+ *       the 40x40 field in the estimate (the daemon's default)
  *   bench_campaign geometry [DAYS]          (default 3): the same passes
  *       in subsets (northbound or southbound only, low or high only, one
  *       side of the zenith): which terms each geometry determines
@@ -17,6 +21,7 @@
 
 #include "benchutil.h"
 #include "campscen.h"
+#include "models.h"
 
 static void
 print_result(const campscen *cs, const sc_camp_result *res)
@@ -108,6 +113,96 @@ geometry(double days)
     return 0;
 }
 
+/* the passes in time order of their first tag */
+static void
+time_order(const campscen *cs, int *ord)
+{
+    int i, j;
+    for (i = 0; i < cs->n_pass; i++)
+        ord[i] = i;
+    for (i = 1; i < cs->n_pass; i++) {
+        int v = ord[i];
+        for (j = i; j > 0 && sc_time_diff(cs->cp[ord[j - 1]].obs[0].t, cs->cp[v].obs[0].t) > 0;
+             j--)
+            ord[j] = ord[j - 1];
+        ord[j] = v;
+    }
+}
+
+/*
+ * rolling: the campaign grown a pass at a time in time order, as the
+ * daemon does at every pass end, each update with the cache of the one
+ * before (sc_camp_update); the last N updates timed; then the full
+ * campaign solved without the cache, and the difference of every term in
+ * its sigma.
+ */
+static int
+rolling(double days, int n_upd, int deg)
+{
+    static campscen cs;
+    static sc_camp_lin lin[128];
+    sc_camp_pass sub[CS_MAX_PASS];
+    sc_camp_config c;
+    sc_camp_radar r;
+    sc_camp_result res, full;
+    sc_camp_cache cache;
+    int ord[CS_MAX_PASS], n, k, t, st = SC_OK;
+    size_t size;
+    void *buf, *buf2;
+    double worst = 0.0, worst_s = 0.0, t0, t1;
+    cs_defaults(&cs);
+    cs.days = days;
+    if (deg == 40)
+        cs.est_gravity = MODELS_FIELD40;
+    if ((st = cs_build(&cs)) < 0 || (st = cs_noise(&cs, 1)) < 0)
+        return 1;
+    cs_camp_setup(&cs, &c, &r);
+    time_order(&cs, ord);
+    for (k = 0; k < cs.n_pass; k++)
+        sub[k] = cs.cp[ord[k]];
+    sc_camp_cache_init(&cache, lin, 128);
+    size = sc_camp_work_size(&c, sub, cs.n_pass, 1);
+    buf = malloc(size);
+    buf2 = malloc(size);
+    if (!buf || !buf2)
+        return 1;
+    printf("%.0f days, %d passes, %dx%d; updates with the cache (%.1f MB for 128 clusters)\n",
+           days, cs.n_pass, deg, deg, (double)sizeof(lin) / 1e6);
+    for (n = cs.n_pass - n_upd; n <= cs.n_pass; n++) {
+        t0 = bench_now_s();
+        st = sc_camp_update(&c, &r, 1, sub, n, buf, size, &cache, &res);
+        t1 = bench_now_s();
+        printf("  %2d passes: %-8s %8.1f ms  clusters %2d: reused %2d, warm %d, cold %d, "
+               "stale %d, not kept %d; iterations %d\n", n, sc_strerror(st), 1e3 * (t1 - t0),
+               res.n_clusters, cache.n_reused, cache.n_warm, cache.n_cold, cache.n_stale,
+               cache.n_not_kept, res.iterations);
+        if (st < 0 && st != SC_ENOCONV)
+            return 1;
+    }
+    t0 = bench_now_s();
+    st = sc_camp_solve(&c, &r, 1, sub, cs.n_pass, buf2, size, &full);
+    t1 = bench_now_s();
+    printf("  the same %d passes without the cache: %s %.1f ms, iterations %d\n", cs.n_pass,
+           sc_strerror(st), 1e3 * (t1 - t0), full.iterations);
+    for (t = 0; t < SC_CT_N; t++) {
+        const sc_camp_term *a = &res.term[0][t], *b = &full.term[0][t];
+        double dv, ds;
+        if (b->status != SC_CAMP_ESTIMATED)
+            continue;
+        dv = (a->value - b->value) / b->sigma;
+        ds = a->sigma / b->sigma - 1.0;
+        printf("  %-5s incremental - full %+.2e sigma, sigma ratio - 1 %+.2e%s\n",
+               sc_camp_term_name(t), dv, ds, a->status != b->status ? " (status differs)" : "");
+        worst = fmax(worst, fabs(dv));
+        worst_s = fmax(worst_s, fabs(ds));
+    }
+    printf("  largest: %.2e sigma in value, %.2e in sigma\n", worst, worst_s);
+    free(buf);
+    free(buf2);
+    cs_free(&cs);
+    return 0;
+}
+
 int
 main(int argc, char **argv)
 {
@@ -123,6 +218,9 @@ main(int argc, char **argv)
     sc_gsl_quiet();
     if (argc > 1 && strcmp(argv[1], "geometry") == 0)
         return geometry(argc > 2 ? atof(argv[2]) : 3.0);
+    if (argc > 1 && strcmp(argv[1], "rolling") == 0)
+        return rolling(argc > 2 ? atof(argv[2]) : 3.0, argc > 3 ? atoi(argv[3]) : 8,
+                       argc > 4 ? atoi(argv[4]) : 20);
     cs_defaults(&cs);
     cs.days = days;
     cs.n_sats = sats;

@@ -166,6 +166,12 @@ typedef struct {
     double nxx[NX][NX], bx[NX];
     double nxg[NX][NG];
     double y[NX][NG], z[NX], c[NX][NX];
+    /* its share of the global sums (lower triangle), cost and editing */
+    double ngg[NG][NG], bg[NG], chi2, edit_cost;
+    double nsum2[SC_CAMP_MAX_RADARS][3], nmax[SC_CAMP_MAX_RADARS][3];
+    int nused[SC_CAMP_MAX_RADARS][3], nedit[SC_CAMP_MAX_RADARS][3];
+    const sc_camp_lin *lin;       /* kept: its cached linearisation */
+    uint64_t key;                 /* digest of its passes */
 } cl_work;
 
 /* per pass, before clustering */
@@ -173,6 +179,7 @@ typedef struct {
     sc_epoch t_first, t_mid;
     double period_s;              /* from its initial orbit, 0 = none */
     double max_el_rad;
+    uint64_t key;                 /* its digest (the cache) */
 } pass_info;
 
 typedef struct {
@@ -323,7 +330,7 @@ emp_accel(void *ctx, double t_s, const double r[3], const double v[3], double a[
 }
 
 static int
-propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
+propagate_cluster(const camp_ctx *x, int slot, const double *xs, int want_stm, cl_traj *ct)
 {
     const sc_camp_config *c = x->c;
     cl_work *w = &x->ws->cl[slot];
@@ -336,9 +343,11 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
     lo = w->t_lo - pad < 0.0 ? w->t_lo - pad : 0.0;
     hi = w->t_hi + pad > 0.0 ? w->t_hi + pad : 0.0;
     if (w->nx == 6) {
+        sc_prop_config pc = c->prop;
+        pc.with_stm = pc.with_stm && want_stm;
         if (sc_traj_init(&ct->tr, x->ws->nodes, x->ws->cap) < 0)
             return SC_EINVAL;
-        return sc_propagate(&c->prop, f, &w->fm, xs, 0.0, lo, hi, &ct->tr);
+        return sc_propagate(&pc, f, &w->fm, xs, 0.0, lo, hi, &ct->tr);
     } else {
         /* the 7th parameter enters the acceleration linearly: a forward
          * difference of the trajectory gives its partials to the
@@ -353,6 +362,7 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
             return SC_EINVAL;
         e.fm = &fm;
         e.at = 0.0;
+        pc.with_stm = pc.with_stm && want_stm;
         if (c->cluster_extra == SC_CAMP_EXTRA_DRAG) {
             ct->db = fmax(fabs(p7) * c->drag_db_rel, 1e-6);
             fm.drag_b_m2_kg = p7;
@@ -361,7 +371,7 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, cl_traj *ct)
             e.at = p7;
         }
         st = sc_propagate(&pc, emp_accel, &e, xs, 0.0, lo, hi, &ct->tr);
-        if (st < 0)
+        if (st < 0 || !want_stm)
             return st;
         if (c->cluster_extra == SC_CAMP_EXTRA_DRAG)
             fm.drag_b_m2_kg = p7 + ct->db;
@@ -383,8 +393,7 @@ missing(const sc_obs *o, int i)
 #define SEC_E_MAX 100.0
 
 static void
-add_row(camp_ws *ws, cl_work *w, int q, const double h[NX], const double d[CT], double r,
-        double wt)
+add_row(cl_work *w, int q, const double h[NX], const double d[CT], double r, double wt)
 {
     int nx = w->nx, a, b, i, j, g0 = q * CT;
     double wh[NX], wd[CT];
@@ -405,10 +414,10 @@ add_row(camp_ws *ws, cl_work *w, int q, const double h[NX], const double d[CT], 
             continue;
         for (j = 0; j <= i; j++)
             if (d[j] != 0.0)
-                ws->ngg[g0 + i][g0 + j] += wd[i] * d[j];
-        ws->bg[g0 + i] += wd[i] * r;
+                w->ngg[g0 + i][g0 + j] += wd[i] * d[j];
+        w->bg[g0 + i] += wd[i] * r;
     }
-    ws->chi2 += wt * r * r;
+    w->chi2 += wt * r * r;
 }
 
 static int
@@ -490,21 +499,21 @@ eval_pass(camp_ctx *x, int slot, const double *g, int pidx, const cl_traj *ct)
                 return SC_EINVAL;
             nr = r[i] / sig[i];
             if ((i > 0 && fabs(d[1][SC_CT_CA]) > SEC_E_MAX) || fabs(nr) > x->thr[q][i]) {
-                x->nedit[q][i]++;
+                w->nedit[q][i]++;
                 s->n_edited[i]++;
                 /* the cost is continuous across the threshold (a
                  * truncated quadratic, as sc_estimate's): an edited
                  * point costs thr^2, so a step that moves a point across
                  * it does not jump the cost */
                 if (fabs(nr) > x->thr[q][i])
-                    x->ws->edit_cost += x->thr[q][i] * x->thr[q][i];
+                    w->edit_cost += x->thr[q][i] * x->thr[q][i];
                 continue;
             }
-            add_row(x->ws, w, q, hx[i], d[i], r[i], 1.0 / (sig[i] * sig[i]));
-            x->nsum2[q][i] += nr * nr;
-            if (fabs(nr) > x->nmax[q][i])
-                x->nmax[q][i] = fabs(nr);
-            x->nused[q][i]++;
+            add_row(w, q, hx[i], d[i], r[i], 1.0 / (sig[i] * sig[i]));
+            w->nsum2[q][i] += nr * nr;
+            if (fabs(nr) > w->nmax[q][i])
+                w->nmax[q][i] = fabs(nr);
+            w->nused[q][i]++;
             s->n_used[i]++;
             s->rms[i] += r[i] * r[i];
             s->mean[i] += r[i];
@@ -515,19 +524,142 @@ eval_pass(camp_ctx *x, int slot, const double *g, int pidx, const cl_traj *ct)
 }
 
 static void
-reset_sums(camp_ctx *x)
+clear_share(cl_work *w)
+{
+    memset(w->nxx, 0, sizeof(w->nxx));
+    memset(w->nxg, 0, sizeof(w->nxg));
+    memset(w->bx, 0, sizeof(w->bx));
+    memset(w->ngg, 0, sizeof(w->ngg));
+    memset(w->bg, 0, sizeof(w->bg));
+    w->chi2 = w->edit_cost = 0.0;
+    memset(w->nsum2, 0, sizeof(w->nsum2));
+    memset(w->nmax, 0, sizeof(w->nmax));
+    memset(w->nused, 0, sizeof(w->nused));
+    memset(w->nedit, 0, sizeof(w->nedit));
+}
+
+/* the global sums and editing statistics start again (the clusters'
+ * shares are added by sum_share) */
+static void
+clear_totals(camp_ctx *x)
 {
     camp_ws *ws = x->ws;
-    int k, j;
     memset(ws->ngg, 0, sizeof(ws->ngg));
     memset(ws->bg, 0, sizeof(ws->bg));
     ws->chi2 = 0.0;
     ws->edit_cost = 0.0;
+    memset(x->nsum2, 0, sizeof(x->nsum2));
+    memset(x->nmax, 0, sizeof(x->nmax));
+    memset(x->nused, 0, sizeof(x->nused));
+    memset(x->nedit, 0, sizeof(x->nedit));
+}
+
+/* add a cluster's share to the totals */
+static void
+sum_share(camp_ctx *x, const cl_work *w)
+{
+    camp_ws *ws = x->ws;
+    int i, j, q;
+    for (i = 0; i < x->ngf; i++) {
+        for (j = 0; j <= i; j++)
+            ws->ngg[i][j] += w->ngg[i][j];
+        ws->bg[i] += w->bg[i];
+    }
+    ws->chi2 += w->chi2;
+    ws->edit_cost += w->edit_cost;
+    for (q = 0; q < x->n_radar; q++)
+        for (i = 0; i < 3; i++) {
+            x->nsum2[q][i] += w->nsum2[q][i];
+            x->nmax[q][i] = fmax(x->nmax[q][i], w->nmax[q][i]);
+            x->nused[q][i] += w->nused[q][i];
+            x->nedit[q][i] += w->nedit[q][i];
+        }
+}
+
+/* the upper triangle of the global sums from the lower */
+static void
+mirror_totals(camp_ctx *x)
+{
+    int i, j;
+    for (i = 0; i < x->ngf; i++)
+        for (j = 0; j < i; j++)
+            x->ws->ngg[j][i] = x->ws->ngg[i][j];
+}
+
+/* the totals again from every cluster's share (after the link gate's
+ * single-pass fits used the shared sums) */
+static void
+resum(camp_ctx *x)
+{
+    int k;
+    clear_totals(x);
+    for (k = 0; k < x->n_cls; k++)
+        sum_share(x, &x->ws->cl[x->cls[k]]);
+    mirror_totals(x);
+}
+
+/*
+ * A kept cluster's share at (xs, g) from its cached linearisation at
+ * (x*, g*): with d = (xs - x*, g - g*) and N, b*, chi2* its blocks there,
+ *   b(d) = b* - N d,   chi2(d) = chi2* - 2 b*'d + d'N d = chi2* - (b* + b(d))'d
+ * (the residuals linear in d); the normals N unchanged, its editing and
+ * pass statistics those of its point.
+ */
+static void
+share_from_cache(camp_ctx *x, cl_work *w, const double *xs, const double *g)
+{
+    const sc_camp_lin *l = w->lin;
+    double dx[NX], dg[NG], c2;
+    int nx = w->nx, ngf = x->ngf, a, b, i, j;
+    for (a = 0; a < nx; a++)
+        dx[a] = xs[a] - l->x[a];
+    for (i = 0; i < ngf; i++)
+        dg[i] = g[i] - l->g[i];
+    memcpy(w->nxx, l->nxx, sizeof(w->nxx));
+    memcpy(w->nxg, l->nxg, sizeof(w->nxg));
+    memcpy(w->ngg, l->ngg, sizeof(w->ngg));
+    c2 = l->chi2;
+    for (a = 0; a < nx; a++) {
+        double v = l->bx[a];
+        for (b = 0; b < nx; b++)
+            v -= (b <= a ? l->nxx[a][b] : l->nxx[b][a]) * dx[b];
+        for (i = 0; i < ngf; i++)
+            v -= l->nxg[a][i] * dg[i];
+        w->bx[a] = v;
+        c2 -= (l->bx[a] + v) * dx[a];
+    }
+    for (i = 0; i < ngf; i++) {
+        double v = l->bg[i];
+        for (a = 0; a < nx; a++)
+            v -= l->nxg[a][i] * dx[a];
+        for (j = 0; j < ngf; j++)
+            v -= (j <= i ? l->ngg[i][j] : l->ngg[j][i]) * dg[j];
+        w->bg[i] = v;
+        c2 -= (l->bg[i] + v) * dg[i];
+    }
+    w->chi2 = c2;
+    w->edit_cost = l->edit_cost;
+    memcpy(w->nsum2, l->nsum2, sizeof(w->nsum2));
+    memcpy(w->nmax, l->nmax, sizeof(w->nmax));
+    memcpy(w->nused, l->nused, sizeof(w->nused));
+    memcpy(w->nedit, l->nedit, sizeof(w->nedit));
+    for (j = 0; j < w->np && j < SC_CAMP_LIN_MAX_PASS; j++) {
+        sc_camp_pass_stat *s = &x->stat[w->plist[j]];
+        int cl = s->cluster;
+        *s = l->pass[j];
+        s->cluster = cl;
+    }
+}
+
+static void
+reset_sums(camp_ctx *x)
+{
+    camp_ws *ws = x->ws;
+    int k, j;
+    clear_totals(x);
     for (k = 0; k < x->n_cls; k++) {
         cl_work *w = &ws->cl[x->cls[k]];
-        memset(w->nxx, 0, sizeof(w->nxx));
-        memset(w->nxg, 0, sizeof(w->nxg));
-        memset(w->bx, 0, sizeof(w->bx));
+        clear_share(w);
         for (j = 0; j < w->np && !x->use_scratch; j++) {
             sc_camp_pass_stat *s = &x->stat[w->plist[j]];
             int cl = s->cluster;
@@ -539,10 +671,6 @@ reset_sums(camp_ctx *x)
         }
     }
     memset(&x->scratch, 0, sizeof(x->scratch));
-    memset(x->nsum2, 0, sizeof(x->nsum2));
-    memset(x->nmax, 0, sizeof(x->nmax));
-    memset(x->nused, 0, sizeof(x->nused));
-    memset(x->nedit, 0, sizeof(x->nedit));
 }
 
 /* prior of an estimated global: its weight, 0 for none */
@@ -553,12 +681,29 @@ prior_w(const camp_ctx *x, int gi)
     return s > 0.0 ? 1.0 / (s * s) : 0.0;
 }
 
+/* the cost at the current sums: data, edited points, priors of the
+ * estimated globals at g */
+static double
+total_cost(const camp_ctx *x, const double *g)
+{
+    double cost = x->ws->chi2 + x->ws->edit_cost;
+    int i;
+    for (i = 0; i < x->ngf; i++) {
+        double pw = x->est[i] ? prior_w(x, i) : 0.0, dv;
+        if (pw > 0.0) {
+            dv = x->rd[i / CT].value[i % CT] - g[i];
+            cost += pw * dv * dv;
+        }
+    }
+    return cost;
+}
+
 /* normals and cost (data + priors) at (xs of every cluster, g) */
 static int
 evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
 {
     camp_ws *ws = x->ws;
-    int k, j, i, st;
+    int k, j, st;
     double gl[NG];
     memcpy(gl, g, sizeof(gl));
     reset_sums(x);
@@ -569,9 +714,14 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
         cl_traj ct;
         /* the propagation pad looks at the trial's dT */
         double gkeep[NG];
+        if (w->lin) {
+            share_from_cache(x, w, xs, gl);
+            sum_share(x, w);
+            continue;
+        }
         memcpy(gkeep, x->g, sizeof(gkeep));
         memcpy(x->g, gl, sizeof(gl));
-        st = propagate_cluster(x, slot, xs, &ct);
+        st = propagate_cluster(x, slot, xs, 1, &ct);
         memcpy(x->g, gkeep, sizeof(gkeep));
         if (st < 0)
             return st;
@@ -584,27 +734,19 @@ evaluate(camp_ctx *x, double *xbase, const double *g, double *cost)
             double wb = 1.0 / (x->c->along_prior_m_s2 * x->c->along_prior_m_s2);
             w->nxx[6][6] += wb;
             w->bx[6] -= wb * xs[6];
-            ws->chi2 += wb * xs[6] * xs[6];
+            w->chi2 += wb * xs[6] * xs[6];
         } else if (w->nx == 7 && x->c->drag_prior_rel > 0.0 && w->fm.drag_b_m2_kg > 0.0) {
             /* the drag scale's prior: B0 (the template's) +- drag_prior_rel B0 */
             double sb = x->c->drag_prior_rel * w->fm.drag_b_m2_kg, wb = 1.0 / (sb * sb);
             double db = w->fm.drag_b_m2_kg - xs[6];
             w->nxx[6][6] += wb;
             w->bx[6] += wb * db;
-            ws->chi2 += wb * db * db;
+            w->chi2 += wb * db * db;
         }
+        sum_share(x, w);
     }
-    for (i = 0; i < x->ngf; i++)
-        for (j = 0; j < i; j++)
-            ws->ngg[j][i] = ws->ngg[i][j];
-    *cost = ws->chi2 + ws->edit_cost;
-    for (i = 0; i < x->ngf; i++) {
-        double pw = x->est[i] ? prior_w(x, i) : 0.0, dv;
-        if (pw > 0.0) {
-            dv = x->rd[i / CT].value[i % CT] - gl[i];
-            *cost += pw * dv * dv;
-        }
-    }
+    mirror_totals(x);
+    *cost = total_cost(x, gl);
     return SC_OK;
 }
 
@@ -863,10 +1005,11 @@ set_estimated(camp_ctx *x, const int *est)
     }
 }
 
-/* run the LM from the current point; normals at the end are the
- * solution's, x->s/cb its undamped reduced system */
+/* run the LM from the current point (fresh: the sums are already
+ * there); normals at the end are the solution's, x->s/cb its undamped
+ * reduced system */
 static int
-run_lm(camp_ctx *x, int *iterations, int *converged)
+run_lm(camp_ctx *x, int fresh, int *iterations, int *converged)
 {
     sc_lm lm;
     double q;
@@ -876,7 +1019,9 @@ run_lm(camp_ctx *x, int *iterations, int *converged)
     lm.ctx = x;
     lm.conv_tol = x->c->conv_tol;
     lm.max_iter = x->c->max_iter;
-    if ((st = evaluate(x, x->ws->xp, x->g, &lm.cost)) < 0)
+    if (fresh)
+        lm.cost = total_cost(x, x->g);
+    else if ((st = evaluate(x, x->ws->xp, x->g, &lm.cost)) < 0)
         return st;
     st = sc_lm_run(&lm);
     *iterations += lm.iterations;
@@ -952,6 +1097,7 @@ cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int ref, in
     w->plist = plist;
     w->np = np;
     w->ref = ref;
+    w->lin = NULL;
     w->target = x->ps[plist[0]].target;
     w->t_lo = lo;
     w->t_hi = hi;
@@ -1228,7 +1374,7 @@ fit_alone(const drv *d, int pidx, const int *est, const double *g, const double 
         for (i = 0; i < SC_CAMP_MAX_RADARS; i++)
             memcpy(x.thr[i], thr[i], sizeof(x.thr[i]));
     set_estimated(&x, est);
-    st = run_lm(&x, &it, &conv);
+    st = run_lm(&x, 0, &it, &conv);
     *chi2 = x.ws->chi2;
     *rows = x.scratch.n_used[0] + x.scratch.n_used[1] + x.scratch.n_used[2];
     d->ws->cl[slot].plist = NULL;
@@ -1322,7 +1468,7 @@ cluster_state_at(camp_ctx *x, int k, const sc_iframe *fr2, double out[6])
     cl_traj ct;
     double xs[6], c1[3][3], c2[3][3], m[3][3], t;
     int i, j, l, st;
-    if ((st = propagate_cluster(x, k, xstate(x, x->ws->xp, k), &ct)) < 0)
+    if ((st = propagate_cluster(x, k, xstate(x, x->ws->xp, k), 0, &ct)) < 0)
         return st;
     t = sc_time_diff(fr2->t0, w->fr.t0);
     if ((st = sc_traj_eval(&ct.tr, t, xs, NULL)) < 0)
@@ -1466,12 +1612,13 @@ fill_result(camp_ctx *x, const drv *d, const int *want, const int *held, const d
             const double *gvif)
 {
     sc_camp_result *res = d->res;
-    double sfull[NG][NG], efull[NG], k_mat[NG][NG], cost, qr;
+    double sfull[NG][NG], efull[NG], k_mat[NG][NG], qr;
     int cons[NG], ncons = 0, i, j, l, q, t, st, npar = x->ne;
-    /* the normals at the solution (the link gate's fits used the shared
-     * sums), the undamped system, the full reduced one */
-    if ((st = evaluate(x, x->ws->xp, x->g, &cost)) < 0 ||
-        (st = solve_blocks(x, x->g, 0.0, &qr)) < 0 ||
+    /* the normals at the solution are the clusters' shares (the link
+     * gate's fits used the shared sums); the undamped system, the full
+     * reduced one */
+    resum(x);
+    if ((st = solve_blocks(x, x->g, 0.0, &qr)) < 0 ||
         (st = reduced_full(x, sfull, efull)) < 0)
         return st;
     res->ng = x->ne;
@@ -1574,11 +1721,12 @@ static int
 solve_all(camp_ctx *x, const drv *d, const int *want, int *held, double *gsig, double *gvif)
 {
     double sfull[NG][NG], efull[NG], cost;
-    int est[NG], round, st, i, conv = 0, changed;
+    int est[NG], round, st, i, conv = 0, changed, fresh = 1;
     sc_camp_result *res = d->res;
     for (round = 0; round < 3; round++) {
         int nh[NG];
-        if ((st = evaluate(x, x->ws->xp, x->g, &cost)) < 0)
+        /* later rounds: the sums are the solution's (run_lm) */
+        if (round == 0 && (st = evaluate(x, x->ws->xp, x->g, &cost)) < 0)
             return st;
         if ((st = reduced_full(x, sfull, efull)) < 0)
             return st;
@@ -1592,12 +1740,17 @@ solve_all(camp_ctx *x, const drv *d, const int *want, int *held, double *gsig, d
         }
         if (!changed)
             break;
-        /* held terms go back to their values */
+        /* held terms go back to their values (the sums are at the point
+         * unless one moves) */
+        for (i = 0; i < x->ngf; i++)
+            if (!est[i] && x->g[i] != d->rd[i / CT].value[i % CT])
+                fresh = 0;
         for (i = 0; i < x->ngf; i++)
             if (!est[i])
                 x->g[i] = d->rd[i / CT].value[i % CT];
         set_estimated(x, est);
-        st = run_lm(x, &res->iterations, &conv);
+        st = run_lm(x, fresh, &res->iterations, &conv);
+        fresh = 1;
         res->converged = conv;
         if (st < 0)
             return st;
@@ -1714,10 +1867,321 @@ link_gate(camp_ctx *x, const drv *d, const char **why)
     return n_split;
 }
 
+/* ------------------------------------------------------------------------ */
+/* the cache of cluster linearisations (sc_camp_update) */
+
+/* FNV-1a, 64 bits, over bytes */
+static uint64_t
+fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= b[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+static uint64_t
+fnv_d(uint64_t h, double v)
+{
+    if (v == 0.0)
+        v = 0.0;                  /* -0 and +0 alike */
+    return fnv(h, &v, sizeof(v));
+}
+
+static uint64_t
+fnv_i(uint64_t h, long v)
+{
+    return fnv(h, &v, sizeof(v));
+}
+
+#define FNV_START 14695981039346656037ull
+
+/* everything of a pass its cluster's linearisation depends on: its
+ * observations, sigmas, refraction values and derivatives, target, radar,
+ * the radar's default sigmas and station */
+static uint64_t
+pass_digest(const sc_camp_pass *p, const sc_camp_radar *rd)
+{
+    uint64_t h = FNV_START;
+    int j, i;
+    h = fnv_i(h, p->target);
+    h = fnv_i(h, p->radar);
+    h = fnv_i(h, p->n);
+    for (j = 0; j < p->n; j++) {
+        const sc_obs *o = &p->obs[j];
+        h = fnv_i(h, (long)o->t.s);
+        h = fnv_d(h, o->t.f);
+        h = fnv_d(h, o->range_m);
+        h = fnv_d(h, o->az_rad);
+        h = fnv_d(h, o->el_rad);
+        h = fnv_i(h, (long)o->flags);
+        for (i = 0; i < 3 && p->sigma; i++)
+            h = fnv_d(h, p->sigma[j][i]);
+        for (i = 0; i < 2 && p->refr; i++)
+            h = fnv_d(h, p->refr[j][i]);
+        for (i = 0; i < 2 && p->refr_de; i++)
+            h = fnv_d(h, p->refr_de[j][i]);
+    }
+    h = fnv_i(h, (p->sigma != NULL) | (p->refr != NULL) << 1 | (p->refr_de != NULL) << 2);
+    h = fnv_d(h, p->refr_de ? p->e0_prep : 0.0);
+    for (i = 0; i < 3; i++)
+        h = fnv_d(h, rd->sigma[i]);
+    h = fnv_d(h, rd->st->lat_rad);
+    h = fnv_d(h, rd->st->lon_rad);
+    h = fnv_d(h, rd->st->h_m);
+    h = fnv_d(h, rd->st->xi_rad);
+    h = fnv_d(h, rd->st->eta_rad);
+    return h ? h : 1;
+}
+
+/* the configuration's scalars a linearisation depends on */
+static uint64_t
+config_digest(const sc_camp_config *c, int n_radar)
+{
+    uint64_t h = FNV_START;
+    h = fnv_i(h, n_radar);
+    h = fnv_i(h, c->frame_model);
+    h = fnv_i(h, c->prop.method);
+    h = fnv_d(h, c->prop.step_s);
+    h = fnv_d(h, c->prop.max_step_s);
+    h = fnv_d(h, c->prop.min_step_s);
+    h = fnv_d(h, c->prop.rel_tol);
+    h = fnv_d(h, c->prop.abs_tol_m);
+    h = fnv_i(h, c->prop.abm_order);
+    h = fnv_i(h, c->prop.with_stm);
+    h = fnv_d(h, c->prop.gm_m3_s2);
+    h = fnv_i(h, c->obs.light_time);
+    h = fnv_i(h, c->obs.tag_ref);
+    h = fnv_d(h, c->obs.c_m_s);
+    h = fnv_d(h, c->obs.tol_s);
+    h = fnv_d(h, c->link_window_revs);
+    h = fnv_d(h, c->drag_after_revs);
+    h = fnv_i(h, c->cluster_extra);
+    h = fnv_d(h, c->along_prior_m_s2);
+    h = fnv_d(h, c->edit_k);
+    h = fnv_d(h, c->drag_db_rel);
+    h = fnv_d(h, c->drag_prior_rel);
+    if (c->force) {
+        h = fnv_i(h, c->force->kind);
+        h = fnv_i(h, c->force->field_nmax);
+        h = fnv_i(h, c->force->field_mmax);
+        h = fnv_i(h, c->force->zonal_nmax);
+        h = fnv_i(h, c->force->third_body);
+        h = fnv_i(h, c->force->drag);
+        h = fnv_d(h, c->force->drag_b_m2_kg);
+        h = fnv_i(h, c->force->srp);
+        h = fnv_d(h, c->force->srp_cr_am_m2_kg);
+    }
+    return h ? h : 1;
+}
+
+void
+sc_camp_cache_init(sc_camp_cache *cc, sc_camp_lin *lin, int cap)
+{
+    if (!cc)
+        return;
+    memset(cc, 0, sizeof(*cc));
+    cc->lin = lin;
+    cc->cap = lin && cap > 0 ? cap : 0;
+    cc->relin_pos_m = 10.0;
+    sc_camp_cache_clear(cc);
+}
+
+void
+sc_camp_cache_clear(sc_camp_cache *cc)
+{
+    int i;
+    if (!cc)
+        return;
+    for (i = 0; i < cc->cap; i++)
+        cc->lin[i].key = 0;
+    cc->have_solution = 0;
+    cc->config_key = 0;
+}
+
+/* the digest of cluster k's passes (in its order) */
+static uint64_t
+cluster_key(const drv *d, int k)
+{
+    const sc_camp_cluster *cl = &d->res->cluster[k];
+    uint64_t h = FNV_START;
+    int j;
+    for (j = 0; j < cl->n_pass; j++)
+        h = fnv_i(h, (long)d->ws->pi[d->res->order[cl->first + j]].key);
+    h = fnv_i(h, d->ws->cl[k].nx);
+    return h ? h : 1;
+}
+
+static sc_camp_lin *
+cache_find(const sc_camp_cache *cc, uint64_t key)
+{
+    int i;
+    for (i = 0; i < cc->cap; i++)
+        if (cc->lin[i].key == key)
+            return &cc->lin[i];
+    return NULL;
+}
+
+/* the pass of this solve with digest key, -1 */
+static int
+pass_with_key(const drv *d, int k, uint64_t key)
+{
+    const sc_camp_cluster *cl = &d->res->cluster[k];
+    int j;
+    for (j = 0; j < cl->n_pass; j++)
+        if (d->ws->pi[d->res->order[cl->first + j]].key == key)
+            return d->res->order[cl->first + j];
+    return -1;
+}
+
+/*
+ * New cluster k from a cached one whose epoch pass is among k's passes:
+ * its state (taken as it is when the epochs agree, else propagated to
+ * k's epoch in the scratch slot).  SC_ENODATA when none is cached.
+ */
+static int
+warm_start(const drv *d, const sc_camp_cache *cc, int k)
+{
+    const sc_camp_cluster *cl = &d->res->cluster[k];
+    cl_work *w = &d->ws->cl[k];
+    const sc_camp_lin *best = NULL;
+    uint64_t ref_key = d->ws->pi[cl->ref_pass].key;
+    double *xk = d->ws->xp + (size_t)k * NX;
+    int i, epidx = -1, st;
+    for (i = 0; i < cc->cap; i++) {
+        const sc_camp_lin *l = &cc->lin[i];
+        int e;
+        if (!l->key || (e = pass_with_key(d, k, l->ref_key)) < 0)
+            continue;
+        if (!best || l->ref_key == ref_key || (best->ref_key != ref_key &&
+                                               l->n_pass > best->n_pass))
+            best = l, epidx = e;
+    }
+    if (!best)
+        return SC_ENODATA;
+    if (best->ref_key == ref_key) {
+        memcpy(xk, best->x, 6 * sizeof(double));
+    } else {
+        /* the scratch slot at the cached epoch, spanning cluster k */
+        camp_ctx x;
+        const char *why = "";
+        int pl[3];
+        pl[0] = epidx;
+        pl[1] = d->res->order[cl->first];
+        pl[2] = d->res->order[cl->first + cl->n_pass - 1];
+        ctx_init(&x, d);
+        if ((st = cluster_setup(&x, d->scratch, pl, 3, 0, best->nx == 7, &why)) < 0)
+            return st;
+        memcpy(xstate(&x, d->ws->xp, d->scratch), best->x, NX * sizeof(double));
+        st = cluster_state_at(&x, d->scratch, &w->fr, xk);
+        d->ws->cl[d->scratch].plist = NULL;
+        if (st < 0)
+            return st;
+    }
+    if (w->nx == 7)
+        xk[6] = best->nx == 7 ? best->x[6]
+                : d->c->cluster_extra == SC_CAMP_EXTRA_DRAG ? d->c->force->drag_b_m2_kg : 0.0;
+    w->period_s = period_of(xk, gm_of(d->c));
+    return SC_OK;
+}
+
+/* keep the solution's clusters in the cache (x at the solution, its
+ * totals from the shares, res filled) */
+static void
+cache_store(const drv *d, const camp_ctx *x, sc_camp_cache *cc, long now)
+{
+    const sc_camp_result *res = d->res;
+    int k, i, j, q, free_at = 0;
+    for (k = 0; k < res->n_clusters; k++) {
+        const cl_work *w = &d->ws->cl[k];
+        const sc_camp_cluster *cl = &res->cluster[k];
+        const double *xs = d->ws->xp + (size_t)k * NX;
+        sc_camp_lin *l;
+        if (w->lin) {
+            /* kept: still its model unless its state has moved far */
+            double dr = 0.0;
+            l = (sc_camp_lin *)w->lin;
+            for (i = 0; i < 3; i++)
+                dr += (xs[i] - l->x[i]) * (xs[i] - l->x[i]);
+            if (sqrt(dr) > cc->relin_pos_m) {
+                l->stale = 1;
+                cc->n_stale++;
+            }
+            continue;
+        }
+        if (cl->from_split || cl->n_pass > SC_CAMP_LIN_MAX_PASS) {
+            cc->n_not_kept++;
+            continue;
+        }
+        while (free_at < cc->cap && cc->lin[free_at].key && cc->lin[free_at].used == now)
+            free_at++;
+        if (free_at >= cc->cap) {
+            cc->n_not_kept++;
+            continue;
+        }
+        l = &cc->lin[free_at];
+        memset(l, 0, sizeof(*l));
+        l->key = w->key;
+        l->ref_key = d->ws->pi[cl->ref_pass].key;
+        l->n_pass = cl->n_pass;
+        l->nx = w->nx;
+        l->used = now;
+        for (j = 0; j < cl->n_pass; j++) {
+            int pidx = res->order[cl->first + j];
+            sc_camp_pass_stat *s = &l->pass[j];
+            l->pass_key[j] = d->ws->pi[pidx].key;
+            /* back to sums (share_from_cache hands them to fill_result) */
+            *s = res->pass[pidx];
+            for (i = 0; i < 3; i++) {
+                s->mean[i] *= s->n_used[i];
+                s->rms[i] *= s->rms[i] * s->n_used[i];
+            }
+        }
+        memcpy(l->x, xs, sizeof(l->x));
+        memcpy(l->g, x->g, sizeof(l->g));
+        memcpy(l->nxx, w->nxx, sizeof(l->nxx));
+        memcpy(l->bx, w->bx, sizeof(l->bx));
+        memcpy(l->nxg, w->nxg, sizeof(l->nxg));
+        memcpy(l->ngg, w->ngg, sizeof(l->ngg));
+        memcpy(l->bg, w->bg, sizeof(l->bg));
+        l->chi2 = w->chi2;
+        l->edit_cost = w->edit_cost;
+        for (q = 0; q < SC_CAMP_MAX_RADARS; q++)
+            for (i = 0; i < 3; i++) {
+                l->nsum2[q][i] = w->nsum2[q][i];
+                l->nmax[q][i] = w->nmax[q][i];
+                l->nused[q][i] = w->nused[q][i];
+                l->nedit[q][i] = w->nedit[q][i];
+            }
+        l->link = cl->link;
+        l->link_dof = cl->link_dof;
+        l->link_chi2 = cl->link_chi2;
+        l->link_limit = cl->link_limit;
+    }
+    /* what this solution did not use is gone */
+    for (i = 0; i < cc->cap; i++)
+        if (cc->lin[i].key && cc->lin[i].used != now)
+            cc->lin[i].key = 0;
+    memcpy(cc->g, x->g, sizeof(cc->g));
+    cc->have_solution = 1;
+    cc->seq = now;
+}
+
 int
 sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
               const sc_camp_pass *passes, int n_pass, void *buf, size_t size,
               sc_camp_result *res)
+{
+    return sc_camp_update(c, radars, n_radar, passes, n_pass, buf, size, NULL, res);
+}
+
+int
+sc_camp_update(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
+               const sc_camp_pass *passes, int n_pass, void *buf, size_t size,
+               sc_camp_cache *cache, sc_camp_result *res)
 {
     drv d;
     camp_ws *ws;
@@ -1728,6 +2192,7 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     int j, k, q, t, st, round;
     camp_ctx x;
     const char *why = "";
+    long now = 0;
 
     if (!res)
         return SC_EINVAL;
@@ -1772,6 +2237,20 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     d.scratch = n_pass;
     res->n_radars = n_radar;
     res->n_passes = n_pass;
+    if (cache && cache->cap < 1)
+        cache = NULL;
+    if (cache) {
+        uint64_t ck = config_digest(c, n_radar);
+        if (ck != cache->config_key) {
+            sc_camp_cache_clear(cache);
+            cache->config_key = ck;
+        }
+        now = cache->seq + 1;
+        cache->n_reused = cache->n_warm = cache->n_cold = cache->n_stale = 0;
+        cache->n_not_kept = 0;
+        for (j = 0; j < n_pass; j++)
+            ws->pi[j].key = pass_digest(&passes[j], &radars[passes[j].radar]);
+    }
 
     /* every pass: its period from its own initial orbit */
     for (j = 0; j < n_pass; j++) {
@@ -1793,10 +2272,36 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     sort_passes(passes, ws->pi, n_pass, res->order);
     res->n_clusters = make_clusters(&d);
     for (k = 0; k < res->n_clusters; k++) {
-        if ((st = setup_cluster_slot(&d, k, &why)) < 0 || (st = start_cluster(&d, k, &why)) < 0)
+        sc_camp_cluster *cl = &res->cluster[k];
+        sc_camp_lin *lin = NULL;
+        if ((st = setup_cluster_slot(&d, k, &why)) < 0)
             return res->why = why, st;
-        res->cluster[k].link = res->cluster[k].n_pass > 1 ? SC_CAMP_LINK_UNTESTED
-                                                          : SC_CAMP_LINK_SINGLE;
+        cl->link = cl->n_pass > 1 ? SC_CAMP_LINK_UNTESTED : SC_CAMP_LINK_SINGLE;
+        if (cache) {
+            ws->cl[k].key = cluster_key(&d, k);
+            lin = cache_find(cache, ws->cl[k].key);
+            if (lin && (lin->stale || lin->nx != ws->cl[k].nx || lin->n_pass != cl->n_pass))
+                lin = NULL;
+        }
+        if (lin) {
+            /* unchanged: its cached model, from its point */
+            lin->used = now;
+            ws->cl[k].lin = lin;
+            memcpy(ws->xp + (size_t)k * NX, lin->x, NX * sizeof(double));
+            ws->cl[k].period_s = period_of(lin->x, gm_of(c));
+            cl->link = lin->link;
+            cl->link_dof = lin->link_dof;
+            cl->link_chi2 = lin->link_chi2;
+            cl->link_limit = lin->link_limit;
+            cache->n_reused++;
+        } else if (cache && warm_start(&d, cache, k) == SC_OK) {
+            cache->n_warm++;
+        } else {
+            if ((st = start_cluster(&d, k, &why)) < 0)
+                return res->why = why, st;
+            if (cache)
+                cache->n_cold++;
+        }
     }
     for (q = 0; q < n_radar; q++)
         for (t = 0; t < CT; t++)
@@ -1805,6 +2310,14 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
     for (k = 0; k <= n_pass; k++)
         ws->ids[k] = k;
     ctx_init(&x, &d);
+    if (cache && cache->have_solution) {
+        /* from the last solution's globals (the editing thresholds start
+         * open, as without the cache: a new cluster's first residuals are
+         * large; the kept clusters' edits are their points') */
+        for (j = 0; j < x.ngf; j++)
+            if (want[j])
+                x.g[j] = cache->g[j];
+    }
     for (round = 0;; round++) {
         double gkeep[NG];
         int n_split;
@@ -1833,5 +2346,7 @@ sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
         return res->why = "the covariance at the solution cannot be formed", SC_ESINGULAR;
     if (st == SC_ENOCONV)
         return res->why = "not converged within the iteration limit", SC_ENOCONV;
+    if (cache)
+        cache_store(&d, &x, cache, now);
     return SC_OK;
 }

@@ -60,6 +60,7 @@
 #define SELFCAL_CAMPAIGN_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "selfcal/force.h"
 #include "selfcal/obsmodel.h"
@@ -320,6 +321,66 @@ typedef struct {
 } sc_camp_result;
 
 /*
+ * Incremental updates (sc_camp_update).  A rolling campaign gains one pass
+ * at a time and most of its clusters do not change.  A cache in caller
+ * memory keeps, per cluster, its linearisation at the solution it was last
+ * evaluated at: the normal blocks over its state and every global term,
+ * the right-hand sides, chi-square, editing counts and pass statistics,
+ * and the state and globals they were formed at.  The next update finds
+ * each cluster whose passes are unchanged (same digest of every
+ * observation, sigma, refraction value, radar and station) and uses its
+ * blocks as the quadratic model of its cost about that point: exact for
+ * the terms that enter linearly, second order in the state step
+ * otherwise (a cluster whose state has moved more than relin_pos_m from
+ * its point is marked stale and relinearised at the following update).
+ * Only new or changed clusters are propagated; a new cluster whose epoch
+ * pass, or a pass of one, was in a cached cluster starts from that
+ * cluster's state (propagated to its epoch) instead of a single-pass
+ * solve.  Anything but the passes that changes the model (force model,
+ * Earth orientation, configuration) needs sc_camp_cache_clear; the
+ * configuration's scalars and the radars' sigmas and stations are checked
+ * here and clear it themselves.
+ */
+#define SC_CAMP_LIN_MAX_PASS 8    /* clusters with more passes are not kept */
+
+typedef struct {
+    uint64_t key;                 /* digest of its passes; 0: a free entry */
+    uint64_t ref_key;             /* digest of its epoch pass */
+    uint64_t pass_key[SC_CAMP_LIN_MAX_PASS];
+    int n_pass, nx, stale;
+    long used;                    /* the update that last used it */
+    double x[SC_CAMP_NX_MAX];     /* the point: state at its epoch ... */
+    double g[SC_CAMP_NG_MAX];     /* ... and every global */
+    double nxx[SC_CAMP_NX_MAX][SC_CAMP_NX_MAX], bx[SC_CAMP_NX_MAX];
+    double nxg[SC_CAMP_NX_MAX][SC_CAMP_NG_MAX];
+    double ngg[SC_CAMP_NG_MAX][SC_CAMP_NG_MAX], bg[SC_CAMP_NG_MAX];
+    double chi2, edit_cost;
+    double nsum2[SC_CAMP_MAX_RADARS][3], nmax[SC_CAMP_MAX_RADARS][3];
+    int nused[SC_CAMP_MAX_RADARS][3], nedit[SC_CAMP_MAX_RADARS][3];
+    sc_camp_pass_stat pass[SC_CAMP_LIN_MAX_PASS];
+    int link, link_dof;
+    double link_chi2, link_limit;
+} sc_camp_lin;
+
+typedef struct {
+    sc_camp_lin *lin;             /* [cap], caller memory */
+    int cap;
+    double relin_pos_m;           /* default 10 m (sc_camp_cache_init) */
+    /* kept between updates */
+    uint64_t config_key;
+    long seq;                     /* updates made */
+    int have_solution;
+    double g[SC_CAMP_NG_MAX];     /* the last solution's globals */
+    /* the last update */
+    int n_reused;                 /* clusters taken from the cache */
+    int n_warm;                   /* new clusters started from a cached state */
+    int n_cold;                   /* new clusters started from a pass alone */
+    int n_stale;                  /* kept clusters that moved: relinearised next */
+    int n_not_kept;               /* clusters not stored (cache full, too many
+                                     passes, split by the link gate) */
+} sc_camp_cache;
+
+/*
  * sc_camp_defaults / sc_camp_radar_defaults - the defaults written in the
  * structures' comments (a radar: station st, the default set, no priors).
  */
@@ -388,6 +449,28 @@ size_t sc_camp_work_size(const sc_camp_config *c, const sc_camp_pass *passes, in
 int sc_camp_solve(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
                   const sc_camp_pass *passes, int n_pass, void *buf, size_t size,
                   sc_camp_result *res);
+
+/*
+ * sc_camp_cache_init - an empty cache over lin[cap] (cap >= 1; a 3-day
+ *   campaign has ~25 clusters, a week ~60).  sc_camp_cache_clear - forget
+ *   every linearisation (after a change of the force model, Earth
+ *   orientation or anything else outside the passes).
+ */
+void sc_camp_cache_init(sc_camp_cache *cc, sc_camp_lin *lin, int cap);
+void sc_camp_cache_clear(sc_camp_cache *cc);
+
+/*
+ * sc_camp_update - sc_camp_solve with a cache (above): the same problem,
+ *   arguments and status; cache NULL is sc_camp_solve.  Returned also: the
+ *   cache, holding every cluster of this solution (the n_* counts say what
+ *   this update reused).  The result differs from a solve without the
+ *   cache by the second-order change of the kept clusters' models over
+ *   their step since their point (tests/test_campaign.c: below 1e-3
+ *   sigma).  Clusters the link gate splits are re-solved at every update.
+ */
+int sc_camp_update(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar,
+                   const sc_camp_pass *passes, int n_pass, void *buf, size_t size,
+                   sc_camp_cache *cache, sc_camp_result *res);
 
 /* sc_camp_term_name - "R0", "IA", ... "DT" (static); "" out of range */
 const char *sc_camp_term_name(int term);
