@@ -28,6 +28,9 @@
 #include "selfcal/status.h"
 
 #define CAMP_FILE "campaign.txt"
+/* cluster linearisations kept between updates: a 3-day campaign has ~25
+ * clusters, the span's limit of passes at most one each (~28 kB each) */
+#define CAMP_CACHE 96
 
 /* what one solve needs: the passes copied (c taken off, sigmas weighted),
  * the configuration as it was at the request */
@@ -39,6 +42,7 @@ typedef struct {
     double sigma[3], edit_k, link_window_revs, drag_b;
     unsigned terms;
     eop_table eop;            /* the rows over the passes (n 0: none) */
+    unsigned long eop_reloads; /* the EOP table's generation */
     scd_camp_summary out;
 } camp_job;
 
@@ -61,6 +65,11 @@ static struct {
     int have_stored;
     scd_camp_summary stored;
     const char *check;
+    /* the campaign thread's: the incremental update's cache (NULL: every
+     * update a full solve) and the EOP generation it was made with */
+    sc_camp_lin *lin;
+    sc_camp_cache cache;
+    unsigned long cache_eop;
 } C;
 
 static double
@@ -100,6 +109,7 @@ summarise(camp_job *j, const sc_camp_result *r, int st)
     s->n_split = r->n_links_split;
     s->sigma0_sq = r->sigma0_sq;
     s->chi2 = r->chi2;
+    s->n_reused = C.lin ? C.cache.n_reused : 0;
     memcpy(s->term, r->term[0], sizeof(s->term));
     for (k = 0; k < SC_WB_N; k++) {
         s->b[k] = 0.0;
@@ -216,10 +226,16 @@ solve(camp_job *j)
     memcpy(rd.sigma, j->sigma, sizeof(rd.sigma));
     if (stt >= 0) {
         size = sc_camp_work_size(&cc, cp, j->n, 1);
+        if (C.lin && j->eop_reloads != C.cache_eop) {
+            /* another Earth orientation table: every frame differs */
+            sc_camp_cache_clear(&C.cache);
+            C.cache_eop = j->eop_reloads;
+        }
         if (!size || !(buf = malloc(size)))
             stt = SC_EFULL;
         else
-            stt = sc_camp_solve(&cc, &rd, 1, cp, j->n, buf, size, &r);
+            stt = sc_camp_update(&cc, &rd, 1, cp, j->n, buf, size, C.lin ? &C.cache : NULL,
+                                 &r);
     }
     summarise(j, &r, stt);
     free(buf);
@@ -328,6 +344,11 @@ make_job(long max_id)
     j->drag_b = c->camp_drag_b;
     j->terms = c->camp_terms;
     scd_eop_copy(j->p[0].t_start, j->p[j->n - 1].t_end, &j->eop);
+    {
+        scd_eop_status es;
+        scd_eop_status_get(&es);
+        j->eop_reloads = es.reloads;
+    }
     return j;
 }
 
@@ -494,10 +515,13 @@ restart_check(const scd_camp_summary *s)
                 "no restart check", C.stored.n_passes, C.stored.id_first, C.stored.id_last);
         return;
     }
+    /* the stored update was incremental (clusters kept as their models),
+     * this one after the restart a full solve: they agree to ~1e-5 sigma
+     * (bench_campaign rolling), "equal" allows 1e-3 */
     for (k = 0; k < SC_CT_N; k++)
         if (s->term[k].status != C.stored.term[k].status ||
             fabs(s->term[k].value - C.stored.term[k].value) >
-                1e-9 * (fabs(C.stored.term[k].value) + 1e-12) + 1e-6 * s->term[k].sigma)
+                1e-9 * (fabs(C.stored.term[k].value) + 1e-12) + 1e-3 * s->term[k].sigma)
             same = 0;
     C.check = same ? "equal" : "different";
     if (same)
@@ -562,11 +586,11 @@ scd_camp_results(void)
         C.good_last = s->id_last;
         C.good_n = s->n_passes;
         C.good_agree = s->n_recent_agree;
-        scd_log(LOG_NOTICE, "campaign %ld: %d passes in %d clusters (%d linked, %d split), %d "
-                "iterations, %.0f ms: R0 %+.3f m +- %.3f, A0 %+.5f mrad +- %.5f, E0 %+.5f mrad "
-                "+- %.5f", s->seq, s->n_passes, s->n_clusters, s->n_linked, s->n_split,
-                s->iterations, s->run_s * 1e3, s->b[0], s->sigma[0], s->b[1] * 1e3,
-                s->sigma[1] * 1e3, s->b[2] * 1e3, s->sigma[2] * 1e3);
+        scd_log(LOG_NOTICE, "campaign %ld: %d passes in %d clusters (%d linked, %d split, %d "
+                "unchanged), %d iterations, %.0f ms: R0 %+.3f m +- %.3f, A0 %+.5f mrad +- %.5f, "
+                "E0 %+.5f mrad +- %.5f", s->seq, s->n_passes, s->n_clusters, s->n_linked,
+                s->n_split, s->n_reused, s->iterations, s->run_s * 1e3, s->b[0], s->sigma[0],
+                s->b[1] * 1e3, s->sigma[1] * 1e3, s->b[2] * 1e3, s->sigma[2] * 1e3);
         for (k = 0; k < SC_CT_N; k++)
             if (s->term[k].status >= SC_CAMP_HELD_SIGMA && s->term[k].status <= SC_CAMP_HELD_NOINFO)
                 scd_log(LOG_INFO, "campaign %ld: %s held at its prior: %s", s->seq,
@@ -596,6 +620,11 @@ scd_camp_init(const scd_config *c)
     C.conf = c;
     C.check = "none";
     load_stored(c->state_dir);
+    if ((C.lin = calloc(CAMP_CACHE, sizeof(*C.lin))) != NULL)
+        sc_camp_cache_init(&C.cache, C.lin, CAMP_CACHE);
+    else
+        scd_log(LOG_WARNING, "campaign: no memory for the update cache: every update is a "
+                "full solve");
     C.efd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
     if (C.efd < 0)
         return -1;
@@ -633,6 +662,8 @@ scd_camp_fini(void)
     }
     free_job(C.job);
     C.job = NULL;
+    free(C.lin);
+    C.lin = NULL;
     if (C.efd >= 0)
         close(C.efd);
     C.efd = -1;

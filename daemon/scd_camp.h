@@ -55,6 +55,8 @@ typedef struct {
     double run_s;             /* wall time of the solve */
     sc_epoch t_first, t_last; /* its passes' span */
     int n_passes, n_clusters, n_linked, n_split, iterations, converged, gate_rounds;
+    int n_reused;             /* clusters unchanged since the last update
+                                 (their cached linearisation used) */
     long id_first, id_last;
     unsigned long id_sum;     /* sum of the pass ids (the restart check) */
     double sigma0_sq, chi2;

@@ -110,10 +110,18 @@ want(all(p["target"] in (1, 2, 3) for p in passes), "each with its target id", "
 low = [p for p in passes if p["link_only"]]
 want(len(low) >= (3 if full else 1) and all(5 <= p["max_elevation_deg"] < 20 for p in low),
      "low passes (5-20 deg) kept for linking", ">= 3" if full else ">= 1", len(low))
-want(all(p["campaign_points"] for p in passes), "every pass's points on disk", "all",
+# a pass that starts while a write-back is in flight records the values
+# read back and stays out of the fusion and the campaign (no points): how
+# many do depends on when the writes land, at most one per write
+excl = [p for p in passes if p["fused_excluded"]]
+want(all(p.get("excluded_because", "").startswith("the unit's corrections") for p in excl)
+     and len(excl) <= 3, "passes excluded: only those started during a write", "<= 3",
+     len(excl))
+want(all(p["campaign_points"] for p in passes if not p["fused_excluded"]),
+     "every other pass's points on disk", len(passes) - len(excl),
      sum(p["campaign_points"] for p in passes))
 c = camp["campaign"]
-want(c["passes"] == n_pass, "campaign passes", n_pass, c["passes"])
+want(c["passes"] == n_pass - len(excl), "campaign passes", n_pass - len(excl), c["passes"])
 multi = [k for k in camp["clusters"] if k["passes"] > 1]
 want(len(multi) >= (6 if full else 2) and all(k["link"] == "kept" for k in multi),
      "clusters of linked passes, all kept by the gate", ">= 6" if full else ">= 2", len(multi))

@@ -633,6 +633,127 @@ test_refraction_coupling(void **state)
     cs_free(&g_cs);
 }
 
+/*
+ * Incremental updates (sc_camp_update): the 1-day campaign grown a pass
+ * at a time in time order with the cache, as the daemon does at every
+ * pass end.  At every update only the cluster the new pass joins (or
+ * starts) is solved afresh, every other one is taken from the cache; at
+ * the end the result must equal a solve of the same passes without the
+ * cache: every term within 1e-3 of its sigma and every sigma within
+ * 1e-5 relative (the kept clusters' quadratic models differ from a
+ * relinearisation at the solution by the second-order change over their
+ * step since their point; measured 2e-5..6e-5 sigma in value, 2e-6 in
+ * sigma; bench_campaign rolling on 3 days at 40x40: 1e-5 and 2e-8).  Then the cache
+ * must notice what changed: one observation of an old pass altered ->
+ * that pass's cluster is solved again (and the result is the altered
+ * passes' full solve); the oldest pass dropped (the span rolling on);
+ * the editing threshold changed -> nothing reused.
+ */
+static int
+first_tag_before(const sc_camp_pass *a, const sc_camp_pass *b)
+{
+    return sc_time_diff(a->obs[0].t, b->obs[0].t) < 0.0;
+}
+
+static void
+assert_same_solution(const sc_camp_result *inc, const sc_camp_result *full, const char *what)
+{
+    double wv = 0.0, ws = 0.0;
+    int t;
+    assert_int_equal(inc->n_clusters, full->n_clusters);
+    assert_int_equal(inc->n_rows, full->n_rows);
+    for (t = 0; t < SC_CT_N; t++) {
+        const sc_camp_term *a = &inc->term[0][t], *b = &full->term[0][t];
+        assert_int_equal(a->status, b->status);
+        if (b->status != SC_CAMP_ESTIMATED)
+            continue;
+        wv = fmax(wv, fabs(a->value - b->value) / b->sigma);
+        ws = fmax(ws, fabs(a->sigma / b->sigma - 1.0));
+    }
+    printf("  %s: incremental - full: largest %.2e sigma in value, %.2e in sigma "
+           "(relative)\n", what, wv, ws);
+    assert_true(wv < 1e-3);
+    assert_true(ws < 1e-5);
+}
+
+static void
+test_incremental_update_equals_full_solve(void **state)
+{
+    static sc_camp_lin lin[64];
+    sc_camp_config c;
+    sc_camp_radar r;
+    sc_camp_result inc, full;
+    sc_camp_cache cache;
+    sc_camp_pass cp[CS_MAX_PASS];
+    sc_obs *alt;
+    size_t size;
+    void *buf, *buf2;
+    int i, j, n, np;
+    (void)state;
+    cs_defaults(&g_cs);
+    g_cs.days = 1.0;
+    assert_int_equal(cs_build(&g_cs), SC_OK);
+    assert_int_equal(cs_noise(&g_cs, 7), SC_OK);
+    cs_camp_setup(&g_cs, &c, &r);
+    np = g_cs.n_pass;
+    /* time order */
+    for (i = 0; i < np; i++) {
+        sc_camp_pass v = g_cs.cp[i];
+        for (j = i; j > 0 && first_tag_before(&v, &cp[j - 1]); j--)
+            cp[j] = cp[j - 1];
+        cp[j] = v;
+    }
+    buf = camp_buf(&c, cp, np, &size);
+    buf2 = malloc(size);
+    assert_non_null(buf2);
+    sc_camp_cache_init(&cache, lin, 64);
+    for (n = np - 5; n <= np; n++) {
+        assert_int_equal(sc_camp_update(&c, &r, 1, cp, n, buf, size, &cache, &inc), SC_OK);
+        printf("  %2d passes: %2d clusters, %2d reused, %d warm, %d cold, %d iterations\n", n,
+               inc.n_clusters, cache.n_reused, cache.n_warm, cache.n_cold, inc.iterations);
+        if (n == np - 5) {
+            assert_int_equal(cache.n_reused, 0);
+            assert_int_equal(cache.n_cold, inc.n_clusters);
+        } else {
+            /* the new pass's cluster alone is new */
+            assert_int_equal(cache.n_reused, inc.n_clusters - 1);
+            assert_int_equal(cache.n_warm + cache.n_cold, 1);
+        }
+    }
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp, np, buf2, size, &full), SC_OK);
+    assert_same_solution(&inc, &full, "grown a pass at a time");
+
+    /* an old pass altered: one range 3 m off (an outlier the editing
+     * takes; its pass's digest changes) */
+    alt = malloc((size_t)cp[2].n * sizeof(*alt));
+    assert_non_null(alt);
+    memcpy(alt, cp[2].obs, (size_t)cp[2].n * sizeof(*alt));
+    alt[cp[2].n / 2].range_m += 3.0;
+    cp[2].obs = alt;
+    assert_int_equal(sc_camp_update(&c, &r, 1, cp, np, buf, size, &cache, &inc), SC_OK);
+    assert_int_equal(cache.n_reused, inc.n_clusters - 1);
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp, np, buf2, size, &full), SC_OK);
+    assert_same_solution(&inc, &full, "a pass altered");
+
+    /* the oldest pass out */
+    assert_int_equal(sc_camp_update(&c, &r, 1, cp + 1, np - 1, buf, size, &cache, &inc),
+                     SC_OK);
+    printf("  oldest pass out: %d clusters, %d reused\n", inc.n_clusters, cache.n_reused);
+    assert_true(cache.n_reused >= inc.n_clusters - 1);
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp + 1, np - 1, buf2, size, &full), SC_OK);
+    assert_same_solution(&inc, &full, "oldest pass out");
+
+    /* another editing threshold: the cache clears itself */
+    c.edit_k = 4.0;
+    assert_int_equal(sc_camp_update(&c, &r, 1, cp + 1, np - 1, buf, size, &cache, &inc),
+                     SC_OK);
+    assert_int_equal(cache.n_reused, 0);
+    free(alt);
+    free(buf);
+    free(buf2);
+    cs_free(&g_cs);
+}
+
 int
 main(void)
 {
@@ -645,6 +766,7 @@ main(void)
         cmocka_unit_test(test_link_gate_splits_a_manoeuvre),
         cmocka_unit_test(test_recovery_three_days),
         cmocka_unit_test(test_refraction_coupling),
+        cmocka_unit_test(test_incremental_update_equals_full_solve),
     };
     sc_gsl_quiet();
     return cmocka_run_group_tests(tests, NULL, NULL);
