@@ -5,10 +5,11 @@
  * the truth.
  *
  *   bench_campaign [DAYS [SATS [SEED]]]     (default 7 3 1)
- *   bench_campaign rolling [DAYS [N [DEG]]] (default 3 8 20): the campaign
- *       grown a pass at a time with the cache (sc_camp_update), the last N
- *       updates timed, then the difference to a solve without it; DEG 40:
- *       the 40x40 field in the estimate (the daemon's default)
+ *   bench_campaign rolling [DAYS [N [DEG [GRAD]]]] (default 3 8 20 0): the
+ *       campaign grown a pass at a time with the cache (sc_camp_update),
+ *       the last N updates timed, then the difference to a solve without
+ *       it; DEG 40: the 40x40 field in the estimate (the daemon's
+ *       default); GRAD > 0: the gradient (the STM's) to that degree only
  *   bench_campaign geometry [DAYS]          (default 3): the same passes
  *       in subsets (northbound or southbound only, low or high only, one
  *       side of the zenith): which terms each geometry determines
@@ -137,7 +138,7 @@ time_order(const campscen *cs, int *ord)
  * its sigma.
  */
 static int
-rolling(double days, int n_upd, int deg)
+rolling(double days, int n_upd, int deg, int grad)
 {
     static campscen cs;
     static sc_camp_lin lin[128];
@@ -157,6 +158,7 @@ rolling(double days, int n_upd, int deg)
     if ((st = cs_build(&cs)) < 0 || (st = cs_noise(&cs, 1)) < 0)
         return 1;
     cs_camp_setup(&cs, &c, &r);
+    cs.fm_est.grad_nmax = grad;
     time_order(&cs, ord);
     for (k = 0; k < cs.n_pass; k++)
         sub[k] = cs.cp[ord[k]];
@@ -166,8 +168,9 @@ rolling(double days, int n_upd, int deg)
     buf2 = malloc(size);
     if (!buf || !buf2)
         return 1;
-    printf("%.0f days, %d passes, %dx%d; updates with the cache (%.1f MB for 128 clusters)\n",
-           days, cs.n_pass, deg, deg, (double)sizeof(lin) / 1e6);
+    printf("%.0f days, %d passes, %dx%d (gradient %d); updates with the cache (%.1f MB for 128 "
+           "clusters)\n", days, cs.n_pass, deg, deg, grad > 0 ? grad : deg,
+           (double)sizeof(lin) / 1e6);
     for (n = cs.n_pass - n_upd; n <= cs.n_pass; n++) {
         t0 = bench_now_s();
         st = sc_camp_update(&c, &r, 1, sub, n, buf, size, &cache, &res);
@@ -191,8 +194,9 @@ rolling(double days, int n_upd, int deg)
             continue;
         dv = (a->value - b->value) / b->sigma;
         ds = a->sigma / b->sigma - 1.0;
-        printf("  %-5s incremental - full %+.2e sigma, sigma ratio - 1 %+.2e%s\n",
-               sc_camp_term_name(t), dv, ds, a->status != b->status ? " (status differs)" : "");
+        printf("  %-5s full %+.9e sigma %.6e; incremental - full %+.2e sigma, sigma ratio - 1 "
+               "%+.2e%s\n", sc_camp_term_name(t), b->value, b->sigma, dv, ds,
+               a->status != b->status ? " (status differs)" : "");
         worst = fmax(worst, fabs(dv));
         worst_s = fmax(worst_s, fabs(ds));
     }
@@ -220,7 +224,7 @@ main(int argc, char **argv)
         return geometry(argc > 2 ? atof(argv[2]) : 3.0);
     if (argc > 1 && strcmp(argv[1], "rolling") == 0)
         return rolling(argc > 2 ? atof(argv[2]) : 3.0, argc > 3 ? atoi(argv[3]) : 8,
-                       argc > 4 ? atoi(argv[4]) : 20);
+                       argc > 4 ? atoi(argv[4]) : 20, argc > 5 ? atoi(argv[5]) : 0);
     cs_defaults(&cs);
     cs.days = days;
     cs.n_sats = sats;

@@ -38,7 +38,7 @@ typedef struct {
     int n;
     scd_points_pass p[SCD_POINTS_MAX_PASSES];  /* arrays owned by the job */
     double lat_deg, lon_deg, h_m;
-    int gravity, sun_moon, light_time, tag_ref;
+    int gravity, stm_degree, sun_moon, light_time, tag_ref;
     double sigma[3], edit_k, link_window_revs, drag_b;
     unsigned terms;
     eop_table eop;            /* the rows over the passes (n 0: none) */
@@ -207,6 +207,10 @@ solve(camp_job *j)
     if (stt >= 0)
         stt = models_force_setup(j->gravity, j->sun_moon && j->gravity != MODELS_TWO_BODY, &fr,
                                  field, &fm, -10, 10);
+    /* the STM's gravity gradient to stm_degree: the partials of a 1-2
+     * revolution cluster change by ~1e-4 relative, the terms by ~2e-5
+     * sigma (bench_campaign rolling), at 0.6 of the cost */
+    fm.grad_nmax = j->stm_degree;
     if (stt >= 0 && j->drag_b > 0) {
         fm.drag = 1;
         fm.drag_b_m2_kg = j->drag_b;
@@ -335,6 +339,7 @@ make_job(long max_id)
     j->lon_deg = c->lon_deg;
     j->h_m = c->h_m;
     j->gravity = c->camp_gravity;
+    j->stm_degree = c->camp_stm_degree;
     j->sun_moon = c->sun_moon;
     j->light_time = c->light_time;
     j->tag_ref = c->prep.prep.time.tag_ref;

@@ -101,6 +101,7 @@ static const key_def keys[] = {
     {"met", "fallback", K_METFB, OFF(met_fallback), 0, 0, 1, 0},
     {"campaign", "enable", K_BOOL, OFF(camp_enable), 0, 0, 1, 0},
     {"campaign", "gravity", K_GRAVITY, OFF(camp_gravity), 0, 0, 1, 0},
+    {"campaign", "stm_degree", K_INT, OFF(camp_stm_degree), 0, 40, 1, 0},
     {"campaign", "span_days", K_DOUBLE, OFF(camp_span_days), 0.05, 60, 1, 0},
     {"campaign", "link_window_revs", K_DOUBLE, OFF(camp_link_window_revs), 0, 20, 1, 0},
     {"campaign", "forget_days", K_DOUBLE, OFF(camp_forget_days), 0, 36500, 1, 0},
@@ -236,6 +237,7 @@ scd_conf_defaults(scd_config *c)
     c->camp_enable = 1;
     c->camp_span_days = 3;
     c->camp_gravity = MODELS_FIELD40;
+    c->camp_stm_degree = 12;
     c->camp_link_window_revs = 2;
     c->camp_forget_days = 0;
     c->camp_keep_days = 30;

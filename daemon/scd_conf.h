@@ -120,6 +120,8 @@ typedef struct {
                                              passes */
     double camp_span_days;                /* passes of the last span */
     int camp_gravity;                     /* MODELS_* of the campaign's orbits */
+    int camp_stm_degree;                  /* the field's gradient in the STM to this
+                                             degree (0: the field's own) */
     double camp_link_window_revs;         /* 0: every pass alone */
     double camp_forget_days;              /* tau of the age weighting; 0 off */
     double camp_keep_days;                /* points files kept on disk; 0 ever */

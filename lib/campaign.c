@@ -1968,6 +1968,7 @@ config_digest(const sc_camp_config *c, int n_radar)
         h = fnv_i(h, c->force->kind);
         h = fnv_i(h, c->force->field_nmax);
         h = fnv_i(h, c->force->field_mmax);
+        h = fnv_i(h, c->force->grad_nmax);
         h = fnv_i(h, c->force->zonal_nmax);
         h = fnv_i(h, c->force->third_body);
         h = fnv_i(h, c->force->drag);

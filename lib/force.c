@@ -345,7 +345,9 @@ earth_gravity(const sc_force_model *fm, const double re[3], double a[3], double 
         zonal(fm, re, a, g);
         return SC_OK;
     case SC_GRAV_FIELD:
-        return sc_gravity_field_accel(fm->field, fm->field_nmax, fm->field_mmax, re, a, g);
+        return sc_gravity_field_accel_grad(fm->field, fm->field_nmax, fm->field_mmax,
+                                           fm->grad_nmax > 0 ? fm->grad_nmax : fm->field_nmax,
+                                           re, a, g);
     }
     return SC_EINVAL;
 }
@@ -621,7 +623,8 @@ check_model(const sc_force_model *fm)
         break;
     case SC_GRAV_FIELD:
         if (!fm->field || !fm->frame || fm->field_nmax < 0 || fm->field_mmax < 0
-            || fm->field_nmax > fm->field->nmax || fm->field_nmax > SC_GRAVITY_NMAX)
+            || fm->field_nmax > fm->field->nmax || fm->field_nmax > SC_GRAVITY_NMAX
+            || fm->grad_nmax < 0)
             return SC_EINVAL;
         break;
     default:

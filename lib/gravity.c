@@ -654,15 +654,31 @@ int
 sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
                        const double r_itrs_m[3], double a[3], double dadr[3][3])
 {
+    return sc_gravity_field_accel_grad(g, nmax, mmax, nmax, r_itrs_m, a, dadr);
+}
+
+int
+sc_gravity_field_accel_grad(const sc_gravity_field *g, int nmax, int mmax, int grad_nmax,
+                            const double r_itrs_m[3], double a[3], double dadr[3][3])
+{
     harm h;
     double s1[3] = {0.0, 0.0, 0.0}, s2[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     double f1, f2;
-    int n, m, i, grad = dadr != NULL, st = check_args(g, nmax, mmax, r_itrs_m);
+    int n, m, i, grad = dadr != NULL, st = check_args(g, nmax, mmax, r_itrs_m), nd, md;
     if (st || !a)
         return st ? st : SC_EINVAL;
     if (mmax > nmax)
         mmax = nmax;
-    harm_setup(&h, g, nmax + 1 + grad, mmax + 1 + grad, r_itrs_m);
+    if (grad_nmax < 0 || grad_nmax > nmax)
+        grad_nmax = nmax;
+    /* the acceleration needs degree n + 1, its gradient n + 2 */
+    nd = nmax + 1;
+    md = mmax + 1;
+    if (grad && grad_nmax + 2 > nd)
+        nd = grad_nmax + 2;
+    if (grad && (grad_nmax < mmax ? grad_nmax : mmax) + 2 > md)
+        md = (grad_nmax < mmax ? grad_nmax : mmax) + 2;
+    harm_setup(&h, g, nd, md, r_itrs_m);
     for (n = nmax; n >= 0; n--) {
         for (m = (n < mmax ? n : mmax); m >= 0; m--) {
             cx w;
@@ -671,7 +687,7 @@ sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
             if (w.re == 0.0 && w.im == 0.0)
                 continue;
             add_first(&h, w, n, m, s1);
-            if (grad)
+            if (grad && n <= grad_nmax)
                 add_second(&h, w, n, m, s2);
         }
     }

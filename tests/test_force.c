@@ -339,6 +339,41 @@ test_gradient_vs_accel(void **state)
         }
 }
 
+/*
+ * The truncated gradient (sc_gravity_field_accel_grad): the acceleration
+ * is the full field's, bit for bit (the same sum in the same order), and
+ * the gradient is the field truncated to grad_nmax's gradient (the same
+ * terms, summed from another degree: to 1e-15 relative); grad_nmax at or
+ * above nmax, or negative, is sc_gravity_field_accel.
+ */
+static void
+test_truncated_gradient(void **state)
+{
+    double r[3], a[3], a40[3], g[3][3], g12[3][3], gf[3][3], at[3];
+    int k, i, c;
+    (void)state;
+    for (k = 0; k < NPTS; k++) {
+        point(k, r);
+        assert_int_equal(sc_gravity_field_accel_grad(&g40, 40, 40, 12, r, a, g), SC_OK);
+        assert_int_equal(sc_gravity_field_accel(&g40, 40, 40, r, a40, gf), SC_OK);
+        assert_int_equal(sc_gravity_field_accel(&g40, 12, 12, r, at, g12), SC_OK);
+        for (i = 0; i < 3; i++) {
+            assert_true(a[i] == a40[i]);
+            for (c = 0; c < 3; c++)
+                chk(g[i][c], g12[i][c], 1e-15 * fabs(g12[0][0]) + 1e-22, "gradient 12 of 40");
+        }
+        /* what it leaves out: the gradient's degrees 13-40, ~1e-3..1e-4 of
+         * J2's part at LEO heights */
+        assert_true(fabs(g[0][0] - gf[0][0]) > 0.0);
+        assert_int_equal(sc_gravity_field_accel_grad(&g40, 40, 40, 40, r, a, g), SC_OK);
+        for (i = 0; i < 3; i++)
+            for (c = 0; c < 3; c++)
+                assert_true(g[i][c] == gf[i][c]);
+        assert_int_equal(sc_gravity_field_accel_grad(&g40, 40, 40, -1, r, a, g), SC_OK);
+        assert_true(g[1][2] == gf[1][2]);
+    }
+}
+
 /* ------------------------------------------------------------------------ */
 /* zonal model */
 
@@ -957,6 +992,7 @@ main(void)
         T(test_potential_vs_gsl),
         T(test_accel_vs_potential),
         T(test_gradient_vs_accel),
+        T(test_truncated_gradient),
         T(test_zonal_equals_field),
         T(test_j2_textbook),
         T(test_drag_closed_form),

@@ -95,6 +95,7 @@ static const char usage_main[] =
     "                      acceleration (default 1; < 0 never)\n"
     "  --drag-scale        that parameter is B instead (needs --drag)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
+    "  --stm-degree N      the STM's gravity gradient to degree N (12; 0 all)\n"
     "  --dry-run           read, cut and solve the passes, list them, stop\n";
 
 /* split from usage_main: C99 caps a literal at 4095 characters */
@@ -161,7 +162,7 @@ typedef struct {
     unsigned terms;
     int terms_given;
     double link_window, gate_alpha, obs_ratio, drag_after;
-    int no_gate, camp_iter, dry_run, drag_scale;
+    int no_gate, camp_iter, dry_run, drag_scale, stm_degree;
     int n_set;
     term_setting set[MAX_TERM_SETTINGS];
     const char *json_path, *html_path;
@@ -357,6 +358,8 @@ set_value(void *ctx, const char *opt, const char *v)
         return cli_parse_double(opt, v, &c->drag_after);
     if (!strcmp(opt, "--campaign-iter"))
         return cli_parse_int(opt, v, 1, 1000, &c->camp_iter);
+    if (!strcmp(opt, "--stm-degree"))
+        return cli_parse_int(opt, v, 0, 40, &c->stm_degree);
     if (!strcmp(opt, "--json"))
         return (c->json_path = v), 0;
     if (!strcmp(opt, "--report"))
@@ -513,6 +516,8 @@ setup_config(camp_run *c)
             c->fm.drag = 1;
             c->fm.drag_b_m2_kg = o->m.drag_b;
         }
+        /* the STM's gradient truncated as selfcald's (design.md 6) */
+        c->fm.grad_nmax = c->stm_degree >= 0 ? c->stm_degree : 12;
         g->force = &c->fm;
         g->prop.method = (sc_prop_method)o->m.method;
     } else {
@@ -699,6 +704,7 @@ main(int argc, char **argv)
     c.in.o.min_arc_s = dflt.min_arc_s;
     c.link_window = -1.0;
     c.drag_after = -HUGE_VAL;
+    c.stm_degree = -1;
     st = parse_args(argc, argv, &c);
     if (st == 1) {
         fputs(usage_main, stdout);

@@ -150,6 +150,9 @@ typedef struct {
     double j[7];                /* J2..J6 in j[2]..j[6] (ZONAL) */
     const sc_gravity_field *field; /* FIELD: coefficients, GM and radius */
     int field_nmax, field_mmax; /* FIELD truncation */
+    int grad_nmax;              /* FIELD: degree of the gradient da/dr (the
+                                   STM's; the acceleration keeps
+                                   field_nmax); 0: the field's own */
     int third_body;             /* SC_THIRD_SUN | SC_THIRD_MOON */
     int drag;                   /* SC_DRAG_OFF (0), SC_DRAG_EXP (1):
                                    exponential atmosphere, SC_DRAG_HP (2):
@@ -397,6 +400,18 @@ int sc_gravity_field_potential(const sc_gravity_field *g, int nmax, int mmax,
                                const double r_itrs_m[3], double *u);
 int sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
                            const double r_itrs_m[3], double a[3], double dadr[3][3]);
+
+/*
+ * sc_gravity_field_accel_grad - the same with the gradient truncated to
+ * degree grad_nmax (< 0 or above nmax: nmax, which is
+ * sc_gravity_field_accel), the acceleration to nmax.  What a state
+ * transition matrix needs: the gradient's high-degree part changes the
+ * partials of a 1-2 revolution arc by a relative ~1e-4, while it costs as
+ * much again as the acceleration (40x40 with a 12x12 gradient ~7.5 us
+ * against 14 us).
+ */
+int sc_gravity_field_accel_grad(const sc_gravity_field *g, int nmax, int mmax, int grad_nmax,
+                                const double r_itrs_m[3], double a[3], double dadr[3][3]);
 
 SC_END_DECLS
 
