@@ -748,6 +748,32 @@ test_incremental_update_equals_full_solve(void **state)
     assert_int_equal(sc_camp_update(&c, &r, 1, cp + 1, np - 1, buf, size, &cache, &inc),
                      SC_OK);
     assert_int_equal(cache.n_reused, 0);
+    c.edit_k = 5.0;
+
+    /* the STM's gravity gradient truncated (selfcald's stm_degree; here 8
+     * of the estimate's 20x20): the same solution within 1e-3 sigma, the
+     * sigmas within 1e-4 (the partials of a 1-2 revolution arc change by
+     * ~1e-4 relative; measured on 3 days at 12 of 40: 2e-5 and 7e-6) */
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp + 1, np - 1, buf, size, &full), SC_OK);
+    g_cs.fm_est.grad_nmax = 8;
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp + 1, np - 1, buf2, size, &inc), SC_OK);
+    g_cs.fm_est.grad_nmax = 0;
+    {
+        double wv = 0.0, ws = 0.0;
+        int t;
+        for (t = 0; t < SC_CT_N; t++) {
+            const sc_camp_term *a = &inc.term[0][t], *b = &full.term[0][t];
+            assert_int_equal(a->status, b->status);
+            if (b->status != SC_CAMP_ESTIMATED)
+                continue;
+            wv = fmax(wv, fabs(a->value - b->value) / b->sigma);
+            ws = fmax(ws, fabs(a->sigma / b->sigma - 1.0));
+        }
+        printf("  gradient to degree 8 of 20: largest %.2e sigma in value, %.2e in sigma\n", wv,
+               ws);
+        assert_true(wv < 1e-3);
+        assert_true(ws < 1e-4);
+    }
     free(alt);
     free(buf);
     free(buf2);
