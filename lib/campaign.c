@@ -172,6 +172,7 @@ typedef struct {
     int nused[SC_CAMP_MAX_RADARS][3], nedit[SC_CAMP_MAX_RADARS][3];
     const sc_camp_lin *lin;       /* kept: its cached linearisation */
     uint64_t key;                 /* digest of its passes */
+    int fm_ready;                 /* fm initialised over its span */
 } cl_work;
 
 /* per pass, before clustering */
@@ -329,6 +330,8 @@ emp_accel(void *ctx, double t_s, const double r[3], const double v[3], double a[
     return st;
 }
 
+static int cluster_force(const camp_ctx *x, int slot, const char **why);
+
 static int
 propagate_cluster(const camp_ctx *x, int slot, const double *xs, int want_stm, cl_traj *ct)
 {
@@ -336,7 +339,10 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, int want_stm, c
     cl_work *w = &x->ws->cl[slot];
     double pad = 1.0, lo, hi;
     sc_accel_fn f = c->prop.method == SC_PROP_TWO_BODY ? NULL : sc_force_accel_cb;
+    const char *why = "";
     int q, st;
+    if ((st = cluster_force(x, slot, &why)) < 0)
+        return st;
     for (q = 0; q < x->n_radar; q++)
         if (1.0 + fabs(x->g[q * CT + SC_CT_DT]) > pad)
             pad = 1.0 + fabs(x->g[q * CT + SC_CT_DT]);
@@ -1103,17 +1109,41 @@ cluster_setup(const camp_ctx *x, int slot, const int *plist, int np, int ref, in
     w->t_hi = hi;
     if ((st = frame_at(c, t0, fmin(lo - pad, 0.0), fmax(hi + pad, 0.0), &w->fr)) < 0)
         return *why = "the frame of a cluster cannot be set up (EOP or leap table)", st;
+    w->nx = want_drag ? 7 : 6;
+    w->fm_ready = 0;
+    return SC_OK;
+}
+
+/* the force model of a set-up slot over its span (a kept cluster never
+ * propagates and goes without) */
+static int
+cluster_force(const camp_ctx *x, int slot, const char **why)
+{
+    const sc_camp_config *c = x->c;
+    cl_work *w = &x->ws->cl[slot];
+    int st;
+    if (w->fm_ready)
+        return SC_OK;
     if (c->force) {
         w->fm = *c->force;
         w->fm.frame = &w->fr;
-        st = sc_force_init(&w->fm, fmin(lo - 60.0, 0.0), fmax(hi + 60.0, 0.0));
+        st = sc_force_init(&w->fm, fmin(w->t_lo - 60.0, 0.0), fmax(w->t_hi + 60.0, 0.0));
         if (st < 0)
             return *why = "the force model of a cluster cannot be initialised", st;
     } else {
         memset(&w->fm, 0, sizeof(w->fm));
     }
-    w->nx = want_drag ? 7 : 6;
+    w->fm_ready = 1;
     return SC_OK;
+}
+
+/* both: a slot ready to propagate */
+static int
+cluster_setup_full(const camp_ctx *x, int slot, const int *plist, int np, int ref,
+                   int want_drag, const char **why)
+{
+    int st = cluster_setup(x, slot, plist, np, ref, want_drag, why);
+    return st < 0 ? st : cluster_force(x, slot, why);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -1437,7 +1467,7 @@ start_cluster(const drv *d, int k, const char **why)
     camp_ctx x;
     ctx_init(&x, d);
     one[0] = cl->ref_pass;
-    if ((st = cluster_setup(&x, d->scratch, one, 1, 0, 0, why)) < 0)
+    if ((st = cluster_setup_full(&x, d->scratch, one, 1, 0, 0, why)) < 0)
         return st;
     st = pass_estimate(d, cl->ref_pass, xs);
     if (st == SC_OK) {
@@ -2001,6 +2031,7 @@ sc_camp_cache_clear(sc_camp_cache *cc)
         cc->lin[i].key = 0;
     cc->have_solution = 0;
     cc->config_key = 0;
+    cc->n_pk = 0;
 }
 
 /* the digest of cluster k's passes (in its order) */
@@ -2169,6 +2200,11 @@ cache_store(const drv *d, const camp_ctx *x, sc_camp_cache *cc, long now)
     memcpy(cc->g, x->g, sizeof(cc->g));
     cc->have_solution = 1;
     cc->seq = now;
+    cc->n_pk = 0;
+    for (j = 0; j < d->n_pass && cc->n_pk < SC_CAMP_CACHE_PASSES; j++) {
+        cc->pk[cc->n_pk] = d->ws->pi[j].key;
+        cc->pk_period_s[cc->n_pk++] = d->ws->pi[j].period_s;
+    }
 }
 
 int
@@ -2264,6 +2300,16 @@ sc_camp_update(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar
             if (passes[j].obs[k].el_rad > ws->pi[j].max_el_rad)
                 ws->pi[j].max_el_rad = passes[j].obs[k].el_rad;
         ws->pi[j].t_mid = mid_of(&passes[j]);
+        if (cache) {
+            /* its period as the last update found it */
+            int i2;
+            for (i2 = 0; i2 < cache->n_pk && cache->pk[i2] != ws->pi[j].key; i2++)
+                ;
+            if (i2 < cache->n_pk) {
+                ws->pi[j].period_s = cache->pk_period_s[i2];
+                continue;
+            }
+        }
         if ((st = frame_at(c, ws->pi[j].t_mid, -h - 5.0, h + 5.0, fr)) < 0)
             return res->why = "a pass's frame cannot be set up (EOP or leap table)", st;
         if (sc_est_initial_orbit(radars[passes[j].radar].st, fr, passes[j].obs, passes[j].n,

@@ -342,6 +342,7 @@ typedef struct {
  * here and clear it themselves.
  */
 #define SC_CAMP_LIN_MAX_PASS 8    /* clusters with more passes are not kept */
+#define SC_CAMP_CACHE_PASSES 256  /* passes whose period is kept */
 
 typedef struct {
     uint64_t key;                 /* digest of its passes; 0: a free entry */
@@ -371,6 +372,9 @@ typedef struct {
     long seq;                     /* updates made */
     int have_solution;
     double g[SC_CAMP_NG_MAX];     /* the last solution's globals */
+    int n_pk;                     /* passes' periods from their own orbits */
+    uint64_t pk[SC_CAMP_CACHE_PASSES];
+    double pk_period_s[SC_CAMP_CACHE_PASSES];
     /* the last update */
     int n_reused;                 /* clusters taken from the cache */
     int n_warm;                   /* new clusters started from a cached state */
