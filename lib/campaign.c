@@ -192,6 +192,7 @@ typedef struct {
                                      slot lists) */
     sc_traj_node *nodes;
     int cap;
+    double (*iq)[6], (*gq)[6];    /* [cap]: the along-track partials' table */
     /* the global system over every term of every radar */
     double ngg[NG][NG], bg[NG];
     double chi2;                  /* of the used points (and priors) */
@@ -244,6 +245,7 @@ sc_camp_work_size(const sc_camp_config *c, const sc_camp_pass *passes, int n_pas
     s += align_up((size_t)n_pass * sizeof(int));
     s += align_up((size_t)(n_pass + 1) * sizeof(int));
     s += align_up((size_t)nodes_needed(c, passes, n_pass) * sizeof(sc_traj_node));
+    s += 2 * align_up((size_t)nodes_needed(c, passes, n_pass) * 6 * sizeof(double));
     return s + 64;
 }
 
@@ -298,7 +300,144 @@ xstate(const camp_ctx *x, double *base, int slot)
 typedef struct {
     sc_traj tr, tr_b;
     double db;
+    int quad;                     /* 1: the 7th partials from the STM
+                                     (along_table), else tr_b */
+    double (*iq)[6], (*gq)[6];    /* at tr's nodes: the integral, integrand */
+    double i0[6];
 } cl_traj;
+/* ------------------------------------------------------------------------ */
+/* the along-track acceleration's partials from the STM */
+
+/* y = M^-1 b for a 6x6 M (Gaussian elimination, partial pivoting) */
+static int
+solve6(double m_in[6][6], const double b[6], double y[6])
+{
+    double m[6][6], v[6];
+    int i, j, k;
+    memcpy(m, m_in, sizeof(m));
+    memcpy(v, b, sizeof(v));
+    for (k = 0; k < 6; k++) {
+        int p = k;
+        for (i = k + 1; i < 6; i++)
+            if (fabs(m[i][k]) > fabs(m[p][k]))
+                p = i;
+        if (!(fabs(m[p][k]) > 0.0))
+            return SC_ESINGULAR;
+        if (p != k) {
+            double t;
+            for (j = 0; j < 6; j++)
+                t = m[k][j], m[k][j] = m[p][j], m[p][j] = t;
+            t = v[k], v[k] = v[p], v[p] = t;
+        }
+        for (i = k + 1; i < 6; i++) {
+            double f = m[i][k] / m[k][k];
+            for (j = k; j < 6; j++)
+                m[i][j] -= f * m[k][j];
+            v[i] -= f * v[k];
+        }
+    }
+    for (i = 5; i >= 0; i--) {
+        double s = v[i];
+        for (j = i + 1; j < 6; j++)
+            s -= m[i][j] * y[j];
+        y[i] = s / m[i][i];
+    }
+    return SC_OK;
+}
+
+/* the integrand Phi(t)^-1 [0; u(t)] from a state and its STM (u the unit
+ * velocity: the direction the constant acceleration acts in) */
+static int
+along_g(const double xs[6], double phi[6][6], double g[6])
+{
+    double b[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double vn = sqrt(xs[3] * xs[3] + xs[4] * xs[4] + xs[5] * xs[5]);
+    int i;
+    if (!(vn > 0.0))
+        return SC_EDOMAIN;
+    for (i = 0; i < 3; i++)
+        b[3 + i] = xs[3 + i] / vn;
+    return solve6(phi, b, g);
+}
+
+/* the integral of the integrand from the bracket node at or below t to t
+ * (Simpson, the midpoint from the trajectory) plus the table's value at
+ * that node */
+static int
+along_int(const cl_traj *ct, double t, double out[6])
+{
+    const sc_traj *tr = &ct->tr;
+    int lo = 0, hi = tr->n - 1, i, st;
+    double xs[6], phi[6][6], gm[6], gt[6], h;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (tr->node[mid].t_s <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    h = t - tr->node[lo].t_s;
+    if ((st = sc_traj_eval(tr, tr->node[lo].t_s + 0.5 * h, xs, phi)) < 0 ||
+        (st = along_g(xs, phi, gm)) < 0 || (st = sc_traj_eval(tr, t, xs, phi)) < 0 ||
+        (st = along_g(xs, phi, gt)) < 0)
+        return st;
+    for (i = 0; i < 6; i++)
+        out[i] = ct->iq[lo][i] + h / 6.0 * (ct->gq[lo][i] + 4.0 * gm[i] + gt[i]);
+    return SC_OK;
+}
+
+/*
+ * The sensitivity of the state to a constant along-track acceleration p,
+ *   S(t) = dx(t)/dp = Phi(t) int_0^t Phi(tau)^-1 [0; u(tau)] dtau,
+ * (the variational equation dS/dt = A S + [0; u], S(0) = 0, whose A the
+ * STM already carries, p's own velocity dependence included): the
+ * integral tabulated at the trajectory's nodes by Simpson's rule on each
+ * node interval (<= 60 s of a ~6000 s orbit: ~1e-7 relative), here its
+ * table and its value at 0.
+ */
+static int
+along_table(cl_traj *ct, double (*iq)[6], double (*gq)[6])
+{
+    const sc_traj *tr = &ct->tr;
+    int k, i, st;
+    ct->iq = iq;
+    ct->gq = gq;
+    if (tr->n < 2)
+        return SC_ENODATA;
+    for (k = 0; k < tr->n; k++)
+        if ((st = along_g(tr->node[k].x, tr->node[k].phi, gq[k])) < 0)
+            return st;
+    memset(iq[0], 0, sizeof(iq[0]));
+    for (k = 1; k < tr->n; k++) {
+        double ta = tr->node[k - 1].t_s, tb = tr->node[k].t_s, xs[6], phi[6][6], gm[6];
+        if ((st = sc_traj_eval(tr, 0.5 * (ta + tb), xs, phi)) < 0 ||
+            (st = along_g(xs, phi, gm)) < 0)
+            return st;
+        for (i = 0; i < 6; i++)
+            iq[k][i] = iq[k - 1][i] + (tb - ta) / 6.0 * (gq[k - 1][i] + 4.0 * gm[i] + gq[k][i]);
+    }
+    return along_int(ct, 0.0, ct->i0);
+}
+
+/* dx(t_b)/dp from the table: Phi(t_b) (I(t_b) - I(0)) */
+static int
+along_partial(const cl_traj *ct, double t_b, double s[6])
+{
+    double xs[6], phi[6][6], it[6];
+    int i, j, st;
+    if ((st = along_int(ct, t_b, it)) < 0 || (st = sc_traj_eval(&ct->tr, t_b, xs, phi)) < 0)
+        return st;
+    for (i = 0; i < 6; i++)
+        it[i] -= ct->i0[i];
+    for (i = 0; i < 6; i++) {
+        s[i] = 0.0;
+        for (j = 0; j < 6; j++)
+            s[i] += phi[i][j] * it[j];
+    }
+    return SC_OK;
+}
+
+
 
 /* the force model plus an empirical constant along-track acceleration
  * at (m/s^2) along the inertial velocity, with its partials */
@@ -354,6 +493,21 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, int want_stm, c
         if (sc_traj_init(&ct->tr, x->ws->nodes, x->ws->cap) < 0)
             return SC_EINVAL;
         return sc_propagate(&pc, f, &w->fm, xs, 0.0, lo, hi, &ct->tr);
+    } else if (c->cluster_extra == SC_CAMP_EXTRA_ALONG && c->extra_partials == SC_CAMP_PARTIALS_STM
+               && c->prop.with_stm) {
+        /* the along-track acceleration: its partials from the STM */
+        sc_force_model fm = w->fm;
+        emp_ctx e;
+        e.fm = &fm;
+        e.at = xs[6];
+        ct->quad = 0;
+        if (sc_traj_init(&ct->tr, x->ws->nodes, x->ws->cap) < 0)
+            return SC_EINVAL;
+        st = sc_propagate(&c->prop, emp_accel, &e, xs, 0.0, lo, hi, &ct->tr);
+        if (st < 0 || !want_stm)
+            return st;
+        ct->quad = 1;
+        return along_table(ct, x->ws->iq, x->ws->gq);
     } else {
         /* the 7th parameter enters the acceleration linearly: a forward
          * difference of the trajectory gives its partials to the
@@ -362,6 +516,7 @@ propagate_cluster(const camp_ctx *x, int slot, const double *xs, int want_stm, c
         sc_prop_config pc = c->prop;
         emp_ctx e;
         double p7 = xs[6];
+        ct->quad = 0;
         if (sc_traj_init(&ct->tr, x->ws->nodes, x->ws->cap / 2) < 0 ||
             sc_traj_init(&ct->tr_b, x->ws->nodes + x->ws->cap / 2,
                          x->ws->cap - x->ws->cap / 2) < 0)
@@ -478,7 +633,17 @@ eval_pass(camp_ctx *x, int slot, const double *g, int pidx, const cl_traj *ct)
         for (k = 0; k < 6; k++)
             hx[0][k] *= one_rs;
         d[0][SC_CT_DT] *= one_rs;
-        if (w->nx == 7) {
+        if (w->nx == 7 && ct->quad) {
+            double sp[6];
+            if ((st = along_partial(ct, pr.t_bounce_s, sp)) < 0)
+                return st;
+            for (i = 0; i < 3; i++) {
+                hx[i][6] = 0.0;
+                for (k = 0; k < 6; k++)
+                    hx[i][6] += pr.dh_dxb[i][k] * sp[k];
+            }
+            hx[0][6] *= one_rs;
+        } else if (w->nx == 7) {
             double x1[6], x2[6];
             st = sc_traj_eval(&ct->tr, pr.t_bounce_s, x1, NULL);
             if (st >= 0)
@@ -1990,6 +2155,7 @@ config_digest(const sc_camp_config *c, int n_radar)
     h = fnv_d(h, c->link_window_revs);
     h = fnv_d(h, c->drag_after_revs);
     h = fnv_i(h, c->cluster_extra);
+    h = fnv_i(h, c->extra_partials);
     h = fnv_d(h, c->along_prior_m_s2);
     h = fnv_d(h, c->edit_k);
     h = fnv_d(h, c->drag_db_rel);
@@ -2257,6 +2423,8 @@ sc_camp_update(const sc_camp_config *c, const sc_camp_radar *radars, int n_radar
     ws->ids = take(&p, (size_t)(n_pass + 1) * sizeof(int));
     ws->cap = nodes_needed(c, passes, n_pass);
     ws->nodes = take(&p, (size_t)ws->cap * sizeof(sc_traj_node));
+    ws->iq = take(&p, (size_t)ws->cap * 6 * sizeof(double));
+    ws->gq = take(&p, (size_t)ws->cap * 6 * sizeof(double));
     memset(ws->cl, 0, (size_t)(n_pass + 1) * sizeof(cl_work));
     memset(ws->xp, 0, (size_t)(n_pass + 1) * NX * sizeof(double));
     memset(ws->xt, 0, (size_t)(n_pass + 1) * NX * sizeof(double));

@@ -774,6 +774,35 @@ test_incremental_update_equals_full_solve(void **state)
         assert_true(wv < 1e-3);
         assert_true(ws < 1e-4);
     }
+
+    /* the along-track acceleration's partials from the STM (default)
+     * against a second propagation differenced (the clusters of two
+     * passes, 1.1 revolutions, have it): the same solution within 1e-4
+     * sigma, the sigmas within 1e-5 (Simpson on <= 60 s node intervals,
+     * ~1e-7 relative in the partials, against the difference's own
+     * second-order error; measured on 3 days at 40x40: 3e-6, 7e-7) */
+    c.extra_partials = SC_CAMP_PARTIALS_FD;
+    assert_int_equal(sc_camp_solve(&c, &r, 1, cp + 1, np - 1, buf2, size, &inc), SC_OK);
+    c.extra_partials = SC_CAMP_PARTIALS_STM;
+    {
+        double wv = 0.0, ws = 0.0;
+        int t, k, n7 = 0;
+        for (k = 0; k < full.n_clusters; k++)
+            n7 += full.cluster[k].nx == 7;
+        for (t = 0; t < SC_CT_N; t++) {
+            const sc_camp_term *a = &inc.term[0][t], *b = &full.term[0][t];
+            assert_int_equal(a->status, b->status);
+            if (b->status != SC_CAMP_ESTIMATED)
+                continue;
+            wv = fmax(wv, fabs(a->value - b->value) / b->sigma);
+            ws = fmax(ws, fabs(a->sigma / b->sigma - 1.0));
+        }
+        printf("  along-track partials, STM - difference (%d clusters with it): largest %.2e "
+               "sigma in value, %.2e in sigma\n", n7, wv, ws);
+        assert_true(n7 >= 3);
+        assert_true(wv < 1e-4);
+        assert_true(ws < 1e-5);
+    }
     free(alt);
     free(buf);
     free(buf2);

@@ -94,6 +94,8 @@ enum {
 
 /* a long cluster's 7th parameter (sc_camp_config.cluster_extra) */
 enum { SC_CAMP_EXTRA_ALONG = 0, SC_CAMP_EXTRA_DRAG = 1 };
+/* how its partials are formed (sc_camp_config.extra_partials) */
+enum { SC_CAMP_PARTIALS_STM = 0, SC_CAMP_PARTIALS_FD = 1 };
 
 /* the default set of estimated terms: the nine of a radar's pointing
  * model and range calibration (ACEC, ACES, KR and dT are optional) */
@@ -185,6 +187,13 @@ typedef struct {
                                      drag on) */
     double along_prior_m_s2;      /* prior sigma of the along-track
                                      acceleration (default 1e-6; 0 none) */
+    int extra_partials;           /* the along-track acceleration's partials:
+                                     SC_CAMP_PARTIALS_STM (default) from the
+                                     STM, dx/dp = Phi(t) int Phi^-1 [0; u]
+                                     (Simpson on the trajectory's nodes);
+                                     SC_CAMP_PARTIALS_FD a second
+                                     propagation, forward difference (B:
+                                     always the latter) */
     int gate;                     /* 1: the link consistency gate (default) */
     double gate_alpha;            /* its false-split probability (default
                                      1e-3) */
