@@ -344,7 +344,22 @@ digits(const char *s, int n)
  * digits exactly and knows the leap seconds.
  */
 static int
+scan_time_any(parser *p, const char *what, const char *s, sc_epoch *t);
+
+/* a header's instant (creation date, segment limits): not a time tag of
+ * the data, so not counted past the leap-second table (the data's own
+ * tags are) */
+static int
 scan_time(parser *p, const char *what, const char *s, sc_epoch *t)
+{
+    int keep = p->d->n_leap_stale;
+    int st = scan_time_any(p, what, s, t);
+    p->d->n_leap_stale = keep;
+    return st;
+}
+
+static int
+scan_time_any(parser *p, const char *what, const char *s, sc_epoch *t)
 {
     char iso[TDM_LINE_MAX + 32];
     int y = digits(s, 4), mo, dd, st;
@@ -908,7 +923,7 @@ data_kv(parser *p, const char *key, char *val)
         return fail(p, TDM_E_KEYWORD, "'%s' is not a data keyword (503.0-B-2 table 3-5)%s", key,
                     kw_find(meta_keys, N_META_KEYS, key, &idx)
                         ? "; metadata goes between META_START and META_STOP" : "");
-    if (scan_time(p, key, val, &t) < 0 || check_order(p, key, t) < 0)
+    if (scan_time_any(p, key, val, &t) < 0 || check_order(p, key, t) < 0)
         return -1;
     if ((s->has_start && sc_time_diff(t, s->start) < 0) ||
         (s->has_stop && sc_time_diff(t, s->stop) > 0))

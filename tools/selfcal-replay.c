@@ -518,8 +518,9 @@ load_input(replay *r)
 {
     obsinput_info info;
     char msg[512];
-    int st = leapfile_load(r->o.leap_path, leapfile_today_mjd(), &r->lt, &r->use_lt,
-                           msg, sizeof(msg));
+    /* the data's dates decide the leap-second warning (n_leap_stale
+     * below), not today's */
+    int st = leapfile_load(r->o.leap_path, 0, &r->lt, &r->use_lt, msg, sizeof(msg));
     if (st == LEAPFILE_ERROR) {
         fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;

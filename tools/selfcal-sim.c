@@ -483,8 +483,9 @@ static int
 setup_leap(const sim_opts *o, sim_setup *s)
 {
     char msg[512];
-    int use = 0, st = leapfile_load(o->leap_path, leapfile_today_mjd(), &s->leap, &use,
-                                    msg, sizeof msg);
+    /* the simulated epoch decides the leap-second warning (setup), not
+     * today */
+    int use = 0, st = leapfile_load(o->leap_path, 0, &s->leap, &use, msg, sizeof msg);
     if (st == LEAPFILE_ERROR) {
         fprintf(stderr, PROG ": %s\n", msg);
         return -1;

@@ -192,6 +192,9 @@ to_tdm(opts *o, const sc_leap_table *lt)
         obsfile_free(&d);
         return EX_DATA;
     }
+    if (d.n_leap_stale)
+        fprintf(stderr, PROG ": warning: %d time tags past the leap-second table's validity: "
+                "no new leap second assumed\n", d.n_leap_stale);
     if (cli_out_open(&out, o->out) < 0) {
         obsfile_free(&d);
         return EX_DATA;
@@ -284,7 +287,9 @@ main(int argc, char **argv)
     }
     if (st < 0)
         return EX_USAGE;
-    st = leapfile_load(o.leap_path, leapfile_today_mjd(), &lt, &use_lt, msg, sizeof msg);
+    /* the data's dates decide the leap-second warning (each tag past the
+     * table's expiry is counted by the reader), not today's */
+    st = leapfile_load(o.leap_path, 0, &lt, &use_lt, msg, sizeof msg);
     if (st == LEAPFILE_ERROR) {
         fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;

@@ -154,8 +154,9 @@ static int
 read_files(campin *c, const char *prog)
 {
     char msg[512];
-    int i, st = leapfile_load(c->o.leap_path, leapfile_today_mjd(), &c->lt, &c->use_lt, msg,
-                              sizeof msg);
+    /* the data's dates decide the leap-second warning (below), not
+     * today's */
+    int i, st = leapfile_load(c->o.leap_path, 0, &c->lt, &c->use_lt, msg, sizeof msg);
     if (st == LEAPFILE_ERROR) {
         fprintf(stderr, "%s: %s\n", prog, msg);
         return -1;

@@ -305,8 +305,9 @@ read_files(mr_run *m)
 {
     char msg[512];
     int i;
-    if (leapfile_load(m->leap_path, leapfile_today_mjd(), &m->lt, &m->use_lt, msg,
-                      sizeof(msg)) == LEAPFILE_ERROR) {
+    /* the data's dates decide the leap-second warning, not today's */
+    if (leapfile_load(m->leap_path, 0, &m->lt, &m->use_lt, msg, sizeof(msg)) ==
+        LEAPFILE_ERROR) {
         fprintf(stderr, PROG ": %s\n", msg);
         return -1;
     }
@@ -316,6 +317,10 @@ read_files(mr_run *m)
             fprintf(stderr, PROG ": %s\n", err.msg);
             return -1;
         }
+        if (m->file[i].d.n_leap_stale > 0)
+            fprintf(stderr, PROG ": %s: warning: %d time tags past the leap-second table's "
+                    "validity: no new leap second assumed\n", m->file[i].path,
+                    m->file[i].d.n_leap_stale);
     }
     return 0;
 }
