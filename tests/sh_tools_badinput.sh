@@ -30,7 +30,7 @@ checks=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # expect_of PROGRAM CODE TEXT ARGS...: exit status CODE and TEXT (literal)
-# on stderr
+# on stderr (an empty TEXT: stderr not looked at)
 expect_of() {
     local prog=$1 code=$2 text=$3 rc
     shift 3
@@ -39,7 +39,7 @@ expect_of() {
     rc=$?
     if [ "$rc" -ne "$code" ]; then
         fail "${prog##*/} $*: exit $rc, want $code; stderr: $(cat "$tmp/err")"
-    elif ! grep -qF -- "$text" "$tmp/err"; then
+    elif [ -n "$text" ] && ! grep -qF -- "$text" "$tmp/err"; then
         fail "${prog##*/} $*: stderr lacks '$text': $(cat "$tmp/err")"
     fi
 }

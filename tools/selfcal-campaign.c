@@ -24,6 +24,7 @@
 #include "cli.h"
 #include "leapfile.h"
 #include "models.h"
+#include "obsinput.h"
 #include "replay_multi.h"
 #include "selfcal/campaign.h"
 #include "selfcal/selfcal.h"
@@ -120,6 +121,7 @@ static const char usage_models[] =
     "                      helps a linked cluster)\n"
     "  --arc-gap S         a gap longer than S seconds ends a pass (default the\n"
     "                      longer of 60 s and 10 sampling intervals, per file)\n"
+    "  --csv-map MAP       the CSVs through a column mapping (docs/obs-format.md)\n"
     "  --tdm-range half|round-trip  what a two-way TDM RANGE holds\n"
     "  --normal-points S[,MIN_OBS]  passes of more than MIN_OBS samples (20000)\n"
     "                      as normal points of S seconds (default off)\n"
@@ -315,6 +317,14 @@ set_model_value(campin_opts *o, const char *opt, const char *v)
             return cli_usage_error("%s: expected S in 0..60 s, MIN_OBS in 0..2000000", opt);
         o->m.np_bin_s = v2[0];
         o->m.np_min_obs = (long)v2[1];
+        return 0;
+    }
+    if (!strcmp(opt, "--csv-map")) {
+        static csvmap map;
+        char err[OBSFILE_MSG_MAX];
+        if (csvmap_load(&map, v, err, sizeof err) < 0)
+            return cli_usage_error("--csv-map: %s", err);
+        obsinput_set_csvmap(&map);
         return 0;
     }
     if (!strcmp(opt, "--tdm-range")) {

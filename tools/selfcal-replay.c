@@ -102,6 +102,9 @@ static const char usage_input[] =
     "(\"# selfcal-capture 1\"; decoded by the daemon's own chain,\n"
     "docs/wire-protocols.md)\n"
     "  --tdm-range half|round-trip  what a two-way TDM RANGE holds (default half)\n"
+    "  --csv-map MAP       a station's own CSV through a column mapping, e.g.\n"
+    "                      'time=UTC range=R:km az=AZ:mil el=EL:deg' (@FILE: from\n"
+    "                      a file; docs/obs-format.md)\n"
     "  --arc-gap S         a gap between tags longer than S seconds ends an arc\n"
     "                      (pass); default the longer of 60 s and 10 median\n"
     "                      sampling intervals.  A file holding several arcs is\n"
@@ -213,6 +216,14 @@ set_value(void *ctx, const char *opt, const char *v)
         return (o->json_path = v), 0;
     if (!strcmp(opt, "--report"))
         return (o->report_dir = v), 0;
+    if (!strcmp(opt, "--csv-map")) {
+        static csvmap map;
+        char err[OBSFILE_MSG_MAX];
+        if (csvmap_load(&map, v, err, sizeof err) < 0)
+            return cli_usage_error("--csv-map: %s", err);
+        obsinput_set_csvmap(&map);
+        return 0;
+    }
     if (!strcmp(opt, "--arc-gap")) {
         if (cli_parse_double(opt, v, &o->arc_gap_s) < 0)
             return -1;

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "csvmap.h"
 #include "leapfile.h"
 #include "obsfile.h"
 #include "tdm.h"
@@ -46,6 +47,8 @@ static const char usage_text[] =
     "                        seconds (default 60; 0: one segment)\n"
     "  --tag receive|transmit  TIMETAG_REF (default: the CSV's '# model: ...\n"
     "                        tag=' entry, else receive)\n"
+    "  --csv-map MAP         FILE is a station's own CSV, read through this\n"
+    "                        column mapping (docs/obs-format.md; @FILE: a file)\n"
     "Both directions:\n"
     "  --range half|round-trip  what a two-way RANGE means: half the round\n"
     "                        trip, c (t_r - t_t) / 2, selfcal's range (default),\n"
@@ -67,6 +70,8 @@ typedef struct {
     tdm_write_config wc;
     tdm_read_config rc;
     int have_tag;
+    int have_map;
+    csvmap map;
 } opts;
 
 static int
@@ -88,6 +93,13 @@ set_value(void *ctx, const char *opt, const char *v)
         return (o->wc.creation_date = v), 0;
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
+    if (!strcmp(opt, "--csv-map")) {
+        char err[OBSFILE_MSG_MAX];
+        if (csvmap_load(&o->map, v, err, sizeof err) < 0)
+            return cli_usage_error("--csv-map: %s", err);
+        o->have_map = 1;
+        return 0;
+    }
     if (!strcmp(opt, "-o") || !strcmp(opt, "--output"))
         return (o->out = v), 0;
     if (!strcmp(opt, "--segment-gap")) {
@@ -184,7 +196,8 @@ to_tdm(opts *o, const sc_leap_table *lt)
     cli_out out;
     int st;
     obsfile_data_init(&d);
-    if (obsfile_read(o->in, lt, &d, &e) < 0) {
+    if ((o->have_map ? csvmap_read(&o->map, o->in, lt, &d, &e) : obsfile_read(o->in, lt, &d, &e))
+        < 0) {
         fprintf(stderr, PROG ": %s\n", e.msg);
         return EX_DATA;
     }

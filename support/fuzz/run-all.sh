@@ -2,7 +2,8 @@
 # support/fuzz/run-all.sh - every libFuzzer harness of support/ (clang-14,
 # -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM), fuzz_obsfile
 # (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
-# (the preprocessing INI file).
+# (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
+# column mapping).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -19,7 +20,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(tdm obsfile leapfile prepconf)
+names=(tdm obsfile leapfile prepconf csvmap)
 
 build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
@@ -37,6 +38,8 @@ build() {
     join
     bg "$cc" "${flags[@]}" -o "$w/fuzz_leapfile" "$here/fuzz_leapfile.c" "$top/support/leapfile.c" \
         "${tl[@]}" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_csvmap" "$here/fuzz_csvmap.c" "$top/support/csvmap.c" \
+        "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \
         $(ls "$top/support/inipolicy.c" 2>/dev/null) \

@@ -112,6 +112,15 @@ read_tdm(const char *prog, const char *path, const sc_leap_table *lt, int tdm_ra
     return 0;
 }
 
+/* a station's own CSV layout (--csv-map): the plain CSV reader's stand-in */
+static const csvmap *g_map;
+
+void
+obsinput_set_csvmap(const csvmap *m)
+{
+    g_map = m;
+}
+
 int
 obsinput_read(const char *prog, const char *path, const sc_leap_table *lt, int tdm_range,
               obsfile_data *d, obsinput_info *info)
@@ -130,6 +139,13 @@ obsinput_read(const char *prog, const char *path, const sc_leap_table *lt, int t
         return read_capture(prog, path, lt, d);
     }
     info->kind = OBSINPUT_CSV;
+    if (g_map) {
+        if (csvmap_read(g_map, path, lt, d, &err) < 0) {
+            fprintf(stderr, "%s: %s\n", prog, err.msg);
+            return -1;
+        }
+        return 0;
+    }
     if (obsfile_read(path, lt, d, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return -1;

@@ -10,6 +10,7 @@
 #ifndef SELFCAL_TOOLS_OBSINPUT_H
 #define SELFCAL_TOOLS_OBSINPUT_H
 
+#include "csvmap.h"
 #include "obsfile.h"
 #include "tdm.h"
 
@@ -41,5 +42,10 @@ int obsinput_is_capture(const char *path);
  */
 int obsinput_read(const char *prog, const char *path, const sc_leap_table *lt, int tdm_range,
                   obsfile_data *d, obsinput_info *info);
+
+/* obsinput_set_csvmap - read the files that are neither TDM nor capture
+ * as a station's own CSV through this mapping (csvmap.h; NULL: the
+ * project's CSV); the mapping must outlive the reads */
+void obsinput_set_csvmap(const csvmap *m);
 
 #endif

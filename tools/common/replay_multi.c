@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "csvmap.h"
 #include "jsonw.h"
 #include "leapfile.h"
 #include "models.h"
@@ -57,6 +58,8 @@ typedef struct {
     int gravity, sun_moon, light_time;
     double sigma[3], pole_arcsec[2], dut1_s;
     const char *json_path, *leap_path;
+    int have_map;                 /* --csv-map: files read through map */
+    csvmap map;
     sc_leap_table lt;
     int use_lt;
     sc_iframe fr[SC_MA_MAX_ARCS];
@@ -177,6 +180,12 @@ parse_args(mr_run *m, int argc, char **argv)
         }
         else if (!strcmp(a, "--json")) m->json_path = v;
         else if (!strcmp(a, "--leap-seconds")) m->leap_path = v;
+        else if (!strcmp(a, "--csv-map")) {
+            char err[OBSFILE_MSG_MAX];
+            st = csvmap_load(&m->map, v, err, sizeof err) < 0
+                 ? cli_usage_error("--csv-map: %s", err) : 0;
+            m->have_map = st == 0;
+        }
         else if (!strcmp(a, "--arc-gap")) {
             st = cli_parse_double(a, v, &m->arc_gap_s);
             if (st == 0 && (!(m->arc_gap_s > 0.0) || !isfinite(m->arc_gap_s)))
@@ -313,7 +322,10 @@ read_files(mr_run *m)
     }
     for (i = 0; i < m->n_files; i++) {
         obsfile_error err;
-        if (obsfile_read(m->file[i].path, m->use_lt ? &m->lt : NULL, &m->file[i].d, &err) < 0) {
+        if ((m->have_map ? csvmap_read(&m->map, m->file[i].path, m->use_lt ? &m->lt : NULL,
+                                       &m->file[i].d, &err)
+                         : obsfile_read(m->file[i].path, m->use_lt ? &m->lt : NULL,
+                                        &m->file[i].d, &err)) < 0) {
             fprintf(stderr, PROG ": %s\n", err.msg);
             return -1;
         }
