@@ -2081,8 +2081,7 @@ fnv(uint64_t h, const void *p, size_t n)
 static uint64_t
 fnv_d(uint64_t h, double v)
 {
-    if (v == 0.0)
-        v = 0.0;                  /* -0 and +0 alike */
+    v += 0.0;                     /* -0 + 0 = +0: -0 and +0 alike */
     return fnv(h, &v, sizeof(v));
 }
 

@@ -600,6 +600,8 @@ csvmap_read_text(const csvmap *m, const char *text, const char *name,
         if (day_start(&r) < 0)
             goto bad;
     }
+    if (!strncmp(p, "\xef\xbb\xbf", 3))
+        p += 3;                   /* a UTF-8 byte-order mark */
     while (*p) {
         char line[OBSFILE_LINE_MAX + 2];
         const char *e = strchr(p, '\n');

@@ -205,10 +205,11 @@ test_midnight_and_leap_expiry(void **state)
         assert_true(fabs(sc_time_diff(d.obs[2].t, t)) < 1e-9);
     }
     obsfile_free(&d);
-    /* CR LF lines, the last one without LF (a fuzzer's find: a lone CR
-     * at the end once looped) */
+    /* a byte-order mark; CR LF lines, the last one without LF (a
+     * fuzzer's find: a lone CR at the end once looped) */
     read_ok("time=t range=r:m az=a:deg el=e:deg",
-            "t,r,a,e\r\n2026-03-01T00:00:00Z,1000,10,20\r\n2026-03-01T00:00:01Z,1000,10,20\r", &d);
+            "\xef\xbb\xbft,r,a,e\r\n2026-03-01T00:00:00Z,1000,10,20\r\n"
+            "2026-03-01T00:00:01Z,1000,10,20\r", &d);
     assert_int_equal(d.n, 2);
     obsfile_free(&d);
     /* a table that expired on 2026-06-28: a tag after it is counted */
