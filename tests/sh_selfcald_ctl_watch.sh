@@ -14,6 +14,16 @@ set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
 test_setup sh_selfcald_ctl_watch
+# the interrupted watch runs: a hung one is killed 10 s after its SIGINT
+# (never a CI run waiting for it); LeakSanitizer's exit-time check off for
+# them (in the sanitizer build its stop-the-world once hung for 25 minutes
+# after the SIGINT; every other selfcalctl run here keeps it)
+watch_for() {
+  local secs=$1; shift
+  # shellcheck disable=SC2086
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    timeout -k 10 --preserve-status -s INT "$secs" $CTL "$@"
+}
 
 mkdir -p "$D/state"
 cat > "$D/d.conf" <<CONF
@@ -34,8 +44,7 @@ CONF
 PID=$!
 wait_for 's is not None' 10 "the daemon answering"
 
-# shellcheck disable=SC2086
-timeout --preserve-status -s INT 3 $CTL --interval 0.5 watch > "$D/watch.txt"; rc=$?
+watch_for 3 --interval 0.5 watch > "$D/watch.txt"; rc=$?
 n=$(grep -c '^selfcalctl watch: [0-9]\{4\}-[0-9][0-9]-[0-9][0-9]T[0-9:]\{8\}Z' "$D/watch.txt")
 u=$(grep -c '^units: ' "$D/watch.txt")
 echo "watch: exit $rc, $n headers, $u status blocks"
@@ -54,8 +63,7 @@ $CTL --interval 0.1 watch > /dev/null 2>&1; rc=$?
 [ "$rc" -eq 2 ] || fail "--interval 0.1: exit $rc, want 2"
 
 stop_pid $PID selfcald; PID=
-# shellcheck disable=SC2086
-timeout --preserve-status -s INT 2 $CTL --interval 0.5 --timeout 0.3 watch > "$D/watch2.txt"; rc=$?
+watch_for 2 --interval 0.5 --timeout 0.3 watch > "$D/watch2.txt"; rc=$?
 [ "$rc" -eq 0 ] || fail "watch without a daemon: exit $rc"
 grep -q 'did not answer' "$D/watch2.txt" || fail "watch without a daemon did not say so"
 echo PASS
