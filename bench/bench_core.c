@@ -89,14 +89,14 @@ main(int argc, char **argv)
     long scale = argc > 1 ? atol(argv[1]) : 1;
     sc_station st;
     sc_iframe fr;
-    sc_force_model zon, fld, fld_sm;
+    sc_force_model zon, fld, fld_sm, f40, f40g;
     sc_obs_config oc;
     sc_traj tr;
     sc_prop_config pc;
     double x0[6], best = 1e30, t;
     int steps = 0, rep, i;
     setup(&st, &fr, x0);
-    sc_gravity_field_eigen6s(&field, 20);
+    sc_gravity_field_eigen6s(&field, 40);
     sc_force_defaults(&zon);
     zon.kind = SC_GRAV_ZONAL;
     zon.zonal_nmax = 6;
@@ -110,11 +110,20 @@ main(int argc, char **argv)
     fld_sm = fld;
     fld_sm.third_body = SC_THIRD_SUN | SC_THIRD_MOON;
     sc_force_init(&fld_sm, -1000.0, 1000.0);
+    /* the campaign's model: 40x40, its gradient (the STM's) to degree 12 */
+    f40 = fld;
+    f40.field_nmax = f40.field_mmax = 40;
+    sc_force_init(&f40, -1000.0, 1000.0);
+    f40g = f40;
+    f40g.grad_nmax = 12;
+    sc_force_init(&f40g, -1000.0, 1000.0);
 
     printf("selfcal %s bench_core (wall clock, best of 5)\n", sc_version());
     bench_force("force J2..J6 + partials", &zon, 200000 * scale);
     bench_force("force 20x20 field + partials", &fld, 20000 * scale);
     bench_force("force 20x20 + Sun + Moon + partials", &fld_sm, 20000 * scale);
+    bench_force("force 40x40 + partials", &f40, 5000 * scale);
+    bench_force("force 40x40, partials to degree 12", &f40g, 5000 * scale);
 
     t = bench_prop(&zon, x0, &steps);
     printf("%-44s %9.3f us  (%d steps over 800 s)\n", "RKF78 step with STM, J2..J6", t / steps * 1e6, steps);

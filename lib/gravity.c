@@ -650,6 +650,63 @@ add_second(const harm *h, cx w, int n, int m, double s[6])
     s[5] += czz.re;
 }
 
+/*
+ * The terms m >= 2 of degree n: add_first (and add_second when s2) with
+ * every harmonic of order >= 0 and no factor of m = 0 or 1, written out
+ * with the sums in registers (the inner loop of a full field: a sum held
+ * in memory made it latency-bound).
+ */
+static void
+degree_m2(const harm *h, const sc_gravity_field *g, int n, int mt, double s1[3], double s2[6])
+{
+    const double *sq = h->sq, *sqp = h->sqp, *cr = g->c[n], *sr = g->s[n];
+    const double *v1 = h->v[n + 1], *w1 = h->w[n + 1];
+    double c0 = h->cn[n], x = 0.0, y = 0.0, z = 0.0;
+    int m;
+    for (m = mt; m >= 2; m--) {
+        double wr = cr[m], wi = -sr[m];
+        double fr = -sqp[n + m + 1], fl = sqp[n - m + 1], fz = -sq[n + m + 1] * sq[n - m + 1];
+        double pr = wr * v1[m + 1] - wi * w1[m + 1], pi = wr * w1[m + 1] + wi * v1[m + 1];
+        double mr = wr * v1[m - 1] - wi * w1[m - 1], mi = wr * w1[m - 1] + wi * v1[m - 1];
+        x += fr * pr + fl * mr;
+        y += fr * pi - fl * mi;
+        z += fz * (wr * v1[m] - wi * w1[m]);
+    }
+    s1[0] += 0.5 * c0 * x;
+    s1[1] += 0.5 * c0 * y;
+    s1[2] += c0 * z;
+    if (s2) {
+        const double *v2 = h->v[n + 2], *w2 = h->w[n + 2];
+        double c1 = h->cn[n + 1], q = 0.0, xy = 0.0, xz = 0.0, yz = 0.0, zz = 0.0;
+        for (m = mt; m >= 2; m--) {
+            double wr = cr[m], wi = -sr[m];
+            double fz = -sq[n + m + 1] * sq[n - m + 1];
+            double fpp = sqp[n + m + 1] * sqp[n + m + 3];
+            double fmm = sqp[n - m + 1] * sqp[n - m + 3] * (m == 2 ? sq[2] : 1.0);
+            double fzz = -fz * sq[n + m + 2] * sq[n - m + 2];
+            double fpz = -fz * sqp[n + m + 2], fmz = fz * sqp[n - m + 2];
+            double ppr = wr * v2[m + 2] - wi * w2[m + 2], ppi = wr * w2[m + 2] + wi * v2[m + 2];
+            double mmr = wr * v2[m - 2] - wi * w2[m - 2], mmi = wr * w2[m - 2] + wi * v2[m - 2];
+            double pzr = wr * v2[m + 1] - wi * w2[m + 1], pzi = wr * w2[m + 1] + wi * v2[m + 1];
+            double mzr = wr * v2[m - 1] - wi * w2[m - 1], mzi = wr * w2[m - 1] + wi * v2[m - 1];
+            q += fpp * ppr + fmm * mmr;
+            xy += fpp * ppi - fmm * mmi;
+            xz += fpz * pzr + fmz * mzr;
+            yz += fpz * pzi - fmz * mzi;
+            zz += fzz * (wr * v2[m] - wi * w2[m]);
+        }
+        /* the factors cn[n] cn[n+1] common to all five */
+        q *= 0.25 * c0 * c1;
+        zz *= c0 * c1;
+        s2[0] += q - 0.5 * zz;
+        s2[1] += 0.25 * c0 * c1 * xy;
+        s2[2] += 0.5 * c0 * c1 * xz;
+        s2[3] += -q - 0.5 * zz;
+        s2[4] += 0.5 * c0 * c1 * yz;
+        s2[5] += zz;
+    }
+}
+
 int
 sc_gravity_field_accel(const sc_gravity_field *g, int nmax, int mmax,
                        const double r_itrs_m[3], double a[3], double dadr[3][3])
@@ -680,14 +737,17 @@ sc_gravity_field_accel_grad(const sc_gravity_field *g, int nmax, int mmax, int g
         md = (grad_nmax < mmax ? grad_nmax : mmax) + 2;
     harm_setup(&h, g, nd, md, r_itrs_m);
     for (n = nmax; n >= 0; n--) {
-        for (m = (n < mmax ? n : mmax); m >= 0; m--) {
+        int mt = n < mmax ? n : mmax, g2 = grad && n <= grad_nmax;
+        if (mt >= 2)
+            degree_m2(&h, g, n, mt, s1, g2 ? s2 : NULL);
+        for (m = (mt < 1 ? mt : 1); m >= 0; m--) {
             cx w;
             w.re = g->c[n][m];
             w.im = -g->s[n][m];
             if (w.re == 0.0 && w.im == 0.0)
                 continue;
             add_first(&h, w, n, m, s1);
-            if (grad && n <= grad_nmax)
+            if (g2)
                 add_second(&h, w, n, m, s2);
         }
     }
