@@ -5,6 +5,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "chol.h"
 #include "lm.h"
 #include "selfcal/constants.h"
 #include "selfcal/estimate.h"
@@ -288,6 +289,8 @@ typedef struct {
     unsigned char *edit;
     int write_edit;           /* 1 on the final evaluation only */
     int stride;               /* every stride-th observation (first stage) */
+    int has_sprior;           /* a state prior: its information */
+    double sprior_w[6][6];    /* C^-1 (estimate.h note 6) */
 } est_ctx;
 
 typedef struct {
@@ -311,6 +314,28 @@ static void
 add_priors(const est_ctx *c, const double p[], sc_normal *ne, double *chi2)
 {
     int k;
+    if (c->has_sprior) {
+        double d[6], wd[6], q = 0.0;
+        int i, j;
+        for (i = 0; i < 6; i++)
+            d[i] = c->ec->state_prior_x[i] - p[i];
+        for (i = 0; i < 6; i++) {
+            wd[i] = 0.0;
+            for (j = 0; j < 6; j++)
+                wd[i] += c->sprior_w[i][j] * d[j];
+            q += d[i] * wd[i];
+        }
+        if (ne) {
+            for (i = 0; i < 6; i++) {
+                for (j = 0; j <= i; j++)
+                    ne->n[i][j] += c->sprior_w[i][j];
+                ne->b[i] += wd[i];
+            }
+            ne->chi2 += q;
+        }
+        if (chi2)
+            *chi2 += q;
+    }
     for (k = 0; k < c->np - 6; k++) {
         double s = c->ec->prior_sigma[k], d;
         if (!(s > 0.0))
@@ -521,7 +546,17 @@ fill_result(const est_ctx *c, const double p[], const est_eval *ev,
         res->rms[i] = comp_rms(ev, i);
         res->weight_sigma[i] = c->sig[i];
     }
-    sc_normal_reduce(&ev->ne, 6, &res->reduced);
+    if (c->has_sprior) {
+        /* the bias information given the prior too (estimate.h note 6) */
+        sc_normal ne = ev->ne;
+        int a, b;
+        for (a = 0; a < 6; a++)
+            for (b = 0; b <= a; b++)
+                ne.n[a][b] += c->sprior_w[a][b];
+        sc_normal_reduce(&ne, 6, &res->reduced);
+    } else {
+        sc_normal_reduce(&ev->ne, 6, &res->reduced);
+    }
     set_warnings(c, res);
 }
 
@@ -1130,6 +1165,67 @@ static const sc_lm_ops est_lm_ops = {
     lm_edit, lm_reweight, lm_reevaluate
 };
 
+int
+sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_vel_m_s[3],
+               double cov[6][6])
+{
+    double ax[3][3], rn, hn;
+    int i, j, k;
+    if (!x || !sig_pos_m || !sig_vel_m_s || !cov)
+        return SC_EINVAL;
+    for (i = 0; i < 6; i++)
+        if (!isfinite(x[i]))
+            return SC_EINVAL;
+    for (i = 0; i < 3; i++)
+        if (!(sig_pos_m[i] > 0.0) || !(sig_vel_m_s[i] > 0.0) || !isfinite(sig_pos_m[i]) ||
+            !isfinite(sig_vel_m_s[i]))
+            return SC_EINVAL;
+    /* ax[0] = R, ax[2] = N, ax[1] = N x R */
+    ax[2][0] = x[1] * x[5] - x[2] * x[4];
+    ax[2][1] = x[2] * x[3] - x[0] * x[5];
+    ax[2][2] = x[0] * x[4] - x[1] * x[3];
+    rn = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    hn = sqrt(ax[2][0] * ax[2][0] + ax[2][1] * ax[2][1] + ax[2][2] * ax[2][2]);
+    if (!(rn > 0.0) || !(hn > 0.0))
+        return SC_EINVAL;
+    for (i = 0; i < 3; i++) {
+        ax[0][i] = x[i] / rn;
+        ax[2][i] /= hn;
+    }
+    ax[1][0] = ax[2][1] * ax[0][2] - ax[2][2] * ax[0][1];
+    ax[1][1] = ax[2][2] * ax[0][0] - ax[2][0] * ax[0][2];
+    ax[1][2] = ax[2][0] * ax[0][1] - ax[2][1] * ax[0][0];
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++)
+            cov[i][j] = 0.0;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            for (k = 0; k < 3; k++) {
+                cov[i][j] += ax[k][i] * ax[k][j] * sig_pos_m[k] * sig_pos_m[k];
+                cov[3 + i][3 + j] += ax[k][i] * ax[k][j] * sig_vel_m_s[k] * sig_vel_m_s[k];
+            }
+    return SC_OK;
+}
+
+/* C^-1 of the state prior (symmetrised: only the lower triangle of C is
+ * read, as the Cholesky reads it) */
+static int
+state_prior_info(const sc_est_config *ec, double w[6][6])
+{
+    sc_chol ch;
+    int i, j, st;
+    for (i = 0; i < 6; i++)
+        if (!isfinite(ec->state_prior_x[i]))
+            return SC_EINVAL;
+    if ((st = sc_chol_factor(&ch, &ec->state_prior_cov[0][0], 6, 6, 0.0)) < 0)
+        return SC_EINVAL;
+    sc_chol_inverse(&ch, &w[0][0], 6);
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < i; j++)
+            w[j][i] = w[i][j];
+    return SC_OK;
+}
+
 static void
 init_params(const est_ctx *c, const double x0[6], double p[])
 {
@@ -1172,6 +1268,10 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     stt = check_input(ec, st, fr, obs, n, &c.t_lo, &c.t_hi, res);
     if (stt < 0)
         return stt;
+    if (ec->state_prior && (stt = state_prior_info(ec, c.sprior_w)) < 0)
+        return res->why = "the state prior's covariance is not positive definite (or not "
+                          "finite)", stt;
+    c.has_sprior = ec->state_prior != 0;
     if (ec->prop.method != SC_PROP_TWO_BODY && !ec->force)
         return SC_EINVAL;
     if (sc_traj_init(&c.tr, work, work_cap) < 0)

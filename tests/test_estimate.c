@@ -15,6 +15,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <gsl/gsl_linalg.h>
+
 #include "testutil.h"
 #include "selfcal/selfcal.h"
 #include "selfcal/estimate.h"
@@ -242,6 +244,108 @@ test_two_body_model_error(void **s)
     assert_true(fabs(res.bias[0] - bias[0]) > 1.0 || fabs(res.bias[1] - bias[1]) > 1e-4);
 }
 
+/*
+ * A prior on the state (estimate.h note 6), two ways.
+ * (1) Information added: the noisy seed pass solved alone gives x, C0;
+ *     solved again with a prior centred on that x with covariance P (RTN
+ *     100 / 500 / 150 m, 0.1 / 0.5 / 0.15 m/s), the least-squares point
+ *     is the same (the prior's gradient is zero there; only the
+ *     linearisation's second order moves it: 1e-3 sigma allowed, measured
+ *     below 1e-5) and the covariance is (C0^-1 + [P^-1 0; 0 0])^-1,
+ *     computed here from C0 by GSL's LU (an independent route): the
+ *     sigmas of R0, A0, E0 to 1e-6 relative (the two inverses' rounding
+ *     in a matrix of condition ~1e12 after scaling: ~1e-8 seen).
+ * (2) A fresh TLE-class prior at the true orbit (the noise-free pass's
+ *     solution, within 0.1 mm of the simulated one): A0's sigma falls
+ *     from ~0.26 mrad to ~0.02 (the TLE prior of issue 17: 0.259 ->
+ *     0.020), and every bias stays within 3 sigma of the truth.
+ * And a covariance that is not positive definite is refused.
+ */
+static void
+test_state_prior(void **s)
+{
+    static scenario sc;
+    const double bias[3] = {210.0, 11e-3, -21e-3}, sigma[3] = {5.0, 0.14e-3, 0.14e-3};
+    const double zero[3] = {0, 0, 0};
+    const double sp[3] = {100.0, 500.0, 150.0}, sv[3] = {0.1, 0.5, 0.15};
+    sc_est_config ec;
+    sc_est_result r0, r1;
+    double x_true[6], info[9][9], cinv[9][9];
+    gsl_matrix *m = gsl_matrix_alloc(9, 9), *mi = gsl_matrix_alloc(9, 9);
+    gsl_permutation *pm = gsl_permutation_alloc(9);
+    int i, j, sg;
+    (void)s;
+    /* the truth at T0: the noise-free pass's own solution */
+    simulate(&sc, bias, zero, 1, 0);
+    sc_est_defaults(&ec);
+    assert_int_equal(solve(&sc, &ec, &r0), SC_OK);
+    memcpy(x_true, r0.x0, sizeof x_true);
+
+    simulate(&sc, bias, sigma, 7, 0);
+    sc_est_defaults(&ec);
+    assert_int_equal(solve(&sc, &ec, &r0), SC_OK);
+    /* (1) */
+    ec.state_prior = 1;
+    memcpy(ec.state_prior_x, r0.x0, sizeof ec.state_prior_x);
+    assert_int_equal(sc_est_rtn_cov(r0.x0, sp, sv, ec.state_prior_cov), SC_OK);
+    assert_int_equal(solve(&sc, &ec, &r1), SC_OK);
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++)
+            gsl_matrix_set(m, i, j, r0.cov[i][j]);
+    gsl_linalg_LU_decomp(m, pm, &sg);
+    gsl_linalg_LU_invert(m, pm, mi);
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++)
+            info[i][j] = gsl_matrix_get(mi, i, j);
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++)
+            gsl_matrix_set(m, i, j, ec.state_prior_cov[i][j]);
+    gsl_matrix_view p6 = gsl_matrix_submatrix(m, 0, 0, 6, 6);
+    gsl_matrix_view q6 = gsl_matrix_submatrix(mi, 0, 0, 6, 6);
+    gsl_permutation *p6p = gsl_permutation_alloc(6);
+    gsl_linalg_LU_decomp(&p6.matrix, p6p, &sg);
+    gsl_linalg_LU_invert(&p6.matrix, p6p, &q6.matrix);
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++)
+            info[i][j] += gsl_matrix_get(mi, i, j);
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++)
+            gsl_matrix_set(m, i, j, info[i][j]);
+    gsl_linalg_LU_decomp(m, pm, &sg);
+    gsl_linalg_LU_invert(m, pm, mi);
+    for (i = 0; i < 9; i++)
+        for (j = 0; j < 9; j++)
+            cinv[i][j] = gsl_matrix_get(mi, i, j);
+    printf("  prior at the solution: A0 sigma %.4f -> %.4f mrad (predicted %.4f), "
+           "R0 %.2f -> %.2f m; A0 moved %.2e sigma\n", r0.sigma[7] * 1e3, r1.sigma[7] * 1e3,
+           sqrt(cinv[7][7]) * 1e3, r0.sigma[6], r1.sigma[6],
+           (r1.bias[1] - r0.bias[1]) / r1.sigma[7]);
+    for (i = 6; i < 9; i++) {
+        tu_close_rel(r1.sigma[i], sqrt(cinv[i][i]), 1e-6, 0.0, "sigma with the prior");
+        tu_close(r1.bias[i - 6], r0.bias[i - 6], 1e-3 * r1.sigma[i], "bias with a centred prior");
+    }
+    /* (2) */
+    memcpy(ec.state_prior_x, x_true, sizeof ec.state_prior_x);
+    assert_int_equal(sc_est_rtn_cov(x_true, sp, sv, ec.state_prior_cov), SC_OK);
+    assert_int_equal(solve(&sc, &ec, &r1), SC_OK);
+    printf("  TLE-class prior at the truth: A0 sigma %.4f -> %.4f mrad, error %+.2f sigma; "
+           "R0 sigma %.2f -> %.2f m, error %+.2f sigma; E0 error %+.2f sigma\n",
+           r0.sigma[7] * 1e3, r1.sigma[7] * 1e3, (r1.bias[1] - bias[1]) / r1.sigma[7],
+           r0.sigma[6], r1.sigma[6], (r1.bias[0] - bias[0]) / r1.sigma[6],
+           (r1.bias[2] - bias[2]) / r1.sigma[8]);
+    assert_true(r0.sigma[7] > 0.15e-3 && r1.sigma[7] < 0.04e-3);
+    for (i = 0; i < 3; i++)
+        assert_true(fabs(r1.bias[i] - bias[i]) < 3.0 * r1.sigma[6 + i]);
+    /* not positive definite */
+    ec.state_prior_cov[2][2] = -1.0;
+    assert_int_equal(solve(&sc, &ec, &r1), SC_EINVAL);
+    assert_non_null(strstr(r1.why, "positive definite"));
+    gsl_permutation_free(p6p);
+    gsl_permutation_free(pm);
+    gsl_matrix_free(m);
+    gsl_matrix_free(mi);
+}
+
 int
 main(void)
 {
@@ -254,6 +358,7 @@ main(void)
         cmocka_unit_test(test_table1_case3_full),
         cmocka_unit_test(test_two_body_model_error),
         cmocka_unit_test(test_pole_rule),
+        cmocka_unit_test(test_state_prior),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -39,6 +39,12 @@ typedef struct {
                                      each component by its residual rms */
     int estimate_dt;              /* 1: estimate the time-tag bias too */
     double prior[4], prior_sigma[4]; /* R0, A0, E0, dT priors; sigma 0 = none */
+    int state_prior;              /* 1: a prior on the state at T0 (a TLE's
+                                     or a prediction's orbit), note 6 */
+    double state_prior_x[6];      /* its mean, instant inertial frame at T0
+                                     (m, m/s) */
+    double state_prior_cov[6][6]; /* its covariance (m^2, m^2/s, m^2/s^2),
+                                     positive definite */
     int max_iter;                 /* default 30 */
     double conv_tol;              /* converged when a step max |dp_i| / sigma_i
                                      is below tol (default 1e-3: convergence
@@ -238,7 +244,37 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      xi) has |cos| below SC_EST_POLE_COS_MIN (0.01: within 0.57 deg of
  *      a pole, where sigma A0 is a hundred times its mid-latitude value)
  *      is refused with SC_ESINGULAR and the reason, north and south alike.
+ *   6. A state prior (state_prior = 1) adds the information
+ *      C^-1 (C = state_prior_cov) to the state block of the normal
+ *      equations and (x_prior - x)' C^-1 (x_prior - x) to the cost, at
+ *      every iteration: the estimate is the least-squares one of the data
+ *      and the prior together, and its covariance (N_data + C^-1)^-1 in
+ *      the state block's sense (a second method in test_estimate: the
+ *      information added to the no-prior solution's).  One pass cannot
+ *      separate A0 from the orbit's turn about the station's vertical, so
+ *      a prior on the orbit is a prior on A0: whatever error the prior's
+ *      mean has in its plane (a TLE's node, its along-track position)
+ *      moves A0 almost one to one.  The solve does not know; a caller
+ *      must say so and check the prior against the data (the residual
+ *      state, x - x_prior, in the prior's sigmas).  The initial orbit is
+ *      still the data's own (or x0_guess); res->reduced (the bias
+ *      information for pass fusion) then includes the prior's, and
+ *      fusing passes that share one prior counts it once per pass: fuse
+ *      prior-free passes.  A covariance that is not positive definite is
+ *      refused (SC_EINVAL, why).
  */
+/*
+ * sc_est_rtn_cov - a state covariance from sigmas along the orbit's own
+ * axes: R radial (r / |r|), T along-track (N x R), N normal (r x v /
+ * |r x v|), positions and velocities uncorrelated, for state_prior_cov.
+ * Given: x[6] (m, m/s, any inertial frame), sig_pos_m[3] and
+ *   sig_vel_m_s[3] in the order R, T, N (each > 0).
+ * Returned: cov[6][6] = M diag(sig^2) M' per block, M = [R T N].
+ * Status: SC_OK; SC_EINVAL (a sigma not > 0, NaN, r or r x v zero).
+ */
+int sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_vel_m_s[3],
+                   double cov[6][6]);
+
 /* the pole rule of sc_estimate (note 5) */
 #define SC_EST_POLE_COS_MIN 0.01
 

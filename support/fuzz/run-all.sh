@@ -3,7 +3,7 @@
 # -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM), fuzz_obsfile
 # (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
 # (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
-# column mapping).
+# column mapping), fuzz_tle (two-line element sets).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -20,7 +20,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(tdm obsfile leapfile prepconf csvmap)
+names=(tdm obsfile leapfile prepconf csvmap tle)
 
 build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
@@ -40,6 +40,8 @@ build() {
         "${tl[@]}" "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_csvmap" "$here/fuzz_csvmap.c" "$top/support/csvmap.c" \
         "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_tle" "$here/fuzz_tle.c" "$top/support/tle.c" \
+        "${tl[@]}" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \
         $(ls "$top/support/inipolicy.c" 2>/dev/null) \
