@@ -1213,11 +1213,11 @@ static int
 state_prior_info(const sc_est_config *ec, double w[6][6])
 {
     sc_chol ch;
-    int i, j, st;
+    int i, j;
     for (i = 0; i < 6; i++)
         if (!isfinite(ec->state_prior_x[i]))
             return SC_EINVAL;
-    if ((st = sc_chol_factor(&ch, &ec->state_prior_cov[0][0], 6, 6, 0.0)) < 0)
+    if (sc_chol_factor(&ch, &ec->state_prior_cov[0][0], 6, 6, 0.0) < 0)
         return SC_EINVAL;
     sc_chol_inverse(&ch, &w[0][0], 6);
     for (i = 0; i < 6; i++)

@@ -617,3 +617,108 @@ tle_epoch(const sc_tle *t, const sc_leap_table *lt, sc_epoch *tai)
     *tai = e;
     return st;
 }
+
+/* +-.NNNNN x 10^E as "SNNNNNsE" (8 characters) */
+static void
+implied_text(double v, char out[16])
+{
+    double a = fabs(v), m;
+    int e = 0;
+    long mi;
+    if (a < 1e-10 || !isfinite(a)) {
+        snprintf(out, 16, " 00000-0");
+        return;
+    }
+    e = (int)floor(log10(a)) + 1;
+    m = a / pow(10.0, e);
+    mi = lround(m * 1e5);
+    if (mi >= 100000) {
+        mi = 10000;
+        e++;
+    }
+    if (e > 9)
+        e = 9, mi = 99999;
+    if (e < -9) {
+        snprintf(out, 16, " 00000-0");
+        return;
+    }
+    snprintf(out, 16, "%c%05d%c%d", v < 0 ? '-' : ' ', (int)(mi % 100000), e < 0 ? '-' : '+',
+             abs(e) % 10);
+}
+
+static void
+satnum_text(long satnum, char out[16])
+{
+    if (satnum >= 100000 && satnum <= 339999) {
+        int k = (int)(satnum / 10000) - 10;  /* 0 = A */
+        char c = (char)('A' + k);
+        if (c >= 'I')
+            c++;
+        if (c >= 'O')
+            c++;
+        snprintf(out, 16, "%c%04d", c, (int)(satnum % 10000));
+    } else {
+        snprintf(out, 16, "%05d", (int)(satnum % 100000));
+    }
+}
+
+int
+tle_format(const sc_tle *t, char line1[70], char line2[70])
+{
+    char sat[16], nd[16], bs[16], ndot[24], buf1[128], buf2[128];
+    double ndot_rev = t->ndot * XPDOTP * MIN_PER_DAY, deg[4];
+    double nrev = t->no_kozai_rad_min * XPDOTP;
+    long ecc = lround(t->ecco * 1e7);
+    int i;
+    if (!(t->ecco >= 0.0 && ecc <= 9999999) || !(nrev > 0.0 && nrev < 100.0) ||
+        !(fabs(ndot_rev) < 1.0) || t->satnum < 0 || t->satnum > 339999 ||
+        t->epoch_year < 1957 || t->epoch_year > 2056)
+        return -1;
+    satnum_text(t->satnum, sat);
+    implied_text(t->nddot * XPDOTP * MIN_PER_DAY * MIN_PER_DAY, nd);
+    implied_text(t->bstar, bs);
+    snprintf(ndot, sizeof ndot, "%c.%08d", ndot_rev < 0 ? '-' : ' ',
+             (int)(lround(fabs(ndot_rev) * 1e8) % 100000000));
+    deg[0] = t->inclo_rad / SC_DEG_RAD;
+    deg[1] = fmod(t->nodeo_rad / SC_DEG_RAD + 360.0, 360.0);
+    deg[2] = fmod(t->argpo_rad / SC_DEG_RAD + 360.0, 360.0);
+    deg[3] = fmod(t->mo_rad / SC_DEG_RAD + 360.0, 360.0);
+    for (i = 1; i < 4; i++)
+        if (deg[i] >= 359.99995)   /* would print as 360.0000 */
+            deg[i] = 0.0;
+    snprintf(buf1, sizeof buf1, "1 %s%c %-8.8s %02d%012.8f %s %s %s %d %4d0", sat,
+             t->classification ? t->classification : 'U', t->intldesg, t->epoch_year % 100,
+             t->epoch_days, ndot, nd, bs, t->ephtype % 10, t->elnum % 10000);
+    snprintf(buf2, sizeof buf2, "2 %s %8.4f %8.4f %07ld %8.4f %8.4f %11.8f%5ld0", sat, deg[0],
+             deg[1], ecc, deg[2], deg[3], nrev, labs(t->revnum) % 100000);
+    if (strlen(buf1) != TLE_COLS || strlen(buf2) != TLE_COLS)
+        return -1;
+    buf1[68] = (char)('0' + checksum(buf1));
+    buf2[68] = (char)('0' + checksum(buf2));
+    memcpy(line1, buf1, 70);
+    memcpy(line2, buf2, 70);
+    return 0;
+}
+
+int
+tle_set_epoch(sc_tle *t, const sc_leap_table *lt, sc_epoch tai)
+{
+    sc_civil c;
+    double djm0, djm, djm1, sod, frac;
+    int st = sc_time_to_utc(lt, tai, &c);
+    if (st < 0)
+        return st;
+    if (eraCal2jd(c.year, 1, 1, &djm0, &djm1) != 0 || eraCal2jd(c.year, c.month, c.day, &djm0, &djm) != 0)
+        return SC_EINVAL;
+    sod = c.hour * 3600.0 + c.minute * 60.0 + c.second;
+    /* the format's 8 decimals of a day (0.864 ms): the epoch is what the
+     * text says */
+    frac = floor(sod / 86400.0 * 1e8 + 0.5) / 1e8;
+    if (frac >= 1.0)
+        frac = 1.0 - 1e-8;
+    t->epoch_year = c.year;
+    t->epoch_days = (djm - djm1 + 1.0) + frac;
+    t->jd_epoch = djm0 + djm;
+    t->jd_epoch_frac = frac;
+    return st;
+}

@@ -70,4 +70,14 @@ const tle_entry *tle_find(const tle_set *set, long satnum);
  * NULL for the built-in one); returns sc_time_from_utc's status */
 int tle_epoch(const sc_tle *t, const sc_leap_table *lt, sc_epoch *tai);
 
+/* tle_format - the two lines of t (69 characters each, NUL-terminated,
+ * checksums computed; the fields rounded to the format's digits).
+ * Returns 0, or -1 when a field does not fit the format. */
+int tle_format(const sc_tle *t, char line1[70], char line2[70]);
+
+/* tle_set_epoch - t's epoch fields (year, day, jd_epoch, jd_epoch_frac)
+ * from a TAI epoch, rounded to the format's 1e-8 day; returns
+ * sc_time_to_utc's status */
+int tle_set_epoch(sc_tle *t, const sc_leap_table *lt, sc_epoch tai);
+
 #endif

@@ -5,13 +5,15 @@
 #    1 cm and 1e-4 mrad (the issue's target; measured: 0.012 mm, 1.0e-7
 #    mrad with EIGEN-6S's time-variable terms at T0; 0.38 mm, 7.3e-6 mrad
 #    with the static field);
+#  - the same pass with --eop (the shipped finals2000A excerpt) and no
+#    pole or UT1 given: the same tolerance, quality "observed";
 #  - the same pass through --pipeline --no-refraction --no-outliers
 #    --cutoff 15: the same biases in <= 10 iterations;
 #  - the JSON report has every documented field and never NaN;
 #  - exit codes: 0 ok, 1 bad data, 2 usage, 5 too few data; an unwritable
 #    report is an error.
 set -euo pipefail
-: "${SELFCAL_BINARY_DIR:?}"
+: "${SELFCAL_BINARY_DIR:?}" "${SELFCAL_SOURCE_DIR:?}"
 R="$SELFCAL_BINARY_DIR/tools/selfcal-replay"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -36,6 +38,26 @@ for k in '"bias"' '"sigma"' '"correlation"' '"names"' '"matrix"' '"state0"' '"t0
   grep -q "$k" "$tmp/ref.json" || fail "report lacks $k"
 done
 grep -qi nan "$tmp/ref.json" && fail "NaN in the report"
+
+# the same pass with the Earth orientation from the IERS file (--eop, the
+# shipped finals2000A excerpt), no pole or UT1 given: the same tolerance
+# (the generator took its Earth orientation from the IERS's finals2000A
+# too).  The excerpt's 2026-03-01 line is the pole of the generator's
+# header; at T0 (04:06 UTC) the interpolated xp is 3.8e-5 arcsec from it
+# (the pole moves ~2e-4 arcsec a day): 1e-4 arcsec allowed
+"$R" -q --station 40,116,50 --eop "$SELFCAL_SOURCE_DIR/data/eop/finals2000A-2025-12-to-2026-08.all" \
+    --json "$tmp/eop.json" data/independent-pass-40n116e-lighttime.csv 2>"$tmp/eop.err" \
+  || fail "reference pass --eop: exit $?: $(cat "$tmp/eop.err")"
+[ -s "$tmp/eop.err" ] && fail "--eop warned on observed values: $(cat "$tmp/eop.err")"
+r0=$(jget bias range_m "$tmp/eop.json"); a0=$(jget bias azimuth_mrad "$tmp/eop.json")
+e0=$(jget bias elevation_mrad "$tmp/eop.json")
+echo "reference pass, --eop: R0 $r0 m, A0 $a0 mrad, E0 $e0 mrad"
+near "$r0" 100 0.01 || fail "--eop: R0 $r0 not within 1 cm of 100 m"
+near "$a0" 5 1e-4 || fail "--eop: A0 $a0 not within 1e-4 mrad of 5"
+near "$e0" -3 1e-4 || fail "--eop: E0 $e0 not within 1e-4 mrad of -3"
+grep -q '"eop_quality": "observed"' "$tmp/eop.json" || fail "--eop: quality not reported"
+xp=$(awk '/"polar_motion_arcsec"/ { getline; sub(/,$/, ""); print $1; exit }' "$tmp/eop.json")
+near "$xp" 0.105079 1e-4 || fail "--eop: xp $xp, the file's 2026-03-01 value is 0.105079"
 
 # the same pass through the pipeline with refraction and outliers off and a
 # 15-degree cut-off (issue 12 saw this command stop after 30 iterations

@@ -177,6 +177,54 @@ test_find_newest(void **state)
     tle_free(&s);
 }
 
+/*
+ * The writer: the ISS set written back is the input text, column for
+ * column (every field at its printed precision, the checksums); Alpha-5
+ * numbers, an epoch from a TAI time rounded to the format's 1e-8 day, and
+ * elements that do not fit the format refused.
+ */
+static void
+test_format_round_trip(void **state)
+{
+    sc_tle t, u;
+    char l1[70], l2[70], a[80], b[80], err[200];
+    sc_epoch e;
+    sc_civil c;
+    (void)state;
+    assert_int_equal(tle_parse_lines(iss1, iss2, &t, err, sizeof err), 0);
+    assert_int_equal(tle_format(&t, l1, l2), 0);
+    assert_string_equal(l1, iss1);
+    assert_string_equal(l2, iss2);
+    memcpy(a, iss1, sizeof iss1);
+    memcpy(b, iss2, sizeof iss2);
+    memcpy(a + 2, "Z9999", 5);
+    memcpy(b + 2, "Z9999", 5);
+    fix(a), fix(b);
+    assert_int_equal(tle_parse_lines(a, b, &t, err, sizeof err), 0);
+    assert_int_equal(tle_format(&t, l1, l2), 0);
+    assert_string_equal(l1, a);
+    assert_string_equal(l2, b);
+    /* 2026-03-01T04:00:00.0004 UTC -> day 60.16666667 (rounded), and back */
+    c.year = 2026, c.month = 3, c.day = 1, c.hour = 4, c.minute = 0, c.second = 0.0004;
+    assert_int_equal(sc_time_from_utc(NULL, &c, &e), SC_OK);
+    assert_int_equal(tle_set_epoch(&t, NULL, e), SC_OK);
+    assert_int_equal(t.epoch_year, 2026);
+    assert_true(t.jd_epoch == 2461100.5);
+    tu_close(t.jd_epoch_frac, 0.16666667, 1e-16, "epoch fraction rounded to 1e-8 d");
+    assert_int_equal(tle_format(&t, l1, l2), 0);
+    assert_int_equal(tle_parse_lines(l1, l2, &u, err, sizeof err), 0);
+    assert_true(u.jd_epoch == t.jd_epoch);
+    tu_close(u.jd_epoch_frac, t.jd_epoch_frac, 1e-16, "epoch fraction read back");
+    assert_non_null(strstr(l1, "26060.16666667"));
+    /* the format's limits */
+    u = t;
+    u.ecco = 1.2;
+    assert_int_equal(tle_format(&u, l1, l2), -1);
+    u = t;
+    u.satnum = 340000;
+    assert_int_equal(tle_format(&u, l1, l2), -1);
+}
+
 /* a malformed file: refused, nothing returned, the message names the file,
  * the line and what */
 static void
@@ -293,6 +341,7 @@ main(void)
         cmocka_unit_test(test_alpha5_and_years),
         cmocka_unit_test(test_verification_file),
         cmocka_unit_test(test_find_newest),
+        cmocka_unit_test(test_format_round_trip),
         cmocka_unit_test(test_malformed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 
 #include "cli.h"
+#include "eop.h"
 #include "jsonw.h"
 #include "leapfile.h"
 #include "models.h"
@@ -34,6 +35,7 @@
 #include "selfcal/passdet.h"
 #include "selfcal/passsolve.h"
 #include "selfcal/selfcal.h"
+#include "tleorbit.h"
 
 #define PROG "selfcal-replay"
 #define MAX_FILE_ARCS 64          /* arcs (passes) of one file */
@@ -60,6 +62,9 @@ static const char usage_text[] =
     "  --frame-model iau2006|seed|seed-era  Earth orientation: IAU 2006/2000A\n"
     "                      through ERFA (default), or the seed paper's fixed-axis\n"
     "                      rotation at WGS-84's omega or at the ERA rate\n"
+    "  --eop FILE          IERS finals2000A or EOP 20 C04: the pole and UT1 - UTC\n"
+    "                      at T0 (interpolated; a warning when predicted or past\n"
+    "                      the file); --polar-motion and --dut1 override it\n"
     "  --polar-motion XP_ARCSEC,YP_ARCSEC  pole coordinates (default 0,0)\n"
     "  --dut1 S            UT1 - UTC, s (default 0)\n"
     "  --leap-seconds FILE leap-second list (default " LEAPFILE_DEFAULT ")\n"
@@ -70,6 +75,10 @@ static const char usage_text[] =
     "  --prior R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD  prior values and sigmas\n"
     "  --edit-k K          k-sigma residual editing (default 5; 0 = off)\n"
     "  --max-iter N        iteration limit (default 30)\n"
+    "  --tle FILE          check the pass's orbit against a TLE (SGP4); with\n"
+    "                      --tle-prior use it as a prior when they agree\n"
+    "  --tle-sat N, --tle-sigma R,T,N[,VR,VT,VN]  its satellite, its RTN sigmas\n"
+    "                      (m, m/s; default 100,500,150,0.5,0.2,0.15)\n"
     "  --min-max-el DEG    refuse a pass whose highest elevation is below DEG\n"
     "                      (default 15; 0 = never): its biases are not\n"
     "                      determined on one pass (link it: --mode linked)\n"
@@ -145,6 +154,12 @@ typedef struct {
     long np_min_obs;
     int tag_given;
     int report_full;              /* --report-full: report.json in full */
+    const char *eop_path;         /* --eop */
+    int pole_given, dut1_given;   /* --polar-motion, --dut1 (override --eop) */
+    const char *tle_path;         /* --tle */
+    long tle_sat;                 /* --tle-sat (-1: the file's one satellite) */
+    int tle_prior, have_tle_sig;  /* --tle-prior, --tle-sigma given */
+    double tle_sig[6];
     prepopts pp;                  /* the preprocessing options (passsetup.h) */
 } replay_opts;
 
@@ -163,6 +178,7 @@ opts_defaults(replay_opts *o)
     o->max_iter = 30;
     o->min_max_el_deg = 15.0;
     o->np_min_obs = 20000;
+    o->tle_sat = -1;
 }
 
 static int
@@ -191,9 +207,12 @@ set_value(void *ctx, const char *opt, const char *v)
     if (!strcmp(opt, "--frame-model"))
         return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->frame_model);
     if (!strcmp(opt, "--polar-motion"))
-        return cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+        return o->pole_given = 1,
+               cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
     if (!strcmp(opt, "--dut1"))
-        return cli_parse_double(opt, v, &o->dut1_s);
+        return o->dut1_given = 1, cli_parse_double(opt, v, &o->dut1_s);
+    if (!strcmp(opt, "--eop"))
+        return (o->eop_path = v), 0;
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
     if (!strcmp(opt, "--sigma"))
@@ -201,6 +220,29 @@ set_value(void *ctx, const char *opt, const char *v)
     if (!strcmp(opt, "--prior")) {
         o->have_prior = 1;
         return cli_parse_list(opt, v, 6, 6, o->prior, "R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD") < 0 ? -1 : 0;
+    }
+    if (!strcmp(opt, "--tle"))
+        return (o->tle_path = v), 0;
+    if (!strcmp(opt, "--tle-sat")) {
+        unsigned long u;
+        if (cli_parse_ulong(opt, v, &u) < 0)
+            return -1;
+        return u > 339999ul ? cli_usage_error("%s: a catalogue number is at most 339999", opt)
+                            : (o->tle_sat = (long)u, 0);
+    }
+    if (!strcmp(opt, "--tle-sigma")) {
+        double d[6] = TLEORBIT_SIG_POS_DEFAULT_VEL;
+        int k, nv = cli_parse_list(opt, v, 3, 6, d, "R,T,N[,VR,VT,VN]");
+        if (nv < 0)
+            return -1;
+        if (nv != 3 && nv != 6)
+            return cli_usage_error("%s: three position sigmas, or six with the velocities", opt);
+        for (k = 0; k < 6; k++)
+            if (!(d[k] > 0.0) || !isfinite(d[k]))
+                return cli_usage_error("%s: every sigma must be > 0", opt);
+        memcpy(o->tle_sig, d, sizeof d);
+        o->have_tle_sig = 1;
+        return 0;
     }
     if (!strcmp(opt, "--edit-k"))
         return cli_parse_double(opt, v, &o->edit_k);
@@ -264,6 +306,8 @@ set_flag(replay_opts *o, const char *opt)
         o->estimate_dt = 1;
     else if (!strcmp(opt, "--report-full"))
         o->report_full = 1;
+    else if (!strcmp(opt, "--tle-prior"))
+        o->tle_prior = 1;
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
     else
@@ -302,6 +346,8 @@ parse_args(int argc, char **argv, replay_opts *o)
         return cli_usage_error("--sigma: every sigma must be > 0");
     if (o->have_prior && !(o->prior[3] > 0 && o->prior[4] > 0 && o->prior[5] > 0))
         return cli_usage_error("--prior: the three sigmas must be > 0");
+    if ((o->tle_prior || o->have_tle_sig || o->tle_sat >= 0) && !o->tle_path)
+        return cli_usage_error("--tle-prior, --tle-sat and --tle-sigma need --tle FILE");
     if (!(o->edit_k == 0 || o->edit_k >= 2))
         return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
     /* 10 ms already costs 35 s on the demo pass with RK4, and 1e-6 s ended
@@ -341,6 +387,11 @@ typedef struct {
     sc_arc_span arcs[MAX_FILE_ARCS];
     char skip[MAX_FILE_ARCS][120];   /* why an arc was not solved, "" */
     int arc_exit[MAX_FILE_ARCS];
+    eop_table eop;                /* --eop */
+    int have_eop, eop_quality;    /* the table; the quality of the values at T0 */
+    tleorbit tle;                 /* --tle: the TLE ... */
+    tleorbit_check tc;            /* ... against this pass */
+    int have_tc;
 } replay;
 
 static int
@@ -459,6 +510,10 @@ json_model(jsonw *w, const replay *r)
     jsonw_str(w, "frame_model", models_frame_names[r->o.frame_model]);
     jsonw_nums(w, "polar_motion_arcsec", r->o.pole_arcsec, 2);
     jsonw_num(w, "dut1_s", r->o.dut1_s);
+    if (r->o.eop_path) {
+        jsonw_str(w, "eop_file", r->o.eop_path);
+        jsonw_str(w, "eop_quality", r->have_eop ? eop_quality_text(r->eop_quality) : "");
+    }
     jsonw_nums(w, "station_lat_lon_deg_h_m", r->o.station, 3);
     jsonw_nums(w, "sigma_weights_m_mrad_mrad", r->o.sigma, 3);
     jsonw_bool(w, "weights_from_data", r->o.weights_from_data);
@@ -492,6 +547,8 @@ static void
 json_estimate(jsonw *w, const replay *r)
 {
     report_json_estimate(w, &r->pr.est, r->status, &r->fr, r->use_lt ? &r->lt : NULL, NULL, 0);
+    if (r->have_tc)
+        tleorbit_json(w, &r->tle, &r->tc);
     if (r->o.pp.prep) {
         pipeline_json_result(w, "preprocessing", &r->pr, &r->pcfg);
     } else {
@@ -634,6 +691,93 @@ solve(replay *r)
     return EX_OK;
 }
 
+/* --tle: the TLE against the pass's own orbit, then (--tle-prior) the
+ * pass solved again with it as a prior, when they agree (tleorbit.h) */
+static int
+tle_pass(replay *r)
+{
+    char err[300];
+    int st;
+    r->have_tc = 0;
+    if (!r->o.tle_path || r->status < 0)
+        return EX_OK;
+    if (tleorbit_load(&r->tle, r->o.tle_path, r->o.tle_sat, r->use_lt ? &r->lt : NULL, r->fr.t0,
+                      r->o.dut1_s, r->o.pole_arcsec[0] * SC_ARCSEC_RAD,
+                      r->o.pole_arcsec[1] * SC_ARCSEC_RAD, err, sizeof err) < 0) {
+        fprintf(stderr, PROG ": --tle %s\n", err);
+        return EX_DATA;
+    }
+    if (r->o.have_tle_sig) {
+        memcpy(r->tle.sig_pos, r->o.tle_sig, sizeof r->tle.sig_pos);
+        memcpy(r->tle.sig_vel, r->o.tle_sig + 3, sizeof r->tle.sig_vel);
+    }
+    if ((st = tleorbit_compare(&r->tle, &r->fr, &r->ec, &r->pr.est,
+                               sc_time_diff(r->d.obs[0].t, r->fr.t0),
+                               sc_time_diff(r->d.obs[r->d.n - 1].t, r->fr.t0), &r->tc)) < 0) {
+        fprintf(stderr, PROG ": --tle %s: the TLE cannot be propagated to this pass: %s\n",
+                r->o.tle_path, sc_strerror(st));
+        return EX_DATA;
+    }
+    r->have_tc = 1;
+    if (!r->tc.consistent)
+        fprintf(stderr, PROG ": warning: --tle %s: the TLE disagrees with the pass's own orbit "
+                "(chi2 %.1f > %.2f: %+.0f m radial, %+.0f m along-track, %+.0f m cross-track "
+                "at T0)%s\n", r->o.tle_path, r->tc.chi2, TLEORBIT_CHI2_MAX, r->tc.d_rtn[0],
+                r->tc.d_rtn[1], r->tc.d_rtn[2], r->o.tle_prior ? ": not used as a prior" : "");
+    if (!r->o.tle_prior || !r->tc.consistent)
+        return EX_OK;
+    if ((st = tleorbit_set_prior(&r->tle, &r->tc, &r->ec)) < 0) {
+        fprintf(stderr, PROG ": --tle-prior: %s\n", sc_strerror(st));
+        return EX_INTERNAL;
+    }
+    if ((st = solve(r)) != EX_OK)
+        return st;
+    r->tc.used = r->status >= 0;
+    if (r->tc.used)
+        tleorbit_sensitivity(&r->tle, &r->st, &r->ec, &r->pr.est, &r->tc);
+    return EX_OK;
+}
+
+/* --eop: the pole and UT1 - UTC at this pass's T0, unless given on the
+ * command line; a warning when they are predictions or the file does not
+ * cover T0 */
+static int
+eop_pass(replay *r)
+{
+    char err[400];
+    double half;
+    sc_epoch t0;
+    eop_value v;
+    if (!r->o.eop_path)
+        return EX_OK;
+    if (!r->have_eop) {
+        if (eop_load(r->o.eop_path, &r->eop, err, sizeof err) < 0) {
+            fprintf(stderr, PROG ": --eop %s\n", err);
+            return EX_DATA;
+        }
+        r->have_eop = 1;
+    }
+    if (sc_pass_frame_span(r->d.obs, (int)r->d.n, &t0, &half) < 0 ||
+        (r->eop_quality = eop_at(&r->eop, r->use_lt ? &r->lt : NULL, t0, &v)) < 0) {
+        fprintf(stderr, PROG ": --eop %s: no values at the pass's T0\n", r->o.eop_path);
+        return EX_DATA;
+    }
+    if (r->eop_quality == EOP_PREDICTED)
+        fprintf(stderr, PROG ": warning: --eop %s: the values at T0 are predictions (past the "
+                "last observed day)\n", r->o.eop_path);
+    else if (r->eop_quality != EOP_OBSERVED)
+        fprintf(stderr, PROG ": warning: --eop %s: T0 is %s by %.1f days: its nearest day's "
+                "values are used\n", r->o.eop_path, eop_quality_text(r->eop_quality),
+                v.days_outside);
+    if (!r->o.pole_given) {
+        r->o.pole_arcsec[0] = v.xp_rad / SC_ARCSEC_RAD;
+        r->o.pole_arcsec[1] = v.yp_rad / SC_ARCSEC_RAD;
+    }
+    if (!r->o.dut1_given)
+        r->o.dut1_s = v.dut1_s;
+    return EX_OK;
+}
+
 /* one pass (r->d): preprocessing, models, solve, summary */
 static int
 solve_pass(replay *r)
@@ -641,12 +785,16 @@ solve_pass(replay *r)
     int ex, st;
     if (r->o.pp.prep && (ex = setup_prep(r)) != EX_OK)
         return ex;
+    if ((ex = eop_pass(r)) != EX_OK)
+        return ex;
     if ((st = setup_models(r)) < 0) {
         fprintf(stderr, PROG ": model set-up failed: %s\n", sc_strerror(st));
         return EX_INTERNAL;
     }
     setup_estimator(r);
     if ((ex = solve(r)) != EX_OK)
+        return ex;
+    if ((ex = tle_pass(r)) != EX_OK)
         return ex;
     if (r->status < 0) {
         char arc[24] = "";
@@ -658,6 +806,8 @@ solve_pass(replay *r)
     }
     if (!r->o.quiet && (r->status >= 0 || r->status == SC_ENOCONV)) {
         print_summary(r);
+        if (r->have_tc)
+            tleorbit_print(stdout, &r->tle, &r->tc);
         if (r->pr.n_np > 0)
             pipeline_print_npoints(stdout, &r->pr, &r->pcfg, (long)r->d.n);
         if (r->o.pp.prep)
@@ -874,6 +1024,8 @@ main(int argc, char **argv)
     ex = run(&r);
     obsfile_free(&r.d);
     obsfile_free(&r.all);
+    if (r.have_eop)
+        eop_free(&r.eop);
     free(r.work);
     return ex;
 }

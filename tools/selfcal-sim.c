@@ -17,6 +17,8 @@
 #include "models.h"
 #include "obsfile.h"
 #include "selfcal/selfcal.h"
+#include "tle.h"
+#include "tleorbit.h"
 
 #define PROG "selfcal-sim"
 #define NODES 4096
@@ -80,16 +82,7 @@ static const char usage_text[] =
     "  --dut1 S              UT1 - UTC in seconds (default 0)\n"
     "  --leap-seconds FILE   leap-second list (default " LEAPFILE_DEFAULT ";\n"
     "                        if that is absent ERFA's table is used, with a\n"
-    "                        warning)\n"
-    "Output:\n"
-    "  -o FILE, --output FILE  write the CSV to FILE (default stdout)\n"
-    "  --check FILE          validate an observation CSV and print its summary;\n"
-    "                        the first bad line is reported as FILE:LINE: what\n"
-    "  -h, --help            this text\n"
-    "Options take their value as the next argument or after '='.\n"
-    "Exit status: 0 success; 1 a run-time or data error (no pass found, a\n"
-    "file that cannot be read or written, a bad line: FILE:LINE: what); 2 a\n"
-    "usage error (unknown option, bad or missing value).\n";
+    "                        warning)\n";
 
 /* the forward effects (split from usage_text: C99 caps a literal at 4095) */
 static const char usage_effects[] =
@@ -111,6 +104,22 @@ static const char usage_effects[] =
     "  --bursts N,LEN,K      N bursts of LEN samples off by +-K sigma, all channels\n"
     "  --gaps N,LEN_S        N gaps of LEN_S seconds cut out of each pass\n"
     "  --corrupt-seed N      seed of outliers, bursts and gaps (default --seed + 1)\n";
+
+/* split from usage_text too */
+static const char usage_output[] =
+    "Output:\n"
+    "  -o FILE, --output FILE  write the CSV to FILE (default stdout)\n"
+    "  --tle-out FILE        also write the TLE (epoch T0, satellite 99999) whose\n"
+    "                        SGP4 orbit fits the true one best over the span (at\n"
+    "                        most a day): a catalogue element set of the\n"
+    "                        simulated satellite, for selfcal-replay --tle\n"
+    "  --check FILE          validate an observation CSV and print its summary;\n"
+    "                        the first bad line is reported as FILE:LINE: what\n"
+    "  -h, --help            this text\n"
+    "Options take their value as the next argument or after '='.\n"
+    "Exit status: 0 success; 1 a run-time or data error (no pass found, a\n"
+    "file that cannot be read or written, a bad line: FILE:LINE: what); 2 a\n"
+    "usage error (unknown option, bad or missing value).\n";
 
 typedef struct {
     int have_station;
@@ -136,6 +145,7 @@ typedef struct {
     int have_corrupt_seed;
     unsigned long corrupt_seed;
     const char *leap_path, *out_path, *check_path;
+    const char *tle_path;     /* --tle-out */
 } sim_opts;
 
 static const char *const orbit_frame_names[] = {"instant", "gcrs"};
@@ -259,6 +269,10 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
         o->check_path = v;
         return 0;
     }
+    if (!strcmp(opt, "--tle-out")) {
+        o->tle_path = v;
+        return 0;
+    }
     return set_effect_opt(o, opt, v);
 }
 
@@ -299,7 +313,8 @@ static const char *const value_opts[] = {
     "--min-pass", "--bias", "--sigma", "--seed", "--gravity", "--tag", "--frame-model",
     "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
     "--output", "--check", "--latency", "--refraction", "--iono", "--pointing",
-    "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed"};
+    "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed",
+    "--tle-out"};
 
 static int
 takes_value(const char *name)
@@ -908,6 +923,50 @@ write_output(const sim_opts *o, const sim_setup *s, const sim_output *r)
 }
 
 /* ------------------------------------------------------------------------ */
+/* --tle-out */
+
+/* the TLE whose SGP4 orbit fits the true orbit over the span (a day at
+ * most), sampled every 60 s, epoch T0 */
+static int
+write_tle(const sim_opts *o, const sim_setup *s)
+{
+    enum { TLE_NODES = 4096 };
+    double span = s->cfg.span_s < SC_DAY_S ? s->cfg.span_s : SC_DAY_S, rms = 0.0;
+    sc_traj_node *nodes = malloc(TLE_NODES * sizeof *nodes);
+    sc_prop_config pc;
+    sc_traj tr;
+    sc_tle t;
+    char l1[70], l2[70], err[300];
+    cli_out out;
+    int st;
+    if (!nodes) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return -1;
+    }
+    sc_prop_defaults(&pc);
+    sc_traj_init(&tr, nodes, TLE_NODES);
+    st = sc_propagate(&pc, sc_force_accel_cb, (void *)&s->fm, s->cfg.x0, 0.0, 0.0, span, &tr);
+    if (st < 0 || tleorbit_fit(&s->fr, s->lt, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
+                               o->pole_arcsec[1] * SC_ARCSEC_RAD, &tr, 0.0, span, 60.0, 0.0,
+                               99999, &t, &rms, err, sizeof err) < 0) {
+        fprintf(stderr, PROG ": --tle-out: %s\n", st < 0 ? sc_strerror(st) : err);
+        free(nodes);
+        return -1;
+    }
+    free(nodes);
+    if (tle_format(&t, l1, l2) < 0) {
+        fprintf(stderr, PROG ": --tle-out: the fitted elements do not fit the format\n");
+        return -1;
+    }
+    fprintf(stderr, PROG ": TLE fitted to the true orbit over %.0f s: position rms %.0f m "
+            "(SGP4's theory against the simulated force model)\n", span, rms);
+    if (cli_out_open(&out, o->tle_path) < 0)
+        return -1;
+    fprintf(out.f, "SELFCAL-SIM SEED %lu\n%s\n%s\n", o->seed, l1, l2);
+    return cli_out_close(&out, 1) < 0 ? -1 : 0;
+}
+
+/* ------------------------------------------------------------------------ */
 /* --check */
 
 static int
@@ -959,6 +1018,7 @@ main(int argc, char **argv)
     if (st == 1) {
         fputs(usage_text, stdout);
         fputs(usage_effects, stdout);
+        fputs(usage_output, stdout);
         return 0;
     }
     if (st < 0 || check_opts(&o) < 0)
@@ -976,6 +1036,8 @@ main(int argc, char **argv)
         return 1;
     }
     st = write_output(&o, &s, &r);
+    if (st >= 0 && o.tle_path)
+        st = write_tle(&o, &s);
     free(r.obs);
     free(r.pass);
     return st < 0 ? 1 : 0;

@@ -13,6 +13,7 @@
 #include "selfcal/frames.h"
 #include "selfcal/force.h"
 #include "selfcal/orbit.h"
+#include "selfcal/sgp4.h"
 #include "selfcal/refraction.h"
 #include "selfcal/obsmodel.h"
 #include "selfcal/prep.h"

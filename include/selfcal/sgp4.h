@@ -103,16 +103,25 @@ typedef struct {
 
 /*
  * sc_sgp4_init - prepare the propagation of one TLE.
- * Given:    tle       mean elements (sc_tle_parse)
+ * Given:    tle       mean elements (support/tle.h's tle_parse_lines)
  *           gravity   SC_SGP4_WGS72 (the verification set's and
  *                     space-track's), _WGS72OLD or _WGS84
  *           opsmode   SC_SGP4_IMPROVED or SC_SGP4_AFSPC
  * Returned: s         ready for sc_sgp4_propagate
  *           *err      (may be NULL) the reference code's error code of the
  *                     propagation to the epoch it makes (SC_SGP4_*)
- * Status:   SC_OK; SC_EINVAL (NULL, NaN, unknown gravity or opsmode);
- *           SC_EDOMAIN the elements cannot be propagated (*err says why;
- *           s is filled, every propagation will fail the same way).
+ * Status:   SC_OK; SC_EINVAL (NULL, a NaN or infinite element, unknown
+ *           gravity or opsmode; s untouched); SC_EDOMAIN the propagation
+ *           to the epoch failed (*err says why; s is filled: with an
+ *           eccentricity outside [0, 1) (SC_SGP4_EMEAN_ECC) or a mean
+ *           motion <= 0 (SC_SGP4_EMEAN_MOTION), which the reference code
+ *           does not check and turns into NaN, every propagation fails
+ *           the same way; otherwise s is the reference's, and other times
+ *           may propagate as they do there).
+ * Notes: the epoch is (jd_epoch + jd_epoch_frac) - 2433281.5 days, the
+ *   Julian date summed first as the reference code does: that double's
+ *   rounding (< 2.3e-10 day) moves the verification set's most eccentric
+ *   orbit by 4e-6 km, so it is kept.
  * References: Vallado, D. A., Crawford, P., Hujsak, R., Kelso, T. S. 2006,
  *   "Revisiting Spacetrack Report #3", AIAA 2006-6753 (sgp4init,
  *   initl, dscom, dpper, dsinit); Hoots, F. R., Roehrich, R. L. 1980,
@@ -130,10 +139,10 @@ int sc_sgp4_init(sc_sgp4 *s, const sc_tle *tle, int gravity, int opsmode, int *e
  *           tsince_min minutes from the epoch (either sign)
  * Returned: r_km[3], v_km_s[3]  TEME position (km) and velocity (km/s)
  *           *err       (may be NULL) SC_SGP4_* code
- * Status:   SC_OK; SC_EINVAL (NULL, NaN); SC_EDOMAIN the theory fails at
- *           that time (*err says why; r and v untouched, except for
- *           SC_SGP4_EDECAYED where they hold the decayed state, as the
- *           reference code returns it).
+ * Status:   SC_OK; SC_EINVAL (NULL, tsince NaN or infinite); SC_EDOMAIN
+ *           the theory fails at that time (*err says why; r and v
+ *           untouched, except for SC_SGP4_EDECAYED where they hold the
+ *           decayed state, as the reference code returns it).
  */
 int sc_sgp4_propagate(const sc_sgp4 *s, double tsince_min, double r_km[3], double v_km_s[3],
                       int *err);
@@ -154,9 +163,14 @@ double sc_sgp4_gstime(double jdut1);
  *                               per second)
  * Returned: r_itrs, v_itrs      ITRS, same units (may alias the inputs)
  * Notes: r_pef = R3(GMST82) r_teme, v_pef = R3(GMST82) v_teme - w x r_pef
- *   (w = 7.29211514670698e-5 rad/s, the 1982 rate; the length-of-day
- *   variation is neglected, < 1e-3 m/s), then r_itrs = W r_pef with
- *   W = R1(-yp) R2(-xp) (the small-angle polar motion of the reference).
+ *   (GMST82: sc_sgp4_gstime's polynomial evaluated on the two parts
+ *   without summing them; w = 7.29211514670698e-5 rad/s, the reference's
+ *   rate, 7.1e-12 rad/s below GMST82's own, and the length-of-day
+ *   variation is neglected: < 1e-3 m/s), then r_itrs = W r_pef,
+ *   v_itrs = W v_pef with W = R1(-yp) R2(-xp), exact rotations (ERFA's
+ *   eraPom00 with s' = 0; the reference's teme2ecef applies
+ *   R2(-xp) R1(-yp), the same but for a second-order term xp yp
+ *   < 1e-11 rad).
  * Reference: Vallado et al. 2006, sect. "TEME" and teme2ecef.
  */
 void sc_sgp4_teme_to_itrs(double jd_ut1_1, double jd_ut1_2, double xp_rad, double yp_rad,
