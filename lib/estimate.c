@@ -1166,19 +1166,14 @@ static const sc_lm_ops est_lm_ops = {
 };
 
 int
-sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_vel_m_s[3],
-               double cov[6][6])
+sc_est_rtn_axes(const double x[6], double ax[3][3])
 {
-    double ax[3][3], rn, hn;
-    int i, j, k;
-    if (!x || !sig_pos_m || !sig_vel_m_s || !cov)
+    double rn, hn;
+    int i;
+    if (!x || !ax)
         return SC_EINVAL;
     for (i = 0; i < 6; i++)
         if (!isfinite(x[i]))
-            return SC_EINVAL;
-    for (i = 0; i < 3; i++)
-        if (!(sig_pos_m[i] > 0.0) || !(sig_vel_m_s[i] > 0.0) || !isfinite(sig_pos_m[i]) ||
-            !isfinite(sig_vel_m_s[i]))
             return SC_EINVAL;
     /* ax[0] = R, ax[2] = N, ax[1] = N x R */
     ax[2][0] = x[1] * x[5] - x[2] * x[4];
@@ -1195,6 +1190,21 @@ sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_ve
     ax[1][0] = ax[2][1] * ax[0][2] - ax[2][2] * ax[0][1];
     ax[1][1] = ax[2][2] * ax[0][0] - ax[2][0] * ax[0][2];
     ax[1][2] = ax[2][0] * ax[0][1] - ax[2][1] * ax[0][0];
+    return SC_OK;
+}
+
+int
+sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_vel_m_s[3],
+               double cov[6][6])
+{
+    double ax[3][3];
+    int i, j, k;
+    if (!sig_pos_m || !sig_vel_m_s || !cov || sc_est_rtn_axes(x, ax) < 0)
+        return SC_EINVAL;
+    for (i = 0; i < 3; i++)
+        if (!(sig_pos_m[i] > 0.0) || !(sig_vel_m_s[i] > 0.0) || !isfinite(sig_pos_m[i]) ||
+            !isfinite(sig_vel_m_s[i]))
+            return SC_EINVAL;
     for (i = 0; i < 6; i++)
         for (j = 0; j < 6; j++)
             cov[i][j] = 0.0;
@@ -1204,6 +1214,27 @@ sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_ve
                 cov[i][j] += ax[k][i] * ax[k][j] * sig_pos_m[k] * sig_pos_m[k];
                 cov[3 + i][3 + j] += ax[k][i] * ax[k][j] * sig_vel_m_s[k] * sig_vel_m_s[k];
             }
+    return SC_OK;
+}
+
+int
+sc_est_rtn_sigma(const double x[6], const double cov[][SC_NP_MAX], double sig[6])
+{
+    double ax[3][3];
+    int i, a, b;
+    if (!cov || !sig || sc_est_rtn_axes(x, ax) < 0)
+        return SC_EINVAL;
+    for (i = 0; i < 6; i++) {
+        const double *u = ax[i % 3];
+        int o = 3 * (i / 3);
+        double v = 0.0;
+        for (a = 0; a < 3; a++)
+            for (b = 0; b < 3; b++)
+                v += u[a] * cov[o + a][o + b] * u[b];
+        if (!(v >= 0.0))
+            return SC_EINVAL;
+        sig[i] = sqrt(v);
+    }
     return SC_OK;
 }
 

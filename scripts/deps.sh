@@ -7,16 +7,33 @@ set -euo pipefail
 # unit checks, headless Chromium for the report test
 PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
       libinih-dev libserialport-dev libmodbus-dev libsystemd-dev python3"
-[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base"
+[ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base
+      python3-venv"
+# ci: another tool's CCSDS orbit-message parser (beyond, from PyPI) in a
+# venv for sh_oem_beyond (which skips, 77, without it); a failed download
+# leaves the test skipped, not the CI broken
+ci_venv() {
+  local v=/opt/selfcal-ci/venv
+  [ -x "$v/bin/python" ] && "$v/bin/python" -c "import beyond.io.ccsds" 2>/dev/null && return 0
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO mkdir -p /opt/selfcal-ci && $SUDO python3 -m venv "$v" \
+    && timeout 300 $SUDO "$v/bin/pip" install -q beyond==0.9 >/dev/null 2>&1 \
+    || echo "deps.sh: beyond not installed (sh_oem_beyond will be skipped)" >&2
+}
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \
     || missing="$missing $p"
 done
-[ -z "$missing" ] && exit 0
+if [ -z "$missing" ]; then
+  [ "${1:-}" = "--ci" ] && ci_venv
+  exit 0
+fi
 echo "deps.sh: installing:$missing" >&2
 SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 # shellcheck disable=SC2086
 $SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
+[ "${1:-}" = "--ci" ] && ci_venv
+exit 0

@@ -367,8 +367,12 @@ report_json_estimate(jsonw *w, const sc_est_result *e, int status, const sc_ifra
     for (i = 0; i < n_extra; i++)
         jsonw_str(w, NULL, extra[i]);
     jsonw_end(w);
-    if (fr)
+    if (fr) {
+        double srtn[6];
         report_json_state(w, fr, lt, e->x0, NULL);
+        if (sc_est_rtn_sigma(e->x0, e->cov, srtn) == SC_OK)
+            jsonw_nums(w, "orbit_sigma_rtn_m_m_s", srtn, 6);
+    }
 }
 
 /* "decimated", "points_total" and "index" of a series block */

@@ -180,4 +180,28 @@ set +e
 [ "$st" -eq 1 ] || fail "no satellite: exit $st, want 1"
 set -e
 "$C" --help | grep -q "write-systematic" || fail "--help"
+# --eop: the IERS file's pole and UT1 at each pass and cluster; with
+# --polar-motion 0,0 --dut1 0 overriding both, the campaign is the one
+# without it (the data were simulated with no Earth orientation), term by
+# term; with the file's values the terms move (UT1 - UTC 0.067 s turns the
+# Earth by 4.9 urad) and the campaign still converges
+EOPF="${SELFCAL_SOURCE_DIR:-$(dirname "$0")/..}/data/eop/finals2000A-2025-12-to-2026-08.all"
+"$C" --radar A=40,116,50 --pipeline --prep pipeline.first_round_min_el_deg=0 --eop "$EOPF" \
+     --polar-motion 0,0 --dut1 0 "$tmp/p.csv" "$tmp/q.tdm" --json "$tmp/ce0.json" \
+     > /dev/null 2>&1 || fail "campaign --eop with overrides: exit $?"
+"$C" --radar A=40,116,50 --pipeline --prep pipeline.first_round_min_el_deg=0 --eop "$EOPF" \
+     "$tmp/p.csv" "$tmp/q.tdm" --json "$tmp/ce.json" > /dev/null 2>&1 \
+  || fail "campaign --eop: exit $?"
+python3 - "$tmp/c.json" "$tmp/ce0.json" "$tmp/ce.json" <<'PY' || fail "campaign --eop"
+import json, sys
+a, b, c = (json.load(open(p)) for p in sys.argv[1:])
+ta, tb, tc = ({t["name"]: t for t in d["radars"][0]["terms"]} for d in (a, b, c))
+for n in ta:
+    if ta[n]["estimated"] and ta[n]["value"] != tb[n]["value"]:
+        print("FAIL: %s with the overrides %r, without --eop %r" % (n, tb[n]["value"], ta[n]["value"]))
+        sys.exit(1)
+if not c["converged"] or all(ta[n]["value"] == tc[n]["value"] for n in ta if ta[n]["estimated"]):
+    print("FAIL: --eop: not converged, or nothing moved"); sys.exit(1)
+print("  --eop: IA %+.5f -> %+.5f (overrides: equal)" % (ta["IA"]["value"], tc["IA"]["value"]))
+PY
 echo "sh_campaign_tool: OK"

@@ -114,6 +114,8 @@ static const char usage_models[] =
     "                      the configurations' [timetag] tag, or the TDMs')\n"
     "  --frame-model iau2006|seed|seed-era   --polar-motion XP,YP (arcsec)\n"
     "  --dut1 S            UT1 - UTC   --leap-seconds FILE\n"
+    "  --eop FILE          IERS finals2000A / C04: the pole and UT1 - UTC at each\n"
+    "                      pass and cluster epoch (--polar-motion, --dut1 override)\n"
     "  --sigma R_M,A_MRAD,E_MRAD  per-sample noise (default 5,0.14,0.14)\n"
     "  --edit-k K          k-sigma editing, both solves (default 5; 0 off)\n"
     "  --max-iter N        single-pass iteration limit (default 30)\n"
@@ -288,10 +290,20 @@ set_model_value(campin_opts *o, const char *opt, const char *v)
         return (o->tag_given = 1), cli_parse_choice(opt, v, models_tag_names, MODELS_N_TAG, &o->m.tag);
     if (!strcmp(opt, "--frame-model"))
         return cli_parse_choice(opt, v, models_frame_names, MODELS_N_FRAME, &o->m.frame_model);
-    if (!strcmp(opt, "--polar-motion"))
-        return cli_parse_list(opt, v, 2, 2, o->m.pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
-    if (!strcmp(opt, "--dut1"))
-        return cli_parse_double(opt, v, &o->m.dut1_s);
+    if (!strcmp(opt, "--polar-motion")) {
+        if (cli_parse_list(opt, v, 2, 2, o->m.pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0)
+            return -1;
+        memcpy(o->eop.pole_arcsec, o->m.pole_arcsec, sizeof o->eop.pole_arcsec);
+        return o->eop.pole_given = 1, 0;
+    }
+    if (!strcmp(opt, "--dut1")) {
+        if (cli_parse_double(opt, v, &o->m.dut1_s) < 0)
+            return -1;
+        o->eop.dut1_s = o->m.dut1_s;
+        return o->eop.dut1_given = 1, 0;
+    }
+    if (!strcmp(opt, "--eop"))
+        return (o->eop.path = v), 0;
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
     if (!strcmp(opt, "--sigma"))
@@ -513,12 +525,14 @@ setup_config(camp_run *c)
     sc_camp_defaults(g);
     g->lt = c->in.use_lt ? &c->in.lt : NULL;
     g->eop = campin_eop;
-    g->eop_ctx = &c->in.o;
+    g->eop_ctx = &c->in;
     g->frame_model = (int)models_frame_models[o->m.frame_model];
     if (o->m.gravity != MODELS_TWO_BODY) {
-        st = sc_iframe_init(&c->tfr, g->lt, t0, o->m.dut1_s, o->m.pole_arcsec[0] * SC_ARCSEC_RAD,
-                            o->m.pole_arcsec[1] * SC_ARCSEC_RAD, models_frame_models[o->m.frame_model],
-                            -7200.0, 7200.0);
+        double dut1, xp, yp;
+        if (campin_eop(&c->in, t0, &dut1, &xp, &yp) < 0)
+            return SC_EDOMAIN;
+        st = sc_iframe_init(&c->tfr, g->lt, t0, dut1, xp, yp,
+                            models_frame_models[o->m.frame_model], -7200.0, 7200.0);
         if (st < 0 || (st = models_force_setup(o->m.gravity, o->m.sun_moon, &c->tfr, &c->field,
                                                &c->fm, -7200.0, 7200.0)) < 0)
             return st;

@@ -18,9 +18,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "cli.h"
-#include "eop.h"
+#include "eopopt.h"
+#include "ndm.h"
 #include "jsonw.h"
 #include "leapfile.h"
 #include "models.h"
@@ -123,11 +125,14 @@ static const char usage_input[] =
     "Several files (the multi-arc modes, docs/multiarc.md):\n"
     "  --mode linked|indep --radar NAME=LAT,LON,H[,ref][,dt] ... \\\n"
     "      --obs FILE@RADAR@SATELLITE ...   (with --gravity, --no-sun-moon,\n"
-    "      --no-light-time, --sigma, --polar-motion, --dut1, --arc-gap, --json);\n"
+    "      --no-light-time, --sigma, --eop, --polar-motion, --dut1, --arc-gap, --json);\n"
     "      a file of several arcs gives several arcs of its satellite\n"
     "Output:\n"
     "  --json OUT          write the JSON report to OUT ('-' = stdout)\n"
     "  --report DIR        write DIR/report.json and DIR/report.html (plots)\n"
+    "  --oem FILE, --opm FILE  the estimated orbit as a CCSDS OEM (over the pass,\n"
+    "                      every --oem-step S, default 10) or OPM (at T0), with\n"
+    "                      the covariance at T0; --orbit-frame gcrf|itrf (gcrf)\n"
     "  --report-full       report.json with every observation (default: at most\n"
     "                      5000 per series, the edited ones and extremes kept)\n"
     "  -q, --quiet         no summary on stdout\n"
@@ -155,6 +160,9 @@ typedef struct {
     int tag_given;
     int report_full;              /* --report-full: report.json in full */
     const char *eop_path;         /* --eop */
+    const char *oem_path, *opm_path;  /* --oem, --opm */
+    int orbit_frame;              /* --orbit-frame: NDM_GCRF / NDM_ITRF */
+    double oem_step_s;            /* --oem-step */
     int pole_given, dut1_given;   /* --polar-motion, --dut1 (override --eop) */
     const char *tle_path;         /* --tle */
     long tle_sat;                 /* --tle-sat (-1: the file's one satellite) */
@@ -179,6 +187,7 @@ opts_defaults(replay_opts *o)
     o->min_max_el_deg = 15.0;
     o->np_min_obs = 20000;
     o->tle_sat = -1;
+    o->oem_step_s = 10.0;
 }
 
 static int
@@ -223,6 +232,20 @@ set_value(void *ctx, const char *opt, const char *v)
     }
     if (!strcmp(opt, "--tle"))
         return (o->tle_path = v), 0;
+    if (!strcmp(opt, "--oem"))
+        return (o->oem_path = v), 0;
+    if (!strcmp(opt, "--opm"))
+        return (o->opm_path = v), 0;
+    if (!strcmp(opt, "--orbit-frame")) {
+        static const char *const fr[] = {"gcrf", "itrf"};
+        return cli_parse_choice(opt, v, fr, 2, &o->orbit_frame);
+    }
+    if (!strcmp(opt, "--oem-step")) {
+        if (cli_parse_double(opt, v, &o->oem_step_s) < 0)
+            return -1;
+        return o->oem_step_s >= 0.1 && o->oem_step_s <= 3600.0
+               ? 0 : cli_usage_error("%s: expected 0.1 .. 3600 s", opt);
+    }
     if (!strcmp(opt, "--tle-sat")) {
         unsigned long u;
         if (cli_parse_ulong(opt, v, &u) < 0)
@@ -387,8 +410,7 @@ typedef struct {
     sc_arc_span arcs[MAX_FILE_ARCS];
     char skip[MAX_FILE_ARCS][120];   /* why an arc was not solved, "" */
     int arc_exit[MAX_FILE_ARCS];
-    eop_table eop;                /* --eop */
-    int have_eop, eop_quality;    /* the table; the quality of the values at T0 */
+    eopopt eo;                    /* --eop */
     tleorbit tle;                 /* --tle: the TLE ... */
     tleorbit_check tc;            /* ... against this pass */
     int have_tc;
@@ -512,7 +534,7 @@ json_model(jsonw *w, const replay *r)
     jsonw_num(w, "dut1_s", r->o.dut1_s);
     if (r->o.eop_path) {
         jsonw_str(w, "eop_file", r->o.eop_path);
-        jsonw_str(w, "eop_quality", r->have_eop ? eop_quality_text(r->eop_quality) : "");
+        jsonw_str(w, "eop_quality", eop_quality_text(r->eo.last_quality));
     }
     jsonw_nums(w, "station_lat_lon_deg_h_m", r->o.station, 3);
     jsonw_nums(w, "sigma_weights_m_mrad_mrad", r->o.sigma, 3);
@@ -739,42 +761,26 @@ tle_pass(replay *r)
 }
 
 /* --eop: the pole and UT1 - UTC at this pass's T0, unless given on the
- * command line; a warning when they are predictions or the file does not
- * cover T0 */
+ * command line (eopopt.h) */
 static int
 eop_pass(replay *r)
 {
-    char err[400];
     double half;
     sc_epoch t0;
-    eop_value v;
     if (!r->o.eop_path)
         return EX_OK;
-    if (!r->have_eop) {
-        if (eop_load(r->o.eop_path, &r->eop, err, sizeof err) < 0) {
-            fprintf(stderr, PROG ": --eop %s\n", err);
-            return EX_DATA;
-        }
-        r->have_eop = 1;
+    if (!r->eo.path) {
+        /* the command line's values, before any arc takes the file's */
+        r->eo.path = r->o.eop_path;
+        r->eo.pole_given = r->o.pole_given;
+        r->eo.dut1_given = r->o.dut1_given;
+        memcpy(r->eo.pole_arcsec, r->o.pole_arcsec, sizeof r->eo.pole_arcsec);
+        r->eo.dut1_s = r->o.dut1_s;
     }
     if (sc_pass_frame_span(r->d.obs, (int)r->d.n, &t0, &half) < 0 ||
-        (r->eop_quality = eop_at(&r->eop, r->use_lt ? &r->lt : NULL, t0, &v)) < 0) {
-        fprintf(stderr, PROG ": --eop %s: no values at the pass's T0\n", r->o.eop_path);
+        eopopt_at(&r->eo, PROG, r->use_lt ? &r->lt : NULL, t0, &r->o.dut1_s,
+                  &r->o.pole_arcsec[0], &r->o.pole_arcsec[1]) < 0)
         return EX_DATA;
-    }
-    if (r->eop_quality == EOP_PREDICTED)
-        fprintf(stderr, PROG ": warning: --eop %s: the values at T0 are predictions (past the "
-                "last observed day)\n", r->o.eop_path);
-    else if (r->eop_quality != EOP_OBSERVED)
-        fprintf(stderr, PROG ": warning: --eop %s: T0 is %s by %.1f days: its nearest day's "
-                "values are used\n", r->o.eop_path, eop_quality_text(r->eop_quality),
-                v.days_outside);
-    if (!r->o.pole_given) {
-        r->o.pole_arcsec[0] = v.xp_rad / SC_ARCSEC_RAD;
-        r->o.pole_arcsec[1] = v.yp_rad / SC_ARCSEC_RAD;
-    }
-    if (!r->o.dut1_given)
-        r->o.dut1_s = v.dut1_s;
     return EX_OK;
 }
 
@@ -983,6 +989,155 @@ run_arcs(replay *r)
     return ex;
 }
 
+/* the estimated orbit in the output frame at t_s from T0: the instant
+ * frame is inertial, GCRF = C(T0)' of it; ITRF = M(t) r, M v + Mdot r */
+static int
+orbit_out(const replay *r, double t_s, const double xi[6], double x[6], double jac[6][6])
+{
+    double m[3][3], md[3][3];
+    int i, k, st;
+    if (r->o.orbit_frame == NDM_GCRF) {
+        sc_iframe_gcrs_matrix(&r->fr, m);
+        for (i = 0; i < 3; i++)
+            for (k = 0; k < 3; k++)
+                md[i][k] = 0.0;
+        /* r_GCRS = C' r_I: transpose in place */
+        for (i = 0; i < 3; i++)
+            for (k = i + 1; k < 3; k++) {
+                double a = m[i][k];
+                m[i][k] = m[k][i];
+                m[k][i] = a;
+            }
+    } else if ((st = sc_iframe_to_itrs(&r->fr, t_s, m, md)) < 0) {
+        return st;
+    }
+    for (i = 0; i < 6; i++)
+        for (k = 0; k < 6; k++)
+            jac[i][k] = 0.0;
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < 3; k++) {
+            jac[i][k] = jac[3 + i][3 + k] = m[i][k];
+            jac[3 + i][k] = md[i][k];
+        }
+    for (i = 0; i < 6; i++) {
+        x[i] = 0.0;
+        for (k = 0; k < 6; k++)
+            x[i] += jac[i][k] * xi[k];
+    }
+    return SC_OK;
+}
+
+/* now (the system clock), TAI, for a message's CREATION_DATE */
+static sc_epoch
+creation_date(const replay *r)
+{
+    time_t tt = time(NULL);
+    struct tm g;
+    sc_civil c;
+    sc_epoch now = r->fr.t0;
+    if (gmtime_r(&tt, &g)) {
+        c.year = g.tm_year + 1900, c.month = g.tm_mon + 1, c.day = g.tm_mday;
+        c.hour = g.tm_hour, c.minute = g.tm_min, c.second = g.tm_sec < 60 ? g.tm_sec : 59;
+        if (sc_time_from_utc(r->use_lt ? &r->lt : NULL, &c, &now) < 0)
+            now = r->fr.t0;
+    }
+    return now;
+}
+
+/* --oem, --opm: the estimated orbit (a solve that gave an estimate) */
+static int
+write_orbit_files(replay *r)
+{
+    enum { NODES = 1024 };
+    const sc_est_result *e = &r->pr.est;
+    double t_lo, t_hi, jac[6][6], x_t0[6];
+    sc_traj_node *nodes;
+    sc_prop_config pc = r->ec.prop;
+    sc_traj tr;
+    ndm_orbit o;
+    int kind, nk, k, k0, k1, i, j, a, b, st, ex = EX_OK;
+    if ((!r->o.oem_path && !r->o.opm_path) || r->status < 0)
+        return EX_OK;
+    t_lo = sc_time_diff(r->d.obs[0].t, r->fr.t0);
+    t_hi = sc_time_diff(r->d.obs[r->d.n - 1].t, r->fr.t0);
+    /* the grid of T0 + k step inside the pass, and its first and last tags:
+     * T0 (the covariance's epoch) is one of the states */
+    k0 = (int)ceil(t_lo / r->o.oem_step_s);
+    k1 = (int)floor(t_hi / r->o.oem_step_s);
+    nk = k1 - k0 + 3;
+    memset(&o, 0, sizeof o);
+    if (!(nodes = malloc(NODES * sizeof *nodes)) || !(o.t = malloc((size_t)nk * sizeof *o.t)) ||
+        !(o.x = malloc((size_t)nk * sizeof *o.x))) {
+        free(nodes), free(o.t);
+        fprintf(stderr, PROG ": out of memory\n");
+        return EX_INTERNAL;
+    }
+    pc.with_stm = 0;
+    sc_traj_init(&tr, nodes, NODES);
+    st = sc_propagate(&pc, sc_force_accel_cb, (void *)r->ec.force, e->x0, 0.0,
+                      t_lo < 0 ? t_lo : 0.0, t_hi > 0 ? t_hi : 0.0, &tr);
+    for (k = k0 - 1; st >= 0 && k <= k1 + 1; k++) {
+        double t = k < k0 ? t_lo : k > k1 ? t_hi : k * r->o.oem_step_s, xi[6];
+        if (o.n && !(t > sc_time_diff(o.t[o.n - 1], r->fr.t0)))
+            continue;   /* a tag on the grid: once */
+        if ((st = sc_traj_eval(&tr, t, xi, NULL)) < 0 ||
+            (st = orbit_out(r, t, xi, o.x[o.n], jac)) < 0)
+            break;
+        o.t[o.n++] = sc_time_add(r->fr.t0, t);
+    }
+    if (st < 0) {
+        fprintf(stderr, PROG ": --oem/--opm: the orbit cannot be propagated over the pass: %s\n",
+                sc_strerror(st));
+        free(nodes), free(o.t), free(o.x);
+        return EX_INTERNAL;
+    }
+    o.frame = r->o.orbit_frame;
+    o.have_cov = 1;
+    o.cov_t = r->fr.t0;
+    (void)orbit_out(r, 0.0, e->x0, x_t0, jac);   /* the state and Jacobian at T0 */
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) {
+            double c = 0.0;
+            for (a = 0; a < 6; a++)
+                for (b = 0; b < 6; b++)
+                    c += jac[i][a] * e->cov[a][b] * jac[j][b];
+            o.cov[i][j] = c;
+        }
+    snprintf(o.originator, sizeof o.originator, "SELFCAL");
+    if (r->have_tc) {
+        snprintf(o.object_name, sizeof o.object_name, "%s",
+                 r->tle.name[0] ? r->tle.name : "UNKNOWN");
+        snprintf(o.object_id, sizeof o.object_id, "%ld", r->tle.tle.satnum);
+    }
+    o.comment = "orbit estimated by selfcal-replay together with the radar's zero values";
+    for (kind = NDM_OEM; kind <= NDM_OPM && ex == EX_OK; kind++) {
+        const char *path = kind == NDM_OEM ? r->o.oem_path : r->o.opm_path;
+        char err[300];
+        cli_out out;
+        ndm_orbit w = o;
+        if (!path)
+            continue;
+        if (kind == NDM_OPM) {
+            /* one state, at T0, with its covariance */
+            w.n = 1;
+            w.t = &w.cov_t;
+            w.x = &x_t0;
+        }
+        w.kind = kind;
+        if (cli_out_open(&out, path) < 0) {
+            ex = EX_DATA;
+            break;
+        }
+        st = ndm_write(out.f, &w, r->use_lt ? &r->lt : NULL, creation_date(r), err, sizeof err);
+        if (st < 0)
+            fprintf(stderr, PROG ": %s: %s\n", path, err);
+        if (cli_out_close(&out, st == 0) < 0 || st < 0)
+            ex = EX_DATA;
+    }
+    free(nodes), free(o.t), free(o.x);
+    return ex;
+}
+
 static int
 run(replay *r)
 {
@@ -998,6 +1153,8 @@ run(replay *r)
     ex = write_report(r);
     if (ex == EX_OK)
         ex = write_html_report(r, r->o.report_dir);
+    if (ex == EX_OK)
+        ex = write_orbit_files(r);
     return ex != EX_OK ? ex : replay_exit_code(r->status);
 }
 
@@ -1024,8 +1181,7 @@ main(int argc, char **argv)
     ex = run(&r);
     obsfile_free(&r.d);
     obsfile_free(&r.all);
-    if (r.have_eop)
-        eop_free(&r.eop);
+    eopopt_free(&r.eo);
     free(r.work);
     return ex;
 }

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "eopopt.h"
 #include "leapfile.h"
 #include "models.h"
 #include "obsfile.h"
@@ -80,6 +81,8 @@ static const char usage_text[] =
     "                        at the Earth rotation angle's rate (seed-era)\n"
     "  --polar-motion XP_ARCSEC,YP_ARCSEC  pole coordinates (default 0,0)\n"
     "  --dut1 S              UT1 - UTC in seconds (default 0)\n"
+    "  --eop FILE            the pole and UT1 - UTC at T0 from an IERS file\n"
+    "                        (finals2000A or C04); the two above override it\n"
     "  --leap-seconds FILE   leap-second list (default " LEAPFILE_DEFAULT ";\n"
     "                        if that is absent ERFA's table is used, with a\n"
     "                        warning)\n";
@@ -146,6 +149,7 @@ typedef struct {
     unsigned long corrupt_seed;
     const char *leap_path, *out_path, *check_path;
     const char *tle_path;     /* --tle-out */
+    eopopt eop;               /* --eop: the pole and UT1 at T0 */
 } sim_opts;
 
 static const char *const orbit_frame_names[] = {"instant", "gcrs"};
@@ -245,9 +249,10 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
     if (!strcmp(opt, "--orbit-frame"))
         return cli_parse_choice(opt, v, orbit_frame_names, 2, &o->orbit_frame);
     if (!strcmp(opt, "--polar-motion"))
-        return cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
+        return o->eop.pole_given = 1,
+               cli_parse_list(opt, v, 2, 2, o->pole_arcsec, "XP_ARCSEC,YP_ARCSEC") < 0 ? -1 : 0;
     if (!strcmp(opt, "--dut1"))
-        return cli_parse_double(opt, v, &o->dut1_s);
+        return o->eop.dut1_given = 1, cli_parse_double(opt, v, &o->dut1_s);
     if (!strcmp(opt, "--pass")) {
         unsigned long n;
         if (cli_parse_ulong(opt, v, &n) < 0)
@@ -267,6 +272,10 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
     }
     if (!strcmp(opt, "--check")) {
         o->check_path = v;
+        return 0;
+    }
+    if (!strcmp(opt, "--eop")) {
+        o->eop.path = v;
         return 0;
     }
     if (!strcmp(opt, "--tle-out")) {
@@ -314,7 +323,7 @@ static const char *const value_opts[] = {
     "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
     "--output", "--check", "--latency", "--refraction", "--iono", "--pointing",
     "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed",
-    "--tle-out"};
+    "--tle-out", "--eop"};
 
 static int
 takes_value(const char *name)
@@ -476,6 +485,7 @@ typedef struct {
     sc_sim_config cfg;
     double gm_m3_s2;              /* for the elements */
     const sim_opts *opts;
+    double dut1_s, pole_arcsec[2];  /* the Earth orientation at T0 used */
 } sim_setup;
 
 static sc_gravity_field g_field;
@@ -628,8 +638,20 @@ setup_all(const sim_opts *o, sim_setup *s)
         return fail_status("--station", st);
     setup_config(o, &s->cfg);
     margin = sc_sim_margin_s(&s->cfg) + 1.0;
-    st = sc_iframe_init(&s->fr, s->lt, s->t0, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
-                        o->pole_arcsec[1] * SC_ARCSEC_RAD,
+    /* the Earth orientation at T0: --eop's (those given on the command line
+     * kept), or the command line's */
+    {
+        eopopt e = o->eop;
+        memcpy(e.pole_arcsec, o->pole_arcsec, sizeof e.pole_arcsec);
+        e.dut1_s = o->dut1_s;
+        st = eopopt_at(&e, PROG, s->lt, s->t0, &s->dut1_s, &s->pole_arcsec[0],
+                       &s->pole_arcsec[1]);
+        eopopt_free(&e);
+        if (st < 0)
+            return -1;
+    }
+    st = sc_iframe_init(&s->fr, s->lt, s->t0, s->dut1_s, s->pole_arcsec[0] * SC_ARCSEC_RAD,
+                        s->pole_arcsec[1] * SC_ARCSEC_RAD,
                         models_frame_models[o->frame_model],
                         -margin, o->span_s + margin);
     if (st < 0)
@@ -826,7 +848,7 @@ meta_models(obsfile_meta *m, const sim_opts *o, const sim_setup *s)
 {
     static const char *const b_keys[4] = {"range_m", "az_mrad", "el_mrad", "dt_s"};
     static const char *const e_keys[3] = {"xp_arcsec", "yp_arcsec", "dut1_s"};
-    double eop[3] = {o->pole_arcsec[0], o->pole_arcsec[1], o->dut1_s};
+    double eop[3] = {s->pole_arcsec[0], s->pole_arcsec[1], s->dut1_s};
     char v[OBSFILE_VALUE_MAX];
     int st = 0;
     kv_list(v, sizeof v, b_keys, o->bias, 4);
@@ -946,8 +968,8 @@ write_tle(const sim_opts *o, const sim_setup *s)
     sc_prop_defaults(&pc);
     sc_traj_init(&tr, nodes, TLE_NODES);
     st = sc_propagate(&pc, sc_force_accel_cb, (void *)&s->fm, s->cfg.x0, 0.0, 0.0, span, &tr);
-    if (st < 0 || tleorbit_fit(&s->fr, s->lt, o->dut1_s, o->pole_arcsec[0] * SC_ARCSEC_RAD,
-                               o->pole_arcsec[1] * SC_ARCSEC_RAD, &tr, 0.0, span, 60.0, 0.0,
+    if (st < 0 || tleorbit_fit(&s->fr, s->lt, s->dut1_s, s->pole_arcsec[0] * SC_ARCSEC_RAD,
+                               s->pole_arcsec[1] * SC_ARCSEC_RAD, &tr, 0.0, span, 60.0, 0.0,
                                99999, &t, &rms, err, sizeof err) < 0) {
         fprintf(stderr, PROG ": --tle-out: %s\n", st < 0 ? sc_strerror(st) : err);
         free(nodes);

@@ -275,6 +275,18 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
 int sc_est_rtn_cov(const double x[6], const double sig_pos_m[3], const double sig_vel_m_s[3],
                    double cov[6][6]);
 
+/* sc_est_rtn_axes - the unit vectors R, T, N of a state (rows of ax), as
+ * above.  Status: SC_OK; SC_EINVAL (NaN, r or r x v zero). */
+int sc_est_rtn_axes(const double x[6], double ax[3][3]);
+
+/*
+ * sc_est_rtn_sigma - the sigmas of a state along its own R, T, N axes (as
+ * sc_est_rtn_cov): sig[0..2] position (m), sig[3..5] velocity (m/s), from
+ * the state block of cov (a result's; rows and columns 0..5 read).
+ * Status: SC_OK; SC_EINVAL (NaN, r or r x v zero).
+ */
+int sc_est_rtn_sigma(const double x[6], const double cov[][SC_NP_MAX], double sig[6]);
+
 /* the pole rule of sc_estimate (note 5) */
 #define SC_EST_POLE_COS_MIN 0.01
 

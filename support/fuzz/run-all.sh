@@ -3,7 +3,8 @@
 # -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM), fuzz_obsfile
 # (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
 # (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
-# column mapping), fuzz_tle (two-line element sets).
+# column mapping), fuzz_tle (two-line element sets), fuzz_ndm (CCSDS OEM
+# and OPM).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -20,7 +21,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(tdm obsfile leapfile prepconf csvmap tle)
+names=(tdm obsfile leapfile prepconf csvmap tle ndm)
 
 build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
@@ -41,6 +42,8 @@ build() {
     bg "$cc" "${flags[@]}" -o "$w/fuzz_csvmap" "$here/fuzz_csvmap.c" "$top/support/csvmap.c" \
         "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_tle" "$here/fuzz_tle.c" "$top/support/tle.c" \
+        "${tl[@]}" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_ndm" "$here/fuzz_ndm.c" "$top/support/ndm.c" \
         "${tl[@]}" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \

@@ -437,8 +437,17 @@ static int
 setup_pass(const campin *c, const campin_radar *r, const sc_obs *obs, int n, pass_setup *s)
 {
     double half;
-    int st = passsetup_models(&c->o.m, c->use_lt ? &c->lt : NULL, obs, n, &s->fr, &s->field,
-                              &s->fm, &half);
+    passsetup_opts m = c->o.m;
+    sc_epoch t0;
+    int st;
+    /* the Earth orientation at this pass's T0 (--eop) */
+    if (c->o.eop.path &&
+        (sc_pass_frame_span(obs, n, &t0, &half) < 0 ||
+         eopopt_at((eopopt *)&c->o.eop, c->prog, c->use_lt ? &c->lt : NULL, t0, &m.dut1_s,
+                   &m.pole_arcsec[0], &m.pole_arcsec[1]) < 0))
+        return SC_EDOMAIN;
+    st = passsetup_models(&m, c->use_lt ? &c->lt : NULL, obs, n, &s->fr, &s->field, &s->fm,
+                          &half);
     if (st < 0)
         return st;
     /* the tag reference settled over the campaign (settle_tag) is in c->o.m */
@@ -671,6 +680,9 @@ campin_load(campin *c, const char *prog)
 {
     pass_setup *s;
     int i, ex;
+    c->prog = prog;
+    if (eopopt_load(&c->o.eop, prog) < 0)
+        return 1;
     if (read_files(c, prog) < 0 || assign(c, prog) < 0)
         return 1;
     for (i = 0; c->o.pp.prep && i < c->n_radars; i++)
@@ -719,11 +731,12 @@ campin_print_passes(const campin *c, FILE *out)
 int
 campin_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad)
 {
-    const campin_opts *o = ctx;
-    (void)t;
-    *dut1_s = o->m.dut1_s;
-    *xp_rad = o->m.pole_arcsec[0] * SC_ARCSEC_RAD;
-    *yp_rad = o->m.pole_arcsec[1] * SC_ARCSEC_RAD;
+    campin *c = ctx;
+    double xp, yp;
+    if (eopopt_at(&c->o.eop, c->prog, c->use_lt ? &c->lt : NULL, t, dut1_s, &xp, &yp) < 0)
+        return SC_EDOMAIN;
+    *xp_rad = xp * SC_ARCSEC_RAD;
+    *yp_rad = yp * SC_ARCSEC_RAD;
     return SC_OK;
 }
 
@@ -739,6 +752,7 @@ void
 campin_free(campin *c)
 {
     int i;
+    eopopt_free(&c->o.eop);
     for (i = 0; i < c->n_files; i++)
         obsfile_free(&c->file[i].d);
     for (i = 0; i < c->n_passes; i++) {

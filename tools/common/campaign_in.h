@@ -14,6 +14,7 @@
 
 #include "obsfile.h"
 #include "obsinput.h"
+#include "eopopt.h"
 #include "passsetup.h"
 #include "prepconf.h"
 #include "selfcal/campaign.h"
@@ -79,10 +80,15 @@ typedef struct {
     int min_obs;                  /* a pass needs this many usable points */
     double min_arc_s;             /* over this span (sc_camp_config's) */
     int quiet;
+    eopopt eop;                   /* --eop (its overrides: --polar-motion,
+                                     --dut1); each pass's solve and the
+                                     campaign take the values at their
+                                     epochs */
 } campin_opts;
 
 typedef struct {
     campin_opts o;
+    const char *prog;             /* for messages (campin_load's) */
     sc_leap_table lt;
     int use_lt;
     int n_radars, n_files, n_targets, n_passes, n_cp;
@@ -116,6 +122,8 @@ int campin_load(campin *c, const char *prog);
 void campin_print_passes(const campin *c, FILE *f);
 
 /* sc_camp_eop_fn for the constant --dut1 / --polar-motion (ctx: campin_opts) */
+/* the campaign's Earth orientation callback (sc_camp_config.eop): ctx is
+ * the campin; the values of --eop at t, or the fixed ones */
 int campin_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad);
 
 /* the pointing model radar r's preprocessing removed (zero when off) */

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "csvmap.h"
+#include "eopopt.h"
 #include "jsonw.h"
 #include "leapfile.h"
 #include "models.h"
@@ -57,6 +58,7 @@ typedef struct {
     double arc_gap_s;             /* --arc-gap, 0: sc_arc_gap_default */
     int gravity, sun_moon, light_time;
     double sigma[3], pole_arcsec[2], dut1_s;
+    eopopt eop;                   /* --eop; --polar-motion, --dut1 override */
     const char *json_path, *leap_path;
     int have_map;                 /* --csv-map: files read through map */
     csvmap map;
@@ -172,12 +174,17 @@ parse_args(mr_run *m, int argc, char **argv)
                 st = cli_check_range(a, fabs(m->pole_arcsec[0]) > fabs(m->pole_arcsec[1])
                                             ? fabs(m->pole_arcsec[0]) : fabs(m->pole_arcsec[1]),
                                      0.0, 10.0, "pole coordinates must be within 10 arcsec");
+            m->eop.pole_given = 1;
+            memcpy(m->eop.pole_arcsec, m->pole_arcsec, sizeof m->pole_arcsec);
         }
         else if (!strcmp(a, "--dut1")) {
             st = cli_parse_double(a, v, &m->dut1_s);
             if (st == 0)   /* as selfcal-replay and selfcal-sim */
                 st = cli_check_range(a, m->dut1_s, -1.0, 1.0, "UT1 - UTC must be within 1 s");
+            m->eop.dut1_given = 1;
+            m->eop.dut1_s = m->dut1_s;
         }
+        else if (!strcmp(a, "--eop")) m->eop.path = v;
         else if (!strcmp(a, "--json")) m->json_path = v;
         else if (!strcmp(a, "--leap-seconds")) m->leap_path = v;
         else if (!strcmp(a, "--csv-map")) {
@@ -356,9 +363,14 @@ setup_arc(mr_run *m, int a)
         lo = fmin(lo, sc_time_diff(sp->t_start, t0));
         hi = fmax(hi, sc_time_diff(sp->t_end, t0));
     }
-    st = sc_iframe_init(&m->fr[a], m->use_lt ? &m->lt : NULL, t0, m->dut1_s,
-                        m->pole_arcsec[0] * SC_ARCSEC_RAD, m->pole_arcsec[1] * SC_ARCSEC_RAD,
-                        SC_IFRAME_ERFA, lo - 60.0, hi + 60.0);
+    {
+        /* the Earth orientation at the arc's T0 (--eop, or the fixed values) */
+        double dut1, xp, yp;
+        if (eopopt_at(&m->eop, PROG, m->use_lt ? &m->lt : NULL, t0, &dut1, &xp, &yp) < 0)
+            return SC_EDOMAIN;
+        st = sc_iframe_init(&m->fr[a], m->use_lt ? &m->lt : NULL, t0, dut1, xp * SC_ARCSEC_RAD,
+                            yp * SC_ARCSEC_RAD, SC_IFRAME_ERFA, lo - 60.0, hi + 60.0);
+    }
     if (st < 0)
         return st;
     return models_force_setup(m->gravity, m->sun_moon, &m->fr[a], &m->field, &m->fm[a],
@@ -592,5 +604,6 @@ replay_multi_main(int argc, char **argv)
     ex = run(&m);
     for (i = 0; i < m.n_files; i++)
         obsfile_free(&m.file[i].d);
+    eopopt_free(&m.eop);
     return ex;
 }

@@ -128,24 +128,13 @@ tleorbit_state(const tleorbit *o, const sc_iframe *fr, double t_s, double x[6])
     return SC_OK;
 }
 
-/* the RTN axes of a state: rows R, T, N */
+/* the RTN axes of a state: rows R, T, N (a state of an orbit: never
+ * degenerate here) */
 static void
 rtn_axes(const double x[6], double a[3][3])
 {
-    double rn, hn;
-    int i;
-    a[2][0] = x[1] * x[5] - x[2] * x[4];
-    a[2][1] = x[2] * x[3] - x[0] * x[5];
-    a[2][2] = x[0] * x[4] - x[1] * x[3];
-    rn = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    hn = sqrt(a[2][0] * a[2][0] + a[2][1] * a[2][1] + a[2][2] * a[2][2]);
-    for (i = 0; i < 3; i++) {
-        a[0][i] = x[i] / rn;
-        a[2][i] /= hn;
-    }
-    a[1][0] = a[2][1] * a[0][2] - a[2][2] * a[0][1];
-    a[1][1] = a[2][2] * a[0][0] - a[2][0] * a[0][2];
-    a[1][2] = a[2][0] * a[0][1] - a[2][1] * a[0][0];
+    if (sc_est_rtn_axes(x, a) < 0)
+        memset(a, 0, 9 * sizeof a[0][0]);
 }
 
 /* the pass orbit against the TLE over [t_lo, t_hi], RTN of the TLE's */
