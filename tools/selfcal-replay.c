@@ -81,6 +81,8 @@ static const char usage_text[] =
     "                      --tle-prior use it as a prior when they agree\n"
     "  --tle-sat N, --tle-sigma R,T,N[,VR,VT,VN]  its satellite, its RTN sigmas\n"
     "                      (m, m/s; default 100,500,150,0.5,0.2,0.15)\n"
+    "  --cpf FILE, --cpf-prior, --cpf-sigma ...  the same with an ILRS CPF\n"
+    "                      prediction (default sigmas 2,10,2,0.011,0.0044,0.0022)\n"
     "  --min-max-el DEG    refuse a pass whose highest elevation is below DEG\n"
     "                      (default 15; 0 = never): its biases are not\n"
     "                      determined on one pass (link it: --mode linked)\n"
@@ -164,7 +166,8 @@ typedef struct {
     int orbit_frame;              /* --orbit-frame: NDM_GCRF / NDM_ITRF */
     double oem_step_s;            /* --oem-step */
     int pole_given, dut1_given;   /* --polar-motion, --dut1 (override --eop) */
-    const char *tle_path;         /* --tle */
+    const char *tle_path;         /* --tle, or --cpf (ref_kind) */
+    int ref_kind;                 /* TLEORBIT_TLE / TLEORBIT_CPF */
     long tle_sat;                 /* --tle-sat (-1: the file's one satellite) */
     int tle_prior, have_tle_sig;  /* --tle-prior, --tle-sigma given */
     double tle_sig[6];
@@ -230,8 +233,13 @@ set_value(void *ctx, const char *opt, const char *v)
         o->have_prior = 1;
         return cli_parse_list(opt, v, 6, 6, o->prior, "R_M,A_MRAD,E_MRAD,SR_M,SA_MRAD,SE_MRAD") < 0 ? -1 : 0;
     }
-    if (!strcmp(opt, "--tle"))
+    if (!strcmp(opt, "--tle") || !strcmp(opt, "--cpf")) {
+        int kind = opt[2] == 'c' ? TLEORBIT_CPF : TLEORBIT_TLE;
+        if (o->tle_path && o->ref_kind != kind)
+            return cli_usage_error("--tle and --cpf: one reference orbit at a time");
+        o->ref_kind = kind;
         return (o->tle_path = v), 0;
+    }
     if (!strcmp(opt, "--oem"))
         return (o->oem_path = v), 0;
     if (!strcmp(opt, "--opm"))
@@ -253,9 +261,12 @@ set_value(void *ctx, const char *opt, const char *v)
         return u > 339999ul ? cli_usage_error("%s: a catalogue number is at most 339999", opt)
                             : (o->tle_sat = (long)u, 0);
     }
-    if (!strcmp(opt, "--tle-sigma")) {
-        double d[6] = TLEORBIT_SIG_POS_DEFAULT_VEL;
-        int k, nv = cli_parse_list(opt, v, 3, 6, d, "R,T,N[,VR,VT,VN]");
+    if (!strcmp(opt, "--tle-sigma") || !strcmp(opt, "--cpf-sigma")) {
+        double d[6] = TLEORBIT_SIG_POS_DEFAULT_VEL, dc[6] = TLEORBIT_CPF_SIG_DEFAULT;
+        int k, nv;
+        if (opt[2] == 'c')
+            memcpy(d, dc, sizeof d);
+        nv = cli_parse_list(opt, v, 3, 6, d, "R,T,N[,VR,VT,VN]");
         if (nv < 0)
             return -1;
         if (nv != 3 && nv != 6)
@@ -329,7 +340,7 @@ set_flag(replay_opts *o, const char *opt)
         o->estimate_dt = 1;
     else if (!strcmp(opt, "--report-full"))
         o->report_full = 1;
-    else if (!strcmp(opt, "--tle-prior"))
+    else if (!strcmp(opt, "--tle-prior") || !strcmp(opt, "--cpf-prior"))
         o->tle_prior = 1;
     else if (!strcmp(opt, "-q") || !strcmp(opt, "--quiet"))
         o->quiet = 1;
@@ -370,7 +381,8 @@ parse_args(int argc, char **argv, replay_opts *o)
     if (o->have_prior && !(o->prior[3] > 0 && o->prior[4] > 0 && o->prior[5] > 0))
         return cli_usage_error("--prior: the three sigmas must be > 0");
     if ((o->tle_prior || o->have_tle_sig || o->tle_sat >= 0) && !o->tle_path)
-        return cli_usage_error("--tle-prior, --tle-sat and --tle-sigma need --tle FILE");
+        return cli_usage_error("--tle-prior, --tle-sat, --tle-sigma (--cpf-...) need --tle FILE "
+                               "(--cpf FILE)");
     if (!(o->edit_k == 0 || o->edit_k >= 2))
         return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
     /* 10 ms already costs 35 s on the demo pass with RK4, and 1e-6 s ended
@@ -723,10 +735,16 @@ tle_pass(replay *r)
     r->have_tc = 0;
     if (!r->o.tle_path || r->status < 0)
         return EX_OK;
-    if (tleorbit_load(&r->tle, r->o.tle_path, r->o.tle_sat, r->use_lt ? &r->lt : NULL, r->fr.t0,
-                      r->o.dut1_s, r->o.pole_arcsec[0] * SC_ARCSEC_RAD,
-                      r->o.pole_arcsec[1] * SC_ARCSEC_RAD, err, sizeof err) < 0) {
-        fprintf(stderr, PROG ": --tle %s\n", err);
+    tleorbit_free(&r->tle);
+    st = r->o.ref_kind == TLEORBIT_CPF
+         ? tleorbit_load_cpf(&r->tle, r->o.tle_path, r->use_lt ? &r->lt : NULL, r->fr.t0,
+                             r->o.dut1_s, r->o.pole_arcsec[0] * SC_ARCSEC_RAD,
+                             r->o.pole_arcsec[1] * SC_ARCSEC_RAD, err, sizeof err)
+         : tleorbit_load(&r->tle, r->o.tle_path, r->o.tle_sat, r->use_lt ? &r->lt : NULL,
+                         r->fr.t0, r->o.dut1_s, r->o.pole_arcsec[0] * SC_ARCSEC_RAD,
+                         r->o.pole_arcsec[1] * SC_ARCSEC_RAD, err, sizeof err);
+    if (st < 0) {
+        fprintf(stderr, PROG ": --%s %s\n", r->o.ref_kind == TLEORBIT_CPF ? "cpf" : "tle", err);
         return EX_DATA;
     }
     if (r->o.have_tle_sig) {
@@ -736,15 +754,15 @@ tle_pass(replay *r)
     if ((st = tleorbit_compare(&r->tle, &r->fr, &r->ec, &r->pr.est,
                                sc_time_diff(r->d.obs[0].t, r->fr.t0),
                                sc_time_diff(r->d.obs[r->d.n - 1].t, r->fr.t0), &r->tc)) < 0) {
-        fprintf(stderr, PROG ": --tle %s: the TLE cannot be propagated to this pass: %s\n",
-                r->o.tle_path, sc_strerror(st));
+        fprintf(stderr, PROG ": %s: the %s does not reach this pass: %s\n", r->o.tle_path,
+                tleorbit_kind_name(&r->tle), sc_strerror(st));
         return EX_DATA;
     }
     r->have_tc = 1;
     if (!r->tc.consistent)
-        fprintf(stderr, PROG ": warning: --tle %s: the TLE disagrees with the pass's own orbit "
-                "(chi2 %.1f > %.2f: %+.0f m radial, %+.0f m along-track, %+.0f m cross-track "
-                "at T0)%s\n", r->o.tle_path, r->tc.chi2, TLEORBIT_CHI2_MAX, r->tc.d_rtn[0],
+        fprintf(stderr, PROG ": warning: %s: the %s disagrees with the pass's own orbit "
+                "(chi2 %.1f > %.2f: %+.1f m radial, %+.1f m along-track, %+.1f m cross-track "
+                "at T0)%s\n", r->o.tle_path, tleorbit_kind_name(&r->tle), r->tc.chi2, TLEORBIT_CHI2_MAX, r->tc.d_rtn[0],
                 r->tc.d_rtn[1], r->tc.d_rtn[2], r->o.tle_prior ? ": not used as a prior" : "");
     if (!r->o.tle_prior || !r->tc.consistent)
         return EX_OK;
@@ -1182,6 +1200,7 @@ main(int argc, char **argv)
     obsfile_free(&r.d);
     obsfile_free(&r.all);
     eopopt_free(&r.eo);
+    tleorbit_free(&r.tle);
     free(r.work);
     return ex;
 }

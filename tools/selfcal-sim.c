@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <erfa.h>
+
 #include "cli.h"
 #include "eopopt.h"
 #include "leapfile.h"
@@ -116,6 +118,9 @@ static const char usage_output[] =
     "                        SGP4 orbit fits the true one best over the span (at\n"
     "                        most a day): a catalogue element set of the\n"
     "                        simulated satellite, for selfcal-replay --tle\n"
+    "  --cpf-out FILE        also write the true orbit as an ILRS CPF prediction\n"
+    "                        (ITRF positions every 60 s over the span, at most a\n"
+    "                        day), for selfcal-replay --cpf\n"
     "  --check FILE          validate an observation CSV and print its summary;\n"
     "                        the first bad line is reported as FILE:LINE: what\n"
     "  -h, --help            this text\n"
@@ -149,6 +154,7 @@ typedef struct {
     unsigned long corrupt_seed;
     const char *leap_path, *out_path, *check_path;
     const char *tle_path;     /* --tle-out */
+    const char *cpf_path;     /* --cpf-out */
     eopopt eop;               /* --eop: the pole and UT1 at T0 */
 } sim_opts;
 
@@ -278,6 +284,10 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
         o->eop.path = v;
         return 0;
     }
+    if (!strcmp(opt, "--cpf-out")) {
+        o->cpf_path = v;
+        return 0;
+    }
     if (!strcmp(opt, "--tle-out")) {
         o->tle_path = v;
         return 0;
@@ -323,7 +333,7 @@ static const char *const value_opts[] = {
     "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
     "--output", "--check", "--latency", "--refraction", "--iono", "--pointing",
     "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed",
-    "--tle-out", "--eop"};
+    "--tle-out", "--eop", "--cpf-out"};
 
 static int
 takes_value(const char *name)
@@ -988,6 +998,64 @@ write_tle(const sim_opts *o, const sim_setup *s)
     return cli_out_close(&out, 1) < 0 ? -1 : 0;
 }
 
+/* --cpf-out: the true orbit as a CPF (version 2, target "selfcal-sim",
+ * NORAD 99999): ITRF positions every 60 s over the span (a day at most) */
+static int
+write_cpf(const sim_opts *o, const sim_setup *s)
+{
+    enum { CPF_NODES = 4096 };
+    const double step = 60.0;
+    double span = s->cfg.span_s < SC_DAY_S ? s->cfg.span_s : SC_DAY_S;
+    sc_traj_node *nodes = malloc(CPF_NODES * sizeof *nodes);
+    sc_prop_config pc;
+    sc_traj tr;
+    sc_civil c0, c1;
+    cli_out out;
+    int st, k, nk = (int)floor(span / step);
+    if (!nodes) {
+        fprintf(stderr, PROG ": out of memory\n");
+        return -1;
+    }
+    sc_prop_defaults(&pc);
+    sc_traj_init(&tr, nodes, CPF_NODES);
+    st = sc_propagate(&pc, sc_force_accel_cb, (void *)&s->fm, s->cfg.x0, 0.0, 0.0, nk * step, &tr);
+    if (st < 0 || sc_time_to_utc(s->lt, s->t0, &c0) < 0 ||
+        sc_time_to_utc(s->lt, sc_time_add(s->t0, nk * step), &c1) < 0 ||
+        cli_out_open(&out, o->cpf_path) < 0) {
+        if (st < 0)
+            fprintf(stderr, PROG ": --cpf-out: %s\n", sc_strerror(st));
+        free(nodes);
+        return -1;
+    }
+    fprintf(out.f, "H1 CPF  2  SIM %4d %2d %2d %2d  1 01 selfcal-sim\n", c0.year, c0.month,
+            c0.day, c0.hour);
+    fprintf(out.f, "H2  9999901 9999 99999 %4d %2d %2d %2d %2d %2d %4d %2d %2d %2d %2d %2d %5.0f "
+            "1 1  0 0 0 1\nH9\n", c0.year, c0.month, c0.day, c0.hour, c0.minute,
+            (int)c0.second, c1.year, c1.month, c1.day, c1.hour, c1.minute, (int)c1.second, step);
+    for (k = 0; st >= 0 && k <= nk; k++) {
+        double x[6], m[3][3], r[3], djm0, djm;
+        sc_civil c;
+        int i, j;
+        if ((st = sc_traj_eval(&tr, k * step, x, NULL)) < 0 ||
+            (st = sc_iframe_to_itrs(&s->fr, k * step, m, NULL)) < 0 ||
+            (st = sc_time_to_utc(s->lt, sc_time_add(s->t0, k * step), &c)) < 0)
+            break;
+        for (i = 0; i < 3; i++) {
+            r[i] = 0.0;
+            for (j = 0; j < 3; j++)
+                r[i] += m[i][j] * x[j];
+        }
+        eraCal2jd(c.year, c.month, c.day, &djm0, &djm);
+        fprintf(out.f, "10 0 %5.0f %12.6f  0 %17.3f %17.3f %17.3f\n", djm,
+                c.hour * 3600.0 + c.minute * 60.0 + c.second, r[0], r[1], r[2]);
+    }
+    fprintf(out.f, "99\n");
+    free(nodes);
+    if (st < 0)
+        fprintf(stderr, PROG ": --cpf-out: %s\n", sc_strerror(st));
+    return cli_out_close(&out, st >= 0) < 0 || st < 0 ? -1 : 0;
+}
+
 /* ------------------------------------------------------------------------ */
 /* --check */
 
@@ -1060,6 +1128,8 @@ main(int argc, char **argv)
     st = write_output(&o, &s, &r);
     if (st >= 0 && o.tle_path)
         st = write_tle(&o, &s);
+    if (st >= 0 && o.cpf_path)
+        st = write_cpf(&o, &s);
     free(r.obs);
     free(r.pass);
     return st < 0 ? 1 : 0;

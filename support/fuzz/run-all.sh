@@ -4,7 +4,7 @@
 # (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
 # (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
 # column mapping), fuzz_tle (two-line element sets), fuzz_ndm (CCSDS OEM
-# and OPM).
+# and OPM), fuzz_cpf (ILRS CPF predictions).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -21,7 +21,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(tdm obsfile leapfile prepconf csvmap tle ndm)
+names=(tdm obsfile leapfile prepconf csvmap tle ndm cpf)
 
 build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
@@ -44,6 +44,8 @@ build() {
     bg "$cc" "${flags[@]}" -o "$w/fuzz_tle" "$here/fuzz_tle.c" "$top/support/tle.c" \
         "${tl[@]}" "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_ndm" "$here/fuzz_ndm.c" "$top/support/ndm.c" \
+        "${tl[@]}" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_cpf" "$here/fuzz_cpf.c" "$top/support/cpf.c" \
         "${tl[@]}" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \

@@ -96,27 +96,23 @@ tleorbit_load(tleorbit *o, const char *path, long satnum, const sc_leap_table *l
     return 0;
 }
 
-int
-tleorbit_state(const tleorbit *o, const sc_iframe *fr, double t_s, double x[6])
+/* an ITRS state (m, m/s) at t_s to fr's instant frame:
+ * r_I = M' r_ITRS; v_ITRS = M v_I + Mdot r_I */
+static int
+itrs_to_instant(const sc_iframe *fr, double t_s, const double ri[3], const double vi[3],
+                double x[6])
 {
-    sc_epoch t = sc_time_add(fr->t0, t_s);
-    double r[3], v[3], ri[3], vi[3], m[3][3], md[3][3], j1, j2, w[3];
-    int i, k, st, err = 0;
-    st = sc_sgp4_propagate(&o->sgp, sc_time_diff(t, o->epoch_tai) / 60.0, r, v, &err);
-    if (st < 0)
-        return st;
-    sc_time_jd_ut1(t, o->ut1_tai_s, &j1, &j2);
-    sc_sgp4_teme_to_itrs(j1, j2, o->xp_rad, o->yp_rad, r, v, ri, vi);
+    double m[3][3], md[3][3], w[3];
+    int i, k, st;
     if ((st = sc_iframe_to_itrs(fr, t_s, m, md)) < 0)
         return st;
-    /* r_I = M' r_ITRS; v_ITRS = M v_I + Mdot r_I */
     for (i = 0; i < 3; i++) {
         x[i] = 0.0;
         for (k = 0; k < 3; k++)
-            x[i] += m[k][i] * ri[k] * 1e3;
+            x[i] += m[k][i] * ri[k];
     }
     for (i = 0; i < 3; i++) {
-        w[i] = vi[i] * 1e3;
+        w[i] = vi[i];
         for (k = 0; k < 3; k++)
             w[i] -= md[i][k] * x[k];
     }
@@ -126,6 +122,69 @@ tleorbit_state(const tleorbit *o, const sc_iframe *fr, double t_s, double x[6])
             x[3 + i] += m[k][i] * w[k];
     }
     return SC_OK;
+}
+
+int
+tleorbit_state(const tleorbit *o, const sc_iframe *fr, double t_s, double x[6])
+{
+    sc_epoch t = sc_time_add(fr->t0, t_s);
+    double r[3], v[3], ri[3], vi[3], j1, j2, xe[6];
+    int i, st, err = 0;
+    if (o->kind == TLEORBIT_CPF) {
+        if (cpf_interp(&o->cpf, t, xe) < 0)
+            return SC_EDOMAIN;
+        return itrs_to_instant(fr, t_s, xe, xe + 3, x);
+    }
+    st = sc_sgp4_propagate(&o->sgp, sc_time_diff(t, o->epoch_tai) / 60.0, r, v, &err);
+    if (st < 0)
+        return st;
+    sc_time_jd_ut1(t, o->ut1_tai_s, &j1, &j2);
+    sc_sgp4_teme_to_itrs(j1, j2, o->xp_rad, o->yp_rad, r, v, ri, vi);
+    for (i = 0; i < 3; i++) {
+        ri[i] *= 1e3;
+        vi[i] *= 1e3;
+    }
+    return itrs_to_instant(fr, t_s, ri, vi, x);
+}
+
+int
+tleorbit_load_cpf(tleorbit *o, const char *path, const sc_leap_table *lt, sc_epoch t0,
+                  double dut1_s, double xp_rad, double yp_rad, char *err, size_t n)
+{
+    static const double sig[6] = TLEORBIT_CPF_SIG_DEFAULT;
+    double dat;
+    memset(o, 0, sizeof(*o));
+    if (cpf_load(path, lt, &o->cpf, err, n) < 0)
+        return -1;
+    if (o->cpf.n < 10) {
+        snprintf(err, n, "%s: %d position records, 10 at least are interpolated", path, o->cpf.n);
+        cpf_free(&o->cpf);
+        return -1;
+    }
+    o->kind = TLEORBIT_CPF;
+    o->path = path;
+    snprintf(o->name, sizeof o->name, "%s", o->cpf.target);
+    o->tle.satnum = o->cpf.norad;
+    o->epoch_tai = o->cpf.t[0];
+    o->ut1_tai_s = dut1_s - (dat_at(lt, t0, &dat) == SC_OK ? dat : 37.0);
+    o->xp_rad = xp_rad;
+    o->yp_rad = yp_rad;
+    memcpy(o->sig_pos, sig, sizeof o->sig_pos);
+    memcpy(o->sig_vel, sig + 3, sizeof o->sig_vel);
+    return 0;
+}
+
+void
+tleorbit_free(tleorbit *o)
+{
+    if (o && o->kind == TLEORBIT_CPF)
+        cpf_free(&o->cpf);
+}
+
+const char *
+tleorbit_kind_name(const tleorbit *o)
+{
+    return o->kind == TLEORBIT_CPF ? "CPF" : "TLE";
 }
 
 /* the RTN axes of a state: rows R, T, N (a state of an orbit: never
@@ -313,16 +372,17 @@ tleorbit_print(FILE *f, const tleorbit *o, const tleorbit_check *c)
 {
     static const char *const ax[3] = {"radial", "along-track", "cross-track"};
     int i;
-    fprintf(f, "  TLE %s%s%s (satellite %ld, epoch %.1f days before T0): %s\n", o->path,
-            o->name[0] ? " " : "", o->name, o->tle.satnum, c->age_days,
+    fprintf(f, "  %s %s%s%s (satellite %ld, %s %.1f days before T0): %s\n",
+            tleorbit_kind_name(o), o->path, o->name[0] ? " " : "", o->name, o->tle.satnum,
+            o->kind == TLEORBIT_CPF ? "first record" : "epoch", c->age_days,
             c->consistent ? "consistent with the pass" : "NOT consistent with the pass");
-    fprintf(f, "    pass orbit - TLE at T0:");
+    fprintf(f, "    pass orbit - %s at T0:", tleorbit_kind_name(o));
     for (i = 0; i < 3; i++)
         fprintf(f, " %s %+.0f m (%.1f sigma)%s", ax[i], c->d_rtn[i],
                 fabs(c->d_rtn[i]) / c->s_rtn[i], i < 2 ? "," : "");
     fprintf(f, "; chi2 %.1f (6 dof, limit %.2f)\n", c->chi2, TLEORBIT_CHI2_MAX);
-    fprintf(f, "    over the pass: largest |pass orbit - TLE| radial %.0f m, along-track %.0f m, "
-            "cross-track %.0f m\n", c->max_rtn_pass_m[0], c->max_rtn_pass_m[1],
+    fprintf(f, "    over the pass: largest |pass orbit - %s| radial %.1f m, along-track %.1f m, "
+            "cross-track %.1f m\n", tleorbit_kind_name(o), c->max_rtn_pass_m[0], c->max_rtn_pass_m[1],
             c->max_rtn_pass_m[2]);
     if (c->used) {
         fprintf(f, "    used as a prior (RTN %.0f/%.0f/%.0f m): sigma A0 %.4f -> %.4f mrad, "
@@ -330,22 +390,22 @@ tleorbit_print(FILE *f, const tleorbit *o, const tleorbit_check *c)
                 o->sig_pos[0], o->sig_pos[1], o->sig_pos[2], c->sigma_no_prior[1] * 1e3,
                 c->sigma_prior[1] * 1e3, c->sigma_no_prior[0], c->sigma_prior[0],
                 c->sigma_no_prior[2] * 1e3, c->sigma_prior[2] * 1e3);
-        fprintf(f, "    A0 now rests on the TLE's orbit: an error of it that turns it about the "
+        fprintf(f, "    A0 now rests on the %s's orbit: an error of it that turns it about the "
                 "station's vertical moves A0 by %.3f times that angle, one of its node by "
                 "%.3f times (1 km cross-track: %+.4f mrad, along-track: %+.4f mrad); 1 km "
                 "radial moves R0 by %+.1f m.  Consider the result, do not trust it\n",
-                c->da0_dturn, c->da0_dnode, c->da0_dcross_rad_m * 1e6,
+                tleorbit_kind_name(o), c->da0_dturn, c->da0_dnode, c->da0_dcross_rad_m * 1e6,
                 c->da0_dalong_rad_m * 1e6, c->dr0_dradial * 1e3);
     } else if (!c->consistent) {
-        fprintf(f, "    not used as a prior: the TLE or its epoch is wrong for this pass (or its "
-                "sigmas too small)\n");
+        fprintf(f, "    not used as a prior: the %s is wrong for this pass (or its sigmas too "
+                "small)\n", tleorbit_kind_name(o));
     }
 }
 
 void
 tleorbit_json(jsonw *w, const tleorbit *o, const tleorbit_check *c)
 {
-    jsonw_object(w, "tle");
+    jsonw_object(w, o->kind == TLEORBIT_CPF ? "cpf" : "tle");
     jsonw_str(w, "file", o->path);
     jsonw_str(w, "name", o->name);
     jsonw_int(w, "satellite", o->tle.satnum);

@@ -20,6 +20,7 @@
 
 #include <stdio.h>
 
+#include "cpf.h"
 #include "jsonw.h"
 #include "selfcal/estimate.h"
 #include "selfcal/frames.h"
@@ -38,8 +39,16 @@
 #define TLEORBIT_SIG_POS_DEFAULT {100.0, 500.0, 150.0}
 #define TLEORBIT_SIG_VEL_DEFAULT {0.5, 0.2, 0.15}
 #define TLEORBIT_SIG_POS_DEFAULT_VEL {100.0, 500.0, 150.0, 0.5, 0.2, 0.15}
+/* a fresh ILRS CPF prediction of a LEO satellite: metres, its along-track
+ * error (the drag it predicts) the largest; velocities as above */
+#define TLEORBIT_CPF_SIG_DEFAULT {2.0, 10.0, 2.0, 0.011, 0.0044, 0.0022}
+
+/* what the reference orbit is */
+enum { TLEORBIT_TLE = 0, TLEORBIT_CPF = 1 };
 
 typedef struct {
+    int kind;                     /* TLEORBIT_TLE / TLEORBIT_CPF */
+    cpf_eph cpf;                  /* CPF: the prediction (tleorbit_free) */
     sc_sgp4 sgp;
     sc_tle tle;
     char name[64];
@@ -82,6 +91,15 @@ typedef struct {
 int tleorbit_load(tleorbit *o, const char *path, long satnum, const sc_leap_table *lt,
                   sc_epoch t0, double dut1_s, double xp_rad, double yp_rad, char *err,
                   size_t n);
+
+/* tleorbit_load_cpf - an ILRS CPF prediction as the reference orbit
+ * (its ITRF positions interpolated, cpf.h); the same arguments.  Returns
+ * 0, or -1 with the reason (FILE:LINE) in err. */
+int tleorbit_load_cpf(tleorbit *o, const char *path, const sc_leap_table *lt, sc_epoch t0,
+                      double dut1_s, double xp_rad, double yp_rad, char *err, size_t n);
+void tleorbit_free(tleorbit *o);
+/* "TLE" or "CPF" */
+const char *tleorbit_kind_name(const tleorbit *o);
 
 /* tleorbit_from_tle - the same from elements in memory (o->path NULL) */
 int tleorbit_from_tle(tleorbit *o, const sc_tle *t, const sc_leap_table *lt, sc_epoch t0,
