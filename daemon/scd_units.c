@@ -337,6 +337,14 @@ live_init(const scd_config *c)
             return scd_log(LOG_ERR, "[io] %s: %s", c->io[i].key, e), -1;
     if (io_config_finish(&L.cfg, e, sizeof(e)) < 0 || L.cfg.n_units < 1)
         return scd_log(LOG_ERR, "[io]: %s", L.cfg.n_units < 1 ? "no unit" : e), -1;
+    if (!L.cfg.have_station) {
+        /* the capture's header carries the station ([station]), so that a
+         * capture replays and cuts with its own position (selfcal-capture) */
+        L.cfg.station[0] = c->lat_deg;
+        L.cfg.station[1] = c->lon_deg;
+        L.cfg.station[2] = c->h_m;
+        L.cfg.have_station = 1;
+    }
     if (io_pipe_init(&L.pipe, &L.cfg, U.use_lt ? &U.lt : NULL, live_record, NULL) < 0)
         return scd_log(LOG_ERR, "[io]: no unit"), -1;
     if (c->capture && scd_capture_init(c, &L.cfg) < 0)

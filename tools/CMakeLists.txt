@@ -17,8 +17,8 @@ file(GLOB SELFCAL_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/selfc
      ${CMAKE_CURRENT_SOURCE_DIR}/selfcalctl.c)
 foreach(src ${SELFCAL_TOOL_MAINS})
   get_filename_component(name ${src} NAME_WE)
-  if(name STREQUAL "selfcal-emu" AND NOT TARGET selfcal_io)
-    continue()   # the unit emulator speaks through libselfcal_io
+  if((name STREQUAL "selfcal-emu" OR name STREQUAL "selfcal-capture") AND NOT TARGET selfcal_io)
+    continue()   # the unit emulator and the capture tool speak through libselfcal_io
   endif()
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})

@@ -20,3 +20,10 @@ add_executable(capinfo capinfo.c)
 target_compile_options(capinfo PRIVATE ${SELFCAL_WARN})
 target_link_libraries(capinfo PRIVATE selfcal_support selfcal_io)
 set_target_properties(capinfo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# capmake: a capture made from an observation CSV (one framed unit, an
+# ANGLES and a RANGE frame per observation), for sh_capture_tool
+add_executable(capmake capmake.c)
+target_compile_options(capmake PRIVATE ${SELFCAL_WARN})
+target_link_libraries(capmake PRIVATE selfcal_support selfcal_io)
+set_target_properties(capmake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
