@@ -6,7 +6,7 @@ set -euo pipefail
 # and its tests; ci: static analysis, fuzzing (clang's libFuzzer), systemd
 # unit checks, headless Chromium for the report test
 PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
-      libinih-dev libserialport-dev libmodbus-dev libsystemd-dev python3"
+      libinih-dev libxml2-dev libserialport-dev libmodbus-dev libsystemd-dev python3"
 [ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base
       python3-venv"
 # ci: another tool's CCSDS orbit-message parser (beyond, from PyPI) in a

@@ -9,7 +9,9 @@
  * the keywords and their values), keeps the RANGE / ANGLE_1 / ANGLE_2
  * records and merges them by time tag into observations at the end.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "tdm.h"
+#include "tdmxml.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -181,6 +183,8 @@ typedef struct {
     int tag_ref;                        /* -1 until a data-bearing segment */
     rec *r;
     size_t n_rec, cap_rec;
+    const int *linemap;           /* XML: the XML line of each KVN line */
+    int n_linemap;
 } parser;
 
 static int
@@ -200,8 +204,10 @@ fail(parser *p, tdm_errkind kind, const char *fmt, ...)
     va_end(ap);
     p->err->kind = kind;
     p->err->line = p->lineno;
-    if (p->lineno > 0)
-        snprintf(p->err->msg, sizeof p->err->msg, "%s:%d: %s", p->name, p->lineno, what);
+    if (p->linemap && p->lineno >= 1 && p->lineno <= p->n_linemap)
+        p->err->line = p->linemap[p->lineno - 1];
+    if (p->err->line > 0)
+        snprintf(p->err->msg, sizeof p->err->msg, "%s:%d: %s", p->name, p->err->line, what);
     else
         snprintf(p->err->msg, sizeof p->err->msg, "%s: %s", p->name, what);
     return -1;
@@ -1238,9 +1244,11 @@ tdm_read_buffer(const char *buf, size_t len, const char *name, const sc_leap_tab
 {
     parser p;
     tdm_info local;
+    tdmxml_kvn xml;
     size_t pos = 0;
     int st = 0;
     memset(&p, 0, sizeof p);
+    memset(&xml, 0, sizeof xml);
     p.name = name ? name : "(buffer)";
     p.lt = lt;
     if (cfg)
@@ -1254,8 +1262,29 @@ tdm_read_buffer(const char *buf, size_t len, const char *name, const sc_leap_tab
     memset(p.info, 0, sizeof *p.info);
     memset(err, 0, sizeof *err);
     obsfile_free(d);
-    if (len >= 3 && !memcmp(buf, "\xef\xbb\xbf", 3))
+    if (tdmxml_is_xml(buf, len)) {
+        /* the XML form: its KVN lines through the same reader */
+        char m[TDM_MSG_MAX - 256];
+        int xl = 0;
+        if (memchr(buf, '\0', len) || tdmxml_to_kvn(buf, len, p.name, &xml, m, sizeof m, &xl) < 0) {
+            p.lineno = 0;
+            err->kind = TDM_E_SYNTAX;
+            err->line = xl;
+            if (xl > 0)
+                snprintf(err->msg, sizeof err->msg, "%s:%d: %s", p.name, xl,
+                         memchr(buf, '\0', len) ? "a NUL byte" : m);
+            else
+                snprintf(err->msg, sizeof err->msg, "%s: %s", p.name,
+                         memchr(buf, '\0', len) ? "a NUL byte" : m);
+            return -1;
+        }
+        buf = xml.text;
+        len = xml.len;
+        p.linemap = xml.line;
+        p.n_linemap = xml.n;
+    } else if (len >= 3 && !memcmp(buf, "\xef\xbb\xbf", 3)) {
         pos = 3; /* a UTF-8 byte-order mark some editors add */
+    }
     while (pos < len && st == 0) {
         size_t next, e = next_line(buf, len, pos, &next);
         p.lineno++;
@@ -1265,6 +1294,7 @@ tdm_read_buffer(const char *buf, size_t len, const char *name, const sc_leap_tab
     if (st == 0)
         st = finish(&p);
     free(p.r);
+    tdmxml_free(&xml);
     if (st < 0) {
         obsfile_free(d);
         return -1;
@@ -1613,4 +1643,34 @@ tdm_write(FILE *f, const char *name, const sc_leap_table *lt, const tdm_write_co
     if (fflush(f) != 0 || ferror(f))
         return wfail(err, name, TDM_E_IO, "write error: %s", strerror(errno));
     return stale ? 1 : 0;
+}
+
+int
+tdm_write_xml(FILE *f, const char *name, const sc_leap_table *lt, const tdm_write_config *cfg,
+              const obsfile_meta *meta, const sc_obs *obs, size_t n, tdm_error *err)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&buf, &len);
+    int st;
+    if (!m) {
+        err->kind = TDM_E_NOMEM;
+        err->line = 0;
+        snprintf(err->msg, sizeof err->msg, "%s: out of memory", name);
+        return -1;
+    }
+    st = tdm_write(m, name, lt, cfg, meta, obs, n, err);
+    if (fclose(m) != 0 && st >= 0) {
+        err->kind = TDM_E_NOMEM;
+        snprintf(err->msg, sizeof err->msg, "%s: out of memory", name);
+        st = -1;
+    }
+    if (st >= 0 && tdmxml_from_kvn(buf, len, f) < 0) {
+        err->kind = TDM_E_IO;
+        err->line = 0;
+        snprintf(err->msg, sizeof err->msg, "%s: write error", name);
+        st = -1;
+    }
+    free(buf);
+    return st;
 }

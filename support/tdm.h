@@ -179,6 +179,13 @@ int tdm_write(FILE *f, const char *name, const sc_leap_table *lt,
               const tdm_write_config *cfg, const obsfile_meta *meta,
               const sc_obs *obs, size_t n, tdm_error *err);
 
+/* tdm_write_xml - the same message in its XML form (CCSDS 505.0-B-2,
+ * NDM/XML: <tdm id="CCSDS_TDM_VERS">, header, segments of metadata and
+ * observations); tdm_read reads either form.  Return as tdm_write. */
+int tdm_write_xml(FILE *f, const char *name, const sc_leap_table *lt,
+                  const tdm_write_config *cfg, const obsfile_meta *meta,
+                  const sc_obs *obs, size_t n, tdm_error *err);
+
 /* short name of an error kind, e.g. "unsupported" */
 const char *tdm_errkind_name(tdm_errkind k);
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Another tool's CCSDS parser accepts the orbit messages selfcal-replay
-# writes: beyond (PyPI, a flight-dynamics library) reads the OEM and the
-# OPM of the demo pass (GCRF) and finds the same states, epochs and
-# covariance (to the 17 digits written: 1e-9 m).  Skipped (77) when no
+# Another tool's CCSDS parser accepts the messages selfcal writes: beyond
+# (PyPI, a flight-dynamics library) reads the OEM and the OPM of the demo
+# pass (GCRF) and finds the same states, epochs and covariance (to the 17
+# digits written: 1e-9 m), and reads selfcal-tdm's XML TDM (every record).  Skipped (77) when no
 # Python with beyond is found: SELFCAL_NDM_PYTHON, or the venv
 # scripts/deps.sh --ci makes (/opt/selfcal-ci/venv), or python3.
 set -euo pipefail
@@ -16,6 +16,8 @@ done
 R="$SELFCAL_BINARY_DIR/tools/selfcal-replay"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 "$R" -q --oem "$tmp/g.oem" --opm "$tmp/g.opm" "$SELFCAL_SOURCE_DIR/data/demo/demo-pass.csv"
+"$SELFCAL_BINARY_DIR/tools/selfcal-tdm" to-tdm --xml "$SELFCAL_SOURCE_DIR/data/demo/demo-pass.csv" \
+  -o "$tmp/d.xml" 2>/dev/null
 "$py" - "$tmp" <<'PY'
 import sys
 from beyond.io.ccsds import loads
@@ -53,6 +55,11 @@ for k, (i, j) in {"CX_X": (0, 0), "CY_X": (1, 0), "CZ_DOT_Z_DOT": (5, 5), "CX_DO
 if max(abs(a - b) for a, b in zip(list(opm), [float(ours[k]) * 1e3 for k in
        ("X", "Y", "Z", "X_DOT", "Y_DOT", "Z_DOT")])) > 1e-6:
     fail("OPM state %s" % list(opm))
+from beyond.io.ccsds import tdm
+m = tdm.loads(open(d + "/d.xml").read(), fmt="xml")
+if len(m) != 3 * 7526:
+    fail("beyond read %d TDM measures of the XML TDM, want 3 x 7526" % len(m))
+print("  beyond: XML TDM %d measures" % len(m))
 print("  beyond: OEM %d states, first %s; OPM %s, sigma x %.2f m" % (len(eph), eph.start,
       opm.date, float(opm.cov[0][0]) ** 0.5))
 PY

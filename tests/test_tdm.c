@@ -569,6 +569,166 @@ test_line_limit(void **state)
     obsfile_free(&d);
 }
 
+/* ------------------------------------------------------------------------ */
+/* the XML form (CCSDS 505.0-B-2) */
+
+/*
+ * Known answer: an XML TDM written by another library (beyond 0.9, from
+ * the first 30 observations of the demo pass's KVN TDM: REFERENCE-ORIGIN.md)
+ * read to the KVN's observations: epochs exact (written to the us), range
+ * to its 6 printed decimals of km (5e-4 m), angles to beyond's 2 decimals
+ * of a degree (5e-3 deg).  beyond writes version 1.0 and no TIMETAG_REF
+ * (reception, the default).
+ */
+static void
+test_xml_beyond(void **state)
+{
+    obsfile_data x, k;
+    tdm_info in;
+    tdm_error e;
+    size_t i;
+    (void)state;
+    obsfile_data_init(&x);
+    obsfile_data_init(&k);
+    if (tdm_read("data/tdm/beyond-0.9-tdm.xml", NULL, NULL, &x, &in, &e) < 0)
+        fail_msg("%s", e.msg);
+    assert_string_equal(in.version, "1.0");
+    assert_int_equal((int)x.n, 30);
+    assert_int_equal(in.tag_ref, SC_TAG_RECEIVE);
+    assert_string_equal(in.station, "RADAR");
+    {
+        /* the demo pass (whose KVN TDM beyond read) */
+        obsfile_error oe;
+        assert_true(obsfile_read("../data/demo/demo-pass.csv", NULL, &k, &oe) >= 0);
+    }
+    for (i = 0; i < x.n; i++) {
+        assert_true(sc_time_diff(x.obs[i].t, k.obs[i].t) == 0.0);
+        if (fabs(x.obs[i].range_m - k.obs[i].range_m) > 5e-4 ||
+            fabs(x.obs[i].az_rad - k.obs[i].az_rad) > 5e-3 * SC_DEG_RAD ||
+            fabs(x.obs[i].el_rad - k.obs[i].el_rad) > 5e-3 * SC_DEG_RAD)
+            fail_msg("observation %zu: %.6f m %.6f %.6f deg vs %.6f m %.6f %.6f deg", i,
+                     x.obs[i].range_m, x.obs[i].az_rad / SC_DEG_RAD, x.obs[i].el_rad / SC_DEG_RAD,
+                     k.obs[i].range_m, k.obs[i].az_rad / SC_DEG_RAD, k.obs[i].el_rad / SC_DEG_RAD);
+    }
+    obsfile_free(&x);
+    obsfile_free(&k);
+}
+
+/* a KVN TDM and the same message in XML give the same observations, bit
+ * for bit (one reader, two syntaxes) */
+static const char xml_ok[] =
+    "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"                      /* 1 */
+    "<tdm id=\"CCSDS_TDM_VERS\" version=\"2.0\">\n"                      /* 2 */
+    "  <header>\n"                                                        /* 3 */
+    "    <COMMENT>station: lat_deg=40 lon_deg=116 h_m=50</COMMENT>\n"     /* 4 */
+    "    <CREATION_DATE>2026-03-01T05:00:00</CREATION_DATE>\n"            /* 5 */
+    "    <ORIGINATOR>TEST</ORIGINATOR>\n"                                 /* 6 */
+    "  </header>\n"                                                       /* 7 */
+    "  <body><segment>\n"                                                 /* 8 */
+    "    <metadata>\n"                                                    /* 9 */
+    "      <TIME_SYSTEM>UTC</TIME_SYSTEM>\n"                              /* 10 */
+    "      <PARTICIPANT_1>RADAR</PARTICIPANT_1>\n"                        /* 11 */
+    "      <PARTICIPANT_2>SAT</PARTICIPANT_2>\n"                          /* 12 */
+    "      <MODE>SEQUENTIAL</MODE><PATH>1,2,1</PATH>\n"                   /* 13 */
+    "      <RANGE_UNITS>km</RANGE_UNITS><ANGLE_TYPE>AZEL</ANGLE_TYPE>\n"  /* 14 */
+    "    </metadata>\n"                                                   /* 15 */
+    "    <data>\n"                                                        /* 16 */
+    "      <observation><EPOCH>2026-03-01T04:00:16.5</EPOCH><RANGE>2780.002049539</RANGE></observation>\n" /* 17 */
+    "      <observation><EPOCH>2026-03-01T04:00:16.5</EPOCH><ANGLE_1>158.764680205042</ANGLE_1></observation>\n" /* 18 */
+    "      <observation><EPOCH>2026-03-01T04:00:16.5</EPOCH><ANGLE_2>3.798455538301</ANGLE_2></observation>\n" /* 19 */
+    "    </data>\n"                                                       /* 20 */
+    "  </segment></body>\n"                                               /* 21 */
+    "</tdm>\n";
+static const char kvn_ok[] =
+    "CCSDS_TDM_VERS = 2.0\nCOMMENT station: lat_deg=40 lon_deg=116 h_m=50\n"
+    "CREATION_DATE = 2026-03-01T05:00:00\nORIGINATOR = TEST\nMETA_START\nTIME_SYSTEM = UTC\n"
+    "PARTICIPANT_1 = RADAR\nPARTICIPANT_2 = SAT\nMODE = SEQUENTIAL\nPATH = 1,2,1\n"
+    "RANGE_UNITS = km\nANGLE_TYPE = AZEL\nMETA_STOP\nDATA_START\n"
+    "RANGE = 2026-03-01T04:00:16.5 2780.002049539\nANGLE_1 = 2026-03-01T04:00:16.5 158.764680205042\n"
+    "ANGLE_2 = 2026-03-01T04:00:16.5 3.798455538301\nDATA_STOP\n";
+
+static void
+test_xml_equals_kvn(void **state)
+{
+    obsfile_data a, b;
+    tdm_info ia, ib;
+    tdm_error e;
+    (void)state;
+    obsfile_data_init(&a);
+    obsfile_data_init(&b);
+    if (tdm_read_buffer(xml_ok, strlen(xml_ok), "x.xml", NULL, NULL, &a, &ia, &e) < 0)
+        fail_msg("%s", e.msg);
+    assert_int_equal(tdm_read_buffer(kvn_ok, strlen(kvn_ok), "x.tdm", NULL, NULL, &b, &ib, &e), 0);
+    assert_int_equal((int)a.n, 1);
+    same_epoch(a.obs[0].t, b.obs[0].t, "xml epoch");
+    same(a.obs[0].range_m, b.obs[0].range_m, "xml range", 0);
+    same(a.obs[0].az_rad, b.obs[0].az_rad, "xml az", 0);
+    same(a.obs[0].el_rad, b.obs[0].el_rad, "xml el", 0);
+    assert_string_equal(obsfile_meta_get(&a.meta, "station"), "lat_deg=40 lon_deg=116 h_m=50");
+    assert_string_equal(ia.object, "SAT");
+    obsfile_free(&a);
+    obsfile_free(&b);
+}
+
+/* malformed XML: each refused with its XML line and what */
+static void
+replace(char *buf, const char *from, const char *to)
+{
+    char *p = strstr(buf, from);
+    assert_non_null(p);
+    memmove(p + strlen(to), p + strlen(from), strlen(p + strlen(from)) + 1);
+    memcpy(p, to, strlen(to));
+}
+
+static void
+xml_refused2(const char *from, const char *to, const char *from2, const char *to2, int line,
+             const char *what)
+{
+    char buf[4096];
+    obsfile_data d;
+    tdm_error e;
+    char pre[32];
+    snprintf(buf, sizeof buf, "%s", xml_ok);
+    replace(buf, from, to);
+    if (from2)
+        replace(buf, from2, to2);
+    obsfile_data_init(&d);
+    if (tdm_read_buffer(buf, strlen(buf), "bad.xml", NULL, NULL, &d, NULL, &e) != -1)
+        fail_msg("accepted: %s", what);
+    snprintf(pre, sizeof pre, "bad.xml:%d: ", line);
+    if (e.line != line || strncmp(e.msg, pre, strlen(pre)) || !strstr(e.msg, what))
+        fail_msg("want '%s...%s', got line %d '%s'", pre, what, e.line, e.msg);
+    assert_int_equal((int)d.n, 0);
+}
+
+static void
+xml_refused(const char *from, const char *to, int line, const char *what)
+{
+    xml_refused2(from, to, NULL, NULL, line, what);
+}
+
+static void
+test_xml_malformed(void **state)
+{
+    (void)state;
+    xml_refused("</ORIGINATOR>", "</ORIGINATR>", 6, "XML");                 /* not well-formed */
+    xml_refused2("<tdm id", "<tmd id", "</tdm>", "</tmd>", 2, "not <tdm>");
+    xml_refused("id=\"CCSDS_TDM_VERS\" ", "", 2, "id=\"CCSDS_TDM_VERS\"");
+    xml_refused("  <body>", "  <extra/><body>", 8, "<extra> in <tdm>");
+    xml_refused("<segment>", "<segment><extra/>", 8, "<extra> in <segment>");
+    xml_refused("<segment>", "<segmnt>", 21, "XML");                         /* mismatched tag */
+    xml_refused("<ANGLE_2>3.798455538301</ANGLE_2>",
+                "<ANGLE_2>3.798455538301</ANGLE_2><RANGE>1</RANGE>", 19, "two values");
+    xml_refused("<EPOCH>2026-03-01T04:00:16.5</EPOCH><RANGE>", "<RANGE>", 17, "without <EPOCH>");
+    xml_refused("<ORIGINATOR>TEST</ORIGINATOR>", "<ORIGINATOR>TE<b/>ST</ORIGINATOR>", 6,
+                "inside <ORIGINATOR>");
+    xml_refused("    </data>", "      <junk/>\n    </data>", 20, "<junk> in <data>");
+    /* and what the KVN rules refuse, at its XML line */
+    xml_refused("<RANGE>2780.002049539</RANGE>", "<RANGE>27x0</RANGE>", 17, "");
+    xml_refused("<TIME_SYSTEM>UTC</TIME_SYSTEM>", "<TIME_SYSTEM>TAI</TIME_SYSTEM>", 10, "TIME_SYSTEM");
+    xml_refused("<MODE>SEQUENTIAL</MODE>", "<MODE>SEQUENTIAL</MODE><BOGUS>1</BOGUS>", 13, "BOGUS");
+}
+
 int
 main(void)
 {
@@ -581,6 +741,9 @@ main(void)
         cmocka_unit_test(test_malformed_table),
         cmocka_unit_test(test_nul_byte),
         cmocka_unit_test(test_line_limit),
+        cmocka_unit_test(test_xml_beyond),
+        cmocka_unit_test(test_xml_equals_kvn),
+        cmocka_unit_test(test_xml_malformed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

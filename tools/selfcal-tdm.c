@@ -29,7 +29,8 @@ static const char usage_text[] =
     "       " PROG " check [options] FILE.tdm\n"
     "\n"
     "Converts a plain observation CSV (docs/obs-format.md) into a CCSDS\n"
-    "Tracking Data Message (CCSDS 503.0-B-2, KVN; docs/tdm.md) and back, or\n"
+    "Tracking Data Message (CCSDS 503.0-B-2, KVN, or its XML form; docs/tdm.md)\n"
+    "and back, or\n"
     "checks a TDM and prints its summary.  The TDM holds two-way RANGE (km\n"
     "or s), ANGLE_1/ANGLE_2 (ANGLE_TYPE = AZEL, degrees) with UTC time tags;\n"
     "the CSV's '# key: value' lines travel as 'COMMENT key: value' lines in\n"
@@ -47,6 +48,8 @@ static const char usage_text[] =
     "                        seconds (default 60; 0: one segment)\n"
     "  --tag receive|transmit  TIMETAG_REF (default: the CSV's '# model: ...\n"
     "                        tag=' entry, else receive)\n"
+    "  --xml                 write the XML form (CCSDS 505.0-B-2, NDM/XML) instead\n"
+    "                        of KVN; to-csv and check read either form\n"
     "  --csv-map MAP         FILE is a station's own CSV, read through this\n"
     "                        column mapping (docs/obs-format.md; @FILE: a file)\n"
     "Both directions:\n"
@@ -66,6 +69,7 @@ static const char usage_text[] =
 
 typedef struct {
     int mode; /* 0 to-tdm, 1 to-csv, 2 check */
+    int xml;  /* to-tdm --xml */
     const char *in, *out, *leap_path;
     tdm_write_config wc;
     tdm_read_config rc;
@@ -144,7 +148,9 @@ parse_args(int argc, char **argv, opts *o)
         return -1;
     for (i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (a[0] != '-' || !strcmp(a, "-")) {
+        if (!strcmp(a, "--xml")) {
+            o->xml = 1;
+        } else if (a[0] != '-' || !strcmp(a, "-")) {
             if (o->in)
                 return cli_usage_error("more than one input file ('%s', '%s')", o->in, a);
             o->in = a;
@@ -156,6 +162,8 @@ parse_args(int argc, char **argv, opts *o)
         return cli_usage_error("no input FILE");
     if (o->mode == 2 && o->out)
         return cli_usage_error("check writes no output file");
+    if (o->xml && o->mode != 0)
+        return cli_usage_error("--xml is for to-tdm (to-csv and check read either form)");
     return 0;
 }
 
@@ -212,7 +220,8 @@ to_tdm(opts *o, const sc_leap_table *lt)
         obsfile_free(&d);
         return EX_DATA;
     }
-    st = tdm_write(out.f, out.path, lt, &o->wc, &d.meta, d.obs, d.n, &te);
+    st = (o->xml ? tdm_write_xml : tdm_write)(out.f, out.path, lt, &o->wc, &d.meta, d.obs, d.n,
+                                              &te);
     if (st < 0)
         fprintf(stderr, PROG ": %s\n", te.msg);
     obsfile_free(&d);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # support/fuzz/run-all.sh - every libFuzzer harness of support/ (clang-14,
-# -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM), fuzz_obsfile
+# -fsanitize=fuzzer,address,undefined): fuzz_tdm (CCSDS TDM, KVN and XML), fuzz_obsfile
 # (observation CSV), fuzz_leapfile (leap-seconds.list), fuzz_prepconf
 # (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
 # column mapping), fuzz_tle (two-line element sets), fuzz_ndm (CCSDS OEM
@@ -32,8 +32,9 @@ build() {
     local tl=("$top/lib/time.c" "$top/lib/status.c" $(ls "$top/lib/parse.c" 2>/dev/null))
     gen_version "$w"
     flags+=(-I"$w/gen")
-    bg "$cc" "${flags[@]}" -o "$w/fuzz_tdm" "$here/fuzz_tdm.c" "$top/support/tdm.c" \
-        "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
+    bg "$cc" "${flags[@]}" $(pkg-config --cflags libxml-2.0) -o "$w/fuzz_tdm" "$here/fuzz_tdm.c" \
+        "$top/support/tdm.c" "$top/support/tdmxml.c" "$top/support/obsfile.c" "${tl[@]}" \
+        "$top/lib/frames.c" $(pkg-config --libs libxml-2.0) "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_obsfile" "$here/fuzz_obsfile.c" "$top/support/obsfile.c" \
         "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
     join

@@ -9,6 +9,22 @@
 #endif
 
 /* a CCSDS TDM begins with the keyword CCSDS_TDM_VERS (after blank lines) */
+/* after an XML declaration: is the root element <tdm */
+static int
+xml_is_tdm(FILE *f)
+{
+    char line[256];
+    int k;
+    for (k = 0; k < 50 && fgets(line, sizeof line, f); k++) {
+        const char *p = strstr(line, "<tdm");
+        if (p && (p[4] == ' ' || p[4] == '>' || p[4] == '\t' || p[4] == '\n' || p[4] == '\r'))
+            return 1;
+        if (strstr(line, "<") && !strstr(line, "<!--") && !strstr(line, "<?"))
+            return 0;   /* another root element */
+    }
+    return 0;
+}
+
 int
 obsinput_is_tdm(const char *path)
 {
@@ -23,7 +39,12 @@ obsinput_is_tdm(const char *path)
             p++;
         if (!*p)
             continue;
-        yes = !strncmp(p, "CCSDS_TDM_VERS", 14);
+        /* KVN's first keyword, or the XML form (<?xml ...?> then <tdm ...>, or
+         * <tdm ...> directly); the reader checks the rest */
+        if (!strncmp(p, "\xef\xbb\xbf", 3))
+            p += 3;
+        yes = !strncmp(p, "CCSDS_TDM_VERS", 14) || !strncmp(p, "<tdm", 4) ||
+              (!strncmp(p, "<?xml", 5) && (strstr(p, "<tdm") || xml_is_tdm(f)));
         break;
     }
     fclose(f);
