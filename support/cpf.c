@@ -2,6 +2,7 @@
  * cpf.c - ILRS CPF predictions (cpf.h).
  */
 #include "cpf.h"
+#include "textfile.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -315,34 +316,11 @@ fail:
 int
 cpf_load(const char *path, const sc_leap_table *lt, cpf_eph *c, char *err, size_t n)
 {
-    FILE *f = fopen(path, "r");
     char *buf;
-    long sz;
     int st;
     memset(c, 0, sizeof(*c));
-    if (!f) {
-        snprintf(err, n, "%s: %s", path, strerror(errno));
+    if (!(buf = textfile_read(path, 512L << 20, NULL, err, n)))
         return -1;
-    }
-    if (fseek(f, 0, SEEK_END) != 0 || (sz = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
-        sz > 512L * 1024 * 1024 || !(buf = malloc((size_t)sz + 1))) {
-        snprintf(err, n, "%s: cannot read (or larger than 512 MB)", path);
-        fclose(f);
-        return -1;
-    }
-    if (fread(buf, 1, (size_t)sz, f) != (size_t)sz) {
-        snprintf(err, n, "%s: read error", path);
-        free(buf);
-        fclose(f);
-        return -1;
-    }
-    fclose(f);
-    buf[sz] = '\0';
-    if (strlen(buf) != (size_t)sz) {
-        snprintf(err, n, "%s: a NUL byte in the file (not a text file)", path);
-        free(buf);
-        return -1;
-    }
     st = cpf_parse(buf, path, lt, c, err, n);
     free(buf);
     return st;

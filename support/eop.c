@@ -10,6 +10,7 @@
  * ..." separated by blanks (x, y arcsec, UT1-UTC s, dX dY mas).
  */
 #include "eop.h"
+#include "textfile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -177,29 +178,11 @@ eop_parse(const char *text, const char *name, eop_table *t, char *err, size_t n)
 int
 eop_load(const char *path, eop_table *t, char *err, size_t n)
 {
-    FILE *f = fopen(path, "r");
     char *buf;
-    long sz;
     int st;
     memset(t, 0, sizeof(*t));
-    if (!f) {
-        snprintf(err, n, "%s: %s", path, strerror(errno));
+    if (!(buf = textfile_read(path, 64L << 20, NULL, err, n)))
         return -1;
-    }
-    if (fseek(f, 0, SEEK_END) != 0 || (sz = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
-        sz > 64L * 1024 * 1024 || !(buf = malloc((size_t)sz + 1))) {
-        snprintf(err, n, "%s: cannot read (or larger than 64 MB)", path);
-        fclose(f);
-        return -1;
-    }
-    if (fread(buf, 1, (size_t)sz, f) != (size_t)sz) {
-        snprintf(err, n, "%s: read error", path);
-        free(buf);
-        fclose(f);
-        return -1;
-    }
-    fclose(f);
-    buf[sz] = '\0';
     st = eop_parse(buf, path, t, err, n);
     free(buf);
     return st;

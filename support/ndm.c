@@ -10,6 +10,7 @@
  * or an OPM's EPOCH, X ... Z_DOT and CX_X ... CZ_DOT_Z_DOT keywords.
  */
 #include "ndm.h"
+#include "textfile.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -516,34 +517,11 @@ fail:
 int
 ndm_load(const char *path, const sc_leap_table *lt, ndm_orbit *o, char *err, size_t n)
 {
-    FILE *f = fopen(path, "r");
     char *buf;
-    long sz;
     int st;
     memset(o, 0, sizeof(*o));
-    if (!f) {
-        snprintf(err, n, "%s: %s", path, strerror(errno));
+    if (!(buf = textfile_read(path, 256L << 20, NULL, err, n)))
         return -1;
-    }
-    if (fseek(f, 0, SEEK_END) != 0 || (sz = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
-        sz > 256L * 1024 * 1024 || !(buf = malloc((size_t)sz + 1))) {
-        snprintf(err, n, "%s: cannot read (or larger than 256 MB)", path);
-        fclose(f);
-        return -1;
-    }
-    if (fread(buf, 1, (size_t)sz, f) != (size_t)sz) {
-        snprintf(err, n, "%s: read error", path);
-        free(buf);
-        fclose(f);
-        return -1;
-    }
-    fclose(f);
-    buf[sz] = '\0';
-    if (strlen(buf) != (size_t)sz) {
-        snprintf(err, n, "%s: a NUL byte in the file (not a text file)", path);
-        free(buf);
-        return -1;
-    }
     st = ndm_parse(buf, path, lt, o, err, n);
     free(buf);
     return st;

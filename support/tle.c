@@ -13,6 +13,7 @@
  * number, 69 checksum.
  */
 #include "tle.h"
+#include "textfile.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -525,35 +526,12 @@ tle_parse(const char *text, const char *name, tle_set *set, char *err, size_t n)
 int
 tle_load(const char *path, tle_set *set, char *err, size_t n)
 {
-    FILE *f = fopen(path, "r");
     char *buf;
-    long sz;
     int st;
     if (set)
         memset(set, 0, sizeof(*set));
-    if (!f) {
-        snprintf(err, n, "%s: %s", path, strerror(errno));
+    if (!(buf = textfile_read(path, 256L << 20, NULL, err, n)))
         return -1;
-    }
-    if (fseek(f, 0, SEEK_END) != 0 || (sz = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
-        sz > 256L * 1024 * 1024 || !(buf = malloc((size_t)sz + 1))) {
-        snprintf(err, n, "%s: cannot read (or larger than 256 MB)", path);
-        fclose(f);
-        return -1;
-    }
-    if (fread(buf, 1, (size_t)sz, f) != (size_t)sz) {
-        snprintf(err, n, "%s: read error", path);
-        free(buf);
-        fclose(f);
-        return -1;
-    }
-    fclose(f);
-    buf[sz] = '\0';
-    if (strlen(buf) != (size_t)sz) {
-        snprintf(err, n, "%s: a NUL byte in the file (not a text file)", path);
-        free(buf);
-        return -1;
-    }
     st = tle_parse(buf, path, set, err, n);
     free(buf);
     return st;

@@ -42,11 +42,11 @@ build() {
         "${tl[@]}" "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_csvmap" "$here/fuzz_csvmap.c" "$top/support/csvmap.c" \
         "$top/support/obsfile.c" "${tl[@]}" "$top/lib/frames.c" "${lib[@]}"
-    bg "$cc" "${flags[@]}" -o "$w/fuzz_tle" "$here/fuzz_tle.c" "$top/support/tle.c" \
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_tle" "$here/fuzz_tle.c" "$top/support/tle.c" "$top/support/textfile.c" \
         "${tl[@]}" "${lib[@]}"
-    bg "$cc" "${flags[@]}" -o "$w/fuzz_ndm" "$here/fuzz_ndm.c" "$top/support/ndm.c" \
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_ndm" "$here/fuzz_ndm.c" "$top/support/ndm.c" "$top/support/textfile.c" \
         "${tl[@]}" "${lib[@]}"
-    bg "$cc" "${flags[@]}" -o "$w/fuzz_cpf" "$here/fuzz_cpf.c" "$top/support/cpf.c" \
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_cpf" "$here/fuzz_cpf.c" "$top/support/cpf.c" "$top/support/textfile.c" \
         "${tl[@]}" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \
