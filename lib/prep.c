@@ -43,6 +43,7 @@ sc_prep_defaults(sc_prep_config *c)
     c->refr.tec_tecu = 10.0;
     c->refr.freq_hz = 5.6e9;
     c->refr.shell_h_m = 350e3;
+    c->refr.met_max_age_s = SC_PREP_MET_MAX_AGE_S;
     c->cutoff.enable = 1;
     c->cutoff.min_el_rad = 5.0 * SC_DEG_RAD;
 }
@@ -262,25 +263,74 @@ refr_setup(const sc_prep_refr_config *c, sc_prep_work *w, double *zhd, double *z
                                 a->station_h_m, zhd, zwd);
 }
 
+/* the met series: in time order, values in range; every observation
+ * within max_age of the record it takes */
+static int
+met_check(const sc_prep_refr_config *c, const sc_obs *obs, int n, sc_prep_refr_stats *s)
+{
+    double age = c->met_max_age_s > 0.0 ? c->met_max_age_s : SC_PREP_MET_MAX_AGE_S;
+    int i, k = 0;
+    for (i = 0; i < c->n_met; i++) {
+        const sc_prep_met *m = &c->met[i];
+        if (!(m->pressure_hpa > 100.0 && m->pressure_hpa < 1200.0) ||
+            !(m->temperature_k > 180.0 && m->temperature_k < 340.0) ||
+            !(m->rh_percent >= 0.0 && m->rh_percent <= 100.0) || !isfinite(m->t.f) ||
+            (i > 0 && !(sc_time_diff(m->t, c->met[i - 1].t) > 0.0)))
+            return SC_EINVAL;
+    }
+    for (i = 0; i < n; i++) {
+        double d;
+        while (k + 1 < c->n_met && sc_time_diff(obs[i].t, c->met[k + 1].t) >= 0.0)
+            k++;
+        d = fabs(sc_time_diff(obs[i].t, c->met[k].t));
+        if (d > s->max_met_age_s)
+            s->max_met_age_s = d;
+        if (d > age)
+            return SC_EDOMAIN;
+    }
+    return SC_OK;
+}
+
 int
 sc_prep_refraction(const sc_prep_refr_config *c, sc_obs *obs, int n, sc_prep_work *w,
                    sc_prep_refr_stats *s)
 {
     double zhd = 0.0, zwd = 0.0, n0 = 0.0;
-    int i, st;
+    sc_prep_refr_config cm;
+    int i, st, k = -1;
     if (!c || !s || (n > 0 && !obs) || n < 0 || !isfinite(c->el_bias_rad)
-        || !isfinite(c->range_bias_m))
+        || !isfinite(c->range_bias_m) || (c->met && c->n_met < 1))
         return SC_EINVAL;
-    if ((st = refr_setup(c, w, &zhd, &zwd, &n0)) < 0)
-        return st;
     memset(s, 0, sizeof *s);
+    if (c->met && (st = met_check(c, obs, n, s)) < 0)
+        return st;
+    cm = *c;
+    if (!c->met && (st = refr_setup(c, w, &zhd, &zwd, &n0)) < 0)
+        return st;
     s->n0_units = n0;
     for (i = 0; i < n; i++) {
         sc_obs *o = &obs[i];
         double bend, delay;
+        if (c->met) {
+            /* the record in force at this tag; the model rebuilt when it
+             * changes */
+            int kk = k < 0 ? 0 : k;
+            while (kk + 1 < c->n_met && sc_time_diff(o->t, c->met[kk + 1].t) >= 0.0)
+                kk++;
+            if (kk != k) {
+                k = kk;
+                cm.atmos.pressure_hpa = c->met[k].pressure_hpa;
+                cm.atmos.temperature_k = c->met[k].temperature_k;
+                cm.atmos.rh_percent = c->met[k].rh_percent;
+                if ((st = refr_setup(&cm, w, &zhd, &zwd, &n0)) < 0)
+                    return st;
+                s->n0_units = n0;
+                s->n_met_used++;
+            }
+        }
         if ((o->flags & (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES)) == (SC_OBS_NO_RANGE | SC_OBS_NO_ANGLES))
             continue;
-        st = refr_effects(c, c->model == SC_PREP_REFR_RAY ? w->table : NULL, zhd, zwd, o,
+        st = refr_effects(&cm, c->model == SC_PREP_REFR_RAY ? w->table : NULL, zhd, zwd, o,
                           &bend, &delay);
         if (st == SC_EDOMAIN) {
             flag_out(o);

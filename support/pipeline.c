@@ -61,6 +61,9 @@ print_stats(FILE *f, const sc_prep_stats *s, int rounds, double e0, double r0,
             c->refr.model == SC_PREP_REFR_RAY ? "ray trace" : "P.834 + Saastamoinen",
             c->refr.iono ? " + ionosphere" : "", s->refr.n0_units, s->refr.n_changed,
             s->refr.max_del_rad * 1e3, s->refr.max_drange_m, s->refr.n_out_of_range);
+    if (c->refr.met)
+        fprintf(f, "      meteorology from a series: %d record(s) used, the farthest %.0f s from "
+                "its observation\n", s->refr.n_met_used, s->refr.max_met_age_s);
     fprintf(f, "    7 cut-off %s: %d points below %.2f deg, %d below the solve's %.2f deg\n",
             onoff(c->cutoff.enable), s->cutoff.n_cut, c->cutoff.min_el_rad / SC_DEG_RAD,
             s->cutoff.n_solve_cut, c->cutoff.solve_min_el_rad / SC_DEG_RAD);
@@ -151,6 +154,8 @@ json_steps_4_7(jsonw *w, const sc_prep_stats *s, const sc_prep_config *c)
     jsonw_int(w, "out_of_range", s->refr.n_out_of_range);
     jsonw_num(w, "max_elevation_mrad", s->refr.max_del_rad * 1e3);
     jsonw_num(w, "max_range_m", s->refr.max_drange_m);
+    jsonw_int(w, "met_records_used", s->refr.n_met_used);
+    jsonw_num(w, "max_met_age_s", s->refr.max_met_age_s);
     jsonw_end(w);
     jsonw_object(w, "cutoff");
     jsonw_bool(w, "enabled", c->cutoff.enable);

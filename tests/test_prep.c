@@ -451,6 +451,100 @@ test_bad_input(void **s)
     assert_int_equal(sc_prep_run(&d, g_obs, 100, &w, &st), SC_EINVAL);
 }
 
+/*
+ * The refraction step with a meteorology series (sc_prep_refr_config.met):
+ * a series of one record equal to atmos gives the constant-atmosphere
+ * result bit for bit; a series that changes at t_mid gives, before t_mid,
+ * the first atmosphere's result and after it the second's, bit for bit
+ * (each point refracted with the record in force at its tag); both models
+ * (ray table, P.834 + Saastamoinen).  An observation beyond the age limit
+ * is SC_EDOMAIN with nothing changed; a series out of time order or with
+ * a value out of range is SC_EINVAL.
+ */
+#define NM 40
+static void
+test_refraction_met_series(void **s)
+{
+    static sc_obs o0[NM], a[NM], b[NM], x[NM];
+    sc_prep_config c;
+    sc_prep_refr_stats st;
+    sc_prep_work w = work();
+    sc_prep_met met[2];
+    sc_epoch t0;
+    int i, m;
+    (void)s;
+    assert_int_equal(sc_time_from_iso(NULL, "2026-03-01T04:00:00Z", &t0), SC_OK);
+    for (i = 0; i < NM; i++) {
+        memset(&o0[i], 0, sizeof o0[i]);
+        o0[i].t = sc_time_add(t0, 20.0 * i);
+        o0[i].range_m = 1.5e6 - 2e4 * i;
+        o0[i].az_rad = 0.01 * i;
+        o0[i].el_rad = (5.0 + 1.5 * i) * SC_DEG_RAD;
+    }
+    for (m = 0; m < 2; m++) {
+        sc_prep_defaults(&c);
+        c.refr.model = m ? SC_PREP_REFR_FORMULA : SC_PREP_REFR_RAY;
+        c.refr.atmos.pressure_hpa = 1013.25;
+        c.refr.atmos.temperature_k = 288.15;
+        c.refr.atmos.rh_percent = 60.0;
+        memcpy(a, o0, sizeof a);
+        assert_int_equal(sc_prep_refraction(&c.refr, a, NM, &w, &st), SC_OK);
+        /* one record = atmos */
+        met[0].t = t0;
+        met[0].pressure_hpa = 1013.25;
+        met[0].temperature_k = 288.15;
+        met[0].rh_percent = 60.0;
+        met[1] = met[0];
+        met[1].t = sc_time_add(t0, 400.0);
+        met[1].pressure_hpa = 960.0;
+        met[1].temperature_k = 303.15;
+        met[1].rh_percent = 90.0;
+        c.refr.met = met;
+        c.refr.n_met = 1;
+        memcpy(x, o0, sizeof x);
+        assert_int_equal(sc_prep_refraction(&c.refr, x, NM, &w, &st), SC_OK);
+        assert_int_equal(st.n_met_used, 1);
+        for (i = 0; i < NM; i++)
+            assert_true(x[i].el_rad == a[i].el_rad && x[i].range_m == a[i].range_m);
+        /* the second atmosphere alone */
+        c.refr.met = NULL;
+        c.refr.atmos.pressure_hpa = 960.0;
+        c.refr.atmos.temperature_k = 303.15;
+        c.refr.atmos.rh_percent = 90.0;
+        memcpy(b, o0, sizeof b);
+        assert_int_equal(sc_prep_refraction(&c.refr, b, NM, &w, &st), SC_OK);
+        /* the series: a before 400 s, b from it */
+        c.refr.met = met;
+        c.refr.n_met = 2;
+        memcpy(x, o0, sizeof x);
+        assert_int_equal(sc_prep_refraction(&c.refr, x, NM, &w, &st), SC_OK);
+        assert_int_equal(st.n_met_used, 2);
+        for (i = 0; i < NM; i++) {
+            const sc_obs *want = 20.0 * i < 400.0 ? &a[i] : &b[i];
+            assert_true(x[i].el_rad == want->el_rad && x[i].range_m == want->range_m);
+        }
+        /* the two differ: the test is not vacuous (the wet 30 C, 90 % air
+         * delays 5 deg by metres more, and bends it by ~0.3 mrad more in the
+         * ray model; P.834's bending depends on the height alone) */
+        if (!(fabs(a[0].range_m - b[0].range_m) > 0.1) ||
+            (m == 0 && !(fabs(a[0].el_rad - b[0].el_rad) > 1e-5)))
+            fail_msg("model %d: the two atmospheres give the same corrections", m);
+        /* too old: 780 s from its record with a 300 s limit */
+        c.refr.met_max_age_s = 300.0;
+        memcpy(x, o0, sizeof x);
+        assert_int_equal(sc_prep_refraction(&c.refr, x, NM, &w, &st), SC_EDOMAIN);
+        for (i = 0; i < NM; i++)
+            assert_true(x[i].el_rad == o0[i].el_rad);
+        c.refr.met_max_age_s = SC_PREP_MET_MAX_AGE_S;
+        /* out of order; a humidity of 120 % */
+        met[1].t = t0;
+        assert_int_equal(sc_prep_refraction(&c.refr, x, NM, &w, &st), SC_EINVAL);
+        met[1].t = sc_time_add(t0, 400.0);
+        met[1].rh_percent = 120.0;
+        assert_int_equal(sc_prep_refraction(&c.refr, x, NM, &w, &st), SC_EINVAL);
+    }
+}
+
 int
 main(void)
 {
@@ -464,6 +558,7 @@ main(void)
         cmocka_unit_test(test_tilt_terms_exact),
         cmocka_unit_test(test_syst_time_cutoff),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_refraction_met_series),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

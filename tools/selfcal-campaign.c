@@ -331,14 +331,8 @@ set_model_value(campin_opts *o, const char *opt, const char *v)
         o->m.np_min_obs = (long)v2[1];
         return 0;
     }
-    if (!strcmp(opt, "--csv-map")) {
-        static csvmap map;
-        char err[OBSFILE_MSG_MAX];
-        if (csvmap_load(&map, v, err, sizeof err) < 0)
-            return cli_usage_error("--csv-map: %s", err);
-        obsinput_set_csvmap(&map);
-        return 0;
-    }
+    if (!strcmp(opt, "--csv-map"))
+        return obsinput_csvmap_option(v);
     if (!strcmp(opt, "--tdm-range")) {
         static const char *const conv[] = {"half", "round-trip"};
         return cli_parse_choice(opt, v, conv, 2, &o->tdm_range);

@@ -22,6 +22,7 @@
 
 #include "cli.h"
 #include "eopopt.h"
+#include "metfile.h"
 #include "ndm.h"
 #include "jsonw.h"
 #include "leapfile.h"
@@ -85,7 +86,10 @@ static const char usage_text[] =
     "                      prediction (default sigmas 2,10,2,0.011,0.0044,0.0022)\n"
     "  --min-max-el DEG    refuse a pass whose highest elevation is below DEG\n"
     "                      (default 15; 0 = never): its biases are not\n"
-    "                      determined on one pass (link it: --mode linked)\n"
+    "                      determined on one pass (link it: --mode linked)\n";
+
+/* split from usage_text: C99 caps a literal at 4095 characters */
+static const char usage_prep[] =
     "Preprocessing (seed 1.1; off unless one of these is given):\n"
     "  --config FILE       preprocessing configuration, INI, one section per step\n"
     "                      (every key: conf/selfcal.conf.example); runs the pipeline\n"
@@ -96,6 +100,9 @@ static const char usage_text[] =
     "  --no-refraction, --no-cutoff  switch one step off\n"
     "  --latency S         timing-chain latency to remove ([timetag] latency_s)\n"
     "  --met P_HPA,T_C,RH_PCT  surface pressure, temperature, humidity\n"
+    "  --met-file FILE     a meteorology series (utc,pressure_hpa,temperature_c,\n"
+    "                      rh_percent): each point refracted with the record in\n"
+    "                      force at its tag (at most 900 s away)\n"
     "  --refraction-model ray|formula  ray-traced table (default) or P.834 +\n"
     "                      Saastamoinen\n"
     "  --cutoff DEG        low-elevation cut-off ([cutoff] min_el_deg, default 5)\n"
@@ -162,6 +169,7 @@ typedef struct {
     int tag_given;
     int report_full;              /* --report-full: report.json in full */
     const char *eop_path;         /* --eop */
+    const char *met_path;         /* --met-file */
     const char *oem_path, *opm_path;  /* --oem, --opm */
     int orbit_frame;              /* --orbit-frame: NDM_GCRF / NDM_ITRF */
     double oem_step_s;            /* --oem-step */
@@ -225,6 +233,8 @@ set_value(void *ctx, const char *opt, const char *v)
         return o->dut1_given = 1, cli_parse_double(opt, v, &o->dut1_s);
     if (!strcmp(opt, "--eop"))
         return (o->eop_path = v), 0;
+    if (!strcmp(opt, "--met-file"))
+        return (o->met_path = v), (o->pp.prep = 1), 0;
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
     if (!strcmp(opt, "--sigma"))
@@ -292,14 +302,8 @@ set_value(void *ctx, const char *opt, const char *v)
         return (o->json_path = v), 0;
     if (!strcmp(opt, "--report"))
         return (o->report_dir = v), 0;
-    if (!strcmp(opt, "--csv-map")) {
-        static csvmap map;
-        char err[OBSFILE_MSG_MAX];
-        if (csvmap_load(&map, v, err, sizeof err) < 0)
-            return cli_usage_error("--csv-map: %s", err);
-        obsinput_set_csvmap(&map);
-        return 0;
-    }
+    if (!strcmp(opt, "--csv-map"))
+        return obsinput_csvmap_option(v);
     if (!strcmp(opt, "--arc-gap")) {
         if (cli_parse_double(opt, v, &o->arc_gap_s) < 0)
             return -1;
@@ -423,6 +427,7 @@ typedef struct {
     char skip[MAX_FILE_ARCS][120];   /* why an arc was not solved, "" */
     int arc_exit[MAX_FILE_ARCS];
     eopopt eo;                    /* --eop */
+    metfile met;                  /* --met-file */
     tleorbit tle;                 /* --tle: the TLE ... */
     tleorbit_check tc;            /* ... against this pass */
     int have_tc;
@@ -802,6 +807,44 @@ eop_pass(replay *r)
     return EX_OK;
 }
 
+/* --met-file: the series for the refraction step (read once) */
+static int
+met_pass(replay *r)
+{
+    char err[400];
+    if (!r->o.met_path)
+        return EX_OK;
+    if (!r->met.rec && metfile_load(r->o.met_path, r->use_lt ? &r->lt : NULL, &r->met, err,
+                                    sizeof err) < 0) {
+        fprintf(stderr, PROG ": --met-file %s\n", err);
+        return EX_DATA;
+    }
+    {
+        /* the series must cover the pass (the step's own rule, said here
+         * with the times) */
+        const sc_obs *a = &r->d.obs[0], *b = &r->d.obs[r->d.n - 1];
+        const sc_prep_met *m = r->met.rec;
+        int k = 0;
+        double age0 = fabs(sc_time_diff(a->t, m[0].t)), age1;
+        while (k + 1 < r->met.n && sc_time_diff(b->t, m[k + 1].t) >= 0.0)
+            k++;
+        age1 = fabs(sc_time_diff(b->t, m[k].t));
+        if ((sc_time_diff(a->t, m[0].t) < 0.0 && age0 > SC_PREP_MET_MAX_AGE_S) ||
+            age1 > SC_PREP_MET_MAX_AGE_S) {
+            char t0[64], t1[64];
+            obsfile_format_utc(r->use_lt ? &r->lt : NULL, m[0].t, t0, sizeof t0);
+            obsfile_format_utc(r->use_lt ? &r->lt : NULL, m[r->met.n - 1].t, t1, sizeof t1);
+            fprintf(stderr, PROG ": --met-file %s: its records (%s .. %s) do not cover the pass: "
+                    "a tag is %.0f s from the record it would take (at most %.0f s)\n",
+                    r->o.met_path, t0, t1, age0 > age1 ? age0 : age1, SC_PREP_MET_MAX_AGE_S);
+            return EX_DATA;
+        }
+    }
+    r->pcfg.prep.refr.met = r->met.rec;
+    r->pcfg.prep.refr.n_met = r->met.n;
+    return EX_OK;
+}
+
 /* one pass (r->d): preprocessing, models, solve, summary */
 static int
 solve_pass(replay *r)
@@ -816,6 +859,8 @@ solve_pass(replay *r)
         return EX_INTERNAL;
     }
     setup_estimator(r);
+    if ((ex = met_pass(r)) != EX_OK)
+        return ex;
     if ((ex = solve(r)) != EX_OK)
         return ex;
     if ((ex = tle_pass(r)) != EX_OK)
@@ -1191,6 +1236,7 @@ main(int argc, char **argv)
     st = parse_args(argc, argv, &r.o);
     if (st == 1) {
         fputs(usage_text, stdout);
+        fputs(usage_prep, stdout);
         fputs(usage_input, stdout);
         return EX_OK;
     }
@@ -1201,6 +1247,7 @@ main(int argc, char **argv)
     obsfile_free(&r.all);
     eopopt_free(&r.eo);
     tleorbit_free(&r.tle);
+    metfile_free(&r.met);
     free(r.work);
     return ex;
 }

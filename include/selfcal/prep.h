@@ -309,10 +309,26 @@ typedef enum {
                                  mapping */
 } sc_prep_refr_model;
 
+/* one surface meteorology record of a series (sc_prep_refr_config.met) */
+typedef struct {
+    sc_epoch t;               /* TAI */
+    double pressure_hpa, temperature_k, rh_percent;
+} sc_prep_met;
+
+/* the default age limit of a met record, s (sc_prep_refr_config) */
+#define SC_PREP_MET_MAX_AGE_S 900.0
+
 typedef struct {
     int enable;               /* default 1 */
     sc_prep_refr_model model; /* default RAY */
     sc_refr_atmos atmos;      /* surface meteorology (default standard) */
+    const sc_prep_met *met;   /* NULL: atmos for every observation; else a
+                                 series of n_met records in time order
+                                 (note below sc_prep_refraction) */
+    int n_met;
+    double met_max_age_s;     /* an observation farther than this from the
+                                 record it takes: SC_EDOMAIN (default
+                                 SC_PREP_MET_MAX_AGE_S) */
     double el_bias_rad;       /* current estimate of the elevation zero
                                  value E0: refraction is a function of the
                                  true apparent elevation, el - E0 (default
@@ -330,13 +346,27 @@ typedef struct {
     int n_changed;
     int n_out_of_range;       /* below SC_REFR_MIN_EL_RAD or range inside
                                  the atmosphere: flagged EDITED|NO_* */
-    double n0_units;          /* surface refractivity used */
+    double n0_units;          /* surface refractivity used (with a met
+                                 series: of the last record used) */
+    int n_met_used;           /* met records a pass took (0: atmos) */
+    double max_met_age_s;     /* the largest |tag - its record's time| */
     double max_del_rad, max_drange_m;  /* largest corrections */
 } sc_prep_refr_stats;
 
 /* sc_prep_refraction - subtract bending and delay (step 6); with the RAY
  * model w->table is built first (~1 ms).
- * Status: SC_OK; SC_EINVAL (NULL, bad atmosphere, NULL table with RAY). */
+ * Status: SC_OK; SC_EINVAL (NULL, bad atmosphere, NULL table with RAY, a
+ * met series not in time order or with a value out of range);
+ * SC_EDOMAIN (with a met series: an observation farther than
+ * met_max_age_s from the record it takes; nothing changed then).
+ * Note: with a met series each observation takes the record in force at
+ * its tag (the last at or before it; before the series, the first), its
+ * pressure, temperature and humidity replacing atmos's (height, latitude
+ * and the profile's scale height kept); the table (or Saastamoinen's
+ * zenith delays) is rebuilt when the record changes (~1 ms each: a
+ * record a minute costs ~15 ms a pass).  A record is a step, not
+ * interpolated: surface meteorology moves ~0.1 hPa and 0.1 K a minute,
+ * 0.5 mm of range and 0.2 urad at 5 degrees. */
 int sc_prep_refraction(const sc_prep_refr_config *c, sc_obs *obs, int n,
                        sc_prep_work *w, sc_prep_refr_stats *s);
 

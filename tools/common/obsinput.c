@@ -4,6 +4,8 @@
 #include <string.h>
 
 #include "obsinput.h"
+
+#include "cli.h"
 #ifdef SELFCAL_HAVE_IO
 #include "io_pipe.h"
 #endif
@@ -171,5 +173,16 @@ obsinput_read(const char *prog, const char *path, const sc_leap_table *lt, int t
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return -1;
     }
+    return 0;
+}
+
+int
+obsinput_csvmap_option(const char *v)
+{
+    static csvmap map;
+    char err[OBSFILE_MSG_MAX];
+    if (csvmap_load(&map, v, err, sizeof err) < 0)
+        return cli_usage_error("--csv-map: %s", err);
+    obsinput_set_csvmap(&map);
     return 0;
 }

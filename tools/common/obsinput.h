@@ -48,4 +48,8 @@ int obsinput_read(const char *prog, const char *path, const sc_leap_table *lt, i
  * project's CSV); the mapping must outlive the reads */
 void obsinput_set_csvmap(const csvmap *m);
 
+/* obsinput_csvmap_option - the tools' --csv-map MAP|@FILE: the mapping
+ * loaded (kept for the run) and set; 0, or -1 after the usage message */
+int obsinput_csvmap_option(const char *v);
+
 #endif
