@@ -39,6 +39,7 @@ void
 obsfile_free(obsfile_data *d)
 {
     free(d->obs);
+    free(d->met);
     obsfile_data_init(d);
 }
 

@@ -22,6 +22,7 @@
 
 #include "selfcal/obsmodel.h"
 #include "selfcal/passdet.h"
+#include "selfcal/prep.h"
 #include "selfcal/time.h"
 
 #define OBSFILE_MAX_META 128
@@ -88,6 +89,11 @@ typedef struct {
     size_t n, cap;
     obsfile_meta meta;
     int n_leap_stale;                /* tags past the leap table's validity */
+    sc_prep_met *met;                /* a TDM's weather records (PRESSURE,
+                                        TEMPERATURE, RHUMIDITY) as a met
+                                        series, NULL otherwise (freed by
+                                        obsfile_free) */
+    int n_met;
 } obsfile_data;
 
 /* obsfile_data_init / obsfile_free - empty set; release the array */

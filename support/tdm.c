@@ -167,6 +167,13 @@ typedef struct {
     int n_last;
 } segment;
 
+/* one weather record: 0 PRESSURE hPa, 1 TEMPERATURE K, 2 RHUMIDITY % */
+typedef struct {
+    sc_epoch t;
+    int k;
+    double v;
+} wxrec;
+
 typedef struct {
     const char *name;
     const sc_leap_table *lt;
@@ -183,6 +190,8 @@ typedef struct {
     int tag_ref;                        /* -1 until a data-bearing segment */
     rec *r;
     size_t n_rec, cap_rec;
+    wxrec *wx;                          /* weather records (PRESSURE ...) */
+    size_t n_wx, cap_wx;
     const int *linemap;           /* XML: the XML line of each KVN line */
     int n_linemap;
 } parser;
@@ -905,6 +914,71 @@ note_ignored(parser *p, const char *key)
         snprintf(in->ignored_types + n, sizeof in->ignored_types - n, "%s%s", n ? "," : "", key);
 }
 
+/* a weather record, its value in the standard's unit checked (503.0-B-2
+ * table 3-5: PRESSURE hPa, TEMPERATURE K, RHUMIDITY %) */
+static int
+add_wx(parser *p, const char *key, int k, sc_epoch t, double v)
+{
+    static const double lo[3] = {100.0, 180.0, 0.0}, hi[3] = {1200.0, 340.0, 100.0};
+    static const char *const unit[3] = {"hPa", "K", "%"};
+    if (!(v >= lo[k] && v <= hi[k]))
+        return fail(p, TDM_E_VALUE, "%s %g %s outside %g..%g", key, v, unit[k], lo[k], hi[k]);
+    if (p->n_wx == p->cap_wx) {
+        size_t nc = p->cap_wx ? 2 * p->cap_wx : 256;
+        wxrec *q = realloc(p->wx, nc * sizeof *q);
+        if (!q)
+            return fail(p, TDM_E_NOMEM, "out of memory");
+        p->wx = q;
+        p->cap_wx = nc;
+    }
+    p->wx[p->n_wx].t = t;
+    p->wx[p->n_wx].k = k;
+    p->wx[p->n_wx].v = v;
+    p->n_wx++;
+    p->info->n_weather++;
+    return 0;
+}
+
+static int
+wx_cmp(const void *a, const void *b)
+{
+    double d = sc_time_diff(((const wxrec *)a)->t, ((const wxrec *)b)->t);
+    return d < 0 ? -1 : d > 0 ? 1 : 0;
+}
+
+/* the weather records as a met series: at each time tag the latest value
+ * of each of the three, from the first tag at which all three are known */
+static int
+wx_series(parser *p)
+{
+    double cur[3] = {NAN, NAN, NAN};
+    size_t i = 0;
+    if (p->n_wx == 0)
+        return 0;
+    qsort(p->wx, p->n_wx, sizeof *p->wx, wx_cmp);
+    if (!(p->d->met = malloc(p->n_wx * sizeof *p->d->met)))
+        return fail(p, TDM_E_NOMEM, "out of memory");
+    while (i < p->n_wx) {
+        sc_epoch t = p->wx[i].t;
+        while (i < p->n_wx && sc_time_diff(p->wx[i].t, t) == 0.0) {
+            cur[p->wx[i].k] = p->wx[i].v;
+            i++;
+        }
+        if (isnan(cur[0]) || isnan(cur[1]) || isnan(cur[2]))
+            continue;
+        p->d->met[p->d->n_met].t = t;
+        p->d->met[p->d->n_met].pressure_hpa = cur[0];
+        p->d->met[p->d->n_met].temperature_k = cur[1];
+        p->d->met[p->d->n_met].rh_percent = cur[2];
+        p->d->n_met++;
+    }
+    if (p->d->n_met == 0) {
+        free(p->d->met);
+        p->d->met = NULL;
+    }
+    return 0;
+}
+
 static int
 data_kv(parser *p, const char *key, char *val)
 {
@@ -937,10 +1011,15 @@ data_kv(parser *p, const char *key, char *val)
                     key, val);
     s->n_records++;
     if (kind < 0) {
+        int w = !strcmp(key, "PRESSURE") ? 0 : !strcmp(key, "TEMPERATURE") ? 1
+                : !strcmp(key, "RHUMIDITY") ? 2 : -1;
         if (number(p, key, m, 0, &v) < 0)
             return -1;
-        note_ignored(p, key);
-        return 0;
+        if (w < 0) {
+            note_ignored(p, key);
+            return 0;
+        }
+        return add_wx(p, key, w, t, v);
     }
     if (!s->usable_checked[kind > 0]) {
         if ((kind == K_RANGE ? usable_range(p) : usable_angles(p)) < 0)
@@ -1209,7 +1288,7 @@ finish(parser *p)
     }
     if (p->info->n_segments == 0)
         return fail(p, TDM_E_EMPTY, "no segment (META_START ... DATA_STOP) after the header");
-    if (merge(p) < 0)
+    if (merge(p) < 0 || wx_series(p) < 0)
         return -1;
     return add_info_meta(p);
 }
@@ -1294,6 +1373,7 @@ tdm_read_buffer(const char *buf, size_t len, const char *name, const sc_leap_tab
     if (st == 0)
         st = finish(&p);
     free(p.r);
+    free(p.wx);
     tdmxml_free(&xml);
     if (st < 0) {
         obsfile_free(d);

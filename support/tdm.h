@@ -25,7 +25,10 @@
  * What is read: two-way RANGE (PATH a,b,a; RANGE_UNITS km or s),
  * ANGLE_1/ANGLE_2 with ANGLE_TYPE = AZEL (degrees), TIME_SYSTEM = UTC,
  * several segments (the records of all segments are merged by time tag
- * into one pass of one radar and one object).  The other data types of the
+ * into one pass of one radar and one object); the weather records
+ * (PRESSURE hPa, TEMPERATURE K, RHUMIDITY %) become a meteorology series
+ * (obsfile_data.met: at each of their tags the latest value of each, from
+ * the first tag where all three are known).  The other data types of the
  * standard are checked (time tag, number) and counted, not used.  Header
  * comments of the form "COMMENT key: value" become metadata, exactly like
  * the "# key: value" lines of the observation CSV (docs/obs-format.md), so
@@ -112,6 +115,8 @@ typedef struct {
     long n_range, n_angle;        /* RANGE records, ANGLE_1/ANGLE_2 pairs */
     long n_range_only, n_angles_only; /* observations with one channel
                                          (flags SC_OBS_NO_ANGLES / _NO_RANGE) */
+    long n_weather;               /* PRESSURE, TEMPERATURE, RHUMIDITY
+                                     records: d->met (obsfile.h) */
     long n_ignored;               /* records of data types not used */
     char ignored_types[256];      /* their keywords, comma-separated */
     double delay_s;               /* TRANSMIT_DELAY + RECEIVE_DELAY of the

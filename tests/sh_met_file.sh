@@ -8,6 +8,8 @@
 #  - with either atmosphere as one constant (--met): E0 more than 5 sigma
 #    off (the wrong bending at low elevation), so the series is what
 #    recovers the truth;
+#  - the same records as a TDM's weather data: the same biases, digit for
+#    digit, without --met-file;
 #  - a met file that does not reach the pass: exit 1, the message gives
 #    the records' span and the age; a malformed one: exit 1, FILE:LINE.
 set -euo pipefail
@@ -44,6 +46,26 @@ if abs(z(a)["elevation_mrad"]) < 5 or abs(z(b)["elevation_mrad"]) < 5:
 r = m["preprocessing"]["refraction"]
 if r["met_records_used"] != 2:
     sys.exit("FAIL: %d met records used" % r["met_records_used"])
+PY
+# the same records as a TDM's weather data (PRESSURE hPa, TEMPERATURE K,
+# RHUMIDITY %) with the pass: used by the pipeline without --met-file, the
+# same biases as the met file's, digit for digit
+"$B/selfcal-tdm" to-tdm "$tmp/s.csv" -o "$tmp/s.tdm" 2>/dev/null || fail "to-tdm"
+awk '/^DATA_STOP/ {
+  print "PRESSURE = 2026-03-01T04:00:16.500 1013.25"; print "TEMPERATURE = 2026-03-01T04:00:16.500 288.15"
+  print "RHUMIDITY = 2026-03-01T04:00:16.500 60"; print "PRESSURE = 2026-03-01T04:06:30.000 960"
+  print "TEMPERATURE = 2026-03-01T04:06:30.000 303.15"; print "RHUMIDITY = 2026-03-01T04:06:30.000 90" }
+  { print }' "$tmp/s.tdm" > "$tmp/w.tdm"
+printf 'utc,pressure_hpa,temperature_c,rh_percent\n2026-03-01T04:00:16.5Z,1013.25,15,60\n2026-03-01T04:06:30Z,960,30,90\n' \
+  > "$tmp/met2.csv"
+$R --json "$tmp/w.json" "$tmp/w.tdm" 2>/dev/null || fail "TDM with weather: exit $?"
+$R --met-file "$tmp/met2.csv" --json "$tmp/m2.json" "$tmp/s.csv" || fail "--met-file 2: exit $?"
+python3 - "$tmp" <<'PY'
+import json, sys
+w, m = (json.load(open("%s/%s.json" % (sys.argv[1], k))) for k in ("w", "m2"))
+if w["bias"] != m["bias"] or w["preprocessing"]["refraction"]["met_records_used"] != 2:
+    sys.exit("FAIL: the TDM's weather %s vs the met file's %s" % (w["bias"], m["bias"]))
+print("  TDM weather records = met file: E0 %.6f mrad" % w["bias"]["elevation_mrad"])
 PY
 printf 'utc,pressure_hpa,temperature_c,rh_percent\n2026-03-01T02:00:00Z,1013.25,15,60\n' > "$tmp/old.csv"
 set +e

@@ -729,6 +729,48 @@ test_xml_malformed(void **state)
     xml_refused("<MODE>SEQUENTIAL</MODE>", "<MODE>SEQUENTIAL</MODE><BOGUS>1</BOGUS>", 13, "BOGUS");
 }
 
+/*
+ * Weather records (503.0-B-2 table 3-5: PRESSURE hPa, TEMPERATURE K,
+ * RHUMIDITY %) become a meteorology series: at each tag the latest value
+ * of each, from the first tag where all three are known; not counted as
+ * ignored; a value out of its range refused with its line.
+ */
+static void
+test_weather(void **state)
+{
+    char t[2000];
+    obsfile_data d;
+    tdm_info in;
+    tdm_error e;
+    const char *w = "PRESSURE = 2026-03-01T04:00:16.5 1000.5\n"
+                    "TEMPERATURE = 2026-03-01T04:00:16.5 290.0\n"
+                    "RHUMIDITY = 2026-03-01T04:00:16.6 55\n"
+                    "PRESSURE = 2026-03-01T04:00:16.7 1001.0\n";
+    char *p;
+    (void)state;
+    snprintf(t, sizeof t, "%s", kvn_ok);
+    p = strstr(t, "DATA_STOP");
+    memmove(p + strlen(w), p, strlen(p) + 1);
+    memcpy(p, w, strlen(w));
+    obsfile_data_init(&d);
+    if (tdm_read_buffer(t, strlen(t), "w.tdm", NULL, NULL, &d, &in, &e) < 0)
+        fail_msg("%s", e.msg);
+    assert_int_equal(in.n_weather, 4);
+    assert_int_equal(in.n_ignored, 0);
+    assert_int_equal(d.n_met, 2);
+    assert_true(d.met[0].pressure_hpa == 1000.5 && d.met[0].temperature_k == 290.0 &&
+                d.met[0].rh_percent == 55.0);
+    assert_true(sc_time_diff(d.met[0].t, iso("2026-03-01T04:00:16.6Z")) == 0.0);
+    assert_true(d.met[1].pressure_hpa == 1001.0 && d.met[1].rh_percent == 55.0);
+    obsfile_free(&d);
+    assert_null(d.met);
+    p = strstr(t, "1000.5");
+    memcpy(p, "0050.5", 6);
+    assert_int_equal(tdm_read_buffer(t, strlen(t), "w.tdm", NULL, NULL, &d, &in, &e), -1);
+    assert_int_equal(e.kind, TDM_E_VALUE);
+    assert_non_null(strstr(e.msg, "w.tdm:18: PRESSURE 50.5 hPa outside"));
+}
+
 int
 main(void)
 {
@@ -744,6 +786,7 @@ main(void)
         cmocka_unit_test(test_xml_beyond),
         cmocka_unit_test(test_xml_equals_kvn),
         cmocka_unit_test(test_xml_malformed),
+        cmocka_unit_test(test_weather),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -812,36 +812,52 @@ static int
 met_pass(replay *r)
 {
     char err[400];
-    if (!r->o.met_path)
+    const sc_prep_met *m;
+    const char *src = r->o.met_path;
+    int nm;
+    if (r->o.met_path) {
+        if (!r->met.rec && metfile_load(r->o.met_path, r->use_lt ? &r->lt : NULL, &r->met, err,
+                                        sizeof err) < 0) {
+            fprintf(stderr, PROG ": --met-file %s\n", err);
+            return EX_DATA;
+        }
+        m = r->met.rec;
+        nm = r->met.n;
+    } else if (r->all.met || r->d.met) {
+        /* a TDM's weather records */
+        m = r->all.met ? r->all.met : r->d.met;
+        nm = r->all.met ? r->all.n_met : r->d.n_met;
+        src = "the TDM's weather records";
+        if (!r->o.pp.prep) {
+            fprintf(stderr, PROG ": note: %s: %d weather records not used: the refraction "
+                    "step runs with --pipeline\n", r->o.file, nm);
+            return EX_OK;
+        }
+    } else {
         return EX_OK;
-    if (!r->met.rec && metfile_load(r->o.met_path, r->use_lt ? &r->lt : NULL, &r->met, err,
-                                    sizeof err) < 0) {
-        fprintf(stderr, PROG ": --met-file %s\n", err);
-        return EX_DATA;
     }
     {
         /* the series must cover the pass (the step's own rule, said here
          * with the times) */
         const sc_obs *a = &r->d.obs[0], *b = &r->d.obs[r->d.n - 1];
-        const sc_prep_met *m = r->met.rec;
         int k = 0;
         double age0 = fabs(sc_time_diff(a->t, m[0].t)), age1;
-        while (k + 1 < r->met.n && sc_time_diff(b->t, m[k + 1].t) >= 0.0)
+        while (k + 1 < nm && sc_time_diff(b->t, m[k + 1].t) >= 0.0)
             k++;
         age1 = fabs(sc_time_diff(b->t, m[k].t));
         if ((sc_time_diff(a->t, m[0].t) < 0.0 && age0 > SC_PREP_MET_MAX_AGE_S) ||
             age1 > SC_PREP_MET_MAX_AGE_S) {
             char t0[64], t1[64];
             obsfile_format_utc(r->use_lt ? &r->lt : NULL, m[0].t, t0, sizeof t0);
-            obsfile_format_utc(r->use_lt ? &r->lt : NULL, m[r->met.n - 1].t, t1, sizeof t1);
-            fprintf(stderr, PROG ": --met-file %s: its records (%s .. %s) do not cover the pass: "
-                    "a tag is %.0f s from the record it would take (at most %.0f s)\n",
-                    r->o.met_path, t0, t1, age0 > age1 ? age0 : age1, SC_PREP_MET_MAX_AGE_S);
+            obsfile_format_utc(r->use_lt ? &r->lt : NULL, m[nm - 1].t, t1, sizeof t1);
+            fprintf(stderr, PROG ": %s: its meteorology records (%s .. %s) do not cover the "
+                    "pass: a tag is %.0f s from the record it would take (at most %.0f s)\n",
+                    src, t0, t1, age0 > age1 ? age0 : age1, SC_PREP_MET_MAX_AGE_S);
             return EX_DATA;
         }
     }
-    r->pcfg.prep.refr.met = r->met.rec;
-    r->pcfg.prep.refr.n_met = r->met.n;
+    r->pcfg.prep.refr.met = m;
+    r->pcfg.prep.refr.n_met = nm;
     return EX_OK;
 }
 
@@ -966,6 +982,8 @@ solve_arcs(replay *r, FILE *jf, int *json_done)
     print_arcs(r);
     r->all = r->d;                 /* the whole file; r->d gets one arc at a time */
     r->d.obs = NULL;
+    r->d.met = NULL;               /* r->all owns the file's meteorology */
+    r->d.n_met = 0;
     r->d.n = r->d.cap = 0;
     if (jf) {
         jsonw_init(&w, jf);
