@@ -30,6 +30,7 @@
 
 #include "scd_capture.h"
 #include "scd_conf.h"
+#include "selfcal/version.h"
 #include "scd_ctl.h"
 #include "scd_camp.h"
 #include "scd_eop.h"
@@ -83,6 +84,8 @@ parse_args(int argc, char **argv, opts *o)
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
             return fputs(usage_text, stdout), 1;
+        if (!strcmp(argv[i], "--version"))
+            return printf("selfcald (selfcal) %s\n", SELFCAL_VERSION_STRING), 1;
         if (!strcmp(argv[i], "--stderr"))
             o->to_stderr = 1;
         else if (!strcmp(argv[i], "--stay"))

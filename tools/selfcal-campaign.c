@@ -147,7 +147,7 @@ static const char usage_models[] =
     "                      [systematic] section of the preprocessing (step 4): the\n"
     "                      known model plus the estimate, for selfcal-replay\n"
     "                      --config (RADAR= needed with several radars)\n"
-    "  -q, --quiet         no summary   -h, --help  this text\n"
+    "  -q, --quiet         no summary   -h, --help  this text   --version\n"
     "Options take their value as the next argument or after '='.\n"
     "\n"
     "Exit status: 0 converged; 1 bad input data; 2 usage error; 3 not\n"
@@ -714,6 +714,8 @@ main(int argc, char **argv)
     sc_camp_config dflt;
     int st, ex;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();
     memset(&c, 0, sizeof c);
     campin_opts_defaults(&c.in.o);

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "campmc.h"
+#include "cli.h"
 #include "models.h"
 
 static void
@@ -64,6 +65,8 @@ main(int argc, char **argv)
         truth_drag = SC_DRAG_HP;
     double np_bin = 1.0;
     unsigned long seed = 1;
+    if (cli_version(argc, argv, "selfcal-campmc"))
+        return 0;
     sc_gsl_quiet();
     while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         char *end = NULL;

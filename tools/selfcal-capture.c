@@ -53,7 +53,7 @@ static const char usage_text[] =
     "                      intervals)\n"
     "  --station-name NAME --object NAME  the TDM's participants (RADAR, UNKNOWN)\n"
     "  --leap-seconds FILE leap-second list (default " LEAPFILE_DEFAULT ")\n"
-    "  -h, --help          this text\n"
+    "  -h, --help          this text;  --version  the version\n"
     "Options take their value as the next argument or after '='.\n"
     "Exit status: 0 ok; 1 bad input data (a damaged capture, a pass that does\n"
     "not exist) or a write error; 2 usage error.\n";
@@ -244,6 +244,8 @@ main(int argc, char **argv)
     cap_opts o;
     int st;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();
     st = parse_args(argc, argv, &o);
     if (st == 1) {

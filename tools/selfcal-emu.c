@@ -129,7 +129,7 @@ static const char usage_text2[] =
     "                        at each outage's start and end, replaced atomically;\n"
     "                        play_ms: the emulated time played, passes_done,\n"
     "                        down_now, down_wall_ms), final=1 in the one at exit\n"
-    "  -h, --help\n"
+    "  -h, --help, --version\n"
     "\n"
     "Exit status: 0 stopped (SIGTERM/SIGINT) or done; 1 bad input data;\n"
     "2 usage error; 3 system error.\n";
@@ -1487,6 +1487,8 @@ main(int argc, char **argv)
     struct sigaction sa;
     int st;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     e.o.speed = 1.0;
     e.o.gap_s = 5.0;
     e.o.range_every = 1;

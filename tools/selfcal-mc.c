@@ -50,6 +50,8 @@ main(int argc, char **argv)
     cli_out out;
     int i, st;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     scenario_defaults(&sc);
     for (i = 1; i < argc; i++) {

@@ -145,6 +145,8 @@ main(int argc, char **argv)
     const char *csv = NULL;
     int config = MS_N_CONFIG, runs = 200, seed = 1, st, c, bad = 0;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     ms_defaults(&opt, 0);
     if ((st = parse(argc, argv, &opt, &config, &runs, &seed, &csv)) != 0)

@@ -145,7 +145,7 @@ static const char usage_input[] =
     "  --report-full       report.json with every observation (default: at most\n"
     "                      5000 per series, the edited ones and extremes kept)\n"
     "  -q, --quiet         no summary on stdout\n"
-    "  -h, --help          this text\n"
+    "  -h, --help          this text;  --version  the version\n"
     "\n"
     "Exit status: 0 converged; 1 bad input data; 2 usage error; 3 not\n"
     "converged; 4 ill-posed (unobservable or ill-conditioned); 5 too few\n"
@@ -1245,6 +1245,8 @@ main(int argc, char **argv)
     static replay r;
     int st, ex;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();
     if (replay_multi_wanted(argc, argv))
         return replay_multi_main(argc, argv);

@@ -123,7 +123,7 @@ static const char usage_output[] =
     "                        day), for selfcal-replay --cpf\n"
     "  --check FILE          validate an observation CSV and print its summary;\n"
     "                        the first bad line is reported as FILE:LINE: what\n"
-    "  -h, --help            this text\n"
+    "  -h, --help            this text;  --version  the version\n"
     "Options take their value as the next argument or after '='.\n"
     "Exit status: 0 success; 1 a run-time or data error (no pass found, a\n"
     "file that cannot be read or written, a bad line: FILE:LINE: what); 2 a\n"
@@ -1104,6 +1104,8 @@ main(int argc, char **argv)
     static sim_output r;
     int st;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     st = parse_args(argc, argv, &o);
     if (st == 1) {
         fputs(usage_text, stdout);

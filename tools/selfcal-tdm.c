@@ -58,7 +58,7 @@ static const char usage_text[] =
     "                        or the whole round trip, c (t_r - t_t)\n"
     "  --leap-seconds FILE   leap-second list (default " LEAPFILE_DEFAULT ")\n"
     "  -o FILE, --output FILE  output (default stdout)\n"
-    "  -h, --help            this text\n"
+    "  -h, --help            this text;  --version  the version\n"
     "\n"
     "to-csv refuses a TDM with a time tag that has a range but no angles or\n"
     "angles but no range: the CSV cannot hold a missing value (selfcal-replay\n"
@@ -301,6 +301,8 @@ main(int argc, char **argv)
     char msg[512];
     int use_lt = 0, st;
     cli_set_prog(PROG);
+    if (cli_version(argc, argv, PROG))
+        return 0;
     sc_gsl_quiet();
     st = parse_args(argc, argv, &o);
     if (st == 1) {

@@ -33,6 +33,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cli.h"
+
 #define DEFAULT_SOCKET "/run/selfcal/control.sock"
 #define DEFAULT_TIMEOUT_S 10.0
 
@@ -286,6 +288,8 @@ main(int argc, char **argv)
     double timeout_s = DEFAULT_TIMEOUT_S, interval_s = 2.0;
     char *end;
     int i, k, json = 0;
+    if (cli_version(argc, argv, "selfcalctl"))
+        return EXIT_OK;
     signal(SIGPIPE, SIG_IGN);
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "selfcal/version.h"
 #include "selfcal/parse.h"
 #include "selfcal/status.h"
 
@@ -212,4 +213,16 @@ cli_out_close(cli_out *o, int ok)
     o->tmp = NULL;
     o->f = NULL;
     return ok ? 0 : -1;
+}
+
+int
+cli_version(int argc, char **argv, const char *prog)
+{
+    int i;
+    for (i = 1; i < argc && strcmp(argv[i], "--"); i++)
+        if (!strcmp(argv[i], "--version")) {
+            printf("%s (selfcal) %s\n", prog, SELFCAL_VERSION_STRING);
+            return 1;
+        }
+    return 0;
 }

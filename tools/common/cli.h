@@ -12,6 +12,10 @@
 void cli_set_prog(const char *prog);
 const char *cli_prog(void);
 
+/* cli_version - when an argument is "--version" (before a "--"): print
+ * "PROG (selfcal) VERSION" on stdout and return 1; else 0 */
+int cli_version(int argc, char **argv, const char *prog);
+
 /* print "PROG: <formatted>" and the --help hint; returns -1 */
 int cli_usage_error(const char *fmt, ...)
 #if defined(__GNUC__)
