@@ -5,7 +5,7 @@
 # (the preprocessing INI file), fuzz_csvmap (a station's own CSV through a
 # column mapping), fuzz_tle (two-line element sets), fuzz_ndm (CCSDS OEM
 # and OPM), fuzz_cpf (ILRS CPF predictions),
-# fuzz_metfile (meteorology series).
+# fuzz_metfile (meteorology series), fuzz_eop (IERS Earth orientation).
 #
 #   run-all.sh SECONDS              build all, run each for SECONDS
 #   run-all.sh --list               the harness names
@@ -22,7 +22,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
-names=(tdm obsfile leapfile prepconf csvmap tle ndm cpf metfile)
+names=(tdm obsfile leapfile prepconf csvmap tle ndm cpf metfile eop)
 
 build() {
     local w=$1 lib=(-lerfa $(pkg-config --libs gsl) -lm)
@@ -50,6 +50,8 @@ build() {
     bg "$cc" "${flags[@]}" -o "$w/fuzz_cpf" "$here/fuzz_cpf.c" "$top/support/cpf.c" "$top/support/textfile.c" \
         "${tl[@]}" "${lib[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_metfile" "$here/fuzz_metfile.c" "$top/support/metfile.c" \
+        "$top/support/textfile.c" "${tl[@]}" "${lib[@]}"
+    bg "$cc" "${flags[@]}" -o "$w/fuzz_eop" "$here/fuzz_eop.c" "$top/support/eop.c" \
         "$top/support/textfile.c" "${tl[@]}" "${lib[@]}"
     # prepconf's INI key policy, where the tree has it as its own module
     bg "$cc" "${flags[@]}" -o "$w/fuzz_prepconf" "$here/fuzz_prepconf.c" "$top/support/prepconf.c" \
