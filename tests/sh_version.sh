@@ -20,5 +20,7 @@ for p in selfcal-replay selfcal-sim selfcal-mc selfcal-multimc selfcal-campmc se
   rm -f /tmp/sh_version.$$
   n=$((n + 1))
 done
-[ "$n" -ge 9 ] || { echo "FAIL: only $n programs found" >&2; exit 1; }
+# the programs every build with tools has (the emulator, the capture tool and
+# the daemon need the I/O layer)
+[ "$n" -ge 8 ] || { echo "FAIL: only $n programs found" >&2; exit 1; }
 echo "sh_version: OK ($n programs, $want)"
