@@ -31,7 +31,7 @@ build() {
                  -I"$top/include" -I"$bd/include" -I"$top/daemon" -I"$top/support" -I"$top/io")
     local libs=("$bd/daemon/libselfcald_core.a" "$bd/io/libselfcal_io.a"
                 "$bd/support/libselfcal_support.a" "$bd/libselfcal.a"
-                $(pkg-config --libs inih libserialport libmodbus erfa gsl)
+                $(pkg-config --libs inih libxml-2.0 libserialport libmodbus erfa gsl)
                 $(pkg-config --libs libsystemd 2>/dev/null || true) -lpthread -lm)
     mkdir -p "$w"
     cmake -S "$top" -B "$bd" -DCMAKE_C_COMPILER="$cc" -DCMAKE_BUILD_TYPE=Debug \
