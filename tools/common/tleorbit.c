@@ -166,7 +166,12 @@ tleorbit_load_cpf(tleorbit *o, const char *path, const sc_leap_table *lt, sc_epo
     snprintf(o->name, sizeof o->name, "%s", o->cpf.target);
     o->tle.satnum = o->cpf.norad;
     o->epoch_tai = o->cpf.t[0];
-    o->ut1_tai_s = dut1_s - (dat_at(lt, t0, &dat) == SC_OK ? dat : 37.0);
+    if (dat_at(lt, t0, &dat) < 0) {
+        snprintf(err, n, "%s: no TAI - UTC at the pass's T0", path);
+        cpf_free(&o->cpf);
+        return -1;
+    }
+    o->ut1_tai_s = dut1_s - dat;
     o->xp_rad = xp_rad;
     o->yp_rad = yp_rad;
     memcpy(o->sig_pos, sig, sizeof o->sig_pos);
@@ -566,11 +571,11 @@ tleorbit_fit(const sc_iframe *fr, const sc_leap_table *lt, double dut1_s, double
         if (tle_epoch(t, lt, &ep) < 0)
             return snprintf(err, n, "the epoch"), -1;
         te = sc_time_diff(ep, fr->t0);
-        o.ut1_tai_s = dut1_s - 37.0;
         {
             double dat;
-            if (dat_at(lt, fr->t0, &dat) == SC_OK)
-                o.ut1_tai_s = dut1_s - dat;
+            if (dat_at(lt, fr->t0, &dat) < 0)
+                return snprintf(err, n, "no TAI - UTC at T0"), -1;
+            o.ut1_tai_s = dut1_s - dat;
         }
         o.xp_rad = xp_rad;
         o.yp_rad = yp_rad;
