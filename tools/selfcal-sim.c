@@ -295,20 +295,16 @@ set_value_opt(sim_opts *o, const char *opt, const char *v)
     return set_effect_opt(o, opt, v);
 }
 
-/* options without a value: 0 handled, 1 help, -1 unknown */
+/* options without a value (cli_parse knows them all): 0 */
 static int
 set_flag_opt(sim_opts *o, const char *opt)
 {
-    if (!strcmp(opt, "-h") || !strcmp(opt, "--help"))
-        return 1;
     if (!strcmp(opt, "--sun-moon"))
         o->sun_moon = 1;
     else if (!strcmp(opt, "--no-sun-moon"))
         o->sun_moon = 0;
     else if (!strcmp(opt, "--no-light-time"))
         o->light_time = 0;
-    else
-        return -1;
     return 0;
 }
 
@@ -327,50 +323,40 @@ opts_defaults(sim_opts *o)
     o->tag = SC_TAG_RECEIVE;
 }
 
-static const char *const value_opts[] = {
-    "--station", "--elements", "--state", "--epoch", "--span", "--rate", "--mask",
-    "--min-pass", "--bias", "--sigma", "--seed", "--gravity", "--tag", "--frame-model",
-    "--orbit-frame", "--polar-motion", "--dut1", "--pass", "--leap-seconds", "-o",
-    "--output", "--check", "--latency", "--refraction", "--iono", "--pointing",
-    "--range-scale", "--lowel-error", "--outliers", "--bursts", "--gaps", "--corrupt-seed",
-    "--tle-out", "--eop", "--cpf-out"};
+/* every option; the values are read by set_value_opt, the flags by
+ * set_flag_opt */
+static const cli_opt sim_options[] = {
+    {"--station", 0, CLI_VALUE}, {"--elements", 0, CLI_VALUE}, {"--state", 0, CLI_VALUE},
+    {"--epoch", 0, CLI_VALUE}, {"--span", 0, CLI_VALUE}, {"--rate", 0, CLI_VALUE},
+    {"--mask", 0, CLI_VALUE}, {"--min-pass", 0, CLI_VALUE}, {"--bias", 0, CLI_VALUE},
+    {"--sigma", 0, CLI_VALUE}, {"--seed", 0, CLI_VALUE}, {"--gravity", 0, CLI_VALUE},
+    {"--tag", 0, CLI_VALUE}, {"--frame-model", 0, CLI_VALUE},
+    {"--orbit-frame", 0, CLI_VALUE}, {"--polar-motion", 0, CLI_VALUE},
+    {"--dut1", 0, CLI_VALUE}, {"--pass", 0, CLI_VALUE}, {"--leap-seconds", 0, CLI_VALUE},
+    {"--output", 'o', CLI_VALUE}, {"--check", 0, CLI_VALUE}, {"--latency", 0, CLI_VALUE},
+    {"--refraction", 0, CLI_VALUE}, {"--iono", 0, CLI_VALUE}, {"--pointing", 0, CLI_VALUE},
+    {"--range-scale", 0, CLI_VALUE}, {"--lowel-error", 0, CLI_VALUE},
+    {"--outliers", 0, CLI_VALUE}, {"--bursts", 0, CLI_VALUE}, {"--gaps", 0, CLI_VALUE},
+    {"--corrupt-seed", 0, CLI_VALUE}, {"--tle-out", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
+    {"--cpf-out", 0, CLI_VALUE}, {"--sun-moon", 0, CLI_FLAG}, {"--no-sun-moon", 0, CLI_FLAG},
+    {"--no-light-time", 0, CLI_FLAG}, CLI_OPT_END};
 
 static int
-takes_value(const char *name)
+on_option(void *ctx, const char *opt, const char *v)
 {
-    size_t i;
-    for (i = 0; i < sizeof value_opts / sizeof value_opts[0]; i++)
-        if (!strcmp(name, value_opts[i]))
-            return 1;
-    return 0;
+    if (!opt)
+        return cli_usage_error("unexpected argument '%s'", v);
+    if (!v)
+        return set_flag_opt(ctx, opt);
+    return set_value_opt(ctx, opt, v);
 }
 
-/* 0 run, 1 help printed, -1 usage error (message printed) */
+/* 0 run, 1 help, 2 version printed, -1 usage error (message printed) */
 static int
 parse_args(int argc, char **argv, sim_opts *o)
 {
-    int i;
     opts_defaults(o);
-    for (i = 1; i < argc; i++) {
-        char name[64];
-        const char *a = argv[i], *eq = a[1] == '-' ? strchr(a, '=') : NULL;
-        int st;
-        if (a[0] != '-' || a[1] == '\0')
-            return cli_usage_error("unexpected argument '%s'", a);
-        snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : 63, a);
-        if (!takes_value(name)) {
-            if (eq)
-                return cli_usage_error("%s takes no value", name);
-            if ((st = set_flag_opt(o, name)) != 0)
-                return st == 1 ? 1 : cli_usage_error("unknown option '%s'", name);
-            continue;
-        }
-        if (!eq && i + 1 >= argc)
-            return cli_usage_error("%s needs a value", name);
-        if (set_value_opt(o, name, eq ? eq + 1 : argv[++i]) < 0)
-            return -1;
-    }
-    return 0;
+    return cli_parse(argc, argv, sim_options, on_option, o);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -749,12 +735,17 @@ run_sim(const sim_setup *s, sim_output *r)
         }
         st = sc_sim_run(&s->cfg, &s->st, &s->fr, &s->fm, g_nodes, NODES, r->obs, r->cap_obs,
                         &r->n_obs, r->pass, r->cap_pass, &r->n_pass);
-        if (st != SC_EFULL || (r->n_obs < r->cap_obs && r->n_pass < r->cap_pass))
+        if (st != SC_EFULL)
             break;
-        if (r->n_obs >= r->cap_obs)
-            r->cap_obs = 4L * r->cap_obs < k_max ? 4 * r->cap_obs : (int)k_max;
+        /* full: the passes' table, or else the samples' (a pass cut at the
+         * end of the buffer may have been dropped, leaving n_obs below
+         * cap_obs), or else something no growth here can help */
         if (r->n_pass >= r->cap_pass)
             r->cap_pass *= 4;
+        else if (r->cap_obs < k_max)
+            r->cap_obs = 4L * r->cap_obs < k_max ? 4 * r->cap_obs : (int)k_max;
+        else
+            break;
     }
     return st < 0 ? fail_status("simulation", st) : corrupt_passes(s, r);
 }
@@ -1104,10 +1095,10 @@ main(int argc, char **argv)
     static sim_output r;
     int st;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     st = parse_args(argc, argv, &o);
-    if (st == 1) {
+    if (st == CLI_VERSION)
+        return 0;
+    if (st == CLI_HELP) {
         fputs(usage_text, stdout);
         fputs(usage_effects, stdout);
         fputs(usage_output, stdout);

@@ -1,6 +1,7 @@
 /* cli.c - see cli.h */
 #define _POSIX_C_SOURCE 200809L /* mkstemp, fchmod, lstat, umask */
 #include <errno.h>
+#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -225,4 +226,132 @@ cli_version(int argc, char **argv, const char *prog)
             return 1;
         }
     return 0;
+}
+
+/* cli_parse's getopt_long values: a table entry is 256 + its index (so a
+ * short letter and its long name arrive as one entry), then help and
+ * version when the table lacks them */
+#define CLI_VAL0 256
+
+/* the entry whose letter is k, or -1 */
+static int
+short_index(const cli_opt *opts, int n, int k)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (k && opts[i].key == k)
+            return i;
+    return -1;
+}
+
+/* "--name[=value]" as typed, without the value */
+static const char *
+typed_name(const char *a, char *buf, size_t cap)
+{
+    size_t len = strcspn(a, "=");
+    snprintf(buf, cap, "%.*s", (int)(len < cap ? len : cap - 1), a);
+    return buf;
+}
+
+/* getopt_long returned '?' or ':' (opterr 0): say why in one line */
+static int
+option_error(const cli_opt *opts, int n, char **argv, int ix)
+{
+    char buf[64];
+    int k, m = 0;
+    if (optopt >= CLI_VAL0) {   /* a known long option: value missing or not wanted */
+        k = optopt - CLI_VAL0;
+        if (k < n && opts[k].arg == CLI_VALUE)
+            return cli_usage_error("%s needs a value", opts[k].name);
+        return cli_usage_error("%s takes no value",
+                               k < n ? opts[k].name : k == n ? "--help" : "--version");
+    }
+    if (optopt) {               /* a short option */
+        k = short_index(opts, n, optopt);
+        if (k >= 0 && opts[k].arg == CLI_VALUE)
+            return cli_usage_error("-%c needs a value", optopt);
+        return cli_usage_error("unknown option '-%c'", optopt);
+    }
+    /* an unknown long option, or a prefix of several */
+    typed_name(argv[ix], buf, sizeof buf);
+    for (k = 0; k < n; k++)
+        m += opts[k].name && strlen(buf) > 2 && !strncmp(opts[k].name, buf, strlen(buf));
+    return cli_usage_error(m > 1 ? "ambiguous option '%s'" : "unknown option '%s'", buf);
+}
+
+/* the struct option array and the optstring of a table */
+static int
+build_getopt(const cli_opt *opts, int n, struct option *lo, char *shorts)
+{
+    int i, nl = 0, ns = 0, have_h = short_index(opts, n, 'h') >= 0;
+    shorts[ns++] = '-';   /* operands in order, as option 1 */
+    for (i = 0; i < n; i++) {
+        if (opts[i].name) {
+            lo[nl].name = opts[i].name + 2;
+            lo[nl].has_arg = opts[i].arg == CLI_VALUE ? required_argument : no_argument;
+            lo[nl].flag = NULL;
+            lo[nl++].val = CLI_VAL0 + i;
+        }
+        if (opts[i].key) {
+            shorts[ns++] = opts[i].key;
+            if (opts[i].arg == CLI_VALUE)
+                shorts[ns++] = ':';
+        }
+    }
+    if (!have_h)
+        shorts[ns++] = 'h';
+    shorts[ns] = '\0';
+    lo[nl].name = "help", lo[nl].has_arg = no_argument, lo[nl].flag = NULL;
+    lo[nl++].val = CLI_VAL0 + n;
+    lo[nl].name = "version", lo[nl].has_arg = no_argument, lo[nl].flag = NULL;
+    lo[nl++].val = CLI_VAL0 + n + 1;
+    memset(&lo[nl], 0, sizeof lo[nl]);
+    return have_h;
+}
+
+int
+cli_parse(int argc, char **argv, const cli_opt *opts, cli_set_fn set, void *ctx)
+{
+    struct option lo[CLI_MAX_OPTS + 3];
+    char shorts[3 * CLI_MAX_OPTS + 4];
+    int n = 0, c, have_h;
+    while (opts[n].name || opts[n].key)
+        n++;
+    if (n > CLI_MAX_OPTS)
+        return cli_usage_error("internal error: more than %d options", CLI_MAX_OPTS);
+    have_h = build_getopt(opts, n, lo, shorts);
+    opterr = 0;
+    optind = 0;   /* glibc: a full reset */
+    while ((c = getopt_long(argc, argv, shorts, lo, NULL)) != -1) {
+        char typed[3] = "-?";
+        int k, ix = optind - 1;
+        if (c == 1) {
+            if (set(ctx, NULL, optarg) < 0)
+                return -1;
+            continue;
+        }
+        if (c == '?' || c == ':')
+            return option_error(opts, n, argv, ix);
+        if (c == CLI_VAL0 + n || (c == 'h' && !have_h))
+            return CLI_HELP;
+        if (c == CLI_VAL0 + n + 1) {
+            printf("%s (selfcal) %s\n", g_prog, SELFCAL_VERSION_STRING);
+            return CLI_VERSION;
+        }
+        if (c >= CLI_VAL0) {
+            k = c - CLI_VAL0;
+            if (set(ctx, opts[k].name, optarg) < 0)
+                return -1;
+            continue;
+        }
+        typed[1] = (char)c;
+        if ((k = short_index(opts, n, c)) < 0)   /* not reached: getopt knows the letters */
+            return cli_usage_error("unknown option '-%c'", c);
+        if (set(ctx, typed, opts[k].arg == CLI_VALUE ? optarg : NULL) < 0)
+            return -1;
+    }
+    for (; optind < argc; optind++)   /* after "--" */
+        if (set(ctx, NULL, argv[optind]) < 0)
+            return -1;
+    return CLI_RUN;
 }

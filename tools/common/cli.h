@@ -39,6 +39,32 @@ int cli_parse_ulong(const char *opt, const char *s, unsigned long *x);
  */
 typedef int (*cli_set_fn)(void *ctx, const char *name, const char *value);
 int cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx);
+/*
+ * cli_parse - the command line through getopt_long, driven by a table:
+ * every long option as "--name=value" or "--name value", short ones as
+ * "-k value", "-kvalue" or clustered flags "-qk value"; -h/--help and
+ * --version are added when the table lacks them.  Options and operands
+ * are handed to set() in command-line order (getopt's RETURN_IN_ORDER,
+ * the order the tools' hand loops kept), operands with opt NULL:
+ *   set(ctx, "--name" or "-k" (as typed), value or NULL for a flag)
+ *   set(ctx, NULL, operand)
+ * Everything after "--" is an operand.  An unknown option, a missing
+ * value or a value given to a flag is one line "PROG: ..." and the --help
+ * hint (opterr is 0: getopt's own messages are not printed).
+ * Returns CLI_RUN, CLI_HELP (-h/--help: the caller prints its usage),
+ * CLI_VERSION (printed here, as cli_version), or -1 (set() failed, or a
+ * usage error, its message printed).
+ */
+enum { CLI_FLAG = 0, CLI_VALUE = 1 };
+enum { CLI_RUN = 0, CLI_HELP = 1, CLI_VERSION = 2 };
+typedef struct {
+    const char *name;   /* "--name", or NULL: a short option only */
+    char key;           /* the short option's letter, or 0 */
+    int arg;            /* CLI_FLAG or CLI_VALUE */
+} cli_opt;
+#define CLI_OPT_END {NULL, 0, 0}
+#define CLI_MAX_OPTS 160
+int cli_parse(int argc, char **argv, const cli_opt *opts, cli_set_fn set, void *ctx);
 /* s must be one of names[0..n-1]; *out its index */
 int cli_parse_choice(const char *opt, const char *s, const char *const *names, int n,
                      int *out);
