@@ -25,6 +25,7 @@
 #include "leapfile.h"
 #include "models.h"
 #include "obsinput.h"
+#include "prepopts_cli.h"
 #include "replay_multi.h"
 #include "selfcal/campaign.h"
 #include "selfcal/selfcal.h"
@@ -451,29 +452,41 @@ check_args(const camp_run *c)
     return 0;
 }
 
-/* returns 0 ok, 1 help printed, -1 usage error */
+static const cli_opt campaign_options[] = {
+    {"--radar", 0, CLI_VALUE}, {"--obs", 0, CLI_VALUE}, {"--terms", 0, CLI_VALUE},
+    {"--prior", 0, CLI_VALUE}, {"--value", 0, CLI_VALUE}, {"--consider", 0, CLI_VALUE},
+    {"--link-window", 0, CLI_VALUE}, {"--gate-alpha", 0, CLI_VALUE},
+    {"--obs-max-ratio", 0, CLI_VALUE}, {"--drag-after", 0, CLI_VALUE},
+    {"--campaign-iter", 0, CLI_VALUE}, {"--stm-degree", 0, CLI_VALUE},
+    {"--json", 0, CLI_VALUE}, {"--report", 0, CLI_VALUE}, {"--write-systematic", 0, CLI_VALUE},
+    {"--gravity", 0, CLI_VALUE}, {"--propagator", 0, CLI_VALUE}, {"--step", 0, CLI_VALUE},
+    {"--tag", 0, CLI_VALUE}, {"--frame-model", 0, CLI_VALUE},
+    {"--polar-motion", 0, CLI_VALUE}, {"--dut1", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
+    {"--leap-seconds", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE}, {"--edit-k", 0, CLI_VALUE},
+    {"--max-iter", 0, CLI_VALUE}, {"--min-max-el", 0, CLI_VALUE},
+    {"--arc-gap", 0, CLI_VALUE}, {"--normal-points", 0, CLI_VALUE},
+    {"--csv-map", 0, CLI_VALUE}, {"--tdm-range", 0, CLI_VALUE}, {"--drag", 0, CLI_VALUE},
+    {"--no-sun-moon", 0, CLI_FLAG}, {"--no-light-time", 0, CLI_FLAG},
+    {"--no-gate", 0, CLI_FLAG}, {"--drag-scale", 0, CLI_FLAG}, {"--dry-run", 0, CLI_FLAG},
+    {"--quiet", 'q', CLI_FLAG}, PREPOPTS_CLI_OPTIONS, CLI_OPT_END};
+
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    camp_run *c = ctx;
+    if (!opt)
+        return campin_add_file(&c->in, v);
+    if (!v)
+        return set_flag(c, opt) < 0 ? -1 : 0;
+    return set_value(c, opt, v);
+}
+
+/* returns CLI_RUN, CLI_HELP, CLI_VERSION (printed) or -1 (usage error) */
 static int
 parse_args(int argc, char **argv, camp_run *c)
 {
-    int i;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int f;
-        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
-            return 1;
-        if (a[0] != '-') {
-            if (campin_add_file(&c->in, a) < 0)
-                return -1;
-            continue;
-        }
-        if ((f = set_flag(c, a)) < 0)
-            return -1;
-        if (f == 0)
-            continue;
-        if (cli_take_value(argc, argv, &i, set_value, c) < 0)
-            return -1;
-    }
-    return check_args(c);
+    int st = cli_parse(argc, argv, campaign_options, on_option, c);
+    return st != CLI_RUN ? st : check_args(c);
 }
 
 /* the radars' terms: the wanted set, priors, held values, consider sigmas */
@@ -714,8 +727,6 @@ main(int argc, char **argv)
     sc_camp_config dflt;
     int st, ex;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();
     memset(&c, 0, sizeof c);
     campin_opts_defaults(&c.in.o);
@@ -726,7 +737,9 @@ main(int argc, char **argv)
     c.drag_after = -HUGE_VAL;
     c.stm_degree = -1;
     st = parse_args(argc, argv, &c);
-    if (st == 1) {
+    if (st == CLI_VERSION)
+        return EX_OK;
+    if (st == CLI_HELP) {
         fputs(usage_main, stdout);
         fputs(usage_models, stdout);
         return EX_OK;

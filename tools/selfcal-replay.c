@@ -32,6 +32,7 @@
 #include "passsetup.h"
 #include "pipeline.h"
 #include "prepconf.h"
+#include "prepopts_cli.h"
 #include "replay_multi.h"
 #include "report.h"
 #include "selfcal/estimate.h"
@@ -353,31 +354,45 @@ set_flag(replay_opts *o, const char *opt)
     return 0;
 }
 
-/* returns 0 ok, 1 help printed, -1 usage error */
+static const cli_opt replay_options[] = {
+    {"--station", 0, CLI_VALUE}, {"--gravity", 0, CLI_VALUE}, {"--propagator", 0, CLI_VALUE},
+    {"--step", 0, CLI_VALUE}, {"--tag", 0, CLI_VALUE}, {"--frame-model", 0, CLI_VALUE},
+    {"--polar-motion", 0, CLI_VALUE}, {"--dut1", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
+    {"--met-file", 0, CLI_VALUE}, {"--leap-seconds", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE},
+    {"--prior", 0, CLI_VALUE}, {"--tle", 0, CLI_VALUE}, {"--cpf", 0, CLI_VALUE},
+    {"--oem", 0, CLI_VALUE}, {"--opm", 0, CLI_VALUE}, {"--orbit-frame", 0, CLI_VALUE},
+    {"--oem-step", 0, CLI_VALUE}, {"--tle-sat", 0, CLI_VALUE}, {"--tle-sigma", 0, CLI_VALUE},
+    {"--cpf-sigma", 0, CLI_VALUE}, {"--edit-k", 0, CLI_VALUE}, {"--max-iter", 0, CLI_VALUE},
+    {"--min-max-el", 0, CLI_VALUE}, {"--json", 0, CLI_VALUE}, {"--report", 0, CLI_VALUE},
+    {"--csv-map", 0, CLI_VALUE}, {"--arc-gap", 0, CLI_VALUE},
+    {"--normal-points", 0, CLI_VALUE}, {"--tdm-range", 0, CLI_VALUE},
+    {"--no-sun-moon", 0, CLI_FLAG}, {"--no-light-time", 0, CLI_FLAG},
+    {"--weights-from-data", 0, CLI_FLAG}, {"--estimate-dt", 0, CLI_FLAG},
+    {"--report-full", 0, CLI_FLAG}, {"--tle-prior", 0, CLI_FLAG}, {"--cpf-prior", 0, CLI_FLAG},
+    {"--quiet", 'q', CLI_FLAG}, PREPOPTS_CLI_OPTIONS, CLI_OPT_END};
+
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    replay_opts *o = ctx;
+    if (!opt) {
+        if (o->file)
+            return cli_usage_error("more than one input file ('%s', '%s')", o->file, v);
+        o->file = v;
+        return 0;
+    }
+    if (!v)
+        return set_flag(o, opt) < 0 ? -1 : 0;
+    return set_value(o, opt, v);
+}
+
+/* returns CLI_RUN, CLI_HELP, CLI_VERSION (printed) or -1 (usage error) */
 static int
 parse_args(int argc, char **argv, replay_opts *o)
 {
-    int i;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
-            return 1;
-        if (a[0] != '-' || !strcmp(a, "-")) {
-            if (o->file)
-                return cli_usage_error("more than one input file ('%s', '%s')", o->file, a);
-            o->file = a;
-            continue;
-        }
-        {
-            int f = set_flag(o, a);
-            if (f < 0)
-                return -1;
-            if (f == 0)
-                continue;
-        }
-        if (cli_take_value(argc, argv, &i, set_value, o) < 0)
-            return -1;
-    }
+    int st = cli_parse(argc, argv, replay_options, on_option, o);
+    if (st != CLI_RUN)
+        return st;
     if (!o->file)
         return cli_usage_error("no input FILE");
     if (!(o->sigma[0] > 0 && o->sigma[1] > 0 && o->sigma[2] > 0))
@@ -1239,22 +1254,69 @@ run(replay *r)
     return ex != EX_OK ? ex : replay_exit_code(r->status);
 }
 
+/* the multi-arc mode's options, read by tools/common/replay_multi.c */
+static const cli_opt multi_options[] = {
+    {"--mode", 0, CLI_VALUE}, {"--radar", 0, CLI_VALUE}, {"--obs", 0, CLI_VALUE},
+    {"--gravity", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE}, {"--polar-motion", 0, CLI_VALUE},
+    {"--dut1", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE}, {"--json", 0, CLI_VALUE},
+    {"--leap-seconds", 0, CLI_VALUE}, {"--csv-map", 0, CLI_VALUE}, {"--arc-gap", 0, CLI_VALUE},
+    {"--no-sun-moon", 0, CLI_FLAG}, {"--no-light-time", 0, CLI_FLAG},
+    {"--quiet", 'q', CLI_FLAG}, CLI_OPT_END};
+
+typedef struct {
+    int argc;
+    char **argv;
+} multi_argv;
+
+static int
+multi_take(void *ctx, const char *opt, const char *v)
+{
+    multi_argv *a = ctx;
+    if (opt)
+        a->argv[a->argc++] = (char *)opt;
+    if (v)
+        a->argv[a->argc++] = (char *)v;
+    return 0;
+}
+
+/* the multi-arc mode: the command line checked by cli_parse and handed to
+ * replay_multi_main spelled "--name value", the form its parser reads */
+static int
+multi_main(int argc, char **argv)
+{
+    multi_argv a;
+    int st, ex;
+    if (!(a.argv = calloc(2 * (size_t)argc + 1, sizeof *a.argv)))
+        return EX_INTERNAL;
+    a.argv[0] = argv[0];
+    a.argc = 1;
+    st = cli_parse(argc, argv, multi_options, multi_take, &a);
+    if (st == CLI_HELP) {
+        fputs(usage_text, stdout);
+        fputs(usage_prep, stdout);
+        fputs(usage_input, stdout);
+    }
+    ex = st == CLI_RUN ? replay_multi_main(a.argc, a.argv) : st < 0 ? EX_USAGE : EX_OK;
+    free(a.argv);
+    return ex;
+}
+
 int
 main(int argc, char **argv)
 {
     static replay r;
     int st, ex;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();
     if (replay_multi_wanted(argc, argv))
-        return replay_multi_main(argc, argv);
+        return multi_main(argc, argv);
     opts_defaults(&r.o);
     obsfile_data_init(&r.d);
     obsfile_data_init(&r.all);
     st = parse_args(argc, argv, &r.o);
-    if (st == 1) {
+    if (st == CLI_VERSION)
+        return EX_OK;
+    if (st == CLI_HELP) {
         fputs(usage_text, stdout);
         fputs(usage_prep, stdout);
         fputs(usage_input, stdout);
