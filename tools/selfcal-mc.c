@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "mc.h"
 #include "models.h"
+#include "progress.h"
 #include "selfcal/status.h"
 
 #define PROG "selfcal-mc"
@@ -20,7 +21,7 @@
 static const char usage_text[] =
     "usage: " PROG " [--runs N] [--seed S] [--sigma R_M,A_MRAD,E_MRAD]\n"
     "                  [--bias R_M,A_MRAD,E_MRAD] [--gravity MODEL] [--rate HZ]\n"
-    "                  [--csv FILE]\n"
+    "                  [--csv FILE] [--sun-moon] [-q]\n"
     "\n"
     "Simulates the seed paper's pass (800 km near-polar LEO over 40 N 116 E,\n"
     "the 70-degree pass, 5-degree mask) once, then N times adds seeded white\n"
@@ -37,87 +38,126 @@ static const char usage_text[] =
     "  --gravity M     two-body | j2 | zonal6 | 20x20 | 40x40 (default zonal6)\n"
     "  --sun-moon      add Sun and Moon (default off)\n"
     "  --rate HZ       sample rate (default 10)\n"
-    "  --csv FILE      one line per run\n";
+    "  --csv FILE      one line per run\n"
+    "  -q, --quiet     no progress line (shown on stderr when it is a terminal)\n"
+    "  -h, --help      this text;  --version  the version\n";
+
+typedef struct {
+    scenario *sc;
+    mc_config mc;
+    double bias[3];
+    const char *csv;
+    int quiet;
+} mc_opts;
+
+static const cli_opt mc_options[] = {
+    {"--runs", 0, CLI_VALUE}, {"--seed", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE},
+    {"--bias", 0, CLI_VALUE}, {"--gravity", 0, CLI_VALUE}, {"--rate", 0, CLI_VALUE},
+    {"--csv", 0, CLI_VALUE}, {"--sun-moon", 0, CLI_FLAG}, {"--quiet", 'q', CLI_FLAG},
+    CLI_OPT_END};
+
+static int
+set_option(void *ctx, const char *a, const char *val)
+{
+    mc_opts *o = ctx;
+    double v[3];
+    int st;
+    if (!a)
+        return cli_usage_error("unexpected argument '%s'", val);
+    if (!strcmp(a, "--sun-moon"))
+        return o->sc->sun_moon = 1, 0;
+    if (!strcmp(a, "-q") || !strcmp(a, "--quiet"))
+        return o->quiet = 1, 0;
+    if (!strcmp(a, "--runs"))
+        return cli_parse_int(a, val, 2, 1000000, &o->mc.runs);
+    if (!strcmp(a, "--seed")) {
+        int sd;
+        st = cli_parse_int(a, val, 0, 2147483647, &sd);
+        o->mc.seed0 = (unsigned long)sd;
+        return st;
+    }
+    if (!strcmp(a, "--sigma")) {
+        if (cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD") < 0)
+            return -1;
+        o->mc.sigma[0] = v[0]; o->mc.sigma[1] = v[1] * 1e-3; o->mc.sigma[2] = v[2] * 1e-3;
+        return v[0] > 0 && v[1] > 0 && v[2] > 0
+               ? 0 : cli_usage_error("--sigma: every sigma must be > 0");
+    }
+    if (!strcmp(a, "--bias")) {
+        if (cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD") < 0)
+            return -1;
+        o->bias[0] = v[0]; o->bias[1] = v[1] * 1e-3; o->bias[2] = v[2] * 1e-3;
+        /* 10 km and 100 mrad: five times the biases the solve is shown
+         * to converge from (README); beyond, a typo, not a radar */
+        if (cli_check_range(a, v[0], -1e4, 1e4, "R_M must be within 10 km") < 0
+            || cli_check_range(a, v[1], -100, 100, "A_MRAD must be within 100 mrad") < 0
+            || cli_check_range(a, v[2], -100, 100, "E_MRAD must be within 100 mrad") < 0)
+            return -1;
+        return 0;
+    }
+    if (!strcmp(a, "--gravity"))
+        return cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &o->sc->gravity);
+    if (!strcmp(a, "--rate")) {
+        if (cli_parse_double(a, val, &o->sc->rate_hz) < 0)
+            return -1;
+        return o->sc->rate_hz > 0 && o->sc->rate_hz <= 1000
+               ? 0 : cli_usage_error("--rate: expected (0, 1000] Hz");
+    }
+    return (o->csv = val), 0;   /* --csv */
+}
+
+/* the runs, the per-run CSV (csv, may be NULL) counted by the progress
+ * line on a terminal */
+static int
+run_mc(scenario *sc, const mc_opts *o, mc_summary *s, FILE *csv)
+{
+    progress pg;
+    FILE *lines;
+    int st;
+    progress_start(&pg, "run", o->mc.runs, o->quiet);
+    lines = progress_lines(&pg, csv, 1);   /* the CSV's header is not a run */
+    st = mc_run(sc, &o->mc, s, lines ? lines : csv);
+    if (lines)
+        fclose(lines);
+    progress_end(&pg);
+    return st;
+}
 
 int
 main(int argc, char **argv)
 {
     static scenario sc;
-    mc_config mc = {200, 1, {5.0, 0.14e-3, 0.14e-3}};
-    double v[3], bias[3] = {210.0, 11e-3, -21e-3};
-    const char *csv = NULL;
+    mc_opts o = {&sc, {200, 1, {5.0, 0.14e-3, 0.14e-3}}, {210.0, 11e-3, -21e-3}, NULL, 0};
     mc_summary s;
     cli_out out;
     int i, st;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     scenario_defaults(&sc);
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(usage_text, stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--sun-moon")) {
-            sc.sun_moon = 1;
-            continue;
-        }
-        if (!val)
-            return cli_usage_error("option '%s' needs a value (or is unknown)", a), 2;
-        i++;
-        if (!strcmp(a, "--runs")) st = cli_parse_int(a, val, 2, 1000000, &mc.runs);
-        else if (!strcmp(a, "--seed")) {
-            int sd;
-            st = cli_parse_int(a, val, 0, 2147483647, &sd);
-            mc.seed0 = (unsigned long)sd;
-        } else if (!strcmp(a, "--sigma")) {
-            st = cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD");
-            mc.sigma[0] = v[0]; mc.sigma[1] = v[1] * 1e-3; mc.sigma[2] = v[2] * 1e-3;
-            if (st >= 0 && !(v[0] > 0 && v[1] > 0 && v[2] > 0))
-                st = cli_usage_error("--sigma: every sigma must be > 0");
-        } else if (!strcmp(a, "--bias")) {
-            st = cli_parse_list(a, val, 3, 3, v, "R_M,A_MRAD,E_MRAD");
-            bias[0] = v[0]; bias[1] = v[1] * 1e-3; bias[2] = v[2] * 1e-3;
-            /* 10 km and 100 mrad: five times the biases the solve is shown
-             * to converge from (README); beyond, a typo, not a radar */
-            if (st >= 0 && (cli_check_range(a, v[0], -1e4, 1e4, "R_M must be within 10 km") < 0
-                            || cli_check_range(a, v[1], -100, 100, "A_MRAD must be within "
-                                               "100 mrad") < 0
-                            || cli_check_range(a, v[2], -100, 100, "E_MRAD must be within "
-                                               "100 mrad") < 0))
-                st = -1;
-        } else if (!strcmp(a, "--gravity"))
-            st = cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &sc.gravity);
-        else if (!strcmp(a, "--rate")) {
-            st = cli_parse_double(a, val, &sc.rate_hz);
-            if (st >= 0 && !(sc.rate_hz > 0 && sc.rate_hz <= 1000))
-                st = cli_usage_error("--rate: expected (0, 1000] Hz");
-        } else if (!strcmp(a, "--csv")) { csv = val; st = 0; }
-        else st = cli_usage_error("unknown option '%s'", a);
-        if (st < 0)
-            return 2;
-    }
+    st = cli_parse(argc, argv, mc_options, set_option, &o);
+    if (st == CLI_HELP)
+        fputs(usage_text, stdout);
+    if (st != CLI_RUN)
+        return st < 0 ? 2 : 0;
     for (i = 0; i < 3; i++)
-        sc.bias[i] = bias[i];
+        sc.bias[i] = o.bias[i];
     if ((st = scenario_run(&sc)) < 0) {
         fprintf(stderr, PROG ": simulation failed: %s\n", sc_strerror(st));
         return 1;
     }
     /* the CSV through a temporary renamed over it when complete (cli.h) */
-    if (csv && cli_out_open(&out, csv) < 0)
+    if (o.csv && cli_out_open(&out, o.csv) < 0)
         return 1;
-    st = mc_run(&sc, &mc, &s, csv ? out.f : NULL);
+    st = run_mc(&sc, &o, &s, o.csv ? out.f : NULL);
     if (st < 0)
         fprintf(stderr, PROG ": %s\n", sc_strerror(st));
-    if ((csv && cli_out_close(&out, st >= 0) < 0) || st < 0)
+    if ((o.csv && cli_out_close(&out, st >= 0) < 0) || st < 0)
         return 1;
     printf("%d runs (%d failed), %d observations per pass, max elevation %.1f deg, "
            "gravity %s, mean %.1f iterations\n", s.n_ok + s.n_fail, s.n_fail, sc.n,
            sc.max_el_rad / SC_DEG_RAD, models_gravity_names[sc.gravity], s.mean_iter);
-    printf("noise sigma %.3g m, %.3g mrad, %.3g mrad\n", mc.sigma[0], mc.sigma[1] * 1e3,
-           mc.sigma[2] * 1e3);
+    printf("noise sigma %.3g m, %.3g mrad, %.3g mrad\n", o.mc.sigma[0], o.mc.sigma[1] * 1e3,
+           o.mc.sigma[2] * 1e3);
     printf("%-10s %14s %12s %14s %14s %8s\n", "bias", "mean error", "std error",
            "sample sigma", "formal sigma", "ratio");
     for (i = 0; i < 3; i++) {

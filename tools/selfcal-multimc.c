@@ -16,6 +16,7 @@
 #include "cli.h"
 #include "models.h"
 #include "multimc.h"
+#include "progress.h"
 #include "selfcal/status.h"
 
 #define PROG "selfcal-multimc"
@@ -23,6 +24,7 @@
 static const char usage_text[] =
     "usage: " PROG " [--config NAME|all] [--runs N] [--seed S] [--rate HZ]\n"
     "                       [--gravity MODEL] [--no-sun-moon] [--dt-ms X] [--csv FILE]\n"
+    "                       [-q]\n"
     "\n"
     "Simulates a configuration once (full field, Sun and Moon by default, in\n"
     "simulator and estimator), then N times adds seeded white noise at the\n"
@@ -36,7 +38,15 @@ static const char usage_text[] =
     "  --gravity M     two-body | j2 | zonal6 | 20x20 | 40x40 (default 20x20)\n"
     "  --no-sun-moon   leave Sun and Moon out\n"
     "  --dt-ms X       a time-tag bias of X ms on radar 0, estimated\n"
-    "  --csv FILE      one line per run (the last configuration's runs when 'all')\n";
+    "  --csv FILE      one line per run (the last configuration's runs when 'all')\n"
+    "  -q, --quiet     no progress line (shown on stderr when it is a terminal)\n"
+    "  -h, --help      this text;  --version  the version\n";
+
+typedef struct {
+    multiscen *o;
+    int config, runs, seed, quiet;
+    const char *csv;
+} mmc_opts;
 
 static void
 print_rows(const multiscen *ms, const mmc_summary *s)
@@ -55,10 +65,30 @@ print_rows(const multiscen *ms, const mmc_summary *s)
         }
 }
 
+/* the runs, the per-run CSV (csv, may be NULL) counted by the progress
+ * line on a terminal */
 static int
-run_config(int config, const multiscen *opt, int runs, unsigned long seed, const char *csv)
+run_mmc(multiscen *ms, const char *name, const mmc_opts *m, mmc_summary *s, FILE *csv)
+{
+    char what[48];
+    progress pg;
+    FILE *lines;
+    int st;
+    snprintf(what, sizeof what, "%s: run", name);
+    progress_start(&pg, what, m->runs, m->quiet);
+    lines = progress_lines(&pg, csv, 1);   /* the CSV's header is not a run */
+    st = mmc_run(ms, m->runs, (unsigned long)m->seed, s, lines ? lines : csv);
+    if (lines)
+        fclose(lines);
+    progress_end(&pg);
+    return st;
+}
+
+static int
+run_config(int config, const multiscen *opt, const mmc_opts *m)
 {
     static multiscen ms;
+    const char *csv = m->csv;
     mmc_summary s;
     cli_out out;
     int st, k, nobs = 0;
@@ -79,7 +109,7 @@ run_config(int config, const multiscen *opt, int runs, unsigned long seed, const
         ms_free(&ms);
         return 1;
     }
-    st = mmc_run(&ms, runs, seed, &s, csv ? out.f : NULL);
+    st = run_mmc(&ms, ms_config_names[config], m, &s, csv ? out.f : NULL);
     if (csv && cli_out_close(&out, st >= 0) < 0 && st >= 0)
         st = -1;
     for (k = 0; k < ms.n_tracks; k++)
@@ -97,66 +127,70 @@ run_config(int config, const multiscen *opt, int runs, unsigned long seed, const
     return st < 0 || s.n_fail ? 1 : 0;
 }
 
+static const cli_opt mmc_options[] = {
+    {"--config", 0, CLI_VALUE}, {"--runs", 0, CLI_VALUE}, {"--seed", 0, CLI_VALUE},
+    {"--gravity", 0, CLI_VALUE}, {"--rate", 0, CLI_VALUE}, {"--dt-ms", 0, CLI_VALUE},
+    {"--csv", 0, CLI_VALUE}, {"--no-sun-moon", 0, CLI_FLAG}, {"--quiet", 'q', CLI_FLAG},
+    CLI_OPT_END};
+
 static int
-parse(int argc, char **argv, multiscen *o, int *config, int *runs, int *seed, const char **csv)
+set_option(void *ctx, const char *a, const char *val)
 {
     static const char *const cfgs[MS_N_CONFIG + 1] = {"single", "linked", "indep", "sats3",
                                                       "radars2", "radars2ref", "all"};
-    int i, st;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        double dt;
-        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
-            return fputs(usage_text, stdout), 1;
-        if (!strcmp(a, "--no-sun-moon")) {
-            o->sun_moon = 0;
-            continue;
-        }
-        if (!val)
-            return cli_usage_error("option '%s' needs a value (or is unknown)", a), -1;
-        i++;
-        if (!strcmp(a, "--config")) st = cli_parse_choice(a, val, cfgs, MS_N_CONFIG + 1, config);
-        else if (!strcmp(a, "--runs")) st = cli_parse_int(a, val, 2, 1000000, runs);
-        else if (!strcmp(a, "--seed")) st = cli_parse_int(a, val, 0, 2147483647, seed);
-        else if (!strcmp(a, "--gravity"))
-            st = cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
-        else if (!strcmp(a, "--rate")) {
-            st = cli_parse_double(a, val, &o->rate_hz);
-            if (st >= 0 && !(o->rate_hz > 0 && o->rate_hz <= 100))
-                st = cli_usage_error("--rate: expected (0, 100] Hz");
-        } else if (!strcmp(a, "--dt-ms")) {
-            st = cli_parse_double(a, val, &dt);
-            if (st >= 0 && !(fabs(dt) <= 100))
-                st = cli_usage_error("--dt-ms: expected |X| <= 100 ms");
-            o->bias[0][3] = dt * 1e-3;
-            o->estimate_dt = 1;
-        } else if (!strcmp(a, "--csv")) { *csv = val; st = 0; }
-        else st = cli_usage_error("unknown option '%s'", a);
-        if (st < 0)
+    mmc_opts *m = ctx;
+    multiscen *o = m->o;
+    double dt;
+    if (!a)
+        return cli_usage_error("unexpected argument '%s'", val);
+    if (!strcmp(a, "--no-sun-moon"))
+        return o->sun_moon = 0, 0;
+    if (!strcmp(a, "-q") || !strcmp(a, "--quiet"))
+        return m->quiet = 1, 0;
+    if (!strcmp(a, "--config"))
+        return cli_parse_choice(a, val, cfgs, MS_N_CONFIG + 1, &m->config);
+    if (!strcmp(a, "--runs"))
+        return cli_parse_int(a, val, 2, 1000000, &m->runs);
+    if (!strcmp(a, "--seed"))
+        return cli_parse_int(a, val, 0, 2147483647, &m->seed);
+    if (!strcmp(a, "--gravity"))
+        return cli_parse_choice(a, val, models_gravity_names, MODELS_N_GRAVITY, &o->gravity);
+    if (!strcmp(a, "--rate")) {
+        if (cli_parse_double(a, val, &o->rate_hz) < 0)
             return -1;
+        return o->rate_hz > 0 && o->rate_hz <= 100
+               ? 0 : cli_usage_error("--rate: expected (0, 100] Hz");
     }
-    return 0;
+    if (!strcmp(a, "--dt-ms")) {
+        if (cli_parse_double(a, val, &dt) < 0)
+            return -1;
+        o->bias[0][3] = dt * 1e-3;
+        o->estimate_dt = 1;
+        return fabs(dt) <= 100 ? 0 : cli_usage_error("--dt-ms: expected |X| <= 100 ms");
+    }
+    return (m->csv = val), 0;   /* --csv */
 }
 
 int
 main(int argc, char **argv)
 {
     static multiscen opt;
-    const char *csv = NULL;
-    int config = MS_N_CONFIG, runs = 200, seed = 1, st, c, bad = 0;
+    mmc_opts m = {&opt, MS_N_CONFIG, 200, 1, 0, NULL};
+    int st, c, bad = 0;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();   /* the Monte Carlo drivers call GSL themselves */
     ms_defaults(&opt, 0);
-    if ((st = parse(argc, argv, &opt, &config, &runs, &seed, &csv)) != 0)
-        return st > 0 ? 0 : 2;
+    st = cli_parse(argc, argv, mmc_options, set_option, &m);
+    if (st == CLI_HELP)
+        fputs(usage_text, stdout);
+    if (st != CLI_RUN)
+        return st < 0 ? 2 : 0;
     printf("| config | radar | bias | sample sigma | formal sigma | ratio | mean error | "
            "corr with orbit |\n|---|---|---|---|---|---|---|---|\n");
     for (c = 0; c < MS_N_CONFIG; c++) {
-        if (config != MS_N_CONFIG && c != config)
+        if (m.config != MS_N_CONFIG && c != m.config)
             continue;
-        bad |= run_config(c, &opt, runs, (unsigned long)seed, csv);
+        bad |= run_config(c, &opt, &m);
         fflush(stdout);
     }
     return bad;
