@@ -45,8 +45,8 @@ static const char usage_text[] =
     "Options:\n"
     "  --pass N            cut: the N-th pass (1-based; default: every pass)\n"
     "  --tdm               cut: write TDMs instead of CSVs\n"
-    "  -o OUT              cut: the file (one pass)\n"
-    "  -d DIR              cut: a directory (created), one file per pass:\n"
+    "  -o OUT, --output OUT  cut: the file (one pass)\n"
+    "  -d DIR, --dir DIR   cut: a directory (created), one file per pass:\n"
     "                      pass-NNN.csv (or .tdm)\n"
     "  --arc-gap S         a gap between tags longer than S seconds ends a pass\n"
     "                      (default the longer of 60 s and 10 median sampling\n"
@@ -59,7 +59,7 @@ static const char usage_text[] =
     "not exist) or a write error; 2 usage error.\n";
 
 typedef struct {
-    int cut, tdm, pass;
+    int command, cut, tdm, pass;   /* command: 'list' or 'cut' read */
     double arc_gap_s;
     const char *cap, *out, *dir, *leap_path, *station_name, *object;
 } cap_opts;
@@ -70,9 +70,9 @@ set_value(void *ctx, const char *opt, const char *v)
     cap_opts *o = ctx;
     if (!strcmp(opt, "--pass"))
         return cli_parse_int(opt, v, 1, MAX_ARCS, &o->pass);
-    if (!strcmp(opt, "-o"))
+    if (!strcmp(opt, "-o") || !strcmp(opt, "--output"))
         return (o->out = v), 0;
-    if (!strcmp(opt, "-d"))
+    if (!strcmp(opt, "-d") || !strcmp(opt, "--dir"))
         return (o->dir = v), 0;
     if (!strcmp(opt, "--leap-seconds"))
         return (o->leap_path = v), 0;
@@ -89,34 +89,43 @@ set_value(void *ctx, const char *opt, const char *v)
     return cli_usage_error("unknown option '%s'", opt);
 }
 
-/* 0 run, 1 help, -1 usage error */
+static const cli_opt capture_options[] = {
+    {"--pass", 0, CLI_VALUE}, {"--output", 'o', CLI_VALUE}, {"--dir", 'd', CLI_VALUE},
+    {"--leap-seconds", 0, CLI_VALUE}, {"--station-name", 0, CLI_VALUE},
+    {"--object", 0, CLI_VALUE}, {"--arc-gap", 0, CLI_VALUE}, {"--tdm", 0, CLI_FLAG},
+    CLI_OPT_END};
+
+/* the command first ('list' or 'cut'), then options and the CAPTURE */
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    cap_opts *o = ctx;
+    if (!o->command) {
+        if (opt || (strcmp(v, "list") && strcmp(v, "cut")))
+            return cli_usage_error("expected a command: 'list' or 'cut'");
+        o->cut = !strcmp(v, "cut");
+        return (o->command = 1), 0;
+    }
+    if (!opt) {
+        if (o->cap)
+            return cli_usage_error("more than one capture ('%s', '%s')", o->cap, v);
+        return (o->cap = v), 0;
+    }
+    if (!v)
+        return (o->tdm = 1), 0;   /* --tdm */
+    return set_value(o, opt, v);
+}
+
+/* CLI_RUN, CLI_HELP, CLI_VERSION (printed) or -1 (usage error) */
 static int
 parse_args(int argc, char **argv, cap_opts *o)
 {
-    int i;
+    int st;
     memset(o, 0, sizeof *o);
-    if (argc >= 2 && (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")))
-        return 1;
-    if (argc < 2 || (strcmp(argv[1], "list") && strcmp(argv[1], "cut")))
-        return cli_usage_error("expected 'list' or 'cut' (see --help)");
-    o->cut = !strcmp(argv[1], "cut");
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
-            return 1;
-        if (!strcmp(a, "--tdm")) {
-            o->tdm = 1;
-            continue;
-        }
-        if (a[0] != '-') {
-            if (o->cap)
-                return cli_usage_error("more than one capture ('%s', '%s')", o->cap, a);
-            o->cap = a;
-            continue;
-        }
-        if (cli_take_value(argc, argv, &i, set_value, o) < 0)
-            return -1;
-    }
+    if ((st = cli_parse(argc, argv, capture_options, on_option, o)) != CLI_RUN)
+        return st;
+    if (!o->command)
+        return cli_usage_error("expected a command: 'list' or 'cut'");
     if (!o->cap)
         return cli_usage_error("no CAPTURE");
     if (!o->cut && (o->out || o->dir || o->tdm || o->pass))
@@ -244,11 +253,11 @@ main(int argc, char **argv)
     cap_opts o;
     int st;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();
     st = parse_args(argc, argv, &o);
-    if (st == 1) {
+    if (st == CLI_VERSION)
+        return EX_OK;
+    if (st == CLI_HELP) {
         fputs(usage_text, stdout);
         return EX_OK;
     }

@@ -375,29 +375,45 @@ check_opts(const emu_opts *o)
     return 0;
 }
 
-/* 0 ok, 1 help, -1 usage error */
+static const cli_opt emu_options[] = {
+    {"--modbus-tcp", 0, CLI_VALUE}, {"--map", 0, CLI_VALUE}, {"--slave", 0, CLI_VALUE},
+    {"--speed", 0, CLI_VALUE}, {"--max-lag-ms", 0, CLI_VALUE}, {"--gap", 0, CLI_VALUE},
+    {"--range-every", 0, CLI_VALUE}, {"--target", 0, CLI_VALUE}, {"--targets", 0, CLI_VALUE},
+    {"--link", 0, CLI_VALUE}, {"--seed", 0, CLI_VALUE}, {"--garbage", 0, CLI_VALUE},
+    {"--bad-crc", 0, CLI_VALUE}, {"--drop", 0, CLI_VALUE}, {"--truncate", 0, CLI_VALUE},
+    {"--exception", 0, CLI_VALUE}, {"--delay", 0, CLI_VALUE}, {"--delay-ms", 0, CLI_VALUE},
+    {"--zero-report-delay-ms", 0, CLI_VALUE}, {"--reconnect-ms", 0, CLI_VALUE},
+    {"--disconnect-after", 0, CLI_VALUE}, {"--down-at", 0, CLI_VALUE},
+    {"--down-for", 0, CLI_VALUE}, {"--storm-at", 0, CLI_VALUE}, {"--storm-for", 0, CLI_VALUE},
+    {"--storm-rate", 0, CLI_VALUE}, {"--storm-cut", 0, CLI_VALUE},
+    {"--future-at", 0, CLI_VALUE}, {"--future-days", 0, CLI_VALUE},
+    {"--tag-shift-at", 0, CLI_VALUE}, {"--tag-shift", 0, CLI_VALUE},
+    {"--ready-file", 0, CLI_VALUE}, {"--stats-file", 0, CLI_VALUE}, {"--serial", 0, CLI_FLAG},
+    {"--modbus-rtu", 0, CLI_FLAG}, {"--step", 0, CLI_FLAG}, {"--no-time-tag", 0, CLI_FLAG},
+    {"--exit-at-end", 0, CLI_FLAG}, {"--start-on-connect", 0, CLI_FLAG},
+    {"--start-on-poll", 0, CLI_FLAG}, CLI_OPT_END};
+
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    emu_opts *o = ctx;
+    if (!opt) {
+        if (o->n_files == EMU_MAX_FILES)
+            return cli_usage_error("at most %d passes", EMU_MAX_FILES);
+        o->files[o->n_files++] = v;
+        return 0;
+    }
+    if (!v)
+        return set_flag(o, opt) == 0 ? 0 : -1;
+    return set_value(o, opt, v);
+}
+
+/* CLI_RUN, CLI_HELP, CLI_VERSION (printed) or -1 (usage error) */
 static int
 parse_args(int argc, char **argv, emu_opts *o)
 {
-    int i;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help"))
-            return 1;
-        if (a[0] != '-') {
-            if (o->n_files == EMU_MAX_FILES)
-                return cli_usage_error("at most %d passes", EMU_MAX_FILES);
-            o->files[o->n_files++] = a;
-        } else if (set_flag(o, a) == 0) {
-            continue;
-        } else if (i + 1 < argc) {
-            if (set_value(o, a, argv[++i]) < 0)
-                return -1;
-        } else {
-            return cli_usage_error("option '%s' needs a value (or is unknown)", a);
-        }
-    }
-    return check_opts(o);
+    int st = cli_parse(argc, argv, emu_options, on_option, o);
+    return st != CLI_RUN ? st : check_opts(o);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -1487,8 +1503,6 @@ main(int argc, char **argv)
     struct sigaction sa;
     int st;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     e.o.speed = 1.0;
     e.o.gap_s = 5.0;
     e.o.range_every = 1;
@@ -1507,11 +1521,10 @@ main(int argc, char **argv)
     e.o.p_storm_cut = 0.25;
     e.master = e.slave_fd = -1;
     st = parse_args(argc, argv, &e.o);
-    if (st != 0) {
-        if (st == 1)
-            fputs(usage_text, stdout), fputs(usage_text2, stdout);
-        return st == 1 ? EX_OK : EX_USAGE;
-    }
+    if (st == CLI_HELP)
+        fputs(usage_text, stdout), fputs(usage_text2, stdout);
+    if (st != CLI_RUN)
+        return st < 0 ? EX_USAGE : EX_OK;
     e.rng = e.o.seed;
     if ((st = load_all(&e)) != EX_OK)
         return st;

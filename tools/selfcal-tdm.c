@@ -131,33 +131,47 @@ set_value(void *ctx, const char *opt, const char *v)
     return cli_usage_error("unknown option '%s'", opt);
 }
 
-/* returns 0 ok, 1 help printed, -1 usage error */
+static const cli_opt tdm_options[] = {
+    {"--station-name", 0, CLI_VALUE}, {"--object", 0, CLI_VALUE},
+    {"--originator", 0, CLI_VALUE}, {"--message-id", 0, CLI_VALUE},
+    {"--creation-date", 0, CLI_VALUE}, {"--leap-seconds", 0, CLI_VALUE},
+    {"--csv-map", 0, CLI_VALUE}, {"--output", 'o', CLI_VALUE},
+    {"--segment-gap", 0, CLI_VALUE}, {"--range-units", 0, CLI_VALUE},
+    {"--range", 0, CLI_VALUE}, {"--tag", 0, CLI_VALUE}, {"--xml", 0, CLI_FLAG}, CLI_OPT_END};
+
+/* the command first (mode -1 until it is read), then options and the one
+ * input FILE in any order */
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    static const char *const modes[] = {"to-tdm", "to-csv", "check"};
+    opts *o = ctx;
+    if (!opt && o->mode < 0)
+        return cli_parse_choice("command", v, modes, 3, &o->mode);
+    if (o->mode < 0)
+        return cli_usage_error("expected a command (to-tdm, to-csv or check) before %s", opt);
+    if (!opt) {
+        if (o->in)
+            return cli_usage_error("more than one input file ('%s', '%s')", o->in, v);
+        return (o->in = v), 0;
+    }
+    if (!v)
+        return (o->xml = 1), 0;   /* --xml */
+    return set_value(o, opt, v);
+}
+
+/* returns CLI_RUN, CLI_HELP, CLI_VERSION (printed) or -1 (usage error) */
 static int
 parse_args(int argc, char **argv, opts *o)
 {
-    static const char *const modes[] = {"to-tdm", "to-csv", "check"};
-    int i;
+    int st;
     tdm_write_defaults(&o->wc);
     tdm_read_defaults(&o->rc);
-    for (i = 1; i < argc; i++)
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
-            return 1;
-    if (argc < 2)
+    o->mode = -1;
+    if ((st = cli_parse(argc, argv, tdm_options, on_option, o)) != CLI_RUN)
+        return st;
+    if (o->mode < 0)
         return cli_usage_error("expected a command: to-tdm, to-csv or check");
-    if (cli_parse_choice("command", argv[1], modes, 3, &o->mode) < 0)
-        return -1;
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--xml")) {
-            o->xml = 1;
-        } else if (a[0] != '-' || !strcmp(a, "-")) {
-            if (o->in)
-                return cli_usage_error("more than one input file ('%s', '%s')", o->in, a);
-            o->in = a;
-        } else if (cli_take_value(argc, argv, &i, set_value, o) < 0) {
-            return -1;
-        }
-    }
     if (!o->in)
         return cli_usage_error("no input FILE");
     if (o->mode == 2 && o->out)
@@ -301,11 +315,11 @@ main(int argc, char **argv)
     char msg[512];
     int use_lt = 0, st;
     cli_set_prog(PROG);
-    if (cli_version(argc, argv, PROG))
-        return 0;
     sc_gsl_quiet();
     st = parse_args(argc, argv, &o);
-    if (st == 1) {
+    if (st == CLI_VERSION)
+        return EX_OK;
+    if (st == CLI_HELP) {
         fputs(usage_text, stdout);
         return EX_OK;
     }

@@ -1,7 +1,7 @@
 /*
  * selfcalctl - talk to selfcald over its control socket.
  *
- * usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND
+ * usage: selfcalctl [--socket PATH] [--json] [--timeout S] [--interval S] COMMAND
  *   COMMAND: status | passes | corrections | campaign | reports | report ID
  *            | approve | pause | resume
  *            | watch [--interval S] (status every S seconds until interrupted)
@@ -41,7 +41,7 @@
 enum { EXIT_OK = 0, EXIT_REFUSED = 1, EXIT_USAGE = 2, EXIT_UNREACHABLE = 3 };
 
 static const char usage_text[] =
-    "usage: selfcalctl [--socket PATH] [--json] [--timeout S] COMMAND\n"
+    "usage: selfcalctl [--socket PATH] [--json] [--timeout S] [--interval S] COMMAND\n"
     "  status       units, link health, time sync, current pass, last and fused\n"
     "               estimates, write-back state, fault counters\n"
     "  passes       every recorded pass and its estimate\n"
@@ -63,6 +63,9 @@ static const char usage_text[] =
     "  --interval S   watch: seconds between refreshes, (0.2, 3600]\n"
     "  --timeout S    give up when the daemon has not answered within S seconds\n"
     "                 (default 10)\n"
+    "  -h, --help     this text;  --version  the version\n"
+    "Options may come before or after the command; a value as the next argument\n"
+    "or after '='.\n"
     "Exit status: 0 ok (an action confirmed by the daemon); 1 refused by the daemon;\n"
     "2 usage; 3 daemon unreachable (no connection, no reply within the timeout, busy).\n";
 
@@ -273,46 +276,70 @@ watch(const char *path, int json, double timeout_s, double interval_s)
     return EXIT_OK;
 }
 
+/* one line "selfcalctl: what 'arg'" and the --help hint; EXIT_USAGE */
 static int
 bad_usage(const char *what, const char *arg)
 {
-    fprintf(stderr, "selfcalctl: %s%s%s%s\n%s", what, arg ? " '" : "", arg ? arg : "",
-            arg ? "'" : "", usage_text);
+    cli_usage_error("%s%s%s%s", what, arg ? " '" : "", arg ? arg : "", arg ? "'" : "");
     return EXIT_USAGE;
+}
+
+typedef struct {
+    const char *path, *cmd, *arg;
+    double timeout_s, interval_s;
+    int json;
+} ctl_opts;
+
+static const cli_opt ctl_options[] = {
+    {"--socket", 0, CLI_VALUE}, {"--timeout", 0, CLI_VALUE}, {"--interval", 0, CLI_VALUE},
+    {"--json", 0, CLI_FLAG}, CLI_OPT_END};
+
+/* options anywhere; the first operand the command, a second one only
+ * for report (its ID) */
+static int
+on_option(void *ctx, const char *opt, const char *v)
+{
+    ctl_opts *o = ctx;
+    char *end;
+    if (!opt) {
+        if (!o->cmd)
+            o->cmd = v;
+        else if (!strcmp(o->cmd, "report") && !o->arg)
+            o->arg = v;
+        else
+            return bad_usage("bad argument", v), -1;
+    } else if (!strcmp(opt, "--json")) {
+        o->json = 1;
+    } else if (!strcmp(opt, "--socket")) {
+        o->path = v;
+    } else if (!strcmp(opt, "--timeout")) {
+        o->timeout_s = strtod(v, &end);
+        if (*end || end == v || !(o->timeout_s > 0 && o->timeout_s <= 3600))
+            return bad_usage("--timeout: not a number of seconds in (0, 3600]:", v), -1;
+    } else {   /* --interval */
+        o->interval_s = strtod(v, &end);
+        if (*end || end == v || !(o->interval_s > 0.2 && o->interval_s <= 3600))
+            return bad_usage("--interval: not a number of seconds in (0.2, 3600]:", v), -1;
+    }
+    return 0;
 }
 
 int
 main(int argc, char **argv)
 {
-    const char *path = DEFAULT_SOCKET, *cmd = NULL, *arg = NULL;
-    double timeout_s = DEFAULT_TIMEOUT_S, interval_s = 2.0;
-    char *end;
-    int i, k, json = 0;
-    if (cli_version(argc, argv, "selfcalctl"))
-        return EXIT_OK;
+    ctl_opts o = {DEFAULT_SOCKET, NULL, NULL, DEFAULT_TIMEOUT_S, 2.0, 0};
+    const char *path, *cmd, *arg;
+    double timeout_s, interval_s;
+    int k, json, st;
+    cli_set_prog("selfcalctl");
     signal(SIGPIPE, SIG_IGN);
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
-            return fputs(usage_text, stdout), EXIT_OK;
-        if (!strcmp(argv[i], "--json"))
-            json = 1;
-        else if (!strcmp(argv[i], "--socket") && i + 1 < argc)
-            path = argv[++i];
-        else if (!strcmp(argv[i], "--timeout") && i + 1 < argc) {
-            timeout_s = strtod(argv[++i], &end);
-            if (*end || end == argv[i] || !(timeout_s > 0 && timeout_s <= 3600))
-                return bad_usage("--timeout: not a number of seconds in (0, 3600]:", argv[i]);
-        } else if (!strcmp(argv[i], "--interval") && i + 1 < argc) {
-            interval_s = strtod(argv[++i], &end);
-            if (*end || end == argv[i] || !(interval_s > 0.2 && interval_s <= 3600))
-                return bad_usage("--interval: not a number of seconds in (0.2, 3600]:", argv[i]);
-        } else if (!cmd && argv[i][0] != '-')
-            cmd = argv[i];
-        else if (cmd && !strcmp(cmd, "report") && !arg && argv[i][0] != '-')
-            arg = argv[i];
-        else
-            return bad_usage("bad argument", argv[i]);
-    }
+    st = cli_parse(argc, argv, ctl_options, on_option, &o);
+    if (st == CLI_HELP)
+        fputs(usage_text, stdout);
+    if (st != CLI_RUN)
+        return st < 0 ? EXIT_USAGE : EXIT_OK;
+    path = o.path, cmd = o.cmd, arg = o.arg, json = o.json;
+    timeout_s = o.timeout_s, interval_s = o.interval_s;
     if (strlen(path) >= sizeof(((struct sockaddr_un *)0)->sun_path))
         return bad_usage("socket path too long:", path);
     if (cmd && !strcmp(cmd, "watch"))
