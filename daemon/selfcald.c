@@ -17,6 +17,7 @@
  */
 #define _GNU_SOURCE /* ppoll */
 #include <errno.h>
+#include <getopt.h>
 #include <malloc.h>
 #include <math.h>
 #include <poll.h>
@@ -58,6 +59,8 @@ static const char usage_text[] =
     "                 live units; repeatable; exits when all are done\n"
     "  --stay         after the replay, keep serving until SIGTERM\n"
     "  --check        check the configuration and exit (0 valid, 1 not)\n"
+    "  -h, --help     this text;  --version  the version\n"
+    "Options take their value as the next argument or after '='.\n"
     "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage;\n"
     "3 another selfcald holds the state directory or the control socket.\n";
 
@@ -75,32 +78,57 @@ static struct {
     double next_status;
 } M;
 
+/* one line "selfcald: <before>ARG<after>" (an option without its
+ * "=value") and the --help hint; -1 */
+static int
+usage_error(const char *before, const char *arg, const char *after)
+{
+    int n = (int)(strncmp(arg, "--", 2) ? strlen(arg) : strcspn(arg, "="));
+    fprintf(stderr, "selfcald: %s%.*s%s\n(selfcald --help for the options)\n", before, n, arg,
+            after);
+    return -1;
+}
+
+/* 0 run, 1 help or version printed, -1 usage error */
 static int
 parse_args(int argc, char **argv, opts *o)
 {
-    int i;
+    enum { OPT_CONFIG = 256, OPT_REPLAY, OPT_STDERR, OPT_STAY, OPT_CHECK, OPT_VERSION };
+    static const struct option lo[] = {
+        {"config", required_argument, NULL, OPT_CONFIG},
+        {"replay", required_argument, NULL, OPT_REPLAY},
+        {"stderr", no_argument, NULL, OPT_STDERR}, {"stay", no_argument, NULL, OPT_STAY},
+        {"check", no_argument, NULL, OPT_CHECK}, {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, OPT_VERSION}, {NULL, 0, NULL, 0}};
+    int c;
     memset(o, 0, sizeof(*o));
     o->config = SCD_CONF_DEFAULT_PATH;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help"))
-            return fputs(usage_text, stdout), 1;
-        if (!strcmp(argv[i], "--version"))
-            return printf("selfcald (selfcal) %s\n", SELFCAL_VERSION_STRING), 1;
-        if (!strcmp(argv[i], "--stderr"))
-            o->to_stderr = 1;
-        else if (!strcmp(argv[i], "--stay"))
-            o->stay = 1;
-        else if (!strcmp(argv[i], "--check"))
-            o->check = o->to_stderr = 1;
-        else if (!strcmp(argv[i], "--config") && i + 1 < argc)
-            o->config = argv[++i];
-        else if (!strcmp(argv[i], "--replay") && i + 1 < argc && o->n_replay < 64)
-            o->replay[o->n_replay++] = argv[++i];
-        else {
-            fprintf(stderr, "selfcald: bad argument '%s' (see --help)\n", argv[i]);
-            return -1;
+    opterr = 0;   /* our own one-line messages */
+    while ((c = getopt_long(argc, argv, "+:h", lo, NULL)) != -1) {
+        switch (c) {
+        case 'h': return fputs(usage_text, stdout), 1;
+        case OPT_VERSION: return printf("selfcald (selfcal) %s\n", SELFCAL_VERSION_STRING), 1;
+        case OPT_STDERR: o->to_stderr = 1; break;
+        case OPT_STAY: o->stay = 1; break;
+        case OPT_CHECK: o->check = o->to_stderr = 1; break;
+        case OPT_CONFIG: o->config = optarg; break;
+        case OPT_REPLAY:
+            if (o->n_replay == 64)
+                return usage_error("--replay ", optarg, ": at most 64 replays");
+            o->replay[o->n_replay++] = optarg;
+            break;
+        case ':': return usage_error("", argv[optind - 1], " needs a value");
+        default:   /* '?': unknown, or a value given to a flag */
+            if (optopt >= OPT_STDERR || optopt == 'h')
+                return usage_error("", argv[optind - 1], " takes no value");
+            if (optopt)
+                return fprintf(stderr, "selfcald: unknown option '-%c'\n(selfcald --help for "
+                               "the options)\n", optopt), -1;
+            return usage_error("unknown option '", argv[optind - 1], "'");
         }
     }
+    if (optind < argc)
+        return usage_error("unexpected argument '", argv[optind], "'");
     return 0;
 }
 
