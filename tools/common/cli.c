@@ -112,23 +112,6 @@ cli_parse_ulong(const char *opt, const char *s, unsigned long *x)
 }
 
 int
-cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx)
-{
-    const char *a = argv[*i], *eq = strchr(a, '=');
-    char name[64];
-    if (eq && a[0] == '-' && a[1] == '-' && (size_t)(eq - a) < sizeof(name)) {
-        memcpy(name, a, (size_t)(eq - a));
-        name[eq - a] = '\0';
-        return set(ctx, name, eq + 1);
-    }
-    if (*i + 1 < argc) {
-        (*i)++;
-        return set(ctx, a, argv[*i]);
-    }
-    return cli_usage_error("option '%s' needs a value (or is unknown)", a);
-}
-
-int
 cli_check_range(const char *opt, double x, double lo, double hi, const char *why)
 {
     if (!(x >= lo && x <= hi))
@@ -214,18 +197,6 @@ cli_out_close(cli_out *o, int ok)
     o->tmp = NULL;
     o->f = NULL;
     return ok ? 0 : -1;
-}
-
-int
-cli_version(int argc, char **argv, const char *prog)
-{
-    int i;
-    for (i = 1; i < argc && strcmp(argv[i], "--"); i++)
-        if (!strcmp(argv[i], "--version")) {
-            printf("%s (selfcal) %s\n", prog, SELFCAL_VERSION_STRING);
-            return 1;
-        }
-    return 0;
 }
 
 /* cli_parse's getopt_long values: a table entry is 256 + its index (so a

@@ -12,10 +12,6 @@
 void cli_set_prog(const char *prog);
 const char *cli_prog(void);
 
-/* cli_version - when an argument is "--version" (before a "--"): print
- * "PROG (selfcal) VERSION" on stdout and return 1; else 0 */
-int cli_version(int argc, char **argv, const char *prog);
-
 /* print "PROG: <formatted>" and the --help hint; returns -1 */
 int cli_usage_error(const char *fmt, ...)
 #if defined(__GNUC__)
@@ -31,14 +27,8 @@ int cli_parse_double(const char *opt, const char *s, double *x);
 int cli_parse_int(const char *opt, const char *s, int lo, int hi, int *x);
 int cli_parse_ulong(const char *opt, const char *s, unsigned long *x);
 
-/*
- * cli_take_value - the value of the option argv[*i], given as
- * "--name=value" or as the next argument (then *i is advanced), handed to
- * set(ctx, name, value); returns set's result, or -1 with a message when
- * no value follows.
- */
+/* an option's (or operand's) handler: 0 taken, -1 error (message printed) */
 typedef int (*cli_set_fn)(void *ctx, const char *name, const char *value);
-int cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx);
 /*
  * cli_parse - the command line through getopt_long, driven by a table:
  * every long option as "--name=value" or "--name value", short ones as
@@ -52,7 +42,7 @@ int cli_take_value(int argc, char **argv, int *i, cli_set_fn set, void *ctx);
  * value or a value given to a flag is one line "PROG: ..." and the --help
  * hint (opterr is 0: getopt's own messages are not printed).
  * Returns CLI_RUN, CLI_HELP (-h/--help: the caller prints its usage),
- * CLI_VERSION (printed here, as cli_version), or -1 (set() failed, or a
+ * CLI_VERSION (printed here: "PROG (selfcal) VERSION" on stdout), or -1 (set() failed, or a
  * usage error, its message printed).
  */
 enum { CLI_FLAG = 0, CLI_VALUE = 1 };
