@@ -89,6 +89,10 @@ if(SELFCAL_BUILD_DAEMON AND NOT SELFCAL_BUILD_IO)
 endif()
 find_package(Threads REQUIRED)
 
+# install() rules without a COMPONENT (the programs of daemon/ and tools/)
+# belong to the "tools" component, the selfcal package (cmake/Packaging.cmake)
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME tools)
+
 # The layers, each a folder and a library; dependencies run one way
 # (scripts/check-layers.sh checks the includes):
 #   lib/ + include/selfcal/  libselfcal          <- GSL, ERFA
@@ -122,30 +126,55 @@ if(SELFCAL_BUILD_TESTS)
 endif()
 
 # --- install ------------------------------------------------------------------------
+# Components (one Debian package each, cmake/Packaging.cmake): lib (the
+# shared library), dev (headers, static library, .so link, .pc, CMake
+# package), tools (programs, man pages, systemd files, data).
 install(DIRECTORY include/selfcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        PATTERN "*.in" EXCLUDE)
+        COMPONENT dev PATTERN "*.in" EXCLUDE)
 install(FILES ${SELFCAL_GEN_INCLUDE}/selfcal/version.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/selfcal)
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/selfcal COMPONENT dev)
+# shared library mode 0644 (not executable), as Debian wants
 install(TARGETS selfcal selfcal_static EXPORT selfcalTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev
+          PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT lib
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${SELFCAL_GRAVITY_TXT} DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal/gravity)
-# man pages (man/): tools in section 1, the daemon's config in 5, the daemon in 8
+install(FILES ${SELFCAL_GRAVITY_TXT} DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal/gravity
+        COMPONENT tools)
+# man pages (man/): tools in section 1, the daemon's config in 5, the daemon
+# in 8.  selfcald.8 names the installed example configuration under
+# /usr/share/selfcal: the installed copy gets this install's data directory.
 file(GLOB SELFCAL_MAN1 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.1)
 file(GLOB SELFCAL_MAN5 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.5)
 file(GLOB SELFCAL_MAN8 ${CMAKE_CURRENT_SOURCE_DIR}/man/*.8)
-install(FILES ${SELFCAL_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
-install(FILES ${SELFCAL_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
-install(FILES ${SELFCAL_MAN8} DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
-# systemd unit, sysusers and tmpfiles snippets, the example configuration
-install(FILES conf/selfcald.service DESTINATION lib/systemd/system)
-install(FILES conf/selfcal.sysusers DESTINATION lib/sysusers.d RENAME selfcal.conf)
-install(FILES conf/selfcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME selfcal.conf)
-install(FILES conf/selfcald.conf.example DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal)
+list(REMOVE_ITEM SELFCAL_MAN8 ${CMAKE_CURRENT_SOURCE_DIR}/man/selfcald.8)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS man/selfcald.8)
+file(READ man/selfcald.8 SELFCAL_MAN_TEXT)
+string(REPLACE "/usr/share/selfcal/" "${CMAKE_INSTALL_FULL_DATADIR}/selfcal/"
+       SELFCAL_MAN_TEXT "${SELFCAL_MAN_TEXT}")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/man/selfcald.8
+     CONTENT "${SELFCAL_MAN_TEXT}" @ONLY)
+install(FILES ${SELFCAL_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT tools)
+install(FILES ${SELFCAL_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5 COMPONENT tools)
+install(FILES ${SELFCAL_MAN8} ${CMAKE_CURRENT_BINARY_DIR}/man/selfcald.8
+        DESTINATION ${CMAKE_INSTALL_MANDIR}/man8 COMPONENT tools)
+# systemd unit (ExecStart= and --config from the install's sbindir and
+# sysconfdir: conf/selfcald.service.in), sysusers and tmpfiles snippets, the
+# example configurations (selfcald.8: FILES).  The unit goes to
+# PREFIX/lib/systemd/system; the Debian package moves it to
+# /lib/systemd/system (packaging/deb-stage.cmake).
+configure_file(conf/selfcald.service.in ${CMAKE_CURRENT_BINARY_DIR}/conf/selfcald.service @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/conf/selfcald.service
+        DESTINATION lib/systemd/system COMPONENT tools)
+install(FILES conf/selfcal.sysusers DESTINATION lib/sysusers.d RENAME selfcal.conf
+        COMPONENT tools)
+install(FILES conf/selfcal.tmpfiles DESTINATION lib/tmpfiles.d RENAME selfcal.conf
+        COMPONENT tools)
+install(FILES conf/selfcald.conf.example conf/selfcal.conf.example
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/selfcal COMPONENT tools)
 install(EXPORT selfcalTargets NAMESPACE selfcal::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal COMPONENT dev)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/selfcalConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfig.cmake
@@ -154,11 +183,14 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/selfcalConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/selfcal COMPONENT dev)
 # relocatable .pc: prefix relative to the file itself, so that an install
 # with `cmake --install --prefix DIR` is usable from DIR
 file(RELATIVE_PATH SELFCAL_PC_TO_PREFIX
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/selfcal.pc.in ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/selfcal.pc
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev)
+
+# --- packages: cpack -G DEB (docs/packaging.md) ------------------------------------
+include(cmake/Packaging.cmake)
