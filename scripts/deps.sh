@@ -4,11 +4,12 @@
 set -euo pipefail
 # core: the library and tools; io: serial/Modbus/systemd for the daemon
 # and its tests; ci: static analysis, fuzzing (clang's libFuzzer), systemd
-# unit checks, headless Chromium for the report test
+# unit checks, headless Chromium for the report test, lintian and file
+# (CPack's dpkg-shlibdeps step) for the Debian packages
 PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
       libinih-dev libxml2-dev libserialport-dev libmodbus-dev libsystemd-dev python3"
 [ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base
-      python3-venv"
+      python3-venv lintian file"
 # ci: another tool's CCSDS orbit-message parser (beyond, from PyPI) in a
 # venv for sh_oem_beyond (which skips, 77, without it); a failed download
 # leaves the test skipped, not the CI broken
