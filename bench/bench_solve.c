@@ -22,6 +22,10 @@
 
 static sc_traj_node nodes[NODES];
 
+/* the solution of the last run, printed with the times: a faster kernel
+ * must give the same biases */
+static sc_est_result g_last;
+
 static double
 median_solve(scenario *s, int runs, int *n_obs, int *iters)
 {
@@ -45,7 +49,17 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     free(t);
     *n_obs = n;
     *iters = r.iterations;
+    g_last = r;
     return med;
+}
+
+/* R0, A0, E0 and their sigmas of the last solve (m, mrad) */
+static void
+print_biases(void)
+{
+    printf("    R0 %.9f +- %.6f m  A0 %.12f +- %.9f mrad  E0 %.12f +- %.9f mrad\n",
+           g_last.bias[0], g_last.sigma[6], g_last.bias[1] * 1e3, g_last.sigma[7] * 1e3,
+           g_last.bias[2] * 1e3, g_last.sigma[8] * 1e3);
 }
 
 static void
@@ -81,11 +95,13 @@ main(int argc, char **argv)
     t = median_solve(&s, runs, &n, &it);
     printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, J2..J6, light time", n, it,
            t * 1e3, t / n * 1e6);
+    print_biases();
     scenario_free(&s);
     setup(&s, MODELS_FIELD20, 1, 20.0);
     t = median_solve(&s, runs, &n, &it);
     printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, 20x20+Sun+Moon, light time",
            n, it, t * 1e3, t / n * 1e6);
+    print_biases();
     scenario_free(&s);
     for (k = 0; k < 3; k++) {
         setup(&s, MODELS_ZONAL6, 0, rates[k]);

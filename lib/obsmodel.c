@@ -90,6 +90,9 @@ typedef struct {
     double xb[6];                /* satellite at t_b (inertial) */
     double sr[3], vsr[3];        /* station at t_r */
     double s_t[3], vst[3];       /* station at t_t */
+    double ud[3], uu[3];         /* unit vectors station -> satellite, down
+                                    (S(t_r) -> X_b) and up (S(t_t) -> X_b):
+                                    set by unit_vectors, for the derivatives */
     int iter;
 } lt_geom;
 
@@ -309,16 +312,14 @@ mat_vec(double a[3][3], const double x[3], double y[3])
 static void
 time_factors(const obs_ctx *c, const lt_geom *g, double *dtb, double *kr1, double *kt1)
 {
-    double ud[3], uu[3], cc = c->oc->c_m_s, vrel_d[3], vrel_u[3];
+    double cc = c->oc->c_m_s, vrel_d[3], vrel_u[3];
     int i;
-    unit_diff(g->xb, g->sr, ud);
-    unit_diff(g->xb, g->s_t, uu);
     for (i = 0; i < 3; i++) {
         vrel_d[i] = g->xb[3 + i] - g->vsr[i];
         vrel_u[i] = g->xb[3 + i] - g->vst[i];
     }
-    *kr1 = dot3(ud, vrel_d) / (cc + dot3(ud, g->vsr));
-    *kt1 = -dot3(uu, vrel_u) / (cc - dot3(uu, g->vst));
+    *kr1 = dot3(g->ud, vrel_d) / (cc + dot3(g->ud, g->vsr));
+    *kt1 = -dot3(g->uu, vrel_u) / (cc - dot3(g->uu, g->vst));
     if (c->oc->tag_ref == SC_TAG_RECEIVE)
         *dtb = 1.0 / (1.0 + *kr1);
     else if (c->oc->tag_ref == SC_TAG_TRANSMIT)
@@ -350,9 +351,7 @@ obs_rates(const obs_ctx *c, const lt_geom *g, double m[3][3],
     if (c->oc->light_time) {
         rate[0] = 0.5 * c->oc->c_m_s * dtb * (kr1 - kt1);
     } else {
-        double u[3];
-        unit_diff(g->xb, g->sr, u);
-        rate[0] = dot3(u, w);
+        rate[0] = dot3(g->ud, w);
     }
     mat_vec(mdot, d, a);
     mat_vec(m, w, b);
@@ -372,13 +371,11 @@ static void
 bounce_partials(const obs_ctx *c, const lt_geom *g, double m[3][3],
                 double dae[3][3], double h[3][6])
 {
-    double ud[3], uu[3], e[3], gk[3];
+    double e[3], gk[3];
     int i, k;
     memset(h, 0, 18 * sizeof(double));
-    unit_diff(g->xb, g->sr, ud);
-    unit_diff(g->xb, g->s_t, uu);
     for (k = 0; k < 3; k++) {
-        h[0][k] = c->oc->light_time ? 0.5 * (ud[k] + uu[k]) : ud[k];
+        h[0][k] = c->oc->light_time ? 0.5 * (g->ud[k] + g->uu[k]) : g->ud[k];
         for (i = 0; i < 3; i++)
             e[i] = m[i][k];          /* column k of M: image of inertial axis k */
         to_nue(c->st, e, gk);
@@ -404,10 +401,9 @@ bounce_partials(const obs_ctx *c, const lt_geom *g, double m[3][3],
 static void
 receive_partials(const obs_ctx *c, const lt_geom *g, double hb[3][6], double hx[3][3])
 {
-    double ud[3], uu[3], kd[3], pm[3][3], cc = c->oc->c_m_s, uvst, up[3];
+    const double *ud = g->ud, *uu = g->uu;
+    double kd[3], pm[3][3], cc = c->oc->c_m_s, uvst, up[3];
     int i, k;
-    unit_diff(g->xb, g->sr, ud);
-    unit_diff(g->xb, g->s_t, uu);
     for (i = 0; i < 3; i++)
         kd[i] = ud[i] / (cc + dot3(ud, g->xb + 3));
     for (i = 0; i < 3; i++)
@@ -457,13 +453,16 @@ check_args(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
 
 /* rates and partials, once the values are known */
 static int
-derivatives(const obs_ctx *c, const lt_geom *g, double m[3][3],
+derivatives(const obs_ctx *c, lt_geom *g, double m[3][3],
             double mdot[3][3], const double nue[3], int want, sc_obs_pred *q)
 {
     double dae[3][3], x[6], phi[6][6];
     int st;
     if (sc_rae_partials(nue, dae) < 0)
         return SC_EINVAL;
+    /* the two lines of sight, once for the rates and the partials */
+    unit_diff(g->xb, g->sr, g->ud);
+    unit_diff(g->xb, g->s_t, g->uu);
     obs_rates(c, g, m, mdot, dae, q->rate);
     bounce_partials(c, g, m, dae, q->dh_dxb);
     memset(q->dh_dx0, 0, sizeof q->dh_dx0);
