@@ -15,6 +15,6 @@ TMP=$(mktemp -d /tmp/report-shot.XXXXXX)
 trap 'rm -rf "$TMP"' EXIT
 (cd "$SRC/tests" && "$BUILD/tests/test_report" --write-demo ../data/demo/demo-pass.csv "$TMP/r")
 chromium --headless --no-sandbox --disable-gpu --disable-background-networking --no-first-run \
-    --user-data-dir="$TMP/profile" --hide-scrollbars --window-size=1200,2150 \
+    --user-data-dir="$TMP/profile" --hide-scrollbars --window-size=1200,3000 \
     --screenshot="$OUT" "file://$TMP/r/report.html" 2> /dev/null
 echo "$OUT"
