@@ -5,6 +5,9 @@
 # (packaging/libselfcal0/triggers, in the package already).  This takes the
 # two scripts out of the library package again, if CPack wrote them, and
 # builds the .deb anew from the same files.
+if(NOT CPACK_GENERATOR STREQUAL "DEB")
+  return()
+endif()
 find_program(SELFCAL_DPKG_DEB dpkg-deb REQUIRED)
 foreach(deb IN LISTS CPACK_PACKAGE_FILES)
   get_filename_component(name "${deb}" NAME)

@@ -12,6 +12,14 @@
 if(NOT CPACK_TEMPORARY_DIRECTORY)
   message(FATAL_ERROR "deb-stage.cmake: run by cpack only")
 endif()
+if(NOT CPACK_GENERATOR STREQUAL "DEB")
+  return()   # another generator (cpack -G TGZ ...): the files as installed
+endif()
+if(NOT CPACK_PACKAGING_INSTALL_PREFIX STREQUAL "/usr")
+  message(WARNING "deb-stage.cmake: the packages install under "
+          "${CPACK_PACKAGING_INSTALL_PREFIX}, not /usr: configure the build "
+          "with -DCMAKE_INSTALL_PREFIX=/usr for Debian packages")
+endif()
 find_program(SELFCAL_GZIP gzip REQUIRED)
 find_program(SELFCAL_STRIP strip REQUIRED)
 file(GLOB comps LIST_DIRECTORIES true "${CPACK_TEMPORARY_DIRECTORY}/*")
