@@ -554,6 +554,8 @@ agreement(scd_camp_summary *s)
     s->n_recent_agree = agree ? C.good_agree + 1 : 1;
 }
 
+static void log_pointing(const scd_camp_summary *s);
+
 void
 scd_camp_results(void)
 {
@@ -600,6 +602,7 @@ scd_camp_results(void)
             if (s->term[k].status >= SC_CAMP_HELD_SIGMA && s->term[k].status <= SC_CAMP_HELD_NOINFO)
                 scd_log(LOG_INFO, "campaign %ld: %s held at its prior: %s", s->seq,
                         sc_camp_term_name(k), sc_camp_status_text(s->term[k].status));
+        log_pointing(s);
         store(s);
         restart_check(s);
     } else {
@@ -613,6 +616,79 @@ scd_camp_results(void)
         scd_writeback_consider();
     if (C.due)
         submit();
+}
+
+/* ---- the pointing model's proposal ---------------------------------------- */
+
+static const int pm_terms[SCD_CAMP_N_PM] = {SC_CT_CA, SC_CT_NPAE, SC_CT_TN, SC_CT_TE,
+                                            SC_CT_TF, SC_CT_RS, SC_CT_ACEC, SC_CT_ACES};
+
+int
+scd_camp_pointing(const scd_camp_summary *s, const scd_config *c, scd_camp_pm out[SCD_CAMP_N_PM])
+{
+    int i, n = 0;
+    for (i = 0; i < SCD_CAMP_N_PM; i++) {
+        const sc_camp_term *t = &s->term[pm_terms[i]];
+        scd_camp_pm *p = &out[i];
+        double lim = pm_terms[i] == SC_CT_RS ? c->wb_pm_max_sigma_rs : c->wb_pm_max_sigma_rad;
+        memset(p, 0, sizeof(*p));
+        p->term = pm_terms[i];
+        if (s->status < 0 || t->status != SC_CAMP_ESTIMATED || !(t->sigma > 0.0) ||
+            !isfinite(t->value)) {
+            p->state = SCD_PM_NOT_ESTIMATED;
+            continue;
+        }
+        p->value = t->value;
+        p->sigma = t->sigma;
+        p->z = fabs(t->value) / t->sigma;
+        if (!(p->z > c->wb.k_sigma))
+            p->state = SCD_PM_NOT_SIGNIFICANT;
+        else if (!(t->sigma < lim))
+            p->state = SCD_PM_IMPRECISE;
+        else {
+            p->state = SCD_PM_PROPOSED;
+            p->proposed = -t->value;
+            n++;
+        }
+    }
+    return n;
+}
+
+const char *
+scd_camp_pm_state_text(int state)
+{
+    switch (state) {
+    case SCD_PM_PROPOSED: return "proposed";
+    case SCD_PM_NOT_SIGNIFICANT: return "not significant";
+    case SCD_PM_IMPRECISE: return "not precise enough yet";
+    default: return "not estimated";
+    }
+}
+
+/* one log line per update: what the pointing model should change */
+static void
+log_pointing(const scd_camp_summary *s)
+{
+    scd_camp_pm pm[SCD_CAMP_N_PM];
+    char line[512];
+    size_t at = 0;
+    int i;
+    if (scd_camp_pointing(s, C.conf, pm) == 0)
+        return;
+    for (i = 0; i < SCD_CAMP_N_PM && at < sizeof(line); i++) {
+        const char *unit;
+        double sc = sc_camp_term_unit_scale(pm[i].term, &unit);
+        int w;
+        if (pm[i].state != SCD_PM_PROPOSED)
+            continue;
+        w = snprintf(line + at, sizeof(line) - at, "%s%s %+.5f %s (%.0f sigma)", at ? ", " : "",
+                     sc_camp_term_name(pm[i].term), pm[i].proposed * sc, unit, pm[i].z);
+        if (w < 0)
+            return;
+        at += (size_t)w;
+    }
+    scd_log(LOG_NOTICE, "campaign %ld: pointing model changes proposed (not written: no "
+            "registers for pointing terms): %s", s->seq, line);
 }
 
 /* ---- the rest -------------------------------------------------------------- */

@@ -70,6 +70,34 @@ typedef struct {
     scd_camp_ps ps[SCD_POINTS_MAX_PASSES];
 } scd_camp_summary;
 
+/*
+ * The pointing model's proposal: the campaign's pointing terms (CA, NPAE,
+ * TN, TE, TF, RS, ACEC, ACES; R0, IA, IE are the zero values, which the
+ * write-back policy decides) each as the write-back policy would judge a
+ * zero value: significant when |value| > [writeback] k_sigma sigma,
+ * precise enough when sigma < max_sigma_pointing_mrad
+ * (max_sigma_range_scale_ppm for RS); the proposed change of the unit's
+ * pointing model is -value (measured = true + b: the campaign estimates
+ * what the unit's own model leaves).  Pointing terms are reported and
+ * proposed, never written: the units' protocols here carry no registers
+ * for them.
+ */
+enum { SCD_PM_NOT_ESTIMATED = 0, SCD_PM_PROPOSED, SCD_PM_NOT_SIGNIFICANT, SCD_PM_IMPRECISE };
+typedef struct {
+    int term;                 /* SC_CT_* */
+    int state;                /* SCD_PM_* */
+    double value, sigma;      /* internal units (rad, or 1 for RS) */
+    double z;                 /* |value| / sigma (0 when not estimated) */
+    double proposed;          /* the change proposed: -value (0 unless
+                                 PROPOSED) */
+} scd_camp_pm;
+#define SCD_CAMP_N_PM 8
+/* the proposal of update s under configuration c: out[SCD_CAMP_N_PM], the
+ * terms in SC_CT_* order; returns the number proposed */
+int scd_camp_pointing(const scd_camp_summary *s, const scd_config *c,
+                      scd_camp_pm out[SCD_CAMP_N_PM]);
+const char *scd_camp_pm_state_text(int state);
+
 /* scd_camp_stored_last - the last pass id of the update stored in
  * state_dir (0 none): scd_points_init keeps its span */
 long scd_camp_stored_last(const char *state_dir);

@@ -124,6 +124,8 @@ static const key_def keys[] = {
     {"writeback", "max_sigma_az_mrad", K_DOUBLE, OFF(wb.max_sigma[1]), 1e-6, 10, MRAD, 0},
     {"writeback", "max_sigma_el_mrad", K_DOUBLE, OFF(wb.max_sigma[2]), 1e-6, 10, MRAD, 0},
     {"writeback", "max_sigma_time_s", K_DOUBLE, OFF(wb.max_sigma[3]), 1e-9, 1, 1, 0},
+    {"writeback", "max_sigma_pointing_mrad", K_DOUBLE, OFF(wb_pm_max_sigma_rad), 1e-6, 10, MRAD, 0},
+    {"writeback", "max_sigma_range_scale_ppm", K_DOUBLE, OFF(wb_pm_max_sigma_rs), 1e-4, 1e3, 1e-6, 0},
     {"writeback", "min_change_range_m", K_DOUBLE, OFF(wb.min_change[0]), 0, 1e3, 1, 0},
     {"writeback", "min_change_az_mrad", K_DOUBLE, OFF(wb.min_change[1]), 0, 10, MRAD, 0},
     {"writeback", "min_change_el_mrad", K_DOUBLE, OFF(wb.min_change[2]), 0, 10, MRAD, 0},
@@ -255,6 +257,8 @@ scd_conf_defaults(scd_config *c)
     for (k = 0; k < SC_WB_N; k++)   /* a verified write must read back exact to
                                        well below the smallest change allowed */
         c->wb_verify_tol[k] = 0.01 * c->wb.min_change[k];
+    c->wb_pm_max_sigma_rad = 0.01 * MRAD;
+    c->wb_pm_max_sigma_rs = 1e-6;
     c->corr_backend = SCD_CORR_NONE;
     c->met_source = SCD_MET_SRC_NONE;
     c->met_baud = 4800;             /* NMEA 0183's rate */

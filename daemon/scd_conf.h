@@ -143,6 +143,10 @@ typedef struct {
     double wb_readback_s;                 /* serial: the ZERO_REPORT awaited
                                              this long after a ZERO_SET */
     double wb_verify_tol[SC_WB_N];        /* read-back tolerance (m, rad) */
+    double wb_pm_max_sigma_rad;           /* a pointing term is proposed when
+                                             significant and its sigma below
+                                             this (angles, rad) */
+    double wb_pm_max_sigma_rs;            /* ... (range scale, 1 = 1e6 ppm) */
     /* [corrections] where the unit's correction registers are */
     int corr_backend;                     /* SCD_CORR_* */
     char corr_file[SCD_CONF_PATH_MAX];

@@ -622,8 +622,69 @@ json_camp_brief(jsonw *w)
         jsonw_nums(w, "zero_values_m_rad_rad", s->b, 3);
         jsonw_nums(w, "sigma_m_rad_rad", s->sigma, 3);
         jsonw_int(w, "recent_agree", s->n_recent_agree);
+        if (c && s->status >= 0) {
+            scd_camp_pm pm[SCD_CAMP_N_PM];
+            jsonw_int(w, "pointing_changes_proposed", scd_camp_pointing(s, c, pm));
+        }
     }
     jsonw_end(w);
+}
+
+/* the pointing model's proposal (scd_camp.h): reported, never written */
+static void
+json_pointing(jsonw *w, const scd_camp_summary *s)
+{
+    scd_camp_pm pm[SCD_CAMP_N_PM];
+    const scd_config *c = scd_conf_get();
+    int i;
+    if (!c)
+        return;
+    scd_camp_pointing(s, c, pm);
+    jsonw_object(w, "pointing_proposal");
+    jsonw_str(w, "written", "never: the units carry no registers for pointing terms");
+    jsonw_num(w, "k_sigma", c->wb.k_sigma);
+    jsonw_array(w, "terms");
+    for (i = 0; i < SCD_CAMP_N_PM; i++) {
+        const char *unit;
+        double sc = sc_camp_term_unit_scale(pm[i].term, &unit);
+        jsonw_object(w, NULL);
+        jsonw_str(w, "name", sc_camp_term_name(pm[i].term));
+        jsonw_str(w, "unit", unit);
+        jsonw_str(w, "state", scd_camp_pm_state_text(pm[i].state));
+        jsonw_num(w, "value", pm[i].value * sc);
+        jsonw_num(w, "sigma", pm[i].sigma * sc);
+        jsonw_num(w, "significance", pm[i].z);
+        jsonw_num(w, "proposed_change", pm[i].proposed * sc);
+        jsonw_end(w);
+    }
+    jsonw_end(w);
+    jsonw_end(w);
+}
+
+static void
+text_pointing(FILE *f, const scd_camp_summary *s)
+{
+    scd_camp_pm pm[SCD_CAMP_N_PM];
+    const scd_config *c = scd_conf_get();
+    int i;
+    if (!c || s->status < 0)
+        return;
+    scd_camp_pointing(s, c, pm);
+    fprintf(f, "  pointing model (proposed changes; never written: the units carry no "
+            "registers for them):\n");
+    for (i = 0; i < SCD_CAMP_N_PM; i++) {
+        const char *unit;
+        double sc = sc_camp_term_unit_scale(pm[i].term, &unit);
+        if (pm[i].state == SCD_PM_NOT_ESTIMATED)
+            continue;
+        if (pm[i].state == SCD_PM_PROPOSED)
+            fprintf(f, "    %-5s change %+.6f %s (%.1f sigma)\n", sc_camp_term_name(pm[i].term),
+                    pm[i].proposed * sc, unit, pm[i].z);
+        else
+            fprintf(f, "    %-5s %s (%+.6f +- %.6f %s)\n", sc_camp_term_name(pm[i].term),
+                    scd_camp_pm_state_text(pm[i].state), pm[i].value * sc, pm[i].sigma * sc,
+                    unit);
+    }
 }
 
 static void
@@ -665,6 +726,7 @@ reply_campaign(FILE *f, int json)
                 jsonw_end(&w);
             }
             jsonw_end(&w);
+            json_pointing(&w, s);
             jsonw_array(&w, "clusters");
             for (i = 0; i < s->n_cl; i++) {
                 const scd_camp_cl *c = &s->cl[i];
@@ -723,6 +785,7 @@ reply_campaign(FILE *f, int json)
         fprintf(f, "  %-5s %+14.6f %12.6f %12.6f  %s %s\n", sc_camp_term_name(k), t->value * sc,
                 t->sigma * sc, t->sigma_consider * sc, unit, sc_camp_status_text(t->status));
     }
+    text_pointing(f, s);
     for (i = 0; i < s->n_cl; i++) {
         const scd_camp_cl *c = &s->cl[i];
         if (c->n_pass > 1 || c->from_split)
@@ -873,6 +936,12 @@ reply_status(FILE *f, int json)
                     "mrad, E0 %+.5f +- %.5f mrad%s\n", cs->seq, cs->n_passes, cs->n_linked,
                     cs->b[0], cs->sigma[0], cs->b[1] * 1e3, cs->sigma[1] * 1e3, cs->b[2] * 1e3,
                     cs->sigma[2] * 1e3, scd_camp_busy() ? "; updating" : "");
+        if (cs && cs->status >= 0 && scd_conf_get()) {
+            scd_camp_pm pm[SCD_CAMP_N_PM];
+            int n = scd_camp_pointing(cs, scd_conf_get(), pm);
+            fprintf(f, "pointing model: %d change%s proposed%s\n", n, n == 1 ? "" : "s",
+                    n ? " (selfcalctl campaign; never written)" : "");
+        }
     }
     {
         scd_eop_status es;

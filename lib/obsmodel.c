@@ -92,7 +92,8 @@ typedef struct {
     double s_t[3], vst[3];       /* station at t_t */
     double ud[3], uu[3];         /* unit vectors station -> satellite, down
                                     (S(t_r) -> X_b) and up (S(t_t) -> X_b):
-                                    set by unit_vectors, for the derivatives */
+                                    set by derivatives() for the rates and
+                                    partials */
     int iter;
 } lt_geom;
 

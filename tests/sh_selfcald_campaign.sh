@@ -30,6 +30,7 @@
 #    terms estimated (SELFCAL_CAMPAIGN_RATE=10 runs it at 10 Hz, where it
 #    is 0.0026 and the check 0.003); every estimated term within 3 sigma
 #    of the truth;
+#  - the pointing terms proposed (selfcalctl campaign), never written;
 #  - the same passes with linking off: restarted on a copy of the state,
 #    (a) [campaign] enable = no (the fusion of single passes, as before
 #    this issue) and (b) link_window_revs = 0 (each pass alone): their A0
@@ -182,6 +183,32 @@ for name, tv in truth.items():
         name, tv, t["value"], t["sigma"], t["unit"], z))
     want(not full or (t["estimated"] and abs(z) < 3), "%s within 3 sigma of the truth" % name,
          "< 3" if full else "(printed)", "%.2f" % abs(z))
+# the pointing model's proposal: each estimated pointing term judged as the
+# write-back policy judges a zero value (k_sigma 3; sigma below 0.01 mrad,
+# RS 1 ppm), the change proposed -value; never written
+pp = camp["pointing_proposal"]
+want(pp["written"].startswith("never"), "pointing terms never written", "never", pp["written"])
+for t in pp["terms"]:
+    est = terms[t["name"]]["estimated"]
+    lim = 1.0 if t["name"] == "RS" else 0.01
+    if not est:
+        ok, w = t["state"] == "not estimated", "not estimated"
+    else:
+        z = abs(t["value"]) / t["sigma"]
+        w = ("not significant" if z <= 3 else "not precise enough yet" if t["sigma"] >= lim
+             else "proposed")
+        ok = (t["state"] == w and abs(t["significance"] - z) <= 1e-9 * z and
+              abs(t["value"] - terms[t["name"]]["value"]) <= 1e-12 * abs(t["value"]) and
+              (t["proposed_change"] == -t["value"] if w == "proposed"
+               else t["proposed_change"] == 0))
+    want(ok, "pointing %s: %s" % (t["name"], t["state"]), w, "%+.5f %s" % (
+        t["proposed_change"], t["unit"]))
+if full:
+    prop = [t["name"] for t in pp["terms"] if t["state"] == "proposed"]
+    want(set(prop) >= {"CA", "NPAE", "TN", "TE", "TF", "RS"},
+         "pointing changes proposed after 3 days", "CA..RS", ",".join(prop))
+    want(any("pointing model changes proposed" in l for l in open(d + "/log")),
+         "the proposal logged", "yes", "yes")
 json.dump({"ia_sigma": ia["sigma"], "z": {n: (terms[n]["value"] - tv) / terms[n]["sigma"]
                                             for n, tv in truth.items() if terms[n]["estimated"]}},
           open(d + "/linked.json", "w"))
