@@ -702,6 +702,8 @@ write_html_report(const replay *r, const char *dir)
     in.edit = r->pr.edit;
     in.model_text = model;
     in.full_series = r->o.report_full;
+    /* the true biases a simulated file's header states ("# bias:") */
+    in.have_truth = report_truth_from_meta(&r->d.meta, in.truth_bias) == 0;
     if (report_write(dir, &in, msg, sizeof(msg)) < 0) {
         fprintf(stderr, PROG ": %s\n", msg);
         return EX_DATA;
