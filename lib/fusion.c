@@ -278,9 +278,12 @@ typedef struct {
 static void
 put(sbuf *s, const char *str, double v)
 {
-    char *at = s->buf + (s->len < s->cap ? s->len : s->cap - 1);
-    size_t room = s->len < s->cap ? s->cap - s->len : 1;
-    int n = str ? snprintf(at, room, "%s", str) : snprintf(at, room, " %.17g", v);
+    int n;
+    if (s->len < s->cap)
+        n = str ? snprintf(s->buf + s->len, s->cap - s->len, "%s", str)
+                : snprintf(s->buf + s->len, s->cap - s->len, " %.17g", v);
+    else      /* full (and terminated): only counted, as snprintf counts */
+        n = str ? (int)strlen(str) : snprintf(NULL, 0, " %.17g", v);
     s->len += n > 0 ? (size_t)n : 0;
 }
 

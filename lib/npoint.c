@@ -106,7 +106,7 @@ check_and_count(const sc_npoint_config *c, const sc_obs *obs, int n, int *n_bins
 static void
 add_sample(const sc_npoint_config *c, sc_npoint_bin *b, const sc_obs *o, double t, double hw)
 {
-    double v = (t - b->tb) / hw, p, y[3];
+    double v = (t - b->tb) / hw, p, y[3] = {0.0, 0.0, 0.0};
     int ch, g, j;
     if (avail(o, 0) || avail(o, 1)) {
         b->tsum += t;

@@ -32,7 +32,7 @@ cflags="$(DEB_CFLAGS_MAINT_STRIP=-g dpkg-buildflags --get CFLAGS) $(dpkg-buildfl
 ldflags=$(DEB_BUILD_MAINT_OPTIONS=hardening=+all dpkg-buildflags --get LDFLAGS)
 log=$build/check-deb.log
 if ! { cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr \
-         -DSELFCAL_BUILD_TESTS=OFF -DSELFCAL_WERROR=OFF \
+         -DSELFCAL_BUILD_TESTS=OFF -DSELFCAL_WERROR=ON \
          -DCMAKE_C_FLAGS="$cflags" -DCMAKE_EXE_LINKER_FLAGS="$ldflags" \
          -DCMAKE_SHARED_LINKER_FLAGS="$ldflags" &&
        cmake --build "$build" -j2 &&

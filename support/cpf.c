@@ -124,7 +124,7 @@ grow(const where *w, cpf_eph *c, int *cap)
 static int
 header(const where *w, cpf_eph *c, char *f[], int k, int *seen)
 {
-    long x;
+    long x = 0;
     double s;
     if (!strcmp(f[0], "H1")) {
         if (k < 10 || strcmp(f[1], "CPF"))
@@ -138,7 +138,7 @@ header(const where *w, cpf_eph *c, char *f[], int k, int *seen)
         return 0;
     }
     if (!strcmp(f[0], "H2")) {
-        long ref;
+        long ref = -1;
         if (!(*seen & 1))
             return bad(w, "H2 before H1");
         if (k < 20)
@@ -172,8 +172,8 @@ header(const where *w, cpf_eph *c, char *f[], int k, int *seen)
 static int
 record10(const where *w, const sc_leap_table *lt, cpf_eph *c, char *f[], int k, int *cap)
 {
-    long dir, mjd;
-    double sod, x[3];
+    long dir = 0, mjd = 0;
+    double sod = 0.0, x[3] = {0.0, 0.0, 0.0};
     int i;
     if (k < 8)
         return bad(w, "record 10: 'DIR MJD SOD LEAP X Y Z' expected, %d fields", k - 1);
