@@ -3,7 +3,8 @@
 # (stderr a pty) "run N/M, T s[, ~R s left]" rewritten in place with \r,
 # ending at "run M/M"; with --quiet none; with stderr not a terminal (a
 # file, as every other test captures it) none, and stdout the same in all
-# three.  selfcal-mc and selfcal-multimc; skipped (77) without python3.
+# three.  selfcal-mc, selfcal-multimc (runs) and selfcal-campaign (the
+# passes of its files); skipped (77) without python3.
 # Run by CTest from tests/ with SELFCAL_BINARY_DIR set.
 set -uo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
@@ -38,19 +39,19 @@ sys.exit(p.wait())
 EOF
 }
 
-# check NAME M CMD...: the three runs of CMD (M runs)
+# check NAME WHAT M CMD...: the three runs of CMD (M WHATs: run, pass)
 check() {
-    local name=$1 m=$2
-    shift 2
+    local name=$1 what=$2 m=$3
+    shift 3
     on_pty "$tmp/tty.out" "$tmp/tty.err" "$@" || fail "$name on a pty: exit $?"
     tr '\r' '\n' <"$tmp/tty.err" >"$tmp/tty.lines"
-    grep -qE "run $m/$m, [0-9]+ s" "$tmp/tty.lines" ||
-        fail "$name on a pty: no 'run $m/$m, T s' line: $(head -c 300 "$tmp/tty.err" | od -c | head -5)"
+    grep -qE "$what $m/$m, [0-9]+ s" "$tmp/tty.lines" ||
+        fail "$name on a pty: no '$what $m/$m, T s' line: $(head -c 300 "$tmp/tty.err" | od -c | head -5)"
     grep -q $'\r' "$tmp/tty.err" || fail "$name on a pty: the line is not rewritten with \\r"
     on_pty "$tmp/quiet.out" "$tmp/quiet.err" "$@" --quiet || fail "$name --quiet: exit $?"
-    grep -q "run [0-9]*/$m" "$tmp/quiet.err" && fail "$name --quiet: a progress line on the pty"
+    grep -q "$what [0-9]*/$m" "$tmp/quiet.err" && fail "$name --quiet: a progress line on the pty"
     "$@" >"$tmp/file.out" 2>"$tmp/file.err" </dev/null || fail "$name: exit $?"
-    grep -q "run [0-9]*/$m" "$tmp/file.err" && fail "$name: a progress line in a captured stderr"
+    grep -q "$what [0-9]*/$m" "$tmp/file.err" && fail "$name: a progress line in a captured stderr"
     grep -q $'\r' "$tmp/file.err" && fail "$name: a \\r in a captured stderr"
     # the results do not depend on where stderr goes (the timings aside)
     for f in tty quiet; do
@@ -58,12 +59,19 @@ check() {
     done
     sed -E 's/[0-9.]+ s per solve//' "$tmp/file.out" >"$tmp/file.cmp"
     cmp -s "$tmp/tty.cmp" "$tmp/file.cmp" || fail "$name: stdout differs with stderr on a pty"
-    cmp -s "$tmp/quiet.cmp" "$tmp/file.cmp" || fail "$name: stdout differs with --quiet"
+    # (selfcal-campaign's --quiet also drops its summary from stdout)
+    [ "$what" = pass ] || cmp -s "$tmp/quiet.cmp" "$tmp/file.cmp" ||
+        fail "$name: stdout differs with --quiet"
     echo "  $name: ok ($(grep -c . "$tmp/tty.lines") progress lines on the pty)"
 }
 
-check selfcal-mc 12 "$B/tools/selfcal-mc" --runs 12 --rate 1
-check selfcal-multimc 4 "$B/tools/selfcal-multimc" --config single --runs 4 --rate 1
+check selfcal-mc run 12 "$B/tools/selfcal-mc" --runs 12 --rate 1
+check selfcal-multimc run 4 "$B/tools/selfcal-multimc" --config single --runs 4 --rate 1
+# a campaign over files: the passes' solves counted (the demo pass as two
+# satellites' passes: two clusters, the zero values only)
+demo="$(cd "$(dirname "$0")/.." && pwd)/data/demo/demo-pass.csv"
+check selfcal-campaign pass 2 "$B/tools/selfcal-campaign" --radar A=40,116,50 --terms R0,IA,IE \
+    "$demo@A@S1" "$demo@A@S2"
 # the per-run CSV still holds every run when the progress line counts them
 on_pty "$tmp/o" "$tmp/e" "$B/tools/selfcal-mc" --runs 12 --rate 1 --csv "$tmp/runs.csv" ||
     fail "selfcal-mc --csv on a pty: exit $?"

@@ -37,7 +37,7 @@ test_monte_carlo_consistency(void **state)
     sc.bias[1] = 11e-3;
     sc.bias[2] = -21e-3;
     assert_int_equal(scenario_run(&sc), SC_OK);
-    assert_int_equal(mc_run(&sc, &mc, &s, NULL), SC_OK);
+    assert_int_equal(mc_run(&sc, &mc, &s, NULL, NULL), SC_OK);
     assert_int_equal(s.n_fail, 0);
     for (i = 0; i < 3; i++) {
         double se = s.std_err[i] / sqrt((double)s.n_ok);

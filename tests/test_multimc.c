@@ -33,7 +33,7 @@ run(int config, mmc_summary *s)
     ms_defaults(&ms, config);
     ms.rate_hz = 2.0;
     assert_int_equal(ms_build(&ms), SC_OK);
-    assert_int_equal(mmc_run(&ms, RUNS, 500, s, NULL), SC_OK);
+    assert_int_equal(mmc_run(&ms, RUNS, 500, s, NULL, NULL), SC_OK);
     assert_int_equal(s->n_fail, 0);
     for (q = 0; q < ms.n_radars; q++)
         for (i = 0; i < 3; i++) {

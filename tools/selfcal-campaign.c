@@ -26,6 +26,7 @@
 #include "models.h"
 #include "obsinput.h"
 #include "prepopts_cli.h"
+#include "progress.h"
 #include "replay_multi.h"
 #include "selfcal/campaign.h"
 #include "selfcal/selfcal.h"
@@ -148,7 +149,8 @@ static const char usage_models[] =
     "                      [systematic] section of the preprocessing (step 4): the\n"
     "                      known model plus the estimate, for selfcal-replay\n"
     "                      --config (RADAR= needed with several radars)\n"
-    "  -q, --quiet         no summary   -h, --help  this text   --version\n"
+    "  -q, --quiet         no summary, no progress line (on a terminal: the\n"
+    "                      passes' solves, pass N/M)   -h, --help   --version\n"
     "Options take their value as the next argument or after '='.\n"
     "\n"
     "Exit status: 0 converged; 1 bad input data; 2 usage error; 3 not\n"
@@ -706,7 +708,12 @@ outputs(camp_run *c, int ex)
 static int
 run(camp_run *c)
 {
-    int ex = campin_load(&c->in, PROG);
+    int ex;
+    /* the passes' solves on a terminal: "pass N/M" (not with --quiet) */
+    progress_start(&progress_global, "pass", 0, c->in.o.quiet);
+    c->in.progress = progress_cb;
+    ex = campin_load(&c->in, PROG);
+    progress_end(&progress_global);
     if (c->in.n_passes > 0 && (!c->in.o.quiet || ex != EX_OK))
         campin_print_passes(&c->in, stderr);
     if (ex == EX_NODATA)

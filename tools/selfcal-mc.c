@@ -106,20 +106,15 @@ set_option(void *ctx, const char *a, const char *val)
     return (o->csv = val), 0;   /* --csv */
 }
 
-/* the runs, the per-run CSV (csv, may be NULL) counted by the progress
- * line on a terminal */
+/* the runs (the per-run CSV to csv, may be NULL), the progress line on a
+ * terminal */
 static int
 run_mc(scenario *sc, const mc_opts *o, mc_summary *s, FILE *csv)
 {
-    progress pg;
-    FILE *lines;
     int st;
-    progress_start(&pg, "run", o->mc.runs, o->quiet);
-    lines = progress_lines(&pg, csv, 1);   /* the CSV's header is not a run */
-    st = mc_run(sc, &o->mc, s, lines ? lines : csv);
-    if (lines)
-        fclose(lines);
-    progress_end(&pg);
+    progress_start(&progress_global, "run", o->mc.runs, o->quiet);
+    st = mc_run(sc, &o->mc, s, csv, progress_cb);
+    progress_end(&progress_global);
     return st;
 }
 

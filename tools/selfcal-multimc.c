@@ -65,22 +65,17 @@ print_rows(const multiscen *ms, const mmc_summary *s)
         }
 }
 
-/* the runs, the per-run CSV (csv, may be NULL) counted by the progress
- * line on a terminal */
+/* the runs (the per-run CSV to csv, may be NULL), the progress line on a
+ * terminal */
 static int
 run_mmc(multiscen *ms, const char *name, const mmc_opts *m, mmc_summary *s, FILE *csv)
 {
-    char what[48];
-    progress pg;
-    FILE *lines;
+    static char what[48];
     int st;
     snprintf(what, sizeof what, "%s: run", name);
-    progress_start(&pg, what, m->runs, m->quiet);
-    lines = progress_lines(&pg, csv, 1);   /* the CSV's header is not a run */
-    st = mmc_run(ms, m->runs, (unsigned long)m->seed, s, lines ? lines : csv);
-    if (lines)
-        fclose(lines);
-    progress_end(&pg);
+    progress_start(&progress_global, what, m->runs, m->quiet);
+    st = mmc_run(ms, m->runs, (unsigned long)m->seed, s, csv, progress_cb);
+    progress_end(&progress_global);
     return st;
 }
 

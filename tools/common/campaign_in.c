@@ -692,11 +692,14 @@ campin_load(campin *c, const char *prog)
         return 1;
     if (!(s = malloc(sizeof *s)))
         return 6;
-    for (i = 0; i < c->n_passes; i++)
+    for (i = 0; i < c->n_passes; i++) {
         if (!c->pass[i].why[0] && solve_pass(c, &c->pass[i], s, prog) < 0) {
             free(s);
             return 6;
         }
+        if (c->progress)
+            c->progress(i + 1, c->n_passes);
+    }
     free(s);
     collect(c);
     return c->n_cp == 0 ? 5 : 0;   /* the caller lists the passes, then says so */

@@ -89,6 +89,8 @@ typedef struct {
 typedef struct {
     campin_opts o;
     const char *prog;             /* for messages (campin_load's) */
+    void (*progress)(int done, int total);  /* NULL, or called as each
+                                             pass is solved (campin_load) */
     sc_leap_table lt;
     int use_lt;
     int n_radars, n_files, n_targets, n_passes, n_cp;

@@ -69,7 +69,8 @@ add_noise(const scenario *sc, const mc_config *mc, gsl_rng *rng, sc_obs *o)
 }
 
 int
-mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run)
+mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run,
+       void (*progress)(int done, int runs))
 {
     sc_traj_node *nodes = malloc(NODES * sizeof(*nodes));
     sc_obs *o = malloc((size_t)sc->n * sizeof(*o));
@@ -96,6 +97,8 @@ mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run)
         sc_est_result r;
         double e[3];
         int st;
+        if (progress && run > 0)
+            progress(run, mc->runs);
         gsl_rng_set(rng, mc->seed0 + (unsigned long)run);
         add_noise(sc, mc, rng, o);
         st = sc_estimate(&ec, &sc->st, &sc->fr_est, o, sc->n, NULL, nodes, NODES, NULL, &r);
@@ -118,6 +121,8 @@ mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run)
                     e[0], e[1] * 1e3, e[2] * 1e3, r.sigma[6], r.sigma[7] * 1e3,
                     r.sigma[8] * 1e3, nees[n - 1]);
     }
+    if (progress)
+        progress(mc->runs, mc->runs);
     out->n_ok = n;
     if (n > 1) {
         double above = 0, sum = 0;

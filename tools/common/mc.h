@@ -30,6 +30,7 @@ typedef struct {
 } mc_summary;
 
 /* run it; per_run (may be NULL) gets one CSV line per run.  sc_status */
-int mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run);
+int mc_run(scenario *sc, const mc_config *mc, mc_summary *out, FILE *per_run,
+           void (*progress)(int done, int runs));
 
 #endif

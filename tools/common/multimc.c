@@ -74,7 +74,8 @@ summarise(const multiscen *ms, const sc_ma_result *last, const sums *s, mmc_summ
 }
 
 int
-mmc_run(multiscen *ms, int runs, unsigned long seed0, mmc_summary *out, FILE *per_run)
+mmc_run(multiscen *ms, int runs, unsigned long seed0, mmc_summary *out, FILE *per_run,
+        void (*progress)(int done, int runs))
 {
     sc_traj_node *nodes = malloc(NODES * sizeof(*nodes));
     sc_ma_work *ws = malloc(sizeof(*ws));
@@ -99,6 +100,8 @@ mmc_run(multiscen *ms, int runs, unsigned long seed0, mmc_summary *out, FILE *pe
         rs = sc_ma_solve(&ms->pb, NULL, ws, nodes, NODES, r);
         cpu += (double)(clock() - c0) / CLOCKS_PER_SEC;
         record(ms, r, run, rs, s, per_run);
+        if (progress)
+            progress(run + 1, runs);
         if (rs == SC_OK) {
             out->n_ok++;
             *last = *r;

@@ -27,6 +27,7 @@ typedef struct {
 
 /* run `runs` solves; per_run (may be NULL) gets one CSV line each.
  * Returns an sc_status (SC_ENODATA when fewer than 2 runs converged). */
-int mmc_run(multiscen *ms, int runs, unsigned long seed0, mmc_summary *out, FILE *per_run);
+int mmc_run(multiscen *ms, int runs, unsigned long seed0, mmc_summary *out, FILE *per_run,
+            void (*progress)(int done, int runs));
 
 #endif

@@ -1,5 +1,5 @@
 /* progress.c - see progress.h */
-#define _GNU_SOURCE /* fopencookie */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -59,30 +59,11 @@ progress_end(progress *p)
     p->shown = -1.0;
 }
 
-static ssize_t
-lines_write(void *cookie, const char *buf, size_t size)
-{
-    progress *p = cookie;
-    size_t i;
-    if (p->through && fwrite(buf, 1, size, p->through) != size)
-        return -1;
-    for (i = 0; i < size; i++)
-        if (buf[i] == '\n' && ++p->lines > p->skip)
-            progress_show(p, p->lines - p->skip);
-    return (ssize_t)size;
-}
+progress progress_global;
 
-FILE *
-progress_lines(progress *p, FILE *through, int skip)
+void
+progress_cb(int done, int total)
 {
-    cookie_io_functions_t io = {NULL, lines_write, NULL, NULL};
-    FILE *f;
-    if (!p->on)
-        return NULL;
-    p->through = through;
-    p->skip = skip;
-    p->lines = 0;
-    if ((f = fopencookie(p, "w", io)) != NULL)
-        setvbuf(f, NULL, _IOLBF, 0);   /* each line as it is written */
-    return f;
+    progress_global.total = total;
+    progress_show(&progress_global, done);
 }

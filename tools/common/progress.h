@@ -15,9 +15,6 @@ typedef struct {
     const char *what;   /* "run", "file" ... */
     double t0, shown;   /* monotonic s: the start, the last line */
     int width;          /* characters of the last line (blanked over) */
-    int skip;           /* progress_lines: header lines not counted */
-    int lines;          /* progress_lines: lines seen */
-    FILE *through;      /* progress_lines: where the lines go, or NULL */
 } progress;
 
 /* progress_start - p->on when stderr is a terminal and !quiet; what names
@@ -29,13 +26,11 @@ void progress_show(progress *p, int done);
 /* progress_end - end the line (a newline after the last state shown) */
 void progress_end(progress *p);
 
-/*
- * progress_lines - a stream to hand a routine that writes one line per
- * unit done (the Monte Carlo drivers' per-run CSV): every line after the
- * first skip is counted as one unit done and passed on to through (NULL:
- * dropped).  NULL when p is off or the stream cannot be made (the caller
- * then passes through itself).  Close it with fclose before through.
- */
-FILE *progress_lines(progress *p, FILE *through, int skip);
+/* the drivers' callback form, void (*)(int done, int total), on one
+ * progress line of the program (progress_global): the total may be known
+ * only to the driver (passes cut from files), so it is taken from each
+ * call */
+extern progress progress_global;
+void progress_cb(int done, int total);
 
 #endif
