@@ -72,6 +72,16 @@ static struct {
     unsigned long cache_eop;
 } C;
 
+/* the calling thread's CPU time, s */
+static double
+thread_cpu_s(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0)
+        return 0.0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double
 mono_s(void)
 {
@@ -258,7 +268,7 @@ thread_main(void *arg)
     for (;;) {
         camp_job *j;
         uint64_t one = 1;
-        double t;
+        double t, c0;
         while (!C.stop && (!C.job || C.done))
             pthread_cond_wait(&C.cv, &C.mu);
         if (C.stop)
@@ -266,8 +276,10 @@ thread_main(void *arg)
         j = C.job;
         pthread_mutex_unlock(&C.mu);
         t = mono_s();
+        c0 = thread_cpu_s();
         solve(j);
         j->out.run_s = mono_s() - t;
+        j->out.cpu_s = thread_cpu_s() - c0;
         pthread_mutex_lock(&C.mu);
         C.done = 1;
         if (write(C.efd, &one, sizeof(one)) < 0 && errno != EAGAIN)
@@ -594,9 +606,10 @@ scd_camp_results(void)
         C.good_n = s->n_passes;
         C.good_agree = s->n_recent_agree;
         scd_log(LOG_NOTICE, "campaign %ld: %d passes in %d clusters (%d linked, %d split, %d "
-                "unchanged), %d iterations, %.0f ms: R0 %+.3f m +- %.3f, A0 %+.5f mrad +- %.5f, "
-                "E0 %+.5f mrad +- %.5f", s->seq, s->n_passes, s->n_clusters, s->n_linked,
-                s->n_split, s->n_reused, s->iterations, s->run_s * 1e3, s->b[0], s->sigma[0],
+                "unchanged), %d iterations, %.0f ms (%.0f ms CPU): R0 %+.3f m +- %.3f, A0 %+.5f "
+                "mrad +- %.5f, E0 %+.5f mrad +- %.5f", s->seq, s->n_passes, s->n_clusters,
+                s->n_linked, s->n_split, s->n_reused, s->iterations, s->run_s * 1e3,
+                s->cpu_s * 1e3, s->b[0], s->sigma[0],
                 s->b[1] * 1e3, s->sigma[1] * 1e3, s->b[2] * 1e3, s->sigma[2] * 1e3);
         for (k = 0; k < SC_CT_N; k++)
             if (s->term[k].status >= SC_CAMP_HELD_SIGMA && s->term[k].status <= SC_CAMP_HELD_NOINFO)

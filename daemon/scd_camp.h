@@ -53,6 +53,9 @@ typedef struct {
     char why[160];
     double t_unix;            /* host time it finished */
     double run_s;             /* wall time of the solve */
+    double cpu_s;             /* the solving thread's CPU time for it (the
+                                 wall time less what other processes took
+                                 of the cores meanwhile) */
     sc_epoch t_first, t_last; /* its passes' span */
     int n_passes, n_clusters, n_linked, n_split, iterations, converged, gate_rounds;
     int n_reused;             /* clusters unchanged since the last update

@@ -118,9 +118,11 @@ def loop_cpu(d):
             wall += float(b[0]) - float(a[0])
             busy += (float(b[2]) - float(a[2])) / hz
     return 100 * busy / wall if wall else float("nan"), wall
-ups = [(int(m.group(1)), int(m.group(2)), int(m.group(3))) for m in
-       (re.search(r"campaign (\d+): (\d+) passes .* (\d+) ms", l) for l in open(w + "/on/log")) if m]
+ups = [(int(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4))) for m in
+       (re.search(r"campaign (\d+): (\d+) passes .* (\d+) ms \((\d+) ms CPU\)", l)
+        for l in open(w + "/on/log")) if m]
 last = [u[2] for u in ups if u[1] >= 40]
+last_cpu = [u[3] for u in ups if u[1] >= 40]
 hwm = int(open(w + "/on/hwm_kb").read()) / 1024
 on, won = loop_cpu("on")
 off, woff = loop_cpu("off")
@@ -128,6 +130,9 @@ print("%-62s %-12s %s" % ("quantity", "target", "measured"))
 print("%-62s %-12s %s" % ("campaign update at pass end, 40-44 passes (%d updates)" % len(last),
       "< 200 ms", "%d .. %d ms, median %d" % (min(last), max(last), sorted(last)[len(last) // 2])
       if last else "n/a"))
+print("%-62s %-12s %s" % ("  its solving thread's CPU time (the wall time less the emulator's share)",
+      "", "%d .. %d ms, median %d" % (min(last_cpu), max(last_cpu),
+                                      sorted(last_cpu)[len(last_cpu) // 2]) if last_cpu else "n/a"))
 print("%-62s %-12s %.1f MiB" % ("peak resident memory of selfcald (3 days, %d passes)" % n, "< 32 MiB", hwm))
 print("%-62s %-12s %.2f %% (campaign on, %.0f s of pass) / %.2f %% (off, %.0f s)" % (
       "main thread CPU in a pass (500x real time)", "unchanged", on, won, off, woff))
