@@ -219,7 +219,7 @@ solve(camp_job *j)
                                  field, &fm, -10, 10);
     /* the STM's gravity gradient to stm_degree: the partials of a 1-2
      * revolution cluster change by ~1e-4 relative, the terms by ~2e-5
-     * sigma (bench_campaign rolling), at 0.6 of the cost */
+     * sigma (bench_campaign rolling); degree 8 costs 0.64 of degree 12 */
     fm.grad_nmax = j->stm_degree;
     if (stt >= 0 && j->drag_b > 0) {
         fm.drag = 1;

@@ -239,7 +239,7 @@ scd_conf_defaults(scd_config *c)
     c->camp_enable = 1;
     c->camp_span_days = 3;
     c->camp_gravity = MODELS_FIELD40;
-    c->camp_stm_degree = 12;
+    c->camp_stm_degree = 8;
     c->camp_link_window_revs = 2;
     c->camp_forget_days = 0;
     c->camp_keep_days = 30;
