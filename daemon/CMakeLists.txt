@@ -11,7 +11,8 @@ target_compile_options(selfcald_core PRIVATE ${SELFCAL_WARN})
 target_link_libraries(selfcald_core PUBLIC selfcal_io selfcal_support selfcal_static
                       Threads::Threads m)
 target_compile_definitions(selfcald_core PUBLIC SELFCAL_HAVE_IO=1
-  "SCD_CONF_DEFAULT_PATH=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}/selfcal/selfcald.conf\"")
+  "SCD_CONF_DEFAULT_PATH=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}/selfcal/selfcald.conf\""
+  "SCD_CONF_EXAMPLE_PATH=\"${CMAKE_INSTALL_FULL_DATADIR}/selfcal/selfcald.conf.example\"")
 if(SYSTEMD_FOUND)
   target_link_libraries(selfcald_core PUBLIC PkgConfig::SYSTEMD)
   target_compile_definitions(selfcald_core PRIVATE SELFCAL_HAVE_SYSTEMD=1)

@@ -40,9 +40,13 @@
 #define SCD_CONF_SOCK_MAX 108      /* sun_path */
 #define SCD_CONF_MSG_MAX 512
 #define SCD_CONF_IO_MAX 160        /* [io] keys kept */
-/* the install's sysconfdir (daemon/CMakeLists.txt), else /etc */
+/* the install's sysconfdir and datadir (daemon/CMakeLists.txt), else
+ * /etc and /usr/share */
 #ifndef SCD_CONF_DEFAULT_PATH
 #define SCD_CONF_DEFAULT_PATH "/etc/selfcal/selfcald.conf"
+#endif
+#ifndef SCD_CONF_EXAMPLE_PATH
+#define SCD_CONF_EXAMPLE_PATH "/usr/share/selfcal/selfcald.conf.example"
 #endif
 
 enum { SCD_CORR_NONE = 0, SCD_CORR_FILE = 1, SCD_CORR_IO = 2 };

@@ -62,7 +62,8 @@ static const char usage_text[] =
     "  -h, --help     this text;  --version  the version\n"
     "Options take their value as the next argument or after '='.\n"
     "Exit status: 0 stopped or replay done; 1 start-up failure; 2 usage;\n"
-    "3 another selfcald holds the state directory or the control socket.\n";
+    "3 another selfcald holds the state directory or the control socket.\n"
+    "Every key at its default: " SCD_CONF_EXAMPLE_PATH "; selfcald.conf(5).\n";
 
 typedef struct {
     const char *config;

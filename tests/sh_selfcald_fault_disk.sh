@@ -8,7 +8,7 @@
 # capture's next write fails (ENOSPC), passes.txt cannot be replaced.
 # After pass 1 has been estimated with the disk full, the ballast is
 # removed.  (16 MiB: each pass's report - report.json ~2 MB, report.html
-# ~0.75 MB - needs twice its size while it is replaced; with 4 MiB the
+# ~1.4 MB - needs twice its size while it is replaced; with 4 MiB the
 # reports alone filled the disk again after the ballast went.)  Both processes are started here, waited for and stopped by
 # pid.  Checks: the daemon alive and answering; disk_full faults counted
 # (the capture, the state file) with their log lines; the capture reported
