@@ -7,12 +7,20 @@
  *   2. the same with the 20x20 field, Sun and Moon;
  *   3. time per observation at 1k, 10k and 100k observations (rates 1.67,
  *      16.7 and 167 Hz over the same 10 minutes), J2..J6.
- * Wall clock, one thread.  Usage: bench_solve [RUNS]   (default 21)
+ * Each of 1 and 2 also in normal-point mode (sc_pass_solve without the
+ * preprocessing, 1 s normal points: what selfcal-replay and selfcald do
+ * with a pass of more than npoint_min_obs samples), and noise-free (the
+ * same pass without noise: its biases must be the truth's to the model's
+ * accuracy), so that a kernel change can be checked against every digit.
+ * Wall clock, one thread.
+ * Usage: bench_solve [RUNS [quick]]   (default 21; quick: without 3)
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
+
+#include "selfcal/passsolve.h"
 
 #include "models.h"
 #include "benchutil.h"
@@ -53,17 +61,59 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     return med;
 }
 
+/* the same 10 minutes as normal points (sc_pass_solve, no preprocessing,
+ * 1 s bins): the median time, points and iterations of the last run */
+static double
+median_npoint(scenario *s, int runs, int *n_np, int *iters)
+{
+    double *t = malloc((size_t)runs * sizeof(*t)), med;
+    sc_est_config ec;
+    sc_pass_config pc;
+    sc_pass_result r;
+    size_t size;
+    void *work;
+    int first, n, k;
+    bench_central_600s(s->obs, s->n, &first, &n);
+    scenario_est_config(s, &ec);
+    sc_pass_defaults(&pc);
+    pc.prep_enable = 0;
+    pc.npoint_min_obs = 0;
+    size = sc_pass_work_size(&pc, &ec, s->obs + first, n);
+    work = malloc(size);
+    if (!t || !work) {
+        fprintf(stderr, "bench_solve: out of memory\n");
+        exit(1);
+    }
+    for (k = 0; k < runs; k++) {
+        double t0 = bench_now_s();
+        if (sc_pass_solve(&pc, &ec, &s->st, &s->fr_est, s->obs + first, n, work, size, &r)
+            != SC_OK) {
+            fprintf(stderr, "bench_solve: normal-point solve failed: %s\n", r.why);
+            exit(1);
+        }
+        t[k] = bench_now_s() - t0;
+    }
+    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
+    med = t[runs / 2];
+    free(t);
+    free(work);
+    *n_np = r.n_np;
+    *iters = r.est.iterations;
+    g_last = r.est;
+    return med;
+}
+
 /* R0, A0, E0 and their sigmas of the last solve (m, mrad) */
 static void
-print_biases(void)
+print_biases(const char *what)
 {
-    printf("    R0 %.9f +- %.6f m  A0 %.12f +- %.9f mrad  E0 %.12f +- %.9f mrad\n",
-           g_last.bias[0], g_last.sigma[6], g_last.bias[1] * 1e3, g_last.sigma[7] * 1e3,
+    printf("    %-10s R0 %.9f +- %.9f m  A0 %.12f +- %.12f mrad  E0 %.12f +- %.12f mrad\n",
+           what, g_last.bias[0], g_last.sigma[6], g_last.bias[1] * 1e3, g_last.sigma[7] * 1e3,
            g_last.bias[2] * 1e3, g_last.sigma[8] * 1e3);
 }
 
 static void
-setup(scenario *s, int gravity, int sun_moon, double rate_hz)
+setup(scenario *s, int gravity, int sun_moon, double rate_hz, int noise)
 {
     scenario_defaults(s);
     s->gravity = gravity;
@@ -72,11 +122,37 @@ setup(scenario *s, int gravity, int sun_moon, double rate_hz)
     s->bias[0] = 210.0;
     s->bias[1] = 11e-3;
     s->bias[2] = -21e-3;
-    s->sigma[0] = 5.0;
-    s->sigma[1] = s->sigma[2] = 0.14e-3;
+    s->sigma[0] = noise ? 5.0 : 0.0;
+    s->sigma[1] = s->sigma[2] = noise ? 0.14e-3 : 0.0;
     if (scenario_run(s) != SC_OK) {
         fprintf(stderr, "bench_solve: simulation failed\n");
         exit(1);
+    }
+}
+
+/* one model's rows: full rate (noisy and noise-free) and normal points */
+static void
+model_rows(const char *name, int gravity, int sun_moon, int runs)
+{
+    static scenario s;
+    char label[64];
+    int n, it, noise;
+    double t;
+    for (noise = 1; noise >= 0; noise--) {
+        setup(&s, gravity, sun_moon, 20.0, noise);
+        t = median_solve(&s, noise ? runs : 1, &n, &it);
+        if (noise) {
+            snprintf(label, sizeof label, "20 Hz, 10 min, %s, light time", name);
+            printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", label, n, it, t * 1e3,
+                   t / n * 1e6);
+        }
+        print_biases(noise ? "noisy" : "noise-free");
+        t = median_npoint(&s, noise ? runs : 1, &n, &it);
+        if (noise)
+            printf("%-46s %6d pts %3d iter %9.2f ms\n", "  the same as 1 s normal points", n, it,
+                   t * 1e3);
+        print_biases(noise ? "np noisy" : "np n-free");
+        scenario_free(&s);
     }
 }
 
@@ -85,26 +161,16 @@ main(int argc, char **argv)
 {
     static scenario s;
     static const double rates[3] = {1000.0 / 600.0, 10000.0 / 600.0, 100000.0 / 600.0};
-    int runs = argc > 1 ? atoi(argv[1]) : 21, n, it, k;
+    int runs = argc > 1 ? atoi(argv[1]) : 21, quick = argc > 2, n, it, k;
     double t;
     if (runs < 1)
         runs = 1;
     printf("selfcal %s bench_solve: full single-arc solve, median of %d runs, wall clock\n",
            sc_version(), runs);
-    setup(&s, MODELS_ZONAL6, 0, 20.0);
-    t = median_solve(&s, runs, &n, &it);
-    printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, J2..J6, light time", n, it,
-           t * 1e3, t / n * 1e6);
-    print_biases();
-    scenario_free(&s);
-    setup(&s, MODELS_FIELD20, 1, 20.0);
-    t = median_solve(&s, runs, &n, &it);
-    printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "20 Hz, 10 min, 20x20+Sun+Moon, light time",
-           n, it, t * 1e3, t / n * 1e6);
-    print_biases();
-    scenario_free(&s);
-    for (k = 0; k < 3; k++) {
-        setup(&s, MODELS_ZONAL6, 0, rates[k]);
+    model_rows("J2..J6", MODELS_ZONAL6, 0, runs);
+    model_rows("20x20+Sun+Moon", MODELS_FIELD20, 1, runs);
+    for (k = 0; k < 3 && !quick; k++) {
+        setup(&s, MODELS_ZONAL6, 0, rates[k], 1);
         t = median_solve(&s, runs > 5 ? runs / 2 + 1 : runs, &n, &it);
         printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "scaling, J2..J6, light time", n, it,
                t * 1e3, t / n * 1e6);
