@@ -18,6 +18,9 @@ option(SELFCAL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(SELFCAL_TSAN "Build with -fsanitize=thread (scripts/tsan.sh)" OFF)
 option(SELFCAL_BUILD_TESTS "Build the test suite" ON)
 option(SELFCAL_BUILD_TOOLS "Build the command-line tools" ON)
+# the network mode (support/netmsg, selfcal-netd): radars sharing passes
+# through an MQTT broker; needs json-c and libmosquitto (pkg-config)
+option(SELFCAL_BUILD_NET "Build the network messages and selfcal-netd (json-c, libmosquitto)" ON)
 
 include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)

@@ -5,9 +5,13 @@ set -euo pipefail
 # core: the library and tools; io: serial/Modbus/systemd for the daemon
 # and its tests; ci: static analysis, fuzzing (clang's libFuzzer), systemd
 # unit checks, headless Chromium for the report test, lintian and file
-# (CPack's dpkg-shlibdeps step) for the Debian packages
+# (CPack's dpkg-shlibdeps step) for the Debian packages; net: the network
+# messages (json-c) and selfcal-netd (libmosquitto), the broker and its
+# clients for the network tests (which start their own broker on a free
+# port: the package's system service is not used)
 PKGS="build-essential cmake pkg-config libgsl-dev liberfa-dev libcmocka-dev tzdata
-      libinih-dev libxml2-dev libserialport-dev libmodbus-dev libsystemd-dev python3"
+      libinih-dev libxml2-dev libserialport-dev libmodbus-dev libsystemd-dev python3
+      libjson-c-dev libmosquitto-dev mosquitto mosquitto-clients"
 [ "${1:-}" = "--ci" ] && PKGS="$PKGS cppcheck clang-14 libclang-rt-14-dev systemd chromium groff-base
       python3-venv lintian file"
 # ci: another tool's CCSDS orbit-message parser (beyond, from PyPI) in a

@@ -17,6 +17,9 @@ foreach(src ${SELFCAL_TESTS})
      (uses_tools AND NOT TARGET selfcal_tools))
     continue()
   endif()
+  if(name MATCHES "^test_net" AND NOT SELFCAL_BUILD_NET)
+    continue()   # the network messages need json-c (SELFCAL_BUILD_NET)
+  endif()
   add_executable(${name} ${src} testutil.c)
   target_compile_options(${name} PRIVATE ${SELFCAL_WARN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
@@ -43,6 +46,9 @@ foreach(src ${SELFCAL_SH_TESTS})
      (name MATCHES "^sh_selfcald" AND NOT TARGET selfcald) OR
      (name MATCHES "^sh_campaign" AND NOT TARGET selfcal-campaign))
     continue()
+  endif()
+  if(name MATCHES "^sh_netd" AND NOT TARGET selfcal-netd)
+    continue()   # selfcal-netd: SELFCAL_BUILD_NET
   endif()
   add_test(NAME ${name} COMMAND bash ${src})
   # exit 77: a test that cannot run here says so and is reported skipped
