@@ -26,7 +26,9 @@
 #include "benchutil.h"
 #include "scenario.h"
 
-#define NODES 4096
+/* the trajectory (~20 nodes) and the per-tag station motion of 12,000
+ * observations (sc_estimate: 224 bytes each, 4,098 nodes' memory) */
+#define NODES 8192
 
 static sc_traj_node nodes[NODES];
 

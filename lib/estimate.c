@@ -291,6 +291,12 @@ typedef struct {
     int stride;               /* every stride-th observation (first stage) */
     int has_sprior;           /* a state prior: its information */
     double sprior_w[6][6];    /* C^-1 (estimate.h note 6) */
+    sc_obs_station *kin;      /* NULL, or the station's motion at each tag
+                                 (t_s NaN until first needed): the tags do
+                                 not move when dT is not estimated */
+    int want;                 /* SC_OBS_WANT_STATE, or _PARTIALS with dT */
+    sc_traj_node *work;       /* the caller's work space, work_cap nodes */
+    int work_cap;
 } est_ctx;
 
 typedef struct {
@@ -359,7 +365,14 @@ obs_rows(const est_ctx *c, const double p[], int j, double r[3],
     sc_obs_pred pr;
     int i, k, stt;
 
-    stt = sc_obs_predict(&c->ec->obs, c->st, c->fr, &c->tr, t, 1, &pr);
+    if (c->kin) {
+        sc_obs_station *ks = &c->kin[j];
+        if (!(ks->t_s == t) && (stt = sc_obs_station_at(c->fr, c->st, t, ks)) < 0)
+            return stt;
+        stt = sc_obs_predict_at(&c->ec->obs, c->st, c->fr, &c->tr, ks, c->want, &pr);
+    } else {
+        stt = sc_obs_predict(&c->ec->obs, c->st, c->fr, &c->tr, t, c->want, &pr);
+    }
     if (stt < 0)
         return stt;
     r[0] = o->range_m - (pr.range_m + p[SC_P_R0]);
@@ -384,36 +397,67 @@ component_missing(const sc_obs *o, int i)
 }
 
 /*
- * One row of component i (0 R, 1 A, 2 E) into the normals, using the shape
- * of H: [g (6 state partials), the unit vector of bias i, (-rate: dT)].
- * The same sums as sc_normal_add_row without its multiplications by the
- * bias columns' zeros: 21 + 6 + 1 multiply-adds instead of 45 (55 with dT).
+ * The rows of one observation's used components (bit i of `used`: 0 R,
+ * 1 A, 2 E) into the normals, using the shape of H: [g (6 state
+ * partials), the unit vector of bias i, (-rate: dT)].  The same sums as
+ * sc_normal_add_row per row without its multiplications by the bias
+ * columns' zeros (21 + 6 + 1 multiply-adds instead of 45, 55 with dT),
+ * and the rows fused: each element of the state block is loaded and
+ * stored once per observation, its terms added in the component order,
+ * so the sums are bit for bit those of the rows one after the other.
  */
 static void
-add_component(sc_normal *ne, const double h[SC_NP_MAX], int i, double r, double w)
+add_rows(sc_normal *ne, double h[3][SC_NP_MAX], const double r[3], const double w[3],
+         unsigned used)
 {
-    double wg[6];
-    int a, b, bi = 6 + i;
-    for (a = 0; a < 6; a++)
-        wg[a] = w * h[a];
-    for (a = 0; a < 6; a++) {
-        for (b = 0; b <= a; b++)
-            ne->n[a][b] += wg[a] * h[b];
-        ne->n[bi][a] += wg[a];
-        ne->b[a] += wg[a] * r;
-    }
-    ne->n[bi][bi] += w;
-    ne->b[bi] += w * r;
-    if (ne->np > 9) {
-        double d = h[SC_P_DT], wd = w * d;
+    double wg[3][6];
+    int a, b, i, m = 0, id[3];
+    for (i = 0; i < 3; i++) {
+        if (!(used & (1u << i)))
+            continue;
+        id[m++] = i;
         for (a = 0; a < 6; a++)
-            ne->n[SC_P_DT][a] += wd * h[a];
-        ne->n[SC_P_DT][bi] += wd;
-        ne->n[SC_P_DT][SC_P_DT] += wd * d;
-        ne->b[SC_P_DT] += wd * r;
+            wg[i][a] = w[i] * h[i][a];
     }
-    ne->chi2 += w * r * r;
-    ne->n_rows++;
+    if (m == 3) {
+        for (a = 0; a < 6; a++)
+            for (b = 0; b <= a; b++) {
+                double v = ne->n[a][b];
+                v += wg[0][a] * h[0][b];
+                v += wg[1][a] * h[1][b];
+                v += wg[2][a] * h[2][b];
+                ne->n[a][b] = v;
+            }
+    } else {
+        for (a = 0; a < 6; a++)
+            for (b = 0; b <= a; b++)
+                for (i = 0; i < m; i++)
+                    ne->n[a][b] += wg[id[i]][a] * h[id[i]][b];
+    }
+    for (a = 0; a < 6; a++)
+        for (i = 0; i < m; i++)
+            ne->b[a] += wg[id[i]][a] * r[id[i]];
+    for (i = 0; i < m; i++) {
+        int k = id[i], bi = 6 + k;
+        for (a = 0; a < 6; a++)
+            ne->n[bi][a] += wg[k][a];
+        ne->n[bi][bi] += w[k];
+        ne->b[bi] += w[k] * r[k];
+    }
+    if (ne->np > 9) {
+        for (i = 0; i < m; i++) {
+            int k = id[i];
+            double d = h[k][SC_P_DT], wd = w[k] * d;
+            for (a = 0; a < 6; a++)
+                ne->n[SC_P_DT][a] += wd * h[k][a];
+            ne->n[SC_P_DT][6 + k] += wd;
+            ne->n[SC_P_DT][SC_P_DT] += wd * d;
+            ne->b[SC_P_DT] += wd * r[k];
+        }
+    }
+    for (i = 0; i < m; i++)
+        ne->chi2 += w[id[i]] * r[id[i]] * r[id[i]];
+    ne->n_rows += m;
 }
 
 static int
@@ -428,11 +472,20 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
     memset(ev, 0, sizeof(*ev));
     sc_normal_reset(&ev->ne, c->np);
     stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
+    if (stt == SC_EFULL && c->kin) {
+        /* the tags' share of the work space was wanted for the nodes: the
+         * solve goes on without it (the same numbers, computed per call) */
+        c->kin = NULL;
+        if (sc_traj_init(&c->tr, c->work, c->work_cap) < 0)
+            return SC_EINVAL;
+        stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
+    }
     if (stt < 0)
         return stt;
     for (j = 0; j < c->n; j += c->stride) {
         double r[3], h[3][SC_NP_MAX];
         unsigned char fl = 0;
+        unsigned used = 0;
         stt = obs_rows(c, p, j, r, h);
         if (stt < 0)
             return stt;
@@ -449,13 +502,14 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
                 ev->clip += c->w[i] * c->thr[i] * c->thr[i];
                 continue;
             }
-            add_component(&ev->ne, h[i], i, r[i], c->w[i]);
+            used |= 1u << i;
             ev->sum[i] += r[i];
             ev->sum2[i] += r[i] * r[i];
             if (fabs(r[i]) > ev->maxabs[i])
                 ev->maxabs[i] = fabs(r[i]);
             ev->used[i]++;
         }
+        add_rows(&ev->ne, h, r, c->w, used);
         if (c->edit && c->write_edit)
             c->edit[j] = fl;
     }
@@ -1257,6 +1311,40 @@ state_prior_info(const sc_est_config *ec, double w[6][6])
     return SC_OK;
 }
 
+/*
+ * The per-tag station motion (sc_obs_station) in the work space beyond the
+ * trajectory's nodes: with dT not estimated each tag is the same at every
+ * evaluation, so its frame (sc_iframe_to_itrs, a fifth of an evaluation)
+ * is computed once per solve.  Used when work_cap leaves, after
+ * kin_nodes(n) nodes for it, room for the trajectory as sc_pass_work_size
+ * sizes it (one node per 10 s over the span and 1 s pads, plus 64); should
+ * a propagation need more, evaluate() gives the space back to the nodes.
+ */
+#define KIN_NODE_STEP_S 10.0
+#define KIN_NODE_SPARE 64
+
+static int
+kin_nodes(int n)
+{
+    size_t b = (size_t)n * sizeof(sc_obs_station);
+    return (int)((b + sizeof(sc_traj_node) - 1) / sizeof(sc_traj_node));
+}
+
+static int
+tag_cache(est_ctx *c)
+{
+    double nodes = (c->t_hi - c->t_lo + 2.0) / KIN_NODE_STEP_S + KIN_NODE_SPARE;
+    int j;
+    c->kin = NULL;
+    if (c->np > 9 || (double)c->work_cap - (double)kin_nodes(c->n) < nodes)
+        return 0;
+    /* the nodes first, the tags in the last kin_nodes(n) nodes' memory */
+    c->kin = (sc_obs_station *)(void *)(c->work + (c->work_cap - kin_nodes(c->n)));
+    for (j = 0; j < c->n; j++)
+        c->kin[j].t_s = NAN;
+    return 1;
+}
+
 static void
 init_params(const est_ctx *c, const double x0[6], double p[])
 {
@@ -1305,7 +1393,12 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     c.has_sprior = ec->state_prior != 0;
     if (ec->prop.method != SC_PROP_TWO_BODY && !ec->force)
         return SC_EINVAL;
-    if (sc_traj_init(&c.tr, work, work_cap) < 0)
+    if (work_cap < 1)
+        return SC_EINVAL;
+    c.work = work;
+    c.work_cap = work_cap;
+    c.want = c.np > 9 ? SC_OBS_WANT_PARTIALS : SC_OBS_WANT_STATE;
+    if (sc_traj_init(&c.tr, work, tag_cache(&c) ? c.work_cap - kin_nodes(n) : work_cap) < 0)
         return SC_EINVAL;
     if (ec->warm_start && !x0_guess)
         return res->why = "warm start without a state to start from", SC_EINVAL;

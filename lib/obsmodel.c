@@ -14,6 +14,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/obsmodel.h"
 #include "selfcal/status.h"
+#include "trajeval.h"
 
 void
 sc_obs_defaults(sc_obs_config *oc)
@@ -26,18 +27,14 @@ sc_obs_defaults(sc_obs_config *oc)
 }
 
 /*
- * The station's inertial motion around the tag t_ref: position, velocity
- * and acceleration from one exact frame evaluation, A = (Mdot' M) V (the
- * Earth's angular velocity as a cross-product matrix).  Over the flight
- * (|t - t_ref| < 30 ms for any LEO range) the second-order Taylor
- * expansion is exact to (1/6) w^3 R dt^3 < 1e-11 m, so the light-time
- * iterations need no further frame evaluation.
+ * The station's inertial motion around the tag t_ref (sc_obs_station):
+ * position, velocity and acceleration from one exact frame evaluation,
+ * A = (Mdot' M) V (the Earth's angular velocity as a cross-product
+ * matrix).  Over the flight (|t - t_ref| < 30 ms for any LEO range) the
+ * second-order Taylor expansion is exact to (1/6) w^3 R dt^3 < 1e-11 m,
+ * so the light-time iterations need no further frame evaluation.
  */
-typedef struct {
-    double t_ref;
-    double m[3][3], mdot[3][3];  /* M(t_ref), Mdot(t_ref) */
-    double s[3], v[3], a[3];
-} sta_kin;
+typedef sc_obs_station sta_kin;
 
 /* everything one evaluation needs, passed around as one pointer */
 typedef struct {
@@ -45,19 +42,22 @@ typedef struct {
     const sc_station *st;
     const sc_iframe *fr;
     const sc_traj *tr;
-    sta_kin kin;
+    const sta_kin *kin;
+    int hint;                 /* the trajectory's last bracket */
 } obs_ctx;
 
-static int
-kin_init(obs_ctx *c, double t_ref)
+int
+sc_obs_station_at(const sc_iframe *fr, const sc_station *sta, double t_ref, sc_obs_station *k)
 {
-    sta_kin *k = &c->kin;
-    const double *x = c->st->r_ecef_m;
+    const double *x;
     double om[3][3];
     int i, j, st;
-    if ((st = sc_iframe_to_itrs(c->fr, t_ref, k->m, k->mdot)) < 0)
+    if (!fr || !sta || !k)
+        return SC_EINVAL;
+    if ((st = sc_iframe_to_itrs(fr, t_ref, k->m, k->mdot)) < 0)
         return st;
-    k->t_ref = t_ref;
+    x = sta->r_ecef_m;
+    k->t_s = t_ref;
     for (i = 0; i < 3; i++) {
         k->s[i] = k->m[0][i] * x[0] + k->m[1][i] * x[1] + k->m[2][i] * x[2];
         k->v[i] = k->mdot[0][i] * x[0] + k->mdot[1][i] * x[1] + k->mdot[2][i] * x[2];
@@ -75,7 +75,7 @@ kin_init(obs_ctx *c, double t_ref)
 static void
 kin_station(const sta_kin *k, double t, double pos[3], double vel[3])
 {
-    double dt = t - k->t_ref;
+    double dt = t - k->t_s;
     int i;
     for (i = 0; i < 3; i++) {
         pos[i] = k->s[i] + dt * (k->v[i] + 0.5 * dt * k->a[i]);
@@ -123,15 +123,15 @@ unit_diff(const double a[3], const double b[3], double u[3])
 
 /* position and velocity of one end of a leg at t (inertial) */
 static int
-end_state(const obs_ctx *c, int which, double t, double pos[3], double vel[3])
+end_state(obs_ctx *c, int which, double t, double pos[3], double vel[3])
 {
     double x[6];
     int st;
     if (which == END_STATION) {
-        kin_station(&c->kin, t, pos, vel);
+        kin_station(c->kin, t, pos, vel);
         return SC_OK;
     }
-    st = sc_traj_eval(c->tr, t, x, NULL);
+    st = sc_traj_eval_hint(c->tr, t, x, NULL, &c->hint);
     if (st < 0)
         return st;
     memcpy(pos, x, 3 * sizeof(double));
@@ -145,7 +145,7 @@ end_state(const obs_ctx *c, int which, double t, double pos[3], double vel[3])
  * iterate (t_fix + sgn tau_previous, within tol of the solution).
  */
 static int
-leg_solve(const obs_ctx *c, int which, double t_fix, double sgn,
+leg_solve(obs_ctx *c, int which, double t_fix, double sgn,
           const double p[3], double *tau, double y[3], double vy[3], int *iter)
 {
     double t = *tau;
@@ -173,7 +173,7 @@ leg_solve(const obs_ctx *c, int which, double t_fix, double sgn,
  * found rather than refused.
  */
 static double
-sat_first_tau(const obs_ctx *c, double t_fix, double sgn, const double p[3])
+sat_first_tau(obs_ctx *c, double t_fix, double sgn, const double p[3])
 {
     const sc_traj *tr = c->tr;
     double t = t_fix, x[6], u[3], rho;
@@ -181,7 +181,7 @@ sat_first_tau(const obs_ctx *c, double t_fix, double sgn, const double p[3])
         t = tr->t_begin_s;
     if (t > tr->t_end_s)
         t = tr->t_end_s;
-    if (t != t_fix || sc_traj_eval(tr, t, x, NULL) < 0)
+    if (t != t_fix || sc_traj_eval_hint(tr, t, x, NULL, &c->hint) < 0)
         return sgn * (t - t_fix) > 0.0 ? sgn * (t - t_fix) : 0.0;
     /* first order in the satellite's motion: c tau = |X(t_fix) + sgn V tau
      * - P|, so tau = rho / (c - sgn u.V); off by a tau^2 / c (< 1e-12 s) */
@@ -192,7 +192,7 @@ sat_first_tau(const obs_ctx *c, double t_fix, double sgn, const double p[3])
 
 /* tag at reception: down leg (satellite moves), then up leg (station) */
 static int
-solve_receive(const obs_ctx *c, double tag, lt_geom *g)
+solve_receive(obs_ctx *c, double tag, lt_geom *g)
 {
     int st;
     g->t_r = tag;
@@ -211,7 +211,7 @@ solve_receive(const obs_ctx *c, double tag, lt_geom *g)
 
 /* tag at transmission: up leg (satellite moves), then down leg (station) */
 static int
-solve_transmit(const obs_ctx *c, double tag, lt_geom *g)
+solve_transmit(obs_ctx *c, double tag, lt_geom *g)
 {
     int st;
     g->t_t = tag;
@@ -230,7 +230,7 @@ solve_transmit(const obs_ctx *c, double tag, lt_geom *g)
 
 /* tag at the bounce: both legs have the station as the moving end */
 static int
-solve_bounce(const obs_ctx *c, double tag, lt_geom *g)
+solve_bounce(obs_ctx *c, double tag, lt_geom *g)
 {
     double tau0;
     int st;
@@ -253,7 +253,7 @@ solve_bounce(const obs_ctx *c, double tag, lt_geom *g)
 
 /* instantaneous geometry: all three instants at the tag */
 static int
-solve_instant(const obs_ctx *c, double tag, lt_geom *g)
+solve_instant(obs_ctx *c, double tag, lt_geom *g)
 {
     int st;
     g->t_r = g->t_b = g->t_t = tag;
@@ -268,7 +268,7 @@ solve_instant(const obs_ctx *c, double tag, lt_geom *g)
 }
 
 static int
-solve_geometry(const obs_ctx *c, double tag, lt_geom *g)
+solve_geometry(obs_ctx *c, double tag, lt_geom *g)
 {
     memset(g, 0, sizeof *g);
     if (!c->oc->light_time)
@@ -433,28 +433,27 @@ chain_phi(double hb[3][6], double phi[6][6], double h0[3][6])
 }
 
 static int
-check_args(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
-           const sc_traj *tr, double t_tag_s, int want, const sc_obs_pred *p)
+check_config(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
+             const sc_traj *tr, int want)
 {
-    if (!oc || !st || !fr || !tr || !p || !tr->node || tr->n < 1)
+    if (!oc || !st || !fr || !tr || !tr->node || tr->n < 1)
         return SC_EINVAL;
-    if (isnan(t_tag_s) || !(oc->c_m_s > 0.0) || !(oc->tol_s > 0.0) || oc->max_iter < 1)
+    if (!(oc->c_m_s > 0.0) || !(oc->tol_s > 0.0) || oc->max_iter < 1)
         return SC_EINVAL;
     if (oc->tag_ref != SC_TAG_RECEIVE && oc->tag_ref != SC_TAG_TRANSMIT
         && oc->tag_ref != SC_TAG_BOUNCE)
         return SC_EINVAL;
-    if (want != SC_OBS_WANT_VALUES && want != SC_OBS_WANT_PARTIALS && want != SC_OBS_WANT_RATES)
+    if (want != SC_OBS_WANT_VALUES && want != SC_OBS_WANT_PARTIALS && want != SC_OBS_WANT_RATES
+        && want != SC_OBS_WANT_STATE)
         return SC_EINVAL;
-    if (want == SC_OBS_WANT_PARTIALS && !tr->with_stm)
+    if ((want == SC_OBS_WANT_PARTIALS || want == SC_OBS_WANT_STATE) && !tr->with_stm)
         return SC_EINVAL;
-    if (isinf(t_tag_s))
-        return SC_EDOMAIN;
     return SC_OK;
 }
 
 /* rates and partials, once the values are known */
 static int
-derivatives(const obs_ctx *c, lt_geom *g, double m[3][3],
+derivatives(obs_ctx *c, lt_geom *g, double m[3][3],
             double mdot[3][3], const double nue[3], int want, sc_obs_pred *q)
 {
     double dae[3][3], x[6], phi[6][6];
@@ -464,18 +463,18 @@ derivatives(const obs_ctx *c, lt_geom *g, double m[3][3],
     /* the two lines of sight, once for the rates and the partials */
     unit_diff(g->xb, g->sr, g->ud);
     unit_diff(g->xb, g->s_t, g->uu);
-    obs_rates(c, g, m, mdot, dae, q->rate);
+    if (want != SC_OBS_WANT_STATE)
+        obs_rates(c, g, m, mdot, dae, q->rate);
     bounce_partials(c, g, m, dae, q->dh_dxb);
-    memset(q->dh_dx0, 0, sizeof q->dh_dx0);
-    if (want != SC_OBS_WANT_PARTIALS)
+    if (want != SC_OBS_WANT_PARTIALS && want != SC_OBS_WANT_STATE)
         return SC_OK;
-    if ((st = sc_traj_eval(c->tr, g->t_b, x, phi)) < 0)
-        return st;
     if (c->oc->light_time && c->oc->tag_ref == SC_TAG_RECEIVE) {
         /* exact: only the position rows of Phi enter (nothing depends on
          * the velocity at t_b) */
         double hx[3][3];
         int i, j;
+        if ((st = sc_traj_eval_hint(c->tr, g->t_b, NULL, phi, &c->hint)) < 0)
+            return st;
         receive_partials(c, g, q->dh_dxb, hx);
         for (i = 0; i < 3; i++)
             for (j = 0; j < 6; j++)
@@ -483,34 +482,40 @@ derivatives(const obs_ctx *c, lt_geom *g, double m[3][3],
                                   hx[i][2] * phi[2][j];
         return SC_OK;
     }
+    if ((st = sc_traj_eval(c->tr, g->t_b, x, phi)) < 0)
+        return st;
     chain_phi(q->dh_dxb, phi, q->dh_dx0);
     return SC_OK;
 }
 
 int
-sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
-               const sc_iframe *fr, const sc_traj *tr, double t_tag_s,
-               int want, sc_obs_pred *p)
+sc_obs_predict_at(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
+                  const sc_traj *tr, const sc_obs_station *ks, int want, sc_obs_pred *p)
 {
     obs_ctx c;
     lt_geom g;
     sc_obs_pred q;
-    double m[3][3], mdot[3][3], los[3], los_e[3], nue[3], dummy;
+    double m[3][3], mdot[3][3], los[3], los_e[3], nue[3], dummy, t_tag_s;
     int s, i;
 
-    if ((s = check_args(oc, st, fr, tr, t_tag_s, want, p)) < 0)
-        return s;
+    if (!ks || !p || (s = check_config(oc, st, fr, tr, want)) < 0)
+        return SC_EINVAL;
+    t_tag_s = ks->t_s;
+    if (isnan(t_tag_s))
+        return SC_EINVAL;
+    if (isinf(t_tag_s))
+        return SC_EDOMAIN;
     c.oc = oc;
     c.st = st;
     c.fr = fr;
     c.tr = tr;
-    if ((s = kin_init(&c, t_tag_s)) < 0)
-        return s;
+    c.kin = ks;
+    c.hint = -1;
     if ((s = solve_geometry(&c, t_tag_s, &g)) < 0)
         return s;
     if (g.t_r == t_tag_s) {
-        memcpy(m, c.kin.m, sizeof m);
-        memcpy(mdot, c.kin.mdot, sizeof mdot);
+        memcpy(m, ks->m, sizeof m);
+        memcpy(mdot, ks->mdot, sizeof mdot);
     } else if ((s = sc_iframe_to_itrs(fr, g.t_r, m, mdot)) < 0) {
         return s;
     }
@@ -531,4 +536,20 @@ sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
         return s;
     *p = q;
     return SC_OK;
+}
+
+int
+sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
+               const sc_iframe *fr, const sc_traj *tr, double t_tag_s,
+               int want, sc_obs_pred *p)
+{
+    sc_obs_station ks;
+    int s;
+    if (!p || (s = check_config(oc, st, fr, tr, want)) < 0 || isnan(t_tag_s))
+        return SC_EINVAL;
+    if (isinf(t_tag_s))
+        return SC_EDOMAIN;
+    if ((s = sc_obs_station_at(fr, st, t_tag_s, &ks)) < 0)
+        return s;
+    return sc_obs_predict_at(oc, st, fr, tr, &ks, want, p);
 }

@@ -12,6 +12,7 @@
 #include "selfcal/constants.h"
 #include "selfcal/orbit.h"
 #include "selfcal/status.h"
+#include "trajeval.h"
 #include "util.h"
 
 #define NY 42
@@ -624,8 +625,8 @@ sc_propagate(const sc_prop_config *pc, sc_accel_fn f, void *ctx,
  * (p0, d0, dd0, p1, d1, dd1): value weights w[] and derivative weights
  * wd[] (time derivative, 1/s), h factors included.
  */
-static void
-hermite5_weights(double s, double h, double w[6], double wd[6])
+static inline void
+hermite5_values(double s, double h, double w[6])
 {
     double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
     w[1] = h * (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5);
@@ -634,6 +635,13 @@ hermite5_weights(double s, double h, double w[6], double wd[6])
     w[0] = 1.0 - w[3];
     w[4] = h * (-4.0 * s3 + 7.0 * s4 - 3.0 * s5);
     w[5] = h * h * 0.5 * (s3 - 2.0 * s4 + s5);
+}
+
+static inline void
+hermite5_weights(double s, double h, double w[6], double wd[6])
+{
+    double s2 = s * s, s3 = s2 * s, s4 = s3 * s;
+    hermite5_values(s, h, w);
     wd[0] = (-30.0 * s2 + 60.0 * s3 - 30.0 * s4) / h;
     wd[1] = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
     wd[2] = h * 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
@@ -642,7 +650,7 @@ hermite5_weights(double s, double h, double w[6], double wd[6])
     wd[5] = h * 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
 }
 
-static void
+static inline void
 hermite5_apply(const double w[6], const double wd[6], const double q0[3],
                const double q1[3], double *val, double *der)
 {
@@ -689,6 +697,66 @@ interp_nodes(const sc_traj_node *n0, const sc_traj_node *n1, double t, int stm,
             hermite5_apply(w, wd, q0, q1, &phi[i][j], &phi[i + 3][j]);
         }
     }
+}
+
+/* find_bracket's answer, without the search when the hint already is it:
+ * node[i].t <= t and t < node[i + 1].t, or i the last interval */
+static int
+bracket_from(const sc_traj *tr, double t, int hint)
+{
+    if (hint >= 0 && hint < tr->n - 1 && tr->node[hint].t_s <= t
+        && (t < tr->node[hint + 1].t_s || hint == tr->n - 2))
+        return hint;
+    return find_bracket(tr, t);
+}
+
+/* interp_nodes for the state (x not NULL) or rows 0..2 of Phi (phi_r not
+ * NULL) only: the same weights and sums, hermite5_apply's value */
+static void
+interp_pos_rows(const sc_traj_node *n0, const sc_traj_node *n1, double t, double x[6],
+                double phi_r[3][6])
+{
+    double w[6], wd[6], h = n1->t_s - n0->t_s, q0[3], q1[3];
+    int i, j;
+    if (x) {
+        hermite5_weights((t - n0->t_s) / h, h, w, wd);
+        for (i = 0; i < 3; i++) {
+            q0[0] = n0->x[i], q0[1] = n0->x[i + 3], q0[2] = n0->a[i];
+            q1[0] = n1->x[i], q1[1] = n1->x[i + 3], q1[2] = n1->a[i];
+            hermite5_apply(w, wd, q0, q1, &x[i], &x[i + 3]);
+        }
+    } else {
+        hermite5_values((t - n0->t_s) / h, h, w);
+    }
+    for (i = 0; phi_r && i < 3; i++)
+        for (j = 0; j < 6; j++)
+            phi_r[i][j] = n0->phi[i][j]
+                          + w[3] * (n1->phi[i][j] - n0->phi[i][j]) + w[1] * n0->phi[i + 3][j]
+                          + w[2] * n0->phidot[i + 3][j] + w[4] * n1->phi[i + 3][j]
+                          + w[5] * n1->phidot[i + 3][j];
+}
+
+int
+sc_traj_eval_hint(const sc_traj *tr, double t_s, double x[6], double phi_r[3][6], int *hint)
+{
+    int i;
+    if (!tr || !(x || phi_r) || !hint || !tr->node || tr->n < 1 || !isfinite(t_s)
+        || (phi_r && !tr->with_stm))
+        return SC_EINVAL;
+    if (t_s < tr->t_begin_s || t_s > tr->t_end_s)
+        return SC_EDOMAIN;
+    if (tr->method == SC_PROP_TWO_BODY || tr->n == 1) {
+        double po[6][6], xo[6];
+        int st = sc_traj_eval(tr, t_s, xo, phi_r ? po : NULL);
+        if (st >= 0 && phi_r)
+            memcpy(phi_r, po, 3 * sizeof po[0]);
+        if (st >= 0 && x)
+            memcpy(x, xo, sizeof xo);
+        return st;
+    }
+    *hint = i = bracket_from(tr, t_s, *hint);
+    interp_pos_rows(&tr->node[i], &tr->node[i + 1], t_s, x, phi_r);
+    return SC_OK;
 }
 
 int

@@ -172,7 +172,8 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  * Given: ec, st (station), fr (instant inertial frame at T0 = the epoch
  * the state refers to; obs times are relative to fr->t0), obs[n] sorted by
  * time, x0_guess (NULL: sc_est_initial_orbit), work/work_cap trajectory
- * nodes (a 15-minute pass needs ~50 with RKF78, ~200 with RK4 at 5 s).
+ * nodes (a 15-minute pass needs ~50 with RKF78, ~200 with RK4 at 5 s;
+ * note 7: more makes the solve faster).
  * Returned: *res; edit[n] (may be NULL): SC_EDIT_* flags of each
  * observation at the solution.
  * Status: SC_OK (converged); SC_ENOCONV (not converged in max_iter or
@@ -262,6 +263,15 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      fusing passes that share one prior counts it once per pass: fuse
  *      prior-free passes.  A covariance that is not positive definite is
  *      refused (SC_EINVAL, why).
+ *   7. Work space and speed.  Without dT estimated the tags are the same
+ *      at every evaluation, and the station's motion at each tag
+ *      (sc_obs_station_at: the frame's rotation, a fifth of an
+ *      evaluation's cost) is computed once per solve when work_cap holds,
+ *      besides (arc + 2 s) / 10 s + 64 nodes for the trajectory,
+ *      n sizeof(sc_obs_station) bytes more (224 per observation: 12,000
+ *      observations take 4,098 nodes' memory).  Smaller work spaces solve
+ *      the same, computing it per evaluation; the numbers are the same bit
+ *      for bit either way (test_kernel).
  */
 /*
  * sc_est_rtn_cov - a state covariance from sigmas along the orbit's own

@@ -80,8 +80,11 @@ enum {
     SC_OBS_WANT_VALUES = 0,   /* range, az, el and the three times */
     SC_OBS_WANT_PARTIALS = 1, /* + rates, dh_dxb and dh_dx0 (the trajectory
                                  must carry the STM) */
-    SC_OBS_WANT_RATES = 2     /* + rates and dh_dxb; dh_dx0 set to zero (any
+    SC_OBS_WANT_RATES = 2,    /* + rates and dh_dxb; dh_dx0 set to zero (any
                                  trajectory) */
+    SC_OBS_WANT_STATE = 3     /* dh_dxb and dh_dx0 as _PARTIALS, the rates
+                                 not computed (zero): a solve without a
+                                 time-tag bias needs no rates */
 };
 
 /* a predicted observation */
@@ -104,7 +107,7 @@ typedef struct {
  *   tr       trajectory in the instant inertial frame covering the bounce
  *            time (t_b = t_tag - light time for a reception tag)
  *   t_tag_s  the tag, s from T0 (TAI), at oc->tag_ref
- *   want     SC_OBS_WANT_VALUES, _PARTIALS or _RATES (see the enum)
+ *   want     SC_OBS_WANT_VALUES, _PARTIALS, _RATES or _STATE (the enum)
  * Returned (*p):
  *   range_m  c (t_r - t_t) / 2, computed as c (tau_down + tau_up) / 2 from
  *            the two legs so that no precision is lost to the size of t
@@ -138,6 +141,35 @@ typedef struct {
 int sc_obs_predict(const sc_obs_config *oc, const sc_station *st,
                    const sc_iframe *fr, const sc_traj *tr, double t_tag_s,
                    int want, sc_obs_pred *p);
+
+/* the station's inertial motion around one tag (sc_obs_station_at): what
+ * sc_obs_predict derives from the frame at every call, kept so that a
+ * solve whose tags do not move (no time-tag bias estimated) computes it
+ * once per tag instead of once per tag and iteration */
+typedef struct {
+    double t_s;               /* the tag, s from T0 */
+    double m[3][3], mdot[3][3]; /* M(t) (sc_iframe_to_itrs) and its rate */
+    double s[3], v[3], a[3];  /* station position (m), velocity (m/s) and
+                                 acceleration (m/s^2), instant inertial */
+} sc_obs_station;
+
+/*
+ * sc_obs_station_at - the station's motion at tag t_s for
+ * sc_obs_predict_at.
+ * Given: fr, st, t_s (s from T0).  Returned: *k.
+ * Status: SC_OK; SC_EINVAL (NULL, NaN); an error of sc_iframe_to_itrs.
+ */
+int sc_obs_station_at(const sc_iframe *fr, const sc_station *st, double t_s,
+                      sc_obs_station *k);
+
+/*
+ * sc_obs_predict_at - sc_obs_predict at the tag k->t_s, with the station's
+ * motion there given (sc_obs_station_at of the same fr and st).
+ * Returned and status: as sc_obs_predict, bit for bit (sc_obs_predict is
+ * sc_obs_station_at followed by this).
+ */
+int sc_obs_predict_at(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
+                      const sc_traj *tr, const sc_obs_station *k, int want, sc_obs_pred *p);
 
 SC_END_DECLS
 
