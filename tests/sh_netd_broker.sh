@@ -1,0 +1,228 @@
+#!/usr/bin/env bash
+# sh_netd_broker.sh - selfcal-netd through a real Mosquitto broker
+# (docs/net-schema.md).  The broker runs on 127.0.0.1 at a free port with
+# its own configuration in a temporary directory (a password file made
+# with mosquitto_passwd, an ACL letting each radar write only under its
+# own topic), started and stopped by its pid, ready when it accepts
+# connections.  One pass of the seed's satellite (800 km, 98 deg, 10 Hz,
+# the seed's noise) seen by two radars 500 km apart (A at 40 N 116 E with
+# R0 210 m, A0 11 mrad, E0 -21 mrad; B at 44.4966 N 116 E, the reference,
+# unbiased), 1-s normal points:
+#  - the solver (started first: its persistent session exists) receives
+#    both radars' descriptions and passes from two publishers, each with
+#    its own credentials, solves and publishes each radar's corrections
+#    (retained): A's within 3 sigma of the truth, A0's sigma at most 0.002
+#    mrad after the one shared pass; equal to selfcal-campaign's offline
+#    multi-radar solve of the same files to 1e-6 sigma (netd_compare.py);
+#  - a duplicated pass changes nothing (logged as a duplicate, no new
+#    solve, the retained corrections the same);
+#  - a second solver fed the same messages in the other order, with
+#    duplicates between them, reaches the same solution id and values;
+#  - a wrong password is refused (exit 3, the reason logged, the broker
+#    logs it too); radar A publishing under B's topic is refused by the
+#    broker (the publisher exits 3) and the solution does not change.
+# Skipped (77) without mosquitto and its clients.
+set -uo pipefail
+: "${SELFCAL_BINARY_DIR:?}"
+SRC="${SELFCAL_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}"
+N="$SELFCAL_BINARY_DIR/tools/selfcal-netd"
+S="$SELFCAL_BINARY_DIR/tools/selfcal-sim"
+C="$SELFCAL_BINARY_DIR/tools/selfcal-campaign"
+[ -x "$N" ] || { echo "no selfcal-netd in this build"; exit 77; }
+MOSQ=$(command -v mosquitto || echo /usr/sbin/mosquitto)
+for t in "$MOSQ" mosquitto_passwd mosquitto_pub mosquitto_sub python3; do
+    command -v "$t" >/dev/null || [ -x "$t" ] || { echo "no $t"; exit 77; }
+done
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+    local p
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+    for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+    [ -n "${NETD_KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+t_begin=$(date +%s.%N)
+
+# --- the passes, and the offline campaign of them ---------------------------
+E="--elements 7178137,0.001,98,346.09502,90,287.574175 --epoch 2026-03-01T04:00:00Z --span 900 --sigma 5,0.14,0.14"
+# shellcheck disable=SC2086
+"$S" --station 40,116,50 $E --bias 210,11,-21 --seed 3 -o "$tmp/a.csv" 2>/dev/null || fail "sim A"
+# shellcheck disable=SC2086
+"$S" --station 44.4966,116,50 $E --seed 4 -o "$tmp/b.csv" 2>/dev/null || fail "sim B"
+RA="A=40,116,50"
+RB="B=44.4966,116,50,ref"
+MODEL=(--terms zero --normal-points 1,0)
+"$C" --radar "$RA" --radar "$RB" "${MODEL[@]}" "$tmp/a.csv@A@sat1" "$tmp/b.csv@B@sat1" \
+     --json "$tmp/camp.json" -q 2>"$tmp/camp.err" || fail "selfcal-campaign: $(cat "$tmp/camp.err")"
+
+# --- the broker: credentials, ACL, a free port --------------------------------
+chmod 755 "$tmp"
+mosquitto_passwd -b -c "$tmp/passwd" A pwA >/dev/null 2>&1 || fail "mosquitto_passwd"
+mosquitto_passwd -b "$tmp/passwd" B pwB >/dev/null 2>&1
+mosquitto_passwd -b "$tmp/passwd" netd pwN >/dev/null 2>&1
+chmod 644 "$tmp/passwd"
+echo "A:pwA" >"$tmp/A.pw"
+echo "B:pwB" >"$tmp/B.pw"
+echo "netd:pwN" >"$tmp/netd.pw"
+echo "netd:wrong" >"$tmp/bad.pw"
+cat >"$tmp/acl" <<'EOF'
+pattern write selfcal/v1/%u/desc
+pattern write selfcal/v1/%u/pass/#
+pattern read selfcal/v1/%u/corr
+user netd
+topic read selfcal/v1/#
+topic write selfcal/v1/+/corr
+EOF
+chmod 644 "$tmp/acl"
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+cat >"$tmp/mosquitto.conf" <<EOF
+listener $port 127.0.0.1
+allow_anonymous false
+password_file $tmp/passwd
+acl_file $tmp/acl
+persistence false
+log_dest stderr
+log_type error
+log_type warning
+log_type notice
+log_type information
+EOF
+"$MOSQ" -c "$tmp/mosquitto.conf" 2>"$tmp/mosquitto.log" &
+mq=$!
+pids+=("$mq")
+python3 - "$port" "$mq" <<'PY' || fail "the broker did not accept connections: $(tail -3 "$tmp/mosquitto.log")"
+import os, socket, sys, time
+port, pid = int(sys.argv[1]), int(sys.argv[2])
+for _ in range(100):
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        sys.exit(1)
+    try:
+        socket.create_connection(("127.0.0.1", port), 0.2).close()
+        sys.exit(0)
+    except OSError:
+        time.sleep(0.1)
+sys.exit(1)
+PY
+B=(--port "$port")
+
+# wait_for FILE TEXT [S]: until FILE holds TEXT (a fixed string)
+wait_for() {
+    local i
+    for ((i = 0; i < ${3:-30} * 10; i++)); do
+        grep -qF -- "$2" "$1" 2>/dev/null && return 0
+        sleep 0.1
+    done
+    return 1
+}
+
+# --- the solver, then the two radars' publishers --------------------------------
+"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 \
+     --json "$tmp/n1.json" 2>"$tmp/netd1.log" &
+nd1=$!
+pids+=("$nd1")
+wait_for "$tmp/netd1.log" "connected to" 10 || fail "netd did not connect: $(cat "$tmp/netd1.log")"
+mkdir "$tmp/sA" "$tmp/sB"
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${MODEL[@]}" \
+     --store "$tmp/sA" "$tmp/a.csv@A@sat1" 2>"$tmp/pubA.log" || fail "publish A: $(tail -3 "$tmp/pubA.log")"
+"$N" --publish "${B[@]}" --password-file "$tmp/B.pw" --radar "$RB" "${MODEL[@]}" \
+     --store "$tmp/sB" "$tmp/b.csv@B@sat1" 2>"$tmp/pubB.log" || fail "publish B: $(tail -3 "$tmp/pubB.log")"
+grep -q "messages published and acknowledged" "$tmp/pubA.log" || fail "A's messages not acknowledged"
+wait_for "$tmp/netd1.log" "radar B (1 passes)" 30 || fail "no solution: $(cat "$tmp/netd1.log")"
+sleep 0.3
+python3 "$SRC/tests/netd_compare.py" "$tmp/camp.json" "$tmp/n1.json" 1e-6 ||
+    fail "the network solve differs from selfcal-campaign's"
+python3 - "$tmp/n1.json" <<'PY' || fail "corrections against the truth"
+import json, sys
+d = json.load(open(sys.argv[1]))
+c = {x["radar"]: x for x in d["corrections"]}
+a, b = c["A"], c["B"]
+assert a["reference"] == "B" and a["n_passes_total"] == 2 and a["converged"], "solve"
+assert b["terms"]["IA"]["status"] == "reference", "B is the reference"
+for name, truth in (("R0", 210.0), ("IA", 11e-3), ("IE", -21e-3)):
+    t = a["terms"][name]
+    err = (t["value"] - truth) / t["sigma"]
+    scale = 1.0 if name == "R0" else 1e3
+    print("A %s = %.6f +- %.6f %s (%+.2f sigma)" % (name, t["value"] * scale, t["sigma"] * scale,
+          "m" if name == "R0" else "mrad", err))
+    assert abs(err) <= 3.0, name + " beyond 3 sigma"
+assert a["terms"]["IA"]["sigma"] <= 0.002e-3, "A0 sigma above 0.002 mrad"
+PY
+sub_corr() {
+    mosquitto_sub -V mqttv5 "${B[@]}" -u A -P pwA -t selfcal/v1/A/corr -C 1 -W 5 2>/dev/null
+}
+sub_corr >"$tmp/corr1.json" || fail "A cannot read its retained corrections"
+grep -q '"kind":"corr"' "$tmp/corr1.json" || fail "the retained corrections: $(head -c 200 "$tmp/corr1.json")"
+mosquitto_sub -V mqttv5 "${B[@]}" -u A -P pwA -t selfcal/v1/B/corr -C 1 -W 2 >"$tmp/corrB" 2>&1
+grep -q '"kind":"corr"' "$tmp/corrB" && fail "A may read B's corrections (the ACL)"
+sol=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["solution"])' "$tmp/n1.json")
+
+# --- a duplicated pass: nothing changes --------------------------------------------
+pa=$(cd "$tmp/sA" && ls A.pass.*.json)
+pb=$(cd "$tmp/sB" && ls B.pass.*.json)
+ida=${pa#A.pass.}; ida=${ida%.json}
+idb=${pb#B.pass.}; idb=${idb%.json}
+n_solves=$(grep -c "solving" "$tmp/netd1.log")
+mosquitto_pub -V mqttv5 "${B[@]}" -u A -P pwA -q 1 -t "selfcal/v1/A/pass/$ida" -f "$tmp/sA/$pa" ||
+    fail "republish A's pass"
+wait_for "$tmp/netd1.log" "selfcal/v1/A/pass/$ida: duplicate" 10 || fail "the duplicate not seen"
+sleep 1.5
+[ "$(grep -c "solving" "$tmp/netd1.log")" -eq "$n_solves" ] || fail "a duplicate caused a new solve"
+sub_corr >"$tmp/corr2.json"
+cmp -s "$tmp/corr1.json" "$tmp/corr2.json" || fail "the retained corrections changed after a duplicate"
+
+# --- a second solver, the messages in the other order with duplicates -----------------
+"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test-2 --settle 1 --once \
+     --min-passes 2 --timeout 30 --json "$tmp/n2.json" 2>"$tmp/netd2.log" &
+nd2=$!
+pids+=("$nd2")
+wait_for "$tmp/netd2.log" "connected to" 10 || fail "netd 2 did not connect"
+for m in "B pwB B/pass/$idb sB/$pb" "A pwA A/pass/$ida sA/$pa" "B pwB B/pass/$idb sB/$pb" \
+         "A pwA A/desc sA/A.desc.json"; do
+    set -- $m
+    mosquitto_pub -V mqttv5 "${B[@]}" -u "$1" -P "$2" -q 1 -t "selfcal/v1/$3" -f "$tmp/$4" ||
+        fail "publish $3"
+done
+wait "$nd2"
+rc=$?
+[ "$rc" -eq 0 ] || fail "netd 2: exit $rc: $(tail -5 "$tmp/netd2.log")"
+grep -q "selfcal/v1/B/pass/$idb: duplicate" "$tmp/netd2.log" || fail "netd 2 saw no duplicate"
+python3 - "$tmp/n1.json" "$tmp/n2.json" <<'PY' || fail "the reordered messages changed the solution"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a["solution"] == b["solution"], (a["solution"], b["solution"])
+ca = {x["radar"]: x["terms"] for x in a["corrections"]}
+cb = {x["radar"]: x["terms"] for x in b["corrections"]}
+assert ca == cb, "terms differ"
+print("reordered, duplicated: the same solution %s" % a["solution"])
+PY
+
+# --- security: a wrong password; a radar writing under another's topic ------------------
+"$N" "${B[@]}" --password-file "$tmp/bad.pw" --client-id netd-bad --once --timeout 10 \
+     2>"$tmp/bad.log"
+rc=$?
+[ "$rc" -eq 3 ] || fail "a wrong password: exit $rc, want 3: $(cat "$tmp/bad.log")"
+grep -q "refused the connection" "$tmp/bad.log" || fail "the refusal not logged: $(cat "$tmp/bad.log")"
+wait_for "$tmp/mosquitto.log" "disconnected, not authorised" 5 ||
+    fail "the broker did not log the refused client"
+mkdir "$tmp/sX"
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --client-id pub-impostor \
+     --radar "B=44.4966,116,50" --revision 9 "${MODEL[@]}" --store "$tmp/sX" \
+     "$tmp/a.csv@B@sat1" 2>"$tmp/impostor.log"
+rc=$?
+[ "$rc" -eq 3 ] || fail "A publishing as B: exit $rc, want 3: $(tail -3 "$tmp/impostor.log")"
+grep -q "refused by the broker" "$tmp/impostor.log" || fail "no refusal: $(tail -3 "$tmp/impostor.log")"
+sleep 1.5
+grep -q "selfcal/v1/B/pass/$ida" "$tmp/netd1.log" && fail "the impostor's pass reached the solver"
+sub_corr >"$tmp/corr3.json"
+grep -qF "\"solution\":\"$sol\"" "$tmp/corr3.json" || fail "the solution changed after the impostor"
+
+kill "$nd1"
+wait "$nd1" 2>/dev/null
+kill "$mq"
+wait "$mq" 2>/dev/null
+pids=()
+echo "sh_netd_broker: solution $sol; $(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_begin))") s"
