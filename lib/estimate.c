@@ -64,18 +64,25 @@ sc_est_warn_text(unsigned bit)
 /* ------------------------------------------------------------------------ */
 /* initial orbit */
 
-/* measured position of one observation in the instant inertial frame */
+/* measured position of one observation in the instant inertial frame;
+ * ks (may be NULL): the solve's record of the station's motion at this
+ * tag, whose M(t) is the same matrix (filled here if not yet) */
 static int
 obs_position(const sc_station *st, const sc_iframe *fr, const sc_obs *o,
-             double t_s, double r_i[3])
+             double t_s, sc_obs_station *ks, double r_i[3])
 {
-    double x[3], e[3], m[3][3];
+    double x[3], e[3], mm[3][3];
+    double (*m)[3] = mm;
     int i, stt;
     sc_rae_to_nue(o->range_m, o->az_rad, o->el_rad, x);
     sc_station_nue_to_ecef(st, x, e);
-    stt = sc_iframe_to_itrs(fr, t_s, m, NULL);
-    if (stt < 0)
+    if (ks) {
+        if (!(ks->t_s == t_s) && (stt = sc_obs_station_at(fr, st, t_s, ks)) < 0)
+            return stt;
+        m = ks->m;
+    } else if ((stt = sc_iframe_to_itrs(fr, t_s, mm, NULL)) < 0) {
         return stt;
+    }
     for (i = 0; i < 3; i++)
         r_i[i] = m[0][i] * e[0] + m[1][i] * e[1] + m[2][i] * e[2];
     return SC_OK;
@@ -102,6 +109,7 @@ typedef struct {
     const sc_station *st;
     const sc_iframe *fr;
     const sc_obs *obs;
+    sc_obs_station *kin;      /* NULL, or the solve's per-tag records */
     int n, deg;
     double c[3][SC_NP_MAX];   /* current fit, coordinates of tau = t / window */
     double thr;               /* residual above which a sample is rejected */
@@ -158,7 +166,7 @@ iod_refit(iod_fit *f)
         if (!isfinite(f->obs[j].range_m) || !isfinite(f->obs[j].az_rad) ||
             !isfinite(f->obs[j].el_rad))
             return SC_EINVAL;
-        stt = obs_position(f->st, f->fr, &f->obs[j], t, r);
+        stt = obs_position(f->st, f->fr, &f->obs[j], t, f->kin ? &f->kin[j] : NULL, r);
         if (stt < 0)
             return stt;
         if (isfinite(f->thr) && !(iod_residual(f, t, r) <= f->thr))
@@ -199,7 +207,8 @@ iod_screen(iod_fit *f, int used, int *rejected, int *first)
     for (j = 0; j < f->n; j++) {
         if (!iod_usable(f, j, &t) || u++ % stride)
             continue;
-        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, r)) < 0)
+        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, f->kin ? &f->kin[j] : NULL, r))
+            < 0)
             return stt;
         if (m < IOD_SCALE_SAMPLES)
             v[m++] = iod_residual(f, t, r);
@@ -211,7 +220,8 @@ iod_screen(iod_fit *f, int used, int *rejected, int *first)
     for (j = 0; j < f->n; j++) {
         if (!iod_usable(f, j, &t))
             continue;
-        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, r)) < 0)
+        if ((stt = obs_position(f->st, f->fr, &f->obs[j], t, f->kin ? &f->kin[j] : NULL, r))
+            < 0)
             return stt;
         if (!(iod_residual(f, t, r) <= f->thr)) {
             if (*first < 0)
@@ -224,7 +234,7 @@ iod_screen(iod_fit *f, int used, int *rejected, int *first)
 
 static int
 initial_orbit(const sc_station *st, const sc_iframe *fr, const sc_obs *obs, int n,
-              double x0[6], int *rejected, int *first)
+              sc_obs_station *kin, double x0[6], int *rejected, int *first)
 {
     iod_fit f;
     int j, k, used = 0, stt, pass, last = -1;
@@ -235,7 +245,7 @@ initial_orbit(const sc_station *st, const sc_iframe *fr, const sc_obs *obs, int 
     if (!st || !fr || !obs || !x0 || n < 1)
         return SC_EINVAL;
     memset(&f, 0, sizeof(f));
-    f.st = st; f.fr = fr; f.obs = obs; f.n = n;
+    f.st = st; f.fr = fr; f.obs = obs; f.n = n; f.kin = kin;
     for (j = 0; j < n; j++)
         used += iod_usable(&f, j, &t);
     if (used < 12)
@@ -269,7 +279,7 @@ sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
                      const sc_obs *obs, int n, double x0[6])
 {
     int rejected, first;
-    return initial_orbit(st, fr, obs, n, x0, &rejected, &first);
+    return initial_orbit(st, fr, obs, n, NULL, x0, &rejected, &first);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -287,7 +297,13 @@ typedef struct {
     double w[3];              /* 1 / sig^2 */
     double thr[3];            /* editing thresholds (|residual|), inf = off */
     unsigned char *edit;
-    int write_edit;           /* 1 on the final evaluation only */
+    unsigned char *flags;     /* where evaluate() writes each observation's
+                                 SC_EDIT_* (NULL: nowhere) */
+    unsigned char *fl_spare;  /* n bytes of work space (or NULL): with
+                                 edit, the accepted iterate's flags and the
+                                 trial's alternate between edit and this,
+                                 so the solution's flags need no repeat
+                                 evaluation */
     int stride;               /* every stride-th observation (first stage) */
     int has_sprior;           /* a state prior: its information */
     double sprior_w[6][6];    /* C^-1 (estimate.h note 6) */
@@ -476,6 +492,7 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
         /* the tags' share of the work space was wanted for the nodes: the
          * solve goes on without it (the same numbers, computed per call) */
         c->kin = NULL;
+        c->fl_spare = c->flags = NULL;   /* the final flags by a repeat */
         if (sc_traj_init(&c->tr, c->work, c->work_cap) < 0)
             return SC_EINVAL;
         stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
@@ -510,8 +527,8 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
             ev->used[i]++;
         }
         add_rows(&ev->ne, h, r, c->w, used);
-        if (c->edit && c->write_edit)
-            c->edit[j] = fl;
+        if (c->flags)
+            c->flags[j] = fl;
     }
     ev->chi2 = ev->ne.chi2;
     add_priors(c, p, NULL, &ev->chi2);
@@ -1069,7 +1086,22 @@ typedef struct {
     int reweighted;
     double last[SC_NP_MAX];   /* the last accepted undamped step, in formal
                                  sigmas (0: none) */
+    unsigned char *fl_acc;    /* the flags of p's evaluation (ev), and */
+    unsigned char *fl_try;    /* where the next evaluation writes (c->flags);
+                                 both NULL without edit or c->fl_spare */
 } est_state;
+
+/* the evaluation in c->flags became the current point's */
+static void
+flags_accepted(est_state *s)
+{
+    unsigned char *t = s->fl_acc;
+    if (!s->fl_try || !s->c->flags)
+        return;
+    s->fl_acc = s->fl_try;
+    s->fl_try = t;
+    s->c->flags = t;
+}
 
 
 /*
@@ -1143,6 +1175,7 @@ lm_accept(sc_lm *lm)
     est_state *s = lm->ctx;
     memcpy(s->p, s->ptry, sizeof(s->p));
     s->ev = s->trial;
+    flags_accepted(s);
 }
 
 /*
@@ -1167,6 +1200,7 @@ lm_rescue(sc_lm *lm, double pred)
         return 0;
     memcpy(s->p, p2, sizeof(p2));
     s->ev = t2;
+    flags_accepted(s);
     lm->cost = t2.cost;
     return 1;
 }
@@ -1176,6 +1210,7 @@ lm_reevaluate(sc_lm *lm)
 {
     est_state *s = lm->ctx;
     int stt = evaluate(s->c, s->p, &s->ev);
+    flags_accepted(s);
     lm->cost = s->ev.cost;
     return stt;
 }
@@ -1324,9 +1359,9 @@ state_prior_info(const sc_est_config *ec, double w[6][6])
 #define KIN_NODE_SPARE 64
 
 static int
-kin_nodes(int n)
+kin_nodes(const est_ctx *c)
 {
-    size_t b = (size_t)n * sizeof(sc_obs_station);
+    size_t b = (c->np > 9 ? 0 : (size_t)c->n * sizeof(sc_obs_station)) + (size_t)c->n;
     return (int)((b + sizeof(sc_traj_node) - 1) / sizeof(sc_traj_node));
 }
 
@@ -1334,14 +1369,22 @@ static int
 tag_cache(est_ctx *c)
 {
     double nodes = (c->t_hi - c->t_lo + 2.0) / KIN_NODE_STEP_S + KIN_NODE_SPARE;
+    unsigned char *b;
     int j;
     c->kin = NULL;
-    if (c->np > 9 || (double)c->work_cap - (double)kin_nodes(c->n) < nodes)
+    c->fl_spare = NULL;
+    if ((double)c->work_cap - (double)kin_nodes(c) < nodes)
         return 0;
-    /* the nodes first, the tags in the last kin_nodes(n) nodes' memory */
-    c->kin = (sc_obs_station *)(void *)(c->work + (c->work_cap - kin_nodes(c->n)));
-    for (j = 0; j < c->n; j++)
-        c->kin[j].t_s = NAN;
+    /* the nodes first, the tags and the spare flags in the last
+     * kin_nodes() nodes' memory */
+    b = (unsigned char *)(void *)(c->work + (c->work_cap - kin_nodes(c)));
+    if (c->np <= 9) {
+        c->kin = (sc_obs_station *)(void *)b;
+        for (j = 0; j < c->n; j++)
+            c->kin[j].t_s = NAN;
+        b += (size_t)c->n * sizeof(sc_obs_station);
+    }
+    c->fl_spare = b;
     return 1;
 }
 
@@ -1398,14 +1441,15 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     c.work = work;
     c.work_cap = work_cap;
     c.want = c.np > 9 ? SC_OBS_WANT_PARTIALS : SC_OBS_WANT_STATE;
-    if (sc_traj_init(&c.tr, work, tag_cache(&c) ? c.work_cap - kin_nodes(n) : work_cap) < 0)
+    if (sc_traj_init(&c.tr, work, tag_cache(&c) ? c.work_cap - kin_nodes(&c) : work_cap) < 0)
         return SC_EINVAL;
     if (ec->warm_start && !x0_guess)
         return res->why = "warm start without a state to start from", SC_EINVAL;
     if (x0_guess) {
         for (k = 0; k < 6; k++)
             x0[k] = x0_guess[k];
-    } else if ((stt = initial_orbit(st, fr, obs, n, x0, &res->iod_rejected, &first)) < 0) {
+    } else if ((stt = initial_orbit(st, fr, obs, n, c.kin, x0, &res->iod_rejected, &first))
+               < 0) {
         if (stt == SC_ENODATA && res->iod_rejected > 0)
             return res->bad_obs = first,
                    res->why = "no initial orbit: more than 20 % of the samples around mid-pass "
@@ -1437,7 +1481,12 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     lm.max_iter = ec->max_iter;
     lm.staged = (ec->solve_flags & SC_EST_STAGED) && !ec->warm_start;
     c.stride = lm.staged ? orbit_stage_stride(n) : 1;
+    if (edit && c.fl_spare) {
+        s.fl_acc = c.fl_spare;
+        s.fl_try = c.flags = edit;
+    }
     stt = evaluate(&c, s.p, &s.ev);
+    flags_accepted(&s);
     if (stt < 0)
         return res->why = "the model cannot be evaluated at the initial orbit "
                           "(not a satellite pass?)", SC_ENOCONV;
@@ -1456,9 +1505,15 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
         res->why = "unobservable or ill-conditioned: normal matrix singular at the last iterate";
         return SC_ESINGULAR;
     }
-    if (edit) {
-        /* flags of the accepted iterate (trial evaluations do not write) */
-        c.write_edit = 1;
+    if (edit && c.flags && stt == SC_OK && lm.converged && c.stride == 1) {
+        /* the flags of the accepted iterate, from its own evaluation: the
+         * editing round that ended the solve left the edited set as it
+         * was, so a repeat would give the same flags and sums */
+        if (s.fl_acc != edit)
+            memcpy(edit, s.fl_acc, (size_t)n);
+    } else if (edit) {
+        /* flags of the accepted iterate (the trials' were not kept) */
+        c.flags = edit;
         if (evaluate(&c, s.p, &s.ev) < 0)
             return res->why = "model evaluation failed at the last iterate", SC_ENOCONV;
     }

@@ -208,7 +208,10 @@ sc_rae_partials(const double x_m[3], double d[3][3])
 double
 sc_wrap_pi(double a_rad)
 {
-    double r = fmod(a_rad, SC_2PI);   /* exact, in (-2pi, 2pi) */
+    double r;
+    if (a_rad > -SC_PI && a_rad <= SC_PI)
+        return a_rad;                 /* what fmod and the tests below give */
+    r = fmod(a_rad, SC_2PI);          /* exact, in (-2pi, 2pi) */
     if (r > SC_PI)
         r -= SC_2PI;
     else if (r <= -SC_PI)
@@ -219,7 +222,10 @@ sc_wrap_pi(double a_rad)
 double
 sc_wrap_2pi(double a_rad)
 {
-    double r = fmod(a_rad, SC_2PI);
+    double r;
+    if (a_rad >= 0.0 && a_rad < SC_2PI)
+        return a_rad + 0.0;           /* what fmod and the tests below give */
+    r = fmod(a_rad, SC_2PI);
     if (r < 0.0)
         r += SC_2PI;
     if (r >= SC_2PI)   /* -tiny + 2pi rounded up */

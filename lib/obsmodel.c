@@ -432,6 +432,22 @@ chain_phi(double hb[3][6], double phi[6][6], double h0[3][6])
         }
 }
 
+/* sc_nue_to_rae's azimuth and elevation (the same expressions), without
+ * the range the light time gives otherwise; its SC_EINVAL cases */
+static int
+nue_to_ae(const double x[3], double *az_rad, double *el_rad)
+{
+    double rho;
+    if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2]))
+        return SC_EINVAL;
+    rho = hypot(x[0], x[2]);
+    if (rho == 0.0 && x[1] == 0.0)
+        return SC_EINVAL;   /* zero range */
+    *az_rad = rho > 0.0 ? sc_wrap_2pi(atan2(x[2], x[0])) : 0.0;
+    *el_rad = atan2(x[1], rho);
+    return SC_OK;
+}
+
 static int
 check_config(const sc_obs_config *oc, const sc_station *st, const sc_iframe *fr,
              const sc_traj *tr, int want)
@@ -495,7 +511,7 @@ sc_obs_predict_at(const sc_obs_config *oc, const sc_station *st, const sc_iframe
     obs_ctx c;
     lt_geom g;
     sc_obs_pred q;
-    double m[3][3], mdot[3][3], los[3], los_e[3], nue[3], dummy, t_tag_s;
+    double m[3][3], mdot[3][3], los[3], los_e[3], nue[3], t_tag_s;
     int s, i;
 
     if (!ks || !p || (s = check_config(oc, st, fr, tr, want)) < 0)
@@ -524,7 +540,7 @@ sc_obs_predict_at(const sc_obs_config *oc, const sc_station *st, const sc_iframe
     mat_vec(m, los, los_e);
     to_nue(st, los_e, nue);
     memset(&q, 0, sizeof q);
-    if (sc_nue_to_rae(nue, &dummy, &q.az_rad, &q.el_rad) < 0)
+    if (nue_to_ae(nue, &q.az_rad, &q.el_rad) < 0)
         return SC_EINVAL;
     q.range_m = oc->light_time ? 0.5 * oc->c_m_s * (g.tau_down + g.tau_up) : dist3(g.xb, g.sr);
     q.t_receive_s = g.t_r;

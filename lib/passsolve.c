@@ -120,6 +120,15 @@ layout_of(const sc_pass_config *c, const sc_est_config *ec, const sc_obs *obs, i
     L->n_nodes = (int)nodes;
     L->prep = c->prep_enable;
     L->np = c->npoint_bin_s > 0.0 && n > c->npoint_min_obs && n >= 3;
+    if (L->np) {
+        double cap = floor(span / c->npoint_bin_s) + 3.0;
+        L->np_cap = cap < (double)n ? (int)cap : n;
+    }
+    /* beyond the trajectory's nodes, the solve's per-tag station motion and
+     * spare edit flags (sc_estimate note 7), for what it solves: the
+     * samples or their normal points */
+    L->n_nodes += (int)((((size_t)(L->np ? L->np_cap : n)) * (sizeof(sc_obs_station) + 1)
+                         + sizeof(sc_traj_node) - 1) / sizeof(sc_traj_node));
     if (L->prep) {
         L->raw15 = take(L, un * sizeof(sc_obs));
         L->obs = take(L, un * sizeof(sc_obs));
@@ -129,9 +138,7 @@ layout_of(const sc_pass_config *c, const sc_est_config *ec, const sc_obs *obs, i
     L->nodes = take(L, (size_t)L->n_nodes * sizeof(sc_traj_node));
     if (L->np) {
         /* bins k = floor((t - t_first + phase) / bin), phase < bin: at
-         * most floor(span / bin) + 2 of them (one spare) */
-        double cap = floor(span / c->npoint_bin_s) + 3.0;
-        L->np_cap = cap < (double)n ? (int)cap : n;
+         * most floor(span / bin) + 2 of them (one spare): np_cap above */
         L->np_obs = take(L, (size_t)L->np_cap * sizeof(sc_obs));
         L->np_info = take(L, (size_t)L->np_cap * sizeof(sc_npoint_info));
         L->np_bin = take(L, (size_t)L->np_cap * sizeof(sc_npoint_bin));

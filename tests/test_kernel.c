@@ -8,9 +8,10 @@
  *    sc_traj_eval, with right, wrong and no hints, at node times and at
  *    the ends;
  *  - sc_estimate with a work space large enough for the per-tag station
- *    motion (computed once per solve) equals the solve without it, every
- *    byte of the result and of the edit flags; with dT estimated (no
- *    cache) too.
+ *    motion (computed once per solve) and the spare edit flags (no repeat
+ *    evaluation at the solution) equals the solve without it, every byte
+ *    of the result and of the edit flags: converged, edited, stopped
+ *    early; with dT estimated (no per-tag cache) too.
  * The seed's scenario (tools/common/scenario.h): J2..J6, RKF78, 20 Hz.
  */
 #include <math.h>
@@ -177,7 +178,7 @@ solve(const sc_est_config *ec, int nodes, sc_est_result *r, unsigned char *edit)
 }
 
 static void
-compare(const sc_est_config *ec)
+compare(const sc_est_config *ec, int want_status)
 {
     sc_est_result a, b;
     unsigned char *ea = malloc((size_t)g_n), *eb = malloc((size_t)g_n);
@@ -187,7 +188,7 @@ compare(const sc_est_config *ec)
     /* 200 nodes: no room for the tags (6,000 x 224 bytes), the plain path */
     sa = solve(ec, 200, &a, ea);
     sb = solve(ec, NODES, &b, eb);
-    assert_int_equal(sa, SC_OK);
+    assert_int_equal(sa, want_status);
     assert_int_equal(sb, sa);
     assert_memory_equal(a.x0, b.x0, sizeof a.x0);
     assert_memory_equal(a.bias, b.bias, sizeof a.bias);
@@ -215,15 +216,22 @@ test_estimate_same(void **state)
     (void)state;
     setup_once();
     scenario_est_config(&g_s, &ec);
-    compare(&ec);
+    compare(&ec, SC_OK);
     /* tighter editing: some points edited, so the flags are compared */
     ec.edit_k = 2.5;
-    compare(&ec);
+    compare(&ec, SC_OK);
+    /* stopped before convergence, in the editing rounds and in the first
+     * stage: the flags by a repeat evaluation, as before */
+    ec.max_iter = 8;
+    compare(&ec, SC_ENOCONV);
+    ec.max_iter = 1;
+    compare(&ec, SC_ENOCONV);
+    ec.max_iter = 30;
     ec.edit_k = 5.0;
     ec.estimate_dt = 1;
     ec.prior[3] = 0.0;
     ec.prior_sigma[3] = 1e-3;
-    compare(&ec);
+    compare(&ec, SC_OK);
 }
 
 int

@@ -124,8 +124,12 @@ int sc_pass_frame_span(const sc_obs *obs, int n, sc_epoch *t0, double *half_span
  *   flags; the per-sample work arrays of steps 1-5 share the round copy's
  *   memory), 1 without (9 with normal points), plus the trajectory nodes
  *   (656 bytes per propagator step of at most 10 s over the frame span)
- *   and, with normal points, 690 bytes per bin.  A 10-minute 100 Hz pass
- *   with the preprocessing: 6.0 MB, 6.4 MB with 1 s normal points.
+ *   and, with normal points, 690 bytes per bin; and 225 bytes per point
+ *   solved (each sample, or each normal point) for the solve's per-tag
+ *   station motion and spare edit flags (sc_estimate note 7: the frame
+ *   once per tag, no repeat evaluation at the solution).  A 10-minute
+ *   100 Hz pass with the preprocessing: 19.5 MB, 6.5 MB with 1 s normal
+ *   points.
  */
 size_t sc_pass_work_size(const sc_pass_config *c, const sc_est_config *ec,
                          const sc_obs *obs, int n);
