@@ -407,6 +407,7 @@ netmsg_encode_radar(const netmsg_radar *r, char **text, size_t *len, char *why, 
     put(&w, o, "estimate", x);
     put(&w, o, "values", term_map(&w, r->value, 0));
     put(&w, o, "priors", term_map(&w, r->prior_sigma, 1));
+    put(&w, o, "considers", term_map(&w, r->consider_sigma, 1));
     put(&w, o, "sigma", jdbls(&w, "sigma", r->sigma, 3));
     put(&w, o, "tag", json_object_new_string(tag_names[r->tag_ref]));
     return finish(&w, o, text, len);
@@ -941,6 +942,7 @@ get_radar_body(ectx *e, json_object *o, netmsg_radar *r, int *bad)
     get_estimate(e, o, r, bad);
     get_term_map(e, o, "values", r->value, 0, bad);
     get_term_map(e, o, "priors", r->prior_sigma, 1, bad);
+    get_term_map(e, o, "considers", r->consider_sigma, 1, bad);
     if ((s = member(e, o, "sigma", json_type_array, 0, bad))) {
         if (json_object_array_length(s) != 3)
             *bad = fail(e, "sigma: expected [range m, azimuth rad, elevation rad]");

@@ -98,6 +98,11 @@ typedef struct {
     unsigned estimate;            /* SC_CT_BIT set wanted */
     double value[SC_CT_N];        /* held values / prior means, SI */
     double prior_sigma[SC_CT_N];  /* > 0: a prior, SI; 0 none */
+    double consider_sigma[SC_CT_N]; /* > 0: the uncertainty a held term adds
+                                     to the consider covariance, SI (dT: the
+                                     timing system's, which the gate also
+                                     judges dT's sigma against); 0: the
+                                     campaign's default */
     double sigma[3];              /* per-sample noise m, rad, rad (> 0) */
     int tag_ref;                  /* sc_timetag_ref of its tags */
 } netmsg_radar;

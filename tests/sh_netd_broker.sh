@@ -20,7 +20,16 @@
 #    duplicates between them, reaches the same solution id and values;
 #  - a wrong password is refused (exit 3, the reason logged, the broker
 #    logs it too); radar A publishing under B's topic is refused by the
-#    broker (the publisher exits 3) and the solution does not change.
+#    broker (the publisher exits 3) and the solution does not change;
+#  - the broker stopped (a publisher then exits 3) and restarted with its
+#    database: the solver reconnects and resumes its persistent session;
+#  - the solver stopped, radar A's pass republished as revision 1 with its
+#    clock 10 ms off (and a description estimating DT, consider sigma 1
+#    ms): the restarted solver (same client id, its --store) receives the
+#    queued revision, replaces the pass and detects A's time-tag bias
+#    against the reference within 3 sigma, equal to selfcal-campaign's
+#    solve to 1e-6 sigma.
+# NETD_KEEP=1 keeps the temporary directory (the logs) and names it.
 # Skipped (77) without mosquitto and its clients.
 set -uo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
@@ -39,7 +48,7 @@ cleanup() {
     local p
     for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
     for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
-    [ -n "${NETD_KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
+    if [ -n "${NETD_KEEP:-}" ]; then echo "kept $tmp"; else rm -rf "$tmp"; fi
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -76,20 +85,26 @@ topic read selfcal/v1/#
 topic write selfcal/v1/+/corr
 EOF
 chmod 644 "$tmp/acl"
+# the broker's database: a broker started as root runs as its own user
+mkdir "$tmp/db"
+chmod 777 "$tmp/db"
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 cat >"$tmp/mosquitto.conf" <<EOF
 listener $port 127.0.0.1
 allow_anonymous false
 password_file $tmp/passwd
 acl_file $tmp/acl
-persistence false
+persistence true
+persistence_location $tmp/db/
 log_dest stderr
 log_type error
 log_type warning
 log_type notice
 log_type information
 EOF
-"$MOSQ" -c "$tmp/mosquitto.conf" 2>"$tmp/mosquitto.log" &
+# start_broker: in the background, $mq its pid, back when it accepts connections
+start_broker() {
+"$MOSQ" -c "$tmp/mosquitto.conf" 2>>"$tmp/mosquitto.log" &
 mq=$!
 pids+=("$mq")
 python3 - "$port" "$mq" <<'PY' || fail "the broker did not accept connections: $(tail -3 "$tmp/mosquitto.log")"
@@ -107,6 +122,8 @@ for _ in range(100):
         time.sleep(0.1)
 sys.exit(1)
 PY
+}
+start_broker
 B=(--port "$port")
 
 # wait_for FILE TEXT [S]: until FILE holds TEXT (a fixed string)
@@ -120,8 +137,9 @@ wait_for() {
 }
 
 # --- the solver, then the two radars' publishers --------------------------------
+mkdir "$tmp/s1"
 "$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 \
-     --json "$tmp/n1.json" 2>"$tmp/netd1.log" &
+     --store "$tmp/s1" --json "$tmp/n1.json" 2>"$tmp/netd1.log" &
 nd1=$!
 pids+=("$nd1")
 wait_for "$tmp/netd1.log" "connected to" 10 || fail "netd did not connect: $(cat "$tmp/netd1.log")"
@@ -220,8 +238,55 @@ grep -q "selfcal/v1/B/pass/$ida" "$tmp/netd1.log" && fail "the impostor's pass r
 sub_corr >"$tmp/corr3.json"
 grep -qF "\"solution\":\"$sol\"" "$tmp/corr3.json" || fail "the solution changed after the impostor"
 
+# --- the broker restarted: the solver reconnects and resumes its session -----------
+kill "$mq"
+wait "$mq" 2>/dev/null
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${MODEL[@]}" \
+     "$tmp/a.csv@A@sat1" 2>"$tmp/down.log"
+rc=$?
+[ "$rc" -eq 3 ] || fail "publishing with the broker down: exit $rc, want 3"
+grep -q "cannot connect to the broker" "$tmp/down.log" || fail "no message: $(tail -2 "$tmp/down.log")"
+start_broker
+for ((i = 0; i < 100; i++)); do
+    [ "$(grep -c "connected to" "$tmp/netd1.log")" -ge 2 ] && break
+    sleep 0.1
+done
+grep -q "resumed session" "$tmp/netd1.log" || fail "the solver did not resume its session: $(tail -3 "$tmp/netd1.log")"
+
+# --- radar A's clock 10 ms off, published while the solver is stopped ----------------
+# (its persistent session queues the pass; its store keeps B's): detected
+# as A's time-tag bias against the reference B, as selfcal-campaign does
 kill "$nd1"
 wait "$nd1" 2>/dev/null
+# shellcheck disable=SC2086
+"$S" --station 40,116,50 $E --bias 210,11,-21,0.010 --seed 3 -o "$tmp/ad.csv" 2>/dev/null
+DT=(--terms R0,IA,IE,DT --consider DT=1 --normal-points 1,0)
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${DT[@]}" --revision 1 \
+     "$tmp/ad.csv@A@sat1" 2>"$tmp/pubA2.log" || fail "publish A's clock: $(tail -3 "$tmp/pubA2.log")"
+"$C" --radar "$RA" --radar "$RB" "${DT[@]}" "$tmp/ad.csv@A@sat1" "$tmp/b.csv@B@sat1" \
+     --json "$tmp/campdt.json" -q 2>"$tmp/campdt.err" || fail "selfcal-campaign dT: $(cat "$tmp/campdt.err")"
+"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 --once \
+     --timeout 30 --store "$tmp/s1" --json "$tmp/n3.json" 2>"$tmp/netd3.log" &
+nd3=$!
+pids+=("$nd3")
+wait "$nd3"
+rc=$?
+[ "$rc" -eq 0 ] || fail "the restarted solver: exit $rc: $(tail -5 "$tmp/netd3.log")"
+grep -q "selfcal/v1/A/pass/$ida: replaced" "$tmp/netd3.log" ||
+    fail "the queued revision did not reach the restarted solver: $(cat "$tmp/netd3.log")"
+python3 "$SRC/tests/netd_compare.py" "$tmp/campdt.json" "$tmp/n3.json" 1e-6 ||
+    fail "the network solve with dT differs from selfcal-campaign's"
+python3 - "$tmp/n3.json" <<'PY' || fail "A's clock error not detected"
+import json, sys
+d = json.load(open(sys.argv[1]))
+a = {x["radar"]: x for x in d["corrections"]}["A"]
+t = a["terms"]["DT"]
+assert t["status"] == "estimated", t
+err = (t["value"] - 0.010) / t["sigma"]
+print("A DT = %.4f +- %.4f ms (%+.2f sigma from the 10 ms)" % (t["value"] * 1e3, t["sigma"] * 1e3, err))
+assert abs(err) <= 3.0 and abs(t["value"]) > 10 * t["sigma"], "dT"
+PY
+
 kill "$mq"
 wait "$mq" 2>/dev/null
 pids=()

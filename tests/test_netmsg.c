@@ -193,6 +193,7 @@ test_radar_corr_round_trip(void **state)
     r.estimate = SC_CT_ZERO_SET | SC_CT_BIT(SC_CT_DT);
     r.value[SC_CT_R0] = -0.0, r.value[SC_CT_IA] = 1e-3 / 3.0;
     r.prior_sigma[SC_CT_DT] = 1e-3;
+    r.consider_sigma[SC_CT_DT] = 1e-3 / 7.0;
     r.revision = 7;
     r.tag_ref = SC_TAG_TRANSMIT;
     assert_int_equal(netmsg_encode_radar(&r, &t1, &n1, why, sizeof why), 0);
@@ -208,6 +209,7 @@ test_radar_corr_round_trip(void **state)
         if (k != SC_CT_R0)
             same_bits(r2.value[k], r.value[k], "value", k);
         same_bits(r2.prior_sigma[k], r.prior_sigma[k], "prior", k);
+        same_bits(r2.consider_sigma[k], r.consider_sigma[k], "consider", k);
     }
     assert_int_equal(netmsg_encode_radar(&r2, &t2, &n2, why, sizeof why), 0);
     assert_true(n1 == n2 && !memcmp(t1, t2, n1));

@@ -76,6 +76,10 @@ static const char usage_text[] =
     "                      it, the radars whose description says so\n"
     "  --terms LIST        terms estimated for every radar, e.g. R0,IA,IE or zero\n"
     "                      or all (default: each description's)\n"
+    "  --consider TERM=SIGMA  the uncertainty a held term adds to the consider\n"
+    "                      sigmas (m, mrad, ppm, ms; repeatable): every radar's\n"
+    "                      (the publisher: in its descriptions).  DT needs one,\n"
+    "                      e.g. DT=1, to be estimated\n"
     "  --settle S          solve when no message has come for S seconds (default 2)\n"
     "  --once              solve once, publish, and exit (with --min-passes)\n"
     "  --min-passes N      with --once: wait for at least N passes (default 1)\n"
@@ -87,7 +91,10 @@ static const char usage_text[] =
     "  --link-window REVS  as selfcal-campaign (default 2)\n"
     "  --stm-degree N      the STM's gravity gradient to degree N (12; 0 all)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
-    "  --no-gate           keep every link\n"
+    "  --no-gate           keep every link\n";
+
+/* split from usage_text: C99 caps a literal at 4095 characters */
+static const char usage_more[] =
     "Models (both modes, as selfcal-campaign):\n"
     "  --gravity MODEL     two-body | j2 | zonal6 | 20x20 | 40x40 (default 20x20)\n"
     "  --no-sun-moon       --no-light-time   --tag receive|transmit|bounce\n"
@@ -124,6 +131,7 @@ typedef struct {
     /* solver */
     char reference[NETMSG_ID_MAX];
     unsigned terms;
+    double consider[SC_CT_N];     /* --consider, SI (0: not given) */
     int terms_given, min_passes, stm_degree, camp_iter, no_gate;
     double settle_s, timeout_s, link_window;
     campin in;                    /* the models, and the publisher's input */
@@ -131,6 +139,7 @@ typedef struct {
     struct mosquitto *m;
     netstore st;
     int connected, refused, n_out, n_pub_refused, stop;
+    int ever_connected, failed_connects;
     double t_last_msg;
     int dirty;
     uint64_t solved_key;
@@ -200,6 +209,27 @@ parse_terms(netd *d, const char *v)
     if (!d->terms)
         return cli_usage_error("--terms: no term given");
     return d->terms_given = 1, 0;
+}
+
+/* TERM=SIGMA in the report's units (m, mrad, ppm, ms) */
+static int
+parse_consider(netd *d, const char *opt, const char *v)
+{
+    const char *eq = strchr(v, '='), *unit;
+    double x;
+    int k;
+    for (k = 0; eq && k < SC_CT_N; k++)
+        if (strlen(sc_camp_term_name(k)) == (size_t)(eq - v) &&
+            !strncmp(sc_camp_term_name(k), v, (size_t)(eq - v)))
+            break;
+    if (!eq || k == SC_CT_N)
+        return cli_usage_error("%s: expected TERM=SIGMA (R0 IA IE ... DT), got '%s'", opt, v);
+    if (cli_parse_double(opt, eq + 1, &x) < 0)
+        return -1;
+    if (!(x > 0.0))
+        return cli_usage_error("%s: a sigma must be > 0, got '%s'", opt, eq + 1);
+    d->consider[k] = x / sc_camp_term_unit_scale(k, &unit);
+    return 0;
 }
 
 static int
@@ -274,6 +304,8 @@ set_solver(netd *d, const char *opt, const char *v)
                : cli_usage_error("%s: '%s' is no radar id", opt, v);
     if (!strcmp(opt, "--terms"))
         return parse_terms(d, v);
+    if (!strcmp(opt, "--consider"))
+        return parse_consider(d, opt, v);
     if (!strcmp(opt, "--settle"))
         return cli_parse_double(opt, v, &d->settle_s) < 0 ? -1
                : cli_check_range(opt, d->settle_s, 0.0, 3600.0, "expected 0..3600 s");
@@ -345,7 +377,8 @@ static const cli_opt netd_options[] = {
     {"--host", 0, CLI_VALUE}, {"--port", 0, CLI_VALUE}, {"--client-id", 0, CLI_VALUE},
     {"--prefix", 0, CLI_VALUE}, {"--password-file", 0, CLI_VALUE}, {"--cafile", 0, CLI_VALUE},
     {"--cert", 0, CLI_VALUE}, {"--key", 0, CLI_VALUE}, {"--session-expiry", 0, CLI_VALUE},
-    {"--reference", 0, CLI_VALUE}, {"--terms", 0, CLI_VALUE}, {"--settle", 0, CLI_VALUE},
+    {"--reference", 0, CLI_VALUE}, {"--terms", 0, CLI_VALUE}, {"--consider", 0, CLI_VALUE},
+    {"--settle", 0, CLI_VALUE},
     {"--once", 0, CLI_FLAG}, {"--min-passes", 0, CLI_VALUE}, {"--timeout", 0, CLI_VALUE},
     {"--json", 0, CLI_VALUE}, {"--offline", 0, CLI_VALUE}, {"--link-window", 0, CLI_VALUE},
     {"--stm-degree", 0, CLI_VALUE}, {"--campaign-iter", 0, CLI_VALUE},
@@ -423,7 +456,8 @@ on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_pr
         d->refused = 1;
         return;
     }
-    d->connected = 1;
+    d->connected = d->ever_connected = 1;
+    d->failed_connects = 0;
     say(d, "connected to %s:%d as %s (%s session)", d->host, d->port, d->client_id,
         flags & 1 ? "resumed" : "new");
     if (!d->publish) {
@@ -444,7 +478,7 @@ on_disconnect(struct mosquitto *m, void *obj, int rc, const mosquitto_property *
     netd *d = obj;
     (void)m, (void)p;
     d->connected = 0;
-    if (rc != 0 && !d->stop && !d->refused)
+    if (rc != 0 && !d->stop && !d->refused && d->ever_connected)
         fprintf(stderr, PROG ": the broker went away (%s): reconnecting\n",
                 mosquitto_strerror(rc));
 }
@@ -470,6 +504,15 @@ on_message(struct mosquitto *m, void *obj, const struct mosquitto_message *msg,
     handle_message(obj, msg->topic, msg->payload, (size_t)msg->payloadlen);
 }
 
+/* libmosquitto's own errors (TLS: the certificate verification's reason) */
+static void
+on_log(struct mosquitto *m, void *obj, int level, const char *text)
+{
+    (void)m, (void)obj;
+    if (level & MOSQ_LOG_ERR)
+        fprintf(stderr, PROG ": mosquitto: %s\n", text);
+}
+
 static int
 broker_open(netd *d)
 {
@@ -484,6 +527,7 @@ broker_open(netd *d)
     mosquitto_disconnect_v5_callback_set(d->m, on_disconnect);
     mosquitto_publish_v5_callback_set(d->m, on_publish);
     mosquitto_message_v5_callback_set(d->m, on_message);
+    mosquitto_log_callback_set(d->m, on_log);
     if (d->pwfile) {
         if (read_password(d->pwfile, user, sizeof user, pw, sizeof pw) < 0)
             return EX_USAGE;
@@ -500,8 +544,15 @@ broker_open(netd *d)
     rc = mosquitto_connect_bind_v5(d->m, d->host, d->port, 30, NULL, props);
     mosquitto_property_free_all(&props);
     if (rc != MOSQ_ERR_SUCCESS) {
-        fprintf(stderr, PROG ": cannot reach the broker %s:%d: %s\n", d->host, d->port,
-                rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+        int e = errno, unreachable = rc == MOSQ_ERR_ERRNO &&
+                                     (e == ECONNREFUSED || e == ETIMEDOUT || e == EHOSTUNREACH ||
+                                      e == ENETUNREACH);
+        fprintf(stderr, PROG ": cannot connect to the broker %s:%d%s: %s%s\n", d->host, d->port,
+                d->cafile ? " over TLS" : "", rc == MOSQ_ERR_ERRNO ? strerror(e)
+                                                                 : mosquitto_strerror(rc),
+                d->cafile && !unreachable ? " (the TLS handshake failed: this client's "
+                "certificate refused by the broker, or the broker's not signed by --cafile)" : "");
+        d->refused = 1;
         return EX_BROKER;
     }
     return EX_OK;
@@ -520,15 +571,23 @@ broker_close(netd *d)
     d->m = NULL;
 }
 
-/* one round of the network loop; a lost connection retried */
+/* one round of the network loop; a lost connection retried (every 0.2 s,
+ * for ever once the broker has accepted this client: it may be restarting;
+ * before that, a broker that closes the connection three times without an
+ * answer refuses this client, e.g. its certificate) */
 static int
 broker_loop(netd *d, int ms)
 {
     int rc = mosquitto_loop(d->m, ms, 1);
-    if (rc == MOSQ_ERR_NO_CONN || rc == MOSQ_ERR_CONN_LOST || rc == MOSQ_ERR_ERRNO) {
+    if (rc != MOSQ_ERR_SUCCESS && !d->refused) {
         struct timespec ts = {0, 200 * 1000000L};
-        if (d->refused)
+        if (!d->ever_connected && ++d->failed_connects >= 3) {
+            fprintf(stderr, PROG ": the broker %s:%d closed the connection %d times before "
+                    "accepting it (%s): refused\n", d->host, d->port, d->failed_connects,
+                    rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+            d->refused = 1;
             return -1;
+        }
         nanosleep(&ts, NULL);
         mosquitto_reconnect(d->m);
     }
@@ -792,6 +851,9 @@ setup_radars(problem *pb)
             q->value[k] = r->value[k];
             if (r->prior_sigma[k] > 0.0)
                 q->prior_sigma[k] = r->prior_sigma[k];
+            if (d->consider[k] > 0.0 || r->consider_sigma[k] > 0.0)
+                q->consider_sigma[k] = d->consider[k] > 0.0 ? d->consider[k]
+                                                            : r->consider_sigma[k];
         }
         pb->rd[pb->n_radar++] = &d->st.radar[i];
     }
@@ -943,6 +1005,7 @@ solution_id(const netd *d, char *id, size_t n)
              o->tag_given ? o->m.tag : -1, o->m.edit_k, o->eop.path ? o->eop.path : "",
              NETMSG_VERSION);
     h = netmsg_digest(cfg, strlen(cfg), h);
+    h = netmsg_digest(d->consider, sizeof d->consider, h);
     snprintf(id, n, "%016llx", (unsigned long long)h);
 }
 
@@ -1237,6 +1300,8 @@ make_radar_msg(const netd *d, int r, netmsg_radar *m)
     m->reference = q->ref;
     if (d->terms_given)
         m->estimate = d->terms;
+    for (k = 0; k < SC_CT_N; k++)
+        m->consider_sigma[k] = d->consider[k];
     for (k = 0; k < 3; k++)
         m->sigma[k] = d->in.o.m.sigma[k] * (k ? 1e-3 : 1.0);
     m->tag_ref = d->in.o.m.tag;
@@ -1372,7 +1437,7 @@ main(int argc, char **argv)
     if (st == CLI_VERSION)
         return EX_OK;
     if (st == CLI_HELP)
-        return fputs(usage_text, stdout), EX_OK;
+        return fputs(usage_text, stdout), fputs(usage_more, stdout), EX_OK;
     if (st < 0 || check_args(&d) < 0)
         return EX_USAGE;
     if (!d.client_id) {
