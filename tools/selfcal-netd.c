@@ -44,6 +44,7 @@
 #define PROG "selfcal-netd"
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_BROKER = 3, EX_INTERNAL = 6 };
 #define TOPIC_MAX 256
+#define NETD_CACHE 256            /* clusters whose linearisation --rolling keeps */
 
 static const char usage_text[] =
     "usage: " PROG " [broker options] [solver options]\n"
@@ -91,7 +92,12 @@ static const char usage_text[] =
     "  --link-window REVS  as selfcal-campaign (default 2)\n"
     "  --stm-degree N      the STM's gravity gradient to degree N (12; 0 all)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
-    "  --no-gate           keep every link\n";
+    "  --no-gate           keep every link\n"
+    "  --rolling           keep each cluster's linearisation between updates and\n"
+    "                      solve only what changed (sc_camp_update: within 1e-3\n"
+    "                      sigma of a full solve; default: every update in full)\n"
+    "  --each-pass         with --offline: one update per pass in time order, as\n"
+    "                      they would arrive, each timed (the cost per update)\n";
 
 /* split from usage_text: C99 caps a literal at 4095 characters */
 static const char usage_more[] =
@@ -140,6 +146,13 @@ typedef struct {
     netstore st;
     int connected, refused, n_out, n_pub_refused, stop;
     int ever_connected, failed_connects;
+    /* --rolling: the campaign's cache of cluster linearisations kept
+     * between updates (sc_camp_update), cleared when the first pass (the
+     * force template's epoch) changes */
+    int rolling, each_pass, n_clusters;
+    sc_camp_cache cache;
+    sc_camp_lin *lin;
+    sc_epoch cache_first;
     double t_last_msg;
     int dirty;
     uint64_t solved_key;
@@ -344,6 +357,10 @@ set_flag(netd *d, const char *opt)
         d->no_broker = 1;
     else if (!strcmp(opt, "--no-gate"))
         d->no_gate = 1;
+    else if (!strcmp(opt, "--rolling"))
+        d->rolling = 1;
+    else if (!strcmp(opt, "--each-pass"))
+        d->each_pass = 1;
     else if (!strcmp(opt, "--no-sun-moon"))
         o->m.sun_moon = 0;
     else if (!strcmp(opt, "--no-light-time"))
@@ -382,7 +399,8 @@ static const cli_opt netd_options[] = {
     {"--once", 0, CLI_FLAG}, {"--min-passes", 0, CLI_VALUE}, {"--timeout", 0, CLI_VALUE},
     {"--json", 0, CLI_VALUE}, {"--offline", 0, CLI_VALUE}, {"--link-window", 0, CLI_VALUE},
     {"--stm-degree", 0, CLI_VALUE}, {"--campaign-iter", 0, CLI_VALUE},
-    {"--no-gate", 0, CLI_FLAG}, {"--gravity", 0, CLI_VALUE}, {"--no-sun-moon", 0, CLI_FLAG},
+    {"--no-gate", 0, CLI_FLAG}, {"--rolling", 0, CLI_FLAG}, {"--each-pass", 0, CLI_FLAG},
+    {"--gravity", 0, CLI_VALUE}, {"--no-sun-moon", 0, CLI_FLAG},
     {"--no-light-time", 0, CLI_FLAG}, {"--tag", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
     {"--leap-seconds", 0, CLI_VALUE}, {"--edit-k", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE},
     {"--publish", 0, CLI_FLAG}, {"--radar", 0, CLI_VALUE}, {"--normal-points", 0, CLI_VALUE},
@@ -408,6 +426,8 @@ check_args(netd *d)
         return cli_usage_error("--sigma: every sigma must be > 0");
     if (!(o->m.edit_k == 0 || o->m.edit_k >= 2))
         return cli_usage_error("--edit-k: expected 0 (off) or a value >= 2");
+    if (d->each_pass && !d->offline)
+        return cli_usage_error("--each-pass needs --offline DIR");
     if (d->once && d->timeout_s == 0.0)
         d->timeout_s = 300.0;
     return 0;
@@ -1030,8 +1050,12 @@ run_solve(problem *pb)
                 "passes (sc_camp_work_size)");
         return size ? EX_INTERNAL : EX_DATA;
     }
-    pb->status = sc_camp_solve(&pb->cfg, pb->radars, pb->n_radar, pb->cp, pb->n, pb->work, size,
-                               &pb->res);
+    if (pb->d->lin && sc_time_diff(pb->src[0]->p.t_start, pb->d->cache_first) != 0.0) {
+        sc_camp_cache_clear(&pb->d->cache);
+        pb->d->cache_first = pb->src[0]->p.t_start;
+    }
+    pb->status = sc_camp_update(&pb->cfg, pb->radars, pb->n_radar, pb->cp, pb->n, pb->work, size,
+                                pb->d->lin ? &pb->d->cache : NULL, &pb->res);
     pb->solve_s = now_s() - t0;
     if (pb->status < 0)
         fprintf(stderr, PROG ": campaign solve: %s: %s\n", pb->status == SC_ENOCONV
@@ -1176,6 +1200,7 @@ solve_and_publish(netd *d)
     problem_free(&pb);
     d->solved_key = netstore_key(&d->st);
     d->solved_ok = ex == EX_OK;
+    d->n_clusters = pb.res.n_clusters;
     return ex;
 }
 
@@ -1195,11 +1220,63 @@ load_leap(netd *d)
 }
 
 static int
+cmp_time(const void *a, const void *b)
+{
+    return pass_order(a, b);
+}
+
+static int
+cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* --each-pass: the passes of the store fed one at a time, in time order */
+static int
+run_each_pass(netd *d)
+{
+    netstore all = d->st;
+    netstore_pass **order = malloc((size_t)all.n * sizeof *order + 1);
+    double *t = malloc((size_t)all.n * sizeof *t + 1), t0;
+    int i, ex = EX_OK, quiet = d->quiet;
+    if (!order || !t)
+        return free(order), free(t), EX_INTERNAL;
+    netstore_init(&d->st);
+    for (i = 0; i < all.n_radar; i++)
+        netstore_put_radar(&d->st, &all.radar[i].r);
+    for (i = 0; i < all.n; i++)
+        order[i] = &all.pass[i];
+    qsort(order, (size_t)all.n, sizeof *order, cmp_time);
+    d->quiet = 1;
+    for (i = 0; i < all.n && ex == EX_OK; i++) {
+        netstore_put_pass(&d->st, &order[i]->p);
+        t0 = now_s();
+        ex = solve_and_publish(d);
+        t[i] = now_s() - t0;
+        if (!quiet)
+            fprintf(stderr, PROG ": update %d: %d passes, %.3f s, %d clusters (%d reused, %d "
+                    "warm, %d cold)\n", i + 1, d->st.n, t[i], d->n_clusters,
+                    d->lin ? d->cache.n_reused : 0, d->lin ? d->cache.n_warm : 0,
+                    d->lin ? d->cache.n_cold : d->n_clusters);
+    }
+    d->quiet = quiet;
+    qsort(t, (size_t)i, sizeof *t, cmp_double);
+    if (i > 0)
+        say(d, "%d updates: median %.3f s, largest %.3f s, the last %.3f s", i, t[i / 2],
+            t[i - 1], t[i - 1]);
+    netstore_free(&all);
+    free(order);
+    free(t);
+    return ex;
+}
+
+static int
 run_offline(netd *d)
 {
     if (load_leap(d) < 0 || load_dir(d, d->offline) < 0)
         return EX_DATA;
-    return solve_and_publish(d);
+    return d->each_pass ? run_each_pass(d) : solve_and_publish(d);
 }
 
 /* the solver: receive, settle, solve, publish; --once: one solve */
@@ -1445,9 +1522,15 @@ main(int argc, char **argv)
                  d.in.n_radars > 0 ? d.in.radar[0].name : "");
         d.client_id = cid;
     }
+    if (d.rolling) {
+        if (!(d.lin = calloc(NETD_CACHE, sizeof *d.lin)))
+            return fprintf(stderr, PROG ": out of memory\n"), EX_INTERNAL;
+        sc_camp_cache_init(&d.cache, d.lin, NETD_CACHE);
+    }
     signals();
     ex = d.publish ? run_publisher(&d) : d.offline ? run_offline(&d) : run_solver(&d);
     netstore_free(&d.st);
     campin_free(&d.in);
+    free(d.lin);
     return ex;
 }
