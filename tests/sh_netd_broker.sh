@@ -15,7 +15,8 @@
 #    mrad after the one shared pass; equal to selfcal-campaign's offline
 #    multi-radar solve of the same files to 1e-6 sigma (netd_compare.py);
 #  - a duplicated pass changes nothing (logged as a duplicate, no new
-#    solve, the retained corrections the same);
+#    solve, the retained corrections the same); garbage and a message of a
+#    newer schema version are refused with the reason, and change nothing;
 #  - a second solver fed the same messages in the other order, with
 #    duplicates between them, reaches the same solution id and values;
 #  - a wrong password is refused (exit 3, the reason logged, the broker
@@ -189,6 +190,16 @@ mosquitto_pub -V mqttv5 "${B[@]}" -u A -P pwA -q 1 -t "selfcal/v1/A/pass/$ida" -
 wait_for "$tmp/netd1.log" "selfcal/v1/A/pass/$ida: duplicate" 10 || fail "the duplicate not seen"
 sleep 1.5
 [ "$(grep -c "solving" "$tmp/netd1.log")" -eq "$n_solves" ] || fail "a duplicate caused a new solve"
+# garbage and a newer schema: refused with the reason, nothing else changes
+mosquitto_pub -V mqttv5 "${B[@]}" -u A -P pwA -q 1 -t selfcal/v1/A/pass/junk -m 'garbage{' ||
+    fail "publish garbage"
+mosquitto_pub -V mqttv5 "${B[@]}" -u A -P pwA -q 1 -t selfcal/v1/A/pass/next \
+    -m '{"schema":"selfcal-net","version":9,"kind":"pass","radar":"A"}' || fail "publish v9"
+wait_for "$tmp/netd1.log" "A/pass/next: refused: schema version 9 is newer" 10 ||
+    fail "the newer schema not refused: $(tail -3 "$tmp/netd1.log")"
+grep -q "A/pass/junk: refused: not JSON" "$tmp/netd1.log" || fail "garbage not refused"
+sleep 1.5
+[ "$(grep -c "solving" "$tmp/netd1.log")" -eq "$n_solves" ] || fail "a refused message caused a solve"
 sub_corr >"$tmp/corr2.json"
 cmp -s "$tmp/corr1.json" "$tmp/corr2.json" || fail "the retained corrections changed after a duplicate"
 

@@ -670,6 +670,8 @@ handle_message(netd *d, const char *topic, const char *buf, size_t len)
 {
     char radar[NETMSG_ID_MAX], id[NETMSG_ID_MAX], why[NETMSG_WHY_MAX] = "";
     int kind = parse_topic(d, topic, radar, id), o = NETSTORE_ERROR;
+    if (len == 0)
+        return;                       /* a retained message cleared */
     if (kind == NETMSG_KIND_RADAR) {
         netmsg_radar r;
         if (netmsg_decode_radar(buf, len, &r, why, sizeof why) == 0 && strcmp(r.radar, radar))
@@ -686,15 +688,13 @@ handle_message(netd *d, const char *topic, const char *buf, size_t len)
         } else if (!why[0]) {
             o = netstore_put_pass(&d->st, &p);
         }
-    } else if (len > 0) {
+    } else {
         snprintf(why, sizeof why, "not a topic of this schema");
     }
     if (why[0]) {
         fprintf(stderr, PROG ": %s: refused: %s\n", topic, why);
         return;
     }
-    if (len == 0)
-        return;                       /* a retained message cleared */
     say(d, "%s: %s", topic, netstore_outcome_name(o));
     d->t_last_msg = now_s();
     if (o == NETSTORE_NEW || o == NETSTORE_REPLACED) {
