@@ -1086,6 +1086,7 @@ typedef struct {
     int reweighted;
     double last[SC_NP_MAX];   /* the last accepted undamped step, in formal
                                  sigmas (0: none) */
+    int sub_iterations;       /* on the subsample after the first stage */
     unsigned char *fl_acc;    /* the flags of p's evaluation (ev), and */
     unsigned char *fl_try;    /* where the next evaluation writes (c->flags);
                                  both NULL without edit or c->fl_spare */
@@ -1215,11 +1216,48 @@ lm_reevaluate(sc_lm *lm)
     return stt;
 }
 
-/* the first stage done: every observation, everything free */
+static const sc_lm_ops est_lm_sub_ops;
+
+/* the subsample's own iteration pays when a full evaluation costs many
+ * subsample ones (below this stride, 4,000 observations, each iteration
+ * on it costs a propagation for little saved) */
+#define SUB_MIN_STRIDE 8
+
+/*
+ * The first stage done: everything free, first on the first stage's
+ * subsample until converged (no editing: the thresholds stay as they are),
+ * then every observation.  The full data then start a few of the
+ * subsample's sigmas from their own solution, inside Gauss-Newton's
+ * quadratic convergence, and need three or four evaluations instead of
+ * five (noise-free: two); the fixed point is the same (bench_solve: the
+ * biases and sigmas agree to 1e-7 sigma).  Should the subsample's iteration fail, the full data go on
+ * from where the first stage ended.
+ */
 static int
 lm_end_stage(sc_lm *lm)
 {
     est_state *s = lm->ctx;
+    if (s->c->stride >= SUB_MIN_STRIDE) {
+        sc_lm sub = *lm;
+        double p0[SC_NP_MAX], cost0 = lm->cost;
+        est_eval ev0 = s->ev;
+        int st;
+        memcpy(p0, s->p, sizeof p0);
+        sub.ops = &est_lm_sub_ops;
+        sub.staged = 0;
+        sub.lambda = 0.0;
+        sub.rounds = 0;
+        sub.max_iter = lm->max_iter - lm->iterations;
+        st = sub.max_iter > 0 ? sc_lm_run(&sub) : SC_ENOCONV;
+        s->sub_iterations += sub.iterations;
+        lm->max_iter -= sub.iterations;
+        if (st < 0 || !sub.converged) {
+            memcpy(s->p, p0, sizeof p0);
+            s->ev = ev0;
+            lm->cost = cost0;
+        }
+        memset(s->last, 0, sizeof s->last);
+    }
     s->c->stride = 1;
     return lm_reevaluate(lm);
 }
@@ -1252,6 +1290,11 @@ lm_reweight(sc_lm *lm)
 static const sc_lm_ops est_lm_ops = {
     lm_step, lm_trial, lm_accept, NULL, lm_rescue, lm_end_stage,
     lm_edit, lm_reweight, lm_reevaluate
+};
+
+/* the subsample's iteration after the first stage (lm_end_stage) */
+static const sc_lm_ops est_lm_sub_ops = {
+    lm_step, lm_trial, lm_accept, NULL, lm_rescue, NULL, NULL, NULL, lm_reevaluate
 };
 
 int
@@ -1492,7 +1535,7 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
                           "(not a satellite pass?)", SC_ENOCONV;
     lm.cost = s.ev.cost;
     stt = sc_lm_run(&lm);
-    res->iterations = lm.iterations;
+    res->iterations = lm.iterations + s.sub_iterations;
     res->iterations_orbit = lm.iterations_stage;
     res->converged = lm.converged;
     if (stt == SC_ESINGULAR)
