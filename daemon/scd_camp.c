@@ -22,6 +22,7 @@
 #include "scd_eop.h"
 #include "scd_log.h"
 #include "scd_state.h"
+#include "scd_units.h"
 #include "scd_writeback.h"
 #include "selfcal/constants.h"
 #include "selfcal/selfcal.h"
@@ -60,6 +61,9 @@ static struct {
     double good_b[SC_WB_N], good_sigma[SC_WB_N];
     long good_first, good_last;
     int good_n, good_agree;
+    sc_camp_term good_term[SC_CT_N];  /* the good update's terms */
+    int good_pm_agree;        /* consecutive updates whose pointing terms
+                                 agreed with the one before */
     long seq;
     /* the summary stored before the restart */
     int have_stored;
@@ -71,6 +75,27 @@ static struct {
     sc_camp_cache cache;
     unsigned long cache_eop;
 } C;
+
+static const int pm_terms[SCD_CAMP_N_PM] = {SC_CT_CA, SC_CT_NPAE, SC_CT_TN, SC_CT_TE,
+                                            SC_CT_TF, SC_CT_RS, SC_CT_ACEC, SC_CT_ACES};
+
+/* the change of range, azimuth, elevation that the unit's pointing terms
+ * pm[SCD_PM_N] make at (az, el, range) */
+static void
+pm_effect(const double *pm, double az, double el, double range, double d[3])
+{
+    double p[3][SC_CT_N];
+    int i, k;
+    d[0] = d[1] = d[2] = 0.0;
+    for (i = 0; i < SCD_PM_N && pm[i] == 0; i++)
+        ;
+    if (i == SCD_PM_N)
+        return;
+    sc_camp_partials(az, el, range, NULL, NULL, p);
+    for (k = 0; k < 3; k++)
+        for (i = 0; i < SCD_PM_N; i++)
+            d[k] += p[k][pm_terms[i]] * pm[i];
+}
 
 /* the calling thread's CPU time, s */
 static double
@@ -329,10 +354,16 @@ make_job(long max_id)
         }
         for (m = 0; m < s->n; m++) {
             sc_obs o = s->obs[m];
-            /* measured = true + b + c: the campaign sees true + b */
-            o.range_m -= s->c[0];
-            o.az_rad = sc_wrap_2pi(o.az_rad - s->c[1]);
-            o.el_rad -= s->c[2];
+            double dp[3];
+            /* measured = true + b + c: the campaign sees true + b; the
+             * unit's pointing terms c_pm add D(A, E) c_pm (sc_camp_partials
+             * at the measured angles: the model is linear in them, and
+             * the second-order error, ~ c_pm^2 tan E, is below 1e-8 rad
+             * for terms under 0.1 mrad at 80 deg) */
+            pm_effect(s->c + SC_WB_N, o.az_rad, o.el_rad, o.range_m, dp);
+            o.range_m -= s->c[0] + dp[0];
+            o.az_rad = sc_wrap_2pi(o.az_rad - s->c[1] - dp[1]);
+            o.el_rad -= s->c[2] + dp[2];
             d->obs[m] = o;
             for (k = 0; k < 3; k++)
                 d->sigma[m][k] = s->sigma[m][k] * w;
@@ -566,6 +597,22 @@ agreement(scd_camp_summary *s)
     s->n_recent_agree = agree ? C.good_agree + 1 : 1;
 }
 
+/* the same for the pointing terms estimated in both */
+static int
+pm_agreement(const scd_camp_summary *s)
+{
+    int i, agree = 1;
+    if (!C.have_good)
+        return 1;
+    for (i = 0; i < SCD_CAMP_N_PM; i++) {
+        const sc_camp_term *t = &s->term[pm_terms[i]], *g = &C.good_term[pm_terms[i]];
+        if (t->status == SC_CAMP_ESTIMATED && g->status == SC_CAMP_ESTIMATED &&
+            !(fabs(t->value - g->value) <= C.conf->camp_agree_k * t->sigma))
+            agree = 0;
+    }
+    return agree ? C.good_pm_agree + 1 : 1;
+}
+
 static void log_pointing(const scd_camp_summary *s);
 
 void
@@ -597,7 +644,10 @@ scd_camp_results(void)
     for (i = 0; i < j->n; i++)
         s->id_sum += (unsigned long)j->p[i].id;
     if (s->status >= 0) {
+        int pm_agree = pm_agreement(s);
         agreement(s);
+        C.good_pm_agree = pm_agree;
+        memcpy(C.good_term, s->term, sizeof(C.good_term));
         C.have_good = 1;
         memcpy(C.good_b, s->b, sizeof(C.good_b));
         memcpy(C.good_sigma, s->sigma, sizeof(C.good_sigma));
@@ -633,38 +683,94 @@ scd_camp_results(void)
 
 /* ---- the pointing model's proposal ---------------------------------------- */
 
-static const int pm_terms[SCD_CAMP_N_PM] = {SC_CT_CA, SC_CT_NPAE, SC_CT_TN, SC_CT_TE,
-                                            SC_CT_TF, SC_CT_RS, SC_CT_ACEC, SC_CT_ACES};
-
-int
-scd_camp_pointing(const scd_camp_summary *s, const scd_config *c, scd_camp_pm out[SCD_CAMP_N_PM])
+/* the judgement of terms term[] (an update that failed: none estimated)
+ * with the unit holding held[SCD_PM_N] */
+static int
+judge(const sc_camp_term *term, int ok, const scd_config *c, const double *held,
+      scd_camp_pm out[SCD_CAMP_N_PM])
 {
     int i, n = 0;
     for (i = 0; i < SCD_CAMP_N_PM; i++) {
-        const sc_camp_term *t = &s->term[pm_terms[i]];
+        const sc_camp_term *t = &term[pm_terms[i]];
         scd_camp_pm *p = &out[i];
-        double lim = pm_terms[i] == SC_CT_RS ? c->wb_pm_max_sigma_rs : c->wb_pm_max_sigma_rad;
+        int rs = i == SCD_PM_RS;
+        double lim = rs ? c->wb_pm_max_sigma_rs : c->wb_pm_max_sigma_rad;
+        double minc = rs ? c->wb_pm_min_change_rs : c->wb_pm_min_change_rad, r;
         memset(p, 0, sizeof(*p));
         p->term = pm_terms[i];
-        if (s->status < 0 || t->status != SC_CAMP_ESTIMATED || !(t->sigma > 0.0) ||
-            !isfinite(t->value)) {
+        p->held = held[i];
+        if (!ok || t->status != SC_CAMP_ESTIMATED || !(t->sigma > 0.0) || !isfinite(t->value)) {
             p->state = SCD_PM_NOT_ESTIMATED;
             continue;
         }
+        /* measured = true + D (p + held): the campaign estimates p (held
+         * taken off every point), the unit shows p + held */
+        r = t->value + held[i];
         p->value = t->value;
         p->sigma = t->sigma;
-        p->z = fabs(t->value) / t->sigma;
-        if (!(p->z > c->wb.k_sigma))
+        p->z = fabs(r) / t->sigma;
+        if (!(p->z > c->wb.k_sigma) || !(fabs(r) > minc))
             p->state = SCD_PM_NOT_SIGNIFICANT;
         else if (!(t->sigma < lim))
             p->state = SCD_PM_IMPRECISE;
         else {
             p->state = SCD_PM_PROPOSED;
-            p->proposed = -t->value;
+            p->proposed = -r;
+            p->target = -t->value;
             n++;
         }
     }
     return n;
+}
+
+int
+scd_camp_pointing(const scd_camp_summary *s, const scd_config *c, scd_camp_pm out[SCD_CAMP_N_PM])
+{
+    double held[SCD_NC];
+    scd_writeback_corrections(held);
+    return judge(s->term, s->status >= 0, c, held + SC_WB_N, out);
+}
+
+int
+scd_camp_pm_decide(const scd_config *c, const double held[SCD_NC], unsigned mapped,
+                   double c_new[SCD_NC], unsigned *changed, const char **why)
+{
+    scd_camp_pm pm[SCD_CAMP_N_PM];
+    int i, refuse = 0;
+    *changed = 0;
+    *why = NULL;
+    if (!mapped || !C.have_good)
+        return 0;
+    if (C.good_n < c->wb.min_passes || C.good_pm_agree < c->wb.min_recent_agree) {
+        *why = "pointing terms: the campaign has not agreed with itself long enough";
+        return 0;
+    }
+    judge(C.good_term, 1, c, held + SC_WB_N, pm);
+    for (i = 0; i < SCD_CAMP_N_PM; i++) {
+        int rs = i == SCD_PM_RS;
+        double step = rs ? c->wb_pm_max_step_rs : c->wb_pm_max_step_rad;
+        double lim = rs ? c->wb_pm_max_abs_rs : c->wb_pm_max_abs_rad, d, v;
+        if (!(mapped & (1u << i)) || pm[i].state != SCD_PM_PROPOSED)
+            continue;
+        d = pm[i].proposed;
+        if (d > step) d = step;
+        if (d < -step) d = -step;
+        v = held[SC_WB_N + i] + d;
+        if (!isfinite(v) || fabs(v) > lim) {
+            refuse = 1;
+            continue;
+        }
+        c_new[SC_WB_N + i] = v;
+        *changed |= 1u << i;
+    }
+    if (refuse) {
+        *why = "a pointing term's correction would leave [writeback] max_abs_pointing_mrad "
+               "or max_abs_range_scale_ppm";
+        return -1;
+    }
+    if (*changed)
+        *why = "pointing terms significant and precise";
+    return *changed ? 1 : 0;
 }
 
 const char *
@@ -700,8 +806,10 @@ log_pointing(const scd_camp_summary *s)
             return;
         at += (size_t)w;
     }
-    scd_log(LOG_NOTICE, "campaign %ld: pointing model changes proposed (not written: no "
-            "registers for pointing terms): %s", s->seq, line);
+    scd_log(LOG_NOTICE, "campaign %ld: pointing model changes proposed (%s): %s", s->seq,
+            scd_units_pm_mapped() ? "written where the unit has registers, by the write-back "
+                                    "policy" : "not written: no registers for pointing terms",
+            line);
 }
 
 /* ---- the rest -------------------------------------------------------------- */

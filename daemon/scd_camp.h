@@ -82,8 +82,13 @@ typedef struct {
  * (max_sigma_range_scale_ppm for RS); the proposed change of the unit's
  * pointing model is -value (measured = true + b: the campaign estimates
  * what the unit's own model leaves).  Pointing terms are reported and
- * proposed, never written: the units' protocols here carry no registers
- * for them.
+ * proposed, and written by the write-back (scd_camp_pm_decide) only for
+ * the terms the unit has registers for (a Modbus map's pm_* fields:
+ * scd_units_pm_mapped).  When the unit holds pointing terms c_pm, they
+ * are taken off every point as the zero values are (their effect D(A, E)
+ * c_pm, sc_camp_partials): the campaign's terms are then the physical
+ * ones p, the unit shows p + c_pm, which is what is judged; the target
+ * value of the register is -p.
  */
 enum { SCD_PM_NOT_ESTIMATED = 0, SCD_PM_PROPOSED, SCD_PM_NOT_SIGNIFICANT, SCD_PM_IMPRECISE };
 typedef struct {
@@ -91,8 +96,11 @@ typedef struct {
     int state;                /* SCD_PM_* */
     double value, sigma;      /* internal units (rad, or 1 for RS) */
     double z;                 /* |value| / sigma (0 when not estimated) */
-    double proposed;          /* the change proposed: -value (0 unless
-                                 PROPOSED) */
+    double held;              /* what the unit holds now (0: no register) */
+    double proposed;          /* the change proposed: -(value + held) (0
+                                 unless PROPOSED) */
+    double target;            /* the value proposed for the unit: -value
+                                 (0 unless PROPOSED) */
 } scd_camp_pm;
 #define SCD_CAMP_N_PM 8
 /* the proposal of update s under configuration c: out[SCD_CAMP_N_PM], the
@@ -100,6 +108,21 @@ typedef struct {
 int scd_camp_pointing(const scd_camp_summary *s, const scd_config *c,
                       scd_camp_pm out[SCD_CAMP_N_PM]);
 const char *scd_camp_pm_state_text(int state);
+
+/*
+ * scd_camp_pm_decide - the pointing terms to write, from the latest good
+ * update: each term with a register (bit k of mapped) that is PROPOSED,
+ * once the campaign has at least [writeback] min_passes passes and its
+ * pointing terms agreed with the update before (within agree_k sigma) in
+ * min_recent_agree updates in a row; the change clamped to
+ * max_step_pointing_mrad (max_step_range_scale_ppm).  held[SCD_NC]: the
+ * unit's corrections now.  Sets c_new[SC_WB_N + k] and bit k of *changed
+ * for each term to change (the other values of c_new untouched).
+ * Returns 1 (terms to write), 0 (none; *why may say why), -1 a term's
+ * new value would leave max_abs_*: nothing of it set, *why says so.
+ */
+int scd_camp_pm_decide(const scd_config *c, const double held[SCD_NC], unsigned mapped,
+                       double c_new[SCD_NC], unsigned *changed, const char **why);
 
 /* scd_camp_stored_last - the last pass id of the update stored in
  * state_dir (0 none): scd_points_init keeps its span */

@@ -126,6 +126,14 @@ static const key_def keys[] = {
     {"writeback", "max_sigma_time_s", K_DOUBLE, OFF(wb.max_sigma[3]), 1e-9, 1, 1, 0},
     {"writeback", "max_sigma_pointing_mrad", K_DOUBLE, OFF(wb_pm_max_sigma_rad), 1e-6, 10, MRAD, 0},
     {"writeback", "max_sigma_range_scale_ppm", K_DOUBLE, OFF(wb_pm_max_sigma_rs), 1e-4, 1e3, 1e-6, 0},
+    {"writeback", "min_change_pointing_mrad", K_DOUBLE, OFF(wb_pm_min_change_rad), 0, 10, MRAD, 0},
+    {"writeback", "max_step_pointing_mrad", K_DOUBLE, OFF(wb_pm_max_step_rad), 1e-6, 100, MRAD, 0},
+    {"writeback", "max_abs_pointing_mrad", K_DOUBLE, OFF(wb_pm_max_abs_rad), 1e-6, 1000, MRAD, 0},
+    {"writeback", "verify_tol_pointing_mrad", K_DOUBLE, OFF(wb_pm_verify_tol_rad), 0, 1, MRAD, 0},
+    {"writeback", "min_change_range_scale_ppm", K_DOUBLE, OFF(wb_pm_min_change_rs), 0, 1e3, 1e-6, 0},
+    {"writeback", "max_step_range_scale_ppm", K_DOUBLE, OFF(wb_pm_max_step_rs), 1e-4, 1e4, 1e-6, 0},
+    {"writeback", "max_abs_range_scale_ppm", K_DOUBLE, OFF(wb_pm_max_abs_rs), 1e-4, 1e5, 1e-6, 0},
+    {"writeback", "verify_tol_range_scale_ppm", K_DOUBLE, OFF(wb_pm_verify_tol_rs), 0, 10, 1e-6, 0},
     {"writeback", "min_change_range_m", K_DOUBLE, OFF(wb.min_change[0]), 0, 1e3, 1, 0},
     {"writeback", "min_change_az_mrad", K_DOUBLE, OFF(wb.min_change[1]), 0, 10, MRAD, 0},
     {"writeback", "min_change_el_mrad", K_DOUBLE, OFF(wb.min_change[2]), 0, 10, MRAD, 0},
@@ -259,6 +267,14 @@ scd_conf_defaults(scd_config *c)
         c->wb_verify_tol[k] = 0.01 * c->wb.min_change[k];
     c->wb_pm_max_sigma_rad = 0.01 * MRAD;
     c->wb_pm_max_sigma_rs = 1e-6;
+    c->wb_pm_min_change_rad = 0.002 * MRAD;
+    c->wb_pm_max_step_rad = 0.5 * MRAD;
+    c->wb_pm_max_abs_rad = 5 * MRAD;
+    c->wb_pm_verify_tol_rad = 0.01 * c->wb_pm_min_change_rad;
+    c->wb_pm_min_change_rs = 0.2e-6;
+    c->wb_pm_max_step_rs = 50e-6;
+    c->wb_pm_max_abs_rs = 500e-6;
+    c->wb_pm_verify_tol_rs = 0.01 * c->wb_pm_min_change_rs;
     c->corr_backend = SCD_CORR_NONE;
     c->met_source = SCD_MET_SRC_NONE;
     c->met_baud = 4800;             /* NMEA 0183's rate */
@@ -578,6 +594,22 @@ check_writeback(parse_ctx *p)
             set_err(p, blame(p, "writeback", a, "writeback", b), "[writeback] %s must not "
                     "exceed %s", b, a);
     }
+    if (!(p->c->wb_pm_min_change_rad < p->c->wb_pm_max_step_rad))
+        set_err(p, blame(p, "writeback", "min_change_pointing_mrad", "writeback",
+                         "max_step_pointing_mrad"),
+                "[writeback] min_change_pointing_mrad must be below max_step_pointing_mrad");
+    if (!(p->c->wb_pm_max_step_rad <= p->c->wb_pm_max_abs_rad))
+        set_err(p, blame(p, "writeback", "max_abs_pointing_mrad", "writeback",
+                         "max_step_pointing_mrad"),
+                "[writeback] max_step_pointing_mrad must not exceed max_abs_pointing_mrad");
+    if (!(p->c->wb_pm_min_change_rs < p->c->wb_pm_max_step_rs))
+        set_err(p, blame(p, "writeback", "min_change_range_scale_ppm", "writeback",
+                         "max_step_range_scale_ppm"),
+                "[writeback] min_change_range_scale_ppm must be below max_step_range_scale_ppm");
+    if (!(p->c->wb_pm_max_step_rs <= p->c->wb_pm_max_abs_rs))
+        set_err(p, blame(p, "writeback", "max_abs_range_scale_ppm", "writeback",
+                         "max_step_range_scale_ppm"),
+                "[writeback] max_step_range_scale_ppm must not exceed max_abs_range_scale_ppm");
     if (w->min_recent_agree > w->min_passes)
         set_err(p, blame(p, "writeback", "min_recent_agree", "writeback", "min_passes"),
                 "[writeback] min_recent_agree must not exceed min_passes");

@@ -37,6 +37,16 @@
 #include "selfcal/wbpolicy.h"
 
 #define SCD_CONF_PATH_MAX 256
+
+/* the unit's corrections as the daemon keeps them: the zero values
+ * (wbpolicy.h: range m, azimuth rad, elevation rad, time s) and then the
+ * unit's pointing-model terms, where a Modbus map has registers for them
+ * (CA, NPAE, TN, TE, TF rad, RS dimensionless, ACEC, ACES rad: the
+ * campaign's SC_CT_CA .. SC_CT_ACES without KR and dT, scd_camp.h); a
+ * unit without them holds 0 */
+#define SCD_PM_N 8
+#define SCD_NC (SC_WB_N + SCD_PM_N)
+#define SCD_PM_RS 5                /* the range scale among them */
 #define SCD_CONF_SOCK_MAX 108      /* sun_path */
 #define SCD_CONF_MSG_MAX 512
 #define SCD_CONF_IO_MAX 160        /* [io] keys kept */
@@ -154,6 +164,10 @@ typedef struct {
                                              significant and its sigma below
                                              this (angles, rad) */
     double wb_pm_max_sigma_rs;            /* ... (range scale, 1 = 1e6 ppm) */
+    /* the pointing terms' write limits (angles rad; the range scale's
+     * in the *_rs fields), as the zero values' in wb */
+    double wb_pm_min_change_rad, wb_pm_max_step_rad, wb_pm_max_abs_rad, wb_pm_verify_tol_rad;
+    double wb_pm_min_change_rs, wb_pm_max_step_rs, wb_pm_max_abs_rs, wb_pm_verify_tol_rs;
     /* [corrections] where the unit's correction registers are */
     int corr_backend;                     /* SCD_CORR_* */
     char corr_file[SCD_CONF_PATH_MAX];

@@ -38,6 +38,12 @@
 #include "selfcal/constants.h"
 #include "selfcal/status.h"
 
+/* the unit's pointing terms (scd_conf.h order), for the text outputs */
+static const char *const pm_names[SCD_PM_N] = {"CA", "NPAE", "TN", "TE", "TF", "RS", "ACEC",
+                                               "ACES"};
+static double pm_scale(int k) { return k == SCD_PM_RS ? 1e6 : 1e3; }
+static const char *pm_unit(int k) { return k == SCD_PM_RS ? "ppm" : "mrad"; }
+
 #define SC_ARCSEC_RAD_LOCAL (SC_PI / (180.0 * 3600.0))
 #include "selfcal/passdet.h"
 
@@ -237,6 +243,7 @@ json_pass(jsonw *w, const scd_pass_rec *r)
         jsonw_nums(w, "bias_m_rad_rad", r->b, 3);
         jsonw_nums(w, "sigma_m_rad_rad", r->sigma, 3);
         jsonw_nums(w, "corrections_in_force", r->c, 4);
+        jsonw_nums(w, "pointing_in_force", r->c + SC_WB_N, SCD_PM_N);
         jsonw_num(w, "variance_factor", r->sigma0_sq);
         jsonw_int(w, "agrees", r->agree);
     }
@@ -476,7 +483,7 @@ reply_report(FILE *f, int json, const char *id_text)
 static void
 reply_corrections(FILE *f, int json)
 {
-    int i, n = scd_state_n_corr();
+    int i, k, n = scd_state_n_corr();
     jsonw w;
     if (json) {
         jsonw_init(&w, f);
@@ -500,6 +507,11 @@ reply_corrections(FILE *f, int json)
                     r->approved ? " (approved)" : "", r->c_old[0], r->c_new[0],
                     r->c_old[1] * 1e3, r->c_new[1] * 1e3, r->c_old[2] * 1e3,
                     r->c_new[2] * 1e3, r->pass_first, r->pass_last, r->n_passes);
+            for (k = 0; k < SCD_PM_N; k++)
+                if (r->c_old[SC_WB_N + k] != r->c_new[SC_WB_N + k])
+                    fprintf(f, "  pointing %s %+.6f -> %+.6f %s\n", pm_names[k],
+                            r->c_old[SC_WB_N + k] * pm_scale(k), r->c_new[SC_WB_N + k] * pm_scale(k),
+                            pm_unit(k));
             continue;
         }
         jsonw_object(&w, NULL);
@@ -512,6 +524,10 @@ reply_corrections(FILE *f, int json)
         jsonw_nums(&w, "new", r->c_new, 4);
         jsonw_nums(&w, "fused_bias", r->b, 4);
         jsonw_nums(&w, "fused_sigma", r->sigma, 4);
+        jsonw_nums(&w, "pointing_old", r->c_old + SC_WB_N, SCD_PM_N);
+        jsonw_nums(&w, "pointing_new", r->c_new + SC_WB_N, SCD_PM_N);
+        jsonw_nums(&w, "pointing_estimate", r->b + SC_WB_N, SCD_PM_N);
+        jsonw_nums(&w, "pointing_sigma", r->sigma + SC_WB_N, SCD_PM_N);
         jsonw_int(&w, "pass_first", r->pass_first);
         jsonw_int(&w, "pass_last", r->pass_last);
         jsonw_int(&w, "n_passes", r->n_passes);
@@ -630,7 +646,7 @@ json_camp_brief(jsonw *w)
     jsonw_end(w);
 }
 
-/* the pointing model's proposal (scd_camp.h): reported, never written */
+/* the pointing model's proposal (scd_camp.h) */
 static void
 json_pointing(jsonw *w, const scd_camp_summary *s)
 {
@@ -641,7 +657,10 @@ json_pointing(jsonw *w, const scd_camp_summary *s)
         return;
     scd_camp_pointing(s, c, pm);
     jsonw_object(w, "pointing_proposal");
-    jsonw_str(w, "written", "never: the units carry no registers for pointing terms");
+    jsonw_str(w, "written", scd_units_pm_mapped()
+                                ? "by the write-back policy, for the terms the unit has "
+                                  "registers for"
+                                : "never: the unit has no registers for pointing terms");
     jsonw_num(w, "k_sigma", c->wb.k_sigma);
     jsonw_array(w, "terms");
     for (i = 0; i < SCD_CAMP_N_PM; i++) {
@@ -655,6 +674,9 @@ json_pointing(jsonw *w, const scd_camp_summary *s)
         jsonw_num(w, "sigma", pm[i].sigma * sc);
         jsonw_num(w, "significance", pm[i].z);
         jsonw_num(w, "proposed_change", pm[i].proposed * sc);
+        jsonw_bool(w, "register", (scd_units_pm_mapped() >> i) & 1u);
+        jsonw_num(w, "held", pm[i].held * sc);
+        jsonw_num(w, "proposed_value", pm[i].target * sc);
         jsonw_end(w);
     }
     jsonw_end(w);
@@ -670,16 +692,22 @@ text_pointing(FILE *f, const scd_camp_summary *s)
     if (!c || s->status < 0)
         return;
     scd_camp_pointing(s, c, pm);
-    fprintf(f, "  pointing model (proposed changes; never written: the units carry no "
-            "registers for them):\n");
+    if (scd_units_pm_mapped())
+        fprintf(f, "  pointing model (proposed changes; written by the write-back policy where "
+                "the unit has registers: *):\n");
+    else
+        fprintf(f, "  pointing model (proposed changes; never written: the unit has no "
+                "registers for them):\n");
     for (i = 0; i < SCD_CAMP_N_PM; i++) {
         const char *unit;
         double sc = sc_camp_term_unit_scale(pm[i].term, &unit);
         if (pm[i].state == SCD_PM_NOT_ESTIMATED)
             continue;
         if (pm[i].state == SCD_PM_PROPOSED)
-            fprintf(f, "    %-5s change %+.6f %s (%.1f sigma)\n", sc_camp_term_name(pm[i].term),
-                    pm[i].proposed * sc, unit, pm[i].z);
+            fprintf(f, "    %-5s%s change %+.6f %s (%.1f sigma; unit holds %+.6f)\n",
+                    sc_camp_term_name(pm[i].term),
+                    (scd_units_pm_mapped() >> i) & 1u ? "*" : " ", pm[i].proposed * sc, unit,
+                    pm[i].z, pm[i].held * sc);
         else
             fprintf(f, "    %-5s %s (%+.6f +- %.6f %s)\n", sc_camp_term_name(pm[i].term),
                     scd_camp_pm_state_text(pm[i].state), pm[i].value * sc, pm[i].sigma * sc,
@@ -864,10 +892,19 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     jsonw_bool(&w, "paused", ws->paused);
     jsonw_bool(&w, "alarm", ws->alarm);
     jsonw_nums(&w, "corrections", ws->c, 4);
+    jsonw_nums(&w, "pointing_corrections", ws->c + SC_WB_N, SCD_PM_N);
+    jsonw_array(&w, "pointing_registers");
+    for (k = 0; k < SCD_PM_N; k++)
+        if (scd_units_pm_mapped() & (1u << k))
+            jsonw_str(&w, NULL, pm_names[k]);
+    jsonw_end(&w);
     jsonw_bool(&w, "pending", ws->have_pending);
     jsonw_bool(&w, "proposal", ws->have_proposal);
     if (ws->have_proposal)
+    {
         jsonw_nums(&w, "proposed", ws->proposal, 4);
+        jsonw_nums(&w, "proposed_pointing", ws->proposal + SC_WB_N, SCD_PM_N);
+    }
     jsonw_str(&w, "policy", ws->last_why ? ws->last_why : "");
     jsonw_bool(&w, "corrections_known", ws->corr_known);
     jsonw_int(&w, "corrections_reads_tried", (long)ws->corr_tries);
@@ -940,7 +977,9 @@ reply_status(FILE *f, int json)
             scd_camp_pm pm[SCD_CAMP_N_PM];
             int n = scd_camp_pointing(cs, scd_conf_get(), pm);
             fprintf(f, "pointing model: %d change%s proposed%s\n", n, n == 1 ? "" : "s",
-                    n ? " (selfcalctl campaign; never written)" : "");
+                    !n ? "" : scd_units_pm_mapped() ? " (selfcalctl campaign; written where the "
+                                                      "unit has registers)"
+                                                    : " (selfcalctl campaign; never written)");
         }
     }
     {

@@ -51,7 +51,7 @@ static struct {
     int corr_wait;              /* SCD_WB_C_* at its start */
     int *buf_taint;             /* ... and of the pass in each buffer */
     double step_s;              /* the last host clock step */
-    double c[SC_WB_N];          /* corrections when the pass began */
+    double c[SCD_NC];           /* corrections when the pass began */
     scd_pass_status st;
 } P;
 
@@ -164,7 +164,7 @@ rec_met(scd_pass_rec *r, const scd_met_used *u)
 }
 
 static void
-record_unestimated(const sc_pass_info *info, const double c[SC_WB_N], const scd_met_used *mu)
+record_unestimated(const sc_pass_info *info, const double c[SCD_NC], const scd_met_used *mu)
 {
     scd_pass_rec r;
     memset(&r, 0, sizeof(r));
@@ -281,7 +281,7 @@ pass_started(void)
 }
 
 void
-scd_pass_corrections_known(const double c[SC_WB_N])
+scd_pass_corrections_known(const double c[SCD_NC])
 {
     if (!P.pd.active || P.corr_wait == SCD_WB_C_KNOWN)
         return;

@@ -35,7 +35,7 @@ void scd_pass_flush(void);
 /* scd_pass_corrections_known - the write-back found what the unit holds
  * (a read or a write completed): a pass in progress that started with
  * them unknown or a write in flight takes them (scd_writeback.h) */
-void scd_pass_corrections_known(const double c[SC_WB_N]);
+void scd_pass_corrections_known(const double c[SCD_NC]);
 /* scd_pass_clock_step - the host clock stepped by jump_s: the open pass is
  * ended here and marked SCD_TAINT_CLOCK (estimated and recorded, never
  * fused, so no correction comes from it), and the detector starts afresh

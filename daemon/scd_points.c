@@ -61,6 +61,11 @@ scd_points_format(const scd_points_pass *p, char **text, size_t *len)
             p->c[0], p->c[1], p->c[2], p->c[3], p->n);
     if (p->refr_de)
         fprintf(f, " e0=%.17g", p->e0_rad);
+    for (i = 0; i < SCD_PM_N && p->c[SC_WB_N + i] == 0; i++)
+        ;
+    if (i < SCD_PM_N)  /* optional: the unit's pointing terms in force */
+        fprintf(f, " pm=%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", p->c[4], p->c[5],
+                p->c[6], p->c[7], p->c[8], p->c[9], p->c[10], p->c[11]);
     fputc('\n', f);
     for (i = 0; i < p->n; i++) {
         const sc_obs *o = &p->obs[i];
@@ -141,8 +146,17 @@ scd_points_parse(const char *text, scd_points_pass *p, char *why, size_t n)
         /* optional e0= on the pass line: the points carry rd= */
         const char *eol = strchr(s + 1, '\n'), *e0 = strstr(s + 1, " e0=");
         int have = e0 && eol && e0 < eol;
+        const char *pm = strstr(s + 1, " pm=");
+        double *pq = p->c + SC_WB_N;
         if (have && (sscanf(e0, " e0=%lf", &p->e0_rad) != 1 || !(fabs(p->e0_rad) < 0.1))) {
             snprintf(why, n, "malformed e0 on the pass line");
+            p->n = 0;
+            return -1;
+        }
+        if (pm && eol && pm < eol &&
+            (sscanf(pm, " pm=%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &pq[0], &pq[1], &pq[2], &pq[3],
+                    &pq[4], &pq[5], &pq[6], &pq[7]) != SCD_PM_N || !finite_all(pq, SCD_PM_N))) {
+            snprintf(why, n, "malformed pm on the pass line");
             p->n = 0;
             return -1;
         }

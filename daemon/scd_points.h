@@ -22,6 +22,7 @@
 
 #include "selfcal/obsmodel.h"
 #include "selfcal/time.h"
+#include "scd_conf.h"
 #include "selfcal/wbpolicy.h"
 
 #define SCD_POINTS_DIR "points"       /* under the state directory */
@@ -35,7 +36,8 @@ typedef struct {
                                  kept for linking */
     sc_epoch t_start, t_end;
     double max_el_rad;
-    double c[SC_WB_N];        /* corrections in force during the pass */
+    double c[SCD_NC];         /* corrections in force during the pass (the
+                                 zero values, the pointing terms) */
     int n;
     sc_obs *obs;              /* [n] normal points */
     double (*sigma)[3];       /* [n] their sigmas (m, rad, rad) */

@@ -111,6 +111,26 @@ put_epoch(FILE *f, const char *key, sc_epoch t)
     put_nums(f, key, x, 2);
 }
 
+static int
+any_nonzero(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (x[i] != 0)
+            return 1;
+    return 0;
+}
+
+static int
+all_finite(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!isfinite(x[i]))
+            return 0;
+    return 1;
+}
+
 static void
 format_pass(FILE *f, const scd_pass_rec *r)
 {
@@ -127,6 +147,8 @@ format_pass(FILE *f, const scd_pass_rec *r)
     put_nums(f, "sig", r->sigma, SC_WB_N);
     put_nums(f, "c", r->c, SC_WB_N);
     put_nums(f, "rms", r->rms, 3);
+    if (any_nonzero(r->c + SC_WB_N, SCD_PM_N))  /* optional, as taint */
+        put_nums(f, "pm", r->c + SC_WB_N, SCD_PM_N);
     if (r->taint)  /* optional: files from before it load unchanged */
         fprintf(f, " taint=%d", r->taint);
     if (r->points || r->link_only || r->target >= 0) {  /* optional, as taint */
@@ -158,6 +180,14 @@ format_corr(FILE *f, const scd_corr_rec *r)
     put_nums(f, "new", r->c_new, SC_WB_N);
     put_nums(f, "b", r->b, SC_WB_N);
     put_nums(f, "sigma", r->sigma, SC_WB_N);
+    /* the pointing terms: optional (records from before them, and records
+     * of units without registers for them, have none) */
+    if (any_nonzero(r->c_old + SC_WB_N, SCD_PM_N) || any_nonzero(r->c_new + SC_WB_N, SCD_PM_N)) {
+        put_nums(f, "pmold", r->c_old + SC_WB_N, SCD_PM_N);
+        put_nums(f, "pmnew", r->c_new + SC_WB_N, SCD_PM_N);
+        put_nums(f, "pmb", r->b + SC_WB_N, SCD_PM_N);
+        put_nums(f, "pmsigma", r->sigma + SC_WB_N, SCD_PM_N);
+    }
     fputc('\n', f);
 }
 
@@ -317,6 +347,11 @@ parse_pass(const char *line, scd_pass_rec *r, char *why, size_t n)
     r->t_start.s = (int64_t)s0; r->t_start.f = t0[1];
     r->t_end.s = (int64_t)s1; r->t_end.f = t1[1];
     r->max_el_rad = m[1]; r->sigma0_sq = u[1];
+    if (strstr(line, " pm=") && (get_nums(line, "pm", r->c + SC_WB_N, SCD_PM_N) ||
+                                 !all_finite(r->c + SC_WB_N, SCD_PM_N))) {
+        snprintf(why, n, "malformed pm");
+        return -1;
+    }
     if (strstr(line, " taint=")) {
         double t;
         if (get_nums(line, "taint", &t, 1) || get_whole(t, 0, 255, "taint", 0, why, n) < 0) {
@@ -388,6 +423,15 @@ parse_corr(const char *line, scd_corr_rec *r, char *why, size_t n)
         get_long(m[4], "info", 4, &r->pass_last, why, n) ||
         get_int(m[5], "info", 5, &r->n_passes, why, n))
         return -1;
+    if (strstr(line, " pmold=") &&
+        (get_nums(line, "pmold", r->c_old + SC_WB_N, SCD_PM_N) ||
+         get_nums(line, "pmnew", r->c_new + SC_WB_N, SCD_PM_N) ||
+         get_nums(line, "pmb", r->b + SC_WB_N, SCD_PM_N) ||
+         get_nums(line, "pmsigma", r->sigma + SC_WB_N, SCD_PM_N) ||
+         !all_finite(r->c_old + SC_WB_N, SCD_PM_N) || !all_finite(r->c_new + SC_WB_N, SCD_PM_N))) {
+        snprintf(why, n, "malformed pointing terms");
+        return -1;
+    }
     r->t_unix = m[0];
     return 0;
 }

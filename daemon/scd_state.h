@@ -23,6 +23,7 @@
 
 #include <stddef.h>
 
+#include "scd_conf.h"
 #include "selfcal/time.h"
 #include "selfcal/wbpolicy.h"
 
@@ -46,7 +47,9 @@ typedef struct {
                                       eliminated), m and rad units */
     double eta[SC_WB_N];           /* reduced right side at b */
     double sigma[SC_WB_N];         /* formal sigmas of b */
-    double c[SC_WB_N];             /* corrections in effect during the pass */
+    double c[SCD_NC];              /* corrections in effect during the pass
+                                      (the zero values, then the unit's
+                                      pointing terms: scd_conf.h) */
     double sigma0_sq;
     double rms[3];
     long n_used;
@@ -88,8 +91,10 @@ typedef struct {
     double t_unix;                 /* host time of the write, s since 1970 */
     int result;                    /* SCD_CORR_* */
     int approved;                  /* 1: by an operator (propose mode) */
-    double c_old[SC_WB_N], c_new[SC_WB_N];
-    double b[SC_WB_N], sigma[SC_WB_N]; /* fused estimate it came from */
+    double c_old[SCD_NC], c_new[SCD_NC]; /* the zero values, then the
+                                      pointing terms (scd_conf.h) */
+    double b[SCD_NC], sigma[SCD_NC]; /* fused estimate it came from (the
+                                      pointing terms: the campaign's) */
     long pass_first, pass_last;    /* passes in the fusion */
     int n_passes;
 } scd_corr_rec;

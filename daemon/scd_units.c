@@ -534,22 +534,40 @@ live_corr_ready(void)
 /* the asynchronous forms: a request sent, its answer taken by
  * live_corr_poll from what the normal reads decode */
 static int
-live_zero_values(double c[SC_WB_N], const double z[3])
+live_zero_values(double c[SCD_NC], const double z[3], const double *pm)
 {
     const double d2r = 3.14159265358979323846 / 180.0;
+    int k;
     c[0] = z[0];
     c[1] = z[1] * d2r;
     c[2] = z[2] * d2r;
     c[3] = 0;
+    for (k = 0; k < SCD_PM_N; k++)  /* deg, the range scale dimensionless */
+        c[SC_WB_N + k] = pm ? (k == SCD_PM_RS ? pm[k] : pm[k] * d2r) : 0.0;
     return 0;
+}
+
+/* the pointing-model terms the unit holding the zero values has registers
+ * for (Modbus pm_* fields): bit k for term k */
+static unsigned
+live_pm_mapped(void)
+{
+    int zu = L.zero_unit, k;
+    unsigned m = 0;
+    if (!U.live || zu < 0 || !is_modbus(zu))
+        return 0;
+    for (k = 0; k < SCD_PM_N; k++)
+        if (L.cfg.unit[zu].map.f[IO_MB_PM_CA + k].present)
+            m |= 1u << k;
+    return m;
 }
 
 static int
 live_corr_start(const double *cw)
 {
     const double r2d = 180.0 / 3.14159265358979323846;
-    double z[3];
-    int zu = L.zero_unit, r;
+    double z[3], pm[SCD_PM_N];
+    int zu = L.zero_unit, r, k;
     io_pipe_unit *pu;
     if (!U.live || zu < 0)
         return -1;
@@ -560,11 +578,18 @@ live_corr_start(const double *cw)
         if (cw[3] != 0)
             scd_log(LOG_WARNING, "unit %s has no time-tag zero: %+.3g s not written",
                    L.cfg.unit[zu].name, cw[3]);
+        for (k = 0; k < SCD_PM_N; k++) {
+            pm[k] = k == SCD_PM_RS ? cw[SC_WB_N + k] : cw[SC_WB_N + k] * r2d;
+            if (pm[k] != 0 && !(live_pm_mapped() & (1u << k)))
+                scd_log(LOG_WARNING, "unit %s has no register for pointing term %d: not "
+                       "written", L.cfg.unit[zu].name, k);
+        }
     }
-    if (is_modbus(zu)) {      /* one bounded request now; the read-back in poll */
+    if (is_modbus(zu)) {      /* bounded requests now; the read-back in poll */
         if (!cw)
             return 1;
-        if ((r = io_mb_write_zero(&L.port[zu], z)) != 0) {
+        if ((r = io_mb_write_zero(&L.port[zu], z)) != 0 ||
+            (live_pm_mapped() && (r = io_mb_write_pm(&L.port[zu], pm)) != 0)) {
             scd_log_fault(SCD_F_PORT, "unit %s: zero values not written (%d): %s",
                          L.cfg.unit[zu].name, r, L.port[zu].last_error);
             return -1;
@@ -599,28 +624,29 @@ live_corr_start(const double *cw)
 }
 
 static int
-live_corr_poll(double c[SC_WB_N])
+live_corr_poll(double c[SCD_NC])
 {
-    double z[3];
+    double z[3], pm[SCD_PM_N];
     int zu = L.zero_unit, r;
     io_pipe_unit *pu;
     if (!U.live || zu < 0)
         return -1;
     if (is_modbus(zu)) {
-        if ((r = io_mb_read_zero(&L.port[zu], z)) != 0) {
+        if ((r = io_mb_read_zero(&L.port[zu], z)) != 0 ||
+            (r = io_mb_read_pm(&L.port[zu], pm)) != 0) {
             scd_log_fault(SCD_F_PORT, "unit %s: zero registers not read (%d): %s",
                          L.cfg.unit[zu].name, r, L.port[zu].last_error);
             return -1;
         }
-        return live_zero_values(c, z);
+        return live_zero_values(c, z, pm);
     }
     if (!(pu = io_pipe_unit_of(&L.pipe, L.cfg.unit[zu].id)))
         return -1;
     if (!L.zop)
-        return pu->have_zero ? live_zero_values(c, pu->zero) : -1;
+        return pu->have_zero ? live_zero_values(c, pu->zero, NULL) : -1;
     if (pu->st.zero_reports > L.zop_before) {
         L.zop = 0;
-        return live_zero_values(c, pu->zero);
+        return live_zero_values(c, pu->zero, NULL);
     }
     if (io_port_now_ms() < L.zop_deadline_ms)
         return 1;
@@ -678,7 +704,8 @@ static int live_timeout_ms(void) { return -1; }
 static void live_tick(void) {}
 static int live_corr_ready(void) { return 0; }
 static int live_corr_start(const double *c) { (void)c; return -1; }
-static int live_corr_poll(double c[SC_WB_N]) { (void)c; return -1; }
+static int live_corr_poll(double c[SCD_NC]) { (void)c; return -1; }
+static unsigned live_pm_mapped(void) { return 0; }
 static void live_health(scd_units_health *h) { (void)h; }
 
 #endif
@@ -838,12 +865,12 @@ replay_open(void)
     return 0;
 }
 
-static int file_read_corr(double c[SC_WB_N]);
+static int file_read_corr(double c[SCD_NC]);
 
 int
 scd_units_replay_step(long max)
 {
-    double c[SC_WB_N] = {0, 0, 0, 0};
+    double c[SCD_NC] = {0};
     long k;
     if (U.cur_file >= U.n_files)
         return -1;
@@ -853,7 +880,7 @@ scd_units_replay_step(long max)
     }
     /* the corrections the "unit" holds now are applied as a unit would */
     if (U.conf->corr_backend == SCD_CORR_FILE && file_read_corr(c) < 0)
-        c[0] = c[1] = c[2] = c[3] = 0;
+        memset(c, 0, sizeof(c));
     for (k = 0; k < max && U.pos < U.d.n; k++, U.pos++) {
         scd_sample s;
         s.obs = U.d.obs[U.pos];
@@ -879,7 +906,7 @@ scd_units_replay_step(long max)
 
 /* the corrections backend "file": a small text file replaced atomically */
 static int
-file_read_corr(double c[SC_WB_N])
+file_read_corr(double c[SCD_NC])
 {
     char path[512];
     FILE *f;
@@ -890,7 +917,7 @@ file_read_corr(double c[SC_WB_N])
     snprintf(path, sizeof(path), "%s/%s", U.corr_dir, U.corr_name);
     if (!(f = fopen(path, "r"))) {
         if (errno == ENOENT) {  /* a unit fresh from the factory: zeros */
-            c[0] = c[1] = c[2] = c[3] = 0;
+            memset(c, 0, SCD_NC * sizeof(*c));
             return 0;
         }
         scd_log_fault(SCD_F_PORT, "corrections: %s: %s", path, strerror(errno));
@@ -903,6 +930,7 @@ file_read_corr(double c[SC_WB_N])
         scd_log_fault(SCD_F_PORT, "corrections: %s: unreadable registers", path);
         return -1;
     }
+    memset(c, 0, SCD_NC * sizeof(*c));  /* the file holds no pointing terms */
     memcpy(c, v, sizeof(v));
     return 0;
 }
@@ -914,7 +942,7 @@ scd_units_corr_ready(void)
 }
 
 static int
-file_write_corr(const double c[SC_WB_N])
+file_write_corr(const double c[SCD_NC])
 {
     char text[256];
     int n, st;
@@ -943,8 +971,14 @@ scd_units_corr_start(const double *c)
     return file_write_corr(c) < 0 ? -1 : 1;   /* read back in poll */
 }
 
+unsigned
+scd_units_pm_mapped(void)
+{
+    return U.conf->corr_backend == SCD_CORR_IO ? live_pm_mapped() : 0;
+}
+
 int
-scd_units_corr_poll(double c[SC_WB_N])
+scd_units_corr_poll(double c[SCD_NC])
 {
     if (U.conf->corr_backend == SCD_CORR_IO)
         return live_corr_poll(c);

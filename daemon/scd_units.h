@@ -112,7 +112,16 @@ int scd_units_corr_ready(void);
  * on failure or timeout.
  */
 int scd_units_corr_start(const double *c);
-int scd_units_corr_poll(double c[SC_WB_N]);
+int scd_units_corr_poll(double c[SCD_NC]);
+
+/* scd_units_pm_mapped - the pointing-model terms the unit holding the
+ * zero values has registers for (a Modbus map's pm_* fields): bit k for
+ * term k of the corrections' SC_WB_N + k (scd_conf.h); 0 for serial
+ * units and the file backend.  c passed to scd_units_corr_start has
+ * SCD_NC values: the zero values, then the pointing terms (those without
+ * registers must be 0); scd_units_corr_poll returns SCD_NC values, 0 for
+ * the terms without registers. */
+unsigned scd_units_pm_mapped(void);
 
 void scd_units_get_health(scd_units_health *h);
 

@@ -52,7 +52,7 @@ typedef struct {
     const sc_obs *obs;      /* the pass buffer (scd_pass owns it) */
     long n;
     int buf;                /* buffer index, handed back with the result */
-    double c[SC_WB_N];      /* corrections in effect during the pass */
+    double c[SCD_NC];       /* corrections in effect during the pass */
     scd_est_params par;
     /* filled by the worker */
     scd_pass_rec rec;        /* id left 0 */

@@ -52,14 +52,42 @@ unix_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* a read-back equals what was written (the zero values and the pointing
+ * terms, each within its [writeback] verify_tol_*) */
 static int
-matches(const double a[SC_WB_N], const double b[SC_WB_N], const double tol[SC_WB_N])
+matches(const double a[SCD_NC], const double b[SCD_NC])
 {
     int k;
-    for (k = 0; k < SC_WB_N; k++)
-        if (!(fabs(a[k] - b[k]) <= tol[k]))
+    for (k = 0; k < SCD_NC; k++) {
+        double tol = k < SC_WB_N ? B.conf->wb_verify_tol[k]
+                     : k == SC_WB_N + SCD_PM_RS ? B.conf->wb_pm_verify_tol_rs
+                                                : B.conf->wb_pm_verify_tol_rad;
+        if (!(fabs(a[k] - b[k]) <= tol))
             return 0;
+    }
     return 1;
+}
+
+/* the pointing terms of c, for the log: "" when all 0 */
+static const char *
+pm_text(const double *c, char *buf, size_t n)
+{
+    static const char *const name[SCD_PM_N] = {"CA", "NPAE", "TN", "TE", "TF", "RS", "ACEC",
+                                               "ACES"};
+    size_t at = 0;
+    int k, w;
+    buf[0] = '\0';
+    for (k = 0; k < SCD_PM_N && at < n; k++) {
+        if (c[SC_WB_N + k] == 0)
+            continue;
+        w = snprintf(buf + at, n - at, "%s %s %+.6f %s", at ? "," : "; pointing", name[k],
+                     c[SC_WB_N + k] * 1e3 * (k == SCD_PM_RS ? 1e3 : 1.0),
+                     k == SCD_PM_RS ? "ppm" : "mrad");
+        if (w < 0)
+            break;
+        at += (size_t)w;
+    }
+    return buf;
 }
 
 /* a PENDING record left by a crash: the unit says whether it happened */
@@ -71,7 +99,7 @@ reconcile(void)
         scd_corr_rec r = *scd_state_corr(i);
         if (r.result != SCD_CORR_PENDING)
             continue;
-        r.result = matches(r.c_new, B.s.c, B.conf->wb_verify_tol) ? SCD_CORR_VERIFIED
+        r.result = matches(r.c_new, B.s.c) ? SCD_CORR_VERIFIED
                                                                   : SCD_CORR_UNKNOWN;
         scd_log(LOG_NOTICE, "write-back: correction %ld left pending by a restart: %s", r.id,
                r.result == SCD_CORR_VERIFIED ? "the unit holds it (verified now)"
@@ -81,6 +109,22 @@ reconcile(void)
 }
 
 static void start_read(void);
+
+/* the campaign's pointing terms (physical) and sigmas into the record */
+static void
+pm_estimate(double b[SCD_NC], double sigma[SCD_NC])
+{
+    const scd_camp_summary *s = scd_camp_latest();
+    scd_camp_pm pm[SCD_CAMP_N_PM];
+    int k;
+    if (!s || s->status < 0)
+        return;
+    scd_camp_pointing(s, B.conf, pm);
+    for (k = 0; k < SCD_PM_N; k++) {
+        b[SC_WB_N + k] = pm[k].value;
+        sigma[SC_WB_N + k] = pm[k].sigma;
+    }
+}
 
 int
 scd_writeback_init(const scd_config *c)
@@ -121,7 +165,7 @@ read_done(const double *v)
                    "tries); next in %.0f s", B.s.corr_tries, B.backoff);
         return;
     }
-    if (B.s.corr_known && !matches(v, B.s.c, B.conf->wb_verify_tol))
+    if (B.s.corr_known && !matches(v, B.s.c))
         scd_log(LOG_WARNING, "write-back: the unit's corrections changed outside selfcald: "
                "range %+.4f m az %+.6f mrad el %+.6f mrad (were %+.4f, %+.6f, %+.6f)", v[0],
                v[1] * 1e3, v[2] * 1e3, B.s.c[0], B.s.c[1] * 1e3, B.s.c[2] * 1e3);
@@ -140,7 +184,7 @@ read_done(const double *v)
 static void
 start_read(void)
 {
-    double v[SC_WB_N];
+    double v[SCD_NC];
     int st = scd_units_corr_start(NULL);
     if (st == 0 && scd_units_corr_poll(v) == 0)
         read_done(v);
@@ -192,7 +236,7 @@ scd_writeback_conf(const scd_config *c)
 }
 
 int
-scd_writeback_corrections(double c[SC_WB_N])
+scd_writeback_corrections(double c[SCD_NC])
 {
     memcpy(c, B.s.c, sizeof(B.s.c));
     return B.op == OP_WRITE ? SCD_WB_C_WRITING : B.s.corr_known ? SCD_WB_C_KNOWN : SCD_WB_C_UNKNOWN;
@@ -201,12 +245,19 @@ scd_writeback_corrections(double c[SC_WB_N])
 /* a decision is carried out only if every value is finite and within the
  * absolute limits: the last guard against a bad correction */
 static int
-sane(const double c[SC_WB_N])
+sane(const double c[SCD_NC])
 {
     int k;
-    for (k = 0; k < SC_WB_N; k++)
-        if (!isfinite(c[k]) || fabs(c[k]) > B.conf->wb.max_abs[k])
+    for (k = 0; k < SCD_NC; k++) {
+        double lim = k < SC_WB_N ? B.conf->wb.max_abs[k]
+                     : k == SC_WB_N + SCD_PM_RS ? B.conf->wb_pm_max_abs_rs
+                                                : B.conf->wb_pm_max_abs_rad;
+        if (!isfinite(c[k]) || fabs(c[k]) > lim)
             return 0;
+        /* a term without a register is never written */
+        if (k >= SC_WB_N && c[k] != B.s.c[k] && !(B.s.pm_mapped & (1u << (k - SC_WB_N))))
+            return 0;
+    }
     return 1;
 }
 
@@ -228,8 +279,11 @@ withdraw(const char *why)
 /* the policy on the fused estimate now: 0 and *d, or -1 with *d saying
  * why not (no estimate, invalid thresholds or input) */
 static int
-decide(sc_wb_input *in, sc_wb_decision *d, long *first, long *last)
+decide(sc_wb_input *in, sc_wb_decision *d, double c_new[SCD_NC], long *first, long *last)
 {
+    unsigned pm_changed = 0;
+    const char *pm_why = NULL;
+    int pm;
     const char *why = "no fused estimate";
     /* the campaign's zero values when it is on, else the fusion's */
     if (B.conf->camp_enable ? scd_camp_input(B.s.c, in, first, last, &why) < 0
@@ -244,6 +298,20 @@ decide(sc_wb_input *in, sc_wb_decision *d, long *first, long *last)
         scd_log_fault(SCD_F_WB_ALARM, "write-back: %s", d->why);
         return -1;
     }
+    memcpy(c_new, B.s.c, SCD_NC * sizeof(*c_new));
+    memcpy(c_new, d->c_new, sizeof(d->c_new));
+    if (!B.conf->camp_enable || B.conf->wb.mode == SC_WB_OFF || d->action == SC_WB_REFUSE)
+        return 0;
+    /* the pointing terms the unit has registers for: the campaign's */
+    B.s.pm_mapped = scd_units_pm_mapped();
+    pm = scd_camp_pm_decide(B.conf, B.s.c, B.s.pm_mapped, c_new, &pm_changed, &pm_why);
+    if (pm < 0) {
+        d->action = SC_WB_REFUSE;
+        d->why = pm_why;
+    } else if (pm > 0 && d->action == SC_WB_NONE) {
+        d->action = B.conf->wb.mode == SC_WB_AUTO ? SC_WB_DO_WRITE : SC_WB_DO_PROPOSE;
+        d->why = pm_why;
+    }
     return 0;
 }
 
@@ -253,6 +321,8 @@ scd_writeback_consider(void)
     sc_wb_input in;
     sc_wb_decision d;
     scd_corr_rec *p = &B.pending;
+    double c_new[SCD_NC];
+    char pt[320];
     long first, last;
     int k;
     if (B.conf->corr_backend == SCD_CORR_NONE || (B.s.have_pending && p->approved))
@@ -261,7 +331,7 @@ scd_writeback_consider(void)
         B.s.last_why = "the unit's corrections are not known yet (unit not up)";
         return;
     }
-    if (decide(&in, &d, &first, &last) < 0) {
+    if (decide(&in, &d, c_new, &first, &last) < 0) {
         if (d.why && strcmp(d.why, "no fused estimate") && strncmp(d.why, "no campaign", 11))
             B.s.last_why = d.why;
         withdraw(d.why);
@@ -274,26 +344,31 @@ scd_writeback_consider(void)
         scd_log_fault(SCD_F_WB_ALARM, "write-back ALARM: %s; nothing written", d.why);
         return;
     }
-    if (d.action == SC_WB_NONE || !sane(d.c_new)) {
+    if (d.action == SC_WB_NONE || !sane(c_new)) {
         withdraw(d.action == SC_WB_NONE ? d.why : "correction outside the absolute limits");
         return;
     }
     p->pass_first = first;
     p->pass_last = last;
     memcpy(p->c_old, B.s.c, sizeof(p->c_old));
-    memcpy(p->c_new, d.c_new, sizeof(p->c_new));
+    memcpy(p->c_new, c_new, sizeof(p->c_new));
+    memset(p->b, 0, sizeof(p->b));
+    memset(p->sigma, 0, sizeof(p->sigma));
     for (k = 0; k < SC_WB_N; k++) {
         p->b[k] = in.b[k];
         p->sigma[k] = in.sigma[k];
     }
+    if (B.conf->camp_enable)
+        pm_estimate(p->b, p->sigma);
     p->n_passes = in.n_passes;
     p->approved = 0;
     if (d.action == SC_WB_DO_PROPOSE) {
         B.s.have_pending = 0;
         B.s.have_proposal = 1;
-        memcpy(B.s.proposal, d.c_new, sizeof(B.s.proposal));
-        scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad: %s "
-               "(selfcalctl approve)", d.c_new[0], d.c_new[1] * 1e3, d.c_new[2] * 1e3, d.why);
+        memcpy(B.s.proposal, c_new, sizeof(B.s.proposal));
+        scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad%s: %s "
+               "(selfcalctl approve)", c_new[0], c_new[1] * 1e3, c_new[2] * 1e3,
+               pm_text(c_new, pt, sizeof(pt)), d.why);
     } else {
         B.s.have_proposal = 0;
         B.s.have_pending = 1;
@@ -323,10 +398,11 @@ do_write(void)
 }
 
 static void
-write_step(int st, const double back[SC_WB_N])
+write_step(int st, const double back[SCD_NC])
 {
     scd_corr_rec *r = &B.pending;
-    if (st == 0 && matches(back, r->c_new, B.conf->wb_verify_tol)) {
+    char pt[320];
+    if (st == 0 && matches(back, r->c_new)) {
         B.op = OP_NONE;
         r->result = SCD_CORR_VERIFIED;
         memcpy(B.s.c, back, sizeof(B.s.c));
@@ -335,8 +411,8 @@ write_step(int st, const double back[SC_WB_N])
         scd_state_update_corr(r);
         scd_pass_corrections_known(B.s.c);
         scd_log(LOG_NOTICE, "write-back %ld verified: range %+.4f m, az %+.6f mrad, el "
-               "%+.6f mrad (from %d passes)", r->id, r->c_new[0], r->c_new[1] * 1e3,
-               r->c_new[2] * 1e3, r->n_passes);
+               "%+.6f mrad%s (from %d passes)", r->id, r->c_new[0], r->c_new[1] * 1e3,
+               r->c_new[2] * 1e3, pm_text(r->c_new, pt, sizeof(pt)), r->n_passes);
         return;
     }
     scd_log_fault(SCD_F_WB_VERIFY, "write-back %ld: attempt %d not verified", r->id,
@@ -364,7 +440,7 @@ write_step(int st, const double back[SC_WB_N])
 static void
 progress(void)
 {
-    double v[SC_WB_N];
+    double v[SCD_NC];
     int st;
     if (B.op == OP_NONE)
         return;
@@ -416,6 +492,7 @@ scd_writeback_approve(const char **why)
 {
     sc_wb_input in;
     sc_wb_decision d;
+    double c_new[SCD_NC];
     long first, last;
     *why = B.why;
     if (!B.s.have_proposal) {
@@ -427,15 +504,15 @@ scd_writeback_approve(const char **why)
         snprintf(B.why, sizeof(B.why), "refused: write-back alarm raised: resume first");
         return -1;
     }
-    if (decide(&in, &d, &first, &last) < 0 || d.action != SC_WB_DO_PROPOSE ||
-        !sane(d.c_new)) {
+    if (decide(&in, &d, c_new, &first, &last) < 0 || d.action != SC_WB_DO_PROPOSE ||
+        !sane(c_new)) {
         snprintf(B.why, sizeof(B.why), "refused: the policy no longer allows the proposal: "
                  "%s; proposal withdrawn, nothing written",
                  d.action == SC_WB_DO_PROPOSE ? "outside the absolute limits" : d.why);
         withdraw(B.why);
         return -1;
     }
-    if (!matches(d.c_new, B.s.proposal, B.conf->wb_verify_tol)) {
+    if (!matches(c_new, B.s.proposal)) {
         scd_writeback_consider(); /* the new proposal */
         snprintf(B.why, sizeof(B.why), "refused: the proposal changed since it was made: "
                  "see selfcalctl status, and approve again");

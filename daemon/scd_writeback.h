@@ -1,6 +1,8 @@
 /*
  * scd_writeback.h - the write-back of zero-value corrections: the policy
- * (sc_wb_decide on the fused estimate) decides; this module writes, reads
+ * (sc_wb_decide on the fused estimate, or the campaign's; and, where the
+ * unit has registers for them, the campaign's pointing terms,
+ * scd_camp_pm_decide) decides; this module writes, reads
  * back, verifies, retries, and on repeated mismatch raises the alarm and
  * stops writing until an operator resumes.  Every write is recorded in
  * scd_state before it is made (PENDING) and updated after the read-back
@@ -22,8 +24,13 @@
 typedef struct {
     int mode;                      /* SC_WB_* */
     int paused, alarm, have_proposal, have_pending;
-    double c[SC_WB_N];             /* corrections the unit holds (last read) */
-    double proposal[SC_WB_N];      /* waiting for "approve" */
+    double c[SCD_NC];              /* corrections the unit holds (last read):
+                                      the zero values, then its pointing
+                                      terms (scd_conf.h; 0 without
+                                      registers) */
+    double proposal[SCD_NC];       /* waiting for "approve" */
+    unsigned pm_mapped;            /* pointing terms the unit has registers
+                                      for (bit k: term k) */
     const char *last_why;          /* the policy's last sentence */
     unsigned long writes, verified, failed;
     int corr_known;                /* 0: the unit's corrections not read yet
@@ -51,7 +58,7 @@ void scd_writeback_conf(const scd_config *c);
  * the unit is found to hold when the read or write completes
  * (scd_pass_corrections_known) */
 enum { SCD_WB_C_UNKNOWN = 0, SCD_WB_C_KNOWN = 1, SCD_WB_C_WRITING = 2 };
-int scd_writeback_corrections(double c[SC_WB_N]);
+int scd_writeback_corrections(double c[SCD_NC]);
 
 /* scd_writeback_consider - run the policy on the fused estimate (after each
  * fusion update); may queue a write (auto) or a proposal (propose) */

@@ -15,7 +15,8 @@
 
 const char *const io_mb_field_names[IO_MB_NFIELDS] = {
     "az", "el", "range", "az_rate", "el_rate", "range_rate", "doy", "sod", "subsec",
-    "status", "target", "counter", "zero_range", "zero_az", "zero_el"};
+    "status", "target", "counter", "zero_range", "zero_az", "zero_el",
+    "pm_ca", "pm_npae", "pm_tn", "pm_te", "pm_tf", "pm_rs", "pm_acec", "pm_aces"};
 
 
 void

@@ -16,9 +16,11 @@
  *          the sign.  A scale whose inverse is an integer (1e-12, 0.001)
  *          is applied as a division by that integer, so decimal scales are
  *          exact: raw / 1e12 is the double nearest the decimal value.
- * Field units: az el zero_az zero_el deg; range zero_range m; az_rate
- * el_rate deg/s; range_rate m/s; doy day; sod s; subsec s; status target
- * counter raw (scale 1).
+ * Field units: az el zero_az zero_el and the angular pointing terms
+ * pm_ca pm_npae pm_tn pm_te pm_tf pm_acec pm_aces deg; range zero_range m;
+ * pm_rs dimensionless (1e-6 = 1 ppm); az_rate el_rate deg/s; range_rate
+ * m/s; doy day; sod s; subsec s; status target counter raw (scale 1).
+ * The zero and pointing fields are holding registers, the others input.
  * Other keys: slave = 1..247; status.mode_shift, status.mode_bits,
  * status.lock_bit, status.time_valid_bit, status.rate_valid_bit,
  * status.data_valid_bit (bit positions in the unit's status register,
@@ -36,9 +38,17 @@
 enum {
     IO_MB_AZ, IO_MB_EL, IO_MB_RANGE, IO_MB_AZ_RATE, IO_MB_EL_RATE, IO_MB_RANGE_RATE,
     IO_MB_DOY, IO_MB_SOD, IO_MB_SUBSEC, IO_MB_STATUS, IO_MB_TARGET, IO_MB_COUNTER,
-    IO_MB_ZERO_RANGE, IO_MB_ZERO_AZ, IO_MB_ZERO_EL, IO_MB_NFIELDS
+    IO_MB_ZERO_RANGE, IO_MB_ZERO_AZ, IO_MB_ZERO_EL,
+    /* the unit's pointing model (optional holding registers), in this
+     * order: collimation, axis non-perpendicularity, azimuth-axis tilt
+     * north and east, flexure, range scale, azimuth encoder eccentricity
+     * cos A and sin A terms (docs/wire-protocols.md: how a unit applies
+     * them) */
+    IO_MB_PM_CA, IO_MB_PM_NPAE, IO_MB_PM_TN, IO_MB_PM_TE, IO_MB_PM_TF, IO_MB_PM_RS,
+    IO_MB_PM_ACEC, IO_MB_PM_ACES, IO_MB_NFIELDS
 };
 #define IO_MB_FIRST_ZERO IO_MB_ZERO_RANGE
+#define IO_MB_N_PM 8               /* pointing-model fields, from IO_MB_PM_CA */
 
 #define IO_MB_MAX_BLOCK 125       /* registers per read (Modbus limit) */
 #define IO_MB_IMAGE_HDR 6

@@ -138,4 +138,12 @@ int io_mb_write_zero(io_port *p, const double zero[3]);
 int io_mb_read_zero(io_port *p, double zero[3]);
 int io_frames_write_zero(io_port *p, const double zero[3], uint16_t counter);
 
+/*
+ * The unit's pointing-model terms (io_mbmap.h IO_MB_PM_*: deg, range scale
+ * dimensionless), Modbus only: the map's pm_* holding registers, those not
+ * mapped skipped on a write and read as 0.  Returns as the zero values.
+ */
+int io_mb_write_pm(io_port *p, const double pm[IO_MB_N_PM]);
+int io_mb_read_pm(io_port *p, double pm[IO_MB_N_PM]);
+
 #endif

@@ -334,21 +334,23 @@ zero_failed(io_port *p, long r)
     return r == IO_PORT_TIMEOUT ? IO_PORT_EIO : (int)r;
 }
 
-int
-io_mb_write_zero(io_port *p, const double zero[3])
+/* write fields first .. first + n - 1 that are mapped: one bounded
+ * request each, within one reply time */
+static int
+write_fields(io_port *p, int first, int n, const double *v)
 {
     int k, st = io_port_open(p);
     int64_t end = mono_ms() + reply_ms(p, 0);
     if (st < 0)
         return st;
-    for (k = 0; k < 3; k++) {
-        const io_mb_field *f = &p->map->f[IO_MB_ZERO_RANGE + k];
+    for (k = 0; k < n; k++) {
+        const io_mb_field *f = &p->map->f[first + k];
         uint16_t regs[4];
         int64_t raw;
         long r;
         if (!f->present)
             continue;
-        if (io_mb_raw(f, zero[k], &raw) < 0)
+        if (io_mb_raw(f, v[k], &raw) < 0)
             return -10;
         io_mb_put_raw(f, raw, regs, f->addr);
         if ((r = mb_write_registers(p, f->addr, f->words, regs, end)) <= 0)
@@ -358,24 +360,50 @@ io_mb_write_zero(io_port *p, const double zero[3])
     return 0;
 }
 
-int
-io_mb_read_zero(io_port *p, double zero[3])
+/* read them (fields not mapped: 0) */
+static int
+read_fields(io_port *p, int first, int n, double *v)
 {
     int k, st = io_port_open(p);
-    double z[3] = {0.0, 0.0, 0.0};
+    double z[IO_MB_NFIELDS];
     int64_t end = mono_ms() + reply_ms(p, 0);
     if (st < 0)
         return st;
-    for (k = 0; k < 3; k++) {
-        const io_mb_field *f = &p->map->f[IO_MB_ZERO_RANGE + k];
+    for (k = 0; k < n; k++) {
+        const io_mb_field *f = &p->map->f[first + k];
         uint16_t regs[4];
         long r;
+        z[k] = 0.0;
         if (!f->present)
             continue;
         if ((r = mb_registers(p, 3, f->addr, f->words, regs, end)) <= 0)
             return zero_failed(p, r);
         z[k] = io_mb_value(f, io_mb_get_raw(f, regs, f->addr));
     }
-    memcpy(zero, z, sizeof z);
+    memcpy(v, z, (size_t)n * sizeof(*v));
     return 0;
+}
+
+int
+io_mb_write_zero(io_port *p, const double zero[3])
+{
+    return write_fields(p, IO_MB_ZERO_RANGE, 3, zero);
+}
+
+int
+io_mb_read_zero(io_port *p, double zero[3])
+{
+    return read_fields(p, IO_MB_ZERO_RANGE, 3, zero);
+}
+
+int
+io_mb_write_pm(io_port *p, const double pm[IO_MB_N_PM])
+{
+    return write_fields(p, IO_MB_PM_CA, IO_MB_N_PM, pm);
+}
+
+int
+io_mb_read_pm(io_port *p, double pm[IO_MB_N_PM])
+{
+    return read_fields(p, IO_MB_PM_CA, IO_MB_N_PM, pm);
 }

@@ -38,6 +38,10 @@ make(scd_points_pass *p, int with_rd)
     p->c[0] = -12.5;
     p->c[1] = 1e-4 / 3.0;
     p->c[2] = -2e-4;
+    /* with the refraction derivatives, the unit's pointing terms too (the
+     * optional pm= of the pass line) */
+    for (i = 0; with_rd && i < SCD_PM_N; i++)
+        p->c[SC_WB_N + i] = (i == SCD_PM_RS ? 1e-6 : 1e-5) / (i + 1.0) / 3.0;
     for (i = 0; i < 3; i++) {
         g_obs[i].t.s = (int64_t)1e9 + 10 * i;
         g_obs[i].t.f = 0.1 * i;
@@ -71,7 +75,9 @@ test_round_trip(void **state)
         assert_int_equal(scd_points_parse(text, &q, why, sizeof(why)), 0);
         assert_int_equal(q.id, 42);
         assert_int_equal(q.n, 3);
-        assert_true(q.t_end.f == p.t_end.f && q.c[1] == p.c[1]);
+        assert_true(q.t_end.f == p.t_end.f);
+        assert_memory_equal(q.c, p.c, sizeof(q.c));
+        assert_true(k || !strstr(text, " pm="));
         for (i = 0; i < 3; i++) {
             assert_true(q.obs[i].range_m == g_obs[i].range_m);
             assert_true(q.obs[i].el_rad == g_obs[i].el_rad);
@@ -128,6 +134,8 @@ test_refused(void **state)
         {" e0=", " e0=abc", 1, "malformed e0"},
         {" e0=-", " e0=1", 1, "malformed e0"},             /* e0 = 10.00031 rad */
         {" rd=-75,", " rx=-75,", 1, "refraction derivatives"},
+        {" pm=", " pm=abc,", 1, "malformed pm"},
+        {" pm=", " pm=nan,", 1, "malformed pm"},
         {" rd=-75", " rd=-7e6", 1, "refraction derivatives"},
         {"\np 1000000000,0 ", "\nq 1000000000,0 ", 1, "point 1 malformed"},
         {" 2,1.0000000000000001e-05,", " 0,1.0000000000000001e-05,", 1, "malformed"}, /* sigma 0 */

@@ -48,6 +48,9 @@ make_pass(scd_pass_rec *r, int k)
         r->eta[i] = 1e-7 * (i - k);
         r->sigma[i] = 1e-4 / (k + 1.0);
     }
+    /* passes 2 and up carry the unit's pointing terms (the optional pm key) */
+    for (i = 0; k >= 2 && i < SCD_PM_N; i++)
+        r->c[SC_WB_N + i] = (i == SCD_PM_RS ? 1e-6 : 1e-5) * (k - 1.5) / (i + 1.0) / 3.0;
     r->sigma0_sq = 1.0 / 3.0;
     r->rms[0] = 3.14159265358979323846;
     r->n_used = 17999;
@@ -226,6 +229,52 @@ test_out_of_range_refused(void **state)
     }
     free(text);
     assert_int_equal(failures, 0);
+}
+
+/* a correction record with the unit's pointing terms: bit-identical after
+ * the round trip; one of the older form (no pm keys) loads with zeros;
+ * a damaged pointing term (CRC-valid) is refused */
+static void
+test_corr_pointing(void **state)
+{
+    static scd_corr_rec cin, cout[SCD_STATE_MAX_CORR];
+    char *text, *bad, err[256];
+    size_t len;
+    int n, k;
+    (void)state;
+    memset(&cin, 0, sizeof(cin));
+    cin.id = 1;
+    cin.t_unix = 1.5e9;
+    cin.result = SCD_CORR_VERIFIED;
+    cin.pass_first = 1;
+    cin.pass_last = 9;
+    cin.n_passes = 9;
+    for (k = 0; k < SCD_NC; k++) {
+        cin.c_old[k] = k == SC_WB_N ? 0.0 : 1e-4 / (k + 1.0) / 3.0;
+        cin.c_new[k] = -2e-4 / (k + 2.0) / 7.0;
+        cin.b[k] = 1.1e-4 / (k + 3.0);
+        cin.sigma[k] = 1e-6 * (k + 1.0) / 3.0;
+    }
+    assert_int_equal(scd_state_format_corr(&cin, 1, &text, &len), 0);
+    assert_non_null(strstr(text, " pmnew="));
+    assert_int_equal(scd_state_parse(text, "c", NULL, NULL, cout, &n, err, sizeof(err)), 0);
+    assert_int_equal(n, 1);
+    assert_memory_equal(&cin, &cout[0], sizeof(cin));
+    bad = resealed(text, "pmnew", "nan,0,0,0,0,0,0,0");
+    err[0] = '\0';
+    assert_int_equal(scd_state_parse(bad, "c", NULL, NULL, cout, &n, err, sizeof(err)), -1);
+    assert_non_null(strstr(err, "pointing terms"));
+    free(bad);
+    free(text);
+    /* no pointing terms: no pm keys written, zeros read back */
+    for (k = SC_WB_N; k < SCD_NC; k++)
+        cin.c_old[k] = cin.c_new[k] = cin.b[k] = cin.sigma[k] = 0.0;
+    assert_int_equal(scd_state_format_corr(&cin, 1, &text, &len), 0);
+    assert_null(strstr(text, " pm"));
+    memset(cout, 0x55, sizeof(cout[0]));
+    assert_int_equal(scd_state_parse(text, "c", NULL, NULL, cout, &n, err, sizeof(err)), 0);
+    assert_memory_equal(&cin, &cout[0], sizeof(cin));
+    free(text);
 }
 
 /* the fusion state loader (scd_fuse_init) replays the stored records: one
@@ -459,7 +508,8 @@ main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip), cmocka_unit_test(test_damage_detected),
-        cmocka_unit_test(test_out_of_range_refused), cmocka_unit_test(test_fuse_loader_counts),
+        cmocka_unit_test(test_out_of_range_refused), cmocka_unit_test(test_corr_pointing),
+        cmocka_unit_test(test_fuse_loader_counts),
         cmocka_unit_test(test_sigkill), cmocka_unit_test(test_disk_full),
         cmocka_unit_test(test_retry), cmocka_unit_test(test_lock),
     };

@@ -7,6 +7,14 @@
  *
  *   value sent = CSV value + zero value   (range m, azimuth and elevation deg)
  *
+ * and, over Modbus, where the register map has pointing-model fields
+ * (pm_*), the unit's pointing model at the CSV's angles (deg; range scale
+ * dimensionless; docs/wire-protocols.md):
+ *
+ *   az += CA sec E + NPAE tan E + TN sin A tan E - TE cos A tan E
+ *         + ACEC cos A + ACES sin A
+ *   el += TN cos A + TE sin A + TF cos E          range += RS range
+ *
  * (the CSV already holds true + bias, so writing zero = -bias cancels the
  * bias).  Started by tests: it prints one readiness line
  *   READY <serial|modbus-tcp|modbus-rtu> <pty path | HOST:PORT> pid=<pid>
@@ -180,6 +188,9 @@ typedef struct {
     int cur_load;              /* file being loaded (its --targets entry) */
     io_mb_map map;
     int64_t zero[3];           /* applied zero values, wire units */
+    double pm[IO_MB_N_PM];     /* applied pointing-model terms (Modbus pm_*
+                                  registers): deg, range scale 1 */
+    unsigned long pm_changes;  /* times the client changed them */
     uint16_t counter[2];
     emu_stats st;
     unsigned long rng;
@@ -652,6 +663,11 @@ write_stats(emu *e, int final)
             s->zero_queries, s->replies, s->served, s->downs, s->down_lost, s->storm_bytes,
             s->storm_cut, s->storm_frames);
     fprintf(f, "future_frames=%lu\nshifted=%lu\n", s->future_frames, s->shifted);
+    /* the pointing terms applied (Modbus pm_* registers), deg / 1 */
+    fprintf(f, "pm_changes=%lu\n", e->pm_changes);
+    for (i = 0; i < IO_MB_N_PM; i++)
+        if (e->map.f[IO_MB_PM_CA + i].present)
+            fprintf(f, "%s=%.17g\n", io_mb_field_names[IO_MB_PM_CA + i], e->pm[i]);
     if (fclose(f) == 0)
         rename(tmp, e->o.stats_path);
     else
@@ -1056,11 +1072,27 @@ put_field(const emu *e, modbus_mapping_t *mm, int id, double value)
     io_mb_put_raw(f, raw, f->holding ? mm->tab_registers : mm->tab_input_registers, 0);
 }
 
+/* the pointing model's contribution at the sample's angles, wire units
+ * (range 1e-6 m, angles 1e-12 deg) */
+static void
+pointing(const emu *e, const emu_sample *s, int64_t d[3])
+{
+    const double d2r = 3.14159265358979323846 / 180.0;
+    const double *p = e->pm;
+    double az = (double)s->az * 1e-12 * d2r, el = (double)s->el * 1e-12 * d2r;
+    double ce = cos(el), te = tan(el), ca = cos(az), sa = sin(az);
+    d[0] = llround(p[5] * (double)s->range);
+    d[1] = llround(1e12 * (p[0] / ce + p[1] * te + p[2] * sa * te - p[3] * ca * te + p[6] * ca +
+                           p[7] * sa));
+    d[2] = llround(1e12 * (p[2] * ca + p[3] * sa + p[4] * ce));
+}
+
 static void
 latch(emu *e, modbus_mapping_t *mm, const emu_sample *s, int tracking)
 {
     const io_mb_map *m = &e->map;
     uint16_t st = status_bits(e, tracking), raw = 0;
+    int64_t d[3], a;
     raw |= (uint16_t)((st & IO_ST_MODE_MASK) << m->mode_shift);
     if (st & IO_ST_LOCK) raw |= (uint16_t)(1u << m->lock_bit);
     if (st & IO_ST_TIME_VALID) raw |= (uint16_t)(1u << m->time_bit);
@@ -1072,9 +1104,11 @@ latch(emu *e, modbus_mapping_t *mm, const emu_sample *s, int tracking)
     put_field(e, mm, IO_MB_DOY, e->o.no_tag ? 0 : s->doy);
     put_field(e, mm, IO_MB_SOD, e->o.no_tag ? 0 : s->sod);
     put_field(e, mm, IO_MB_SUBSEC, e->o.no_tag ? 0 : (double)s->ns / 1e9);
-    put_field(e, mm, IO_MB_AZ, (double)az_sent(e, s) / 1e12);
-    put_field(e, mm, IO_MB_EL, (double)(s->el + e->zero[2]) / 1e12);
-    put_field(e, mm, IO_MB_RANGE, (double)(s->range + e->zero[0]) / 1e6);
+    pointing(e, s, d);
+    a = (az_sent(e, s) + d[1]) % 360000000000000LL;
+    put_field(e, mm, IO_MB_AZ, (double)(a < 0 ? a + 360000000000000LL : a) / 1e12);
+    put_field(e, mm, IO_MB_EL, (double)(s->el + e->zero[2] + d[2]) / 1e12);
+    put_field(e, mm, IO_MB_RANGE, (double)(s->range + e->zero[0] + d[0]) / 1e6);
     put_field(e, mm, IO_MB_AZ_RATE, s->az_rate / 1e6);
     put_field(e, mm, IO_MB_EL_RATE, s->el_rate / 1e6);
     put_field(e, mm, IO_MB_RANGE_RATE, s->range_rate / 1e4);
@@ -1090,6 +1124,16 @@ read_zero_registers(emu *e, modbus_mapping_t *mm)
         const io_mb_field *f = &e->map.f[IO_MB_ZERO_RANGE + k];
         if (f->present)
             e->zero[k] = llround(io_mb_value(f, io_mb_get_raw(f, mm->tab_registers, 0)) * per[k]);
+    }
+    for (k = 0; k < IO_MB_N_PM; k++) {
+        const io_mb_field *f = &e->map.f[IO_MB_PM_CA + k];
+        double v;
+        if (!f->present)
+            continue;
+        v = io_mb_value(f, io_mb_get_raw(f, mm->tab_registers, 0));
+        if (v != e->pm[k])
+            e->pm_changes++;
+        e->pm[k] = v;
     }
 }
 
