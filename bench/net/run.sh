@@ -21,7 +21,9 @@ sats=("s1:7178137,0.001,98,346.09502,90,287.574175" "s2:7028137,0.001,53,40,0,10
 seed=10 files=() radars=()
 for x in "${sites[@]}"; do
     IFS=: read -r n site bias <<<"$x"
-    radars+=(--radar "$n=$site$([ "$n" = B ] && echo ,ref)")
+    ref=""
+    [ "$n" != B ] || ref=,ref
+    radars+=(--radar "$n=$site$ref")
     for y in "${sats[@]}"; do
         seed=$((seed + 1))
         "$S" --station "$site" --elements "${y#*:}" --epoch 2026-03-01T00:00:00Z --span 86400 \
