@@ -26,11 +26,16 @@
 #include "benchutil.h"
 #include "scenario.h"
 
-/* the trajectory (~20 nodes) and the per-tag station motion of 12,000
- * observations (sc_estimate: 224 bytes each, 4,098 nodes' memory) */
-#define NODES 8192
+/* the trajectory's nodes (~20 used) and, beyond them, room for the
+ * solve's per-tag records (sc_estimate note 7: 225 bytes per observation) */
+#define TRAJ_NODES 256
 
-static sc_traj_node nodes[NODES];
+static int
+work_nodes(int n)
+{
+    size_t b = (size_t)n * (sizeof(sc_obs_station) + 1);
+    return TRAJ_NODES + (int)(b / sizeof(sc_traj_node)) + 1;
+}
 
 /* the solution of the last run, printed with the times: a faster kernel
  * must give the same biases */
@@ -42,12 +47,19 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     double *t = malloc((size_t)runs * sizeof(*t)), med;
     sc_est_config ec;
     sc_est_result r;
-    int first, n, k;
+    sc_traj_node *nodes;
+    int first, n, k, cap;
     bench_central_600s(s->obs, s->n, &first, &n);
     scenario_est_config(s, &ec);
+    cap = work_nodes(n);
+    nodes = malloc((size_t)cap * sizeof(*nodes));
+    if (!t || !nodes) {
+        fprintf(stderr, "bench_solve: out of memory\n");
+        exit(1);
+    }
     for (k = 0; k < runs; k++) {
         double t0 = bench_now_s();
-        if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, NODES,
+        if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, cap,
                         NULL, &r) != SC_OK) {
             fprintf(stderr, "bench_solve: solve failed: %s\n", r.why);
             exit(1);
@@ -57,6 +69,7 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
     med = t[runs / 2];
     free(t);
+    free(nodes);
     *n_obs = n;
     *iters = r.iterations;
     g_last = r;
