@@ -313,6 +313,11 @@ typedef struct {
     int want;                 /* SC_OBS_WANT_STATE, or _PARTIALS with dT */
     sc_traj_node *work;       /* the caller's work space, work_cap nodes */
     int work_cap;
+    int tr_valid;             /* tr is the propagation of tr_x over */
+    double tr_x[6], tr_lo, tr_hi;  /* [tr_lo, tr_hi]: evaluating the same
+                                 state again (after a stage or an editing
+                                 round) reuses it, the same nodes bit for
+                                 bit */
 } est_ctx;
 
 typedef struct {
@@ -476,17 +481,16 @@ add_rows(sc_normal *ne, double h[3][SC_NP_MAX], const double r[3], const double 
     ne->n_rows += m;
 }
 
+/* the trajectory from p[0..5] over [lo, hi] into c->tr, unless c->tr
+ * already is that one */
 static int
-evaluate(est_ctx *c, const double p[], est_eval *ev)
+propagate(est_ctx *c, const double p[], double lo, double hi)
 {
-    double pad = 1.0 + (c->np > 9 ? fabs(p[SC_P_DT]) : 0.0);
-    double lo = c->t_lo - pad < 0.0 ? c->t_lo - pad : 0.0;
-    double hi = c->t_hi + pad > 0.0 ? c->t_hi + pad : 0.0;
     sc_accel_fn f = c->ec->prop.method == SC_PROP_TWO_BODY ? NULL : sc_force_accel_cb;
-    int j, i, stt;
-
-    memset(ev, 0, sizeof(*ev));
-    sc_normal_reset(&ev->ne, c->np);
+    int stt;
+    if (c->tr_valid && lo == c->tr_lo && hi == c->tr_hi && !memcmp(p, c->tr_x, sizeof c->tr_x))
+        return SC_OK;
+    c->tr_valid = 0;
     stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
     if (stt == SC_EFULL && c->kin) {
         /* the tags' share of the work space was wanted for the nodes: the
@@ -497,6 +501,26 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
             return SC_EINVAL;
         stt = sc_propagate(&c->ec->prop, f, (void *)c->ec->force, p, 0.0, lo, hi, &c->tr);
     }
+    if (stt != SC_OK)
+        return stt;
+    memcpy(c->tr_x, p, sizeof c->tr_x);
+    c->tr_lo = lo;
+    c->tr_hi = hi;
+    c->tr_valid = 1;
+    return SC_OK;
+}
+
+static int
+evaluate(est_ctx *c, const double p[], est_eval *ev)
+{
+    double pad = 1.0 + (c->np > 9 ? fabs(p[SC_P_DT]) : 0.0);
+    double lo = c->t_lo - pad < 0.0 ? c->t_lo - pad : 0.0;
+    double hi = c->t_hi + pad > 0.0 ? c->t_hi + pad : 0.0;
+    int j, i, stt;
+
+    memset(ev, 0, sizeof(*ev));
+    sc_normal_reset(&ev->ne, c->np);
+    stt = propagate(c, p, lo, hi);
     if (stt < 0)
         return stt;
     for (j = 0; j < c->n; j += c->stride) {
