@@ -706,6 +706,28 @@ netmsg_kind(const char *buf, size_t len, char *why, size_t n)
     return kind;
 }
 
+int
+netmsg_topic(const char *buf, size_t len, const char *prefix, char *topic, size_t n,
+             int *retain, char *why, size_t wn)
+{
+    ectx e = {why, wn};
+    char radar[NETMSG_ID_MAX] = "", id[NETMSG_ID_MAX] = "";
+    int kind, bad = 0, k;
+    json_object *o = parse_envelope(&e, buf, len, &kind);
+    if (!o)
+        return -1;
+    get_str(&e, o, "radar", radar, sizeof radar, 1, 1, &bad);
+    if (kind == NETMSG_KIND_PASS)
+        get_str(&e, o, "pass_id", id, sizeof id, 1, 1, &bad);
+    json_object_put(o);
+    if (bad)
+        return -1;
+    *retain = kind != NETMSG_KIND_PASS;
+    k = kind == NETMSG_KIND_PASS ? snprintf(topic, n, "%s/%s/pass/%s", prefix, radar, id)
+        : snprintf(topic, n, "%s/%s/%s", prefix, radar, kind == NETMSG_KIND_RADAR ? "desc" : "corr");
+    return k > 0 && (size_t)k < n ? 0 : fail(&e, "topic longer than %zu characters", n - 1);
+}
+
 /* "point_fields" -> col[PF_*] (-1 absent); the row length in *nf */
 static int
 point_columns(ectx *e, json_object *f, int col[PF_N], int *nf)

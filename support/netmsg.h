@@ -147,6 +147,13 @@ int netmsg_decode_pass(const char *buf, size_t len, netmsg_pass *p, char *why, s
 int netmsg_decode_radar(const char *buf, size_t len, netmsg_radar *r, char *why, size_t n);
 int netmsg_decode_corr(const char *buf, size_t len, netmsg_corr *c, char *why, size_t n);
 
+/* netmsg_topic - the topic a message goes to under prefix
+ * (PREFIX/RADAR/desc, PREFIX/RADAR/pass/PASS_ID, PREFIX/RADAR/corr) and
+ * whether it is retained (descriptions and corrections), from its envelope
+ * (the points are not decoded); 0, or -1 with why */
+int netmsg_topic(const char *buf, size_t len, const char *prefix, char *topic, size_t n,
+                 int *retain, char *why, size_t wn);
+
 /* netmsg_kind - the kind of a message (NETMSG_KIND_*) after the envelope's
  * checks (JSON, schema, version); NETMSG_KIND_NONE with why */
 int netmsg_kind(const char *buf, size_t len, char *why, size_t n);

@@ -22,14 +22,17 @@
 #  - a wrong password is refused (exit 3, the reason logged, the broker
 #    logs it too); radar A publishing under B's topic is refused by the
 #    broker (the publisher exits 3) and the solution does not change;
-#  - the broker stopped (a publisher then exits 3) and restarted with its
-#    database: the solver reconnects and resumes its persistent session;
-#  - the solver stopped, radar A's pass republished as revision 1 with its
-#    clock 10 ms off (and a description estimating DT, consider sigma 1
-#    ms): the restarted solver (same client id, its --store) receives the
-#    queued revision, replaces the pass and detects A's time-tag bias
-#    against the reference within 3 sigma, equal to selfcal-campaign's
-#    solve to 1e-6 sigma.
+#  - the broker down (a publisher without a queue exits 3): radar A's
+#    publisher with --queue and --retry-for keeps its messages (its pass
+#    as revision 1 with its clock 10 ms off, a description estimating DT
+#    with a consider sigma of 1 ms) until the broker, restarted after
+#    NETD_DOWN_S (3) seconds with its database, has acknowledged them; the
+#    solver reconnects, resumes its persistent session, replaces the pass
+#    and detects A's time-tag bias against the reference within 3 sigma,
+#    equal to selfcal-campaign's solve to 1e-6 sigma;
+#  - the solver stopped while A publishes revision 2: restarted (same
+#    client id, its --store), it receives the queued message from its
+#    session, keeps B's pass from its store, and finds the same dT.
 # NETD_KEEP=1 keeps the temporary directory (the logs) and names it.
 # Skipped (77) without mosquitto and its clients.
 set -uo pipefail
@@ -180,10 +183,10 @@ grep -q '"kind":"corr"' "$tmp/corrB" && fail "A may read B's corrections (the AC
 sol=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["solution"])' "$tmp/n1.json")
 
 # --- a duplicated pass: nothing changes --------------------------------------------
-pa=$(cd "$tmp/sA" && ls A.pass.*.json)
-pb=$(cd "$tmp/sB" && ls B.pass.*.json)
-ida=${pa#A.pass.}; ida=${ida%.json}
-idb=${pb#B.pass.}; idb=${idb%.json}
+pa=$(cd "$tmp/sA" && ls A@pass@*.json)
+pb=$(cd "$tmp/sB" && ls B@pass@*.json)
+ida=${pa#A@pass@}; ida=${ida%.json}
+idb=${pb#B@pass@}; idb=${idb%.json}
 n_solves=$(grep -c "solving" "$tmp/netd1.log")
 mosquitto_pub -V mqttv5 "${B[@]}" -u A -P pwA -q 1 -t "selfcal/v1/A/pass/$ida" -f "$tmp/sA/$pa" ||
     fail "republish A's pass"
@@ -210,7 +213,7 @@ nd2=$!
 pids+=("$nd2")
 wait_for "$tmp/netd2.log" "connected to" 10 || fail "netd 2 did not connect"
 for m in "B pwB B/pass/$idb sB/$pb" "A pwA A/pass/$ida sA/$pa" "B pwB B/pass/$idb sB/$pb" \
-         "A pwA A/desc sA/A.desc.json"; do
+         "A pwA A/desc sA/A@desc.json"; do
     set -- $m
     mosquitto_pub -V mqttv5 "${B[@]}" -u "$1" -P "$2" -q 1 -t "selfcal/v1/$3" -f "$tmp/$4" ||
         fail "publish $3"
@@ -249,45 +252,47 @@ grep -q "selfcal/v1/B/pass/$ida" "$tmp/netd1.log" && fail "the impostor's pass r
 sub_corr >"$tmp/corr3.json"
 grep -qF "\"solution\":\"$sol\"" "$tmp/corr3.json" || fail "the solution changed after the impostor"
 
-# --- the broker restarted: the solver reconnects and resumes its session -----------
+# --- the broker down: A's publisher queues and sends when it is back ----------------
+# A republishes its pass as revision 1 with its clock 10 ms off and a
+# description estimating DT (consider sigma 1 ms) while the broker is
+# down; its queue keeps the messages until the broker, restarted with its
+# database, has acknowledged them; the solver reconnects, resumes its
+# session, replaces the pass and finds A's time-tag bias against B
 kill "$mq"
 wait "$mq" 2>/dev/null
-"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${MODEL[@]}" \
-     "$tmp/a.csv@A@sat1" 2>"$tmp/down.log"
-rc=$?
-[ "$rc" -eq 3 ] || fail "publishing with the broker down: exit $rc, want 3"
-grep -q "cannot connect to the broker" "$tmp/down.log" || fail "no message: $(tail -2 "$tmp/down.log")"
-start_broker
-for ((i = 0; i < 100; i++)); do
-    [ "$(grep -c "connected to" "$tmp/netd1.log")" -ge 2 ] && break
-    sleep 0.1
-done
-grep -q "resumed session" "$tmp/netd1.log" || fail "the solver did not resume its session: $(tail -3 "$tmp/netd1.log")"
-
-# --- radar A's clock 10 ms off, published while the solver is stopped ----------------
-# (its persistent session queues the pass; its store keeps B's): detected
-# as A's time-tag bias against the reference B, as selfcal-campaign does
-kill "$nd1"
-wait "$nd1" 2>/dev/null
 # shellcheck disable=SC2086
 "$S" --station 40,116,50 $E --bias 210,11,-21,0.010 --seed 3 -o "$tmp/ad.csv" 2>/dev/null
 DT=(--terms R0,IA,IE,DT --consider DT=1 --normal-points 1,0)
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${MODEL[@]}" \
+     "$tmp/a.csv@A@sat1" 2>"$tmp/down.log"
+rc=$?
+[ "$rc" -eq 3 ] || fail "publishing without a queue with the broker down: exit $rc, want 3"
+grep -q "cannot connect to the broker" "$tmp/down.log" || fail "no message: $(tail -2 "$tmp/down.log")"
 "$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${DT[@]}" --revision 1 \
-     "$tmp/ad.csv@A@sat1" 2>"$tmp/pubA2.log" || fail "publish A's clock: $(tail -3 "$tmp/pubA2.log")"
+     --queue "$tmp/qA" --retry-for $((${NETD_DOWN_S:-3} + 60)) "$tmp/ad.csv@A@sat1" \
+     2>"$tmp/pubA2.log" &
+pub=$!
+pids+=("$pub")
+wait_for "$tmp/pubA2.log" "cannot be reached: retrying" 20 || fail "the publisher does not retry: $(tail -3 "$tmp/pubA2.log")"
+[ "$(ls "$tmp/qA" | wc -l)" -eq 2 ] || fail "the queue does not hold A's two messages: $(ls "$tmp/qA")"
+sleep "${NETD_DOWN_S:-3}"
+start_broker
+wait "$pub"
+rc=$?
+[ "$rc" -eq 0 ] || fail "the queued publisher: exit $rc: $(tail -3 "$tmp/pubA2.log")"
+[ -z "$(ls "$tmp/qA")" ] || fail "messages left in the queue: $(ls "$tmp/qA")"
 "$C" --radar "$RA" --radar "$RB" "${DT[@]}" "$tmp/ad.csv@A@sat1" "$tmp/b.csv@B@sat1" \
      --json "$tmp/campdt.json" -q 2>"$tmp/campdt.err" || fail "selfcal-campaign dT: $(cat "$tmp/campdt.err")"
-"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 --once \
-     --timeout 30 --store "$tmp/s1" --json "$tmp/n3.json" 2>"$tmp/netd3.log" &
-nd3=$!
-pids+=("$nd3")
-wait "$nd3"
-rc=$?
-[ "$rc" -eq 0 ] || fail "the restarted solver: exit $rc: $(tail -5 "$tmp/netd3.log")"
-grep -q "selfcal/v1/A/pass/$ida: replaced" "$tmp/netd3.log" ||
-    fail "the queued revision did not reach the restarted solver: $(cat "$tmp/netd3.log")"
-python3 "$SRC/tests/netd_compare.py" "$tmp/campdt.json" "$tmp/n3.json" 1e-6 ||
-    fail "the network solve with dT differs from selfcal-campaign's"
-python3 - "$tmp/n3.json" <<'PY' || fail "A's clock error not detected"
+wait_for "$tmp/netd1.log" "selfcal/v1/A/pass/$ida: replaced" 20 ||
+    fail "the queued pass did not reach the solver: $(tail -5 "$tmp/netd1.log")"
+grep -q "resumed session" "$tmp/netd1.log" || fail "the solver did not resume its session"
+wait_for "$tmp/netd1.log" "DT +" 30 || fail "no solution with dT: $(tail -3 "$tmp/netd1.log")"
+sleep 0.3
+# check_dt JSON: A's dT within 3 sigma of 10 ms, equal to selfcal-campaign's
+check_dt() {
+    python3 "$SRC/tests/netd_compare.py" "$tmp/campdt.json" "$1" 1e-6 ||
+        fail "the network solve with dT differs from selfcal-campaign's"
+    python3 - "$1" <<'PY' || fail "A's clock error not detected"
 import json, sys
 d = json.load(open(sys.argv[1]))
 a = {x["radar"]: x for x in d["corrections"]}["A"]
@@ -297,6 +302,26 @@ err = (t["value"] - 0.010) / t["sigma"]
 print("A DT = %.4f +- %.4f ms (%+.2f sigma from the 10 ms)" % (t["value"] * 1e3, t["sigma"] * 1e3, err))
 assert abs(err) <= 3.0 and abs(t["value"]) > 10 * t["sigma"], "dT"
 PY
+}
+check_dt "$tmp/n1.json"
+
+# --- the solver stopped: its persistent session queues, its store keeps ----------------
+kill "$nd1"
+wait "$nd1" 2>/dev/null
+"$N" --publish "${B[@]}" --password-file "$tmp/A.pw" --radar "$RA" "${DT[@]}" --revision 2 \
+     "$tmp/ad.csv@A@sat1" 2>"$tmp/pubA3.log" || fail "publish A's revision 2: $(tail -3 "$tmp/pubA3.log")"
+"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 --once \
+     --timeout 30 --store "$tmp/s1" --json "$tmp/n3.json" 2>"$tmp/netd3.log" &
+nd3=$!
+pids+=("$nd3")
+wait "$nd3"
+rc=$?
+[ "$rc" -eq 0 ] || fail "the restarted solver: exit $rc: $(tail -5 "$tmp/netd3.log")"
+grep -q "resumed session" "$tmp/netd3.log" || fail "the restarted solver got a new session"
+grep -q "selfcal/v1/A/pass/$ida: replaced" "$tmp/netd3.log" ||
+    fail "the queued revision did not reach the restarted solver: $(cat "$tmp/netd3.log")"
+grep -q "2 passes" "$tmp/netd3.log" || fail "the store did not keep B's pass"
+check_dt "$tmp/n3.json"
 
 kill "$mq"
 wait "$mq" 2>/dev/null

@@ -15,15 +15,19 @@
  *    ignored;
  *  - the store: a duplicate changes nothing, the same passes in another
  *    order give the same key, a higher revision replaces, a lower one is
- *    stale, the same revision with other content is a conflict.
+ *    stale, the same revision with other content is a conflict;
+ *  - the queue directory (support/netq.c) and a message's topic.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "testutil.h"
 #include "netmsg.h"
+#include "netq.h"
 #include "netstore.h"
 #include "selfcal/selfcal.h"
 
@@ -480,6 +484,49 @@ test_store_idempotent(void **state)
     netstore_free(&b);
 }
 
+/* the queue directory: names, durable put, sorted list, read, remove;
+ * the topic of a message from its envelope */
+static void
+test_queue(void **state)
+{
+    char dir[] = "/tmp/test_netmsg.XXXXXX", name[NETQ_NAME_MAX], err[1300], topic[256];
+    char (*names)[NETQ_NAME_MAX], *t, *back, why[NETMSG_WHY_MAX];
+    netmsg_pass p;
+    size_t n, len;
+    int retain;
+    (void)state;
+    assert_non_null(mkdtemp(dir));
+    assert_int_equal(netq_open(dir, err, sizeof err), 0);
+    assert_int_equal(netq_name(NETMSG_KIND_PASS, "A.b", "20260301T040016Z", name, sizeof name), 0);
+    assert_string_equal(name, "A.b@pass@20260301T040016Z.json");
+    assert_int_equal(netq_name(NETMSG_KIND_RADAR, "A.b", NULL, name, sizeof name), 0);
+    assert_string_equal(name, "A.b@desc.json");
+    assert_int_equal(netq_name(NETMSG_KIND_PASS, "A/b", "p", name, sizeof name), -1);
+    make_pass(&p, "A.b", "p2", 0);
+    assert_int_equal(netmsg_encode_pass(&p, &t, &n, why, sizeof why), 0);
+    assert_int_equal(netmsg_topic(t, n, "selfcal/v1", topic, sizeof topic, &retain, why,
+                                  sizeof why), 0);
+    assert_string_equal(topic, "selfcal/v1/A.b/pass/p2");
+    assert_int_equal(retain, 0);
+    assert_int_equal(netq_put(dir, "A.b@pass@p2.json", t, n, err, sizeof err), 0);
+    assert_int_equal(netq_put(dir, "A.b@pass@p1.json", "x", 1, err, sizeof err), 0);
+    assert_int_equal(netq_list(dir, &names, err, sizeof err), 2);
+    assert_string_equal(names[0], "A.b@pass@p1.json");
+    free(names);
+    back = netq_read(dir, "A.b@pass@p2.json", &len, err, sizeof err);
+    assert_non_null(back);
+    assert_true(len == n && !memcmp(back, t, n));
+    assert_int_equal(netq_remove(dir, "A.b@pass@p1.json"), 0);
+    assert_int_equal(netq_remove(dir, "A.b@pass@p2.json"), 0);
+    assert_int_equal(netq_list(dir, &names, err, sizeof err), 0);
+    free(names);
+    assert_int_equal(netmsg_topic("{}", 2, "p", topic, sizeof topic, &retain, why, sizeof why), -1);
+    free(back);
+    free(t);
+    netmsg_pass_free(&p);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 int
 main(void)
 {
@@ -490,6 +537,7 @@ main(void)
         cmocka_unit_test(test_truncated_garbage),
         cmocka_unit_test(test_unknown_members),
         cmocka_unit_test(test_store_idempotent),
+        cmocka_unit_test(test_queue),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -18,7 +18,6 @@
  * 3 the broker refused or could not be reached; 6 internal error.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -36,6 +35,7 @@
 #include "leapfile.h"
 #include "models.h"
 #include "netmsg.h"
+#include "netq.h"
 #include "netstore.h"
 #include "prepopts_cli.h"
 #include "textfile.h"
@@ -115,10 +115,16 @@ static const char usage_more[] =
     "  --pipeline, --config FILE, --prep SECTION.KEY=VALUE  the preprocessing\n"
     "  --arc-gap S         a gap longer than S seconds ends a pass\n"
     "  --revision N        the records' revision (default 0)\n"
-    "  --store DIR         also write every message to DIR (RADAR.desc.json,\n"
-    "                      RADAR.pass.ID.json); the solver: read DIR at start-up\n"
+    "  --store DIR         also write every message to DIR (RADAR@desc.json,\n"
+    "                      RADAR@pass@ID.json); the solver: read DIR at start-up\n"
     "                      and write there every message it accepts\n"
-    "  --no-broker         only --store, publish nothing\n"
+    "  --queue DIR         write each message to DIR first and remove it when the\n"
+    "                      broker has acknowledged it; what is left there (the\n"
+    "                      broker down, the run killed) is sent again at the next\n"
+    "                      run, with this run's messages\n"
+    "  --retry-for S       an unreachable broker tried again every second for S\n"
+    "                      seconds (default 0: exit 3 at once)\n"
+    "  --no-broker         only --store or --queue, publish nothing\n"
     "  -q, --quiet         only errors   -h, --help   --version\n"
     "Options take their value as the next argument or after '='.\n"
     "\n"
@@ -150,6 +156,11 @@ typedef struct {
      * between updates (sc_camp_update), cleared when the first pass (the
      * force template's epoch) changes */
     int rolling, each_pass, n_clusters;
+    /* the publisher's queue (--queue DIR): what was sent, by message id */
+    const char *queue;
+    double retry_for_s;
+    int resend, n_pending, n_sent;
+    struct sent_msg { int mid; char name[NETQ_NAME_MAX]; } *sent;
     sc_camp_cache cache;
     sc_camp_lin *lin;
     sc_epoch cache_first;
@@ -304,6 +315,11 @@ set_broker(netd *d, const char *opt, const char *v)
         return (d->key = v), 0;
     if (!strcmp(opt, "--session-expiry"))
         return cli_parse_int(opt, v, 0, 0x7fffffff, &d->session_expiry);
+    if (!strcmp(opt, "--queue"))
+        return (d->queue = v), 0;
+    if (!strcmp(opt, "--retry-for"))
+        return cli_parse_double(opt, v, &d->retry_for_s) < 0 ? -1
+               : cli_check_range(opt, d->retry_for_s, 0.0, 1e7, "expected S >= 0");
     if (!strcmp(opt, "--revision"))
         return cli_parse_int(opt, v, 0, 0x7fffffff, &x) < 0 ? -1 : (d->revision = x, 0);
     return 1;
@@ -405,7 +421,8 @@ static const cli_opt netd_options[] = {
     {"--leap-seconds", 0, CLI_VALUE}, {"--edit-k", 0, CLI_VALUE}, {"--sigma", 0, CLI_VALUE},
     {"--publish", 0, CLI_FLAG}, {"--radar", 0, CLI_VALUE}, {"--normal-points", 0, CLI_VALUE},
     {"--pipeline", 0, CLI_FLAG}, {"--config", 0, CLI_VALUE}, {"--prep", 0, CLI_VALUE},
-    {"--arc-gap", 0, CLI_VALUE}, {"--revision", 0, CLI_VALUE}, {"--store", 0, CLI_VALUE},
+    {"--arc-gap", 0, CLI_VALUE}, {"--revision", 0, CLI_VALUE}, {"--queue", 0, CLI_VALUE},
+    {"--retry-for", 0, CLI_VALUE}, {"--store", 0, CLI_VALUE},
     {"--no-broker", 0, CLI_FLAG}, {"--quiet", 'q', CLI_FLAG}, CLI_OPT_END};
 
 static int
@@ -416,8 +433,10 @@ check_args(netd *d)
         return cli_usage_error("--publish: no observation FILE");
     if (d->publish && d->in.n_radars < 1)
         return cli_usage_error("--publish: give each radar with --radar NAME=LAT,LON,H");
-    if (d->no_broker && !d->store)
-        return cli_usage_error("--no-broker needs --store DIR");
+    if (d->no_broker && !d->store && !d->queue)
+        return cli_usage_error("--no-broker needs --store DIR or --queue DIR");
+    if (d->queue && !d->publish)
+        return cli_usage_error("--queue is the publisher's (--publish)");
     if (d->offline && d->publish)
         return cli_usage_error("--offline and --publish exclude each other");
     if ((d->cert != NULL) != (d->key != NULL) || ((d->cert || d->key) && !d->cafile))
@@ -478,6 +497,7 @@ on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_pr
     }
     d->connected = d->ever_connected = 1;
     d->failed_connects = 0;
+    d->resend = d->publish && d->queue;
     say(d, "connected to %s:%d as %s (%s session)", d->host, d->port, d->client_id,
         flags & 1 ? "resumed" : "new");
     if (!d->publish) {
@@ -508,11 +528,21 @@ on_publish(struct mosquitto *m, void *obj, int mid, int rc, const mosquitto_prop
 {
     netd *d = obj;
     (void)m, (void)p;
+    int i;
     d->n_out--;
+    for (i = 0; i < d->n_sent && d->sent[i].mid != mid; i++)
+        ;
     if (rc >= 0x80) {
-        fprintf(stderr, PROG ": message %d refused by the broker: %s\n", mid,
+        fprintf(stderr, PROG ": message %d%s%s refused by the broker: %s\n", mid,
+                i < d->n_sent ? " " : "", i < d->n_sent ? d->sent[i].name : "",
                 mosquitto_reason_string(rc));
         d->n_pub_refused++;
+    } else if (i < d->n_sent && netq_remove(d->queue, d->sent[i].name) < 0) {
+        fprintf(stderr, PROG ": %s/%s: %s\n", d->queue, d->sent[i].name, strerror(errno));
+    }
+    if (i < d->n_sent) {
+        d->sent[i].mid = -1;
+        d->n_pending--;
     }
 }
 
@@ -533,10 +563,10 @@ on_log(struct mosquitto *m, void *obj, int level, const char *text)
         fprintf(stderr, PROG ": mosquitto: %s\n", text);
 }
 
+/* the client, its callbacks, credentials and TLS (no connection yet) */
 static int
-broker_open(netd *d)
+broker_setup(netd *d)
 {
-    mosquitto_property *props = NULL;
     char user[128], pw[256];
     int rc;
     mosquitto_lib_init();
@@ -559,23 +589,59 @@ broker_open(netd *d)
     if (d->cafile && (rc = mosquitto_tls_set(d->m, d->cafile, NULL, d->cert, d->key, NULL)) !=
                          MOSQ_ERR_SUCCESS)
         return fprintf(stderr, PROG ": TLS: %s\n", mosquitto_strerror(rc)), EX_USAGE;
+    return EX_OK;
+}
+
+/* one connection attempt; *unreachable: nothing listens (worth a retry),
+ * otherwise the broker or TLS refused (d->refused set).  Quiet: no message
+ * for an unreachable broker */
+static int
+broker_connect(netd *d, int quiet, int *unreachable)
+{
+    mosquitto_property *props = NULL;
+    int rc, e;
     mosquitto_property_add_int32(&props, MQTT_PROP_SESSION_EXPIRY_INTERVAL,
                                  (uint32_t)d->session_expiry);
     rc = mosquitto_connect_bind_v5(d->m, d->host, d->port, 30, NULL, props);
+    e = errno;
     mosquitto_property_free_all(&props);
-    if (rc != MOSQ_ERR_SUCCESS) {
-        int e = errno, unreachable = rc == MOSQ_ERR_ERRNO &&
-                                     (e == ECONNREFUSED || e == ETIMEDOUT || e == EHOSTUNREACH ||
-                                      e == ENETUNREACH);
+    if (rc == MOSQ_ERR_SUCCESS)
+        return EX_OK;
+    *unreachable = rc == MOSQ_ERR_ERRNO && (e == ECONNREFUSED || e == ETIMEDOUT ||
+                                            e == EHOSTUNREACH || e == ENETUNREACH);
+    if (!*unreachable || !quiet)
         fprintf(stderr, PROG ": cannot connect to the broker %s:%d%s: %s%s\n", d->host, d->port,
                 d->cafile ? " over TLS" : "", rc == MOSQ_ERR_ERRNO ? strerror(e)
                                                                  : mosquitto_strerror(rc),
-                d->cafile && !unreachable ? " (the TLS handshake failed: this client's "
+                d->cafile && !*unreachable ? " (the TLS handshake failed: this client's "
                 "certificate refused by the broker, or the broker's not signed by --cafile)" : "");
+    if (!*unreachable)
         d->refused = 1;
-        return EX_BROKER;
+    return EX_BROKER;
+}
+
+/* the client and its connection; with --retry-for, an unreachable broker
+ * is tried again every second for that long */
+static int
+broker_open(netd *d)
+{
+    double t0 = now_s();
+    int ex = broker_setup(d), unreachable = 0, said = 0;
+    struct timespec ts = {1, 0};
+    while (ex == EX_OK && (ex = broker_connect(d, d->retry_for_s > 0, &unreachable)) != EX_OK) {
+        if (!unreachable || d->retry_for_s <= 0 || got_signal || now_s() - t0 > d->retry_for_s) {
+            if (unreachable && d->retry_for_s > 0)
+                fprintf(stderr, PROG ": the broker %s:%d could not be reached in %.0f s\n",
+                        d->host, d->port, d->retry_for_s);
+            return EX_BROKER;
+        }
+        if (!said++)
+            say(d, "the broker %s:%d cannot be reached: retrying for %.0f s", d->host, d->port,
+                d->retry_for_s);
+        nanosleep(&ts, NULL);
+        ex = EX_OK;
     }
-    return EX_OK;
+    return ex;
 }
 
 static void
@@ -615,15 +681,21 @@ broker_loop(netd *d, int ms)
 }
 
 static int
-publish(netd *d, const char *topic, const char *text, size_t len, int retain)
+publish_mid(netd *d, const char *topic, const char *text, size_t len, int retain, int *mid)
 {
-    int rc = mosquitto_publish_v5(d->m, NULL, topic, (int)len, text, 1, retain, NULL);
+    int rc = mosquitto_publish_v5(d->m, mid, topic, (int)len, text, 1, retain, NULL);
     if (rc != MOSQ_ERR_SUCCESS) {
         fprintf(stderr, PROG ": %s: publish failed: %s\n", topic, mosquitto_strerror(rc));
         return -1;
     }
     d->n_out++;
     return 0;
+}
+
+static int
+publish(netd *d, const char *topic, const char *text, size_t len, int retain)
+{
+    return publish_mid(d, topic, text, len, retain, NULL);
 }
 
 /* wait for every acknowledgement (at most timeout_s, 30 s without one) */
@@ -703,28 +775,23 @@ handle_message(netd *d, const char *topic, const char *buf, size_t len)
     }
 }
 
-/* every *.json of dir, by its kind */
+/* the messages saved in dir (netq.h), by their kind */
 static int
 load_dir(netd *d, const char *dir)
 {
-    DIR *dp = opendir(dir);
-    struct dirent *e;
-    int n = 0;
-    if (!dp) {
-        fprintf(stderr, PROG ": %s: %s\n", dir, strerror(errno));
+    char (*names)[NETQ_NAME_MAX], err[1300];
+    int i, n = 0, cnt = netq_list(dir, &names, err, sizeof err);
+    if (cnt < 0) {
+        fprintf(stderr, PROG ": %s\n", err);
         return -1;
     }
-    while ((e = readdir(dp))) {
-        char path[2048], why[NETMSG_WHY_MAX], *text;
-        size_t len = strlen(e->d_name);
-        if (len < 6 || strcmp(e->d_name + len - 5, ".json"))
-            continue;
-        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-        if (!(text = textfile_read(path, 256L << 20, &len, why, sizeof why))) {
-            fprintf(stderr, PROG ": %s\n", why);
+    for (i = 0; i < cnt; i++) {
+        char why[NETMSG_WHY_MAX] = "", *text;
+        size_t len;
+        if (!(text = netq_read(dir, names[i], &len, err, sizeof err))) {
+            fprintf(stderr, PROG ": %s\n", err);
             continue;
         }
-        why[0] = '\0';
         switch (netmsg_kind(text, len, why, sizeof why)) {
         case NETMSG_KIND_RADAR: {
             netmsg_radar r;
@@ -742,34 +809,11 @@ load_dir(netd *d, const char *dir)
             break;
         }
         if (why[0])
-            fprintf(stderr, PROG ": %s: refused: %s\n", path, why);
+            fprintf(stderr, PROG ": %s/%s: refused: %s\n", dir, names[i], why);
         free(text);
     }
-    closedir(dp);
+    free(names);
     say(d, "%s: %d messages, %d radars, %d passes", dir, n, d->st.n_radar, d->st.n);
-    return 0;
-}
-
-/* DIR/NAME written whole (a temporary renamed over it) */
-static int
-store_write(const char *dir, const char *name, const char *text, size_t len)
-{
-    char path[2048], tmp[2100];
-    FILE *f;
-    int ok;
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    if (!(f = fopen(tmp, "w"))) {
-        fprintf(stderr, PROG ": %s: %s\n", tmp, strerror(errno));
-        return -1;
-    }
-    ok = fwrite(text, 1, len, f) == len;
-    ok = (fclose(f) == 0) && ok;
-    if (!ok || rename(tmp, path) < 0) {
-        fprintf(stderr, PROG ": %s: %s\n", path, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
     return 0;
 }
 
@@ -777,14 +821,12 @@ static void
 store_message(const netd *d, int kind, const char *radar, const char *id, const char *text,
               size_t len)
 {
-    char name[3 * NETMSG_ID_MAX];
+    char name[NETQ_NAME_MAX], err[1300];
     if (!d->store)
         return;
-    if (kind == NETMSG_KIND_RADAR)
-        snprintf(name, sizeof name, "%s.desc.json", radar);
-    else
-        snprintf(name, sizeof name, "%s.pass.%s.json", radar, id);
-    store_write(d->store, name, text, len);
+    if (netq_name(kind, radar, id, name, sizeof name) < 0 ||
+        netq_put(d->store, name, text, len, err, sizeof err) < 0)
+        fprintf(stderr, PROG ": %s\n", name[0] ? err : "a message without a valid id");
 }
 
 /* ---- the solve ---------------------------------------------------------------- */
@@ -1207,6 +1249,16 @@ solve_and_publish(netd *d)
 /* ---- the modes ----------------------------------------------------------------- */
 
 static int
+open_dirs(const netd *d)
+{
+    char err[1300];
+    if ((d->store && netq_open(d->store, err, sizeof err) < 0) ||
+        (d->queue && netq_open(d->queue, err, sizeof err) < 0))
+        return fprintf(stderr, PROG ": %s\n", err), -1;
+    return 0;
+}
+
+static int
 load_leap(netd *d)
 {
     char msg[512];
@@ -1285,7 +1337,7 @@ run_solver(netd *d)
 {
     double t_start = now_s();
     int ex = EX_OK;
-    if (load_leap(d) < 0 || (d->store && load_dir(d, d->store) < 0))
+    if (load_leap(d) < 0 || open_dirs(d) < 0 || (d->store && load_dir(d, d->store) < 0))
         return EX_DATA;
     d->dirty = d->st.n > 0;
     d->t_last_msg = now_s();
@@ -1427,8 +1479,10 @@ send_messages(netd *d, const outmsg *out, int n)
 {
     double t0 = now_s();
     int i, ex;
-    if ((ex = broker_open(d)) != EX_OK)
+    if ((ex = broker_open(d)) != EX_OK) {
+        broker_close(d);
         return ex;
+    }
     while (!d->connected && !d->refused && !got_signal && now_s() - t0 < 30.0)
         broker_loop(d, 100);
     if (!d->connected) {
@@ -1448,11 +1502,103 @@ send_messages(netd *d, const outmsg *out, int n)
     return ex;
 }
 
+/* every message in the queue published (again), its id noted */
+static int
+resend_queue(netd *d)
+{
+    char (*names)[NETQ_NAME_MAX], err[1300], why[NETMSG_WHY_MAX], topic[TOPIC_MAX];
+    int i, retain, cnt = netq_list(d->queue, &names, err, sizeof err);
+    if (cnt < 0)
+        return fprintf(stderr, PROG ": %s\n", err), -1;
+    free(d->sent);
+    d->n_sent = d->n_pending = 0;
+    if (!(d->sent = calloc((size_t)cnt + 1, sizeof *d->sent)))
+        return free(names), -1;
+    for (i = 0; i < cnt; i++) {
+        size_t len;
+        char *text = netq_read(d->queue, names[i], &len, err, sizeof err);
+        struct sent_msg *m = &d->sent[d->n_sent];
+        if (!text || netmsg_topic(text, len, d->prefix, topic, sizeof topic, &retain, why,
+                                  sizeof why) < 0) {
+            fprintf(stderr, PROG ": %s/%s: left in the queue: %s\n", d->queue, names[i],
+                    text ? why : err);
+            free(text);
+            continue;
+        }
+        strcpy(m->name, names[i]);
+        if (publish_mid(d, topic, text, len, retain, &m->mid) == 0)
+            d->n_sent++, d->n_pending++;
+        free(text);
+    }
+    say(d, "%d message%s of the queue %s published", d->n_pending, d->n_pending == 1 ? "" : "s",
+        d->queue);
+    free(names);
+    return 0;
+}
+
+/* --queue: send what the queue holds until each is acknowledged (a lost
+ * connection sends the rest again); what is left stays for the next run */
+static int
+send_queue(netd *d)
+{
+    char (*names)[NETQ_NAME_MAX], err[1300];
+    double t0 = now_s(), lim = (d->retry_for_s > 0 ? d->retry_for_s : 0.0) + 30.0;
+    int ex = broker_open(d), left;
+    while (ex == EX_OK && !got_signal && now_s() - t0 < lim) {
+        if (broker_loop(d, 100) < 0)
+            break;
+        if (d->resend) {
+            d->resend = 0;
+            if (resend_queue(d) < 0)
+                break;
+        }
+        if (d->connected && d->n_sent > 0 && d->n_pending == 0)
+            break;
+        if (d->connected && d->ever_connected && d->n_sent == 0 && !d->resend)
+            break;                        /* an empty queue */
+    }
+    broker_close(d);
+    if ((left = netq_list(d->queue, &names, err, sizeof err)) < 0)
+        return fprintf(stderr, PROG ": %s\n", err), EX_INTERNAL;
+    free(names);
+    if (left > 0) {
+        fprintf(stderr, PROG ": %d message%s left in the queue %s (sent at the next run)\n",
+                left, left == 1 ? "" : "s", d->queue);
+        return EX_BROKER;
+    }
+    say(d, "the queue is empty: every message acknowledged");
+    return ex == EX_OK && d->n_pub_refused == 0 ? EX_OK : EX_BROKER;
+}
+
+/* the messages written to the queue (the queue's copy is what is sent) */
+static int
+queue_messages(const netd *d, const outmsg *out, int n)
+{
+    char err[1300], why[NETMSG_WHY_MAX];
+    int i;
+    for (i = 0; i < n; i++) {
+        char name[NETQ_NAME_MAX], topic[TOPIC_MAX];
+        int retain, kind = netmsg_kind(out[i].text, out[i].len, why, sizeof why);
+        const char *p = out[i].topic + strlen(d->prefix) + 1, *sl = strchr(p, '/');
+        char radar[NETMSG_ID_MAX];
+        size_t k = (size_t)(sl - p);
+        memcpy(radar, p, k);
+        radar[k] = '\0';
+        if (netmsg_topic(out[i].text, out[i].len, d->prefix, topic, sizeof topic, &retain, why,
+                         sizeof why) < 0 ||
+            netq_name(kind, radar, kind == NETMSG_KIND_PASS ? strrchr(topic, '/') + 1 : NULL,
+                      name, sizeof name) < 0 ||
+            netq_put(d->queue, name, out[i].text, out[i].len, err, sizeof err) < 0)
+            return fprintf(stderr, PROG ": the queue: %s\n", err), -1;
+    }
+    return 0;
+}
+
 static int
 run_publisher(netd *d)
 {
     outmsg *out;
-    int n = 0, i, ex = campin_load(&d->in, PROG);
+    int n = 0, i, ex = open_dirs(d) < 0 ? EX_DATA : campin_load(&d->in, PROG);
     if (d->in.n_passes > 0 && (!d->quiet || ex != EX_OK))
         campin_print_passes(&d->in, stderr);
     if (ex != EX_OK)
@@ -1460,8 +1606,10 @@ run_publisher(netd *d)
     if (!(out = calloc((size_t)(d->in.n_radars + d->in.n_cp), sizeof *out)))
         return EX_INTERNAL;
     ex = make_messages(d, out, &n) < 0 ? EX_DATA : EX_OK;
+    if (ex == EX_OK && d->queue && queue_messages(d, out, n) < 0)
+        ex = EX_DATA;
     if (ex == EX_OK && !d->no_broker)
-        ex = send_messages(d, out, n);
+        ex = d->queue ? send_queue(d) : send_messages(d, out, n);
     for (i = 0; i < d->in.n_radars + d->in.n_cp; i++)
         free(out[i].text);
     free(out);
@@ -1532,5 +1680,6 @@ main(int argc, char **argv)
     netstore_free(&d.st);
     campin_free(&d.in);
     free(d.lin);
+    free(d.sent);
     return ex;
 }
