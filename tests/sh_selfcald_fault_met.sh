@@ -3,7 +3,10 @@
 # serial, NMEA MDA on a pty from tests/met_sensor.py) absent at start,
 # reading, stopping, sending garbage and returning, while the daemon runs
 # on live units (the emulator on a pty, the three passes of
-# sh_selfcald_live.sh at 300 times real time, 3000 s between passes).
+# sh_selfcald_live.sh at 150 times real time: 6 s a pass, in which the
+# sensor started after the first check must be read (at 300 times, 3 s,
+# a loaded machine's python start-up missed pass 1); 1500 s, 10 s of wall
+# time, between passes).
 # max_age_s = 2, fallback refuse (the default).  Checks, in order:
 #  1. the sensor's link absent at start-up: the daemon starts, logs the
 #     port "not open ... retrying", faults.met >= 1, status met.port_up
@@ -31,7 +34,7 @@ MPID=
 trap '[ -n "$MPID" ] && kill -KILL "$MPID" 2>/dev/null; test_cleanup' EXIT
 
 make_passes 900
-start_emu --serial --speed 300 --gap 3000 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
+start_emu --serial --speed 150 --gap 1500 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 mkdir -p "$D/state"
 write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 printf '[met]\nsource = serial\nport = %s\nmax_age_s = 2\n' "$D/met.tty" >> "$D/d.conf"
