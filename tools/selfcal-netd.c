@@ -89,6 +89,8 @@ static const char usage_text[] =
     "  --json OUT          the solution (each radar's corrections) as JSON ('-'\n"
     "                      stdout)\n"
     "  --offline DIR       no broker: solve the messages saved in DIR (*.json)\n"
+    "  --span-days D       solve the passes that end within D days of the newest\n"
+    "                      one's end (default 3, as selfcald's campaign; 0 all)\n"
     "  --link-window REVS  as selfcal-campaign (default 2)\n"
     "  --stm-degree N      the STM's gravity gradient to degree N (12; 0 all)\n"
     "  --campaign-iter N   the campaign's iteration limit (default 40)\n"
@@ -145,7 +147,7 @@ typedef struct {
     unsigned terms;
     double consider[SC_CT_N];     /* --consider, SI (0: not given) */
     int terms_given, min_passes, stm_degree, camp_iter, no_gate;
-    double settle_s, timeout_s, link_window;
+    double settle_s, timeout_s, link_window, span_days;
     campin in;                    /* the models, and the publisher's input */
     /* state */
     struct mosquitto *m;
@@ -354,6 +356,9 @@ set_solver(netd *d, const char *opt, const char *v)
                : cli_check_range(opt, d->link_window, 0.0, 1000.0, "expected 0..1000 revolutions");
     if (!strcmp(opt, "--stm-degree"))
         return cli_parse_int(opt, v, 0, 40, &d->stm_degree);
+    if (!strcmp(opt, "--span-days"))
+        return cli_parse_double(opt, v, &d->span_days) < 0 ? -1
+               : cli_check_range(opt, d->span_days, 0.0, 3650.0, "expected 0..3650 days");
     if (!strcmp(opt, "--campaign-iter"))
         return cli_parse_int(opt, v, 1, 1000, &d->camp_iter);
     if (!strcmp(opt, "--radar"))
@@ -415,6 +420,7 @@ static const cli_opt netd_options[] = {
     {"--once", 0, CLI_FLAG}, {"--min-passes", 0, CLI_VALUE}, {"--timeout", 0, CLI_VALUE},
     {"--json", 0, CLI_VALUE}, {"--offline", 0, CLI_VALUE}, {"--link-window", 0, CLI_VALUE},
     {"--stm-degree", 0, CLI_VALUE}, {"--campaign-iter", 0, CLI_VALUE},
+    {"--span-days", 0, CLI_VALUE},
     {"--no-gate", 0, CLI_FLAG}, {"--rolling", 0, CLI_FLAG}, {"--each-pass", 0, CLI_FLAG},
     {"--gravity", 0, CLI_VALUE}, {"--no-sun-moon", 0, CLI_FLAG},
     {"--no-light-time", 0, CLI_FLAG}, {"--tag", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
@@ -972,15 +978,22 @@ collect_passes(problem *pb)
 {
     const netd *d = pb->d;
     char (*targets)[NETMSG_ID_MAX];
-    int i, n = 0, n_targets = 0, waiting = 0;
+    sc_epoch newest = {0, 0.0};
+    int i, n = 0, n_targets = 0, waiting = 0, old = 0;
     pb->src = calloc((size_t)d->st.n + 1, sizeof *pb->src);
     pb->cp = calloc((size_t)d->st.n + 1, sizeof *pb->cp);
     pb->own = calloc((size_t)d->st.n + 1, sizeof *pb->own);
     targets = calloc((size_t)d->st.n + 1, sizeof *targets);
     if (!pb->src || !pb->cp || !pb->own || !targets)
         return free(targets), -1;
+    for (i = 0; i < d->st.n; i++)
+        if (i == 0 || sc_time_diff(d->st.pass[i].p.t_end, newest) > 0.0)
+            newest = d->st.pass[i].p.t_end;
     for (i = 0; i < d->st.n; i++) {
-        if (radar_index(pb, d->st.pass[i].p.radar) >= 0)
+        if (d->span_days > 0 &&
+            sc_time_diff(newest, d->st.pass[i].p.t_end) > d->span_days * 86400.0)
+            old++;
+        else if (radar_index(pb, d->st.pass[i].p.radar) >= 0)
             pb->src[n++] = &d->st.pass[i];
         else
             waiting++;
@@ -988,6 +1001,9 @@ collect_passes(problem *pb)
     if (waiting)
         say(d, "%d pass%s of radars without a description left out", waiting,
             waiting == 1 ? "" : "es");
+    if (old)
+        say(d, "%d pass%s older than the span (%g days) left out", old, old == 1 ? "" : "es",
+            d->span_days);
     qsort(pb->src, (size_t)n, sizeof *pb->src, pass_order);
     pb->n = n;
     for (i = 0; i < n; i++)
@@ -1061,7 +1077,8 @@ solution_id(const netd *d, char *id, size_t n)
     char cfg[512];
     const campin_opts *o = &d->in.o;
     uint64_t h = netstore_key(&d->st);
-    snprintf(cfg, sizeof cfg, "%s|%x|%d|%g|%d|%d|%d|%d|%d|%d|%g|%s|%d", d->reference,
+    snprintf(cfg, sizeof cfg, "%s|%g|%x|%d|%g|%d|%d|%d|%d|%d|%d|%g|%s|%d", d->reference,
+             d->span_days,
              d->terms_given ? d->terms : 0u, d->stm_degree, d->link_window, d->camp_iter,
              d->no_gate, o->m.gravity, o->m.sun_moon, o->m.light_time,
              o->tag_given ? o->m.tag : -1, o->m.edit_k, o->eop.path ? o->eop.path : "",
@@ -1633,6 +1650,7 @@ defaults(netd *d)
     d->min_passes = 1;
     d->link_window = -1.0;
     d->stm_degree = -1;
+    d->span_days = 3.0;
     netstore_init(&d->st);
 }
 
