@@ -708,8 +708,15 @@ text_pointing(FILE *f, const scd_camp_summary *s)
                     sc_camp_term_name(pm[i].term),
                     (scd_units_pm_mapped() >> i) & 1u ? "*" : " ", pm[i].proposed * sc, unit,
                     pm[i].z, pm[i].held * sc);
+        else if (pm[i].held != 0)
+            fprintf(f, "    %-5s%s %s: the unit shows %+.6f (term %+.6f +- %.6f, register "
+                    "%+.6f %s)\n", sc_camp_term_name(pm[i].term),
+                    (scd_units_pm_mapped() >> i) & 1u ? "*" : " ",
+                    scd_camp_pm_state_text(pm[i].state), (pm[i].value + pm[i].held) * sc,
+                    pm[i].value * sc, pm[i].sigma * sc, pm[i].held * sc, unit);
         else
-            fprintf(f, "    %-5s %s (%+.6f +- %.6f %s)\n", sc_camp_term_name(pm[i].term),
+            fprintf(f, "    %-5s%s %s (%+.6f +- %.6f %s)\n", sc_camp_term_name(pm[i].term),
+                    (scd_units_pm_mapped() >> i) & 1u ? "*" : " ",
                     scd_camp_pm_state_text(pm[i].state), pm[i].value * sc, pm[i].sigma * sc,
                     unit);
     }
