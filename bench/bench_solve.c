@@ -12,7 +12,7 @@
  * with a pass of more than npoint_min_obs samples), and noise-free (the
  * same pass without noise: its biases must be the truth's to the model's
  * accuracy), so that a kernel change can be checked against every digit.
- * Wall clock, one thread.
+ * Wall clock (and the thread's CPU time beside it), one thread.
  * Usage: bench_solve [RUNS [quick]]   (default 21; quick: without 3)
  */
 #define _POSIX_C_SOURCE 199309L
@@ -33,7 +33,9 @@
 static int
 work_nodes(int n)
 {
-    size_t b = (size_t)n * (sizeof(sc_obs_station) + 1);
+    /* sizeof(sc_obs_station) + 1, spelt out so that the bench builds
+     * against an older library too (before-and-after measurements) */
+    size_t b = (size_t)n * 225;
     return TRAJ_NODES + (int)(b / sizeof(sc_traj_node)) + 1;
 }
 
@@ -41,10 +43,33 @@ work_nodes(int n)
  * must give the same biases */
 static sc_est_result g_last;
 
+/* the median CPU time of the last median_* call's runs, s: on a loaded
+ * machine the wall clock counts the time the thread waited for a core */
+static double g_cpu;
+
+static double
+cpu_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* the medians of wall[] and cpu[] (sorted in place) */
+static double
+medians(double *wall, double *cpu, int runs)
+{
+    qsort(wall, (size_t)runs, sizeof(*wall), bench_cmp_double);
+    qsort(cpu, (size_t)runs, sizeof(*cpu), bench_cmp_double);
+    g_cpu = cpu[runs / 2];
+    return wall[runs / 2];
+}
+
 static double
 median_solve(scenario *s, int runs, int *n_obs, int *iters)
 {
-    double *t = malloc((size_t)runs * sizeof(*t)), med;
+    double *t = malloc((size_t)runs * sizeof(*t)), *tc = malloc((size_t)runs * sizeof(*tc));
+    double med;
     sc_est_config ec;
     sc_est_result r;
     sc_traj_node *nodes;
@@ -53,22 +78,23 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     scenario_est_config(s, &ec);
     cap = work_nodes(n);
     nodes = malloc((size_t)cap * sizeof(*nodes));
-    if (!t || !nodes) {
+    if (!t || !tc || !nodes) {
         fprintf(stderr, "bench_solve: out of memory\n");
         exit(1);
     }
     for (k = 0; k < runs; k++) {
-        double t0 = bench_now_s();
+        double t0 = bench_now_s(), c0 = cpu_now_s();
         if (sc_estimate(&ec, &s->st, &s->fr_est, s->obs + first, n, NULL, nodes, cap,
                         NULL, &r) != SC_OK) {
             fprintf(stderr, "bench_solve: solve failed: %s\n", r.why);
             exit(1);
         }
         t[k] = bench_now_s() - t0;
+        tc[k] = cpu_now_s() - c0;
     }
-    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
-    med = t[runs / 2];
+    med = medians(t, tc, runs);
     free(t);
+    free(tc);
     free(nodes);
     *n_obs = n;
     *iters = r.iterations;
@@ -81,7 +107,8 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
 static double
 median_npoint(scenario *s, int runs, int *n_np, int *iters)
 {
-    double *t = malloc((size_t)runs * sizeof(*t)), med;
+    double *t = malloc((size_t)runs * sizeof(*t)), *tc = malloc((size_t)runs * sizeof(*tc));
+    double med;
     sc_est_config ec;
     sc_pass_config pc;
     sc_pass_result r;
@@ -95,22 +122,23 @@ median_npoint(scenario *s, int runs, int *n_np, int *iters)
     pc.npoint_min_obs = 0;
     size = sc_pass_work_size(&pc, &ec, s->obs + first, n);
     work = malloc(size);
-    if (!t || !work) {
+    if (!t || !tc || !work) {
         fprintf(stderr, "bench_solve: out of memory\n");
         exit(1);
     }
     for (k = 0; k < runs; k++) {
-        double t0 = bench_now_s();
+        double t0 = bench_now_s(), c0 = cpu_now_s();
         if (sc_pass_solve(&pc, &ec, &s->st, &s->fr_est, s->obs + first, n, work, size, &r)
             != SC_OK) {
             fprintf(stderr, "bench_solve: normal-point solve failed: %s\n", r.why);
             exit(1);
         }
         t[k] = bench_now_s() - t0;
+        tc[k] = cpu_now_s() - c0;
     }
-    qsort(t, (size_t)runs, sizeof(*t), bench_cmp_double);
-    med = t[runs / 2];
+    med = medians(t, tc, runs);
     free(t);
+    free(tc);
     free(work);
     *n_np = r.n_np;
     *iters = r.est.iterations;
@@ -158,14 +186,14 @@ model_rows(const char *name, int gravity, int sun_moon, int runs)
         t = median_solve(&s, noise ? runs : 1, &n, &it);
         if (noise) {
             snprintf(label, sizeof label, "20 Hz, 10 min, %s, light time", name);
-            printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", label, n, it, t * 1e3,
-                   t / n * 1e6);
+            printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs  (CPU %.2f ms)\n", label, n,
+                   it, t * 1e3, t / n * 1e6, g_cpu * 1e3);
         }
         print_biases(noise ? "noisy" : "noise-free");
         t = median_npoint(&s, noise ? runs : 1, &n, &it);
         if (noise)
-            printf("%-46s %6d pts %3d iter %9.2f ms\n", "  the same as 1 s normal points", n, it,
-                   t * 1e3);
+            printf("%-46s %6d pts %3d iter %9.2f ms                   (CPU %.2f ms)\n",
+                   "  the same as 1 s normal points", n, it, t * 1e3, g_cpu * 1e3);
         print_biases(noise ? "np noisy" : "np n-free");
         scenario_free(&s);
     }
@@ -187,8 +215,8 @@ main(int argc, char **argv)
     for (k = 0; k < 3 && !quick; k++) {
         setup(&s, MODELS_ZONAL6, 0, rates[k], 1);
         t = median_solve(&s, runs > 5 ? runs / 2 + 1 : runs, &n, &it);
-        printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs\n", "scaling, J2..J6, light time", n, it,
-               t * 1e3, t / n * 1e6);
+        printf("%-46s %6d obs %3d iter %9.2f ms  %6.3f us/obs  (CPU %.2f ms)\n",
+               "scaling, J2..J6, light time", n, it, t * 1e3, t / n * 1e6, g_cpu * 1e3);
         scenario_free(&s);
     }
     return 0;
