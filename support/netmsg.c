@@ -66,6 +66,12 @@ netmsg_status_name(int status)
 }
 
 int
+netmsg_pm_term(int term)
+{
+    return term >= SC_CT_CA && term <= SC_CT_ACES;
+}
+
+int
 netmsg_id_ok(const char *s)
 {
     size_t i, n = s ? strlen(s) : 0;
@@ -316,11 +322,14 @@ put_points(enc *w, json_object *o, const netmsg_pass *p)
     put(w, o, "points", pts);
 }
 
+static json_object *term_map(enc *w, const double *x, int positive_only);
+
 int
 netmsg_encode_pass(const netmsg_pass *p, char **text, size_t *len, char *why, size_t n)
 {
     enc w = {{why, n}, 0};
     json_object *o, *x;
+    int k;
     *text = NULL;
     *len = 0;
     if (check_ids(&w.e, p->radar, p->pass_id, "pass_id") < 0 ||
@@ -344,6 +353,15 @@ netmsg_encode_pass(const netmsg_pass *p, char **text, size_t *len, char *why, si
         put_dbl(&w, x, "time_s", p->c[3]);
     }
     put(&w, o, "correction_in_force", x);
+    for (k = 0; k < SC_CT_N && (p->pm[k] == 0.0 || netmsg_pm_term(k)); k++)
+        ;
+    if (k < SC_CT_N)
+        return json_object_put(o), fail(&w.e, "pointing_in_force: %s is no pointing term",
+                                        sc_camp_term_name(k));
+    for (k = 0; k < SC_CT_N && p->pm[k] == 0.0; k++)
+        ;
+    if (k < SC_CT_N)
+        put(&w, o, "pointing_in_force", term_map(&w, p->pm, 0));
     put_dbl(&w, o, "e0_prep_rad", p->e0_prep_rad);
     if (p->have_met && (x = json_object_new_object())) {
         put_dbl(&w, x, "pressure_hpa", p->met[0]);
@@ -838,6 +856,20 @@ get_corr_in_force(ectx *e, json_object *o, netmsg_pass *p, int *bad)
         get_dbl(e, x, keys[k], &p->c[k], 1, bad);
 }
 
+static void get_term_map(ectx *e, json_object *o, const char *key, double *x, int positive,
+                         int *bad);
+
+static void
+get_pm_in_force(ectx *e, json_object *o, netmsg_pass *p, int *bad)
+{
+    int k;
+    get_term_map(e, o, "pointing_in_force", p->pm, 0, bad);
+    for (k = 0; !*bad && k < SC_CT_N; k++)
+        if (p->pm[k] != 0.0 && !netmsg_pm_term(k))
+            *bad = fail(e, "pointing_in_force: %s is no pointing term (CA NPAE TN TE TF RS "
+                        "ACEC ACES)", sc_camp_term_name(k));
+}
+
 static void
 get_met_eop(ectx *e, json_object *o, netmsg_pass *p, int *bad)
 {
@@ -879,6 +911,7 @@ netmsg_decode_pass(const char *buf, size_t len, netmsg_pass *p, char *why, size_
     get_dbl(&e, o, "max_el_rad", &p->max_el_rad, 1, &bad);
     get_bool(&e, o, "link_only", &p->link_only, 0, &bad);
     get_corr_in_force(&e, o, p, &bad);
+    get_pm_in_force(&e, o, p, &bad);
     get_dbl(&e, o, "e0_prep_rad", &p->e0_prep_rad, 1, &bad);
     get_met_eop(&e, o, p, &bad);
     if (!bad && sc_time_diff(p->t_end, p->t_start) < 0.0)

@@ -70,6 +70,11 @@ typedef struct {
                                      elevation rad, time tag s); the points
                                      are measured with them: measured =
                                      true + b + c */
+    double pm[SC_CT_N];           /* the unit's pointing terms in force
+                                     during the pass (campaign.h's CA, NPAE,
+                                     TN, TE, TF, RS, ACEC, ACES; the others
+                                     0): the points carry their effect at
+                                     the measured angles, as they carry c */
     double e0_prep_rad;           /* the elevation bias the refraction was
                                      evaluated at, in the points' frame
                                      (corrections in force included) */
@@ -171,6 +176,10 @@ int netmsg_id_ok(const char *s);
 /* netmsg_digest - FNV-1a 64 of bytes (message identity, solution ids) */
 uint64_t netmsg_digest(const void *buf, size_t len, uint64_t seed);
 #define NETMSG_DIGEST_SEED 0xcbf29ce484222325ull
+
+/* 1 when term (SC_CT_*) is one of a unit's pointing terms in force
+ * (CA, NPAE, TN, TE, TF, RS, ACEC, ACES) */
+int netmsg_pm_term(int term);
 
 /* names of the term statuses in the messages ("estimated", "not_wanted",
  * "held_sigma", "held_vif", "held_noinfo", "reference") */

@@ -72,6 +72,8 @@ make_pass(netmsg_pass *p, const char *radar, const char *id, int t0)
     p->c[2] = 0.021;
     p->c[3] = -0.0;
     p->e0_prep_rad = 0.021 - 1e-9;
+    p->pm[SC_CT_CA] = 1.5e-4;
+    p->pm[SC_CT_RS] = -8e-6;
     p->have_met = 1;
     p->met[0] = 1013.25, p->met[1] = 15.0, p->met[2] = 60.0;
     p->have_eop = 1;
@@ -116,6 +118,8 @@ check_pass_equal(const netmsg_pass *a, const netmsg_pass *b)
     for (k = 0; k < SC_WB_N; k++)
         same_bits(a->c[k], b->c[k], "c", k);
     same_bits(a->e0_prep_rad, b->e0_prep_rad, "e0", 0);
+    for (k = 0; k < SC_CT_N; k++)
+        same_bits(a->pm[k], b->pm[k], "pm", k);
     assert_int_equal(a->have_met, b->have_met);
     assert_int_equal(a->have_eop, b->have_eop);
     for (k = 0; a->have_met && k < 3; k++)
@@ -317,6 +321,8 @@ static const bad_case bad[] = {
      "\"target\":\"s1\",\"t_start\":[100,0.0],\"t_end\":[101,0.5],\"max_el_rad\":1.0,"
      "\"correction_in_force\":{\"range_m\":\"0\"}}", "range_m: expected a number, got a string"},
     {"too deep", "{" ENV "\"kind\":\"pass\",\"x\":[[[[[[[[[[[1]]]]]]]]]]]}", "not JSON"},
+    {"a zero value as a pointing term", "{" PASS_HEAD "\"pointing_in_force\":{\"IA\":1e-3},"
+     FIELDS "\"points\":[[100,0.5,1,1,1,0,1,1,1]]}", "pointing_in_force: IA is no pointing term"},
     {"a radar without site", "{" ENV "\"kind\":\"radar\",\"radar\":\"A\"}", "site: missing"},
     {"a radar's unknown term", "{" ENV "\"kind\":\"radar\",\"radar\":\"A\",\"site\":{\"lat_deg\":1,"
      "\"lon_deg\":2,\"h_m\":3},\"reference\":false,\"estimate\":[\"R0\",\"XX\"]}",

@@ -938,8 +938,30 @@ radar_index(const problem *pb, const char *id)
     return -1;
 }
 
-/* one pass into the campaign: the corrections in force taken off (as
- * selfcald's campaign does), the target an index by first appearance */
+/* the change of range, azimuth, elevation that the pointing terms in
+ * force pm[SC_CT_N] make at (az, el, range): to first order, as selfcald's
+ * campaign takes them off (the second order, ~ pm^2 tan E, below 1e-8 rad
+ * for terms of 0.1 mrad) */
+static void
+pm_effect(const double *pm, double az, double el, double range, double d[3])
+{
+    double p[3][SC_CT_N];
+    int k, t;
+    d[0] = d[1] = d[2] = 0.0;
+    for (t = 0; t < SC_CT_N && pm[t] == 0.0; t++)
+        ;
+    if (t == SC_CT_N)
+        return;
+    sc_camp_partials(az, el, range, NULL, NULL, p);
+    for (k = 0; k < 3; k++)
+        for (t = 0; t < SC_CT_N; t++)
+            if (netmsg_pm_term(t))
+                d[k] += p[k][t] * pm[t];
+}
+
+/* one pass into the campaign: the corrections and pointing terms in force
+ * taken off (as selfcald's campaign does), the target an index by first
+ * appearance */
 static int
 setup_pass(problem *pb, int i, int r, char (*targets)[NETMSG_ID_MAX], int *n_targets)
 {
@@ -958,15 +980,19 @@ setup_pass(problem *pb, int i, int r, char (*targets)[NETMSG_ID_MAX], int *n_tar
     q->refr_de = (const double (*)[2])p->refr_de;
     q->e0_prep = p->e0_prep_rad - p->c[2];
     q->obs = p->obs;
-    if (p->c[0] == 0.0 && p->c[1] == 0.0 && p->c[2] == 0.0)
+    for (t = 0; t < SC_CT_N && p->pm[t] == 0.0; t++)
+        ;
+    if (p->c[0] == 0.0 && p->c[1] == 0.0 && p->c[2] == 0.0 && t == SC_CT_N)
         return 0;
     if (!(pb->own[i] = malloc((size_t)p->n * sizeof *pb->own[i])))
         return -1;
     for (m = 0; m < p->n; m++) {
         sc_obs o = p->obs[m];
-        o.range_m -= p->c[0];
-        o.az_rad = sc_wrap_2pi(o.az_rad - p->c[1]);
-        o.el_rad -= p->c[2];
+        double dp[3];
+        pm_effect(p->pm, o.az_rad, o.el_rad, o.range_m, dp);
+        o.range_m -= p->c[0] + dp[0];
+        o.az_rad = sc_wrap_2pi(o.az_rad - p->c[1] - dp[1]);
+        o.el_rad -= p->c[2] + dp[2];
         pb->own[i][m] = o;
     }
     q->obs = pb->own[i];
