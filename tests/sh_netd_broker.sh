@@ -14,6 +14,9 @@
 #    (retained): A's within 3 sigma of the truth, A0's sigma at most 0.002
 #    mrad after the one shared pass; equal to selfcal-campaign's offline
 #    multi-radar solve of the same files to 1e-6 sigma (netd_compare.py);
+#  - offline: A's pass as a unit holding pointing terms (CA, TF, RS)
+#    would have measured it, with pointing_in_force: the solver takes them
+#    off, the terms within 0.01 sigma of the solve without;
 #  - a duplicated pass changes nothing (logged as a duplicate, no new
 #    solve, the retained corrections the same); garbage and a message of a
 #    newer schema version are refused with the reason, and change nothing;
@@ -181,6 +184,36 @@ grep -q '"kind":"corr"' "$tmp/corr1.json" || fail "the retained corrections: $(h
 mosquitto_sub -V mqttv5 "${B[@]}" -u A -P pwA -t selfcal/v1/B/corr -C 1 -W 2 >"$tmp/corrB" 2>&1
 grep -q '"kind":"corr"' "$tmp/corrB" && fail "A may read B's corrections (the ACL)"
 sol=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["solution"])' "$tmp/n1.json")
+
+# --- pointing terms in force: A's pass as a unit holding CA, TF and RS would
+# have measured it (CA sec E, TF cos E, RS R added); the solver takes them off:
+# the same terms to 0.01 sigma (second order: CA's sec E at the measured E),
+# where a wrong sign would move IA by 60 sigma
+mkdir "$tmp/pm"
+cp "$tmp/sA/"*.json "$tmp/sB/"*.json "$tmp/pm/"
+python3 - "$tmp"/pm/A@pass@*.json <<'PY' || fail "the pass with pointing terms"
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+f = d["point_fields"]
+ia, ie, ir = f.index("az_rad"), f.index("el_rad"), f.index("range_m")
+ca, tf, rs = 1e-4, -5e-5, 3e-6
+d["pointing_in_force"] = {"CA": ca, "TF": tf, "RS": rs}
+for row in d["points"]:
+    e = row[ie]
+    row[ia] = (row[ia] + ca / math.cos(e)) % (2 * math.pi)
+    row[ie] = e + tf * math.cos(e)
+    row[ir] = row[ir] * (1 + rs)
+json.dump(d, open(sys.argv[1], "w"))
+PY
+"$N" --offline "$tmp/pm" --json "$tmp/npm.json" -q || fail "the offline solve with pointing terms"
+python3 - "$tmp/n1.json" "$tmp/npm.json" <<'PY' || fail "the pointing terms in force not taken off"
+import json, sys
+a, b = ({c["radar"]: c for c in json.load(open(p))["corrections"]}["A"]["terms"]
+        for p in sys.argv[1:3])
+worst = max(abs(b[k]["value"] - a[k]["value"]) / a[k]["sigma"] for k in ("R0", "IA", "IE"))
+print("pointing terms in force taken off: the terms %.1e sigma apart" % worst)
+assert worst < 0.01
+PY
 
 # --- a duplicated pass: nothing changes --------------------------------------------
 pa=$(cd "$tmp/sA" && ls A@pass@*.json)
