@@ -16,6 +16,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "scd_conf.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -152,12 +153,23 @@ static const key_def keys[] = {
     {"writeback", "verify_tol_time_s", K_DOUBLE, OFF(wb_verify_tol[3]), 0, 1, 1, 0},
     {"corrections", "backend", K_BACKEND, OFF(corr_backend), 0, 0, 1, 0},
     {"corrections", "file", K_PATH, OFF(corr_file), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "enable", K_BOOL, OFF(net_enable), 0, 0, 1, 0},
+    {"net", "host", K_NAME, OFF(net_host), 0, 0, 1, 256},
+    {"net", "port", K_INT, OFF(net_port), 1, 65535, 1, 0},
+    {"net", "radar_id", K_NAME, OFF(net_radar_id), 0, 0, 1, 64},
+    {"net", "client_id", K_NAME, OFF(net_client_id), 0, 0, 1, 64},
+    {"net", "prefix", K_NAME, OFF(net_prefix), 0, 0, 1, 128},
+    {"net", "password_file", K_PATH, OFF(net_password_file), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "cafile", K_PATH, OFF(net_cafile), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "certfile", K_PATH, OFF(net_certfile), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "keyfile", K_PATH, OFF(net_keyfile), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "queue_dir", K_PATH, OFF(net_queue_dir), 0, 0, 1, SCD_CONF_PATH_MAX},
 };
 #define N_KEYS ((int)(sizeof(keys) / sizeof(keys[0])))
 
 /* every section: selfcald's and the preprocessing ones */
 static const char *const all_sections[] = {"daemon", "station", "pass", "estimator", "fusion",
-                                           "campaign", "eop", "met", "writeback", "corrections", "io", "pipeline",
+                                           "campaign", "eop", "met", "writeback", "corrections", "net", "io", "pipeline",
                                            "unwrap", "noise", "outliers", "systematic",
                                            "timetag", "refraction", "cutoff"};
 /* the preprocessing sections, parsed by prepconf_set */
@@ -243,6 +255,9 @@ scd_conf_defaults(scd_config *c)
     c->prep.prep.syst.enable = 0;
     c->fusion_forget_days = 0;
     c->fusion_gate_chi2 = 0;
+    snprintf(c->net_host, sizeof(c->net_host), "127.0.0.1");
+    c->net_port = 1883;
+    snprintf(c->net_prefix, sizeof(c->net_prefix), "selfcal/v1");
     c->fusion_confirm_n = 2;
     c->camp_enable = 1;
     c->camp_span_days = 3;
@@ -705,6 +720,41 @@ check_met(parse_ctx *p)
                 "pressure_hpa, temperature_c and rh_percent (the site's means)");
 }
 
+/* [net]: the network mode built in, a radar id that is a topic level, a
+ * prefix without wildcards, a certificate with its key, the client id */
+static void
+check_net(parse_ctx *p)
+{
+    scd_config *c = p->c;
+    size_t i;
+    if (!c->net_enable)
+        return;
+#ifndef SELFCAL_HAVE_NET
+    set_err(p, blame(p, "net", "enable", NULL, NULL), "[net] enable = yes: this selfcald was "
+            "built without the network mode (cmake -DSELFCAL_BUILD_NET=ON, with json-c and "
+            "libmosquitto)");
+    return;
+#endif
+    if (!c->net_radar_id[0])
+        set_err(p, blame(p, "net", "enable", NULL, NULL), "[net] enable = yes needs radar_id");
+    for (i = 0; c->net_radar_id[i]; i++)
+        if (!isalnum((unsigned char)c->net_radar_id[i]) && !strchr("_.-", c->net_radar_id[i]))
+            break;
+    if (c->net_radar_id[i])
+        set_err(p, blame(p, "net", "radar_id", NULL, NULL), "[net] radar_id: '%s': letters, "
+                "digits, '_', '.' and '-' only (it is a topic level)", c->net_radar_id);
+    if (strpbrk(c->net_prefix, "+#") || c->net_prefix[strlen(c->net_prefix) - 1] == '/')
+        set_err(p, blame(p, "net", "prefix", NULL, NULL), "[net] prefix: '%s': no wildcard "
+                "and no trailing '/'", c->net_prefix);
+    if (!c->net_certfile[0] != !c->net_keyfile[0])
+        set_err(p, blame(p, "net", "certfile", "net", "keyfile"), "[net] certfile and keyfile "
+                "go together");
+    if (c->net_certfile[0] && !c->net_cafile[0])
+        set_err(p, blame(p, "net", "certfile", NULL, NULL), "[net] certfile needs cafile (TLS)");
+    if (!c->net_client_id[0])
+        snprintf(c->net_client_id, sizeof(c->net_client_id), "selfcald-%.50s", c->net_radar_id);
+}
+
 /* the library's rule for a station frame (a pole has none), not a copy */
 static int
 station_refused(const scd_config *c)
@@ -741,6 +791,7 @@ check_rules(parse_ctx *p)
                 "[corrections] backend = io needs an [io] section with the units");
     check_writeback(p);
     check_met(p);
+    check_net(p);
 }
 
 static int
@@ -853,6 +904,16 @@ scd_conf_restart_needed(const scd_config *old, const scd_config *nw, char *what,
     else if (old->n_io != nw->n_io ||
              memcmp(old->io, nw->io, (size_t)old->n_io * sizeof(old->io[0])))
         k = "[io]";
+    else if (old->net_enable != nw->net_enable || strcmp(old->net_host, nw->net_host) ||
+             old->net_port != nw->net_port || strcmp(old->net_radar_id, nw->net_radar_id) ||
+             strcmp(old->net_client_id, nw->net_client_id) ||
+             strcmp(old->net_prefix, nw->net_prefix) ||
+             strcmp(old->net_password_file, nw->net_password_file) ||
+             strcmp(old->net_cafile, nw->net_cafile) ||
+             strcmp(old->net_certfile, nw->net_certfile) ||
+             strcmp(old->net_keyfile, nw->net_keyfile) ||
+             strcmp(old->net_queue_dir, nw->net_queue_dir))
+        k = "[net]";
     if (k)
         snprintf(what, n, "%s", k);
     return k != NULL;

@@ -171,6 +171,17 @@ typedef struct {
     /* [corrections] where the unit's correction registers are */
     int corr_backend;                     /* SCD_CORR_* */
     char corr_file[SCD_CONF_PATH_MAX];
+    /* [net] the network mode (scd_net.h, docs/net-schema.md) */
+    int net_enable;                       /* 1: pass records to the broker */
+    char net_host[256];
+    int net_port;
+    char net_radar_id[64];                /* this radar's id (a topic level) */
+    char net_client_id[64];               /* "" = selfcald-RADAR_ID */
+    char net_prefix[128];                 /* topics PREFIX/RADAR/... */
+    char net_password_file[SCD_CONF_PATH_MAX]; /* USER:PASSWORD, "" none */
+    char net_cafile[SCD_CONF_PATH_MAX];   /* "" = no TLS */
+    char net_certfile[SCD_CONF_PATH_MAX], net_keyfile[SCD_CONF_PATH_MAX];
+    char net_queue_dir[SCD_CONF_PATH_MAX];/* "" = STATE_DIR/net */
     /* [io] the unit I/O layer's keys, verbatim */
     int n_io;
     scd_conf_io_entry io[SCD_CONF_IO_MAX];

@@ -25,6 +25,7 @@
 #include "scd_camp.h"
 #include "scd_eop.h"
 #include "scd_met.h"
+#include "scd_net.h"
 #include "scd_capture.h"
 #include "scd_fuse.h"
 #include "scd_log.h"
@@ -609,6 +610,41 @@ json_eop(jsonw *w)
     jsonw_end(w);
 }
 
+/* the network mode (scd_net.h): the link, the queue, the corrections */
+static void
+json_net(jsonw *w)
+{
+    scd_net_status ns;
+    scd_net_status_get(&ns);
+    jsonw_object(w, "net");
+    jsonw_bool(w, "enabled", ns.enabled);
+    jsonw_bool(w, "connected", ns.connected);
+    jsonw_str(w, "broker", ns.broker);
+    jsonw_str(w, "radar", ns.radar);
+    jsonw_int(w, "queued", ns.queued);
+    jsonw_int(w, "published", (long)ns.published);
+    jsonw_int(w, "acked", (long)ns.acked);
+    jsonw_int(w, "refused", (long)ns.refused);
+    jsonw_int(w, "connects", (long)ns.connects);
+    jsonw_str(w, "last_error", ns.last_error);
+    jsonw_int(w, "corrections_received", (long)ns.corr_received);
+    jsonw_int(w, "corrections_refused", (long)ns.corr_refused);
+    jsonw_object(w, "corrections");
+    jsonw_str(w, "solution", ns.solution);
+    if (ns.solution[0]) {
+        jsonw_str(w, "reference", ns.reference);
+        jsonw_num(w, "received_unix_s", ns.received_unix);
+        jsonw_int(w, "radars", ns.n_radars);
+        jsonw_int(w, "passes", ns.n_passes);
+        jsonw_int(w, "iterations", ns.iterations);
+        jsonw_num(w, "variance_factor", ns.sigma0_sq);
+        jsonw_nums(w, "zero_values_m_rad_rad", ns.value, 3);
+        jsonw_nums(w, "sigma_m_rad_rad", ns.sigma, 3);
+    }
+    jsonw_end(w);
+    jsonw_end(w);
+}
+
 static void
 json_camp_brief(jsonw *w)
 {
@@ -922,6 +958,7 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     json_camp_brief(&w);
     json_eop(&w);
     json_met(&w);
+    json_net(&w);
     jsonw_str(&w, "latest_report", C.reports);
     json_capture(&w);
     jsonw_object(&w, "faults");
@@ -1005,6 +1042,16 @@ reply_status(FILE *f, int json)
         fprintf(f, "; %lu readings, %lu bad, %lu stale passes; last pass: %s\n", ms.readings,
                 ms.bad, ms.stale_passes,
                 ms.last_pass_source < 0 ? "none yet" : scd_met_source_text(ms.last_pass_source));
+    }
+    {
+        scd_net_status ns;
+        scd_net_status_get(&ns);
+        if (ns.enabled)
+            fprintf(f, "net: radar %s, broker %s %s; %d queued, %lu published, %lu acknowledged; "
+                    "corrections: %s%s%s%s\n", ns.radar, ns.broker,
+                    ns.connected ? "connected" : "NOT CONNECTED", ns.queued, ns.published,
+                    ns.acked, ns.solution[0] ? "solution " : "none yet", ns.solution,
+                    ns.last_error[0] ? "; last error: " : "", ns.last_error);
     }
     fprintf(f, "write-back: %s%s%s; unit holds range %+.4f m az %+.6f mrad el %+.6f mrad; %lu "
             "writes, %lu verified, %lu failed; policy: %s\n",

@@ -17,6 +17,7 @@
 #include "scd_camp.h"
 #include "scd_eop.h"
 #include "scd_met.h"
+#include "scd_net.h"
 #include "scd_points.h"
 
 #include <errno.h>
@@ -400,6 +401,7 @@ keep_points(scd_job *job, scd_pass_rec *r)
         pp.refr_de = job->pts_refr_de;
         pp.e0_rad = job->pts_e0;
         r->points = scd_points_store(&pp) == 0;
+        scd_net_pass(&pp, r);
         scd_points_prune(r->t_end, P.conf->camp_span_days * 86400.0,
                          P.conf->camp_keep_days * 86400.0);
     }

@@ -37,6 +37,7 @@
 #include "scd_eop.h"
 #include "scd_fuse.h"
 #include "scd_met.h"
+#include "scd_net.h"
 #include "scd_points.h"
 #include "scd_log.h"
 #include "scd_notify.h"
@@ -174,6 +175,7 @@ reload(void)
         scd_met_conf(c);
         scd_units_conf(c);
         scd_capture_conf(c);
+        scd_net_conf(c);
         scd_log(LOG_NOTICE, "configuration reloaded from %s", c->path);
     }
     scd_notify_reloading(1);
@@ -244,7 +246,7 @@ replay_turn(void)
 }
 
 static int
-collect_fds(struct pollfd *fds, int *n_ctl, int *n_units, int *n_met)
+collect_fds(struct pollfd *fds, int *n_ctl, int *n_units, int *n_met, int *n_net)
 {
     int n = 0;
     fds[n].fd = M.sfd;
@@ -258,13 +260,16 @@ collect_fds(struct pollfd *fds, int *n_ctl, int *n_units, int *n_met)
     *n_units = scd_units_pollfds(fds + n, MAX_FDS - n);
     n += *n_units;
     *n_met = scd_met_pollfds(fds + n, MAX_FDS - n);
-    return n + *n_met;
+    n += *n_met;
+    *n_net = scd_net_pollfds(fds + n, MAX_FDS - n);
+    return n + *n_net;
 }
 
 static int
 timeout_ms(void)
 {
     int t = 500, u = scd_units_timeout_ms(), w = scd_notify_tick(), m = scd_met_timeout_ms();
+    int q = scd_net_timeout_ms();
     if (M.replay && !M.replay_done && !M.replay_wait)
         return 0;
     if (u >= 0 && u < t)
@@ -273,6 +278,8 @@ timeout_ms(void)
         t = w;
     if (m >= 0 && m < t)
         t = m;
+    if (q >= 0 && q < t)
+        t = q;
     return t;
 }
 
@@ -280,7 +287,8 @@ static void
 loop_turn(void)
 {
     struct pollfd fds[MAX_FDS];
-    int n_ctl, n_units, n_met, n = collect_fds(fds, &n_ctl, &n_units, &n_met), t = timeout_ms();
+    int n_ctl, n_units, n_met, n_net;
+    int n = collect_fds(fds, &n_ctl, &n_units, &n_met, &n_net), t = timeout_ms();
     struct timespec ts = {t / 1000, (long)(t % 1000) * 1000000L};
     if (ppoll(fds, (nfds_t)n, &ts, NULL) < 0 && errno != EINTR) {
         scd_log(LOG_ERR, "ppoll: %s", strerror(errno));
@@ -298,8 +306,10 @@ loop_turn(void)
     scd_ctl_handle(fds + 3, n_ctl);
     scd_units_handle(fds + 3 + n_ctl, n_units);
     scd_met_handle(fds + 3 + n_ctl + n_units, n_met);
+    scd_net_handle(fds + 3 + n_ctl + n_units + n_met, n_net);
     scd_units_tick();
     scd_met_tick();
+    scd_net_tick();
     if (scd_units_went_quiet())
         scd_pass_flush();
     if (M.replay)
@@ -369,6 +379,8 @@ start(const opts *o)
         return scd_log(LOG_ERR, "start-up failed"), i == -2 ? -2 : -1;
     if (scd_camp_init(c) < 0)
         return scd_log(LOG_ERR, "campaign: start-up failed"), -1;
+    if (scd_net_init(c) < 0)
+        return scd_log(LOG_ERR, "net: start-up failed"), -1;
     scd_notify_init();
     scd_notify_ready("started");
     scd_log(LOG_NOTICE, "started: %d passes and %d corrections on record, write-back %s",
@@ -393,6 +405,7 @@ stop(void)
      * not used: the campaign is recomputed from the stored points at the
      * next start) */
     scd_camp_fini();
+    scd_net_fini();
     scd_pass_fini();
     scd_writeback_fini();
     scd_units_fini();

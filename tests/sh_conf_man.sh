@@ -49,7 +49,7 @@ fields = re.findall(r'"(\w+)"', names)
 for k in re.findall(r'!strcmp\(key, "([\w.]+)"\)', mb):
     add("io", "unit.NAME.map." + k)
 need = {"selfcald.conf.5": ["daemon", "station", "pass", "estimator", "fusion", "campaign",
-                            "eop", "met", "writeback", "corrections", "io"],
+                            "eop", "met", "writeback", "corrections", "net", "io"],
         "selfcal.conf.5": ["pipeline", "unwrap", "noise", "outliers", "systematic",
                            "timetag", "refraction", "cutoff"]}
 for page, secs in need.items():

@@ -1,0 +1,554 @@
+/*
+ * scd_net.c - pass records to the broker, the network solver's
+ * corrections from it (scd_net.h).  libmosquitto without its threads and
+ * without its blocking calls: the socket sits in selfcald's ppoll.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "scd_log.h"
+#include "scd_net.h"
+
+#ifdef SELFCAL_HAVE_NET
+#include <mosquitto.h>
+
+#include "eop.h"
+#include "netmsg.h"
+#include "netq.h"
+#include "scd_met.h"
+#include "selfcal/version.h"
+
+#define NET_KEEPALIVE_S 30
+#define NET_RETRY_MIN_S 1.0
+#define NET_RETRY_MAX_S 30.0
+#define NET_TOPIC_MAX 300
+
+/* a message published and not yet acknowledged: its queue file */
+typedef struct {
+    int mid;
+    char name[NETQ_NAME_MAX];
+} net_sent;
+
+static struct {
+    int on;
+    struct mosquitto *m;
+    char host[256], prefix[128], radar[NETMSG_ID_MAX], queue[SCD_CONF_PATH_MAX + 8];
+    int port;
+    int connected, connecting;
+    double next_try;           /* monotonic s: the next connection attempt */
+    double retry_s;            /* the back-off, doubled to NET_RETRY_MAX_S */
+    net_sent *sent;
+    int n_sent, cap_sent;
+    scd_net_status st;
+} N;
+
+static double
+mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void
+set_error(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+static void
+set_error(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(N.st.last_error, sizeof(N.st.last_error), fmt, ap);
+    va_end(ap);
+}
+
+/* USER:PASSWORD from the file's first line (selfcal-netd's format) */
+static int
+read_password(const char *path, char *user, size_t nu, char *pw, size_t np)
+{
+    char line[512], *colon;
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return scd_log(LOG_ERR, "net: %s: %s", path, strerror(errno)), -1;
+    if (!fgets(line, sizeof(line), f))
+        line[0] = '\0';
+    fclose(f);
+    line[strcspn(line, "\r\n")] = '\0';
+    colon = strchr(line, ':');
+    if (!colon || colon == line || (size_t)(colon - line) >= nu || strlen(colon + 1) >= np) {
+        memset(line, 0, sizeof(line));
+        return scd_log(LOG_ERR, "net: %s:1: expected USER:PASSWORD", path), -1;
+    }
+    *colon = '\0';
+    snprintf(user, nu, "%s", line);
+    snprintf(pw, np, "%s", colon + 1);
+    memset(line, 0, sizeof(line));
+    return 0;
+}
+
+static int
+queue_count(void)
+{
+    char (*names)[NETQ_NAME_MAX], err[SCD_CONF_PATH_MAX + 200];
+    int n = netq_list(N.queue, &names, err, sizeof(err));
+    if (n < 0)
+        return set_error("%s", err), 0;
+    free(names);
+    return n;
+}
+
+static int
+publish(const char *name, const char *text, size_t len)
+{
+    char topic[NET_TOPIC_MAX], why[NETMSG_WHY_MAX];
+    int retain, mid, rc;
+    if (netmsg_topic(text, len, N.prefix, topic, sizeof(topic), &retain, why, sizeof(why)) < 0) {
+        set_error("%s/%s: left in the queue: %s", N.queue, name, why);
+        return -1;
+    }
+    if (N.n_sent == N.cap_sent) {
+        int cap = N.cap_sent ? 2 * N.cap_sent : 16;
+        net_sent *s = realloc(N.sent, (size_t)cap * sizeof(*s));
+        if (!s)
+            return set_error("out of memory"), -1;
+        N.sent = s;
+        N.cap_sent = cap;
+    }
+    rc = mosquitto_publish_v5(N.m, &mid, topic, (int)len, text, 1, retain, NULL);
+    if (rc != MOSQ_ERR_SUCCESS) {
+        set_error("%s: publish failed: %s", topic, mosquitto_strerror(rc));
+        return -1;
+    }
+    N.sent[N.n_sent].mid = mid;
+    snprintf(N.sent[N.n_sent].name, NETQ_NAME_MAX, "%s", name);
+    N.n_sent++;
+    N.st.published++;
+    return 0;
+}
+
+/* every message of the queue published again (a new connection) */
+static void
+resend_queue(void)
+{
+    char (*names)[NETQ_NAME_MAX], err[SCD_CONF_PATH_MAX + 200];
+    int i, n = netq_list(N.queue, &names, err, sizeof(err)), sent = 0;
+    N.n_sent = 0;
+    if (n < 0) {
+        set_error("%s", err);
+        scd_log(LOG_WARNING, "net: %s", err);
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        size_t len;
+        char *text = netq_read(N.queue, names[i], &len, err, sizeof(err));
+        if (!text)
+            set_error("%s", err);
+        else if (publish(names[i], text, len) == 0)
+            sent++;
+        free(text);
+    }
+    free(names);
+    if (sent > 0)
+        scd_log(LOG_INFO, "net: %d queued message%s published", sent, sent == 1 ? "" : "s");
+}
+
+static void
+on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_property *p)
+{
+    char topic[NET_TOPIC_MAX];
+    (void)obj, (void)flags, (void)p;
+    N.connecting = 0;
+    if (rc != 0) {
+        set_error("the broker refused the connection: %s", mosquitto_reason_string(rc));
+        scd_log(LOG_WARNING, "net: %s:%d: %s", N.host, N.port, N.st.last_error);
+        return;
+    }
+    N.connected = 1;
+    N.retry_s = NET_RETRY_MIN_S;
+    N.st.connects++;
+    scd_log(LOG_NOTICE, "net: connected to %s:%d as radar %s", N.host, N.port, N.radar);
+    snprintf(topic, sizeof(topic), "%s/%s/corr", N.prefix, N.radar);
+    if ((rc = mosquitto_subscribe_v5(m, NULL, topic, 1, 0, NULL)) != MOSQ_ERR_SUCCESS)
+        set_error("%s: subscribe failed: %s", topic, mosquitto_strerror(rc));
+    resend_queue();
+}
+
+static void
+on_disconnect(struct mosquitto *m, void *obj, int rc, const mosquitto_property *p)
+{
+    (void)m, (void)obj, (void)p;
+    if (N.connected && rc != 0) {
+        set_error("the broker went away: %s", mosquitto_strerror(rc));
+        scd_log(LOG_WARNING, "net: %s:%d: %s: reconnecting, passes queued meanwhile", N.host,
+                N.port, N.st.last_error);
+    }
+    N.connected = N.connecting = 0;
+    N.n_sent = 0;              /* the queue is published again at the next connection */
+    N.next_try = mono_s() + N.retry_s;
+}
+
+static void
+on_publish(struct mosquitto *m, void *obj, int mid, int rc, const mosquitto_property *p)
+{
+    int i;
+    (void)m, (void)obj, (void)p;
+    for (i = 0; i < N.n_sent && N.sent[i].mid != mid; i++)
+        ;
+    if (i == N.n_sent)
+        return;
+    if (rc >= 0x80) {
+        /* refused (the ACL): kept in the queue, sent again at the next
+         * connection, where an operator's fix of the ACL lets it through */
+        N.st.refused++;
+        set_error("%s refused by the broker: %s", N.sent[i].name, mosquitto_reason_string(rc));
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+    } else if (netq_remove(N.queue, N.sent[i].name) < 0) {
+        set_error("%s/%s: %s", N.queue, N.sent[i].name, strerror(errno));
+    } else {
+        N.st.acked++;
+    }
+    N.sent[i] = N.sent[--N.n_sent];
+}
+
+/* the corrections: this radar's, a new solution, converged, status 0 */
+static void
+take_corr(const char *buf, size_t len)
+{
+    netmsg_corr c;
+    char why[NETMSG_WHY_MAX];
+    int k;
+    if (netmsg_decode_corr(buf, len, &c, why, sizeof(why)) < 0) {
+        N.st.corr_refused++;
+        set_error("corrections refused: %s", why);
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+        return;
+    }
+    if (strcmp(c.radar, N.radar) || c.status != 0 || !c.converged) {
+        N.st.corr_refused++;
+        set_error("corrections of solution %s refused: %s", c.solution,
+                  strcmp(c.radar, N.radar) ? "another radar's" : c.status != 0
+                  ? "the solve failed" : "not converged");
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+    } else if (strcmp(c.solution, N.st.solution)) {
+        N.st.corr_received++;
+        snprintf(N.st.solution, sizeof(N.st.solution), "%s", c.solution);
+        snprintf(N.st.reference, sizeof(N.st.reference), "%s", c.reference);
+        N.st.received_unix = (double)time(NULL);
+        N.st.n_passes = c.n_passes_total;
+        N.st.n_radars = c.n_radars;
+        N.st.iterations = c.iterations;
+        N.st.sigma0_sq = c.sigma0_sq;
+        for (k = 0; k < 3; k++) {
+            N.st.value[k] = c.term[SC_CT_R0 + k].value;
+            N.st.sigma[k] = c.term[SC_CT_R0 + k].sigma;
+        }
+        scd_log(LOG_NOTICE, "net: corrections of solution %s (%d radars, %d passes, reference "
+                "%s): R0 %+.3f +- %.3f m, IA %+.5f +- %.5f mrad, IE %+.5f +- %.5f mrad "
+                "(shown, not written)", c.solution, c.n_radars, c.n_passes_total,
+                c.reference[0] ? c.reference : "none", N.st.value[0], N.st.sigma[0],
+                N.st.value[1] * 1e3, N.st.sigma[1] * 1e3, N.st.value[2] * 1e3,
+                N.st.sigma[2] * 1e3);
+    }
+    netmsg_corr_free(&c);
+}
+
+static void
+on_message(struct mosquitto *m, void *obj, const struct mosquitto_message *msg,
+           const mosquitto_property *p)
+{
+    (void)m, (void)obj, (void)p;
+    take_corr(msg->payload, (size_t)msg->payloadlen);
+}
+
+static void
+on_log(struct mosquitto *m, void *obj, int level, const char *text)
+{
+    (void)m, (void)obj;
+    if (level & MOSQ_LOG_ERR) {
+        set_error("mosquitto: %s", text);
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+    }
+}
+
+/* the radar's description, queued (sent at each connection, retained) */
+static int
+queue_desc(const scd_config *c)
+{
+    netmsg_radar r;
+    char *text, why[NETMSG_WHY_MAX], name[NETQ_NAME_MAX], err[SCD_CONF_PATH_MAX + 200];
+    size_t len;
+    int k, st;
+    netmsg_radar_defaults(&r);
+    snprintf(r.radar, sizeof(r.radar), "%s", N.radar);
+    snprintf(r.source, sizeof(r.source), "selfcald " SELFCAL_VERSION_STRING);
+    r.revision = (long)time(NULL);   /* a restart's description replaces the last */
+    r.lat_deg = c->lat_deg;
+    r.lon_deg = c->lon_deg;
+    r.h_m = c->h_m;
+    r.estimate = c->camp_terms;
+    for (k = 0; k < 3; k++)
+        r.sigma[k] = c->sigma[k];
+    if (netmsg_encode_radar(&r, &text, &len, why, sizeof(why)) < 0)
+        return scd_log(LOG_ERR, "net: the description: %s", why), -1;
+    st = netq_name(NETMSG_KIND_RADAR, N.radar, NULL, name, sizeof(name)) < 0 ? -1
+         : netq_put(N.queue, name, text, len, err, sizeof(err));
+    free(text);
+    if (st < 0)
+        scd_log(LOG_ERR, "net: %s", err);
+    return st;
+}
+
+int
+scd_net_init(const scd_config *c)
+{
+    char user[128], pw[256], err[SCD_CONF_PATH_MAX + 200];
+    int rc;
+    memset(&N, 0, sizeof(N));
+    N.st.enabled = N.on = c->net_enable;
+    if (!N.on)
+        return 0;
+    snprintf(N.host, sizeof(N.host), "%s", c->net_host);
+    snprintf(N.prefix, sizeof(N.prefix), "%s", c->net_prefix);
+    snprintf(N.radar, sizeof(N.radar), "%s", c->net_radar_id);
+    N.port = c->net_port;
+    snprintf(N.st.broker, sizeof(N.st.broker), "%s:%d", N.host, N.port);
+    snprintf(N.st.radar, sizeof(N.st.radar), "%s", N.radar);
+    if (c->net_queue_dir[0])
+        snprintf(N.queue, sizeof(N.queue), "%s", c->net_queue_dir);
+    else
+        snprintf(N.queue, sizeof(N.queue), "%s/net", c->state_dir);
+    if (netq_open(N.queue, err, sizeof(err)) < 0)
+        return scd_log(LOG_ERR, "net: the queue: %s", err), -1;
+    if (queue_desc(c) < 0)
+        return -1;
+    mosquitto_lib_init();
+    if (!(N.m = mosquitto_new(c->net_client_id, true, NULL)))
+        return scd_log(LOG_ERR, "net: mosquitto_new: %s", strerror(errno)), -1;
+    mosquitto_int_option(N.m, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V5);
+    mosquitto_connect_v5_callback_set(N.m, on_connect);
+    mosquitto_disconnect_v5_callback_set(N.m, on_disconnect);
+    mosquitto_publish_v5_callback_set(N.m, on_publish);
+    mosquitto_message_v5_callback_set(N.m, on_message);
+    mosquitto_log_callback_set(N.m, on_log);
+    if (c->net_password_file[0]) {
+        if (read_password(c->net_password_file, user, sizeof(user), pw, sizeof(pw)) < 0)
+            return -1;
+        rc = mosquitto_username_pw_set(N.m, user, pw);
+        memset(pw, 0, sizeof(pw));
+        if (rc != MOSQ_ERR_SUCCESS)
+            return scd_log(LOG_ERR, "net: %s", mosquitto_strerror(rc)), -1;
+    }
+    if (c->net_cafile[0] &&
+        (rc = mosquitto_tls_set(N.m, c->net_cafile, NULL, c->net_certfile[0] ? c->net_certfile
+                                : NULL, c->net_keyfile[0] ? c->net_keyfile : NULL, NULL)) !=
+        MOSQ_ERR_SUCCESS)
+        return scd_log(LOG_ERR, "net: TLS: %s", mosquitto_strerror(rc)), -1;
+    N.retry_s = NET_RETRY_MIN_S;
+    N.connecting = 1;
+    rc = mosquitto_connect_bind_async(N.m, N.host, N.port, NET_KEEPALIVE_S, NULL);
+    if (rc != MOSQ_ERR_SUCCESS) {
+        set_error("cannot connect to %s:%d: %s", N.host, N.port,
+                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+        scd_log(LOG_WARNING, "net: %s: retrying, passes queued meanwhile", N.st.last_error);
+        N.connecting = 0;
+        N.next_try = mono_s() + N.retry_s;
+    }
+    scd_log(LOG_INFO, "net: radar %s, broker %s:%d, queue %s (%d message%s)", N.radar, N.host,
+            N.port, N.queue, queue_count(), queue_count() == 1 ? "" : "s");
+    return 0;
+}
+
+void
+scd_net_fini(void)
+{
+    if (!N.m)
+        return;
+    if (N.connected)
+        mosquitto_disconnect_v5(N.m, 0, NULL);
+    mosquitto_loop_write(N.m, 1);
+    mosquitto_destroy(N.m);
+    mosquitto_lib_cleanup();
+    free(N.sent);
+    memset(&N, 0, sizeof(N));
+}
+
+void
+scd_net_conf(const scd_config *c)
+{
+    (void)c;   /* [net] keys need a restart (scd_conf_restart_needed) */
+}
+
+int
+scd_net_pollfds(struct pollfd *fds, int max)
+{
+    int fd;
+    if (!N.m || max < 1 || (fd = mosquitto_socket(N.m)) < 0)
+        return 0;
+    fds[0].fd = fd;
+    fds[0].events = (short)(POLLIN | (mosquitto_want_write(N.m) ? POLLOUT : 0));
+    fds[0].revents = 0;
+    return 1;
+}
+
+/* a read or write that failed: libmosquitto has closed the socket */
+static void
+loop_rc(int rc, const char *what)
+{
+    if (rc == MOSQ_ERR_SUCCESS || rc == MOSQ_ERR_NO_CONN)
+        return;
+    if (!N.connected && N.connecting)
+        set_error("cannot connect to %s:%d: %s", N.host, N.port,
+                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+    else
+        set_error("%s: %s", what, rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+    if (mosquitto_socket(N.m) < 0) {
+        N.connected = N.connecting = 0;
+        N.n_sent = 0;
+        N.next_try = mono_s() + N.retry_s;
+    }
+}
+
+void
+scd_net_handle(const struct pollfd *fds, int n)
+{
+    if (!N.m || n < 1 || !fds[0].revents)
+        return;
+    if (fds[0].revents & (POLLIN | POLLERR | POLLHUP))
+        loop_rc(mosquitto_loop_read(N.m, 16), "read");
+    if (mosquitto_socket(N.m) >= 0 && (fds[0].revents & POLLOUT))
+        loop_rc(mosquitto_loop_write(N.m, 16), "write");
+}
+
+void
+scd_net_tick(void)
+{
+    double now;
+    int rc;
+    if (!N.m)
+        return;
+    if (mosquitto_socket(N.m) >= 0) {
+        mosquitto_loop_misc(N.m);
+        return;
+    }
+    now = mono_s();
+    if (now < N.next_try)
+        return;
+    N.connecting = 1;
+    rc = mosquitto_reconnect_async(N.m);
+    if (rc != MOSQ_ERR_SUCCESS) {
+        set_error("cannot connect to %s:%d: %s", N.host, N.port,
+                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+        N.connecting = 0;
+    }
+    N.retry_s = N.retry_s * 2 > NET_RETRY_MAX_S ? NET_RETRY_MAX_S : N.retry_s * 2;
+    N.next_try = now + N.retry_s;
+}
+
+int
+scd_net_timeout_ms(void)
+{
+    double d;
+    if (!N.m)
+        return -1;
+    if (mosquitto_socket(N.m) >= 0)
+        return 1000;                  /* the keep-alive's clock */
+    d = N.next_try - mono_s();
+    return d <= 0 ? 0 : d > 1.0 ? 1000 : (int)(d * 1000.0) + 1;
+}
+
+void
+scd_net_pass(const scd_points_pass *pp, const scd_pass_rec *r)
+{
+    netmsg_pass p;
+    char *text, why[NETMSG_WHY_MAX], name[NETQ_NAME_MAX], err[SCD_CONF_PATH_MAX + 200];
+    size_t len;
+    int i;
+    if (!N.m)
+        return;
+    memset(&p, 0, sizeof(p));
+    snprintf(p.radar, sizeof(p.radar), "%s", N.radar);
+    snprintf(p.pass_id, sizeof(p.pass_id), "%06ld", pp->id);
+    snprintf(p.target, sizeof(p.target), "%d", pp->target);
+    snprintf(p.source, sizeof(p.source), "selfcald " SELFCAL_VERSION_STRING);
+    p.t_start = pp->t_start;
+    p.t_end = pp->t_end;
+    p.max_el_rad = pp->max_el_rad;
+    p.link_only = pp->link_only;
+    for (i = 0; i < SC_WB_N; i++)
+        p.c[i] = pp->c[i];
+    for (i = 0; i < SCD_PM_N; i++)
+        p.pm[SC_CT_CA + i] = pp->c[SC_WB_N + i];
+    p.e0_prep_rad = pp->e0_rad;
+    if (r->met_source != SCD_MET_OFF) {
+        p.have_met = 1;
+        memcpy(p.met, r->met, sizeof(p.met));
+    }
+    if (r->eop_quality >= EOP_OBSERVED && r->eop_quality <= EOP_PAST_FILE) {
+        p.have_eop = 1;
+        p.eop_t = sc_time_add(r->t_start, 0.5 * sc_time_diff(r->t_end, r->t_start));
+        p.dut1_s = r->eop[0];
+        p.xp_rad = r->eop[1];
+        p.yp_rad = r->eop[2];
+    }
+    p.n = pp->n;
+    p.obs = pp->obs;
+    p.sigma = pp->sigma;
+    p.refr_de = pp->refr_de;
+    if (netmsg_encode_pass(&p, &text, &len, why, sizeof(why)) < 0) {
+        set_error("pass %ld: not published: %s", pp->id, why);
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+        return;
+    }
+    if (netq_name(NETMSG_KIND_PASS, N.radar, p.pass_id, name, sizeof(name)) < 0 ||
+        netq_put(N.queue, name, text, len, err, sizeof(err)) < 0) {
+        set_error("pass %ld: not queued: %s", pp->id, err);
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+    } else if (N.connected) {
+        publish(name, text, len);
+    }
+    scd_log(LOG_INFO, "net: pass %ld: %d points, %zu bytes %s", pp->id, p.n, len,
+            N.connected ? "published" : "queued (no broker)");
+    free(text);
+}
+
+void
+scd_net_status_get(scd_net_status *s)
+{
+    *s = N.st;
+    s->connected = N.connected;
+    s->queued = N.m ? queue_count() : 0;
+}
+
+#else /* no network mode in this build: [net] enable = yes is refused */
+
+int
+scd_net_init(const scd_config *c)
+{
+    (void)c;
+    return 0;
+}
+
+void scd_net_fini(void) {}
+void scd_net_conf(const scd_config *c) { (void)c; }
+int scd_net_pollfds(struct pollfd *fds, int max) { (void)fds, (void)max; return 0; }
+void scd_net_handle(const struct pollfd *fds, int n) { (void)fds, (void)n; }
+void scd_net_tick(void) {}
+int scd_net_timeout_ms(void) { return -1; }
+void scd_net_pass(const scd_points_pass *p, const scd_pass_rec *r) { (void)p, (void)r; }
+
+void
+scd_net_status_get(scd_net_status *s)
+{
+    memset(s, 0, sizeof(*s));
+}
+
+#endif

@@ -1,0 +1,227 @@
+#!/bin/bash
+# sh_selfcald_net - selfcald's network mode ([net], docs/net-schema.md)
+# through a real Mosquitto broker (127.0.0.1, a free port, a password file
+# and an ACL letting radar R1 write only under its own topics; started and
+# stopped by its pid, ready when it accepts connections) with selfcal-netd,
+# the network solver, subscribed (persistent session, --store):
+#  - selfcald replays a simulated pass with [net] enabled: its pass record
+#    is published and acknowledged (status: net connected, queued 0), the
+#    solver receives the description and the pass;
+#  - the broker stopped, selfcald restarted on its state replays a second
+#    pass: the pass is queued (its file in STATE/net, status: queued, not
+#    connected) and the daemon's loop goes on (status answers); the broker
+#    restarted with its database: the daemon reconnects by itself, the
+#    queue empties, the solver (its session resumed) receives the pass;
+#  - every pass record the daemon kept arrived exactly once as new (a
+#    repeat would be a duplicate, which changes nothing), decodes, and
+#    equals the points on disk (STATE/points/pass-NNNNNN.txt) bit for bit:
+#    tags, values, flags, sigmas, refraction derivatives, the corrections
+#    in force, E0, the span;
+#  - the solver's corrections for R1 (retained on PREFIX/R1/corr) reach
+#    the daemon: status net.corrections carries the solution id the solver
+#    logged, and they are not written to the unit.
+# Skipped (77) without selfcal-netd (SELFCAL_BUILD_NET=OFF), mosquitto or
+# its clients.  SELFCAL_TEST_KEEP=1 keeps the directory.
+set -u
+# shellcheck source=tests/selfcald-lib.bash
+. "$(dirname "$0")/selfcald-lib.bash"
+test_setup sh_selfcald_net
+t_begin=$(date +%s.%N)
+NETD="$B/tools/selfcal-netd"
+[ -x "$NETD" ] || { echo "no selfcal-netd in this build"; exit 77; }
+MOSQ=$(command -v mosquitto || echo /usr/sbin/mosquitto)
+for t in "$MOSQ" mosquitto_passwd; do
+  command -v "$t" >/dev/null || [ -x "$t" ] || { echo "no $t"; exit 77; }
+done
+BPID=
+NPID=
+trap '[ -n "$BPID" ] && kill "$BPID" 2>/dev/null; [ -n "$NPID" ] && kill "$NPID" 2>/dev/null; test_cleanup' EXIT
+
+# --- two passes of the seed's orbit (600 s each: the fastest that the
+# daemon estimates and keeps for its campaign) --------------------------------
+for i in 1 2; do
+  "$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-0${i}T04:00:00Z \
+    --elements 7178137,0.001,98,346.09502,90,287.574175 --span 600 --rate 10 --mask 5 \
+    --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed $i --gravity 20x20 \
+    --refraction 1013.25,15,60 -o "$D/p$i.csv" 2>/dev/null || fail "selfcal-sim pass $i"
+done
+
+# --- the broker ----------------------------------------------------------------
+chmod 755 "$D"
+mosquitto_passwd -b -c "$D/passwd" R1 pwR1 >/dev/null 2>&1 || fail "mosquitto_passwd"
+mosquitto_passwd -b "$D/passwd" netd pwN >/dev/null 2>&1
+chmod 644 "$D/passwd"
+echo "R1:pwR1" >"$D/R1.pw"
+echo "netd:pwN" >"$D/netd.pw"
+chmod 600 "$D/R1.pw" "$D/netd.pw"
+cat >"$D/acl" <<'EOF'
+pattern write selfcal/v1/%u/desc
+pattern write selfcal/v1/%u/pass/#
+pattern read selfcal/v1/%u/corr
+user netd
+topic read selfcal/v1/#
+topic write selfcal/v1/+/corr
+EOF
+chmod 644 "$D/acl"
+mkdir "$D/db"
+chmod 777 "$D/db"
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+cat >"$D/mosquitto.conf" <<EOF
+listener $port 127.0.0.1
+allow_anonymous false
+password_file $D/passwd
+acl_file $D/acl
+persistence true
+persistence_location $D/db/
+log_dest stderr
+log_type error
+log_type warning
+log_type notice
+EOF
+# start_broker: BPID, back when it accepts connections
+start_broker() {
+  "$MOSQ" -c "$D/mosquitto.conf" 2>>"$D/mosquitto.log" &
+  BPID=$!
+  python3 - "$port" "$BPID" <<'PY' || fail "the broker did not accept connections: $(tail -3 "$D/mosquitto.log")"
+import os, socket, sys, time
+port, pid = int(sys.argv[1]), int(sys.argv[2])
+for _ in range(100):
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        sys.exit(1)
+    try:
+        socket.create_connection(("127.0.0.1", port), 0.2).close()
+        sys.exit(0)
+    except OSError:
+        time.sleep(0.1)
+sys.exit(1)
+PY
+}
+stop_broker() { kill "$BPID"; wait "$BPID" 2>/dev/null; BPID=; }
+# wait_log FILE TEXT SECONDS: until FILE holds TEXT (a fixed string)
+wait_log() {
+  local i
+  for ((i = 0; i < $3 * DL * 10; i++)); do
+    grep -qF -- "$2" "$1" 2>/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+start_broker
+
+# --- the solver, subscribed before the daemon publishes --------------------------
+mkdir "$D/store"
+"$NETD" --port "$port" --password-file "$D/netd.pw" --client-id netd-test --settle 0.5 \
+  --store "$D/store" 2>"$D/netd.log" &
+NPID=$!
+wait_log "$D/netd.log" "connected to" 10 || fail "netd did not connect: $(cat "$D/netd.log")"
+
+mkdir -p "$D/state"
+cat >"$D/d.conf" <<CONF
+[daemon]
+state_dir = $D/state
+control_socket = $D/ctl.sock
+[refraction]
+pressure_hpa = 1013.25
+temperature_c = 15
+rh_percent = 60
+[station]
+lat_deg = 40
+lon_deg = 116
+h_m = 50
+[writeback]
+mode = propose
+[corrections]
+backend = file
+file = $D/state/unit-corr.txt
+[net]
+enable = yes
+port = $port
+radar_id = R1
+password_file = $D/R1.pw
+CONF
+"$B/daemon/selfcald" --check --config "$D/d.conf" 2>"$D/check.log" || fail "--check: $(cat "$D/check.log")"
+NET_IDLE='s["net"]["connected"] and s["net"]["queued"] == 0'
+
+# --- pass 1, the broker up ----------------------------------------------------------
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p1.csv" --stay 2>"$D/log" &
+PID=$!
+wait_estimated 1 30
+wait_for "$SETTLED and $NET_IDLE and s['net']['acked'] >= 2" 30 "pass 1 acknowledged"
+wait_log "$D/netd.log" "selfcal/v1/R1/pass/000001: new" 10 || fail "the solver did not get pass 1"
+stop_pid "$PID" selfcald; PID=
+
+# --- pass 2, the broker down: queued; delivered when it is back ----------------------
+stop_broker
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p2.csv" --stay 2>>"$D/log" &
+PID=$!
+wait_estimated 1 30
+wait_for "$SETTLED and not s['net']['connected'] and s['net']['queued'] == 2" 20 "pass 2 queued"
+ls "$D/state/net" | grep -qx 'R1@pass@000002.json' || fail "pass 2 not in the queue: $(ls "$D/state/net")"
+$CTL --json status >"$D/status-down.json" || fail "status with the broker down"
+start_broker
+wait_for "$NET_IDLE and s['net']['acked'] >= 2" 30 "the queue delivered after the broker's restart"
+wait_log "$D/netd.log" "selfcal/v1/R1/pass/000002: new" 20 || fail "the solver did not get pass 2: $(tail -5 "$D/netd.log")"
+grep -q "resumed session" "$D/netd.log" || fail "the solver did not resume its session"
+
+# --- the solver's corrections reach the daemon ------------------------------------------
+wait_log "$D/netd.log" "radar R1 (2 passes)" 30 || fail "no network solution: $(tail -5 "$D/netd.log")"
+wait_for "s['net']['corrections']['solution'] != ''" 20 "the network corrections received"
+save_answers
+stop_pid "$PID" selfcald; PID=
+grep -q "net: corrections of solution" "$D/log" || fail "the corrections not logged"
+
+python3 - "$D" <<'PY' || fail "checks of the records against the points on disk"
+import glob, json, os, re, sys
+d = sys.argv[1]
+st = json.load(open(d + "/status.json"))["net"]
+down = json.load(open(d + "/status-down.json"))["net"]
+assert st["enabled"] and st["radar"] == "R1" and st["queued"] == 0, st
+assert not down["connected"] and down["queued"] == 2 and down["last_error"], down
+corr = json.load(open(d + "/corr.json"))["corrections"]
+assert corr == [], "the network corrections were written: %s" % corr
+log = open(d + "/netd.log").read()
+sols = re.findall(r"solution (\S+)", log)
+assert st["corrections"]["solution"] in [s.strip(":,;()") for s in sols], (st["corrections"], sols[-3:])
+for pid in ("000001", "000002"):
+    n = log.count("selfcal/v1/R1/pass/%s: new" % pid)
+    assert n == 1, "pass %s new %d times" % (pid, n)
+
+def fl(x):
+    return [float(v) for v in x.split(",")]
+
+n_pts = 0
+files = sorted(glob.glob(d + "/state/points/pass-*.txt"))
+assert [os.path.basename(f) for f in files] == ["pass-000001.txt", "pass-000002.txt"], files
+for f in files:
+    pid = os.path.basename(f)[5:11]
+    m = json.load(open(d + "/store/R1@pass@%s.json" % pid))
+    lines = open(f).read().splitlines()
+    head = dict(kv.split("=", 1) for kv in lines[1].split()[1:])
+    assert m["pass_id"] == pid and m["target"] == head["target"], (m["pass_id"], m["target"])
+    assert [m["t_start"][0], m["t_start"][1]] == fl(head["t0"]), (m["t_start"], head["t0"])
+    assert [m["t_end"][0], m["t_end"][1]] == fl(head["t1"])
+    assert m["max_el_rad"] == float(head["max_el"])
+    c = m["correction_in_force"]
+    assert [c["range_m"], c["azimuth_rad"], c["elevation_rad"], c["time_s"]] == fl(head["c"])
+    assert m["e0_prep_rad"] == float(head["e0"])
+    assert m["link_only"] == (head["link_only"] == "1")
+    col = {k: i for i, k in enumerate(m["point_fields"])}
+    rows = m["points"]
+    pts = [ln for ln in lines if ln.startswith("p ")]
+    assert len(rows) == len(pts) == int(head["n"]) > 10, (len(rows), len(pts))
+    for row, ln in zip(rows, pts):
+        w = ln.split()
+        want = fl(w[1]) + fl(w[2]) + [int(w[3])] + fl(w[4]) + fl(w[5][3:])
+        got = [row[col[k]] for k in ("tai_s", "tai_f", "range_m", "az_rad", "el_rad", "flags",
+                                     "sigma_range_m", "sigma_az_rad", "sigma_el_rad",
+                                     "refr_ddelay_del_m_rad", "refr_dbend_del")]
+        assert got == want, (pid, got, want)
+    n_pts += len(rows)
+print("sh_selfcald_net: 2 passes, %d points equal bit for bit; pass 2 queued while the broker "
+      "was down, delivered once; solution %s received" % (n_pts, st["corrections"]["solution"]))
+PY
+kill "$NPID" 2>/dev/null; wait "$NPID" 2>/dev/null; NPID=
+stop_broker
+echo "sh_selfcald_net: $(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_begin))") s"
