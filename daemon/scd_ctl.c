@@ -637,6 +637,7 @@ json_net(jsonw *w)
         jsonw_int(w, "radars", ns.n_radars);
         jsonw_int(w, "passes", ns.n_passes);
         jsonw_int(w, "iterations", ns.iterations);
+        jsonw_int(w, "agreeing", ns.agree);
         jsonw_num(w, "variance_factor", ns.sigma0_sq);
         jsonw_nums(w, "zero_values_m_rad_rad", ns.value, 3);
         jsonw_nums(w, "sigma_m_rad_rad", ns.sigma, 3);
@@ -947,6 +948,7 @@ reply_status_json(FILE *f, const scd_pass_status *ps, const scd_wb_status *ws,
     {
         jsonw_nums(&w, "proposed", ws->proposal, 4);
         jsonw_nums(&w, "proposed_pointing", ws->proposal + SC_WB_N, SCD_PM_N);
+        jsonw_str(&w, "proposal_from", ws->proposal_from[0] ? ws->proposal_from : "daemon");
     }
     jsonw_str(&w, "policy", ws->last_why ? ws->last_why : "");
     jsonw_bool(&w, "corrections_known", ws->corr_known);
@@ -1007,7 +1009,11 @@ reply_status(FILE *f, int json)
                 "+- %.5f mrad, el %+.5f +- %.5f mrad\n", in.n_passes, in.n_recent_agree,
                 in.b[0], in.sigma[0], in.b[1] * 1e3, in.sigma[1] * 1e3, in.b[2] * 1e3,
                 in.sigma[2] * 1e3);
-    if (ws.have_proposal)
+    if (ws.have_proposal && ws.proposal_from[0])
+        fprintf(f, "proposed by the network solution %s (selfcalctl approve): range %+.4f m az "
+                "%+.6f mrad el %+.6f mrad\n", ws.proposal_from + 4, ws.proposal[0],
+                ws.proposal[1] * 1e3, ws.proposal[2] * 1e3);
+    else if (ws.have_proposal)
         fprintf(f, "proposed (selfcalctl approve): range %+.4f m az %+.6f mrad el %+.6f mrad\n",
                 ws.proposal[0], ws.proposal[1] * 1e3, ws.proposal[2] * 1e3);
     {

@@ -5,6 +5,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +22,7 @@
 #include "netmsg.h"
 #include "netq.h"
 #include "scd_met.h"
+#include "scd_writeback.h"
 #include "selfcal/version.h"
 
 #define NET_KEEPALIVE_S 30
@@ -44,6 +46,8 @@ static struct {
     double retry_s;            /* the back-off, doubled to NET_RETRY_MAX_S */
     net_sent *sent;
     int n_sent, cap_sent;
+    double agree_k;            /* [campaign] agree_k */
+    int agree;                 /* successive solutions that agreed */
     scd_net_status st;
 } N;
 
@@ -239,6 +243,15 @@ take_corr(const char *buf, size_t len)
                   ? "the solve failed" : "not converged");
         scd_log(LOG_WARNING, "net: %s", N.st.last_error);
     } else if (strcmp(c.solution, N.st.solution)) {
+        /* agreement with the last accepted solution, the campaign's rule:
+         * each zero value within agree_k of its sigma (scd_camp.c) */
+        int agree = N.st.solution[0] != '\0';
+        for (k = 0; k < 3 && agree; k++)
+            if (fabs(c.term[SC_CT_R0 + k].value - N.st.value[k]) >
+                N.agree_k * c.term[SC_CT_R0 + k].sigma)
+                agree = 0;
+        N.agree = agree ? N.agree + 1 : 1;
+        N.st.agree = N.agree;
         N.st.corr_received++;
         snprintf(N.st.solution, sizeof(N.st.solution), "%s", c.solution);
         snprintf(N.st.reference, sizeof(N.st.reference), "%s", c.reference);
@@ -253,10 +266,11 @@ take_corr(const char *buf, size_t len)
         }
         scd_log(LOG_NOTICE, "net: corrections of solution %s (%d radars, %d passes, reference "
                 "%s): R0 %+.3f +- %.3f m, IA %+.5f +- %.5f mrad, IE %+.5f +- %.5f mrad "
-                "(shown, not written)", c.solution, c.n_radars, c.n_passes_total,
+                "(%d agreeing)", c.solution, c.n_radars, c.n_passes_total,
                 c.reference[0] ? c.reference : "none", N.st.value[0], N.st.sigma[0],
                 N.st.value[1] * 1e3, N.st.sigma[1] * 1e3, N.st.value[2] * 1e3,
-                N.st.sigma[2] * 1e3);
+                N.st.sigma[2] * 1e3, N.agree);
+        scd_writeback_network(c.solution, N.st.value, N.st.sigma, c.n_passes_total, N.agree);
     }
     netmsg_corr_free(&c);
 }
@@ -320,6 +334,7 @@ scd_net_init(const scd_config *c)
     snprintf(N.prefix, sizeof(N.prefix), "%s", c->net_prefix);
     snprintf(N.radar, sizeof(N.radar), "%s", c->net_radar_id);
     N.port = c->net_port;
+    N.agree_k = c->camp_agree_k;
     snprintf(N.st.broker, sizeof(N.st.broker), "%s:%d", N.host, N.port);
     snprintf(N.st.radar, sizeof(N.st.radar), "%s", N.radar);
     if (c->net_queue_dir[0])

@@ -24,7 +24,11 @@
  *
  * Corrections received are accepted when they are this radar's, of a
  * solution id not seen before, converged and of status 0; they are
- * logged and shown (selfcalctl status, "net"), never written to the unit.
+ * logged, shown (selfcalctl status, "net") and handed to the write-back
+ * policy (scd_writeback_network: in propose mode a proposal, never a
+ * write without an operator), with the count of successive solutions
+ * whose zero values agreed within [campaign] agree_k of their sigmas, the
+ * campaign's rule, as the policy's agreement.
  *
  * Without SELFCAL_HAVE_NET (SELFCAL_BUILD_NET=OFF) the functions do
  * nothing and the configuration refuses [net] enable = yes.
@@ -55,6 +59,8 @@ typedef struct {
     int n_passes, n_radars, iterations;
     double sigma0_sq;
     double value[3], sigma[3];       /* R0 m, IA rad, IE rad */
+    int agree;                       /* successive solutions that agreed
+                                        ([campaign] agree_k) */
     unsigned long corr_received, corr_refused;
 } scd_net_status;
 

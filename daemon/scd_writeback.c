@@ -31,6 +31,10 @@ static struct {
     int start_failed;             /* the request itself failed */
     double next_refresh;          /* the idle re-read of the unit's values */
     int was_ready;                /* the unit was connected at the last tick */
+    /* the network solver's last zero values (scd_writeback_network) */
+    int net_valid;
+    sc_wb_input net_in;
+    char net_solution[64];
 } B;
 
 enum { OP_NONE = 0, OP_READ, OP_WRITE };
@@ -231,8 +235,10 @@ scd_writeback_conf(const scd_config *c)
 {
     B.conf = c;
     B.s.mode = c->wb.mode;
-    if (c->wb.mode != SC_WB_PROPOSE)
+    if (c->wb.mode != SC_WB_PROPOSE) {
         B.s.have_proposal = 0;
+        B.s.proposal_from[0] = '\0';
+    }
 }
 
 int
@@ -267,9 +273,11 @@ sane(const double c[SCD_NC])
 static void
 withdraw(const char *why)
 {
-    if (B.s.have_proposal)
+    /* the network's proposal stays: its own input decides (scd_writeback_network) */
+    if (B.s.have_proposal && !B.s.proposal_from[0]) {
         scd_log(LOG_NOTICE, "write-back: proposal withdrawn: %s", why);
-    B.s.have_proposal = 0;
+        B.s.have_proposal = 0;
+    }
     if (B.s.have_pending && !B.pending.approved) {
         scd_log(LOG_NOTICE, "write-back: queued write withdrawn: %s", why);
         B.s.have_pending = 0;
@@ -365,14 +373,91 @@ scd_writeback_consider(void)
     if (d.action == SC_WB_DO_PROPOSE) {
         B.s.have_pending = 0;
         B.s.have_proposal = 1;
+        B.s.proposal_from[0] = '\0';
         memcpy(B.s.proposal, c_new, sizeof(B.s.proposal));
         scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad%s: %s "
                "(selfcalctl approve)", c_new[0], c_new[1] * 1e3, c_new[2] * 1e3,
                pm_text(c_new, pt, sizeof(pt)), d.why);
     } else {
         B.s.have_proposal = 0;
+        B.s.proposal_from[0] = '\0';
         B.s.have_pending = 1;
     }
+}
+
+/* the policy on the network solver's zero values: 0 and *d with c_new (the
+ * unit's corrections, the zero values as decided), or -1 */
+static int
+decide_net(sc_wb_input *in, sc_wb_decision *d, double c_new[SCD_NC])
+{
+    *in = B.net_in;
+    memcpy(in->c, B.s.c, sizeof(in->c));
+    if (sc_wb_decide(&B.conf->wb, in, d) < 0) {
+        if (!d->why)
+            d->why = "policy refused its input";
+        return -1;
+    }
+    memcpy(c_new, B.s.c, SCD_NC * sizeof(*c_new));
+    memcpy(c_new, d->c_new, sizeof(d->c_new));
+    return 0;
+}
+
+void
+scd_writeback_network(const char *solution, const double b[3], const double sigma[3],
+                      int n_passes, int agree)
+{
+    sc_wb_input in;
+    sc_wb_decision d;
+    double c_new[SCD_NC];
+    int k;
+    memset(&B.net_in, 0, sizeof(B.net_in));
+    for (k = 0; k < 3; k++) {
+        B.net_in.b[k] = b[k];
+        B.net_in.sigma[k] = sigma[k];
+    }
+    B.net_in.sigma[3] = 1.0;   /* the time tag: not in the solution, never enabled */
+    B.net_in.n_passes = n_passes;
+    B.net_in.n_recent_agree = agree;
+    B.net_valid = 1;
+    snprintf(B.net_solution, sizeof(B.net_solution), "%s", solution);
+    if (B.conf->wb.mode != SC_WB_PROPOSE || B.conf->corr_backend == SCD_CORR_NONE ||
+        !B.s.corr_known || (B.s.have_pending && B.pending.approved)) {
+        scd_log(LOG_INFO, "write-back: network solution %s not considered: %s", solution,
+                B.conf->wb.mode != SC_WB_PROPOSE ? "network corrections are proposals only "
+                "([writeback] mode = propose)" : !B.s.corr_known ? "the unit's corrections "
+                "are not known yet" : B.s.have_pending ? "an approved write is pending"
+                : "no corrections backend");
+        return;
+    }
+    if (decide_net(&in, &d, c_new) < 0 || d.action != SC_WB_DO_PROPOSE || !sane(c_new)) {
+        const char *why = d.action == SC_WB_DO_PROPOSE ? "outside the absolute limits" : d.why;
+        scd_log(LOG_NOTICE, "write-back: network solution %s: no proposal: %s", solution, why);
+        if (B.s.have_proposal && B.s.proposal_from[0]) {
+            scd_log(LOG_NOTICE, "write-back: proposal of %s withdrawn", B.s.proposal_from);
+            B.s.have_proposal = 0;
+            B.s.proposal_from[0] = '\0';
+        }
+        return;
+    }
+    B.pending.pass_first = B.pending.pass_last = 0;
+    memcpy(B.pending.c_old, B.s.c, sizeof(B.pending.c_old));
+    memcpy(B.pending.c_new, c_new, sizeof(B.pending.c_new));
+    memset(B.pending.b, 0, sizeof(B.pending.b));
+    memset(B.pending.sigma, 0, sizeof(B.pending.sigma));
+    for (k = 0; k < SC_WB_N; k++) {
+        B.pending.b[k] = in.b[k];
+        B.pending.sigma[k] = in.sigma[k];
+    }
+    B.pending.n_passes = n_passes;
+    B.pending.approved = 0;
+    B.s.have_pending = 0;
+    B.s.have_proposal = 1;
+    memcpy(B.s.proposal, c_new, sizeof(B.s.proposal));
+    snprintf(B.s.proposal_from, sizeof(B.s.proposal_from), "net %s", solution);
+    B.s.last_why = d.why;
+    scd_log(LOG_NOTICE, "write-back: proposal %+.4f m %+.6f mrad %+.6f mrad from the network "
+            "solution %s: %s (selfcalctl approve)", c_new[0], c_new[1] * 1e3, c_new[2] * 1e3,
+            solution, d.why);
 }
 
 /* one attempt of the write in flight: sent now, its read-back awaited */
@@ -495,6 +580,8 @@ scd_writeback_approve(const char **why)
     double c_new[SCD_NC];
     long first, last;
     *why = B.why;
+    memset(&d, 0, sizeof(d));
+    d.why = "no network solution";
     if (!B.s.have_proposal) {
         snprintf(B.why, sizeof(B.why), "refused: no proposal to approve%s%s",
                  B.s.last_why ? "; policy: " : "", B.s.last_why ? B.s.last_why : "");
@@ -504,8 +591,15 @@ scd_writeback_approve(const char **why)
         snprintf(B.why, sizeof(B.why), "refused: write-back alarm raised: resume first");
         return -1;
     }
-    if (decide(&in, &d, c_new, &first, &last) < 0 || d.action != SC_WB_DO_PROPOSE ||
-        !sane(c_new)) {
+    if (B.s.proposal_from[0] ? !B.net_valid || decide_net(&in, &d, c_new) < 0
+                             : decide(&in, &d, c_new, &first, &last) < 0) {
+        d.action = SC_WB_NONE;
+    }
+    if (d.action != SC_WB_DO_PROPOSE || !sane(c_new)) {
+        if (B.s.proposal_from[0]) {
+            B.s.proposal_from[0] = '\0';
+            B.s.have_proposal = 0;
+        }
         snprintf(B.why, sizeof(B.why), "refused: the policy no longer allows the proposal: "
                  "%s; proposal withdrawn, nothing written",
                  d.action == SC_WB_DO_PROPOSE ? "outside the absolute limits" : d.why);
@@ -513,12 +607,17 @@ scd_writeback_approve(const char **why)
         return -1;
     }
     if (!matches(c_new, B.s.proposal)) {
+        if (B.s.proposal_from[0])
+            B.s.proposal_from[0] = '\0', B.s.have_proposal = 0;
         scd_writeback_consider(); /* the new proposal */
         snprintf(B.why, sizeof(B.why), "refused: the proposal changed since it was made: "
                  "see selfcalctl status, and approve again");
         return -1;
     }
+    if (B.s.proposal_from[0])
+        scd_log(LOG_NOTICE, "write-back: the proposal of %s approved", B.s.proposal_from);
     B.s.have_proposal = 0;
+    B.s.proposal_from[0] = '\0';
     B.pending.approved = 1;
     B.s.have_pending = 1;
     snprintf(B.why, sizeof(B.why), "approved: written at the end of the current pass");

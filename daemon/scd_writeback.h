@@ -37,6 +37,8 @@ typedef struct {
                                       (unit not up at start): nothing is
                                       decided or written until they are */
     unsigned long corr_tries;      /* reads tried while unknown */
+    char proposal_from[80];        /* "" the daemon's own estimate; "net
+                                      SOLUTION": the network solver's */
 } scd_wb_status;
 
 /* scd_writeback_init - read the unit's corrections, reconcile PENDING
@@ -63,6 +65,20 @@ int scd_writeback_corrections(double c[SCD_NC]);
 /* scd_writeback_consider - run the policy on the fused estimate (after each
  * fusion update); may queue a write (auto) or a proposal (propose) */
 void scd_writeback_consider(void);
+
+/* scd_writeback_network - the network solver's zero values for this radar
+ * (solution id; b: its physical range m, azimuth rad, elevation rad
+ * biases with their sigmas, as the campaign's: measured = true + b + c;
+ * the passes of the solve; agree: successive solutions that agreed,
+ * scd_net.h) through the same sc_wb_decide as the daemon's own estimate.
+ * In propose mode only: a correction due becomes a proposal marked as the
+ * network's (it replaces a proposal of the daemon's own, and is replaced
+ * by a later one of either), approved through the same re-check against
+ * the same network input; the time tag and the pointing terms are kept.
+ * Off or auto: nothing (logged): a network solution is never written
+ * without an operator */
+void scd_writeback_network(const char *solution, const double b[3], const double sigma[3],
+                           int n_passes, int agree);
 
 /* scd_writeback_tick - carry out a queued write when no pass is open */
 void scd_writeback_tick(int pass_active);

@@ -19,7 +19,12 @@
 #    in force, E0, the span;
 #  - the solver's corrections for R1 (retained on PREFIX/R1/corr) reach
 #    the daemon: status net.corrections carries the solution id the solver
-#    logged, and they are not written to the unit.
+#    logged; in propose mode they go through the write-back policy: the
+#    second solution (2 passes, agreeing with the first) becomes the
+#    proposal (writeback.proposal_from "net SOLUTION": the elevation
+#    corrected by minus the solver's IE, range and azimuth kept as the
+#    policy finds them imprecise or not significant), nothing written
+#    until selfcalctl approve, then one write verified with that value.
 # Skipped (77) without selfcal-netd (SELFCAL_BUILD_NET=OFF), mosquitto or
 # its clients.  SELFCAL_TEST_KEEP=1 keeps the directory.
 set -u
@@ -167,10 +172,16 @@ grep -q "resumed session" "$D/netd.log" || fail "the solver did not resume its s
 
 # --- the solver's corrections reach the daemon ------------------------------------------
 wait_log "$D/netd.log" "radar R1 (2 passes)" 30 || fail "no network solution: $(tail -5 "$D/netd.log")"
-wait_for "s['net']['corrections']['solution'] != ''" 20 "the network corrections received"
+wait_for "s['net']['corrections']['solution'] != '' and s['net']['corrections']['passes'] == 2" 20 "the network corrections received"
+wait_for "s['writeback']['proposal'] and s['writeback']['proposal_from'] == 'net ' + s['net']['corrections']['solution']" 10 "the network's proposal"
 save_answers
+cp "$D/corr.json" "$D/corr-before.json"
+$CTL approve >"$D/approve.out" 2>&1 || fail "approve: $(cat "$D/approve.out")"
+wait_for "s['writeback']['verified'] >= 1" 20 "the approved network correction written"
+$CTL --json corrections >"$D/corr.json" || fail "corrections"
 stop_pid "$PID" selfcald; PID=
 grep -q "net: corrections of solution" "$D/log" || fail "the corrections not logged"
+grep -q "proposal .* from the network solution" "$D/log" || fail "the network's proposal not logged"
 
 python3 - "$D" <<'PY' || fail "checks of the records against the points on disk"
 import glob, json, os, re, sys
@@ -179,8 +190,16 @@ st = json.load(open(d + "/status.json"))["net"]
 down = json.load(open(d + "/status-down.json"))["net"]
 assert st["enabled"] and st["radar"] == "R1" and st["queued"] == 0, st
 assert not down["connected"] and down["queued"] == 2 and down["last_error"], down
+assert json.load(open(d + "/corr-before.json"))["corrections"] == [], "written before approval"
+wb = json.load(open(d + "/status.json"))["writeback"]
+nc = st["corrections"]
+prop = wb["proposed"]
+assert prop[0] == 0 and prop[1] == 0 and prop[3] == 0, prop
+assert abs(prop[2] + nc["zero_values_m_rad_rad"][2]) < 1e-15, (prop, nc)
 corr = json.load(open(d + "/corr.json"))["corrections"]
-assert corr == [], "the network corrections were written: %s" % corr
+assert len(corr) == 1 and corr[0]["result"] == "verified" and corr[0]["new"] == prop, corr
+print("network proposal from %s (%d agreeing): el %+.6f mrad, approved and verified" %
+      (nc["solution"], nc["agreeing"], prop[2] * 1e3))
 log = open(d + "/netd.log").read()
 sols = re.findall(r"solution (\S+)", log)
 assert st["corrections"]["solution"] in [s.strip(":,;()") for s in sols], (st["corrections"], sols[-3:])
