@@ -195,7 +195,11 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      at zero (or their prior), on at most 500 observations spread over
  *      the pass, until an iteration improves the fit by less than 10 %; it tames the
  *      polynomial initial orbit, whose extrapolation to the ends of a
- *      high pass is kilometres off.  SC_EST_CHART: steps of the state are
+ *      high pass is kilometres off.  With 4,000 observations or more,
+ *      everything is then iterated free on the same subsample until
+ *      converged (no editing) before the full data, which then start
+ *      inside Gauss-Newton's quadratic convergence (one or two full
+ *      evaluations fewer; the same fixed point).  SC_EST_CHART: steps of the state are
  *      taken in a topocentric chart at the iterate (range along the line
  *      of sight, turns of that line, their rates), in which the orbit
  *      mimics a bias by moving one coordinate instead of a straight
@@ -268,9 +272,13 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      (sc_obs_station_at: the frame's rotation, a fifth of an
  *      evaluation's cost) is computed once per solve when work_cap holds,
  *      besides (arc + 2 s) / 10 s + 64 nodes for the trajectory,
- *      n sizeof(sc_obs_station) bytes more (224 per observation: 12,000
- *      observations take 4,098 nodes' memory).  Smaller work spaces solve
- *      the same, computing it per evaluation; the numbers are the same bit
+ *      n (sizeof(sc_obs_station) + 1) bytes more (225 per observation:
+ *      12,000 observations take 4,117 nodes' memory; with dT 1 byte per
+ *      observation).  The byte per observation holds the edit flags of
+ *      the accepted iterate while a trial writes edit (with edit given),
+ *      so the solution's flags need no repeat evaluation.  Smaller work
+ *      spaces solve the same, computing the station's motion per
+ *      evaluation and the flags by a repeat; the numbers are the same bit
  *      for bit either way (test_kernel).
  */
 /*
