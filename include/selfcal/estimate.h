@@ -273,7 +273,7 @@ int sc_est_initial_orbit(const sc_station *st, const sc_iframe *fr,
  *      evaluation's cost) is computed once per solve when work_cap holds,
  *      besides (arc + 2 s) / 10 s + 64 nodes for the trajectory,
  *      n (sizeof(sc_obs_station) + 1) bytes more (225 per observation:
- *      12,000 observations take 4,117 nodes' memory; with dT 1 byte per
+ *      12,000 observations take 4,116 nodes' memory; with dT 1 byte per
  *      observation).  The byte per observation holds the edit flags of
  *      the accepted iterate while a trial writes edit (with edit given),
  *      so the solution's flags need no repeat evaluation.  Smaller work
