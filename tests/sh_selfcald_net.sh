@@ -12,6 +12,10 @@
 #    connected) and the daemon's loop goes on (status answers); the broker
 #    restarted with its database: the daemon reconnects by itself, the
 #    queue empties, the solver (its session resumed) receives the pass;
+#  - the broker stopped and restarted under the running daemon: the loss
+#    seen (status), the reconnection made by the daemon alone, the
+#    description republished (a duplicate to the solver), the retained
+#    corrections of the same solution taken as nothing new;
 #  - every pass record the daemon kept arrived exactly once as new (a
 #    repeat would be a duplicate, which changes nothing), decodes, and
 #    equals the points on disk (STATE/points/pass-NNNNNN.txt) bit for bit:
@@ -179,6 +183,16 @@ cp "$D/corr.json" "$D/corr-before.json"
 $CTL approve >"$D/approve.out" 2>&1 || fail "approve: $(cat "$D/approve.out")"
 wait_for "s['writeback']['verified'] >= 1" 20 "the approved network correction written"
 $CTL --json corrections >"$D/corr.json" || fail "corrections"
+# the broker going away under the running daemon: not connected, the loop
+# answering; back: reconnected by itself, the retained corrections (the
+# same solution) taken as nothing new
+stop_broker
+wait_for "not s['net']['connected'] and s['net']['last_error'] != ''" 10 "the broker's loss seen"
+grep -q "net: .*the broker went away" "$D/log" || fail "the broker's loss not logged"
+start_broker
+wait_for "s['net']['connected'] and s['net']['connects'] >= 2 and s['net']['queued'] == 0" 20 "reconnected"
+wait_log "$D/netd.log" "R1/desc: duplicate" 10 || fail "the description not republished after the reconnection"
+$CTL --json status >"$D/status-again.json" || fail "status after the reconnection"
 stop_pid "$PID" selfcald; PID=
 grep -q "net: corrections of solution" "$D/log" || fail "the corrections not logged"
 grep -q "proposal .* from the network solution" "$D/log" || fail "the network's proposal not logged"
@@ -191,6 +205,9 @@ down = json.load(open(d + "/status-down.json"))["net"]
 assert st["enabled"] and st["radar"] == "R1" and st["queued"] == 0, st
 assert not down["connected"] and down["queued"] == 2 and down["last_error"], down
 assert json.load(open(d + "/corr-before.json"))["corrections"] == [], "written before approval"
+again = json.load(open(d + "/status-again.json"))["net"]
+assert again["corrections_received"] == st["corrections_received"], (again, st)
+assert again["corrections"]["solution"] == st["corrections"]["solution"]
 wb = json.load(open(d + "/status.json"))["writeback"]
 nc = st["corrections"]
 prop = wb["proposed"]
