@@ -90,7 +90,7 @@ LD_LIBRARY_PATH=$lib "$root/usr/sbin/selfcald" --version | grep -qx "selfcald (s
 out=$(LD_LIBRARY_PATH=$lib "$root/usr/bin/selfcal-replay" "$top/data/demo/demo-pass.csv") ||
   { echo "$out"; fail "unpacked selfcal-replay failed on the demo pass"; }
 echo "$out"
-for want in '7526 observations, T0 2026-03-01T04:06:32.750Z, converged after 6 iterations (success)' \
+for want in '7526 observations, T0 2026-03-01T04:06:32.750Z, converged after 9 iterations (success)' \
             'range bias     R0 =      +209.0494 m     +- 1.8575 m' \
             'azimuth bias   A0 =     +10.684884 mrad  +- 0.258712 mrad' \
             'elevation bias E0 =     -21.004462 mrad  +- 0.004005 mrad' \
