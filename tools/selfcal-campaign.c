@@ -530,36 +530,10 @@ setup_config(camp_run *c)
     const campin_opts *o = &c->in.o;
     const campin_pass *p0 = &c->in.pass[c->in.cp_pass[0]];
     sc_epoch t0 = sc_time_add(p0->span.t_start, 0.5 * p0->span.duration_s);
-    int st;
-    sc_camp_defaults(g);
-    g->lt = c->in.use_lt ? &c->in.lt : NULL;
-    g->eop = campin_eop;
-    g->eop_ctx = &c->in;
-    g->frame_model = (int)models_frame_models[o->m.frame_model];
-    if (o->m.gravity != MODELS_TWO_BODY) {
-        double dut1, xp, yp;
-        if (campin_eop(&c->in, t0, &dut1, &xp, &yp) < 0)
-            return SC_EDOMAIN;
-        st = sc_iframe_init(&c->tfr, g->lt, t0, dut1, xp, yp,
-                            models_frame_models[o->m.frame_model], -7200.0, 7200.0);
-        if (st < 0 || (st = models_force_setup(o->m.gravity, o->m.sun_moon, &c->tfr, &c->field,
-                                               &c->fm, -7200.0, 7200.0)) < 0)
-            return st;
-        if (o->m.drag_b > 0.0) {
-            c->fm.drag = 1;
-            c->fm.drag_b_m2_kg = o->m.drag_b;
-        }
-        /* the STM's gradient truncated as selfcald's (design.md 6) */
-        c->fm.grad_nmax = c->stm_degree >= 0 ? c->stm_degree : 12;
-        g->force = &c->fm;
-        g->prop.method = (sc_prop_method)o->m.method;
-    } else {
-        g->force = NULL;
-        g->prop.method = SC_PROP_TWO_BODY;
-    }
-    g->prop.gm_m3_s2 = models_gm(o->m.gravity);
-    g->prop.step_s = o->m.step_s;
-    g->obs.light_time = o->m.light_time;
+    int st = campin_model_config(o, c->in.use_lt ? &c->in.lt : NULL, campin_eop, &c->in, t0,
+                                 c->stm_degree, &c->tfr, &c->field, &c->fm, g);
+    if (st < 0)
+        return st;
     g->obs.tag_ref = (sc_timetag_ref)o->m.tag;
     if (c->link_window >= 0.0)
         g->link_window_revs = c->link_window;
@@ -574,7 +548,6 @@ setup_config(camp_run *c)
         g->obs_max_sigma_ratio = c->obs_ratio;
     if (c->camp_iter > 0)
         g->max_iter = c->camp_iter;
-    g->edit_k = o->m.edit_k;
     setup_radars(c);
     return SC_OK;
 }

@@ -1039,8 +1039,8 @@ collect_passes(problem *pb)
     return n;
 }
 
-/* selfcal-campaign's configuration (tools/selfcal-campaign.c setup_config),
- * from the options and the first pass */
+/* selfcal-campaign's configuration (campin_model_config), from the
+ * options and the first pass */
 static int
 setup_config(problem *pb)
 {
@@ -1049,38 +1049,16 @@ setup_config(problem *pb)
     sc_camp_config *g = &pb->cfg;
     const netmsg_pass *p0 = &pb->src[0]->p;
     sc_epoch t0 = sc_time_add(p0->t_start, 0.5 * sc_time_diff(p0->t_end, p0->t_start));
-    double dut1, xp, yp;
-    int st;
-    sc_camp_defaults(g);
-    g->lt = d->in.use_lt ? &d->in.lt : NULL;
-    g->eop = net_eop;
-    g->eop_ctx = pb;
-    g->frame_model = (int)models_frame_models[o->m.frame_model];
-    if (o->m.gravity != MODELS_TWO_BODY) {
-        if (net_eop(pb, t0, &dut1, &xp, &yp) < 0)
-            return SC_EDOMAIN;
-        st = sc_iframe_init(&pb->tfr, g->lt, t0, dut1, xp, yp,
-                            models_frame_models[o->m.frame_model], -7200.0, 7200.0);
-        if (st < 0 || (st = models_force_setup(o->m.gravity, o->m.sun_moon, &pb->tfr, &pb->field,
-                                               &pb->fm, -7200.0, 7200.0)) < 0)
-            return st;
-        pb->fm.grad_nmax = d->stm_degree >= 0 ? d->stm_degree : 12;
-        g->force = &pb->fm;
-        g->prop.method = (sc_prop_method)o->m.method;
-    } else {
-        g->force = NULL;
-        g->prop.method = SC_PROP_TWO_BODY;
-    }
-    g->prop.gm_m3_s2 = models_gm(o->m.gravity);
-    g->prop.step_s = o->m.step_s;
-    g->obs.light_time = o->m.light_time;
+    int st = campin_model_config(o, d->in.use_lt ? &d->in.lt : NULL, net_eop, pb, t0,
+                                 d->stm_degree, &pb->tfr, &pb->field, &pb->fm, g);
+    if (st < 0)
+        return st;
     g->obs.tag_ref = (sc_timetag_ref)(o->tag_given ? o->m.tag : pb->rd[0]->r.tag_ref);
     if (d->link_window >= 0.0)
         g->link_window_revs = d->link_window;
     g->gate = !d->no_gate;
     if (d->camp_iter > 0)
         g->max_iter = d->camp_iter;
-    g->edit_k = o->m.edit_k;
     return SC_OK;
 }
 

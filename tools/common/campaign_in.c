@@ -769,3 +769,42 @@ campin_free(campin *c)
         c->pass[i].refr_de = NULL;
     }
 }
+
+int
+campin_model_config(const campin_opts *o, const sc_leap_table *lt, sc_camp_eop_fn eop,
+                    void *eop_ctx, sc_epoch t0, int stm_degree, sc_iframe *tfr,
+                    sc_gravity_field *field, sc_force_model *fm, sc_camp_config *g)
+{
+    int st;
+    sc_camp_defaults(g);
+    g->lt = lt;
+    g->eop = eop;
+    g->eop_ctx = eop_ctx;
+    g->frame_model = (int)models_frame_models[o->m.frame_model];
+    if (o->m.gravity != MODELS_TWO_BODY) {
+        double dut1 = 0.0, xp = 0.0, yp = 0.0;
+        if (eop && eop(eop_ctx, t0, &dut1, &xp, &yp) < 0)
+            return SC_EDOMAIN;
+        st = sc_iframe_init(tfr, lt, t0, dut1, xp, yp, models_frame_models[o->m.frame_model],
+                            -7200.0, 7200.0);
+        if (st < 0 || (st = models_force_setup(o->m.gravity, o->m.sun_moon, tfr, field, fm,
+                                               -7200.0, 7200.0)) < 0)
+            return st;
+        if (o->m.drag_b > 0.0) {
+            fm->drag = 1;
+            fm->drag_b_m2_kg = o->m.drag_b;
+        }
+        /* the STM's gradient truncated as selfcald's (design.md 6) */
+        fm->grad_nmax = stm_degree >= 0 ? stm_degree : 12;
+        g->force = fm;
+        g->prop.method = (sc_prop_method)o->m.method;
+    } else {
+        g->force = NULL;
+        g->prop.method = SC_PROP_TWO_BODY;
+    }
+    g->prop.gm_m3_s2 = models_gm(o->m.gravity);
+    g->prop.step_s = o->m.step_s;
+    g->obs.light_time = o->m.light_time;
+    g->edit_k = o->m.edit_k;
+    return SC_OK;
+}

@@ -128,6 +128,22 @@ void campin_print_passes(const campin *c, FILE *f);
  * the campin; the values of --eop at t, or the fixed ones */
 int campin_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad);
 
+/*
+ * campin_model_config - the campaign's models from the options, as
+ * selfcal-campaign and selfcal-netd solve: sc_camp_defaults, the leap table
+ * lt (NULL: ERFA's), the Earth orientation callback eop (ctx eop_ctx),
+ * the frame model, the force template (o's gravity, Sun and Moon, drag)
+ * over +-2 h with its frame at t0 (the campaign re-initialises a copy per
+ * cluster), the STM's gradient truncated at stm_degree (< 0: 12, as
+ * selfcald's), the propagator, GM, step, light time and edit_k.  tfr,
+ * field, fm: the template's storage, living as long as g.  The caller
+ * sets the rest (tag reference, link window, gate, radars).  Returns an
+ * sc_status (SC_EDOMAIN: no Earth orientation at t0).
+ */
+int campin_model_config(const campin_opts *o, const sc_leap_table *lt, sc_camp_eop_fn eop,
+                        void *eop_ctx, sc_epoch t0, int stm_degree, sc_iframe *tfr,
+                        sc_gravity_field *field, sc_force_model *fm, sc_camp_config *g);
+
 /* the pointing model radar r's preprocessing removed (zero when off) */
 void campin_known_model(const campin *c, int r, sc_prep_pointing *m);
 
