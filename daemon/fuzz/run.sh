@@ -5,7 +5,8 @@
 # loaded from a state file), fuzz_ctl (the control socket's requests).
 # The daemon's modules and the libraries under them are built by CMake
 # into WORK/build (selfcald_core, instrumented: -fsanitize=fuzzer-no-link,
-# address,undefined), each harness linked against them.
+# address,undefined), each harness linked against them (and json-c and
+# libmosquitto when present: the network mode, SELFCAL_BUILD_NET).
 #
 #   run.sh SECONDS              build all, run each for SECONDS
 #   run.sh --list               the harness names
@@ -32,7 +33,8 @@ build() {
     local libs=("$bd/daemon/libselfcald_core.a" "$bd/io/libselfcal_io.a"
                 "$bd/support/libselfcal_support.a" "$bd/libselfcal.a"
                 $(pkg-config --libs inih libxml-2.0 libserialport libmodbus erfa gsl)
-                $(pkg-config --libs libsystemd 2>/dev/null || true) -lpthread -lm)
+                $(pkg-config --libs libsystemd 2>/dev/null || true)
+                $(pkg-config --libs json-c libmosquitto 2>/dev/null || true) -lpthread -lm)
     mkdir -p "$w"
     cmake -S "$top" -B "$bd" -DCMAKE_C_COMPILER="$cc" -DCMAKE_BUILD_TYPE=Debug \
         -DCMAKE_C_FLAGS="-O1 -g $san" -DSELFCAL_BUILD_TOOLS=OFF -DSELFCAL_BUILD_TESTS=OFF \
