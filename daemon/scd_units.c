@@ -974,7 +974,8 @@ scd_units_corr_start(const double *c)
 unsigned
 scd_units_pm_mapped(void)
 {
-    return U.conf->corr_backend == SCD_CORR_IO ? live_pm_mapped() : 0;
+    /* asked by the status too, which may come before the units are set up */
+    return U.conf && U.conf->corr_backend == SCD_CORR_IO ? live_pm_mapped() : 0;
 }
 
 int
