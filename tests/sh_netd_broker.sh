@@ -114,21 +114,7 @@ start_broker() {
 "$MOSQ" -c "$tmp/mosquitto.conf" 2>>"$tmp/mosquitto.log" &
 mq=$!
 pids+=("$mq")
-python3 - "$port" "$mq" <<'PY' || fail "the broker did not accept connections: $(tail -3 "$tmp/mosquitto.log")"
-import os, socket, sys, time
-port, pid = int(sys.argv[1]), int(sys.argv[2])
-for _ in range(100):
-    try:
-        os.kill(pid, 0)
-    except OSError:
-        sys.exit(1)
-    try:
-        socket.create_connection(("127.0.0.1", port), 0.2).close()
-        sys.exit(0)
-    except OSError:
-        time.sleep(0.1)
-sys.exit(1)
-PY
+python3 -B "$SRC/tests/wait_port.py" "$port" "$mq" || fail "the broker did not accept connections: $(tail -3 "$tmp/mosquitto.log")"
 }
 start_broker
 B=(--port "$port")

@@ -16,6 +16,7 @@
 # Skipped (77) without mosquitto or openssl.
 set -uo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
+TESTS=$(cd "$(dirname "$0")" && pwd)
 N="$SELFCAL_BINARY_DIR/tools/selfcal-netd"
 S="$SELFCAL_BINARY_DIR/tools/selfcal-sim"
 [ -x "$N" ] || { echo "no selfcal-netd in this build"; exit 77; }
@@ -80,20 +81,7 @@ log_type information
 EOF
 "$MOSQ" -c mosquitto.conf 2>mosquitto.log &
 mq=$!
-python3 - "$port" "$mq" <<'PY' || fail "the broker did not accept connections: $(tail -3 mosquitto.log)"
-import os, socket, sys, time
-port, pid = int(sys.argv[1]), int(sys.argv[2])
-for _ in range(100):
-    try:
-        os.kill(pid, 0)
-        socket.create_connection(("127.0.0.1", port), 0.2).close()
-        sys.exit(0)
-    except ProcessLookupError:
-        sys.exit(1)
-    except OSError:
-        time.sleep(0.1)
-sys.exit(1)
-PY
+python3 -B "$TESTS/wait_port.py" "$port" "$mq" || fail "the broker did not accept connections: $(tail -3 mosquitto.log)"
 
 "$S" --station 40,116,50 --elements 7178137,0.001,98,346.09502,90,287.574175 \
      --epoch 2026-03-01T04:00:00Z --span 900 --sigma 5,0.14,0.14 --rate 2 -o a.csv 2>/dev/null ||

@@ -41,6 +41,8 @@ set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
 test_setup sh_selfcald_campaign_pm
+# shellcheck source=tests/shim/fault-lib.bash
+. "$(dirname "$0")/shim/fault-lib.bash"
 SPAN=86400
 GAP=1200
 FULL=1
@@ -91,17 +93,10 @@ MAP
 # before the next pass; a pass that starts during a write is kept out of
 # the campaign, which the checks allow)
 # shellcheck disable=SC2086
-"$B/tools/selfcal-emu" --modbus-tcp 127.0.0.1:0 --map "$D/map.txt" --start-on-poll \
-  --max-lag-ms 2 --speed 300 --gap $GAP --stats-file "$D/emu.stats" --targets "$TARGETS" \
-  $FILES >"$D/emu.out" 2>"$D/emu.err" &
-EPID=$!
-for t in $(seq 1 $(( 100 * DL ))); do
-  grep -q '^READY ' "$D/emu.out" && break
-  kill -0 $EPID 2>/dev/null || fail "emulator died: $(cat "$D/emu.err")"
-  sleep 0.05
-done
-read -r _ kind addr _ < <(grep '^READY ' "$D/emu.out")
-[ "$kind" = modbus-tcp ] && [ -n "$addr" ] || fail "emulator READY line: $(cat "$D/emu.out")"
+start_emu --modbus-tcp 127.0.0.1:0 --map "$D/map.txt" --start-on-poll --max-lag-ms 2 \
+  --speed 300 --gap $GAP --targets "$TARGETS" $FILES
+[ "$EKIND" = modbus-tcp ] || fail "emulator READY line: $(cat "$D/emu.out")"
+addr=$EWHERE
 
 mkdir -p "$D/state"
 {

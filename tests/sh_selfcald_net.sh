@@ -91,21 +91,7 @@ EOF
 start_broker() {
   "$MOSQ" -c "$D/mosquitto.conf" 2>>"$D/mosquitto.log" &
   BPID=$!
-  python3 - "$port" "$BPID" <<'PY' || fail "the broker did not accept connections: $(tail -3 "$D/mosquitto.log")"
-import os, socket, sys, time
-port, pid = int(sys.argv[1]), int(sys.argv[2])
-for _ in range(100):
-    try:
-        os.kill(pid, 0)
-    except OSError:
-        sys.exit(1)
-    try:
-        socket.create_connection(("127.0.0.1", port), 0.2).close()
-        sys.exit(0)
-    except OSError:
-        time.sleep(0.1)
-sys.exit(1)
-PY
+  python3 -B "$SELFCAL_TESTS_DIR/wait_port.py" "$port" "$BPID" || fail "the broker did not accept connections: $(tail -3 "$D/mosquitto.log")"
 }
 stop_broker() { kill "$BPID"; wait "$BPID" 2>/dev/null; BPID=; }
 # wait_log FILE TEXT SECONDS: until FILE holds TEXT (a fixed string)
