@@ -228,7 +228,7 @@ static void
 take_corr(const char *buf, size_t len)
 {
     netmsg_corr c;
-    char why[NETMSG_WHY_MAX];
+    char why[NETMSG_WHY_MAX], dt_text[64];
     int k;
     if (netmsg_decode_corr(buf, len, &c, why, sizeof(why)) < 0) {
         N.st.corr_refused++;
@@ -264,12 +264,22 @@ take_corr(const char *buf, size_t len)
             N.st.value[k] = c.term[SC_CT_R0 + k].value;
             N.st.sigma[k] = c.term[SC_CT_R0 + k].sigma;
         }
+        /* the time-tag bias: reported (the clock's error against the
+         * reference), never written (the timing system is not the servo's) */
+        N.st.dt_status = c.term[SC_CT_DT].status;
+        N.st.dt_s = N.st.dt_status == SC_CAMP_ESTIMATED ? c.term[SC_CT_DT].value : 0.0;
+        N.st.dt_sigma_s = N.st.dt_status == SC_CAMP_ESTIMATED ? c.term[SC_CT_DT].sigma : 0.0;
+        if (N.st.dt_status == SC_CAMP_ESTIMATED)
+            snprintf(dt_text, sizeof(dt_text), ", dT %+.4f +- %.4f ms", N.st.dt_s * 1e3,
+                     N.st.dt_sigma_s * 1e3);
+        else
+            dt_text[0] = '\0';
         scd_log(LOG_NOTICE, "net: corrections of solution %s (%d radars, %d passes, reference "
-                "%s): R0 %+.3f +- %.3f m, IA %+.5f +- %.5f mrad, IE %+.5f +- %.5f mrad "
+                "%s): R0 %+.3f +- %.3f m, IA %+.5f +- %.5f mrad, IE %+.5f +- %.5f mrad%s "
                 "(%d agreeing)", c.solution, c.n_radars, c.n_passes_total,
                 c.reference[0] ? c.reference : "none", N.st.value[0], N.st.sigma[0],
                 N.st.value[1] * 1e3, N.st.sigma[1] * 1e3, N.st.value[2] * 1e3,
-                N.st.sigma[2] * 1e3, N.agree);
+                N.st.sigma[2] * 1e3, dt_text, N.agree);
         scd_writeback_network(c.solution, N.st.value, N.st.sigma, c.n_passes_total, N.agree);
     }
     netmsg_corr_free(&c);

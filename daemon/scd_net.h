@@ -59,6 +59,10 @@ typedef struct {
     int n_passes, n_radars, iterations;
     double sigma0_sq;
     double value[3], sigma[3];       /* R0 m, IA rad, IE rad */
+    int dt_status;                   /* the time-tag bias: its SC_CAMP_* status */
+    double dt_s, dt_sigma_s;         /* ... its value and sigma (s) when
+                                        estimated (against the reference:
+                                        the clock's error); 0 otherwise */
     int agree;                       /* successive solutions that agreed
                                         ([campaign] agree_k) */
     unsigned long corr_received, corr_refused;
