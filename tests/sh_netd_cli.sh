@@ -51,6 +51,7 @@ usage "--client-id: expected 1-63 characters" --client-id 'a/b'
 usage "--publish: no observation FILE" --publish --radar A=40,116,50
 usage "--no-broker needs --store DIR" --publish --no-broker --radar A=40,116,50 x.csv
 usage "--cert and --key go together" --cert c.pem
+usage "--group: expected an integer in [1, 4]" --group 5
 # the man page and --help
 options_of <"$tmp/help" >"$tmp/help.opts"
 options_of <"$M" >"$tmp/man.opts"

@@ -45,6 +45,7 @@
 enum { EX_OK = 0, EX_DATA = 1, EX_USAGE = 2, EX_BROKER = 3, EX_INTERNAL = 6 };
 #define TOPIC_MAX 256
 #define NETD_CACHE 256            /* clusters whose linearisation --rolling keeps */
+#define NETD_GROUP_CACHE 64       /* ... per neighbourhood (a radar's own) */
 
 static const char usage_text[] =
     "usage: " PROG " [broker options] [solver options]\n"
@@ -99,7 +100,12 @@ static const char usage_text[] =
     "                      solve only what changed (sc_camp_update: within 1e-3\n"
     "                      sigma of a full solve; default: every update in full)\n"
     "  --each-pass         with --offline: one update per pass in time order, as\n"
-    "                      they would arrive, each timed (the cost per update)\n";
+    "                      they would arrive, each timed (the cost per update)\n"
+    "  --group N           a network of more than N radars (1-4, default 4, the\n"
+    "                      campaign's limit) is solved in neighbourhoods: each\n"
+    "                      radar's terms from a campaign of it, the references\n"
+    "                      and the radars sharing the most passes with it, N in\n"
+    "                      all; a new pass updates its radar's neighbourhood\n";
 
 /* split from usage_text: C99 caps a literal at 4095 characters */
 static const char usage_more[] =
@@ -158,6 +164,18 @@ typedef struct {
      * between updates (sc_camp_update), cleared when the first pass (the
      * force template's epoch) changes */
     int rolling, each_pass, n_clusters;
+    /* neighbourhood solves (--group): the group size; the radars whose
+     * passes changed since the last solve (by id); each radar's last
+     * corrections (the broker's retained state); with --rolling, a cache
+     * per centre radar; the corrections published so far */
+    int group, n_dirty, all_dirty, n_last, n_gc;
+    char dirty_radar[NETSTORE_MAX_RADARS][NETMSG_ID_MAX];
+    struct last_corr { char radar[NETMSG_ID_MAX]; char *text; size_t len; } last[NETSTORE_MAX_RADARS];
+    struct group_cache { char radar[NETMSG_ID_MAX]; sc_camp_cache cache; sc_camp_lin *lin;
+                         sc_epoch first; } *gc;
+    const sc_camp_cache *last_cache;
+    long n_corr_out;
+    double corr_bytes_out;
     /* the publisher's queue (--queue DIR): what was sent, by message id */
     const char *queue;
     double retry_for_s;
@@ -186,6 +204,15 @@ now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* this process's CPU time, s */
+static double
+cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -361,6 +388,8 @@ set_solver(netd *d, const char *opt, const char *v)
                : cli_check_range(opt, d->span_days, 0.0, 3650.0, "expected 0..3650 days");
     if (!strcmp(opt, "--campaign-iter"))
         return cli_parse_int(opt, v, 1, 1000, &d->camp_iter);
+    if (!strcmp(opt, "--group"))
+        return cli_parse_int(opt, v, 1, SC_CAMP_MAX_RADARS, &d->group);
     if (!strcmp(opt, "--radar"))
         return campin_add_radar(&d->in, v);
     return 1;
@@ -420,7 +449,7 @@ static const cli_opt netd_options[] = {
     {"--once", 0, CLI_FLAG}, {"--min-passes", 0, CLI_VALUE}, {"--timeout", 0, CLI_VALUE},
     {"--json", 0, CLI_VALUE}, {"--offline", 0, CLI_VALUE}, {"--link-window", 0, CLI_VALUE},
     {"--stm-degree", 0, CLI_VALUE}, {"--campaign-iter", 0, CLI_VALUE},
-    {"--span-days", 0, CLI_VALUE},
+    {"--span-days", 0, CLI_VALUE}, {"--group", 0, CLI_VALUE},
     {"--no-gate", 0, CLI_FLAG}, {"--rolling", 0, CLI_FLAG}, {"--each-pass", 0, CLI_FLAG},
     {"--gravity", 0, CLI_VALUE}, {"--no-sun-moon", 0, CLI_FLAG},
     {"--no-light-time", 0, CLI_FLAG}, {"--tag", 0, CLI_VALUE}, {"--eop", 0, CLI_VALUE},
@@ -743,6 +772,23 @@ parse_topic(const netd *d, const char *topic, char *radar, char *id)
     return NETMSG_KIND_NONE;
 }
 
+/* radar's passes changed (NULL: a description, every radar's) */
+static void
+mark_dirty(netd *d, const char *radar)
+{
+    int i;
+    if (!radar) {
+        d->all_dirty = 1;
+        return;
+    }
+    for (i = 0; i < d->n_dirty && strcmp(d->dirty_radar[i], radar); i++)
+        ;
+    if (i == d->n_dirty && d->n_dirty < NETSTORE_MAX_RADARS)
+        snprintf(d->dirty_radar[d->n_dirty++], NETMSG_ID_MAX, "%s", radar);
+    else if (i == d->n_dirty)
+        d->all_dirty = 1;
+}
+
 static void
 handle_message(netd *d, const char *topic, const char *buf, size_t len)
 {
@@ -777,6 +823,7 @@ handle_message(netd *d, const char *topic, const char *buf, size_t len)
     d->t_last_msg = now_s();
     if (o == NETSTORE_NEW || o == NETSTORE_REPLACED) {
         d->dirty = 1;
+        mark_dirty(d, kind == NETMSG_KIND_PASS ? radar : NULL);
         store_message(d, kind, radar, id, buf, len);
     }
 }
@@ -855,6 +902,10 @@ typedef struct {
     void *work;
     int status;
     double solve_s;
+    const int *member;            /* NULL, or the store's radars to solve */
+    int n_member;                 /* (a neighbourhood, ascending) */
+    sc_camp_cache *cache;         /* NULL, or the cache of --rolling */
+    sc_epoch *cache_first;        /* the first pass it was made with */
 } problem;
 
 static int
@@ -889,16 +940,22 @@ net_eop(void *ctx, sc_epoch t, double *dut1_s, double *xp_rad, double *yp_rad)
     return SC_OK;
 }
 
-/* the radars with a description, at most SC_CAMP_MAX_RADARS */
+/* the radars with a description (or those of pb->member), at most
+ * SC_CAMP_MAX_RADARS */
 static int
 setup_radars(problem *pb)
 {
     const netd *d = pb->d;
-    int i, k;
+    int i, k, m = 0;
     pb->n_radar = 0;
     for (i = 0; i < d->st.n_radar; i++) {
         const netmsg_radar *r = &d->st.radar[i].r;
         sc_camp_radar *q = &pb->radars[pb->n_radar];
+        if (pb->member) {
+            if (m == pb->n_member || pb->member[m] != i)
+                continue;
+            m++;
+        }
         if (pb->n_radar == SC_CAMP_MAX_RADARS) {
             fprintf(stderr, PROG ": more than %d radars: the campaign solves at most %d "
                     "(SC_CAMP_MAX_RADARS); radar %s left out\n", SC_CAMP_MAX_RADARS,
@@ -1024,7 +1081,7 @@ collect_passes(problem *pb)
         else
             waiting++;
     }
-    if (waiting)
+    if (waiting && !pb->member)
         say(d, "%d pass%s of radars without a description left out", waiting,
             waiting == 1 ? "" : "es");
     if (old)
@@ -1087,6 +1144,8 @@ solution_id(const netd *d, char *id, size_t n)
              d->no_gate, o->m.gravity, o->m.sun_moon, o->m.light_time,
              o->tag_given ? o->m.tag : -1, o->m.edit_k, o->eop.path ? o->eop.path : "",
              NETMSG_VERSION);
+    if (d->st.n_radar > d->group)     /* neighbourhoods: their size too */
+        snprintf(cfg + strlen(cfg), sizeof cfg - strlen(cfg), "|group %d", d->group);
     h = netmsg_digest(cfg, strlen(cfg), h);
     h = netmsg_digest(d->consider, sizeof d->consider, h);
     snprintf(id, n, "%016llx", (unsigned long long)h);
@@ -1113,12 +1172,12 @@ run_solve(problem *pb)
                 "passes (sc_camp_work_size)");
         return size ? EX_INTERNAL : EX_DATA;
     }
-    if (pb->d->lin && sc_time_diff(pb->src[0]->p.t_start, pb->d->cache_first) != 0.0) {
-        sc_camp_cache_clear(&pb->d->cache);
-        pb->d->cache_first = pb->src[0]->p.t_start;
+    if (pb->cache && sc_time_diff(pb->src[0]->p.t_start, *pb->cache_first) != 0.0) {
+        sc_camp_cache_clear(pb->cache);
+        *pb->cache_first = pb->src[0]->p.t_start;
     }
     pb->status = sc_camp_update(&pb->cfg, pb->radars, pb->n_radar, pb->cp, pb->n, pb->work, size,
-                                pb->d->lin ? &pb->d->cache : NULL, &pb->res);
+                                pb->cache, &pb->res);
     pb->solve_s = now_s() - t0;
     if (pb->status < 0)
         fprintf(stderr, PROG ": campaign solve: %s: %s\n", pb->status == SC_ENOCONV
@@ -1181,47 +1240,78 @@ print_corr(const netd *d, const netmsg_corr *c)
             ? " (the reference)" : "");
 }
 
+/* radar r's corrections encoded (*text malloc'd), shown, published
+ * (retained) and counted; EX_* */
+static int
+publish_radar(netd *d, const problem *pb, int r, char **text, size_t *n)
+{
+    netmsg_corr c;
+    char why[NETMSG_WHY_MAX] = "", topic[TOPIC_MAX];
+    int ex = EX_OK;
+    *text = NULL;
+    if (make_corr(pb, r, &c) < 0 || netmsg_encode_corr(&c, text, n, why, sizeof why) < 0) {
+        fprintf(stderr, PROG ": radar %s: corrections not encoded: %s\n", pb->rd[r]->r.radar,
+                why);
+        netmsg_corr_free(&c);
+        return EX_INTERNAL;
+    }
+    print_corr(d, &c);
+    snprintf(topic, sizeof topic, "%s/%s/corr", d->prefix, c.radar);
+    if (d->m && publish(d, topic, *text, *n, 1) < 0)
+        ex = EX_BROKER;
+    d->n_corr_out++;
+    d->corr_bytes_out += (double)*n;
+    netmsg_corr_free(&c);
+    return ex;
+}
+
+/* the solution object of --json: head, then the corrections texts[n] */
+static char *
+solution_json(const netd *d, double solve_s, char *const *texts, const size_t *lens, int n,
+              size_t *json_len)
+{
+    size_t cap = 256, len;
+    char *out = malloc(cap), *grown;
+    int r;
+    if (!out)
+        return NULL;
+    len = (size_t)snprintf(out, cap, "{\"schema\":\"" NETMSG_SCHEMA "\",\"version\":%d,"
+                           "\"kind\":\"solution\",\"solution\":\"%s\",\"solve_s\":%.3f,",
+                           NETMSG_VERSION, d->solution, solve_s);
+    if (d->st.n_radar > d->group)
+        len += (size_t)snprintf(out + len, cap - len, "\"group\":%d,", d->group);
+    len += (size_t)snprintf(out + len, cap - len, "\"corrections\":[");
+    for (r = 0; r < n; r++) {
+        if (!texts[r])
+            continue;
+        if (len + lens[r] + 8 > cap && (grown = realloc(out, cap = 2 * (len + lens[r] + 8))))
+            out = grown;
+        if (len + lens[r] + 8 <= cap) {
+            if (out[len - 1] != '[')
+                out[len++] = ',';
+            memcpy(out + len, texts[r], lens[r]);
+            len += lens[r];
+        }
+    }
+    memcpy(out + len, "]}\n", 4);
+    *json_len = len + 3;
+    return out;
+}
+
 /* every radar's corrections: published (retained) and kept for --json */
 static int
 publish_solution(netd *d, const problem *pb, char **json, size_t *json_len)
 {
-    size_t cap = 256, len = 0;
-    char *out = malloc(cap), why[NETMSG_WHY_MAX];
-    int r, ex = EX_OK;
-    if (!out)
-        return EX_INTERNAL;
-    len = (size_t)snprintf(out, cap, "{\"schema\":\"" NETMSG_SCHEMA "\",\"version\":%d,"
-                           "\"kind\":\"solution\",\"solution\":\"%s\",\"solve_s\":%.3f,"
-                           "\"corrections\":[", NETMSG_VERSION, d->solution, pb->solve_s);
-    for (r = 0; r < pb->n_radar; r++) {
-        netmsg_corr c;
-        char *text, topic[TOPIC_MAX], *grown;
-        size_t n;
-        if (make_corr(pb, r, &c) < 0 || netmsg_encode_corr(&c, &text, &n, why, sizeof why) < 0) {
-            fprintf(stderr, PROG ": radar %s: corrections not encoded: %s\n",
-                    pb->rd[r]->r.radar, why);
-            netmsg_corr_free(&c);
-            ex = EX_INTERNAL;
-            continue;
-        }
-        print_corr(d, &c);
-        snprintf(topic, sizeof topic, "%s/%s/corr", d->prefix, c.radar);
-        if (d->m && publish(d, topic, text, n, 1) < 0)
-            ex = EX_BROKER;
-        if (len + n + 8 > cap && (grown = realloc(out, cap = 2 * (len + n + 8))))
-            out = grown;
-        if (len + n + 8 <= cap) {
-            if (r > 0)
-                out[len++] = ',';
-            memcpy(out + len, text, n);
-            len += n;
-        }
-        free(text);
-        netmsg_corr_free(&c);
-    }
-    memcpy(out + len, "]}\n", 4);
-    *json = out;
-    *json_len = len + 3;
+    char *texts[SC_CAMP_MAX_RADARS];
+    size_t lens[SC_CAMP_MAX_RADARS];
+    int r, ex = EX_OK, e;
+    for (r = 0; r < pb->n_radar; r++)
+        if ((e = publish_radar(d, pb, r, &texts[r], &lens[r])) != EX_OK && ex != EX_INTERNAL)
+            ex = e;
+    if (!(*json = solution_json(d, pb->solve_s, texts, lens, pb->n_radar, json_len)))
+        ex = EX_INTERNAL;
+    for (r = 0; r < pb->n_radar; r++)
+        free(texts[r]);
     return ex;
 }
 
@@ -1238,6 +1328,247 @@ write_json(const netd *d, const char *text, size_t len)
     return cli_out_close(&o, ok) < 0 ? EX_DATA : EX_OK;
 }
 
+/* ---- neighbourhoods (--group) ------------------------------------------------ */
+
+static int
+is_reference(const netd *d, const netmsg_radar *r)
+{
+    return d->reference[0] ? !strcmp(d->reference, r->radar) : r->reference;
+}
+
+/* the angle between two sites seen from the Earth's centre (rad; a
+ * sphere is enough to order neighbours) */
+static double
+site_angle(const netmsg_radar *a, const netmsg_radar *b)
+{
+    double f1 = a->lat_deg * SC_DEG_RAD, f2 = b->lat_deg * SC_DEG_RAD;
+    double dl = (b->lon_deg - a->lon_deg) * SC_DEG_RAD;
+    double h = sin(0.5 * (f2 - f1)) * sin(0.5 * (f2 - f1)) +
+               cos(f1) * cos(f2) * sin(0.5 * dl) * sin(0.5 * dl);
+    return 2.0 * asin(sqrt(h < 1.0 ? h : 1.0));
+}
+
+typedef struct {
+    int radar, shared, ref;
+    double angle;
+    const char *id;
+} candidate;
+
+/* references first, then the most passes shared, the nearest, the id */
+static int
+candidate_order(const void *a, const void *b)
+{
+    const candidate *p = a, *q = b;
+    if (p->ref != q->ref)
+        return q->ref - p->ref;
+    if (p->shared != q->shared)
+        return q->shared - p->shared;
+    if (p->angle != q->angle)
+        return p->angle < q->angle ? -1 : 1;
+    return strcmp(p->id, q->id);
+}
+
+/* the store's radar of pass i within the span (its index), or -1 */
+static void
+pass_radars(const netd *d, int *ridx)
+{
+    const netstore *st = &d->st;
+    sc_epoch newest = {0, 0.0};
+    int i;
+    for (i = 0; i < st->n; i++)
+        if (i == 0 || sc_time_diff(st->pass[i].p.t_end, newest) > 0.0)
+            newest = st->pass[i].p.t_end;
+    for (i = 0; i < st->n; i++) {
+        const netstore_radar *r = netstore_find_radar(st, st->pass[i].p.radar);
+        ridx[i] = r && !(d->span_days > 0 && sc_time_diff(newest, st->pass[i].p.t_end) >
+                                                 d->span_days * 86400.0)
+                  ? (int)(r - st->radar) : -1;
+    }
+}
+
+/* radar x's neighbourhood: x, and of the radars that share a pass with it
+ * (a pass of the same target overlapping one of x's in time, within the
+ * span) the references, then those sharing the most passes (ties: the
+ * nearest, then the id), d->group in all.  member[] the store's indices,
+ * ascending; returns their number, -1 out of memory; *n_own x's passes */
+static int
+choose_group(const netd *d, int x, int *member, int *n_own)
+{
+    const netstore *st = &d->st;
+    int *ridx = malloc(((size_t)st->n + 1) * sizeof *ridx);
+    int *stamp = malloc(((size_t)st->n_radar + 1) * sizeof *stamp);
+    candidate *c = calloc((size_t)st->n_radar + 1, sizeof *c);
+    int i, j, k, n = 0, m;
+    if (!ridx || !stamp || !c)
+        return free(ridx), free(stamp), free(c), -1;
+    pass_radars(d, ridx);
+    for (k = 0; k < st->n_radar; k++) {
+        c[k].radar = k;
+        c[k].id = st->radar[k].r.radar;
+        c[k].angle = site_angle(&st->radar[x].r, &st->radar[k].r);
+        stamp[k] = -1;
+    }
+    *n_own = 0;
+    for (i = 0; i < st->n; i++) {
+        const netmsg_pass *p = &st->pass[i].p;
+        if (ridx[i] != x)
+            continue;
+        ++*n_own;
+        for (j = 0; j < st->n; j++) {
+            const netmsg_pass *q = &st->pass[j].p;
+            k = ridx[j];
+            if (k < 0 || k == x || stamp[k] == i || strcmp(p->target, q->target) ||
+                sc_time_diff(q->t_start, p->t_end) > 0.0 || sc_time_diff(p->t_start, q->t_end) > 0.0)
+                continue;
+            stamp[k] = i;
+            c[k].shared++;
+        }
+    }
+    for (k = 0; k < st->n_radar; k++)
+        if (k != x && c[k].shared > 0) {
+            c[n] = c[k];
+            c[n].ref = is_reference(d, &st->radar[k].r);
+            n++;
+        }
+    qsort(c, (size_t)n, sizeof *c, candidate_order);
+    member[0] = x;
+    for (m = 1; m < d->group && m - 1 < n; m++)
+        member[m] = c[m - 1].radar;
+    for (i = 1; i < m; i++)           /* ascending: the store's order */
+        for (j = i; j > 0 && member[j - 1] > member[j]; j--)
+            k = member[j], member[j] = member[j - 1], member[j - 1] = k;
+    free(ridx);
+    free(stamp);
+    free(c);
+    return m;
+}
+
+/* --rolling: the cache of radar id's neighbourhood (NULL without) */
+static sc_camp_cache *
+group_cache(netd *d, const char *id, sc_epoch **first)
+{
+    int i;
+    if (!d->rolling)
+        return NULL;
+    if (!d->gc && !(d->gc = calloc(NETSTORE_MAX_RADARS, sizeof *d->gc)))
+        return NULL;
+    for (i = 0; i < d->n_gc && strcmp(d->gc[i].radar, id); i++)
+        ;
+    if (i == d->n_gc) {
+        if (i == NETSTORE_MAX_RADARS || !(d->gc[i].lin = calloc(NETD_GROUP_CACHE,
+                                                                 sizeof *d->gc[i].lin)))
+            return NULL;
+        snprintf(d->gc[i].radar, sizeof d->gc[i].radar, "%s", id);
+        sc_camp_cache_init(&d->gc[i].cache, d->gc[i].lin, NETD_GROUP_CACHE);
+        d->n_gc++;
+    }
+    *first = &d->gc[i].first;
+    return &d->gc[i].cache;
+}
+
+/* radar id's last corrections kept (text taken over) */
+static void
+keep_last(netd *d, const char *id, char *text, size_t len)
+{
+    int i;
+    for (i = 0; i < d->n_last && strcmp(d->last[i].radar, id); i++)
+        ;
+    if (i == NETSTORE_MAX_RADARS) {
+        free(text);
+        return;
+    }
+    if (i == d->n_last)
+        snprintf(d->last[d->n_last++].radar, NETMSG_ID_MAX, "%s", id);
+    free(d->last[i].text);
+    d->last[i].text = text;
+    d->last[i].len = len;
+}
+
+/* radar x's neighbourhood solved, its corrections published */
+static int
+solve_group(netd *d, int x, double *solve_s)
+{
+    problem pb;
+    int member[SC_CAMP_MAX_RADARS], n_own, r, ex;
+    const char *id = d->st.radar[x].r.radar;
+    memset(&pb, 0, sizeof pb);
+    pb.d = d;
+    if ((pb.n_member = choose_group(d, x, member, &n_own)) < 0)
+        return EX_INTERNAL;
+    if (n_own == 0)
+        return EX_OK;                 /* no pass of its own in the span */
+    pb.member = member;
+    pb.cache = group_cache(d, id, &pb.cache_first);
+    ex = run_solve(&pb);
+    *solve_s += pb.solve_s;
+    if (ex == EX_OK) {
+        char *text, names[SC_CAMP_MAX_RADARS * (NETMSG_ID_MAX + 1)] = "";
+        size_t len;
+        for (r = 0; r < pb.n_radar; r++)
+            snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", r ? " " : "",
+                     pb.rd[r]->r.radar);
+        say(d, "radar %s: neighbourhood %s, %d passes, %.2f s: %d iterations, %d clusters, %s",
+            id, names, pb.n, pb.solve_s, pb.res.iterations, pb.res.n_clusters,
+            pb.res.converged ? "converged" : "not converged");
+        r = radar_index(&pb, id);
+        ex = publish_radar(d, &pb, r, &text, &len);
+        if (text)
+            keep_last(d, id, text, len);
+    } else {
+        fprintf(stderr, PROG ": radar %s: its neighbourhood's solve failed\n", id);
+    }
+    d->n_clusters = pb.res.n_clusters;
+    d->last_cache = pb.cache;
+    problem_free(&pb);
+    return ex;
+}
+
+static int
+is_dirty(const netd *d, const char *id)
+{
+    int i;
+    for (i = 0; i < d->n_dirty && strcmp(d->dirty_radar[i], id); i++)
+        ;
+    return d->all_dirty || i < d->n_dirty;
+}
+
+/* a network above the group size: the neighbourhood of every radar whose
+ * passes changed solved, its corrections published; --json: every
+ * radar's last corrections */
+static int
+solve_groups(netd *d)
+{
+    char **texts = calloc((size_t)d->st.n_radar + 1, sizeof *texts), *json;
+    size_t *lens = calloc((size_t)d->st.n_radar + 1, sizeof *lens), len;
+    double solve_s = 0.0;
+    int i, j, ex = EX_OK, e, n_solved = 0;
+    if (!texts || !lens)
+        return free(texts), free(lens), EX_INTERNAL;
+    say(d, "%d radars: in neighbourhoods of %d", d->st.n_radar, d->group);
+    for (i = 0; i < d->st.n_radar; i++)
+        if (is_dirty(d, d->st.radar[i].r.radar)) {
+            if ((e = solve_group(d, i, &solve_s)) != EX_OK && ex == EX_OK)
+                ex = e;
+            n_solved++;
+        }
+    d->n_dirty = d->all_dirty = 0;
+    for (i = 0; i < d->st.n_radar; i++)
+        for (j = 0; j < d->n_last; j++)
+            if (!strcmp(d->last[j].radar, d->st.radar[i].r.radar))
+                texts[i] = d->last[j].text, lens[i] = d->last[j].len;
+    if (!(json = solution_json(d, solve_s, texts, lens, d->st.n_radar, &len)))
+        ex = EX_INTERNAL;
+    else if ((e = write_json(d, json, len)) != EX_OK && ex == EX_OK)
+        ex = e;
+    say(d, "%d neighbourhoods solved in %.2f s", n_solved, solve_s);
+    free(json);
+    free(texts);
+    free(lens);
+    d->solved_key = netstore_key(&d->st);
+    d->solved_ok = ex == EX_OK;
+    return ex;
+}
+
 /* solve what the store holds, publish, write --json */
 static int
 solve_and_publish(netd *d)
@@ -1249,6 +1580,12 @@ solve_and_publish(netd *d)
     memset(&pb, 0, sizeof pb);
     pb.d = d;
     solution_id(d, d->solution, sizeof d->solution);
+    if (d->st.n_radar > d->group)
+        return solve_groups(d);
+    d->n_dirty = d->all_dirty = 0;
+    pb.cache = d->lin ? &d->cache : NULL;
+    pb.cache_first = &d->cache_first;
+    d->last_cache = pb.cache;
     say(d, "solving %d passes of %d radars (solution %s)", d->st.n, d->st.n_radar, d->solution);
     ex = run_solve(&pb);
     if (ex == EX_OK) {
@@ -1305,16 +1642,18 @@ cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* --each-pass: the passes of the store fed one at a time, in time order */
+/* --each-pass: the passes of the store fed one at a time, in time order
+ * (in neighbourhoods: each pass updates its radar's) */
 static int
 run_each_pass(netd *d)
 {
     netstore all = d->st;
     netstore_pass **order = malloc((size_t)all.n * sizeof *order + 1);
-    double *t = malloc((size_t)all.n * sizeof *t + 1), t0;
+    double *t = malloc((size_t)all.n * sizeof *t + 1), t0, c0, cpu_total = 0.0;
+    double *cpu = malloc((size_t)all.n * sizeof *cpu + 1);
     int i, ex = EX_OK, quiet = d->quiet;
-    if (!order || !t)
-        return free(order), free(t), EX_INTERNAL;
+    if (!order || !t || !cpu)
+        return free(order), free(t), free(cpu), EX_INTERNAL;
     netstore_init(&d->st);
     for (i = 0; i < all.n_radar; i++)
         netstore_put_radar(&d->st, &all.radar[i].r);
@@ -1322,25 +1661,38 @@ run_each_pass(netd *d)
         order[i] = &all.pass[i];
     qsort(order, (size_t)all.n, sizeof *order, cmp_time);
     d->quiet = 1;
+    d->n_dirty = d->all_dirty = 0;
     for (i = 0; i < all.n && ex == EX_OK; i++) {
+        const sc_camp_cache *cc;
         netstore_put_pass(&d->st, &order[i]->p);
+        mark_dirty(d, order[i]->p.radar);
         t0 = now_s();
+        c0 = cpu_s();
         ex = solve_and_publish(d);
         t[i] = now_s() - t0;
+        cpu[i] = cpu_s() - c0;
+        cpu_total += cpu[i];
+        cc = d->last_cache;
         if (!quiet)
             fprintf(stderr, PROG ": update %d: %d passes, %.3f s, %d clusters (%d reused, %d "
                     "warm, %d cold)\n", i + 1, d->st.n, t[i], d->n_clusters,
-                    d->lin ? d->cache.n_reused : 0, d->lin ? d->cache.n_warm : 0,
-                    d->lin ? d->cache.n_cold : d->n_clusters);
+                    cc ? cc->n_reused : 0, cc ? cc->n_warm : 0,
+                    cc ? cc->n_cold : d->n_clusters);
     }
     d->quiet = quiet;
-    qsort(t, (size_t)i, sizeof *t, cmp_double);
-    if (i > 0)
-        say(d, "%d updates: median %.3f s, largest %.3f s, the last %.3f s", i, t[i / 2],
-            t[i - 1], t[i - 1]);
+    if (i > 0) {
+        double last = t[i - 1];
+        qsort(t, (size_t)i, sizeof *t, cmp_double);
+        qsort(cpu, (size_t)i, sizeof *cpu, cmp_double);
+        say(d, "%d updates: median %.3f s, largest %.3f s, the last %.3f s; CPU median %.3f s, "
+            "largest %.3f s, total %.1f s; corrections out: %ld messages, %.0f bytes", i,
+            t[i / 2], t[i - 1], last, cpu[i / 2], cpu[i - 1], cpu_total, d->n_corr_out,
+            d->corr_bytes_out);
+    }
     netstore_free(&all);
     free(order);
     free(t);
+    free(cpu);
     return ex;
 }
 
@@ -1349,6 +1701,7 @@ run_offline(netd *d)
 {
     if (load_leap(d) < 0 || load_dir(d, d->offline) < 0)
         return EX_DATA;
+    d->all_dirty = 1;
     return d->each_pass ? run_each_pass(d) : solve_and_publish(d);
 }
 
@@ -1361,6 +1714,7 @@ run_solver(netd *d)
     if (load_leap(d) < 0 || open_dirs(d) < 0 || (d->store && load_dir(d, d->store) < 0))
         return EX_DATA;
     d->dirty = d->st.n > 0;
+    d->all_dirty = 1;
     d->t_last_msg = now_s();
     if ((ex = broker_open(d)) != EX_OK)
         return ex;
@@ -1655,6 +2009,7 @@ defaults(netd *d)
     d->link_window = -1.0;
     d->stm_degree = -1;
     d->span_days = 3.0;
+    d->group = SC_CAMP_MAX_RADARS;
     netstore_init(&d->st);
 }
 
@@ -1703,5 +2058,10 @@ main(int argc, char **argv)
     campin_free(&d.in);
     free(d.lin);
     free(d.sent);
+    for (st = 0; st < d.n_last; st++)
+        free(d.last[st].text);
+    for (st = 0; st < d.n_gc; st++)
+        free(d.gc[st].lin);
+    free(d.gc);
     return ex;
 }
