@@ -2,7 +2,9 @@
 # daemon/fuzz/run.sh - the daemon's libFuzzer harnesses (clang-14,
 # -fsanitize=fuzzer,address,undefined): fuzz_conf (selfcald.conf),
 # fuzz_state (passes.txt / corrections.txt), fuzz_fuse (the fusion
-# loaded from a state file), fuzz_ctl (the control socket's requests).
+# loaded from a state file), fuzz_ctl (the control socket's requests),
+# fuzz_netmsg (the network messages a broker delivers: support/netmsg.c;
+# only where json-c is installed).
 # The daemon's modules and the libraries under them are built by CMake
 # into WORK/build (selfcald_core, instrumented: -fsanitize=fuzzer-no-link,
 # address,undefined), each harness linked against them (and json-c and
@@ -24,6 +26,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 cc=${CC:-clang-14}
 names=(conf state fuse ctl)
+# the network messages: in libselfcal_support with SELFCAL_BUILD_NET (json-c)
+pkg-config --exists json-c 2>/dev/null && names+=(netmsg)
 
 
 build() {
@@ -47,6 +51,10 @@ build() {
     bg "$cc" "${flags[@]}" -o "$w/fuzz_fuse" "$here/fuzz_fuse.c" "${libs[@]}"
     bg "$cc" "${flags[@]}" -o "$w/fuzz_ctl" "$here/fuzz_ctl.c" "${libs[@]}"
     join
+    if pkg-config --exists json-c; then
+        bg "$cc" "${flags[@]}" -o "$w/fuzz_netmsg" "$here/fuzz_netmsg.c" "${libs[@]}"
+        join
+    fi
 }
 
 seeds() {
