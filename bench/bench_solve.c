@@ -13,11 +13,13 @@
  * same pass without noise: its biases must be the truth's to the model's
  * accuracy), so that a kernel change can be checked against every digit.
  * Wall clock (and the thread's CPU time beside it), one thread.
- * Usage: bench_solve [RUNS [quick]]   (default 21; quick: without 3)
+ * Usage: bench_solve [RUNS [quick [dt]]]   (default 21; quick: without 3;
+ * dt: the time-tag bias estimated too, a 1 ms prior, and printed)
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "selfcal/passsolve.h"
@@ -47,6 +49,20 @@ static sc_est_result g_last;
  * machine the wall clock counts the time the thread waited for a core */
 static double g_cpu;
 
+/* 1: estimate dT too (prior 0 +- 1 ms) */
+static int g_dt;
+
+static void
+est_config(scenario *s, sc_est_config *ec)
+{
+    scenario_est_config(s, ec);
+    if (g_dt) {
+        ec->estimate_dt = 1;
+        ec->prior[3] = 0.0;
+        ec->prior_sigma[3] = 1e-3;
+    }
+}
+
 static double
 cpu_now_s(void)
 {
@@ -75,7 +91,7 @@ median_solve(scenario *s, int runs, int *n_obs, int *iters)
     sc_traj_node *nodes;
     int first, n, k, cap;
     bench_central_600s(s->obs, s->n, &first, &n);
-    scenario_est_config(s, &ec);
+    est_config(s, &ec);
     cap = work_nodes(n);
     nodes = malloc((size_t)cap * sizeof(*nodes));
     if (!t || !tc || !nodes) {
@@ -116,7 +132,7 @@ median_npoint(scenario *s, int runs, int *n_np, int *iters)
     void *work;
     int first, n, k;
     bench_central_600s(s->obs, s->n, &first, &n);
-    scenario_est_config(s, &ec);
+    est_config(s, &ec);
     sc_pass_defaults(&pc);
     pc.prep_enable = 0;
     pc.npoint_min_obs = 0;
@@ -153,6 +169,9 @@ print_biases(const char *what)
     printf("    %-10s R0 %.9f +- %.9f m  A0 %.12f +- %.12f mrad  E0 %.12f +- %.12f mrad\n",
            what, g_last.bias[0], g_last.sigma[6], g_last.bias[1] * 1e3, g_last.sigma[7] * 1e3,
            g_last.bias[2] * 1e3, g_last.sigma[8] * 1e3);
+    if (g_last.np > 9)
+        printf("    %-10s dT %.12f +- %.12f ms\n", "", g_last.bias[3] * 1e3,
+               g_last.sigma[9] * 1e3);
 }
 
 static void
@@ -205,6 +224,7 @@ main(int argc, char **argv)
     static scenario s;
     static const double rates[3] = {1000.0 / 600.0, 10000.0 / 600.0, 100000.0 / 600.0};
     int runs = argc > 1 ? atoi(argv[1]) : 21, quick = argc > 2, n, it, k;
+    g_dt = argc > 3 && !strcmp(argv[3], "dt");
     double t;
     if (runs < 1)
         runs = 1;

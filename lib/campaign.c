@@ -1161,7 +1161,7 @@ lm_edit(sc_lm *lm)
 }
 
 static const sc_lm_ops camp_lm_ops = {
-    lm_step, lm_trial, lm_accept, lm_reject, NULL, NULL, lm_edit, NULL, lm_reevaluate
+    lm_step, lm_trial, lm_accept, lm_reject, NULL, NULL, lm_edit, NULL, lm_reevaluate, NULL
 };
 
 static void

@@ -1114,6 +1114,11 @@ typedef struct {
     unsigned char *fl_acc;    /* the flags of p's evaluation (ev), and */
     unsigned char *fl_try;    /* where the next evaluation writes (c->flags);
                                  both NULL without edit or c->fl_spare */
+    int stale;                /* 1: p was moved by a converged step without
+                                 being evaluated (lm_settle), ev is the
+                                 evaluation one step before */
+    double reach;             /* that step's length in the normal matrix's
+                                 metric, sqrt(dp' N dp) */
 } est_state;
 
 /* the evaluation in c->flags became the current point's */
@@ -1237,7 +1242,94 @@ lm_reevaluate(sc_lm *lm)
     int stt = evaluate(s->c, s->p, &s->ev);
     flags_accepted(s);
     lm->cost = s->ev.cost;
+    s->stale = 0;
     return stt;
+}
+
+/*
+ * Convergence without the last evaluation.  The converged Gauss-Newton
+ * step (below conv_tol formal sigmas) used to be evaluated only to be
+ * accepted: its cost is not compared, and what the evaluation gave was the
+ * normal matrix, the residual statistics and the edit flags one tiny step
+ * further.  Now the point moves by the step (the same state as before, bit
+ * for bit) and keeps the evaluation it was computed from: the covariance
+ * is the last linearisation's (a step of 1e-3 sigma changes it by far less
+ * than 1e-6 of itself), the edit flags and counts are the same whenever no
+ * residual can cross a threshold over the step (same_set), the residual
+ * statistics (rms, mean, chi2) are those one step before.  Whatever needs
+ * the residuals at the new point (an edit round that may change the set,
+ * a reweighting round) first evaluates there (lm_refresh), so that every
+ * later iterate is the one of the full evaluation.
+ */
+static int
+lm_settle(sc_lm *lm, double pred)
+{
+    est_state *s = lm->ctx;
+    step_apply(s->c, s->p, s->dp, s->ptry);
+    memcpy(s->p, s->ptry, sizeof(s->p));
+    s->stale = 1;
+    s->reach = sqrt(fabs(pred));
+    return 1;
+}
+
+/*
+ * 1 if, over the step that left ev stale, no residual can cross thr[]: ev
+ * had no edited component and every used one is below thr by more than it
+ * can move.  A used row h (weight w = 1/sig^2, a row of N) has leverage
+ * w h'N^-1 h <= 1, so |h'dp| <= sig sqrt(dp'N dp) = sig reach (the step
+ * is linear to far better than the factor 2 allowed for).
+ */
+static int
+same_set(const est_state *s, const double thr[3])
+{
+    const est_ctx *c = s->c;
+    int i;
+    for (i = 0; i < 3; i++) {
+        double m = 2.0 * c->sig[i] * s->reach;
+        if (s->ev.edited[i] > 0)
+            return 0;
+        if (s->ev.used[i] > 0 && !(s->ev.maxabs[i] + m < thr[i]))
+            return 0;
+    }
+    return 1;
+}
+
+/* the residuals at p itself, when ev is stale: the evaluation the
+ * converged step had before (lm_settle) */
+static int
+lm_refresh(sc_lm *lm)
+{
+    est_state *s = lm->ctx;
+    int stt;
+    if (!s->stale)
+        return SC_OK;
+    stt = lm_reevaluate(lm);
+    if (stt < 0)
+        s->stale = 2;   /* failed: sc_estimate reports it */
+    return stt;
+}
+
+/* would lm_edit's new thresholds (at ev, moved by at most m, lowered
+ * by edit_k m) be certain to leave the set as it is */
+static int
+same_set_new(const est_state *s)
+{
+    const est_ctx *c = s->c;
+    double thr[3];
+    int i;
+    if (!(c->ec->edit_k > 0))
+        return 1;
+    for (i = 0; i < 3; i++) {
+        double r = comp_rms(&s->ev, i), m = 2.0 * c->sig[i] * s->reach;
+        thr[i] = c->ec->edit_k * ((r > c->sig[i] ? r : c->sig[i]) - m);
+    }
+    return same_set(s, thr);
+}
+
+static int
+reweight_pending(const est_state *s)
+{
+    return s->c->ec->weights_from_data && !s->reweighted;
 }
 
 static const sc_lm_ops est_lm_sub_ops;
@@ -1290,6 +1382,9 @@ static int
 lm_edit(sc_lm *lm)
 {
     est_state *s = lm->ctx;
+    if (s->stale && (reweight_pending(s) || !same_set(s, s->c->thr) || !same_set_new(s)) &&
+        lm_refresh(lm) < 0)
+        return 0;   /* sc_estimate sees the stale point and fails it */
     return s->c->ec->edit_k > 0 && update_thresholds(s->c, &s->ev);
 }
 
@@ -1299,8 +1394,10 @@ lm_reweight(sc_lm *lm)
     est_state *s = lm->ctx;
     est_ctx *c = s->c;
     int i;
-    if (!c->ec->weights_from_data || s->reweighted)
+    if (!reweight_pending(s))
         return 0;
+    if (lm_refresh(lm) < 0)
+        return 0;   /* as in lm_edit */
     for (i = 0; i < 3; i++) {
         double r = comp_rms(&s->ev, i);
         if (r > 0.0)
@@ -1313,12 +1410,12 @@ lm_reweight(sc_lm *lm)
 
 static const sc_lm_ops est_lm_ops = {
     lm_step, lm_trial, lm_accept, NULL, lm_rescue, lm_end_stage,
-    lm_edit, lm_reweight, lm_reevaluate
+    lm_edit, lm_reweight, lm_reevaluate, lm_settle
 };
 
 /* the subsample's iteration after the first stage (lm_end_stage) */
 static const sc_lm_ops est_lm_sub_ops = {
-    lm_step, lm_trial, lm_accept, NULL, lm_rescue, NULL, NULL, NULL, lm_reevaluate
+    lm_step, lm_trial, lm_accept, NULL, lm_rescue, NULL, NULL, NULL, lm_reevaluate, lm_settle
 };
 
 int
@@ -1562,11 +1659,17 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
     res->iterations = lm.iterations + s.sub_iterations;
     res->iterations_orbit = lm.iterations_stage;
     res->converged = lm.converged;
+    if (s.stale == 1 && !same_set(&s, c.thr))
+        lm_refresh(&lm);   /* the edit rounds used up: the flags at p */
+    if (s.stale == 2)
+        return res->why = "model evaluation failed at the last iterate", SC_ENOCONV;
     if (stt == SC_ESINGULAR)
         return res->why = "unobservable or ill-conditioned: normal matrix singular", stt;
     if (stt == SC_EINVAL)
         return res->why = "non-finite residual", stt;
-    /* covariance at the last iterate (undamped) */
+    /* covariance from the last evaluation (undamped): the last iterate's,
+     * or, converged without evaluating the last step (lm_settle), the
+     * iterate's one step before */
     if (solve_step(&c, s.p, &s.ev, 0.0, dp, cov, &rc) < 0) {
         res->rcond = rc;
         res->why = "unobservable or ill-conditioned: normal matrix singular at the last iterate";
@@ -1578,6 +1681,10 @@ sc_estimate(const sc_est_config *ec, const sc_station *st,
          * was, so a repeat would give the same flags and sums */
         if (s.fl_acc != edit)
             memcpy(edit, s.fl_acc, (size_t)n);
+    } else if (edit && s.stale) {
+        /* converged without evaluating the last step (lm_settle): nothing
+         * was edited and nothing crossed a threshold over it (same_set) */
+        memset(edit, 0, (size_t)n);
     } else if (edit) {
         /* flags of the accepted iterate (the trials' were not kept) */
         c.flags = edit;

@@ -25,6 +25,14 @@ iterate(sc_lm *lm, int *done)
     st = ops->step(lm, &q, &pred);
     if (st < 0)
         return st;
+    if (!lm->staged && lm->lambda == 0.0 && q < lm->conv_tol && ops->settle &&
+        ops->settle(lm, pred)) {
+        /* a negligible Gauss-Newton step, taken without evaluating it
+         * (the problem keeps the last linearisation, and evaluates should
+         * a round after convergence need the residuals at the new point) */
+        *done = 1;
+        return SC_OK;
+    }
     st = ops->trial(lm, &tc);
     if (st < 0 && st != SC_EDOMAIN && st != SC_ESTEP)
         return st;

@@ -7,7 +7,8 @@
  * 10 from LM_LAMBDA_START on a worse trial, down by 10 and to 0 below
  * 1e-7 on a better one, failure beyond LM_LAMBDA_MAX), which trial is
  * accepted, the convergence tests (an undamped step below conv_tol formal
- * sigmas; or a step below 1e-3 sigma with the cost flat to 1e-12), an
+ * sigmas, taken unevaluated when the problem has a settle callback; or a
+ * step below 1e-3 sigma with the cost flat to 1e-12), an
  * optional first stage (some parameters held, ended when the fit improves
  * by less than 10 %), the edit rounds after convergence (at most
  * SC_LM_MAX_EDIT_ROUNDS) and a re-weighting round.  The problem owns the
@@ -60,6 +61,12 @@ typedef struct {
     /* reevaluate: evaluate at the current point after an edit or reweight
      * round (thresholds or weights changed); set lm->cost */
     int (*reevaluate)(sc_lm *lm);
+    /* settle (may be NULL): an undamped step below conv_tol outside the
+     * first stage (convergence): move the current point by it without
+     * evaluating there and return 1 (the problem's edit, reweight and
+     * reevaluate then stand on the last evaluation or make a new one), or
+     * return 0 to have it evaluated as a trial.  pred as for rescue. */
+    int (*settle)(sc_lm *lm, double pred);
 } sc_lm_ops;
 
 struct sc_lm {

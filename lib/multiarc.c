@@ -753,7 +753,7 @@ lm_edit(sc_lm *lm)
 
 /* no first stage, second-order correction or re-weighting (yet) */
 static const sc_lm_ops ma_lm_ops = {
-    lm_step, lm_trial, lm_accept, lm_reject, NULL, NULL, lm_edit, NULL, lm_reevaluate
+    lm_step, lm_trial, lm_accept, lm_reject, NULL, NULL, lm_edit, NULL, lm_reevaluate, NULL
 };
 
 /* new k-sigma thresholds; 1 if the edited set would change */

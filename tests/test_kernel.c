@@ -11,7 +11,14 @@
  *    motion (computed once per solve) and the spare edit flags (no repeat
  *    evaluation at the solution) equals the solve without it, every byte
  *    of the result and of the edit flags: converged, edited, stopped
- *    early; with dT estimated (no per-tag cache) too.
+ *    early; with dT estimated (no per-tag cache) too;
+ *  - the converged step is no longer evaluated (estimate.c, lm_settle):
+ *    the reported state is the one the evaluated step gave, and its
+ *    covariance (from the evaluation one step before) equals, to 1e-6 of
+ *    every sigma, the one of the old, exact method (the residuals and
+ *    normal matrix evaluated at the reported state itself, here by a warm
+ *    start from it: its first evaluation is at that state, bit for bit);
+ *    a solve stopped one iteration short still reports not converged.
  * The seed's scenario (tools/common/scenario.h): J2..J6, RKF78, 20 Hz.
  */
 #include <math.h>
@@ -234,6 +241,96 @@ test_estimate_same(void **state)
     compare(&ec, SC_OK);
 }
 
+/* |a - b| within tol of sigma, for every parameter */
+static double
+worst_sigma(const sc_est_result *a, const double *va, const double *vb)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < a->np; i++) {
+        double d = fabs(va[i] - vb[i]) / a->sigma[i];
+        if (d > m)
+            m = d;
+    }
+    return m;
+}
+
+/* the parameters of a result: the state, then the biases */
+static void
+params(const sc_est_result *r, double p[SC_NP_MAX])
+{
+    int i;
+    for (i = 0; i < r->np; i++)
+        p[i] = i < 6 ? r->x0[i] : r->bias[i - 6];
+}
+
+static void
+check_settled(sc_est_config *ec)
+{
+    sc_est_result a, ref;
+    sc_est_config wc = *ec;
+    unsigned char *ea = malloc((size_t)g_n), *eb = malloc((size_t)g_n);
+    double pa[SC_NP_MAX], pr[SC_NP_MAX], db, ds;
+    int k, it;
+    assert_non_null(ea);
+    assert_non_null(eb);
+    assert_int_equal(solve(ec, NODES, &a, ea), SC_OK);
+    assert_true(a.converged);
+    /* the reference: everything evaluated at the reported state itself
+     * (a warm start evaluates there first; its converged step is not
+     * evaluated, so its covariance and residuals are that state's) */
+    wc.warm_start = 1;
+    for (k = 0; k < 4; k++)
+        wc.start_bias[k] = a.bias[k];
+    memset(&ref, 0, sizeof ref);
+    memset(eb, 0, (size_t)g_n);
+    assert_int_equal(sc_estimate(&wc, &g_s.st, &g_s.fr_est, g_s.obs + g_first, g_n, a.x0,
+                                 g_nodes, NODES, eb, &ref), SC_OK);
+    assert_int_equal(ref.iterations, 1);
+    assert_int_equal(ref.np, a.np);
+    params(&a, pa);
+    params(&ref, pr);
+    db = worst_sigma(&a, pa, pr);
+    ds = worst_sigma(&a, a.sigma, ref.sigma);
+    assert_true(db < 1e-6);
+    assert_true(ds < 1e-6);
+    for (k = 0; k < 3; k++) {
+        assert_int_equal(a.n_used[k], ref.n_used[k]);
+        assert_int_equal(a.n_edited[k], ref.n_edited[k]);
+        assert_true(fabs(a.rms[k] - ref.rms[k]) <= 1e-6 * ref.rms[k]);
+    }
+    assert_memory_equal(ea, eb, (size_t)g_n);
+    printf("  np %d: %d iterations; at the reported state: the state %.1e sigma, the sigmas "
+           "%.1e sigma away\n", a.np, a.iterations, db, ds);
+    /* one iteration short: not converged, and said so */
+    it = a.iterations;
+    wc = *ec;
+    wc.max_iter = it - 1;
+    assert_int_equal(solve(&wc, NODES, &ref, eb), SC_ENOCONV);
+    assert_false(ref.converged);
+    assert_string_equal(ref.why, "not converged within the iteration limit");
+    wc.max_iter = it;
+    assert_int_equal(solve(&wc, NODES, &ref, eb), SC_OK);
+    assert_true(ref.converged);
+    assert_memory_equal(ref.bias, a.bias, sizeof a.bias);
+    free(ea);
+    free(eb);
+}
+
+static void
+test_settled(void **state)
+{
+    sc_est_config ec;
+    (void)state;
+    setup_once();
+    scenario_est_config(&g_s, &ec);
+    check_settled(&ec);
+    ec.estimate_dt = 1;
+    ec.prior[3] = 0.0;
+    ec.prior_sigma[3] = 1e-3;
+    check_settled(&ec);
+}
+
 int
 main(void)
 {
@@ -241,6 +338,7 @@ main(void)
         cmocka_unit_test(test_predict_at),
         cmocka_unit_test(test_traj_hint),
         cmocka_unit_test(test_estimate_same),
+        cmocka_unit_test(test_settled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
