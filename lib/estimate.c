@@ -1344,10 +1344,11 @@ static const sc_lm_ops est_lm_sub_ops;
  * subsample until converged (no editing: the thresholds stay as they are),
  * then every observation.  The full data then start a few of the
  * subsample's sigmas from their own solution, inside Gauss-Newton's
- * quadratic convergence, and need three or four evaluations instead of
- * five (noise-free: two); the fixed point is the same (bench_solve: the
- * biases and sigmas agree to 1e-7 sigma).  Should the subsample's iteration fail, the full data go on
- * from where the first stage ended.
+ * quadratic convergence, and need three evaluations on the bench's noisy
+ * pass, one on its noise-free one (the converged step is not evaluated:
+ * lm_settle); the fixed point is the same (bench_solve:
+ * the biases and sigmas agree to 1e-7 sigma).  Should the subsample's
+ * iteration fail, the full data go on from where the first stage ended.
  */
 static int
 lm_end_stage(sc_lm *lm)
