@@ -375,39 +375,30 @@ add_priors(const est_ctx *c, const double p[], sc_normal *ne, double *chi2)
     }
 }
 
-/* residuals and partial rows of observation j; returns status */
+/* residuals and the prediction of observation j (its partials are the
+ * rows: [pr->dh_dx0[i], the unit vector of bias i, (-pr->rate[i]: dT)]);
+ * returns status */
 static int
-obs_rows(const est_ctx *c, const double p[], int j, double r[3],
-         double h[3][SC_NP_MAX])
+obs_rows(const est_ctx *c, const double p[], int j, double r[3], sc_obs_pred *pr)
 {
     const sc_obs *o = &c->obs[j];
     double dt = c->np > 9 ? p[SC_P_DT] : 0.0;
     double t = sc_time_diff(o->t, c->fr->t0) - dt;
-    sc_obs_pred pr;
-    int i, k, stt;
+    int stt;
 
     if (c->kin) {
         sc_obs_station *ks = &c->kin[j];
         if (!(ks->t_s == t) && (stt = sc_obs_station_at(c->fr, c->st, t, ks)) < 0)
             return stt;
-        stt = sc_obs_predict_at(&c->ec->obs, c->st, c->fr, &c->tr, ks, c->want, &pr);
+        stt = sc_obs_predict_at(&c->ec->obs, c->st, c->fr, &c->tr, ks, c->want, pr);
     } else {
-        stt = sc_obs_predict(&c->ec->obs, c->st, c->fr, &c->tr, t, c->want, &pr);
+        stt = sc_obs_predict(&c->ec->obs, c->st, c->fr, &c->tr, t, c->want, pr);
     }
     if (stt < 0)
         return stt;
-    r[0] = o->range_m - (pr.range_m + p[SC_P_R0]);
-    r[1] = sc_wrap_pi(o->az_rad - (pr.az_rad + p[SC_P_A0]));
-    r[2] = o->el_rad - (pr.el_rad + p[SC_P_E0]);
-    for (i = 0; i < 3; i++) {
-        for (k = 0; k < 6; k++)
-            h[i][k] = pr.dh_dx0[i][k];
-        for (k = 6; k < c->np; k++)
-            h[i][k] = 0.0;
-        h[i][6 + i] = 1.0;
-        if (c->np > 9)
-            h[i][SC_P_DT] = -pr.rate[i];
-    }
+    r[0] = o->range_m - (pr->range_m + p[SC_P_R0]);
+    r[1] = sc_wrap_pi(o->az_rad - (pr->az_rad + p[SC_P_A0]));
+    r[2] = o->el_rad - (pr->el_rad + p[SC_P_E0]);
     return SC_OK;
 }
 
@@ -425,12 +416,15 @@ component_missing(const sc_obs *o, int i)
  * columns' zeros (21 + 6 + 1 multiply-adds instead of 45, 55 with dT),
  * and the rows fused: each element of the state block is loaded and
  * stored once per observation, its terms added in the component order,
- * so the sums are bit for bit those of the rows one after the other.
+ * so the sums are bit for bit those of the rows one after the other (all
+ * three components, the common case, written out: the same sums in the
+ * same order, without the index table).
  */
 static void
-add_rows(sc_normal *ne, double h[3][SC_NP_MAX], const double r[3], const double w[3],
+add_rows(sc_normal *ne, const sc_obs_pred *pr, const double r[3], const double w[3],
          unsigned used)
 {
+    const double (*h)[6] = pr->dh_dx0;
     double wg[3][6];
     int a, b, i, m = 0, id[3];
     for (i = 0; i < 3; i++) {
@@ -441,14 +435,40 @@ add_rows(sc_normal *ne, double h[3][SC_NP_MAX], const double r[3], const double 
             wg[i][a] = w[i] * h[i][a];
     }
     if (m == 3) {
-        for (a = 0; a < 6; a++)
+        /* every sum in the order of the general case below */
+        for (a = 0; a < 6; a++) {
+            double wa0 = wg[0][a], wa1 = wg[1][a], wa2 = wg[2][a];
             for (b = 0; b <= a; b++) {
                 double v = ne->n[a][b];
-                v += wg[0][a] * h[0][b];
-                v += wg[1][a] * h[1][b];
-                v += wg[2][a] * h[2][b];
+                v += wa0 * h[0][b];
+                v += wa1 * h[1][b];
+                v += wa2 * h[2][b];
                 ne->n[a][b] = v;
             }
+            ne->b[a] = ((ne->b[a] + wa0 * r[0]) + wa1 * r[1]) + wa2 * r[2];
+        }
+        for (i = 0; i < 3; i++) {
+            double *nb = ne->n[6 + i];
+            for (a = 0; a < 6; a++)
+                nb[a] += wg[i][a];
+            nb[6 + i] += w[i];
+            ne->b[6 + i] += w[i] * r[i];
+        }
+        if (ne->np > 9) {
+            double *nd = ne->n[SC_P_DT];
+            for (i = 0; i < 3; i++) {
+                double d = -pr->rate[i], wd = w[i] * d;
+                for (a = 0; a < 6; a++)
+                    nd[a] += wd * h[i][a];
+                nd[6 + i] += wd;
+                nd[SC_P_DT] += wd * d;
+                ne->b[SC_P_DT] += wd * r[i];
+            }
+        }
+        for (i = 0; i < 3; i++)
+            ne->chi2 += w[i] * r[i] * r[i];
+        ne->n_rows += 3;
+        return;
     } else {
         for (a = 0; a < 6; a++)
             for (b = 0; b <= a; b++)
@@ -468,7 +488,7 @@ add_rows(sc_normal *ne, double h[3][SC_NP_MAX], const double r[3], const double 
     if (ne->np > 9) {
         for (i = 0; i < m; i++) {
             int k = id[i];
-            double d = h[k][SC_P_DT], wd = w[k] * d;
+            double d = -pr->rate[k], wd = w[k] * d;
             for (a = 0; a < 6; a++)
                 ne->n[SC_P_DT][a] += wd * h[k][a];
             ne->n[SC_P_DT][6 + k] += wd;
@@ -524,10 +544,11 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
     if (stt < 0)
         return stt;
     for (j = 0; j < c->n; j += c->stride) {
-        double r[3], h[3][SC_NP_MAX];
+        double r[3];
+        sc_obs_pred pr;
         unsigned char fl = 0;
         unsigned used = 0;
-        stt = obs_rows(c, p, j, r, h);
+        stt = obs_rows(c, p, j, r, &pr);
         if (stt < 0)
             return stt;
         for (i = 0; i < 3; i++) {
@@ -550,7 +571,7 @@ evaluate(est_ctx *c, const double p[], est_eval *ev)
                 ev->maxabs[i] = fabs(r[i]);
             ev->used[i]++;
         }
-        add_rows(&ev->ne, h, r, c->w, used);
+        add_rows(&ev->ne, &pr, r, c->w, used);
         if (c->flags)
             c->flags[j] = fl;
     }
