@@ -1664,8 +1664,10 @@ run_each_pass(netd *d)
     d->n_dirty = d->all_dirty = 0;
     for (i = 0; i < all.n && ex == EX_OK; i++) {
         const sc_camp_cache *cc;
-        netstore_put_pass(&d->st, &order[i]->p);
-        mark_dirty(d, order[i]->p.radar);
+        char radar[NETMSG_ID_MAX];
+        snprintf(radar, sizeof radar, "%s", order[i]->p.radar);
+        netstore_put_pass(&d->st, &order[i]->p);      /* takes the pass over */
+        mark_dirty(d, radar);
         t0 = now_s();
         c0 = cpu_s();
         ex = solve_and_publish(d);

@@ -14,13 +14,16 @@
 # and the cost per update as the passes arrive one at a time, with
 # --rolling and without (median, largest, CPU), with the corrections
 # published (messages and bytes out).  Not a test: about 10 minutes on the
-# 2-core machine.  NETD_GROUP=N: another group size; NETD_KEEP=DIR: keep
-# the store and the solutions there.
+# 2-core machine.  NETD_GROUP=N: another group size; NETD_TERMS=LIST the
+# terms estimated (e.g. zero: R0, IA, IE); NETD_KEEP=DIR: keep the store
+# and the solutions there.
 set -euo pipefail
 B=$(cd "${1:?usage: fifty.sh BUILD_DIR}" && pwd)
 top=$(cd "$(dirname "$0")/../.." && pwd)
 S=$B/tools/selfcal-sim N=$B/tools/selfcal-netd
 G=${NETD_GROUP:-4}
+T=()
+[ -z "${NETD_TERMS:-}" ] || T=(--terms "$NETD_TERMS")
 tmp=${NETD_KEEP:-$(mktemp -d)}
 [ -n "${NETD_KEEP:-}" ] || trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp"
@@ -52,7 +55,7 @@ while read -r n lat lon r0 a0 e0 ref; do
          --rate 2 --min-pass 240 --sigma 5,0.14,0.14 --bias "$r0,$a0,$e0" --seed $seed \
          -o "$n.csv" 2>/dev/null
     "$N" --publish --no-broker --store st --radar "$n=$lat,$lon,50$r" --normal-points 5,0 \
-         "$n.csv@$n@s1" -q
+         "${T[@]}" "$n.csv@$n@s1" -q
 done <sites.txt
 np=$(ls st | grep -c '@pass@') nd=$(ls st | grep -c '@desc')
 bp=$(cat st/*@pass@* | wc -c) bd=$(cat st/*@desc* | wc -c)

@@ -6,8 +6,11 @@
 # seed's noise, 5-s normal points.  Prints: the messages' sizes, the
 # offline equivalence of selfcal-netd's full solve with selfcal-campaign's
 # (netd_compare.py), and the cost per update as the passes arrive one at
-# a time, with and without --rolling (selfcal-netd --offline --each-pass).
-# Not a test: about 5 minutes on the 2-core machine.
+# a time, with and without --rolling (selfcal-netd --offline --each-pass),
+# and what neighbourhoods of three radars (--group 3) lose against the
+# joint solve (group_compare.py: each term's difference in the joint
+# sigmas, the sigma ratio).  Not a test: about 5 minutes on the 2-core
+# machine.
 set -euo pipefail
 B=$(cd "${1:?usage: run.sh BUILD_DIR}" && pwd)
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -43,3 +46,5 @@ python3 "$top/tests/netd_compare.py" camp.json n.json 1e-6
 "$N" --offline st --each-pass --rolling --json r.json 2>&1 | grep -E "updates:|update [0-9]+:" | tail -4
 python3 "$top/tests/netd_compare.py" camp.json r.json 1e-3
 "$N" --offline st --each-pass --json f.json 2>&1 | grep -E "updates:" || true
+"$N" --offline st --group 3 --json g3.json 2>&1 | grep -E "neighbourhood " || true
+python3 "$top/bench/net/group_compare.py" n.json g3.json
