@@ -45,7 +45,8 @@ done
 for run in 1 2; do
     "$N" --offline st --json "s$run.json" 2>"s$run.err" || fail "solve $run: exit $?"
 done
-grep -q "5 radars: in neighbourhoods of 4" s1.err || fail "no neighbourhood solve: $(head -3 s1.err)"
+grep -q "5 radars: in neighbourhoods of 4" s1.err ||
+    fail "no neighbourhood solve: $(head -3 s1.err)"
 grep -q "more than 4 radars" s1.err && fail "a radar left out: $(grep 'left out' s1.err)"
 python3 - s1.json s2.json truth.txt st <<'PY' || fail "the solution (above)"
 import glob, json, re, sys

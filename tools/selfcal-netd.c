@@ -170,7 +170,8 @@ typedef struct {
      * per centre radar; the corrections published so far */
     int group, n_dirty, all_dirty, n_last, n_gc;
     char dirty_radar[NETSTORE_MAX_RADARS][NETMSG_ID_MAX];
-    struct last_corr { char radar[NETMSG_ID_MAX]; char *text; size_t len; } last[NETSTORE_MAX_RADARS];
+    struct last_corr { char radar[NETMSG_ID_MAX]; char *text; size_t len; }
+        last[NETSTORE_MAX_RADARS];
     struct group_cache { char radar[NETMSG_ID_MAX]; sc_camp_cache cache; sc_camp_lin *lin;
                          sc_epoch first; } *gc;
     const sc_camp_cache *last_cache;
@@ -1418,8 +1419,9 @@ choose_group(const netd *d, int x, int *member, int *n_own)
             const netmsg_pass *q = &st->pass[j].p;
             k = ridx[j];
             if (k < 0 || k == x || stamp[k] == i || strcmp(p->target, q->target) ||
-                sc_time_diff(q->t_start, p->t_end) > 0.0 || sc_time_diff(p->t_start, q->t_end) > 0.0)
-                continue;
+                sc_time_diff(q->t_start, p->t_end) > 0.0 ||
+                sc_time_diff(p->t_start, q->t_end) > 0.0)
+                continue;             /* not a shared pass, or counted */
             stamp[k] = i;
             c[k].shared++;
         }

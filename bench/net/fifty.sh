@@ -65,7 +65,8 @@ echo "into the broker: $np pass records, $bp bytes ($((bp / np)) per pass, $pts 
 python3 - "$tmp/st" <<'PY'
 import collections, glob, json, sys
 n = collections.Counter(json.load(open(f))["radar"] for f in glob.glob(sys.argv[1] + "/*@pass@*"))
-print("passes per radar: %d to %d (%d radars with passes)" % (min(n.values()), max(n.values()), len(n)))
+print("passes per radar: %d to %d (%d radars with passes)"
+      % (min(n.values()), max(n.values()), len(n)))
 PY
 tm() { /usr/bin/time -f "$1: %e s wall, %U s user, peak RSS %M kB" "${@:2}"; }
 tm "full solve (a neighbourhood per radar)" "$N" --offline st --group "$G" --json full.json \

@@ -40,7 +40,7 @@ NP=(--normal-points 5,0)
     "${files[@]}" --json camp.json -q 2>&1 | tail -1
 mkdir st
 "$N" --publish --no-broker --store st "${radars[@]}" "${NP[@]}" "${files[@]}" -q
-echo "messages: $(ls st | wc -l), $(du -sb st | cut -f1) bytes; pass records $(cat st/*.pass.* | wc -c) bytes for $(grep -o '\],\[' st/*.pass.* | wc -l) points"
+echo "messages: $(ls st | wc -l), $(du -sb st | cut -f1) bytes; pass records $(cat st/*@pass@* | wc -c) bytes for $(grep -o '\],\[' st/*@pass@* | wc -l) points"
 /usr/bin/time -f "selfcal-netd --offline: %e s wall, %U s user" "$N" --offline st --json n.json -q 2>&1 | tail -1
 python3 "$top/tests/netd_compare.py" camp.json n.json 1e-6
 "$N" --offline st --each-pass --rolling --json r.json 2>&1 | grep -E "updates:|update [0-9]+:" | tail -4
