@@ -1492,7 +1492,8 @@ solve_group(netd *d, int x, double *solve_s)
 {
     problem pb;
     int member[SC_CAMP_MAX_RADARS], n_own, r, ex;
-    const char *id = d->st.radar[x].r.radar;
+    char id[NETMSG_ID_MAX];
+    snprintf(id, sizeof id, "%s", d->st.radar[x].r.radar);
     memset(&pb, 0, sizeof pb);
     pb.d = d;
     if ((pb.n_member = choose_group(d, x, member, &n_own)) < 0)
@@ -1536,37 +1537,53 @@ is_dirty(const netd *d, const char *id)
 
 /* a network above the group size: the neighbourhood of every radar whose
  * passes changed solved, its corrections published; --json: every
- * radar's last corrections */
+ * radar's last corrections.  Between two neighbourhoods the broker's
+ * connection is served (a full solve of a large network takes minutes,
+ * beyond its keepalive): a message taken in then marks its radar for the
+ * next solve, and may move the store's indices, so the radars to solve
+ * are noted by id first */
 static int
 solve_groups(netd *d)
 {
-    char **texts = calloc((size_t)d->st.n_radar + 1, sizeof *texts), *json;
-    size_t *lens = calloc((size_t)d->st.n_radar + 1, sizeof *lens), len;
+    char (*centre)[NETMSG_ID_MAX] = calloc(NETSTORE_MAX_RADARS, sizeof *centre);
+    char **texts = NULL, *json = NULL;
+    size_t *lens = NULL, len = 0;
+    uint64_t key = netstore_key(&d->st);
     double solve_s = 0.0;
-    int i, j, ex = EX_OK, e, n_solved = 0;
-    if (!texts || !lens)
-        return free(texts), free(lens), EX_INTERNAL;
+    int i, j, n = 0, ex = EX_OK, e;
+    if (!centre)
+        return EX_INTERNAL;
     say(d, "%d radars: in neighbourhoods of %d", d->st.n_radar, d->group);
     for (i = 0; i < d->st.n_radar; i++)
-        if (is_dirty(d, d->st.radar[i].r.radar)) {
-            if ((e = solve_group(d, i, &solve_s)) != EX_OK && ex == EX_OK)
-                ex = e;
-            n_solved++;
-        }
+        if (is_dirty(d, d->st.radar[i].r.radar))
+            snprintf(centre[n++], NETMSG_ID_MAX, "%s", d->st.radar[i].r.radar);
     d->n_dirty = d->all_dirty = 0;
-    for (i = 0; i < d->st.n_radar; i++)
+    for (j = 0; j < n; j++) {
+        const netstore_radar *r = netstore_find_radar(&d->st, centre[j]);
+        if (!r)
+            continue;
+        solution_id(d, d->solution, sizeof d->solution);   /* of what it solves */
+        if ((e = solve_group(d, (int)(r - d->st.radar), &solve_s)) != EX_OK && ex == EX_OK)
+            ex = e;
+        if (d->m && j + 1 < n)
+            broker_loop(d, 0);
+    }
+    texts = calloc((size_t)d->st.n_radar + 1, sizeof *texts);
+    lens = calloc((size_t)d->st.n_radar + 1, sizeof *lens);
+    for (i = 0; texts && lens && i < d->st.n_radar; i++)
         for (j = 0; j < d->n_last; j++)
             if (!strcmp(d->last[j].radar, d->st.radar[i].r.radar))
                 texts[i] = d->last[j].text, lens[i] = d->last[j].len;
-    if (!(json = solution_json(d, solve_s, texts, lens, d->st.n_radar, &len)))
+    if (!texts || !lens || !(json = solution_json(d, solve_s, texts, lens, d->st.n_radar, &len)))
         ex = EX_INTERNAL;
     else if ((e = write_json(d, json, len)) != EX_OK && ex == EX_OK)
         ex = e;
-    say(d, "%d neighbourhoods solved in %.2f s", n_solved, solve_s);
+    say(d, "%d neighbourhoods solved in %.2f s", n, solve_s);
     free(json);
     free(texts);
     free(lens);
-    d->solved_key = netstore_key(&d->st);
+    free(centre);
+    d->solved_key = key;              /* what came in between: solved next */
     d->solved_ok = ex == EX_OK;
     return ex;
 }
