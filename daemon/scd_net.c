@@ -42,6 +42,8 @@ static struct {
     char host[256], prefix[128], radar[NETMSG_ID_MAX], queue[SCD_CONF_PATH_MAX + 8];
     int port;
     int connected, connecting;
+    int tls;                   /* [net] cafile given */
+    int connack_refused;       /* this attempt refused by the broker's CONNACK */
     double next_try;           /* monotonic s: the next connection attempt */
     double retry_s;            /* the back-off, doubled to NET_RETRY_MAX_S */
     net_sent *sent;
@@ -165,6 +167,20 @@ resend_queue(void)
         scd_log(LOG_INFO, "net: %d queued message%s published", sent, sent == 1 ? "" : "s");
 }
 
+/* a connection attempt failed with rc (errno e): the reason in the status */
+static void
+connect_error(int rc, int e)
+{
+    /* a TLS handshake that fails is a protocol error or an errno other
+     * than the broker being away: say what to look at */
+    int unreachable = rc == MOSQ_ERR_ERRNO && (e == ECONNREFUSED || e == ETIMEDOUT ||
+                                               e == EHOSTUNREACH || e == ENETUNREACH);
+    set_error("cannot connect to %s:%d%s: %s%s", N.host, N.port, N.tls ? " over TLS" : "",
+              rc == MOSQ_ERR_ERRNO ? strerror(e) : mosquitto_strerror(rc),
+              N.tls && !unreachable ? " (the TLS handshake failed: this radar's certificate "
+              "refused by the broker, or the broker's not signed by [net] cafile)" : "");
+}
+
 static void
 on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_property *p)
 {
@@ -172,6 +188,7 @@ on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_pr
     (void)obj, (void)flags, (void)p;
     N.connecting = 0;
     if (rc != 0) {
+        N.connack_refused = 1;
         set_error("the broker refused the connection: %s", mosquitto_reason_string(rc));
         scd_log(LOG_WARNING, "net: %s:%d: %s", N.host, N.port, N.st.last_error);
         return;
@@ -377,12 +394,13 @@ scd_net_init(const scd_config *c)
                                 : NULL, c->net_keyfile[0] ? c->net_keyfile : NULL, NULL)) !=
         MOSQ_ERR_SUCCESS)
         return scd_log(LOG_ERR, "net: TLS: %s", mosquitto_strerror(rc)), -1;
+    N.tls = c->net_cafile[0] != '\0';
     N.retry_s = NET_RETRY_MIN_S;
     N.connecting = 1;
+    N.connack_refused = 0;
     rc = mosquitto_connect_bind_async(N.m, N.host, N.port, NET_KEEPALIVE_S, NULL);
     if (rc != MOSQ_ERR_SUCCESS) {
-        set_error("cannot connect to %s:%d: %s", N.host, N.port,
-                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+        connect_error(rc, errno);
         scd_log(LOG_WARNING, "net: %s: retrying, passes queued meanwhile", N.st.last_error);
         N.connecting = 0;
         N.next_try = mono_s() + N.retry_s;
@@ -426,15 +444,17 @@ scd_net_pollfds(struct pollfd *fds, int max)
 
 /* a read or write that failed: libmosquitto has closed the socket */
 static void
-loop_rc(int rc, const char *what)
+loop_rc(int rc, const char *what, int was_connecting)
 {
     if (rc == MOSQ_ERR_SUCCESS || rc == MOSQ_ERR_NO_CONN)
         return;
-    if (!N.connected && N.connecting)
-        set_error("cannot connect to %s:%d: %s", N.host, N.port,
-                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
-    else
+    /* was_connecting: before the call (a failure has run on_disconnect,
+     * which clears the flags); a CONNACK refusal keeps the broker's reason */
+    if (was_connecting && !N.connack_refused) {
+        connect_error(rc, errno);
+    } else if (!N.connack_refused) {
         set_error("%s: %s", what, rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+    }
     if (mosquitto_socket(N.m) < 0) {
         N.connected = N.connecting = 0;
         N.n_sent = 0;
@@ -447,10 +467,14 @@ scd_net_handle(const struct pollfd *fds, int n)
 {
     if (!N.m || n < 1 || !fds[0].revents)
         return;
-    if (fds[0].revents & (POLLIN | POLLERR | POLLHUP))
-        loop_rc(mosquitto_loop_read(N.m, 16), "read");
-    if (mosquitto_socket(N.m) >= 0 && (fds[0].revents & POLLOUT))
-        loop_rc(mosquitto_loop_write(N.m, 16), "write");
+    if (fds[0].revents & (POLLIN | POLLERR | POLLHUP)) {
+        int was = N.connecting && !N.connected;
+        loop_rc(mosquitto_loop_read(N.m, 16), "read", was);
+    }
+    if (mosquitto_socket(N.m) >= 0 && (fds[0].revents & POLLOUT)) {
+        int was = N.connecting && !N.connected;
+        loop_rc(mosquitto_loop_write(N.m, 16), "write", was);
+    }
 }
 
 void
@@ -468,10 +492,10 @@ scd_net_tick(void)
     if (now < N.next_try)
         return;
     N.connecting = 1;
+    N.connack_refused = 0;
     rc = mosquitto_reconnect_async(N.m);
     if (rc != MOSQ_ERR_SUCCESS) {
-        set_error("cannot connect to %s:%d: %s", N.host, N.port,
-                  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+        connect_error(rc, errno);
         N.connecting = 0;
     }
     N.retry_s = N.retry_s * 2 > NET_RETRY_MAX_S ? NET_RETRY_MAX_S : N.retry_s * 2;

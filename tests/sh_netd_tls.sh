@@ -12,7 +12,11 @@
 #    failure logged by the client, the broker logs it too);
 #  - without a client certificate: refused (exit 3);
 #  - a CA that does not sign the broker's certificate: refused (exit 3,
-#    "certificate verify failed").
+#    "certificate verify failed");
+#  - selfcald ([net] cafile, certfile, keyfile) replaying a pass as radar
+#    A: with A's certificate connected and acknowledged; with the other
+#    CA's not connected, the failure in its status (net.last_error) and
+#    log, its record queued, the daemon answering.
 # Skipped (77) without mosquitto or openssl.
 set -uo pipefail
 : "${SELFCAL_BINARY_DIR:?}"
@@ -26,7 +30,9 @@ for t in "$MOSQ" openssl python3; do
 done
 tmp=$(mktemp -d)
 mq=""
+dpid=""
 cleanup() {
+    [ -n "$dpid" ] && kill "$dpid" 2>/dev/null && wait "$dpid" 2>/dev/null
     [ -n "$mq" ] && kill "$mq" 2>/dev/null && wait "$mq" 2>/dev/null
     rm -rf "$tmp"
 }
@@ -112,6 +118,73 @@ rc=$?
 rc=$?
 [ "$rc" -eq 3 ] || fail "a CA that did not sign the broker's: exit $rc, want 3: $(tail -3 wrongca.log)"
 grep -qi "certificate verify failed" wrongca.log || fail "no verification failure: $(cat wrongca.log)"
+
+# --- selfcald with [net] over TLS: its certificate connects, the other CA's
+# is refused (logged, in its status), the daemon's loop going on ----------------
+CTL_BIN="$SELFCAL_BINARY_DIR/tools/selfcalctl"
+# daemon_tls NAME CERT: selfcald replaying a.csv with [net] through TLS as
+# radar A with CERT.pem / CERT.key; its pid in dpid, its socket NAME.sock
+daemon_tls() {
+    mkdir -p "$1.state"
+    cat >"$1.conf" <<CONF
+[daemon]
+state_dir = $tmp/$1.state
+control_socket = $tmp/$1.sock
+[station]
+lat_deg = 40
+lon_deg = 116
+h_m = 50
+[writeback]
+mode = propose
+[corrections]
+backend = file
+file = $tmp/$1.state/unit-corr.txt
+[net]
+enable = yes
+host = 127.0.0.1
+port = $port
+radar_id = A
+client_id = selfcald-$1
+cafile = $tmp/ca.pem
+certfile = $tmp/$2.pem
+keyfile = $tmp/$2.key
+CONF
+    "$SELFCAL_BINARY_DIR/daemon/selfcald" --stderr --config "$1.conf" --replay a.csv --stay \
+        2>"$1.log" &
+    dpid=$!
+}
+# net_wait SOCK PYEXPR: until the daemon's status net (n) satisfies PYEXPR
+net_wait() {
+    python3 - "$CTL_BIN" "$tmp/$1" "$2" <<'PY'
+import json, subprocess, sys, time
+n = None
+for _ in range(300):
+    r = subprocess.run([sys.argv[1], "--socket", sys.argv[2], "--json", "status"],
+                       stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    if r.returncode == 0:
+        n = json.loads(r.stdout)["net"]
+        if eval(sys.argv[3]):
+            print(json.dumps(n))
+            sys.exit(0)
+    time.sleep(0.1)
+print("last status: %s" % (json.dumps(n) if r.returncode == 0 else "none"), file=sys.stderr)
+sys.exit(1)
+PY
+}
+daemon_tls dgood A
+net_wait dgood.sock 'n["connected"] and n["acked"] >= 1' >dgood.net ||
+    fail "selfcald with its certificate did not connect: $(tail -5 dgood.log)"
+kill "$dpid"; wait "$dpid" || fail "selfcald (good certificate) exit status $?"
+dpid=""
+daemon_tls drogue A-rogue
+net_wait drogue.sock 'not n["connected"] and ("TLS handshake failed" in n["last_error"] or "OpenSSL" in n["last_error"]) and n["queued"] >= 1' >drogue.net ||
+    fail "selfcald with the other CA's certificate: not refused: $(tail -5 drogue.log)"
+grep -qE "net: .*(TLS handshake failed|OpenSSL)" drogue.log || fail "the refusal not in selfcald's log: $(tail -5 drogue.log)"
+"$CTL_BIN" --socket "$tmp/drogue.sock" status >/dev/null || fail "the refused daemon does not answer"
+kill "$dpid"; wait "$dpid" || fail "selfcald (rogue certificate) exit status $?"
+dpid=""
+echo "sh_netd_tls: selfcald with its certificate: $(cat dgood.net)"
+echo "sh_netd_tls: selfcald with the other CA's: $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["last_error"])' drogue.net)"
 
 kill "$mq"
 wait "$mq" 2>/dev/null

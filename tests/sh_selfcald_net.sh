@@ -4,6 +4,8 @@
 # and an ACL letting radar R1 write only under its own topics; started and
 # stopped by its pid, ready when it accepts connections) with selfcal-netd,
 # the network solver, subscribed (persistent session, --store):
+#  - a daemon with a wrong password: refused by the broker (status
+#    net.last_error, the log), its record kept in its queue, answering;
 #  - selfcald replays a simulated pass with [net] enabled: its pass record
 #    is published and acknowledged (status: net connected, queued 0), the
 #    solver receives the description and the pass;
@@ -139,6 +141,23 @@ CONF
 "$B/daemon/selfcald" --check --config "$D/d.conf" 2>"$D/check.log" || fail "--check: $(cat "$D/check.log")"
 NET_IDLE='s["net"]["connected"] and s["net"]["queued"] == 0'
 
+# --- a wrong password: refused by the broker, in the status and the log, the
+# pass queued, the daemon answering (its own state and socket) -----------------
+mkdir -p "$D/bad"
+echo "R1:wrong" >"$D/bad.pw"
+chmod 600 "$D/bad.pw"
+sed -e "s|$D/state|$D/bad|g; s|$D/ctl.sock|$D/bad.sock|; s|$D/R1.pw|$D/bad.pw|" "$D/d.conf" >"$D/bad.conf"
+"$B/daemon/selfcald" --stderr --config "$D/bad.conf" --replay "$D/p1.csv" --stay 2>"$D/bad.log" &
+PID=$!
+CTL_GOOD=$CTL
+CTL="$B/tools/selfcalctl --socket $D/bad.sock"
+wait_for "not s['net']['connected'] and 'refused the connection' in s['net']['last_error'] and s['net']['queued'] >= 1" \
+  30 "the wrong password refused"
+grep -q "net: .*refused the connection" "$D/bad.log" || fail "the refusal not logged: $(tail -3 "$D/bad.log")"
+$CTL --json status >"$D/status-bad.json" || fail "status with the wrong password"
+stop_pid "$PID" selfcald; PID=
+CTL=$CTL_GOOD
+
 # --- pass 1, the broker up ----------------------------------------------------------
 "$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p1.csv" --stay 2>"$D/log" &
 PID=$!
@@ -188,6 +207,9 @@ import glob, json, os, re, sys
 d = sys.argv[1]
 st = json.load(open(d + "/status.json"))["net"]
 down = json.load(open(d + "/status-down.json"))["net"]
+bad = json.load(open(d + "/status-bad.json"))["net"]
+assert not bad["connected"] and bad["connects"] == 0 and bad["acked"] == 0, bad
+print("wrong password: %s; %d queued" % (bad["last_error"], bad["queued"]))
 assert st["enabled"] and st["radar"] == "R1" and st["queued"] == 0, st
 assert not down["connected"] and down["queued"] == 2 and down["last_error"], down
 assert json.load(open(d + "/corr-before.json"))["corrections"] == [], "written before approval"
