@@ -74,47 +74,17 @@ MODEL=(--terms zero --normal-points 1,0)
      --json "$tmp/camp.json" -q 2>"$tmp/camp.err" || fail "selfcal-campaign: $(cat "$tmp/camp.err")"
 
 # --- the broker: credentials, ACL, a free port --------------------------------
-chmod 755 "$tmp"
-mosquitto_passwd -b -c "$tmp/passwd" A pwA >/dev/null 2>&1 || fail "mosquitto_passwd"
-mosquitto_passwd -b "$tmp/passwd" B pwB >/dev/null 2>&1
-mosquitto_passwd -b "$tmp/passwd" netd pwN >/dev/null 2>&1
-chmod 644 "$tmp/passwd"
-echo "A:pwA" >"$tmp/A.pw"
-echo "B:pwB" >"$tmp/B.pw"
-echo "netd:pwN" >"$tmp/netd.pw"
+SELFCAL_TESTS_DIR="$SRC/tests"
+# shellcheck source=tests/broker-lib.bash
+. "$SRC/tests/broker-lib.bash"
+BROKER_LOG_INFO=1 broker_conf "$tmp" A:pwA B:pwB netd:pwN
 echo "netd:wrong" >"$tmp/bad.pw"
-cat >"$tmp/acl" <<'EOF'
-pattern write selfcal/v1/%u/desc
-pattern write selfcal/v1/%u/pass/#
-pattern read selfcal/v1/%u/corr
-user netd
-topic read selfcal/v1/#
-topic write selfcal/v1/+/corr
-EOF
-chmod 644 "$tmp/acl"
-# the broker's database: a broker started as root runs as its own user
-mkdir "$tmp/db"
-chmod 777 "$tmp/db"
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-cat >"$tmp/mosquitto.conf" <<EOF
-listener $port 127.0.0.1
-allow_anonymous false
-password_file $tmp/passwd
-acl_file $tmp/acl
-persistence true
-persistence_location $tmp/db/
-log_dest stderr
-log_type error
-log_type warning
-log_type notice
-log_type information
-EOF
+port=$BROKER_PORT
 # start_broker: in the background, $mq its pid, back when it accepts connections
 start_broker() {
-"$MOSQ" -c "$tmp/mosquitto.conf" 2>>"$tmp/mosquitto.log" &
-mq=$!
-pids+=("$mq")
-python3 -B "$SRC/tests/wait_port.py" "$port" "$mq" || fail "the broker did not accept connections: $(tail -3 "$tmp/mosquitto.log")"
+    broker_start
+    mq=$BROKER_PID
+    pids+=("$mq")
 }
 start_broker
 B=(--port "$port")

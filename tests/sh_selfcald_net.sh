@@ -37,16 +37,12 @@ set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
 test_setup sh_selfcald_net
+# shellcheck source=tests/broker-lib.bash
+. "$SELFCAL_TESTS_DIR/broker-lib.bash"
 t_begin=$(date +%s.%N)
-NETD="$B/tools/selfcal-netd"
-[ -x "$NETD" ] || { echo "no selfcal-netd in this build"; exit 77; }
-MOSQ=$(command -v mosquitto || echo /usr/sbin/mosquitto)
-for t in "$MOSQ" mosquitto_passwd; do
-  command -v "$t" >/dev/null || [ -x "$t" ] || { echo "no $t"; exit 77; }
-done
-BPID=
+broker_need
 NPID=
-trap '[ -n "$BPID" ] && kill "$BPID" 2>/dev/null; [ -n "$NPID" ] && kill "$NPID" 2>/dev/null; test_cleanup' EXIT
+trap '[ -n "$BROKER_PID" ] && kill "$BROKER_PID" 2>/dev/null; [ -n "$NPID" ] && kill "$NPID" 2>/dev/null; test_cleanup' EXIT
 
 # --- two passes of the seed's orbit (600 s each: the fastest that the
 # daemon estimates and keeps for its campaign) --------------------------------
@@ -58,54 +54,9 @@ for i in 1 2; do
 done
 
 # --- the broker ----------------------------------------------------------------
-chmod 755 "$D"
-mosquitto_passwd -b -c "$D/passwd" R1 pwR1 >/dev/null 2>&1 || fail "mosquitto_passwd"
-mosquitto_passwd -b "$D/passwd" netd pwN >/dev/null 2>&1
-chmod 644 "$D/passwd"
-echo "R1:pwR1" >"$D/R1.pw"
-echo "netd:pwN" >"$D/netd.pw"
-chmod 600 "$D/R1.pw" "$D/netd.pw"
-cat >"$D/acl" <<'EOF'
-pattern write selfcal/v1/%u/desc
-pattern write selfcal/v1/%u/pass/#
-pattern read selfcal/v1/%u/corr
-user netd
-topic read selfcal/v1/#
-topic write selfcal/v1/+/corr
-EOF
-chmod 644 "$D/acl"
-mkdir "$D/db"
-chmod 777 "$D/db"
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-cat >"$D/mosquitto.conf" <<EOF
-listener $port 127.0.0.1
-allow_anonymous false
-password_file $D/passwd
-acl_file $D/acl
-persistence true
-persistence_location $D/db/
-log_dest stderr
-log_type error
-log_type warning
-log_type notice
-EOF
-# start_broker: BPID, back when it accepts connections
-start_broker() {
-  "$MOSQ" -c "$D/mosquitto.conf" 2>>"$D/mosquitto.log" &
-  BPID=$!
-  python3 -B "$SELFCAL_TESTS_DIR/wait_port.py" "$port" "$BPID" || fail "the broker did not accept connections: $(tail -3 "$D/mosquitto.log")"
-}
-stop_broker() { kill "$BPID"; wait "$BPID" 2>/dev/null; BPID=; }
-# wait_log FILE TEXT SECONDS: until FILE holds TEXT (a fixed string)
-wait_log() {
-  local i
-  for ((i = 0; i < $3 * DL * 10; i++)); do
-    grep -qF -- "$2" "$1" 2>/dev/null && return 0
-    sleep 0.1
-  done
-  return 1
-}
-start_broker
+broker_conf "$D" R1:pwR1 netd:pwN
+port=$BROKER_PORT
+broker_start
 
 # --- the solver, subscribed before the daemon publishes --------------------------
 mkdir "$D/store"
@@ -167,14 +118,14 @@ wait_log "$D/netd.log" "selfcal/v1/R1/pass/000001: new" 10 || fail "the solver d
 stop_pid "$PID" selfcald; PID=
 
 # --- pass 2, the broker down: queued; delivered when it is back ----------------------
-stop_broker
+broker_stop
 "$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p2.csv" --stay 2>>"$D/log" &
 PID=$!
 wait_estimated 1 30
 wait_for "$SETTLED and not s['net']['connected'] and s['net']['queued'] == 2" 20 "pass 2 queued"
 ls "$D/state/net" | grep -qx 'R1@pass@000002.json' || fail "pass 2 not in the queue: $(ls "$D/state/net")"
 $CTL --json status >"$D/status-down.json" || fail "status with the broker down"
-start_broker
+broker_start
 wait_for "$NET_IDLE and s['net']['acked'] >= 2" 30 "the queue delivered after the broker's restart"
 wait_log "$D/netd.log" "selfcal/v1/R1/pass/000002: new" 20 || fail "the solver did not get pass 2: $(tail -5 "$D/netd.log")"
 grep -q "resumed session" "$D/netd.log" || fail "the solver did not resume its session"
@@ -191,10 +142,10 @@ $CTL --json corrections >"$D/corr.json" || fail "corrections"
 # the broker going away under the running daemon: not connected, the loop
 # answering; back: reconnected by itself, the retained corrections (the
 # same solution) taken as nothing new
-stop_broker
+broker_stop
 wait_for "not s['net']['connected'] and s['net']['last_error'] != ''" 10 "the broker's loss seen"
 grep -q "net: .*the broker went away" "$D/log" || fail "the broker's loss not logged"
-start_broker
+broker_start
 wait_for "s['net']['connected'] and s['net']['connects'] >= 2 and s['net']['queued'] == 0" 20 "reconnected"
 wait_log "$D/netd.log" "R1/desc: duplicate" 10 || fail "the description not republished after the reconnection"
 $CTL --json status >"$D/status-again.json" || fail "status after the reconnection"
@@ -267,5 +218,5 @@ print("sh_selfcald_net: 2 passes, %d points equal bit for bit; pass 2 queued whi
       "was down, delivered once; solution %s received" % (n_pts, st["corrections"]["solution"]))
 PY
 kill "$NPID" 2>/dev/null; wait "$NPID" 2>/dev/null; NPID=
-stop_broker
+broker_stop
 echo "sh_selfcald_net: $(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_begin))") s"

@@ -49,18 +49,15 @@ set -u
 # shellcheck source=tests/selfcald-lib.bash
 . "$(dirname "$0")/selfcald-lib.bash"
 test_setup sh_selfcald_net_pair
+# shellcheck source=tests/broker-lib.bash
+. "$SELFCAL_TESTS_DIR/broker-lib.bash"
 t_begin=$(date +%s.%N)
-NETD="$B/tools/selfcal-netd"
-[ -x "$NETD" ] || { echo "no selfcal-netd in this build"; exit 77; }
-MOSQ=$(command -v mosquitto || echo /usr/sbin/mosquitto)
-for t in "$MOSQ" mosquitto_passwd; do
-  command -v "$t" >/dev/null || [ -x "$t" ] || { echo "no $t"; exit 77; }
-done
+broker_need
 NET_DOWN_S=${NET_DOWN_S:-60}
-BPID= NPID= PA= PB= EA= EB=
+NPID= PA= PB= EA= EB=
 cleanup_all() {
   local p
-  for p in $PA $PB $EA $EB $NPID $BPID; do kill -KILL "$p" 2>/dev/null; done
+  for p in $PA $PB $EA $EB $NPID $BROKER_PID; do kill -KILL "$p" 2>/dev/null; done
   test_cleanup
 }
 trap cleanup_all EXIT
@@ -80,51 +77,8 @@ for r in A B; do
 done
 
 # --- the broker ---------------------------------------------------------------------
-chmod 755 "$D"
-mosquitto_passwd -b -c "$D/passwd" A pwA >/dev/null 2>&1 || fail "mosquitto_passwd"
-mosquitto_passwd -b "$D/passwd" B pwB >/dev/null 2>&1
-mosquitto_passwd -b "$D/passwd" netd pwN >/dev/null 2>&1
-chmod 644 "$D/passwd"
-for u in A:pwA B:pwB netd:pwN; do echo "$u" >"$D/${u%%:*}.pw"; chmod 600 "$D/${u%%:*}.pw"; done
-cat >"$D/acl" <<'EOF'
-pattern write selfcal/v1/%u/desc
-pattern write selfcal/v1/%u/pass/#
-pattern read selfcal/v1/%u/corr
-user netd
-topic read selfcal/v1/#
-topic write selfcal/v1/+/corr
-EOF
-chmod 644 "$D/acl"
-mkdir "$D/db"
-chmod 777 "$D/db"
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-cat >"$D/mosquitto.conf" <<EOF
-listener $port 127.0.0.1
-allow_anonymous false
-password_file $D/passwd
-acl_file $D/acl
-persistence true
-persistence_location $D/db/
-log_dest stderr
-log_type error
-log_type warning
-log_type notice
-EOF
-start_broker() {
-  "$MOSQ" -c "$D/mosquitto.conf" 2>>"$D/mosquitto.log" &
-  BPID=$!
-  python3 -B "$SELFCAL_TESTS_DIR/wait_port.py" "$port" "$BPID" ||
-    fail "the broker did not accept connections: $(tail -3 "$D/mosquitto.log")"
-}
-# wait_log FILE TEXT SECONDS: until FILE holds TEXT (a fixed string)
-wait_log() {
-  local i
-  for ((i = 0; i < $3 * DL * 10; i++)); do
-    grep -qF -- "$2" "$1" 2>/dev/null && return 0
-    sleep 0.1
-  done
-  return 1
-}
+broker_conf "$D" A:pwA B:pwB netd:pwN
+port=$BROKER_PORT
 # wait_r RADAR PYEXPR SECONDS WHAT: wait_for on that radar's daemon
 wait_r() {
   local r=$1 CTL="$B/tools/selfcalctl --socket $D/$1/ctl.sock" PID
@@ -154,7 +108,7 @@ stop_unit() {
   [ "$1" = B ] && pid=$EB
   kill -TERM "$pid"; wait "$pid" 2>/dev/null
 }
-start_broker
+broker_start
 
 # --- the solver ------------------------------------------------------------------------
 mkdir "$D/store"
@@ -227,7 +181,7 @@ cp "$D/sol.json" "$D/sol1.json"
 
 # --- 2. the broker down for NET_DOWN_S with both daemons running; pass 2 ----------------
 t_down=$(date +%s.%N)
-kill -KILL "$BPID"; wait "$BPID" 2>/dev/null; BPID=
+broker_stop KILL
 for r in A B; do
   wait_r $r "not s['net']['connected']" 20 "$r: the broker's loss seen"
   stop_unit $r
@@ -243,7 +197,7 @@ done
 left=$(python3 -c "print(max(0.0, $NET_DOWN_S - ($(date +%s.%N) - $t_down)))")
 sleep "$left"
 down_s=$(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_down))")
-start_broker
+broker_start
 for r in A B; do
   wait_r $r "$NET_IDLE and s['net']['connects'] >= 2" 60 "$r: reconnected, the queue delivered"
 done
@@ -273,7 +227,7 @@ kill -TERM "$PB"; wait "$PB"; rc=$?; PB=
 stop_unit A; EA=
 stop_unit B; EB=
 kill -TERM "$NPID"; wait "$NPID" 2>/dev/null; NPID=
-kill -TERM "$BPID"; wait "$BPID" 2>/dev/null; BPID=
+broker_stop
 zero_sets=$(sed -n 's/^zero_sets=//p' "$D/A/emu2.stats")
 
 python3 -B - "$D" "$down_s" "${zero_sets:-0}" <<'PY' || fail "checks of the daemons' answers"
