@@ -10,7 +10,8 @@
  * (one more pass over the samples); then drop the points with no channel.
  *
  * Scaled time: a bin's moments are in v = (t - tb) / hw, tb the bin's
- * centre, hw = (half_window + 1/2) bin_s; a window's in u = (t - tc) / hw
+ * centre, hw = (h + 1/2) bin_s, h the bins each side (half_window, fewer
+ * when half_window_s bounds it); a window's in u = (t - tc) / hw
  * = v + (tb - tc) / hw, tc the point's time, so |u| <= 1 over a window
  * (the Hankel matrix of the fit stays well conditioned) and the shift
  * only adds terms of like sign and size (no cancellation).
@@ -35,6 +36,7 @@ sc_npoint_defaults(sc_npoint_config *c)
     c->phase_s = 0.0;
     c->degree = 6;
     c->half_window = 6;
+    c->half_window_s = 6.0;
     c->min_points = 3;
 }
 
@@ -44,12 +46,25 @@ config_ok(const sc_npoint_config *c)
     int k;
     if (!(isfinite(c->bin_s) && c->bin_s > 0.0) || !(c->phase_s >= 0.0 && c->phase_s < c->bin_s)
         || c->degree < 0 || c->degree > SC_NPOINT_MAX_DEGREE || c->half_window < 0
-        || c->half_window > SC_NPOINT_MAX_HALF || c->min_points < 1)
+        || c->half_window > SC_NPOINT_MAX_HALF || c->min_points < 1
+        || !(isfinite(c->half_window_s) && c->half_window_s >= 0.0))
         return 0;
     for (k = 0; k < 3; k++)
         if (!(isfinite(c->sigma[k]) && c->sigma[k] >= 0.0))
             return 0;
     return 1;
+}
+
+/* the bins on each side of a bin's fit: half_window, or fewer when that
+ * would reach beyond half_window_s */
+static int
+half_bins(const sc_npoint_config *c)
+{
+    double k;
+    if (c->half_window_s <= 0.0)
+        return c->half_window;
+    k = floor(c->half_window_s / c->bin_s * (1.0 + 1e-12));
+    return k < (double)c->half_window ? (int)k : c->half_window;
 }
 
 /* channel ch (0 range, 1 az, 2 el) of o: available?  value; its group
@@ -150,7 +165,7 @@ static void
 lay_out_bins(const sc_npoint_config *c, const sc_obs *obs, int n, sc_npoint_info *info,
              sc_npoint_bin *work)
 {
-    double hw = (c->half_window + 0.5) * c->bin_s;
+    double hw = (half_bins(c) + 0.5) * c->bin_s;
     long k, last = 0;
     int i, b = -1;
     for (i = 0; i < n; i++) {
@@ -224,6 +239,32 @@ solve_fit(const double *S, const double *rhs, int d, double *a)
     return 0;
 }
 
+/*
+ * The variance of a point over sigma^2 / n (note 2): the point is the
+ * bin's mean less g'a, g_k = mean over the bin of u^k (k >= 1; g_0 = 0),
+ * a = S^-1 sum_W x_j y_j the window's fit; with white noise of variance
+ * sigma^2, Var / sigma^2 = 1 / n - (2 / n) g'S^-1 mb + g'S^-1 g, mb the
+ * bin's sums of u^k (the bin is in the window).  *f = n Var / sigma^2;
+ * 0, or -1 (singular).
+ */
+static int
+var_factor(const double *S, const double *mb, int nb, int d, double *f)
+{
+    double gv[ND], z[ND], gz = 0.0, mz = 0.0;
+    int k;
+    gv[0] = 0.0;
+    for (k = 1; k <= d; k++)
+        gv[k] = mb[k] / nb;
+    if (solve_fit(S, gv, d, z) < 0)
+        return -1;
+    for (k = 0; k <= d; k++) {
+        gz += gv[k] * z[k];
+        mz += mb[k] * z[k];
+    }
+    *f = 1.0 - 2.0 * mz + nb * gz;
+    return *f > 0.0 ? 0 : -1;
+}
+
 static double
 horner(const double *a, int d, double u)
 {
@@ -234,7 +275,7 @@ horner(const double *a, int d, double u)
     return v;
 }
 
-/* the window of bin b: bins jlo .. jhi (within half_window bin numbers) */
+/* the window of bin b: bins jlo .. jhi (within half_bins bin numbers) */
 typedef struct {
     int b, jlo, jhi;
     double tc, hw;
@@ -243,7 +284,7 @@ typedef struct {
 static void
 window_of(const sc_npoint_config *c, const sc_npoint_bin *work, int nb, int b, window *w)
 {
-    double span = (c->half_window + 0.5) * c->bin_s;
+    double span = (half_bins(c) + 0.5) * c->bin_s;
     w->b = w->jlo = w->jhi = b;
     while (w->jlo > 0 && work[b].tb - work[w->jlo - 1].tb < span)
         w->jlo--;
@@ -329,7 +370,7 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
     const sc_npoint_bin *bb = &work[w->b];
     double S[NM], rhs[2][ND], a[2][ND], mb[NM], sm[NM], tmp[NM];
     double off[2][2 * SC_NPOINT_MAX_HALF + 1];
-    double boff[2], rms[2];
+    double boff[2], rms[2], f = 1.0;
     int d = c->degree, g = group(ch0), j, k, q, nw = 0, nb = bb->n[g];
     if (nb == 0)
         return 0;
@@ -387,13 +428,17 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
         }
     }
     bin_rms(obs, inf, bb, w, d, ch0, nch, a, boff, rms);
+    /* a window shortened by half_window_s: its fit's noise is not small
+     * against the bin's mean; the point's sigma carries it (note 2) */
+    if (half_bins(c) < c->half_window && var_factor(S, mb, nb, d, &f) < 0)
+        f = 1.0;
     for (q = 0; q < nch; q++) {
         int ch = ch0 + q;
         double sg = c->sigma[ch] > 0.0 ? c->sigma[ch] : nb > 1 ? rms[q] * sqrt(nb / (nb - 1.0))
                                                                : 0.0;
         inf->n[ch] = nb;
         inf->rms[ch] = rms[q];
-        inf->sigma[ch] = sg / sqrt((double)nb);
+        inf->sigma[ch] = sg * sqrt(f / (double)nb);
     }
     return 1;
 }

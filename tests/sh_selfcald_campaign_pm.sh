@@ -190,14 +190,20 @@ for x in a.corr:
         assert step <= (50e-6 if NAMES[k] == "RS" else 0.5e-3) * (1 + 1e-12), (x, k)
 print("every write moved each pointing term by at most its max_step")
 # the passes measured with pointing terms in force: their residuals are
-# their noise (5-s normal points of 10 samples: 5 / sqrt 10 m, 0.14 /
-# sqrt 10 mrad); a pointing term taken off that the unit did not apply (or
-# the reverse) leaves 0.1-0.2 mrad sec E
+# their noise, the sigmas their points carry (5-s normal points of 10
+# samples from a 15-s window, npoint.h note 2: 5 / sqrt 10 m, 0.14 /
+# sqrt 10 mrad times sqrt 1.7); a pointing term taken off that the unit
+# did not apply (or the reverse) leaves 0.1-0.2 mrad sec E
 cp = {p["id"]: p for p in camp["passes"]}
 after = [p["id"] for p in a.allp if any(p.get("pointing_in_force", [0] * 8)) and p["id"] in cp]
 want(len(after) >= 3, "passes measured with pointing terms in force", ">= 3", len(after))
-for k, unit, f, s_np in ((0, "m", 1.0, 5 / 10 ** 0.5), (1, "mrad", 1e3, 0.14e-3 / 10 ** 0.5),
-                         (2, "mrad", 1e3, 0.14e-3 / 10 ** 0.5)):
+def point_sigmas(pid):
+    rows = [ln.split() for ln in open("%s/state/points/pass-%06d.txt" % (d, pid))
+            if ln.startswith("p ")]
+    return [[float(x) for x in r[4].split(",")] for r in rows]
+sig = [x for i in after for x in point_sigmas(i)]
+for k, unit, f in ((0, "m", 1.0), (1, "mrad", 1e3), (2, "mrad", 1e3)):
+    s_np = sorted(x[k] for x in sig)[len(sig) // 2]
     v = sorted(cp[i]["rms_m_rad_rad"][k] for i in after)
     ra = v[len(v) // 2]
     want(ra < 1.3 * s_np or not full, "median residual rms %s of those passes (%s)" % ("RAE"[k], unit),

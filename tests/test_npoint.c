@@ -10,6 +10,9 @@
  *    (seeded, within 3 standard errors), neighbours uncorrelated, the
  *    sigmas from the residuals match;
  *  - the azimuth across north (wrapped input and unwrapped input);
+ *  - 5-s bins at 2 Hz through an 86-degree pass's keyhole: the window
+ *    bounded in time follows the azimuth (the closed-form signal), and
+ *    what that costs in variance;
  *  - flags: missing channels, short bins, lone bins, empty points;
  *  - NaN, bad configuration, unsorted tags, a small output: refused with
  *    nothing written;
@@ -529,6 +532,115 @@ test_np_equals_full(void **state)
     assert_true(ws < 0.05);
 }
 
+/*
+ * Long bins at a low rate (5-s bins of a 2-Hz radar) through the keyhole:
+ * an 86-degree pass's azimuth turns as pi/2 + atan(k t), k = 0.133 /s (the
+ * line of sight's rate, 7.45 km/s over 802 km, over the 4-degree zenith
+ * distance), the elevation a smooth peak.  Noise-free, 600 s.  Independent
+ * answer: the functions at the points' tags.  A fit over the 13 bins of
+ * 5 s (65 s, half_window_s = 0: how it was) is 6.9 mrad off at the
+ * keyhole, 150 point sigmas (0.14 mrad / sqrt(10) = 44 urad); bounded to
+ * 6 s each side (the default: one bin each side, 15 s) 0.136 mrad, 2.4 of
+ * the point's sigmas then (57 urad, below): checked as at least 20 times
+ * smaller and under 0.15 mrad (a regression bound on the measured value:
+ * the bound does not remove the keyhole's error, it makes it of the order
+ * of the noise; npoint.h note 2), the elevation's error under a tenth of
+ * the point's sigma (4.4 urad).  Then the cost of the short window in
+ * variance: white noise (sigma 1 m, configured) on a straight range,
+ * 5-s bins at 2 Hz: the points' scatter is larger than sigma^2 / n (x 1.7),
+ * and the sigmas they carry say so (scatter / their sigma 1 within 3
+ * standard errors: the closed form of var_factor against a Monte Carlo).
+ */
+static double
+keyhole_az(double t)
+{
+    return 0.5 * SC_PI + atan(0.133 * t);
+}
+
+static double
+keyhole_el(double t)
+{
+    return 1.501 - 0.5 * (1.0 - cos(t / 95.0)) - 0.0003 * t * t / (1.0 + 0.003 * t * t);
+}
+
+static void
+test_keyhole_long_bins(void **state)
+{
+    sc_npoint_config c;
+    sc_npoint_stats st;
+    double worst[2] = {0, 0}, worst_el = 0.0, sum2 = 0.0, var, msig = 0.0;
+    int i, m, k, n = 1200, pass;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    (void)state;
+    for (i = 0; i < n; i++) {
+        double t = -300.0 + 0.5 * i;
+        g_in[i].t = sc_time_add(g_t0, t);
+        g_in[i].range_m = 1.0e6;
+        g_in[i].az_rad = keyhole_az(t);
+        g_in[i].el_rad = keyhole_el(t);
+        g_in[i].flags = 0;
+    }
+    for (pass = 0; pass < 2; pass++) {
+        sc_npoint_defaults(&c);
+        c.bin_s = 5.0;
+        c.phase_s = 0.25;
+        if (pass == 1)
+            c.half_window_s = 0.0;     /* 6 bins of 5 s each side */
+        assert_int_equal(sc_npoint_make(&c, g_in, n, g_out, g_info, g_work, 70000, &m, &st),
+                         SC_OK);
+        assert_int_equal(m, 120);
+        for (i = 0; i < m; i++) {
+            double t = sc_time_diff(g_out[i].t, g_t0);
+            double ea = fabs(sc_wrap_pi(g_out[i].az_rad - keyhole_az(t)));
+            double ee = fabs(g_out[i].el_rad - keyhole_el(t));
+            worst[pass] = ea > worst[pass] ? ea : worst[pass];
+            if (pass == 0)
+                worst_el = ee > worst_el ? ee : worst_el;
+        }
+    }
+    printf("  keyhole, 5-s bins at 2 Hz: largest azimuth error %.3g urad with the window "
+           "bounded to 15 s, %.3g urad over 65 s; elevation %.3g urad\n", worst[0] * 1e6,
+           worst[1] * 1e6, worst_el * 1e6);
+    assert_true(worst[0] < 0.15e-3);
+    assert_true(worst[1] > 20.0 * worst[0]);
+    assert_true(worst_el < 4.4e-6);
+    /* the variance of a point from a 15-s window */
+    gsl_rng_set(r, 29);
+    n = 60000;
+    for (i = 0; i < n; i++) {
+        double t = 0.5 * i;
+        g_in[i].t = sc_time_add(g_t0, t);
+        g_in[i].range_m = 1.0e6 + 7000.0 * t + gsl_ran_gaussian(r, 1.0);
+        g_in[i].az_rad = 1.0 + 1e-3 * t;
+        g_in[i].el_rad = 0.5;
+        g_in[i].flags = 0;
+    }
+    gsl_rng_free(r);
+    sc_npoint_defaults(&c);
+    c.bin_s = 5.0;
+    c.phase_s = 0.25;
+    c.sigma[0] = 1.0;     /* the noise's: the points' sigmas are then the formula's alone */
+    assert_int_equal(sc_npoint_make(&c, g_in, n, g_out, g_info, g_work, 70000, &m, &st), SC_OK);
+    assert_int_equal(m, n / 10);
+    for (k = 0, i = 2; i < m - 2; i++, k++) {      /* interior points (both sides) */
+        double t = sc_time_diff(g_out[i].t, g_t0);
+        double e = g_out[i].range_m - 1.0e6 - 7000.0 * t;
+        sum2 += e * e;
+        msig += g_info[i].sigma[0] * g_info[i].sigma[0];
+    }
+    var = sum2 / k;
+    msig /= k;
+    printf("  5-s bins at 2 Hz, window 15 s: point variance / (sigma^2 / n) %.4f, the points' "
+           "sigma^2 / (sigma^2 / n) %.4f (%d points)\n", var * 10.0, msig * 10.0, k);
+    /* the short window costs variance (the reason the bound is not
+     * tighter), and the points' sigmas say so: the scatter over the
+     * sigma they carry is 1 within 3 standard errors (sqrt(2 / k) of a
+     * variance; the neighbours' correlation through shared samples
+     * widens it a little, 0.01 allowed) */
+    assert_true(var * 10.0 > 1.3);
+    TU_CLOSE(var / msig, 1.0, 3.0 * sqrt(2.0 / k) + 0.01);
+}
+
 int
 main(void)
 {
@@ -536,7 +648,7 @@ main(void)
         cmocka_unit_test(test_polynomial_exact), cmocka_unit_test(test_plain_mean_curvature),
         cmocka_unit_test(test_white_noise),      cmocka_unit_test(test_azimuth_wrap),
         cmocka_unit_test(test_flags),            cmocka_unit_test(test_refused),
-        cmocka_unit_test(test_np_equals_full),
+        cmocka_unit_test(test_np_equals_full),   cmocka_unit_test(test_keyhole_long_bins),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

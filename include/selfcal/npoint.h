@@ -36,7 +36,17 @@ typedef struct {
                                  0..SC_NPOINT_MAX_DEGREE) */
     int half_window;          /* the fit for a bin spans it and this many
                                  bins on each side (default 6: 13 bins;
-                                 0..SC_NPOINT_MAX_HALF) */
+                                 0..SC_NPOINT_MAX_HALF) ... */
+    double half_window_s;     /* ... but no more than this many seconds on
+                                 each side: floor(half_window_s / bin_s)
+                                 bins when fewer (default 6 s: the 1-s
+                                 bins' 6; 0 = half_window whatever the
+                                 bins' length).  A fit over a long window
+                                 cannot follow a fast-changing azimuth:
+                                 with 5-s bins and 6 of them each side
+                                 (65 s), a pass above 85 degrees had
+                                 azimuth errors of several mrad at the
+                                 keyhole; bounded to 15 s, under 0.1 */
     int min_points;           /* a channel with fewer samples in a bin is
                                  not formed there (default 3, >= 1) */
     double sigma[3];          /* per-sample noise sigma of range, azimuth,
@@ -138,7 +148,18 @@ void sc_npoint_defaults(sc_npoint_config *c);
  *      degree 6 over 13 bins, leaves 1.3 % extra variance, mostly at high
  *      frequency (neighbouring points anticorrelated by ~0.02), which a
  *      smooth orbit fit averages down, and an error below a tenth of the
- *      point's sigma at the keyhole's 85 deg.  info[].sigma =
+ *      point's sigma at the keyhole's 85 deg.  That holds for 1-s bins;
+ *      the window is bounded in time too (half_window_s, 6 s each side),
+ *      since 13 bins of 5 s (65 s) cannot follow the keyhole: on an
+ *      86-degree pass at 2 Hz (az = pi/2 + atan(0.133 t)) 6.9 mrad off,
+ *      150 point sigmas; bounded to 15 s (one bin each side) 0.136 mrad,
+ *      2.4 of the point's sigmas (test_npoint).  Long bins through a pass
+ *      above 80 degrees therefore still carry an error of the order of
+ *      their noise: use bins of 2 s or less there.  A window shortened
+ *      this way has a larger variance (x 1.70 for 5-s bins at 2 Hz), which
+ *      the point's sigma carries: info[].sigma = sigma sqrt(f / n), f the
+ *      variance factor of the fit in closed form; a full window's f (1.013
+ *      above) is left out, as it always was.  info[].sigma =
  *      sigma / sqrt(n) with the configured sigma, or with the rms of the
  *      bin's residuals about the fit (n / (n - 1) corrected) when sigma is
  *      0 (then 0 for a single sample).  The estimator weights each
@@ -148,8 +169,9 @@ void sc_npoint_defaults(sc_npoint_config *c);
  *      n_nominal / n.
  *   3. Bins: by tag, k = floor((t - t0 + phase_s) / bin_s); only non-empty
  *      bins exist.  A gap inside a bin is no problem (the fit covers it);
- *      a window takes the bins k - half_window .. k + half_window that
- *      exist, so it never spans more than (2 half_window + 1) bin_s.  A
+ *      a window takes the bins k - h .. k + h that exist (h half_window,
+ *      or fewer under half_window_s), so it never spans more than
+ *      (2 h + 1) bin_s.  A
  *      channel is formed in a bin when it has at least min_points samples
  *      there and the window at least degree + 2 (one degree of freedom
  *      left) and a non-singular fit; otherwise it is flagged (n_short /
