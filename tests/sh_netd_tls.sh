@@ -171,6 +171,9 @@ print("last status: %s" % (json.dumps(n) if r.returncode == 0 else "none"), file
 sys.exit(1)
 PY
 }
+if [ ! -x "$SELFCAL_BINARY_DIR/daemon/selfcald" ]; then
+    echo "sh_netd_tls: no selfcald in this build: its TLS part not run"
+else
 daemon_tls dgood A
 net_wait dgood.sock 'n["connected"] and n["acked"] >= 1' >dgood.net ||
     fail "selfcald with its certificate did not connect: $(tail -5 dgood.log)"
@@ -185,6 +188,7 @@ kill "$dpid"; wait "$dpid" || fail "selfcald (rogue certificate) exit status $?"
 dpid=""
 echo "sh_netd_tls: selfcald with its certificate: $(cat dgood.net)"
 echo "sh_netd_tls: selfcald with the other CA's: $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["last_error"])' drogue.net)"
+fi
 
 kill "$mq"
 wait "$mq" 2>/dev/null
