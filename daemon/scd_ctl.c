@@ -21,6 +21,9 @@
 #include <erfa.h>
 
 #include "jsonw.h"
+#ifdef SELFCAL_HAVE_NET
+#include "netmsg.h"
+#endif
 #include "report.h"
 #include "scd_camp.h"
 #include "scd_eop.h"
@@ -610,15 +613,6 @@ json_eop(jsonw *w)
     jsonw_end(w);
 }
 
-/* a term's SC_CAMP_* status as docs/net-schema.md words it */
-static const char *
-camp_status_word(int st)
-{
-    static const char *const word[] = {"estimated", "not_wanted", "held_sigma", "held_vif",
-                                       "held_noinfo", "reference"};
-    return st >= 0 && st < (int)(sizeof(word) / sizeof(word[0])) ? word[st] : "unknown";
-}
-
 /* the network mode (scd_net.h): the link, the queue, the corrections */
 static void
 json_net(jsonw *w)
@@ -650,11 +644,14 @@ json_net(jsonw *w)
         jsonw_num(w, "variance_factor", ns.sigma0_sq);
         jsonw_nums(w, "zero_values_m_rad_rad", ns.value, 3);
         jsonw_nums(w, "sigma_m_rad_rad", ns.sigma, 3);
-        jsonw_str(w, "time_tag_bias_status", camp_status_word(ns.dt_status));
+#ifdef SELFCAL_HAVE_NET
+        /* a solution is only ever received by the network mode */
+        jsonw_str(w, "time_tag_bias_status", netmsg_status_name(ns.dt_status));
         if (ns.dt_status == SC_CAMP_ESTIMATED) {
             jsonw_num(w, "time_tag_bias_s", ns.dt_s);
             jsonw_num(w, "time_tag_bias_sigma_s", ns.dt_sigma_s);
         }
+#endif
     }
     jsonw_end(w);
     jsonw_end(w);

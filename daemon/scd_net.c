@@ -450,10 +450,12 @@ loop_rc(int rc, const char *what, int was_connecting)
         return;
     /* was_connecting: before the call (a failure has run on_disconnect,
      * which clears the flags); a CONNACK refusal keeps the broker's reason */
-    if (was_connecting && !N.connack_refused) {
-        connect_error(rc, errno);
-    } else if (!N.connack_refused) {
-        set_error("%s: %s", what, rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+    if (!N.connack_refused) {     /* else the broker's reason stays */
+        if (was_connecting)
+            connect_error(rc, errno);
+        else
+            set_error("%s: %s", what, rc == MOSQ_ERR_ERRNO ? strerror(errno)
+                                                            : mosquitto_strerror(rc));
     }
     if (mosquitto_socket(N.m) < 0) {
         N.connected = N.connecting = 0;
