@@ -1,11 +1,19 @@
 #!/bin/bash
 # sh_selfcald_fault_wbslow - a write-back whose read-back is slow (serial
-# unit, the emulator's --zero-report-delay-ms 4000: the zeros applied at
-# once, the ZERO_REPORT sent 4 s later; [writeback] readback_timeout_s =
-# 10), the three passes of sh_selfcald_live.sh at 300x with 900 s (3 s
+# unit, the emulator's --zero-report-delay-ms 6000: the zeros applied at
+# once, the ZERO_REPORT sent 6 s later; [writeback] readback_timeout_s =
+# 15), the three passes of sh_selfcald_live.sh at 150x with 900 s (6 s
 # wall) between them, so that pass 3 starts while the write after pass 2
 # is still being verified.  The write-back is a state machine: the loop
-# does not wait for the report.  Checks:
+# does not wait for the report.  The timing, measured: the daemon sees a
+# pass end about 1 s after the emulator's last sample (the unit goes
+# silent); the write goes out T after that (pass 2's estimate and the
+# fusion: 0.3 s idle, 1.5 s seen on a loaded CI machine); pass 3 starts
+# 6 s after pass 2's last sample and lasts 5 s.  So the write goes out
+# before pass 3 if T < 5 s, and its report (1 + T + 6 s after pass 2's
+# last sample) comes inside pass 3 if T < 5 s.  At 300x with a 4 s delay
+# the margin was T < 1.5 s, and a loaded run failed.
+# Checks:
 #  1. the write verified, once (one ZERO_SET at the emulator);
 #  2. while it was in flight the daemon answered selfcalctl (status taken
 #     with the write pending at the emulator: zero_sets 1 and the daemon's
@@ -26,11 +34,11 @@ test_setup sh_selfcald_fault_wbslow
 . "$(dirname "$0")/shim/fault-lib.bash"
 
 make_passes 900
-start_emu --serial --speed 300 --gap 900 --zero-report-delay-ms 4000 \
+start_emu --serial --speed 150 --gap 900 --zero-report-delay-ms 6000 \
   "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 mkdir -p "$D/state"
 write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
-sed -i 's/^\[writeback\]$/[writeback]\nreadback_timeout_s = 10/' "$D/d.conf"
+sed -i 's/^\[writeback\]$/[writeback]\nreadback_timeout_s = 15/' "$D/d.conf"
 start_daemon "$D/d.conf"
 wait_emu "int(e.get('zero_sets', 0)) >= 1" 60 "the write sent"
 $CTL --json status > "$D/status-inflight.json" || fail "no status while the write is in flight"
@@ -67,5 +75,9 @@ want(all(abs(a - b) <= t for a, b, t in zip(cin, c_new[:3], tol)), "pass 3: corr
 want(p3["fused_excluded"] and "not known" in p3.get("excluded_because", ""),
      "pass 3 kept out of the fusion", "corrections not known", p3.get("excluded_because"))
 want(p3["estimated"], "pass 3 estimated", True, p3["estimated"])
+rows = [l.split(",") for l in open(d + "/p3.csv") if l[0].isdigit()]
+above = sum(1 for r in rows if float(r[3]) >= 5.0)
+want(p3["samples"] == above, "pass 3: no sample lost", "%d (the file above 5 deg)" % above,
+     p3["samples"])
 PY
 echo PASS
