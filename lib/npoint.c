@@ -121,7 +121,7 @@ check_and_count(const sc_npoint_config *c, const sc_obs *obs, int n, int *n_bins
 static void
 add_sample(const sc_npoint_config *c, sc_npoint_bin *b, const sc_obs *o, double t, double hw)
 {
-    double v = (t - b->tb) / hw, p, y[3] = {0.0, 0.0, 0.0};
+    double v = (t - b->tb) / hw, p, y[3] = {0.0, 0.0, 0.0}, pw[NM];
     int ch, g, j;
     if (avail(o, 0) || avail(o, 1)) {
         b->tsum += t;
@@ -144,16 +144,18 @@ add_sample(const sc_npoint_config *c, sc_npoint_bin *b, const sc_obs *o, double 
             y[ch] = x - b->ref[ch];
         }
     }
+    for (j = 0, p = 1.0; j <= 2 * c->degree; j++, p *= v)
+        pw[j] = p;
     for (g = 0; g < 2; g++) {
         if (!avail(o, g))
             continue;
-        for (j = 0, p = 1.0; j <= 2 * c->degree; j++, p *= v) {
-            b->m[g][j] += p;
+        for (j = 0; j <= 2 * c->degree; j++) {
+            b->m[g][j] += pw[j];
             if (j <= c->degree) {
                 if (g == 0)
-                    b->my[0][j] += p * y[0];
+                    b->my[0][j] += pw[j] * y[0];
                 else
-                    b->my[1][j] += p * y[1], b->my[2][j] += p * y[2];
+                    b->my[1][j] += pw[j] * y[1], b->my[2][j] += pw[j] * y[2];
             }
         }
         b->n[g]++;
@@ -184,22 +186,49 @@ lay_out_bins(const sc_npoint_config *c, const sc_obs *obs, int n, sc_npoint_info
     }
 }
 
-/* moments about v moved to u = v + d: out[k] = sum_m C(k, m) d^(k-m) in[m] */
+/* moments about v moved to u = v + d: out[k] = sum_m C(k, m) d^(k-m) in[m],
+ * k <= kmax.  The matrix (lower triangle, row k from T + k (k + 1) / 2) is
+ * made once per bin and window and applied to the bin's moments of both
+ * groups and their three channels */
+#define TRI(k) ((k) * ((k) + 1) / 2)
+
+/* Pascal's triangle, rows 0 .. NM - 1: C(k, m) at TRI(k) + m */
+#if SC_NPOINT_MAX_DEGREE != 8
+#error "the table of binomials is for SC_NPOINT_MAX_DEGREE 8 (rows 0 .. 16)"
+#endif
+static const double binom[TRI(NM)] = {
+    1, 1, 1, 1, 2, 1, 1, 3, 3, 1, 1, 4, 6, 4, 1, 1, 5, 10, 10, 5, 1, 1, 6, 15, 20, 15, 6, 1,
+    1, 7, 21, 35, 35, 21, 7, 1, 1, 8, 28, 56, 70, 56, 28, 8, 1, 1, 9, 36, 84, 126, 126, 84,
+    36, 9, 1, 1, 10, 45, 120, 210, 252, 210, 120, 45, 10, 1, 1, 11, 55, 165, 330, 462, 462,
+    330, 165, 55, 11, 1, 1, 12, 66, 220, 495, 792, 924, 792, 495, 220, 66, 12, 1, 1, 13, 78,
+    286, 715, 1287, 1716, 1716, 1287, 715, 286, 78, 13, 1, 1, 14, 91, 364, 1001, 2002, 3003,
+    3432, 3003, 2002, 1001, 364, 91, 14, 1, 1, 15, 105, 455, 1365, 3003, 5005, 6435, 6435,
+    5005, 3003, 1365, 455, 105, 15, 1, 1, 16, 120, 560, 1820, 4368, 8008, 11440, 12870,
+    11440, 8008, 4368, 1820, 560, 120, 16, 1
+};
+
 static void
-shift(const double *in, int kmax, double d, double *out)
+shift_matrix(double d, int kmax, double *T)
 {
-    double binom[NM], dp[NM];
+    double dp[NM];
     int k, m;
     dp[0] = 1.0;
     for (k = 1; k <= kmax; k++)
         dp[k] = dp[k - 1] * d;
-    for (k = 0; k <= kmax; k++) {
-        double s = 0.0;
-        binom[k] = 1.0;                 /* row k of Pascal's triangle */
-        for (m = k - 1; m > 0; m--)
-            binom[m] += binom[m - 1];
+    for (k = 0; k <= kmax; k++)
         for (m = 0; m <= k; m++)
-            s += binom[m] * dp[k - m] * in[m];
+            T[TRI(k) + m] = binom[TRI(k) + m] * dp[k - m];
+}
+
+static void
+shift(const double *T, const double *in, int kmax, double *out)
+{
+    int k, m;
+    for (k = 0; k <= kmax; k++) {
+        const double *row = T + TRI(k);
+        double s = 0.0;
+        for (m = 0; m <= k; m++)
+            s += row[m] * in[m];
         out[k] = s;
     }
 }
@@ -356,22 +385,67 @@ bin_rms(const sc_obs *obs, const sc_npoint_info *inf, const sc_npoint_bin *b, co
         rms[q] = sqrt(sum2[q] / b->n[group(ch0)]);
 }
 
+/* a window's moments in u, both groups: S (sums of u^k), mb (the point's
+ * bin's alone), rhs (sums of (x - ref_w) u^k per channel), nw (samples),
+ * off (each bin's reference from the window's first, per channel) */
+typedef struct {
+    double S[2][NM], mb[2][NM], rhs[3][ND];
+    double off[3][2 * SC_NPOINT_MAX_HALF + 1];
+    int nw[2];
+} window_sums;
+
+static void
+sum_window(const sc_npoint_config *c, const sc_npoint_bin *work, const window *w,
+           window_sums *a)
+{
+    double T[TRI(NM)], sm[NM], tmp[ND];
+    int d = c->degree, j, k, g, ch;
+    memset(a, 0, sizeof *a);
+    for (ch = 0; ch < 3; ch++)
+        offsets(work, w, ch, a->off[ch]);
+    for (j = w->jlo; j <= w->jhi; j++) {
+        const sc_npoint_bin *b = &work[j];
+        /* every sample with both groups: the same sums of the same powers */
+        int same = b->n[0] == b->n_time && b->n[1] == b->n_time;
+        if (b->n[0] == 0 && b->n[1] == 0)
+            continue;
+        shift_matrix((b->tb - w->tc) / w->hw, 2 * d, T);
+        for (g = 0; g < 2; g++) {
+            if (b->n[g] == 0)
+                continue;
+            a->nw[g] += b->n[g];
+            if (g == 0 || !same)
+                shift(T, b->m[g], 2 * d, sm);
+            for (k = 0; k <= 2 * d; k++)
+                a->S[g][k] += sm[k];
+            /* sum (x - ref_w) u^k = sum (x - ref_j) u^k + (ref_j - ref_w) sum u^k */
+            for (ch = g; ch <= 2 * g; ch++) {
+                double oj = a->off[ch][j - w->jlo];
+                shift(T, b->my[ch], d, tmp);
+                for (k = 0; k <= d; k++)
+                    a->rhs[ch][k] += tmp[k] + oj * sm[k];
+            }
+            if (j == w->b)
+                memcpy(a->mb[g], sm, sizeof a->mb[g]);
+        }
+    }
+}
+
 /*
  * The channels of one group (range; or azimuth and elevation) formed for
- * the window's bin: the window's moments, the fit, the bin's mean with
- * the fit's within-bin motion removed (npoint.h note 1).  Returns 1
+ * the window's bin from the window's moments: the fit, the bin's mean
+ * with the fit's within-bin motion removed (npoint.h note 1).  Returns 1
  * formed, 0 not (too few samples, singular).
  */
 static int
 form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *work,
-           const window *w, int ch0, int nch, sc_obs *o, sc_npoint_info *inf,
-           sc_npoint_stats *s)
+           const window *w, const window_sums *ws, int ch0, int nch, sc_obs *o,
+           sc_npoint_info *inf, sc_npoint_stats *s)
 {
     const sc_npoint_bin *bb = &work[w->b];
-    double S[NM], rhs[2][ND], a[2][ND], mb[NM], sm[NM], tmp[NM];
-    double off[2][2 * SC_NPOINT_MAX_HALF + 1];
-    double boff[2], rms[2], f = 1.0;
-    int d = c->degree, g = group(ch0), j, k, q, nw = 0, nb = bb->n[g];
+    double a[2][ND], boff[2], rms[2], f = 1.0;
+    int d = c->degree, g = group(ch0), k, q, nb = bb->n[g], nw = ws->nw[g];
+    const double *S = ws->S[g], *mb = ws->mb[g];
     if (nb == 0)
         return 0;
     if (nb < c->min_points) {
@@ -379,31 +453,8 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
             s->n_short[ch0 + q]++;
         return 0;
     }
-    memset(S, 0, sizeof S);
-    memset(rhs, 0, sizeof rhs);
-    for (q = 0; q < nch; q++)
-        offsets(work, w, ch0 + q, off[q]);
-    for (j = w->jlo; j <= w->jhi; j++) {
-        const sc_npoint_bin *b = &work[j];
-        double dlt = (b->tb - w->tc) / w->hw;
-        if (b->n[g] == 0)
-            continue;
-        nw += b->n[g];
-        shift(b->m[g], 2 * d, dlt, sm);
-        for (k = 0; k <= 2 * d; k++)
-            S[k] += sm[k];
-        /* sum (x - ref_w) u^k = sum (x - ref_j) u^k + (ref_j - ref_w) sum u^k */
-        for (q = 0; q < nch; q++) {
-            double oj = off[q][j - w->jlo];
-            shift(b->my[ch0 + q], d, dlt, tmp);
-            for (k = 0; k <= d; k++)
-                rhs[q][k] += tmp[k] + oj * sm[k];
-        }
-        if (j == w->b)
-            memcpy(mb, sm, sizeof mb);
-    }
-    if (nw < d + 2 || solve_fit(S, rhs[0], d, a[0]) < 0 ||
-        (nch > 1 && solve_fit(S, rhs[1], d, a[1]) < 0)) {
+    if (nw < d + 2 || solve_fit(S, ws->rhs[ch0], d, a[0]) < 0 ||
+        (nch > 1 && solve_fit(S, ws->rhs[ch0 + 1], d, a[1]) < 0)) {
         for (q = 0; q < nch; q++)
             s->n_unfit[ch0 + q]++;
         return 0;
@@ -415,7 +466,7 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
         double v = bb->my[ch][0] / nb;
         for (k = 1; k <= d; k++)
             v -= a[q][k] * mb[k] / nb;
-        boff[q] = off[q][w->b - w->jlo];
+        boff[q] = ws->off[ch][w->b - w->jlo];
         v += bb->ref[ch];
         if (ch == 1) {
             if (bb->ref[1] >= 0.0 && bb->ref[1] < TWO_PI)
@@ -464,12 +515,14 @@ sc_npoint_make(const sc_npoint_config *c, const sc_obs *obs, int n, sc_obs *out,
         lay_out_bins(c, obs, n, info, work);
     for (b = 0; b < nb; b++) {
         window w;
+        window_sums ws;
         sc_obs *o = &out[b];
         window_of(c, work, nb, b, &w);
+        sum_window(c, work, &w, &ws);
         memset(o, 0, sizeof *o);
         o->t = sc_time_add(obs[0].t, w.tc);
-        r = form_group(c, obs, work, &w, 0, 1, o, &info[b], &st);
-        a = form_group(c, obs, work, &w, 1, 2, o, &info[b], &st);
+        r = form_group(c, obs, work, &w, &ws, 0, 1, o, &info[b], &st);
+        a = form_group(c, obs, work, &w, &ws, 1, 2, o, &info[b], &st);
         o->flags = (r ? 0u : SC_OBS_NO_RANGE) | (a ? 0u : SC_OBS_NO_ANGLES);
     }
     /* only points with a channel formed; m <= b, so in place */

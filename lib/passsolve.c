@@ -187,39 +187,35 @@ carve(const layout *L, void *work, int n, pass_work *w)
     }
 }
 
-/* x[0..n-1] in ascending order, in place (heapsort: no allocation, which
- * the C library's qsort may do) */
-static void
-sift_down(double *x, int root, int n)
+/* the k-th smallest of x[0..n-1] (k 0-based; x reordered in place, no
+ * allocation): Hoare's selection as Wirth writes it, O(n) expected; the
+ * value is the sorted array's x[k], whatever the algorithm */
+static double
+kth_smallest(double *x, int n, int k)
 {
-    for (;;) {
-        int c = 2 * root + 1;
-        double t;
-        if (c >= n)
-            return;
-        if (c + 1 < n && x[c + 1] > x[c])
-            c++;
-        if (!(x[c] > x[root]))
-            return;
-        t = x[root];
-        x[root] = x[c];
-        x[c] = t;
-        root = c;
+    int l = 0, m = n - 1;
+    while (l < m) {
+        double v = x[k];
+        int i = l, j = m;
+        do {
+            while (x[i] < v)
+                i++;
+            while (v < x[j])
+                j--;
+            if (i <= j) {
+                double t = x[i];
+                x[i] = x[j];
+                x[j] = t;
+                i++;
+                j--;
+            }
+        } while (i <= j);
+        if (j < k)
+            l = i;
+        if (k < i)
+            m = j;
     }
-}
-
-static void
-sort_ascending(double *x, int n)
-{
-    int i;
-    for (i = n / 2 - 1; i >= 0; i--)
-        sift_down(x, i, n);
-    for (i = n - 1; i > 0; i--) {
-        double t = x[0];
-        x[0] = x[i];
-        x[i] = t;
-        sift_down(x, 0, i);
-    }
+    return x[k];
 }
 
 /* normal points (note 3): bins of bin_s from half the median sample
@@ -232,8 +228,7 @@ npoint_setup(const sc_pass_config *c, const sc_est_config *ec, const sc_obs *obs
     int i, nom;
     for (i = 1; i < n; i++)
         w->scratch[i - 1] = sc_time_diff(obs[i].t, obs[i - 1].t);
-    sort_ascending(w->scratch, n - 1);
-    step = w->scratch[(n - 1) / 2];
+    step = n > 1 ? kth_smallest(w->scratch, n - 1, (n - 1) / 2) : 0.0;
     sc_npoint_defaults(&w->npc);
     w->npc.bin_s = c->npoint_bin_s;
     w->npc.phase_s = step > 0.0 && 0.5 * step < c->npoint_bin_s ? 0.5 * step : 0.0;
@@ -252,8 +247,7 @@ nominal_count(pass_work *w, int n_np, int g)
     for (i = 0; i < n_np; i++)
         if (w->npi[i].n[g] > 0)
             w->np_count[k++] = (double)w->npi[i].n[g];
-    sort_ascending(w->np_count, k);
-    return k > 0 ? (int)w->np_count[k / 2] : 1;
+    return k > 0 ? (int)kth_smallest(w->np_count, k, k / 2) : 1;
 }
 
 /* the round's solve input: src, or its normal points, the weights
