@@ -3,10 +3,20 @@
 # serial, NMEA MDA on a pty from tests/met_sensor.py) absent at start,
 # reading, stopping, sending garbage and returning, while the daemon runs
 # on live units (the emulator on a pty, the three passes of
-# sh_selfcald_live.sh at 150 times real time: 6 s a pass, in which the
-# sensor started after the first check must be read (at 300 times, 3 s,
-# a loaded machine's python start-up missed pass 1); 1500 s, 10 s of wall
-# time, between passes).
+# sh_selfcald_live.sh at 75 times real time: 10 s a pass; 600 s, 8 s of
+# wall time, between passes).
+# The timing budget of check 2: the daemon tries the absent sensor's port
+# at start-up and then 0.25, 0.75, 1.75, 3.75, 7.75 s later (its backoff
+# doubling), and reads the sensor at the first try after the sensor (a
+# python start-up after check 1) has made its pty.  Pass 1 starts with
+# the emulator, before the daemon, and ends (the unit quiet for 1 s)
+# about 11 s after it.  So pass 1 averages a reading if the sensor is up
+# within 7.75 s of the daemon's start (and that start is within ~3 s of
+# the emulator's).  Measured: up 1.3-2.1 s after it (ASan build, three CPU
+# hogs, a loaded machine; pass 1 ended 11.2 s after the emulator's start).
+# At 150 times (pass 1 over ~6 s after the emulator's start) the sensor
+# had to be up within 3.75 s, and the 3.75 s try came 2 s before the pass
+# ended; at 300 times within 1.75 s, and a loaded run missed it.
 # max_age_s = 2, fallback refuse (the default).  Checks, in order:
 #  1. the sensor's link absent at start-up: the daemon starts, logs the
 #     port "not open ... retrying", faults.met >= 1, status met.port_up
@@ -34,7 +44,7 @@ MPID=
 trap '[ -n "$MPID" ] && kill -KILL "$MPID" 2>/dev/null; test_cleanup' EXIT
 
 make_passes 900
-start_emu --serial --speed 150 --gap 1500 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
+start_emu --serial --speed 75 --gap 600 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 mkdir -p "$D/state"
 write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 printf '[met]\nsource = serial\nport = %s\nmax_age_s = 2\n' "$D/met.tty" >> "$D/d.conf"
