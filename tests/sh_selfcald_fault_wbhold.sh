@@ -3,9 +3,19 @@
 # gone waits for it, instead of failing its verification three times and
 # raising the alarm.  The emulator plays three 900 s passes on a pty behind
 # a link at 300 times real time; 0.2 s of wall time after pass 2's last
-# sample the unit goes away for 4 s (pty closed, link removed), so pass 2
+# sample the unit goes away for 6 s (pty closed, link removed), so pass 2
 # ends (quiet, 1 s), is estimated and the write-back it justifies falls due
-# while the port is down.  Checks: the log says the write-back waits and
+# while the port is down.  The timing budget: the daemon sees the loss L
+# at once and retries 0.25, 0.75, 1.75, 3.75, 7.75 s after it (backoff
+# doubling); the port is back 6 s after L, so it reopens at L + 7.75 s
+# (the 3.75 s try 2.25 s before the port is back; with a 4 s outage it was
+# 0.25 s before, and a loss seen 0.25 s late reopened at L + 4 s, leaving
+# the write T < 3 s).  The write falls due 0.8 s + T after L (T: pass 2's
+# estimate and the fusion; 0.75 s measured under ASan with three CPU
+# hogs, 1.5-3 s seen on loaded machines), so it waits for the port if
+# T < 6.9 s; pass 3 starts 5.8 s after the port is back (3600 s of gap),
+# 4 s after the reopen, in which the write (80 ms) is made and verified.
+# Checks: the log says the write-back waits and
 # that the unit is back; exactly one correction, verified, none failed, no
 # alarm, no verification fault; it was written after the port came back;
 # pass 3 (after the outage) saw b + c; fused within 3 sigma.  Every process
@@ -18,13 +28,13 @@ test_setup sh_selfcald_fault_wbhold
 . "$(dirname "$0")/shim/fault-lib.bash"
 
 make_passes 900
-# 3000 s of emulated gap = 10 s of wall time: room for the 4 s outage,
-# the reconnect backoff (0.25, 0.75, 1.75, 3.75 s ...) and the write
-EMU_GAP=3000
+# 3600 s of emulated gap = 12 s of wall time: room for the 6 s outage,
+# the reconnect backoff (0.25, 0.75, 1.75, 3.75, 7.75 s) and the write
+EMU_GAP=3600
 read -r _ p2e <<<"$(play_times "$D/p1.csv" "$D/p2.csv" | sed -n 2p)"
 down=$(python3 -c "print($p2e + 60)")   # 0.2 s of wall time after pass 2
 start_emu --serial --speed 300 --gap $EMU_GAP --link "$D/radar.tty" \
-  --down-at "$down" --down-for 4 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
+  --down-at "$down" --down-for 6 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 [ "$EKIND" = serial ] && [ -L "$D/radar.tty" ] || fail "emulator: no pty behind $D/radar.tty"
 mkdir -p "$D/state"
 write_conf "$D/d.conf" "$D/state" frames "$D/radar.tty"
