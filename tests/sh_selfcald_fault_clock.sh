@@ -3,10 +3,20 @@
 # touching this machine's clock: the daemon runs under the LD_PRELOAD shim
 # tests/shim/clockstep.c, which adds to CLOCK_REALTIME, gettimeofday() and
 # time() the seconds written in a file (CLOCK_MONOTONIC unchanged, as in a
-# real step).  The emulator (300 times real time, unit time tags) plays
-# the three passes of sh_selfcald_live.sh; when pass 2 is half read, the
-# test writes 3600 into the file.  Both processes are started here, waited
-# for and stopped by pid.  Checks: the daemon alive and answering; exactly
+# real step).  The emulator (150 times real time, unit time tags, 900 s
+# = 6 s of wall time between passes) plays the three passes of
+# sh_selfcald_live.sh; when pass 2 is half read (3000 of its ~7500
+# samples), the test writes 3600 into the file.  The timing budget: the
+# step must reach the daemon while pass 2 is still being read, i.e. in the
+# 4500 samples after the wait saw 3000: 3 s of wall time at 150 times
+# (1.5 s at 300 times, of which the wait's poll and the daemon took 0.1-0.2
+# s, idle and under ASan with three CPU hogs).  And the write-back after
+# pass 2's second piece must be verified before pass 3 begins, or pass 3
+# too is kept out of the fusion: it goes out T after the daemon sees the
+# piece end (1 s after its last sample; T, the estimate and the fusion,
+# 0.3-1 s measured, 1.5-3 s on loaded machines), pass 3 starts 6 s after
+# that sample: T < 5 s (T < 4 s at 300 times with 5 s gaps).  Both
+# processes are started here, waited for and stopped by pid.  Checks: the daemon alive and answering; exactly
 # one clock fault and its log line "host clock stepped by +3600"; the pass
 # in progress ends at the step, is recorded and NOT fused
 # ("fused_excluded", "excluded_because": host clock stepped), the rest of
@@ -31,7 +41,7 @@ fi
 
 make_passes 900
 echo 0 > "$D/offset"
-start_emu --serial --speed 300 --gap 1500 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
+start_emu --serial --speed 150 --gap 900 "$D/p1.csv" "$D/p2.csv" "$D/p3.csv"
 mkdir -p "$D/state"
 write_conf "$D/d.conf" "$D/state" frames "$EWHERE"
 start_daemon "$D/d.conf" LD_PRELOAD="$PRE" SHIM_CLOCK_FILE="$D/offset"
