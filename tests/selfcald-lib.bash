@@ -92,12 +92,19 @@ stop_pid() {
 }
 
 # start_emu_serial [EMU_OPTION...]: the emulator on a pty playing $D/p1.csv
-# .. $D/p3.csv at 300 times real time with 1500 s (emulated) between
-# passes, its live stats in $D/emu.stats, the given options (faults,
-# shifted tags) added; sets EPID and, once it printed READY, PTY
+# .. $D/p3.csv at 300 times real time with 2400 s (emulated; 8 s of wall
+# time) between passes, its live stats in $D/emu.stats, the given options
+# (faults, shifted tags) added; sets EPID and, once it printed READY, PTY.
+# The gap's timing budget: the write-back after pass 2 must be verified
+# before pass 3 starts (else pass 3 is kept out of the fusion and does not
+# see b + c).  The daemon sees pass 2 end 1 s after its last sample and
+# writes T later (the estimate and the fusion: 0.3 s idle, 0.95-1.25 s
+# measured under ASan with three CPU hogs, 1.5 s seen on a loaded CI
+# machine without ASan; the read-back takes ~0.1 s): T < 6.9 s (with the
+# 1500 s, 5 s, of before: T < 3.9 s)
 start_emu_serial() {
   local t kind
-  "$B/tools/selfcal-emu" --serial --speed 300 --gap 1500 --stats-file "$D/emu.stats" "$@" \
+  "$B/tools/selfcal-emu" --serial --speed 300 --gap 2400 --stats-file "$D/emu.stats" "$@" \
     "$D/p1.csv" "$D/p2.csv" "$D/p3.csv" >"$D/emu.out" 2>"$D/emu.err" &
   EPID=$!
   for t in $(seq 1 $(( 100 * DL ))); do

@@ -17,8 +17,9 @@ set -u
 test_setup sh_selfcald_hostile_jump
 
 make_passes 900
-# pass 2 ends near 2 x 755 + 1500 s of emulated time: the shift in the gap
-start_emu_serial --tag-shift-at 3500 --tag-shift -172800
+# pass 2 ends near 2 x 755 + 2400 s of emulated time (start_emu_serial's
+# gap), pass 3 starts 2400 s later: the shift in the gap
+start_emu_serial --tag-shift-at 4400 --tag-shift -172800
 
 write_serial_conf sh_selfcald_hostile_jump
 

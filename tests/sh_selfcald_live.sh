@@ -22,9 +22,10 @@ test_setup sh_selfcald_live
 # truth: range 12 m, azimuth 0.5 mrad, elevation -0.3 mrad
 make_passes 900
 
-# 300 times real time: a 900 s pass in 3 s; --gap 1500 s of emulated time
-# between passes = 5 s of wall time, in which the daemon sees the unit go
-# quiet (max_gap_s = 1 s), estimates the pass and writes back
+# 300 times real time: a 900 s pass in 3 s; --gap 2400 s of emulated time
+# between passes = 8 s of wall time, in which the daemon sees the unit go
+# quiet (max_gap_s = 1 s), estimates the pass and writes back (the timing
+# budget: start_emu_serial in tests/selfcald-lib.bash)
 # injected faults (seeded): garbage before 1 % of the frames, a flipped CRC
 # bit in 0.5 %, 0.5 % dropped, 0.5 % cut in half
 start_emu_serial --seed 7 --garbage 0.01 --bad-crc 0.005 --drop 0.005 --truncate 0.005
@@ -33,7 +34,7 @@ write_serial_conf sh_selfcald_live
 
 "$B/daemon/selfcald" --stderr --config "$D/d.conf" 2>"$D/log" &
 PID=$!
-# three passes of 3 s with 5 s gaps: estimated within 60 s
+# three passes of 3 s with 8 s gaps: estimated within 60 s
 wait_estimated 3 60
 save_answers
 stop_pid $PID selfcald; PID=
