@@ -44,9 +44,13 @@ start_daemon "$D/d.conf"
 # comes back and pass 2 is read
 wait_for 's["faults"]["port"] >= 1' 20 "the first outage counted"
 n_at_loss=$(status_get 's["units"]["samples"]')
+# the capture's size at each loss: it must grow after each outage
+cap_size() { cat "$D"/state/captures/*.cap 2>/dev/null | wc -c; }
+cap1=$(cap_size)
 wait_for "'radar' in s['units']['text'] and s['units']['link_up'] and s['units']['samples'] > $n_at_loss" 20 \
   "the port reopened and read after outage 1"
 wait_for 's["faults"]["port"] >= 2' 30 "the second outage counted"
+cap2=$(cap_size)
 wait_estimated 3 40
 # the last piece of pass 3 ends when the unit goes quiet (1 s): wait for
 # every pass to be recorded (ended = estimated + unusable), the write-back
@@ -65,6 +69,10 @@ n_ready=$(grep -c '^READY ' "$D/emu.out")
 [ "$n_ready" -eq 3 ] || fail "want 3 ptys from the emulator (3 READY lines), got $n_ready"
 ls "$D"/state/captures/*.cap > "$D/caps" 2>/dev/null
 [ "$(wc -l < "$D/caps")" -eq 1 ] || fail "want one capture file, got: $(cat "$D/caps")"
+cap3=$(cap_size)
+echo "capture bytes at the first loss $cap1, at the second $cap2, at the end $cap3"
+[ "$cap2" -gt "$cap1" ] && [ "$cap3" -gt "$cap2" ] \
+  || fail "want the capture growing after each outage, got $cap1, $cap2, $cap3 bytes"
 cat "$D/emu.stats" | grep -E '^(downs|down_lost|angles|zero_sets)='
 
 python3 - "$D" <<'PY' || fail "checks on the daemon's answers"
