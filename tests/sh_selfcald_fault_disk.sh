@@ -60,6 +60,8 @@ echo "tmpfs: $(df -k --output=avail "$D/state" | tail -1) KiB left after the bal
 wait_for 's["faults"]["disk_full"] >= 1 and not s["capture"]["writing"]' 10 "the capture's ENOSPC counted"
 wait_estimated 1 20
 wait_for 's["faults"]["disk_full"] >= 2' 10 "passes.txt not written: disk_full counted"
+# (the second disk_full may be a report's: the state file's own log line)
+wait_for "lines('$D/log', 'selfcald: warning: state: ') >= 1" 10 "the state file's ENOSPC logged"
 # meanwhile the state file is absent or whole: a copy loads
 mkdir -p "$D/copy1"
 cp "$D"/state/passes.txt "$D"/state/corrections.txt "$D/copy1/" 2>/dev/null
@@ -83,6 +85,10 @@ ls -l "$D/state/reports/latest" | tail -n +2
 stop_pid "$PID" selfcald; PID=
 stop_pid "$EPID" emulator; EPID=
 grep -E "No space left|disk" "$D/log" | head -5
+grep -q "warning: capture .*: No space left on device; file closed" "$D/log" \
+  || fail "no log line for the capture's ENOSPC"
+grep -q "warning: state: .*/passes.txt not written: No space left on device" "$D/log" \
+  || fail "no log line for passes.txt not written"
 
 # every capture replays; the state loads after all this
 for c in "$D"/state/captures/*.cap; do
