@@ -80,9 +80,9 @@ stop_pid "$EPID" emulator; EPID=
 kill -TERM "$MPID"; wait "$MPID"; MPID=
 grep "met:" "$D/log"
 
-python3 -B - "$D" "$faults_stale" "$bad_seen" <<'PY' || fail "checks on the daemon's answers"
+python3 -B - "$D" "$faults_stale" "$bad_seen" "$readings_before" <<'PY' || fail "checks on the daemon's answers"
 import json, sys
-d, faults_stale, bad_seen = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+d, faults_stale, bad_seen, readings_before = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
 passes = json.load(open(d + "/passes.json"))["passes"]
 s2 = json.load(open(d + "/status2.json"))
 s = json.load(open(d + "/status.json"))
@@ -112,6 +112,15 @@ want(s2["met"]["stale_passes"] == 1 and s2["met"]["last_pass"] == "stale: refuse
 want(faults_stale >= 2, "met faults once stale (absent port, quiet sensor)", ">= 2", faults_stale)
 want(bad_seen >= 4, "garbage lines counted", ">= 4", bad_seen)
 want(m[2]["source"] == "sensor" and not m[2]["stale"], "pass 3: source", "sensor", m[2]["source"])
+# check 4, never used: no reading taken from the garbage (the sensor sent
+# nothing else from status2, the sensor stopped, until readings_before);
+# its bad-checksum sentences say 1000 hPa, 10 C, 50 %: pass 3's mean is
+# the good sentences' values
+want(readings_before == s2["met"]["readings"], "readings through the garbage",
+     "%d (unchanged)" % s2["met"]["readings"], readings_before)
+want(abs(m[2]["pressure_hpa"] - 1013.2) < 1e-6 and abs(m[2]["temperature_c"] - 15.1) < 1e-6
+     and abs(m[2]["rh_percent"] - 60.5) < 1e-6, "pass 3: the good sentences' values only",
+     "1013.2 15.1 60.5", (m[2]["pressure_hpa"], m[2]["temperature_c"], m[2]["rh_percent"]))
 want(s["met"]["state"] == "fresh" and s["met"]["stale_passes"] == 1, "final status",
      "fresh, 1 stale pass", (s["met"]["state"], s["met"]["stale_passes"]))
 want(s["faults"]["met"] > faults_stale, "a met fault for the garbage", "> %d" % faults_stale,
