@@ -54,6 +54,11 @@ EOF
   # the database: a broker started as root runs as its own user
   mkdir -p "$BROKER_DIR/db"
   chmod 777 "$BROKER_DIR/db"
+  # persistence with autosave_interval 1: the database (the solver's
+  # persistent session, the messages queued for it) saved every second,
+  # so that a broker killed and restarted keeps them, as a deployment's
+  # must (docs/net-schema.md, "The broker"); only a clean stop saves it
+  # otherwise
   BROKER_PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   cat >"$BROKER_DIR/mosquitto.conf" <<EOF
 listener $BROKER_PORT 127.0.0.1
@@ -62,6 +67,7 @@ password_file $BROKER_DIR/passwd
 acl_file $BROKER_DIR/acl
 persistence true
 persistence_location $BROKER_DIR/db/
+autosave_interval 1
 log_dest stderr
 log_type error
 log_type warning

@@ -35,7 +35,10 @@
 #    equal to selfcal-campaign's solve to 1e-6 sigma;
 #  - the solver stopped while A publishes revision 2: restarted (same
 #    client id, its --store), it receives the queued message from its
-#    session, keeps B's pass from its store, and finds the same dT.
+#    session, keeps B's pass from its store, and finds the same dT;
+#  - the broker killed and restarted without its database while a solver
+#    runs: the solver's session is gone, and the solver warns that pass
+#    records published while it was away are lost to it.
 # NETD_KEEP=1 keeps the temporary directory (the logs) and names it.
 # Skipped (77) without mosquitto and its clients.
 set -uo pipefail
@@ -311,6 +314,25 @@ grep -q "selfcal/v1/A/pass/$ida: replaced" "$tmp/netd3.log" ||
     fail "the queued revision did not reach the restarted solver: $(cat "$tmp/netd3.log")"
 grep -q "2 passes" "$tmp/netd3.log" || fail "the store did not keep B's pass"
 check_dt "$tmp/n3.json"
+
+# --- the broker crashed and restarted without its database: the solver's
+# session is gone, and the solver says so (pass records published while it
+# was away would be lost to it: docs/net-schema.md, "The broker") ---------
+"$N" "${B[@]}" --password-file "$tmp/netd.pw" --client-id netd-test --settle 1 \
+     --store "$tmp/s1" 2>"$tmp/netd4.log" &
+nd4=$!
+pids+=("$nd4")
+wait_for "$tmp/netd4.log" "resumed session" || fail "the solver did not resume its session"
+kill -KILL "$mq"
+wait "$mq" 2>/dev/null
+rm -rf "$BROKER_DIR/db"
+mkdir -p "$BROKER_DIR/db"
+chmod 777 "$BROKER_DIR/db"
+start_broker
+wait_for "$tmp/netd4.log" "did not keep this solver's session (1 time(s))" ||
+    fail "the lost session not reported: $(tail -5 "$tmp/netd4.log")"
+kill "$nd4"
+wait "$nd4" 2>/dev/null
 
 kill "$mq"
 wait "$mq" 2>/dev/null

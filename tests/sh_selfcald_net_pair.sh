@@ -198,6 +198,10 @@ left=$(python3 -c "print(max(0.0, $NET_DOWN_S - ($(date +%s.%N) - $t_down)))")
 sleep "$left"
 down_s=$(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_down))")
 broker_start
+# the solver's persistent session survived the crash (the broker saves its
+# database every second: broker-lib.bash): what the daemons publish before
+# the solver is back is queued for it
+wait_log "$D/netd.log" "resumed session" 30 || fail_r "the solver's session was not kept"
 for r in A B; do
   wait_r $r "$NET_IDLE and s['net']['connects'] >= 2" 60 "$r: reconnected, the queue delivered"
 done

@@ -159,7 +159,7 @@ typedef struct {
     struct mosquitto *m;
     netstore st;
     int connected, refused, n_out, n_pub_refused, stop;
-    int ever_connected, failed_connects;
+    int ever_connected, failed_connects, sessions_lost;
     /* --rolling: the campaign's cache of cluster linearisations kept
      * between updates (sc_camp_update), cleared when the first pass (the
      * force template's epoch) changes */
@@ -530,6 +530,18 @@ on_connect(struct mosquitto *m, void *obj, int rc, int flags, const mosquitto_pr
                 d->port, mosquitto_reason_string(rc));
         d->refused = 1;
         return;
+    }
+    /* the solver's session lost although it had one: the broker was
+     * restarted without its database (or the session expired); pass
+     * records published while the solver was away are lost to it */
+    if (!d->publish && d->ever_connected && d->session_expiry > 0 && !(flags & 1)) {
+        d->sessions_lost++;
+        fprintf(stderr, PROG ": warning: the broker did not keep this solver's session (%d "
+                "time(s)): restarted without its database, or the session expired; pass "
+                "records published while the solver was away are lost to it (the radars "
+                "still hold them in their points files).  The broker must persist its "
+                "sessions: persistence true and a short autosave_interval "
+                "(docs/net-schema.md, \"The broker\")\n", d->sessions_lost);
     }
     d->connected = d->ever_connected = 1;
     d->failed_connects = 0;
