@@ -164,6 +164,8 @@ static const key_def keys[] = {
     {"net", "certfile", K_PATH, OFF(net_certfile), 0, 0, 1, SCD_CONF_PATH_MAX},
     {"net", "keyfile", K_PATH, OFF(net_keyfile), 0, 0, 1, SCD_CONF_PATH_MAX},
     {"net", "queue_dir", K_PATH, OFF(net_queue_dir), 0, 0, 1, SCD_CONF_PATH_MAX},
+    {"net", "resend_s", K_DOUBLE, OFF(net_resend_s), 0, 86400 * 30.0, 1, 0},
+    {"net", "resend_max_age_days", K_DOUBLE, OFF(net_resend_max_age_days), 0.001, 3650, 1, 0},
 };
 #define N_KEYS ((int)(sizeof(keys) / sizeof(keys[0])))
 
@@ -257,6 +259,8 @@ scd_conf_defaults(scd_config *c)
     c->fusion_gate_chi2 = 0;
     snprintf(c->net_host, sizeof(c->net_host), "127.0.0.1");
     c->net_port = 1883;
+    c->net_resend_s = 900.0;
+    c->net_resend_max_age_days = 3.0;
     snprintf(c->net_prefix, sizeof(c->net_prefix), "selfcal/v1");
     c->fusion_confirm_n = 2;
     c->camp_enable = 1;

@@ -182,6 +182,10 @@ typedef struct {
     char net_cafile[SCD_CONF_PATH_MAX];   /* "" = no TLS */
     char net_certfile[SCD_CONF_PATH_MAX], net_keyfile[SCD_CONF_PATH_MAX];
     char net_queue_dir[SCD_CONF_PATH_MAX];/* "" = STATE_DIR/net */
+    double net_resend_s;                  /* a pass record no solution has
+                                             listed: sent again after this,
+                                             doubling (0: never) */
+    double net_resend_max_age_days;       /* ... until it is this old */
     /* [io] the unit I/O layer's keys, verbatim */
     int n_io;
     scd_conf_io_entry io[SCD_CONF_IO_MAX];

@@ -632,6 +632,10 @@ json_net(jsonw *w)
     jsonw_str(w, "last_error", ns.last_error);
     jsonw_int(w, "corrections_received", (long)ns.corr_received);
     jsonw_int(w, "corrections_refused", (long)ns.corr_refused);
+    jsonw_int(w, "awaiting_solution", ns.awaiting);
+    jsonw_int(w, "used_by_solution", (long)ns.used);
+    jsonw_int(w, "resent", (long)ns.resent);
+    jsonw_int(w, "given_up", (long)ns.given_up);
     jsonw_object(w, "corrections");
     jsonw_str(w, "solution", ns.solution);
     if (ns.solution[0]) {

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "scd_log.h"
@@ -30,11 +31,23 @@
 #define NET_RETRY_MAX_S 30.0
 #define NET_TOPIC_MAX 300
 
-/* a message published and not yet acknowledged: its queue file */
+/* a message published and not yet acknowledged: its queue file (or,
+ * resent, its file among those awaiting a solution) */
 typedef struct {
     int mid;
+    int awaiting;              /* a resend from the awaiting directory */
     char name[NETQ_NAME_MAX];
 } net_sent;
+
+/* a pass record the broker acknowledged that no solution has listed yet
+ * (the end-to-end acknowledgement: a corr message's pass_ids): sent
+ * again at next_s, the interval doubling, until one does or it is older
+ * than [net] resend_max_age_days */
+typedef struct {
+    char name[NETQ_NAME_MAX];
+    double next_s, interval_s; /* monotonic */
+    double since_unix;         /* first acknowledged by the broker */
+} net_wait;
 
 static struct {
     int on;
@@ -48,6 +61,10 @@ static struct {
     double retry_s;            /* the back-off, doubled to NET_RETRY_MAX_S */
     net_sent *sent;
     int n_sent, cap_sent;
+    char awaiting[SCD_CONF_PATH_MAX + 24]; /* QUEUE-awaiting: acknowledged, not yet used */
+    double resend_s, max_age_s;            /* [net] resend_s (0: off), resend_max_age_days */
+    net_wait *wait;
+    int n_wait, cap_wait;
     double agree_k;            /* [campaign] agree_k */
     int agree;                 /* successive solutions that agreed */
     scd_net_status st;
@@ -113,7 +130,7 @@ queue_count(void)
 }
 
 static int
-publish(const char *name, const char *text, size_t len)
+publish(const char *name, const char *text, size_t len, int awaiting)
 {
     char topic[NET_TOPIC_MAX], why[NETMSG_WHY_MAX];
     int retain, mid, rc;
@@ -135,6 +152,7 @@ publish(const char *name, const char *text, size_t len)
         return -1;
     }
     N.sent[N.n_sent].mid = mid;
+    N.sent[N.n_sent].awaiting = awaiting;
     snprintf(N.sent[N.n_sent].name, NETQ_NAME_MAX, "%s", name);
     N.n_sent++;
     N.st.published++;
@@ -158,7 +176,7 @@ resend_queue(void)
         char *text = netq_read(N.queue, names[i], &len, err, sizeof(err));
         if (!text)
             set_error("%s", err);
-        else if (publish(names[i], text, len) == 0)
+        else if (publish(names[i], text, len, 0) == 0)
             sent++;
         free(text);
     }
@@ -217,6 +235,73 @@ on_disconnect(struct mosquitto *m, void *obj, int rc, const mosquitto_property *
     N.next_try = mono_s() + N.retry_s;
 }
 
+/* name's place among the records awaiting a solution, or -1 */
+static int
+wait_find(const char *name)
+{
+    int i;
+    for (i = 0; i < N.n_wait; i++)
+        if (!strcmp(N.wait[i].name, name))
+            return i;
+    return -1;
+}
+
+/* name awaits a solution from now (since_unix: when the broker first had
+ * it); 0, or -1 (out of memory: it is simply not sent again) */
+static int
+wait_add(const char *name, double since_unix)
+{
+    if (!N.resend_s || wait_find(name) >= 0)
+        return 0;
+    if (N.n_wait == N.cap_wait) {
+        int cap = N.cap_wait ? 2 * N.cap_wait : 16;
+        net_wait *w = realloc(N.wait, (size_t)cap * sizeof(*w));
+        if (!w)
+            return set_error("out of memory"), -1;
+        N.wait = w;
+        N.cap_wait = cap;
+    }
+    snprintf(N.wait[N.n_wait].name, NETQ_NAME_MAX, "%s", name);
+    N.wait[N.n_wait].interval_s = N.resend_s;
+    N.wait[N.n_wait].next_s = mono_s() + N.resend_s;
+    N.wait[N.n_wait].since_unix = since_unix;
+    N.n_wait++;
+    N.st.awaiting = N.n_wait;
+    return 0;
+}
+
+/* the i-th awaiting record done with: used by a solution, or too old */
+static void
+wait_drop(int i)
+{
+    if (netq_remove(N.awaiting, N.wait[i].name) < 0 && errno != ENOENT)
+        set_error("%s/%s: %s", N.awaiting, N.wait[i].name, strerror(errno));
+    N.wait[i] = N.wait[--N.n_wait];
+    N.st.awaiting = N.n_wait;
+}
+
+/* a pass record the broker acknowledged: from the queue to the records
+ * awaiting a solution (written there before it leaves the queue) */
+static int
+to_awaiting(const char *name)
+{
+    char err[SCD_CONF_PATH_MAX + 200];
+    size_t len;
+    char *text;
+    int rc = 0;
+    if (!N.resend_s || !strstr(name, "@pass@"))
+        return 0;
+    if (!(text = netq_read(N.queue, name, &len, err, sizeof(err))) ||
+        netq_put(N.awaiting, name, text, len, err, sizeof(err)) < 0) {
+        set_error("%s", err);
+        rc = -1;
+    } else {
+        rc = wait_add(name, (double)time(NULL));
+    }
+    free(text);
+    return rc;
+}
+
 static void
 on_publish(struct mosquitto *m, void *obj, int mid, int rc, const mosquitto_property *p)
 {
@@ -231,6 +316,11 @@ on_publish(struct mosquitto *m, void *obj, int mid, int rc, const mosquitto_prop
          * connection, where an operator's fix of the ACL lets it through */
         N.st.refused++;
         set_error("%s refused by the broker: %s", N.sent[i].name, mosquitto_reason_string(rc));
+        scd_log(LOG_WARNING, "net: %s", N.st.last_error);
+    } else if (N.sent[i].awaiting) {
+        N.st.acked++;             /* a resend: it still awaits a solution */
+    } else if (to_awaiting(N.sent[i].name) < 0) {
+        /* kept in the queue: sent again at the next connection */
         scd_log(LOG_WARNING, "net: %s", N.st.last_error);
     } else if (netq_remove(N.queue, N.sent[i].name) < 0) {
         set_error("%s/%s: %s", N.queue, N.sent[i].name, strerror(errno));
@@ -252,6 +342,17 @@ take_corr(const char *buf, size_t len)
         set_error("corrections refused: %s", why);
         scd_log(LOG_WARNING, "net: %s", N.st.last_error);
         return;
+    }
+    /* the solver has these passes (whatever its solve gave): they are
+     * sent no more */
+    for (k = 0; !strcmp(c.radar, N.radar) && k < c.n_pass_ids; k++) {
+        char name[NETQ_NAME_MAX];
+        int w;
+        if (netq_name(NETMSG_KIND_PASS, N.radar, c.pass_ids[k], name, sizeof(name)) == 0 &&
+            (w = wait_find(name)) >= 0) {
+            wait_drop(w);
+            N.st.used++;
+        }
     }
     if (strcmp(c.radar, N.radar) || c.status != 0 || !c.converged) {
         N.st.corr_refused++;
@@ -348,6 +449,25 @@ queue_desc(const scd_config *c)
     return st;
 }
 
+/* the records awaiting a solution at the last run: awaiting again, since
+ * their files' times */
+static int
+load_awaiting(void)
+{
+    char (*names)[NETQ_NAME_MAX], err[SCD_CONF_PATH_MAX + 200], path[SCD_CONF_PATH_MAX + 200];
+    struct stat sb;
+    int i, n;
+    if (netq_open(N.awaiting, err, sizeof(err)) < 0 ||
+        (n = netq_list(N.awaiting, &names, err, sizeof(err))) < 0)
+        return scd_log(LOG_ERR, "net: the records awaiting a solution: %s", err), -1;
+    for (i = 0; i < n; i++) {
+        snprintf(path, sizeof(path), "%s/%s", N.awaiting, names[i]);
+        wait_add(names[i], stat(path, &sb) == 0 ? (double)sb.st_mtime : (double)time(NULL));
+    }
+    free(names);
+    return 0;
+}
+
 int
 scd_net_init(const scd_config *c)
 {
@@ -370,6 +490,11 @@ scd_net_init(const scd_config *c)
         snprintf(N.queue, sizeof(N.queue), "%s/net", c->state_dir);
     if (netq_open(N.queue, err, sizeof(err)) < 0)
         return scd_log(LOG_ERR, "net: the queue: %s", err), -1;
+    N.resend_s = c->net_resend_s;
+    N.max_age_s = c->net_resend_max_age_days * 86400.0;
+    snprintf(N.awaiting, sizeof(N.awaiting), "%s-awaiting", N.queue);
+    if (N.resend_s > 0 && load_awaiting() < 0)
+        return -1;
     if (queue_desc(c) < 0)
         return -1;
     mosquitto_lib_init();
@@ -421,6 +546,7 @@ scd_net_fini(void)
     mosquitto_destroy(N.m);
     mosquitto_lib_cleanup();
     free(N.sent);
+    free(N.wait);
     memset(&N, 0, sizeof(N));
 }
 
@@ -479,6 +605,43 @@ scd_net_handle(const struct pollfd *fds, int n)
     }
 }
 
+/* the records awaiting a solution that are due: sent again (the solver
+ * takes a repeat as a duplicate), or, older than the limit, no longer */
+static void
+resend_awaiting(void)
+{
+    char err[SCD_CONF_PATH_MAX + 200];
+    double now = mono_s(), age_days;
+    int i;
+    for (i = 0; i < N.n_wait; i++) {
+        net_wait *w = &N.wait[i];
+        size_t len;
+        char *text;
+        if (now < w->next_s)
+            continue;
+        age_days = ((double)time(NULL) - w->since_unix) / 86400.0;
+        if (age_days * 86400.0 > N.max_age_s) {
+            scd_log(LOG_WARNING, "net: %s: no solution has listed it in %.1f days: no longer "
+                    "sent (the points file keeps it)", w->name, age_days);
+            N.st.given_up++;
+            wait_drop(i--);
+            continue;
+        }
+        w->interval_s *= 2.0;
+        w->next_s = now + w->interval_s;
+        if (!(text = netq_read(N.awaiting, w->name, &len, err, sizeof(err)))) {
+            set_error("%s", err);
+            continue;
+        }
+        if (publish(w->name, text, len, 1) == 0) {
+            N.st.resent++;
+            scd_log(LOG_INFO, "net: %s: no solution has listed it yet: sent again (next in "
+                    "%.0f s)", w->name, w->interval_s);
+        }
+        free(text);
+    }
+}
+
 void
 scd_net_tick(void)
 {
@@ -488,6 +651,8 @@ scd_net_tick(void)
         return;
     if (mosquitto_socket(N.m) >= 0) {
         mosquitto_loop_misc(N.m);
+        if (N.connected)
+            resend_awaiting();
         return;
     }
     now = mono_s();
@@ -564,7 +729,7 @@ scd_net_pass(const scd_points_pass *pp, const scd_pass_rec *r)
         set_error("pass %ld: not queued: %s", pp->id, err);
         scd_log(LOG_WARNING, "net: %s", N.st.last_error);
     } else if (N.connected) {
-        publish(name, text, len);
+        publish(name, text, len, 0);
     }
     scd_log(LOG_INFO, "net: pass %ld: %d points, %zu bytes %s", pp->id, p.n, len,
             N.connected ? "published" : "queued (no broker)");

@@ -66,6 +66,12 @@ typedef struct {
     int agree;                       /* successive solutions that agreed
                                         ([campaign] agree_k) */
     unsigned long corr_received, corr_refused;
+    /* the end-to-end acknowledgement: pass records the broker has
+     * acknowledged that no solution has listed yet (sent again with
+     * back-off), those a solution listed since the start, those sent
+     * again, those given up ([net] resend_max_age_days) */
+    int awaiting;
+    unsigned long used, resent, given_up;
 } scd_net_status;
 
 /* scd_net_init - with [net] enable: the queue directory, the client, the

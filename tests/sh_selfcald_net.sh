@@ -23,6 +23,12 @@
 #    equals the points on disk (STATE/points/pass-NNNNNN.txt) bit for bit:
 #    tags, values, flags, sigmas, refraction derivatives, the corrections
 #    in force, E0, the span;
+#  - the end-to-end acknowledgement: the broker restarted without its
+#    database and the solver away, pass 3 is acknowledged by the broker
+#    with nobody to queue it for; the daemon keeps it among the records
+#    awaiting a solution (STATE/net-awaiting, [net] resend_s = 2 here) and
+#    sends it again until the solver, back, lists it in a solution's
+#    pass_ids: then none is left and it is sent no more;
 #  - the solver's corrections for R1 (retained on PREFIX/R1/corr) reach
 #    the daemon: status net.corrections carries the solution id the solver
 #    logged; in propose mode they go through the write-back policy: the
@@ -217,6 +223,44 @@ for f in files:
 print("sh_selfcald_net: 2 passes, %d points equal bit for bit; pass 2 queued while the broker "
       "was down, delivered once; solution %s received" % (n_pts, st["corrections"]["solution"]))
 PY
+
+# --- the end-to-end acknowledgement: a pass the broker took while no solver
+# could get it (the broker restarted without its database, the solver away:
+# nobody to queue it for) is sent again until a solution lists it ----------
+kill "$NPID" 2>/dev/null; wait "$NPID" 2>/dev/null; NPID=
+broker_stop KILL
+rm -rf "$BROKER_DIR/db"; mkdir -p "$BROKER_DIR/db"; chmod 777 "$BROKER_DIR/db"
+broker_start
+"$B/tools/selfcal-sim" --station 40,116,50 --epoch 2026-03-03T04:00:00Z \
+  --elements 7178137,0.001,98,346.09502,90,287.574175 --span 600 --rate 10 --mask 5 \
+  --bias 12,0.5,-0.3 --sigma 5,0.14,0.14 --seed 3 --gravity 20x20 \
+  --refraction 1013.25,15,60 -o "$D/p3.csv" 2>/dev/null || fail "selfcal-sim pass 3"
+sed -i 's/^\[net\]$/[net]\nresend_s = 2/' "$D/d.conf"
+"$B/daemon/selfcald" --stderr --config "$D/d.conf" --replay "$D/p3.csv" --stay 2>>"$D/log" &
+PID=$!
+wait_estimated 1 30
+wait_for "$SETTLED and $NET_IDLE and s['net']['awaiting_solution'] == 1" 30 \
+  "pass 3 acknowledged by the broker, awaiting a solution"
+ls "$D/state/net-awaiting" | grep -qx 'R1@pass@000003.json' ||
+  fail "pass 3 not among the records awaiting a solution: $(ls "$D/state/net-awaiting")"
+"$NETD" --port "$port" --password-file "$D/netd.pw" --client-id netd-test --settle 0.5 \
+  --store "$D/store" 2>"$D/netd2.log" &
+NPID=$!
+wait_log "$D/netd2.log" "selfcal/v1/R1/pass/000003: new" 30 ||
+  fail "the solver never got pass 3: $(tail -5 "$D/netd2.log")"
+wait_log "$D/netd2.log" "radar R1 (3 passes)" 30 || fail "no solution of the 3 passes"
+wait_for "s['net']['awaiting_solution'] == 0 and s['net']['used_by_solution'] >= 1 and s['net']['resent'] >= 1" \
+  30 "pass 3 listed by a solution, no longer sent"
+[ -z "$(ls "$D/state/net-awaiting")" ] || fail "records left awaiting: $(ls "$D/state/net-awaiting")"
+grep -q "R1@pass@000003.json: no solution has listed it yet: sent again" "$D/log" ||
+  fail "the resend not logged"
+$CTL --json status >"$D/status-e2e.json" || fail "status"
+python3 -c "
+import json; n = json.load(open('$D/status-e2e.json'))['net']
+print('end to end: pass 3 sent again %d time(s), then listed by a solution (%d used, %d awaiting)'
+      % (n['resent'], n['used_by_solution'], n['awaiting_solution']))"
+stop_pid "$PID" selfcald; PID=
+
 kill "$NPID" 2>/dev/null; wait "$NPID" 2>/dev/null; NPID=
 broker_stop
 echo "sh_selfcald_net: $(python3 -c "print('%.1f' % ($(date +%s.%N) - $t_begin))") s"
