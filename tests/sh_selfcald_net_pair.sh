@@ -42,7 +42,8 @@
 #     the emulator).  B, the reference, proposes nothing.
 #  4. No pass lost: every pass each daemon kept reached the solver once as
 #     new (the solver's store holds exactly them), and each record equals
-#     the points file the daemon kept.
+#     the points file the daemon kept; each daemon saw both its records
+#     listed by a solution (status net.used_by_solution 2, awaiting 0).
 # Skipped (77) without selfcal-netd or mosquitto.  SELFCAL_TEST_KEEP=1
 # keeps the directory.
 set -u
@@ -214,6 +215,12 @@ wait_r A "s['net']['corrections']['passes'] == 4" 30 "A: the corrections of both
 wait_r A "s['writeback']['proposal'] and s['writeback']['proposal_from'] == 'net ' + s['net']['corrections']['solution']" \
   20 "A: the network's proposal"
 wait_r B "s['net']['corrections']['passes'] == 4" 30 "B: the corrections of both passes"
+# the end-to-end acknowledgement: each daemon's two records listed by a
+# solution (its corrections' pass_ids), none left awaiting, none sent again
+for r in A B; do
+  wait_r $r "s['net']['awaiting_solution'] == 0 and s['net']['used_by_solution'] == 2 and s['net']['resent'] == 0" \
+    30 "$r: both pass records listed by a solution"
+done
 for r in A B; do
   ctl $r --json status >"$D/$r/status2.json" || fail "status $r"
   ctl $r --json corrections >"$D/$r/corr-before.json" || fail "corrections $r"
