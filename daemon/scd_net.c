@@ -129,23 +129,36 @@ queue_count(void)
     return n;
 }
 
+/* p with room for one more element (n used of *cap, doubled when full):
+ * p itself, the larger block, or NULL (out of memory, in the status; p
+ * left as it was) */
+static void *
+grow(void *p, int *cap, int n, size_t size)
+{
+    void *q;
+    int c;
+    if (n < *cap)
+        return p;
+    c = *cap ? 2 * *cap : 16;
+    if (!(q = realloc(p, (size_t)c * size)))
+        return set_error("out of memory"), NULL;
+    *cap = c;
+    return q;
+}
+
 static int
 publish(const char *name, const char *text, size_t len, int awaiting)
 {
     char topic[NET_TOPIC_MAX], why[NETMSG_WHY_MAX];
+    void *q;
     int retain, mid, rc;
     if (netmsg_topic(text, len, N.prefix, topic, sizeof(topic), &retain, why, sizeof(why)) < 0) {
         set_error("%s/%s: left in the queue: %s", N.queue, name, why);
         return -1;
     }
-    if (N.n_sent == N.cap_sent) {
-        int cap = N.cap_sent ? 2 * N.cap_sent : 16;
-        net_sent *s = realloc(N.sent, (size_t)cap * sizeof(*s));
-        if (!s)
-            return set_error("out of memory"), -1;
-        N.sent = s;
-        N.cap_sent = cap;
-    }
+    if (!(q = grow(N.sent, &N.cap_sent, N.n_sent, sizeof(*N.sent))))
+        return -1;
+    N.sent = q;
     rc = mosquitto_publish_v5(N.m, &mid, topic, (int)len, text, 1, retain, NULL);
     if (rc != MOSQ_ERR_SUCCESS) {
         set_error("%s: publish failed: %s", topic, mosquitto_strerror(rc));
@@ -251,16 +264,12 @@ wait_find(const char *name)
 static int
 wait_add(const char *name, double since_unix)
 {
+    void *q;
     if (!N.resend_s || wait_find(name) >= 0)
         return 0;
-    if (N.n_wait == N.cap_wait) {
-        int cap = N.cap_wait ? 2 * N.cap_wait : 16;
-        net_wait *w = realloc(N.wait, (size_t)cap * sizeof(*w));
-        if (!w)
-            return set_error("out of memory"), -1;
-        N.wait = w;
-        N.cap_wait = cap;
-    }
+    if (!(q = grow(N.wait, &N.cap_wait, N.n_wait, sizeof(*N.wait))))
+        return -1;
+    N.wait = q;
     snprintf(N.wait[N.n_wait].name, NETQ_NAME_MAX, "%s", name);
     N.wait[N.n_wait].interval_s = N.resend_s;
     N.wait[N.n_wait].next_s = mono_s() + N.resend_s;
