@@ -1,6 +1,6 @@
 #!/bin/bash
 # sh_selfcald_kill_live - SIGKILL on live units.  The emulator (300 times
-# real time, 3 s of wall time between passes, 5 s under the sanitizers)
+# real time, 5 s of wall time between passes, 8 s under the sanitizers)
 # plays 22 simulated passes
 # (the orbit and biases of sh_selfcald_live.sh on 2026-03-01..22) on a pty;
 # the daemon (auto write-back, backend io, captures on) reads it and is
@@ -45,13 +45,26 @@ CAPINFO=$(shim_capinfo) || exit 1
 
 # 22 passes (2026-03-01..22: maximum elevations 88.9 down to 20.2 deg, all
 # estimated alone; from the 23rd on they fall below min_max_el_deg and
-# are kept for linking only), 900 s apart (1500 s under the sanitizers):
+# are kept for linking only), 1500 s apart (2400 s under the sanitizers):
 # the kills stop at 22, and a
 # loaded machine makes each round slower, so the playback must outlast
 # them (with 12 passes one run under load had time for only 19, with 24
 # passes 900 s apart one ASan run beside another test 19 too); the test
 # ends once the run after the last kill has estimated a pass, so passes
-# not reached cost nothing
+# not reached cost nothing.  The timing budget: a round (the restart, the
+# checks on the restarted daemon, the wait for its moment, the kill) runs
+# the play clock while the daemon reads, and the rounds that wait for a
+# pass at the estimator, a record or a campaign update (4 in 5) end at the
+# next pass's end: so one kill per pass period (pass 2.5 s + gap), plus
+# the random-moment rounds that end inside one, while a round fits in a
+# period; one that does not skips a pass.  The kills stop 8 s before the
+# gap before pass 22: about 20 periods, so >= 20 kills needs the rounds to
+# fit.  Measured rounds: plain 3-8 s, ASan 4-12.6 s (three CPU hogs and a
+# second test beside).  With the 3 s / 5 s gaps of before (periods 5.5 /
+# 7.5 s): 21 kills (ASan, ctest -j2, three hogs), 18 and 21 (plain,
+# beside a second test and hogs; 18 failed), 13 at load 17; with 5 s / 8 s
+# (periods 7.5 / 10.5 s): 22 (plain, the same load), 22 (ASan, beside a
+# ctest -j2 run); 17 at load 12
 NP=22
 files=()
 sims=()
@@ -67,10 +80,10 @@ done
 for i in $(seq 1 $NP); do
   wait "${sims[$((i - 1))]}" || fail "selfcal-sim pass $i"
 done
-# 900 s (3 s of wall time) apart; 1500 s under the sanitizers, whose
-# restarts are slower
-EMU_GAP=900
-[ "${SELFCAL_SANITIZE:-OFF}" = "ON" ] && EMU_GAP=1500
+# 1500 s (5 s of wall time) apart; 2400 s (8 s) under the sanitizers,
+# whose restarts are slower (the timing budget: above)
+EMU_GAP=1500
+[ "${SELFCAL_SANITIZE:-OFF}" = "ON" ] && EMU_GAP=2400
 SPEED=300
 play_times "${files[@]}" > "$D/play"
 start_emu --serial --speed $SPEED --gap $EMU_GAP "${files[@]}"
