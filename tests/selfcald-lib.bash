@@ -98,10 +98,10 @@ stop_pid() {
 # The gap's timing budget: the write-back after pass 2 must be verified
 # before pass 3 starts (else pass 3 is kept out of the fusion and does not
 # see b + c).  The daemon sees pass 2 end 1 s after its last sample and
-# writes T later (the estimate and the fusion: 0.3 s idle, 0.95-1.25 s
+# writes T later (the estimate and the fusion: 0.4-0.5 s plain, 0.95-1.42 s
 # measured under ASan with three CPU hogs, 1.5 s seen on a loaded CI
-# machine without ASan; the read-back takes ~0.1 s): T < 6.9 s (with the
-# 1500 s, 5 s, of before: T < 3.9 s)
+# machine without ASan and 1.53 s here beside an ASan run; the read-back
+# takes ~0.1 s): T < 6.9 s (with the 1500 s, 5 s, of before: T < 3.9 s)
 start_emu_serial() {
   local t kind
   "$B/tools/selfcal-emu" --serial --speed 300 --gap 2400 --stats-file "$D/emu.stats" "$@" \

@@ -10,12 +10,13 @@
 # step must reach the daemon while pass 2 is still being read, i.e. in the
 # 4500 samples after the wait saw 3000: 3 s of wall time at 150 times
 # (1.5 s at 300 times, of which the wait's poll and the daemon took 0.1-0.2
-# s, idle and under ASan with three CPU hogs).  And the write-back after
-# pass 2's second piece must be verified before pass 3 begins, or pass 3
-# too is kept out of the fusion: it goes out T after the daemon sees the
-# piece end (1 s after its last sample; T, the estimate and the fusion,
-# 0.3-1 s measured, 1.5-3 s on loaded machines), pass 3 starts 6 s after
-# that sample: T < 5 s (T < 4 s at 300 times with 5 s gaps).  Both
+# s, on a loaded machine and under ASan with three CPU hogs).  And the
+# write-back after pass 2's second piece must be verified before pass 3
+# begins, or pass 3 too is kept out of the fusion: it goes out T after the
+# daemon sees the piece end (1 s after its last sample; T, the estimate
+# and the fusion, 0.3-1.5 s measured, 1.5 s seen on a loaded CI machine),
+# pass 3 starts 6 s after that sample: T < 5 s (T < 4 s at 300 times with
+# 5 s gaps).  Both
 # processes are started here, waited for and stopped by pid.  Checks: the daemon alive and answering; exactly
 # one clock fault and its log line "host clock stepped by +3600"; the pass
 # in progress ends at the step, is recorded and NOT fused
