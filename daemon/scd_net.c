@@ -265,7 +265,7 @@ static int
 wait_add(const char *name, double since_unix)
 {
     void *q;
-    if (!N.resend_s || wait_find(name) >= 0)
+    if (wait_find(name) >= 0)
         return 0;
     if (!(q = grow(N.wait, &N.cap_wait, N.n_wait, sizeof(*N.wait))))
         return -1;
@@ -354,7 +354,7 @@ take_corr(const char *buf, size_t len)
     }
     /* the solver has these passes (whatever its solve gave): they are
      * sent no more */
-    for (k = 0; !strcmp(c.radar, N.radar) && k < c.n_pass_ids; k++) {
+    for (k = 0; k < c.n_pass_ids && !strcmp(c.radar, N.radar); k++) {
         char name[NETQ_NAME_MAX];
         int w;
         if (netq_name(NETMSG_KIND_PASS, N.radar, c.pass_ids[k], name, sizeof(name)) == 0 &&
@@ -620,7 +620,7 @@ static void
 resend_awaiting(void)
 {
     char err[SCD_CONF_PATH_MAX + 200];
-    double now = mono_s(), age_days;
+    double now = mono_s(), age_s;
     int i;
     for (i = 0; i < N.n_wait; i++) {
         net_wait *w = &N.wait[i];
@@ -628,10 +628,10 @@ resend_awaiting(void)
         char *text;
         if (now < w->next_s)
             continue;
-        age_days = ((double)time(NULL) - w->since_unix) / 86400.0;
-        if (age_days * 86400.0 > N.max_age_s) {
+        age_s = (double)time(NULL) - w->since_unix;
+        if (age_s > N.max_age_s) {
             scd_log(LOG_WARNING, "net: %s: no solution has listed it in %.1f days: no longer "
-                    "sent (the points file keeps it)", w->name, age_days);
+                    "sent (the points file keeps it)", w->name, age_s / 86400.0);
             N.st.given_up++;
             wait_drop(i--);
             continue;
