@@ -11,10 +11,14 @@
  *
  * Scaled time: a bin's moments are in v = (t - tb) / hw, tb the bin's
  * centre, hw = (h + 1/2) bin_s, h the bins each side (half_window, fewer
- * when half_window_s bounds it); a window's in u = (t - tc) / hw
- * = v + (tb - tc) / hw, tc the point's time, so |u| <= 1 over a window
- * (the Hankel matrix of the fit stays well conditioned) and the shift
- * only adds terms of like sign and size (no cancellation).
+ * when half_window_s bounds it); a window's fit is in the frame of its
+ * point's bin, u = (t - tb_b) / hw = v + (tb_j - tb_b) / hw for bin j of
+ * the window, so |u| <= 1 over the window (the Hankel matrix of the fit
+ * stays well conditioned) and the shift only adds terms of like sign and
+ * size (no cancellation).  The bins sit on one grid, so the shifts are
+ * by whole bins, i bin_s / hw with |i| <= h: their matrices are made once
+ * per call, not per bin and window.  The point's tag tc (its samples'
+ * mean) is inside its bin: the fit is evaluated there.
  */
 #include <math.h>
 #include <string.h>
@@ -149,13 +153,15 @@ add_sample(const sc_npoint_config *c, sc_npoint_bin *b, const sc_obs *o, double 
     for (g = 0; g < 2; g++) {
         if (!avail(o, g))
             continue;
-        for (j = 0; j <= 2 * c->degree; j++) {
+        for (j = 0; j <= 2 * c->degree; j++)
             b->m[g][j] += pw[j];
-            if (j <= c->degree) {
-                if (g == 0)
-                    b->my[0][j] += pw[j] * y[0];
-                else
-                    b->my[1][j] += pw[j] * y[1], b->my[2][j] += pw[j] * y[2];
+        if (g == 0) {
+            for (j = 0; j <= c->degree; j++)
+                b->my[0][j] += pw[j] * y[0];
+        } else {
+            for (j = 0; j <= c->degree; j++) {
+                b->my[1][j] += pw[j] * y[1];
+                b->my[2][j] += pw[j] * y[2];
             }
         }
         b->n[g]++;
@@ -224,21 +230,42 @@ static void
 shift(const double *T, const double *in, int kmax, double *out)
 {
     int k, m;
-    for (k = 0; k <= kmax; k++) {
-        const double *row = T + TRI(k);
-        double s = 0.0;
+    /* two rows at a time: they share the loads of in[] */
+    for (k = 0; k + 1 <= kmax; k += 2) {
+        const double *r0 = T + TRI(k), *r1 = r0 + k + 1;
+        double s0 = 0.0, s1 = 0.0;
+        for (m = 0; m <= k; m++) {
+            s0 += r0[m] * in[m];
+            s1 += r1[m] * in[m];
+        }
+        out[k] = s0;
+        out[k + 1] = s1 + r1[k + 1] * in[k + 1];
+    }
+    if (k == kmax) {
+        const double *r0 = T + TRI(k);
+        double s0 = 0.0;
         for (m = 0; m <= k; m++)
-            s += row[m] * in[m];
-        out[k] = s;
+            s0 += r0[m] * in[m];
+        out[k] = s0;
     }
 }
 
-/* Cholesky solve of the Hankel system G_jk = S[j+k] (j, k <= d):
+/* the shifts by whole bins, i bin_s / hw for i = -h .. h: matrix i at
+ * T + (i + h) TRI(kmax + 1) */
+static void
+bin_shifts(const sc_npoint_config *c, int kmax, double *T)
+{
+    int h = half_bins(c), i, sz = TRI(kmax + 1);
+    double hw = (h + 0.5) * c->bin_s;
+    for (i = -h; i <= h; i++)
+        shift_matrix(i * c->bin_s / hw, kmax, T + (i + h) * sz);
+}
+
+/* Cholesky factor L of the Hankel matrix G_jk = S[j+k] (j, k <= d):
  * 0 ok, -1 singular (a pivot below 1e-12 of its diagonal) */
 static int
-solve_fit(const double *S, const double *rhs, int d, double *a)
+chol(const double *S, int d, double L[ND][ND])
 {
-    double L[ND][ND], y[ND];
     int i, j, k, m = d + 1;
     for (i = 0; i < m; i++)
         for (j = 0; j <= i; j++) {
@@ -253,6 +280,15 @@ solve_fit(const double *S, const double *rhs, int d, double *a)
                 L[i][j] = v / L[j][j];
             }
         }
+    return 0;
+}
+
+/* G a = rhs from chol's factor (L not written) */
+static void
+chol_solve(double L[ND][ND], const double *rhs, int d, double *a)
+{
+    double y[ND];
+    int i, k, m = d + 1;
     for (i = 0; i < m; i++) {
         double v = rhs[i];
         for (k = 0; k < i; k++)
@@ -265,27 +301,27 @@ solve_fit(const double *S, const double *rhs, int d, double *a)
             v -= L[k][i] * a[k];
         a[i] = v / L[i][i];
     }
-    return 0;
 }
 
 /*
  * The variance of a point over sigma^2 / n (note 2): the point is the
- * bin's mean less g'a, g_k = mean over the bin of u^k (k >= 1; g_0 = 0),
+ * bin's mean less g'a, g_k = mean over the bin of u^k less uc^k, uc the
+ * point's tag in the window's frame (k >= 1; g_0 = 0; up[k] = uc^k),
  * a = S^-1 sum_W x_j y_j the window's fit; with white noise of variance
  * sigma^2, Var / sigma^2 = 1 / n - (2 / n) g'S^-1 mb + g'S^-1 g, mb the
- * bin's sums of u^k (the bin is in the window).  *f = n Var / sigma^2;
- * 0, or -1 (singular).
+ * bin's sums of u^k (the bin is in the window), L the factor of S.
+ * *f = n Var / sigma^2; 0, or -1 (not positive).
  */
 static int
-var_factor(const double *S, const double *mb, int nb, int d, double *f)
+var_factor(double L[ND][ND], const double *mb, const double *up, int nb, int d,
+           double *f)
 {
     double gv[ND], z[ND], gz = 0.0, mz = 0.0;
     int k;
     gv[0] = 0.0;
     for (k = 1; k <= d; k++)
-        gv[k] = mb[k] / nb;
-    if (solve_fit(S, gv, d, z) < 0)
-        return -1;
+        gv[k] = mb[k] / nb - up[k];
+    chol_solve(L, gv, d, z);
     for (k = 0; k <= d; k++) {
         gz += gv[k] * z[k];
         mz += mb[k] * z[k];
@@ -304,23 +340,30 @@ horner(const double *a, int d, double u)
     return v;
 }
 
-/* the window of bin b: bins jlo .. jhi (within half_bins bin numbers) */
+/* the window of bin b: bins jlo .. jhi (within half_bins bin numbers);
+ * its frame's origin tb (bin b's centre) and scale hw; tc the point's tag
+ * (s from the first sample), up[k] = ((tc - tb) / hw)^k */
 typedef struct {
     int b, jlo, jhi;
-    double tc, hw;
+    double tb, tc, hw, up[ND];
 } window;
 
 static void
 window_of(const sc_npoint_config *c, const sc_npoint_bin *work, int nb, int b, window *w)
 {
     double span = (half_bins(c) + 0.5) * c->bin_s;
+    int k;
     w->b = w->jlo = w->jhi = b;
     while (w->jlo > 0 && work[b].tb - work[w->jlo - 1].tb < span)
         w->jlo--;
     while (w->jhi < nb - 1 && work[w->jhi + 1].tb - work[b].tb < span)
         w->jhi++;
+    w->tb = work[b].tb;
     w->tc = work[b].n_time ? work[b].tsum / work[b].n_time : work[b].tb;
     w->hw = span;
+    w->up[0] = 1.0;
+    for (k = 1; k <= c->degree; k++)
+        w->up[k] = w->up[k - 1] * ((w->tc - w->tb) / span);
 }
 
 /* the offset of each window bin's reference from the window's first
@@ -365,7 +408,7 @@ bin_rms(const sc_obs *obs, const sc_npoint_info *inf, const sc_npoint_bin *b, co
         double u;
         if (!avail(&obs[i], ch0))
             continue;
-        u = (sc_time_diff(obs[i].t, obs[0].t) - w->tc) / w->hw;
+        u = (sc_time_diff(obs[i].t, obs[0].t) - w->tb) / w->hw;
         for (q = 0; q < nch; q++) {
             int ch = ch0 + q;
             double x = value(&obs[i], ch), y, r;
@@ -385,7 +428,7 @@ bin_rms(const sc_obs *obs, const sc_npoint_info *inf, const sc_npoint_bin *b, co
         rms[q] = sqrt(sum2[q] / b->n[group(ch0)]);
 }
 
-/* a window's moments in u, both groups: S (sums of u^k), mb (the point's
+/* a window's moments in u (its frame), both groups: S (sums of u^k), mb (the point's
  * bin's alone), rhs (sums of (x - ref_w) u^k per channel), nw (samples),
  * off (each bin's reference from the window's first, per channel) */
 typedef struct {
@@ -396,10 +439,10 @@ typedef struct {
 
 static void
 sum_window(const sc_npoint_config *c, const sc_npoint_bin *work, const window *w,
-           window_sums *a)
+           const double *Tb, window_sums *a)
 {
-    double T[TRI(NM)], sm[NM], tmp[ND];
-    int d = c->degree, j, k, g, ch;
+    double sm[NM], tmp[ND];
+    int d = c->degree, h = half_bins(c), sz = TRI(2 * d + 1), j, k, g, ch;
     memset(a, 0, sizeof *a);
     for (ch = 0; ch < 3; ch++)
         offsets(work, w, ch, a->off[ch]);
@@ -407,23 +450,31 @@ sum_window(const sc_npoint_config *c, const sc_npoint_bin *work, const window *w
         const sc_npoint_bin *b = &work[j];
         /* every sample with both groups: the same sums of the same powers */
         int same = b->n[0] == b->n_time && b->n[1] == b->n_time;
+        /* the shift from bin j's frame to the window's, by whole bins */
+        int i = (int)lround((b->tb - w->tb) / c->bin_s);
+        const double *T = Tb + (i + h) * sz;
         if (b->n[0] == 0 && b->n[1] == 0)
             continue;
-        shift_matrix((b->tb - w->tc) / w->hw, 2 * d, T);
         for (g = 0; g < 2; g++) {
             if (b->n[g] == 0)
                 continue;
             a->nw[g] += b->n[g];
-            if (g == 0 || !same)
+            if (j == w->b)
+                memcpy(sm, b->m[g], sizeof sm);   /* the window's own frame */
+            else if (g == 0 || !same)
                 shift(T, b->m[g], 2 * d, sm);
             for (k = 0; k <= 2 * d; k++)
                 a->S[g][k] += sm[k];
             /* sum (x - ref_w) u^k = sum (x - ref_j) u^k + (ref_j - ref_w) sum u^k */
             for (ch = g; ch <= 2 * g; ch++) {
                 double oj = a->off[ch][j - w->jlo];
-                shift(T, b->my[ch], d, tmp);
+                const double *my = b->my[ch];
+                if (j != w->b) {
+                    shift(T, b->my[ch], d, tmp);
+                    my = tmp;
+                }
                 for (k = 0; k <= d; k++)
-                    a->rhs[ch][k] += tmp[k] + oj * sm[k];
+                    a->rhs[ch][k] += my[k] + oj * sm[k];
             }
             if (j == w->b)
                 memcpy(a->mb[g], sm, sizeof a->mb[g]);
@@ -443,7 +494,7 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
            sc_npoint_info *inf, sc_npoint_stats *s)
 {
     const sc_npoint_bin *bb = &work[w->b];
-    double a[2][ND], boff[2], rms[2], f = 1.0;
+    double a[2][ND], L[ND][ND], boff[2], rms[2], f = 1.0;
     int d = c->degree, g = group(ch0), k, q, nb = bb->n[g], nw = ws->nw[g];
     const double *S = ws->S[g], *mb = ws->mb[g];
     if (nb == 0)
@@ -453,19 +504,20 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
             s->n_short[ch0 + q]++;
         return 0;
     }
-    if (nw < d + 2 || solve_fit(S, ws->rhs[ch0], d, a[0]) < 0 ||
-        (nch > 1 && solve_fit(S, ws->rhs[ch0 + 1], d, a[1]) < 0)) {
+    if (nw < d + 2 || chol(S, d, L) < 0) {
         for (q = 0; q < nch; q++)
             s->n_unfit[ch0 + q]++;
         return 0;
     }
+    for (q = 0; q < nch; q++)
+        chol_solve(L, ws->rhs[ch0 + q], d, a[q]);
     for (q = 0; q < nch; q++) {
         int ch = ch0 + q;
-        /* mean(x) - sum_k>=1 c_k mean(u^k): the plain mean, less the
-         * fit's motion between tc and the samples */
+        /* mean(x) - sum_k>=1 c_k (mean(u^k) - uc^k): the plain mean, less
+         * the fit's motion between tc and the samples */
         double v = bb->my[ch][0] / nb;
         for (k = 1; k <= d; k++)
-            v -= a[q][k] * mb[k] / nb;
+            v -= a[q][k] * (mb[k] / nb - w->up[k]);
         boff[q] = ws->off[ch][w->b - w->jlo];
         v += bb->ref[ch];
         if (ch == 1) {
@@ -481,7 +533,7 @@ form_group(const sc_npoint_config *c, const sc_obs *obs, const sc_npoint_bin *wo
     bin_rms(obs, inf, bb, w, d, ch0, nch, a, boff, rms);
     /* a window shortened by half_window_s: its fit's noise is not small
      * against the bin's mean; the point's sigma carries it (note 2) */
-    if (half_bins(c) < c->half_window && var_factor(S, mb, nb, d, &f) < 0)
+    if (half_bins(c) < c->half_window && var_factor(L, mb, w->up, nb, d, &f) < 0)
         f = 1.0;
     for (q = 0; q < nch; q++) {
         int ch = ch0 + q;
@@ -500,6 +552,9 @@ sc_npoint_make(const sc_npoint_config *c, const sc_obs *obs, int n, sc_obs *out,
                sc_npoint_stats *s)
 {
     sc_npoint_stats st;
+    /* the shifts by whole bins (bin_shifts): 30 kB at the largest degree
+     * and window */
+    double Tb[(2 * SC_NPOINT_MAX_HALF + 1) * TRI(NM)];
     int nb = 0, b, m = 0, r, a;
     if (!c || (!obs && n > 0) || !out || !info || !work || !n_out || !s || n < 0 ||
         !config_ok(c))
@@ -513,12 +568,14 @@ sc_npoint_make(const sc_npoint_config *c, const sc_obs *obs, int n, sc_obs *out,
     st.n_bins = nb;
     if (n > 0)
         lay_out_bins(c, obs, n, info, work);
+    if (nb > 0)
+        bin_shifts(c, 2 * c->degree, Tb);
     for (b = 0; b < nb; b++) {
         window w;
         window_sums ws;
         sc_obs *o = &out[b];
         window_of(c, work, nb, b, &w);
-        sum_window(c, work, &w, &ws);
+        sum_window(c, work, &w, Tb, &ws);
         memset(o, 0, sizeof *o);
         o->t = sc_time_add(obs[0].t, w.tc);
         r = form_group(c, obs, work, &w, &ws, 0, 1, o, &info[b], &st);
