@@ -63,6 +63,15 @@ target_include_directories(selfcal_obj PUBLIC
   $<BUILD_INTERFACE:${SELFCAL_GEN_INCLUDE}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lib ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(selfcal_obj PRIVATE ${SELFCAL_WARN})
+# the library at -O3 in the optimised builds (the default RelWithDebInfo,
+# and Release): bench_solve 10-13 % faster, and the same numbers bit for
+# bit (ISO C allows no contraction, and there is no FMA without -march);
+# a packager's own flags (build type None) are left as they are
+option(SELFCAL_O3 "Compile libselfcal at -O3 in Release and RelWithDebInfo builds" ON)
+if(SELFCAL_O3)
+  target_compile_options(selfcal_obj PRIVATE
+    $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>)
+endif()
 # only what the public headers declare (SC_BEGIN_DECLS, selfcal/api.h) is
 # exported from libselfcal.so
 set_target_properties(selfcal_obj PROPERTIES C_VISIBILITY_PRESET hidden)
