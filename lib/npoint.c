@@ -5,8 +5,9 @@
  * (so that nothing is written on error); lay the bins out in info[] and
  * sum each bin's moments into work[] (one pass over the samples); form
  * each bin's point from its window's fit, the window's moments being the
- * bins' moments moved to the point's time (binomial shift: the cost is per
- * bin, whatever the window's length); the bin's residuals about the fit
+ * bins' moments moved to the centre of the point's bin (binomial shift:
+ * the cost is per bin, whatever the window's length); the bin's residuals
+ * about the fit
  * (one more pass over the samples); then drop the points with no channel.
  *
  * Scaled time: a bin's moments are in v = (t - tb) / hw, tb the bin's
@@ -428,9 +429,10 @@ bin_rms(const sc_obs *obs, const sc_npoint_info *inf, const sc_npoint_bin *b, co
         rms[q] = sqrt(sum2[q] / b->n[group(ch0)]);
 }
 
-/* a window's moments in u (its frame), both groups: S (sums of u^k), mb (the point's
- * bin's alone), rhs (sums of (x - ref_w) u^k per channel), nw (samples),
- * off (each bin's reference from the window's first, per channel) */
+/* a window's moments in u (its frame), both groups: S (sums of u^k), mb
+ * (the point's bin's alone), rhs (sums of (x - ref_w) u^k per channel), nw
+ * (samples), off (each bin's reference from the window's first, per
+ * channel) */
 typedef struct {
     double S[2][NM], mb[2][NM], rhs[3][ND];
     double off[3][2 * SC_NPOINT_MAX_HALF + 1];

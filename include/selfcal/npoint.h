@@ -185,7 +185,7 @@ void sc_npoint_defaults(sc_npoint_config *c);
  *      degree^2): each sample is summed once into its bin's moments (in
  *      work[]), a window's moments are its bins' moved to the centre of
  *      the point's bin by the binomial theorem (whole bins, so the 2 h + 1
- *      shift matrices are made once per call: up to 31 kB of stack at
+ *      shift matrices are made once per call: up to 30 kB of stack at
  *      degree 8 and 12 bins each side), and the fit is evaluated at tc.
  * References: ILRS normal point algorithm (Sinclair, "Re: SLR normal point
  *   algorithm", ILRS, 1997): bins of fixed length, the fit residuals
